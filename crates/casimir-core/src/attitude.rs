@@ -1,0 +1,82 @@
+//! The body's orientation, integrated together with its angular momentum.
+//!
+//! The attitude is a unit quaternion `q = (w, v)` (scalar first) rotating body
+//! vectors into the space frame. The kinematics `Ṙ = R ω̂`, `ω = I⁻¹x`, read
+//! `q̇ = ½ q ⊗ (0, ω)`. [`WithAttitude`] stacks `(x, q)` into one state of ℝ⁷:
+//! the `x` block does not depend on `q`, so any Runge–Kutta method produces the
+//! same momentum as it would alone, and `|q|² = 1` is a quadratic first integral
+//! that the Gauss methods keep exactly; [`VectorField::project`] renormalises
+//! after the explicit methods.
+//!
+//! The spatial angular momentum `m = R x` obeys `ṁ = R u`: constant for the free
+//! body and turned by the dissipative torque.
+
+use glam::{DQuat, DVec3};
+
+use crate::rigid_body::RigidBody;
+use crate::system::VectorField;
+use crate::vector::{Vector, cross, dot};
+
+/// The rigid body's momentum and attitude as one vector field on ℝ⁷.
+#[derive(Clone, Copy, Debug)]
+pub struct WithAttitude<'a>(pub &'a RigidBody);
+
+/// Splits a 7-state into momentum and quaternion `(w, x, y, z)`.
+#[must_use]
+pub fn split(state: &Vector<7>) -> (Vector<3>, [f64; 4]) {
+    (
+        [state[0], state[1], state[2]],
+        [state[3], state[4], state[5], state[6]],
+    )
+}
+
+/// Joins momentum and quaternion `(w, x, y, z)` into a 7-state.
+#[must_use]
+pub fn join(x: &Vector<3>, q: &[f64; 4]) -> Vector<7> {
+    [x[0], x[1], x[2], q[0], q[1], q[2], q[3]]
+}
+
+/// The quaternion `(w, x, y, z)` as a glam rotation.
+#[must_use]
+pub fn to_quat(q: &[f64; 4]) -> DQuat {
+    DQuat::from_xyzw(q[1], q[2], q[3], q[0])
+}
+
+/// The spatial angular momentum `R x` of a 7-state.
+#[must_use]
+pub fn spatial_momentum(state: &Vector<7>) -> DVec3 {
+    let (x, q) = split(state);
+    to_quat(&q).normalize() * DVec3::from_array(x)
+}
+
+impl VectorField<7> for WithAttitude<'_> {
+    fn eval(&self, state: &Vector<7>) -> Vector<7> {
+        let (x, q) = split(state);
+        let dx = self.0.eval(&x);
+        let omega = self.0.angular_velocity(&x);
+        let w = q[0];
+        let v = [q[1], q[2], q[3]];
+        // q ⊗ (0, ω) = (−v·ω, wω + v×ω).
+        let vxw = cross(&v, &omega);
+        [
+            dx[0],
+            dx[1],
+            dx[2],
+            -0.5 * dot(&v, &omega),
+            0.5 * (w * omega[0] + vxw[0]),
+            0.5 * (w * omega[1] + vxw[1]),
+            0.5 * (w * omega[2] + vxw[2]),
+        ]
+    }
+
+    fn project(&self, state: &mut Vector<7>) {
+        let n =
+            (state[3] * state[3] + state[4] * state[4] + state[5] * state[5] + state[6] * state[6])
+                .sqrt();
+        if n > 0.0 && n.is_finite() {
+            for s in &mut state[3..] {
+                *s /= n;
+            }
+        }
+    }
+}

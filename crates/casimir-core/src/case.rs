@@ -1,0 +1,161 @@
+//! The dissipation cases of the paper's §4 and Remark, as a closed enum.
+//!
+//! Every Casimir of the free rigid body is `C = φ(C₀)` with `C₀ = ½|x|²`, so
+//! `∇C = φ′(C₀) x` and the torque is `k·φ′(C₀)·Gx`. For all the paper's cases
+//! `φ′` is affine in `C₀`, `φ′(c) = a + b·c`, which [`Case::phi_prime_coefficients`]
+//! exposes for vectorised code.
+//!
+//! | case  | Casimir `C`                          | stabilised axis |
+//! |-------|--------------------------------------|-----------------|
+//! | Free  | none (the torque is switched off)    | — (periodic)    |
+//! | I     | `C₀`                                 | minor (`I₃`)    |
+//! | I-C1  | `C₁ = C₀ + (C₀ − M₀²/2)²`            | minor           |
+//! | II    | `C₂ = −C₀`                           | major (`I₁`)    |
+//! | III   | `C₃ = (C₀ − M₀²/2)² − C₀/I₁`         | major           |
+
+use crate::error::ParameterError;
+
+/// A dissipation case (paper §4, Case I, the Remark, Case II, Case III).
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub enum Case {
+    /// The free rigid body `ξ_Π` (no torque).
+    Free,
+    /// Case I: `C = C₀`; drives the motion to the minor axis.
+    I,
+    /// The Remark after Theorem 4.2: `C₁ = C₀ + (C₀ − M₀²/2)²`; minor axis.
+    IC1 {
+        /// The parameter `M₀` of the Casimir.
+        m0: f64,
+    },
+    /// Case II: `C₂ = −C₀`; drives the motion to the major axis.
+    II,
+    /// Case III: `C₃ = (C₀ − M₀²/2)² − C₀/I₁`; major axis.
+    III {
+        /// The parameter `M₀` of the Casimir.
+        m0: f64,
+    },
+}
+
+/// Which principal axis an equilibrium lies on, by the size of its moment.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub enum AxisKind {
+    /// The axis of the smallest moment (`I₃` in the paper's order): stable.
+    Minor,
+    /// The axis of the middle moment (`I₂`): unstable.
+    Middle,
+    /// The axis of the largest moment (`I₁`): stable.
+    Major,
+}
+
+impl Case {
+    /// All case names accepted by [`Case::parse`], in display order.
+    pub const NAMES: [&'static str; 5] = ["free", "I", "I-C1", "II", "III"];
+
+    /// Parses a command-line / URL case name; `m0` is required by `I-C1` and `III`.
+    ///
+    /// # Errors
+    /// An unknown name, or a non-finite `m0`.
+    pub fn parse(name: &str, m0: f64) -> Result<Self, ParameterError> {
+        let case = match name {
+            "free" | "Free" => Self::Free,
+            "I" | "1" => Self::I,
+            "I-C1" | "IC1" | "i-c1" => Self::IC1 { m0 },
+            "II" | "2" => Self::II,
+            "III" | "3" => Self::III { m0 },
+            other => return Err(ParameterError::Case(other.to_owned())),
+        };
+        if !m0.is_finite() && case.m0().is_some() {
+            return Err(ParameterError::M0(m0));
+        }
+        Ok(case)
+    }
+
+    /// The short name used on the command line and in URLs.
+    #[must_use]
+    pub fn name(&self) -> &'static str {
+        match self {
+            Self::Free => "free",
+            Self::I => "I",
+            Self::IC1 { .. } => "I-C1",
+            Self::II => "II",
+            Self::III { .. } => "III",
+        }
+    }
+
+    /// The Casimir as a formula, for display.
+    #[must_use]
+    pub fn formula(&self) -> &'static str {
+        match self {
+            Self::Free => "no torque (free rigid body)",
+            Self::I => "C = C₀ = ½|x|²",
+            Self::IC1 { .. } => "C₁ = C₀ + (C₀ − M₀²/2)²",
+            Self::II => "C₂ = −C₀",
+            Self::III { .. } => "C₃ = (C₀ − M₀²/2)² − C₀/I₁",
+        }
+    }
+
+    /// The parameter `M₀` of the Casimir, where the case has one.
+    #[must_use]
+    pub fn m0(&self) -> Option<f64> {
+        match self {
+            Self::IC1 { m0 } | Self::III { m0 } => Some(*m0),
+            _ => None,
+        }
+    }
+
+    /// The axis whose equilibria this case makes asymptotically stable.
+    #[must_use]
+    pub fn target_axis(&self) -> Option<AxisKind> {
+        match self {
+            Self::Free => None,
+            Self::I | Self::IC1 { .. } => Some(AxisKind::Minor),
+            Self::II | Self::III { .. } => Some(AxisKind::Major),
+        }
+    }
+
+    /// Whether the torque is on.
+    #[must_use]
+    pub fn is_dissipative(&self) -> bool {
+        !matches!(self, Self::Free)
+    }
+
+    /// `(a, b)` with `φ′(C₀) = a + b·C₀`; `i1` is the paper's `I₁` used by Case III.
+    #[must_use]
+    pub fn phi_prime_coefficients(&self, i1: f64) -> (f64, f64) {
+        match *self {
+            Self::Free | Self::I => (1.0, 0.0),
+            Self::IC1 { m0 } => (1.0 - m0 * m0, 2.0),
+            Self::II => (-1.0, 0.0),
+            Self::III { m0 } => (-m0 * m0 - 1.0 / i1, 2.0),
+        }
+    }
+
+    /// `φ(C₀)`: the Casimir as a function of the standard one.
+    #[must_use]
+    pub fn phi(&self, c0: f64, i1: f64) -> f64 {
+        match *self {
+            Self::Free | Self::I => c0,
+            Self::IC1 { m0 } => c0 + (c0 - 0.5 * m0 * m0).powi(2),
+            Self::II => -c0,
+            Self::III { m0 } => (c0 - 0.5 * m0 * m0).powi(2) - c0 / i1,
+        }
+    }
+
+    /// `φ′(C₀)`.
+    #[must_use]
+    pub fn phi_prime(&self, c0: f64, i1: f64) -> f64 {
+        let (a, b) = self.phi_prime_coefficients(i1);
+        a + b * c0
+    }
+}
+
+impl std::fmt::Display for Case {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self.m0() {
+            Some(m0) => write!(f, "{} (M₀ = {m0})", self.name()),
+            None => f.write_str(self.name()),
+        }
+    }
+}

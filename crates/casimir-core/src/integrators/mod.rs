@@ -1,0 +1,237 @@
+//! Time integrators behind one trait, usable on any [`VectorField`].
+//!
+//! - [`Rk4`]: classical fixed-step Runge–Kutta of order 4;
+//! - [`Dp54`]: adaptive Dormand–Prince 5(4) with error control and dense output;
+//! - [`Gauss`]: the implicit Gauss–Legendre collocation methods, 1 stage (the
+//!   implicit midpoint rule, order 2) and 2 stages (order 4). Their stage
+//!   equations are solved to round-off, so they conserve every quadratic first
+//!   integral exactly: `H`, which the paper's dissipation conserves (Lemma 2.2),
+//!   stays constant to ~1e-15 for any step size.
+//!
+//! A step is computed into a new state and checked before it is returned: a
+//! non-finite result is an error and the caller's state is left unchanged.
+//! [`Method`] is the plain, serialisable choice a user makes; [`AnyIntegrator`]
+//! dispatches to the chosen one at run time.
+
+mod dopri;
+mod gauss;
+mod rk4;
+
+pub use dopri::Dp54;
+pub use gauss::Gauss;
+pub use rk4::Rk4;
+
+use crate::error::{ParameterError, StepError};
+use crate::system::VectorField;
+use crate::vector::Vector;
+
+/// Work done by an integrator so far.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct Work {
+    /// Evaluations of the right-hand side.
+    pub rhs_evals: u64,
+    /// Accepted steps.
+    pub steps: u64,
+    /// Rejected steps (adaptive methods only).
+    pub rejected: u64,
+}
+
+/// One accepted step.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Step<const N: usize> {
+    /// The step size taken (`≤ h_max`).
+    pub h: f64,
+    /// The state at `t + h`.
+    pub x: Vector<N>,
+}
+
+/// A one-step method.
+pub trait Integrator<const N: usize> {
+    /// Takes one step from `(t, x)` of size at most `h_max > 0`.
+    ///
+    /// # Errors
+    /// A non-finite result, step-size underflow or a stage solve that does not
+    /// converge; `x` is the caller's and is never modified.
+    fn step<F: VectorField<N>>(
+        &mut self,
+        f: &F,
+        t: f64,
+        x: &Vector<N>,
+        h_max: f64,
+    ) -> Result<Step<N>, StepError>;
+
+    /// The state at fraction `theta ∈ [0, 1]` of the last accepted step, for
+    /// methods with dense output.
+    fn dense(&self, _theta: f64) -> Option<Vector<N>> {
+        None
+    }
+
+    /// Whether [`Integrator::dense`] answers after a step.
+    fn has_dense_output(&self) -> bool {
+        false
+    }
+
+    /// Work done so far.
+    fn work(&self) -> Work;
+}
+
+/// The integrator a user chose, with its settings.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub enum Method {
+    /// Classical RK4 with fixed step `dt`.
+    Rk4 {
+        /// Step size.
+        dt: f64,
+    },
+    /// Adaptive Dormand–Prince 5(4).
+    Dp54 {
+        /// Relative tolerance.
+        rtol: f64,
+        /// Absolute tolerance.
+        atol: f64,
+    },
+    /// Implicit midpoint rule (1-stage Gauss) with fixed step `dt`.
+    Midpoint {
+        /// Step size.
+        dt: f64,
+    },
+    /// 2-stage Gauss–Legendre (order 4) with fixed step `dt`.
+    Gauss4 {
+        /// Step size.
+        dt: f64,
+    },
+}
+
+impl Method {
+    /// The names accepted by [`Method::parse`].
+    pub const NAMES: [&'static str; 4] = ["rk4", "dp54", "midpoint", "gauss4"];
+
+    /// Builds a method from its name and settings.
+    ///
+    /// # Errors
+    /// An unknown name or a setting that is not positive and finite.
+    pub fn parse(name: &str, dt: f64, rtol: f64, atol: f64) -> Result<Self, ParameterError> {
+        let method = match name {
+            "rk4" => Self::Rk4 { dt },
+            "dp54" => Self::Dp54 { rtol, atol },
+            "midpoint" => Self::Midpoint { dt },
+            "gauss4" => Self::Gauss4 { dt },
+            other => return Err(ParameterError::Integrator(other.to_owned())),
+        };
+        method.validate()?;
+        Ok(method)
+    }
+
+    /// Checks the settings.
+    ///
+    /// # Errors
+    /// A step or tolerance that is not positive and finite.
+    pub fn validate(&self) -> Result<(), ParameterError> {
+        let check = |name: &'static str, value: f64| {
+            if value.is_finite() && value > 0.0 {
+                Ok(())
+            } else {
+                Err(ParameterError::Setting { name, value })
+            }
+        };
+        match *self {
+            Self::Rk4 { dt } | Self::Midpoint { dt } | Self::Gauss4 { dt } => check("dt", dt),
+            Self::Dp54 { rtol, atol } => check("rtol", rtol).and_then(|()| check("atol", atol)),
+        }
+    }
+
+    /// The short name.
+    #[must_use]
+    pub fn name(&self) -> &'static str {
+        match self {
+            Self::Rk4 { .. } => "rk4",
+            Self::Dp54 { .. } => "dp54",
+            Self::Midpoint { .. } => "midpoint",
+            Self::Gauss4 { .. } => "gauss4",
+        }
+    }
+
+    /// The fixed step, for fixed-step methods.
+    #[must_use]
+    pub fn fixed_step(&self) -> Option<f64> {
+        match *self {
+            Self::Rk4 { dt } | Self::Midpoint { dt } | Self::Gauss4 { dt } => Some(dt),
+            Self::Dp54 { .. } => None,
+        }
+    }
+
+    /// Whether the method conserves quadratic first integrals exactly.
+    #[must_use]
+    pub fn conserves_quadratics(&self) -> bool {
+        matches!(self, Self::Midpoint { .. } | Self::Gauss4 { .. })
+    }
+
+    /// A fresh integrator for states of dimension `N`.
+    #[must_use]
+    pub fn build<const N: usize>(&self) -> AnyIntegrator<N> {
+        match *self {
+            Self::Rk4 { dt } => AnyIntegrator::Rk4(Rk4::new(dt)),
+            Self::Dp54 { rtol, atol } => AnyIntegrator::Dp54(Dp54::new(rtol, atol)),
+            Self::Midpoint { dt } => AnyIntegrator::Gauss(Gauss::midpoint(dt)),
+            Self::Gauss4 { dt } => AnyIntegrator::Gauss(Gauss::gauss4(dt)),
+        }
+    }
+}
+
+impl Default for Method {
+    /// The paper-checking default: Dormand–Prince at `rtol = 1e-12`.
+    fn default() -> Self {
+        Self::Dp54 {
+            rtol: 1e-12,
+            atol: 1e-14,
+        }
+    }
+}
+
+/// Any of the integrators, chosen at run time.
+#[derive(Clone, Debug)]
+pub enum AnyIntegrator<const N: usize> {
+    /// See [`Rk4`].
+    Rk4(Rk4),
+    /// See [`Dp54`].
+    Dp54(Dp54<N>),
+    /// See [`Gauss`].
+    Gauss(Gauss),
+}
+
+impl<const N: usize> Integrator<N> for AnyIntegrator<N> {
+    fn step<F: VectorField<N>>(
+        &mut self,
+        f: &F,
+        t: f64,
+        x: &Vector<N>,
+        h_max: f64,
+    ) -> Result<Step<N>, StepError> {
+        match self {
+            Self::Rk4(i) => i.step(f, t, x, h_max),
+            Self::Dp54(i) => i.step(f, t, x, h_max),
+            Self::Gauss(i) => Integrator::<N>::step(i, f, t, x, h_max),
+        }
+    }
+
+    fn dense(&self, theta: f64) -> Option<Vector<N>> {
+        match self {
+            Self::Dp54(i) => i.dense(theta),
+            _ => None,
+        }
+    }
+
+    fn has_dense_output(&self) -> bool {
+        matches!(self, Self::Dp54(_))
+    }
+
+    fn work(&self) -> Work {
+        match self {
+            Self::Rk4(i) => Integrator::<N>::work(i),
+            Self::Dp54(i) => i.work(),
+            Self::Gauss(i) => Integrator::<N>::work(i),
+        }
+    }
+}
