@@ -1,1 +1,22 @@
+//! # casimir
+//!
+//! The app around [`casimir_core`]: a wgpu renderer ([`render`]), the egui panel
+//! and plots ([`ui`]), the app state ([`app`], [`run`]) and the scene built from
+//! it ([`scene`]), shared by three front doors — the desktop viewer and the
+//! command line ([`native`]), the browser page ([`web`]) and the headless
+//! screenshots ([`native::headless`]).
 
+pub mod app;
+pub mod hash;
+pub mod params;
+pub mod render;
+pub mod run;
+pub mod scene;
+pub mod ui;
+pub mod viewport3d;
+
+#[cfg(not(target_arch = "wasm32"))]
+pub mod native;
+
+#[cfg(target_arch = "wasm32")]
+pub mod web;

@@ -1,0 +1,83 @@
+// Lit meshes: the energy ellipsoid, the momentum sphere, markers, the body, arrows.
+//
+// The vertex shader applies the per-draw model matrix and its inverse transpose
+// (ellipsoids are non-uniformly scaled spheres). The fragment shader shades in
+// linear light: hemispheric ambient + Lambert + Blinn–Phong, plus a Fresnel-like
+// rim term that makes translucent surfaces read as glass. Back faces are shaded
+// with the flipped normal so the inside of a translucent surface is lit too.
+
+struct View {
+    view_proj: mat4x4<f32>,
+    eye: vec4<f32>,
+    light: vec4<f32>,
+    viewport: vec4<f32>,
+};
+
+struct Draw {
+    model: mat4x4<f32>,
+    normal: mat4x4<f32>,
+    color: vec4<f32>,
+    // x: specular strength, y: rim strength, z: unlit (1) or lit (0), w: unused.
+    params: vec4<f32>,
+    // Unused by meshes (the line shader's depth cue).
+    extra: vec4<f32>,
+};
+
+@group(0) @binding(0) var<uniform> view: View;
+@group(1) @binding(0) var<uniform> draw: Draw;
+
+struct VertexIn {
+    @location(0) position: vec3<f32>,
+    @location(1) normal: vec3<f32>,
+};
+
+struct VertexOut {
+    @builtin(position) clip: vec4<f32>,
+    @location(0) world: vec3<f32>,
+    @location(1) normal: vec3<f32>,
+};
+
+fn linear_from_srgb(c: vec3<f32>) -> vec3<f32> {
+    let lower = c / 12.92;
+    let higher = pow((c + vec3<f32>(0.055)) / 1.055, vec3<f32>(2.4));
+    return select(higher, lower, c < vec3<f32>(0.04045));
+}
+
+fn srgb_from_linear(c: vec3<f32>) -> vec3<f32> {
+    let lower = c * 12.92;
+    let higher = 1.055 * pow(max(c, vec3<f32>(0.0)), vec3<f32>(1.0 / 2.4)) - vec3<f32>(0.055);
+    return select(higher, lower, c < vec3<f32>(0.0031308));
+}
+
+@vertex
+fn vs_main(in: VertexIn) -> VertexOut {
+    var out: VertexOut;
+    let world = draw.model * vec4<f32>(in.position, 1.0);
+    out.world = world.xyz;
+    out.normal = (draw.normal * vec4<f32>(in.normal, 0.0)).xyz;
+    out.clip = view.view_proj * world;
+    return out;
+}
+
+@fragment
+fn fs_main(in: VertexOut, @builtin(front_facing) front: bool) -> @location(0) vec4<f32> {
+    let base = linear_from_srgb(draw.color.rgb);
+    if draw.params.z > 0.5 {
+        return vec4<f32>(draw.color.rgb, draw.color.a);
+    }
+    var n = normalize(in.normal);
+    if !front {
+        n = -n;
+    }
+    let l = normalize(view.light.xyz);
+    let v = normalize(view.eye.xyz - in.world);
+    let h = normalize(l + v);
+    let hemi = 0.5 + 0.5 * n.z;
+    let ambient = mix(0.28, 0.42, hemi);
+    let diffuse = 0.62 * max(dot(n, l), 0.0);
+    let specular = draw.params.x * pow(max(dot(n, h), 0.0), 48.0);
+    let lit = base * (ambient + diffuse) + vec3<f32>(specular);
+    let rim = pow(1.0 - abs(dot(n, v)), 3.0);
+    let alpha = clamp(draw.color.a * (1.0 + draw.params.y * rim), 0.0, 1.0);
+    return vec4<f32>(srgb_from_linear(lit), alpha);
+}

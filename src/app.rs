@@ -1,0 +1,344 @@
+//! The eframe app: owns the run and the UI state, and draws one frame.
+//!
+//! [`CasimirApp::show`] is the whole frame — side panel, plots and the 3D area —
+//! given an `egui::Ui` and egui-wgpu's render state. The desktop viewer (through
+//! `eframe::App::ui`), the web page and the headless `--ui` screenshot all call
+//! it, so they show the same thing. Edits go through [`crate::params`]: a valid
+//! change restarts the run, an invalid one is shown beside its field and the last
+//! valid run keeps going.
+
+use casimir_core::Setting;
+
+use crate::params::{RawSetting, SettingError};
+use crate::render::{OrbitCamera, View3d, Viewport};
+use crate::run::Run;
+use crate::scene::{self, SceneOptions};
+use crate::viewport3d::Viewport3d;
+
+/// Simulated time per second of wall time at start: the paper's Figure 1 run
+/// converges visibly in about half a minute.
+pub const DEFAULT_TIME_SCALE: f64 = 10.0;
+/// Trail capacity in the viewer.
+pub const TRAIL_CAPACITY: usize = 20_000;
+
+/// Where the frame time comes from.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Clock {
+    /// egui's measured frame time (clamped to 0.1 s so a stall never jumps far).
+    Wall,
+    /// A fixed step per frame, for reproducible tests and screenshots.
+    Fixed(f64),
+}
+
+/// The panel's editable copy of the setting and the error of its last edit.
+#[derive(Clone, Debug)]
+pub struct Edit {
+    /// What the fields hold.
+    pub raw: RawSetting,
+    /// The part that is wrong, if the fields do not make a valid setting.
+    pub error: Option<SettingError>,
+}
+
+/// The casimir app.
+pub struct CasimirApp {
+    /// The current (last valid) run.
+    pub run: Run,
+    /// The panel's fields.
+    pub edit: Edit,
+    /// Whether time advances.
+    pub playing: bool,
+    /// Simulated time per wall-clock second.
+    pub time_scale: f64,
+    /// Camera of the momentum view.
+    pub momentum_camera: OrbitCamera,
+    /// Camera of the body view.
+    pub body_camera: OrbitCamera,
+    /// Display options.
+    pub options: SceneOptions,
+    /// Frame clock.
+    pub clock: Clock,
+    /// Frames drawn so far.
+    pub frames: u64,
+    /// Messages to show at the top of the panel (e.g. from the URL).
+    pub notices: Vec<String>,
+    /// The graphics backend's name, for display.
+    pub backend: String,
+    /// Called with the new setting after every accepted edit (the web page
+    /// rewrites its URL hash from it).
+    pub on_setting_change: Option<Box<dyn FnMut(&RawSetting)>>,
+    momentum: View3d,
+    body: View3d,
+    viewport: Option<Viewport3d>,
+    rng: u64,
+}
+
+/// The default momentum-view camera.
+#[must_use]
+pub fn default_momentum_camera() -> OrbitCamera {
+    OrbitCamera::new(0.65, 0.42, 4.2)
+}
+
+/// The default body-view camera.
+#[must_use]
+pub fn default_body_camera() -> OrbitCamera {
+    OrbitCamera::new(0.8, 0.35, 7.5)
+}
+
+impl CasimirApp {
+    /// An app running `setting` (which must be valid).
+    ///
+    /// # Errors
+    /// An invalid setting.
+    pub fn new(setting: Setting) -> Result<Self, String> {
+        let run = Run::new(setting, TRAIL_CAPACITY)?;
+        Ok(Self {
+            run,
+            edit: Edit {
+                raw: RawSetting::from_setting(&setting),
+                error: None,
+            },
+            playing: true,
+            time_scale: DEFAULT_TIME_SCALE,
+            momentum_camera: default_momentum_camera(),
+            body_camera: default_body_camera(),
+            options: SceneOptions::default(),
+            clock: Clock::Wall,
+            frames: 0,
+            notices: Vec::new(),
+            backend: String::new(),
+            on_setting_change: None,
+            momentum: View3d::default(),
+            body: View3d::default(),
+            viewport: None,
+            rng: 0x9E37_79B9_7F4A_7C15,
+        })
+    }
+
+    /// The paper's Figure 1 setting.
+    #[must_use]
+    pub fn paper() -> Self {
+        match Self::new(Setting::paper()) {
+            Ok(app) => app,
+            Err(e) => unreachable!("the paper's setting is valid: {e}"),
+        }
+    }
+
+    /// Applies the panel's fields: restart on a valid setting, else keep the run
+    /// and remember which field is wrong.
+    pub fn apply_edit(&mut self) {
+        match self.edit.raw.build() {
+            Ok(setting) => {
+                self.edit.error = None;
+                if setting != *self.run.setting() {
+                    match Run::new(setting, TRAIL_CAPACITY) {
+                        Ok(run) => {
+                            self.run = run;
+                            if let Some(callback) = &mut self.on_setting_change {
+                                callback(&self.edit.raw);
+                            }
+                        }
+                        Err(message) => {
+                            self.edit.error = Some(SettingError {
+                                key: "setting",
+                                message,
+                            });
+                        }
+                    }
+                }
+            }
+            Err(e) => self.edit.error = Some(e),
+        }
+    }
+
+    /// Restarts the current setting from `t = 0`.
+    pub fn reset(&mut self) {
+        if let Ok(run) = Run::new(*self.run.setting(), TRAIL_CAPACITY) {
+            self.run = run;
+        }
+    }
+
+    /// A pseudo-random number in `[0, 1)` (xorshift), for the "random" preset.
+    pub fn random(&mut self) -> f64 {
+        self.rng ^= self.rng << 13;
+        self.rng ^= self.rng >> 7;
+        self.rng ^= self.rng << 17;
+        (self.rng >> 11) as f64 / (1u64 << 53) as f64
+    }
+
+    fn frame_dt(&self, ui: &egui::Ui) -> f64 {
+        match self.clock {
+            Clock::Wall => f64::from(ui.input(|i| i.stable_dt)).clamp(0.0, 0.1),
+            Clock::Fixed(dt) => dt,
+        }
+    }
+
+    fn handle_keys(&mut self, ui: &egui::Ui) {
+        if ui.ctx().egui_wants_keyboard_input() {
+            return;
+        }
+        let (space, r) =
+            ui.input(|i| (i.key_pressed(egui::Key::Space), i.key_pressed(egui::Key::R)));
+        if space {
+            self.playing = !self.playing;
+        }
+        if r {
+            self.reset();
+        }
+    }
+
+    /// Draws one frame into `ui`; `render_state` is egui-wgpu's (None draws no 3D).
+    pub fn show(&mut self, ui: &mut egui::Ui, render_state: Option<&egui_wgpu::RenderState>) {
+        self.handle_keys(ui);
+        if self.playing {
+            let dt = self.frame_dt(ui) * self.time_scale;
+            self.run.advance(dt);
+            if self.run.error.is_some() {
+                self.playing = false;
+            }
+        }
+        egui::Panel::left("controls")
+            .resizable(false)
+            .exact_size(340.0)
+            .show(ui, |ui| {
+                egui::ScrollArea::vertical().show(ui, |ui| crate::ui::panel::show(ui, self));
+            });
+        let plot_height = (ui.available_height() * 0.34).clamp(120.0, 320.0);
+        egui::Panel::bottom("plots")
+            .resizable(false)
+            .exact_size(plot_height)
+            .show(ui, |ui| crate::ui::plots::show(ui, &self.run));
+        egui::CentralPanel::no_frame().show(ui, |ui| self.show_3d(ui, render_state));
+        self.frames += 1;
+        if self.playing {
+            ui.ctx().request_repaint();
+        }
+    }
+
+    fn show_3d(&mut self, ui: &mut egui::Ui, render_state: Option<&egui_wgpu::RenderState>) {
+        let rect = ui.available_rect_before_wrap();
+        let response = ui.allocate_rect(rect, egui::Sense::click_and_drag());
+        let ppp = ui.ctx().pixels_per_point();
+        let split = rect.left() + rect.width() * 0.62;
+        if response.dragged() {
+            let delta = response.drag_delta() * ppp;
+            let in_momentum = response.interact_pointer_pos().is_some_and(|p| p.x < split);
+            let camera = if in_momentum {
+                &mut self.momentum_camera
+            } else {
+                &mut self.body_camera
+            };
+            camera.drag(delta.x, delta.y);
+        }
+        if response.double_clicked() {
+            self.momentum_camera.reset();
+            self.body_camera.reset();
+        }
+        if response.hovered() {
+            let scroll = ui.input(|i| i.smooth_scroll_delta.y);
+            if scroll != 0.0 {
+                let in_momentum = response.hover_pos().is_some_and(|p| p.x < split);
+                let camera = if in_momentum {
+                    &mut self.momentum_camera
+                } else {
+                    &mut self.body_camera
+                };
+                camera.zoom(scroll);
+            }
+        }
+        let Some(render_state) = render_state else {
+            ui.painter()
+                .rect_filled(rect, 0.0, egui::Color32::from_gray(240));
+            return;
+        };
+        let size = (
+            (rect.width() * ppp).round() as u32,
+            (rect.height() * ppp).round() as u32,
+        );
+        if size.0 < 2 || size.1 < 2 {
+            return;
+        }
+        self.options.pixels_per_point = ppp;
+        let (left, right) = scene::layout(Viewport::full(size));
+        scene::momentum_view(
+            &mut self.momentum,
+            &self.run,
+            &self.momentum_camera,
+            left,
+            &self.options,
+        );
+        scene::body_view(
+            &mut self.body,
+            &self.run,
+            &self.body_camera,
+            right,
+            &self.options,
+        );
+        let viewport = self
+            .viewport
+            .get_or_insert_with(|| Viewport3d::new(render_state));
+        let id = viewport.render(
+            render_state,
+            size,
+            &[(left, &self.momentum), (right, &self.body)],
+        );
+        let painter = ui.painter_at(rect);
+        painter.image(
+            id,
+            rect,
+            egui::Rect::from_min_max(egui::pos2(0.0, 0.0), egui::pos2(1.0, 1.0)),
+            egui::Color32::WHITE,
+        );
+        // Labels over the views.
+        let font = egui::FontId::proportional(13.0);
+        let ink = egui::Color32::from_rgb(60, 62, 70);
+        painter.text(
+            rect.left_top() + egui::vec2(10.0, 8.0),
+            egui::Align2::LEFT_TOP,
+            "momentum space: energy ellipsoid H = h, sphere |x|² = 2C₀(t)",
+            font.clone(),
+            ink,
+        );
+        let (_, _, real) = scene::body_shape(self.run.setting().inertia);
+        let body_label = if real {
+            "the body (uniform box), space frame"
+        } else {
+            "Poinsot inertia ellipsoid (no real body has these inertias)"
+        };
+        painter.text(
+            egui::pos2(split + 10.0, rect.top() + 8.0),
+            egui::Align2::LEFT_TOP,
+            body_label,
+            font.clone(),
+            ink,
+        );
+        painter.text(
+            egui::pos2(split + 10.0, rect.top() + 26.0),
+            egui::Align2::LEFT_TOP,
+            "orange: angular momentum Rx   violet: angular velocity Rω",
+            egui::FontId::proportional(11.0),
+            ink,
+        );
+        painter.vline(
+            split,
+            rect.y_range(),
+            egui::Stroke::new(1.0, egui::Color32::from_gray(210)),
+        );
+    }
+}
+
+impl eframe::App for CasimirApp {
+    fn ui(&mut self, ui: &mut egui::Ui, frame: &mut eframe::Frame) {
+        let render_state = frame.wgpu_render_state().cloned();
+        if self.backend.is_empty()
+            && let Some(rs) = &render_state
+        {
+            self.backend = rs.adapter.get_info().backend.to_string();
+        }
+        self.show(ui, render_state.as_ref());
+    }
+
+    #[cfg(target_arch = "wasm32")]
+    fn as_any_mut(&mut self) -> Option<&mut dyn std::any::Any> {
+        Some(&mut *self)
+    }
+}

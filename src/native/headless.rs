@@ -1,0 +1,355 @@
+//! Rendering without a window: the 3D views, or the whole app through egui,
+//! into an offscreen texture read back as an image.
+//!
+//! [`Gpu::new`] asks wgpu for any adapter, a CPU one (lavapipe, llvmpipe)
+//! included. [`render_views`] draws the same [`crate::render::View3d`]s the
+//! window draws; [`render_app`] runs [`CasimirApp::show`] in an `egui::Context`
+//! with a fixed clock and the light theme, tessellates it and paints it with
+//! `egui_wgpu::Renderer` into the texture — the 3D area goes through the same
+//! native-texture path as in the window. Rows are copied out padded to 256
+//! bytes and unpadded on the CPU.
+
+use std::sync::Arc;
+
+use anyhow::{Context as _, anyhow};
+use image::RgbaImage;
+
+use super::cli::{CliError, ScreenshotArgs, setting_with_warnings};
+use crate::app::{CasimirApp, Clock, default_body_camera, default_momentum_camera};
+use crate::render::{Renderer, TARGET_FORMAT, View3d, Viewport, supported_sample_count};
+use crate::run::Run;
+use crate::scene::{self, SceneOptions};
+
+/// A headless GPU: instance, adapter, device and queue.
+pub struct Gpu {
+    /// The instance.
+    pub instance: wgpu::Instance,
+    /// The adapter wgpu chose.
+    pub adapter: wgpu::Adapter,
+    /// The device.
+    pub device: wgpu::Device,
+    /// Its queue.
+    pub queue: wgpu::Queue,
+}
+
+impl Gpu {
+    /// Any adapter wgpu finds (respecting `WGPU_BACKEND`), CPU adapters included.
+    ///
+    /// # Errors
+    /// No adapter or no device.
+    pub fn new() -> anyhow::Result<Self> {
+        let instance =
+            wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
+        let adapter = pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions {
+            power_preference: wgpu::PowerPreference::default(),
+            force_fallback_adapter: false,
+            compatible_surface: None,
+            apply_limit_buckets: false,
+        }))
+        .map_err(|e| anyhow!("no graphics adapter found ({e}); on Linux install Mesa's lavapipe (mesa-vulkan-drivers) or llvmpipe"))?;
+        let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
+            label: Some("casimir headless device"),
+            required_limits:
+                wgpu::Limits::downlevel_webgl2_defaults().using_resolution(adapter.limits()),
+            ..Default::default()
+        }))
+        .context("creating a device on the graphics adapter")?;
+        Ok(Self {
+            instance,
+            adapter,
+            device,
+            queue,
+        })
+    }
+
+    /// The adapter's name and backend, for logs.
+    #[must_use]
+    pub fn describe(&self) -> String {
+        let info = self.adapter.get_info();
+        format!("{} ({:?}, {:?})", info.name, info.backend, info.device_type)
+    }
+
+    fn target(&self, size: (u32, u32)) -> wgpu::Texture {
+        self.device.create_texture(&wgpu::TextureDescriptor {
+            label: Some("headless target"),
+            size: wgpu::Extent3d {
+                width: size.0,
+                height: size.1,
+                depth_or_array_layers: 1,
+            },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format: TARGET_FORMAT,
+            usage: wgpu::TextureUsages::RENDER_ATTACHMENT
+                | wgpu::TextureUsages::COPY_SRC
+                | wgpu::TextureUsages::TEXTURE_BINDING,
+            view_formats: &[],
+        })
+    }
+
+    /// Copies a `TARGET_FORMAT` texture into an image.
+    ///
+    /// # Errors
+    /// Mapping the read-back buffer failed.
+    pub fn read(&self, texture: &wgpu::Texture) -> anyhow::Result<RgbaImage> {
+        let (w, h) = (texture.width(), texture.height());
+        let padded = (w * 4).div_ceil(256) * 256;
+        let buffer = self.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("headless read-back"),
+            size: u64::from(padded) * u64::from(h),
+            usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
+            mapped_at_creation: false,
+        });
+        let mut encoder = self
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("read-back encoder"),
+            });
+        encoder.copy_texture_to_buffer(
+            texture.as_image_copy(),
+            wgpu::TexelCopyBufferInfo {
+                buffer: &buffer,
+                layout: wgpu::TexelCopyBufferLayout {
+                    offset: 0,
+                    bytes_per_row: Some(padded),
+                    rows_per_image: Some(h),
+                },
+            },
+            texture.size(),
+        );
+        self.queue.submit(Some(encoder.finish()));
+        let slice = buffer.slice(..);
+        let (tx, rx) = std::sync::mpsc::channel();
+        slice.map_async(wgpu::MapMode::Read, move |r| {
+            let _ = tx.send(r);
+        });
+        self.device
+            .poll(wgpu::PollType::wait_indefinitely())
+            .map_err(|e| anyhow!("waiting for the GPU: {e}"))?;
+        rx.recv()
+            .context("read-back callback")?
+            .context("mapping the read-back buffer")?;
+        let data = slice
+            .get_mapped_range()
+            .map_err(|e| anyhow!("reading the mapped buffer: {e:?}"))?;
+        let mut pixels = Vec::with_capacity((w * h * 4) as usize);
+        for row in data.chunks(padded as usize).take(h as usize) {
+            pixels.extend_from_slice(&row[..(w * 4) as usize]);
+        }
+        drop(data);
+        buffer.unmap();
+        RgbaImage::from_raw(w, h, pixels).ok_or_else(|| anyhow!("read-back size mismatch"))
+    }
+}
+
+/// A run advanced to simulated time `t`.
+///
+/// # Errors
+/// The setting is invalid, or a step failed before `t`.
+pub fn run_until(
+    setting: casimir_core::Setting,
+    t: f64,
+    trail_capacity: usize,
+) -> Result<Run, String> {
+    let mut run = Run::new(setting, trail_capacity)?;
+    while run.sim().time() < t && run.error.is_none() {
+        run.advance(t - run.sim().time());
+    }
+    match run.error.take() {
+        Some(e) => Err(e),
+        None => Ok(run),
+    }
+}
+
+/// The 3D views (momentum left, body right) of `run`, at `size`.
+pub struct SceneRenderer {
+    renderer: Renderer,
+    momentum: View3d,
+    body: View3d,
+}
+
+impl SceneRenderer {
+    /// A renderer for `gpu`.
+    #[must_use]
+    pub fn new(gpu: &Gpu) -> Self {
+        Self {
+            renderer: Renderer::new(&gpu.device, supported_sample_count(&gpu.adapter)),
+            momentum: View3d::default(),
+            body: View3d::default(),
+        }
+    }
+
+    /// Builds the scene of `run` and renders it into `target` (a view of a
+    /// `TARGET_FORMAT` texture of `size`).
+    pub fn render(&mut self, gpu: &Gpu, run: &Run, target: &wgpu::TextureView, size: (u32, u32)) {
+        let (left, right) = scene::layout(Viewport::full(size));
+        let options = SceneOptions::default();
+        scene::momentum_view(
+            &mut self.momentum,
+            run,
+            &default_momentum_camera(),
+            left,
+            &options,
+        );
+        scene::body_view(&mut self.body, run, &default_body_camera(), right, &options);
+        self.renderer.render(
+            &gpu.device,
+            &gpu.queue,
+            target,
+            size,
+            scene::BACKGROUND,
+            &[(left, &self.momentum), (right, &self.body)],
+        );
+    }
+}
+
+/// Renders the 3D views of `run` to an image.
+///
+/// # Errors
+/// Read-back failed.
+pub fn render_views(gpu: &Gpu, run: &Run, size: (u32, u32)) -> anyhow::Result<RgbaImage> {
+    let texture = gpu.target(size);
+    let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
+    SceneRenderer::new(gpu).render(gpu, run, &view, size);
+    gpu.read(&texture)
+}
+
+/// Renders the whole app window (panel, plots, 3D views) to an image, after
+/// `frames` frames of a fixed clock (the app should be paused or set up already).
+///
+/// # Errors
+/// Read-back failed.
+pub fn render_app(
+    gpu: &Gpu,
+    app: &mut CasimirApp,
+    size: (u32, u32),
+    frames: usize,
+) -> anyhow::Result<RgbaImage> {
+    let egui_renderer = egui_wgpu::Renderer::new(
+        &gpu.device,
+        TARGET_FORMAT,
+        egui_wgpu::RendererOptions::default(),
+    );
+    let render_state = egui_wgpu::RenderState {
+        adapter: gpu.adapter.clone(),
+        available_adapters: vec![gpu.adapter.clone()],
+        instance: gpu.instance.clone(),
+        device: gpu.device.clone(),
+        queue: gpu.queue.clone(),
+        target_format: TARGET_FORMAT,
+        renderer: Arc::new(egui::mutex::RwLock::new(egui_renderer)),
+    };
+    app.backend = format!("{:?}", gpu.adapter.get_info().backend).to_lowercase();
+    let ctx = egui::Context::default();
+    ctx.set_theme(egui::Theme::Light);
+    let ppp = 1.0;
+    let screen = egui::Rect::from_min_size(
+        egui::Pos2::ZERO,
+        egui::vec2(size.0 as f32 / ppp, size.1 as f32 / ppp),
+    );
+    let mut last = None;
+    for frame in 0..frames.max(2) {
+        let input = egui::RawInput {
+            screen_rect: Some(screen),
+            time: Some(frame as f64 / 60.0),
+            predicted_dt: 1.0 / 60.0,
+            ..Default::default()
+        };
+        let mut output = ctx.run_ui(input, |ui| app.show(ui, Some(&render_state)));
+        // Every frame's texture changes (the font atlas comes in the first) must be applied.
+        let mut renderer = render_state.renderer.write();
+        for (id, deltas) in &output.textures_delta.set {
+            for delta in deltas {
+                renderer.update_texture(&gpu.device, &gpu.queue, *id, delta);
+            }
+        }
+        for id in &output.textures_delta.free {
+            renderer.free_texture(id);
+        }
+        output.textures_delta.clear();
+        last = Some(output);
+    }
+    let Some(output) = last else {
+        unreachable!("at least two frames ran");
+    };
+    let jobs = ctx.tessellate(output.shapes, output.pixels_per_point);
+    let screen_descriptor = egui_wgpu::ScreenDescriptor {
+        size_in_pixels: [size.0, size.1],
+        pixels_per_point: output.pixels_per_point,
+    };
+    let texture = gpu.target(size);
+    let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
+    {
+        let mut renderer = render_state.renderer.write();
+        let mut encoder = gpu
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("egui encoder"),
+            });
+        let extra = renderer.update_buffers(
+            &gpu.device,
+            &gpu.queue,
+            &mut encoder,
+            &jobs,
+            &screen_descriptor,
+        );
+        {
+            let pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: Some("egui pass"),
+                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                    view: &view,
+                    depth_slice: None,
+                    resolve_target: None,
+                    ops: wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(wgpu::Color::WHITE),
+                        store: wgpu::StoreOp::Store,
+                    },
+                })],
+                depth_stencil_attachment: None,
+                timestamp_writes: None,
+                occlusion_query_set: None,
+                multiview_mask: None,
+            });
+            renderer.render(&mut pass.forget_lifetime(), &jobs, &screen_descriptor);
+        }
+        gpu.queue
+            .submit(extra.into_iter().chain(Some(encoder.finish())));
+    }
+    gpu.read(&texture)
+}
+
+/// `casimir screenshot`.
+///
+/// # Errors
+/// Bad flags (status 2), or a GPU / file failure.
+pub fn screenshot_command(args: &ScreenshotArgs) -> Result<(), CliError> {
+    let setting = setting_with_warnings(&args.setting)?;
+    if args.t < 0.0 {
+        return Err(CliError::Usage(format!("--t: {} must be ≥ 0", args.t)));
+    }
+    let gpu = Gpu::new()?;
+    let image = if args.ui {
+        let mut app = CasimirApp::new(setting).map_err(CliError::Usage)?;
+        app.run = run_until(setting, args.t, crate::app::TRAIL_CAPACITY)
+            .map_err(|e| CliError::Failed(anyhow!(e)))?;
+        app.playing = false;
+        app.clock = Clock::Fixed(0.0);
+        render_app(&gpu, &mut app, args.size, 3)?
+    } else {
+        let run = run_until(setting, args.t, crate::app::TRAIL_CAPACITY)
+            .map_err(|e| CliError::Failed(anyhow!(e)))?;
+        render_views(&gpu, &run, args.size)?
+    };
+    image
+        .save(&args.out)
+        .with_context(|| format!("writing {}", args.out.display()))?;
+    eprintln!(
+        "casimir: wrote {} ({}x{}) on {}",
+        args.out.display(),
+        args.size.0,
+        args.size.1,
+        gpu.describe()
+    );
+    Ok(())
+}

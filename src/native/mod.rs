@@ -1,0 +1,6 @@
+//! Native-only front doors: the command line, the desktop window and headless
+//! rendering.
+
+pub mod cli;
+pub mod headless;
+pub mod viewer;

@@ -1,0 +1,262 @@
+//! Parsing of the setting's values, shared by the command line and the URL hash.
+//!
+//! Every front door names the same things the same way (`case`, `inertia`,
+//! `x0`, `m0`, `gain`, `integrator`, `dt`, `rtol`, `atol`), and every value is
+//! parsed here, so a malformed value gets the same message wherever it was typed.
+
+use casimir_core::{Case, Method, Setting};
+
+/// Parses `a,b,c` into three finite numbers.
+///
+/// # Errors
+/// A message saying what is wrong with the text.
+pub fn vec3(text: &str) -> Result<[f64; 3], String> {
+    let parts: Vec<&str> = text.split(',').map(str::trim).collect();
+    if parts.len() != 3 {
+        return Err(format!(
+            "expected three comma-separated numbers, got '{text}'"
+        ));
+    }
+    let mut out = [0.0; 3];
+    for (slot, part) in out.iter_mut().zip(&parts) {
+        *slot = number(part)?;
+    }
+    Ok(out)
+}
+
+/// Parses one finite number.
+///
+/// # Errors
+/// Not a number, or not finite.
+pub fn number(text: &str) -> Result<f64, String> {
+    let value: f64 = text
+        .trim()
+        .parse()
+        .map_err(|_| format!("'{text}' is not a number"))?;
+    if value.is_finite() {
+        Ok(value)
+    } else {
+        Err(format!("'{text}' is not a finite number"))
+    }
+}
+
+/// Parses a positive finite number.
+///
+/// # Errors
+/// Not a number, or not positive and finite.
+pub fn positive(text: &str) -> Result<f64, String> {
+    let value = number(text)?;
+    if value > 0.0 {
+        Ok(value)
+    } else {
+        Err(format!("'{text}' must be positive"))
+    }
+}
+
+/// Parses three positive finite inertias.
+///
+/// # Errors
+/// Malformed, or a moment that is not positive.
+pub fn inertia(text: &str) -> Result<[f64; 3], String> {
+    let values = vec3(text)?;
+    if let Some(i) = values.iter().position(|&v| v <= 0.0) {
+        return Err(format!("I{} = {} must be positive", i + 1, values[i]));
+    }
+    Ok(values)
+}
+
+/// Checks a case name (the parameter `M₀` is attached later).
+///
+/// # Errors
+/// Not one of the case names.
+pub fn case_name(text: &str) -> Result<String, String> {
+    Case::parse(text, 0.0)
+        .map(|c| c.name().to_owned())
+        .map_err(|e| e.to_string())
+}
+
+/// Checks an integrator name.
+///
+/// # Errors
+/// Not one of the integrator names.
+pub fn integrator_name(text: &str) -> Result<String, String> {
+    if Method::NAMES.contains(&text) {
+        Ok(text.to_owned())
+    } else {
+        Err(format!(
+            "unknown integrator '{text}': expected one of rk4, dp54, midpoint, gauss4"
+        ))
+    }
+}
+
+/// The default fixed step of the fixed-step methods.
+pub const DEFAULT_DT: f64 = 0.01;
+/// The default `rtol` of DP5(4).
+pub const DEFAULT_RTOL: f64 = 1e-12;
+/// The default `atol` of DP5(4).
+pub const DEFAULT_ATOL: f64 = 1e-14;
+
+/// The parts of a setting as typed, before they are combined and checked.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RawSetting {
+    /// Case name.
+    pub case: String,
+    /// Inertias.
+    pub inertia: [f64; 3],
+    /// Initial state.
+    pub x0: [f64; 3],
+    /// `M₀`, if given.
+    pub m0: Option<f64>,
+    /// Gain `k`.
+    pub gain: f64,
+    /// Integrator name.
+    pub integrator: String,
+    /// Fixed step.
+    pub dt: f64,
+    /// Relative tolerance.
+    pub rtol: f64,
+    /// Absolute tolerance.
+    pub atol: f64,
+}
+
+impl Default for RawSetting {
+    fn default() -> Self {
+        let paper = Setting::paper();
+        Self {
+            case: paper.case.name().to_owned(),
+            inertia: paper.inertia,
+            x0: paper.x0,
+            m0: None,
+            gain: paper.gain,
+            integrator: paper.method.name().to_owned(),
+            dt: DEFAULT_DT,
+            rtol: DEFAULT_RTOL,
+            atol: DEFAULT_ATOL,
+        }
+    }
+}
+
+/// A setting that cannot be built, naming the part that is wrong.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SettingError {
+    /// The name of the flag / URL key.
+    pub key: &'static str,
+    /// What is wrong.
+    pub message: String,
+}
+
+impl std::fmt::Display for SettingError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}: {}", self.key, self.message)
+    }
+}
+
+impl RawSetting {
+    /// Combines the parts into a validated core setting.
+    ///
+    /// # Errors
+    /// The first part that is wrong, by its key.
+    pub fn build(&self) -> Result<Setting, SettingError> {
+        let err = |key: &'static str, message: String| SettingError { key, message };
+        let needs_m0 = matches!(self.case.as_str(), "I-C1" | "III");
+        let m0 = match (needs_m0, self.m0) {
+            (true, None) => {
+                return Err(err(
+                    "m0",
+                    format!(
+                        "case {} needs the Casimir parameter M0 (e.g. m0 = 0.25)",
+                        self.case
+                    ),
+                ));
+            }
+            (_, m0) => m0.unwrap_or(0.0),
+        };
+        let case = Case::parse(&self.case, m0).map_err(|e| err("case", e.to_string()))?;
+        let method =
+            Method::parse(&self.integrator, self.dt, self.rtol, self.atol).map_err(|e| {
+                let key = match &e {
+                    casimir_core::ParameterError::Setting { name, .. } => match *name {
+                        "rtol" => "rtol",
+                        "atol" => "atol",
+                        _ => "dt",
+                    },
+                    _ => "integrator",
+                };
+                err(key, e.to_string())
+            })?;
+        let setting = Setting {
+            inertia: self.inertia,
+            case,
+            gain: self.gain,
+            x0: self.x0,
+            method,
+        };
+        setting.body().map_err(|e| {
+            let key = match e {
+                casimir_core::ParameterError::Inertia { .. } => "inertia",
+                casimir_core::ParameterError::Gain(_) => "gain",
+                casimir_core::ParameterError::M0(_) => "m0",
+                casimir_core::ParameterError::State(_) => "x0",
+                _ => "setting",
+            };
+            err(key, e.to_string())
+        })?;
+        Ok(setting)
+    }
+
+    /// The parts of a core setting.
+    #[must_use]
+    pub fn from_setting(setting: &Setting) -> Self {
+        let (dt, rtol, atol) = match setting.method {
+            Method::Rk4 { dt } | Method::Midpoint { dt } | Method::Gauss4 { dt } => {
+                (dt, DEFAULT_RTOL, DEFAULT_ATOL)
+            }
+            Method::Dp54 { rtol, atol } => (DEFAULT_DT, rtol, atol),
+        };
+        Self {
+            case: setting.case.name().to_owned(),
+            inertia: setting.inertia,
+            x0: setting.x0,
+            m0: setting.case.m0(),
+            gain: setting.gain,
+            integrator: setting.method.name().to_owned(),
+            dt,
+            rtol,
+            atol,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn vectors_parse_and_fail_clearly() {
+        assert_eq!(vec3("-0.1, 0.2,0.175"), Ok([-0.1, 0.2, 0.175]));
+        assert!(vec3("1,2").unwrap_err().contains("three"));
+        assert!(vec3("1,x,2").unwrap_err().contains("not a number"));
+        assert!(vec3("1,inf,2").is_err());
+        assert!(inertia("4,0,1").unwrap_err().contains("I2"));
+    }
+
+    #[test]
+    fn m0_is_required_where_the_casimir_uses_it() {
+        let raw = RawSetting {
+            case: "III".into(),
+            ..RawSetting::default()
+        };
+        assert_eq!(raw.build().unwrap_err().key, "m0");
+        let raw = RawSetting {
+            m0: Some(0.6),
+            ..raw
+        };
+        assert!(raw.build().is_ok());
+    }
+
+    #[test]
+    fn round_trip_through_raw() {
+        let setting = Setting::paper();
+        assert_eq!(RawSetting::from_setting(&setting).build(), Ok(setting));
+    }
+}

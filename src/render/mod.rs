@@ -1,0 +1,17 @@
+//! The wgpu renderer: draws a plain [`View3d`] into any `wgpu::TextureView`.
+//!
+//! Long-lived GPU objects (pipelines, meshes, buffers) live in [`Renderer`];
+//! what changes every frame is plain data ([`View3d`]: mesh instances, polyline
+//! points and styles, a camera), built by [`crate::scene`] from the simulation.
+//! The window, the browser and the headless tests all call
+//! [`Renderer::render`] with a texture view, so they share one path. No egui
+//! types appear here.
+
+mod camera;
+mod geometry;
+mod renderer;
+mod scene;
+
+pub use camera::OrbitCamera;
+pub use renderer::{Renderer, TARGET_FORMAT, supported_sample_count};
+pub use scene::{LinePoint, LineStyle, MeshDraw, MeshKind, Pass, Polyline, View3d, Viewport};

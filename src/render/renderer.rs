@@ -1,0 +1,616 @@
+//! Pipelines, meshes and per-frame buffers; [`Renderer::render`] draws views
+//! into a texture view.
+//!
+//! One render pass per frame: it clears the (multisampled) colour and depth
+//! attachments, then for each view sets its viewport and draws, in this order,
+//! opaque meshes (depth write), translucent back faces and then translucent
+//! front faces (blended, depth test only, far to near), so the inside of the
+//! energy ellipsoid and the momentum sphere shows through their fronts, and last
+//! the polylines (depth test against the opaque meshes, no depth write), which
+//! stay crisp over the glass; a line's half that lies behind the origin as seen
+//! from the camera is dimmed by its style's `back_dim`, which gives curves on the
+//! surfaces their depth cue. Per-view and per-draw uniforms live in two buffers addressed with
+//! dynamic offsets; polyline points in one vertex buffer bound twice (a point
+//! apart) so each instance sees the two ends of its segment. Buffers grow by
+//! doubling and are never shrunk, so a steady scene allocates nothing per frame.
+
+use glam::{Mat4, Vec4};
+use wgpu::util::DeviceExt as _;
+
+use super::geometry::{self, MeshData, Vertex};
+use super::scene::{LinePoint, MeshKind, Pass, View3d, Viewport};
+
+/// The colour format of every target: sRGB-encoded values in `Rgba8Unorm`, as
+/// egui expects of native textures (the shaders encode).
+pub const TARGET_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
+const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
+
+/// 4× MSAA where the adapter supports it for the target format, else 1.
+#[must_use]
+pub fn supported_sample_count(adapter: &wgpu::Adapter) -> u32 {
+    let flags = adapter.get_texture_format_features(TARGET_FORMAT).flags;
+    if flags.sample_count_supported(4)
+        && adapter
+            .get_texture_format_features(DEPTH_FORMAT)
+            .flags
+            .sample_count_supported(4)
+    {
+        4
+    } else {
+        1
+    }
+}
+
+#[repr(C)]
+#[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
+struct ViewUniform {
+    view_proj: [[f32; 4]; 4],
+    eye: [f32; 4],
+    light: [f32; 4],
+    viewport: [f32; 4],
+}
+
+#[repr(C)]
+#[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
+struct DrawUniform {
+    model: [[f32; 4]; 4],
+    normal: [[f32; 4]; 4],
+    color: [f32; 4],
+    params: [f32; 4],
+    extra: [f32; 4],
+}
+
+struct GpuMesh {
+    vertices: wgpu::Buffer,
+    indices: wgpu::Buffer,
+    count: u32,
+}
+
+struct UniformRing {
+    buffer: wgpu::Buffer,
+    bind_group: wgpu::BindGroup,
+    stride: u64,
+    capacity: u64,
+    label: &'static str,
+    item_size: u64,
+}
+
+impl UniformRing {
+    fn new(
+        device: &wgpu::Device,
+        layout: &wgpu::BindGroupLayout,
+        label: &'static str,
+        item_size: u64,
+        stride: u64,
+        capacity: u64,
+    ) -> Self {
+        let buffer = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some(label),
+            size: stride * capacity,
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some(label),
+            layout,
+            entries: &[wgpu::BindGroupEntry {
+                binding: 0,
+                resource: wgpu::BindingResource::Buffer(wgpu::BufferBinding {
+                    buffer: &buffer,
+                    offset: 0,
+                    size: wgpu::BufferSize::new(item_size),
+                }),
+            }],
+        });
+        Self {
+            buffer,
+            bind_group,
+            stride,
+            capacity,
+            label,
+            item_size,
+        }
+    }
+
+    /// Uploads `items`, growing the buffer if needed.
+    fn upload<T: bytemuck::Pod>(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        layout: &wgpu::BindGroupLayout,
+        items: &[T],
+    ) {
+        let needed = items.len() as u64;
+        if needed > self.capacity {
+            *self = Self::new(
+                device,
+                layout,
+                self.label,
+                self.item_size,
+                self.stride,
+                needed.next_power_of_two(),
+            );
+        }
+        if items.is_empty() {
+            return;
+        }
+        let mut bytes = vec![0u8; (self.stride * needed) as usize];
+        for (i, item) in items.iter().enumerate() {
+            let start = i * self.stride as usize;
+            let src = bytemuck::bytes_of(item);
+            bytes[start..start + src.len()].copy_from_slice(src);
+        }
+        queue.write_buffer(&self.buffer, 0, &bytes);
+    }
+
+    fn offset(&self, index: usize) -> u32 {
+        (index as u64 * self.stride) as u32
+    }
+}
+
+struct Targets {
+    size: (u32, u32),
+    msaa: Option<wgpu::TextureView>,
+    depth: wgpu::TextureView,
+}
+
+/// The renderer's long-lived GPU state.
+pub struct Renderer {
+    samples: u32,
+    mesh_opaque: wgpu::RenderPipeline,
+    mesh_back: wgpu::RenderPipeline,
+    mesh_front: wgpu::RenderPipeline,
+    lines: wgpu::RenderPipeline,
+    view_layout: wgpu::BindGroupLayout,
+    draw_layout: wgpu::BindGroupLayout,
+    views: UniformRing,
+    draws: UniformRing,
+    points: wgpu::Buffer,
+    points_capacity: u64,
+    meshes: [GpuMesh; 4],
+    targets: Option<Targets>,
+    draw_scratch: Vec<DrawUniform>,
+}
+
+fn uniform_layout(device: &wgpu::Device, label: &str, size: u64) -> wgpu::BindGroupLayout {
+    device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+        label: Some(label),
+        entries: &[wgpu::BindGroupLayoutEntry {
+            binding: 0,
+            visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
+            ty: wgpu::BindingType::Buffer {
+                ty: wgpu::BufferBindingType::Uniform,
+                has_dynamic_offset: true,
+                min_binding_size: wgpu::BufferSize::new(size),
+            },
+            count: None,
+        }],
+    })
+}
+
+fn upload_mesh(device: &wgpu::Device, label: &str, data: &MeshData) -> GpuMesh {
+    GpuMesh {
+        vertices: device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some(label),
+            contents: bytemuck::cast_slice(&data.vertices),
+            usage: wgpu::BufferUsages::VERTEX,
+        }),
+        indices: device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some(label),
+            contents: bytemuck::cast_slice(&data.indices),
+            usage: wgpu::BufferUsages::INDEX,
+        }),
+        count: data.indices.len() as u32,
+    }
+}
+
+const BLEND: wgpu::BlendState = wgpu::BlendState {
+    color: wgpu::BlendComponent {
+        src_factor: wgpu::BlendFactor::SrcAlpha,
+        dst_factor: wgpu::BlendFactor::OneMinusSrcAlpha,
+        operation: wgpu::BlendOperation::Add,
+    },
+    alpha: wgpu::BlendComponent {
+        src_factor: wgpu::BlendFactor::One,
+        dst_factor: wgpu::BlendFactor::OneMinusSrcAlpha,
+        operation: wgpu::BlendOperation::Add,
+    },
+};
+
+impl Renderer {
+    /// Builds pipelines and meshes for targets of [`TARGET_FORMAT`] with `samples` MSAA samples.
+    #[must_use]
+    pub fn new(device: &wgpu::Device, samples: u32) -> Self {
+        let mesh_shader =
+            device.create_shader_module(wgpu::include_wgsl!("../../shaders/mesh.wgsl"));
+        let line_shader =
+            device.create_shader_module(wgpu::include_wgsl!("../../shaders/line.wgsl"));
+        let view_size = std::mem::size_of::<ViewUniform>() as u64;
+        let draw_size = std::mem::size_of::<DrawUniform>() as u64;
+        let view_layout = uniform_layout(device, "view uniform layout", view_size);
+        let draw_layout = uniform_layout(device, "draw uniform layout", draw_size);
+        let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("scene pipeline layout"),
+            bind_group_layouts: &[Some(&view_layout), Some(&draw_layout)],
+            immediate_size: 0,
+        });
+        let mesh_buffers = [Some(wgpu::VertexBufferLayout {
+            array_stride: std::mem::size_of::<Vertex>() as u64,
+            step_mode: wgpu::VertexStepMode::Vertex,
+            attributes: &wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3],
+        })];
+        let point_stride = std::mem::size_of::<LinePoint>() as u64;
+        let line_buffers = [
+            Some(wgpu::VertexBufferLayout {
+                array_stride: point_stride,
+                step_mode: wgpu::VertexStepMode::Instance,
+                attributes: &wgpu::vertex_attr_array![0 => Float32x4],
+            }),
+            Some(wgpu::VertexBufferLayout {
+                array_stride: point_stride,
+                step_mode: wgpu::VertexStepMode::Instance,
+                attributes: &wgpu::vertex_attr_array![1 => Float32x4],
+            }),
+        ];
+        let multisample = wgpu::MultisampleState {
+            count: samples,
+            mask: !0,
+            alpha_to_coverage_enabled: false,
+        };
+        let pipeline = |label: &str,
+                        shader: &wgpu::ShaderModule,
+                        buffers: &[Option<wgpu::VertexBufferLayout<'_>>],
+                        cull: Option<wgpu::Face>,
+                        blend: Option<wgpu::BlendState>,
+                        depth_write: bool| {
+            device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                label: Some(label),
+                layout: Some(&layout),
+                vertex: wgpu::VertexState {
+                    module: shader,
+                    entry_point: Some("vs_main"),
+                    compilation_options: Default::default(),
+                    buffers,
+                },
+                primitive: wgpu::PrimitiveState {
+                    cull_mode: cull,
+                    front_face: wgpu::FrontFace::Ccw,
+                    ..Default::default()
+                },
+                depth_stencil: Some(wgpu::DepthStencilState {
+                    format: DEPTH_FORMAT,
+                    depth_write_enabled: Some(depth_write),
+                    depth_compare: Some(wgpu::CompareFunction::LessEqual),
+                    stencil: Default::default(),
+                    bias: Default::default(),
+                }),
+                multisample,
+                fragment: Some(wgpu::FragmentState {
+                    module: shader,
+                    entry_point: Some("fs_main"),
+                    compilation_options: Default::default(),
+                    targets: &[Some(wgpu::ColorTargetState {
+                        format: TARGET_FORMAT,
+                        blend,
+                        write_mask: wgpu::ColorWrites::ALL,
+                    })],
+                }),
+                multiview_mask: None,
+                cache: None,
+            })
+        };
+        let mesh_opaque = pipeline(
+            "mesh opaque pipeline",
+            &mesh_shader,
+            &mesh_buffers,
+            Some(wgpu::Face::Back),
+            None,
+            true,
+        );
+        let mesh_back = pipeline(
+            "mesh translucent back-face pipeline",
+            &mesh_shader,
+            &mesh_buffers,
+            Some(wgpu::Face::Front),
+            Some(BLEND),
+            false,
+        );
+        let mesh_front = pipeline(
+            "mesh translucent front-face pipeline",
+            &mesh_shader,
+            &mesh_buffers,
+            Some(wgpu::Face::Back),
+            Some(BLEND),
+            false,
+        );
+        let lines = pipeline(
+            "polyline pipeline",
+            &line_shader,
+            &line_buffers,
+            None,
+            Some(BLEND),
+            false,
+        );
+        let align = u64::from(device.limits().min_uniform_buffer_offset_alignment);
+        let stride = |size: u64| size.div_ceil(align) * align;
+        let views = UniformRing::new(
+            device,
+            &view_layout,
+            "view uniforms",
+            view_size,
+            stride(view_size),
+            4,
+        );
+        let draws = UniformRing::new(
+            device,
+            &draw_layout,
+            "draw uniforms",
+            draw_size,
+            stride(draw_size),
+            64,
+        );
+        let points_capacity = 4096;
+        let points = Self::point_buffer(device, points_capacity);
+        let meshes = [
+            upload_mesh(device, "sphere mesh", &geometry::sphere(48, 96)),
+            upload_mesh(device, "box mesh", &geometry::cube()),
+            upload_mesh(device, "cone mesh", &geometry::cone_or_cylinder(32, true)),
+            upload_mesh(
+                device,
+                "cylinder mesh",
+                &geometry::cone_or_cylinder(32, false),
+            ),
+        ];
+        Self {
+            samples,
+            mesh_opaque,
+            mesh_back,
+            mesh_front,
+            lines,
+            view_layout,
+            draw_layout,
+            views,
+            draws,
+            points,
+            points_capacity,
+            meshes,
+            targets: None,
+            draw_scratch: Vec::new(),
+        }
+    }
+
+    fn point_buffer(device: &wgpu::Device, capacity: u64) -> wgpu::Buffer {
+        device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("polyline points"),
+            size: capacity * std::mem::size_of::<LinePoint>() as u64,
+            usage: wgpu::BufferUsages::VERTEX | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        })
+    }
+
+    /// MSAA samples in use.
+    #[must_use]
+    pub fn samples(&self) -> u32 {
+        self.samples
+    }
+
+    fn ensure_targets(&mut self, device: &wgpu::Device, size: (u32, u32)) {
+        if self.targets.as_ref().is_some_and(|t| t.size == size) {
+            return;
+        }
+        let extent = wgpu::Extent3d {
+            width: size.0.max(1),
+            height: size.1.max(1),
+            depth_or_array_layers: 1,
+        };
+        let texture = |label: &str, format| {
+            device
+                .create_texture(&wgpu::TextureDescriptor {
+                    label: Some(label),
+                    size: extent,
+                    mip_level_count: 1,
+                    sample_count: self.samples,
+                    dimension: wgpu::TextureDimension::D2,
+                    format,
+                    usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
+                    view_formats: &[],
+                })
+                .create_view(&wgpu::TextureViewDescriptor::default())
+        };
+        self.targets = Some(Targets {
+            size,
+            msaa: (self.samples > 1).then(|| texture("scene msaa colour", TARGET_FORMAT)),
+            depth: texture("scene depth", DEPTH_FORMAT),
+        });
+    }
+
+    /// Draws `views` (each in its viewport) into `target`, a view of a
+    /// [`TARGET_FORMAT`] texture of `size` pixels, cleared to `clear` (sRGB).
+    pub fn render(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        target: &wgpu::TextureView,
+        size: (u32, u32),
+        clear: [f32; 4],
+        views: &[(Viewport, &View3d)],
+    ) {
+        self.ensure_targets(device, size);
+        // Uniforms: one per view, one per mesh and per polyline.
+        let view_uniforms: Vec<ViewUniform> = views
+            .iter()
+            .map(|(vp, v)| ViewUniform {
+                view_proj: v.view_proj.to_cols_array_2d(),
+                eye: v.eye.extend(1.0).to_array(),
+                light: v.light.normalize_or_zero().extend(0.0).to_array(),
+                viewport: [vp.width, vp.height, 0.0, 0.0],
+            })
+            .collect();
+        self.draw_scratch.clear();
+        let mut total_points = 0u64;
+        for (_, v) in views {
+            for m in &v.meshes {
+                self.draw_scratch.push(DrawUniform {
+                    model: m.model.to_cols_array_2d(),
+                    normal: m.model.inverse().transpose().to_cols_array_2d(),
+                    color: m.color,
+                    params: [m.specular, m.rim, 0.0, 0.0],
+                    extra: [0.0; 4],
+                });
+            }
+            for l in &v.lines {
+                self.draw_scratch.push(DrawUniform {
+                    model: Mat4::IDENTITY.to_cols_array_2d(),
+                    normal: Mat4::IDENTITY.to_cols_array_2d(),
+                    color: l.style.color,
+                    params: Vec4::new(
+                        l.style.width,
+                        if l.style.colormap { 1.0 } else { 0.0 },
+                        l.style.fade,
+                        (l.len - 1) as f32,
+                    )
+                    .to_array(),
+                    extra: [l.style.back_dim, 0.0, 0.0, 0.0],
+                });
+            }
+            total_points += v.points.len() as u64;
+        }
+        self.views
+            .upload(device, queue, &self.view_layout, &view_uniforms);
+        let draws = std::mem::take(&mut self.draw_scratch);
+        self.draws.upload(device, queue, &self.draw_layout, &draws);
+        self.draw_scratch = draws;
+        // +1 point of padding so the second binding of an empty list stays in range.
+        if total_points + 1 > self.points_capacity {
+            self.points_capacity = (total_points + 1).next_power_of_two();
+            self.points = Self::point_buffer(device, self.points_capacity);
+        }
+        let mut point_base = Vec::with_capacity(views.len());
+        let mut offset = 0u64;
+        for (_, v) in views {
+            point_base.push(offset);
+            if !v.points.is_empty() {
+                queue.write_buffer(
+                    &self.points,
+                    offset * std::mem::size_of::<LinePoint>() as u64,
+                    bytemuck::cast_slice(&v.points),
+                );
+            }
+            offset += v.points.len() as u64;
+        }
+
+        let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+            label: Some("scene encoder"),
+        });
+        {
+            let Some(targets) = self.targets.as_ref() else {
+                return;
+            };
+            // The target is Rgba8Unorm holding sRGB-encoded values: clear with them as they are.
+            let clear_color = wgpu::Color {
+                r: f64::from(clear[0]),
+                g: f64::from(clear[1]),
+                b: f64::from(clear[2]),
+                a: f64::from(clear[3]),
+            };
+            let (view, resolve) = match &targets.msaa {
+                Some(msaa) => (msaa, Some(target)),
+                None => (target, None),
+            };
+            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: Some("scene pass"),
+                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                    view,
+                    depth_slice: None,
+                    resolve_target: resolve,
+                    ops: wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(clear_color),
+                        store: wgpu::StoreOp::Store,
+                    },
+                })],
+                depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                    view: &targets.depth,
+                    depth_ops: Some(wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(1.0),
+                        store: wgpu::StoreOp::Discard,
+                    }),
+                    stencil_ops: None,
+                }),
+                timestamp_writes: None,
+                occlusion_query_set: None,
+                multiview_mask: None,
+            });
+            let mut draw_index = 0usize;
+            for (view_index, (vp, v)) in views.iter().enumerate() {
+                let x = vp.x.clamp(0.0, size.0 as f32);
+                let y = vp.y.clamp(0.0, size.1 as f32);
+                let w = vp.width.min(size.0 as f32 - x);
+                let h = vp.height.min(size.1 as f32 - y);
+                if w < 1.0 || h < 1.0 {
+                    draw_index += v.meshes.len() + v.lines.len();
+                    continue;
+                }
+                pass.set_viewport(x, y, w, h, 0.0, 1.0);
+                pass.set_scissor_rect(x as u32, y as u32, w as u32, h as u32);
+                pass.set_bind_group(0, &self.views.bind_group, &[self.views.offset(view_index)]);
+                let mesh_base = draw_index;
+                let line_base = draw_index + v.meshes.len();
+                draw_index = line_base + v.lines.len();
+                // Opaque meshes.
+                pass.set_pipeline(&self.mesh_opaque);
+                for (i, m) in v
+                    .meshes
+                    .iter()
+                    .enumerate()
+                    .filter(|(_, m)| m.pass == Pass::Opaque)
+                {
+                    self.draw_mesh(&mut pass, m.kind, mesh_base + i);
+                }
+                // Translucent meshes, far to near, back faces then front faces.
+                let eye = v.eye;
+                let mut translucent: Vec<(usize, f32)> = v
+                    .meshes
+                    .iter()
+                    .enumerate()
+                    .filter(|(_, m)| m.pass == Pass::Translucent)
+                    .map(|(i, m)| (i, m.model.w_axis.truncate().distance(eye)))
+                    .collect();
+                translucent.sort_by(|a, b| b.1.total_cmp(&a.1));
+                for pipeline in [&self.mesh_back, &self.mesh_front] {
+                    pass.set_pipeline(pipeline);
+                    for &(i, _) in &translucent {
+                        self.draw_mesh(&mut pass, v.meshes[i].kind, mesh_base + i);
+                    }
+                }
+                // Polylines.
+                pass.set_pipeline(&self.lines);
+                let stride = std::mem::size_of::<LinePoint>() as u64;
+                for (i, l) in v.lines.iter().enumerate() {
+                    let first = point_base[view_index] + u64::from(l.start);
+                    pass.set_bind_group(
+                        1,
+                        &self.draws.bind_group,
+                        &[self.draws.offset(line_base + i)],
+                    );
+                    pass.set_vertex_buffer(0, self.points.slice(first * stride..));
+                    pass.set_vertex_buffer(1, self.points.slice((first + 1) * stride..));
+                    pass.draw(0..6, 0..l.len - 1);
+                }
+            }
+        }
+        queue.submit(Some(encoder.finish()));
+    }
+
+    fn draw_mesh(&self, pass: &mut wgpu::RenderPass<'_>, kind: MeshKind, draw: usize) {
+        let mesh = &self.meshes[match kind {
+            MeshKind::Sphere => 0,
+            MeshKind::Box => 1,
+            MeshKind::Cone => 2,
+            MeshKind::Cylinder => 3,
+        }];
+        pass.set_bind_group(1, &self.draws.bind_group, &[self.draws.offset(draw)]);
+        pass.set_vertex_buffer(0, mesh.vertices.slice(..));
+        pass.set_index_buffer(mesh.indices.slice(..), wgpu::IndexFormat::Uint32);
+        pass.draw_indexed(0..mesh.count, 0, 0..1);
+    }
+}

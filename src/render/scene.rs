@@ -1,0 +1,157 @@
+//! Per-frame draw data: plain values, no GPU handles.
+
+use glam::{Mat4, Vec3};
+
+/// One point of a polyline: position and a scalar for the colormap.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+pub struct LinePoint {
+    /// Position in the view's world space.
+    pub position: [f32; 3],
+    /// Scalar in `[0, 1]` for the colormap (ignored for flat colour).
+    pub value: f32,
+}
+
+/// The built-in meshes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum MeshKind {
+    /// Unit sphere (scale it into an ellipsoid).
+    Sphere,
+    /// Cube `[-1, 1]³`.
+    Box,
+    /// Cone of height 1 along +z, base radius 1 at z = 0.
+    Cone,
+    /// Cylinder of radius 1 from z = 0 to z = 1.
+    Cylinder,
+}
+
+/// Whether a mesh is drawn opaque or blended.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Pass {
+    /// Opaque, writes depth, drawn first.
+    Opaque,
+    /// Blended, drawn back faces first then front faces, after everything else.
+    Translucent,
+}
+
+/// One mesh instance.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MeshDraw {
+    /// Which mesh.
+    pub kind: MeshKind,
+    /// Model matrix.
+    pub model: Mat4,
+    /// sRGB colour and alpha.
+    pub color: [f32; 4],
+    /// Opaque or translucent.
+    pub pass: Pass,
+    /// Specular strength.
+    pub specular: f32,
+    /// Rim (Fresnel-like) alpha boost for translucent surfaces.
+    pub rim: f32,
+}
+
+/// How a polyline is drawn.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LineStyle {
+    /// sRGB colour and alpha (the colour is replaced by the colormap if `colormap`).
+    pub color: [f32; 4],
+    /// Width in physical pixels.
+    pub width: f32,
+    /// Colour by the points' scalar through viridis.
+    pub colormap: bool,
+    /// Fade of the first point (0 = none, 1 = transparent).
+    pub fade: f32,
+    /// How much to dim the parts behind the origin as seen from the camera (0 = none).
+    pub back_dim: f32,
+}
+
+/// A polyline: a range of points in [`View3d::points`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Polyline {
+    /// First point.
+    pub start: u32,
+    /// Number of points (≥ 2 to draw anything).
+    pub len: u32,
+    /// Style.
+    pub style: LineStyle,
+}
+
+/// Everything one 3D view draws in a frame.
+#[derive(Clone, Debug, Default)]
+pub struct View3d {
+    /// Projection × view.
+    pub view_proj: Mat4,
+    /// Camera position (for lighting).
+    pub eye: Vec3,
+    /// Direction towards the light.
+    pub light: Vec3,
+    /// Background colour (sRGB).
+    pub background: [f32; 4],
+    /// Mesh instances.
+    pub meshes: Vec<MeshDraw>,
+    /// All polyline points.
+    pub points: Vec<LinePoint>,
+    /// Polylines into `points`.
+    pub lines: Vec<Polyline>,
+}
+
+impl View3d {
+    /// Empties the per-frame lists, keeping their capacity.
+    pub fn clear(&mut self) {
+        self.meshes.clear();
+        self.points.clear();
+        self.lines.clear();
+    }
+
+    /// Appends a polyline.
+    pub fn polyline(&mut self, points: impl IntoIterator<Item = (Vec3, f32)>, style: LineStyle) {
+        let start = self.points.len() as u32;
+        self.points
+            .extend(points.into_iter().map(|(p, value)| LinePoint {
+                position: p.to_array(),
+                value,
+            }));
+        let len = self.points.len() as u32 - start;
+        if len >= 2 {
+            self.lines.push(Polyline { start, len, style });
+        }
+    }
+
+    /// Appends a mesh instance.
+    pub fn mesh(&mut self, draw: MeshDraw) {
+        self.meshes.push(draw);
+    }
+}
+
+/// A rectangle of the target, in physical pixels.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Viewport {
+    /// Left edge.
+    pub x: f32,
+    /// Top edge.
+    pub y: f32,
+    /// Width.
+    pub width: f32,
+    /// Height.
+    pub height: f32,
+}
+
+impl Viewport {
+    /// The whole of a target of this size.
+    #[must_use]
+    pub fn full(size: (u32, u32)) -> Self {
+        Self {
+            x: 0.0,
+            y: 0.0,
+            width: size.0 as f32,
+            height: size.1 as f32,
+        }
+    }
+
+    /// Width over height.
+    #[must_use]
+    pub fn aspect(&self) -> f32 {
+        self.width / self.height.max(1.0)
+    }
+}

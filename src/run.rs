@@ -1,0 +1,273 @@
+//! A live run: the simulation plus what the viewer remembers of it.
+//!
+//! [`Run`] owns a [`casimir_core::Simulation`], the trail of past states drawn
+//! as the trajectory, and the series plotted in the panel. Both are bounded:
+//! when the trail is full its older half is thinned by two (recent detail is
+//! kept, old history gets sparser), and when the plot series are full they are
+//! all thinned by two and the sampling interval doubles. So a run can go on for
+//! hours in constant memory. A failed step pauses the run with its message and
+//! keeps the last good state. The core never reads a clock: the caller passes
+//! how much simulated time to advance.
+
+use casimir_core::analysis::{LinearRate, fit_exponential_rate, linear_rate};
+use casimir_core::vector::{norm, sub};
+use casimir_core::{Prediction, RigidBody, Setting, Simulation};
+
+/// The most steps taken in one call to [`Run::advance`], so a frame never freezes.
+pub const MAX_STEPS_PER_ADVANCE: usize = 20_000;
+
+/// A bounded, decimating record of `(t, x)`.
+#[derive(Clone, Debug)]
+pub struct Trail {
+    capacity: usize,
+    /// Times.
+    pub t: Vec<f64>,
+    /// States.
+    pub x: Vec<[f64; 3]>,
+}
+
+impl Trail {
+    /// An empty trail holding at most `capacity` (≥ 16) points.
+    #[must_use]
+    pub fn new(capacity: usize) -> Self {
+        let capacity = capacity.max(16);
+        Self {
+            capacity,
+            t: Vec::with_capacity(capacity),
+            x: Vec::with_capacity(capacity),
+        }
+    }
+
+    /// Appends a point, thinning the older half first if full.
+    pub fn push(&mut self, t: f64, x: [f64; 3]) {
+        if self.t.len() >= self.capacity {
+            let half = self.t.len() / 2;
+            let mut keep = 0;
+            for i in (0..half).step_by(2) {
+                self.t[keep] = self.t[i];
+                self.x[keep] = self.x[i];
+                keep += 1;
+            }
+            for i in half..self.t.len() {
+                self.t[keep] = self.t[i];
+                self.x[keep] = self.x[i];
+                keep += 1;
+            }
+            self.t.truncate(keep);
+            self.x.truncate(keep);
+        }
+        self.t.push(t);
+        self.x.push(x);
+    }
+
+    /// Number of points.
+    #[must_use]
+    pub fn len(&self) -> usize {
+        self.t.len()
+    }
+
+    /// Whether there are no points.
+    #[must_use]
+    pub fn is_empty(&self) -> bool {
+        self.t.is_empty()
+    }
+
+    /// The capacity.
+    #[must_use]
+    pub fn capacity(&self) -> usize {
+        self.capacity
+    }
+}
+
+/// The plotted series, sampled every `interval` of simulated time.
+#[derive(Clone, Debug, Default)]
+pub struct History {
+    /// Times.
+    pub t: Vec<f64>,
+    /// The case's Casimir `C`.
+    pub c: Vec<f64>,
+    /// The Lyapunov function `L`.
+    pub l: Vec<f64>,
+    /// `|H − H₀|/H₀`.
+    pub drift: Vec<f64>,
+    /// `x₁, x₂, x₃`.
+    pub x: Vec<[f64; 3]>,
+    /// Distance to the predicted limit point (NaN where there is none).
+    pub distance: Vec<f64>,
+    interval: f64,
+    next: f64,
+}
+
+const HISTORY_CAPACITY: usize = 4096;
+
+impl History {
+    fn new() -> Self {
+        Self {
+            interval: 0.05,
+            ..Self::default()
+        }
+    }
+
+    /// Records the state `x` at time `t` if the sampling interval has passed.
+    fn record(&mut self, t: f64, x: &[f64; 3], body: &RigidBody, h0: f64, limit: Option<[f64; 3]>) {
+        if t < self.next {
+            return;
+        }
+        if self.t.len() >= HISTORY_CAPACITY {
+            thin(&mut self.t);
+            thin(&mut self.c);
+            thin(&mut self.l);
+            thin(&mut self.drift);
+            thin(&mut self.x);
+            thin(&mut self.distance);
+            self.interval *= 2.0;
+        }
+        let drift = (body.energy(x) - h0).abs();
+        self.t.push(t);
+        self.c.push(body.case_casimir(x));
+        self.l.push(body.lyapunov(x, h0));
+        self.drift.push(if h0 > 0.0 { drift / h0 } else { drift });
+        self.x.push(*x);
+        self.distance
+            .push(limit.map_or(f64::NAN, |p| norm(&sub(x, &p))));
+        self.next = t + self.interval;
+    }
+}
+
+fn thin<T: Copy>(v: &mut Vec<T>) {
+    let kept: Vec<T> = v.iter().copied().step_by(2).collect();
+    *v = kept;
+}
+
+/// A simulation with its trail, plots and error state.
+#[derive(Clone, Debug)]
+pub struct Run {
+    sim: Simulation,
+    /// The trajectory drawn in the momentum view.
+    pub trail: Trail,
+    /// The plotted series.
+    pub history: History,
+    /// Why the run stopped, if a step failed.
+    pub error: Option<String>,
+}
+
+impl Run {
+    /// Starts a run with a trail of at most `trail_capacity` points.
+    ///
+    /// # Errors
+    /// An invalid setting, with a message a person can act on.
+    pub fn new(setting: Setting, trail_capacity: usize) -> Result<Self, String> {
+        let sim = Simulation::new(setting).map_err(|e| e.to_string())?;
+        let mut run = Self {
+            sim,
+            trail: Trail::new(trail_capacity),
+            history: History::new(),
+            error: None,
+        };
+        run.trail.push(0.0, run.sim.momentum());
+        let limit = run.prediction().point();
+        run.history.record(
+            0.0,
+            &run.sim.momentum(),
+            run.sim.body(),
+            run.sim.initial_energy(),
+            limit,
+        );
+        Ok(run)
+    }
+
+    /// The simulation.
+    #[must_use]
+    pub fn sim(&self) -> &Simulation {
+        &self.sim
+    }
+
+    /// The setting.
+    #[must_use]
+    pub fn setting(&self) -> &Setting {
+        self.sim.setting()
+    }
+
+    /// Advances by `dt` of simulated time (at most [`MAX_STEPS_PER_ADVANCE`] steps).
+    /// Does nothing once a step has failed.
+    pub fn advance(&mut self, dt: f64) {
+        if self.error.is_some() || dt <= 0.0 {
+            return;
+        }
+        let t_end = self.sim.time() + dt;
+        let limit = self.prediction().point();
+        let Self {
+            sim,
+            trail,
+            history,
+            ..
+        } = self;
+        let (body, h0) = (*sim.body(), sim.initial_energy());
+        let result = sim.advance(t_end, MAX_STEPS_PER_ADVANCE, |t, x| {
+            trail.push(t, *x);
+            history.record(t, x, &body, h0, limit);
+        });
+        if let Err(e) = result {
+            self.error = Some(format!(
+                "{e}. The run is paused at t = {:.3}; change the setting or reset.",
+                self.sim.time()
+            ));
+        }
+    }
+
+    /// Takes exactly one integrator step (at most `h_max`).
+    pub fn step_once(&mut self, h_max: f64) {
+        if self.error.is_some() {
+            return;
+        }
+        match self.sim.step(h_max) {
+            Ok(()) => {
+                let (t, x) = (self.sim.time(), self.sim.momentum());
+                self.trail.push(t, x);
+                let limit = self.prediction().point();
+                self.history
+                    .record(t, &x, self.sim.body(), self.sim.initial_energy(), limit);
+            }
+            Err(e) => self.error = Some(e.to_string()),
+        }
+    }
+
+    /// The limit predicted from the initial state (Corollary 3.5), sharpened by
+    /// the current state once it has crossed the separatrix.
+    #[must_use]
+    pub fn prediction(&self) -> Prediction {
+        match self.sim.prediction() {
+            p @ Prediction::Equilibrium { .. } => p,
+            _ => self.sim.body().predicted_limit(&self.setting().x0),
+        }
+    }
+
+    /// The linearised rate at the predicted limit.
+    #[must_use]
+    pub fn predicted_rate(&self) -> Option<LinearRate> {
+        let point = self.prediction().point()?;
+        linear_rate(self.sim.body(), &point)
+    }
+
+    /// Distance of the current state to the predicted limit.
+    #[must_use]
+    pub fn distance_to_limit(&self) -> Option<f64> {
+        let point = self.prediction().point()?;
+        Some(norm(&sub(&self.sim.momentum(), &point)))
+    }
+
+    /// The exponential rate fitted to the recorded distances in the linear regime
+    /// (between 1e-10 and 1e-2 of the limit's length).
+    #[must_use]
+    pub fn fitted_rate(&self) -> Option<f64> {
+        let scale = norm(&self.prediction().point()?);
+        let samples = self
+            .history
+            .t
+            .iter()
+            .zip(&self.history.distance)
+            .filter(|(_, d)| (1e-10 * scale..=1e-2 * scale).contains(*d))
+            .map(|(t, d)| (*t, *d));
+        fit_exponential_rate(samples)
+    }
+}

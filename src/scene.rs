@@ -1,0 +1,426 @@
+//! Builds the renderer's plain draw data from a [`Run`].
+//!
+//! The momentum view is drawn in units of the largest semi-axis of the energy
+//! ellipsoid `H = h` (semi-axes `√(2Iᵢh)`), so the picture has the same size
+//! whatever the energy. It shows the translucent ellipsoid with faint
+//! latitude/longitude lines, the momentum sphere `|x| = √(2C₀(t))` (and the
+//! initial one as a faint ghost), the free-body separatrices — the two great
+//! circles of the sphere `|x|² = 2I₂h` in the planes
+//! `x_minor = ±κ·x_major`, `κ² = (1/I₂ − 1/I_major)/(1/I_minor − 1/I₂)` — the
+//! principal axes with their six equilibria (stable teal, unstable red), the
+//! predicted limit in gold, the trajectory coloured by time or by `C`, and the
+//! current state. The body view shows the body turned by the attitude
+//! quaternion, and the angular momentum `Rx` and angular velocity `Rω` in the
+//! space frame.
+
+use casimir_core::attitude::to_quat;
+use casimir_core::{AxisKind, Prediction};
+use glam::{DVec3, Mat4, Quat, Vec3};
+
+use crate::render::{LineStyle, MeshDraw, MeshKind, OrbitCamera, Pass, View3d, Viewport};
+use crate::run::Run;
+
+/// How the trajectory is coloured.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum TrailColoring {
+    /// By time, old to new.
+    Time,
+    /// By the value of the case's Casimir.
+    Casimir,
+}
+
+/// What the user chose to show.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SceneOptions {
+    /// Trajectory colouring.
+    pub coloring: TrailColoring,
+    /// Show the initial momentum sphere as a ghost.
+    pub ghost_sphere: bool,
+    /// Show the separatrices.
+    pub separatrices: bool,
+    /// Physical pixels per logical point (line widths scale with it).
+    pub pixels_per_point: f32,
+}
+
+impl Default for SceneOptions {
+    fn default() -> Self {
+        Self {
+            coloring: TrailColoring::Time,
+            ghost_sphere: true,
+            separatrices: true,
+            pixels_per_point: 1.0,
+        }
+    }
+}
+
+/// The background of the 3D views (a warm paper white).
+pub const BACKGROUND: [f32; 4] = [0.972, 0.965, 0.949, 1.0];
+const INK: [f32; 4] = [0.16, 0.17, 0.2, 1.0];
+const ELLIPSOID: [f32; 4] = [0.93, 0.60, 0.28, 0.30];
+const SPHERE: [f32; 4] = [0.26, 0.48, 0.86, 0.20];
+const STABLE: [f32; 4] = [0.05, 0.55, 0.50, 1.0];
+const UNSTABLE: [f32; 4] = [0.82, 0.18, 0.20, 1.0];
+const LIMIT: [f32; 4] = [0.98, 0.72, 0.05, 1.0];
+const AXIS_COLORS: [[f32; 4]; 3] = [
+    [0.75, 0.25, 0.25, 0.85],
+    [0.25, 0.6, 0.3, 0.85],
+    [0.25, 0.35, 0.8, 0.85],
+];
+const MOMENTUM_ARROW: [f32; 4] = [0.9, 0.55, 0.1, 1.0];
+const OMEGA_ARROW: [f32; 4] = [0.5, 0.3, 0.75, 1.0];
+
+/// Splits a 3D area into the momentum view (left, 62 %) and the body view.
+#[must_use]
+pub fn layout(area: Viewport) -> (Viewport, Viewport) {
+    let split = (area.width * 0.62).round();
+    (
+        Viewport {
+            width: split,
+            ..area
+        },
+        Viewport {
+            x: area.x + split,
+            width: area.width - split,
+            ..area
+        },
+    )
+}
+
+fn v3(x: &[f64; 3], scale: f64) -> Vec3 {
+    Vec3::new(
+        (x[0] * scale) as f32,
+        (x[1] * scale) as f32,
+        (x[2] * scale) as f32,
+    )
+}
+
+fn circle(
+    center: Vec3,
+    u: Vec3,
+    v: Vec3,
+    radius: f32,
+    n: usize,
+) -> impl Iterator<Item = (Vec3, f32)> {
+    (0..=n).map(move |i| {
+        let a = std::f32::consts::TAU * i as f32 / n as f32;
+        (center + (u * a.cos() + v * a.sin()) * radius, 0.0)
+    })
+}
+
+fn faint(width: f32, alpha: f32, ppp: f32) -> LineStyle {
+    LineStyle {
+        color: [INK[0], INK[1], INK[2], alpha],
+        width: width * ppp,
+        colormap: false,
+        fade: 0.0,
+        back_dim: 0.7,
+    }
+}
+
+fn marker(center: Vec3, radius: f32, color: [f32; 4]) -> MeshDraw {
+    MeshDraw {
+        kind: MeshKind::Sphere,
+        model: Mat4::from_translation(center) * Mat4::from_scale(Vec3::splat(radius)),
+        color,
+        pass: Pass::Opaque,
+        specular: 0.35,
+        rim: 0.0,
+    }
+}
+
+/// Fills `view` with the momentum-space picture of `run`.
+pub fn momentum_view(
+    view: &mut View3d,
+    run: &Run,
+    camera: &OrbitCamera,
+    viewport: Viewport,
+    options: &SceneOptions,
+) {
+    view.clear();
+    let sim = run.sim();
+    let body = sim.body();
+    let inertia = body.inertia();
+    let h = sim.initial_energy().max(1e-300);
+    let semi: [f64; 3] = inertia.map(|i| (2.0 * i * h).sqrt());
+    let radius = semi.iter().cloned().fold(0.0, f64::max).max(1e-150);
+    let scale = 1.0 / radius;
+    let ppp = options.pixels_per_point;
+    view.view_proj = camera.view_proj(1.0, viewport.aspect());
+    view.eye = camera.eye(1.0);
+    view.light = Vec3::new(0.4, 0.3, 0.85) + view.eye.normalize() * 0.6;
+    view.background = BACKGROUND;
+    let semi_f = Vec3::new(semi[0] as f32, semi[1] as f32, semi[2] as f32) * scale as f32;
+
+    // Energy ellipsoid and its latitude/longitude lines.
+    view.mesh(MeshDraw {
+        kind: MeshKind::Sphere,
+        model: Mat4::from_scale(semi_f),
+        color: ELLIPSOID,
+        pass: Pass::Translucent,
+        specular: 0.25,
+        rim: 0.9,
+    });
+    for k in 1..8 {
+        let theta = std::f32::consts::PI * k as f32 / 8.0;
+        let z = theta.cos();
+        let r = theta.sin();
+        view.polyline(
+            (0..=96).map(|i| {
+                let a = std::f32::consts::TAU * i as f32 / 96.0;
+                (Vec3::new(r * a.cos(), r * a.sin(), z) * semi_f, 0.0)
+            }),
+            faint(1.0, 0.22, ppp),
+        );
+    }
+    for k in 0..12 {
+        let a = std::f32::consts::PI * k as f32 / 12.0;
+        let (s, c) = a.sin_cos();
+        view.polyline(
+            (0..=96).map(|i| {
+                let t = std::f32::consts::TAU * i as f32 / 96.0;
+                (Vec3::new(c * t.sin(), s * t.sin(), t.cos()) * semi_f, 0.0)
+            }),
+            faint(1.0, 0.22, ppp),
+        );
+    }
+
+    // Momentum spheres: now (translucent) and at t = 0 (ghost circles).
+    let x = sim.momentum();
+    let r_now = (casimir_core::vector::norm(&x) * scale) as f32;
+    view.mesh(MeshDraw {
+        kind: MeshKind::Sphere,
+        model: Mat4::from_scale(Vec3::splat(r_now)),
+        color: SPHERE,
+        pass: Pass::Translucent,
+        specular: 0.3,
+        rim: 0.8,
+    });
+    if options.ghost_sphere {
+        let r0 = (casimir_core::vector::norm(&run.setting().x0) * scale) as f32;
+        for (u, v) in [(Vec3::X, Vec3::Y), (Vec3::Y, Vec3::Z), (Vec3::Z, Vec3::X)] {
+            view.polyline(
+                circle(Vec3::ZERO, u, v, r0, 128),
+                LineStyle {
+                    color: [0.26, 0.48, 0.86, 0.45],
+                    width: 1.2 * ppp,
+                    colormap: false,
+                    fade: 0.0,
+                    back_dim: 0.6,
+                },
+            );
+        }
+    }
+
+    // Separatrices: great circles of |x|² = 2I₂h through the middle axis.
+    let [minor, middle, major] = body.axes_by_moment();
+    let (i_minor, i2, i_major) = (inertia[minor], inertia[middle], inertia[major]);
+    if options.separatrices && i_minor < i2 && i2 < i_major {
+        let kappa = ((1.0 / i2 - 1.0 / i_major) / (1.0 / i_minor - 1.0 / i2)).sqrt();
+        let r_sep = ((2.0 * i2 * h).sqrt() * scale) as f32;
+        let mut e_mid = Vec3::ZERO;
+        e_mid[middle] = 1.0;
+        for sign in [1.0_f32, -1.0] {
+            let mut u = Vec3::ZERO;
+            u[major] = 1.0;
+            u[minor] = sign * kappa as f32;
+            view.polyline(
+                circle(Vec3::ZERO, e_mid, u.normalize(), r_sep, 192),
+                LineStyle {
+                    color: [0.35, 0.2, 0.45, 0.75],
+                    width: 1.6 * ppp,
+                    colormap: false,
+                    fade: 0.0,
+                    back_dim: 0.6,
+                },
+            );
+        }
+    }
+
+    // Principal axes and the six equilibria on this level.
+    for axis in 0..3 {
+        let mut e = Vec3::ZERO;
+        e[axis] = 1.0;
+        let reach = semi_f[axis] + 0.25;
+        view.polyline(
+            [(-e * reach, 0.0), (e * reach, 0.0)],
+            LineStyle {
+                color: AXIS_COLORS[axis],
+                width: 1.5 * ppp,
+                colormap: false,
+                fade: 0.0,
+                back_dim: 0.5,
+            },
+        );
+    }
+    let limit = run.prediction();
+    for eq in body.equilibria(h) {
+        let color = if eq.axis == AxisKind::Middle {
+            UNSTABLE
+        } else {
+            STABLE
+        };
+        view.mesh(marker(v3(&eq.point, scale), 0.028, color));
+    }
+    match limit {
+        Prediction::Equilibrium { point, .. } => view.mesh(marker(v3(&point, scale), 0.05, LIMIT)),
+        Prediction::EitherEnd {
+            index, magnitude, ..
+        } => {
+            for sign in [1.0, -1.0] {
+                let mut p = [0.0; 3];
+                p[index] = sign * magnitude;
+                view.mesh(marker(
+                    v3(&p, scale),
+                    0.042,
+                    [LIMIT[0], LIMIT[1], LIMIT[2], 1.0],
+                ));
+            }
+        }
+        _ => {}
+    }
+
+    // Trajectory, oldest to newest.
+    let trail = &run.trail;
+    if trail.len() >= 2 {
+        let t_now = trail.t[trail.len() - 1].max(1e-300);
+        let (c_lo, c_hi) =
+            trail
+                .x
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), x| {
+                    let c = body.case_casimir(x);
+                    (lo.min(c), hi.max(c))
+                });
+        let c_span = (c_hi - c_lo).max(1e-300);
+        let coloring = options.coloring;
+        view.polyline(
+            trail.t.iter().zip(&trail.x).map(|(t, x)| {
+                let value = match coloring {
+                    TrailColoring::Time => (t / t_now) as f32,
+                    TrailColoring::Casimir => ((body.case_casimir(x) - c_lo) / c_span) as f32,
+                };
+                (v3(x, scale), value)
+            }),
+            LineStyle {
+                color: [1.0, 1.0, 1.0, 1.0],
+                width: 3.5 * ppp,
+                colormap: true,
+                fade: 0.75,
+                back_dim: 0.65,
+            },
+        );
+    }
+    view.mesh(marker(v3(&x, scale), 0.035, INK));
+}
+
+/// The body's half-extents: a uniform box when the inertias satisfy the triangle
+/// inequality (`Iᵢ = m(lⱼ² + lₖ²)/12`), else Poinsot's inertia ellipsoid
+/// (semi-axes ∝ `1/√Iᵢ`). Returns the shape, its half-extents (largest 0.8), and
+/// whether a real body has these inertias.
+#[must_use]
+pub fn body_shape(inertia: [f64; 3]) -> (MeshKind, Vec3, bool) {
+    let [a, b, c] = inertia;
+    let squares = [b + c - a, a + c - b, a + b - c];
+    let (kind, extents, real) = if squares.iter().all(|&s| s > 0.0) {
+        (MeshKind::Box, squares.map(|s| (6.0 * s).sqrt() * 0.5), true)
+    } else {
+        (MeshKind::Sphere, inertia.map(|i| 1.0 / i.sqrt()), false)
+    };
+    let max = extents.iter().cloned().fold(0.0, f64::max).max(1e-300);
+    let e = extents.map(|v| (0.8 * v / max) as f32);
+    (kind, Vec3::from_array(e), real)
+}
+
+fn arrow(view: &mut View3d, direction: Vec3, length: f32, color: [f32; 4]) {
+    if !(length > 1e-4) || !direction.is_finite() || direction.length_squared() == 0.0 {
+        return;
+    }
+    let dir = direction.normalize();
+    let rotation = Quat::from_rotation_arc(Vec3::Z, dir);
+    let head = (0.16_f32).min(length * 0.4);
+    let shaft = length - head;
+    view.mesh(MeshDraw {
+        kind: MeshKind::Cylinder,
+        model: Mat4::from_rotation_translation(rotation, Vec3::ZERO)
+            * Mat4::from_scale(Vec3::new(0.022, 0.022, shaft)),
+        color,
+        pass: Pass::Opaque,
+        specular: 0.3,
+        rim: 0.0,
+    });
+    view.mesh(MeshDraw {
+        kind: MeshKind::Cone,
+        model: Mat4::from_rotation_translation(rotation, dir * shaft)
+            * Mat4::from_scale(Vec3::new(0.06, 0.06, head)),
+        color,
+        pass: Pass::Opaque,
+        specular: 0.3,
+        rim: 0.0,
+    });
+}
+
+/// Fills `view` with the rotating body, oriented by the attitude quaternion.
+pub fn body_view(
+    view: &mut View3d,
+    run: &Run,
+    camera: &OrbitCamera,
+    viewport: Viewport,
+    options: &SceneOptions,
+) {
+    view.clear();
+    let sim = run.sim();
+    let body = sim.body();
+    view.view_proj = camera.view_proj(1.0, viewport.aspect());
+    view.eye = camera.eye(1.0);
+    view.light = Vec3::new(0.4, 0.3, 0.85) + view.eye.normalize() * 0.6;
+    view.background = BACKGROUND;
+    let q = to_quat(&sim.attitude()).normalize();
+    let rotation = Quat::from_xyzw(q.x as f32, q.y as f32, q.z as f32, q.w as f32);
+    let (kind, extents, _) = body_shape(body.inertia());
+    view.mesh(MeshDraw {
+        kind,
+        model: Mat4::from_rotation_translation(rotation, Vec3::ZERO) * Mat4::from_scale(extents),
+        color: [0.80, 0.78, 0.74, 1.0],
+        pass: Pass::Opaque,
+        specular: 0.25,
+        rim: 0.0,
+    });
+    // Body axes, turning with the body.
+    for axis in 0..3 {
+        let mut e = Vec3::ZERO;
+        e[axis] = 1.0;
+        let tip = rotation * e * (extents[axis] + 0.18);
+        view.polyline(
+            [(-tip, 0.0), (tip, 0.0)],
+            LineStyle {
+                color: AXIS_COLORS[axis],
+                width: 2.0 * options.pixels_per_point,
+                colormap: false,
+                fade: 0.0,
+                back_dim: 0.0,
+            },
+        );
+    }
+    // Space-frame angular momentum R x and angular velocity R ω, relative to t = 0.
+    let x = sim.momentum();
+    let omega = body.angular_velocity(&x);
+    let x0 = run.setting().x0;
+    let omega0 = body.angular_velocity(&x0);
+    let spatial = |v: &[f64; 3]| {
+        let s = q * DVec3::from_array(*v);
+        Vec3::new(s.x as f32, s.y as f32, s.z as f32)
+    };
+    let n = |v: &[f64; 3]| casimir_core::vector::norm(v);
+    arrow(
+        view,
+        spatial(&x),
+        (1.25 * n(&x) / n(&x0).max(1e-300)) as f32,
+        MOMENTUM_ARROW,
+    );
+    arrow(
+        view,
+        spatial(&omega),
+        (1.25 * n(&omega) / n(&omega0).max(1e-300)).min(2.0) as f32,
+        OMEGA_ARROW,
+    );
+}

@@ -1,0 +1,4 @@
+//! The egui side panel and plots (no wgpu calls here).
+
+pub mod panel;
+pub mod plots;

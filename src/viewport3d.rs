@@ -1,0 +1,97 @@
+//! The 3D area inside egui: our renderer drawing into an offscreen texture that
+//! egui shows as an image.
+//!
+//! The texture is `Rgba8Unorm` (what egui-wgpu accepts as a native texture) and
+//! is recreated when the area's pixel size changes; its egui id stays the same.
+//! Rendering is submitted on egui's own queue before egui paints the frame, so
+//! the image is always the current frame's.
+
+use crate::render::{Renderer, TARGET_FORMAT, View3d, Viewport, supported_sample_count};
+
+/// The renderer and its target texture, kept between frames.
+pub struct Viewport3d {
+    renderer: Renderer,
+    texture: Option<(wgpu::Texture, wgpu::TextureView, (u32, u32))>,
+    texture_id: Option<egui::TextureId>,
+}
+
+impl Viewport3d {
+    /// Creates the renderer for egui's device.
+    #[must_use]
+    pub fn new(render_state: &egui_wgpu::RenderState) -> Self {
+        Self {
+            renderer: Renderer::new(
+                &render_state.device,
+                supported_sample_count(&render_state.adapter),
+            ),
+            texture: None,
+            texture_id: None,
+        }
+    }
+
+    /// MSAA samples in use.
+    #[must_use]
+    pub fn samples(&self) -> u32 {
+        self.renderer.samples()
+    }
+
+    /// Renders `views` into a texture of `size` pixels and returns its egui id.
+    pub fn render(
+        &mut self,
+        render_state: &egui_wgpu::RenderState,
+        size: (u32, u32),
+        views: &[(Viewport, &View3d)],
+    ) -> egui::TextureId {
+        let device = &render_state.device;
+        let size = (size.0.clamp(1, 8192), size.1.clamp(1, 8192));
+        let recreate = self.texture.as_ref().is_none_or(|(_, _, s)| *s != size);
+        if recreate {
+            let texture = device.create_texture(&wgpu::TextureDescriptor {
+                label: Some("3d view texture"),
+                size: wgpu::Extent3d {
+                    width: size.0,
+                    height: size.1,
+                    depth_or_array_layers: 1,
+                },
+                mip_level_count: 1,
+                sample_count: 1,
+                dimension: wgpu::TextureDimension::D2,
+                format: TARGET_FORMAT,
+                usage: wgpu::TextureUsages::RENDER_ATTACHMENT
+                    | wgpu::TextureUsages::TEXTURE_BINDING
+                    | wgpu::TextureUsages::COPY_SRC,
+                view_formats: &[],
+            });
+            let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
+            let mut egui_renderer = render_state.renderer.write();
+            let id = match self.texture_id {
+                Some(id) => {
+                    egui_renderer.update_egui_texture_from_wgpu_texture(
+                        device,
+                        &view,
+                        wgpu::FilterMode::Linear,
+                        id,
+                    );
+                    id
+                }
+                None => {
+                    egui_renderer.register_native_texture(device, &view, wgpu::FilterMode::Linear)
+                }
+            };
+            self.texture_id = Some(id);
+            self.texture = Some((texture, view, size));
+        }
+        let (Some((_, view, _)), Some(id)) = (&self.texture, self.texture_id) else {
+            unreachable!("the texture was just created");
+        };
+        self.renderer.render(
+            device,
+            &render_state.queue,
+            view,
+            size,
+            crate::scene::BACKGROUND,
+            views,
+        );
+        id
+    }
+}

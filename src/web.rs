@@ -1,0 +1,1 @@
+//! The browser entry point (filled in by the web page work).
