@@ -39,6 +39,9 @@ pub struct Edit {
     pub error: Option<SettingError>,
 }
 
+/// A callback told of every accepted setting.
+pub type SettingCallback = Box<dyn FnMut(&RawSetting)>;
+
 /// The casimir app.
 pub struct CasimirApp {
     /// The current (last valid) run.
@@ -63,9 +66,11 @@ pub struct CasimirApp {
     pub notices: Vec<String>,
     /// The graphics backend's name, for display.
     pub backend: String,
+    /// The page's address without the hash (web only; empty natively).
+    pub base_url: String,
     /// Called with the new setting after every accepted edit (the web page
     /// rewrites its URL hash from it).
-    pub on_setting_change: Option<Box<dyn FnMut(&RawSetting)>>,
+    pub on_setting_change: Option<SettingCallback>,
     momentum: View3d,
     body: View3d,
     viewport: Option<Viewport3d>,
@@ -75,7 +80,7 @@ pub struct CasimirApp {
 /// The default momentum-view camera.
 #[must_use]
 pub fn default_momentum_camera() -> OrbitCamera {
-    OrbitCamera::new(0.65, 0.42, 4.2)
+    OrbitCamera::new(1.1, 0.42, 4.2)
 }
 
 /// The default body-view camera.
@@ -106,6 +111,7 @@ impl CasimirApp {
             frames: 0,
             notices: Vec::new(),
             backend: String::new(),
+            base_url: String::new(),
             on_setting_change: None,
             momentum: View3d::default(),
             body: View3d::default(),
@@ -148,6 +154,13 @@ impl CasimirApp {
             }
             Err(e) => self.edit.error = Some(e),
         }
+    }
+
+    /// A link that reproduces this run: the page's address (on the web) plus the
+    /// setting as a URL hash.
+    #[must_use]
+    pub fn link(&self) -> String {
+        format!("{}{}", self.base_url, crate::hash::format(&crate::params::RawSetting::from_setting(self.run.setting())))
     }
 
     /// Restarts the current setting from `t = 0`.

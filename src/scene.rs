@@ -332,7 +332,8 @@ pub fn body_shape(inertia: [f64; 3]) -> (MeshKind, Vec3, bool) {
 }
 
 fn arrow(view: &mut View3d, direction: Vec3, length: f32, color: [f32; 4]) {
-    if !(length > 1e-4) || !direction.is_finite() || direction.length_squared() == 0.0 {
+    let drawable = length.is_finite() && length > 1e-4;
+    if !drawable || !direction.is_finite() || direction.length_squared() == 0.0 {
         return;
     }
     let dir = direction.normalize();

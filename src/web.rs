@@ -1,1 +1,179 @@
-//! The browser entry point (filled in by the web page work).
+//! The browser entry point and the `window.casimir` handle.
+//!
+//! `web/index.html` loads the module, creates a [`WebHandle`] and calls
+//! [`WebHandle::start`] on the canvas; eframe's `WebRunner` then drives the same
+//! [`CasimirApp`] as the desktop. wgpu uses WebGPU where the browser offers an
+//! adapter and WebGL2 otherwise (egui-wgpu's default). The setting is read from
+//! the URL hash at start ([`crate::hash`]) and written back with
+//! `history.replaceState` after every accepted edit, so a copied link reproduces
+//! the run. The page's tests and scripts read [`WebHandle::state`] and call
+//! [`WebHandle::set_hash`].
+
+use wasm_bindgen::prelude::*;
+
+use crate::app::CasimirApp;
+use crate::hash;
+
+/// The handle the page holds; exported to JavaScript.
+#[wasm_bindgen]
+pub struct WebHandle {
+    runner: eframe::WebRunner,
+}
+
+fn current_hash() -> String {
+    web_sys::window()
+        .and_then(|w| w.location().hash().ok())
+        .unwrap_or_default()
+}
+
+fn base_url() -> String {
+    web_sys::window()
+        .and_then(|w| {
+            let l = w.location();
+            Some(format!("{}{}", l.origin().ok()?, l.pathname().ok()?))
+        })
+        .unwrap_or_default()
+}
+
+fn write_hash(text: &str) {
+    if let Some(history) = web_sys::window().and_then(|w| w.history().ok()) {
+        let _ = history.replace_state_with_url(&JsValue::NULL, "", Some(text));
+    }
+}
+
+/// Applies a hash to the app: the parts that parse, and a message per part that does not.
+fn apply_hash(app: &mut CasimirApp, text: &str) {
+    let (raw, messages) = hash::parse(text);
+    app.notices = messages;
+    app.edit.raw = raw;
+    app.apply_edit();
+    if app.edit.error.is_none() {
+        // Restart even if the setting is unchanged, as a fresh page load would.
+        app.reset();
+    }
+    write_hash(&hash::format(&app.edit.raw));
+}
+
+#[wasm_bindgen]
+impl WebHandle {
+    /// Installs the panic handler.
+    #[wasm_bindgen(constructor)]
+    #[expect(clippy::new_without_default, reason = "wasm-bindgen constructors take no Default")]
+    pub fn new() -> Self {
+        eframe::WebLogger::init(log::LevelFilter::Warn).ok();
+        Self {
+            runner: eframe::WebRunner::new(),
+        }
+    }
+
+    /// Starts the app on `canvas`.
+    ///
+    /// # Errors
+    /// No WebGPU or WebGL2, or the app failed to start.
+    pub async fn start(&self, canvas: web_sys::HtmlCanvasElement) -> Result<(), JsValue> {
+        let options = eframe::WebOptions::default();
+        self.runner
+            .start(
+                canvas,
+                options,
+                Box::new(|cc| {
+                    cc.egui_ctx.set_theme(egui::Theme::Light);
+                    let mut app = CasimirApp::paper();
+                    app.base_url = base_url();
+                    if let Some(rs) = &cc.wgpu_render_state {
+                        app.backend = backend_name(rs.adapter.get_info().backend).to_owned();
+                    }
+                    app.on_setting_change = Some(Box::new(|raw| write_hash(&hash::format(raw))));
+                    let text = current_hash();
+                    if !text.trim_start_matches('#').is_empty() {
+                        apply_hash(&mut app, &text);
+                    } else {
+                        write_hash(&hash::format(&app.edit.raw));
+                    }
+                    Ok(Box::new(app))
+                }),
+            )
+            .await
+    }
+
+    /// The current state as a plain object:
+    /// `{ t, x, H, H0, C0, C, L, case, inertia, integrator, backend, frames, notices, error }`.
+    pub fn state(&self) -> JsValue {
+        let Some(app) = self.runner.app_mut::<CasimirApp>() else {
+            return JsValue::NULL;
+        };
+        let sim = app.run.sim();
+        let s = sim.sample();
+        let setting = sim.setting();
+        let json = format!(
+            "{{\"t\":{},\"x\":[{},{},{}],\"H\":{},\"H0\":{},\"C0\":{},\"C\":{},\"L\":{},\"case\":\"{}\",\"inertia\":[{},{},{}],\"integrator\":\"{}\",\"backend\":\"{}\",\"frames\":{},\"notices\":{},\"error\":{}}}",
+            s.t,
+            s.x[0],
+            s.x[1],
+            s.x[2],
+            s.h,
+            sim.initial_energy(),
+            s.c0,
+            s.c,
+            s.l,
+            setting.case.name(),
+            setting.inertia[0],
+            setting.inertia[1],
+            setting.inertia[2],
+            setting.method.name(),
+            app.backend,
+            app.frames,
+            json_strings(&app.notices),
+            app.run.error.as_ref().map_or("null".to_owned(), |e| json_string(e)),
+        );
+        js_sys::JSON::parse(&json).unwrap_or(JsValue::NULL)
+    }
+
+    /// Applies a hash string as if the page had been loaded with it.
+    #[wasm_bindgen(js_name = setHash)]
+    pub fn set_hash(&self, text: &str) {
+        if let Some(mut app) = self.runner.app_mut::<CasimirApp>() {
+            apply_hash(&mut app, text);
+        }
+    }
+
+    /// Whether the app has panicked.
+    #[wasm_bindgen(js_name = hasPanicked)]
+    pub fn has_panicked(&self) -> bool {
+        self.runner.has_panicked()
+    }
+
+    /// The panic message, if the app has panicked.
+    #[wasm_bindgen(js_name = panicMessage)]
+    pub fn panic_message(&self) -> Option<String> {
+        self.runner.panic_summary().map(|s| s.message())
+    }
+}
+
+fn backend_name(backend: wgpu::Backend) -> &'static str {
+    match backend {
+        wgpu::Backend::BrowserWebGpu => "webgpu",
+        wgpu::Backend::Gl => "webgl2",
+        _ => "other",
+    }
+}
+
+fn json_string(text: &str) -> String {
+    let mut out = String::with_capacity(text.len() + 2);
+    out.push('"');
+    for c in text.chars() {
+        match c {
+            '"' => out.push_str("\\\""),
+            '\\' => out.push_str("\\\\"),
+            c if (c as u32) < 0x20 => out.push_str(&format!("\\u{:04x}", c as u32)),
+            c => out.push(c),
+        }
+    }
+    out.push('"');
+    out
+}
+
+fn json_strings(items: &[String]) -> String {
+    let inner: Vec<String> = items.iter().map(|s| json_string(s)).collect();
+    format!("[{}]", inner.join(","))
+}

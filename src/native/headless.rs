@@ -33,20 +33,17 @@ pub struct Gpu {
 }
 
 impl Gpu {
-    /// Any adapter wgpu finds (respecting `WGPU_BACKEND`), CPU adapters included.
+    /// Any adapter wgpu finds (respecting `WGPU_BACKEND` and `WGPU_ADAPTER_NAME`),
+    /// CPU adapters included.
     ///
     /// # Errors
     /// No adapter or no device.
     pub fn new() -> anyhow::Result<Self> {
         let instance =
             wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
-        let adapter = pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions {
-            power_preference: wgpu::PowerPreference::default(),
-            force_fallback_adapter: false,
-            compatible_surface: None,
-            apply_limit_buckets: false,
-        }))
-        .map_err(|e| anyhow!("no graphics adapter found ({e}); on Linux install Mesa's lavapipe (mesa-vulkan-drivers) or llvmpipe"))?;
+        // Honours WGPU_ADAPTER_NAME (e.g. "llvmpipe" for reproducible snapshots).
+        let adapter = pollster::block_on(wgpu::util::initialize_adapter_from_env_or_default(&instance, None))
+            .map_err(|e| anyhow!("no graphics adapter found ({e}); on Linux install Mesa's lavapipe (mesa-vulkan-drivers) or llvmpipe"))?;
         let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
             label: Some("casimir headless device"),
             required_limits:

@@ -18,6 +18,11 @@
 //! The crate depends on no GPU, window, web crate or clock, and builds for
 //! `wasm32-unknown-unknown`.
 
+#![allow(
+    clippy::needless_range_loop,
+    reason = "index loops mirror the matrix formulas they implement"
+)]
+
 pub mod analysis;
 pub mod attitude;
 pub mod case;

@@ -32,14 +32,19 @@ proptest! {
         prop_assert!((q - direct).abs() <= 16.0 * f64::EPSILON * scale + 1e-300);
     }
 
-    /// Lemma 2.2 (i): `dH/dt = ∇H·ẋ = 0` up to round-off (45 ulp of |∇H||ẋ|).
+    /// Lemma 2.2 (i): `dH/dt = ∇H·ẋ = 0` up to round-off. The round-off is
+    /// relative to the size of the terms that cancel, `|∇H|(|Π∇H| + |G∇C|)` with
+    /// `|Π∇H| ≤ |x||∇H|` and `|G∇C| ≤ 2|∇H|²|∇C|`; 1e-14 of that is ~45 ulp.
     #[test]
     fn energy_rate_vanishes(inertia in any_inertia(), x in state(), case in case()) {
         let system = Dissipated::new(body(inertia, case), 1.0);
-        let f = system.eval(&x);
         let grad_h = system.system.hamiltonian_gradient(&x);
-        prop_assert!(system.hamiltonian_rate(&x).abs() <= 1e-14 * norm(&grad_h) * norm(&f) + 1e-300);
-        prop_assert!(system.casimir_rate(&x) <= 1e-14 * norm(&grad_h) * norm(&f) * norm(&system.system.casimir_gradient(&x)) + 1e-300);
+        let grad_c = system.system.casimir_gradient(&x);
+        let terms = norm(&grad_h) * (norm(&x) * norm(&grad_h) + 2.0 * norm_squared(&grad_h) * norm(&grad_c));
+        prop_assert!(system.hamiltonian_rate(&x).abs() <= 1e-14 * terms + 1e-300);
+        // Lemma 2.2 (ii): dC/dt = ∇C·G∇C ≤ 0 up to the same kind of round-off.
+        let c_terms = norm(&grad_c) * (norm(&x) * norm(&grad_h) + 2.0 * norm_squared(&grad_h) * norm(&grad_c));
+        prop_assert!(system.casimir_rate(&x) <= 1e-14 * c_terms + 1e-300);
     }
 
     /// In ℝ³, `Gv = ∇H × (∇H × v)`.

@@ -1,0 +1,82 @@
+//! Time per frame on whatever adapter wgpu finds (the CPU adapter, lavapipe, on
+//! CI machines): simulation step + scene build + render + GPU wait, at
+//! 1280×720 with a 100 000-point trail. Prints the median and the 95th
+//! percentile over 120 frames, and the parts separately.
+//!
+//! `cargo bench --bench frame`
+
+use std::time::Instant;
+
+use casimir::app::{default_body_camera, default_momentum_camera};
+use casimir::native::headless::{Gpu, run_until};
+use casimir::render::{Renderer, TARGET_FORMAT, View3d, Viewport, supported_sample_count};
+use casimir::scene::{self, SceneOptions};
+
+fn percentile(v: &mut [f64], p: f64) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[((v.len() - 1) as f64 * p).round() as usize]
+}
+
+fn main() {
+    // `cargo bench` passes --bench; there is nothing to filter.
+    let gpu = match Gpu::new() {
+        Ok(gpu) => gpu,
+        Err(e) => {
+            eprintln!("frame benchmark: {e:#}");
+            std::process::exit(1);
+        }
+    };
+    let size = (1280, 720);
+    // A run with a 100 000-point trail: DP5(4) at rtol 1e-12 takes ~3 steps per
+    // time unit, so run long enough to fill it, then keep stepping.
+    let mut setting = casimir_core::Setting::paper();
+    setting.method = casimir_core::Method::Rk4 { dt: 0.01 };
+    let mut run = run_until(setting, 1000.0, 100_000).expect("runs");
+    assert_eq!(run.trail.len(), 100_000, "trail should be full");
+    let texture = gpu.device.create_texture(&wgpu::TextureDescriptor {
+        label: Some("bench target"),
+        size: wgpu::Extent3d {
+            width: size.0,
+            height: size.1,
+            depth_or_array_layers: 1,
+        },
+        mip_level_count: 1,
+        sample_count: 1,
+        dimension: wgpu::TextureDimension::D2,
+        format: TARGET_FORMAT,
+        usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
+        view_formats: &[],
+    });
+    let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
+    let mut renderer = Renderer::new(&gpu.device, supported_sample_count(&gpu.adapter));
+    let (mut momentum, mut body) = (View3d::default(), View3d::default());
+    let options = SceneOptions::default();
+    let (left, right) = scene::layout(Viewport::full(size));
+    let (mut total, mut sim, mut build, mut render) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+    for frame in 0..130 {
+        let t0 = Instant::now();
+        run.advance(10.0 / 60.0);
+        let t1 = Instant::now();
+        scene::momentum_view(&mut momentum, &run, &default_momentum_camera(), left, &options);
+        scene::body_view(&mut body, &run, &default_body_camera(), right, &options);
+        let t2 = Instant::now();
+        renderer.render(&gpu.device, &gpu.queue, &view, size, scene::BACKGROUND, &[(left, &momentum), (right, &body)]);
+        let _ = gpu.device.poll(wgpu::PollType::wait_indefinitely());
+        let t3 = Instant::now();
+        if frame >= 10 {
+            total.push((t3 - t0).as_secs_f64() * 1e3);
+            sim.push((t1 - t0).as_secs_f64() * 1e3);
+            build.push((t2 - t1).as_secs_f64() * 1e3);
+            render.push((t3 - t2).as_secs_f64() * 1e3);
+        }
+    }
+    println!("adapter: {}, {} MSAA samples, 1280x720, trail {} points", gpu.describe(), renderer.samples(), run.trail.len());
+    println!(
+        "frame: median {:.2} ms, p95 {:.2} ms (simulation {:.3} ms, scene build {:.2} ms, render + GPU wait {:.2} ms, medians)",
+        percentile(&mut total.clone(), 0.5),
+        percentile(&mut total, 0.95),
+        percentile(&mut sim, 0.5),
+        percentile(&mut build, 0.5),
+        percentile(&mut render, 0.5)
+    );
+}

@@ -1,0 +1,68 @@
+//! Prints the core's speed figures in a fixed format, for
+//! `scripts/bench_compare.sh` (which runs the C and SciPy baselines beside it).
+//! Each figure is the best of several repetitions (least disturbed by the
+//! machine's other load).
+
+use std::hint::black_box;
+use std::time::Instant;
+
+use casimir_core::ensemble::Ensemble;
+use casimir_core::trajectory::sample;
+use casimir_core::{Case, Dp54, Integrator, RigidBody, VectorField};
+
+fn best_of<T>(reps: usize, mut f: impl FnMut() -> T) -> f64 {
+    (0..reps)
+        .map(|_| {
+            let start = Instant::now();
+            black_box(f());
+            start.elapsed().as_secs_f64()
+        })
+        .fold(f64::INFINITY, f64::min)
+}
+
+fn main() {
+    let body = RigidBody::new([4.0, 1.5, 1.0], Case::I, 1.0).expect("valid");
+    let x0 = [-0.1, 0.2, 0.175];
+
+    let evals = 10_000_000;
+    let t = best_of(5, || {
+        let mut x = x0;
+        let mut acc = 0.0;
+        for _ in 0..evals {
+            let f = body.eval(black_box(&x));
+            acc += f[0];
+            x[0] = black_box(x[0]);
+        }
+        acc
+    });
+    println!("rhs_evals_per_s {:.4e}", evals as f64 / t);
+
+    let n = 1_000_000;
+    let steps = 20;
+    let states: Vec<[f64; 3]> = (0..n)
+        .map(|i| {
+            let s = i as f64 / n as f64;
+            [-0.1 + 0.01 * s, 0.2 - 0.02 * s, 0.175 + 0.01 * s]
+        })
+        .collect();
+    let threads = std::thread::available_parallelism().map_or(1, |p| p.get());
+    for th in [1, threads] {
+        let mut ens = Ensemble::from_states(&states);
+        let t = best_of(5, || ens.rk4(&body, 0.01, steps, th));
+        println!("ensemble_particle_steps_per_s_{th}_threads {:.4e}", (n * steps) as f64 / t);
+    }
+
+    let mut probe = Dp54::new(1e-10, 1e-12);
+    let mut end = x0;
+    sample(&body, &mut probe, &x0, &[200.0], |_, x| end = *x).expect("integrates");
+    println!("dp54_rhs_evals {}", probe.work().rhs_evals);
+    println!("dp54_steps {}", probe.work().steps);
+    let t = best_of(200, || {
+        let mut integrator = Dp54::new(1e-10, 1e-12);
+        let mut end = x0;
+        sample(&body, &mut integrator, &x0, &[200.0], |_, x| end = *x).expect("integrates");
+        end
+    });
+    println!("dp54_wall_ms {:.4}", t * 1e3);
+    println!("dp54_end {:.15e} {:.15e} {:.15e}", end[0], end[1], end[2]);
+}

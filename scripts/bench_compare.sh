@@ -1,0 +1,31 @@
+#!/usr/bin/env bash
+# Measures the core's speed side by side with the baselines named in the
+# project's issue, in one run on this machine:
+#   - a plain C RK4 ensemble loop (gcc -O3 -march=native, one core),
+#   - SciPy's DOP853 on the paper's Case I trajectory (rtol 1e-10).
+# Prints every figure and the ratios. Installs SciPy into target/bench-venv.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+mkdir -p target/bench
+echo "==> casimir-core (release)"
+cargo run -q --release -p casimir-core --example bench_figures | tee target/bench/rust.txt
+echo "==> C baseline (gcc -O3 -march=native)"
+gcc -O3 -march=native -o target/bench/rk4_ensemble benches/compare/rk4_ensemble.c
+target/bench/rk4_ensemble | tee target/bench/c.txt
+echo "==> SciPy DOP853 baseline"
+if [ ! -x target/bench-venv/bin/python ]; then
+  python3 -m venv target/bench-venv
+  target/bench-venv/bin/pip install -q numpy scipy
+fi
+target/bench-venv/bin/python benches/compare/dop853.py | tee target/bench/scipy.txt
+val() { awk -v k="$1" '$1 == k { print $2 }' target/bench/*.txt; }
+threads=$(nproc)
+echo "==> ratios (this run)"
+awk -v r1="$(val ensemble_particle_steps_per_s_1_threads)" -v rn="$(val "ensemble_particle_steps_per_s_${threads}_threads")" \
+    -v c="$(val c_particle_steps_per_s)" -v n="$threads" \
+    -v re="$(val dp54_rhs_evals)" -v se="$(val scipy_dop853_rhs_evals)" \
+    -v rt="$(val dp54_wall_ms)" -v st="$(val scipy_dop853_wall_ms)" 'BEGIN {
+  printf "RK4 ensemble, 1 thread:  %.2fx the C loop\n", r1 / c
+  printf "RK4 ensemble, %d threads: %.2fx the C loop\n", n, rn / c
+  printf "single trajectory: %d RHS evaluations vs DOP853 %d (%.2fx), %.3f ms vs %.3f ms (%.0fx faster)\n", re, se, re / se, rt, st, st / rt
+}'

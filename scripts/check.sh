@@ -1,0 +1,49 @@
+#!/usr/bin/env bash
+# The project's test command — exactly what CI runs (.ci/run calls this).
+#
+#   formatting, clippy -D warnings, rustdoc -D warnings, every test (the GPU
+#   snapshot tests on Mesa's lavapipe and the real viewer under Xvfb included),
+#   the wasm32 build of casimir-core, and the browser test of the demo page in
+#   headless Chromium on both the WebGL2 and the WebGPU path.
+#
+# Installs what a fresh Debian machine lacks (lavapipe, Xvfb, ImageMagick,
+# Chromium, the wasm toolchain, wasm-bindgen-cli, node packages).
+# CASIMIR_SKIP_BROWSER=1 leaves out the web build and browser test.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+source scripts/lib.sh
+export PATH="$HOME/.cargo/bin:$PATH"
+export XDG_RUNTIME_DIR="${XDG_RUNTIME_DIR:-$(mktemp -d)}"
+chmod 700 "$XDG_RUNTIME_DIR" 2>/dev/null || true
+start=$(date +%s)
+step() { echo; echo "==> [$(( $(date +%s) - start ))s] $*"; }
+
+step "system packages"
+apt_ensure mesa-vulkan-drivers libvulkan1 xvfb imagemagick
+[ "${CASIMIR_SKIP_BROWSER:-0}" = 1 ] || apt_ensure chromium
+
+step "cargo fmt --check"
+cargo fmt --all -- --check
+
+step "cargo clippy --all-targets -D warnings"
+cargo clippy --workspace --all-targets -- -D warnings
+
+step "cargo test (all tests, GPU snapshots on lavapipe, the viewer under Xvfb)"
+WGPU_ADAPTER_NAME="${WGPU_ADAPTER_NAME:-llvmpipe}" cargo test --workspace -- --include-ignored
+
+step "cargo doc -D warnings"
+RUSTDOCFLAGS="-D warnings" cargo doc --workspace --no-deps --quiet
+
+step "wasm32 build of casimir-core"
+build_wasm -p casimir-core
+echo "casimir-core builds for wasm32-unknown-unknown ($WASM_TARGET_DIR)"
+
+if [ "${CASIMIR_SKIP_BROWSER:-0}" != 1 ]; then
+  step "web build (scripts/web.sh --build-only)"
+  scripts/web.sh --build-only
+  step "browser test (headless Chromium: WebGL2 and WebGPU)"
+  ensure_node_modules
+  node tests/browser/test.mjs
+fi
+
+step "all checks passed"

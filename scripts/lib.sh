@@ -1,0 +1,61 @@
+# Shared helpers for scripts/*.sh: detect what the machine has and install what
+# it lacks, so the README's commands work on a fresh machine. Sourced, not run.
+
+# Run as root if we are, else through sudo when it exists.
+as_root() {
+  if [ "$(id -u)" = 0 ]; then "$@"; elif command -v sudo >/dev/null; then sudo "$@"; else
+    echo "error: '$*' needs root; install the packages by hand" >&2; return 1; fi
+}
+
+# apt_ensure PKG... : install the Debian packages that are missing (no-op elsewhere).
+apt_ensure() {
+  command -v dpkg-query >/dev/null || return 0
+  local missing=()
+  for p in "$@"; do
+    dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+  done
+  [ ${#missing[@]} -eq 0 ] && return 0
+  echo "==> installing Debian packages: ${missing[*]}"
+  as_root env DEBIAN_FRONTEND=noninteractive apt-get update -q >/dev/null
+  as_root env DEBIAN_FRONTEND=noninteractive apt-get install -y -q "${missing[@]}" >/dev/null
+}
+
+# The wasm-bindgen version pinned in Cargo.lock.
+wasm_bindgen_version() {
+  awk '/^name = "wasm-bindgen"$/ { getline; gsub(/version = |"/, ""); print; exit }' Cargo.lock
+}
+
+# Make sure wasm-bindgen-cli at exactly the crate's version is on PATH.
+ensure_wasm_bindgen() {
+  local want; want=$(wasm_bindgen_version)
+  export PATH="$HOME/.cargo/bin:$PATH"
+  if ! wasm-bindgen --version 2>/dev/null | grep -qF "$want"; then
+    echo "==> installing wasm-bindgen-cli $want (about 3 minutes, once)"
+    cargo install wasm-bindgen-cli --version "$want" --locked --quiet
+  fi
+}
+
+# Node packages for the browser test and wasm-opt (tests/browser/package.json).
+ensure_node_modules() {
+  command -v npm >/dev/null || apt_ensure nodejs npm
+  if [ ! -x tests/browser/node_modules/.bin/wasm-opt ] || [ ! -d tests/browser/node_modules/playwright-core ]; then
+    echo "==> installing node packages (binaryen, playwright-core)"
+    (cd tests/browser && npm install --no-audit --no-fund --silent)
+  fi
+}
+
+# Build the library for wasm32 in release: rustup's target where installed,
+# otherwise Debian's rustc-web with build-std. Prints the .wasm path.
+# Usage: build_wasm [cargo args...]
+build_wasm() {
+  if command -v rustup >/dev/null && rustup target list --installed 2>/dev/null | grep -qx wasm32-unknown-unknown; then
+    cargo build --target wasm32-unknown-unknown --target-dir target/wasm-rustup "$@" >&2
+    WASM_TARGET_DIR=target/wasm-rustup
+  else
+    apt_ensure rustc-web cargo-web rust-web-src lld-22
+    RUSTC=/usr/bin/rustc RUSTC_BOOTSTRAP=1 CARGO_UNSTABLE_BUILD_STD=std,panic_abort \
+      /usr/bin/cargo build --target wasm32-unknown-unknown --target-dir target/wasm "$@" >&2
+    WASM_TARGET_DIR=target/wasm
+  fi
+  export WASM_TARGET_DIR
+}

@@ -1,0 +1,151 @@
+// Browser test of the demo page: serves dist/ on loopback and drives Debian's
+// Chromium (headless, through playwright-core) on the WebGL2 and the WebGPU
+// path. For each: the page reaches its first frame with no console or page
+// error; the canvas is not blank; `casimir.state()` answers with the expected
+// backend; loading the issue's Case II hash converges towards the major axis
+// with H constant (gauss4, relative drift ≤ 1e-12); a malformed hash is named in
+// the panel's messages and the run keeps going; a screenshot is saved to
+// tests/browser/out/ and compared loosely (ImageMagick RMSE) with
+// tests/browser/reference-<path>.png (UPDATE_SNAPSHOTS=1 rewrites it).
+// Prints the time from navigation to first frame for each path.
+import { spawn, execFileSync } from "node:child_process";
+import { mkdirSync, existsSync, copyFileSync } from "node:fs";
+import path from "node:path";
+import { fileURLToPath } from "node:url";
+import { chromium } from "playwright-core";
+
+const here = path.dirname(fileURLToPath(import.meta.url));
+const root = path.resolve(here, "../..");
+const outDir = path.join(here, "out");
+mkdirSync(outDir, { recursive: true });
+const port = 18000 + Math.floor(Math.random() * 2000);
+const base = `http://127.0.0.1:${port}/`;
+const CASE_II = "#case=II&inertia=4,1.5,1&x0=0.2,-0.1,0.15&m0=0.25&gain=1&integrator=gauss4&dt=0.05";
+const COMMON = ["--no-sandbox", "--disable-quic", "--no-first-run", "--disable-background-networking",
+  "--disable-component-update", "--disable-sync", "--disable-default-apps", "--mute-audio"];
+const PATHS = {
+  webgl2: [],
+  webgpu: ["--enable-unsafe-webgpu", "--enable-unsafe-swiftshader", "--use-angle=vulkan",
+    "--enable-features=Vulkan", "--use-vulkan=swiftshader"],
+};
+const RMSE_LIMIT = 0.12;
+
+const server = spawn("python3", [path.join(root, "scripts/serve.py"), "--port", String(port), path.join(root, "dist")], { stdio: "inherit" });
+const failures = [];
+const check = (ok, what) => {
+  console.log(`${ok ? "ok  " : "FAIL"} ${what}`);
+  if (!ok) failures.push(what);
+};
+const sleep = (ms) => new Promise((r) => setTimeout(r, ms));
+
+async function waitFor(page, fn, arg, timeout, what) {
+  try {
+    await page.waitForFunction(fn, arg, { timeout, polling: 200 });
+    return true;
+  } catch (_) {
+    check(false, `${what} (timed out after ${timeout / 1000} s)`);
+    return false;
+  }
+}
+
+function uniqueColours(file) {
+  return Number(execFileSync("convert", [file, "-format", "%k", "info:"]).toString().trim());
+}
+
+function rmse(a, b) {
+  try {
+    execFileSync("compare", ["-metric", "RMSE", a, b, "null:"], { stdio: ["ignore", "ignore", "pipe"] });
+    return 0;
+  } catch (e) {
+    const text = String(e.stderr);
+    const m = text.match(/\(([\d.e+-]+)\)/);
+    return m ? Number(m[1]) : 1;
+  }
+}
+
+async function runPath(name) {
+  console.log(`\n== ${name}`);
+  const browser = await chromium.launch({
+    executablePath: process.env.CHROMIUM || "/usr/bin/chromium",
+    headless: true,
+    args: [...COMMON, ...PATHS[name]],
+  });
+  const page = await browser.newPage({ viewport: { width: 1280, height: 800 }, deviceScaleFactor: 1 });
+  const errors = [];
+  const foreign = [];
+  page.on("console", (m) => { if (m.type() === "error") errors.push(m.text()); });
+  page.on("pageerror", (e) => errors.push(String(e)));
+  page.on("request", (r) => { if (!r.url().startsWith(base) && !r.url().startsWith("data:")) foreign.push(r.url()); });
+  try {
+    await page.goto(base, { waitUntil: "load" });
+    if (!(await waitFor(page, () => window.casimir && window.casimir.state() && window.casimir.state().frames > 2, null, 180000, `${name}: first frame`))) {
+      const msg = await page.evaluate(() => window.casimirError || "");
+      if (msg) console.log(`   page says: ${msg}`);
+      return;
+    }
+    const firstFrame = await page.evaluate(() => window.casimir.firstFrameMs);
+    console.log(`   navigation to first frame: ${Math.round(firstFrame)} ms`);
+    const state = await page.evaluate(() => window.casimir.state());
+    check(state && typeof state.t === "number" && state.x.length === 3 && state.inertia.length === 3 &&
+      typeof state.H === "number" && typeof state.frames === "number", `${name}: casimir.state() answers`);
+    check(state.backend === name, `${name}: backend is ${name} (got ${state.backend})`);
+    check(state.case === "I", `${name}: the default page runs the paper's Case I`);
+    const shot = path.join(outDir, `${name}.png`);
+    await page.screenshot({ path: shot });
+    const colours = uniqueColours(shot);
+    check(colours > 500, `${name}: the canvas is not blank (${colours} colours)`);
+    const reference = path.join(here, `reference-${name}.png`);
+    if (process.env.UPDATE_SNAPSHOTS || !existsSync(reference)) {
+      copyFileSync(shot, reference);
+      console.log(`   wrote ${path.relative(root, reference)}`);
+    } else {
+      const e = rmse(reference, shot);
+      check(e <= RMSE_LIMIT, `${name}: screenshot matches the reference loosely (RMSE ${e.toFixed(3)} ≤ ${RMSE_LIMIT})`);
+    }
+
+    // The issue's Case II link: towards the major axis, H constant.
+    await page.evaluate((h) => window.casimir.setHash(h), CASE_II);
+    const s0 = await page.evaluate(() => window.casimir.state());
+    // One frame may pass before the state is read: at most 0.1 s × 10 t/s.
+    check(s0.case === "II" && s0.integrator === "gauss4" && s0.t <= 1.0 + 1e-9, `${name}: setHash applies the Case II link (t = ${s0.t})`);
+    await waitFor(page, () => window.casimir.state().t > 75, null, 120000, `${name}: Case II reaches t = 75`);
+    const sHalf = await page.evaluate(() => window.casimir.state());
+    await waitFor(page, () => window.casimir.state().t > 150, null, 120000, `${name}: Case II reaches t = 150`);
+    const s1 = await page.evaluate(() => window.casimir.state());
+    const limit = Math.sqrt(2 * 4 * s1.H0);
+    const dist = (s) => Math.hypot(s.x[0] - limit, s.x[1], s.x[2]);
+    const [d0, dHalf, d1] = [dist(s0), dist(sHalf), dist(s1)];
+    console.log(`   Case II: |x − (√(2I₁H), 0, 0)| ${d0.toExponential(2)} (t = ${s0.t.toFixed(1)}) → ${dHalf.toExponential(2)} (t = ${sHalf.t.toFixed(1)}) → ${d1.toExponential(2)} (t = ${s1.t.toFixed(1)})`);
+    check(dHalf < d0 && d1 < 0.5 * dHalf && d1 < 0.1 * d0, `${name}: Case II converges towards the major axis`);
+    const drift = Math.abs(s1.H - s1.H0) / s1.H0;
+    check(drift <= 1e-12, `${name}: H constant with gauss4 (relative drift ${drift.toExponential(2)})`);
+    const url = page.url();
+    check(url.includes("case=II") && url.includes("integrator=gauss4"), `${name}: the URL hash is rewritten (${url.slice(base.length)})`);
+
+    // A malformed hash: named in the panel's messages, the run keeps going.
+    await page.evaluate(() => window.casimir.setHash("#case=II&inertia=4,oops,1&x0=0.2,-0.1,0.15"));
+    const m0 = await page.evaluate(() => window.casimir.state());
+    check(m0.notices.some((n) => n.includes("inertia")), `${name}: the malformed part is named (${m0.notices.join(" | ")})`);
+    check(m0.case === "II" && m0.inertia[1] === 1.5, `${name}: the rest applies, the bad part falls back to its default`);
+    await sleep(1500);
+    const m1 = await page.evaluate(() => window.casimir.state());
+    check(m1.frames > m0.frames && m1.t > m0.t, `${name}: still running after the malformed hash`);
+    check(foreign.length === 0, `${name}: no request leaves the page's origin ${foreign.join(" ")}`);
+    const relevant = errors.filter((e) => !/favicon/.test(e));
+    check(relevant.length === 0, `${name}: no console or page error${relevant.length ? ": " + relevant.join(" | ") : ""}`);
+  } finally {
+    await browser.close();
+  }
+}
+
+try {
+  await sleep(500);
+  for (const name of Object.keys(PATHS)) await runPath(name);
+} finally {
+  server.kill();
+}
+if (failures.length) {
+  console.log(`\n${failures.length} browser check(s) failed`);
+  process.exit(1);
+}
+console.log("\nall browser checks passed");

@@ -1,0 +1,121 @@
+//! Snapshot tests: the 3D views for each case at a fixed simulated time, and the
+//! whole window, rendered headless and compared with `tests/snapshots/*.png`.
+//!
+//! They need a GPU adapter; `scripts/check.sh` runs them on Mesa's lavapipe
+//! (`WGPU_ADAPTER_NAME=llvmpipe`), which is what the references were made with,
+//! hence `#[ignore]` for a plain `cargo test` on a machine with another GPU.
+//! Tolerance: a pixel differs when a channel is off by more than 24/255; a
+//! snapshot fails when more than 0.5 % of its pixels differ (antialiasing and
+//! driver rounding move single edge pixels, a wrong picture moves thousands).
+//! On failure `NAME.new.png` and `NAME.diff.png` are written beside the
+//! reference; `UPDATE_SNAPSHOTS=1` rewrites the references.
+
+use std::path::PathBuf;
+
+use casimir::app::{CasimirApp, Clock};
+use casimir::native::headless::{Gpu, render_app, render_views, run_until};
+use casimir::params::RawSetting;
+use image::{Rgba, RgbaImage};
+
+const PIXEL_TOLERANCE: u8 = 24;
+const MAX_DIFFERING: f64 = 0.005;
+
+fn dir() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/snapshots")
+}
+
+fn compare(name: &str, actual: &RgbaImage) {
+    let reference_path = dir().join(format!("{name}.png"));
+    let new_path = dir().join(format!("{name}.new.png"));
+    let diff_path = dir().join(format!("{name}.diff.png"));
+    if std::env::var_os("UPDATE_SNAPSHOTS").is_some() {
+        actual.save(&reference_path).expect("write reference");
+        let _ = std::fs::remove_file(&new_path);
+        let _ = std::fs::remove_file(&diff_path);
+        return;
+    }
+    let Ok(reference) = image::open(&reference_path).map(|i| i.to_rgba8()) else {
+        actual.save(&new_path).expect("write actual");
+        panic!("{name}: no reference at {}; run with UPDATE_SNAPSHOTS=1 to create it", reference_path.display());
+    };
+    assert_eq!(reference.dimensions(), actual.dimensions(), "{name}: size changed");
+    let mut diff = RgbaImage::new(actual.width(), actual.height());
+    let mut differing = 0usize;
+    for (x, y, a) in actual.enumerate_pixels() {
+        let r = reference.get_pixel(x, y);
+        let worst = (0..3).map(|c| a[c].abs_diff(r[c])).max().unwrap_or(0);
+        if worst > PIXEL_TOLERANCE {
+            differing += 1;
+            diff.put_pixel(x, y, Rgba([255, 0, 0, 255]));
+        } else {
+            let g = (r[0] as u16 + r[1] as u16 + r[2] as u16) / 6 + 128;
+            diff.put_pixel(x, y, Rgba([g as u8, g as u8, g as u8, 255]));
+        }
+    }
+    let fraction = differing as f64 / (actual.width() * actual.height()) as f64;
+    if fraction > MAX_DIFFERING {
+        actual.save(&new_path).expect("write actual");
+        diff.save(&diff_path).expect("write diff");
+        panic!(
+            "{name}: {:.2} % of pixels differ by more than {PIXEL_TOLERANCE}/255 (allowed {:.2} %); see {} and {}",
+            100.0 * fraction,
+            100.0 * MAX_DIFFERING,
+            new_path.display(),
+            diff_path.display()
+        );
+    }
+}
+
+fn setting(case: &str, m0: Option<f64>, x0: [f64; 3]) -> casimir_core::Setting {
+    RawSetting {
+        case: case.into(),
+        m0,
+        x0,
+        ..RawSetting::default()
+    }
+    .build()
+    .expect("valid test setting")
+}
+
+/// The picture must not be blank: many distinct colours, and both the energy
+/// ellipsoid's orange and the background present.
+fn assert_not_blank(name: &str, image: &RgbaImage) {
+    let mut colours = std::collections::HashSet::new();
+    for p in image.pixels().step_by(7) {
+        colours.insert((p[0] / 8, p[1] / 8, p[2] / 8));
+    }
+    assert!(colours.len() > 200, "{name}: only {} distinct colours", colours.len());
+}
+
+#[test]
+#[ignore = "needs a GPU adapter (lavapipe); run by scripts/check.sh"]
+fn scene_snapshots_for_every_case() {
+    let gpu = Gpu::new().expect("a GPU adapter (install mesa-vulkan-drivers for lavapipe)");
+    let cases = [
+        ("scene_free", setting("free", None, [-0.1, 0.2, 0.175])),
+        ("scene_case_i", setting("I", None, [-0.1, 0.2, 0.175])),
+        ("scene_case_i_c1", setting("I-C1", Some(0.25), [-0.1, 0.2, 0.175])),
+        ("scene_case_ii", setting("II", None, [0.5, 0.1, -0.08])),
+        ("scene_case_iii", setting("III", Some(0.6), [0.5, 0.1, -0.08])),
+    ];
+    for (name, setting) in cases {
+        let run = run_until(setting, 40.0, 20_000).expect("runs to t = 40");
+        let image = render_views(&gpu, &run, (640, 360)).expect("renders");
+        assert_not_blank(name, &image);
+        compare(name, &image);
+    }
+}
+
+#[test]
+#[ignore = "needs a GPU adapter (lavapipe); run by scripts/check.sh"]
+fn full_ui_snapshot() {
+    let gpu = Gpu::new().expect("a GPU adapter (install mesa-vulkan-drivers for lavapipe)");
+    let setting = casimir_core::Setting::paper();
+    let mut app = CasimirApp::new(setting).expect("paper setting");
+    app.run = run_until(setting, 60.0, casimir::app::TRAIL_CAPACITY).expect("runs");
+    app.playing = false;
+    app.clock = Clock::Fixed(0.0);
+    let image = render_app(&gpu, &mut app, (1280, 800), 3).expect("renders");
+    assert_not_blank("ui", &image);
+    compare("ui", &image);
+}

@@ -1,0 +1,95 @@
+// Loads the casimir module with a progress bar, starts the app on the canvas,
+// exposes `window.casimir` ({ state(), setHash(s), firstFrameMs }) and shows a
+// readable message instead of a blank canvas if the browser lacks WebGPU and
+// WebGL2, the module fails to load, or the app panics. Nothing is fetched from
+// any origin but the page's own.
+import init, { WebHandle } from "./casimir.js";
+
+const overlay = document.getElementById("overlay");
+const statusLine = document.getElementById("status");
+const detail = document.getElementById("detail");
+const fill = document.getElementById("fill");
+
+function fail(message, more = "") {
+  overlay.classList.remove("hidden");
+  overlay.classList.add("error");
+  statusLine.textContent = message;
+  detail.textContent = more;
+  window.casimirError = message + (more ? "\n" + more : "");
+}
+
+function hasWebGl2() {
+  try {
+    return !!document.createElement("canvas").getContext("webgl2");
+  } catch (_) {
+    return false;
+  }
+}
+
+async function fetchWithProgress(url) {
+  const response = await fetch(url);
+  if (!response.ok) throw new Error(`${url}: HTTP ${response.status}`);
+  const total = Number(response.headers.get("Content-Length")) || 0;
+  if (!response.body || !total) return await response.arrayBuffer();
+  const reader = response.body.getReader();
+  const chunks = [];
+  let received = 0;
+  for (;;) {
+    const { done, value } = await reader.read();
+    if (done) break;
+    chunks.push(value);
+    received += value.length;
+    fill.style.width = `${Math.round((100 * received) / total)}%`;
+    statusLine.textContent = `Loading the module… ${(received / 1e6).toFixed(1)} of ${(total / 1e6).toFixed(1)} MB`;
+  }
+  const bytes = new Uint8Array(received);
+  let offset = 0;
+  for (const c of chunks) { bytes.set(c, offset); offset += c.length; }
+  return bytes.buffer;
+}
+
+async function main() {
+  if (!("gpu" in navigator) && !hasWebGl2()) {
+    fail("This browser offers neither WebGPU nor WebGL2.",
+      "casimir draws with the GPU. Try a current Chrome, Edge, Firefox or Safari, or enable hardware acceleration.");
+    return;
+  }
+  let handle;
+  try {
+    const bytes = await fetchWithProgress("casimir_bg.wasm");
+    fill.style.width = "100%";
+    statusLine.textContent = "Starting the GPU…";
+    await init({ module_or_path: bytes });
+    handle = new WebHandle();
+    await handle.start(document.getElementById("casimir-canvas"));
+  } catch (err) {
+    fail("casimir could not start.", String(err && err.message ? err.message : err));
+    return;
+  }
+  window.casimir = {
+    state: () => handle.state(),
+    setHash: (s) => handle.setHash(String(s)),
+    firstFrameMs: null,
+  };
+  window.addEventListener("hashchange", () => handle.setHash(location.hash));
+  const waitForFrame = () => {
+    if (handle.hasPanicked()) return;
+    const s = handle.state();
+    if (s && s.frames > 0) {
+      window.casimir.firstFrameMs = performance.now();
+      overlay.classList.add("hidden");
+      return;
+    }
+    requestAnimationFrame(waitForFrame);
+  };
+  requestAnimationFrame(waitForFrame);
+  const watch = setInterval(() => {
+    if (handle.hasPanicked()) {
+      clearInterval(watch);
+      fail("casimir stopped after an internal error.",
+        (handle.panicMessage() || "") + "\nReload the page to start again; the link keeps your setting.");
+    }
+  }, 500);
+}
+
+main();
