@@ -27,12 +27,17 @@ fn main() {
         }
     };
     let size = (1280, 720);
-    // A run with a 100 000-point trail: DP5(4) at rtol 1e-12 takes ~3 steps per
-    // time unit, so run long enough to fill it, then keep stepping.
+    // A run whose trail holds at least 100 000 points for the whole measurement:
+    // RK4 at dt = 0.01 adds one point per step; the capacity is large enough that
+    // no thinning happens while the ~2 200 points of the measured frames arrive.
     let mut setting = casimir_core::Setting::paper();
     setting.method = casimir_core::Method::Rk4 { dt: 0.01 };
-    let mut run = run_until(setting, 1000.0, 100_000).expect("runs");
-    assert_eq!(run.trail.len(), 100_000, "trail should be full");
+    let mut run = run_until(setting, 1000.0, 110_000).expect("runs");
+    assert!(
+        run.trail.len() >= 100_000,
+        "trail has {} points",
+        run.trail.len()
+    );
     let texture = gpu.device.create_texture(&wgpu::TextureDescriptor {
         label: Some("bench target"),
         size: wgpu::Extent3d {
@@ -48,19 +53,40 @@ fn main() {
         view_formats: &[],
     });
     let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
-    let mut renderer = Renderer::new(&gpu.device, supported_sample_count(&gpu.adapter));
+    let samples = std::env::var("CASIMIR_BENCH_SAMPLES")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or_else(|| supported_sample_count(&gpu.adapter, true));
+    let mut renderer = Renderer::new(&gpu.device, samples);
+    if std::env::var_os("CASIMIR_BENCH_NO_TRAIL").is_some() {
+        run.trail = casimir::run::Trail::new(16);
+    }
     let (mut momentum, mut body) = (View3d::default(), View3d::default());
     let options = SceneOptions::default();
     let (left, right) = scene::layout(Viewport::full(size));
-    let (mut total, mut sim, mut build, mut render) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+    let (mut total, mut sim, mut build, mut render) =
+        (Vec::new(), Vec::new(), Vec::new(), Vec::new());
     for frame in 0..130 {
         let t0 = Instant::now();
         run.advance(10.0 / 60.0);
         let t1 = Instant::now();
-        scene::momentum_view(&mut momentum, &run, &default_momentum_camera(), left, &options);
+        scene::momentum_view(
+            &mut momentum,
+            &run,
+            &default_momentum_camera(),
+            left,
+            &options,
+        );
         scene::body_view(&mut body, &run, &default_body_camera(), right, &options);
         let t2 = Instant::now();
-        renderer.render(&gpu.device, &gpu.queue, &view, size, scene::BACKGROUND, &[(left, &momentum), (right, &body)]);
+        renderer.render(
+            &gpu.device,
+            &gpu.queue,
+            &view,
+            size,
+            scene::BACKGROUND,
+            &[(left, &momentum), (right, &body)],
+        );
         let _ = gpu.device.poll(wgpu::PollType::wait_indefinitely());
         let t3 = Instant::now();
         if frame >= 10 {
@@ -70,7 +96,12 @@ fn main() {
             render.push((t3 - t2).as_secs_f64() * 1e3);
         }
     }
-    println!("adapter: {}, {} MSAA samples, 1280x720, trail {} points", gpu.describe(), renderer.samples(), run.trail.len());
+    println!(
+        "adapter: {}, {} MSAA samples, 1280x720, trail {} points at the end",
+        gpu.describe(),
+        renderer.samples(),
+        run.trail.len()
+    );
     println!(
         "frame: median {:.2} ms, p95 {:.2} ms (simulation {:.3} ms, scene build {:.2} ms, render + GPU wait {:.2} ms, medians)",
         percentile(&mut total.clone(), 0.5),

@@ -37,16 +37,15 @@ struct VertexOut {
     @location(1) normal: vec3<f32>,
 };
 
+// Gamma 2 stands in for the exact sRGB curve: the lighting only needs to be
+// roughly linear, and on CPU adapters the two `pow` calls per fragment of the
+// exact curve cost more than the rest of the shading.
 fn linear_from_srgb(c: vec3<f32>) -> vec3<f32> {
-    let lower = c / 12.92;
-    let higher = pow((c + vec3<f32>(0.055)) / 1.055, vec3<f32>(2.4));
-    return select(higher, lower, c < vec3<f32>(0.04045));
+    return c * c;
 }
 
 fn srgb_from_linear(c: vec3<f32>) -> vec3<f32> {
-    let lower = c * 12.92;
-    let higher = 1.055 * pow(max(c, vec3<f32>(0.0)), vec3<f32>(1.0 / 2.4)) - vec3<f32>(0.055);
-    return select(higher, lower, c < vec3<f32>(0.0031308));
+    return sqrt(max(c, vec3<f32>(0.0)));
 }
 
 @vertex
@@ -75,9 +74,14 @@ fn fs_main(in: VertexOut, @builtin(front_facing) front: bool) -> @location(0) ve
     let hemi = 0.5 + 0.5 * n.z;
     let ambient = mix(0.28, 0.42, hemi);
     let diffuse = 0.62 * max(dot(n, l), 0.0);
-    let specular = draw.params.x * pow(max(dot(n, h), 0.0), 48.0);
+    // (n·h)^48 by repeated squaring.
+    let s1 = max(dot(n, h), 0.0);
+    let s4 = (s1 * s1) * (s1 * s1);
+    let s16 = (s4 * s4) * (s4 * s4);
+    let specular = draw.params.x * s16 * s16 * s16;
     let lit = base * (ambient + diffuse) + vec3<f32>(specular);
-    let rim = pow(1.0 - abs(dot(n, v)), 3.0);
+    let grazing = 1.0 - abs(dot(n, v));
+    let rim = grazing * grazing * grazing;
     let alpha = clamp(draw.color.a * (1.0 + draw.params.y * rim), 0.0, 1.0);
     return vec4<f32>(srgb_from_linear(lit), alpha);
 }

@@ -160,7 +160,11 @@ impl CasimirApp {
     /// setting as a URL hash.
     #[must_use]
     pub fn link(&self) -> String {
-        format!("{}{}", self.base_url, crate::hash::format(&crate::params::RawSetting::from_setting(self.run.setting())))
+        format!(
+            "{}{}",
+            self.base_url,
+            crate::hash::format(&crate::params::RawSetting::from_setting(self.run.setting()))
+        )
     }
 
     /// Restarts the current setting from `t = 0`.

@@ -119,12 +119,13 @@ fn faint(width: f32, alpha: f32, ppp: f32) -> LineStyle {
 
 fn marker(center: Vec3, radius: f32, color: [f32; 4]) -> MeshDraw {
     MeshDraw {
-        kind: MeshKind::Sphere,
+        kind: MeshKind::SmallSphere,
         model: Mat4::from_translation(center) * Mat4::from_scale(Vec3::splat(radius)),
         color,
         pass: Pass::Opaque,
         specular: 0.35,
         rim: 0.0,
+        double_sided: false,
     }
 }
 
@@ -159,6 +160,7 @@ pub fn momentum_view(
         pass: Pass::Translucent,
         specular: 0.25,
         rim: 0.9,
+        double_sided: true,
     });
     for k in 1..8 {
         let theta = std::f32::consts::PI * k as f32 / 8.0;
@@ -194,6 +196,9 @@ pub fn momentum_view(
         pass: Pass::Translucent,
         specular: 0.3,
         rim: 0.8,
+        // Its far half is seen through both front faces and adds little; one
+        // blended pass fewer keeps CPU adapters interactive.
+        double_sided: false,
     });
     if options.ghost_sphere {
         let r0 = (casimir_core::vector::norm(&run.setting().x0) * scale) as f32;
@@ -279,7 +284,8 @@ pub fn momentum_view(
         _ => {}
     }
 
-    // Trajectory, oldest to newest.
+    // Trajectory, oldest to newest, thinned to about one point per pixel of
+    // screen travel (a 100 000-point trail is mostly sub-pixel steps).
     let trail = &run.trail;
     if trail.len() >= 2 {
         let t_now = trail.t[trail.len() - 1].max(1e-300);
@@ -293,14 +299,35 @@ pub fn momentum_view(
                 });
         let c_span = (c_hi - c_lo).max(1e-300);
         let coloring = options.coloring;
-        view.polyline(
-            trail.t.iter().zip(&trail.x).map(|(t, x)| {
+        let half = glam::Vec2::new(0.5 * viewport.width, 0.5 * viewport.height);
+        let view_proj = view.view_proj;
+        let to_px = |p: Vec3| {
+            let c = view_proj * p.extend(1.0);
+            glam::Vec2::new(c.x, c.y) / c.w.max(1e-6) * half
+        };
+        let min_step = 0.75 * ppp;
+        let last = trail.len() - 1;
+        let mut kept_px = glam::Vec2::splat(f32::INFINITY);
+        let points = trail
+            .t
+            .iter()
+            .zip(&trail.x)
+            .enumerate()
+            .filter_map(|(i, (t, x))| {
+                let p = v3(x, scale);
+                let px = to_px(p);
+                if i != 0 && i != last && px.distance(kept_px) < min_step {
+                    return None;
+                }
+                kept_px = px;
                 let value = match coloring {
                     TrailColoring::Time => (t / t_now) as f32,
                     TrailColoring::Casimir => ((body.case_casimir(x) - c_lo) / c_span) as f32,
                 };
-                (v3(x, scale), value)
-            }),
+                Some((p, value))
+            });
+        view.polyline(
+            points,
             LineStyle {
                 color: [1.0, 1.0, 1.0, 1.0],
                 width: 3.5 * ppp,
@@ -348,6 +375,7 @@ fn arrow(view: &mut View3d, direction: Vec3, length: f32, color: [f32; 4]) {
         pass: Pass::Opaque,
         specular: 0.3,
         rim: 0.0,
+        double_sided: false,
     });
     view.mesh(MeshDraw {
         kind: MeshKind::Cone,
@@ -357,6 +385,7 @@ fn arrow(view: &mut View3d, direction: Vec3, length: f32, color: [f32; 4]) {
         pass: Pass::Opaque,
         specular: 0.3,
         rim: 0.0,
+        double_sided: false,
     });
 }
 
@@ -385,6 +414,7 @@ pub fn body_view(
         pass: Pass::Opaque,
         specular: 0.25,
         rim: 0.0,
+        double_sided: false,
     });
     // Body axes, turning with the body.
     for axis in 0..3 {

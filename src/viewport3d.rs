@@ -22,7 +22,7 @@ impl Viewport3d {
         Self {
             renderer: Renderer::new(
                 &render_state.device,
-                supported_sample_count(&render_state.adapter),
+                supported_sample_count(&render_state.adapter, true),
             ),
             texture: None,
             texture_id: None,

@@ -58,7 +58,10 @@ fn apply_hash(app: &mut CasimirApp, text: &str) {
 impl WebHandle {
     /// Installs the panic handler.
     #[wasm_bindgen(constructor)]
-    #[expect(clippy::new_without_default, reason = "wasm-bindgen constructors take no Default")]
+    #[expect(
+        clippy::new_without_default,
+        reason = "wasm-bindgen constructors take no Default"
+    )]
     pub fn new() -> Self {
         eframe::WebLogger::init(log::LevelFilter::Warn).ok();
         Self {
@@ -124,7 +127,10 @@ impl WebHandle {
             app.backend,
             app.frames,
             json_strings(&app.notices),
-            app.run.error.as_ref().map_or("null".to_owned(), |e| json_string(e)),
+            app.run
+                .error
+                .as_ref()
+                .map_or("null".to_owned(), |e| json_string(e)),
         );
         js_sys::JSON::parse(&json).unwrap_or(JsValue::NULL)
     }

@@ -14,11 +14,17 @@ fn casimir(args: &[&str]) -> std::process::Output {
 #[test]
 fn simulate_prints_the_paper_setting() {
     let out = casimir(&["simulate", "--samples", "0,1,10,200", "--t-end", "200"]);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let text = String::from_utf8(out.stdout).unwrap();
     let mut lines = text.lines();
     assert_eq!(lines.next(), Some("t,x1,x2,x3,H,C0,C,L,q0,q1,q2,q3"));
-    let rows: Vec<Vec<f64>> = lines.map(|l| l.split(',').map(|v| v.parse().unwrap()).collect()).collect();
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
     assert_eq!(rows.len(), 4);
     assert_eq!(rows[0][..4], [0.0, -0.1, 0.2, 0.175]);
     let h0 = rows[0][4];
@@ -36,8 +42,27 @@ fn simulate_prints_the_paper_setting() {
 
 #[test]
 fn simulate_json_and_every() {
-    let out = casimir(&["simulate", "--case", "II", "--x0=0.5,0.1,-0.08", "--integrator", "gauss4", "--dt", "0.05", "--t-end", "2", "--every", "0.5", "--format", "json"]);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let out = casimir(&[
+        "simulate",
+        "--case",
+        "II",
+        "--x0=0.5,0.1,-0.08",
+        "--integrator",
+        "gauss4",
+        "--dt",
+        "0.05",
+        "--t-end",
+        "2",
+        "--every",
+        "0.5",
+        "--format",
+        "json",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let text = String::from_utf8(out.stdout).unwrap();
     assert!(text.starts_with("{\"case\":\"II\""));
     assert_eq!(text.matches("\"t\":").count(), 5);
@@ -45,10 +70,22 @@ fn simulate_json_and_every() {
 
 fn assert_usage_error(args: &[&str], flag: &str) {
     let out = casimir(args);
-    assert_eq!(out.status.code(), Some(2), "{args:?}: {}", String::from_utf8_lossy(&out.stderr));
+    assert_eq!(
+        out.status.code(),
+        Some(2),
+        "{args:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let err = String::from_utf8(out.stderr).unwrap();
-    assert_eq!(err.trim_end().lines().count(), 1, "{args:?}: not one line: {err}");
-    assert!(err.contains(flag), "{args:?}: message does not name {flag}: {err}");
+    assert_eq!(
+        err.trim_end().lines().count(),
+        1,
+        "{args:?}: not one line: {err}"
+    );
+    assert!(
+        err.contains(flag),
+        "{args:?}: message does not name {flag}: {err}"
+    );
     assert!(!err.contains("panicked"), "{err}");
 }
 
@@ -90,5 +127,8 @@ fn viewer_without_display_says_so() {
     let out = casimir(&[]);
     assert_eq!(out.status.code(), Some(1));
     let err = String::from_utf8_lossy(&out.stderr);
-    assert!(err.contains("no display") && err.contains("screenshot") && err.contains("web.sh"), "{err}");
+    assert!(
+        err.contains("no display") && err.contains("screenshot") && err.contains("web.sh"),
+        "{err}"
+    );
 }

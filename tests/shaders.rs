@@ -14,9 +14,12 @@ fn every_shader_validates() {
         let source = std::fs::read_to_string(&path).expect("readable shader");
         let module = naga::front::wgsl::parse_str(&source)
             .unwrap_or_else(|e| panic!("{}: {}", path.display(), e.emit_to_string(&source)));
-        naga::valid::Validator::new(naga::valid::ValidationFlags::all(), naga::valid::Capabilities::empty())
-            .validate(&module)
-            .unwrap_or_else(|e| panic!("{}: {}", path.display(), e.emit_to_string(&source)));
+        naga::valid::Validator::new(
+            naga::valid::ValidationFlags::all(),
+            naga::valid::Capabilities::empty(),
+        )
+        .validate(&module)
+        .unwrap_or_else(|e| panic!("{}: {}", path.display(), e.emit_to_string(&source)));
         for entry_point in ["vs_main", "fs_main"] {
             assert!(
                 module.entry_points.iter().any(|e| e.name == entry_point),
@@ -26,5 +29,8 @@ fn every_shader_validates() {
         }
         count += 1;
     }
-    assert!(count >= 2, "expected the mesh and line shaders, found {count}");
+    assert!(
+        count >= 2,
+        "expected the mesh and line shaders, found {count}"
+    );
 }

@@ -36,9 +36,16 @@ fn compare(name: &str, actual: &RgbaImage) {
     }
     let Ok(reference) = image::open(&reference_path).map(|i| i.to_rgba8()) else {
         actual.save(&new_path).expect("write actual");
-        panic!("{name}: no reference at {}; run with UPDATE_SNAPSHOTS=1 to create it", reference_path.display());
+        panic!(
+            "{name}: no reference at {}; run with UPDATE_SNAPSHOTS=1 to create it",
+            reference_path.display()
+        );
     };
-    assert_eq!(reference.dimensions(), actual.dimensions(), "{name}: size changed");
+    assert_eq!(
+        reference.dimensions(),
+        actual.dimensions(),
+        "{name}: size changed"
+    );
     let mut diff = RgbaImage::new(actual.width(), actual.height());
     let mut differing = 0usize;
     for (x, y, a) in actual.enumerate_pixels() {
@@ -84,7 +91,11 @@ fn assert_not_blank(name: &str, image: &RgbaImage) {
     for p in image.pixels().step_by(7) {
         colours.insert((p[0] / 8, p[1] / 8, p[2] / 8));
     }
-    assert!(colours.len() > 200, "{name}: only {} distinct colours", colours.len());
+    assert!(
+        colours.len() > 200,
+        "{name}: only {} distinct colours",
+        colours.len()
+    );
 }
 
 #[test]
@@ -94,9 +105,15 @@ fn scene_snapshots_for_every_case() {
     let cases = [
         ("scene_free", setting("free", None, [-0.1, 0.2, 0.175])),
         ("scene_case_i", setting("I", None, [-0.1, 0.2, 0.175])),
-        ("scene_case_i_c1", setting("I-C1", Some(0.25), [-0.1, 0.2, 0.175])),
+        (
+            "scene_case_i_c1",
+            setting("I-C1", Some(0.25), [-0.1, 0.2, 0.175]),
+        ),
         ("scene_case_ii", setting("II", None, [0.5, 0.1, -0.08])),
-        ("scene_case_iii", setting("III", Some(0.6), [0.5, 0.1, -0.08])),
+        (
+            "scene_case_iii",
+            setting("III", Some(0.6), [0.5, 0.1, -0.08]),
+        ),
     ];
     for (name, setting) in cases {
         let run = run_until(setting, 40.0, 20_000).expect("runs to t = 40");

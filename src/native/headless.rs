@@ -171,7 +171,7 @@ impl SceneRenderer {
     #[must_use]
     pub fn new(gpu: &Gpu) -> Self {
         Self {
-            renderer: Renderer::new(&gpu.device, supported_sample_count(&gpu.adapter)),
+            renderer: Renderer::new(&gpu.device, supported_sample_count(&gpu.adapter, false)),
             momentum: View3d::default(),
             body: View3d::default(),
         }

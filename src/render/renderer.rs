@@ -25,9 +25,16 @@ use super::scene::{LinePoint, MeshKind, Pass, View3d, Viewport};
 pub const TARGET_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
 const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
 
-/// 4× MSAA where the adapter supports it for the target format, else 1.
+/// 4× MSAA where the adapter supports it for the target format, else 1. For
+/// interactive use on a CPU adapter (lavapipe, llvmpipe, SwiftShader) MSAA is
+/// off: there it multiplies the frame time by about 2.6 (measured with
+/// `cargo bench --bench frame`), while the lines are antialiased in their shader
+/// anyway. Still images (`casimir screenshot`) always get it where supported.
 #[must_use]
-pub fn supported_sample_count(adapter: &wgpu::Adapter) -> u32 {
+pub fn supported_sample_count(adapter: &wgpu::Adapter, interactive: bool) -> u32 {
+    if interactive && adapter.get_info().device_type == wgpu::DeviceType::Cpu {
+        return 1;
+    }
     let flags = adapter.get_texture_format_features(TARGET_FORMAT).flags;
     if flags.sample_count_supported(4)
         && adapter
@@ -167,7 +174,7 @@ pub struct Renderer {
     draws: UniformRing,
     points: wgpu::Buffer,
     points_capacity: u64,
-    meshes: [GpuMesh; 4],
+    meshes: [GpuMesh; 5],
     targets: Option<Targets>,
     draw_scratch: Vec<DrawUniform>,
 }
@@ -352,7 +359,8 @@ impl Renderer {
         let points_capacity = 4096;
         let points = Self::point_buffer(device, points_capacity);
         let meshes = [
-            upload_mesh(device, "sphere mesh", &geometry::sphere(48, 96)),
+            upload_mesh(device, "sphere mesh", &geometry::sphere(32, 64)),
+            upload_mesh(device, "small sphere mesh", &geometry::sphere(10, 20)),
             upload_mesh(device, "box mesh", &geometry::cube()),
             upload_mesh(device, "cone mesh", &geometry::cone_or_cylinder(32, true)),
             upload_mesh(
@@ -576,10 +584,12 @@ impl Renderer {
                     .map(|(i, m)| (i, m.model.w_axis.truncate().distance(eye)))
                     .collect();
                 translucent.sort_by(|a, b| b.1.total_cmp(&a.1));
-                for pipeline in [&self.mesh_back, &self.mesh_front] {
+                for (pipeline, back) in [(&self.mesh_back, true), (&self.mesh_front, false)] {
                     pass.set_pipeline(pipeline);
                     for &(i, _) in &translucent {
-                        self.draw_mesh(&mut pass, v.meshes[i].kind, mesh_base + i);
+                        if !back || v.meshes[i].double_sided {
+                            self.draw_mesh(&mut pass, v.meshes[i].kind, mesh_base + i);
+                        }
                     }
                 }
                 // Polylines.
@@ -604,9 +614,10 @@ impl Renderer {
     fn draw_mesh(&self, pass: &mut wgpu::RenderPass<'_>, kind: MeshKind, draw: usize) {
         let mesh = &self.meshes[match kind {
             MeshKind::Sphere => 0,
-            MeshKind::Box => 1,
-            MeshKind::Cone => 2,
-            MeshKind::Cylinder => 3,
+            MeshKind::SmallSphere => 1,
+            MeshKind::Box => 2,
+            MeshKind::Cone => 3,
+            MeshKind::Cylinder => 4,
         }];
         pass.set_bind_group(1, &self.draws.bind_group, &[self.draws.offset(draw)]);
         pass.set_vertex_buffer(0, mesh.vertices.slice(..));

@@ -17,6 +17,8 @@ pub struct LinePoint {
 pub enum MeshKind {
     /// Unit sphere (scale it into an ellipsoid).
     Sphere,
+    /// A coarser unit sphere for small markers.
+    SmallSphere,
     /// Cube `[-1, 1]³`.
     Box,
     /// Cone of height 1 along +z, base radius 1 at z = 0.
@@ -30,7 +32,8 @@ pub enum MeshKind {
 pub enum Pass {
     /// Opaque, writes depth, drawn first.
     Opaque,
-    /// Blended, drawn back faces first then front faces, after everything else.
+    /// Blended, after the opaque meshes: back faces (of double-sided meshes)
+    /// first, then front faces.
     Translucent,
 }
 
@@ -49,6 +52,8 @@ pub struct MeshDraw {
     pub specular: f32,
     /// Rim (Fresnel-like) alpha boost for translucent surfaces.
     pub rim: f32,
+    /// For translucent meshes: draw the back faces too (the inside of the surface).
+    pub double_sided: bool,
 }
 
 /// How a polyline is drawn.

@@ -255,7 +255,11 @@ pub fn show(ui: &mut egui::Ui, app: &mut CasimirApp) {
         if ui.button("Reset").on_hover_text("R").clicked() {
             app.reset();
         }
-        if ui.button("Copy link").on_hover_text("a link (URL hash) that reproduces this run").clicked() {
+        if ui
+            .button("Copy link")
+            .on_hover_text("a link (URL hash) that reproduces this run")
+            .clicked()
+        {
             ui.ctx().copy_text(app.link());
         }
     });

@@ -43,7 +43,9 @@ fn ensemble(c: &mut Criterion) {
     let threads = std::thread::available_parallelism().map_or(1, |p| p.get());
     for t in [1, threads] {
         let mut ens = Ensemble::from_states(&states);
-        group.bench_function(format!("{t} thread(s)"), |b| b.iter(|| ens.rk4(&body, 0.01, steps, t)));
+        group.bench_function(format!("{t} thread(s)"), |b| {
+            b.iter(|| ens.rk4(&body, 0.01, steps, t))
+        });
     }
     group.finish();
 }
@@ -62,7 +64,10 @@ fn dp54(c: &mut Criterion) {
         b.iter(|| {
             let mut integrator = Dp54::new(1e-10, 1e-12);
             let mut end = x0;
-            sample(&body, &mut integrator, black_box(&x0), &[200.0], |_, x| end = *x).expect("integrates");
+            sample(&body, &mut integrator, black_box(&x0), &[200.0], |_, x| {
+                end = *x
+            })
+            .expect("integrates");
             end
         });
     });

@@ -49,7 +49,10 @@ fn main() {
     for th in [1, threads] {
         let mut ens = Ensemble::from_states(&states);
         let t = best_of(5, || ens.rk4(&body, 0.01, steps, th));
-        println!("ensemble_particle_steps_per_s_{th}_threads {:.4e}", (n * steps) as f64 / t);
+        println!(
+            "ensemble_particle_steps_per_s_{th}_threads {:.4e}",
+            (n * steps) as f64 / t
+        );
     }
 
     let mut probe = Dp54::new(1e-10, 1e-12);

@@ -164,7 +164,7 @@ fn lemma_2_2(checks: &mut Vec<Check>) {
         }
     }
     checks.push(Check::new(
-        "Lemma 2.2: dH/dt = 0 (to 1e-14 ≈ 45 ulp, the round-off of a sum of six products) and dC/dt ≤ 0 pointwise",
+        "Lemma 2.2: dH/dt = 0 (to 1e-14 of the terms that cancel, ≈ 45 ulp) and dC/dt ≤ 0 pointwise",
         worst_rate <= 1e-14 && worst_c_rate <= 0.0,
         format!("max |∇H·ẋ| relative to its terms = {worst_rate:.2e}, max dC/dt = {worst_c_rate:.2e}"),
     ));

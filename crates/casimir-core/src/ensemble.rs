@@ -5,15 +5,18 @@
 //! advanced through *all* requested steps, and stored back, so memory traffic is
 //! two passes over the arrays however many steps are taken. Inside a chunk the
 //! scalar RK4 step is written once and applied lane by lane in a loop of fixed
-//! length, which LLVM turns into SIMD. On x86-64 a second copy of the kernel is
-//! compiled with AVX2 + FMA (using `mul_add`) and chosen at run time when the
-//! CPU has them; everywhere else (and on wasm32) the portable copy runs.
+//! length, stage by stage (all lanes' `k₁`, then all lanes' `x + h/2·k₁`, …),
+//! which LLVM turns into SIMD. On x86-64 the kernel is also compiled for
+//! AVX-512F + FMA and for AVX2 + FMA (using `mul_add`), and the best the CPU
+//! has is chosen at run time; everywhere else (and on wasm32) the portable copy
+//! runs. The ensemble does not check for non-finite values (it is a throughput
+//! kernel); [`Ensemble::count_non_finite`] tells afterwards.
 //! Chunks are shared among threads with `std::thread::scope`.
 
 use crate::rigid_body::RigidBody;
 
-/// Particles per chunk (two AVX2 registers of `f64`).
-pub const LANES: usize = 8;
+/// Particles per chunk (two AVX-512 or four AVX2 registers of `f64`).
+pub const LANES: usize = 16;
 
 /// The constants of the right-hand side, copied into registers.
 #[derive(Clone, Copy, Debug)]
@@ -56,6 +59,14 @@ impl Ensemble {
     #[must_use]
     pub fn is_empty(&self) -> bool {
         self.x1.is_empty()
+    }
+
+    /// How many particles have a non-finite component.
+    #[must_use]
+    pub fn count_non_finite(&self) -> usize {
+        (0..self.len())
+            .filter(|&i| !self.state(i).iter().all(|v| v.is_finite()))
+            .count()
     }
 
     /// State of particle `i`.
@@ -105,23 +116,61 @@ fn advance_slices(
 ) {
     #[cfg(target_arch = "x86_64")]
     {
+        if std::is_x86_feature_detected!("avx512f") && std::is_x86_feature_detected!("fma") {
+            // SAFETY: the CPU supports AVX-512F and FMA, checked just above.
+            unsafe { advance_avx512(p, dt, steps, x1, x2, x3) };
+            return;
+        }
         if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
             // SAFETY: the CPU supports AVX2 and FMA, checked just above.
             unsafe { advance_avx2(p, dt, steps, x1, x2, x3) };
             return;
         }
     }
-    advance_generic::<false>(p, dt, steps, x1, x2, x3);
+    advance_case::<false>(p, dt, steps, x1, x2, x3);
+}
+
+/// Picks the kernel without the `C₀` term when `φ′` is constant (Cases I, II, free).
+#[inline(always)]
+fn advance_case<const FMA: bool>(
+    p: &Params,
+    dt: f64,
+    steps: usize,
+    x1: &mut [f64],
+    x2: &mut [f64],
+    x3: &mut [f64],
+) {
+    if p.kb == 0.0 {
+        advance_generic::<FMA, false>(p, dt, steps, x1, x2, x3);
+    } else {
+        advance_generic::<FMA, true>(p, dt, steps, x1, x2, x3);
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f,avx2,fma")]
+fn advance_avx512(
+    p: &Params,
+    dt: f64,
+    steps: usize,
+    x1: &mut [f64],
+    x2: &mut [f64],
+    x3: &mut [f64],
+) {
+    advance_case::<true>(p, dt, steps, x1, x2, x3);
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
 fn advance_avx2(p: &Params, dt: f64, steps: usize, x1: &mut [f64], x2: &mut [f64], x3: &mut [f64]) {
-    advance_generic::<true>(p, dt, steps, x1, x2, x3);
+    advance_case::<true>(p, dt, steps, x1, x2, x3);
 }
 
+/// Three components of `LANES` particles.
+type Block = [[f64; LANES]; 3];
+
 #[inline(always)]
-fn advance_generic<const FMA: bool>(
+fn advance_generic<const FMA: bool, const QUARTIC: bool>(
     p: &Params,
     dt: f64,
     steps: usize,
@@ -133,33 +182,30 @@ fn advance_generic<const FMA: bool>(
     let full = n / LANES * LANES;
     let mut start = 0;
     while start < full {
-        let mut a = [0.0; LANES];
-        let mut b = [0.0; LANES];
-        let mut c = [0.0; LANES];
-        a.copy_from_slice(&x1[start..start + LANES]);
-        b.copy_from_slice(&x2[start..start + LANES]);
-        c.copy_from_slice(&x3[start..start + LANES]);
+        let mut x: Block = [[0.0; LANES]; 3];
+        x[0].copy_from_slice(&x1[start..start + LANES]);
+        x[1].copy_from_slice(&x2[start..start + LANES]);
+        x[2].copy_from_slice(&x3[start..start + LANES]);
         for _ in 0..steps {
-            for l in 0..LANES {
-                let s = rk4_step::<FMA>(p, dt, [a[l], b[l], c[l]]);
-                a[l] = s[0];
-                b[l] = s[1];
-                c[l] = s[2];
-            }
+            rk4_block::<FMA, QUARTIC>(p, dt, &mut x);
         }
-        x1[start..start + LANES].copy_from_slice(&a);
-        x2[start..start + LANES].copy_from_slice(&b);
-        x3[start..start + LANES].copy_from_slice(&c);
+        x1[start..start + LANES].copy_from_slice(&x[0]);
+        x2[start..start + LANES].copy_from_slice(&x[1]);
+        x3[start..start + LANES].copy_from_slice(&x[2]);
         start += LANES;
     }
     for i in full..n {
-        let mut s = [x1[i], x2[i], x3[i]];
+        // The remainder, one particle at a time in lane 0 of a block.
+        let mut x: Block = [[0.0; LANES]; 3];
+        x[0][0] = x1[i];
+        x[1][0] = x2[i];
+        x[2][0] = x3[i];
         for _ in 0..steps {
-            s = rk4_step::<FMA>(p, dt, s);
+            rk4_block::<FMA, QUARTIC>(p, dt, &mut x);
         }
-        x1[i] = s[0];
-        x2[i] = s[1];
-        x3[i] = s[2];
+        x1[i] = x[0][0];
+        x2[i] = x[1][0];
+        x3[i] = x[2][0];
     }
 }
 
@@ -168,30 +214,61 @@ fn fma<const FMA: bool>(a: f64, b: f64, c: f64) -> f64 {
     if FMA { a.mul_add(b, c) } else { a * b + c }
 }
 
-/// `ẋ = x × ω + k·φ′(C₀)·(ω(ω·x) − |ω|²x)`, branch-free.
+/// `ẋ = x × ω + k·φ′(C₀)·(ω(ω·x) − |ω|²x)` for every lane; each statement is a
+/// loop over lanes with no branches, which LLVM vectorises.
 #[inline(always)]
-fn rhs<const FMA: bool>(p: &Params, x: [f64; 3]) -> [f64; 3] {
-    let w = [x[0] * p.inv[0], x[1] * p.inv[1], x[2] * p.inv[2]];
-    let wx = fma::<FMA>(w[0], x[0], fma::<FMA>(w[1], x[1], w[2] * x[2]));
-    let ww = fma::<FMA>(w[0], w[0], fma::<FMA>(w[1], w[1], w[2] * w[2]));
-    let c0 = 0.5 * fma::<FMA>(x[0], x[0], fma::<FMA>(x[1], x[1], x[2] * x[2]));
-    let g = fma::<FMA>(p.kb, c0, p.ka);
-    let gwx = g * wx;
-    let gww = g * ww;
-    [
-        fma::<FMA>(x[1], w[2], -x[2] * w[1]) + fma::<FMA>(gwx, w[0], -gww * x[0]),
-        fma::<FMA>(x[2], w[0], -x[0] * w[2]) + fma::<FMA>(gwx, w[1], -gww * x[1]),
-        fma::<FMA>(x[0], w[1], -x[1] * w[0]) + fma::<FMA>(gwx, w[2], -gww * x[2]),
-    ]
+fn rhs_block<const FMA: bool, const QUARTIC: bool>(p: &Params, x: &Block, out: &mut Block) {
+    for l in 0..LANES {
+        let (a, b, c) = (x[0][l], x[1][l], x[2][l]);
+        let w0 = a * p.inv[0];
+        let w1 = b * p.inv[1];
+        let w2 = c * p.inv[2];
+        let wx = fma::<FMA>(w0, a, fma::<FMA>(w1, b, w2 * c));
+        let ww = fma::<FMA>(w0, w0, fma::<FMA>(w1, w1, w2 * w2));
+        let g = if QUARTIC {
+            let c0 = 0.5 * fma::<FMA>(a, a, fma::<FMA>(b, b, c * c));
+            fma::<FMA>(p.kb, c0, p.ka)
+        } else {
+            p.ka
+        };
+        let gwx = g * wx;
+        let gww = g * ww;
+        out[0][l] = fma::<FMA>(b, w2, -c * w1) + fma::<FMA>(gwx, w0, -gww * a);
+        out[1][l] = fma::<FMA>(c, w0, -a * w2) + fma::<FMA>(gwx, w1, -gww * b);
+        out[2][l] = fma::<FMA>(a, w1, -b * w0) + fma::<FMA>(gwx, w2, -gww * c);
+    }
+}
+
+/// `out = x + h·k` for every lane and component.
+#[inline(always)]
+fn axpy_block<const FMA: bool>(x: &Block, h: f64, k: &Block, out: &mut Block) {
+    for d in 0..3 {
+        for l in 0..LANES {
+            out[d][l] = fma::<FMA>(h, k[d][l], x[d][l]);
+        }
+    }
 }
 
 #[inline(always)]
-fn rk4_step<const FMA: bool>(p: &Params, dt: f64, x: [f64; 3]) -> [f64; 3] {
+fn rk4_block<const FMA: bool, const QUARTIC: bool>(p: &Params, dt: f64, x: &mut Block) {
     let half = 0.5 * dt;
-    let k1 = rhs::<FMA>(p, x);
-    let k2 = rhs::<FMA>(p, std::array::from_fn(|i| fma::<FMA>(half, k1[i], x[i])));
-    let k3 = rhs::<FMA>(p, std::array::from_fn(|i| fma::<FMA>(half, k2[i], x[i])));
-    let k4 = rhs::<FMA>(p, std::array::from_fn(|i| fma::<FMA>(dt, k3[i], x[i])));
     let sixth = dt / 6.0;
-    std::array::from_fn(|i| fma::<FMA>(sixth, k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i], x[i]))
+    let mut k1 = [[0.0; LANES]; 3];
+    let mut k2 = [[0.0; LANES]; 3];
+    let mut k3 = [[0.0; LANES]; 3];
+    let mut k4 = [[0.0; LANES]; 3];
+    let mut y = [[0.0; LANES]; 3];
+    rhs_block::<FMA, QUARTIC>(p, x, &mut k1);
+    axpy_block::<FMA>(x, half, &k1, &mut y);
+    rhs_block::<FMA, QUARTIC>(p, &y, &mut k2);
+    axpy_block::<FMA>(x, half, &k2, &mut y);
+    rhs_block::<FMA, QUARTIC>(p, &y, &mut k3);
+    axpy_block::<FMA>(x, dt, &k3, &mut y);
+    rhs_block::<FMA, QUARTIC>(p, &y, &mut k4);
+    for d in 0..3 {
+        for l in 0..LANES {
+            let sum = k1[d][l] + 2.0 * (k2[d][l] + k3[d][l]) + k4[d][l];
+            x[d][l] = fma::<FMA>(sixth, sum, x[d][l]);
+        }
+    }
 }

@@ -185,3 +185,36 @@ fn gauss_large_step_conserves_energy() {
     advance(&rb, &mut integrator, &mut t, &mut x, 20.0).unwrap();
     assert!((rb.energy(&x) - h0).abs() / h0 < 1e-13);
 }
+
+/// The vectorised ensemble agrees with the scalar RK4 particle by particle
+/// (to a few ulp: FMA changes the rounding) for every case, remainder lanes included.
+#[test]
+fn ensemble_matches_scalar_rk4() {
+    for case in [
+        Case::Free,
+        Case::I,
+        Case::IC1 { m0: 0.25 },
+        Case::II,
+        Case::III { m0: 0.6 },
+    ] {
+        let rb = body([4.0, 1.5, 1.0], case);
+        let states: Vec<[f64; 3]> = (0..37)
+            .map(|i| {
+                [
+                    0.3 - 0.01 * i as f64,
+                    0.1 + 0.005 * i as f64,
+                    -0.2 + 0.01 * i as f64,
+                ]
+            })
+            .collect();
+        let mut ens = casimir_core::ensemble::Ensemble::from_states(&states);
+        ens.rk4(&rb, 0.05, 40, 2);
+        assert_eq!(ens.count_non_finite(), 0);
+        for (i, x0) in states.iter().enumerate() {
+            let (mut t, mut x) = (0.0, *x0);
+            advance(&rb, &mut Rk4::new(0.05), &mut t, &mut x, 2.0).unwrap();
+            let err = norm(&sub(&ens.state(i), &x));
+            assert!(err <= 1e-13 * norm(&x), "{case} particle {i}: {err:e}");
+        }
+    }
+}
