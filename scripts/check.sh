@@ -31,6 +31,9 @@ cargo clippy --workspace --all-targets -- -D warnings
 step "cargo test (all tests, GPU snapshots on lavapipe, the viewer under Xvfb)"
 WGPU_ADAPTER_NAME="${WGPU_ADAPTER_NAME:-llvmpipe}" cargo test --workspace -- --include-ignored
 
+step "casimir-core with the serde feature"
+cargo check -p casimir-core --features serde --quiet
+
 step "cargo doc -D warnings"
 RUSTDOCFLAGS="-D warnings" cargo doc --workspace --no-deps --quiet
 

@@ -2,7 +2,7 @@
 //!
 //! Keys are the command line's flag names. [`parse`] applies each part that is
 //! well formed over the defaults and names every part that is not (that part
-//! keeps its default, the rest still applies); [`format`] writes a setting back,
+//! keeps its default, the rest still applies); [`format()`] writes a setting back,
 //! so a copied link reproduces the run.
 
 use crate::params::{self, RawSetting};

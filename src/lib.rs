@@ -3,7 +3,7 @@
 //! The app around [`casimir_core`]: a wgpu renderer ([`render`]), the egui panel
 //! and plots ([`ui`]), the app state ([`app`], [`run`]) and the scene built from
 //! it ([`scene`]), shared by three front doors — the desktop viewer and the
-//! command line ([`native`]), the browser page ([`web`]) and the headless
+//! command line ([`native`]), the browser page (the wasm-only `web` module) and the headless
 //! screenshots ([`native::headless`]).
 
 pub mod app;

@@ -90,6 +90,8 @@ async function runPath(name) {
       typeof state.H === "number" && typeof state.frames === "number", `${name}: casimir.state() answers`);
     check(state.backend === name, `${name}: backend is ${name} (got ${state.backend})`);
     check(state.case === "I", `${name}: the default page runs the paper's Case I`);
+    // Let the first frames settle (fonts, the 3D texture) before the picture.
+    await waitFor(page, () => window.casimir.state().frames > 10, null, 60000, `${name}: ten frames`);
     const shot = path.join(outDir, `${name}.png`);
     await page.screenshot({ path: shot });
     const colours = uniqueColours(shot);
