@@ -18,21 +18,37 @@ impl Drop for Kill {
 #[test]
 #[ignore = "needs Xvfb and ImageMagick; run by scripts/check.sh"]
 fn viewer_draws_panel_and_scene_under_xvfb() {
-    let display = ":97";
-    let _xvfb = Kill(
-        Command::new("Xvfb")
-            .args([display, "-screen", "0", "1440x900x24", "-nolisten", "tcp"])
-            .stdout(Stdio::null())
-            .stderr(Stdio::null())
-            .spawn()
-            .expect("Xvfb is installed (apt-get install xvfb)"),
-    );
-    std::thread::sleep(Duration::from_millis(800));
+    // Xvfb picks a free display and writes its number to stdout (-displayfd 1).
+    let mut xvfb = Command::new("Xvfb")
+        .args([
+            "-displayfd",
+            "1",
+            "-screen",
+            "0",
+            "1440x900x24",
+            "-nolisten",
+            "tcp",
+        ])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::null())
+        .spawn()
+        .expect("Xvfb is installed (apt-get install xvfb)");
+    let mut number = String::new();
+    {
+        use std::io::BufRead as _;
+        let stdout = xvfb.stdout.take().expect("piped stdout");
+        std::io::BufReader::new(stdout)
+            .read_line(&mut number)
+            .expect("Xvfb reports its display");
+    }
+    let _xvfb = Kill(xvfb);
+    let display = format!(":{}", number.trim());
+    assert!(display.len() > 1, "Xvfb did not report a display");
     let runtime = std::env::temp_dir().join("casimir-xdg");
     std::fs::create_dir_all(&runtime).unwrap();
     let _viewer = Kill(
         Command::new(env!("CARGO_BIN_EXE_casimir"))
-            .env("DISPLAY", display)
+            .env("DISPLAY", &display)
             .env_remove("WAYLAND_DISPLAY")
             .env("XDG_RUNTIME_DIR", &runtime)
             .stdout(Stdio::null())
@@ -46,7 +62,7 @@ fn viewer_draws_panel_and_scene_under_xvfb() {
     while Instant::now() < deadline {
         std::thread::sleep(Duration::from_secs(3));
         let status = Command::new("import")
-            .args(["-display", display, "-window", "root"])
+            .args(["-display", display.as_str(), "-window", "root"])
             .arg(&shot)
             .status()
             .expect("ImageMagick's import is installed");
