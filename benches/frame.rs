@@ -9,7 +9,7 @@ use std::time::Instant;
 
 use casimir::app::{default_body_camera, default_momentum_camera};
 use casimir::native::headless::{Gpu, run_until};
-use casimir::render::{Renderer, TARGET_FORMAT, View3d, Viewport, supported_sample_count};
+use casimir::render::{Renderer, View3d, Viewport, supported_sample_count, target_texture};
 use casimir::scene::{self, SceneOptions};
 
 fn percentile(v: &mut [f64], p: f64) -> f64 {
@@ -38,20 +38,7 @@ fn main() {
         "trail has {} points",
         run.trail.len()
     );
-    let texture = gpu.device.create_texture(&wgpu::TextureDescriptor {
-        label: Some("bench target"),
-        size: wgpu::Extent3d {
-            width: size.0,
-            height: size.1,
-            depth_or_array_layers: 1,
-        },
-        mip_level_count: 1,
-        sample_count: 1,
-        dimension: wgpu::TextureDimension::D2,
-        format: TARGET_FORMAT,
-        usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
-        view_formats: &[],
-    });
+    let texture = target_texture(&gpu.device, "bench target", size);
     let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
     let samples = std::env::var("CASIMIR_BENCH_SAMPLES")
         .ok()

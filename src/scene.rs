@@ -117,6 +117,14 @@ fn faint(width: f32, alpha: f32, ppp: f32) -> LineStyle {
     }
 }
 
+/// Camera, light (a key light over the viewer's shoulder) and background.
+fn set_camera(view: &mut View3d, camera: &OrbitCamera, viewport: Viewport) {
+    view.view_proj = camera.view_proj(1.0, viewport.aspect());
+    view.eye = camera.eye(1.0);
+    view.light = Vec3::new(0.4, 0.3, 0.85) + view.eye.normalize() * 0.6;
+    view.background = BACKGROUND;
+}
+
 fn marker(center: Vec3, radius: f32, color: [f32; 4]) -> MeshDraw {
     MeshDraw {
         kind: MeshKind::SmallSphere,
@@ -146,10 +154,7 @@ pub fn momentum_view(
     let radius = semi.iter().cloned().fold(0.0, f64::max).max(1e-150);
     let scale = 1.0 / radius;
     let ppp = options.pixels_per_point;
-    view.view_proj = camera.view_proj(1.0, viewport.aspect());
-    view.eye = camera.eye(1.0);
-    view.light = Vec3::new(0.4, 0.3, 0.85) + view.eye.normalize() * 0.6;
-    view.background = BACKGROUND;
+    set_camera(view, camera, viewport);
     let semi_f = Vec3::new(semi[0] as f32, semi[1] as f32, semi[2] as f32) * scale as f32;
 
     // Energy ellipsoid and its latitude/longitude lines.
@@ -400,10 +405,7 @@ pub fn body_view(
     view.clear();
     let sim = run.sim();
     let body = sim.body();
-    view.view_proj = camera.view_proj(1.0, viewport.aspect());
-    view.eye = camera.eye(1.0);
-    view.light = Vec3::new(0.4, 0.3, 0.85) + view.eye.normalize() * 0.6;
-    view.background = BACKGROUND;
+    set_camera(view, camera, viewport);
     let q = to_quat(&sim.attitude()).normalize();
     let rotation = Quat::from_xyzw(q.x as f32, q.y as f32, q.z as f32, q.w as f32);
     let (kind, extents, _) = body_shape(body.inertia());

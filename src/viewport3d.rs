@@ -6,7 +6,7 @@
 //! Rendering is submitted on egui's own queue before egui paints the frame, so
 //! the image is always the current frame's.
 
-use crate::render::{Renderer, TARGET_FORMAT, View3d, Viewport, supported_sample_count};
+use crate::render::{Renderer, View3d, Viewport, supported_sample_count, target_texture};
 
 /// The renderer and its target texture, kept between frames.
 pub struct Viewport3d {
@@ -46,22 +46,7 @@ impl Viewport3d {
         let size = (size.0.clamp(1, 8192), size.1.clamp(1, 8192));
         let recreate = self.texture.as_ref().is_none_or(|(_, _, s)| *s != size);
         if recreate {
-            let texture = device.create_texture(&wgpu::TextureDescriptor {
-                label: Some("3d view texture"),
-                size: wgpu::Extent3d {
-                    width: size.0,
-                    height: size.1,
-                    depth_or_array_layers: 1,
-                },
-                mip_level_count: 1,
-                sample_count: 1,
-                dimension: wgpu::TextureDimension::D2,
-                format: TARGET_FORMAT,
-                usage: wgpu::TextureUsages::RENDER_ATTACHMENT
-                    | wgpu::TextureUsages::TEXTURE_BINDING
-                    | wgpu::TextureUsages::COPY_SRC,
-                view_formats: &[],
-            });
+            let texture = target_texture(device, "3d view texture", size);
             let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
             let mut egui_renderer = render_state.renderer.write();
             let id = match self.texture_id {

@@ -16,7 +16,9 @@ use image::RgbaImage;
 
 use super::cli::{CliError, ScreenshotArgs, setting_with_warnings};
 use crate::app::{CasimirApp, Clock, default_body_camera, default_momentum_camera};
-use crate::render::{Renderer, TARGET_FORMAT, View3d, Viewport, supported_sample_count};
+use crate::render::{
+    Renderer, TARGET_FORMAT, View3d, Viewport, supported_sample_count, target_texture,
+};
 use crate::run::Run;
 use crate::scene::{self, SceneOptions};
 
@@ -67,22 +69,7 @@ impl Gpu {
     }
 
     fn target(&self, size: (u32, u32)) -> wgpu::Texture {
-        self.device.create_texture(&wgpu::TextureDescriptor {
-            label: Some("headless target"),
-            size: wgpu::Extent3d {
-                width: size.0,
-                height: size.1,
-                depth_or_array_layers: 1,
-            },
-            mip_level_count: 1,
-            sample_count: 1,
-            dimension: wgpu::TextureDimension::D2,
-            format: TARGET_FORMAT,
-            usage: wgpu::TextureUsages::RENDER_ATTACHMENT
-                | wgpu::TextureUsages::COPY_SRC
-                | wgpu::TextureUsages::TEXTURE_BINDING,
-            view_formats: &[],
-        })
+        target_texture(&self.device, "headless target", size)
     }
 
     /// Copies a `TARGET_FORMAT` texture into an image.

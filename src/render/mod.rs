@@ -13,5 +13,5 @@ mod renderer;
 mod scene;
 
 pub use camera::OrbitCamera;
-pub use renderer::{Renderer, TARGET_FORMAT, supported_sample_count};
+pub use renderer::{Renderer, TARGET_FORMAT, supported_sample_count, target_texture};
 pub use scene::{LinePoint, LineStyle, MeshDraw, MeshKind, Pass, Polyline, View3d, Viewport};

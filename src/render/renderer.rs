@@ -25,6 +25,28 @@ use super::scene::{LinePoint, MeshKind, Pass, View3d, Viewport};
 pub const TARGET_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
 const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
 
+/// A texture to render into: [`TARGET_FORMAT`], `size` pixels, usable as a render
+/// attachment, a texture binding (egui shows it) and a copy source (read-back).
+#[must_use]
+pub fn target_texture(device: &wgpu::Device, label: &str, size: (u32, u32)) -> wgpu::Texture {
+    device.create_texture(&wgpu::TextureDescriptor {
+        label: Some(label),
+        size: wgpu::Extent3d {
+            width: size.0.max(1),
+            height: size.1.max(1),
+            depth_or_array_layers: 1,
+        },
+        mip_level_count: 1,
+        sample_count: 1,
+        dimension: wgpu::TextureDimension::D2,
+        format: TARGET_FORMAT,
+        usage: wgpu::TextureUsages::RENDER_ATTACHMENT
+            | wgpu::TextureUsages::TEXTURE_BINDING
+            | wgpu::TextureUsages::COPY_SRC,
+        view_formats: &[],
+    })
+}
+
 /// 4× MSAA where the adapter supports it for the target format, else 1. For
 /// interactive use on a CPU adapter (lavapipe, llvmpipe, SwiftShader) MSAA is
 /// off: there it multiplies the frame time by about 2.6 (measured with

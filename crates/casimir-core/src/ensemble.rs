@@ -179,33 +179,23 @@ fn advance_generic<const FMA: bool, const QUARTIC: bool>(
     x3: &mut [f64],
 ) {
     let n = x1.len();
-    let full = n / LANES * LANES;
     let mut start = 0;
-    while start < full {
+    while start < n {
+        // A block of LANES particles; the last one may be partial (its spare
+        // lanes hold zeros, a state the field maps to zero).
+        let len = LANES.min(n - start);
+        let range = start..start + len;
         let mut x: Block = [[0.0; LANES]; 3];
-        x[0].copy_from_slice(&x1[start..start + LANES]);
-        x[1].copy_from_slice(&x2[start..start + LANES]);
-        x[2].copy_from_slice(&x3[start..start + LANES]);
+        x[0][..len].copy_from_slice(&x1[range.clone()]);
+        x[1][..len].copy_from_slice(&x2[range.clone()]);
+        x[2][..len].copy_from_slice(&x3[range.clone()]);
         for _ in 0..steps {
             rk4_block::<FMA, QUARTIC>(p, dt, &mut x);
         }
-        x1[start..start + LANES].copy_from_slice(&x[0]);
-        x2[start..start + LANES].copy_from_slice(&x[1]);
-        x3[start..start + LANES].copy_from_slice(&x[2]);
-        start += LANES;
-    }
-    for i in full..n {
-        // The remainder, one particle at a time in lane 0 of a block.
-        let mut x: Block = [[0.0; LANES]; 3];
-        x[0][0] = x1[i];
-        x[1][0] = x2[i];
-        x[2][0] = x3[i];
-        for _ in 0..steps {
-            rk4_block::<FMA, QUARTIC>(p, dt, &mut x);
-        }
-        x1[i] = x[0][0];
-        x2[i] = x[1][0];
-        x3[i] = x[2][0];
+        x1[range.clone()].copy_from_slice(&x[0][..len]);
+        x2[range.clone()].copy_from_slice(&x[1][..len]);
+        x3[range].copy_from_slice(&x[2][..len]);
+        start += len;
     }
 }
 
