@@ -149,6 +149,9 @@ pub struct Run {
     pub history: History,
     /// Why the run stopped, if a step failed.
     pub error: Option<String>,
+    /// Whether the last advance hit [`MAX_STEPS_PER_ADVANCE`] before its end time
+    /// (the integrator cannot keep up with the requested time scale).
+    pub lagging: bool,
 }
 
 impl Run {
@@ -163,6 +166,7 @@ impl Run {
             trail: Trail::new(trail_capacity),
             history: History::new(),
             error: None,
+            lagging: false,
         };
         run.trail.push(0.0, run.sim.momentum());
         let limit = run.prediction().point();
@@ -207,11 +211,14 @@ impl Run {
             trail.push(t, *x);
             history.record(t, x, &body, h0, limit);
         });
-        if let Err(e) = result {
-            self.error = Some(format!(
-                "{e}. The run is paused at t = {:.3}; change the setting or reset.",
-                self.sim.time()
-            ));
+        match result {
+            Ok(reached) => self.lagging = !reached,
+            Err(e) => {
+                self.error = Some(format!(
+                    "{e}. The run is paused at t = {:.3}; change the setting or reset.",
+                    self.sim.time()
+                ));
+            }
         }
     }
 
@@ -269,5 +276,51 @@ impl Run {
             .filter(|(_, d)| (1e-10 * scale..=1e-2 * scale).contains(*d))
             .map(|(t, d)| (*t, *d));
         fit_exponential_rate(samples)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn trail_stays_bounded_and_keeps_both_ends() {
+        let mut trail = Trail::new(1000);
+        for i in 0..1_000_000 {
+            trail.push(f64::from(i), [0.0; 3]);
+        }
+        assert!(trail.len() <= 1000);
+        assert_eq!(trail.t[0], 0.0, "the oldest point survives thinning");
+        assert_eq!(trail.t[trail.len() - 1], 999_999.0);
+        assert!(trail.t.windows(2).all(|w| w[0] < w[1]));
+    }
+
+    #[test]
+    fn long_run_has_bounded_history() {
+        let mut run = Run::new(Setting::paper(), 2_000).unwrap();
+        for _ in 0..3000 {
+            run.advance(1.0);
+        }
+        assert!(run.error.is_none());
+        assert!(run.trail.len() <= 2_000);
+        assert!(run.history.t.len() <= HISTORY_CAPACITY);
+        assert!(run.sim().time() >= 2999.0);
+        // Converged: the fitted rate agrees with the linearised one.
+        let predicted = run.predicted_rate().unwrap().sigma;
+        let fitted = run.fitted_rate().unwrap();
+        assert!(
+            ((fitted - predicted) / predicted).abs() < 0.05,
+            "{fitted} vs {predicted}"
+        );
+    }
+
+    #[test]
+    fn tiny_steps_report_lagging() {
+        let mut setting = Setting::paper();
+        setting.method = casimir_core::Method::Rk4 { dt: 1e-6 };
+        let mut run = Run::new(setting, 100).unwrap();
+        run.advance(1.0);
+        assert!(run.lagging);
+        assert!(run.sim().time() < 1.0);
     }
 }

@@ -4,15 +4,17 @@
 //! One render pass per frame: it clears the (multisampled) colour and depth
 //! attachments, then for each view sets its viewport and draws, in this order,
 //! opaque meshes (depth write), translucent back faces and then translucent
-//! front faces (blended, depth test only, far to near), so the inside of the
-//! energy ellipsoid and the momentum sphere shows through their fronts, and last
+//! front faces (blended, depth test only, far to near; back faces only for
+//! double-sided meshes, such as the energy ellipsoid, whose inside shows through
+//! its front), and last
 //! the polylines (depth test against the opaque meshes, no depth write), which
 //! stay crisp over the glass; a line's half that lies behind the origin as seen
 //! from the camera is dimmed by its style's `back_dim`, which gives curves on the
 //! surfaces their depth cue. Per-view and per-draw uniforms live in two buffers addressed with
 //! dynamic offsets; polyline points in one vertex buffer bound twice (a point
 //! apart) so each instance sees the two ends of its segment. Buffers grow by
-//! doubling and are never shrunk, so a steady scene allocates nothing per frame.
+//! doubling and are never shrunk, so a steady scene creates no GPU buffers per
+//! frame.
 
 use glam::{Mat4, Vec4};
 use wgpu::util::DeviceExt as _;

@@ -274,6 +274,12 @@ pub fn show(ui: &mut egui::Ui, app: &mut CasimirApp) {
     });
     if let Some(error) = &app.run.error {
         ui.label(RichText::new(error).color(ERROR));
+    } else if app.run.lagging && app.playing {
+        ui.label(
+            RichText::new("The integrator cannot keep up with this time scale at this step size: time runs slower than asked.")
+                .color(WARN)
+                .small(),
+        );
     }
 
     ui.separator();
