@@ -58,6 +58,9 @@ pub struct RigidBody {
     inverse: [f64; 3],
     case: Case,
     gain: f64,
+    /// `k·a`, `k·b` with `φ′(C₀) = a + b·C₀` (0 for the free body), computed once
+    /// so the right-hand side does no branching or sorting.
+    torque_coefficients: (f64, f64),
 }
 
 /// The limit the paper predicts for a trajectory (Corollary 3.5 and §4).
@@ -172,11 +175,15 @@ impl RigidBody {
         {
             return Err(ParameterError::M0(m0));
         }
+        let major = inertia.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        let (a, b) = case.phi_prime_coefficients(major);
+        let k = if case.is_dissipative() { gain } else { 0.0 };
         Ok(Self {
             inertia,
             inverse: inertia.map(|i| 1.0 / i),
             case,
             gain,
+            torque_coefficients: (k * a, k * b),
         })
     }
 
@@ -282,15 +289,10 @@ impl RigidBody {
     #[must_use]
     #[inline]
     pub fn torque(&self, x: &Vector<3>) -> Vector<3> {
-        let k = self.effective_gain();
-        if k == 0.0 {
-            return [0.0; 3];
-        }
+        let (ka, kb) = self.torque_coefficients;
         let omega = self.angular_velocity(x);
-        let phi_prime = self
-            .case
-            .phi_prime(Self::standard_casimir(x), self.major_moment());
-        dissipation_matrix_apply(&omega, x).map(|g| k * phi_prime * g)
+        let factor = ka + kb * Self::standard_casimir(x);
+        dissipation_matrix_apply(&omega, x).map(|g| factor * g)
     }
 
     /// The paper's Lyapunov function `L = ψ(H, C) − ψ(H(x_h), C(x_h))` for this case,
