@@ -294,14 +294,18 @@ pub fn momentum_view(
     let trail = &run.trail;
     if trail.len() >= 2 {
         let t_now = trail.t[trail.len() - 1].max(1e-300);
-        let (c_lo, c_hi) =
+        // The range of C along the trail, needed only when colouring by C.
+        let (c_lo, c_hi) = if options.coloring == TrailColoring::Casimir {
             trail
                 .x
                 .iter()
                 .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), x| {
                     let c = body.case_casimir(x);
                     (lo.min(c), hi.max(c))
-                });
+                })
+        } else {
+            (0.0, 1.0)
+        };
         let c_span = (c_hi - c_lo).max(1e-300);
         let coloring = options.coloring;
         let half = glam::Vec2::new(0.5 * viewport.width, 0.5 * viewport.height);

@@ -383,7 +383,7 @@ impl Renderer {
         let points_capacity = 4096;
         let points = Self::point_buffer(device, points_capacity);
         let meshes = [
-            upload_mesh(device, "sphere mesh", &geometry::sphere(32, 64)),
+            upload_mesh(device, "sphere mesh", &geometry::sphere(24, 48)),
             upload_mesh(device, "small sphere mesh", &geometry::sphere(10, 20)),
             upload_mesh(device, "box mesh", &geometry::cube()),
             upload_mesh(device, "cone mesh", &geometry::cone_or_cylinder(32, true)),
