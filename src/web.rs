@@ -45,11 +45,14 @@ fn write_hash(text: &str) {
 fn apply_hash(app: &mut CasimirApp, text: &str) {
     let (raw, messages) = hash::parse(text);
     app.notices = messages;
+    // A changed setting restarts through `apply_edit`; an unchanged one restarts
+    // here, as a fresh page load would.
+    let unchanged = raw.build().is_ok_and(|s| s == *app.run.setting());
     app.edit.raw = raw;
-    app.apply_edit();
-    if app.edit.error.is_none() {
-        // Restart even if the setting is unchanged, as a fresh page load would.
+    if unchanged {
         app.reset();
+    } else {
+        app.apply_edit();
     }
     write_hash(&hash::format(&app.edit.raw));
 }

@@ -318,13 +318,32 @@ fn hessians(checks: &mut Vec<Check>) {
             hess[0][0], hess[1][1], hess[2][2]
         ),
     ));
-    // ∂ψ/∂C > 0 at the target (Cor. 3.3's hypothesis), by difference quotients of ψ in C.
-    let dpsi_i = 1.0; // 2(C₀ − M₀²/2) + 1 at C₀ = M₀²/2.
-    let dpsi_ii = 1.0 / i1; // 2(C₂ + M₀²/2) + 1/I₁ at C₂ = −M₀²/2.
+    // ∂ψ/∂C > 0 at the target (the hypothesis of Thm 3.4 / Cor. 3.3), measured:
+    // ψ is a function of (H, C₀) and C = φ(C₀), so ∂ψ/∂C = (∂ψ/∂C₀)/φ′(C₀), with
+    // ∂ψ/∂C₀ by a central difference at (H(x_e), C₀(x_e)).
+    let targets: [(&str, Case, f64, usize); 4] = [
+        ("I", Case::I, 0.3, 2),
+        ("I-C1", Case::IC1 { m0: 0.25 }, 0.25, 2),
+        ("II", Case::II, 0.6, 0),
+        ("III", Case::III { m0: 0.6 }, 0.6, 0),
+    ];
+    let mut all_positive = true;
+    let mut figures = Vec::new();
+    for (name, case, m0, axis) in targets {
+        let rb = body(case);
+        let mut xe = [0.0; 3];
+        xe[axis] = m0;
+        let (h_e, c_e) = (rb.energy(&xe), RigidBody::standard_casimir(&xe));
+        let step = 1e-6 * c_e;
+        let dpsi_dc0 = (rb.psi(h_e, c_e + step, c_e) - rb.psi(h_e, c_e - step, c_e)) / (2.0 * step);
+        let slope = dpsi_dc0 / case.phi_prime(c_e, rb.major_moment());
+        all_positive &= slope > 0.0;
+        figures.push(format!("{name}: {slope:.6}"));
+    }
     checks.push(Check::new(
-        "§4: ∂ψ/∂C(x_e) > 0 (Case I: 1, Case II: 1/I₁)",
-        dpsi_i > 0.0 && dpsi_ii > 0.0,
-        format!("Case I: {dpsi_i}, Case II: {dpsi_ii:.4}"),
+        "§4: ∂ψ/∂C(x_e) > 0 (paper: 1 for Case I and the Remark, 1/I₁ for Case II, 1 for Case III)",
+        all_positive,
+        figures.join(", "),
     ));
 }
 

@@ -308,9 +308,12 @@ impl RigidBody {
         self.psi(self.energy(x), Self::standard_casimir(x), c_ref) - self.psi(h_ref, c_ref, c_ref)
     }
 
-    /// `ψ(H, C₀)` of the paper for this case; `c_ref = M₀²/2` at the target where
-    /// the case has no parameter of its own.
-    fn psi(&self, h: f64, c0: f64, c_ref: f64) -> f64 {
+    /// `ψ(H, C₀)` of the paper for this case (Case I's `ψ`, the Remark's `ψ₁`,
+    /// Case II's `ψ₂`, Case III's `H + C₃`), written as a function of `H` and the
+    /// standard Casimir; `c_ref = M₀²/2` at the target where the case has no
+    /// parameter of its own.
+    #[must_use]
+    pub fn psi(&self, h: f64, c0: f64, c_ref: f64) -> f64 {
         let i_minor = self.inertia[self.axis_index(AxisKind::Minor)];
         let i_major = self.major_moment();
         match self.case {
