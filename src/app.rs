@@ -95,8 +95,18 @@ impl CasimirApp {
     /// # Errors
     /// An invalid setting.
     pub fn new(setting: Setting) -> Result<Self, String> {
-        let run = Run::new(setting, TRAIL_CAPACITY)?;
-        Ok(Self {
+        Ok(Self::with_run(Run::new(setting, TRAIL_CAPACITY)?))
+    }
+
+    /// The paper's Figure 1 setting.
+    #[must_use]
+    pub fn paper() -> Self {
+        Self::with_run(Run::paper(TRAIL_CAPACITY))
+    }
+
+    fn with_run(run: Run) -> Self {
+        let setting = *run.setting();
+        Self {
             run,
             edit: Edit {
                 raw: RawSetting::from_setting(&setting),
@@ -117,15 +127,6 @@ impl CasimirApp {
             body: View3d::default(),
             viewport: None,
             rng: 0x9E37_79B9_7F4A_7C15,
-        })
-    }
-
-    /// The paper's Figure 1 setting.
-    #[must_use]
-    pub fn paper() -> Self {
-        match Self::new(Setting::paper()) {
-            Ok(app) => app,
-            Err(e) => unreachable!("the paper's setting is valid: {e}"),
         }
     }
 

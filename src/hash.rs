@@ -13,12 +13,17 @@ use crate::params::{self, RawSetting};
 pub fn parse(hash: &str) -> (RawSetting, Vec<String>) {
     let mut raw = RawSetting::default();
     let mut messages = Vec::new();
-    let text = hash.trim_start_matches('#');
-    for part in text.split('&').filter(|p| !p.is_empty()) {
+    let text = hash.trim().trim_start_matches('#');
+    for part in text.split('&').filter(|p| !p.trim().is_empty()) {
         let Some((key, value)) = part.split_once('=') else {
-            messages.push(format!("'{part}' is not key=value; ignored"));
+            messages.push(format!(
+                "'{}' is not key=value; ignored",
+                params::shown(part)
+            ));
             continue;
         };
+        let key = percent_decode(key);
+        let key = key.trim();
         let value = percent_decode(value);
         let result: Result<(), String> = match key {
             "case" => params::case_name(&value).map(|v| raw.case = v),
@@ -30,14 +35,19 @@ pub fn parse(hash: &str) -> (RawSetting, Vec<String>) {
             "dt" => params::positive(&value).map(|v| raw.dt = v),
             "rtol" => params::positive(&value).map(|v| raw.rtol = v),
             "atol" => params::positive(&value).map(|v| raw.atol = v),
-            other => Err(format!("unknown key '{other}'")),
+            other => Err(format!("unknown key '{}'", params::shown(other))),
         };
         if let Err(e) = result {
-            messages.push(format!("URL part '{key}': {e}; using the default"));
+            messages.push(format!(
+                "URL part '{}': {e}; using the default",
+                params::shown(key)
+            ));
         }
     }
-    // Parts that parse alone may still not combine (e.g. III without m0).
-    if let Err(e) = raw.build() {
+    // Parts that parse alone may still not combine (III without m0, an x₀ whose
+    // energy overflows for these inertias): fall back one part at a time.
+    for _ in 0..4 {
+        let Err(e) = raw.build() else { break };
         messages.push(format!(
             "URL part '{}': {}; using the default",
             e.key, e.message
@@ -53,11 +63,23 @@ pub fn parse(hash: &str) -> (RawSetting, Vec<String>) {
             "atol" => raw.atol = defaults.atol,
             _ => raw = defaults,
         }
-        if raw.build().is_err() {
-            raw = RawSetting::default();
-        }
     }
-    (raw, messages)
+    if raw.build().is_err() {
+        raw = RawSetting::default();
+    }
+    (raw, cap_notices(messages))
+}
+
+/// The most notices a hash produces; the rest are counted in one more line.
+pub const MAX_NOTICES: usize = 8;
+
+fn cap_notices(mut messages: Vec<String>) -> Vec<String> {
+    if messages.len() > MAX_NOTICES {
+        let more = messages.len() - (MAX_NOTICES - 1);
+        messages.truncate(MAX_NOTICES - 1);
+        messages.push(format!("… and {more} more"));
+    }
+    messages
 }
 
 /// Writes a setting as a hash (with the leading `#`).
@@ -83,16 +105,21 @@ pub fn format(raw: &RawSetting) -> String {
     s
 }
 
+/// Decodes `%XX` escapes (two hex digits, nothing else) on bytes, so a `%`
+/// before a multi-byte character is kept as text; invalid UTF-8 that results
+/// becomes U+FFFD.
 fn percent_decode(text: &str) -> String {
     let bytes = text.as_bytes();
+    let hex = |b: u8| char::from(b).to_digit(16);
     let mut out = Vec::with_capacity(bytes.len());
     let mut i = 0;
     while i < bytes.len() {
-        if bytes[i] == b'%'
-            && i + 2 < bytes.len()
-            && let Ok(v) = u8::from_str_radix(&text[i + 1..(i + 3).min(text.len())], 16)
-        {
-            out.push(v);
+        let escape = match (bytes.get(i + 1), bytes.get(i + 2)) {
+            (Some(&a), Some(&b)) if bytes[i] == b'%' => hex(a).zip(hex(b)),
+            _ => None,
+        };
+        if let Some((hi, lo)) = escape {
+            out.push((hi * 16 + lo) as u8);
             i += 3;
         } else {
             out.push(bytes[i]);
@@ -141,6 +168,63 @@ mod tests {
         assert_eq!(messages.len(), 1);
         assert!(messages[0].contains("m0"));
         assert!(raw.build().is_ok());
+    }
+
+    #[test]
+    fn broken_escapes_and_unicode_never_panic() {
+        for hash in [
+            "x0=%a\u{e9}",
+            "case=%🙂",
+            "x0=%中,1,1",
+            "x0=%",
+            "x0=%%%",
+            "%=1",
+            "x0=1,2,%e9%",
+        ] {
+            let (raw, messages) = parse(hash);
+            assert!(raw.build().is_ok(), "{hash}");
+            assert!(!messages.is_empty(), "{hash}: a malformed part is named");
+        }
+        assert_eq!(percent_decode("%+4"), "%+4", "'+4' is not two hex digits");
+        assert_eq!(percent_decode("%41%4a%4A"), "AJJ");
+        assert_eq!(percent_decode("%e4%b8%ad"), "中");
+    }
+
+    #[test]
+    fn keys_are_trimmed_and_decoded() {
+        let (raw, messages) = parse(" case =II& %67ain=2");
+        assert!(messages.is_empty(), "{messages:?}");
+        assert_eq!(raw.case, "II");
+        assert_eq!(raw.gain, 2.0);
+    }
+
+    #[test]
+    fn derived_overflow_falls_back_with_a_notice() {
+        let (raw, messages) = parse("x0=1e308,1e308,1e308");
+        assert_eq!(raw.x0, RawSetting::default().x0);
+        assert!(messages.iter().any(|m| m.contains("x0")), "{messages:?}");
+        let (raw, messages) = parse("case=III&m0=1e200");
+        assert!(raw.build().is_ok());
+        assert_eq!(raw.m0, Some(0.6));
+        assert!(messages.iter().any(|m| m.contains("m0")), "{messages:?}");
+        let (raw, messages) = parse("inertia=4,1.5,1e-310");
+        assert_eq!(raw.inertia, RawSetting::default().inertia);
+        assert_eq!(messages.len(), 1, "{messages:?}");
+    }
+
+    #[test]
+    fn notices_are_capped_and_values_cut() {
+        let hash: String = (0..1500).map(|i| format!("k{i}=1&")).collect();
+        let (_, messages) = parse(&hash);
+        assert_eq!(messages.len(), MAX_NOTICES);
+        assert!(
+            messages[MAX_NOTICES - 1].contains("1493 more"),
+            "{messages:?}"
+        );
+        let long = format!("x0={}", "9".repeat(100_000));
+        let (_, messages) = parse(&long);
+        assert_eq!(messages.len(), 1);
+        assert!(messages[0].len() < 300, "{}", messages[0].len());
     }
 
     #[test]

@@ -4,7 +4,42 @@
 //! `x0`, `m0`, `gain`, `integrator`, `dt`, `rtol`, `atol`), and every value is
 //! parsed here, so a malformed value gets the same message wherever it was typed.
 
-use casimir_core::{Case, Method, Setting};
+use casimir_core::{Case, Method, ParameterError, Setting};
+
+/// `text` cut to at most `max` characters (on a character boundary), with `…`
+/// and the full length when it was longer, so a 100 kB value is never echoed.
+#[must_use]
+pub fn cut(text: &str, max: usize) -> String {
+    let count = text.chars().count();
+    if count <= max {
+        text.to_owned()
+    } else {
+        let head: String = text.chars().take(max).collect();
+        format!("{head}… ({count} characters)")
+    }
+}
+
+/// A value as quoted in a message: at most 40 characters.
+#[must_use]
+pub fn shown(text: &str) -> String {
+    cut(text, 40)
+}
+
+/// Parses a count of steps: a whole number from 1 to 10¹², written as an
+/// integer or in float syntax (`5e6`).
+///
+/// # Errors
+/// Not a number, not whole, or out of range.
+pub fn count(text: &str) -> Result<u64, String> {
+    let value = number(text)?;
+    if value.fract() != 0.0 || !(1.0..=1e12).contains(&value) {
+        return Err(format!(
+            "'{}' must be a whole number from 1 to 1e12",
+            shown(text)
+        ));
+    }
+    Ok(value as u64)
+}
 
 /// Parses `a,b,c` into three finite numbers.
 ///
@@ -14,7 +49,8 @@ pub fn vec3(text: &str) -> Result<[f64; 3], String> {
     let parts: Vec<&str> = text.split(',').map(str::trim).collect();
     if parts.len() != 3 {
         return Err(format!(
-            "expected three comma-separated numbers, got '{text}'"
+            "expected three comma-separated numbers, got '{}'",
+            shown(text)
         ));
     }
     let mut out = [0.0; 3];
@@ -32,11 +68,11 @@ pub fn number(text: &str) -> Result<f64, String> {
     let value: f64 = text
         .trim()
         .parse()
-        .map_err(|_| format!("'{text}' is not a number"))?;
+        .map_err(|_| format!("'{}' is not a number", shown(text)))?;
     if value.is_finite() {
         Ok(value)
     } else {
-        Err(format!("'{text}' is not a finite number"))
+        Err(format!("'{}' is not a finite number", shown(text)))
     }
 }
 
@@ -49,7 +85,7 @@ pub fn positive(text: &str) -> Result<f64, String> {
     if value > 0.0 {
         Ok(value)
     } else {
-        Err(format!("'{text}' must be positive"))
+        Err(format!("'{}' must be positive", shown(text)))
     }
 }
 
@@ -70,9 +106,9 @@ pub fn inertia(text: &str) -> Result<[f64; 3], String> {
 /// # Errors
 /// Not one of the case names.
 pub fn case_name(text: &str) -> Result<String, String> {
-    Case::parse(text, 0.0)
+    Case::parse(text.trim(), 0.0)
         .map(|c| c.name().to_owned())
-        .map_err(|e| e.to_string())
+        .map_err(|_| ParameterError::Case(shown(text)).to_string())
 }
 
 /// Checks an integrator name.
@@ -80,12 +116,11 @@ pub fn case_name(text: &str) -> Result<String, String> {
 /// # Errors
 /// Not one of the integrator names.
 pub fn integrator_name(text: &str) -> Result<String, String> {
+    let text = text.trim();
     if Method::NAMES.contains(&text) {
         Ok(text.to_owned())
     } else {
-        Err(format!(
-            "unknown integrator '{text}': expected one of rk4, dp54, midpoint, gauss4"
-        ))
+        Err(ParameterError::Integrator(shown(text)).to_string())
     }
 }
 
@@ -172,18 +207,8 @@ impl RawSetting {
             (_, m0) => m0.unwrap_or(0.0),
         };
         let case = Case::parse(&self.case, m0).map_err(|e| err("case", e.to_string()))?;
-        let method =
-            Method::parse(&self.integrator, self.dt, self.rtol, self.atol).map_err(|e| {
-                let key = match &e {
-                    casimir_core::ParameterError::Setting { name, .. } => match *name {
-                        "rtol" => "rtol",
-                        "atol" => "atol",
-                        _ => "dt",
-                    },
-                    _ => "integrator",
-                };
-                err(key, e.to_string())
-            })?;
+        let method = Method::parse(&self.integrator, self.dt, self.rtol, self.atol)
+            .map_err(|e| err(e.key(), e.to_string()))?;
         let setting = Setting {
             inertia: self.inertia,
             case,
@@ -191,16 +216,7 @@ impl RawSetting {
             x0: self.x0,
             method,
         };
-        setting.body().map_err(|e| {
-            let key = match e {
-                casimir_core::ParameterError::Inertia { .. } => "inertia",
-                casimir_core::ParameterError::Gain(_) => "gain",
-                casimir_core::ParameterError::M0(_) => "m0",
-                casimir_core::ParameterError::State(_) => "x0",
-                _ => "setting",
-            };
-            err(key, e.to_string())
-        })?;
+        setting.body().map_err(|e| err(e.key(), e.to_string()))?;
         Ok(setting)
     }
 

@@ -10,8 +10,9 @@
 //! how much simulated time to advance.
 
 use casimir_core::analysis::{LinearRate, fit_exponential_rate, linear_rate};
+use casimir_core::trajectory::Guard;
 use casimir_core::vector::{norm, sub};
-use casimir_core::{Prediction, RigidBody, Setting, Simulation};
+use casimir_core::{Prediction, RigidBody, Setting, Simulation, StepError};
 
 /// The most steps taken in one call to [`Run::advance`], so a frame never freezes.
 pub const MAX_STEPS_PER_ADVANCE: usize = 20_000;
@@ -134,6 +135,11 @@ impl History {
     }
 }
 
+/// The viewer's message for a failed step: what happened and what to do.
+fn paused_message(e: &StepError, t: f64) -> String {
+    format!("{e}. The run is paused at t = {t:.3}; change the setting or reset.")
+}
+
 fn thin<T: Copy>(v: &mut Vec<T>) {
     let kept: Vec<T> = v.iter().copied().step_by(2).collect();
     *v = kept;
@@ -161,6 +167,16 @@ impl Run {
     /// An invalid setting, with a message a person can act on.
     pub fn new(setting: Setting, trail_capacity: usize) -> Result<Self, String> {
         let sim = Simulation::new(setting).map_err(|e| e.to_string())?;
+        Ok(Self::start(sim, trail_capacity))
+    }
+
+    /// The paper's run ([`Simulation::paper`]), which cannot fail.
+    #[must_use]
+    pub fn paper(trail_capacity: usize) -> Self {
+        Self::start(Simulation::paper(), trail_capacity)
+    }
+
+    fn start(sim: Simulation, trail_capacity: usize) -> Self {
         let mut run = Self {
             sim,
             trail: Trail::new(trail_capacity),
@@ -177,7 +193,7 @@ impl Run {
             run.sim.initial_energy(),
             limit,
         );
-        Ok(run)
+        run
     }
 
     /// The simulation.
@@ -213,13 +229,32 @@ impl Run {
         });
         match result {
             Ok(reached) => self.lagging = !reached,
-            Err(e) => {
-                self.error = Some(format!(
-                    "{e}. The run is paused at t = {:.3}; change the setting or reset.",
-                    self.sim.time()
-                ));
-            }
+            Err(e) => self.error = Some(paused_message(&e, self.sim.time())),
         }
+    }
+
+    /// Advances to `t_end` in one go with a budget of `max_steps` steps (for
+    /// screenshots and tests, which need the state at `t_end` or a reason why
+    /// not). The trail and plots are recorded as in [`Run::advance`].
+    ///
+    /// # Errors
+    /// The failed step, the spent budget or the collapsed step size; the run
+    /// keeps the last good state.
+    pub fn advance_to(&mut self, t_end: f64, max_steps: u64) -> Result<(), StepError> {
+        let limit = self.prediction().point();
+        let Self {
+            sim,
+            trail,
+            history,
+            ..
+        } = self;
+        let (body, h0) = (*sim.body(), sim.initial_energy());
+        let mut guard = Guard::new(max_steps);
+        sim.advance_with(t_end, max_steps, &mut guard, |t, x| {
+            trail.push(t, *x);
+            history.record(t, x, &body, h0, limit);
+        })
+        .map(|_| ())
     }
 
     /// Takes exactly one integrator step (at most `h_max`).
@@ -235,7 +270,7 @@ impl Run {
                 self.history
                     .record(t, &x, self.sim.body(), self.sim.initial_energy(), limit);
             }
-            Err(e) => self.error = Some(e.to_string()),
+            Err(e) => self.error = Some(paused_message(&e, self.sim.time())),
         }
     }
 

@@ -44,31 +44,32 @@ impl Viewport3d {
     ) -> egui::TextureId {
         let device = &render_state.device;
         let size = (size.0.clamp(1, 8192), size.1.clamp(1, 8192));
-        let recreate = self.texture.as_ref().is_none_or(|(_, _, s)| *s != size);
-        if recreate {
-            let texture = target_texture(device, "3d view texture", size);
-            let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
-            let mut egui_renderer = render_state.renderer.write();
-            let id = match self.texture_id {
-                Some(id) => {
-                    egui_renderer.update_egui_texture_from_wgpu_texture(
+        let current = match (self.texture.take(), self.texture_id) {
+            (Some(texture), Some(id)) if texture.2 == size => (texture, id),
+            (_, old_id) => {
+                let texture = target_texture(device, "3d view texture", size);
+                let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
+                let mut egui_renderer = render_state.renderer.write();
+                let id = match old_id {
+                    Some(id) => {
+                        egui_renderer.update_egui_texture_from_wgpu_texture(
+                            device,
+                            &view,
+                            wgpu::FilterMode::Linear,
+                            id,
+                        );
+                        id
+                    }
+                    None => egui_renderer.register_native_texture(
                         device,
                         &view,
                         wgpu::FilterMode::Linear,
-                        id,
-                    );
-                    id
-                }
-                None => {
-                    egui_renderer.register_native_texture(device, &view, wgpu::FilterMode::Linear)
-                }
-            };
-            self.texture_id = Some(id);
-            self.texture = Some((texture, view, size));
-        }
-        let (Some((_, view, _)), Some(id)) = (&self.texture, self.texture_id) else {
-            unreachable!("the texture was just created");
+                    ),
+                };
+                ((texture, view, size), id)
+            }
         };
+        let ((_, view, _), id) = (&current.0, current.1);
         self.renderer.render(
             device,
             &render_state.queue,
@@ -77,6 +78,8 @@ impl Viewport3d {
             crate::scene::BACKGROUND,
             views,
         );
+        self.texture_id = Some(id);
+        self.texture = Some(current.0);
         id
     }
 }

@@ -111,31 +111,26 @@ impl WebHandle {
         let sim = app.run.sim();
         let s = sim.sample();
         let setting = sim.setting();
-        let json = format!(
-            "{{\"t\":{},\"x\":[{},{},{}],\"H\":{},\"H0\":{},\"C0\":{},\"C\":{},\"L\":{},\"case\":\"{}\",\"inertia\":[{},{},{}],\"integrator\":\"{}\",\"backend\":\"{}\",\"frames\":{},\"notices\":{},\"error\":{}}}",
-            s.t,
-            s.x[0],
-            s.x[1],
-            s.x[2],
-            s.h,
-            sim.initial_energy(),
-            s.c0,
-            s.c,
-            s.l,
-            setting.case.name(),
-            setting.inertia[0],
-            setting.inertia[1],
-            setting.inertia[2],
-            setting.method.name(),
-            app.backend,
-            app.frames,
-            json_strings(&app.notices),
-            app.run
-                .error
-                .as_ref()
-                .map_or("null".to_owned(), |e| json_string(e)),
-        );
-        js_sys::JSON::parse(&json).unwrap_or(JsValue::NULL)
+        // serde_json writes every string escaped and every number valid (a
+        // non-finite one, which the run's guards should never let through,
+        // becomes null rather than breaking the whole object).
+        let state = serde_json::json!({
+            "t": s.t,
+            "x": s.x,
+            "H": s.h,
+            "H0": sim.initial_energy(),
+            "C0": s.c0,
+            "C": s.c,
+            "L": s.l,
+            "case": setting.case.name(),
+            "inertia": setting.inertia,
+            "integrator": setting.method.name(),
+            "backend": app.backend,
+            "frames": app.frames,
+            "notices": app.notices,
+            "error": app.run.error,
+        });
+        js_sys::JSON::parse(&state.to_string()).unwrap_or(JsValue::NULL)
     }
 
     /// Applies a hash string as if the page had been loaded with it.
@@ -165,24 +160,4 @@ fn backend_name(backend: wgpu::Backend) -> &'static str {
         wgpu::Backend::Gl => "webgl2",
         _ => "other",
     }
-}
-
-fn json_string(text: &str) -> String {
-    let mut out = String::with_capacity(text.len() + 2);
-    out.push('"');
-    for c in text.chars() {
-        match c {
-            '"' => out.push_str("\\\""),
-            '\\' => out.push_str("\\\\"),
-            c if (c as u32) < 0x20 => out.push_str(&format!("\\u{:04x}", c as u32)),
-            c => out.push(c),
-        }
-    }
-    out.push('"');
-    out
-}
-
-fn json_strings(items: &[String]) -> String {
-    let inner: Vec<String> = items.iter().map(|s| json_string(s)).collect();
-    format!("[{}]", inner.join(","))
 }

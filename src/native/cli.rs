@@ -8,11 +8,10 @@
 use std::io::Write;
 use std::process::ExitCode;
 
-use anyhow::Context as _;
 use casimir_core::checks::{Status, paper_checks};
 use casimir_core::simulation::observe;
-use casimir_core::trajectory::sample;
-use casimir_core::{Setting, WithAttitude};
+use casimir_core::trajectory::{ENERGY_DRIFT_BOUND, EnergyWatch, Guard, sample_guarded};
+use casimir_core::{Sample, Setting, StepError, WithAttitude};
 use clap::{Args, Parser, Subcommand, ValueEnum};
 
 use crate::params::{self, RawSetting};
@@ -53,19 +52,19 @@ pub struct SettingFlags {
     #[arg(long, value_parser = params::number, allow_hyphen_values = true)]
     m0: Option<f64>,
     /// Dissipation gain k > 0 (k = 1 is the paper).
-    #[arg(long, default_value_t = 1.0, value_parser = params::positive)]
+    #[arg(long, default_value_t = 1.0, value_parser = params::positive, allow_hyphen_values = true)]
     gain: f64,
     /// Integrator: rk4, dp54, midpoint, gauss4.
     #[arg(long, default_value = "dp54", value_parser = params::integrator_name)]
     integrator: String,
     /// Fixed step of rk4, midpoint and gauss4.
-    #[arg(long, default_value_t = params::DEFAULT_DT, value_parser = params::positive)]
+    #[arg(long, default_value_t = params::DEFAULT_DT, value_parser = params::positive, allow_hyphen_values = true)]
     dt: f64,
     /// Relative tolerance of dp54.
-    #[arg(long, default_value_t = params::DEFAULT_RTOL, value_parser = params::positive)]
+    #[arg(long, default_value_t = params::DEFAULT_RTOL, value_parser = params::positive, allow_hyphen_values = true)]
     rtol: f64,
     /// Absolute tolerance of dp54.
-    #[arg(long, default_value_t = params::DEFAULT_ATOL, value_parser = params::positive)]
+    #[arg(long, default_value_t = params::DEFAULT_ATOL, value_parser = params::positive, allow_hyphen_values = true)]
     atol: f64,
 }
 
@@ -99,8 +98,12 @@ struct SimulateArgs {
     #[arg(long, value_delimiter = ',', value_parser = params::number, allow_hyphen_values = true, conflicts_with = "every")]
     samples: Option<Vec<f64>>,
     /// Output every DT time units.
-    #[arg(long, value_parser = params::positive)]
+    #[arg(long, value_parser = params::positive, allow_hyphen_values = true)]
     every: Option<f64>,
+    /// The most integrator steps the run may take; a run that needs more stops
+    /// with a message (a fixed-step run that needs more is refused at once).
+    #[arg(long, default_value_t = DEFAULT_MAX_STEPS, value_parser = params::count, allow_hyphen_values = true)]
+    max_steps: u64,
     /// Output format.
     #[arg(long, value_enum, default_value_t = Format::Csv)]
     format: Format,
@@ -121,8 +124,8 @@ pub struct ScreenshotArgs {
     /// Output PNG.
     #[arg(long)]
     pub out: std::path::PathBuf,
-    /// Image size WIDTHxHEIGHT.
-    #[arg(long, default_value = "1280x720", value_parser = parse_size)]
+    /// Image size WIDTHxHEIGHT, each between 16 and 4096.
+    #[arg(long, default_value = "1280x720", value_parser = parse_size, allow_hyphen_values = true)]
     pub size: (u32, u32),
     /// Draw the whole window (panel and plots), not only the 3D views.
     #[arg(long)]
@@ -130,18 +133,34 @@ pub struct ScreenshotArgs {
     /// Simulated time at which to draw.
     #[arg(long, default_value_t = 60.0, value_parser = params::number, allow_hyphen_values = true)]
     pub t: f64,
+    /// The most integrator steps taken to reach `--t`.
+    #[arg(long, default_value_t = DEFAULT_MAX_STEPS, value_parser = params::count, allow_hyphen_values = true)]
+    pub max_steps: u64,
 }
+
+/// The default step budget of `simulate` and `screenshot`: a few seconds of work
+/// at most with any integrator on the paper's setting.
+pub const DEFAULT_MAX_STEPS: u64 = 5_000_000;
+
+/// The largest screenshot side: at 4096×4096 the offscreen targets (colour,
+/// multisampled colour and depth, read-back) take about 0.6 GB.
+pub const MAX_IMAGE_SIDE: u32 = 4096;
 
 fn parse_size(text: &str) -> Result<(u32, u32), String> {
     let (w, h) = text
         .split_once(['x', 'X'])
-        .ok_or_else(|| format!("expected WIDTHxHEIGHT, got '{text}'"))?;
+        .ok_or_else(|| format!("expected WIDTHxHEIGHT, got '{}'", params::shown(text)))?;
     let parse = |s: &str| {
         s.trim()
             .parse::<u32>()
             .ok()
-            .filter(|v| (16..=8192).contains(v))
-            .ok_or_else(|| format!("'{s}' is not a size between 16 and 8192"))
+            .filter(|v| (16..=MAX_IMAGE_SIDE).contains(v))
+            .ok_or_else(|| {
+                format!(
+                    "'{}' is not a size between 16 and {MAX_IMAGE_SIDE}",
+                    params::shown(s)
+                )
+            })
     };
     Ok((parse(w)?, parse(h)?))
 }
@@ -160,22 +179,26 @@ pub fn run() -> ExitCode {
                 let _ = err.print();
                 return ExitCode::SUCCESS;
             }
-            // One line, naming the flag.
+            // One line, naming the flag, cut so a huge value is not echoed in full.
             let text = err.to_string();
             let first = text.lines().next().unwrap_or("invalid arguments");
-            eprintln!("casimir: {}", first.trim_start_matches("error: "));
+            eprintln!(
+                "casimir: {}",
+                params::cut(first.trim_start_matches("error: "), 300)
+            );
             return ExitCode::from(2);
         }
     };
     let result = match cli.command {
         Some(Command::Simulate(args)) => simulate(&args),
-        Some(Command::Check) => return check(),
+        Some(Command::Check) => check(),
         Some(Command::Screenshot(args)) => super::headless::screenshot_command(&args),
         Some(Command::View(flags)) => super::viewer::run(Some(&flags)),
         None => super::viewer::run(None),
     };
     match result {
-        Ok(()) => ExitCode::SUCCESS,
+        Ok(()) | Err(CliError::ClosedPipe) => ExitCode::SUCCESS,
+        Err(CliError::ChecksFailed) => ExitCode::FAILURE,
         Err(CliError::Usage(message)) => {
             eprintln!("casimir: {message}");
             ExitCode::from(2)
@@ -194,6 +217,46 @@ pub enum CliError {
     Usage(String),
     /// Something failed while running.
     Failed(anyhow::Error),
+    /// The reader of standard output went away (`casimir check | head -1`): end
+    /// quietly, as other Unix tools do.
+    ClosedPipe,
+    /// `casimir check` ran and reported a failed check (its output says which).
+    ChecksFailed,
+}
+
+/// Runs `write` on a buffered, locked standard output and flushes it. A closed
+/// pipe becomes [`CliError::ClosedPipe`]; any other failure (a full disk) is a
+/// runtime failure naming what was being written.
+fn write_stdout(write: impl FnOnce(&mut dyn Write) -> std::io::Result<()>) -> Result<(), CliError> {
+    let stdout = std::io::stdout();
+    let mut out = std::io::BufWriter::new(stdout.lock());
+    let result = write(&mut out).and_then(|()| out.flush());
+    match result {
+        Ok(()) => Ok(()),
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Err(CliError::ClosedPipe),
+        Err(e) => Err(CliError::Failed(
+            anyhow::Error::new(e).context("writing to standard output"),
+        )),
+    }
+}
+
+/// The message of a failed integration, naming the flag to change.
+#[must_use]
+pub fn step_failure(e: &StepError, setting: &Setting) -> String {
+    let adaptive = setting.method.fixed_step().is_none();
+    let flag = match e {
+        StepError::Budget { .. } | StepError::Collapsed { .. } => {
+            "raise --max-steps or shorten the run (--t-end / --t); where the step is tiny the problem is stiff, and a smaller --gain or |--x0| helps"
+        }
+        StepError::Stalled { .. } => "increase --dt",
+        StepError::EnergyDrift { .. } | StepError::NonFinite { .. } if adaptive => {
+            "tighten --rtol / --atol"
+        }
+        StepError::EnergyDrift { .. } | StepError::NonFinite { .. } => "reduce --dt",
+        StepError::StepUnderflow { .. } => "loosen --rtol / --atol, or reduce --gain",
+        StepError::NoConvergence { .. } => "reduce --dt",
+    };
+    format!("integration stopped: {e}; {flag}")
 }
 
 impl From<anyhow::Error> for CliError {
@@ -213,6 +276,42 @@ pub fn setting_with_warnings(flags: &SettingFlags) -> Result<Setting, CliError> 
     Ok(setting)
 }
 
+fn sample_times(args: &SimulateArgs) -> Result<Vec<f64>, CliError> {
+    match (&args.samples, args.every) {
+        (Some(list), _) => {
+            if let Some(bad) = list.iter().find(|&&t| t < 0.0 || t > args.t_end) {
+                return Err(CliError::Usage(format!(
+                    "--samples: {bad} is outside [0, t-end = {}]",
+                    args.t_end
+                )));
+            }
+            if list.len() > MAX_SAMPLES {
+                return Err(CliError::Usage(format!(
+                    "--samples: {} times is more than the limit of {MAX_SAMPLES}",
+                    list.len()
+                )));
+            }
+            let mut sorted = list.clone();
+            sorted.sort_by(f64::total_cmp);
+            Ok(sorted)
+        }
+        (None, every) => {
+            let every = every.unwrap_or(1.0);
+            let n = (args.t_end / every).floor();
+            if n >= MAX_SAMPLES as f64 {
+                return Err(CliError::Usage(format!(
+                    "--every: {every} gives {n:.0} samples up to t-end = {}, more than the limit of {MAX_SAMPLES}",
+                    args.t_end
+                )));
+            }
+            Ok((0..=n as usize).map(|i| i as f64 * every).collect())
+        }
+    }
+}
+
+/// The most output rows `simulate` writes (about 1 GB of CSV).
+pub const MAX_SAMPLES: usize = 10_000_000;
+
 fn simulate(args: &SimulateArgs) -> Result<(), CliError> {
     let setting = setting_with_warnings(&args.setting)?;
     if args.t_end < 0.0 {
@@ -221,91 +320,61 @@ fn simulate(args: &SimulateArgs) -> Result<(), CliError> {
             args.t_end
         )));
     }
-    let times: Vec<f64> = match (&args.samples, args.every) {
-        (Some(list), _) => {
-            if let Some(bad) = list.iter().find(|&&t| t < 0.0 || t > args.t_end) {
-                return Err(CliError::Usage(format!(
-                    "--samples: {bad} is outside [0, t-end = {}]",
-                    args.t_end
-                )));
-            }
-            let mut sorted = list.clone();
-            sorted.sort_by(f64::total_cmp);
-            sorted
-        }
-        (None, every) => {
-            let every = every.unwrap_or(1.0);
-            let n = (args.t_end / every).floor() as usize;
-            if n > 10_000_000 {
-                return Err(CliError::Usage(format!(
-                    "--every: {every} gives more than 10⁷ samples"
-                )));
-            }
-            (0..=n).map(|i| i as f64 * every).collect()
-        }
-    };
+    let times = sample_times(args)?;
+    // A fixed-step run's work is known: refuse at once if it cannot fit.
+    let t_last = times.last().copied().unwrap_or(0.0);
+    if let Some(needed) = setting.method.steps_needed(t_last)
+        && needed + times.len() as f64 > args.max_steps as f64
+    {
+        return Err(CliError::Usage(format!(
+            "--dt: dt = {:e} needs {needed:.3e} steps to reach t = {t_last}, over the step budget --max-steps = {}; increase --dt or --max-steps",
+            setting.method.fixed_step().unwrap_or(f64::NAN),
+            args.max_steps
+        )));
+    }
     let body = setting.body().map_err(|e| CliError::Usage(e.to_string()))?;
     let h0 = body.energy(&setting.x0);
     let field = WithAttitude(&body);
     let mut integrator = setting.method.build::<7>();
     let x0 = casimir_core::attitude::join(&setting.x0, &[1.0, 0.0, 0.0, 0.0]);
-    let mut rows = Vec::with_capacity(times.len());
-    let outcome = sample(&field, &mut integrator, &x0, &times, |t, state| {
-        rows.push(observe(&body, h0, t, state));
+    let energy = |s: &casimir_core::Vector<7>| body.energy(&[s[0], s[1], s[2]]);
+    let mut guard = Guard::new(args.max_steps).with_energy(EnergyWatch {
+        energy: &energy,
+        h0,
+        bound: ENERGY_DRIFT_BOUND,
     });
-    let stdout = std::io::stdout();
-    let mut out = std::io::BufWriter::new(stdout.lock());
-    match args.format {
-        Format::Csv => {
-            writeln!(out, "t,x1,x2,x3,H,C0,C,L,q0,q1,q2,q3").context("writing output")?;
-            for s in &rows {
-                writeln!(
-                    out,
-                    "{},{},{},{},{},{},{},{},{},{},{},{}",
-                    s.t,
-                    s.x[0],
-                    s.x[1],
-                    s.x[2],
-                    s.h,
-                    s.c0,
-                    s.c,
-                    s.l,
-                    s.q[0],
-                    s.q[1],
-                    s.q[2],
-                    s.q[3]
-                )
-                .context("writing output")?;
+    let mut rows: Vec<Sample> = Vec::with_capacity(times.len());
+    let mut overflow = None;
+    let outcome = sample_guarded(
+        &field,
+        &mut integrator,
+        &x0,
+        &times,
+        &mut guard,
+        |t, state| {
+            let row = observe(&body, h0, t, state);
+            if overflow.is_none() && !sample_is_finite(&row) {
+                overflow = Some(t);
             }
-        }
-        Format::Json => {
-            let m0 = setting
-                .case
-                .m0()
-                .map_or("null".to_owned(), |m| m.to_string());
-            writeln!(
-                out,
-                "{{\"case\":\"{}\",\"inertia\":[{},{},{}],\"x0\":[{},{},{}],\"m0\":{m0},\"gain\":{},\"integrator\":\"{}\",\"samples\":[",
-                setting.case.name(),
-                setting.inertia[0], setting.inertia[1], setting.inertia[2],
-                setting.x0[0], setting.x0[1], setting.x0[2],
-                setting.gain,
-                setting.method.name()
-            )
-            .context("writing output")?;
-            for (i, s) in rows.iter().enumerate() {
-                let sep = if i + 1 == rows.len() { "" } else { "," };
-                writeln!(
-                    out,
-                    "{{\"t\":{},\"x\":[{},{},{}],\"H\":{},\"C0\":{},\"C\":{},\"L\":{},\"q\":[{},{},{},{}]}}{sep}",
-                    s.t, s.x[0], s.x[1], s.x[2], s.h, s.c0, s.c, s.l, s.q[0], s.q[1], s.q[2], s.q[3]
-                )
-                .context("writing output")?;
+            if overflow.is_none() {
+                rows.push(row);
             }
-            writeln!(out, "]}}").context("writing output")?;
-        }
+        },
+    );
+    let failure = match (outcome, overflow) {
+        (Err(e), _) => Some(step_failure(&e, &setting)),
+        (Ok(()), Some(t)) => Some(format!(
+            "integration stopped: an observable (H, C0, C or L) is not finite at t = {t}; the state overflows double precision"
+        )),
+        (Ok(()), None) => None,
+    };
+    write_stdout(|out| match args.format {
+        Format::Csv => write_csv(out, &rows),
+        Format::Json => write_json(out, &setting, &rows, failure.as_deref()),
+    })?;
+    if let Some(message) = failure {
+        return Err(CliError::Failed(anyhow::anyhow!(message)));
     }
-    out.flush().context("writing output")?;
     let work = integrator_work(&integrator);
     eprintln!(
         "casimir: {} samples, {} steps ({} rejected), {} RHS evaluations",
@@ -314,39 +383,92 @@ fn simulate(args: &SimulateArgs) -> Result<(), CliError> {
         work.rejected,
         work.rhs_evals
     );
-    outcome.map_err(|e| CliError::Failed(anyhow::anyhow!("integration stopped: {e}")))
+    Ok(())
+}
+
+fn sample_is_finite(s: &Sample) -> bool {
+    s.x.iter()
+        .chain(&s.q)
+        .chain(&[s.t, s.h, s.c0, s.c, s.l])
+        .all(|v| v.is_finite())
+}
+
+/// The CSV header of `casimir simulate`.
+pub const CSV_HEADER: &str = "t,x1,x2,x3,H,C0,C,L,q0,q1,q2,q3";
+
+fn write_csv(out: &mut dyn Write, rows: &[Sample]) -> std::io::Result<()> {
+    writeln!(out, "{CSV_HEADER}")?;
+    for s in rows {
+        writeln!(
+            out,
+            "{},{},{},{},{},{},{},{},{},{},{},{}",
+            s.t, s.x[0], s.x[1], s.x[2], s.h, s.c0, s.c, s.l, s.q[0], s.q[1], s.q[2], s.q[3]
+        )?;
+    }
+    Ok(())
+}
+
+fn write_json(
+    out: &mut dyn Write,
+    setting: &Setting,
+    rows: &[Sample],
+    error: Option<&str>,
+) -> std::io::Result<()> {
+    let samples: Vec<serde_json::Value> = rows
+        .iter()
+        .map(|s| {
+            serde_json::json!({
+                "t": s.t, "x": s.x, "H": s.h, "C0": s.c0, "C": s.c, "L": s.l, "q": s.q,
+            })
+        })
+        .collect();
+    let mut doc = serde_json::json!({
+        "case": setting.case.name(),
+        "inertia": setting.inertia,
+        "x0": setting.x0,
+        "m0": setting.case.m0(),
+        "gain": setting.gain,
+        "integrator": setting.method.name(),
+        "samples": samples,
+    });
+    if let Some(e) = error {
+        doc["error"] = serde_json::Value::from(e);
+    }
+    serde_json::to_writer(&mut *out, &doc).map_err(std::io::Error::other)?;
+    writeln!(out)
 }
 
 fn integrator_work(integrator: &casimir_core::AnyIntegrator<7>) -> casimir_core::Work {
     casimir_core::Integrator::work(integrator)
 }
 
-fn check() -> ExitCode {
+fn check() -> Result<(), CliError> {
     let checks = paper_checks();
-    let mut failed = 0;
-    for c in &checks {
-        println!(
-            "{:<7} {}\n        {}",
-            c.status.to_string(),
-            c.claim,
-            c.figure
-        );
-        if c.status == Status::Fail {
-            failed += 1;
-        }
-    }
+    let failed = checks.iter().filter(|c| c.status == Status::Fail).count();
     let errata = checks
         .iter()
         .filter(|c| c.status == Status::Erratum)
         .count();
-    println!(
-        "{} checks: {} passed, {failed} failed, {errata} erratum in the paper",
-        checks.len(),
-        checks.len() - failed - errata
-    );
+    write_stdout(|out| {
+        for c in &checks {
+            writeln!(
+                out,
+                "{:<7} {}\n        {}",
+                c.status.to_string(),
+                c.claim,
+                c.figure
+            )?;
+        }
+        writeln!(
+            out,
+            "{} checks: {} passed, {failed} failed, {errata} erratum in the paper",
+            checks.len(),
+            checks.len() - failed - errata
+        )
+    })?;
     if failed == 0 {
-        ExitCode::SUCCESS
+        Ok(())
     } else {
-        ExitCode::FAILURE
+        Err(CliError::ChecksFailed)
     }
 }

@@ -78,7 +78,8 @@ impl Gpu {
     /// Mapping the read-back buffer failed.
     pub fn read(&self, texture: &wgpu::Texture) -> anyhow::Result<RgbaImage> {
         let (w, h) = (texture.width(), texture.height());
-        let padded = (w * 4).div_ceil(256) * 256;
+        let padded = (w * 4).div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT)
+            * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
         let buffer = self.device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("headless read-back"),
             size: u64::from(padded) * u64::from(h),
@@ -127,23 +128,41 @@ impl Gpu {
     }
 }
 
-/// A run advanced to simulated time `t`.
+/// A run advanced to simulated time `t`, taking at most `max_steps` steps.
 ///
 /// # Errors
-/// The setting is invalid, or a step failed before `t`.
+/// The setting is invalid, or a step failed before `t` (the message names the
+/// command-line flag to change).
+pub fn run_until_with(
+    setting: casimir_core::Setting,
+    t: f64,
+    trail_capacity: usize,
+    max_steps: u64,
+) -> Result<Run, String> {
+    let mut run = Run::new(setting, trail_capacity)?;
+    if let Some(needed) = setting.method.steps_needed(t)
+        && needed > max_steps as f64
+    {
+        return Err(format!(
+            "dt = {:e} needs {needed:.3e} steps to reach t = {t}, over the step budget --max-steps = {max_steps}; increase --dt or --max-steps",
+            setting.method.fixed_step().unwrap_or(f64::NAN)
+        ));
+    }
+    run.advance_to(t, max_steps)
+        .map_err(|e| super::cli::step_failure(&e, &setting))?;
+    Ok(run)
+}
+
+/// [`run_until_with`] with the command line's default step budget.
+///
+/// # Errors
+/// As [`run_until_with`].
 pub fn run_until(
     setting: casimir_core::Setting,
     t: f64,
     trail_capacity: usize,
 ) -> Result<Run, String> {
-    let mut run = Run::new(setting, trail_capacity)?;
-    while run.sim().time() < t && run.error.is_none() {
-        run.advance(t - run.sim().time());
-    }
-    match run.error.take() {
-        Some(e) => Err(e),
-        None => Ok(run),
-    }
+    run_until_with(setting, t, trail_capacity, super::cli::DEFAULT_MAX_STEPS)
 }
 
 /// The 3D views (momentum left, body right) of `run`, at `size`.
@@ -232,15 +251,20 @@ pub fn render_app(
         egui::Pos2::ZERO,
         egui::vec2(size.0 as f32 / ppp, size.1 as f32 / ppp),
     );
-    let mut last = None;
-    for frame in 0..frames.max(2) {
+    let run_frame = |frame: usize, app: &mut CasimirApp| {
         let input = egui::RawInput {
             screen_rect: Some(screen),
             time: Some(frame as f64 / 60.0),
             predicted_dt: 1.0 / 60.0,
             ..Default::default()
         };
-        let mut output = ctx.run_ui(input, |ui| app.show(ui, Some(&render_state)));
+        ctx.run_ui(input, |ui| app.show(ui, Some(&render_state)))
+    };
+    let mut output = run_frame(0, app);
+    for frame in 0..frames.max(2) {
+        if frame > 0 {
+            output = run_frame(frame, app);
+        }
         // Every frame's texture changes (the font atlas comes in the first) must be applied.
         let mut renderer = render_state.renderer.write();
         for (id, deltas) in &output.textures_delta.set {
@@ -252,11 +276,7 @@ pub fn render_app(
             renderer.free_texture(id);
         }
         output.textures_delta.clear();
-        last = Some(output);
     }
-    let Some(output) = last else {
-        unreachable!("at least two frames ran");
-    };
     let jobs = ctx.tessellate(output.shapes, output.pixels_per_point);
     let screen_descriptor = egui_wgpu::ScreenDescriptor {
         size_in_pixels: [size.0, size.1],
@@ -312,17 +332,34 @@ pub fn screenshot_command(args: &ScreenshotArgs) -> Result<(), CliError> {
     if args.t < 0.0 {
         return Err(CliError::Usage(format!("--t: {} must be ≥ 0", args.t)));
     }
+    if let Some(needed) = setting.method.steps_needed(args.t)
+        && needed > args.max_steps as f64
+    {
+        return Err(CliError::Usage(format!(
+            "--dt: dt = {:e} needs {needed:.3e} steps to reach --t {}, over the step budget --max-steps = {}; increase --dt or --max-steps",
+            setting.method.fixed_step().unwrap_or(f64::NAN),
+            args.t,
+            args.max_steps
+        )));
+    }
+    // Integrate first: a run that cannot reach --t fails before any GPU work.
+    let run = run_until_with(setting, args.t, crate::app::TRAIL_CAPACITY, args.max_steps)
+        .map_err(|e| CliError::Failed(anyhow!(e)))?;
     let gpu = Gpu::new()?;
+    let max_side = gpu.device.limits().max_texture_dimension_2d;
+    if args.size.0 > max_side || args.size.1 > max_side {
+        return Err(CliError::Usage(format!(
+            "--size: {}x{} exceeds this graphics adapter's largest texture, {max_side} pixels a side",
+            args.size.0, args.size.1
+        )));
+    }
     let image = if args.ui {
         let mut app = CasimirApp::new(setting).map_err(CliError::Usage)?;
-        app.run = run_until(setting, args.t, crate::app::TRAIL_CAPACITY)
-            .map_err(|e| CliError::Failed(anyhow!(e)))?;
+        app.run = run;
         app.playing = false;
         app.clock = Clock::Fixed(0.0);
         render_app(&gpu, &mut app, args.size, 3)?
     } else {
-        let run = run_until(setting, args.t, crate::app::TRAIL_CAPACITY)
-            .map_err(|e| CliError::Failed(anyhow!(e)))?;
         render_views(&gpu, &run, args.size)?
     };
     image

@@ -499,7 +499,7 @@ impl Renderer {
                         l.style.width,
                         if l.style.colormap { 1.0 } else { 0.0 },
                         l.style.fade,
-                        (l.len - 1) as f32,
+                        l.len.saturating_sub(1) as f32,
                     )
                     .to_array(),
                     extra: [l.style.back_dim, 0.0, 0.0, 0.0],
@@ -620,6 +620,10 @@ impl Renderer {
                 pass.set_pipeline(&self.lines);
                 let stride = std::mem::size_of::<LinePoint>() as u64;
                 for (i, l) in v.lines.iter().enumerate() {
+                    // A polyline of fewer than two points has no segment to draw.
+                    if l.len < 2 {
+                        continue;
+                    }
                     let first = point_base[view_index] + u64::from(l.start);
                     pass.set_bind_group(
                         1,

@@ -47,6 +47,7 @@ pub fn show(ui: &mut egui::Ui, app: &mut CasimirApp) {
                     egui::DragValue::new(&mut app.edit.raw.inertia[i])
                         .speed(0.01)
                         .range(0.001..=1000.0)
+                        .clamp_existing_to_range(false)
                         .max_decimals(4),
                 )
                 .changed();
@@ -97,6 +98,7 @@ pub fn show(ui: &mut egui::Ui, app: &mut CasimirApp) {
                         egui::DragValue::new(&mut m0)
                             .speed(0.005)
                             .range(-10.0..=10.0)
+                            .clamp_existing_to_range(false)
                             .max_decimals(4),
                     )
                     .changed()
@@ -114,6 +116,7 @@ pub fn show(ui: &mut egui::Ui, app: &mut CasimirApp) {
                         egui::DragValue::new(&mut app.edit.raw.gain)
                             .speed(0.01)
                             .range(0.001..=100.0)
+                            .clamp_existing_to_range(false)
                             .max_decimals(3),
                     )
                     .changed();
@@ -132,6 +135,7 @@ pub fn show(ui: &mut egui::Ui, app: &mut CasimirApp) {
                     egui::DragValue::new(&mut app.edit.raw.x0[i])
                         .speed(0.002)
                         .range(-100.0..=100.0)
+                        .clamp_existing_to_range(false)
                         .max_decimals(4),
                 )
                 .changed();
@@ -198,6 +202,7 @@ pub fn show(ui: &mut egui::Ui, app: &mut CasimirApp) {
                     egui::DragValue::new(&mut app.edit.raw.rtol)
                         .speed(0.0)
                         .range(1e-14..=1e-2)
+                        .clamp_existing_to_range(false)
                         .custom_formatter(|v, _| format!("{v:.0e}")),
                 )
                 .changed();
@@ -215,6 +220,7 @@ pub fn show(ui: &mut egui::Ui, app: &mut CasimirApp) {
                     egui::DragValue::new(&mut app.edit.raw.atol)
                         .speed(0.0)
                         .range(1e-16..=1e-2)
+                        .clamp_existing_to_range(false)
                         .custom_formatter(|v, _| format!("{v:.0e}")),
                 )
                 .changed();
@@ -227,6 +233,7 @@ pub fn show(ui: &mut egui::Ui, app: &mut CasimirApp) {
                     egui::DragValue::new(&mut app.edit.raw.dt)
                         .speed(0.001)
                         .range(1e-5..=5.0)
+                        .clamp_existing_to_range(false)
                         .max_decimals(5),
                 )
                 .changed();
@@ -269,6 +276,7 @@ pub fn show(ui: &mut egui::Ui, app: &mut CasimirApp) {
             egui::DragValue::new(&mut app.time_scale)
                 .speed(0.1)
                 .range(0.01..=1000.0)
+                .clamp_existing_to_range(false)
                 .suffix(" t/s"),
         );
     });

@@ -6,15 +6,23 @@
 //! Remark. Each [`Check`] carries the measured figure and a [`Status`]. A claim the
 //! paper states incorrectly is reported as [`Status::Erratum`], with the measured
 //! value and the corrected form checked on a line of its own.
+//!
+//! Every check is a function of its ingredients — the field the integrators call
+//! and the dissipation operator `G` it applies ([`Subject`]), the Lyapunov
+//! function, `ψ`, the integrator, the predicted limit, the attitude kinematics —
+//! and compares them against the paper's definitions written out independently
+//! (`G` formed as a matrix, the paper's constants, a closed form). The unit
+//! tests below feed each check one deliberately broken ingredient and assert that
+//! it reports FAIL, so no check passes whatever the code does.
 
 use crate::analysis::{fit_exponential_rate, hessian, linear_rate, positive_definite};
 use crate::attitude::WithAttitude;
 use crate::case::Case;
-use crate::integrators::{Dp54, Gauss};
+use crate::integrators::{Dp54, Gauss, Integrator};
 use crate::rigid_body::RigidBody;
-use crate::system::{Dissipated, HamiltonPoisson, VectorField};
+use crate::system::{HamiltonPoisson, VectorField, dissipation_matrix_apply};
 use crate::trajectory::sample;
-use crate::vector::{Vector, norm, norm_squared, sub};
+use crate::vector::{Vector, dot, norm, norm_squared, sub, wedge_norm_squared};
 
 /// The outcome of one check.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -58,6 +66,44 @@ impl Check {
     }
 }
 
+/// What the §2 checks measure on a system in ℝ³: its pieces, the vector field
+/// the integrators call, and the dissipation operator that field applies.
+pub trait Subject {
+    /// `∇H(x)`.
+    fn grad_h(&self, x: &Vector<3>) -> Vector<3>;
+    /// `∇C(x)` of the Casimir the dissipation is built from.
+    fn grad_c(&self, x: &Vector<3>) -> Vector<3>;
+    /// `Π(x)v`.
+    fn poisson(&self, x: &Vector<3>, v: &Vector<3>) -> Vector<3>;
+    /// The gain `k` of the dissipation.
+    fn gain(&self) -> f64;
+    /// The right-hand side the integrators call.
+    fn field(&self, x: &Vector<3>) -> Vector<3>;
+    /// `G v` as the simulation applies it, given `∇H`.
+    fn apply_g(&self, grad_h: &Vector<3>, v: &Vector<3>) -> Vector<3>;
+}
+
+impl Subject for RigidBody {
+    fn grad_h(&self, x: &Vector<3>) -> Vector<3> {
+        self.hamiltonian_gradient(x)
+    }
+    fn grad_c(&self, x: &Vector<3>) -> Vector<3> {
+        self.casimir_gradient(x)
+    }
+    fn poisson(&self, x: &Vector<3>, v: &Vector<3>) -> Vector<3> {
+        HamiltonPoisson::poisson(self, x, v)
+    }
+    fn gain(&self) -> f64 {
+        self.effective_gain()
+    }
+    fn field(&self, x: &Vector<3>) -> Vector<3> {
+        self.eval(x)
+    }
+    fn apply_g(&self, grad_h: &Vector<3>, v: &Vector<3>) -> Vector<3> {
+        dissipation_matrix_apply(grad_h, v)
+    }
+}
+
 /// The paper's inertias.
 pub const PAPER_INERTIA: [f64; 3] = [4.0, 1.5, 1.0];
 /// The paper's initial state.
@@ -74,8 +120,10 @@ impl Rng {
         let bits = self.0.wrapping_mul(0x2545_F491_4F6C_DD1D) >> 11;
         bits as f64 / (1u64 << 53) as f64
     }
+    /// A state in the unit cube, scaled by a factor between 10⁻² and 10.
     fn state(&mut self) -> Vector<3> {
-        std::array::from_fn(|_| 2.0 * self.uniform() - 1.0)
+        let scale = 10f64.powf(3.0 * self.uniform() - 2.0);
+        std::array::from_fn(|_| scale * (2.0 * self.uniform() - 1.0))
     }
 }
 
@@ -88,159 +136,263 @@ fn all_cases() -> [Case; 4] {
     ]
 }
 
+/// The paper's body with another case: the paper's inertias and `k = 1` are
+/// valid whatever the (finite-parameter) case, so this cannot fail.
 fn body(case: Case) -> RigidBody {
-    RigidBody::new(PAPER_INERTIA, case, 1.0)
-        .unwrap_or_else(|_| unreachable!("paper inertias are valid"))
+    RigidBody::new(PAPER_INERTIA, case, 1.0).unwrap_or_else(|_| RigidBody::paper())
+}
+
+fn bodies() -> Vec<RigidBody> {
+    all_cases().into_iter().map(body).collect()
 }
 
 /// Runs every check. The result is deterministic.
 #[must_use]
 pub fn paper_checks() -> Vec<Check> {
-    let mut checks = Vec::new();
-    lemma_2_1(&mut checks);
-    lemma_2_2(&mut checks);
-    proposition_2_3(&mut checks);
-    hessians(&mut checks);
-    limits(&mut checks);
+    let bodies = bodies();
+    let subjects: Vec<&dyn Subject> = bodies.iter().map(|b| b as &dyn Subject).collect();
+    let mut checks = vec![
+        lemma_2_1_i(&subjects),
+        lemma_2_1_ii(&subjects),
+        lemma_2_2(&subjects),
+        lemma_2_2_trajectory(
+            &body(Case::I),
+            &mut Gauss::gauss4(0.05),
+            "gauss4, dt = 0.05",
+        ),
+        proposition_2_3(&subjects),
+        critical_set_is_origin(&[&body(Case::I), &body(Case::II)]),
+    ];
+    let lyapunov = |rb: &RigidBody, x: &Vector<3>, h: f64| rb.lyapunov(x, h);
+    checks.push(hessian_case_i(&lyapunov));
+    checks.extend(hessian_case_iii(&lyapunov));
+    checks.push(dpsi_dc(&|rb: &RigidBody, h, c0, c_ref| {
+        rb.psi(h, c0, c_ref)
+    }));
+    for start in limit_starts() {
+        let rb = body(start.case);
+        let prediction = rb.predicted_limit(&start.x0);
+        checks.push(limit(
+            &start,
+            &rb,
+            prediction.point(),
+            &prediction.describe(),
+        ));
+    }
+    checks.push(attitude(&|rb, s| WithAttitude(rb).eval(s)));
     checks
 }
 
-fn lemma_2_1(checks: &mut Vec<Check>) {
+/// `G = ∇H⊗∇H − ‖∇H‖² I` formed as a matrix, from the paper's definition (§2).
+fn explicit_g(grad_h: &Vector<3>) -> [[f64; 3]; 3] {
+    let n2 = norm_squared(grad_h);
+    std::array::from_fn(|i| {
+        std::array::from_fn(|j| grad_h[i] * grad_h[j] - if i == j { n2 } else { 0.0 })
+    })
+}
+
+fn mat_vec(m: &[[f64; 3]; 3], v: &Vector<3>) -> Vector<3> {
+    std::array::from_fn(|i| dot(&m[i], v))
+}
+
+/// Lemma 2.1 (i): the operator the simulation applies annihilates `∇H`, and the
+/// torque in the field the integrators call is `k·G∇C` with `G` as defined.
+pub fn lemma_2_1_i(subjects: &[&dyn Subject]) -> Check {
     let mut rng = Rng(0x1234_5678_9abc_def1);
     let mut worst_ghh = 0.0_f64;
-    let mut worst_positive = f64::NEG_INFINITY;
-    let mut smallest_generic = f64::INFINITY;
-    for case in all_cases() {
-        let system = Dissipated::new(body(case), 1.0);
+    let mut worst_torque = 0.0_f64;
+    for s in subjects {
         for _ in 0..2000 {
             let x = rng.state();
-            let grad_h = system.system.hamiltonian_gradient(&x);
-            let scale = norm_squared(&grad_h) * norm(&grad_h);
-            worst_ghh = worst_ghh.max(norm(&system.dissipation_of_hamiltonian(&x)) / scale);
-            let grad_c = system.system.casimir_gradient(&x);
-            let q = system.casimir_dissipation(&x);
-            let scale2 = norm_squared(&grad_c) * norm_squared(&grad_h);
-            worst_positive = worst_positive.max(q);
-            smallest_generic = smallest_generic.min(-q / scale2);
+            let gh = s.grad_h(&x);
+            let gc = s.grad_c(&x);
+            worst_ghh = worst_ghh.max(norm(&s.apply_g(&gh, &gh)) / (norm_squared(&gh) * norm(&gh)));
+            let used = sub(&s.field(&x), &s.poisson(&x, &gh));
+            let defined = mat_vec(&explicit_g(&gh), &gc).map(|v| s.gain() * v);
+            let scale = s.gain() * norm_squared(&gh) * norm(&gc) + norm(&used) + 1e-300;
+            worst_torque = worst_torque.max(norm(&sub(&used, &defined)) / scale);
         }
     }
-    checks.push(Check::new(
-        "Lemma 2.1 (i): G∇H = 0",
-        worst_ghh <= 1e-15,
-        format!("max |G∇H|/|∇H|³ = {worst_ghh:.2e} over 8000 random states, 4 cases"),
-    ));
-    // Equality exactly on the dependent set: the axes.
+    Check::new(
+        "Lemma 2.1 (i): G∇H = 0, and the integrated field's torque is k·G∇C with G = ∇H⊗∇H − ‖∇H‖²I",
+        worst_ghh <= 1e-15 && worst_torque <= 1e-13,
+        format!(
+            "max |G∇H|/|∇H|³ = {worst_ghh:.2e}; max |torque − k·G∇C|/(k|∇H|²|∇C|) = {worst_torque:.2e} against G formed from its definition; {} random states",
+            2000 * subjects.len()
+        ),
+    )
+}
+
+/// Lemma 2.1 (ii): `∇C·G∇C` through the simulation's `G` equals the closed form
+/// `(∇C·∇H)² − ‖∇C‖²‖∇H‖²`, is `≤ 0`, and vanishes exactly where the gradients
+/// are dependent (on the axes).
+pub fn lemma_2_1_ii(subjects: &[&dyn Subject]) -> Check {
+    let mut rng = Rng(0x0dd_ba11_cafe_0001);
+    let mut worst_closed = 0.0_f64;
+    let mut worst_positive = f64::NEG_INFINITY;
+    let mut smallest_generic = f64::INFINITY;
     let mut axis_max = 0.0_f64;
-    for case in all_cases() {
-        let system = Dissipated::new(body(case), 1.0);
+    for s in subjects {
+        let quadratic = |x: &Vector<3>| {
+            let (gh, gc) = (s.grad_h(x), s.grad_c(x));
+            let q = dot(&gc, &s.apply_g(&gh, &gc));
+            let closed = dot(&gc, &gh).powi(2) - norm_squared(&gc) * norm_squared(&gh);
+            (q, closed, norm_squared(&gc) * norm_squared(&gh))
+        };
+        for _ in 0..2000 {
+            let (q, closed, scale) = quadratic(&rng.state());
+            worst_closed = worst_closed.max((q - closed).abs() / scale);
+            worst_positive = worst_positive.max(q / scale);
+            smallest_generic = smallest_generic.min(-q / scale);
+        }
         for axis in 0..3 {
             let mut x = [0.0; 3];
             x[axis] = 0.7;
-            axis_max = axis_max.max(system.casimir_dissipation(&x).abs());
+            let (q, _, scale) = quadratic(&x);
+            axis_max = axis_max.max(q.abs() / scale);
         }
     }
-    checks.push(Check::new(
-        "Lemma 2.1 (ii): ∇C·G∇C ≤ 0, = 0 iff ∇C, ∇H dependent",
-        worst_positive <= 0.0 && axis_max == 0.0 && smallest_generic > 0.0,
+    Check::new(
+        "Lemma 2.1 (ii): ∇C·G∇C = (∇C·∇H)² − ‖∇C‖²‖∇H‖² ≤ 0, = 0 iff ∇C, ∇H dependent",
+        worst_closed <= 1e-14
+            && worst_positive <= 1e-15
+            && axis_max == 0.0
+            && smallest_generic > 1e-12,
         format!(
-            "max ∇C·G∇C = {worst_positive:.2e} (random states), min |∇C·G∇C|/(|∇C|²|∇H|²) = {smallest_generic:.2e} off the axes, |∇C·G∇C| = {axis_max:.1e} on the axes"
+            "through the simulation's G: max |∇C·G∇C − closed form|/(|∇C|²|∇H|²) = {worst_closed:.1e}, max ∇C·G∇C/(|∇C|²|∇H|²) = {worst_positive:.1e}, smallest |∇C·G∇C|/(|∇C|²|∇H|²) off the axes = {smallest_generic:.1e}, on the axes = {axis_max:.0e}"
         ),
-    ));
+    )
 }
 
-fn lemma_2_2(checks: &mut Vec<Check>) {
+/// Lemma 2.2, pointwise: `∇H·ẋ = 0` and `∇C·ẋ ≤ 0` for the integrated field.
+pub fn lemma_2_2(subjects: &[&dyn Subject]) -> Check {
     let mut rng = Rng(0x0bad_cafe_f00d_1234);
     let mut worst_rate = 0.0_f64;
     let mut worst_c_rate = f64::NEG_INFINITY;
-    for case in all_cases() {
-        let system = Dissipated::new(body(case), 1.0);
+    for s in subjects {
         for _ in 0..2000 {
             let x = rng.state();
-            let grad_h = system.system.hamiltonian_gradient(&x);
-            let f = system.eval(&x);
-            worst_rate = worst_rate
-                .max(system.hamiltonian_rate(&x).abs() / (norm(&grad_h) * norm(&f)).max(1e-300));
-            worst_c_rate = worst_c_rate.max(system.casimir_rate(&x));
+            let f = s.field(&x);
+            let (gh, gc) = (s.grad_h(&x), s.grad_c(&x));
+            worst_rate = worst_rate.max(dot(&gh, &f).abs() / (norm(&gh) * norm(&f)).max(1e-300));
+            worst_c_rate = worst_c_rate.max(dot(&gc, &f) / (norm(&gc) * norm(&f)).max(1e-300));
         }
     }
-    checks.push(Check::new(
+    Check::new(
         "Lemma 2.2: dH/dt = 0 (to 1e-14 of the terms that cancel, ≈ 45 ulp) and dC/dt ≤ 0 pointwise",
-        worst_rate <= 1e-14 && worst_c_rate <= 0.0,
-        format!("max |∇H·ẋ| relative to its terms = {worst_rate:.2e}, max dC/dt = {worst_c_rate:.2e}"),
-    ));
-    // Along the paper's trajectory with the 2-stage Gauss method.
-    let rb = body(Case::I);
+        worst_rate <= 1e-14 && worst_c_rate <= 1e-15,
+        format!("max |∇H·ẋ|/(|∇H||ẋ|) = {worst_rate:.2e}, max ∇C·ẋ/(|∇C||ẋ|) = {worst_c_rate:.2e}"),
+    )
+}
+
+/// Lemma 2.2 along the paper's Case I trajectory, integrated by `integrator`.
+pub fn lemma_2_2_trajectory(
+    rb: &RigidBody,
+    integrator: &mut impl Integrator<3>,
+    label: &str,
+) -> Check {
     let times: Vec<f64> = (0..=2000).map(|i| 0.1 * f64::from(i)).collect();
-    let mut integrator = Gauss::gauss4(0.05);
     let h0 = rb.energy(&PAPER_X0);
     let mut drift = 0.0_f64;
     let mut c_prev = RigidBody::standard_casimir(&PAPER_X0);
     let mut c_rise = 0.0_f64;
     let mut c_last = c_prev;
-    let result = sample(&rb, &mut integrator, &PAPER_X0, &times, |_, x| {
+    let result = sample(rb, integrator, &PAPER_X0, &times, |_, x| {
         drift = drift.max((rb.energy(x) - h0).abs() / h0);
         let c = RigidBody::standard_casimir(x);
         c_rise = c_rise.max(c - c_prev);
         c_prev = c;
         c_last = c;
     });
-    checks.push(Check::new(
-        "Lemma 2.2 along the paper's Case I trajectory (gauss4, dt = 0.05, t ≤ 200)",
+    Check::new(
+        format!("Lemma 2.2 along the paper's Case I trajectory ({label}, t ≤ 200)"),
         result.is_ok() && drift <= 1e-13 && c_rise <= 1e-15,
         format!(
             "max |H−H₀|/H₀ = {drift:.2e}, largest rise of C₀ between samples = {c_rise:.1e}, C₀: {:.6} → {c_last:.6}",
             RigidBody::standard_casimir(&PAPER_X0)
         ),
-    ));
+    )
 }
 
-fn proposition_2_3(checks: &mut Vec<Check>) {
-    let mut all_axes_equilibria = true;
-    let mut dependence_matches = true;
-    let mut rng = Rng(0x5eed_5eed_5eed_5eed);
-    let mut subset = true;
-    for case in all_cases() {
-        let system = Dissipated::new(body(case), 1.0);
+/// Prop. 2.3 where it can fail: on the axes (equilibria of `ξ` and of `ξ_Π`,
+/// gradients dependent) and on states perturbed from them by 10⁻⁹…10⁻³, where
+/// neither holds and `|ẋ|` vanishes at the rate of the angle between the
+/// gradients (so "equilibrium ⇔ dependent" is not a tolerance accident).
+pub fn proposition_2_3(subjects: &[&dyn Subject]) -> Check {
+    let mut axes_ok = true;
+    let mut near_ok = true;
+    let (mut ratio_min, mut ratio_max) = (f64::INFINITY, 0.0_f64);
+    let offsets: [Vector<3>; 3] = [[0.3, -0.5, 0.8], [-0.7, 0.2, 0.4], [0.6, 0.6, -0.5]];
+    for s in subjects {
         for axis in 0..3 {
             for value in [-1.3_f64, -0.2, 0.4, 2.0] {
                 let mut x = [0.0; 3];
                 x[axis] = value;
+                let gh = s.grad_h(&x);
                 // |ẋ| on an axis is round-off in a sum of cubic terms: ≤ 8ε|x|³.
                 let tol = 8.0 * f64::EPSILON * (1.0 + value.abs().powi(3));
-                all_axes_equilibria &= system.is_equilibrium(&x, tol)
-                    && system.is_hamiltonian_equilibrium(&x, tol)
-                    && system.gradients_dependent(&x, 1e-15);
+                let dependent = wedge_norm_squared(&gh, &s.grad_c(&x)) == 0.0;
+                axes_ok &=
+                    norm(&s.field(&x)) <= tol && norm(&s.poisson(&x, &gh)) <= tol && dependent;
+                for eps in [1e-9, 1e-7, 1e-5, 1e-3] {
+                    let u = offsets[axis];
+                    let mut y = x;
+                    for k in 0..3 {
+                        if k != axis {
+                            y[k] += eps * value.abs() * u[k];
+                        }
+                    }
+                    let (gh, gc) = (s.grad_h(&y), s.grad_c(&y));
+                    let sine = (wedge_norm_squared(&gh, &gc)
+                        / (norm_squared(&gh) * norm_squared(&gc)))
+                    .sqrt();
+                    let speed = norm(&s.field(&y)) / (norm(&y) * norm(&gh));
+                    near_ok &= sine > 1e-12 && speed > 1e-12 * sine;
+                    let ratio = speed / sine;
+                    ratio_min = ratio_min.min(ratio);
+                    ratio_max = ratio_max.max(ratio);
+                }
             }
         }
-        for _ in 0..2000 {
-            let x = rng.state();
-            let equilibrium = system.is_equilibrium(&x, 1e-12);
-            let dependent = system.gradients_dependent(&x, 1e-12);
-            dependence_matches &= equilibrium == dependent;
-            subset &= !equilibrium || system.is_hamiltonian_equilibrium(&x, 1e-12);
-        }
     }
-    checks.push(Check::new(
+    let ratio_ok = ratio_min >= 1e-3 && ratio_max <= 1e3;
+    Check::new(
         "Prop. 2.3: E_ξ ⊂ E_ξΠ; ∇C ≠ 0 ⇒ (x ∈ E_ξ ⇔ ∇H ∥ ∇C); the axes are equilibria",
-        all_axes_equilibria && dependence_matches && subset,
+        axes_ok && near_ok && ratio_ok,
         format!(
-            "axes: equilibria of ξ and ξΠ = {all_axes_equilibria}; equilibrium ⇔ dependent on 8000 random states = {dependence_matches}"
+            "axes: ẋ = 0, Π∇H = 0 and ∇H ∥ ∇C = {axes_ok}; 10⁻⁹…10⁻³ off the axes: neither = {near_ok}, |ẋ|/(|x||∇H|·sin∠(∇H, ∇C)) ∈ [{ratio_min:.2}, {ratio_max:.2}]"
         ),
-    ));
-    let mut critical_ok = true;
-    let mut rng = Rng(42);
-    for case in [Case::I, Case::II] {
-        let system = Dissipated::new(body(case), 1.0);
-        critical_ok &= system.in_critical_set(&[0.0; 3], 0.0);
-        for _ in 0..1000 {
-            critical_ok &= !system.in_critical_set(&rng.state(), 1e-12);
+    )
+}
+
+/// `C_* = {∇C = 0} = {0}` (§4, Cases I and II): `|∇C(x)|/|x|` stays away from
+/// zero along rays through the origin, over four decades of radius.
+pub fn critical_set_is_origin(subjects: &[&dyn Subject]) -> Check {
+    let directions: [Vector<3>; 4] = [
+        [1.0, 0.0, 0.0],
+        [0.0, 0.6, 0.8],
+        [0.48, -0.6, 0.64],
+        [-0.36, 0.48, -0.8],
+    ];
+    let mut at_origin = true;
+    let mut smallest = f64::INFINITY;
+    for s in subjects {
+        at_origin &= norm(&s.grad_c(&[0.0; 3])) == 0.0;
+        for d in &directions {
+            for i in 0..=4000 {
+                let r = 10f64.powf(-3.0 + 4.0 * f64::from(i) / 4000.0);
+                let x = d.map(|v| r * v);
+                smallest = smallest.min(norm(&s.grad_c(&x)) / r);
+            }
         }
     }
-    checks.push(Check::new(
+    Check::new(
         "§4 Cases I, II: C_* = {∇C = 0} = {0}",
-        critical_ok,
-        "∇C(0) = 0 and ∇C ≠ 0 on 2000 random states",
-    ));
+        at_origin && smallest >= 0.1,
+        format!(
+            "∇C(0) = 0: {at_origin}; min |∇C(x)|/|x| = {smallest:.3} on 4 rays, |x| from 10⁻³ to 10 (a critical sphere would drive it to ≈ 0)"
+        ),
+    )
 }
 
 fn matrix_error(m: &[[f64; 3]; 3], diag: [f64; 3]) -> f64 {
@@ -266,85 +418,164 @@ fn gradient_norm(g: impl Fn(&Vector<3>) -> f64, x: &Vector<3>) -> f64 {
     norm(&grad)
 }
 
-fn hessians(checks: &mut Vec<Check>) {
+/// A Lyapunov function `L(body, x, h_ref)` as the checks receive it.
+pub type LyapunovFn<'a> = &'a dyn Fn(&RigidBody, &Vector<3>, f64) -> f64;
+
+/// §4 Case I: the Hessian of `L` at `x_e = (0, 0, M₀)` is the paper's diagonal.
+pub fn hessian_case_i(lyapunov: LyapunovFn<'_>) -> Check {
     let [i1, i2, i3] = PAPER_INERTIA;
-    // Case I at x_e = (0, 0, M₀).
     let m0 = 0.3_f64;
     let rb = body(Case::I);
     let xe = [0.0, 0.0, m0];
     let h_e = rb.energy(&xe);
-    let lyapunov = |x: &Vector<3>| rb.lyapunov(x, h_e);
-    let hess = hessian(lyapunov, &xe);
+    let l = |x: &Vector<3>| lyapunov(&rb, x, h_e);
+    let hess = hessian(l, &xe);
     let paper = [1.0 - i3 / i1, 1.0 - i3 / i2, 2.0 * m0 * m0];
     let err = matrix_error(&hess, paper);
-    let grad = gradient_norm(lyapunov, &xe);
-    checks.push(Check::new(
+    let grad = gradient_norm(l, &xe);
+    Check::new(
         "§4 Case I: δL(x_e) = 0, δ²L(x_e) = diag(1−I₃/I₁, 1−I₃/I₂, 2M₀²), positive definite",
         err <= 1e-8 && grad <= 1e-9 && positive_definite(&hess),
         format!(
             "M₀ = {m0}: numerical diag = ({:.10}, {:.10}, {:.10}), max |error| = {err:.1e}, |δL| = {grad:.1e}",
             hess[0][0], hess[1][1], hess[2][2]
         ),
-    ));
-    // Case III at x_e = (M₀, 0, 0).
+    )
+}
+
+/// §4 Case III at `x_e = (M₀, 0, 0)`: the Hessian as printed (a report: PASS if
+/// the printed `8M₀²` holds, ERRATUM if it does not — it never says FAIL), and
+/// the corrected form (a check).
+pub fn hessian_case_iii(lyapunov: LyapunovFn<'_>) -> [Check; 2] {
+    let [i1, i2, i3] = PAPER_INERTIA;
     let m0 = 0.6_f64;
     let rb = body(Case::III { m0 });
     let xe = [m0, 0.0, 0.0];
     let h_e = rb.energy(&xe);
-    let lyapunov = |x: &Vector<3>| rb.lyapunov(x, h_e);
-    let hess = hessian(lyapunov, &xe);
+    let l = |x: &Vector<3>| lyapunov(&rb, x, h_e);
+    let hess = hessian(l, &xe);
     let printed = [8.0 * m0 * m0, 1.0 / i2 - 1.0 / i1, 1.0 / i3 - 1.0 / i1];
     let corrected = [2.0 * m0 * m0, printed[1], printed[2]];
     let err_printed = matrix_error(&hess, printed);
     let err_corrected = matrix_error(&hess, corrected);
-    let grad = gradient_norm(lyapunov, &xe);
-    checks.push(Check {
-        claim: "§4 Case III as printed: δ²L₃(x_e) = diag(8M₀², 1/I₂−1/I₁, 1/I₃−1/I₁)".into(),
-        figure: format!(
-            "M₀ = {m0}: numerical (1,1) entry = {:.10} = 2M₀², printed 8M₀² = {:.4}; 8M₀² would hold for C₀ = |x|² instead of ½|x|²",
-            hess[0][0], printed[0]
-        ),
-        status: if err_printed <= 1e-8 {
-            Status::Pass
-        } else {
-            Status::Erratum
+    let grad = gradient_norm(l, &xe);
+    [
+        Check {
+            claim: "§4 Case III as printed: δ²L₃(x_e) = diag(8M₀², 1/I₂−1/I₁, 1/I₃−1/I₁) (a report: PASS or ERRATUM)".into(),
+            figure: format!(
+                "M₀ = {m0}: numerical (1,1) entry = {:.10}, printed 8M₀² = {:.4}, max |error| against the printed diagonal = {err_printed:.1e}: the measured entry is 2M₀², a quarter of the printed one",
+                hess[0][0], printed[0]
+            ),
+            status: if err_printed <= 1e-8 {
+                Status::Pass
+            } else {
+                Status::Erratum
+            },
         },
-    });
-    checks.push(Check::new(
-        "§4 Case III corrected: δL₃(x_e) = 0, δ²L₃(x_e) = diag(2M₀², 1/I₂−1/I₁, 1/I₃−1/I₁), positive definite",
-        err_corrected <= 1e-8 && grad <= 1e-9 && positive_definite(&hess),
-        format!(
-            "numerical diag = ({:.10}, {:.10}, {:.10}), max |error| = {err_corrected:.1e}, |δL₃| = {grad:.1e}",
-            hess[0][0], hess[1][1], hess[2][2]
+        Check::new(
+            "§4 Case III corrected: δL₃(x_e) = 0, δ²L₃(x_e) = diag(2M₀², 1/I₂−1/I₁, 1/I₃−1/I₁), positive definite",
+            err_corrected <= 1e-8 && grad <= 1e-9 && positive_definite(&hess),
+            format!(
+                "numerical diag = ({:.10}, {:.10}, {:.10}), max |error| = {err_corrected:.1e}, |δL₃| = {grad:.1e}",
+                hess[0][0], hess[1][1], hess[2][2]
+            ),
         ),
-    ));
-    // ∂ψ/∂C > 0 at the target (the hypothesis of Thm 3.4 / Cor. 3.3), measured:
-    // ψ is a function of (H, C₀) and C = φ(C₀), so ∂ψ/∂C = (∂ψ/∂C₀)/φ′(C₀), with
-    // ∂ψ/∂C₀ by a central difference at (H(x_e), C₀(x_e)).
-    let targets: [(&str, Case, f64, usize); 4] = [
-        ("I", Case::I, 0.3, 2),
-        ("I-C1", Case::IC1 { m0: 0.25 }, 0.25, 2),
-        ("II", Case::II, 0.6, 0),
-        ("III", Case::III { m0: 0.6 }, 0.6, 0),
+    ]
+}
+
+/// `ψ(body, H, C₀, c_ref)` as the checks receive it.
+pub type PsiFn<'a> = &'a dyn Fn(&RigidBody, f64, f64, f64) -> f64;
+
+/// `C₀` with `φ(C₀) = c` near `c0_e`, by bisection on a bracket where `φ` is
+/// monotone (it is near every target: `φ′(c0_e) ≠ 0` there).
+fn phi_inverse(case: Case, i1: f64, c: f64, c0_e: f64) -> f64 {
+    let phi = |c0: f64| case.phi(c0, i1);
+    let (mut lo, mut hi) = (c0_e * 0.9, c0_e * 1.1);
+    let increasing = phi(hi) > phi(lo);
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        if (phi(mid) < c) == increasing {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    0.5 * (lo + hi)
+}
+
+/// §4: `∂ψ/∂C(x_e)` at each case's target, measured by differencing `ψ` in `C`
+/// itself (`C₀ = φ⁻¹(C)` found by bisection), against the paper's values: 1 for
+/// Case I and the Remark, `1/I₁` for Case II, 1 for Case III.
+pub fn dpsi_dc(psi: PsiFn<'_>) -> Check {
+    let i1 = PAPER_INERTIA[0];
+    let targets: [(&str, Case, f64, usize, f64); 4] = [
+        ("I", Case::I, 0.3, 2, 1.0),
+        ("I-C1", Case::IC1 { m0: 0.25 }, 0.25, 2, 1.0),
+        ("II", Case::II, 0.6, 0, 1.0 / i1),
+        ("III", Case::III { m0: 0.6 }, 0.6, 0, 1.0),
     ];
-    let mut all_positive = true;
+    let mut worst = 0.0_f64;
     let mut figures = Vec::new();
-    for (name, case, m0, axis) in targets {
+    for (name, case, m0, axis, paper) in targets {
         let rb = body(case);
         let mut xe = [0.0; 3];
         xe[axis] = m0;
-        let (h_e, c_e) = (rb.energy(&xe), RigidBody::standard_casimir(&xe));
-        let step = 1e-6 * c_e;
-        let dpsi_dc0 = (rb.psi(h_e, c_e + step, c_e) - rb.psi(h_e, c_e - step, c_e)) / (2.0 * step);
-        let slope = dpsi_dc0 / case.phi_prime(c_e, rb.major_moment());
-        all_positive &= slope > 0.0;
-        figures.push(format!("{name}: {slope:.6}"));
+        let (h_e, c0_e) = (rb.energy(&xe), RigidBody::standard_casimir(&xe));
+        let c_e = case.phi(c0_e, i1);
+        let delta = 1e-5 * c_e.abs().max(1e-3);
+        let at = |c: f64| psi(&rb, h_e, phi_inverse(case, i1, c, c0_e), c0_e);
+        let slope = (at(c_e + delta) - at(c_e - delta)) / (2.0 * delta);
+        worst = worst.max((slope - paper).abs() / paper);
+        figures.push(format!("{name}: {slope:.6} (paper {paper:.6})"));
     }
-    checks.push(Check::new(
-        "§4: ∂ψ/∂C(x_e) > 0 (paper: 1 for Case I and the Remark, 1/I₁ for Case II, 1 for Case III)",
-        all_positive,
-        figures.join(", "),
-    ));
+    Check::new(
+        "§4: ∂ψ/∂C(x_e) > 0 at the paper's values: 1 for Case I and the Remark, 1/I₁ for Case II, 1 for Case III",
+        worst <= 1e-6,
+        format!("{}; max relative error {worst:.1e}", figures.join(", ")),
+    )
+}
+
+/// One start of the §4 limit checks.
+pub struct LimitStart {
+    /// What the paper claims there.
+    pub label: &'static str,
+    /// The case.
+    pub case: Case,
+    /// The initial state.
+    pub x0: Vector<3>,
+    /// How long to integrate.
+    pub t_end: f64,
+}
+
+/// The starts of the §4 limit checks: Thm 4.2, the Remark, Thm 4.4, Case III.
+#[must_use]
+pub fn limit_starts() -> [LimitStart; 4] {
+    [
+        LimitStart {
+            label: "Thm 4.2 (Case I), paper's x₀",
+            case: Case::I,
+            x0: PAPER_X0,
+            t_end: 1500.0,
+        },
+        LimitStart {
+            label: "Remark (Case I with C₁, M₀ = 0.25)",
+            case: Case::IC1 { m0: 0.25 },
+            x0: PAPER_X0,
+            t_end: 1500.0,
+        },
+        LimitStart {
+            label: "Thm 4.4 (Case II), x₀ = (0.5, 0.1, −0.08)",
+            case: Case::II,
+            x0: [0.5, 0.1, -0.08],
+            t_end: 1500.0,
+        },
+        LimitStart {
+            label: "Case III (M₀ = 0.6), x₀ = (0.5, 0.1, −0.08)",
+            case: Case::III { m0: 0.6 },
+            x0: [0.5, 0.1, -0.08],
+            t_end: 2000.0,
+        },
+    ]
 }
 
 /// Integrates to `t_end` with DP5(4) at rtol 1e-12 and returns the final state
@@ -354,7 +585,7 @@ fn run_to(
     x0: &Vector<3>,
     target: &Vector<3>,
     t_end: f64,
-) -> (Vector<3>, Vec<(f64, f64)>) {
+) -> Option<(Vector<3>, Vec<(f64, f64)>)> {
     let times: Vec<f64> = (0..=400).map(|i| t_end * f64::from(i) / 400.0).collect();
     let mut integrator = Dp54::new(1e-12, 1e-15);
     let mut last = *x0;
@@ -368,68 +599,62 @@ fn run_to(
             tail.push((t, distance));
         }
     });
-    if ok.is_err() {
-        last = [f64::NAN; 3];
-    }
-    (last, tail)
+    ok.ok().map(|()| (last, tail))
 }
 
-fn limits(checks: &mut Vec<Check>) {
-    let starts: [(&str, Case, Vector<3>, f64); 4] = [
-        ("Thm 4.2 (Case I), paper's x₀", Case::I, PAPER_X0, 1500.0),
-        (
-            "Remark (Case I with C₁, M₀ = 0.25)",
-            Case::IC1 { m0: 0.25 },
-            PAPER_X0,
-            1500.0,
+/// A §4 limit: the run from `start` ends at `predicted` (to 1e-6) and decays
+/// there at the linearised rate (to 5 %).
+pub fn limit(
+    start: &LimitStart,
+    rb: &RigidBody,
+    predicted: Option<Vector<3>>,
+    description: &str,
+) -> Check {
+    let label = format!("{} → {description}", start.label);
+    let Some(target) = predicted else {
+        return Check::new(label, false, "no point prediction");
+    };
+    let Some((end, tail)) = run_to(rb, &start.x0, &target, start.t_end) else {
+        return Check::new(label, false, "the integration failed");
+    };
+    let distance = norm(&sub(&end, &target));
+    let fitted = fit_exponential_rate(tail.iter().copied());
+    let linear = linear_rate(rb, &target).map(|r| r.sigma);
+    let rate_ok = match (fitted, linear) {
+        (Some(f), Some(p)) => ((f - p) / p).abs() < 0.05,
+        _ => false,
+    };
+    Check::new(
+        label,
+        distance <= 1e-6 && rate_ok,
+        format!(
+            "|x(t={}) − x_h| = {distance:.2e}; decay rate fitted {:.5}, linearised {:.5}",
+            start.t_end,
+            fitted.unwrap_or(f64::NAN),
+            linear.unwrap_or(f64::NAN)
         ),
-        (
-            "Thm 4.4 (Case II), x₀ = (0.5, 0.1, −0.08)",
-            Case::II,
-            [0.5, 0.1, -0.08],
-            1500.0,
-        ),
-        (
-            "Case III (M₀ = 0.6), x₀ = (0.5, 0.1, −0.08)",
-            Case::III { m0: 0.6 },
-            [0.5, 0.1, -0.08],
-            2000.0,
-        ),
-    ];
-    for (label, case, x0, t_end) in starts {
-        let rb = body(case);
-        let prediction = rb.predicted_limit(&x0);
-        let Some(target) = prediction.point() else {
-            checks.push(Check::new(
-                label,
-                false,
-                format!("no point prediction: {}", prediction.describe()),
-            ));
-            continue;
-        };
-        let (end, tail) = run_to(&rb, &x0, &target, t_end);
-        let distance = norm(&sub(&end, &target));
-        let fitted = fit_exponential_rate(tail.iter().copied());
-        let predicted = linear_rate(&rb, &target).map(|r| r.sigma);
-        let rate_ok = match (fitted, predicted) {
-            (Some(f), Some(p)) => ((f - p) / p).abs() < 0.05,
-            _ => false,
-        };
-        checks.push(Check::new(
-            format!("{label} → {}", prediction.describe()),
-            distance <= 1e-6 && rate_ok,
-            format!(
-                "|x(t={t_end}) − x_h| = {distance:.2e}; decay rate fitted {:.5}, linearised {:.5}",
-                fitted.unwrap_or(f64::NAN),
-                predicted.unwrap_or(f64::NAN)
-            ),
-        ));
+    )
+}
+
+/// The `(x, q)` field of a body as the attitude check receives it.
+pub type KinematicsFn<'a> = &'a dyn Fn(&RigidBody, &Vector<7>) -> Vector<7>;
+
+struct Kinematics<'a> {
+    body: RigidBody,
+    field: KinematicsFn<'a>,
+}
+
+impl VectorField<7> for Kinematics<'_> {
+    fn eval(&self, s: &Vector<7>) -> Vector<7> {
+        (self.field)(&self.body, s)
     }
-    // The attitude: spatial momentum conserved without torque, turned with it.
-    let free = body(Case::Free);
-    let turned = body(Case::I);
-    let spatial = |rb: &RigidBody| {
-        let field = WithAttitude(rb);
+}
+
+/// The attitude: with the kinematics `field`, the spatial momentum `R·x` stays
+/// constant for the free body and is turned by the torque.
+pub fn attitude(field: KinematicsFn<'_>) -> Check {
+    let spatial = |body: RigidBody| {
+        let field = Kinematics { body, field };
         let mut integrator = Gauss::gauss4(0.01);
         let mut state = crate::attitude::join(&PAPER_X0, &[1.0, 0.0, 0.0, 0.0]);
         let m0 = crate::attitude::spatial_momentum(&state);
@@ -438,11 +663,234 @@ fn limits(checks: &mut Vec<Check>) {
         let m1 = crate::attitude::spatial_momentum(&state);
         (ok.is_ok(), (m1 - m0).length() / m0.length())
     };
-    let (ok_free, change_free) = spatial(&free);
-    let (ok_turned, change_turned) = spatial(&turned);
-    checks.push(Check::new(
+    let (ok_free, change_free) = spatial(body(Case::Free));
+    let (ok_turned, change_turned) = spatial(body(Case::I));
+    Check::new(
         "Attitude: spatial momentum R·x constant for the free body, changed by the torque",
         ok_free && ok_turned && change_free <= 1e-12 && change_turned >= 1e-2,
         format!("relative change over t = 100: free {change_free:.1e}, Case I {change_turned:.3}"),
-    ));
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    //! Each check fed one broken ingredient must say FAIL (or, for the printed
+    //! Case III Hessian, flip its report).
+
+    use super::*;
+    use crate::vector::cross;
+
+    /// The rigid body with one ingredient replaced.
+    struct Broken {
+        body: RigidBody,
+        /// `G = ∇H⊗∇H − ½‖∇H‖²I` in the field and in the operator.
+        half_g: bool,
+        /// `∇C` of `C = C₀ + 0.3·x₁`, which is not a Casimir.
+        not_casimir: bool,
+    }
+
+    impl Broken {
+        fn g(&self, gh: &Vector<3>, v: &Vector<3>) -> Vector<3> {
+            let factor = if self.half_g { 0.5 } else { 1.0 };
+            let along = dot(gh, v);
+            let n2 = norm_squared(gh);
+            std::array::from_fn(|i| gh[i] * along - factor * n2 * v[i])
+        }
+    }
+
+    impl Subject for Broken {
+        fn grad_h(&self, x: &Vector<3>) -> Vector<3> {
+            self.body.hamiltonian_gradient(x)
+        }
+        fn grad_c(&self, x: &Vector<3>) -> Vector<3> {
+            let mut g = self.body.casimir_gradient(x);
+            if self.not_casimir {
+                g[0] += 0.3;
+            }
+            g
+        }
+        fn poisson(&self, x: &Vector<3>, v: &Vector<3>) -> Vector<3> {
+            cross(x, v)
+        }
+        fn gain(&self) -> f64 {
+            self.body.effective_gain()
+        }
+        fn field(&self, x: &Vector<3>) -> Vector<3> {
+            let gh = self.grad_h(x);
+            let torque = self.g(&gh, &self.grad_c(x));
+            let free = self.poisson(x, &gh);
+            std::array::from_fn(|i| free[i] + self.gain() * torque[i])
+        }
+        fn apply_g(&self, gh: &Vector<3>, v: &Vector<3>) -> Vector<3> {
+            self.g(gh, v)
+        }
+    }
+
+    fn broken(half_g: bool, not_casimir: bool) -> Vec<Broken> {
+        bodies()
+            .into_iter()
+            .map(|body| Broken {
+                body,
+                half_g,
+                not_casimir,
+            })
+            .collect()
+    }
+
+    fn as_subjects(b: &[Broken]) -> Vec<&dyn Subject> {
+        b.iter().map(|b| b as &dyn Subject).collect()
+    }
+
+    #[test]
+    fn the_real_ingredients_pass_and_a_faithful_copy_too() {
+        for c in paper_checks() {
+            assert_ne!(c.status, Status::Fail, "{}: {}", c.claim, c.figure);
+        }
+        // The test double with nothing broken is the real system.
+        let same = broken(false, false);
+        let subjects = as_subjects(&same);
+        assert_eq!(lemma_2_1_i(&subjects).status, Status::Pass);
+        assert_eq!(lemma_2_1_ii(&subjects).status, Status::Pass);
+        assert_eq!(lemma_2_2(&subjects).status, Status::Pass);
+        assert_eq!(proposition_2_3(&subjects).status, Status::Pass);
+    }
+
+    #[test]
+    fn a_wrong_g_fails_lemma_2_1_and_prop_2_3() {
+        let b = broken(true, false);
+        let subjects = as_subjects(&b);
+        assert_eq!(lemma_2_1_i(&subjects).status, Status::Fail);
+        assert_eq!(lemma_2_1_ii(&subjects).status, Status::Fail);
+        assert_eq!(
+            lemma_2_2(&subjects).status,
+            Status::Fail,
+            "H is no longer conserved"
+        );
+        assert_eq!(
+            proposition_2_3(&subjects).status,
+            Status::Fail,
+            "the axes stop being equilibria"
+        );
+    }
+
+    #[test]
+    fn a_field_whose_torque_is_not_g_grad_c_fails_lemma_2_1_i() {
+        struct Doubled(RigidBody);
+        impl Subject for Doubled {
+            fn grad_h(&self, x: &Vector<3>) -> Vector<3> {
+                self.0.grad_h(x)
+            }
+            fn grad_c(&self, x: &Vector<3>) -> Vector<3> {
+                self.0.grad_c(x)
+            }
+            fn poisson(&self, x: &Vector<3>, v: &Vector<3>) -> Vector<3> {
+                Subject::poisson(&self.0, x, v)
+            }
+            fn gain(&self) -> f64 {
+                self.0.effective_gain()
+            }
+            fn field(&self, x: &Vector<3>) -> Vector<3> {
+                let t = self.0.torque(x);
+                let f = self.0.eval(x);
+                std::array::from_fn(|i| f[i] + t[i])
+            }
+            fn apply_g(&self, gh: &Vector<3>, v: &Vector<3>) -> Vector<3> {
+                dissipation_matrix_apply(gh, v)
+            }
+        }
+        let d: Vec<Doubled> = bodies().into_iter().map(Doubled).collect();
+        let subjects: Vec<&dyn Subject> = d.iter().map(|b| b as &dyn Subject).collect();
+        assert_eq!(lemma_2_1_i(&subjects).status, Status::Fail);
+    }
+
+    #[test]
+    fn a_c_that_is_not_a_casimir_fails_lemma_2_2() {
+        let b = broken(false, true);
+        assert_eq!(lemma_2_2(&as_subjects(&b)).status, Status::Fail);
+    }
+
+    #[test]
+    fn a_non_conserving_integrator_fails_the_trajectory_check() {
+        let rb = body(Case::I);
+        let check = lemma_2_2_trajectory(&rb, &mut crate::Rk4::new(0.05), "rk4");
+        assert_eq!(check.status, Status::Fail, "{}", check.figure);
+    }
+
+    #[test]
+    fn a_critical_sphere_fails_the_c_star_check() {
+        let iii = body(Case::III { m0: 0.6 });
+        assert_eq!(critical_set_is_origin(&[&iii]).status, Status::Fail);
+        let c1 = body(Case::IC1 { m0: 0.25 });
+        assert_eq!(
+            critical_set_is_origin(&[&c1]).status,
+            Status::Pass,
+            "C₁'s φ′ > 0"
+        );
+    }
+
+    #[test]
+    fn a_hessian_off_by_a_factor_fails() {
+        let doubled = |rb: &RigidBody, x: &Vector<3>, h: f64| 2.0 * rb.lyapunov(x, h);
+        assert_eq!(hessian_case_i(&doubled).status, Status::Fail);
+        assert_eq!(hessian_case_iii(&doubled)[1].status, Status::Fail);
+        // A Lyapunov function that is not stationary at x_e fails too.
+        let tilted = |rb: &RigidBody, x: &Vector<3>, h: f64| rb.lyapunov(x, h) + 1e-3 * x[1];
+        assert_eq!(hessian_case_i(&tilted).status, Status::Fail);
+    }
+
+    #[test]
+    fn the_printed_case_iii_report_measures_the_entry() {
+        // Add 3M₀²(x₁ − M₀)² to L₃: its (1,1) entry becomes 2M₀² + 6M₀² = 8M₀²,
+        // the printed value, and the report flips from ERRATUM to PASS.
+        let as_printed = |rb: &RigidBody, x: &Vector<3>, h: f64| {
+            let m0 = rb.case().m0().unwrap_or(0.0);
+            rb.lyapunov(x, h) + 3.0 * m0 * m0 * (x[0] - m0).powi(2)
+        };
+        let real = |rb: &RigidBody, x: &Vector<3>, h: f64| rb.lyapunov(x, h);
+        assert_eq!(hessian_case_iii(&real)[0].status, Status::Erratum);
+        let [printed, corrected] = hessian_case_iii(&as_printed);
+        assert_eq!(printed.status, Status::Pass, "{}", printed.figure);
+        assert_eq!(corrected.status, Status::Fail);
+    }
+
+    #[test]
+    fn a_psi_with_the_wrong_slope_fails() {
+        let steep = |rb: &RigidBody, h: f64, c0: f64, c_ref: f64| {
+            rb.psi(h, c0, c_ref) + 0.5 * rb.case().phi(c0, rb.major_moment())
+        };
+        assert_eq!(dpsi_dc(&steep).status, Status::Fail);
+    }
+
+    #[test]
+    fn a_wrong_prediction_fails_the_limit_check() {
+        let start = &limit_starts()[0];
+        let rb = body(start.case);
+        let point = rb.predicted_limit(&start.x0).point().map(|p| p.map(|v| -v));
+        assert_eq!(
+            limit(start, &rb, point, "the wrong end").status,
+            Status::Fail
+        );
+        assert_eq!(limit(start, &rb, None, "nothing").status, Status::Fail);
+    }
+
+    #[test]
+    fn wrong_kinematics_fail_the_attitude_check() {
+        // q̇ = ½ q⊗(0, x): the angular momentum used as the angular velocity.
+        let momentum_as_velocity = |rb: &RigidBody, s: &Vector<7>| {
+            let i = rb.inertia();
+            let scaled = [
+                s[0] * i[0],
+                s[1] * i[1],
+                s[2] * i[2],
+                s[3],
+                s[4],
+                s[5],
+                s[6],
+            ];
+            let mut f = WithAttitude(rb).eval(&scaled);
+            f[..3].copy_from_slice(&WithAttitude(rb).eval(s)[..3]);
+            f
+        };
+        assert_eq!(attitude(&momentum_as_velocity).status, Status::Fail);
+    }
 }

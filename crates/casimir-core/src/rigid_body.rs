@@ -170,21 +170,41 @@ impl RigidBody {
         if !(gain.is_finite() && gain > 0.0) {
             return Err(ParameterError::Gain(gain));
         }
-        if let Some(m0) = case.m0()
-            && !m0.is_finite()
-        {
-            return Err(ParameterError::M0(m0));
+        if let Some(m0) = case.m0() {
+            if !m0.is_finite() {
+                return Err(ParameterError::M0(m0));
+            }
+            if !(m0 * m0).is_finite() {
+                return Err(ParameterError::M0Range(m0));
+            }
         }
+        if let Some(index) = inertia.iter().position(|&i| !(1.0 / i).is_finite()) {
+            return Err(ParameterError::InertiaRange {
+                index: index + 1,
+                value: inertia[index],
+            });
+        }
+        Ok(Self::from_valid(inertia, case, gain))
+    }
+
+    /// The paper's body (§4): `I = (4, 1.5, 1)`, Case I, `k = 1`. Needs no
+    /// validation, so it cannot fail.
+    #[must_use]
+    pub fn paper() -> Self {
+        Self::from_valid([4.0, 1.5, 1.0], Case::I, 1.0)
+    }
+
+    fn from_valid(inertia: [f64; 3], case: Case, gain: f64) -> Self {
         let major = inertia.iter().copied().fold(f64::NEG_INFINITY, f64::max);
         let (a, b) = case.phi_prime_coefficients(major);
         let k = if case.is_dissipative() { gain } else { 0.0 };
-        Ok(Self {
+        Self {
             inertia,
             inverse: inertia.map(|i| 1.0 / i),
             case,
             gain,
             torque_coefficients: (k * a, k * b),
-        })
+        }
     }
 
     /// The moments of inertia `(I₁, I₂, I₃)`.

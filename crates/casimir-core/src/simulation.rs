@@ -11,6 +11,8 @@ use crate::case::Case;
 use crate::error::{ParameterError, StepError};
 use crate::integrators::{AnyIntegrator, Integrator, Method, Work};
 use crate::rigid_body::{Prediction, RigidBody};
+use crate::system::VectorField as _;
+use crate::trajectory::{ENERGY_DRIFT_BOUND, EnergyWatch, Guard, advance_guarded};
 use crate::vector::{Vector, is_finite, norm, sub};
 
 /// Everything that defines a run.
@@ -52,7 +54,23 @@ impl Setting {
             return Err(ParameterError::State(self.x0.to_vec()));
         }
         self.method.validate()?;
-        RigidBody::new(self.inertia, self.case, self.gain)
+        let body = RigidBody::new(self.inertia, self.case, self.gain)?;
+        // Every quantity derived from x₀ must be finite too, or the run would
+        // print NaN/inf as data from its first row.
+        let x = &self.x0;
+        let h = body.energy(x);
+        let velocity = body.eval(x);
+        let derived = [
+            ("H", h),
+            ("C0", RigidBody::standard_casimir(x)),
+            ("C", body.case_casimir(x)),
+            ("L", body.lyapunov(x, h)),
+            ("dx/dt", velocity.iter().map(|v| v.abs()).sum()),
+        ];
+        if let Some(&(quantity, value)) = derived.iter().find(|(_, v)| !v.is_finite()) {
+            return Err(ParameterError::StateRange { quantity, value });
+        }
+        Ok(body)
     }
 }
 
@@ -99,15 +117,24 @@ impl Simulation {
     /// # Errors
     /// An invalid setting.
     pub fn new(setting: Setting) -> Result<Self, ParameterError> {
-        let body = setting.body()?;
-        Ok(Self {
+        Ok(Self::with_body(setting, setting.body()?))
+    }
+
+    /// The paper's run ([`Setting::paper`]), which cannot fail.
+    #[must_use]
+    pub fn paper() -> Self {
+        Self::with_body(Setting::paper(), RigidBody::paper())
+    }
+
+    fn with_body(setting: Setting, body: RigidBody) -> Self {
+        Self {
             setting,
             body,
             integrator: setting.method.build(),
             t: 0.0,
             state: join(&setting.x0, &[1.0, 0.0, 0.0, 0.0]),
             h0: body.energy(&setting.x0),
-        })
+        }
     }
 
     /// Restarts from the initial state.
@@ -129,28 +156,46 @@ impl Simulation {
         &mut self,
         t_end: f64,
         max_steps: usize,
+        on_step: impl FnMut(f64, &Vector<3>),
+    ) -> Result<bool, StepError> {
+        let mut guard = Guard::unlimited();
+        self.advance_with(t_end, max_steps as u64, &mut guard, on_step)
+    }
+
+    /// [`Simulation::advance`] with a caller's step budget: the guard also stops
+    /// the run when its budget is spent or the step size collapses.
+    ///
+    /// # Errors
+    /// The failing step or the guard's verdict; the state stays at the last good
+    /// step.
+    pub fn advance_with(
+        &mut self,
+        t_end: f64,
+        max_steps: u64,
+        guard: &mut Guard<'_, 7>,
         mut on_step: impl FnMut(f64, &Vector<3>),
     ) -> Result<bool, StepError> {
+        let body = self.body;
+        let energy = move |s: &Vector<7>| body.energy(&split(s).0);
+        let mut watched =
+            Guard::new(guard.max_steps().saturating_sub(guard.steps())).with_energy(EnergyWatch {
+                energy: &energy,
+                h0: self.h0,
+                bound: ENERGY_DRIFT_BOUND,
+            });
         let field = WithAttitude(&self.body);
-        for _ in 0..max_steps {
-            if self.t >= t_end {
-                return Ok(true);
-            }
-            let remaining = t_end - self.t;
-            let step = self
-                .integrator
-                .step(&field, self.t, &self.state, remaining)?;
-            let mut next = step.x;
-            crate::system::VectorField::project(&field, &mut next);
-            self.state = next;
-            self.t = if step.h >= remaining {
-                t_end
-            } else {
-                self.t + step.h
-            };
-            on_step(self.t, &self.momentum());
-        }
-        Ok(self.t >= t_end)
+        let result = advance_guarded(
+            &field,
+            &mut self.integrator,
+            &mut self.t,
+            &mut self.state,
+            t_end,
+            max_steps,
+            &mut watched,
+            |t, s| on_step(t, &split(s).0),
+        );
+        guard.add_steps(watched.steps());
+        result
     }
 
     /// Takes exactly one step of the integrator (at most `h_max`).

@@ -149,10 +149,12 @@ impl<const N: usize> Integrator<N> for Dp54<N> {
         let mut rejects = 0;
         let mut last_rejected = false;
         loop {
-            let h = self.h.min(h_max);
-            if h <= f64::EPSILON * t.abs().max(1.0) * 4.0 {
-                return Err(StepError::StepUnderflow { t, h });
+            // Only the controller's own step can underflow: a tiny `h_max` (a
+            // sample time just after `t`) is a valid request and is taken as is.
+            if self.h <= f64::EPSILON * t.abs().max(1.0) * 4.0 {
+                return Err(StepError::StepUnderflow { t, h: self.h });
             }
+            let h = self.h.min(h_max);
             let stage = |coef: &[(f64, &Vector<N>)]| -> Vector<N> {
                 std::array::from_fn(|i| x[i] + h * coef.iter().map(|(a, k)| a * k[i]).sum::<f64>())
             };
@@ -206,7 +208,13 @@ impl<const N: usize> Integrator<N> for Dp54<N> {
                 });
                 self.cont = Some([r1, r2, r3, r4, r5]);
                 self.fsal = Some((y, k7));
-                self.h = if last_rejected { h_new.min(h) } else { h_new };
+                // A step clipped to `h_max` says nothing against the controller's
+                // own proposal, which is kept (so a tiny sample interval never
+                // drags the step size down with it).
+                let clipped = h < self.h;
+                if !clipped {
+                    self.h = if last_rejected { h_new.min(h) } else { h_new };
+                }
                 return Ok(Step { h, x: y });
             }
             rejects += 1;

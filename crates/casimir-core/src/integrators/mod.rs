@@ -124,10 +124,17 @@ impl Method {
         Ok(method)
     }
 
+    /// The accepted range of `rtol`: below `1e-16` no double-precision step can
+    /// meet it, above `0.1` the "solution" is not one.
+    pub const RTOL_RANGE: (f64, f64) = (1e-16, 0.1);
+    /// The accepted range of `atol` (in units of the state).
+    pub const ATOL_RANGE: (f64, f64) = (1e-300, 1.0);
+
     /// Checks the settings.
     ///
     /// # Errors
-    /// A step or tolerance that is not positive and finite.
+    /// A step that is not positive and finite, or a tolerance outside
+    /// [`Method::RTOL_RANGE`] / [`Method::ATOL_RANGE`].
     pub fn validate(&self) -> Result<(), ParameterError> {
         let check = |name: &'static str, value: f64| {
             if value.is_finite() && value > 0.0 {
@@ -136,10 +143,31 @@ impl Method {
                 Err(ParameterError::Setting { name, value })
             }
         };
+        let range = |name: &'static str, value: f64, (min, max): (f64, f64)| {
+            check(name, value)?;
+            if (min..=max).contains(&value) {
+                Ok(())
+            } else {
+                Err(ParameterError::Tolerance {
+                    name,
+                    value,
+                    min,
+                    max,
+                })
+            }
+        };
         match *self {
             Self::Rk4 { dt } | Self::Midpoint { dt } | Self::Gauss4 { dt } => check("dt", dt),
-            Self::Dp54 { rtol, atol } => check("rtol", rtol).and_then(|()| check("atol", atol)),
+            Self::Dp54 { rtol, atol } => range("rtol", rtol, Self::RTOL_RANGE)
+                .and_then(|()| range("atol", atol, Self::ATOL_RANGE)),
         }
+    }
+
+    /// The number of steps a fixed-step method needs to reach `t_end` (`None`
+    /// for the adaptive method, whose count is not known in advance).
+    #[must_use]
+    pub fn steps_needed(&self, t_end: f64) -> Option<f64> {
+        self.fixed_step().map(|dt| (t_end / dt).ceil())
     }
 
     /// The short name.
