@@ -13,8 +13,9 @@
 use std::path::PathBuf;
 
 use casimir::app::{CasimirApp, Clock};
-use casimir::native::headless::{Gpu, render_app, render_views, run_until};
+use casimir::native::headless::{Gpu, render_app, render_views, render_views_edited, run_until};
 use casimir::params::RawSetting;
+use casimir::render::MeshKind;
 use image::{Rgba, RgbaImage};
 
 const PIXEL_TOLERANCE: u8 = 24;
@@ -25,27 +26,37 @@ fn dir() -> PathBuf {
 }
 
 fn compare(name: &str, actual: &RgbaImage) {
+    if let Err(message) = difference(name, actual, true) {
+        panic!("{message}");
+    }
+}
+
+/// Compares `actual` with the reference `NAME.png`: `Err` with a message when
+/// more than [`MAX_DIFFERING`] of the pixels differ, or when there is no
+/// reference (a missing reference is a failure, never a pass). With `write`,
+/// `NAME.new.png` and `NAME.diff.png` are written on failure.
+fn difference(name: &str, actual: &RgbaImage, write: bool) -> Result<f64, String> {
     let reference_path = dir().join(format!("{name}.png"));
     let new_path = dir().join(format!("{name}.new.png"));
     let diff_path = dir().join(format!("{name}.diff.png"));
-    if std::env::var_os("UPDATE_SNAPSHOTS").is_some() {
+    if write && std::env::var_os("UPDATE_SNAPSHOTS").is_some() {
         actual.save(&reference_path).expect("write reference");
         let _ = std::fs::remove_file(&new_path);
         let _ = std::fs::remove_file(&diff_path);
-        return;
+        return Ok(0.0);
     }
     let Ok(reference) = image::open(&reference_path).map(|i| i.to_rgba8()) else {
-        actual.save(&new_path).expect("write actual");
-        panic!(
+        if write {
+            actual.save(&new_path).expect("write actual");
+        }
+        return Err(format!(
             "{name}: no reference at {}; run with UPDATE_SNAPSHOTS=1 to create it",
             reference_path.display()
-        );
+        ));
     };
-    assert_eq!(
-        reference.dimensions(),
-        actual.dimensions(),
-        "{name}: size changed"
-    );
+    if reference.dimensions() != actual.dimensions() {
+        return Err(format!("{name}: size changed"));
+    }
     let mut diff = RgbaImage::new(actual.width(), actual.height());
     let mut differing = 0usize;
     for (x, y, a) in actual.enumerate_pixels() {
@@ -61,16 +72,19 @@ fn compare(name: &str, actual: &RgbaImage) {
     }
     let fraction = differing as f64 / (actual.width() * actual.height()) as f64;
     if fraction > MAX_DIFFERING {
-        actual.save(&new_path).expect("write actual");
-        diff.save(&diff_path).expect("write diff");
-        panic!(
-            "{name}: {:.2} % of pixels differ by more than {PIXEL_TOLERANCE}/255 (allowed {:.2} %); see {} and {}",
+        if write {
+            actual.save(&new_path).expect("write actual");
+            diff.save(&diff_path).expect("write diff");
+        }
+        return Err(format!(
+            "{name}: {:.3} % of pixels differ by more than {PIXEL_TOLERANCE}/255 (allowed {:.3} %); see {} and {}",
             100.0 * fraction,
             100.0 * MAX_DIFFERING,
             new_path.display(),
             diff_path.display()
-        );
+        ));
     }
+    Ok(fraction)
 }
 
 fn setting(case: &str, m0: Option<f64>, x0: [f64; 3]) -> casimir_core::Setting {
@@ -135,4 +149,35 @@ fn full_ui_snapshot() {
     let image = render_app(&gpu, &mut app, (1280, 800), 3).expect("renders");
     assert_not_blank("ui", &image);
     compare("ui", &image);
+}
+
+/// The tolerance is tight enough to notice a small part of the picture going
+/// missing: the five marker spheres, or the trajectory, deleted from the
+/// paper's Case I view each make the comparison fail.
+#[test]
+#[ignore = "needs a GPU adapter (lavapipe); run by scripts/check.sh"]
+fn the_comparison_fails_without_markers_or_trajectory() {
+    let gpu = Gpu::new().expect("a GPU adapter (install mesa-vulkan-drivers for lavapipe)");
+    let run = run_until(setting("I", None, [-0.1, 0.2, 0.175]), 40.0, 20_000).expect("runs");
+    let same = render_views(&gpu, &run, (640, 360)).expect("renders");
+    let fraction = difference("scene_case_i", &same, false).expect("the intact picture matches");
+    let no_markers = render_views_edited(&gpu, &run, (640, 360), |momentum, _| {
+        momentum.meshes.retain(|m| m.kind != MeshKind::SmallSphere);
+    })
+    .expect("renders");
+    let no_trail = render_views_edited(&gpu, &run, (640, 360), |momentum, _| {
+        momentum.lines.retain(|l| !l.style.colormap);
+    })
+    .expect("renders");
+    for (what, image) in [("markers", &no_markers), ("trajectory", &no_trail)] {
+        let result = difference("scene_case_i", image, false);
+        assert!(
+            result.is_err(),
+            "deleting the {what} still passes ({result:?}; the intact picture differs by {fraction})"
+        );
+    }
+    assert!(
+        difference("no_such_reference", &same, false).is_err(),
+        "a missing reference fails"
+    );
 }

@@ -186,6 +186,20 @@ impl SceneRenderer {
     /// Builds the scene of `run` and renders it into `target` (a view of a
     /// `TARGET_FORMAT` texture of `size`).
     pub fn render(&mut self, gpu: &Gpu, run: &Run, target: &wgpu::TextureView, size: (u32, u32)) {
+        self.render_edited(gpu, run, target, size, |_, _| {});
+    }
+
+    /// [`SceneRenderer::render`], with `edit(momentum, body)` applied to the
+    /// built views before drawing (the tests remove parts of the picture to
+    /// show that the snapshot comparison notices).
+    pub fn render_edited(
+        &mut self,
+        gpu: &Gpu,
+        run: &Run,
+        target: &wgpu::TextureView,
+        size: (u32, u32),
+        edit: impl FnOnce(&mut View3d, &mut View3d),
+    ) {
         let (left, right) = scene::layout(Viewport::full(size));
         let options = SceneOptions::default();
         scene::momentum_view(
@@ -196,6 +210,7 @@ impl SceneRenderer {
             &options,
         );
         scene::body_view(&mut self.body, run, &default_body_camera(), right, &options);
+        edit(&mut self.momentum, &mut self.body);
         self.renderer.render(
             &gpu.device,
             &gpu.queue,
@@ -212,9 +227,22 @@ impl SceneRenderer {
 /// # Errors
 /// Read-back failed.
 pub fn render_views(gpu: &Gpu, run: &Run, size: (u32, u32)) -> anyhow::Result<RgbaImage> {
+    render_views_edited(gpu, run, size, |_, _| {})
+}
+
+/// [`render_views`] with `edit(momentum, body)` applied to the views first.
+///
+/// # Errors
+/// Read-back failed.
+pub fn render_views_edited(
+    gpu: &Gpu,
+    run: &Run,
+    size: (u32, u32),
+    edit: impl FnOnce(&mut View3d, &mut View3d),
+) -> anyhow::Result<RgbaImage> {
     let texture = gpu.target(size);
     let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
-    SceneRenderer::new(gpu).render(gpu, run, &view, size);
+    SceneRenderer::new(gpu).render_edited(gpu, run, &view, size, edit);
     gpu.read(&texture)
 }
 

@@ -76,8 +76,27 @@ impl Ensemble {
     }
 
     /// Advances every particle by `steps` RK4 steps of size `dt`, on `threads`
-    /// threads (1 = the calling thread only).
+    /// threads (1 = the calling thread only), with the fastest kernel this CPU
+    /// runs ([`Kernel::best`]).
     pub fn rk4(&mut self, body: &RigidBody, dt: f64, steps: usize, threads: usize) {
+        self.rk4_with(Kernel::best(), body, dt, steps, threads);
+    }
+
+    /// [`Ensemble::rk4`] with a chosen kernel; one this CPU cannot run falls
+    /// back to [`Kernel::Portable`].
+    pub fn rk4_with(
+        &mut self,
+        kernel: Kernel,
+        body: &RigidBody,
+        dt: f64,
+        steps: usize,
+        threads: usize,
+    ) {
+        let kernel = if Kernel::available().contains(&kernel) {
+            kernel
+        } else {
+            Kernel::Portable
+        };
         let (a, b) = body.case().phi_prime_coefficients(body.major_moment());
         let k = body.effective_gain();
         let inertia = body.inertia();
@@ -89,7 +108,15 @@ impl Ensemble {
         let n = self.len();
         let threads = threads.clamp(1, n.div_ceil(LANES).max(1));
         if threads == 1 {
-            advance_slices(&params, dt, steps, &mut self.x1, &mut self.x2, &mut self.x3);
+            advance_slices(
+                kernel,
+                &params,
+                dt,
+                steps,
+                &mut self.x1,
+                &mut self.x2,
+                &mut self.x3,
+            );
             return;
         }
         let per_thread = n.div_ceil(threads).div_ceil(LANES) * LANES;
@@ -100,13 +127,51 @@ impl Ensemble {
                 .zip(self.x2.chunks_mut(per_thread))
                 .zip(self.x3.chunks_mut(per_thread));
             for ((x1, x2), x3) in parts {
-                scope.spawn(move || advance_slices(&params, dt, steps, x1, x2, x3));
+                scope.spawn(move || advance_slices(kernel, &params, dt, steps, x1, x2, x3));
             }
         });
     }
 }
 
+/// The ensemble's RK4 kernels: the same arithmetic, compiled for different
+/// instruction sets.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Kernel {
+    /// Plain Rust, no FMA: runs everywhere (wasm32 included).
+    Portable,
+    /// AVX2 + FMA (x86-64).
+    Avx2,
+    /// AVX-512F + FMA (x86-64).
+    Avx512,
+}
+
+impl Kernel {
+    /// The kernels this CPU can run, slowest first.
+    #[must_use]
+    pub fn available() -> Vec<Self> {
+        #[allow(unused_mut, reason = "only x86-64 adds kernels")]
+        let mut kernels = vec![Self::Portable];
+        #[cfg(target_arch = "x86_64")]
+        {
+            if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
+                kernels.push(Self::Avx2);
+            }
+            if std::is_x86_feature_detected!("avx512f") && std::is_x86_feature_detected!("fma") {
+                kernels.push(Self::Avx512);
+            }
+        }
+        kernels
+    }
+
+    /// The fastest kernel this CPU can run.
+    #[must_use]
+    pub fn best() -> Self {
+        Self::available().last().copied().unwrap_or(Self::Portable)
+    }
+}
+
 fn advance_slices(
+    kernel: Kernel,
     p: &Params,
     dt: f64,
     steps: usize,
@@ -115,18 +180,22 @@ fn advance_slices(
     x3: &mut [f64],
 ) {
     #[cfg(target_arch = "x86_64")]
-    {
-        if std::is_x86_feature_detected!("avx512f") && std::is_x86_feature_detected!("fma") {
-            // SAFETY: the CPU supports AVX-512F and FMA, checked just above.
+    match kernel {
+        Kernel::Avx512 => {
+            // SAFETY: `rk4_with` only passes kernels in `Kernel::available()`,
+            // which checked that the CPU supports AVX-512F and FMA.
             unsafe { advance_avx512(p, dt, steps, x1, x2, x3) };
             return;
         }
-        if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
-            // SAFETY: the CPU supports AVX2 and FMA, checked just above.
+        Kernel::Avx2 => {
+            // SAFETY: as above, for AVX2 and FMA.
             unsafe { advance_avx2(p, dt, steps, x1, x2, x3) };
             return;
         }
+        Kernel::Portable => {}
     }
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = kernel;
     advance_case::<false>(p, dt, steps, x1, x2, x3);
 }
 

@@ -3,6 +3,7 @@
 
 mod common;
 
+use casimir_core::ensemble::Kernel;
 use casimir_core::integrators::{Integrator, Method};
 use casimir_core::period::free_body_period;
 use casimir_core::trajectory::{advance, sample};
@@ -207,14 +208,32 @@ fn ensemble_matches_scalar_rk4() {
                 ]
             })
             .collect();
-        let mut ens = casimir_core::ensemble::Ensemble::from_states(&states);
-        ens.rk4(&rb, 0.05, 40, 2);
-        assert_eq!(ens.count_non_finite(), 0);
-        for (i, x0) in states.iter().enumerate() {
-            let (mut t, mut x) = (0.0, *x0);
-            advance(&rb, &mut Rk4::new(0.05), &mut t, &mut x, 2.0).unwrap();
-            let err = norm(&sub(&ens.state(i), &x));
-            assert!(err <= 1e-13 * norm(&x), "{case} particle {i}: {err:e}");
+        for kernel in Kernel::available() {
+            let mut ens = casimir_core::ensemble::Ensemble::from_states(&states);
+            ens.rk4_with(kernel, &rb, 0.05, 40, 2);
+            assert_eq!(ens.count_non_finite(), 0);
+            for (i, x0) in states.iter().enumerate() {
+                let (mut t, mut x) = (0.0, *x0);
+                advance(&rb, &mut Rk4::new(0.05), &mut t, &mut x, 2.0).unwrap();
+                let err = norm(&sub(&ens.state(i), &x));
+                assert!(
+                    err <= 1e-13 * norm(&x),
+                    "{case} {kernel:?} particle {i}: {err:e}"
+                );
+            }
         }
+    }
+}
+
+/// Every kernel this CPU has is tested above; on x86-64 with AVX2 that is at
+/// least two, so the SIMD path is never left untested where it runs.
+#[test]
+fn the_simd_kernels_are_among_those_tested() {
+    let kernels = Kernel::available();
+    assert_eq!(kernels[0], Kernel::Portable);
+    #[cfg(target_arch = "x86_64")]
+    if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
+        assert!(kernels.contains(&Kernel::Avx2));
+        assert_eq!(Kernel::best(), *kernels.last().unwrap());
     }
 }

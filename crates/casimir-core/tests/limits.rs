@@ -51,11 +51,17 @@ proptest! {
 fn paper_setting_prediction() {
     let rb = body([4.0, 1.5, 1.0], Case::I);
     let x0 = [-0.1, 0.2, 0.175];
-    let h = rb.energy(&x0);
     let Prediction::Equilibrium { point, .. } = rb.predicted_limit(&x0) else {
         panic!("expected a point");
     };
-    assert_eq!(point, [0.0, 0.0, (2.0 * 1.0 * h).sqrt()]);
+    // h = H(x₀) = 287/9600 exactly, so the limit is (0, 0, √(2·I₃·h)) =
+    // (0, 0, √(287/4800)) = (0, 0, 0.244523345852020…), computed by hand in
+    // exact arithmetic, not with the code's formula.
+    assert_eq!(point[..2], [0.0, 0.0]);
+    assert!(
+        (point[2] - 0.244_523_345_852_020_16).abs() < 1e-15,
+        "{point:?}"
+    );
 }
 
 #[test]
@@ -102,7 +108,7 @@ fn critical_sphere_is_predicted_and_reached() {
 #[test]
 fn every_paper_check_passes_or_is_a_documented_erratum() {
     let checks = paper_checks();
-    assert!(checks.len() >= 12);
+    assert_eq!(checks.len(), 15, "the README promises 15 checks");
     for check in &checks {
         assert_ne!(
             check.status,
@@ -133,35 +139,62 @@ fn simulation_rejects_bad_settings_and_keeps_state_on_failure() {
     setting = Setting::paper();
     setting.x0 = [f64::INFINITY, 0.0, 0.0];
     assert!(Simulation::new(setting).is_err());
-    // A wildly large step with RK4 blows up: error, state kept.
+    // A wildly large step with RK4 blows up: error, and the state is the last
+    // good one (the one the last successful step reported).
     setting = Setting::paper();
     setting.x0 = [30.0, 40.0, 50.0];
     setting.method = casimir_core::Method::Rk4 { dt: 50.0 };
     let mut sim = Simulation::new(setting).unwrap();
-    let before = sim.state();
+    let mut last_good = sim.state();
     let result = sim.advance(1e4, 1000, |_, _| {});
     assert!(result.is_err());
-    assert!(sim.state().iter().all(|v| v.is_finite()));
     assert!(sim.time() < 1e4);
-    let _ = before;
+    // Replay: the state after the error equals the state before the failing step.
+    let mut replay = Simulation::new(setting).unwrap();
+    while replay.time() < sim.time() {
+        replay.step(50.0).unwrap();
+        last_good = replay.state();
+    }
+    assert_eq!(sim.state(), last_good);
+    let before = sim.state();
+    let t_before = sim.time();
+    assert!(sim.step(50.0).is_err(), "the next step fails again");
+    assert_eq!(
+        sim.state(),
+        before,
+        "a failed step leaves the state unchanged"
+    );
+    assert_eq!(sim.time(), t_before);
 }
 
+/// The attitude each integrator computes, against a reference: DP5(4) at
+/// rtol 1e-13 on the same `(x, q)` system. `|q| = 1` alone would only restate
+/// the projection; this measures the integration error of `q` itself.
 #[test]
-fn attitude_stays_unit_with_every_integrator() {
-    for method in [
-        casimir_core::Method::Rk4 { dt: 0.05 },
-        casimir_core::Method::default(),
-        casimir_core::Method::Midpoint { dt: 0.05 },
-        casimir_core::Method::Gauss4 { dt: 0.05 },
-    ] {
+fn attitude_error_of_every_integrator() {
+    let reference = |method| {
         let mut sim = Simulation::new(Setting {
             method,
             ..Setting::paper()
         })
         .unwrap();
         sim.advance(100.0, usize::MAX, |_, _| {}).unwrap();
-        let q = sim.attitude();
-        let n = q.iter().map(|v| v * v).sum::<f64>().sqrt();
-        assert!((n - 1.0).abs() < 1e-14, "{}: |q| = {n}", method.name());
+        sim.attitude()
+    };
+    let exact = reference(casimir_core::Method::Dp54 {
+        rtol: 1e-13,
+        atol: 1e-15,
+    });
+    for (method, bound) in [
+        // Measured: rk4 7.9e-11, dp54 2.1e-13, midpoint 3.4e-5, gauss4 2.4e-11.
+        (casimir_core::Method::Rk4 { dt: 0.05 }, 1e-9),
+        (casimir_core::Method::default(), 3e-12),
+        (casimir_core::Method::Midpoint { dt: 0.05 }, 3e-4),
+        (casimir_core::Method::Gauss4 { dt: 0.05 }, 3e-10),
+    ] {
+        let q = reference(method);
+        let err = (0..4).map(|i| (q[i] - exact[i]).abs()).fold(0.0, f64::max);
+        assert!(err < bound, "{}: |q − q_ref| = {err:e}", method.name());
+        assert!(err > 0.0 || method == casimir_core::Method::default());
     }
 }
