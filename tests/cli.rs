@@ -11,6 +11,20 @@ fn casimir(args: &[&str]) -> std::process::Output {
         .expect("the binary runs")
 }
 
+/// The state at `t` of the paper's setting, computed in-process with DP5(4) at
+/// rtol 1e-13 (the CLI's default is 1e-12): the reference the CLI's rows are
+/// compared with.
+fn reference(t: f64) -> casimir_core::Vector<7> {
+    let mut setting = casimir_core::Setting::paper();
+    setting.method = casimir_core::Method::Dp54 {
+        rtol: 1e-13,
+        atol: 1e-15,
+    };
+    let mut sim = casimir_core::Simulation::new(setting).unwrap();
+    sim.advance(t, usize::MAX, |_, _| {}).unwrap();
+    sim.state()
+}
+
 #[test]
 fn simulate_prints_the_paper_setting() {
     let out = casimir(&["simulate", "--samples", "0,1,10,200", "--t-end", "200"]);
@@ -31,13 +45,28 @@ fn simulate_prints_the_paper_setting() {
     for row in &rows {
         assert_eq!(row.len(), 12);
         assert!((row[4] - h0).abs() / h0 < 1e-11, "H drifts: {row:?}");
-        let q = (row[8] * row[8] + row[9] * row[9] + row[10] * row[10] + row[11] * row[11]).sqrt();
-        assert!((q - 1.0).abs() < 1e-12);
+        // x and the attitude q against an independent, tighter run: the CLI's
+        // rtol 1e-12 run is good to about 1e-9 here.
+        let exact = reference(row[0]);
+        for (k, column) in [1, 2, 3, 8, 9, 10, 11].into_iter().enumerate() {
+            assert!(
+                (row[column] - exact[k]).abs() < 1e-8,
+                "t = {}: column {column} = {} vs {}",
+                row[0],
+                row[column],
+                exact[k]
+            );
+        }
     }
-    // C₀ decreases towards I₃h: x tends to (0, 0, √(2 I₃ h)).
-    let last = &rows[3];
-    assert!(last[5] < rows[0][5]);
-    assert!((last[3] - (2.0 * h0).sqrt()).abs() < 1e-2);
+    // C₀ decreases towards I₃h.
+    assert!(rows[3][5] < rows[0][5]);
+    // The statistics line is the last line of stderr on success.
+    let err = String::from_utf8_lossy(&out.stderr);
+    let last = err.trim_end().lines().last().unwrap_or("");
+    assert!(
+        last.contains("steps (") && last.contains("RHS evaluations"),
+        "{err}"
+    );
 }
 
 #[test]
@@ -63,9 +92,144 @@ fn simulate_json_and_every() {
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
-    let text = String::from_utf8(out.stdout).unwrap();
-    assert!(text.starts_with("{\"case\":\"II\""));
-    assert_eq!(text.matches("\"t\":").count(), 5);
+    let doc: serde_json::Value = serde_json::from_slice(&out.stdout).expect("valid JSON");
+    assert_eq!(doc["case"], "II");
+    assert_eq!(doc["integrator"], "gauss4");
+    assert_eq!(doc["m0"], serde_json::Value::Null);
+    let samples = doc["samples"].as_array().expect("samples");
+    let times: Vec<f64> = samples.iter().map(|s| s["t"].as_f64().unwrap()).collect();
+    assert_eq!(times, [0.0, 0.5, 1.0, 1.5, 2.0]);
+    for s in samples {
+        assert_eq!(s["x"].as_array().unwrap().len(), 3);
+        assert_eq!(s["q"].as_array().unwrap().len(), 4);
+        for key in ["H", "C0", "C", "L"] {
+            assert!(s[key].as_f64().is_some(), "{key} in {s}");
+        }
+    }
+}
+
+/// A run that fails: exit 1, exactly one line on stderr (no statistics line),
+/// naming what to change; no non-finite number on stdout.
+fn assert_runtime_failure(args: &[&str], names: &str) {
+    let out = casimir(args);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{args:?}: {err}");
+    assert_eq!(
+        err.trim_end().lines().count(),
+        1,
+        "{args:?}: not one line: {err}"
+    );
+    assert!(
+        err.contains(names),
+        "{args:?}: does not name {names}: {err}"
+    );
+    assert!(!err.contains("panicked"), "{err}");
+    let text = String::from_utf8_lossy(&out.stdout).to_lowercase();
+    assert!(
+        !text.contains("nan") && !text.contains("inf"),
+        "{args:?}: {text}"
+    );
+}
+
+#[test]
+fn runs_that_cannot_finish_stop_with_one_line() {
+    assert_runtime_failure(
+        &[
+            "simulate",
+            "--integrator",
+            "rk4",
+            "--dt",
+            "200",
+            "--t-end",
+            "200",
+            "--samples",
+            "200",
+        ],
+        "--dt",
+    );
+    assert_runtime_failure(
+        &["simulate", "--t-end", "1e300", "--samples", "1e300"],
+        "--max-steps",
+    );
+    assert_runtime_failure(
+        &["simulate", "--t-end", "1e9", "--samples", "1e9"],
+        "--max-steps",
+    );
+    assert_runtime_failure(
+        &["simulate", "--t-end", "1e7", "--every", "1e6"],
+        "--max-steps",
+    );
+    assert_runtime_failure(&["simulate", "--gain", "1e10", "--t-end", "5"], "--gain");
+    assert_runtime_failure(&["simulate", "--x0=1e5,0.2,0.175", "--t-end", "5"], "--x0");
+    assert_runtime_failure(
+        &["simulate", "--t-end", "100", "--max-steps", "100"],
+        "--max-steps",
+    );
+}
+
+#[test]
+fn json_of_a_failed_run_is_still_valid_and_says_why() {
+    let out = casimir(&[
+        "simulate",
+        "--integrator",
+        "rk4",
+        "--dt",
+        "200",
+        "--t-end",
+        "400",
+        "--every",
+        "200",
+        "--format",
+        "json",
+    ]);
+    assert_eq!(out.status.code(), Some(1));
+    let doc: serde_json::Value = serde_json::from_slice(&out.stdout).expect("valid JSON");
+    assert!(doc["error"].as_str().unwrap().contains("--dt"), "{doc}");
+    for s in doc["samples"].as_array().unwrap() {
+        assert!(s["H"].as_f64().unwrap().is_finite());
+    }
+}
+
+#[test]
+fn tiny_sample_times_work() {
+    let out = casimir(&["simulate", "--t-end", "10", "--samples", "5e-16"]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert_eq!(String::from_utf8_lossy(&out.stdout).lines().count(), 2);
+}
+
+#[test]
+fn closed_pipe_is_quiet_and_full_disk_is_an_error() {
+    use std::process::Stdio;
+    for sub in ["check", "simulate"] {
+        // A reader that goes away at once: no panic, exit 0, nothing on stderr
+        // but the statistics line of simulate.
+        let mut child = Command::new(env!("CARGO_BIN_EXE_casimir"))
+            .arg(sub)
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap();
+        drop(child.stdout.take());
+        let out = child.wait_with_output().unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(!err.contains("panicked"), "{sub}: {err}");
+        assert_eq!(out.status.code(), Some(0), "{sub}: {err}");
+        if let Ok(full) = std::fs::OpenOptions::new().write(true).open("/dev/full") {
+            let out = Command::new(env!("CARGO_BIN_EXE_casimir"))
+                .arg(sub)
+                .stdout(full)
+                .output()
+                .unwrap();
+            let err = String::from_utf8_lossy(&out.stderr);
+            assert_eq!(out.status.code(), Some(1), "{sub}: {err}");
+            assert!(err.contains("No space left"), "{sub}: {err}");
+            assert!(!err.contains("panicked"), "{sub}: {err}");
+        }
+    }
 }
 
 fn assert_usage_error(args: &[&str], flag: &str) {
@@ -102,6 +266,143 @@ fn bad_values_exit_2_naming_the_flag() {
     assert_usage_error(&["simulate", "--gain", "inf"], "--gain");
     assert_usage_error(&["simulate", "--samples", "1,x"], "--samples");
     assert_usage_error(&["screenshot", "--out", "x.png", "--size", "10x"], "--size");
+    // Negative values written with a space name their flag.
+    for flag in ["--gain", "--dt", "--rtol", "--atol", "--every", "--m0"] {
+        let out = casimir(&["simulate", flag, "-1", "--case", "III"]);
+        let err = String::from_utf8_lossy(&out.stderr);
+        if flag == "--m0" {
+            assert!(out.status.success() || err.contains("--m0"), "{err}");
+        } else {
+            assert_usage_error(&["simulate", flag, "-1"], flag);
+        }
+    }
+    assert_usage_error(
+        &["screenshot", "--out", "x.png", "--size", "-16x16"],
+        "--size",
+    );
+    assert_usage_error(
+        &["screenshot", "--out", "x.png", "--size", "8192x8192"],
+        "--size",
+    );
+    // Derived quantities that overflow.
+    assert_usage_error(&["simulate", "--inertia", "4,1.5,1e-310"], "--inertia");
+    assert_usage_error(&["simulate", "--x0=1e200,0,0"], "--x0");
+    assert_usage_error(&["simulate", "--x0=1e155,0,0"], "--x0");
+    assert_usage_error(&["simulate", "--case", "I-C1", "--m0", "1e200"], "--m0");
+    assert_usage_error(
+        &[
+            "simulate", "--case", "III", "--m0", "1e200", "--format", "json",
+        ],
+        "--m0",
+    );
+    assert_usage_error(&["simulate", "--rtol", "1e300"], "--rtol");
+    assert_usage_error(&["simulate", "--atol", "1e300"], "--atol");
+    // Fixed-step work known to exceed the budget is refused at once.
+    assert_usage_error(
+        &[
+            "simulate",
+            "--integrator",
+            "rk4",
+            "--dt",
+            "1e-17",
+            "--t-end",
+            "1",
+        ],
+        "--dt",
+    );
+    assert_usage_error(
+        &["simulate", "--integrator", "rk4", "--dt", "1e-300"],
+        "--dt",
+    );
+    assert_usage_error(
+        &["simulate", "--integrator", "gauss4", "--dt", "1e-9"],
+        "--dt",
+    );
+    assert_usage_error(
+        &[
+            "simulate",
+            "--integrator",
+            "rk4",
+            "--t-end",
+            "1e6",
+            "--every",
+            "1e5",
+        ],
+        "--dt",
+    );
+    assert_usage_error(
+        &[
+            "screenshot",
+            "--out",
+            "x.png",
+            "--integrator",
+            "rk4",
+            "--dt",
+            "1e-17",
+            "--t",
+            "1",
+        ],
+        "--dt",
+    );
+    assert_usage_error(&["simulate", "--max-steps", "0"], "--max-steps");
+    assert_usage_error(&["simulate", "--max-steps", "1.5"], "--max-steps");
+}
+
+#[test]
+fn a_huge_value_is_not_echoed_in_full() {
+    let huge = format!("--x0={},1,1", "1".repeat(100_000));
+    let out = casimir(&["simulate", &huge]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(err.trim_end().lines().count(), 1);
+    assert!(err.len() < 1000, "{} bytes", err.len());
+    assert!(err.contains("--x0"), "{err}");
+}
+
+#[test]
+fn screenshot_runs_that_cannot_finish_fail_before_any_gpu_work() {
+    for args in [
+        &[
+            "screenshot",
+            "--out",
+            "/tmp/casimir-never.png",
+            "--t",
+            "1e300",
+        ][..],
+        &[
+            "screenshot",
+            "--out",
+            "/tmp/casimir-never.png",
+            "--gain",
+            "1e10",
+            "--t",
+            "1",
+        ],
+        &[
+            "screenshot",
+            "--out",
+            "/tmp/casimir-never.png",
+            "--integrator",
+            "rk4",
+            "--dt",
+            "200",
+            "--t",
+            "400",
+        ],
+    ] {
+        let out = casimir(args);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(1), "{args:?}: {err}");
+        assert_eq!(err.trim_end().lines().count(), 1, "{err}");
+        assert!(
+            err.contains("integration stopped") && err.contains("--"),
+            "{err}"
+        );
+        assert!(
+            !err.contains("change the setting or reset"),
+            "GUI wording: {err}"
+        );
+    }
 }
 
 #[test]

@@ -5,8 +5,11 @@
 //! (`WGPU_ADAPTER_NAME=llvmpipe`), which is what the references were made with,
 //! hence `#[ignore]` for a plain `cargo test` on a machine with another GPU.
 //! Tolerance: a pixel differs when a channel is off by more than 24/255; a
-//! snapshot fails when more than 0.5 % of its pixels differ (antialiasing and
-//! driver rounding move single edge pixels, a wrong picture moves thousands).
+//! snapshot fails when more than 0.05 % of its pixels differ. On the lavapipe
+//! the references were made with, an intact picture differs in 0 pixels; the
+//! five marker spheres of the Case I view are 0.28 % of it, and
+//! `the_comparison_fails_without_markers_or_trajectory` shows that deleting
+//! them (or the trajectory) fails the comparison.
 //! On failure `NAME.new.png` and `NAME.diff.png` are written beside the
 //! reference; `UPDATE_SNAPSHOTS=1` rewrites the references.
 
@@ -19,7 +22,7 @@ use casimir::render::MeshKind;
 use image::{Rgba, RgbaImage};
 
 const PIXEL_TOLERANCE: u8 = 24;
-const MAX_DIFFERING: f64 = 0.005;
+const MAX_DIFFERING: f64 = 0.0005;
 
 fn dir() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/snapshots")

@@ -165,6 +165,49 @@ fn parse_size(text: &str) -> Result<(u32, u32), String> {
     Ok((parse(w)?, parse(h)?))
 }
 
+/// clap's error as one line naming the flag, with the offending value cut so
+/// a 100 kB value is not echoed in full.
+fn clap_message(err: &clap::Error) -> String {
+    use clap::error::{ContextKind, ContextValue};
+    let text = |kind| match err.get(kind) {
+        Some(ContextValue::String(s)) => Some(s.clone()),
+        _ => None,
+    };
+    if let (Some(arg), Some(value)) = (
+        text(ContextKind::InvalidArg),
+        text(ContextKind::InvalidValue),
+    ) {
+        let reason = std::error::Error::source(err).map_or(String::new(), |e| format!(": {e}"));
+        return params::cut(
+            &format!(
+                "invalid value '{}' for '{arg}'{reason}",
+                params::shown(&value)
+            ),
+            400,
+        );
+    }
+    let full = err.to_string();
+    let first = full.lines().next().unwrap_or("invalid arguments");
+    params::cut(first.trim_start_matches("error: "), 400)
+}
+
+/// Parses `casimir simulate ARGS…` and returns the validated setting or the
+/// one-line message the command line would print (for the fuzz tests, which
+/// feed it arbitrary strings).
+///
+/// # Errors
+/// The usage message.
+pub fn setting_from_args<I: IntoIterator<Item = String>>(args: I) -> Result<Setting, String> {
+    let argv = ["casimir".to_owned(), "simulate".to_owned()]
+        .into_iter()
+        .chain(args);
+    let cli = Cli::try_parse_from(argv).map_err(|e| clap_message(&e))?;
+    match cli.command {
+        Some(Command::Simulate(args)) => args.setting.setting(),
+        _ => Err("not a simulate command".to_owned()),
+    }
+}
+
 /// Runs the command line; returns the process exit code.
 #[must_use]
 pub fn run() -> ExitCode {
@@ -179,13 +222,7 @@ pub fn run() -> ExitCode {
                 let _ = err.print();
                 return ExitCode::SUCCESS;
             }
-            // One line, naming the flag, cut so a huge value is not echoed in full.
-            let text = err.to_string();
-            let first = text.lines().next().unwrap_or("invalid arguments");
-            eprintln!(
-                "casimir: {}",
-                params::cut(first.trim_start_matches("error: "), 300)
-            );
+            eprintln!("casimir: {}", clap_message(&err));
             return ExitCode::from(2);
         }
     };
