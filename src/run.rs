@@ -16,6 +16,12 @@ use casimir_core::{Prediction, RigidBody, Setting, Simulation, StepError};
 
 /// The most steps taken in one call to [`Run::advance`], so a frame never freezes.
 pub const MAX_STEPS_PER_ADVANCE: usize = 20_000;
+/// The most right-hand-side evaluations spent in one call to [`Run::advance`]:
+/// an implicit step costs ten or more, so a step count alone would let a
+/// `gauss4` frame take ten times as long as an `rk4` one.
+pub const MAX_RHS_PER_ADVANCE: u64 = 120_000;
+/// Steps per chunk between two looks at the work done.
+const CHUNK: usize = 250;
 
 /// A bounded, decimating record of `(t, x)`.
 #[derive(Clone, Debug)]
@@ -158,6 +164,9 @@ pub struct Run {
     /// Whether the last advance hit [`MAX_STEPS_PER_ADVANCE`] before its end time
     /// (the integrator cannot keep up with the requested time scale).
     pub lagging: bool,
+    /// Simulated time gained by the last [`Run::advance`] (with
+    /// [`Run::lagging`], what a frame's work budget reaches at this step size).
+    pub last_progress: f64,
 }
 
 impl Run {
@@ -183,6 +192,7 @@ impl Run {
             history: History::new(),
             error: None,
             lagging: false,
+            last_progress: 0.0,
         };
         run.trail.push(0.0, run.sim.momentum());
         let limit = run.prediction().point();
@@ -208,13 +218,15 @@ impl Run {
         self.sim.setting()
     }
 
-    /// Advances by `dt` of simulated time (at most [`MAX_STEPS_PER_ADVANCE`] steps).
+    /// Advances by `dt` of simulated time (at most [`MAX_STEPS_PER_ADVANCE`] steps
+    /// and about [`MAX_RHS_PER_ADVANCE`] evaluations).
     /// Does nothing once a step has failed.
     pub fn advance(&mut self, dt: f64) {
         if self.error.is_some() || dt <= 0.0 {
             return;
         }
-        let t_end = self.sim.time() + dt;
+        let t_start = self.sim.time();
+        let t_end = t_start + dt;
         let limit = self.prediction().point();
         let Self {
             sim,
@@ -223,10 +235,18 @@ impl Run {
             ..
         } = self;
         let (body, h0) = (*sim.body(), sim.initial_energy());
-        let result = sim.advance(t_end, MAX_STEPS_PER_ADVANCE, |t, x| {
-            trail.push(t, *x);
-            history.record(t, x, &body, h0, limit);
-        });
+        let work0 = sim.work().rhs_evals;
+        let mut result = Ok(false);
+        for _ in 0..MAX_STEPS_PER_ADVANCE / CHUNK {
+            result = sim.advance(t_end, CHUNK, |t, x| {
+                trail.push(t, *x);
+                history.record(t, x, &body, h0, limit);
+            });
+            if !matches!(result, Ok(false)) || sim.work().rhs_evals - work0 >= MAX_RHS_PER_ADVANCE {
+                break;
+            }
+        }
+        self.last_progress = self.sim.time() - t_start;
         match result {
             Ok(reached) => self.lagging = !reached,
             Err(e) => self.error = Some(paused_message(&e, self.sim.time())),

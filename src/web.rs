@@ -49,6 +49,8 @@ fn apply_hash(app: &mut CasimirApp, text: &str) {
     // here, as a fresh page load would.
     let unchanged = raw.build().is_ok_and(|s| s == *app.run.setting());
     app.edit.raw = raw;
+    // A new link plays, as a fresh page load would (even after a paused error).
+    app.playing = true;
     if unchanged {
         app.reset();
     } else {

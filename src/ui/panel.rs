@@ -284,9 +284,12 @@ pub fn show(ui: &mut egui::Ui, app: &mut CasimirApp) {
         ui.label(RichText::new(error).color(ERROR));
     } else if app.run.lagging && app.playing {
         ui.label(
-            RichText::new("The integrator cannot keep up with this time scale at this step size: time runs slower than asked.")
-                .color(WARN)
-                .small(),
+            RichText::new(format!(
+                "The integrator cannot keep up: a frame's work budget advances t by only {:.2e} at this step size, so time runs slower than asked. Raise dt (or loosen rtol) or lower the time scale.",
+                app.run.last_progress
+            ))
+            .color(WARN)
+            .small(),
         );
     }
 

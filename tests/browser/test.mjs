@@ -6,7 +6,9 @@
 // with H constant (gauss4, relative drift ≤ 1e-12); a malformed hash is named in
 // the panel's messages and the run keeps going; a screenshot is saved to
 // tests/browser/out/ and compared loosely (ImageMagick RMSE) with
-// tests/browser/reference-<path>.png (UPDATE_SNAPSHOTS=1 rewrites it).
+// tests/browser/reference-<path>.png (UPDATE_SNAPSHOTS=1 rewrites it; a missing
+// reference fails); 50 hostile hashes, each through setHash and through
+// navigation, leave state() valid, the frames coming and no page error.
 // Prints the time from navigation to first frame for each path.
 import { spawn, execFileSync } from "node:child_process";
 import { mkdirSync, existsSync, copyFileSync } from "node:fs";
@@ -63,6 +65,56 @@ function rmse(a, b) {
   }
 }
 
+// 50 hostile hashes: Unicode, broken percent-escapes, values that overflow,
+// 10 000-character values, 1 500 parts, runs that blow up or stall.
+const HOSTILE = [
+  "x0=%a\u00e9", "case=%🙂", "x0=%中,1,1", "case=中文", "x0=🙂,🙂,🙂", "case=I\u202e", "x0=\u0000,1,1",
+  "%", "%%", "%zz", "x0=%2", "x0=1%2C2%2", "x0=%+4,1,1", "inertia=%", "%e9%e9=1", "case=%E2%82",
+  "x0=1e308,1e308,1e308", "inertia=1e308,1e308,1e308", "inertia=4,1.5,1e-310", "case=III&m0=1e200",
+  "case=I-C1&m0=1e200", "x0=1e155,0,0", "x0=1e100,0,0", "gain=1e308", "dt=1e308", "rtol=1e300",
+  "atol=1e300", "rtol=1e-300", "x0=-1e308,1e308,-1e308", "m0=nan&case=III", "inertia=inf,1,1",
+  "x0=" + "9".repeat(10000), "case=" + "I".repeat(10000), "k".repeat(10000) + "=1",
+  "x0=" + "1,".repeat(5000) + "1", Array(1500).fill("a=1").join("&"), Array(1500).fill("x0=1,2,3").join("&"),
+  Array(1500).fill("&").join(""), "=".repeat(3000), "integrator=rk4&dt=200", "integrator=rk4&dt=1e-17",
+  "integrator=gauss4&dt=1e-9", "gain=1e10", "x0=1e5,0.2,0.175", "integrator=midpoint&dt=50",
+  "case=III&m0=0.1&x0=0.5,0.1,-0.08", "inertia=1,1,1", "inertia=2,2,1&case=II", "inertia=1,2,4", "x0=0,0,0",
+];
+
+async function hostileHashes(page, name, errors) {
+  check(HOSTILE.length === 50, `${name}: 50 hostile hashes`);
+  let bad = [];
+  for (const [i, h] of HOSTILE.entries()) {
+    for (const how of ["setHash", "navigation"]) {
+      const before = await page.evaluate(() => window.casimir.state().frames);
+      if (how === "setHash") {
+        await page.evaluate((text) => window.casimir.setHash(text), h);
+      } else {
+        await page.evaluate((text) => { location.hash = "#" + text; }, h);
+      }
+      // Valid state, and frames keep coming (a run paused by its own error
+      // message draws on demand only, so there the message must be set).
+      let ok = false;
+      for (let k = 0; k < 60 && !ok; k++) {
+        await sleep(50);
+        try {
+          ok = await page.evaluate((n) => {
+            const s = window.casimir.state();
+            return !!s && typeof s.t === "number" && Number.isFinite(s.t) && Array.isArray(s.notices) &&
+              s.notices.length <= 8 && s.x.every(Number.isFinite) && (s.frames > n + 1 || typeof s.error === "string");
+          }, before);
+        } catch (e) {
+          bad.push(`#${i} via ${how}: ${String(e).slice(0, 120)}`);
+          break;
+        }
+      }
+      if (!ok) bad.push(`#${i} via ${how}`);
+    }
+  }
+  check(bad.length === 0, `${name}: after each hostile hash (setHash and navigation) state() is valid and frames keep coming${bad.length ? ": " + bad.join(", ") : ""}`);
+  const relevant = errors.filter((e) => !/favicon/.test(e));
+  check(relevant.length === 0, `${name}: 0 page errors after the hostile hashes${relevant.length ? ": " + relevant.slice(0, 3).join(" | ") : ""}`);
+}
+
 async function runPath(name) {
   console.log(`\n== ${name}`);
   const browser = await chromium.launch({
@@ -97,9 +149,12 @@ async function runPath(name) {
     const colours = uniqueColours(shot);
     check(colours > 500, `${name}: the canvas is not blank (${colours} colours)`);
     const reference = path.join(here, `reference-${name}.png`);
-    if (process.env.UPDATE_SNAPSHOTS || !existsSync(reference)) {
+    if (process.env.UPDATE_SNAPSHOTS) {
       copyFileSync(shot, reference);
       console.log(`   wrote ${path.relative(root, reference)}`);
+    } else if (!existsSync(reference)) {
+      // A missing reference is a failure, never a pass.
+      check(false, `${name}: no reference ${path.relative(root, reference)} (run with UPDATE_SNAPSHOTS=1 to create it)`);
     } else {
       const e = rmse(reference, shot);
       check(e <= RMSE_LIMIT, `${name}: screenshot matches the reference loosely (RMSE ${e.toFixed(3)} ≤ ${RMSE_LIMIT})`);
@@ -132,6 +187,7 @@ async function runPath(name) {
     await sleep(1500);
     const m1 = await page.evaluate(() => window.casimir.state());
     check(m1.frames > m0.frames && m1.t > m0.t, `${name}: still running after the malformed hash`);
+    await hostileHashes(page, name, errors);
     check(foreign.length === 0, `${name}: no request leaves the page's origin ${foreign.join(" ")}`);
     const relevant = errors.filter((e) => !/favicon/.test(e));
     check(relevant.length === 0, `${name}: no console or page error${relevant.length ? ": " + relevant.join(" | ") : ""}`);

@@ -138,7 +138,7 @@ impl<'a, const N: usize> Guard<'a, N> {
                 steps: self.max_steps,
             });
         }
-        if self.steps % COLLAPSE_WINDOW == 0 {
+        if self.steps.is_multiple_of(COLLAPSE_WINDOW) {
             let (steps0, t0) = self.window;
             self.window = (self.steps, t_new);
             if t0.is_finite() {
