@@ -29,3 +29,13 @@ awk -v r1="$(val ensemble_particle_steps_per_s_1_threads)" -v rn="$(val "ensembl
   printf "RK4 ensemble, %d threads: %.2fx the C loop\n", n, rn / c
   printf "single trajectory: %d RHS evaluations vs DOP853 %d (%.2fx), %.3f ms vs %.3f ms (%.0fx faster)\n", re, se, re / se, rt, st, st / rt
 }'
+# The README's "end states agree" figure: max |x_casimir − x_scipy| at t = 200,
+# computed here from the two printed end states, never copied by hand.
+read -r -a a <<<"$(awk '$1 == "dp54_end" { print $2, $3, $4 }' target/bench/rust.txt)"
+read -r -a b <<<"$(awk '$1 == "scipy_dop853_end" { print $2, $3, $4 }' target/bench/scipy.txt)"
+awk -v a1="${a[0]}" -v a2="${a[1]}" -v a3="${a[2]}" -v b1="${b[0]}" -v b2="${b[1]}" -v b3="${b[2]}" 'function abs(v) { return v < 0 ? -v : v }
+BEGIN {
+  d = abs(a1 - b1); if (abs(a2 - b2) > d) d = abs(a2 - b2); if (abs(a3 - b3) > d) d = abs(a3 - b3)
+  printf "end_state_max_difference %.2e\n", d
+  if (d > 1e-9) { print "end states disagree"; exit 1 }
+}'

@@ -433,3 +433,45 @@ fn viewer_without_display_says_so() {
         "{err}"
     );
 }
+
+/// The README's sample output is what `casimir simulate` prints, byte for byte,
+/// and its sentence about `casimir check` matches the command's summary line:
+/// the figures there come from this test, not from a hand copy.
+#[test]
+fn readme_figures_match_the_commands() {
+    let readme =
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/README.md")).unwrap();
+    let after = readme
+        .split("The paper's setting (the defaults), DP5(4) at rtol 1e-12:")
+        .nth(1)
+        .expect("the README's sample output section");
+    let block = after
+        .split("```text\n")
+        .nth(1)
+        .and_then(|b| b.split("```").next())
+        .expect("a text block");
+    let out = casimir(&["simulate", "--samples", "1,10,50,100,200", "--t-end", "200"]);
+    assert!(out.status.success());
+    assert_eq!(
+        block,
+        String::from_utf8_lossy(&out.stdout),
+        "README sample output is stale"
+    );
+
+    let out = casimir(&["check"]);
+    let text = String::from_utf8_lossy(&out.stdout);
+    let summary = text.trim_end().lines().last().unwrap();
+    // "15 checks: 14 passed, 0 failed, 1 erratum in the paper"
+    let numbers: Vec<usize> = summary
+        .split(|c: char| !c.is_ascii_digit())
+        .filter_map(|s| s.parse().ok())
+        .collect();
+    let [total, passed, failed, errata] = numbers[..] else {
+        panic!("unexpected summary: {summary}");
+    };
+    assert_eq!(failed, 0);
+    let sentence = format!(
+        "`casimir check` reports {total} checks; {passed} pass and {errata} is an **erratum**"
+    );
+    assert!(readme.contains(&sentence), "README should say: {sentence}");
+}

@@ -184,3 +184,39 @@ fn the_comparison_fails_without_markers_or_trajectory() {
         "a missing reference fails"
     );
 }
+
+/// Polylines of zero and one point have no segment: they are skipped, never an
+/// underflow in the draw range.
+#[test]
+#[ignore = "needs a GPU adapter (lavapipe); run by scripts/check.sh"]
+fn polylines_shorter_than_two_points_draw_nothing() {
+    let gpu = Gpu::new().expect("a GPU adapter (install mesa-vulkan-drivers for lavapipe)");
+    let run = run_until(setting("I", None, [-0.1, 0.2, 0.175]), 1.0, 1000).expect("runs");
+    let style = casimir::render::LineStyle {
+        color: [0.0, 0.0, 0.0, 1.0],
+        width: 3.0,
+        colormap: false,
+        fade: 0.0,
+        back_dim: 0.0,
+    };
+    let plain = render_views(&gpu, &run, (320, 180)).expect("renders");
+    let edited = render_views_edited(&gpu, &run, (320, 180), |momentum, body| {
+        // `View3d::polyline` drops these itself; the renderer must cope with
+        // them too, since `lines` is public.
+        momentum.polyline([(glam::Vec3::ZERO, 0.0)], style);
+        for len in [0, 1] {
+            momentum.lines.push(casimir::render::Polyline {
+                start: 0,
+                len,
+                style,
+            });
+            body.lines.push(casimir::render::Polyline {
+                start: 0,
+                len,
+                style,
+            });
+        }
+    })
+    .expect("renders");
+    assert_eq!(plain, edited, "nothing is drawn for them");
+}
