@@ -71,6 +71,9 @@ pub struct CasimirApp {
     /// Called with the new setting after every accepted edit (the web page
     /// rewrites its URL hash from it).
     pub on_setting_change: Option<SettingCallback>,
+    /// egui's context, kept from the last frame so that a change from outside
+    /// the frame (the page's `setHash`) can ask for a repaint.
+    pub ctx: Option<egui::Context>,
     momentum: View3d,
     body: View3d,
     viewport: Option<Viewport3d>,
@@ -123,6 +126,7 @@ impl CasimirApp {
             backend: String::new(),
             base_url: String::new(),
             on_setting_change: None,
+            ctx: None,
             momentum: View3d::default(),
             body: View3d::default(),
             viewport: None,
@@ -206,6 +210,9 @@ impl CasimirApp {
 
     /// Draws one frame into `ui`; `render_state` is egui-wgpu's (None draws no 3D).
     pub fn show(&mut self, ui: &mut egui::Ui, render_state: Option<&egui_wgpu::RenderState>) {
+        if self.ctx.is_none() {
+            self.ctx = Some(ui.ctx().clone());
+        }
         self.handle_keys(ui);
         if self.playing {
             let dt = self.frame_dt(ui) * self.time_scale;

@@ -227,7 +227,7 @@ impl RawSetting {
             Method::Rk4 { dt } | Method::Midpoint { dt } | Method::Gauss4 { dt } => {
                 (dt, DEFAULT_RTOL, DEFAULT_ATOL)
             }
-            Method::Dp54 { rtol, atol } => (DEFAULT_DT, rtol, atol),
+            Method::Dp54 { rtol, atol } | Method::Dop853 { rtol, atol } => (DEFAULT_DT, rtol, atol),
         };
         Self {
             case: setting.case.name().to_owned(),

@@ -49,8 +49,12 @@ fn apply_hash(app: &mut CasimirApp, text: &str) {
     // here, as a fresh page load would.
     let unchanged = raw.build().is_ok_and(|s| s == *app.run.setting());
     app.edit.raw = raw;
-    // A new link plays, as a fresh page load would (even after a paused error).
+    // A new link plays, as a fresh page load would (even after a paused error),
+    // and a paused app, which draws only on demand, is asked for a frame.
     app.playing = true;
+    if let Some(ctx) = &app.ctx {
+        ctx.request_repaint();
+    }
     if unchanged {
         app.reset();
     } else {

@@ -54,16 +54,16 @@ pub struct SettingFlags {
     /// Dissipation gain k > 0 (k = 1 is the paper).
     #[arg(long, default_value_t = 1.0, value_parser = params::positive, allow_hyphen_values = true)]
     gain: f64,
-    /// Integrator: rk4, dp54, midpoint, gauss4.
+    /// Integrator: rk4, dp54, dop853, midpoint, gauss4.
     #[arg(long, default_value = "dp54", value_parser = params::integrator_name)]
     integrator: String,
     /// Fixed step of rk4, midpoint and gauss4.
     #[arg(long, default_value_t = params::DEFAULT_DT, value_parser = params::positive, allow_hyphen_values = true)]
     dt: f64,
-    /// Relative tolerance of dp54.
+    /// Relative tolerance of dp54 and dop853.
     #[arg(long, default_value_t = params::DEFAULT_RTOL, value_parser = params::positive, allow_hyphen_values = true)]
     rtol: f64,
-    /// Absolute tolerance of dp54.
+    /// Absolute tolerance of dp54 and dop853.
     #[arg(long, default_value_t = params::DEFAULT_ATOL, value_parser = params::positive, allow_hyphen_values = true)]
     atol: f64,
 }

@@ -194,7 +194,7 @@ pub fn show(ui: &mut egui::Ui, app: &mut CasimirApp) {
                 }
             }
         });
-    if app.edit.raw.integrator == "dp54" {
+    if matches!(app.edit.raw.integrator.as_str(), "dp54" | "dop853") {
         ui.horizontal(|ui| {
             ui.label("rtol");
             changed |= ui
@@ -328,8 +328,10 @@ fn integrator_label(name: &str) -> &'static str {
     match name {
         "rk4" => "RK4 (fixed step)",
         "dp54" => "Dormand–Prince 5(4), adaptive",
+        "dop853" => "DOP853 (Dormand–Prince 8), adaptive",
         "midpoint" => "implicit midpoint (conserves H)",
-        _ => "Gauss–Legendre 4 (conserves H)",
+        "gauss4" => "Gauss–Legendre 4 (conserves H)",
+        _ => "unknown integrator",
     }
 }
 

@@ -26,7 +26,7 @@ pub enum ParameterError {
     #[error("unknown case '{0}': expected one of free, I, I-C1, II, III")]
     Case(String),
     /// An integrator name that is not one of `rk4`, `dp54`, `midpoint`, `gauss4`.
-    #[error("unknown integrator '{0}': expected one of rk4, dp54, midpoint, gauss4")]
+    #[error("unknown integrator '{0}': expected one of rk4, dp54, dop853, midpoint, gauss4")]
     Integrator(String),
     /// An integrator setting (step or tolerance) that cannot be used.
     #[error("{name} = {value} must be a positive finite number")]

@@ -9,11 +9,12 @@
 //! - [`rigid_body`] and [`case`]: the free rigid body with the paper's Casimir
 //!   cases, Lyapunov functions and predicted limits (§4);
 //! - [`attitude`]: the body's orientation integrated with the momentum;
-//! - [`integrators`]: RK4, Dormand–Prince 5(4), implicit midpoint and Gauss-4;
+//! - [`integrators`]: RK4, Dormand–Prince 5(4), DOP853, implicit midpoint and Gauss-4;
 //! - [`trajectory`] and [`simulation`]: driving a run;
 //! - [`analysis`], [`period`], [`checks`]: numerical derivatives, the free-body
 //!   period and the paper's claims checked one by one;
-//! - [`ensemble`]: a vectorised RK4 over many independent trajectories.
+//! - [`ensemble`]: a vectorised RK4 over many independent trajectories;
+//! - [`exact`]: the free rigid body solved with Jacobi elliptic functions.
 //!
 //! The crate depends on no GPU, window, web crate or clock, and builds for
 //! `wasm32-unknown-unknown`.
@@ -29,6 +30,7 @@ pub mod case;
 pub mod checks;
 pub mod ensemble;
 pub mod error;
+pub mod exact;
 pub mod integrators;
 pub mod period;
 pub mod rigid_body;
@@ -40,7 +42,7 @@ pub mod vector;
 pub use attitude::WithAttitude;
 pub use case::{AxisKind, Case};
 pub use error::{ParameterError, StepError};
-pub use integrators::{AnyIntegrator, Dp54, Gauss, Integrator, Method, Rk4, Step, Work};
+pub use integrators::{AnyIntegrator, Dop853, Dp54, Gauss, Integrator, Method, Rk4, Step, Work};
 pub use rigid_body::{InertiaOrder, Prediction, RigidBody};
 pub use simulation::{Sample, Setting, Simulation};
 pub use system::{Dissipated, HamiltonPoisson, VectorField, dissipation_matrix_apply};

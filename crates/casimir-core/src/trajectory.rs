@@ -279,7 +279,7 @@ pub fn sample_guarded<const N: usize, F: VectorField<N>, I: Integrator<N>>(
         guard.check(t, step.h, t_new, &x_new, t_last)?;
         while next < times.len() && times[next] <= t_new {
             let ts = times[next];
-            let mut value = match integrator.dense((ts - t) / step.h) {
+            let mut value = match integrator.dense_with(f, (ts - t) / step.h) {
                 Some(v) if ts < t_new => v,
                 _ => step.x,
             };

@@ -237,3 +237,108 @@ fn the_simd_kernels_are_among_those_tested() {
         assert_eq!(Kernel::best(), *kernels.last().unwrap());
     }
 }
+
+/// A reference end state of the paper's Case I run at t = 200: DP5(4) at
+/// rtol 1e-14 (DOP853 at 1e-14 agrees with it to 7e-16).
+fn case_i_reference() -> [f64; 3] {
+    let rb = body([4.0, 1.5, 1.0], Case::I);
+    let mut end = [0.0; 3];
+    sample(
+        &rb,
+        &mut Dp54::new(1e-14, 1e-16),
+        &[-0.1, 0.2, 0.175],
+        &[200.0],
+        |_, x| end = *x,
+    )
+    .unwrap();
+    end
+}
+
+/// DOP853 on the paper's Case I at rtol 1e-10, atol 1e-12: no more RHS
+/// evaluations than SciPy's DOP853 (974) + 10 %, and an error at SciPy's level.
+#[test]
+fn dop853_costs_what_scipy_does_on_the_paper_setting() {
+    let rb = body([4.0, 1.5, 1.0], Case::I);
+    let mut d = casimir_core::Dop853::new(1e-10, 1e-12);
+    let mut end = [0.0; 3];
+    sample(&rb, &mut d, &[-0.1, 0.2, 0.175], &[200.0], |_, x| end = *x).unwrap();
+    let evals = d.work().rhs_evals;
+    assert!(evals <= 1071, "{evals} RHS evaluations");
+    let err = norm(&sub(&end, &case_i_reference()));
+    assert!(err < 5e-12, "error {err:e}");
+}
+
+/// Order 8: as rtol falls, the error falls like (RHS evaluations)^−8.
+#[test]
+fn dop853_converges_at_order_eight() {
+    let rb = body([4.0, 1.5, 1.0], Case::I);
+    let reference = case_i_reference();
+    let run = |rtol: f64| {
+        let mut d = casimir_core::Dop853::new(rtol, rtol * 1e-2);
+        let mut end = [0.0; 3];
+        sample(&rb, &mut d, &[-0.1, 0.2, 0.175], &[200.0], |_, x| end = *x).unwrap();
+        (d.work().rhs_evals as f64, norm(&sub(&end, &reference)))
+    };
+    let points: Vec<(f64, f64)> = [1e-6, 1e-8, 1e-10].into_iter().map(run).collect();
+    for w in points.windows(2) {
+        let ((e0, r0), (e1, r1)) = (w[0], w[1]);
+        assert!(r1 < r0 / 30.0, "error falls with rtol: {r0:e} → {r1:e}");
+        let order = (r0 / r1).ln() / (e1 / e0).ln();
+        assert!((6.5..=11.0).contains(&order), "observed order {order:.2}");
+    }
+}
+
+/// DOP853 against tight DP5(4) runs for every dissipative case, and its dense
+/// output at samples inside steps.
+#[test]
+fn dop853_agrees_on_every_case_and_between_steps() {
+    for (case, x0) in [
+        (Case::I, [-0.1, 0.2, 0.175]),
+        (Case::IC1 { m0: 0.25 }, [-0.1, 0.2, 0.175]),
+        (Case::II, [0.5, 0.1, -0.08]),
+        (Case::III { m0: 0.6 }, [0.5, 0.1, -0.08]),
+    ] {
+        let rb = body([4.0, 1.5, 1.0], case);
+        let times: Vec<f64> = (0..=100).map(|i| 0.7 * f64::from(i)).collect();
+        let (mut got, mut want) = (Vec::new(), Vec::new());
+        let mut d = casimir_core::Dop853::new(1e-11, 1e-13);
+        sample(&rb, &mut d, &x0, &times, |_, x| got.push(*x)).unwrap();
+        sample(&rb, &mut Dp54::new(1e-14, 1e-16), &x0, &times, |_, x| {
+            want.push(*x)
+        })
+        .unwrap();
+        let worst = got
+            .iter()
+            .zip(&want)
+            .map(|(a, b)| norm(&sub(a, b)))
+            .fold(0.0, f64::max);
+        assert!(worst < 1e-10, "{case}: {worst:e}");
+        // Dense output, not shortened steps: fewer steps than samples.
+        assert!(
+            d.work().steps < times.len() as u64,
+            "{case}: {:?}",
+            d.work()
+        );
+    }
+}
+
+/// Compensated summation keeps H to the last bits: gauss4 and the midpoint rule
+/// hold |H − H₀|/H₀ ≤ 1e-15 over t = 1000 on the paper's setting (measured
+/// 3.5e-16 with it, 0.5–1.0e-14 without, at dt = 0.01–0.1).
+#[test]
+fn conserving_methods_keep_the_energy_to_the_last_bits() {
+    let rb = body([4.0, 1.5, 1.0], Case::I);
+    let x0 = [-0.1, 0.2, 0.175];
+    let h0 = rb.energy(&x0);
+    let times: Vec<f64> = (0..=2000).map(|i| 0.5 * f64::from(i)).collect();
+    for dt in [0.01, 0.05] {
+        for mut g in [Gauss::gauss4(dt), Gauss::midpoint(dt)] {
+            let mut worst = 0.0_f64;
+            sample(&rb, &mut g, &x0, &times, |_, x| {
+                worst = worst.max(((rb.energy(x) - h0) / h0).abs());
+            })
+            .unwrap();
+            assert!(worst <= 1e-15, "dt = {dt}: {worst:e}");
+        }
+    }
+}

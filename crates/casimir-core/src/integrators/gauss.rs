@@ -33,6 +33,9 @@ pub struct Gauss {
     work: Work,
     /// Stage derivatives of the last step, a warm start for the next.
     warm: Vec<f64>,
+    /// The last state returned and the rounding error its update left behind
+    /// (compensated summation), component by component.
+    carry: Vec<(f64, f64)>,
 }
 
 impl Gauss {
@@ -46,6 +49,7 @@ impl Gauss {
             b: [1.0, 0.0],
             work: Work::default(),
             warm: Vec::new(),
+            carry: Vec::new(),
         }
     }
 
@@ -59,6 +63,7 @@ impl Gauss {
             b: [0.5, 0.5],
             work: Work::default(),
             warm: Vec::new(),
+            carry: Vec::new(),
         }
     }
 
@@ -260,6 +265,7 @@ impl Gauss {
         f: &F,
         x: &Vector<N>,
         h: f64,
+        compensation: &mut Vector<N>,
     ) -> Option<Vector<N>> {
         // Warm start from the last step's stage derivatives, else from f(x).
         let mut k = if self.warm.len() == 2 * N {
@@ -280,12 +286,19 @@ impl Gauss {
         if !converged {
             return None;
         }
+        // x₁ = x + h Σ bᵢKᵢ with compensated (Kahan) summation: the rounding of
+        // each addition is carried into the next step instead of accumulating
+        // in x, which keeps H to a few ulp over long runs.
+        let mut carried = *compensation;
         let new: Vector<N> = std::array::from_fn(|n| {
             let mut incr = 0.0;
             for (i, ki) in k.iter().enumerate().take(self.stages) {
                 incr += self.b[i] * ki[n];
             }
-            x[n] + h * incr
+            let y = h * incr - carried[n];
+            let sum = x[n] + y;
+            carried[n] = (sum - x[n]) - y;
+            sum
         });
         if !is_finite(&new) {
             return None;
@@ -293,6 +306,7 @@ impl Gauss {
         for ki in &k {
             self.warm.extend_from_slice(ki);
         }
+        *compensation = carried;
         Some(new)
     }
 }
@@ -310,12 +324,20 @@ impl<const N: usize> Integrator<N> for Gauss {
         h_max: f64,
     ) -> Result<Step<N>, StepError> {
         let h = self.dt.min(h_max);
+        // The compensation carries over only where the caller passes back the
+        // state this method returned (a projection, e.g. of the quaternion,
+        // resets it for the components it changed).
+        let start: Vector<N> = std::array::from_fn(|n| match self.carry.get(n) {
+            Some(&(last, c)) if last == x[n] => c,
+            _ => 0.0,
+        });
         'split: for depth in 0..=MAX_SPLIT {
             let pieces = 1_u32 << depth;
             let sub = h / f64::from(pieces);
             let mut y = *x;
+            let mut compensation = start;
             for _ in 0..pieces {
-                match self.try_step(f, &y, sub) {
+                match self.try_step(f, &y, sub, &mut compensation) {
                     Some(next) => y = next,
                     None => {
                         if depth > 0 || pieces > 1 {
@@ -326,6 +348,9 @@ impl<const N: usize> Integrator<N> for Gauss {
                 }
             }
             self.work.steps += 1;
+            self.carry.clear();
+            self.carry
+                .extend(y.iter().zip(&compensation).map(|(&v, &c)| (v, c)));
             return Ok(Step { h, x: y });
         }
         let blown_up = !is_finite(&f.eval(x));

@@ -2,6 +2,7 @@
 //!
 //! - [`Rk4`]: classical fixed-step Runge–Kutta of order 4;
 //! - [`Dp54`]: adaptive Dormand–Prince 5(4) with error control and dense output;
+//! - [`Dop853`]: Hairer's adaptive Dormand–Prince 8(5,3) with 7th-order dense output;
 //! - [`Gauss`]: the implicit Gauss–Legendre collocation methods, 1 stage (the
 //!   implicit midpoint rule, order 2) and 2 stages (order 4). Their stage
 //!   equations are solved to round-off, so they conserve every quadratic first
@@ -13,10 +14,12 @@
 //! [`Method`] is the plain, serialisable choice a user makes; [`AnyIntegrator`]
 //! dispatches to the chosen one at run time.
 
+mod dop853;
 mod dopri;
 mod gauss;
 mod rk4;
 
+pub use dop853::Dop853;
 pub use dopri::Dp54;
 pub use gauss::Gauss;
 pub use rk4::Rk4;
@@ -67,6 +70,13 @@ pub trait Integrator<const N: usize> {
         None
     }
 
+    /// The state at fraction `theta` of the last accepted step, evaluating `f`
+    /// if the method builds its dense output lazily (DOP853's needs three more
+    /// stages, computed only for a step that holds a sample).
+    fn dense_with<F: VectorField<N>>(&mut self, _f: &F, theta: f64) -> Option<Vector<N>> {
+        self.dense(theta)
+    }
+
     /// Whether [`Integrator::dense`] answers after a step.
     fn has_dense_output(&self) -> bool {
         false
@@ -92,6 +102,13 @@ pub enum Method {
         /// Absolute tolerance.
         atol: f64,
     },
+    /// Adaptive Dormand–Prince 8(5,3), Hairer's DOP853.
+    Dop853 {
+        /// Relative tolerance.
+        rtol: f64,
+        /// Absolute tolerance.
+        atol: f64,
+    },
     /// Implicit midpoint rule (1-stage Gauss) with fixed step `dt`.
     Midpoint {
         /// Step size.
@@ -106,7 +123,7 @@ pub enum Method {
 
 impl Method {
     /// The names accepted by [`Method::parse`].
-    pub const NAMES: [&'static str; 4] = ["rk4", "dp54", "midpoint", "gauss4"];
+    pub const NAMES: [&'static str; 5] = ["rk4", "dp54", "dop853", "midpoint", "gauss4"];
 
     /// Builds a method from its name and settings.
     ///
@@ -116,6 +133,7 @@ impl Method {
         let method = match name {
             "rk4" => Self::Rk4 { dt },
             "dp54" => Self::Dp54 { rtol, atol },
+            "dop853" => Self::Dop853 { rtol, atol },
             "midpoint" => Self::Midpoint { dt },
             "gauss4" => Self::Gauss4 { dt },
             other => return Err(ParameterError::Integrator(other.to_owned())),
@@ -158,8 +176,10 @@ impl Method {
         };
         match *self {
             Self::Rk4 { dt } | Self::Midpoint { dt } | Self::Gauss4 { dt } => check("dt", dt),
-            Self::Dp54 { rtol, atol } => range("rtol", rtol, Self::RTOL_RANGE)
-                .and_then(|()| range("atol", atol, Self::ATOL_RANGE)),
+            Self::Dp54 { rtol, atol } | Self::Dop853 { rtol, atol } => {
+                range("rtol", rtol, Self::RTOL_RANGE)
+                    .and_then(|()| range("atol", atol, Self::ATOL_RANGE))
+            }
         }
     }
 
@@ -176,6 +196,7 @@ impl Method {
         match self {
             Self::Rk4 { .. } => "rk4",
             Self::Dp54 { .. } => "dp54",
+            Self::Dop853 { .. } => "dop853",
             Self::Midpoint { .. } => "midpoint",
             Self::Gauss4 { .. } => "gauss4",
         }
@@ -186,7 +207,7 @@ impl Method {
     pub fn fixed_step(&self) -> Option<f64> {
         match *self {
             Self::Rk4 { dt } | Self::Midpoint { dt } | Self::Gauss4 { dt } => Some(dt),
-            Self::Dp54 { .. } => None,
+            Self::Dp54 { .. } | Self::Dop853 { .. } => None,
         }
     }
 
@@ -202,6 +223,7 @@ impl Method {
         match *self {
             Self::Rk4 { dt } => AnyIntegrator::Rk4(Rk4::new(dt)),
             Self::Dp54 { rtol, atol } => AnyIntegrator::Dp54(Dp54::new(rtol, atol)),
+            Self::Dop853 { rtol, atol } => AnyIntegrator::Dop853(Dop853::new(rtol, atol)),
             Self::Midpoint { dt } => AnyIntegrator::Gauss(Gauss::midpoint(dt)),
             Self::Gauss4 { dt } => AnyIntegrator::Gauss(Gauss::gauss4(dt)),
         }
@@ -225,6 +247,8 @@ pub enum AnyIntegrator<const N: usize> {
     Rk4(Rk4),
     /// See [`Dp54`].
     Dp54(Dp54<N>),
+    /// See [`Dop853`].
+    Dop853(Dop853<N>),
     /// See [`Gauss`].
     Gauss(Gauss),
 }
@@ -240,6 +264,7 @@ impl<const N: usize> Integrator<N> for AnyIntegrator<N> {
         match self {
             Self::Rk4(i) => i.step(f, t, x, h_max),
             Self::Dp54(i) => i.step(f, t, x, h_max),
+            Self::Dop853(i) => i.step(f, t, x, h_max),
             Self::Gauss(i) => Integrator::<N>::step(i, f, t, x, h_max),
         }
     }
@@ -251,14 +276,23 @@ impl<const N: usize> Integrator<N> for AnyIntegrator<N> {
         }
     }
 
+    fn dense_with<F: VectorField<N>>(&mut self, f: &F, theta: f64) -> Option<Vector<N>> {
+        match self {
+            Self::Dp54(i) => i.dense(theta),
+            Self::Dop853(i) => i.dense_with(f, theta),
+            _ => None,
+        }
+    }
+
     fn has_dense_output(&self) -> bool {
-        matches!(self, Self::Dp54(_))
+        matches!(self, Self::Dp54(_) | Self::Dop853(_))
     }
 
     fn work(&self) -> Work {
         match self {
             Self::Rk4(i) => Integrator::<N>::work(i),
             Self::Dp54(i) => i.work(),
+            Self::Dop853(i) => i.work(),
             Self::Gauss(i) => Integrator::<N>::work(i),
         }
     }
