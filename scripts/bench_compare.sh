@@ -12,6 +12,8 @@ cargo run -q --release -p casimir-core --example bench_figures | tee target/benc
 echo "==> C baseline (gcc -O3 -march=native)"
 gcc -O3 -march=native -o target/bench/rk4_ensemble benches/compare/rk4_ensemble.c
 target/bench/rk4_ensemble | tee target/bench/c.txt
+echo "==> compiled peer: ode_solvers' DOP853 beside casimir's (release)"
+cargo run -q --release --manifest-path benches/peer/Cargo.toml --target-dir target/peer | tee target/bench/peer.txt
 echo "==> SciPy DOP853 baseline"
 if [ ! -x target/bench-venv/bin/python ]; then
   python3 -m venv target/bench-venv
@@ -28,6 +30,11 @@ awk -v r1="$(val ensemble_particle_steps_per_s_1_threads)" -v rn="$(val "ensembl
   printf "RK4 ensemble, 1 thread:  %.2fx the C loop\n", r1 / c
   printf "RK4 ensemble, %d threads: %.2fx the C loop\n", n, rn / c
   printf "single trajectory: %d RHS evaluations vs DOP853 %d (%.2fx), %.3f ms vs %.3f ms (%.0fx faster)\n", re, se, re / se, rt, st, st / rt
+}'
+awk -v ce="$(val casimir_dop853_rhs_evals)" -v pe="$(val ode_solvers_dop853_rhs_evals)" -v se="$(val scipy_dop853_rhs_evals)" \
+    -v ct="$(val casimir_dop853_wall_ms)" -v pt="$(val ode_solvers_dop853_wall_ms)" 'BEGIN {
+  printf "DOP853: casimir %d RHS evaluations, ode_solvers %d (%.3fx), SciPy %d (%.3fx)\n", ce, pe, ce / pe, se, ce / se
+  printf "DOP853 wall time: casimir %.4f ms, ode_solvers %.4f ms (casimir %.2fx the time)\n", ct, pt, ct / pt
 }'
 # The README's "end states agree" figure: max |x_casimir − x_scipy| at t = 200,
 # computed here from the two printed end states, never copied by hand.

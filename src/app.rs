@@ -74,6 +74,8 @@ pub struct CasimirApp {
     /// egui's context, kept from the last frame so that a change from outside
     /// the frame (the page's `setHash`) can ask for a repaint.
     pub ctx: Option<egui::Context>,
+    /// The work–precision view ("Integrators").
+    pub precision: crate::precision_job::PrecisionJob,
     momentum: View3d,
     body: View3d,
     viewport: Option<Viewport3d>,
@@ -127,6 +129,7 @@ impl CasimirApp {
             base_url: String::new(),
             on_setting_change: None,
             ctx: None,
+            precision: crate::precision_job::PrecisionJob::default(),
             momentum: View3d::default(),
             body: View3d::default(),
             viewport: None,
@@ -233,8 +236,43 @@ impl CasimirApp {
             .exact_size(plot_height)
             .show(ui, |ui| crate::ui::plots::show(ui, &self.run));
         egui::CentralPanel::no_frame().show(ui, |ui| self.show_3d(ui, render_state));
+        self.show_precision(ui);
         self.frames += 1;
         if self.playing {
+            ui.ctx().request_repaint();
+        }
+    }
+
+    /// The "Integrators" window: the work–precision diagram of the current
+    /// setting, one run computed per frame.
+    fn show_precision(&mut self, ui: &egui::Ui) {
+        if !self.precision.open {
+            return;
+        }
+        self.precision.step(self.run.setting());
+        let (done, total) = self.precision.progress();
+        let title = format!(
+            "error at t = {} against {} ({done}/{total} runs)",
+            crate::precision_job::APP_T_END,
+            self.precision.reference_name()
+        );
+        let mut open = true;
+        egui::Window::new("Integrators: work–precision")
+            .open(&mut open)
+            .default_size([560.0, 380.0])
+            .show(ui.ctx(), |ui| {
+                crate::ui::precision::show(
+                    ui,
+                    &self.precision.points,
+                    egui::vec2(540.0, 340.0),
+                    &title,
+                );
+                if let Some(e) = &self.precision.error {
+                    ui.label(egui::RichText::new(e).color(egui::Color32::from_rgb(190, 30, 30)));
+                }
+            });
+        self.precision.open = open;
+        if done < total {
             ui.ctx().request_repaint();
         }
     }

@@ -9,6 +9,7 @@
 pub mod app;
 pub mod hash;
 pub mod params;
+pub mod precision_job;
 pub mod render;
 pub mod run;
 pub mod scene;

@@ -475,3 +475,80 @@ fn readme_figures_match_the_commands() {
     );
     assert!(readme.contains(&sentence), "README should say: {sentence}");
 }
+
+/// `casimir precision` prints one row per run with the documented columns,
+/// and its JSON parses; the diagram PNG is drawn by the GPU test below.
+#[test]
+fn precision_prints_every_method() {
+    let out = casimir(&["precision", "--t-end", "50"]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = String::from_utf8_lossy(&out.stdout);
+    let mut lines = text.lines();
+    assert_eq!(
+        lines.next(),
+        Some("method,dt,rtol,rhs_evals,steps,wall_ms,error,max_energy_drift")
+    );
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    assert_eq!(rows.len(), 41);
+    for name in ["rk4", "midpoint", "gauss4", "dp54", "dop853"] {
+        assert!(rows.iter().any(|r| r[0] == name), "{name}");
+    }
+    for r in &rows {
+        let error: f64 = r[6].parse().unwrap();
+        assert!(error.is_finite() && error >= 0.0);
+    }
+    let out = casimir(&[
+        "precision",
+        "--case",
+        "free",
+        "--t-end",
+        "20",
+        "--format",
+        "json",
+    ]);
+    assert!(out.status.success());
+    let doc: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(doc["reference"], "the exact solution");
+    assert_eq!(doc["runs"].as_array().unwrap().len(), 41);
+}
+
+#[test]
+#[ignore = "needs a GPU adapter (lavapipe); run by scripts/check.sh"]
+fn precision_draws_the_diagram() {
+    let path = std::env::temp_dir().join("casimir-work-precision-test.png");
+    let out = casimir(&[
+        "precision",
+        "--t-end",
+        "20",
+        "--out",
+        path.to_str().unwrap(),
+        "--size",
+        "640x400",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let image = image::open(&path).unwrap().to_rgba8();
+    assert_eq!(image.dimensions(), (640, 400));
+    // The five method colours are all on the picture.
+    for rgb in [
+        [200, 70, 50],
+        [150, 120, 30],
+        [60, 150, 75],
+        [50, 90, 200],
+        [140, 50, 160],
+    ] {
+        assert!(
+            image
+                .pixels()
+                .any(|p| (0..3).all(|c| p[c].abs_diff(rgb[c]) < 12)),
+            "colour {rgb:?} missing"
+        );
+    }
+}

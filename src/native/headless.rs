@@ -257,6 +257,24 @@ pub fn render_app(
     size: (u32, u32),
     frames: usize,
 ) -> anyhow::Result<RgbaImage> {
+    app.backend = format!("{:?}", gpu.adapter.get_info().backend).to_lowercase();
+    render_ui(gpu, size, frames, |ui, render_state| {
+        app.show(ui, Some(render_state))
+    })
+}
+
+/// Runs `draw` for `frames` frames (at least two) of an `egui::Context` with a
+/// fixed clock and the light theme over a window of `size` pixels, and paints
+/// the last frame into an image with `egui_wgpu::Renderer`.
+///
+/// # Errors
+/// Read-back failed.
+pub fn render_ui(
+    gpu: &Gpu,
+    size: (u32, u32),
+    frames: usize,
+    mut draw: impl FnMut(&mut egui::Ui, &egui_wgpu::RenderState),
+) -> anyhow::Result<RgbaImage> {
     let egui_renderer = egui_wgpu::Renderer::new(
         &gpu.device,
         TARGET_FORMAT,
@@ -271,7 +289,6 @@ pub fn render_app(
         target_format: TARGET_FORMAT,
         renderer: Arc::new(egui::mutex::RwLock::new(egui_renderer)),
     };
-    app.backend = format!("{:?}", gpu.adapter.get_info().backend).to_lowercase();
     let ctx = egui::Context::default();
     ctx.set_theme(egui::Theme::Light);
     let ppp = 1.0;
@@ -279,19 +296,19 @@ pub fn render_app(
         egui::Pos2::ZERO,
         egui::vec2(size.0 as f32 / ppp, size.1 as f32 / ppp),
     );
-    let run_frame = |frame: usize, app: &mut CasimirApp| {
+    let mut run_frame = |frame: usize| {
         let input = egui::RawInput {
             screen_rect: Some(screen),
             time: Some(frame as f64 / 60.0),
             predicted_dt: 1.0 / 60.0,
             ..Default::default()
         };
-        ctx.run_ui(input, |ui| app.show(ui, Some(&render_state)))
+        ctx.run_ui(input, |ui| draw(ui, &render_state))
     };
-    let mut output = run_frame(0, app);
+    let mut output = run_frame(0);
     for frame in 0..frames.max(2) {
         if frame > 0 {
-            output = run_frame(frame, app);
+            output = run_frame(frame);
         }
         // Every frame's texture changes (the font atlas comes in the first) must be applied.
         let mut renderer = render_state.renderer.write();

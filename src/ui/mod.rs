@@ -2,3 +2,4 @@
 
 pub mod panel;
 pub mod plots;
+pub mod precision;

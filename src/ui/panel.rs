@@ -304,6 +304,8 @@ pub fn show(ui: &mut egui::Ui, app: &mut CasimirApp) {
         ui.radio_value(&mut app.options.coloring, TrailColoring::Casimir, "C");
     });
     ui.checkbox(&mut app.options.ghost_sphere, "initial sphere (ghost)");
+    ui.checkbox(&mut app.precision.open, "Integrators: work–precision diagram")
+        .on_hover_text("every integrator over a range of steps and tolerances: error at t = 50 against RHS evaluations, computed one run per frame");
     ui.checkbox(&mut app.options.separatrices, "free-body separatrices");
     ui.label(
         RichText::new("Drag to rotate, wheel to zoom, double-click to reset the views.").small(),

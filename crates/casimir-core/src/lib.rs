@@ -14,7 +14,8 @@
 //! - [`analysis`], [`period`], [`checks`]: numerical derivatives, the free-body
 //!   period and the paper's claims checked one by one;
 //! - [`ensemble`]: a vectorised RK4 over many independent trajectories;
-//! - [`exact`]: the free rigid body solved with Jacobi elliptic functions.
+//! - [`exact`]: the free rigid body solved with Jacobi elliptic functions;
+//! - [`precision`]: the work–precision diagram of every integrator.
 //!
 //! The crate depends on no GPU, window, web crate or clock, and builds for
 //! `wasm32-unknown-unknown`.
@@ -33,6 +34,7 @@ pub mod error;
 pub mod exact;
 pub mod integrators;
 pub mod period;
+pub mod precision;
 pub mod rigid_body;
 pub mod simulation;
 pub mod system;
