@@ -97,7 +97,9 @@ pub fn format(raw: &RawSetting) -> String {
     if let Some(m0) = raw.m0 {
         s.push_str(&format!("&m0={m0}"));
     }
-    if matches!(raw.integrator.as_str(), "dp54" | "dop853") {
+    if raw.integrator == "exact" {
+        // The closed form has no step and no tolerance.
+    } else if matches!(raw.integrator.as_str(), "dp54" | "dop853") {
         s.push_str(&format!("&rtol={}&atol={}", raw.rtol, raw.atol));
     } else {
         s.push_str(&format!("&dt={}", raw.dt));

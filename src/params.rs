@@ -228,6 +228,7 @@ impl RawSetting {
                 (dt, DEFAULT_RTOL, DEFAULT_ATOL)
             }
             Method::Dp54 { rtol, atol } | Method::Dop853 { rtol, atol } => (DEFAULT_DT, rtol, atol),
+            Method::Exact => (DEFAULT_DT, DEFAULT_RTOL, DEFAULT_ATOL),
         };
         Self {
             case: setting.case.name().to_owned(),

@@ -58,7 +58,7 @@ pub struct SettingFlags {
     /// Dissipation gain k > 0 (k = 1 is the paper).
     #[arg(long, default_value_t = 1.0, value_parser = params::positive, allow_hyphen_values = true)]
     gain: f64,
-    /// Integrator: rk4, dp54, dop853, midpoint, gauss4.
+    /// Integrator: rk4, dp54, dop853, midpoint, gauss4, or exact (the free body's closed form).
     #[arg(long, default_value = "dp54", value_parser = params::integrator_name)]
     integrator: String,
     /// Fixed step of rk4, midpoint and gauss4.
@@ -317,6 +317,7 @@ pub fn step_failure(e: &StepError, setting: &Setting) -> String {
         StepError::EnergyDrift { .. } | StepError::NonFinite { .. } => "reduce --dt",
         StepError::StepUnderflow { .. } => "loosen --rtol / --atol, or reduce --gain",
         StepError::NoConvergence { .. } => "reduce --dt",
+        StepError::NoExactSolution { .. } => "use --case free, or another --integrator",
     };
     format!("integration stopped: {e}; {flag}")
 }
@@ -656,6 +657,7 @@ fn method_parameters(method: &casimir_core::Method) -> (Option<f64>, Option<f64>
         casimir_core::Method::Dp54 { rtol, .. } | casimir_core::Method::Dop853 { rtol, .. } => {
             (None, Some(rtol))
         }
+        casimir_core::Method::Exact => (None, None),
     }
 }
 

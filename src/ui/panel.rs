@@ -333,6 +333,7 @@ fn integrator_label(name: &str) -> &'static str {
         "dop853" => "DOP853 (Dormand–Prince 8), adaptive",
         "midpoint" => "implicit midpoint (conserves H)",
         "gauss4" => "Gauss–Legendre 4 (conserves H)",
+        "exact" => "exact (Jacobi elliptic; free body only)",
         _ => "unknown integrator",
     }
 }

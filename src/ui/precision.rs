@@ -37,7 +37,7 @@ pub fn show(ui: &mut egui::Ui, points: &[Point], size: egui::Vec2, title: &str) 
             .y_axis_formatter(|mark, _| format!("1e{:.0}", mark.value))
             .legend(Legend::default().position(egui_plot::Corner::RightTop))
             .show(ui, |p| {
-                for name in Method::NAMES {
+                for name in Method::INTEGRATORS {
                     let pts: Vec<[f64; 2]> = points
                         .iter()
                         .filter(|q| q.method.name() == name && q.rhs_evals > 0)

@@ -5,8 +5,12 @@
 //! `q̇ = ½ q ⊗ (0, ω)`. [`WithAttitude`] stacks `(x, q)` into one state of ℝ⁷:
 //! the `x` block does not depend on `q`, so any Runge–Kutta method produces the
 //! same momentum as it would alone, and `|q|² = 1` is a quadratic first integral
-//! that the Gauss methods keep exactly; [`VectorField::project`] renormalises
-//! after the explicit methods.
+//! that the Gauss methods keep exactly; [`VectorField::project`] renormalises it
+//! after every accepted step of every method (a change at round-off level for
+//! the Gauss methods, a correction of the truncation error for the others).
+//! For the free body the exact flow ([`VectorField::exact_flow`]) takes `x`
+//! from the Jacobi solution and `q` from DOP853 at rtol 1e-13 on
+//! `q̇ = ½ q ⊗ (0, ω(t))` with that exact `ω(t)`.
 //!
 //! The spatial angular momentum `m = R x` obeys `ṁ = R u`: constant for the free
 //! body and turned by the dissipative torque.
@@ -69,6 +73,38 @@ impl VectorField<7> for WithAttitude<'_> {
         ]
     }
 
+    fn exact_flow_from(
+        &self,
+        anchor: &Vector<7>,
+        elapsed: f64,
+        state: &Vector<7>,
+        h: f64,
+    ) -> Option<Vector<7>> {
+        if self.0.effective_gain() != 0.0 {
+            return None;
+        }
+        let flow = crate::exact::FreeBody::new(self.0.inertia(), &split(anchor).0).ok()?;
+        let kinematics = Kinematics {
+            body: self.0,
+            flow: &flow,
+        };
+        // (q, s) from s = elapsed to s = elapsed + h, ω(s) from the closed form.
+        let q = split(state).1;
+        let start = [q[0], q[1], q[2], q[3], elapsed];
+        let mut end = start;
+        crate::trajectory::sample(
+            &kinematics,
+            &mut crate::integrators::Dop853::new(1e-13, 1e-15),
+            &start,
+            &[h],
+            |_, s| end = *s,
+        )
+        .ok()?;
+        let mut out = join(&flow.at(elapsed + h), &[end[0], end[1], end[2], end[3]]);
+        self.project(&mut out);
+        Some(out)
+    }
+
     fn project(&self, state: &mut Vector<7>) {
         let n =
             (state[3] * state[3] + state[4] * state[4] + state[5] * state[5] + state[6] * state[6])
@@ -78,5 +114,27 @@ impl VectorField<7> for WithAttitude<'_> {
                 *s /= n;
             }
         }
+    }
+}
+
+/// `q̇ = ½ q ⊗ (0, ω(s))`, `ṡ = 1`, with `ω(s)` from the exact free-body
+/// solution: the attitude half of [`WithAttitude`]'s exact flow.
+struct Kinematics<'a> {
+    body: &'a RigidBody,
+    flow: &'a crate::exact::FreeBody,
+}
+
+impl VectorField<5> for Kinematics<'_> {
+    fn eval(&self, s: &Vector<5>) -> Vector<5> {
+        let omega = self.body.angular_velocity(&self.flow.at(s[4]));
+        let (w, v) = (s[0], [s[1], s[2], s[3]]);
+        let vxw = cross(&v, &omega);
+        [
+            -0.5 * dot(&v, &omega),
+            0.5 * (w * omega[0] + vxw[0]),
+            0.5 * (w * omega[1] + vxw[1]),
+            0.5 * (w * omega[2] + vxw[2]),
+            1.0,
+        ]
     }
 }

@@ -26,7 +26,7 @@ pub enum ParameterError {
     #[error("unknown case '{0}': expected one of free, I, I-C1, II, III")]
     Case(String),
     /// An integrator name that is not one of `rk4`, `dp54`, `midpoint`, `gauss4`.
-    #[error("unknown integrator '{0}': expected one of rk4, dp54, dop853, midpoint, gauss4")]
+    #[error("unknown integrator '{0}': expected one of rk4, dp54, dop853, midpoint, gauss4, exact")]
     Integrator(String),
     /// An integrator setting (step or tolerance) that cannot be used.
     #[error("{name} = {value} must be a positive finite number")]
@@ -36,6 +36,11 @@ pub enum ParameterError {
         /// The offending value.
         value: f64,
     },
+    /// The exact solution asked for where there is none.
+    #[error(
+        "integrator 'exact' needs case free and three distinct inertias (the closed-form solution is the free body's)"
+    )]
+    ExactNeedsFreeBody,
     /// A tolerance outside the range the adaptive method can honour.
     #[error("{name} = {value:e} is outside [{min:e}, {max:e}]")]
     Tolerance {
@@ -83,7 +88,7 @@ impl ParameterError {
             Self::M0(_) | Self::M0Range(_) => "m0",
             Self::State(_) | Self::StateRange { .. } => "x0",
             Self::Case(_) => "case",
-            Self::Integrator(_) => "integrator",
+            Self::Integrator(_) | Self::ExactNeedsFreeBody => "integrator",
             Self::Setting { name, .. } | Self::Tolerance { name, .. } => name,
         }
     }
@@ -157,6 +162,12 @@ pub enum StepError {
         needed: f64,
         /// The budget.
         steps: u64,
+    },
+    /// The exact flow was asked of a field with no closed-form solution.
+    #[error("there is no closed-form solution here (t = {}): the exact flow exists for the free body with distinct inertias only", time(*t))]
+    NoExactSolution {
+        /// Time of the step.
+        t: f64,
     },
     /// The implicit stage equations did not converge.
     #[error("the implicit stage equations did not converge at t = {} with h = {h:.1e}; reduce dt", time(*t))]

@@ -456,6 +456,21 @@ impl VectorField<3> for RigidBody {
             free[2] + torque[2],
         ]
     }
+
+    fn exact_flow_from(
+        &self,
+        anchor: &Vector<3>,
+        elapsed: f64,
+        _x: &Vector<3>,
+        h: f64,
+    ) -> Option<Vector<3>> {
+        if self.effective_gain() != 0.0 {
+            return None;
+        }
+        crate::exact::FreeBody::new(self.inertia, anchor)
+            .ok()
+            .map(|f| f.at(elapsed + h))
+    }
 }
 
 impl HamiltonPoisson<3> for RigidBody {

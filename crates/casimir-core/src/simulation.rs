@@ -55,6 +55,12 @@ impl Setting {
         }
         self.method.validate()?;
         let body = RigidBody::new(self.inertia, self.case, self.gain)?;
+        if self.method == Method::Exact
+            && (self.case.is_dissipative()
+                || crate::exact::FreeBody::new(self.inertia, &self.x0).is_err())
+        {
+            return Err(ParameterError::ExactNeedsFreeBody);
+        }
         // Every quantity derived from x₀ must be finite too, or the run would
         // print NaN/inf as data from its first row.
         let x = &self.x0;

@@ -24,6 +24,26 @@ pub trait VectorField<const N: usize> {
     /// Maps a state back onto the manifold it should stay on (e.g. renormalises a
     /// unit quaternion) after an accepted step; the default does nothing.
     fn project(&self, _x: &mut Vector<N>) {}
+
+    /// The state a time `h` after `x` from a closed-form solution, where the
+    /// field has one (the free rigid body, [`crate::exact`]); `None` otherwise.
+    fn exact_flow(&self, x: &Vector<N>, h: f64) -> Option<Vector<N>> {
+        self.exact_flow_from(x, 0.0, x, h)
+    }
+
+    /// The state a time `h` after `x`, where `x` lies a time `elapsed` after
+    /// `anchor` on the same solution: a closed form evaluates the solution
+    /// through `anchor` at `elapsed + h`, so that a long run of steps does
+    /// not accumulate the rounding of each restart. `None` without a closed form.
+    fn exact_flow_from(
+        &self,
+        _anchor: &Vector<N>,
+        _elapsed: f64,
+        _x: &Vector<N>,
+        _h: f64,
+    ) -> Option<Vector<N>> {
+        None
+    }
 }
 
 /// A Hamilton–Poisson system `(ℝⁿ, Π, H)` together with one chosen Casimir `C`.

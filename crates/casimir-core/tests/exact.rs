@@ -155,3 +155,52 @@ fn every_integrator_against_the_exact_solution_over_t_1000() {
         assert!(err > 0.0, "{}: suspiciously exact", method.name());
     }
 }
+
+/// `--integrator exact`: the momentum is the closed form at every step (no
+/// accumulation over 20 000 steps), H is kept to round-off, the attitude
+/// agrees with a tight DOP853 run, and any dissipative case is refused.
+#[test]
+fn the_exact_integrator_follows_the_closed_form() {
+    use casimir_core::{Setting, Simulation};
+    let setting = Setting {
+        case: Case::Free,
+        method: Method::Exact,
+        ..Setting::paper()
+    };
+    let mut sim = Simulation::new(setting).unwrap();
+    let mut worst_h = 0.0_f64;
+    let h0 = sim.initial_energy();
+    sim.advance(1000.0, usize::MAX, |_, x| {
+        worst_h = worst_h.max(((free().energy(x) - h0) / h0).abs());
+    })
+    .unwrap();
+    assert_eq!(sim.work().rhs_evals, 0);
+    let exact = FreeBody::new(INERTIA, &setting.x0).unwrap().at(1000.0);
+    assert!(
+        max_diff(&sim.momentum(), &exact) < 1e-12,
+        "{:?}",
+        sim.momentum()
+    );
+    assert!(worst_h < 1e-15, "{worst_h:e}");
+    let mut reference = Simulation::new(Setting {
+        method: Method::Dop853 {
+            rtol: 1e-13,
+            atol: 1e-15,
+        },
+        ..setting
+    })
+    .unwrap();
+    reference.advance(1000.0, usize::MAX, |_, _| {}).unwrap();
+    let (q, q_ref) = (sim.attitude(), reference.attitude());
+    let dq = (0..4).map(|i| (q[i] - q_ref[i]).abs()).fold(0.0, f64::max);
+    assert!(dq < 1e-9, "attitude {dq:e}");
+    for case in [Case::I, Case::II] {
+        let err = Setting { case, ..setting }.body().unwrap_err();
+        assert_eq!(err.key(), "integrator", "{err}");
+    }
+    let degenerate = Setting {
+        inertia: [2.0, 2.0, 1.0],
+        ..setting
+    };
+    assert!(degenerate.body().is_err());
+}

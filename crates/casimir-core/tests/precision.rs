@@ -22,7 +22,7 @@ fn error_falls_as_work_rises_for_every_method() {
         (Case::Free, [0.5, 0.1, -0.08]),
     ] {
         let all = points(case, x0, 100.0);
-        for name in casimir_core::Method::NAMES {
+        for name in casimir_core::Method::INTEGRATORS {
             let line: Vec<_> = all.iter().filter(|p| p.method.name() == name).collect();
             assert!(line.len() >= 7, "{name}");
             for w in line.windows(2) {
@@ -54,10 +54,6 @@ fn the_free_body_is_measured_against_the_exact_solution() {
     assert!(!reference_is_exact(&RigidBody::paper()));
     // The tightest DOP853 run is within 1e-12 of the exact end state.
     let all = points(Case::Free, [0.5, 0.1, -0.08], 100.0);
-    let best = all
-        .iter()
-        .filter(|p| p.method.name() == "dop853")
-        .last()
-        .unwrap();
+    let best = all.iter().rfind(|p| p.method.name() == "dop853").unwrap();
     assert!(best.error < 1e-12, "{:e}", best.error);
 }

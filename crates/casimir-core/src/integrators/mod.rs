@@ -16,11 +16,13 @@
 
 mod dop853;
 mod dopri;
+mod exact_flow;
 mod gauss;
 mod rk4;
 
 pub use dop853::Dop853;
 pub use dopri::Dp54;
+pub use exact_flow::ExactFlow;
 pub use gauss::Gauss;
 pub use rk4::Rk4;
 
@@ -119,11 +121,16 @@ pub enum Method {
         /// Step size.
         dt: f64,
     },
+    /// The closed-form solution (the free body only), see [`ExactFlow`].
+    Exact,
 }
 
 impl Method {
     /// The names accepted by [`Method::parse`].
-    pub const NAMES: [&'static str; 5] = ["rk4", "dp54", "dop853", "midpoint", "gauss4"];
+    pub const NAMES: [&'static str; 6] = ["rk4", "dp54", "dop853", "midpoint", "gauss4", "exact"];
+
+    /// The names of the methods that integrate (every name but `exact`).
+    pub const INTEGRATORS: [&'static str; 5] = ["rk4", "dp54", "dop853", "midpoint", "gauss4"];
 
     /// Builds a method from its name and settings.
     ///
@@ -136,6 +143,7 @@ impl Method {
             "dop853" => Self::Dop853 { rtol, atol },
             "midpoint" => Self::Midpoint { dt },
             "gauss4" => Self::Gauss4 { dt },
+            "exact" => Self::Exact,
             other => return Err(ParameterError::Integrator(other.to_owned())),
         };
         method.validate()?;
@@ -180,6 +188,7 @@ impl Method {
                 range("rtol", rtol, Self::RTOL_RANGE)
                     .and_then(|()| range("atol", atol, Self::ATOL_RANGE))
             }
+            Self::Exact => Ok(()),
         }
     }
 
@@ -199,6 +208,7 @@ impl Method {
             Self::Dop853 { .. } => "dop853",
             Self::Midpoint { .. } => "midpoint",
             Self::Gauss4 { .. } => "gauss4",
+            Self::Exact => "exact",
         }
     }
 
@@ -207,14 +217,17 @@ impl Method {
     pub fn fixed_step(&self) -> Option<f64> {
         match *self {
             Self::Rk4 { dt } | Self::Midpoint { dt } | Self::Gauss4 { dt } => Some(dt),
-            Self::Dp54 { .. } | Self::Dop853 { .. } => None,
+            Self::Dp54 { .. } | Self::Dop853 { .. } | Self::Exact => None,
         }
     }
 
     /// Whether the method conserves quadratic first integrals exactly.
     #[must_use]
     pub fn conserves_quadratics(&self) -> bool {
-        matches!(self, Self::Midpoint { .. } | Self::Gauss4 { .. })
+        matches!(
+            self,
+            Self::Midpoint { .. } | Self::Gauss4 { .. } | Self::Exact
+        )
     }
 
     /// A fresh integrator for states of dimension `N`.
@@ -226,6 +239,7 @@ impl Method {
             Self::Dop853 { rtol, atol } => AnyIntegrator::Dop853(Dop853::new(rtol, atol)),
             Self::Midpoint { dt } => AnyIntegrator::Gauss(Gauss::midpoint(dt)),
             Self::Gauss4 { dt } => AnyIntegrator::Gauss(Gauss::gauss4(dt)),
+            Self::Exact => AnyIntegrator::Exact(ExactFlow::new()),
         }
     }
 }
@@ -251,6 +265,8 @@ pub enum AnyIntegrator<const N: usize> {
     Dop853(Dop853<N>),
     /// See [`Gauss`].
     Gauss(Gauss),
+    /// See [`ExactFlow`].
+    Exact(ExactFlow),
 }
 
 impl<const N: usize> Integrator<N> for AnyIntegrator<N> {
@@ -266,6 +282,7 @@ impl<const N: usize> Integrator<N> for AnyIntegrator<N> {
             Self::Dp54(i) => i.step(f, t, x, h_max),
             Self::Dop853(i) => i.step(f, t, x, h_max),
             Self::Gauss(i) => Integrator::<N>::step(i, f, t, x, h_max),
+            Self::Exact(i) => Integrator::<N>::step(i, f, t, x, h_max),
         }
     }
 
@@ -294,6 +311,7 @@ impl<const N: usize> Integrator<N> for AnyIntegrator<N> {
             Self::Dp54(i) => i.work(),
             Self::Dop853(i) => i.work(),
             Self::Gauss(i) => Integrator::<N>::work(i),
+            Self::Exact(i) => Integrator::<N>::work(i),
         }
     }
 }
