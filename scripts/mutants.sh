@@ -48,7 +48,7 @@ if [ "$list" = 1 ]; then
 fi
 mkdir -p target/mutants
 cargo mutants -p casimir-core "${args[@]}" --output target/mutants \
-  --timeout-multiplier 3 --jobs 1 -- --quiet || true
+  --timeout-multiplier 3 --jobs 1 || true
 echo "==> summary"
 for kind in caught missed unviable timeout; do
   printf "%-9s %s\n" "$kind" "$(wc -l < "target/mutants/mutants.out/$kind.txt" 2>/dev/null || echo 0)"

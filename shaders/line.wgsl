@@ -10,26 +10,8 @@
 // coloured through a perceptual colormap when `params.y` is 1; `params.z` fades
 // the start of the line (the old end of a trail) towards transparent.
 
-struct View {
-    view_proj: mat4x4<f32>,
-    eye: vec4<f32>,
-    light: vec4<f32>,
-    viewport: vec4<f32>,
-};
-
-struct Draw {
-    model: mat4x4<f32>,
-    normal: mat4x4<f32>,
-    color: vec4<f32>,
-    // x: width in pixels, y: colormap (1) or flat colour (0),
-    // z: fade of the oldest end (0 = none, 1 = fully transparent), w: segment count.
-    params: vec4<f32>,
-    // x: opacity factor for points on the far side of the origin from the camera.
-    extra: vec4<f32>,
-};
-
-@group(0) @binding(0) var<uniform> view: View;
-@group(1) @binding(0) var<uniform> draw: Draw;
+// `View`, `Draw` and their bindings come from common.wgsl, joined in front of
+// this file when the module is built (render::shaders).
 
 struct SegmentIn {
     @location(0) p0: vec4<f32>,

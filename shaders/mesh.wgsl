@@ -6,25 +6,8 @@
 // rim term that makes translucent surfaces read as glass. Back faces are shaded
 // with the flipped normal so the inside of a translucent surface is lit too.
 
-struct View {
-    view_proj: mat4x4<f32>,
-    eye: vec4<f32>,
-    light: vec4<f32>,
-    viewport: vec4<f32>,
-};
-
-struct Draw {
-    model: mat4x4<f32>,
-    normal: mat4x4<f32>,
-    color: vec4<f32>,
-    // x: specular strength, y: rim strength, z: unlit (1) or lit (0), w: unused.
-    params: vec4<f32>,
-    // Unused by meshes (the line shader's depth cue).
-    extra: vec4<f32>,
-};
-
-@group(0) @binding(0) var<uniform> view: View;
-@group(1) @binding(0) var<uniform> draw: Draw;
+// `View`, `Draw` and their bindings come from common.wgsl, joined in front of
+// this file when the module is built (render::shaders).
 
 struct VertexIn {
     @location(0) position: vec3<f32>,

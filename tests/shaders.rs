@@ -1,36 +1,71 @@
-//! Every `shaders/*.wgsl` parses and validates with naga, so a broken shader
-//! fails here rather than in a user's browser. The GLSL ES capabilities that
-//! WebGL2 lacks are left out of the validator's capability set on purpose.
+//! Every scene shader (`shaders/common.wgsl` joined in front of its own file,
+//! as the renderer builds it) parses and validates with naga, so a broken
+//! shader fails here rather than in a user's browser; and naga's layout of the
+//! shared uniform structs has exactly the size of their Rust mirrors, so the
+//! two cannot drift apart. The GLSL ES capabilities that WebGL2 lacks are left
+//! out of the validator's capability set on purpose.
+
+use casimir::render::{DrawUniform, ViewUniform, shaders};
+
+fn validate(name: &str, own: &str) -> naga::Module {
+    let source = shaders::source(own);
+    let module = naga::front::wgsl::parse_str(&source)
+        .unwrap_or_else(|e| panic!("{name}: {}", e.emit_to_string(&source)));
+    naga::valid::Validator::new(
+        naga::valid::ValidationFlags::all(),
+        naga::valid::Capabilities::empty(),
+    )
+    .validate(&module)
+    .unwrap_or_else(|e| panic!("{name}: {}", e.emit_to_string(&source)));
+    module
+}
 
 #[test]
 fn every_shader_validates() {
-    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("shaders");
-    let mut count = 0;
-    for entry in std::fs::read_dir(&dir).expect("shaders/ exists") {
-        let path = entry.expect("readable entry").path();
-        if path.extension().is_none_or(|e| e != "wgsl") {
-            continue;
-        }
-        let source = std::fs::read_to_string(&path).expect("readable shader");
-        let module = naga::front::wgsl::parse_str(&source)
-            .unwrap_or_else(|e| panic!("{}: {}", path.display(), e.emit_to_string(&source)));
-        naga::valid::Validator::new(
-            naga::valid::ValidationFlags::all(),
-            naga::valid::Capabilities::empty(),
-        )
-        .validate(&module)
-        .unwrap_or_else(|e| panic!("{}: {}", path.display(), e.emit_to_string(&source)));
+    for (name, own) in [("mesh.wgsl", shaders::MESH), ("line.wgsl", shaders::LINE)] {
+        let module = validate(name, own);
         for entry_point in ["vs_main", "fs_main"] {
             assert!(
                 module.entry_points.iter().any(|e| e.name == entry_point),
-                "{} lacks {entry_point}",
-                path.display()
+                "{name} lacks {entry_point}"
             );
         }
-        count += 1;
     }
-    assert!(
-        count >= 2,
-        "expected the mesh and line shaders, found {count}"
-    );
+    // Every .wgsl file in shaders/ is one of those or the common part.
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("shaders");
+    for entry in std::fs::read_dir(&dir).expect("shaders/ exists") {
+        let path = entry.expect("readable entry").path();
+        let name = path.file_name().unwrap().to_string_lossy().into_owned();
+        assert!(
+            ["common.wgsl", "mesh.wgsl", "line.wgsl"].contains(&name.as_str()),
+            "{name} is not built by render::shaders"
+        );
+    }
+}
+
+/// The size naga gives the struct `name` in `module`.
+fn wgsl_size(module: &naga::Module, name: &str) -> u32 {
+    let mut layouter = naga::proc::Layouter::default();
+    layouter.update(module.to_ctx()).expect("layout");
+    let (handle, _) = module
+        .types
+        .iter()
+        .find(|(_, t)| t.name.as_deref() == Some(name))
+        .unwrap_or_else(|| panic!("no struct {name}"));
+    layouter[handle].size
+}
+
+#[test]
+fn uniform_structs_match_their_rust_mirrors() {
+    for own in [shaders::MESH, shaders::LINE] {
+        let module = validate("shader", own);
+        assert_eq!(wgsl_size(&module, "View") as usize, std::mem::size_of::<ViewUniform>());
+        assert_eq!(wgsl_size(&module, "Draw") as usize, std::mem::size_of::<DrawUniform>());
+    }
+    // The check can fail: common.wgsl's Draw with one more field no longer
+    // matches DrawUniform.
+    let grown = shaders::COMMON.replace("extra: vec4<f32>,", "extra: vec4<f32>,\n    more: vec4<f32>,");
+    let source = format!("{grown}\n{}", shaders::LINE);
+    let module = naga::front::wgsl::parse_str(&source).expect("parses");
+    assert_ne!(wgsl_size(&module, "Draw") as usize, std::mem::size_of::<DrawUniform>());
 }

@@ -11,7 +11,10 @@ mod camera;
 mod geometry;
 mod renderer;
 mod scene;
+pub mod shaders;
 
 pub use camera::OrbitCamera;
-pub use renderer::{Renderer, TARGET_FORMAT, supported_sample_count, target_texture};
+pub use renderer::{
+    DrawUniform, Renderer, TARGET_FORMAT, ViewUniform, supported_sample_count, target_texture,
+};
 pub use scene::{LinePoint, LineStyle, MeshDraw, MeshKind, Pass, Polyline, View3d, Viewport};

@@ -72,23 +72,34 @@ pub fn supported_sample_count(adapter: &wgpu::Adapter, interactive: bool) -> u32
     }
 }
 
+/// The Rust mirror of `View` in `shaders/common.wgsl` (one per 3D view).
 #[repr(C)]
-#[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
-struct ViewUniform {
-    view_proj: [[f32; 4]; 4],
-    eye: [f32; 4],
-    light: [f32; 4],
-    viewport: [f32; 4],
+#[derive(Clone, Copy, Debug, bytemuck::Pod, bytemuck::Zeroable)]
+pub struct ViewUniform {
+    /// Clip from world.
+    pub view_proj: [[f32; 4]; 4],
+    /// Camera position (w = 1).
+    pub eye: [f32; 4],
+    /// Light direction (w = 0).
+    pub light: [f32; 4],
+    /// Viewport width and height in pixels.
+    pub viewport: [f32; 4],
 }
 
+/// The Rust mirror of `Draw` in `shaders/common.wgsl` (one per mesh or polyline).
 #[repr(C)]
-#[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
-struct DrawUniform {
-    model: [[f32; 4]; 4],
-    normal: [[f32; 4]; 4],
-    color: [f32; 4],
-    params: [f32; 4],
-    extra: [f32; 4],
+#[derive(Clone, Copy, Debug, bytemuck::Pod, bytemuck::Zeroable)]
+pub struct DrawUniform {
+    /// World from model.
+    pub model: [[f32; 4]; 4],
+    /// The inverse transpose of `model`.
+    pub normal: [[f32; 4]; 4],
+    /// Colour (sRGB, straight alpha).
+    pub color: [f32; 4],
+    /// Per-shader parameters (see common.wgsl).
+    pub params: [f32; 4],
+    /// More per-shader parameters (see common.wgsl).
+    pub extra: [f32; 4],
 }
 
 struct GpuMesh {
@@ -252,10 +263,8 @@ impl Renderer {
     /// Builds pipelines and meshes for targets of [`TARGET_FORMAT`] with `samples` MSAA samples.
     #[must_use]
     pub fn new(device: &wgpu::Device, samples: u32) -> Self {
-        let mesh_shader =
-            device.create_shader_module(wgpu::include_wgsl!("../../shaders/mesh.wgsl"));
-        let line_shader =
-            device.create_shader_module(wgpu::include_wgsl!("../../shaders/line.wgsl"));
+        let mesh_shader = super::shaders::module(device, "mesh shader", super::shaders::MESH);
+        let line_shader = super::shaders::module(device, "line shader", super::shaders::LINE);
         let view_size = std::mem::size_of::<ViewUniform>() as u64;
         let draw_size = std::mem::size_of::<DrawUniform>() as u64;
         let view_layout = uniform_layout(device, "view uniform layout", view_size);

@@ -225,7 +225,7 @@ pub fn show(ui: &mut egui::Ui, app: &mut CasimirApp) {
                 )
                 .changed();
         });
-    } else {
+    } else if app.edit.raw.integrator != "exact" {
         ui.horizontal(|ui| {
             ui.label("dt");
             changed |= ui
