@@ -4,8 +4,9 @@
 //! what changes every frame is plain data ([`View3d`]: mesh instances, polyline
 //! points and styles, a camera), built by [`crate::scene`] from the simulation.
 //! The window, the browser and the headless tests all call
-//! [`Renderer::render`] with a texture view, so they share one path. No egui
-//! types appear here.
+//! [`Renderer::render`] with a texture view, so they share one path;
+//! [`Renderer::prepare`] and [`Renderer::draw`] are its halves, for a caller
+//! that owns the encoder or the pass. No egui types appear here.
 
 mod camera;
 mod geometry;
@@ -15,6 +16,7 @@ pub mod shaders;
 
 pub use camera::OrbitCamera;
 pub use renderer::{
-    DrawUniform, Renderer, TARGET_FORMAT, ViewUniform, supported_sample_count, target_texture,
+    DrawUniform, Frame, Renderer, TARGET_FORMAT, ViewUniform, supported_sample_count,
+    target_texture,
 };
 pub use scene::{LinePoint, LineStyle, MeshDraw, MeshKind, Pass, Polyline, View3d, Viewport};

@@ -1,5 +1,8 @@
-//! Pipelines, meshes and per-frame buffers; [`Renderer::render`] draws views
-//! into a texture view.
+//! Pipelines, meshes and per-frame buffers; [`Renderer::prepare`] uploads a
+//! frame and returns its draw lists ([`Frame`]), [`Renderer::draw`] records
+//! them into a render pass, and [`Renderer::render`] does both into a texture
+//! view — the split of egui-wgpu's `CallbackTrait` (`prepare` gets the frame's
+//! encoder, `paint` the pass) and of re_renderer's draw data.
 //!
 //! One render pass per frame: it clears the (multisampled) colour and depth
 //! attachments, then for each view sets its viewport and draws, in this order,
@@ -465,8 +468,10 @@ impl Renderer {
         });
     }
 
-    /// Draws `views` (each in its viewport) into `target`, a view of a
-    /// [`TARGET_FORMAT`] texture of `size` pixels, cleared to `clear` (sRGB).
+    /// Prepares, encodes and submits one frame: `views` (each in its viewport)
+    /// drawn into `target`, a view of a [`TARGET_FORMAT`] texture of `size`
+    /// pixels, cleared to `clear` (sRGB). The convenience every front door uses;
+    /// [`Renderer::prepare`] and [`Renderer::encode`] are its two halves.
     pub fn render(
         &mut self,
         device: &wgpu::Device,
@@ -476,8 +481,31 @@ impl Renderer {
         clear: [f32; 4],
         views: &[(Viewport, &View3d)],
     ) {
+        let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+            label: Some("scene encoder"),
+        });
+        let frame = self.prepare(device, queue, &mut encoder, size, clear, views);
+        self.encode(&mut encoder, target, &frame);
+        queue.submit(Some(encoder.finish()));
+    }
+
+    /// Uploads what `views` need this frame — one view uniform per view, one
+    /// draw uniform per mesh and polyline, the polyline points — into the
+    /// renderer's buffers (grown by doubling, never per frame otherwise), makes
+    /// sure the MSAA and depth targets have `size`, and returns the frame's
+    /// draw lists. `encoder` is the frame's command encoder (egui's, inside a
+    /// paint callback): work that must run before the render pass is recorded
+    /// there.
+    pub fn prepare(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        _encoder: &mut wgpu::CommandEncoder,
+        size: (u32, u32),
+        clear: [f32; 4],
+        views: &[(Viewport, &View3d)],
+    ) -> Frame {
         self.ensure_targets(device, size);
-        // Uniforms: one per view, one per mesh and per polyline.
         let view_uniforms: Vec<ViewUniform> = views
             .iter()
             .map(|(vp, v)| ViewUniform {
@@ -487,49 +515,48 @@ impl Renderer {
                 viewport: [vp.width, vp.height, 0.0, 0.0],
             })
             .collect();
-        self.draw_scratch.clear();
-        let mut total_points = 0u64;
-        for (_, v) in views {
-            for m in &v.meshes {
-                self.draw_scratch.push(DrawUniform {
-                    model: m.model.to_cols_array_2d(),
-                    normal: m.model.inverse().transpose().to_cols_array_2d(),
-                    color: m.color,
-                    params: [m.specular, m.rim, 0.0, 0.0],
-                    extra: [0.0; 4],
-                });
-            }
-            for l in &v.lines {
-                self.draw_scratch.push(DrawUniform {
-                    model: Mat4::IDENTITY.to_cols_array_2d(),
-                    normal: Mat4::IDENTITY.to_cols_array_2d(),
-                    color: l.style.color,
-                    params: Vec4::new(
-                        l.style.width,
-                        if l.style.colormap { 1.0 } else { 0.0 },
-                        l.style.fade,
-                        l.len.saturating_sub(1) as f32,
-                    )
-                    .to_array(),
-                    extra: [l.style.back_dim, 0.0, 0.0, 0.0],
-                });
-            }
-            total_points += v.points.len() as u64;
-        }
         self.views
             .upload(device, queue, &self.view_layout, &view_uniforms);
-        let draws = std::mem::take(&mut self.draw_scratch);
+        let mut draws = std::mem::take(&mut self.draw_scratch);
+        draws.clear();
+        for (_, v) in views {
+            draws.extend(v.meshes.iter().map(mesh_uniform));
+            draws.extend(v.lines.iter().map(line_uniform));
+        }
         self.draws.upload(device, queue, &self.draw_layout, &draws);
         self.draw_scratch = draws;
+        let point_base = self.upload_points(device, queue, views);
+        let mut draw_index = 0usize;
+        let views = views
+            .iter()
+            .enumerate()
+            .map(|(index, (vp, v))| {
+                let lists = self.view_draws(index, *vp, v, size, draw_index, point_base[index]);
+                draw_index += v.meshes.len() + v.lines.len();
+                lists
+            })
+            .collect();
+        Frame { clear, views }
+    }
+
+    /// Writes every view's points one after the other into the point buffer
+    /// and returns where each view's points start.
+    fn upload_points(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        views: &[(Viewport, &View3d)],
+    ) -> Vec<u64> {
+        let total: u64 = views.iter().map(|(_, v)| v.points.len() as u64).sum();
         // +1 point of padding so the second binding of an empty list stays in range.
-        if total_points + 1 > self.points_capacity {
-            self.points_capacity = (total_points + 1).next_power_of_two();
+        if total + 1 > self.points_capacity {
+            self.points_capacity = (total + 1).next_power_of_two();
             self.points = Self::point_buffer(device, self.points_capacity);
         }
-        let mut point_base = Vec::with_capacity(views.len());
+        let mut base = Vec::with_capacity(views.len());
         let mut offset = 0u64;
         for (_, v) in views {
-            point_base.push(offset);
+            base.push(offset);
             if !v.points.is_empty() {
                 queue.write_buffer(
                     &self.points,
@@ -539,116 +566,148 @@ impl Renderer {
             }
             offset += v.points.len() as u64;
         }
-
-        let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
-            label: Some("scene encoder"),
-        });
-        {
-            let Some(targets) = self.targets.as_ref() else {
-                return;
-            };
-            // The target is Rgba8Unorm holding sRGB-encoded values: clear with them as they are.
-            let clear_color = wgpu::Color {
-                r: f64::from(clear[0]),
-                g: f64::from(clear[1]),
-                b: f64::from(clear[2]),
-                a: f64::from(clear[3]),
-            };
-            let (view, resolve) = match &targets.msaa {
-                Some(msaa) => (msaa, Some(target)),
-                None => (target, None),
-            };
-            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-                label: Some("scene pass"),
-                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                    view,
-                    depth_slice: None,
-                    resolve_target: resolve,
-                    ops: wgpu::Operations {
-                        load: wgpu::LoadOp::Clear(clear_color),
-                        store: wgpu::StoreOp::Store,
-                    },
-                })],
-                depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-                    view: &targets.depth,
-                    depth_ops: Some(wgpu::Operations {
-                        load: wgpu::LoadOp::Clear(1.0),
-                        store: wgpu::StoreOp::Discard,
-                    }),
-                    stencil_ops: None,
-                }),
-                timestamp_writes: None,
-                occlusion_query_set: None,
-                multiview_mask: None,
-            });
-            let mut draw_index = 0usize;
-            for (view_index, (vp, v)) in views.iter().enumerate() {
-                let x = vp.x.clamp(0.0, size.0 as f32);
-                let y = vp.y.clamp(0.0, size.1 as f32);
-                let w = vp.width.min(size.0 as f32 - x);
-                let h = vp.height.min(size.1 as f32 - y);
-                if w < 1.0 || h < 1.0 {
-                    draw_index += v.meshes.len() + v.lines.len();
-                    continue;
-                }
-                pass.set_viewport(x, y, w, h, 0.0, 1.0);
-                pass.set_scissor_rect(x as u32, y as u32, w as u32, h as u32);
-                pass.set_bind_group(0, &self.views.bind_group, &[self.views.offset(view_index)]);
-                let mesh_base = draw_index;
-                let line_base = draw_index + v.meshes.len();
-                draw_index = line_base + v.lines.len();
-                // Opaque meshes.
-                pass.set_pipeline(&self.mesh_opaque);
-                for (i, m) in v
-                    .meshes
-                    .iter()
-                    .enumerate()
-                    .filter(|(_, m)| m.pass == Pass::Opaque)
-                {
-                    self.draw_mesh(&mut pass, m.kind, mesh_base + i);
-                }
-                // Translucent meshes, far to near, back faces then front faces.
-                let eye = v.eye;
-                let mut translucent: Vec<(usize, f32)> = v
-                    .meshes
-                    .iter()
-                    .enumerate()
-                    .filter(|(_, m)| m.pass == Pass::Translucent)
-                    .map(|(i, m)| (i, m.model.w_axis.truncate().distance(eye)))
-                    .collect();
-                translucent.sort_by(|a, b| b.1.total_cmp(&a.1));
-                for (pipeline, back) in [(&self.mesh_back, true), (&self.mesh_front, false)] {
-                    pass.set_pipeline(pipeline);
-                    for &(i, _) in &translucent {
-                        if !back || v.meshes[i].double_sided {
-                            self.draw_mesh(&mut pass, v.meshes[i].kind, mesh_base + i);
-                        }
-                    }
-                }
-                // Polylines.
-                pass.set_pipeline(&self.lines);
-                let stride = std::mem::size_of::<LinePoint>() as u64;
-                for (i, l) in v.lines.iter().enumerate() {
-                    // A polyline of fewer than two points has no segment to draw.
-                    if l.len < 2 {
-                        continue;
-                    }
-                    let first = point_base[view_index] + u64::from(l.start);
-                    pass.set_bind_group(
-                        1,
-                        &self.draws.bind_group,
-                        &[self.draws.offset(line_base + i)],
-                    );
-                    pass.set_vertex_buffer(0, self.points.slice(first * stride..));
-                    pass.set_vertex_buffer(1, self.points.slice((first + 1) * stride..));
-                    pass.draw(0..6, 0..l.len - 1);
-                }
-            }
-        }
-        queue.submit(Some(encoder.finish()));
+        base
     }
 
-    fn draw_mesh(&self, pass: &mut wgpu::RenderPass<'_>, kind: MeshKind, draw: usize) {
+    /// One view's draw lists: opaque meshes; translucent meshes far to near,
+    /// back faces (double-sided only) then front faces; then the polylines.
+    fn view_draws(
+        &self,
+        index: usize,
+        vp: Viewport,
+        v: &View3d,
+        size: (u32, u32),
+        first_draw: usize,
+        first_point: u64,
+    ) -> ViewDraws {
+        let x = vp.x.clamp(0.0, size.0 as f32);
+        let y = vp.y.clamp(0.0, size.1 as f32);
+        let w = vp.width.min(size.0 as f32 - x);
+        let h = vp.height.min(size.1 as f32 - y);
+        let offset = |i: usize| self.draws.offset(first_draw + i);
+        let opaque = v
+            .meshes
+            .iter()
+            .enumerate()
+            .filter(|(_, m)| m.pass == Pass::Opaque)
+            .map(|(i, m)| (m.kind, offset(i)))
+            .collect();
+        let mut translucent: Vec<(usize, f32)> = v
+            .meshes
+            .iter()
+            .enumerate()
+            .filter(|(_, m)| m.pass == Pass::Translucent)
+            .map(|(i, m)| (i, m.model.w_axis.truncate().distance(v.eye)))
+            .collect();
+        translucent.sort_by(|a, b| b.1.total_cmp(&a.1));
+        let back = translucent
+            .iter()
+            .filter(|(i, _)| v.meshes[*i].double_sided)
+            .map(|&(i, _)| (v.meshes[i].kind, offset(i)))
+            .collect();
+        let front = translucent
+            .iter()
+            .map(|&(i, _)| (v.meshes[i].kind, offset(i)))
+            .collect();
+        // A polyline of fewer than two points has no segment to draw.
+        let lines = v
+            .lines
+            .iter()
+            .enumerate()
+            .filter(|(_, l)| l.len >= 2)
+            .map(|(i, l)| LineDraw {
+                uniform: offset(v.meshes.len() + i),
+                first_point: first_point + u64::from(l.start),
+                segments: l.len - 1,
+            })
+            .collect();
+        ViewDraws {
+            rect: (w >= 1.0 && h >= 1.0).then_some([x, y, w, h]),
+            view_uniform: self.views.offset(index),
+            opaque,
+            back,
+            front,
+            lines,
+        }
+    }
+
+    /// Records the frame: one render pass on the renderer's MSAA/depth targets,
+    /// resolved into `target`, cleared to the frame's colour, then
+    /// [`Renderer::draw`].
+    pub fn encode(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        target: &wgpu::TextureView,
+        frame: &Frame,
+    ) {
+        let Some(targets) = self.targets.as_ref() else {
+            return;
+        };
+        // The target is Rgba8Unorm holding sRGB-encoded values: clear with them as they are.
+        let [r, g, b, a] = frame.clear.map(f64::from);
+        let (view, resolve) = match &targets.msaa {
+            Some(msaa) => (msaa, Some(target)),
+            None => (target, None),
+        };
+        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some("scene pass"),
+            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                view,
+                depth_slice: None,
+                resolve_target: resolve,
+                ops: wgpu::Operations {
+                    load: wgpu::LoadOp::Clear(wgpu::Color { r, g, b, a }),
+                    store: wgpu::StoreOp::Store,
+                },
+            })],
+            depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                view: &targets.depth,
+                depth_ops: Some(wgpu::Operations {
+                    load: wgpu::LoadOp::Clear(1.0),
+                    store: wgpu::StoreOp::Discard,
+                }),
+                stencil_ops: None,
+            }),
+            timestamp_writes: None,
+            occlusion_query_set: None,
+            multiview_mask: None,
+        });
+        self.draw(&mut pass, frame);
+    }
+
+    /// Records the frame's draws into `pass`, which must target attachments
+    /// like the renderer's own ([`TARGET_FORMAT`] with its sample count, and a
+    /// depth buffer).
+    pub fn draw(&self, pass: &mut wgpu::RenderPass<'_>, frame: &Frame) {
+        let stride = std::mem::size_of::<LinePoint>() as u64;
+        for v in &frame.views {
+            let Some([x, y, w, h]) = v.rect else {
+                continue;
+            };
+            pass.set_viewport(x, y, w, h, 0.0, 1.0);
+            pass.set_scissor_rect(x as u32, y as u32, w as u32, h as u32);
+            pass.set_bind_group(0, &self.views.bind_group, &[v.view_uniform]);
+            for (pipeline, list) in [
+                (&self.mesh_opaque, &v.opaque),
+                (&self.mesh_back, &v.back),
+                (&self.mesh_front, &v.front),
+            ] {
+                pass.set_pipeline(pipeline);
+                for &(kind, uniform) in list {
+                    self.draw_mesh(pass, kind, uniform);
+                }
+            }
+            pass.set_pipeline(&self.lines);
+            for l in &v.lines {
+                pass.set_bind_group(1, &self.draws.bind_group, &[l.uniform]);
+                pass.set_vertex_buffer(0, self.points.slice(l.first_point * stride..));
+                pass.set_vertex_buffer(1, self.points.slice((l.first_point + 1) * stride..));
+                pass.draw(0..6, 0..l.segments);
+            }
+        }
+    }
+
+    fn draw_mesh(&self, pass: &mut wgpu::RenderPass<'_>, kind: MeshKind, uniform: u32) {
         let mesh = &self.meshes[match kind {
             MeshKind::Sphere => 0,
             MeshKind::SmallSphere => 1,
@@ -656,9 +715,62 @@ impl Renderer {
             MeshKind::Cone => 3,
             MeshKind::Cylinder => 4,
         }];
-        pass.set_bind_group(1, &self.draws.bind_group, &[self.draws.offset(draw)]);
+        pass.set_bind_group(1, &self.draws.bind_group, &[uniform]);
         pass.set_vertex_buffer(0, mesh.vertices.slice(..));
         pass.set_index_buffer(mesh.indices.slice(..), wgpu::IndexFormat::Uint32);
         pass.draw_indexed(0..mesh.count, 0, 0..1);
+    }
+}
+
+/// One frame's draw lists, from [`Renderer::prepare`] for [`Renderer::draw`]:
+/// plain offsets into the renderer's buffers, valid until the next `prepare`.
+#[derive(Clone, Debug)]
+pub struct Frame {
+    clear: [f32; 4],
+    views: Vec<ViewDraws>,
+}
+
+#[derive(Clone, Debug)]
+struct ViewDraws {
+    /// The viewport in pixels, `None` when it is empty.
+    rect: Option<[f32; 4]>,
+    view_uniform: u32,
+    /// `(mesh, draw-uniform offset)` in drawing order.
+    opaque: Vec<(MeshKind, u32)>,
+    back: Vec<(MeshKind, u32)>,
+    front: Vec<(MeshKind, u32)>,
+    lines: Vec<LineDraw>,
+}
+
+#[derive(Clone, Copy, Debug)]
+struct LineDraw {
+    uniform: u32,
+    first_point: u64,
+    segments: u32,
+}
+
+fn mesh_uniform(m: &super::scene::MeshDraw) -> DrawUniform {
+    DrawUniform {
+        model: m.model.to_cols_array_2d(),
+        normal: m.model.inverse().transpose().to_cols_array_2d(),
+        color: m.color,
+        params: [m.specular, m.rim, 0.0, 0.0],
+        extra: [0.0; 4],
+    }
+}
+
+fn line_uniform(l: &super::scene::Polyline) -> DrawUniform {
+    DrawUniform {
+        model: Mat4::IDENTITY.to_cols_array_2d(),
+        normal: Mat4::IDENTITY.to_cols_array_2d(),
+        color: l.style.color,
+        params: Vec4::new(
+            l.style.width,
+            if l.style.colormap { 1.0 } else { 0.0 },
+            l.style.fade,
+            l.len.saturating_sub(1) as f32,
+        )
+        .to_array(),
+        extra: [l.style.back_dim, 0.0, 0.0, 0.0],
     }
 }
