@@ -281,7 +281,7 @@ impl CasimirApp {
         let rect = ui.available_rect_before_wrap();
         let response = ui.allocate_rect(rect, egui::Sense::click_and_drag());
         let ppp = ui.ctx().pixels_per_point();
-        let split = rect.left() + rect.width() * 0.62;
+        let split = rect.left() + rect.width() * scene::MOMENTUM_SHARE;
         if response.dragged() {
             let delta = response.drag_delta() * ppp;
             let in_momentum = response.interact_pointer_pos().is_some_and(|p| p.x < split);

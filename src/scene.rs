@@ -69,10 +69,13 @@ const AXIS_COLORS: [[f32; 4]; 3] = [
 const MOMENTUM_ARROW: [f32; 4] = [0.9, 0.55, 0.1, 1.0];
 const OMEGA_ARROW: [f32; 4] = [0.5, 0.3, 0.75, 1.0];
 
-/// Splits a 3D area into the momentum view (left, 62 %) and the body view.
+/// The momentum view's share of the 3D area's width (the body view has the rest).
+pub const MOMENTUM_SHARE: f32 = 0.62;
+
+/// Splits a 3D area into the momentum view (left, [`MOMENTUM_SHARE`]) and the body view.
 #[must_use]
 pub fn layout(area: Viewport) -> (Viewport, Viewport) {
-    let split = (area.width * 0.62).round();
+    let split = (area.width * MOMENTUM_SHARE).round();
     (
         Viewport {
             width: split,
@@ -87,11 +90,7 @@ pub fn layout(area: Viewport) -> (Viewport, Viewport) {
 }
 
 fn v3(x: &[f64; 3], scale: f64) -> Vec3 {
-    Vec3::new(
-        (x[0] * scale) as f32,
-        (x[1] * scale) as f32,
-        (x[2] * scale) as f32,
-    )
+    (glam::DVec3::from_array(*x) * scale).as_vec3()
 }
 
 fn circle(
@@ -108,21 +107,15 @@ fn circle(
 }
 
 fn faint(width: f32, alpha: f32, ppp: f32) -> LineStyle {
-    LineStyle {
-        color: [INK[0], INK[1], INK[2], alpha],
-        width: width * ppp,
-        colormap: false,
-        fade: 0.0,
-        back_dim: 0.7,
-    }
+    LineStyle::flat([INK[0], INK[1], INK[2], alpha], width * ppp, 0.7)
 }
 
-/// Camera, light (a key light over the viewer's shoulder) and background.
+/// Camera and light (a key light over the viewer's shoulder); the background
+/// is the clear colour of the whole target, [`BACKGROUND`].
 fn set_camera(view: &mut View3d, camera: &OrbitCamera, viewport: Viewport) {
     view.view_proj = camera.view_proj(1.0, viewport.aspect());
     view.eye = camera.eye(1.0);
     view.light = Vec3::new(0.4, 0.3, 0.85) + view.eye.normalize() * 0.6;
-    view.background = BACKGROUND;
 }
 
 fn marker(center: Vec3, radius: f32, color: [f32; 4]) -> MeshDraw {
@@ -155,7 +148,7 @@ pub fn momentum_view(
     let scale = 1.0 / radius;
     let ppp = options.pixels_per_point;
     set_camera(view, camera, viewport);
-    let semi_f = Vec3::new(semi[0] as f32, semi[1] as f32, semi[2] as f32) * scale as f32;
+    let semi_f = glam::DVec3::from_array(semi).as_vec3() * scale as f32;
 
     // Energy ellipsoid and its latitude/longitude lines.
     view.mesh(MeshDraw {
@@ -210,13 +203,7 @@ pub fn momentum_view(
         for (u, v) in [(Vec3::X, Vec3::Y), (Vec3::Y, Vec3::Z), (Vec3::Z, Vec3::X)] {
             view.polyline(
                 circle(Vec3::ZERO, u, v, r0, 128),
-                LineStyle {
-                    color: [0.26, 0.48, 0.86, 0.45],
-                    width: 1.2 * ppp,
-                    colormap: false,
-                    fade: 0.0,
-                    back_dim: 0.6,
-                },
+                LineStyle::flat([0.26, 0.48, 0.86, 0.45], 1.2 * ppp, 0.6),
             );
         }
     }
@@ -235,13 +222,7 @@ pub fn momentum_view(
             u[minor] = sign * kappa as f32;
             view.polyline(
                 circle(Vec3::ZERO, e_mid, u.normalize(), r_sep, 192),
-                LineStyle {
-                    color: [0.35, 0.2, 0.45, 0.75],
-                    width: 1.6 * ppp,
-                    colormap: false,
-                    fade: 0.0,
-                    back_dim: 0.6,
-                },
+                LineStyle::flat([0.35, 0.2, 0.45, 0.75], 1.6 * ppp, 0.6),
             );
         }
     }
@@ -253,13 +234,7 @@ pub fn momentum_view(
         let reach = semi_f[axis] + 0.25;
         view.polyline(
             [(-e * reach, 0.0), (e * reach, 0.0)],
-            LineStyle {
-                color: AXIS_COLORS[axis],
-                width: 1.5 * ppp,
-                colormap: false,
-                fade: 0.0,
-                back_dim: 0.5,
-            },
+            LineStyle::flat(AXIS_COLORS[axis], 1.5 * ppp, 0.5),
         );
     }
     let limit = run.prediction();
@@ -411,7 +386,7 @@ pub fn body_view(
     let body = sim.body();
     set_camera(view, camera, viewport);
     let q = to_quat(&sim.attitude()).normalize();
-    let rotation = Quat::from_xyzw(q.x as f32, q.y as f32, q.z as f32, q.w as f32);
+    let rotation = q.as_quat();
     let (kind, extents, _) = body_shape(body.inertia());
     view.mesh(MeshDraw {
         kind,
@@ -429,13 +404,7 @@ pub fn body_view(
         let tip = rotation * e * (extents[axis] + 0.18);
         view.polyline(
             [(-tip, 0.0), (tip, 0.0)],
-            LineStyle {
-                color: AXIS_COLORS[axis],
-                width: 2.0 * options.pixels_per_point,
-                colormap: false,
-                fade: 0.0,
-                back_dim: 0.0,
-            },
+            LineStyle::flat(AXIS_COLORS[axis], 2.0 * options.pixels_per_point, 0.0),
         );
     }
     // Space-frame angular momentum R x and angular velocity R ω, relative to t = 0.
@@ -443,10 +412,7 @@ pub fn body_view(
     let omega = body.angular_velocity(&x);
     let x0 = run.setting().x0;
     let omega0 = body.angular_velocity(&x0);
-    let spatial = |v: &[f64; 3]| {
-        let s = q * DVec3::from_array(*v);
-        Vec3::new(s.x as f32, s.y as f32, s.z as f32)
-    };
+    let spatial = |v: &[f64; 3]| (q * DVec3::from_array(*v)).as_vec3();
     let n = |v: &[f64; 3]| casimir_core::vector::norm(v);
     arrow(
         view,

@@ -59,13 +59,25 @@ fn wgsl_size(module: &naga::Module, name: &str) -> u32 {
 fn uniform_structs_match_their_rust_mirrors() {
     for own in [shaders::MESH, shaders::LINE] {
         let module = validate("shader", own);
-        assert_eq!(wgsl_size(&module, "View") as usize, std::mem::size_of::<ViewUniform>());
-        assert_eq!(wgsl_size(&module, "Draw") as usize, std::mem::size_of::<DrawUniform>());
+        assert_eq!(
+            wgsl_size(&module, "View") as usize,
+            std::mem::size_of::<ViewUniform>()
+        );
+        assert_eq!(
+            wgsl_size(&module, "Draw") as usize,
+            std::mem::size_of::<DrawUniform>()
+        );
     }
     // The check can fail: common.wgsl's Draw with one more field no longer
     // matches DrawUniform.
-    let grown = shaders::COMMON.replace("extra: vec4<f32>,", "extra: vec4<f32>,\n    more: vec4<f32>,");
+    let grown = shaders::COMMON.replace(
+        "extra: vec4<f32>,",
+        "extra: vec4<f32>,\n    more: vec4<f32>,",
+    );
     let source = format!("{grown}\n{}", shaders::LINE);
     let module = naga::front::wgsl::parse_str(&source).expect("parses");
-    assert_ne!(wgsl_size(&module, "Draw") as usize, std::mem::size_of::<DrawUniform>());
+    assert_ne!(
+        wgsl_size(&module, "Draw") as usize,
+        std::mem::size_of::<DrawUniform>()
+    );
 }

@@ -71,6 +71,21 @@ pub struct LineStyle {
     pub back_dim: f32,
 }
 
+impl LineStyle {
+    /// A line of one colour, no colormap and no fade, dimmed by `back_dim`
+    /// behind the origin.
+    #[must_use]
+    pub fn flat(color: [f32; 4], width: f32, back_dim: f32) -> Self {
+        Self {
+            color,
+            width,
+            colormap: false,
+            fade: 0.0,
+            back_dim,
+        }
+    }
+}
+
 /// A polyline: a range of points in [`View3d::points`].
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Polyline {
@@ -91,8 +106,6 @@ pub struct View3d {
     pub eye: Vec3,
     /// Direction towards the light.
     pub light: Vec3,
-    /// Background colour (sRGB).
-    pub background: [f32; 4],
     /// Mesh instances.
     pub meshes: Vec<MeshDraw>,
     /// All polyline points.
