@@ -8,6 +8,7 @@
 //! valid run keeps going.
 
 use casimir_core::Setting;
+use casimir_core::vector::norm;
 
 use crate::params::{RawSetting, SettingError};
 use crate::render::{OrbitCamera, View3d, Viewport};
@@ -182,6 +183,36 @@ impl CasimirApp {
         }
     }
 
+    /// Applies one of the panel's actions.
+    pub fn apply(&mut self, ctx: &egui::Context, action: crate::ui::panel::Action) {
+        use crate::ui::panel::Action;
+        match action {
+            Action::Edit(raw) => {
+                self.edit.raw = raw;
+                self.apply_edit();
+            }
+            Action::TogglePlay => self.playing = !self.playing,
+            Action::Step => {
+                self.playing = false;
+                let h = self.run.setting().method.fixed_step().unwrap_or(0.1);
+                self.run.step_once(h);
+            }
+            Action::Reset => self.reset(),
+            Action::CopyLink => ctx.copy_text(self.link()),
+            Action::RandomOnSphere => {
+                let r = norm(&self.run.sim().momentum()).max(1e-3);
+                let z = 2.0 * self.random() - 1.0;
+                let phi = std::f64::consts::TAU * self.random();
+                let s = (1.0 - z * z).sqrt();
+                self.edit.raw.x0 = [r * s * phi.cos(), r * s * phi.sin(), r * z];
+                self.apply_edit();
+            }
+            Action::TimeScale(scale) => self.time_scale = scale,
+            Action::Options(options) => self.options = options,
+            Action::Precision(open) => self.precision.open = open,
+        }
+    }
+
     /// A pseudo-random number in `[0, 1)` (xorshift), for the "random" preset.
     pub fn random(&mut self) -> f64 {
         self.rng ^= self.rng << 13;
@@ -228,7 +259,25 @@ impl CasimirApp {
             .resizable(false)
             .exact_size(340.0)
             .show(ui, |ui| {
-                egui::ScrollArea::vertical().show(ui, |ui| crate::ui::panel::show(ui, self));
+                let actions = egui::ScrollArea::vertical()
+                    .show(ui, |ui| {
+                        let state = crate::ui::panel::PanelState {
+                            raw: &self.edit.raw,
+                            error: self.edit.error.as_ref(),
+                            notices: &self.notices,
+                            playing: self.playing,
+                            time_scale: self.time_scale,
+                            options: &self.options,
+                            precision_open: self.precision.open,
+                            run: &self.run,
+                            backend: &self.backend,
+                        };
+                        crate::ui::panel::show(ui, &state)
+                    })
+                    .inner;
+                for action in actions {
+                    self.apply(ui.ctx(), action);
+                }
             });
         let plot_height = (ui.available_height() * 0.34).clamp(120.0, 320.0);
         egui::Panel::bottom("plots")
@@ -361,12 +410,12 @@ impl CasimirApp {
             font.clone(),
             ink,
         );
-        let (_, _, real) = scene::body_shape(self.run.setting().inertia);
-        let body_label = if real {
-            "the body (uniform box), space frame"
-        } else {
-            "Poinsot inertia ellipsoid (no real body has these inertias)"
-        };
+        let body_label =
+            if casimir_core::rigid_body::inertias_are_physical(self.run.setting().inertia) {
+                "the body (uniform box), space frame"
+            } else {
+                "Poinsot inertia ellipsoid (no real body has these inertias)"
+            };
         painter.text(
             egui::pos2(split + 10.0, rect.top() + 8.0),
             egui::Align2::LEFT_TOP,

@@ -54,7 +54,7 @@ pub fn parse(hash: &str) -> (RawSetting, Vec<String>) {
         ));
         let defaults = RawSetting::default();
         match e.key {
-            "m0" => raw.m0 = Some(if raw.case == "III" { 0.6 } else { 0.25 }),
+            "m0" => raw.m0 = Some(params::default_m0(&raw.case)),
             "inertia" => raw.inertia = defaults.inertia,
             "x0" => raw.x0 = defaults.x0,
             "gain" => raw.gain = defaults.gain,

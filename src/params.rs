@@ -124,6 +124,13 @@ pub fn integrator_name(text: &str) -> Result<String, String> {
     }
 }
 
+/// The default `M₀` offered when a case that needs one is chosen: the
+/// paper's Remark uses 0.25 (with `C₁`), Case III 0.6.
+#[must_use]
+pub fn default_m0(case: &str) -> f64 {
+    if case == "III" { 0.6 } else { 0.25 }
+}
+
 /// The default fixed step of the fixed-step methods.
 pub const DEFAULT_DT: f64 = 0.01;
 /// The default `rtol` of DP5(4).

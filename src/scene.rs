@@ -332,7 +332,8 @@ pub fn momentum_view(
 pub fn body_shape(inertia: [f64; 3]) -> (MeshKind, Vec3, bool) {
     let [a, b, c] = inertia;
     let squares = [b + c - a, a + c - b, a + b - c];
-    let (kind, extents, real) = if squares.iter().all(|&s| s > 0.0) {
+    let real = casimir_core::rigid_body::inertias_are_physical(inertia);
+    let (kind, extents, real) = if real {
         (MeshKind::Box, squares.map(|s| (6.0 * s).sqrt() * 0.5), true)
     } else {
         (MeshKind::Sphere, inertia.map(|i| 1.0 / i.sqrt()), false)

@@ -1,29 +1,128 @@
 //! The side panel: the setting's fields, run controls and live readouts.
 //!
-//! Fields edit [`crate::app::Edit`]; any change is applied at once through
-//! [`CasimirApp::apply_edit`], which restarts the run when the new setting is
-//! valid and otherwise shows the message beside the field it names.
+//! [`show`] reads a [`PanelState`] (plain values and references, no app) and
+//! returns the [`Action`]s the user took this frame; [`crate::app::CasimirApp`]
+//! applies them. A field edit returns the whole edited setting
+//! ([`Action::Edit`]), which the app applies at once: a valid setting restarts
+//! the run, an invalid one is shown beside the field it names. One function
+//! draws each section.
 
+use casimir_core::rigid_body::inertias_are_physical;
 use casimir_core::vector::norm;
 use casimir_core::{Case, InertiaOrder, Method, RigidBody};
 use egui::{Color32, RichText};
 
-use crate::app::CasimirApp;
-use crate::scene::{TrailColoring, body_shape};
+use crate::params::{RawSetting, SettingError};
+use crate::run::Run;
+use crate::scene::{SceneOptions, TrailColoring};
 
 const WARN: Color32 = Color32::from_rgb(170, 100, 0);
 const ERROR: Color32 = Color32::from_rgb(190, 30, 30);
 
-fn field_error(ui: &mut egui::Ui, app: &CasimirApp, keys: &[&str]) {
-    if let Some(e) = &app.edit.error
+/// What the panel shows.
+pub struct PanelState<'a> {
+    /// The fields as typed.
+    pub raw: &'a RawSetting,
+    /// The part of the fields that is wrong, if any.
+    pub error: Option<&'a SettingError>,
+    /// Messages for the top of the panel (e.g. from the URL).
+    pub notices: &'a [String],
+    /// Whether time advances.
+    pub playing: bool,
+    /// Simulated time per wall-clock second.
+    pub time_scale: f64,
+    /// Display options.
+    pub options: &'a SceneOptions,
+    /// Whether the work–precision window is open.
+    pub precision_open: bool,
+    /// The current run (readouts, its error).
+    pub run: &'a Run,
+    /// The graphics backend's name.
+    pub backend: &'a str,
+}
+
+/// What the user asked for this frame.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Action {
+    /// The fields changed: the whole edited setting.
+    Edit(RawSetting),
+    /// Run or pause.
+    TogglePlay,
+    /// Pause and take one integrator step.
+    Step,
+    /// Restart the current setting.
+    Reset,
+    /// Copy a link that reproduces the run.
+    CopyLink,
+    /// A random start on the current momentum sphere.
+    RandomOnSphere,
+    /// A new time scale.
+    TimeScale(f64),
+    /// New display options.
+    Options(SceneOptions),
+    /// Open or close the work–precision window.
+    Precision(bool),
+}
+
+/// Draws the panel and returns what the user did.
+#[must_use]
+pub fn show(ui: &mut egui::Ui, state: &PanelState<'_>) -> Vec<Action> {
+    let mut actions = Vec::new();
+    header(ui, state);
+    let mut raw = state.raw.clone();
+    let mut changed = body_section(ui, &mut raw, state.error);
+    changed |= dissipation_section(ui, &mut raw, state.error);
+    changed |= initial_state_section(ui, &mut raw, state.error, &mut actions);
+    changed |= integrator_section(ui, &mut raw, state.error);
+    if changed {
+        actions.insert(0, Action::Edit(raw));
+    }
+    controls_section(ui, state, &mut actions);
+    ui.separator();
+    readouts(ui, state.run);
+    display_section(ui, state, &mut actions);
+    actions
+}
+
+fn field_error(ui: &mut egui::Ui, error: Option<&SettingError>, keys: &[&str]) {
+    if let Some(e) = error
         && keys.contains(&e.key)
     {
         ui.label(RichText::new(format!("! {}", e.message)).color(ERROR));
     }
 }
 
-/// Draws the panel.
-pub fn show(ui: &mut egui::Ui, app: &mut CasimirApp) {
+/// A number field that keeps a value outside its drag range as given.
+fn number(
+    ui: &mut egui::Ui,
+    value: &mut f64,
+    speed: f64,
+    range: std::ops::RangeInclusive<f64>,
+    decimals: usize,
+) -> bool {
+    ui.add(
+        egui::DragValue::new(value)
+            .speed(speed)
+            .range(range)
+            .clamp_existing_to_range(false)
+            .max_decimals(decimals),
+    )
+    .changed()
+}
+
+/// A tolerance field, shown as a power of ten.
+fn tolerance(ui: &mut egui::Ui, value: &mut f64, range: std::ops::RangeInclusive<f64>) -> bool {
+    ui.add(
+        egui::DragValue::new(value)
+            .speed(0.0)
+            .range(range)
+            .clamp_existing_to_range(false)
+            .custom_formatter(|v, _| format!("{v:.0e}")),
+    )
+    .changed()
+}
+
+fn header(ui: &mut egui::Ui, state: &PanelState<'_>) {
     ui.add_space(4.0);
     ui.heading("casimir");
     ui.label(
@@ -32,44 +131,43 @@ pub fn show(ui: &mut egui::Ui, app: &mut CasimirApp) {
             .size(11.5),
     );
     ui.label(RichText::new("Birtea & Comănescu, dissipated Hamilton–Poisson systems").small());
-    for notice in &app.notices {
+    for notice in state.notices {
         ui.label(RichText::new(format!("! {notice}")).color(WARN));
     }
-    let mut changed = false;
+}
 
+fn body_section(ui: &mut egui::Ui, raw: &mut RawSetting, error: Option<&SettingError>) -> bool {
+    let mut changed = false;
     ui.separator();
     ui.strong("Rigid body");
     ui.horizontal(|ui| {
         for (i, name) in ["I₁", "I₂", "I₃"].iter().enumerate() {
             ui.label(*name);
-            changed |= ui
-                .add(
-                    egui::DragValue::new(&mut app.edit.raw.inertia[i])
-                        .speed(0.01)
-                        .range(0.001..=1000.0)
-                        .clamp_existing_to_range(false)
-                        .max_decimals(4),
-                )
-                .changed();
+            changed |= number(ui, &mut raw.inertia[i], 0.01, 0.001..=1000.0, 4);
         }
     });
-    field_error(ui, app, &["inertia"]);
-    if let Ok(body) = RigidBody::new(app.edit.raw.inertia, Case::I, 1.0) {
+    field_error(ui, error, &["inertia"]);
+    if let Ok(body) = RigidBody::new(raw.inertia, Case::I, 1.0) {
         let order = body.inertia_order();
         if let Some(warning) = order.warning() {
             ui.label(RichText::new(warning).color(WARN).small());
         }
-        if order != InertiaOrder::Degenerate {
-            let (_, _, real) = body_shape(app.edit.raw.inertia);
-            if !real {
-                ui.label(RichText::new("No real body has these inertias (one exceeds the sum of the other two): the body view shows Poinsot's inertia ellipsoid.").small());
-            }
+        if order != InertiaOrder::Degenerate && !inertias_are_physical(raw.inertia) {
+            ui.label(RichText::new("No real body has these inertias (one exceeds the sum of the other two): the body view shows Poinsot's inertia ellipsoid.").small());
         }
     }
+    changed
+}
 
+fn dissipation_section(
+    ui: &mut egui::Ui,
+    raw: &mut RawSetting,
+    error: Option<&SettingError>,
+) -> bool {
+    let mut changed = false;
     ui.separator();
     ui.strong("Dissipation");
-    let current = app.edit.raw.case.clone();
+    let current = raw.case.clone();
     egui::ComboBox::from_id_salt("case")
         .selected_text(case_label(&current))
         .show_ui(ui, |ui| {
@@ -79,31 +177,22 @@ pub fn show(ui: &mut egui::Ui, app: &mut CasimirApp) {
                     .clicked()
                     && current != name
                 {
-                    app.edit.raw.case = name.to_owned();
-                    if matches!(name, "I-C1" | "III") && app.edit.raw.m0.is_none() {
-                        app.edit.raw.m0 = Some(if name == "III" { 0.6 } else { 0.25 });
+                    raw.case = name.to_owned();
+                    if matches!(name, "I-C1" | "III") && raw.m0.is_none() {
+                        raw.m0 = Some(crate::params::default_m0(name));
                     }
                     changed = true;
                 }
             }
         });
-    if let Ok(case) = Case::parse(&app.edit.raw.case, app.edit.raw.m0.unwrap_or(0.0)) {
+    if let Ok(case) = Case::parse(&raw.case, raw.m0.unwrap_or(0.0)) {
         ui.label(RichText::new(case.formula()).monospace());
         if case.m0().is_some() {
             ui.horizontal(|ui| {
                 ui.label("M₀");
-                let mut m0 = app.edit.raw.m0.unwrap_or(0.25);
-                if ui
-                    .add(
-                        egui::DragValue::new(&mut m0)
-                            .speed(0.005)
-                            .range(-10.0..=10.0)
-                            .clamp_existing_to_range(false)
-                            .max_decimals(4),
-                    )
-                    .changed()
-                {
-                    app.edit.raw.m0 = Some(m0);
+                let mut m0 = raw.m0.unwrap_or(0.25);
+                if number(ui, &mut m0, 0.005, -10.0..=10.0, 4) {
+                    raw.m0 = Some(m0);
                     changed = true;
                 }
             });
@@ -111,46 +200,39 @@ pub fn show(ui: &mut egui::Ui, app: &mut CasimirApp) {
         if case.is_dissipative() {
             ui.horizontal(|ui| {
                 ui.label("gain k");
-                changed |= ui
-                    .add(
-                        egui::DragValue::new(&mut app.edit.raw.gain)
-                            .speed(0.01)
-                            .range(0.001..=100.0)
-                            .clamp_existing_to_range(false)
-                            .max_decimals(3),
-                    )
-                    .changed();
+                changed |= number(ui, &mut raw.gain, 0.01, 0.001..=100.0, 3);
             });
         }
     }
-    field_error(ui, app, &["case", "m0", "gain"]);
+    field_error(ui, error, &["case", "m0", "gain"]);
+    changed
+}
 
+fn initial_state_section(
+    ui: &mut egui::Ui,
+    raw: &mut RawSetting,
+    error: Option<&SettingError>,
+    actions: &mut Vec<Action>,
+) -> bool {
+    let mut changed = false;
     ui.separator();
     ui.strong("Initial state x₀");
     ui.horizontal(|ui| {
         for (i, name) in ["x₁", "x₂", "x₃"].iter().enumerate() {
             ui.label(*name);
-            changed |= ui
-                .add(
-                    egui::DragValue::new(&mut app.edit.raw.x0[i])
-                        .speed(0.002)
-                        .range(-100.0..=100.0)
-                        .clamp_existing_to_range(false)
-                        .max_decimals(4),
-                )
-                .changed();
+            changed |= number(ui, &mut raw.x0[i], 0.002, -100.0..=100.0, 4);
         }
     });
-    field_error(ui, app, &["x0"]);
+    field_error(ui, error, &["x0"]);
     ui.horizontal_wrapped(|ui| {
         if ui.button("Paper Fig. 1").clicked() {
             let paper = casimir_core::Setting::paper();
-            app.edit.raw.inertia = paper.inertia;
-            app.edit.raw.x0 = paper.x0;
-            app.edit.raw.case = "I".into();
+            raw.inertia = paper.inertia;
+            raw.x0 = paper.x0;
+            raw.case = "I".into();
             changed = true;
         }
-        let size = norm(&app.edit.raw.x0).max(0.1);
+        let size = norm(&raw.x0).max(0.1);
         for (label, axis) in [("near major", 0), ("near middle", 1), ("near minor", 2)] {
             if ui
                 .button(label)
@@ -159,7 +241,7 @@ pub fn show(ui: &mut egui::Ui, app: &mut CasimirApp) {
             {
                 let mut x = [0.08 * size, -0.06 * size, 0.07 * size];
                 x[axis] = size;
-                app.edit.raw.x0 = x;
+                raw.x0 = x;
                 changed = true;
             }
         }
@@ -168,18 +250,21 @@ pub fn show(ui: &mut egui::Ui, app: &mut CasimirApp) {
             .on_hover_text("a random point of the current momentum sphere")
             .clicked()
         {
-            let r = norm(&app.run.sim().momentum()).max(1e-3);
-            let z = 2.0 * app.random() - 1.0;
-            let phi = std::f64::consts::TAU * app.random();
-            let s = (1.0 - z * z).sqrt();
-            app.edit.raw.x0 = [r * s * phi.cos(), r * s * phi.sin(), r * z];
-            changed = true;
+            actions.push(Action::RandomOnSphere);
         }
     });
+    changed
+}
 
+fn integrator_section(
+    ui: &mut egui::Ui,
+    raw: &mut RawSetting,
+    error: Option<&SettingError>,
+) -> bool {
+    let mut changed = false;
     ui.separator();
     ui.strong("Integrator");
-    let integrator = app.edit.raw.integrator.clone();
+    let integrator = raw.integrator.clone();
     egui::ComboBox::from_id_salt("integrator")
         .selected_text(integrator_label(&integrator))
         .show_ui(ui, |ui| {
@@ -189,129 +274,116 @@ pub fn show(ui: &mut egui::Ui, app: &mut CasimirApp) {
                     .clicked()
                     && integrator != name
                 {
-                    app.edit.raw.integrator = name.to_owned();
+                    raw.integrator = name.to_owned();
                     changed = true;
                 }
             }
         });
-    if matches!(app.edit.raw.integrator.as_str(), "dp54" | "dop853") {
+    if matches!(raw.integrator.as_str(), "dp54" | "dop853") {
         ui.horizontal(|ui| {
             ui.label("rtol");
-            changed |= ui
-                .add(
-                    egui::DragValue::new(&mut app.edit.raw.rtol)
-                        .speed(0.0)
-                        .range(1e-14..=1e-2)
-                        .clamp_existing_to_range(false)
-                        .custom_formatter(|v, _| format!("{v:.0e}")),
-                )
-                .changed();
+            changed |= tolerance(ui, &mut raw.rtol, 1e-14..=1e-2);
             if ui.small_button("÷10").clicked() {
-                app.edit.raw.rtol = (app.edit.raw.rtol / 10.0).max(1e-14);
+                raw.rtol = (raw.rtol / 10.0).max(1e-14);
                 changed = true;
             }
             if ui.small_button("×10").clicked() {
-                app.edit.raw.rtol = (app.edit.raw.rtol * 10.0).min(1e-2);
+                raw.rtol = (raw.rtol * 10.0).min(1e-2);
                 changed = true;
             }
             ui.label("atol");
-            changed |= ui
-                .add(
-                    egui::DragValue::new(&mut app.edit.raw.atol)
-                        .speed(0.0)
-                        .range(1e-16..=1e-2)
-                        .clamp_existing_to_range(false)
-                        .custom_formatter(|v, _| format!("{v:.0e}")),
-                )
-                .changed();
+            changed |= tolerance(ui, &mut raw.atol, 1e-16..=1e-2);
         });
-    } else if app.edit.raw.integrator != "exact" {
+    } else if raw.integrator != "exact" {
         ui.horizontal(|ui| {
             ui.label("dt");
-            changed |= ui
-                .add(
-                    egui::DragValue::new(&mut app.edit.raw.dt)
-                        .speed(0.001)
-                        .range(1e-5..=5.0)
-                        .clamp_existing_to_range(false)
-                        .max_decimals(5),
-                )
-                .changed();
+            changed |= number(ui, &mut raw.dt, 0.001, 1e-5..=5.0, 5);
         });
     }
-    field_error(ui, app, &["integrator", "dt", "rtol", "atol"]);
-    if changed {
-        app.apply_edit();
-    }
+    field_error(ui, error, &["integrator", "dt", "rtol", "atol"]);
+    changed
+}
 
+fn controls_section(ui: &mut egui::Ui, state: &PanelState<'_>, actions: &mut Vec<Action>) {
     ui.separator();
     ui.horizontal(|ui| {
-        let label = if app.playing { "Pause" } else { "Run" };
+        let label = if state.playing { "Pause" } else { "Run" };
         if ui.button(label).on_hover_text("Space").clicked() {
-            app.playing = !app.playing;
+            actions.push(Action::TogglePlay);
         }
         if ui
             .button("Step")
             .on_hover_text("one integrator step")
             .clicked()
         {
-            app.playing = false;
-            let h = app.run.setting().method.fixed_step().unwrap_or(0.1);
-            app.run.step_once(h);
+            actions.push(Action::Step);
         }
         if ui.button("Reset").on_hover_text("R").clicked() {
-            app.reset();
+            actions.push(Action::Reset);
         }
         if ui
             .button("Copy link")
             .on_hover_text("a link (URL hash) that reproduces this run")
             .clicked()
         {
-            ui.ctx().copy_text(app.link());
+            actions.push(Action::CopyLink);
         }
     });
     ui.horizontal(|ui| {
         ui.label("time scale");
-        ui.add(
-            egui::DragValue::new(&mut app.time_scale)
-                .speed(0.1)
-                .range(0.01..=1000.0)
-                .clamp_existing_to_range(false)
-                .suffix(" t/s"),
-        );
+        let mut scale = state.time_scale;
+        if ui
+            .add(
+                egui::DragValue::new(&mut scale)
+                    .speed(0.1)
+                    .range(0.01..=1000.0)
+                    .clamp_existing_to_range(false)
+                    .suffix(" t/s"),
+            )
+            .changed()
+        {
+            actions.push(Action::TimeScale(scale));
+        }
     });
-    if let Some(error) = &app.run.error {
+    if let Some(error) = &state.run.error {
         ui.label(RichText::new(error).color(ERROR));
-    } else if app.run.lagging && app.playing {
+    } else if state.run.lagging && state.playing {
         ui.label(
             RichText::new(format!(
                 "The integrator cannot keep up: a frame's work budget advances t by only {:.2e} at this step size, so time runs slower than asked. Raise dt (or loosen rtol) or lower the time scale.",
-                app.run.last_progress
+                state.run.last_progress
             ))
             .color(WARN)
             .small(),
         );
     }
+}
 
-    ui.separator();
-    readouts(ui, app);
-
+fn display_section(ui: &mut egui::Ui, state: &PanelState<'_>, actions: &mut Vec<Action>) {
     ui.separator();
     ui.strong("Display");
+    let mut options = *state.options;
     ui.horizontal(|ui| {
         ui.label("trajectory colour");
-        ui.radio_value(&mut app.options.coloring, TrailColoring::Time, "time");
-        ui.radio_value(&mut app.options.coloring, TrailColoring::Casimir, "C");
+        ui.radio_value(&mut options.coloring, TrailColoring::Time, "time");
+        ui.radio_value(&mut options.coloring, TrailColoring::Casimir, "C");
     });
-    ui.checkbox(&mut app.options.ghost_sphere, "initial sphere (ghost)");
-    ui.checkbox(&mut app.precision.open, "Integrators: work–precision diagram")
+    ui.checkbox(&mut options.ghost_sphere, "initial sphere (ghost)");
+    let mut precision = state.precision_open;
+    ui.checkbox(&mut precision, "Integrators: work–precision diagram")
         .on_hover_text("every integrator over a range of steps and tolerances: error at t = 50 against RHS evaluations, computed one run per frame");
-    ui.checkbox(&mut app.options.separatrices, "free-body separatrices");
+    ui.checkbox(&mut options.separatrices, "free-body separatrices");
     ui.label(
         RichText::new("Drag to rotate, wheel to zoom, double-click to reset the views.").small(),
     );
-    if !app.backend.is_empty() {
-        ui.label(RichText::new(format!("graphics: {}", app.backend)).small());
+    if !state.backend.is_empty() {
+        ui.label(RichText::new(format!("graphics: {}", state.backend)).small());
+    }
+    if options != *state.options {
+        actions.push(Action::Options(options));
+    }
+    if precision != state.precision_open {
+        actions.push(Action::Precision(precision));
     }
 }
 
@@ -338,8 +410,7 @@ fn integrator_label(name: &str) -> &'static str {
     }
 }
 
-fn readouts(ui: &mut egui::Ui, app: &CasimirApp) {
-    let run = &app.run;
+fn readouts(ui: &mut egui::Ui, run: &Run) {
     let sim = run.sim();
     let s = sim.sample();
     let work = sim.work();

@@ -8,7 +8,7 @@
 //! that the Gauss methods keep exactly; [`VectorField::project`] renormalises it
 //! after every accepted step of every method (a change at round-off level for
 //! the Gauss methods, a correction of the truncation error for the others).
-//! For the free body the exact flow ([`VectorField::exact_flow`]) takes `x`
+//! For the free body the exact flow ([`VectorField::exact_flow_from`]) takes `x`
 //! from the Jacobi solution and `q` from DOP853 at rtol 1e-13 on
 //! `q̇ = ½ q ⊗ (0, ω(t))` with that exact `ω(t)`.
 //!

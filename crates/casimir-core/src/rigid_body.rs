@@ -50,6 +50,16 @@ impl InertiaOrder {
     }
 }
 
+/// Whether a solid body (a box of positive extent) has these principal
+/// moments: each is less than the sum of the other two (the triangle
+/// inequality of a mass distribution, strict for a body with volume). Other
+/// positive inertias still define a valid Euler system, but no such body.
+#[must_use]
+pub fn inertias_are_physical(inertia: [f64; 3]) -> bool {
+    let [a, b, c] = inertia;
+    a < b + c && b < a + c && c < a + b
+}
+
 /// The rigid body with one dissipation case and gain.
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]

@@ -25,12 +25,6 @@ pub trait VectorField<const N: usize> {
     /// unit quaternion) after an accepted step; the default does nothing.
     fn project(&self, _x: &mut Vector<N>) {}
 
-    /// The state a time `h` after `x` from a closed-form solution, where the
-    /// field has one (the free rigid body, [`crate::exact`]); `None` otherwise.
-    fn exact_flow(&self, x: &Vector<N>, h: f64) -> Option<Vector<N>> {
-        self.exact_flow_from(x, 0.0, x, h)
-    }
-
     /// The state a time `h` after `x`, where `x` lies a time `elapsed` after
     /// `anchor` on the same solution: a closed form evaluates the solution
     /// through `anchor` at `elapsed + h`, so that a long run of steps does
@@ -138,49 +132,6 @@ impl<S> Dissipated<S> {
         S: HamiltonPoisson<N>,
     {
         dot(&self.system.casimir_gradient(x), &self.eval(x))
-    }
-
-    /// Whether `∇H(x)` and `∇C(x)` are linearly dependent, to relative tolerance
-    /// `tol` on the sine of their angle: by Prop. 2.3 (i) these are exactly the
-    /// equilibria of `ξ` where `∇C ≠ 0`.
-    #[must_use]
-    pub fn gradients_dependent<const N: usize>(&self, x: &Vector<N>, tol: f64) -> bool
-    where
-        S: HamiltonPoisson<N>,
-    {
-        let grad_h = self.system.hamiltonian_gradient(x);
-        let grad_c = self.system.casimir_gradient(x);
-        let scale2 = norm_squared(&grad_h) * norm_squared(&grad_c);
-        wedge_norm_squared(&grad_h, &grad_c) <= tol * tol * scale2
-    }
-
-    /// Whether `x` lies in `C_* = {∇C = 0}` (to absolute tolerance `tol`).
-    #[must_use]
-    pub fn in_critical_set<const N: usize>(&self, x: &Vector<N>, tol: f64) -> bool
-    where
-        S: HamiltonPoisson<N>,
-    {
-        norm_squared(&self.system.casimir_gradient(x)) <= tol * tol
-    }
-
-    /// Whether `x` is an equilibrium of the unperturbed system `ξ_Π` (`Π∇H = 0`)
-    /// to absolute tolerance `tol`.
-    #[must_use]
-    pub fn is_hamiltonian_equilibrium<const N: usize>(&self, x: &Vector<N>, tol: f64) -> bool
-    where
-        S: HamiltonPoisson<N>,
-    {
-        let grad_h = self.system.hamiltonian_gradient(x);
-        norm_squared(&self.system.poisson(x, &grad_h)) <= tol * tol
-    }
-
-    /// Whether `x` is an equilibrium of `ξ` (`ẋ = 0`) to absolute tolerance `tol`.
-    #[must_use]
-    pub fn is_equilibrium<const N: usize>(&self, x: &Vector<N>, tol: f64) -> bool
-    where
-        S: HamiltonPoisson<N>,
-    {
-        norm_squared(&self.eval(x)) <= tol * tol
     }
 }
 

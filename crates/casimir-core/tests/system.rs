@@ -122,3 +122,38 @@ fn general_system_in_four_dimensions() {
     assert!((system.system.hamiltonian(&y) - h0).abs() / h0 < 1e-14);
     assert!(system.system.casimir(&y) < system.system.casimir(&x));
 }
+
+/// The rates measure `∇H·ẋ` and `∇C·ẋ`; they do not assume the lemmas. With
+/// a matrix that is *not* antisymmetric (so not a Poisson structure) `H` is
+/// not conserved, and both rates equal the dot products computed by hand.
+#[test]
+fn rates_measure_and_do_not_assume() {
+    let broken = Dissipated::new(
+        ConstantPoisson::<3> {
+            poisson: [[0.0, 1.0, 0.0], [0.5, 0.0, 0.0], [0.0, 0.0, 0.0]],
+            quadratic: [[2.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.5]],
+            casimir: [0.0, 0.0, 1.0],
+        },
+        0.7,
+    );
+    let x = [0.3, -0.2, 0.5];
+    let f = broken.eval(&x);
+    let grad_h = broken.system.hamiltonian_gradient(&x);
+    let grad_c = broken.system.casimir_gradient(&x);
+    let by_hand = |g: &[f64; 3]| g[0] * f[0] + g[1] * f[1] + g[2] * f[2];
+    assert!(by_hand(&grad_h).abs() > 1e-3, "H is not conserved here");
+    // H = ½ xᵀQx, by hand.
+    let h = 0.5 * (2.0 * 0.09 + 1.0 * 0.04 + 1.5 * 0.25);
+    assert!((broken.system.hamiltonian(&x) - h).abs() < 1e-16);
+    assert_eq!(broken.hamiltonian_rate(&x), by_hand(&grad_h));
+    assert_eq!(broken.casimir_rate(&x), by_hand(&grad_c));
+    // And ∇C·G∇C is the closed form (∇C·∇H)² − |∇C|²|∇H|², not a constant.
+    let closed =
+        by_hand_dot(&grad_c, &grad_h).powi(2) - norm_squared(&grad_c) * norm_squared(&grad_h);
+    assert!((broken.casimir_dissipation(&x) - closed).abs() < 1e-15);
+    assert!(closed < -1e-3);
+}
+
+fn by_hand_dot(a: &[f64; 3], b: &[f64; 3]) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}

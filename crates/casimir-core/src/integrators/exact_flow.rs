@@ -1,5 +1,5 @@
 //! "Integration" by the closed-form solution: each step is the field's exact
-//! flow ([`VectorField::exact_flow`]), for the free rigid body the Jacobi
+//! flow ([`VectorField::exact_flow_from`]), for the free rigid body the Jacobi
 //! elliptic solution of [`crate::exact`]. Steps are at most [`MAX_STEP`] long
 //! so a drawn trajectory has points to draw; their length does not affect the
 //! accuracy. A field with no closed form is an error, never a silent fallback.
