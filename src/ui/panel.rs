@@ -92,14 +92,17 @@ fn field_error(ui: &mut egui::Ui, error: Option<&SettingError>, keys: &[&str]) {
     }
 }
 
-/// A number field that keeps a value outside its drag range as given.
+/// A labelled number field that keeps a value outside its drag range as
+/// given (the label also names it for accessibility and the kittest tests).
 fn number(
     ui: &mut egui::Ui,
+    label: &str,
     value: &mut f64,
     speed: f64,
     range: std::ops::RangeInclusive<f64>,
     decimals: usize,
 ) -> bool {
+    let label = ui.label(label);
     ui.add(
         egui::DragValue::new(value)
             .speed(speed)
@@ -107,6 +110,7 @@ fn number(
             .clamp_existing_to_range(false)
             .max_decimals(decimals),
     )
+    .labelled_by(label.id)
     .changed()
 }
 
@@ -142,8 +146,7 @@ fn body_section(ui: &mut egui::Ui, raw: &mut RawSetting, error: Option<&SettingE
     ui.strong("Rigid body");
     ui.horizontal(|ui| {
         for (i, name) in ["I₁", "I₂", "I₃"].iter().enumerate() {
-            ui.label(*name);
-            changed |= number(ui, &mut raw.inertia[i], 0.01, 0.001..=1000.0, 4);
+            changed |= number(ui, name, &mut raw.inertia[i], 0.01, -1e6..=1e6, 4);
         }
     });
     field_error(ui, error, &["inertia"]);
@@ -189,9 +192,8 @@ fn dissipation_section(
         ui.label(RichText::new(case.formula()).monospace());
         if case.m0().is_some() {
             ui.horizontal(|ui| {
-                ui.label("M₀");
                 let mut m0 = raw.m0.unwrap_or(0.25);
-                if number(ui, &mut m0, 0.005, -10.0..=10.0, 4) {
+                if number(ui, "M₀", &mut m0, 0.005, -10.0..=10.0, 4) {
                     raw.m0 = Some(m0);
                     changed = true;
                 }
@@ -199,8 +201,7 @@ fn dissipation_section(
         }
         if case.is_dissipative() {
             ui.horizontal(|ui| {
-                ui.label("gain k");
-                changed |= number(ui, &mut raw.gain, 0.01, 0.001..=100.0, 3);
+                changed |= number(ui, "gain k", &mut raw.gain, 0.01, 0.001..=100.0, 3);
             });
         }
     }
@@ -219,8 +220,7 @@ fn initial_state_section(
     ui.strong("Initial state x₀");
     ui.horizontal(|ui| {
         for (i, name) in ["x₁", "x₂", "x₃"].iter().enumerate() {
-            ui.label(*name);
-            changed |= number(ui, &mut raw.x0[i], 0.002, -100.0..=100.0, 4);
+            changed |= number(ui, name, &mut raw.x0[i], 0.002, -100.0..=100.0, 4);
         }
     });
     field_error(ui, error, &["x0"]);
@@ -296,8 +296,7 @@ fn integrator_section(
         });
     } else if raw.integrator != "exact" {
         ui.horizontal(|ui| {
-            ui.label("dt");
-            changed |= number(ui, &mut raw.dt, 0.001, 1e-5..=5.0, 5);
+            changed |= number(ui, "dt", &mut raw.dt, 0.001, 1e-5..=5.0, 5);
         });
     }
     field_error(ui, error, &["integrator", "dt", "rtol", "atol"]);

@@ -1,0 +1,101 @@
+//! The panel, clicked and typed into with egui_kittest (no GPU): Run/Pause,
+//! Step and Reset; a bad inertia typed into its field shows its message beside
+//! it and the last valid run keeps going; choosing Case III shows the M₀ field;
+//! Space and R do what the buttons do.
+
+use casimir::app::{CasimirApp, Clock};
+use egui_kittest::Harness;
+use egui_kittest::kittest::Queryable as _;
+
+fn harness() -> Harness<'static, CasimirApp> {
+    let mut app = CasimirApp::paper();
+    app.clock = Clock::Fixed(0.01);
+    let mut harness = Harness::builder()
+        .with_size(egui::vec2(1280.0, 900.0))
+        .build_ui_state(|ui, app: &mut CasimirApp| app.show(ui, None), app);
+    harness.run_steps(2);
+    harness
+}
+
+#[test]
+fn run_pause_step_and_reset() {
+    let mut h = harness();
+    assert!(h.state().playing);
+    h.get_by_label("Pause").click();
+    h.run_steps(2);
+    assert!(!h.state().playing, "Pause pauses");
+    let t = h.state().run.sim().time();
+    h.run_steps(3);
+    assert_eq!(h.state().run.sim().time(), t, "paused time stands still");
+    h.get_by_label("Step").click();
+    h.run_steps(2);
+    assert!(h.state().run.sim().time() > t, "Step takes a step");
+    assert!(!h.state().playing);
+    h.get_by_label("Run").click();
+    h.run_steps(3);
+    assert!(h.state().playing);
+    let before = h.state().run.sim().time();
+    h.get_by_label("Reset").click();
+    h.step();
+    let after = h.state().run.sim().time();
+    assert!(
+        after < before && after <= 0.2 + 1e-9,
+        "Reset restarts at t = 0: {before} → {after}"
+    );
+}
+
+#[test]
+fn space_and_r_are_the_buttons() {
+    let mut h = harness();
+    h.key_press(egui::Key::Space);
+    h.run_steps(2);
+    assert!(!h.state().playing, "Space pauses");
+    h.key_press(egui::Key::Space);
+    h.run_steps(12);
+    assert!(h.state().playing, "Space runs");
+    assert!(h.state().run.sim().time() > 0.0);
+    let before = h.state().run.sim().time();
+    h.key_press(egui::Key::R);
+    h.step();
+    // Reset, then at most two frames' advance of 0.01 s × 10 t/s.
+    let after = h.state().run.sim().time();
+    assert!(
+        before > 1.0 && after <= 0.2 + 1e-9,
+        "R resets: {before} → {after}"
+    );
+}
+
+#[test]
+fn a_bad_inertia_is_named_beside_its_field_and_the_run_keeps_going() {
+    let mut h = harness();
+    // Focus the field (its text is selected), type over it, press Enter.
+    h.get_by_label("I₂").focus();
+    h.run_steps(2);
+    h.get_by_label("I₂").type_text("-1");
+    h.step();
+    h.key_press(egui::Key::Enter);
+    h.run_steps(3);
+    let error = h.state().edit.error.clone().expect("the field's error");
+    assert_eq!(error.key, "inertia", "{error:?}");
+    assert_eq!(h.state().edit.raw.inertia[1], -1.0, "shown as typed");
+    h.get_by_label_contains("I2 = -1 must be a positive finite number");
+    // The last valid run keeps its setting and goes on.
+    assert_eq!(h.state().run.setting().inertia, [4.0, 1.5, 1.0]);
+    let t = h.state().run.sim().time();
+    h.run_steps(3);
+    assert!(h.state().run.sim().time() > t);
+}
+
+#[test]
+fn case_iii_shows_the_m0_field() {
+    let mut h = harness();
+    assert!(h.query_by_label("M₀").is_none(), "Case I has no M₀");
+    h.get_by_value("Case I: C = C₀, to the minor axis").click();
+    h.run_steps(2);
+    h.get_by_label("Case III: C = C₃, to the major axis")
+        .click();
+    h.run_steps(3);
+    h.get_by_label("M₀");
+    assert_eq!(h.state().run.setting().case.name(), "III");
+    assert_eq!(h.state().run.setting().case.m0(), Some(0.6));
+}
