@@ -11,9 +11,10 @@ use std::process::ExitCode;
 use casimir_core::checks::{Status, paper_checks};
 use casimir_core::simulation::observe;
 use casimir_core::trajectory::{ENERGY_DRIFT_BOUND, EnergyWatch, Guard, sample_guarded};
-use casimir_core::{Sample, Setting, StepError, WithAttitude};
+use casimir_core::{Sample, Setting, WithAttitude};
 use clap::{Args, Parser, Subcommand, ValueEnum};
 
+use super::flags::{DEFAULT_MAX_STEPS, MAX_IMAGE_SIDE, UsageError, step_failure};
 use crate::params::{self, RawSetting};
 
 /// casimir — dissipated Hamilton–Poisson systems made visible (Birtea & Comănescu).
@@ -162,14 +163,6 @@ pub struct ScreenshotArgs {
     pub max_steps: u64,
 }
 
-/// The default step budget of `simulate` and `screenshot`: a few seconds of work
-/// at most with any integrator on the paper's setting.
-pub const DEFAULT_MAX_STEPS: u64 = 5_000_000;
-
-/// The largest screenshot side: at 4096×4096 the offscreen targets (colour,
-/// multisampled colour and depth, read-back) take about 0.6 GB.
-pub const MAX_IMAGE_SIDE: u32 = 4096;
-
 fn parse_size(text: &str) -> Result<(u32, u32), String> {
     let (w, h) = text
         .split_once(['x', 'X'])
@@ -254,9 +247,10 @@ pub fn run() -> ExitCode {
         Some(Command::Simulate(args)) => simulate(&args),
         Some(Command::Check) => check(),
         Some(Command::Precision(args)) => precision(&args),
-        Some(Command::Screenshot(args)) => super::headless::screenshot_command(&args),
-        Some(Command::View(flags)) => super::viewer::run(Some(&flags)),
-        None => super::viewer::run(None),
+        Some(Command::Screenshot(args)) => screenshot(&args),
+        Some(Command::View(flags)) => setting_with_warnings(&flags)
+            .and_then(|s| super::viewer::run(s).map_err(CliError::from)),
+        None => super::viewer::run(casimir_core::Setting::paper()).map_err(CliError::from),
     };
     match result {
         Ok(()) | Err(CliError::ClosedPipe) => ExitCode::SUCCESS,
@@ -302,29 +296,14 @@ fn write_stdout(write: impl FnOnce(&mut dyn Write) -> std::io::Result<()>) -> Re
     }
 }
 
-/// The message of a failed integration, naming the flag to change.
-#[must_use]
-pub fn step_failure(e: &StepError, setting: &Setting) -> String {
-    let adaptive = setting.method.fixed_step().is_none();
-    let flag = match e {
-        StepError::Budget { .. } | StepError::Collapsed { .. } => {
-            "raise --max-steps or shorten the run (--t-end / --t); where the step is tiny the problem is stiff, and a smaller --gain or |--x0| helps"
-        }
-        StepError::Stalled { .. } => "increase --dt",
-        StepError::EnergyDrift { .. } | StepError::NonFinite { .. } if adaptive => {
-            "tighten --rtol / --atol"
-        }
-        StepError::EnergyDrift { .. } | StepError::NonFinite { .. } => "reduce --dt",
-        StepError::StepUnderflow { .. } => "loosen --rtol / --atol, or reduce --gain",
-        StepError::NoConvergence { .. } => "reduce --dt",
-        StepError::NoExactSolution { .. } => "use --case free, or another --integrator",
-    };
-    format!("integration stopped: {e}; {flag}")
-}
-
 impl From<anyhow::Error> for CliError {
+    /// A [`UsageError`] anywhere in the chain is a usage error (status 2);
+    /// anything else is a failure while running (status 1).
     fn from(err: anyhow::Error) -> Self {
-        Self::Failed(err)
+        match err.downcast_ref::<UsageError>() {
+            Some(usage) => Self::Usage(usage.0.clone()),
+            None => Self::Failed(err),
+        }
     }
 }
 
@@ -667,4 +646,40 @@ fn method_label(method: &casimir_core::Method) -> String {
         (_, Some(rtol)) => format!("{} rtol = {rtol:e}", method.name()),
         _ => method.name().to_owned(),
     }
+}
+
+/// `casimir screenshot`: validates the flags, renders through
+/// [`super::headless::screenshot`] and writes the PNG.
+fn screenshot(args: &ScreenshotArgs) -> Result<(), CliError> {
+    let setting = setting_with_warnings(&args.setting)?;
+    if args.t < 0.0 {
+        return Err(CliError::Usage(format!("--t: {} must be ≥ 0", args.t)));
+    }
+    if let Some(needed) = setting.method.steps_needed(args.t)
+        && needed > args.max_steps as f64
+    {
+        return Err(CliError::Usage(format!(
+            "--dt: dt = {:e} needs {needed:.3e} steps to reach --t {}, over the step budget --max-steps = {}; increase --dt or --max-steps",
+            setting.method.fixed_step().unwrap_or(f64::NAN),
+            args.t,
+            args.max_steps
+        )));
+    }
+    let options = super::headless::ScreenshotOptions {
+        size: args.size,
+        ui: args.ui,
+        t: args.t,
+        max_steps: args.max_steps,
+    };
+    let (image, adapter) = super::headless::screenshot(setting, &options)?;
+    image
+        .save(&args.out)
+        .map_err(|e| CliError::Failed(anyhow::anyhow!("writing {}: {e}", args.out.display())))?;
+    eprintln!(
+        "casimir: wrote {} ({}x{}) on {adapter}",
+        args.out.display(),
+        args.size.0,
+        args.size.1,
+    );
+    Ok(())
 }

@@ -14,7 +14,7 @@ use std::sync::Arc;
 use anyhow::{Context as _, anyhow};
 use image::RgbaImage;
 
-use super::cli::{CliError, ScreenshotArgs, setting_with_warnings};
+use super::flags::{DEFAULT_MAX_STEPS, UsageError, step_failure};
 use crate::app::{CasimirApp, Clock, default_body_camera, default_momentum_camera};
 use crate::render::{
     Renderer, TARGET_FORMAT, View3d, Viewport, supported_sample_count, target_texture,
@@ -149,7 +149,7 @@ pub fn run_until_with(
         ));
     }
     run.advance_to(t, max_steps)
-        .map_err(|e| super::cli::step_failure(&e, &setting))?;
+        .map_err(|e| step_failure(&e, &setting))?;
     Ok(run)
 }
 
@@ -162,7 +162,7 @@ pub fn run_until(
     t: f64,
     trail_capacity: usize,
 ) -> Result<Run, String> {
-    run_until_with(setting, t, trail_capacity, super::cli::DEFAULT_MAX_STEPS)
+    run_until_with(setting, t, trail_capacity, DEFAULT_MAX_STEPS)
 }
 
 /// The 3D views (momentum left, body right) of `run`, at `size`.
@@ -368,54 +368,54 @@ pub fn render_ui(
     gpu.read(&texture)
 }
 
-/// `casimir screenshot`.
+/// What `casimir screenshot` draws.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ScreenshotOptions {
+    /// Image size in pixels.
+    pub size: (u32, u32),
+    /// The whole window (panel and plots), not only the 3D views.
+    pub ui: bool,
+    /// Simulated time at which to draw.
+    pub t: f64,
+    /// The step budget of the run to `t`.
+    pub max_steps: u64,
+}
+
+/// Runs `setting` to `options.t` and renders it; returns the image and the
+/// adapter's description. The run comes first, so one that cannot reach `t`
+/// fails before any GPU work.
 ///
 /// # Errors
-/// Bad flags (status 2), or a GPU / file failure.
-pub fn screenshot_command(args: &ScreenshotArgs) -> Result<(), CliError> {
-    let setting = setting_with_warnings(&args.setting)?;
-    if args.t < 0.0 {
-        return Err(CliError::Usage(format!("--t: {} must be ≥ 0", args.t)));
-    }
-    if let Some(needed) = setting.method.steps_needed(args.t)
-        && needed > args.max_steps as f64
-    {
-        return Err(CliError::Usage(format!(
-            "--dt: dt = {:e} needs {needed:.3e} steps to reach --t {}, over the step budget --max-steps = {}; increase --dt or --max-steps",
-            setting.method.fixed_step().unwrap_or(f64::NAN),
-            args.t,
-            args.max_steps
-        )));
-    }
-    // Integrate first: a run that cannot reach --t fails before any GPU work.
-    let run = run_until_with(setting, args.t, crate::app::TRAIL_CAPACITY, args.max_steps)
-        .map_err(|e| CliError::Failed(anyhow!(e)))?;
+/// The run stopped (its message names the flag to change), a size beyond the
+/// adapter's largest texture (a [`UsageError`]), or a GPU failure.
+pub fn screenshot(
+    setting: casimir_core::Setting,
+    options: &ScreenshotOptions,
+) -> anyhow::Result<(RgbaImage, String)> {
+    let run = run_until_with(
+        setting,
+        options.t,
+        crate::app::TRAIL_CAPACITY,
+        options.max_steps,
+    )
+    .map_err(|e| anyhow!(e))?;
     let gpu = Gpu::new()?;
     let max_side = gpu.device.limits().max_texture_dimension_2d;
-    if args.size.0 > max_side || args.size.1 > max_side {
-        return Err(CliError::Usage(format!(
+    if options.size.0 > max_side || options.size.1 > max_side {
+        return Err(UsageError(format!(
             "--size: {}x{} exceeds this graphics adapter's largest texture, {max_side} pixels a side",
-            args.size.0, args.size.1
-        )));
+            options.size.0, options.size.1
+        ))
+        .into());
     }
-    let image = if args.ui {
-        let mut app = CasimirApp::new(setting).map_err(CliError::Usage)?;
+    let image = if options.ui {
+        let mut app = CasimirApp::new(setting).map_err(|e| anyhow!(e))?;
         app.run = run;
         app.playing = false;
         app.clock = Clock::Fixed(0.0);
-        render_app(&gpu, &mut app, args.size, 3)?
+        render_app(&gpu, &mut app, options.size, 3)?
     } else {
-        render_views(&gpu, &run, args.size)?
+        render_views(&gpu, &run, options.size)?
     };
-    image
-        .save(&args.out)
-        .with_context(|| format!("writing {}", args.out.display()))?;
-    eprintln!(
-        "casimir: wrote {} ({}x{}) on {}",
-        args.out.display(),
-        args.size.0,
-        args.size.1,
-        gpu.describe()
-    );
-    Ok(())
+    Ok((image, gpu.describe()))
 }

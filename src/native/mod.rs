@@ -2,5 +2,6 @@
 //! rendering.
 
 pub mod cli;
+pub mod flags;
 pub mod headless;
 pub mod viewer;

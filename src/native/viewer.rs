@@ -1,6 +1,7 @@
 //! The desktop viewer: the app in an eframe window with the wgpu backend.
 
-use super::cli::{CliError, SettingFlags, setting_with_warnings};
+use anyhow::anyhow;
+
 use crate::app::CasimirApp;
 
 /// Whether a window system is reachable (Linux/BSD: an X11 or Wayland display).
@@ -18,21 +19,17 @@ fn display_available() -> bool {
     }
 }
 
-/// Opens the viewer on `flags` (or the paper's Figure 1 setting).
+/// Opens the viewer on `setting` (validated by the caller).
 ///
 /// # Errors
-/// An invalid setting, no display, or a window/GPU failure.
-pub fn run(flags: Option<&SettingFlags>) -> Result<(), CliError> {
-    let setting = match flags {
-        Some(flags) => setting_with_warnings(flags)?,
-        None => casimir_core::Setting::paper(),
-    };
+/// No display, an invalid setting, or a window/GPU failure.
+pub fn run(setting: casimir_core::Setting) -> anyhow::Result<()> {
     if !display_available() {
-        return Err(CliError::Failed(anyhow::anyhow!(
+        return Err(anyhow!(
             "no display found (DISPLAY and WAYLAND_DISPLAY are unset): use `casimir screenshot --out shot.png [--ui]` to render without a window, or `scripts/web.sh` for the browser page"
-        )));
+        ));
     }
-    let app = CasimirApp::new(setting).map_err(CliError::Usage)?;
+    let app = CasimirApp::new(setting).map_err(|e| anyhow!(e))?;
     let options = eframe::NativeOptions {
         renderer: eframe::Renderer::Wgpu,
         viewport: egui::ViewportBuilder::default()
@@ -49,5 +46,5 @@ pub fn run(flags: Option<&SettingFlags>) -> Result<(), CliError> {
             Ok(Box::new(app))
         }),
     )
-    .map_err(|e| CliError::Failed(anyhow::anyhow!("could not open the viewer window: {e}")))
+    .map_err(|e| anyhow!("could not open the viewer window: {e}"))
 }

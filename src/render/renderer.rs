@@ -375,7 +375,7 @@ impl Renderer {
             false,
         );
         let align = u64::from(device.limits().min_uniform_buffer_offset_alignment);
-        let stride = |size: u64| size.div_ceil(align) * align;
+        let stride = |size: u64| wgpu::util::align_to(size, align);
         let views = UniformRing::new(
             device,
             &view_layout,

@@ -159,3 +159,62 @@ impl std::fmt::Display for Case {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn all() -> [Case; 5] {
+        [
+            Case::Free,
+            Case::I,
+            Case::IC1 { m0: 0.25 },
+            Case::II,
+            Case::III { m0: 0.6 },
+        ]
+    }
+
+    #[test]
+    fn names_round_trip_and_formulas_name_their_casimir() {
+        for case in all() {
+            assert_eq!(Case::parse(case.name(), case.m0().unwrap_or(0.0)), Ok(case));
+        }
+        assert_eq!(Case::NAMES, all().map(|c| c.name()));
+        let formulas = all().map(|c| c.formula());
+        assert_eq!(formulas[1], "C = C₀ = ½|x|²");
+        assert!(formulas[2].starts_with("C₁ = ") && formulas[4].starts_with("C₃ = "));
+        for (i, a) in formulas.iter().enumerate() {
+            assert!(
+                formulas[i + 1..].iter().all(|b| b != a),
+                "distinct formulas"
+            );
+        }
+    }
+
+    #[test]
+    fn m0_is_checked_only_where_the_case_uses_it() {
+        assert!(matches!(
+            Case::parse("III", f64::NAN),
+            Err(ParameterError::M0(_))
+        ));
+        assert!(matches!(
+            Case::parse("I-C1", f64::INFINITY),
+            Err(ParameterError::M0(_))
+        ));
+        assert_eq!(Case::parse("I", f64::NAN), Ok(Case::I));
+        assert_eq!(Case::parse("III", 0.5), Ok(Case::III { m0: 0.5 }));
+        assert!(matches!(
+            Case::parse("IV", 0.0),
+            Err(ParameterError::Case(_))
+        ));
+    }
+
+    #[test]
+    fn each_case_targets_the_paper_s_axis() {
+        assert_eq!(Case::Free.target_axis(), None);
+        assert_eq!(Case::I.target_axis(), Some(AxisKind::Minor));
+        assert_eq!(Case::IC1 { m0: 0.25 }.target_axis(), Some(AxisKind::Minor));
+        assert_eq!(Case::II.target_axis(), Some(AxisKind::Major));
+        assert_eq!(Case::III { m0: 0.6 }.target_axis(), Some(AxisKind::Major));
+    }
+}

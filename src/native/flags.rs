@@ -1,0 +1,48 @@
+//! What the command line's flags mean beyond their parsing: the default
+//! limits, and the messages that tell a person which flag to change when a
+//! run stops. Shared by the commands (`cli`) and the headless renderer, so
+//! neither imports the other's internals.
+
+use casimir_core::{Setting, StepError};
+
+/// The default step budget of `simulate` and `screenshot`: a few seconds of work
+/// at most with any integrator on the paper's setting.
+pub const DEFAULT_MAX_STEPS: u64 = 5_000_000;
+
+/// The largest screenshot side: at 4096×4096 the offscreen targets (colour,
+/// multisampled colour and depth, read-back) take about 0.6 GB.
+pub const MAX_IMAGE_SIDE: u32 = 4096;
+
+/// A value the user must change: carried through `anyhow` from wherever it is
+/// found (the adapter's texture limit is only known once the GPU is up) to the
+/// top, which gives it exit status 2.
+#[derive(Debug)]
+pub struct UsageError(pub String);
+
+impl std::fmt::Display for UsageError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for UsageError {}
+
+/// The message of a failed integration, naming the flag to change.
+#[must_use]
+pub fn step_failure(e: &StepError, setting: &Setting) -> String {
+    let adaptive = setting.method.fixed_step().is_none();
+    let flag = match e {
+        StepError::Budget { .. } | StepError::Collapsed { .. } => {
+            "raise --max-steps or shorten the run (--t-end / --t); where the step is tiny the problem is stiff, and a smaller --gain or |--x0| helps"
+        }
+        StepError::Stalled { .. } => "increase --dt",
+        StepError::EnergyDrift { .. } | StepError::NonFinite { .. } if adaptive => {
+            "tighten --rtol / --atol"
+        }
+        StepError::EnergyDrift { .. } | StepError::NonFinite { .. } => "reduce --dt",
+        StepError::StepUnderflow { .. } => "loosen --rtol / --atol, or reduce --gain",
+        StepError::NoConvergence { .. } => "reduce --dt",
+        StepError::NoExactSolution { .. } => "use --case free, or another --integrator",
+    };
+    format!("integration stopped: {e}; {flag}")
+}
