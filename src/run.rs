@@ -227,22 +227,13 @@ impl Run {
         }
         let t_start = self.sim.time();
         let t_end = t_start + dt;
-        let limit = self.prediction().point();
-        let Self {
-            sim,
-            trail,
-            history,
-            ..
-        } = self;
-        let (body, h0) = (*sim.body(), sim.initial_energy());
-        let work0 = sim.work().rhs_evals;
+        let work0 = self.sim.work().rhs_evals;
         let mut result = Ok(false);
         for _ in 0..MAX_STEPS_PER_ADVANCE / CHUNK {
-            result = sim.advance(t_end, CHUNK, |t, x| {
-                trail.push(t, *x);
-                history.record(t, x, &body, h0, limit);
-            });
-            if !matches!(result, Ok(false)) || sim.work().rhs_evals - work0 >= MAX_RHS_PER_ADVANCE {
+            result = self.advance_recorded(t_end, CHUNK as u64, &mut Guard::unlimited());
+            if !matches!(result, Ok(false))
+                || self.sim.work().rhs_evals - work0 >= MAX_RHS_PER_ADVANCE
+            {
                 break;
             }
         }
@@ -261,6 +252,18 @@ impl Run {
     /// The failed step, the spent budget or the collapsed step size; the run
     /// keeps the last good state.
     pub fn advance_to(&mut self, t_end: f64, max_steps: u64) -> Result<(), StepError> {
+        self.advance_recorded(t_end, max_steps, &mut Guard::new(max_steps))
+            .map(|_| ())
+    }
+
+    /// At most `max_steps` steps towards `t_end` under `guard`, each recorded
+    /// in the trail and the plots; whether `t_end` was reached.
+    fn advance_recorded(
+        &mut self,
+        t_end: f64,
+        max_steps: u64,
+        guard: &mut Guard<'_, 7>,
+    ) -> Result<bool, StepError> {
         let limit = self.prediction().point();
         let Self {
             sim,
@@ -269,12 +272,10 @@ impl Run {
             ..
         } = self;
         let (body, h0) = (*sim.body(), sim.initial_energy());
-        let mut guard = Guard::new(max_steps);
-        sim.advance_with(t_end, max_steps, &mut guard, |t, x| {
+        sim.advance_with(t_end, max_steps, guard, |t, x| {
             trail.push(t, *x);
             history.record(t, x, &body, h0, limit);
         })
-        .map(|_| ())
     }
 
     /// Takes exactly one integrator step (at most `h_max`).

@@ -217,4 +217,37 @@ mod tests {
         assert_eq!(Case::II.target_axis(), Some(AxisKind::Major));
         assert_eq!(Case::III { m0: 0.6 }.target_axis(), Some(AxisKind::Major));
     }
+
+    /// φ is the paper's formula for every case, and φ′ is its derivative
+    /// (central differences), at several values of C₀: the torque uses φ′,
+    /// the Lyapunov functions φ, and the two must be one function.
+    #[test]
+    fn phi_is_the_paper_s_and_phi_prime_its_derivative() {
+        let i1 = 4.0;
+        for c0 in [0.01, 0.03, 0.1, 0.4, 1.3] {
+            let m = 0.25_f64;
+            let paper = [
+                (Case::Free, c0),
+                (Case::I, c0),
+                (
+                    Case::IC1 { m0: m },
+                    c0 + (c0 - m * m / 2.0) * (c0 - m * m / 2.0),
+                ),
+                (Case::II, -c0),
+                (
+                    Case::III { m0: m },
+                    (c0 - m * m / 2.0) * (c0 - m * m / 2.0) - c0 / i1,
+                ),
+            ];
+            for (case, value) in paper {
+                assert!((case.phi(c0, i1) - value).abs() < 1e-15, "{case}: φ({c0})");
+                let h = 1e-6;
+                let slope = (case.phi(c0 + h, i1) - case.phi(c0 - h, i1)) / (2.0 * h);
+                assert!(
+                    (case.phi_prime(c0, i1) - slope).abs() < 1e-8,
+                    "{case}: φ′({c0})"
+                );
+            }
+        }
+    }
 }

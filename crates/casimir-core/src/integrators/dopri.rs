@@ -133,16 +133,7 @@ impl<const N: usize> Integrator<N> for Dp54<N> {
         x: &Vector<N>,
         h_max: f64,
     ) -> Result<Step<N>, StepError> {
-        let k1 = match &self.fsal {
-            Some((xs, ks)) if xs == x => *ks,
-            _ => {
-                self.work.rhs_evals += 1;
-                f.eval(x)
-            }
-        };
-        if !is_finite(&k1) {
-            return Err(StepError::NonFinite { t });
-        }
+        let k1 = super::first_stage(&self.fsal, f, t, x, &mut self.work)?;
         if self.h <= 0.0 {
             self.h = self.initial_step(f, x, &k1);
         }

@@ -30,6 +30,32 @@ use crate::error::{ParameterError, StepError};
 use crate::system::VectorField;
 use crate::vector::Vector;
 
+/// `f(x)` for the first stage of an embedded pair: the last step's final stage
+/// when `x` is that step's end (first-same-as-last), else a new evaluation.
+///
+/// # Errors
+/// A non-finite `f(x)`.
+fn first_stage<const N: usize, F: VectorField<N>>(
+    fsal: &Option<(Vector<N>, Vector<N>)>,
+    f: &F,
+    t: f64,
+    x: &Vector<N>,
+    work: &mut Work,
+) -> Result<Vector<N>, StepError> {
+    let k1 = match fsal {
+        Some((xs, ks)) if xs == x => *ks,
+        _ => {
+            work.rhs_evals += 1;
+            f.eval(x)
+        }
+    };
+    if crate::vector::is_finite(&k1) {
+        Ok(k1)
+    } else {
+        Err(StepError::NonFinite { t })
+    }
+}
+
 /// Work done by an integrator so far.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
