@@ -326,11 +326,10 @@ impl CasimirApp {
         }
     }
 
-    fn show_3d(&mut self, ui: &mut egui::Ui, render_state: Option<&egui_wgpu::RenderState>) {
-        let rect = ui.available_rect_before_wrap();
-        let response = ui.allocate_rect(rect, egui::Sense::click_and_drag());
+    /// Drag orbits and the wheel zooms the camera of the view under the
+    /// pointer; a double click resets both.
+    fn orbit_cameras(&mut self, ui: &egui::Ui, response: &egui::Response, split: f32) {
         let ppp = ui.ctx().pixels_per_point();
-        let split = rect.left() + rect.width() * scene::MOMENTUM_SHARE;
         if response.dragged() {
             let delta = response.drag_delta() * ppp;
             let in_momentum = response.interact_pointer_pos().is_some_and(|p| p.x < split);
@@ -357,6 +356,14 @@ impl CasimirApp {
                 camera.zoom(scroll);
             }
         }
+    }
+
+    fn show_3d(&mut self, ui: &mut egui::Ui, render_state: Option<&egui_wgpu::RenderState>) {
+        let rect = ui.available_rect_before_wrap();
+        let response = ui.allocate_rect(rect, egui::Sense::click_and_drag());
+        let ppp = ui.ctx().pixels_per_point();
+        let split = rect.left() + rect.width() * scene::MOMENTUM_SHARE;
+        self.orbit_cameras(ui, &response, split);
         let Some(render_state) = render_state else {
             ui.painter()
                 .rect_filled(rect, 0.0, egui::Color32::from_gray(240));

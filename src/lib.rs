@@ -6,6 +6,8 @@
 //! command line ([`native`]), the browser page (the wasm-only `web` module) and the headless
 //! screenshots ([`native::headless`]).
 
+#![forbid(unsafe_code)]
+
 pub mod app;
 pub mod hash;
 pub mod params;

@@ -130,27 +130,9 @@ fn marker(center: Vec3, radius: f32, color: [f32; 4]) -> MeshDraw {
     }
 }
 
-/// Fills `view` with the momentum-space picture of `run`.
-pub fn momentum_view(
-    view: &mut View3d,
-    run: &Run,
-    camera: &OrbitCamera,
-    viewport: Viewport,
-    options: &SceneOptions,
-) {
-    view.clear();
-    let sim = run.sim();
-    let body = sim.body();
-    let inertia = body.inertia();
-    let h = sim.initial_energy().max(1e-300);
-    let semi: [f64; 3] = inertia.map(|i| (2.0 * i * h).sqrt());
-    let radius = semi.iter().cloned().fold(0.0, f64::max).max(1e-150);
-    let scale = 1.0 / radius;
-    let ppp = options.pixels_per_point;
-    set_camera(view, camera, viewport);
-    let semi_f = glam::DVec3::from_array(semi).as_vec3() * scale as f32;
-
-    // Energy ellipsoid and its latitude/longitude lines.
+/// The energy ellipsoid (semi-axes `semi`, in view units) and its latitude
+/// and longitude lines.
+fn energy_ellipsoid(view: &mut View3d, semi_f: Vec3, ppp: f32) {
     view.mesh(MeshDraw {
         kind: MeshKind::Sphere,
         model: Mat4::from_scale(semi_f),
@@ -183,6 +165,29 @@ pub fn momentum_view(
             faint(1.0, 0.22, ppp),
         );
     }
+}
+
+/// Fills `view` with the momentum-space picture of `run`.
+pub fn momentum_view(
+    view: &mut View3d,
+    run: &Run,
+    camera: &OrbitCamera,
+    viewport: Viewport,
+    options: &SceneOptions,
+) {
+    view.clear();
+    let sim = run.sim();
+    let body = sim.body();
+    let inertia = body.inertia();
+    let h = sim.initial_energy().max(1e-300);
+    let semi: [f64; 3] = inertia.map(|i| (2.0 * i * h).sqrt());
+    let radius = semi.iter().cloned().fold(0.0, f64::max).max(1e-150);
+    let scale = 1.0 / radius;
+    let ppp = options.pixels_per_point;
+    set_camera(view, camera, viewport);
+    let semi_f = glam::DVec3::from_array(semi).as_vec3() * scale as f32;
+
+    energy_ellipsoid(view, semi_f, ppp);
 
     // Momentum spheres: now (translucent) and at t = 0 (ghost circles).
     let x = sim.momentum();
@@ -264,9 +269,23 @@ pub fn momentum_view(
         _ => {}
     }
 
-    // Trajectory, oldest to newest, thinned to about one point per pixel of
-    // screen travel (a 100 000-point trail is mostly sub-pixel steps).
+    trajectory(view, run, viewport, scale, options);
+    view.mesh(marker(v3(&x, scale), 0.035, INK));
+}
+
+/// The trajectory, oldest to newest, thinned to about one point per pixel of
+/// screen travel (a 100 000-point trail is mostly sub-pixel steps), coloured
+/// by time or by `C`.
+fn trajectory(
+    view: &mut View3d,
+    run: &Run,
+    viewport: Viewport,
+    scale: f64,
+    options: &SceneOptions,
+) {
     let trail = &run.trail;
+    let body = run.sim().body();
+    let ppp = options.pixels_per_point;
     if trail.len() >= 2 {
         let t_now = trail.t[trail.len() - 1].max(1e-300);
         // The range of C along the trail, needed only when colouring by C.
@@ -321,7 +340,6 @@ pub fn momentum_view(
             },
         );
     }
-    view.mesh(marker(v3(&x, scale), 0.035, INK));
 }
 
 /// The body's half-extents: a uniform box when the inertias satisfy the triangle

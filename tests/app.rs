@@ -3,6 +3,11 @@
 //! line or in the URL is shown as given and never changed by the panel's
 //! widget ranges (which used to clamp it on the first frame and restart the run).
 
+#![allow(
+    clippy::unwrap_used,
+    reason = "test helpers outside #[test] functions unwrap too"
+)]
+
 use casimir::app::{CasimirApp, Clock};
 use casimir::params::RawSetting;
 

@@ -1,5 +1,10 @@
 //! The command line: `simulate` output, `check`, and clear failures on bad input.
 
+#![allow(
+    clippy::unwrap_used,
+    reason = "test helpers outside #[test] functions unwrap too"
+)]
+
 use std::process::Command;
 
 fn casimir(args: &[&str]) -> std::process::Output {

@@ -3,6 +3,11 @@
 //! setting or a message — never a panic, never a setting that fails to build —
 //! and a message is one line of bounded length. 12 288 cases in all.
 
+#![allow(
+    clippy::unwrap_used,
+    reason = "test helpers outside #[test] functions unwrap too"
+)]
+
 use casimir::hash;
 use casimir::native::cli::setting_from_args;
 use proptest::prelude::*;

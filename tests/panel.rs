@@ -3,6 +3,11 @@
 //! it and the last valid run keeps going; choosing Case III shows the M₀ field;
 //! Space and R do what the buttons do.
 
+#![allow(
+    clippy::unwrap_used,
+    reason = "test helpers outside #[test] functions unwrap too"
+)]
+
 use casimir::app::{CasimirApp, Clock};
 use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable as _;

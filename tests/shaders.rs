@@ -5,6 +5,11 @@
 //! two cannot drift apart. The GLSL ES capabilities that WebGL2 lacks are left
 //! out of the validator's capability set on purpose.
 
+#![allow(
+    clippy::unwrap_used,
+    reason = "test helpers outside #[test] functions unwrap too"
+)]
+
 use casimir::render::{DrawUniform, ViewUniform, shaders};
 
 fn validate(name: &str, own: &str) -> naga::Module {

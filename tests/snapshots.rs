@@ -13,6 +13,11 @@
 //! On failure `NAME.new.png` and `NAME.diff.png` are written beside the
 //! reference; `UPDATE_SNAPSHOTS=1` rewrites the references.
 
+#![allow(
+    clippy::unwrap_used,
+    reason = "test helpers outside #[test] functions unwrap too"
+)]
+
 use std::path::PathBuf;
 
 use casimir::app::{CasimirApp, Clock};

@@ -4,6 +4,11 @@
 //! Needs `Xvfb` and ImageMagick's `import` (installed by `scripts/check.sh`),
 //! hence `#[ignore]` for a plain `cargo test`.
 
+#![allow(
+    clippy::unwrap_used,
+    reason = "test helpers outside #[test] functions unwrap too"
+)]
+
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 

@@ -262,6 +262,115 @@ const BLEND: wgpu::BlendState = wgpu::BlendState {
     },
 };
 
+/// The four scene pipelines: opaque meshes, translucent back faces,
+/// translucent front faces, polylines.
+fn pipelines(
+    device: &wgpu::Device,
+    layout: &wgpu::PipelineLayout,
+    samples: u32,
+    mesh_shader: &wgpu::ShaderModule,
+    line_shader: &wgpu::ShaderModule,
+) -> [wgpu::RenderPipeline; 4] {
+    let mesh_buffers = [Some(wgpu::VertexBufferLayout {
+        array_stride: std::mem::size_of::<Vertex>() as u64,
+        step_mode: wgpu::VertexStepMode::Vertex,
+        attributes: &wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3],
+    })];
+    let point_stride = std::mem::size_of::<LinePoint>() as u64;
+    let line_buffers = [
+        Some(wgpu::VertexBufferLayout {
+            array_stride: point_stride,
+            step_mode: wgpu::VertexStepMode::Instance,
+            attributes: &wgpu::vertex_attr_array![0 => Float32x4],
+        }),
+        Some(wgpu::VertexBufferLayout {
+            array_stride: point_stride,
+            step_mode: wgpu::VertexStepMode::Instance,
+            attributes: &wgpu::vertex_attr_array![1 => Float32x4],
+        }),
+    ];
+    let multisample = wgpu::MultisampleState {
+        count: samples,
+        mask: !0,
+        alpha_to_coverage_enabled: false,
+    };
+    let pipeline = |label: &str,
+                    shader: &wgpu::ShaderModule,
+                    buffers: &[Option<wgpu::VertexBufferLayout<'_>>],
+                    cull: Option<wgpu::Face>,
+                    blend: Option<wgpu::BlendState>,
+                    depth_write: bool| {
+        device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+            label: Some(label),
+            layout: Some(layout),
+            vertex: wgpu::VertexState {
+                module: shader,
+                entry_point: Some("vs_main"),
+                compilation_options: Default::default(),
+                buffers,
+            },
+            primitive: wgpu::PrimitiveState {
+                cull_mode: cull,
+                front_face: wgpu::FrontFace::Ccw,
+                ..Default::default()
+            },
+            depth_stencil: Some(wgpu::DepthStencilState {
+                format: DEPTH_FORMAT,
+                depth_write_enabled: Some(depth_write),
+                depth_compare: Some(wgpu::CompareFunction::LessEqual),
+                stencil: Default::default(),
+                bias: Default::default(),
+            }),
+            multisample,
+            fragment: Some(wgpu::FragmentState {
+                module: shader,
+                entry_point: Some("fs_main"),
+                compilation_options: Default::default(),
+                targets: &[Some(wgpu::ColorTargetState {
+                    format: TARGET_FORMAT,
+                    blend,
+                    write_mask: wgpu::ColorWrites::ALL,
+                })],
+            }),
+            multiview_mask: None,
+            cache: None,
+        })
+    };
+    let mesh_opaque = pipeline(
+        "mesh opaque pipeline",
+        mesh_shader,
+        &mesh_buffers,
+        Some(wgpu::Face::Back),
+        None,
+        true,
+    );
+    let mesh_back = pipeline(
+        "mesh translucent back-face pipeline",
+        mesh_shader,
+        &mesh_buffers,
+        Some(wgpu::Face::Front),
+        Some(BLEND),
+        false,
+    );
+    let mesh_front = pipeline(
+        "mesh translucent front-face pipeline",
+        mesh_shader,
+        &mesh_buffers,
+        Some(wgpu::Face::Back),
+        Some(BLEND),
+        false,
+    );
+    let lines = pipeline(
+        "polyline pipeline",
+        line_shader,
+        &line_buffers,
+        None,
+        Some(BLEND),
+        false,
+    );
+    [mesh_opaque, mesh_back, mesh_front, lines]
+}
+
 impl Renderer {
     /// Builds pipelines and meshes for targets of [`TARGET_FORMAT`] with `samples` MSAA samples.
     #[must_use]
@@ -277,103 +386,8 @@ impl Renderer {
             bind_group_layouts: &[Some(&view_layout), Some(&draw_layout)],
             immediate_size: 0,
         });
-        let mesh_buffers = [Some(wgpu::VertexBufferLayout {
-            array_stride: std::mem::size_of::<Vertex>() as u64,
-            step_mode: wgpu::VertexStepMode::Vertex,
-            attributes: &wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3],
-        })];
-        let point_stride = std::mem::size_of::<LinePoint>() as u64;
-        let line_buffers = [
-            Some(wgpu::VertexBufferLayout {
-                array_stride: point_stride,
-                step_mode: wgpu::VertexStepMode::Instance,
-                attributes: &wgpu::vertex_attr_array![0 => Float32x4],
-            }),
-            Some(wgpu::VertexBufferLayout {
-                array_stride: point_stride,
-                step_mode: wgpu::VertexStepMode::Instance,
-                attributes: &wgpu::vertex_attr_array![1 => Float32x4],
-            }),
-        ];
-        let multisample = wgpu::MultisampleState {
-            count: samples,
-            mask: !0,
-            alpha_to_coverage_enabled: false,
-        };
-        let pipeline = |label: &str,
-                        shader: &wgpu::ShaderModule,
-                        buffers: &[Option<wgpu::VertexBufferLayout<'_>>],
-                        cull: Option<wgpu::Face>,
-                        blend: Option<wgpu::BlendState>,
-                        depth_write: bool| {
-            device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-                label: Some(label),
-                layout: Some(&layout),
-                vertex: wgpu::VertexState {
-                    module: shader,
-                    entry_point: Some("vs_main"),
-                    compilation_options: Default::default(),
-                    buffers,
-                },
-                primitive: wgpu::PrimitiveState {
-                    cull_mode: cull,
-                    front_face: wgpu::FrontFace::Ccw,
-                    ..Default::default()
-                },
-                depth_stencil: Some(wgpu::DepthStencilState {
-                    format: DEPTH_FORMAT,
-                    depth_write_enabled: Some(depth_write),
-                    depth_compare: Some(wgpu::CompareFunction::LessEqual),
-                    stencil: Default::default(),
-                    bias: Default::default(),
-                }),
-                multisample,
-                fragment: Some(wgpu::FragmentState {
-                    module: shader,
-                    entry_point: Some("fs_main"),
-                    compilation_options: Default::default(),
-                    targets: &[Some(wgpu::ColorTargetState {
-                        format: TARGET_FORMAT,
-                        blend,
-                        write_mask: wgpu::ColorWrites::ALL,
-                    })],
-                }),
-                multiview_mask: None,
-                cache: None,
-            })
-        };
-        let mesh_opaque = pipeline(
-            "mesh opaque pipeline",
-            &mesh_shader,
-            &mesh_buffers,
-            Some(wgpu::Face::Back),
-            None,
-            true,
-        );
-        let mesh_back = pipeline(
-            "mesh translucent back-face pipeline",
-            &mesh_shader,
-            &mesh_buffers,
-            Some(wgpu::Face::Front),
-            Some(BLEND),
-            false,
-        );
-        let mesh_front = pipeline(
-            "mesh translucent front-face pipeline",
-            &mesh_shader,
-            &mesh_buffers,
-            Some(wgpu::Face::Back),
-            Some(BLEND),
-            false,
-        );
-        let lines = pipeline(
-            "polyline pipeline",
-            &line_shader,
-            &line_buffers,
-            None,
-            Some(BLEND),
-            false,
-        );
+        let [mesh_opaque, mesh_back, mesh_front, lines] =
+            pipelines(device, &layout, samples, &mesh_shader, &line_shader);
         let align = u64::from(device.limits().min_uniform_buffer_offset_alignment);
         let stride = |size: u64| wgpu::util::align_to(size, align);
         let views = UniformRing::new(

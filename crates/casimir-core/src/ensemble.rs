@@ -184,12 +184,18 @@ fn advance_slices(
         Kernel::Avx512 => {
             // SAFETY: `rk4_with` only passes kernels in `Kernel::available()`,
             // which checked that the CPU supports AVX-512F and FMA.
-            unsafe { advance_avx512(p, dt, steps, x1, x2, x3) };
+            #[allow(unsafe_code, reason = "a target-feature call, checked at run time")]
+            unsafe {
+                advance_avx512(p, dt, steps, x1, x2, x3);
+            }
             return;
         }
         Kernel::Avx2 => {
             // SAFETY: as above, for AVX2 and FMA.
-            unsafe { advance_avx2(p, dt, steps, x1, x2, x3) };
+            #[allow(unsafe_code, reason = "a target-feature call, checked at run time")]
+            unsafe {
+                advance_avx2(p, dt, steps, x1, x2, x3);
+            }
             return;
         }
         Kernel::Portable => {}

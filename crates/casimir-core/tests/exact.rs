@@ -3,6 +3,11 @@
 //! long t, keeps H and C₀ to round-off, has the period `period.rs` computes, and
 //! measures every integrator's error on the free body over t = 1000.
 
+#![allow(
+    clippy::unwrap_used,
+    reason = "test helpers outside #[test] functions unwrap too"
+)]
+
 use casimir_core::analysis::jacobian;
 use casimir_core::exact::FreeBody;
 use casimir_core::integrators::Method;

@@ -2,6 +2,11 @@
 //! is refused, and every run that would hang, print garbage or spin forever is
 //! stopped with a typed error.
 
+#![allow(
+    clippy::unwrap_used,
+    reason = "test helpers outside #[test] functions unwrap too"
+)]
+
 use casimir_core::trajectory::{ENERGY_DRIFT_BOUND, EnergyWatch, Guard, sample, sample_guarded};
 use casimir_core::{Case, Dp54, Method, ParameterError, RigidBody, Rk4, Setting, StepError};
 

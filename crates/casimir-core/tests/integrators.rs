@@ -1,6 +1,11 @@
 //! Integrator properties: exact conservation by the Gauss methods, agreement of
 //! DP5(4) and Gauss-4, the free-body period, and safe failure.
 
+#![allow(
+    clippy::unwrap_used,
+    reason = "test helpers outside #[test] functions unwrap too"
+)]
+
 mod common;
 
 use casimir_core::ensemble::Kernel;

@@ -1,5 +1,10 @@
 //! Corollary 3.5 and §4: convergence to the predicted limit, and the paper checks.
 
+#![allow(
+    clippy::unwrap_used,
+    reason = "test helpers outside #[test] functions unwrap too"
+)]
+
 mod common;
 
 use casimir_core::analysis::linear_rate;

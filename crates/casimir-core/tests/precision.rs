@@ -1,6 +1,11 @@
 //! The work–precision measurements: monotone where they should be, and the
 //! reference exact where it can be.
 
+#![allow(
+    clippy::unwrap_used,
+    reason = "test helpers outside #[test] functions unwrap too"
+)]
+
 use casimir_core::precision::{measure, methods, reference, reference_is_exact};
 use casimir_core::{Case, RigidBody};
 

@@ -1,5 +1,10 @@
 //! Lemma 2.1 and Lemma 2.2 pointwise, the torque formulas, and the general system.
 
+#![allow(
+    clippy::unwrap_used,
+    reason = "test helpers outside #[test] functions unwrap too"
+)]
+
 mod common;
 
 use casimir_core::system::ConstantPoisson;
