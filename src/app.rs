@@ -153,8 +153,10 @@ impl CasimirApp {
                             }
                         }
                         Err(message) => {
+                            // Unreachable in practice (`build` validated the
+                            // setting); named by the case, the whole choice.
                             self.edit.error = Some(SettingError {
-                                key: "setting",
+                                key: crate::params::Field::Case,
                                 message,
                             });
                         }

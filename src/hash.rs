@@ -5,7 +5,7 @@
 //! keeps its default, the rest still applies); [`format()`] writes a setting back,
 //! so a copied link reproduces the run.
 
-use crate::params::{self, RawSetting};
+use crate::params::{self, Field, RawSetting};
 
 /// Parses a hash (with or without the leading `#`). Returns the setting and one
 /// message per malformed or unknown part.
@@ -50,18 +50,19 @@ pub fn parse(hash: &str) -> (RawSetting, Vec<String>) {
         let Err(e) = raw.build() else { break };
         messages.push(format!(
             "URL part '{}': {}; using the default",
-            e.key, e.message
+            e.key.key(),
+            e.message
         ));
         let defaults = RawSetting::default();
         match e.key {
-            "m0" => raw.m0 = Some(params::default_m0(&raw.case)),
-            "inertia" => raw.inertia = defaults.inertia,
-            "x0" => raw.x0 = defaults.x0,
-            "gain" => raw.gain = defaults.gain,
-            "dt" => raw.dt = defaults.dt,
-            "rtol" => raw.rtol = defaults.rtol,
-            "atol" => raw.atol = defaults.atol,
-            _ => raw = defaults,
+            Field::M0 => raw.m0 = Some(params::default_m0(raw.case)),
+            Field::Inertia => raw.inertia = defaults.inertia,
+            Field::X0 => raw.x0 = defaults.x0,
+            Field::Gain => raw.gain = defaults.gain,
+            Field::Dt => raw.dt = defaults.dt,
+            Field::Rtol => raw.rtol = defaults.rtol,
+            Field::Atol => raw.atol = defaults.atol,
+            Field::Case | Field::Integrator => raw = defaults,
         }
     }
     if raw.build().is_err() {
@@ -88,20 +89,19 @@ pub fn format(raw: &RawSetting) -> String {
     let v3 = |v: [f64; 3]| format!("{},{},{}", v[0], v[1], v[2]);
     let mut s = format!(
         "#case={}&inertia={}&x0={}&gain={}&integrator={}",
-        raw.case,
+        raw.case.name(),
         v3(raw.inertia),
         v3(raw.x0),
         raw.gain,
-        raw.integrator
+        raw.integrator.name()
     );
     if let Some(m0) = raw.m0 {
         s.push_str(&format!("&m0={m0}"));
     }
-    if raw.integrator == "exact" {
-        // The closed form has no step and no tolerance.
-    } else if matches!(raw.integrator.as_str(), "dp54" | "dop853") {
+    // The closed form has no step and no tolerance.
+    if raw.integrator.is_adaptive() {
         s.push_str(&format!("&rtol={}&atol={}", raw.rtol, raw.atol));
-    } else {
+    } else if raw.integrator.has_fixed_step() {
         s.push_str(&format!("&dt={}", raw.dt));
     }
     s
@@ -141,9 +141,9 @@ mod tests {
             "#case=II&inertia=4,1.5,1&x0=0.2,-0.1,0.15&m0=0.25&gain=1&integrator=gauss4&dt=0.05",
         );
         assert!(messages.is_empty(), "{messages:?}");
-        assert_eq!(raw.case, "II");
+        assert_eq!(raw.case, casimir_core::CaseKind::II);
         assert_eq!(raw.x0, [0.2, -0.1, 0.15]);
-        assert_eq!(raw.integrator, "gauss4");
+        assert_eq!(raw.integrator, casimir_core::MethodKind::Gauss4);
         assert_eq!(raw.dt, 0.05);
         let (again, messages) = parse(&format(&raw));
         assert!(messages.is_empty());
@@ -153,7 +153,7 @@ mod tests {
     #[test]
     fn malformed_parts_are_named_and_fall_back() {
         let (raw, messages) = parse("#case=II&inertia=4,oops,1&x0=0.5,0.1,-0.08&gain=-3&bogus=1");
-        assert_eq!(raw.case, "II");
+        assert_eq!(raw.case, casimir_core::CaseKind::II);
         assert_eq!(raw.x0, [0.5, 0.1, -0.08]);
         assert_eq!(raw.inertia, RawSetting::default().inertia);
         assert_eq!(raw.gain, 1.0);
@@ -196,7 +196,7 @@ mod tests {
     fn keys_are_trimmed_and_decoded() {
         let (raw, messages) = parse(" case =II& %67ain=2");
         assert!(messages.is_empty(), "{messages:?}");
-        assert_eq!(raw.case, "II");
+        assert_eq!(raw.case, casimir_core::CaseKind::II);
         assert_eq!(raw.gain, 2.0);
     }
 

@@ -4,7 +4,7 @@
 //! `x0`, `m0`, `gain`, `integrator`, `dt`, `rtol`, `atol`), and every value is
 //! parsed here, so a malformed value gets the same message wherever it was typed.
 
-use casimir_core::{Case, Method, ParameterError, Setting};
+use casimir_core::{Case, CaseKind, Method, MethodKind, ParameterError, Setting};
 
 /// `text` cut to at most `max` characters (on a character boundary), with `…`
 /// and the full length when it was longer, so a 100 kB value is never echoed.
@@ -105,30 +105,87 @@ pub fn inertia(text: &str) -> Result<[f64; 3], String> {
 ///
 /// # Errors
 /// Not one of the case names.
-pub fn case_name(text: &str) -> Result<String, String> {
-    Case::parse(text.trim(), 0.0)
-        .map(|c| c.name().to_owned())
-        .map_err(|_| ParameterError::Case(shown(text)).to_string())
+pub fn case_name(text: &str) -> Result<CaseKind, String> {
+    CaseKind::parse(text.trim()).map_err(|_| ParameterError::Case(shown(text)).to_string())
 }
 
 /// Checks an integrator name.
 ///
 /// # Errors
 /// Not one of the integrator names.
-pub fn integrator_name(text: &str) -> Result<String, String> {
-    let text = text.trim();
-    if Method::NAMES.contains(&text) {
-        Ok(text.to_owned())
-    } else {
-        Err(ParameterError::Integrator(shown(text)).to_string())
-    }
+pub fn integrator_name(text: &str) -> Result<MethodKind, String> {
+    MethodKind::parse(text.trim()).map_err(|_| ParameterError::Integrator(shown(text)).to_string())
 }
 
 /// The default `M₀` offered when a case that needs one is chosen: the
 /// paper's Remark uses 0.25 (with `C₁`), Case III 0.6.
 #[must_use]
-pub fn default_m0(case: &str) -> f64 {
-    if case == "III" { 0.6 } else { 0.25 }
+pub fn default_m0(case: CaseKind) -> f64 {
+    if case == CaseKind::III { 0.6 } else { 0.25 }
+}
+
+/// A part of the setting, by the name it has as a flag and a URL key.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Field {
+    /// `case`.
+    Case,
+    /// `inertia`.
+    Inertia,
+    /// `x0`.
+    X0,
+    /// `m0`.
+    M0,
+    /// `gain`.
+    Gain,
+    /// `integrator`.
+    Integrator,
+    /// `dt`.
+    Dt,
+    /// `rtol`.
+    Rtol,
+    /// `atol`.
+    Atol,
+}
+
+impl Field {
+    /// Every field.
+    pub const ALL: [Self; 9] = [
+        Self::Case,
+        Self::Inertia,
+        Self::X0,
+        Self::M0,
+        Self::Gain,
+        Self::Integrator,
+        Self::Dt,
+        Self::Rtol,
+        Self::Atol,
+    ];
+
+    /// The flag / URL key name (`inertia`, `x0`, …).
+    #[must_use]
+    pub fn key(self) -> &'static str {
+        match self {
+            Self::Case => "case",
+            Self::Inertia => "inertia",
+            Self::X0 => "x0",
+            Self::M0 => "m0",
+            Self::Gain => "gain",
+            Self::Integrator => "integrator",
+            Self::Dt => "dt",
+            Self::Rtol => "rtol",
+            Self::Atol => "atol",
+        }
+    }
+
+    /// The field a core error is about ([`ParameterError::key`]).
+    #[must_use]
+    pub fn of(error: &ParameterError) -> Self {
+        let key = error.key();
+        Self::ALL
+            .into_iter()
+            .find(|f| f.key() == key)
+            .unwrap_or(Self::Case)
+    }
 }
 
 /// The default fixed step of the fixed-step methods.
@@ -141,8 +198,8 @@ pub const DEFAULT_ATOL: f64 = 1e-14;
 /// The parts of a setting as typed, before they are combined and checked.
 #[derive(Clone, Debug, PartialEq)]
 pub struct RawSetting {
-    /// Case name.
-    pub case: String,
+    /// The case, without its parameter.
+    pub case: CaseKind,
     /// Inertias.
     pub inertia: [f64; 3],
     /// Initial state.
@@ -151,8 +208,8 @@ pub struct RawSetting {
     pub m0: Option<f64>,
     /// Gain `k`.
     pub gain: f64,
-    /// Integrator name.
-    pub integrator: String,
+    /// The integrator, without its settings.
+    pub integrator: MethodKind,
     /// Fixed step.
     pub dt: f64,
     /// Relative tolerance.
@@ -165,12 +222,12 @@ impl Default for RawSetting {
     fn default() -> Self {
         let paper = Setting::paper();
         Self {
-            case: paper.case.name().to_owned(),
+            case: paper.case.kind(),
             inertia: paper.inertia,
             x0: paper.x0,
             m0: None,
             gain: paper.gain,
-            integrator: paper.method.name().to_owned(),
+            integrator: paper.method.kind(),
             dt: DEFAULT_DT,
             rtol: DEFAULT_RTOL,
             atol: DEFAULT_ATOL,
@@ -181,15 +238,15 @@ impl Default for RawSetting {
 /// A setting that cannot be built, naming the part that is wrong.
 #[derive(Clone, Debug, PartialEq)]
 pub struct SettingError {
-    /// The name of the flag / URL key.
-    pub key: &'static str,
+    /// The part that is wrong.
+    pub key: Field,
     /// What is wrong.
     pub message: String,
 }
 
 impl std::fmt::Display for SettingError {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "{}: {}", self.key, self.message)
+        write!(f, "{}: {}", self.key.key(), self.message)
     }
 }
 
@@ -199,23 +256,26 @@ impl RawSetting {
     /// # Errors
     /// The first part that is wrong, by its key.
     pub fn build(&self) -> Result<Setting, SettingError> {
-        let err = |key: &'static str, message: String| SettingError { key, message };
-        let needs_m0 = matches!(self.case.as_str(), "I-C1" | "III");
-        let m0 = match (needs_m0, self.m0) {
+        let err = |key: Field, message: String| SettingError { key, message };
+        let m0 = match (self.case.needs_m0(), self.m0) {
             (true, None) => {
                 return Err(err(
-                    "m0",
+                    Field::M0,
                     format!(
-                        "case {} needs the Casimir parameter M0 (e.g. m0 = 0.25)",
-                        self.case
+                        "case {} needs the Casimir parameter M0 (e.g. m0 = {})",
+                        self.case.name(),
+                        default_m0(self.case)
                     ),
                 ));
             }
             (_, m0) => m0.unwrap_or(0.0),
         };
-        let case = Case::parse(&self.case, m0).map_err(|e| err("case", e.to_string()))?;
-        let method = Method::parse(&self.integrator, self.dt, self.rtol, self.atol)
-            .map_err(|e| err(e.key(), e.to_string()))?;
+        let case =
+            Case::parse(self.case.name(), m0).map_err(|e| err(Field::of(&e), e.to_string()))?;
+        let method = self.integrator.with(self.dt, self.rtol, self.atol);
+        method
+            .validate()
+            .map_err(|e| err(Field::of(&e), e.to_string()))?;
         let setting = Setting {
             inertia: self.inertia,
             case,
@@ -223,7 +283,9 @@ impl RawSetting {
             x0: self.x0,
             method,
         };
-        setting.body().map_err(|e| err(e.key(), e.to_string()))?;
+        setting
+            .body()
+            .map_err(|e| err(Field::of(&e), e.to_string()))?;
         Ok(setting)
     }
 
@@ -238,12 +300,12 @@ impl RawSetting {
             Method::Exact => (DEFAULT_DT, DEFAULT_RTOL, DEFAULT_ATOL),
         };
         Self {
-            case: setting.case.name().to_owned(),
+            case: setting.case.kind(),
             inertia: setting.inertia,
             x0: setting.x0,
             m0: setting.case.m0(),
             gain: setting.gain,
-            integrator: setting.method.name().to_owned(),
+            integrator: setting.method.kind(),
             dt,
             rtol,
             atol,
@@ -267,10 +329,10 @@ mod tests {
     #[test]
     fn m0_is_required_where_the_casimir_uses_it() {
         let raw = RawSetting {
-            case: "III".into(),
+            case: CaseKind::III,
             ..RawSetting::default()
         };
-        assert_eq!(raw.build().unwrap_err().key, "m0");
+        assert_eq!(raw.build().unwrap_err().key, Field::M0);
         let raw = RawSetting {
             m0: Some(0.6),
             ..raw

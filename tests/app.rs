@@ -62,12 +62,12 @@ fn values_outside_the_widget_ranges_are_kept_as_given() {
             ..RawSetting::default()
         },
         RawSetting {
-            integrator: "rk4".into(),
+            integrator: casimir_core::MethodKind::Rk4,
             dt: 7.0,
             ..RawSetting::default()
         },
         RawSetting {
-            case: "III".into(),
+            case: casimir_core::CaseKind::III,
             m0: Some(20.0),
             ..RawSetting::default()
         },
@@ -89,7 +89,7 @@ fn values_outside_the_widget_ranges_are_kept_as_given() {
 #[test]
 fn a_blown_up_step_pauses_the_viewer_with_its_message() {
     let raw = RawSetting {
-        integrator: "rk4".into(),
+        integrator: casimir_core::MethodKind::Rk4,
         dt: 200.0,
         ..RawSetting::default()
     };

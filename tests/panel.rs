@@ -81,7 +81,7 @@ fn a_bad_inertia_is_named_beside_its_field_and_the_run_keeps_going() {
     h.key_press(egui::Key::Enter);
     h.run_steps(3);
     let error = h.state().edit.error.clone().expect("the field's error");
-    assert_eq!(error.key, "inertia", "{error:?}");
+    assert_eq!(error.key, casimir::params::Field::Inertia, "{error:?}");
     assert_eq!(h.state().edit.raw.inertia[1], -1.0, "shown as typed");
     h.get_by_label_contains("I2 = -1 must be a positive finite number");
     // The last valid run keeps its setting and goes on.

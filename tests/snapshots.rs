@@ -97,7 +97,7 @@ fn difference(name: &str, actual: &RgbaImage, write: bool) -> Result<f64, String
 
 fn setting(case: &str, m0: Option<f64>, x0: [f64; 3]) -> casimir_core::Setting {
     RawSetting {
-        case: case.into(),
+        case: casimir_core::CaseKind::parse(case).expect("a case name"),
         m0,
         x0,
         ..RawSetting::default()

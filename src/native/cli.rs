@@ -46,7 +46,7 @@ enum Command {
 pub struct SettingFlags {
     /// Dissipation case: free, I, I-C1, II, III.
     #[arg(long, default_value = "I", value_parser = params::case_name)]
-    case: String,
+    case: casimir_core::CaseKind,
     /// Moments of inertia I1,I2,I3 (the paper assumes I1 > I2 > I3).
     #[arg(long, default_value = "4,1.5,1", value_parser = params::inertia, allow_hyphen_values = true)]
     inertia: [f64; 3],
@@ -61,7 +61,7 @@ pub struct SettingFlags {
     gain: f64,
     /// Integrator: rk4, dp54, dop853, midpoint, gauss4, or exact (the free body's closed form).
     #[arg(long, default_value = "dp54", value_parser = params::integrator_name)]
-    integrator: String,
+    integrator: casimir_core::MethodKind,
     /// Fixed step of rk4, midpoint and gauss4.
     #[arg(long, default_value_t = params::DEFAULT_DT, value_parser = params::positive, allow_hyphen_values = true)]
     dt: f64,
@@ -77,18 +77,18 @@ impl SettingFlags {
     /// The validated setting, or the flag that is wrong.
     pub fn setting(&self) -> Result<Setting, String> {
         RawSetting {
-            case: self.case.clone(),
+            case: self.case,
             inertia: self.inertia,
             x0: self.x0,
             m0: self.m0,
             gain: self.gain,
-            integrator: self.integrator.clone(),
+            integrator: self.integrator,
             dt: self.dt,
             rtol: self.rtol,
             atol: self.atol,
         }
         .build()
-        .map_err(|e| format!("--{}: {}", e.key.replace('_', "-"), e.message))
+        .map_err(|e| format!("--{}: {}", e.key.key(), e.message))
     }
 }
 

@@ -9,10 +9,10 @@
 
 use casimir_core::rigid_body::inertias_are_physical;
 use casimir_core::vector::norm;
-use casimir_core::{Case, InertiaOrder, Method, RigidBody};
+use casimir_core::{Case, CaseKind, InertiaOrder, MethodKind, RigidBody};
 use egui::{Color32, RichText};
 
-use crate::params::{RawSetting, SettingError};
+use crate::params::{Field, RawSetting, SettingError};
 use crate::run::Run;
 use crate::scene::{SceneOptions, TrailColoring};
 
@@ -84,7 +84,7 @@ pub fn show(ui: &mut egui::Ui, state: &PanelState<'_>) -> Vec<Action> {
     actions
 }
 
-fn field_error(ui: &mut egui::Ui, error: Option<&SettingError>, keys: &[&str]) {
+fn field_error(ui: &mut egui::Ui, error: Option<&SettingError>, keys: &[Field]) {
     if let Some(e) = error
         && keys.contains(&e.key)
     {
@@ -149,7 +149,7 @@ fn body_section(ui: &mut egui::Ui, raw: &mut RawSetting, error: Option<&SettingE
             changed |= number(ui, name, &mut raw.inertia[i], 0.01, -1e6..=1e6, 4);
         }
     });
-    field_error(ui, error, &["inertia"]);
+    field_error(ui, error, &[Field::Inertia]);
     if let Ok(body) = RigidBody::new(raw.inertia, Case::I, 1.0) {
         let order = body.inertia_order();
         if let Some(warning) = order.warning() {
@@ -170,25 +170,26 @@ fn dissipation_section(
     let mut changed = false;
     ui.separator();
     ui.strong("Dissipation");
-    let current = raw.case.clone();
+    let current = raw.case;
     egui::ComboBox::from_id_salt("case")
-        .selected_text(case_label(&current))
+        .selected_text(case_label(current))
         .show_ui(ui, |ui| {
-            for name in Case::NAMES {
+            for kind in CaseKind::ALL {
                 if ui
-                    .selectable_label(current == name, case_label(name))
+                    .selectable_label(current == kind, case_label(kind))
                     .clicked()
-                    && current != name
+                    && current != kind
                 {
-                    raw.case = name.to_owned();
-                    if matches!(name, "I-C1" | "III") && raw.m0.is_none() {
-                        raw.m0 = Some(crate::params::default_m0(name));
+                    raw.case = kind;
+                    if kind.needs_m0() && raw.m0.is_none() {
+                        raw.m0 = Some(crate::params::default_m0(kind));
                     }
                     changed = true;
                 }
             }
         });
-    if let Ok(case) = Case::parse(&raw.case, raw.m0.unwrap_or(0.0)) {
+    {
+        let case = raw.case.with_m0(raw.m0.unwrap_or(0.0));
         ui.label(RichText::new(case.formula()).monospace());
         if case.m0().is_some() {
             ui.horizontal(|ui| {
@@ -205,7 +206,7 @@ fn dissipation_section(
             });
         }
     }
-    field_error(ui, error, &["case", "m0", "gain"]);
+    field_error(ui, error, &[Field::Case, Field::M0, Field::Gain]);
     changed
 }
 
@@ -223,13 +224,13 @@ fn initial_state_section(
             changed |= number(ui, name, &mut raw.x0[i], 0.002, -100.0..=100.0, 4);
         }
     });
-    field_error(ui, error, &["x0"]);
+    field_error(ui, error, &[Field::X0]);
     ui.horizontal_wrapped(|ui| {
         if ui.button("Paper Fig. 1").clicked() {
             let paper = casimir_core::Setting::paper();
             raw.inertia = paper.inertia;
             raw.x0 = paper.x0;
-            raw.case = "I".into();
+            raw.case = CaseKind::I;
             changed = true;
         }
         let size = norm(&raw.x0).max(0.1);
@@ -264,22 +265,22 @@ fn integrator_section(
     let mut changed = false;
     ui.separator();
     ui.strong("Integrator");
-    let integrator = raw.integrator.clone();
+    let integrator = raw.integrator;
     egui::ComboBox::from_id_salt("integrator")
-        .selected_text(integrator_label(&integrator))
+        .selected_text(integrator_label(integrator))
         .show_ui(ui, |ui| {
-            for name in Method::NAMES {
+            for kind in MethodKind::ALL {
                 if ui
-                    .selectable_label(integrator == name, integrator_label(name))
+                    .selectable_label(integrator == kind, integrator_label(kind))
                     .clicked()
-                    && integrator != name
+                    && integrator != kind
                 {
-                    raw.integrator = name.to_owned();
+                    raw.integrator = kind;
                     changed = true;
                 }
             }
         });
-    if matches!(raw.integrator.as_str(), "dp54" | "dop853") {
+    if raw.integrator.is_adaptive() {
         ui.horizontal(|ui| {
             ui.label("rtol");
             changed |= tolerance(ui, &mut raw.rtol, 1e-14..=1e-2);
@@ -294,12 +295,16 @@ fn integrator_section(
             ui.label("atol");
             changed |= tolerance(ui, &mut raw.atol, 1e-16..=1e-2);
         });
-    } else if raw.integrator != "exact" {
+    } else if raw.integrator.has_fixed_step() {
         ui.horizontal(|ui| {
             changed |= number(ui, "dt", &mut raw.dt, 0.001, 1e-5..=5.0, 5);
         });
     }
-    field_error(ui, error, &["integrator", "dt", "rtol", "atol"]);
+    field_error(
+        ui,
+        error,
+        &[Field::Integrator, Field::Dt, Field::Rtol, Field::Atol],
+    );
     changed
 }
 
@@ -386,26 +391,24 @@ fn display_section(ui: &mut egui::Ui, state: &PanelState<'_>, actions: &mut Vec<
     }
 }
 
-fn case_label(name: &str) -> String {
-    match name {
-        "free" => "Free body (no torque)".into(),
-        "I" => "Case I: C = C₀, to the minor axis".into(),
-        "I-C1" => "Remark: C = C₁, to the minor axis".into(),
-        "II" => "Case II: C = −C₀, to the major axis".into(),
-        "III" => "Case III: C = C₃, to the major axis".into(),
-        other => other.into(),
+fn case_label(kind: CaseKind) -> &'static str {
+    match kind {
+        CaseKind::Free => "Free body (no torque)",
+        CaseKind::I => "Case I: C = C₀, to the minor axis",
+        CaseKind::IC1 => "Remark: C = C₁, to the minor axis",
+        CaseKind::II => "Case II: C = −C₀, to the major axis",
+        CaseKind::III => "Case III: C = C₃, to the major axis",
     }
 }
 
-fn integrator_label(name: &str) -> &'static str {
-    match name {
-        "rk4" => "RK4 (fixed step)",
-        "dp54" => "Dormand–Prince 5(4), adaptive",
-        "dop853" => "DOP853 (Dormand–Prince 8), adaptive",
-        "midpoint" => "implicit midpoint (conserves H)",
-        "gauss4" => "Gauss–Legendre 4 (conserves H)",
-        "exact" => "exact (Jacobi elliptic; free body only)",
-        _ => "unknown integrator",
+fn integrator_label(kind: MethodKind) -> &'static str {
+    match kind {
+        MethodKind::Rk4 => "RK4 (fixed step)",
+        MethodKind::Dp54 => "Dormand–Prince 5(4), adaptive",
+        MethodKind::Dop853 => "DOP853 (Dormand–Prince 8), adaptive",
+        MethodKind::Midpoint => "implicit midpoint (conserves H)",
+        MethodKind::Gauss4 => "Gauss–Legendre 4 (conserves H)",
+        MethodKind::Exact => "exact (Jacobi elliptic; free body only)",
     }
 }
 

@@ -58,18 +58,23 @@ impl Case {
     /// # Errors
     /// An unknown name, or a non-finite `m0`.
     pub fn parse(name: &str, m0: f64) -> Result<Self, ParameterError> {
-        let case = match name {
-            "free" | "Free" => Self::Free,
-            "I" | "1" => Self::I,
-            "I-C1" | "IC1" | "i-c1" => Self::IC1 { m0 },
-            "II" | "2" => Self::II,
-            "III" | "3" => Self::III { m0 },
-            other => return Err(ParameterError::Case(other.to_owned())),
-        };
+        let case = CaseKind::parse(name)?.with_m0(m0);
         if !m0.is_finite() && case.m0().is_some() {
             return Err(ParameterError::M0(m0));
         }
         Ok(case)
+    }
+
+    /// The case without its parameter.
+    #[must_use]
+    pub fn kind(&self) -> CaseKind {
+        match self {
+            Self::Free => CaseKind::Free,
+            Self::I => CaseKind::I,
+            Self::IC1 { .. } => CaseKind::IC1,
+            Self::II => CaseKind::II,
+            Self::III { .. } => CaseKind::III,
+        }
     }
 
     /// The short name used on the command line and in URLs.
@@ -151,6 +156,67 @@ impl Case {
     }
 }
 
+/// A case without its parameter `M₀`: what a user picks from a list, before
+/// the parameter is attached ([`CaseKind::with_m0`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum CaseKind {
+    /// See [`Case::Free`].
+    Free,
+    /// See [`Case::I`].
+    I,
+    /// See [`Case::IC1`].
+    IC1,
+    /// See [`Case::II`].
+    II,
+    /// See [`Case::III`].
+    III,
+}
+
+impl CaseKind {
+    /// Every kind, in the paper's order.
+    pub const ALL: [Self; 5] = [Self::Free, Self::I, Self::IC1, Self::II, Self::III];
+
+    /// Parses a command-line / URL case name (`free`, `I`, `I-C1`, `II`, `III`,
+    /// or the aliases `1`, `IC1`, `2`, `3`).
+    ///
+    /// # Errors
+    /// An unknown name.
+    pub fn parse(name: &str) -> Result<Self, ParameterError> {
+        Ok(match name {
+            "free" | "Free" => Self::Free,
+            "I" | "1" => Self::I,
+            "I-C1" | "IC1" | "i-c1" => Self::IC1,
+            "II" | "2" => Self::II,
+            "III" | "3" => Self::III,
+            other => return Err(ParameterError::Case(other.to_owned())),
+        })
+    }
+
+    /// The short name.
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        self.with_m0(0.0).name()
+    }
+
+    /// Whether the Casimir has the parameter `M₀` (the Remark's `C₁`, Case III).
+    #[must_use]
+    pub fn needs_m0(self) -> bool {
+        matches!(self, Self::IC1 | Self::III)
+    }
+
+    /// The case with its parameter (ignored by the cases without one).
+    #[must_use]
+    pub fn with_m0(self, m0: f64) -> Case {
+        match self {
+            Self::Free => Case::Free,
+            Self::I => Case::I,
+            Self::IC1 => Case::IC1 { m0 },
+            Self::II => Case::II,
+            Self::III => Case::III { m0 },
+        }
+    }
+}
+
 impl std::fmt::Display for Case {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self.m0() {
@@ -207,6 +273,12 @@ mod tests {
             Case::parse("IV", 0.0),
             Err(ParameterError::Case(_))
         ));
+    }
+
+    #[test]
+    fn display_names_the_case_and_its_parameter() {
+        assert_eq!(Case::III { m0: 0.6 }.to_string(), "III (M₀ = 0.6)");
+        assert_eq!(Case::II.to_string(), "II");
     }
 
     #[test]

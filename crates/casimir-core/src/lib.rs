@@ -42,9 +42,11 @@ pub mod trajectory;
 pub mod vector;
 
 pub use attitude::WithAttitude;
-pub use case::{AxisKind, Case};
+pub use case::{AxisKind, Case, CaseKind};
 pub use error::{ParameterError, StepError};
-pub use integrators::{AnyIntegrator, Dop853, Dp54, Gauss, Integrator, Method, Rk4, Step, Work};
+pub use integrators::{
+    AnyIntegrator, Dop853, Dp54, Gauss, Integrator, Method, MethodKind, Rk4, Step, Work,
+};
 pub use rigid_body::{InertiaOrder, Prediction, RigidBody};
 pub use simulation::{Sample, Setting, Simulation};
 pub use system::{Dissipated, HamiltonPoisson, VectorField, dissipation_matrix_apply};

@@ -163,17 +163,22 @@ impl Method {
     /// # Errors
     /// An unknown name or a setting that is not positive and finite.
     pub fn parse(name: &str, dt: f64, rtol: f64, atol: f64) -> Result<Self, ParameterError> {
-        let method = match name {
-            "rk4" => Self::Rk4 { dt },
-            "dp54" => Self::Dp54 { rtol, atol },
-            "dop853" => Self::Dop853 { rtol, atol },
-            "midpoint" => Self::Midpoint { dt },
-            "gauss4" => Self::Gauss4 { dt },
-            "exact" => Self::Exact,
-            other => return Err(ParameterError::Integrator(other.to_owned())),
-        };
+        let method = MethodKind::parse(name)?.with(dt, rtol, atol);
         method.validate()?;
         Ok(method)
+    }
+
+    /// The method without its settings.
+    #[must_use]
+    pub fn kind(&self) -> MethodKind {
+        match self {
+            Self::Rk4 { .. } => MethodKind::Rk4,
+            Self::Dp54 { .. } => MethodKind::Dp54,
+            Self::Dop853 { .. } => MethodKind::Dop853,
+            Self::Midpoint { .. } => MethodKind::Midpoint,
+            Self::Gauss4 { .. } => MethodKind::Gauss4,
+            Self::Exact => MethodKind::Exact,
+        }
     }
 
     /// The accepted range of `rtol`: below `1e-16` no double-precision step can
@@ -277,6 +282,77 @@ impl Default for Method {
             rtol: 1e-12,
             atol: 1e-14,
         }
+    }
+}
+
+/// A method without its settings: what a user picks from a list.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum MethodKind {
+    /// See [`Method::Rk4`].
+    Rk4,
+    /// See [`Method::Dp54`].
+    Dp54,
+    /// See [`Method::Dop853`].
+    Dop853,
+    /// See [`Method::Midpoint`].
+    Midpoint,
+    /// See [`Method::Gauss4`].
+    Gauss4,
+    /// See [`Method::Exact`].
+    Exact,
+}
+
+impl MethodKind {
+    /// Every kind, in the order of [`Method::NAMES`].
+    pub const ALL: [Self; 6] = [
+        Self::Rk4,
+        Self::Dp54,
+        Self::Dop853,
+        Self::Midpoint,
+        Self::Gauss4,
+        Self::Exact,
+    ];
+
+    /// Parses an integrator name.
+    ///
+    /// # Errors
+    /// An unknown name.
+    pub fn parse(name: &str) -> Result<Self, ParameterError> {
+        Self::ALL
+            .into_iter()
+            .find(|k| k.name() == name)
+            .ok_or_else(|| ParameterError::Integrator(name.to_owned()))
+    }
+
+    /// The short name.
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        self.with(0.0, 0.0, 0.0).name()
+    }
+
+    /// The method with its settings (each kind uses the ones it has).
+    #[must_use]
+    pub fn with(self, dt: f64, rtol: f64, atol: f64) -> Method {
+        match self {
+            Self::Rk4 => Method::Rk4 { dt },
+            Self::Dp54 => Method::Dp54 { rtol, atol },
+            Self::Dop853 => Method::Dop853 { rtol, atol },
+            Self::Midpoint => Method::Midpoint { dt },
+            Self::Gauss4 => Method::Gauss4 { dt },
+            Self::Exact => Method::Exact,
+        }
+    }
+
+    /// Whether the method adapts its step to `rtol`/`atol`.
+    #[must_use]
+    pub fn is_adaptive(self) -> bool {
+        matches!(self, Self::Dp54 | Self::Dop853)
+    }
+
+    /// Whether the method takes a fixed step `dt`.
+    #[must_use]
+    pub fn has_fixed_step(self) -> bool {
+        matches!(self, Self::Rk4 | Self::Midpoint | Self::Gauss4)
     }
 }
 
