@@ -9,7 +9,7 @@ use std::time::Instant;
 
 use casimir::app::{default_body_camera, default_momentum_camera};
 use casimir::native::headless::{Gpu, run_until};
-use casimir::render::{Renderer, View3d, Viewport, supported_sample_count, target_texture};
+use casimir::render::{Renderer, View3d, ViewRect, supported_sample_count, target_texture};
 use casimir::scene::{self, SceneOptions};
 
 fn percentile(v: &mut [f64], p: f64) -> f64 {
@@ -50,7 +50,7 @@ fn main() {
     }
     let (mut momentum, mut body) = (View3d::default(), View3d::default());
     let options = SceneOptions::default();
-    let (left, right) = scene::layout(Viewport::full(size));
+    let (left, right) = scene::layout(ViewRect::full(size));
     let (mut total, mut sim, mut build, mut render) =
         (Vec::new(), Vec::new(), Vec::new(), Vec::new());
     for frame in 0..130 {

@@ -11,10 +11,10 @@ use casimir_core::Setting;
 use casimir_core::vector::norm;
 
 use crate::params::{RawSetting, SettingError};
-use crate::render::{OrbitCamera, View3d, Viewport};
+use crate::render::{OrbitCamera, View3d, ViewRect};
 use crate::run::Run;
 use crate::scene::{self, SceneOptions};
-use crate::viewport3d::Viewport3d;
+use crate::scene_texture::SceneTexture;
 
 /// Simulated time per second of wall time at start: the paper's Figure 1 run
 /// converges visibly in about half a minute.
@@ -79,7 +79,7 @@ pub struct CasimirApp {
     pub precision: crate::precision_job::PrecisionJob,
     momentum: View3d,
     body: View3d,
-    viewport: Option<Viewport3d>,
+    viewport: Option<SceneTexture>,
     rng: u64,
 }
 
@@ -379,7 +379,7 @@ impl CasimirApp {
             return;
         }
         self.options.pixels_per_point = ppp;
-        let (left, right) = scene::layout(Viewport::full(size));
+        let (left, right) = scene::layout(ViewRect::full(size));
         scene::momentum_view(
             &mut self.momentum,
             &self.run,
@@ -396,7 +396,7 @@ impl CasimirApp {
         );
         let viewport = self
             .viewport
-            .get_or_insert_with(|| Viewport3d::new(render_state));
+            .get_or_insert_with(|| SceneTexture::new(render_state));
         let id = viewport.render(
             render_state,
             size,

@@ -15,8 +15,8 @@ pub mod precision_job;
 pub mod render;
 pub mod run;
 pub mod scene;
+pub mod scene_texture;
 pub mod ui;
-pub mod viewport3d;
 
 #[cfg(not(target_arch = "wasm32"))]
 pub mod native;

@@ -17,7 +17,7 @@ use casimir_core::attitude::to_quat;
 use casimir_core::{AxisKind, Prediction};
 use glam::{DVec3, Mat4, Quat, Vec3};
 
-use crate::render::{LineStyle, MeshDraw, MeshKind, OrbitCamera, Pass, View3d, Viewport};
+use crate::render::{LineStyle, MeshDraw, MeshKind, OrbitCamera, Pass, View3d, ViewRect};
 use crate::run::Run;
 
 /// How the trajectory is coloured.
@@ -74,14 +74,14 @@ pub const MOMENTUM_SHARE: f32 = 0.62;
 
 /// Splits a 3D area into the momentum view (left, [`MOMENTUM_SHARE`]) and the body view.
 #[must_use]
-pub fn layout(area: Viewport) -> (Viewport, Viewport) {
+pub fn layout(area: ViewRect) -> (ViewRect, ViewRect) {
     let split = (area.width * MOMENTUM_SHARE).round();
     (
-        Viewport {
+        ViewRect {
             width: split,
             ..area
         },
-        Viewport {
+        ViewRect {
             x: area.x + split,
             width: area.width - split,
             ..area
@@ -112,7 +112,7 @@ fn faint(width: f32, alpha: f32, ppp: f32) -> LineStyle {
 
 /// Camera and light (a key light over the viewer's shoulder); the background
 /// is the clear colour of the whole target, [`BACKGROUND`].
-fn set_camera(view: &mut View3d, camera: &OrbitCamera, viewport: Viewport) {
+fn set_camera(view: &mut View3d, camera: &OrbitCamera, viewport: ViewRect) {
     view.view_proj = camera.view_proj(1.0, viewport.aspect());
     view.eye = camera.eye(1.0);
     view.light = Vec3::new(0.4, 0.3, 0.85) + view.eye.normalize() * 0.6;
@@ -172,7 +172,7 @@ pub fn momentum_view(
     view: &mut View3d,
     run: &Run,
     camera: &OrbitCamera,
-    viewport: Viewport,
+    viewport: ViewRect,
     options: &SceneOptions,
 ) {
     view.clear();
@@ -279,7 +279,7 @@ pub fn momentum_view(
 fn trajectory(
     view: &mut View3d,
     run: &Run,
-    viewport: Viewport,
+    viewport: ViewRect,
     scale: f64,
     options: &SceneOptions,
 ) {
@@ -397,7 +397,7 @@ pub fn body_view(
     view: &mut View3d,
     run: &Run,
     camera: &OrbitCamera,
-    viewport: Viewport,
+    viewport: ViewRect,
     options: &SceneOptions,
 ) {
     view.clear();

@@ -17,7 +17,7 @@ use image::RgbaImage;
 use super::flags::{DEFAULT_MAX_STEPS, UsageError, step_failure};
 use crate::app::{CasimirApp, Clock, default_body_camera, default_momentum_camera};
 use crate::render::{
-    Renderer, TARGET_FORMAT, View3d, Viewport, supported_sample_count, target_texture,
+    Renderer, TARGET_FORMAT, View3d, ViewRect, supported_sample_count, target_texture,
 };
 use crate::run::Run;
 use crate::scene::{self, SceneOptions};
@@ -200,7 +200,7 @@ impl SceneRenderer {
         size: (u32, u32),
         edit: impl FnOnce(&mut View3d, &mut View3d),
     ) {
-        let (left, right) = scene::layout(Viewport::full(size));
+        let (left, right) = scene::layout(ViewRect::full(size));
         let options = SceneOptions::default();
         scene::momentum_view(
             &mut self.momentum,

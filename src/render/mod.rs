@@ -9,14 +9,14 @@
 //! that owns the encoder or the pass. No egui types appear here.
 
 mod camera;
+mod draw_data;
 mod geometry;
 mod renderer;
-mod scene;
 pub mod shaders;
 
 pub use camera::OrbitCamera;
+pub use draw_data::{LinePoint, LineStyle, MeshDraw, MeshKind, Pass, Polyline, View3d, ViewRect};
 pub use renderer::{
     DrawUniform, Frame, Renderer, TARGET_FORMAT, ViewUniform, supported_sample_count,
     target_texture,
 };
-pub use scene::{LinePoint, LineStyle, MeshDraw, MeshKind, Pass, Polyline, View3d, Viewport};

@@ -22,8 +22,8 @@
 use glam::{Mat4, Vec4};
 use wgpu::util::DeviceExt as _;
 
+use super::draw_data::{LinePoint, MeshKind, Pass, View3d, ViewRect};
 use super::geometry::{self, MeshData, Vertex};
-use super::scene::{LinePoint, MeshKind, Pass, View3d, Viewport};
 
 /// The colour format of every target: sRGB-encoded values in `Rgba8Unorm`, as
 /// egui expects of native textures (the shaders encode).
@@ -85,7 +85,7 @@ pub struct ViewUniform {
     pub eye: [f32; 4],
     /// Light direction (w = 0).
     pub light: [f32; 4],
-    /// Viewport width and height in pixels.
+    /// ViewRect width and height in pixels.
     pub viewport: [f32; 4],
 }
 
@@ -493,7 +493,7 @@ impl Renderer {
         target: &wgpu::TextureView,
         size: (u32, u32),
         clear: [f32; 4],
-        views: &[(Viewport, &View3d)],
+        views: &[(ViewRect, &View3d)],
     ) {
         let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
             label: Some("scene encoder"),
@@ -517,7 +517,7 @@ impl Renderer {
         _encoder: &mut wgpu::CommandEncoder,
         size: (u32, u32),
         clear: [f32; 4],
-        views: &[(Viewport, &View3d)],
+        views: &[(ViewRect, &View3d)],
     ) -> Frame {
         self.ensure_targets(device, size);
         let view_uniforms: Vec<ViewUniform> = views
@@ -559,7 +559,7 @@ impl Renderer {
         &mut self,
         device: &wgpu::Device,
         queue: &wgpu::Queue,
-        views: &[(Viewport, &View3d)],
+        views: &[(ViewRect, &View3d)],
     ) -> Vec<u64> {
         let total: u64 = views.iter().map(|(_, v)| v.points.len() as u64).sum();
         // +1 point of padding so the second binding of an empty list stays in range.
@@ -588,7 +588,7 @@ impl Renderer {
     fn view_draws(
         &self,
         index: usize,
-        vp: Viewport,
+        vp: ViewRect,
         v: &View3d,
         size: (u32, u32),
         first_draw: usize,
@@ -763,7 +763,7 @@ struct LineDraw {
     segments: u32,
 }
 
-fn mesh_uniform(m: &super::scene::MeshDraw) -> DrawUniform {
+fn mesh_uniform(m: &super::draw_data::MeshDraw) -> DrawUniform {
     DrawUniform {
         model: m.model.to_cols_array_2d(),
         normal: m.model.inverse().transpose().to_cols_array_2d(),
@@ -773,7 +773,7 @@ fn mesh_uniform(m: &super::scene::MeshDraw) -> DrawUniform {
     }
 }
 
-fn line_uniform(l: &super::scene::Polyline) -> DrawUniform {
+fn line_uniform(l: &super::draw_data::Polyline) -> DrawUniform {
     DrawUniform {
         model: Mat4::IDENTITY.to_cols_array_2d(),
         normal: Mat4::IDENTITY.to_cols_array_2d(),

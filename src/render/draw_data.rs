@@ -1,4 +1,6 @@
-//! Per-frame draw data: plain values, no GPU handles.
+//! Per-frame draw data: plain values, no GPU handles. A [`View3d`] is what one
+//! 3D view shows (mesh instances, polylines, a camera); a [`ViewRect`] is where
+//! on the target it goes. The scene builder (`crate::scene`) fills them.
 
 use glam::{Mat4, Vec3};
 
@@ -144,7 +146,7 @@ impl View3d {
 
 /// A rectangle of the target, in physical pixels.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Viewport {
+pub struct ViewRect {
     /// Left edge.
     pub x: f32,
     /// Top edge.
@@ -155,7 +157,7 @@ pub struct Viewport {
     pub height: f32,
 }
 
-impl Viewport {
+impl ViewRect {
     /// The whole of a target of this size.
     #[must_use]
     pub fn full(size: (u32, u32)) -> Self {

@@ -6,16 +6,16 @@
 //! Rendering is submitted on egui's own queue before egui paints the frame, so
 //! the image is always the current frame's.
 
-use crate::render::{Renderer, View3d, Viewport, supported_sample_count, target_texture};
+use crate::render::{Renderer, View3d, ViewRect, supported_sample_count, target_texture};
 
 /// The renderer and its target texture, kept between frames.
-pub struct Viewport3d {
+pub struct SceneTexture {
     renderer: Renderer,
     texture: Option<(wgpu::Texture, wgpu::TextureView, (u32, u32))>,
     texture_id: Option<egui::TextureId>,
 }
 
-impl Viewport3d {
+impl SceneTexture {
     /// Creates the renderer for egui's device.
     #[must_use]
     pub fn new(render_state: &egui_wgpu::RenderState) -> Self {
@@ -40,7 +40,7 @@ impl Viewport3d {
         &mut self,
         render_state: &egui_wgpu::RenderState,
         size: (u32, u32),
-        views: &[(Viewport, &View3d)],
+        views: &[(ViewRect, &View3d)],
     ) -> egui::TextureId {
         let device = &render_state.device;
         let size = (size.0.clamp(1, 8192), size.1.clamp(1, 8192));
