@@ -557,3 +557,17 @@ fn precision_draws_the_diagram() {
         );
     }
 }
+
+/// The command line's defaults are the core's paper setting (clap needs them
+/// as text; this keeps the text and `Setting::paper` one value), and so are
+/// the URL hash's.
+#[test]
+fn defaults_are_the_paper_setting_everywhere() {
+    let paper = casimir_core::Setting::paper();
+    assert_eq!(
+        casimir::native::cli::setting_from_args(Vec::new()),
+        Ok(paper)
+    );
+    assert_eq!(casimir::params::RawSetting::default().build(), Ok(paper));
+    assert_eq!(casimir::hash::parse("").0.build(), Ok(paper));
+}

@@ -104,10 +104,7 @@ impl Subject for RigidBody {
     }
 }
 
-/// The paper's inertias.
-pub const PAPER_INERTIA: [f64; 3] = [4.0, 1.5, 1.0];
-/// The paper's initial state.
-pub const PAPER_X0: Vector<3> = [-0.1, 0.2, 0.175];
+pub use crate::simulation::{PAPER_INERTIA, PAPER_X0};
 
 /// A small deterministic generator (xorshift64*), so the checks are reproducible.
 struct Rng(u64);

@@ -201,7 +201,7 @@ impl RigidBody {
     /// validation, so it cannot fail.
     #[must_use]
     pub fn paper() -> Self {
-        Self::from_valid([4.0, 1.5, 1.0], Case::I, 1.0)
+        Self::from_valid(crate::simulation::PAPER_INERTIA, Case::I, 1.0)
     }
 
     fn from_valid(inertia: [f64; 3], case: Case, gain: f64) -> Self {

@@ -13,7 +13,14 @@ use crate::integrators::{AnyIntegrator, Integrator, Method, Work};
 use crate::rigid_body::{Prediction, RigidBody};
 use crate::system::VectorField as _;
 use crate::trajectory::{ENERGY_DRIFT_BOUND, EnergyWatch, Guard, advance_guarded};
-use crate::vector::{Vector, is_finite, norm, sub};
+use crate::vector::{Vector, is_finite};
+
+/// The paper's inertias (§4, Figure 1): `I = (4, 1.5, 1)`. The one place the
+/// paper's setting is written; [`Setting::paper`], [`RigidBody::paper`], the
+/// checks and the front doors' defaults all read it from here.
+pub const PAPER_INERTIA: [f64; 3] = [4.0, 1.5, 1.0];
+/// The paper's initial state (§4, Figure 1).
+pub const PAPER_X0: Vector<3> = [-0.1, 0.2, 0.175];
 
 /// Everything that defines a run.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -37,10 +44,10 @@ impl Setting {
     #[must_use]
     pub fn paper() -> Self {
         Self {
-            inertia: [4.0, 1.5, 1.0],
+            inertia: PAPER_INERTIA,
             case: Case::I,
             gain: 1.0,
-            x0: [-0.1, 0.2, 0.175],
+            x0: PAPER_X0,
             method: Method::default(),
         }
     }
@@ -282,13 +289,6 @@ impl Simulation {
     #[must_use]
     pub fn prediction(&self) -> Prediction {
         self.body.predicted_limit(&self.momentum())
-    }
-
-    /// Distance from the current state to the predicted limit point, if there is one.
-    #[must_use]
-    pub fn distance_to_limit(&self) -> Option<f64> {
-        let limit = self.prediction().point()?;
-        Some(norm(&sub(&self.momentum(), &limit)))
     }
 }
 
