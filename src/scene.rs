@@ -110,9 +110,11 @@ fn faint(width: f32, alpha: f32, ppp: f32) -> LineStyle {
     LineStyle::flat([INK[0], INK[1], INK[2], alpha], width * ppp, 0.7)
 }
 
-/// Camera and light (a key light over the viewer's shoulder); the background
-/// is the clear colour of the whole target, [`BACKGROUND`].
-fn set_camera(view: &mut View3d, camera: &OrbitCamera, viewport: ViewRect) {
+/// Starts a view: clears it and sets the camera and light (a key light over
+/// the viewer's shoulder); the background is the clear colour of the whole
+/// target, [`BACKGROUND`].
+fn begin_view(view: &mut View3d, camera: &OrbitCamera, viewport: ViewRect) {
+    view.clear();
     view.view_proj = camera.view_proj(1.0, viewport.aspect());
     view.eye = camera.eye(1.0);
     view.light = Vec3::new(0.4, 0.3, 0.85) + view.eye.normalize() * 0.6;
@@ -175,7 +177,7 @@ pub fn momentum_view(
     viewport: ViewRect,
     options: &SceneOptions,
 ) {
-    view.clear();
+    begin_view(view, camera, viewport);
     let sim = run.sim();
     let body = sim.body();
     let inertia = body.inertia();
@@ -184,7 +186,6 @@ pub fn momentum_view(
     let radius = semi.iter().cloned().fold(0.0, f64::max).max(1e-150);
     let scale = 1.0 / radius;
     let ppp = options.pixels_per_point;
-    set_camera(view, camera, viewport);
     let semi_f = glam::DVec3::from_array(semi).as_vec3() * scale as f32;
 
     energy_ellipsoid(view, semi_f, ppp);
@@ -400,10 +401,9 @@ pub fn body_view(
     viewport: ViewRect,
     options: &SceneOptions,
 ) {
-    view.clear();
+    begin_view(view, camera, viewport);
     let sim = run.sim();
     let body = sim.body();
-    set_camera(view, camera, viewport);
     let q = to_quat(&sim.attitude()).normalize();
     let rotation = q.as_quat();
     let (kind, extents, _) = body_shape(body.inertia());

@@ -31,18 +31,12 @@ fn ensemble(c: &mut Criterion) {
     let body = paper_body();
     let n = 1_000_000;
     let steps = 10;
-    let states: Vec<[f64; 3]> = (0..n)
-        .map(|i| {
-            let s = i as f64 / n as f64;
-            [-0.1 + 0.01 * s, 0.2 - 0.02 * s, 0.175 + 0.01 * s]
-        })
-        .collect();
     let mut group = c.benchmark_group("ensemble rk4, 10^6 particles x 10 steps");
     group.sample_size(10);
     group.throughput(Throughput::Elements((n * steps) as u64));
     let threads = std::thread::available_parallelism().map_or(1, |p| p.get());
     for t in [1, threads] {
-        let mut ens = Ensemble::from_states(&states);
+        let mut ens = Ensemble::benchmark(n);
         group.bench_function(format!("{t} thread(s)"), |b| {
             b.iter(|| ens.rk4(&body, 0.01, steps, t))
         });

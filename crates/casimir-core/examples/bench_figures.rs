@@ -39,15 +39,9 @@ fn main() {
 
     let n = 1_000_000;
     let steps = 20;
-    let states: Vec<[f64; 3]> = (0..n)
-        .map(|i| {
-            let s = i as f64 / n as f64;
-            [-0.1 + 0.01 * s, 0.2 - 0.02 * s, 0.175 + 0.01 * s]
-        })
-        .collect();
     let threads = std::thread::available_parallelism().map_or(1, |p| p.get());
     for th in [1, threads] {
-        let mut ens = Ensemble::from_states(&states);
+        let mut ens = Ensemble::benchmark(n);
         let t = best_of(5, || ens.rk4(&body, 0.01, steps, th));
         println!(
             "ensemble_particle_steps_per_s_{th}_threads {:.4e}",

@@ -172,6 +172,19 @@ pub enum CaseKind {
     III,
 }
 
+impl Case {
+    /// Every case with the parameters the paper uses: the Remark's `C₁` with
+    /// `M₀ = 0.25`, Case III with `M₀ = 0.6` (the tests, checks and benches
+    /// iterate over this one list).
+    pub const PAPER: [Self; 5] = [
+        Self::Free,
+        Self::I,
+        Self::IC1 { m0: 0.25 },
+        Self::II,
+        Self::III { m0: 0.6 },
+    ];
+}
+
 impl CaseKind {
     /// Every kind, in the paper's order.
     pub const ALL: [Self; 5] = [Self::Free, Self::I, Self::IC1, Self::II, Self::III];
@@ -231,13 +244,7 @@ mod tests {
     use super::*;
 
     fn all() -> [Case; 5] {
-        [
-            Case::Free,
-            Case::I,
-            Case::IC1 { m0: 0.25 },
-            Case::II,
-            Case::III { m0: 0.6 },
-        ]
+        Case::PAPER
     }
 
     #[test]

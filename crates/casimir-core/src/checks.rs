@@ -124,13 +124,10 @@ impl Rng {
     }
 }
 
+/// The four dissipative cases of [`Case::PAPER`].
 fn all_cases() -> [Case; 4] {
-    [
-        Case::I,
-        Case::IC1 { m0: 0.25 },
-        Case::II,
-        Case::III { m0: 0.6 },
-    ]
+    let [_, i, ic1, ii, iii] = Case::PAPER;
+    [i, ic1, ii, iii]
 }
 
 /// The paper's body with another case: the paper's inertias and `k = 1` are

@@ -49,6 +49,20 @@ impl Ensemble {
         }
     }
 
+    /// `n` particles spread along a short segment through the paper's `x₀`:
+    /// the benchmark's workload (the bench and the `bench_figures` example
+    /// share it).
+    #[must_use]
+    pub fn benchmark(n: usize) -> Self {
+        let states: Vec<[f64; 3]> = (0..n)
+            .map(|i| {
+                let s = i as f64 / n as f64;
+                [-0.1 + 0.01 * s, 0.2 - 0.02 * s, 0.175 + 0.01 * s]
+            })
+            .collect();
+        Self::from_states(&states)
+    }
+
     /// Number of particles.
     #[must_use]
     pub fn len(&self) -> usize {

@@ -68,13 +68,7 @@ fn dp54_vs_gauss4(case: Case, x0: [f64; 3]) -> f64 {
 /// DP5(4) at rtol 1e-12 agrees with Gauss-4 at dt = 0.005 to 1e-9 at t = 200.
 #[test]
 fn dp54_agrees_with_gauss4_for_every_case() {
-    for case in [
-        Case::Free,
-        Case::I,
-        Case::IC1 { m0: 0.25 },
-        Case::II,
-        Case::III { m0: 0.6 },
-    ] {
+    for case in Case::PAPER {
         let diff = dp54_vs_gauss4(case, [-0.1, 0.2, 0.175]);
         assert!(diff <= 1e-9, "{case}: |dp54 − gauss4| = {diff:e}");
     }
@@ -196,13 +190,7 @@ fn gauss_large_step_conserves_energy() {
 /// (to a few ulp: FMA changes the rounding) for every case, remainder lanes included.
 #[test]
 fn ensemble_matches_scalar_rk4() {
-    for case in [
-        Case::Free,
-        Case::I,
-        Case::IC1 { m0: 0.25 },
-        Case::II,
-        Case::III { m0: 0.6 },
-    ] {
+    for case in Case::PAPER {
         let rb = body([4.0, 1.5, 1.0], case);
         let states: Vec<[f64; 3]> = (0..37)
             .map(|i| {
