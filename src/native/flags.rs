@@ -5,12 +5,12 @@
 
 use casimir_core::{Setting, StepError};
 
-/// The default step budget of `simulate` and `screenshot`: a few seconds of work
-/// at most with any integrator on the paper's setting.
+/// The default step budget of `simulate` and `screenshot` (`--max-steps`).
 pub const DEFAULT_MAX_STEPS: u64 = 5_000_000;
 
-/// The largest screenshot side: at 4096×4096 the offscreen targets (colour,
-/// multisampled colour and depth, read-back) take about 0.6 GB.
+/// The largest screenshot side: at 4096×4096 a screenshot (colour,
+/// multisampled colour and depth targets, read-back, image) peaks at 0.77 GB
+/// resident on lavapipe (0.16 GB at 1280×720; measured with `time -v`).
 pub const MAX_IMAGE_SIDE: u32 = 4096;
 
 /// A value the user must change: carried through `anyhow` from wherever it is

@@ -283,6 +283,18 @@ mod tests {
     }
 
     #[test]
+    fn kinds_name_and_parse_like_their_cases() {
+        for (kind, case) in CaseKind::ALL.into_iter().zip(Case::PAPER) {
+            assert_eq!(kind.name(), case.name());
+            assert_eq!(CaseKind::parse(kind.name()), Ok(kind));
+            assert_eq!(case.kind(), kind);
+            assert_eq!(kind.needs_m0(), case.m0().is_some());
+            assert_eq!(kind.with_m0(case.m0().unwrap_or(0.0)), case);
+        }
+        assert_eq!(CaseKind::ALL.map(CaseKind::name), Case::NAMES);
+    }
+
+    #[test]
     fn display_names_the_case_and_its_parameter() {
         assert_eq!(Case::III { m0: 0.6 }.to_string(), "III (M₀ = 0.6)");
         assert_eq!(Case::II.to_string(), "II");

@@ -218,3 +218,20 @@ fn the_viewer_simulation_pauses_on_energy_blow_up_and_stall() {
     // From t = 0, 1e-300 steps move t; the run is slow, not stalled, and stays bounded.
     assert_eq!(sim.advance(1.0, 10, |_, _| {}), Ok(false));
 }
+
+#[test]
+fn method_kinds_name_parse_and_build_their_methods() {
+    use casimir_core::MethodKind;
+    assert_eq!(MethodKind::ALL.map(MethodKind::name), Method::NAMES);
+    for kind in MethodKind::ALL {
+        assert_eq!(MethodKind::parse(kind.name()), Ok(kind));
+        let method = kind.with(0.05, 1e-9, 1e-11);
+        assert_eq!(method.kind(), kind);
+        assert_eq!(method.fixed_step().is_some(), kind.has_fixed_step());
+        assert_eq!(
+            matches!(method, Method::Dp54 { .. } | Method::Dop853 { .. }),
+            kind.is_adaptive()
+        );
+    }
+    assert!(MethodKind::parse("euler").is_err());
+}
