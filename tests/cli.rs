@@ -571,3 +571,58 @@ fn defaults_are_the_paper_setting_everywhere() {
     assert_eq!(casimir::params::RawSetting::default().build(), Ok(paper));
     assert_eq!(casimir::hash::parse("").0.build(), Ok(paper));
 }
+
+/// `casimir fate`: one row per start with the documented columns and labels,
+/// a summary line on stderr, JSON that parses, and bad counts refused.
+#[test]
+fn fate_maps_the_level() {
+    let out = casimir(&["fate", "--n", "40", "--t-max", "2000"]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = String::from_utf8_lossy(&out.stdout);
+    let mut lines = text.lines();
+    assert_eq!(lines.next(), Some("i,x1,x2,x3,fate,t_settle"));
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    assert_eq!(rows.len(), 40);
+    for (i, r) in rows.iter().enumerate() {
+        assert_eq!(r[0], i.to_string());
+        assert!(
+            ["+3", "-3", "none"].contains(&r[4]),
+            "Case I ends on the minor axis: {r:?}"
+        );
+        let t: f64 = r[5].parse().unwrap();
+        assert!(t == -1.0 || t > 0.0, "{r:?}");
+    }
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.trim_end()
+            .lines()
+            .last()
+            .unwrap()
+            .contains("40 starts on H ="),
+        "{err}"
+    );
+    let out = casimir(&[
+        "fate",
+        "--case",
+        "III",
+        "--m0",
+        "0.25",
+        "--x0=0.1,0.2,0.5",
+        "--n",
+        "10",
+        "--format",
+        "json",
+    ]);
+    assert!(out.status.success());
+    let doc: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let points = doc["points"].as_array().unwrap();
+    assert_eq!(points.len(), 10);
+    assert!(points.iter().all(|p| p["fate"] == "cycle"), "{doc}");
+    assert_usage_error(&["fate", "--n", "0"], "--n");
+    assert_usage_error(&["fate", "--n", "1e9"], "--n");
+    assert_usage_error(&["fate", "--x0=0,0,0"], "--x0");
+}

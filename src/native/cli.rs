@@ -35,6 +35,9 @@ enum Command {
     /// tolerances, error at t-end against DOP853 at rtol 1e-14 (or the exact
     /// solution for the free body).
     Precision(PrecisionArgs),
+    /// The fate map: where each of N starts on the energy level H = H(x0)
+    /// ends (an axis end, the critical sphere, or none by --t-max), and when.
+    Fate(FateArgs),
     /// Render the scene (and with --ui the whole window) to a PNG without a window.
     Screenshot(ScreenshotArgs),
     /// Open the desktop viewer (the default).
@@ -113,6 +116,27 @@ struct SimulateArgs {
     #[arg(long, value_enum, default_value_t = Format::Csv)]
     format: Format,
 }
+
+/// Arguments of `casimir fate`.
+#[derive(Args, Debug)]
+pub struct FateArgs {
+    /// The setting: its x0 fixes the energy level (its integrator flags are
+    /// ignored: DP5(4) at rtol 1e-9 classifies).
+    #[command(flatten)]
+    setting: SettingFlags,
+    /// Number of starts on the level (a Fibonacci lattice).
+    #[arg(long, default_value_t = 20_000, value_parser = params::count, allow_hyphen_values = true)]
+    n: u64,
+    /// The longest time a start is followed.
+    #[arg(long, default_value_t = 3000.0, value_parser = params::positive, allow_hyphen_values = true)]
+    t_max: f64,
+    /// Output format.
+    #[arg(long, value_enum, default_value_t = Format::Csv)]
+    format: Format,
+}
+
+/// The most starts `casimir fate` takes.
+pub const MAX_FATE_POINTS: u64 = 2_000_000;
 
 /// Arguments of `casimir precision`.
 #[derive(Args, Debug)]
@@ -247,6 +271,7 @@ pub fn run() -> ExitCode {
         Some(Command::Simulate(args)) => simulate(&args),
         Some(Command::Check) => check(),
         Some(Command::Precision(args)) => precision(&args),
+        Some(Command::Fate(args)) => fate(&args),
         Some(Command::Screenshot(args)) => screenshot(&args),
         Some(Command::View(flags)) => setting_with_warnings(&flags)
             .and_then(|s| super::viewer::run(s).map_err(CliError::from)),
@@ -680,6 +705,82 @@ fn screenshot(args: &ScreenshotArgs) -> Result<(), CliError> {
         args.out.display(),
         args.size.0,
         args.size.1,
+    );
+    Ok(())
+}
+
+/// `casimir fate`: the lattice, each start's fate and settling time, and one
+/// summary line (counts per fate, time taken) on stderr.
+fn fate(args: &FateArgs) -> Result<(), CliError> {
+    use casimir_core::fate::{lattice, map};
+    let setting = setting_with_warnings(&args.setting)?;
+    if args.n > MAX_FATE_POINTS {
+        return Err(CliError::Usage(format!(
+            "--n: {} starts is more than the limit of {MAX_FATE_POINTS}",
+            args.n
+        )));
+    }
+    let body = setting.body().map_err(|e| CliError::Usage(e.to_string()))?;
+    let h = body.energy(&setting.x0);
+    if h <= 0.0 {
+        return Err(CliError::Usage(
+            "--x0: the energy level H(x0) is 0 (x0 = 0): there is no ellipsoid to map".to_owned(),
+        ));
+    }
+    let start = std::time::Instant::now();
+    let starts = lattice(&body, h, args.n as usize);
+    let threads = std::thread::available_parallelism().map_or(1, std::num::NonZero::get);
+    let outcomes = map(&body, &starts, args.t_max, threads);
+    let seconds = start.elapsed().as_secs_f64();
+    write_stdout(|out| match args.format {
+        Format::Csv => {
+            writeln!(out, "i,x1,x2,x3,fate,t_settle")?;
+            for (i, o) in outcomes.iter().enumerate() {
+                writeln!(
+                    out,
+                    "{i},{},{},{},{},{}",
+                    o.start[0],
+                    o.start[1],
+                    o.start[2],
+                    o.fate.label(),
+                    o.t_settle
+                )?;
+            }
+            Ok(())
+        }
+        Format::Json => {
+            let points: Vec<serde_json::Value> = outcomes
+                .iter()
+                .enumerate()
+                .map(|(i, o)| {
+                    serde_json::json!({
+                        "i": i, "x": o.start, "fate": o.fate.label(), "t_settle": o.t_settle,
+                    })
+                })
+                .collect();
+            let doc = serde_json::json!({
+                "case": setting.case.name(), "inertia": setting.inertia, "x0": setting.x0,
+                "m0": setting.case.m0(), "gain": setting.gain, "h": h, "t_max": args.t_max,
+                "points": points,
+            });
+            serde_json::to_writer(&mut *out, &doc).map_err(std::io::Error::other)?;
+            writeln!(out)
+        }
+    })?;
+    let mut counts: Vec<(String, usize)> = Vec::new();
+    for o in &outcomes {
+        let label = o.fate.label();
+        match counts.iter_mut().find(|(l, _)| *l == label) {
+            Some((_, n)) => *n += 1,
+            None => counts.push((label, 1)),
+        }
+    }
+    counts.sort();
+    let summary: Vec<String> = counts.iter().map(|(l, n)| format!("{l} {n}")).collect();
+    eprintln!(
+        "casimir: {} starts on H = {h:.6}: {} in {seconds:.2} s on {threads} threads",
+        outcomes.len(),
+        summary.join(", ")
     );
     Ok(())
 }

@@ -62,4 +62,21 @@ fn main() {
     });
     println!("dp54_wall_ms {:.4}", t * 1e3);
     println!("dp54_end {:.15e} {:.15e} {:.15e}", end[0], end[1], end[2]);
+
+    // The fate map of `casimir fate` at its defaults (N = 20 000, t_max = 3000)
+    // on the paper's level, on every core.
+    let h = body.energy(&x0);
+    let starts = casimir_core::fate::lattice(&body, h, 20_000);
+    let threads = std::thread::available_parallelism().map_or(1, |p| p.get());
+    let start = std::time::Instant::now();
+    let outcomes = casimir_core::fate::map(&body, &starts, 3000.0, threads);
+    println!(
+        "fate_map_20000_seconds_{threads}_threads {:.3}",
+        start.elapsed().as_secs_f64()
+    );
+    let unsettled = outcomes
+        .iter()
+        .filter(|o| o.fate == casimir_core::fate::Fate::Unsettled)
+        .count();
+    println!("fate_map_20000_unsettled {unsettled}");
 }

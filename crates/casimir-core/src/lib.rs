@@ -15,6 +15,7 @@
 //!   period and the paper's claims checked one by one;
 //! - [`ensemble`]: a vectorised RK4 over many independent trajectories;
 //! - [`exact`]: the free rigid body solved with Jacobi elliptic functions;
+//! - [`fate`]: where every start on an energy level ends (the fate map);
 //! - [`precision`]: the work–precision diagram of every integrator.
 //!
 //! The crate depends on no GPU, window, web crate or clock, and builds for
@@ -32,6 +33,7 @@ pub mod checks;
 pub mod ensemble;
 pub mod error;
 pub mod exact;
+pub mod fate;
 pub mod integrators;
 pub mod period;
 pub mod precision;

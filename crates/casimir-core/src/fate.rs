@@ -1,0 +1,224 @@
+//! Where every start on an energy level ends: the fate map.
+//!
+//! By LaSalle every trajectory of the dissipated rigid body tends to the
+//! equilibria or to `C_* = {∇C = 0}` on its own energy level. [`lattice`] puts
+//! `N` starts on the level `H = h` (a Fibonacci lattice on the unit sphere,
+//! pushed radially onto the ellipsoid exactly: `x = u·√(2h / Σ uₖ²/Iₖ)`), and
+//! [`classify`] integrates each with DP5(4) until it settles:
+//!
+//! - at an axis end `±√(2Iⱼh)·eⱼ` when `|x − x_lim| ≤ 10⁻³·|x_lim|`;
+//! - on the critical sphere `φ′(C₀) = c*` (Case III, the Remark) when
+//!   `|C₀ − c*| ≤ 10⁻³·c*` — the torque vanishes there, so the motion ends on
+//!   a free-body orbit, not a point;
+//! - or not by `t_max` ([`Fate::Unsettled`]).
+//!
+//! `t_settle` is the first sample time (every [`SAMPLE_DT`], from DP5(4)'s
+//! dense output at rtol 1e-9, so looking shortens no step) inside the
+//! tolerance; a run stops as soon as it settles. [`map`] runs a whole lattice
+//! on threads (one in wasm).
+
+use crate::case::Case;
+use crate::integrators::{Dp54, Integrator as _};
+use crate::rigid_body::RigidBody;
+use crate::trajectory::Guard;
+use crate::vector::{Vector, norm, sub};
+
+/// How often a trajectory is looked at while it settles.
+pub const SAMPLE_DT: f64 = 0.25;
+/// The relative tolerance of "settled".
+pub const SETTLE_TOL: f64 = 1e-3;
+
+/// Where a start ends.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Fate {
+    /// The end `sign·√(2I_axis h)·e_axis` (axis 0-based).
+    AxisEnd {
+        /// The axis (0, 1, 2 in the order the inertias were given).
+        axis: usize,
+        /// `+1` or `−1`.
+        sign: i8,
+    },
+    /// The critical sphere `φ′(C₀) = 0`: a periodic free-body orbit.
+    Cycle,
+    /// Neither by `t_max`.
+    Unsettled,
+}
+
+impl Fate {
+    /// The CSV label: `+j` / `-j` (1-based axis), `cycle`, `none`.
+    #[must_use]
+    pub fn label(&self) -> String {
+        match self {
+            Self::AxisEnd { axis, sign } => {
+                format!("{}{}", if *sign > 0 { '+' } else { '-' }, axis + 1)
+            }
+            Self::Cycle => "cycle".to_owned(),
+            Self::Unsettled => "none".to_owned(),
+        }
+    }
+
+    /// The fate of the start `R·x` for `R` the rotation by π about `axis`,
+    /// given this is the fate of `x` (the flow commutes with `R`).
+    #[must_use]
+    pub fn rotated_about(&self, axis: usize) -> Self {
+        match *self {
+            Self::AxisEnd { axis: a, sign } if a != axis => Self::AxisEnd {
+                axis: a,
+                sign: -sign,
+            },
+            other => other,
+        }
+    }
+}
+
+/// One start and where it ends.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Outcome {
+    /// The start.
+    pub start: Vector<3>,
+    /// Where it ends.
+    pub fate: Fate,
+    /// The first time it is within the tolerance of its end (`-1` unsettled).
+    pub t_settle: f64,
+}
+
+/// `n` starts on the level `H = h` of `body` (module docs).
+#[must_use]
+pub fn lattice(body: &RigidBody, h: f64, n: usize) -> Vec<Vector<3>> {
+    let golden = 0.5 * (1.0 + 5f64.sqrt());
+    let inertia = body.inertia();
+    (0..n)
+        .map(|i| {
+            let z = 1.0 - (2.0 * i as f64 + 1.0) / n as f64;
+            let r = (1.0 - z * z).max(0.0).sqrt();
+            let theta = std::f64::consts::TAU * (i as f64 / golden).fract();
+            let u = [r * theta.cos(), r * theta.sin(), z];
+            let q: f64 = (0..3).map(|k| u[k] * u[k] / inertia[k]).sum();
+            let s = (2.0 * h / q).sqrt();
+            u.map(|v| v * s)
+        })
+        .collect()
+}
+
+/// The critical value `c*` with `φ′(c*) = 0` on the level `h`, if the case has
+/// one and the level reaches it (`I_min h ≤ c* ≤ I_max h`).
+#[must_use]
+pub fn critical_casimir(body: &RigidBody, h: f64) -> Option<f64> {
+    let (a, b) = body.case().phi_prime_coefficients(body.major_moment());
+    if b == 0.0 || !body.case().is_dissipative() {
+        return None;
+    }
+    let c = -a / b;
+    let inertia = body.inertia();
+    let lo = inertia.iter().copied().fold(f64::INFINITY, f64::min) * h;
+    let hi = body.major_moment() * h;
+    (lo..=hi).contains(&c).then_some(c)
+}
+
+/// Where the start `x0` ends, integrating to `t_max` at most (DP5(4) at
+/// rtol 1e-9, atol 1e-12).
+#[must_use]
+pub fn classify(body: &RigidBody, x0: &Vector<3>, t_max: f64) -> Outcome {
+    classify_with(body, x0, t_max, 1e-9)
+}
+
+/// [`classify`] at another relative tolerance (`atol = rtol/1000`).
+#[must_use]
+pub fn classify_with(body: &RigidBody, x0: &Vector<3>, t_max: f64, rtol: f64) -> Outcome {
+    let h = body.energy(x0);
+    let ends: Vec<(Vector<3>, Fate)> = body
+        .equilibria(h)
+        .iter()
+        .map(|e| {
+            let axis = (0..3).max_by(|&i, &j| e.point[i].abs().total_cmp(&e.point[j].abs()));
+            let axis = axis.unwrap_or(0);
+            let sign = if e.point[axis] >= 0.0 { 1 } else { -1 };
+            (e.point, Fate::AxisEnd { axis, sign })
+        })
+        .collect();
+    let critical = critical_casimir(body, h);
+    let settled = |x: &Vector<3>| {
+        if let Some(c) = critical
+            && (RigidBody::standard_casimir(x) - c).abs() <= SETTLE_TOL * c
+        {
+            return Some(Fate::Cycle);
+        }
+        ends.iter()
+            .find(|(p, _)| norm(&sub(x, p)) <= SETTLE_TOL * norm(p))
+            .map(|(_, f)| *f)
+    };
+    let unsettled = Outcome {
+        start: *x0,
+        fate: Fate::Unsettled,
+        t_settle: -1.0,
+    };
+    if body.case() == Case::Free {
+        return unsettled;
+    }
+    if let Some(fate) = settled(x0) {
+        return Outcome {
+            start: *x0,
+            fate,
+            t_settle: 0.0,
+        };
+    }
+    // Free steps; the samples between two steps come from the dense output,
+    // so looking every SAMPLE_DT shortens no step, and the run stops as soon
+    // as it has settled.
+    let mut integrator = Dp54::<3>::new(rtol, rtol * 1e-3);
+    let mut guard = Guard::<3>::new(u64::MAX / 2);
+    let (mut t, mut x) = (0.0, *x0);
+    let mut next = SAMPLE_DT;
+    while t < t_max {
+        let Ok(step) = integrator.step(body, t, &x, t_max - t) else {
+            return unsettled;
+        };
+        let t_new = if step.h >= t_max - t {
+            t_max
+        } else {
+            t + step.h
+        };
+        if guard.check(t, step.h, t_new, &step.x, t_max).is_err() {
+            return unsettled;
+        }
+        while next <= t_new {
+            let at = integrator.dense((next - t) / step.h).unwrap_or(step.x);
+            if let Some(fate) = settled(&at) {
+                return Outcome {
+                    start: *x0,
+                    fate,
+                    t_settle: next,
+                };
+            }
+            next += SAMPLE_DT;
+        }
+        (t, x) = (t_new, step.x);
+    }
+    unsettled
+}
+
+/// The fate of every start, on `threads` threads (1 in wasm).
+#[must_use]
+pub fn map(body: &RigidBody, starts: &[Vector<3>], t_max: f64, threads: usize) -> Vec<Outcome> {
+    let threads = threads.clamp(1, starts.len().max(1));
+    if threads == 1 {
+        return starts.iter().map(|x| classify(body, x, t_max)).collect();
+    }
+    let chunk = starts.len().div_ceil(threads);
+    std::thread::scope(|scope| {
+        let handles: Vec<_> = starts
+            .chunks(chunk)
+            .map(|part| {
+                scope.spawn(move || {
+                    part.iter()
+                        .map(|x| classify(body, x, t_max))
+                        .collect::<Vec<_>>()
+                })
+            })
+            .collect();
+        handles
+            .into_iter()
+            .flat_map(|h| h.join().unwrap_or_default())
+            .collect()
+    })
+}

@@ -1,0 +1,145 @@
+//! The fate map: the lattice lies on the level, every Case III start of the
+//! limit-cycle setting ends on the critical sphere, fates respect the π
+//! rotations about the principal axes, and they agree with a far more
+//! accurate integration.
+
+#![allow(
+    clippy::unwrap_used,
+    reason = "test helpers outside #[test] functions unwrap too"
+)]
+
+use casimir_core::fate::{Fate, classify, classify_with, critical_casimir, lattice, map};
+use casimir_core::{Case, RigidBody};
+
+fn body(case: Case) -> RigidBody {
+    RigidBody::new([4.0, 1.5, 1.0], case, 1.0).unwrap()
+}
+
+#[test]
+fn the_lattice_lies_on_the_energy_level() {
+    let rb = body(Case::I);
+    let h = rb.energy(&[-0.1, 0.2, 0.175]);
+    let points = lattice(&rb, h, 1000);
+    assert_eq!(points.len(), 1000);
+    for x in &points {
+        assert!(((rb.energy(x) - h) / h).abs() < 1e-14);
+    }
+    // Spread over both hemispheres of every axis.
+    for k in 0..3 {
+        let up = points.iter().filter(|x| x[k] > 0.0).count();
+        assert!((400..=600).contains(&up), "axis {k}: {up}");
+    }
+}
+
+/// The Case III setting: M₀ = 0.25, x₀ = (0.1, 0.2, 0.5) — the
+/// critical sphere C₀ = M₀²/2 + 1/(2I₁) = 0.15625 cuts the level, and every
+/// start ends on it.
+#[test]
+fn every_start_of_the_case_iii_cycle_setting_ends_on_the_critical_sphere() {
+    let rb = body(Case::III { m0: 0.25 });
+    let h = rb.energy(&[0.1, 0.2, 0.5]);
+    let c = critical_casimir(&rb, h).expect("the sphere cuts the level");
+    assert!((c - 0.15625).abs() < 1e-15, "{c}");
+    let outcomes = map(&rb, &lattice(&rb, h, 60), 3000.0, 2);
+    for o in &outcomes {
+        assert_eq!(o.fate, Fate::Cycle, "{:?}", o.start);
+        assert!(o.t_settle >= 0.0);
+    }
+}
+
+/// Case I: the minor axis, keeping the sign of x₃ for starts inside the
+/// separatrix (C₀ < I₂h), and nothing else.
+#[test]
+fn case_i_ends_on_the_minor_axis() {
+    let rb = body(Case::I);
+    let h = rb.energy(&[-0.1, 0.2, 0.175]);
+    let outcomes = map(&rb, &lattice(&rb, h, 80), 3000.0, 2);
+    let mut settled = 0;
+    for o in &outcomes {
+        match o.fate {
+            Fate::AxisEnd { axis: 2, sign } => {
+                settled += 1;
+                if RigidBody::standard_casimir(&o.start) < 1.5 * h {
+                    assert_eq!(f64::from(sign), o.start[2].signum(), "{:?}", o.start);
+                }
+            }
+            Fate::Unsettled => {}
+            other => panic!("{:?} → {other:?}", o.start),
+        }
+    }
+    assert!(settled >= 78, "{settled} of 80 settled");
+}
+
+/// f(Rx) = R·f(x) for R a π-rotation about each principal axis.
+#[test]
+fn fates_respect_the_pi_rotations() {
+    for case in [Case::I, Case::II, Case::III { m0: 0.6 }] {
+        let rb = body(case);
+        let h = rb.energy(&[0.5, 0.1, -0.08]);
+        for x in lattice(&rb, h, 12) {
+            let fate = classify(&rb, &x, 3000.0).fate;
+            for k in 0..3 {
+                let mut y = x.map(|v| -v);
+                y[k] = x[k];
+                let rotated = classify(&rb, &y, 3000.0).fate;
+                assert_eq!(
+                    rotated,
+                    fate.rotated_about(k),
+                    "{case}: {x:?} about axis {k}"
+                );
+            }
+        }
+    }
+}
+
+/// Against DP5(4) at rtol 1e-12: the same fate on ≥ 99 % of the points and
+/// t_settle within 2 %.
+#[test]
+fn fates_agree_with_an_accurate_integration() {
+    for case in [
+        Case::I,
+        Case::IC1 { m0: 0.25 },
+        Case::II,
+        Case::III { m0: 0.6 },
+    ] {
+        let rb = body(case);
+        let h = rb.energy(&[-0.1, 0.2, 0.175]);
+        let points = lattice(&rb, h, 50);
+        let mut same = 0;
+        for x in &points {
+            let (a, b) = (
+                classify(&rb, x, 3000.0),
+                classify_with(&rb, x, 3000.0, 1e-12),
+            );
+            if a.fate == b.fate {
+                same += 1;
+                if b.t_settle > 0.0 {
+                    assert!(
+                        ((a.t_settle - b.t_settle) / b.t_settle).abs() <= 0.02,
+                        "{case} {x:?}: {} vs {}",
+                        a.t_settle,
+                        b.t_settle
+                    );
+                }
+            }
+        }
+        assert!(
+            same * 100 >= 99 * points.len(),
+            "{case}: {same} of {}",
+            points.len()
+        );
+    }
+}
+
+#[test]
+fn labels() {
+    assert_eq!(Fate::AxisEnd { axis: 2, sign: 1 }.label(), "+3");
+    assert_eq!(Fate::AxisEnd { axis: 0, sign: -1 }.label(), "-1");
+    assert_eq!(Fate::Cycle.label(), "cycle");
+    assert_eq!(Fate::Unsettled.label(), "none");
+    let free = body(Case::Free);
+    assert_eq!(
+        classify(&free, &[0.1, 0.2, 0.3], 10.0).fate,
+        Fate::Unsettled
+    );
+}
