@@ -767,20 +767,20 @@ fn fate(args: &FateArgs) -> Result<(), CliError> {
             writeln!(out)
         }
     })?;
-    let mut counts: Vec<(String, usize)> = Vec::new();
-    for o in &outcomes {
-        let label = o.fate.label();
-        match counts.iter_mut().find(|(l, _)| *l == label) {
-            Some((_, n)) => *n += 1,
-            None => counts.push((label, 1)),
-        }
-    }
-    counts.sort();
-    let summary: Vec<String> = counts.iter().map(|(l, n)| format!("{l} {n}")).collect();
+    let summary = casimir_core::fate::summary(&outcomes);
+    let counts: Vec<String> = summary
+        .counts
+        .iter()
+        .map(|(l, n)| format!("{l} {n}"))
+        .collect();
+    let median = summary
+        .median_t_settle
+        .map_or("—".to_owned(), |t| format!("{t}"));
     eprintln!(
-        "casimir: {} starts on H = {h:.6}: {} in {seconds:.2} s on {threads} threads",
+        "casimir: {} starts on H = {h:.6}: {}; {:.1} % settled, median t_settle {median}; {seconds:.2} s on {threads} threads",
         outcomes.len(),
-        summary.join(", ")
+        counts.join(", "),
+        100.0 * summary.settled
     );
     Ok(())
 }

@@ -222,3 +222,45 @@ pub fn map(body: &RigidBody, starts: &[Vector<3>], t_max: f64, threads: usize) -
             .collect()
     })
 }
+
+/// What a fate map adds up to: the count per fate (in label order) and the
+/// median settling time of the starts that settled.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Summary {
+    /// `(label, count)`, sorted by label.
+    pub counts: Vec<(String, usize)>,
+    /// The fraction of starts that settled.
+    pub settled: f64,
+    /// The median `t_settle` over the settled starts (`None` if none did).
+    pub median_t_settle: Option<f64>,
+}
+
+/// The [`Summary`] of `outcomes`.
+#[must_use]
+pub fn summary(outcomes: &[Outcome]) -> Summary {
+    let mut counts: Vec<(String, usize)> = Vec::new();
+    for o in outcomes {
+        let label = o.fate.label();
+        match counts.iter_mut().find(|(l, _)| *l == label) {
+            Some((_, n)) => *n += 1,
+            None => counts.push((label, 1)),
+        }
+    }
+    counts.sort();
+    let mut times: Vec<f64> = outcomes
+        .iter()
+        .filter(|o| o.fate != Fate::Unsettled)
+        .map(|o| o.t_settle)
+        .collect();
+    times.sort_by(f64::total_cmp);
+    let median_t_settle = match times.len() {
+        0 => None,
+        n if n % 2 == 1 => Some(times[n / 2]),
+        n => Some(0.5 * (times[n / 2 - 1] + times[n / 2])),
+    };
+    Summary {
+        counts,
+        settled: times.len() as f64 / outcomes.len().max(1) as f64,
+        median_t_settle,
+    }
+}

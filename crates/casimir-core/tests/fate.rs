@@ -143,3 +143,33 @@ fn labels() {
         Fate::Unsettled
     );
 }
+
+#[test]
+fn the_summary_counts_and_takes_the_median() {
+    use casimir_core::fate::{Outcome, summary};
+    let o = |fate, t_settle| Outcome {
+        start: [0.0; 3],
+        fate,
+        t_settle,
+    };
+    let up = Fate::AxisEnd { axis: 2, sign: 1 };
+    let down = Fate::AxisEnd { axis: 2, sign: -1 };
+    let s = summary(&[
+        o(up, 10.0),
+        o(down, 30.0),
+        o(up, 20.0),
+        o(Fate::Unsettled, -1.0),
+        o(up, 40.0),
+    ]);
+    assert_eq!(
+        s.counts,
+        vec![
+            ("+3".to_owned(), 3),
+            ("-3".to_owned(), 1),
+            ("none".to_owned(), 1)
+        ]
+    );
+    assert_eq!(s.settled, 0.8);
+    assert_eq!(s.median_t_settle, Some(25.0));
+    assert_eq!(summary(&[]).median_t_settle, None);
+}
