@@ -10,7 +10,6 @@
 //! how much simulated time to advance.
 
 use casimir_core::analysis::{LinearRate, fit_exponential_rate, linear_rate};
-use casimir_core::trajectory::Guard;
 use casimir_core::vector::{norm, sub};
 use casimir_core::{Prediction, RigidBody, Setting, Simulation, StepError};
 
@@ -230,7 +229,7 @@ impl Run {
         let work0 = self.sim.work().rhs_evals;
         let mut result = Ok(false);
         for _ in 0..MAX_STEPS_PER_ADVANCE / CHUNK {
-            result = self.advance_recorded(t_end, CHUNK as u64, &mut Guard::unlimited());
+            result = self.advance_recorded(t_end, CHUNK as u64, u64::MAX);
             if !matches!(result, Ok(false))
                 || self.sim.work().rhs_evals - work0 >= MAX_RHS_PER_ADVANCE
             {
@@ -252,17 +251,18 @@ impl Run {
     /// The failed step, the spent budget or the collapsed step size; the run
     /// keeps the last good state.
     pub fn advance_to(&mut self, t_end: f64, max_steps: u64) -> Result<(), StepError> {
-        self.advance_recorded(t_end, max_steps, &mut Guard::new(max_steps))
+        self.advance_recorded(t_end, max_steps, max_steps)
             .map(|_| ())
     }
 
-    /// At most `max_steps` steps towards `t_end` under `guard`, each recorded
-    /// in the trail and the plots; whether `t_end` was reached.
+    /// At most `max_steps` steps towards `t_end` within `budget` (see
+    /// [`Simulation::advance_with`]), each recorded in the trail and the
+    /// plots; whether `t_end` was reached.
     fn advance_recorded(
         &mut self,
         t_end: f64,
         max_steps: u64,
-        guard: &mut Guard<'_, 7>,
+        budget: u64,
     ) -> Result<bool, StepError> {
         let limit = self.prediction().point();
         let Self {
@@ -272,7 +272,7 @@ impl Run {
             ..
         } = self;
         let (body, h0) = (*sim.body(), sim.initial_energy());
-        sim.advance_with(t_end, max_steps, guard, |t, x| {
+        sim.advance_with(t_end, max_steps, budget, |t, x| {
             trail.push(t, *x);
             history.record(t, x, &body, h0, limit);
         })

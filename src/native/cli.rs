@@ -14,7 +14,9 @@ use casimir_core::trajectory::{ENERGY_DRIFT_BOUND, EnergyWatch, Guard, sample_gu
 use casimir_core::{Sample, Setting, WithAttitude};
 use clap::{Args, Parser, Subcommand, ValueEnum};
 
-use super::flags::{DEFAULT_MAX_STEPS, MAX_IMAGE_SIDE, UsageError, step_failure};
+use super::flags::{
+    DEFAULT_MAX_STEPS, MAX_IMAGE_SIDE, UsageError, fixed_step_budget, step_failure,
+};
 use crate::params::{self, RawSetting};
 
 /// casimir — dissipated Hamilton–Poisson systems made visible (Birtea & Comănescu).
@@ -390,15 +392,7 @@ fn simulate(args: &SimulateArgs) -> Result<(), CliError> {
     let times = sample_times(args)?;
     // A fixed-step run's work is known: refuse at once if it cannot fit.
     let t_last = times.last().copied().unwrap_or(0.0);
-    if let Some(needed) = setting.method.steps_needed(t_last)
-        && needed + times.len() as f64 > args.max_steps as f64
-    {
-        return Err(CliError::Usage(format!(
-            "--dt: dt = {:e} needs {needed:.3e} steps to reach t = {t_last}, over the step budget --max-steps = {}; increase --dt or --max-steps",
-            setting.method.fixed_step().unwrap_or(f64::NAN),
-            args.max_steps
-        )));
-    }
+    fixed_step_budget(&setting, t_last, times.len(), args.max_steps).map_err(CliError::Usage)?;
     let body = setting.body().map_err(|e| CliError::Usage(e.to_string()))?;
     let h0 = body.energy(&setting.x0);
     let field = WithAttitude(&body);
@@ -680,16 +674,7 @@ fn screenshot(args: &ScreenshotArgs) -> Result<(), CliError> {
     if args.t < 0.0 {
         return Err(CliError::Usage(format!("--t: {} must be ≥ 0", args.t)));
     }
-    if let Some(needed) = setting.method.steps_needed(args.t)
-        && needed > args.max_steps as f64
-    {
-        return Err(CliError::Usage(format!(
-            "--dt: dt = {:e} needs {needed:.3e} steps to reach --t {}, over the step budget --max-steps = {}; increase --dt or --max-steps",
-            setting.method.fixed_step().unwrap_or(f64::NAN),
-            args.t,
-            args.max_steps
-        )));
-    }
+    fixed_step_budget(&setting, args.t, 0, args.max_steps).map_err(CliError::Usage)?;
     let options = super::headless::ScreenshotOptions {
         size: args.size,
         ui: args.ui,

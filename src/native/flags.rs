@@ -46,3 +46,25 @@ pub fn step_failure(e: &StepError, setting: &Setting) -> String {
     };
     format!("integration stopped: {e}; {flag}")
 }
+
+/// A fixed-step run's work is known before it starts: `Err` with the message
+/// naming `--dt` when reaching `t_end` takes more than `max_steps` steps
+/// (`extra` steps added for the samples that shorten steps). Adaptive and
+/// exact runs always pass.
+///
+/// # Errors
+/// The message, for a usage error.
+pub fn fixed_step_budget(
+    setting: &Setting,
+    t_end: f64,
+    extra: usize,
+    max_steps: u64,
+) -> Result<(), String> {
+    match setting.method.steps_needed(t_end) {
+        Some(needed) if needed + extra as f64 > max_steps as f64 => Err(format!(
+            "--dt: dt = {:e} needs {needed:.3e} steps to reach t = {t_end}, over the step budget --max-steps = {max_steps}; increase --dt or --max-steps",
+            setting.method.fixed_step().unwrap_or(f64::NAN)
+        )),
+        _ => Ok(()),
+    }
+}

@@ -14,7 +14,7 @@ use std::sync::Arc;
 use anyhow::{Context as _, anyhow};
 use image::RgbaImage;
 
-use super::flags::{DEFAULT_MAX_STEPS, UsageError, step_failure};
+use super::flags::{DEFAULT_MAX_STEPS, UsageError, fixed_step_budget, step_failure};
 use crate::app::{CasimirApp, Clock, default_body_camera, default_momentum_camera};
 use crate::render::{
     Renderer, TARGET_FORMAT, View3d, ViewRect, supported_sample_count, target_texture,
@@ -140,14 +140,7 @@ pub fn run_until_with(
     max_steps: u64,
 ) -> Result<Run, String> {
     let mut run = Run::new(setting, trail_capacity)?;
-    if let Some(needed) = setting.method.steps_needed(t)
-        && needed > max_steps as f64
-    {
-        return Err(format!(
-            "dt = {:e} needs {needed:.3e} steps to reach t = {t}, over the step budget --max-steps = {max_steps}; increase --dt or --max-steps",
-            setting.method.fixed_step().unwrap_or(f64::NAN)
-        ));
-    }
+    fixed_step_budget(&setting, t, 0, max_steps)?;
     run.advance_to(t, max_steps)
         .map_err(|e| step_failure(&e, &setting))?;
     Ok(run)

@@ -23,6 +23,7 @@
 //! construction at any `t`.
 
 use crate::error::ParameterError;
+pub use crate::period::elliptic_k;
 use crate::vector::{Vector, norm_squared};
 
 /// Carlson's symmetric integral `R_F(x, y, z)` (duplication, DLMF 19.36.1).
@@ -45,22 +46,6 @@ pub fn carlson_rf(x: f64, y: f64, z: f64) -> f64 {
         }
     }
     f64::NAN
-}
-
-/// The complete elliptic integral of the first kind `K(m)`, `m = k²`, by the AGM.
-#[must_use]
-pub fn elliptic_k(m: f64) -> f64 {
-    if m >= 1.0 {
-        return f64::INFINITY;
-    }
-    let (mut a, mut b) = (1.0_f64, (1.0 - m).sqrt());
-    for _ in 0..60 {
-        if (a - b).abs() <= 1e-16 * a {
-            break;
-        }
-        (a, b) = (0.5 * (a + b), (a * b).sqrt());
-    }
-    std::f64::consts::FRAC_PI_2 / a
 }
 
 /// The incomplete elliptic integral of the first kind `F(φ, m)` for any real `φ`

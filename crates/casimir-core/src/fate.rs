@@ -166,7 +166,8 @@ pub fn classify_with(body: &RigidBody, x0: &Vector<3>, t_max: f64, rtol: f64) ->
     // so looking every SAMPLE_DT shortens no step, and the run stops as soon
     // as it has settled.
     let mut integrator = Dp54::<3>::new(rtol, rtol * 1e-3);
-    let mut guard = Guard::<3>::new(u64::MAX / 2);
+    // t_max bounds the run; the guard still stops a stalled one.
+    let mut guard = Guard::<3>::unlimited();
     let (mut t, mut x) = (0.0, *x0);
     let mut next = SAMPLE_DT;
     while t < t_max {

@@ -13,9 +13,13 @@
 
 use crate::vector::{Vector, norm_squared};
 
-/// The complete elliptic integral of the first kind `K(k)`, for `0 ≤ k² < 1`.
+/// The complete elliptic integral of the first kind `K(k)`, for `0 ≤ k² < 1`
+/// (`∞` from `k² = 1` on). [`crate::exact`] uses it too.
 #[must_use]
 pub fn elliptic_k(k2: f64) -> f64 {
+    if k2 >= 1.0 {
+        return f64::INFINITY;
+    }
     let (mut a, mut g) = (1.0_f64, (1.0 - k2).sqrt());
     for _ in 0..64 {
         if (a - g).abs() <= f64::EPSILON * a {

@@ -171,12 +171,12 @@ impl Simulation {
         max_steps: usize,
         on_step: impl FnMut(f64, &Vector<3>),
     ) -> Result<bool, StepError> {
-        let mut guard = Guard::unlimited();
-        self.advance_with(t_end, max_steps as u64, &mut guard, on_step)
+        self.advance_with(t_end, max_steps as u64, u64::MAX, on_step)
     }
 
-    /// [`Simulation::advance`] with a caller's step budget: the guard also stops
-    /// the run when its budget is spent or the step size collapses.
+    /// [`Simulation::advance`] (at most `max_steps` steps in this call) with a
+    /// total budget: `budget` below `u64::MAX` also stops the run, with an
+    /// error, when the budget is spent or the step size collapses.
     ///
     /// # Errors
     /// The failing step or the guard's verdict; the state stays at the last good
@@ -185,19 +185,18 @@ impl Simulation {
         &mut self,
         t_end: f64,
         max_steps: u64,
-        guard: &mut Guard<'_, 7>,
+        budget: u64,
         mut on_step: impl FnMut(f64, &Vector<3>),
     ) -> Result<bool, StepError> {
         let body = self.body;
         let energy = move |s: &Vector<7>| body.energy(&split(s).0);
-        let mut watched =
-            Guard::new(guard.max_steps().saturating_sub(guard.steps())).with_energy(EnergyWatch {
-                energy: &energy,
-                h0: self.h0,
-                bound: ENERGY_DRIFT_BOUND,
-            });
+        let mut watched = Guard::new(budget).with_energy(EnergyWatch {
+            energy: &energy,
+            h0: self.h0,
+            bound: ENERGY_DRIFT_BOUND,
+        });
         let field = WithAttitude(&self.body);
-        let result = advance_guarded(
+        advance_guarded(
             &field,
             &mut self.integrator,
             &mut self.t,
@@ -206,9 +205,7 @@ impl Simulation {
             max_steps,
             &mut watched,
             |t, s| on_step(t, &split(s).0),
-        );
-        guard.add_steps(watched.steps());
-        result
+        )
     }
 
     /// Takes exactly one step of the integrator (at most `h_max`).

@@ -80,18 +80,6 @@ impl<'a, const N: usize> Guard<'a, N> {
         self.steps
     }
 
-    /// Counts `n` steps taken under another guard (see
-    /// [`crate::Simulation::advance_with`]).
-    pub fn add_steps(&mut self, n: u64) {
-        self.steps += n;
-    }
-
-    /// The budget.
-    #[must_use]
-    pub fn max_steps(&self) -> u64 {
-        self.max_steps
-    }
-
     /// Checks one accepted step from `t` (size `h`) to `t_new` with state `x`,
     /// on the way to `t_end`.
     ///

@@ -317,7 +317,8 @@ fn dop853_agrees_on_every_case_and_between_steps() {
 
 /// Compensated summation keeps H to the last bits: gauss4 and the midpoint rule
 /// hold |H − H₀|/H₀ ≤ 1e-15 over t = 1000 on the paper's setting (measured
-/// 3.5e-16 with it, 0.5–1.0e-14 without, at dt = 0.01–0.1).
+/// 3.5e-16 with it at dt = 0.01–0.1; without it gauss4 gave 4.99e-14, 9.75e-15
+/// and 9.75e-15, the midpoint rule 5.62e-14, 1.04e-14 and 8.24e-15).
 #[test]
 fn conserving_methods_keep_the_energy_to_the_last_bits() {
     let rb = body([4.0, 1.5, 1.0], Case::I);
