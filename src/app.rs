@@ -77,6 +77,12 @@ pub struct CasimirApp {
     pub ctx: Option<egui::Context>,
     /// The work–precision view ("Integrators").
     pub precision: crate::precision_job::PrecisionJob,
+    /// The particle cloud, when `edit.raw.cloud.n > 0` (made on the first
+    /// frame that knows the adapter, remade when the setting or the request
+    /// changes).
+    pub cloud: Option<crate::cloud::Cloud>,
+    /// Why the requested cloud could not be made.
+    pub cloud_error: Option<String>,
     momentum: View3d,
     body: View3d,
     viewport: Option<SceneTexture>,
@@ -131,6 +137,8 @@ impl CasimirApp {
             on_setting_change: None,
             ctx: None,
             precision: crate::precision_job::PrecisionJob::default(),
+            cloud: None,
+            cloud_error: None,
             momentum: View3d::default(),
             body: View3d::default(),
             viewport: None,
@@ -141,6 +149,14 @@ impl CasimirApp {
     /// Applies the panel's fields: restart on a valid setting, else keep the run
     /// and remember which field is wrong.
     pub fn apply_edit(&mut self) {
+        let cloud_changed = self
+            .cloud
+            .as_ref()
+            .map_or(self.edit.raw.cloud.n > 0, |c| c.request != self.edit.raw.cloud);
+        if cloud_changed {
+            self.cloud = None;
+            self.cloud_error = None;
+        }
         match self.edit.raw.build() {
             Ok(setting) => {
                 self.edit.error = None;
@@ -148,6 +164,7 @@ impl CasimirApp {
                     match Run::new(setting, TRAIL_CAPACITY) {
                         Ok(run) => {
                             self.run = run;
+                            self.cloud = None;
                             if let Some(callback) = &mut self.on_setting_change {
                                 callback(&self.edit.raw);
                             }
@@ -165,23 +182,70 @@ impl CasimirApp {
             }
             Err(e) => self.edit.error = Some(e),
         }
+        if cloud_changed && let Some(callback) = &mut self.on_setting_change {
+            callback(&self.edit.raw);
+        }
+    }
+
+    /// The cloud as the page's `state().cloud` reports it:
+    /// `{ n, path: "gpu" | "cpu", settled, fractions: { "+3": …, "cycle": … },
+    /// t, median_t_settle, capped_from }`, or null without a cloud (with
+    /// `{ error }` when the requested one could not be made).
+    #[must_use]
+    pub fn cloud_state(&self) -> serde_json::Value {
+        match (&self.cloud, &self.cloud_error) {
+            (Some(c), _) => {
+                let fractions: serde_json::Map<String, serde_json::Value> = c
+                    .fractions()
+                    .into_iter()
+                    .map(|(label, f)| (label, serde_json::json!(f)))
+                    .collect();
+                serde_json::json!({
+                    "n": c.len(),
+                    "path": c.path.name(),
+                    "settled": c.stats.settled(),
+                    "fractions": fractions,
+                    "t": c.stats_t,
+                    "median_t_settle": c.stats.median_t_settle,
+                    "capped_from": c.capped_from,
+                })
+            }
+            (None, Some(e)) => serde_json::json!({ "error": e }),
+            (None, None) => serde_json::Value::Null,
+        }
+    }
+
+    /// Makes the requested cloud if there is none: on the GPU where `gpu`
+    /// (the adapter computes), capped to this machine on an interactive CPU
+    /// path.
+    pub fn ensure_cloud(&mut self, gpu: bool) {
+        let request = self.edit.raw.cloud;
+        if request.n == 0 || self.cloud.is_some() || self.cloud_error.is_some() {
+            return;
+        }
+        let interactive = self.clock == Clock::Wall;
+        match crate::cloud::Cloud::new(self.run.setting(), request, gpu, interactive) {
+            Ok(cloud) => self.cloud = Some(cloud),
+            Err(e) => self.cloud_error = Some(e),
+        }
     }
 
     /// A link that reproduces this run: the page's address (on the web) plus the
     /// setting as a URL hash.
     #[must_use]
     pub fn link(&self) -> String {
-        format!(
-            "{}{}",
-            self.base_url,
-            crate::hash::format(&crate::params::RawSetting::from_setting(self.run.setting()))
-        )
+        let raw = crate::params::RawSetting {
+            cloud: self.edit.raw.cloud,
+            ..crate::params::RawSetting::from_setting(self.run.setting())
+        };
+        format!("{}{}", self.base_url, crate::hash::format(&raw))
     }
 
     /// Restarts the current setting from `t = 0`.
     pub fn reset(&mut self) {
         if let Ok(run) = Run::new(*self.run.setting(), TRAIL_CAPACITY) {
             self.run = run;
+            self.cloud = None;
         }
     }
 
@@ -250,12 +314,16 @@ impl CasimirApp {
             self.ctx = Some(ui.ctx().clone());
         }
         self.handle_keys(ui);
+        self.ensure_cloud(render_state.is_some_and(|rs| crate::render::cloud::supports_compute(&rs.adapter, &rs.device)));
         if self.playing {
             let dt = self.frame_dt(ui) * self.time_scale;
             self.run.advance(dt);
             if self.run.error.is_some() {
                 self.playing = false;
             }
+        }
+        if let Some(cloud) = &mut self.cloud {
+            cloud.advance_to(self.run.sim().time());
         }
         egui::Panel::left("controls")
             .resizable(false)
@@ -273,6 +341,8 @@ impl CasimirApp {
                             precision_open: self.precision.open,
                             run: &self.run,
                             backend: &self.backend,
+                            cloud: self.cloud.as_ref(),
+                            cloud_error: self.cloud_error.as_deref(),
                         };
                         crate::ui::panel::show(ui, &state)
                     })
@@ -394,6 +464,11 @@ impl CasimirApp {
             right,
             &self.options,
         );
+        if let Some(cloud) = &mut self.cloud {
+            let size_px = (900.0 / (cloud.len().max(1) as f32).sqrt()).clamp(2.5, 8.0) * ppp;
+            self.momentum.cloud =
+                Some(cloud.draw(scene::momentum_scale(&self.run) as f32, size_px));
+        }
         let viewport = self
             .viewport
             .get_or_insert_with(|| SceneTexture::new(render_state));
@@ -402,6 +477,9 @@ impl CasimirApp {
             size,
             &[(left, &self.momentum), (right, &self.body)],
         );
+        if let (Some(cloud), Some((id, stats))) = (&mut self.cloud, viewport.take_cloud_stats()) {
+            cloud.receive(id, &stats);
+        }
         let painter = ui.painter_at(rect);
         painter.image(
             id,

@@ -1,4 +1,5 @@
-//! The setting in a URL hash: `#case=II&inertia=4,1.5,1&x0=0.2,-0.1,0.15&m0=0.25&gain=1&integrator=gauss4&dt=0.05`.
+//! The setting in a URL hash: `#case=II&inertia=4,1.5,1&x0=0.2,-0.1,0.15&m0=0.25&gain=1&integrator=gauss4&dt=0.05`,
+//! and the cloud: `&cloud=20000&seed=ball:0.1&color=c0&device=cpu`.
 //!
 //! Keys are the command line's flag names. [`parse`] applies each part that is
 //! well formed over the defaults and names every part that is not (that part
@@ -35,6 +36,10 @@ pub fn parse(hash: &str) -> (RawSetting, Vec<String>) {
             "dt" => params::positive(&value).map(|v| raw.dt = v),
             "rtol" => params::positive(&value).map(|v| raw.rtol = v),
             "atol" => params::positive(&value).map(|v| raw.atol = v),
+            "cloud" => crate::cloud::parse_count(&value).map(|n| raw.cloud.n = n),
+            "seed" => crate::cloud::parse_seeding(&value).map(|v| raw.cloud.seeding = v),
+            "color" => crate::cloud::CloudColoring::parse(&value).map(|v| raw.cloud.coloring = v),
+            "device" => crate::cloud::DeviceChoice::parse(&value).map(|v| raw.cloud.device = v),
             other => Err(format!("unknown key '{}'", params::shown(other))),
         };
         if let Err(e) = result {
@@ -104,6 +109,20 @@ pub fn format(raw: &RawSetting) -> String {
     } else if raw.integrator.has_fixed_step() {
         s.push_str(&format!("&dt={}", raw.dt));
     }
+    let cloud = &raw.cloud;
+    if cloud.n > 0 {
+        s.push_str(&format!("&cloud={}", cloud.n));
+        let defaults = crate::cloud::CloudRequest::default();
+        if cloud.seeding != defaults.seeding {
+            s.push_str(&format!("&seed={}", crate::cloud::seeding_name(cloud.seeding)));
+        }
+        if cloud.coloring != defaults.coloring {
+            s.push_str(&format!("&color={}", cloud.coloring.name()));
+        }
+        if cloud.device != defaults.device {
+            s.push_str(&format!("&device={}", cloud.device.name()));
+        }
+    }
     s
 }
 
@@ -134,6 +153,24 @@ fn percent_decode(text: &str) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_cloud_round_trips_and_bad_parts_are_named() {
+        let text = "#cloud=5000&seed=ball:0.2&color=start&device=cpu";
+        let (raw, notices) = parse(text);
+        assert!(notices.is_empty(), "{notices:?}");
+        assert_eq!(raw.cloud.n, 5000);
+        assert_eq!(raw.cloud.seeding, casimir_core::cloud::Seeding::Ball { radius: 0.2 });
+        assert_eq!(raw.cloud.coloring, crate::cloud::CloudColoring::Start);
+        assert_eq!(raw.cloud.device, crate::cloud::DeviceChoice::Cpu);
+        assert_eq!(parse(&format(&raw)).0, raw);
+        for bad in ["cloud=-1", "cloud=2e9", "cloud=1.5", "seed=ball:7", "seed=cube", "color=red", "device=tpu"] {
+            let (raw, notices) = parse(bad);
+            assert_eq!(notices.len(), 1, "{bad}: {notices:?}");
+            assert_eq!(raw.cloud, crate::cloud::CloudRequest::default(), "{bad}");
+        }
+        assert_eq!(parse("cloud=0").0.cloud.n, 0);
+    }
 
     #[test]
     fn round_trip() {

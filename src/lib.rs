@@ -9,6 +9,7 @@
 #![forbid(unsafe_code)]
 
 pub mod app;
+pub mod cloud;
 pub mod hash;
 pub mod params;
 pub mod precision_job;

@@ -216,6 +216,9 @@ pub struct RawSetting {
     pub rtol: f64,
     /// Absolute tolerance.
     pub atol: f64,
+    /// The particle cloud (not part of the core setting: a run has one
+    /// whatever the cloud).
+    pub cloud: crate::cloud::CloudRequest,
 }
 
 impl Default for RawSetting {
@@ -231,6 +234,7 @@ impl Default for RawSetting {
             dt: DEFAULT_DT,
             rtol: DEFAULT_RTOL,
             atol: DEFAULT_ATOL,
+            cloud: crate::cloud::CloudRequest::default(),
         }
     }
 }
@@ -309,6 +313,7 @@ impl RawSetting {
             dt,
             rtol,
             atol,
+            cloud: crate::cloud::CloudRequest::default(),
         }
     }
 }

@@ -169,6 +169,22 @@ fn energy_ellipsoid(view: &mut View3d, semi_f: Vec3, ppp: f32) {
     }
 }
 
+/// View units per momentum unit in the momentum view: one over the largest
+/// semi-axis `√(2I_max h)` of the energy ellipsoid.
+#[must_use]
+pub fn momentum_scale(run: &Run) -> f64 {
+    let sim = run.sim();
+    let h = sim.initial_energy().max(1e-300);
+    let radius = sim
+        .body()
+        .inertia()
+        .iter()
+        .map(|i| (2.0 * i * h).sqrt())
+        .fold(0.0, f64::max)
+        .max(1e-150);
+    1.0 / radius
+}
+
 /// Fills `view` with the momentum-space picture of `run`.
 pub fn momentum_view(
     view: &mut View3d,
@@ -183,8 +199,7 @@ pub fn momentum_view(
     let inertia = body.inertia();
     let h = sim.initial_energy().max(1e-300);
     let semi: [f64; 3] = inertia.map(|i| (2.0 * i * h).sqrt());
-    let radius = semi.iter().cloned().fold(0.0, f64::max).max(1e-150);
-    let scale = 1.0 / radius;
+    let scale = momentum_scale(run);
     let ppp = options.pixels_per_point;
     let semi_f = glam::DVec3::from_array(semi).as_vec3() * scale as f32;
 

@@ -35,6 +35,12 @@ impl SceneTexture {
         self.renderer.samples()
     }
 
+    /// The GPU cloud's statistics, when a read-back has resolved (see
+    /// [`Renderer::take_cloud_stats`]).
+    pub fn take_cloud_stats(&self) -> Option<(u64, crate::render::cloud::GpuStats)> {
+        self.renderer.take_cloud_stats()
+    }
+
     /// Renders `views` into a texture of `size` pixels and returns its egui id.
     pub fn render(
         &mut self,

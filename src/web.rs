@@ -57,6 +57,7 @@ fn apply_hash(app: &mut CasimirApp, text: &str) {
     }
     if unchanged {
         app.reset();
+        app.apply_edit();
     } else {
         app.apply_edit();
     }
@@ -109,7 +110,8 @@ impl WebHandle {
     }
 
     /// The current state as a plain object:
-    /// `{ t, x, H, H0, C0, C, L, case, inertia, integrator, backend, frames, notices, error }`.
+    /// `{ t, x, H, H0, C0, C, L, case, inertia, integrator, backend, frames, notices, error, cloud }`,
+    /// `cloud` as [`CasimirApp::cloud_state`] writes it.
     pub fn state(&self) -> JsValue {
         let Some(app) = self.runner.app_mut::<CasimirApp>() else {
             return JsValue::NULL;
@@ -135,6 +137,7 @@ impl WebHandle {
             "frames": app.frames,
             "notices": app.notices,
             "error": app.run.error,
+            "cloud": app.cloud_state(),
         });
         js_sys::JSON::parse(&state.to_string()).unwrap_or(JsValue::NULL)
     }

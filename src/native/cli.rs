@@ -91,6 +91,7 @@ impl SettingFlags {
             dt: self.dt,
             rtol: self.rtol,
             atol: self.atol,
+            cloud: crate::cloud::CloudRequest::default(),
         }
         .build()
         .map_err(|e| format!("--{}: {}", e.key.key(), e.message))
@@ -135,6 +136,10 @@ pub struct FateArgs {
     /// Output format.
     #[arg(long, value_enum, default_value_t = Format::Csv)]
     format: Format,
+    /// Compute on the `cpu` (f64 DP5(4), rtol 1e-9) or the `gpu` (the
+    /// cloud's f32 RK4 compute shader).
+    #[arg(long, value_enum, default_value_t = Device::Cpu)]
+    device: Device,
 }
 
 /// The most starts `casimir fate` takes.
@@ -187,6 +192,27 @@ pub struct ScreenshotArgs {
     /// The most integrator steps taken to reach `--t`.
     #[arg(long, default_value_t = DEFAULT_MAX_STEPS, value_parser = params::count, allow_hyphen_values = true)]
     pub max_steps: u64,
+    /// Draw a cloud of N particles advanced to `--t` (0: none).
+    #[arg(long, default_value_t = 0, value_parser = crate::cloud::parse_count, allow_hyphen_values = true)]
+    pub cloud: usize,
+    /// Where the cloud starts: `level` (the whole energy level) or `ball:R`.
+    #[arg(long, default_value = "level", value_parser = crate::cloud::parse_seeding, allow_hyphen_values = true)]
+    pub seed: casimir_core::cloud::Seeding,
+    /// Colour the cloud by `fate`, `c0` or `start`.
+    #[arg(long, default_value = "fate", value_parser = crate::cloud::CloudColoring::parse, allow_hyphen_values = true)]
+    pub color: crate::cloud::CloudColoring,
+    /// Run the cloud on the `cpu` (f64, reproducible) or the `gpu` (f32 compute).
+    #[arg(long, value_enum, default_value_t = Device::Cpu)]
+    pub device: Device,
+}
+
+/// Where a cloud or a fate map is computed.
+#[derive(Copy, Clone, Debug, PartialEq, Eq, ValueEnum)]
+pub enum Device {
+    /// The core in f64, on threads.
+    Cpu,
+    /// The WGSL compute shader in f32.
+    Gpu,
 }
 
 fn parse_size(text: &str) -> Result<(u32, u32), String> {
@@ -680,6 +706,13 @@ fn screenshot(args: &ScreenshotArgs) -> Result<(), CliError> {
         ui: args.ui,
         t: args.t,
         max_steps: args.max_steps,
+        cloud: crate::cloud::CloudRequest {
+            n: args.cloud,
+            seeding: args.seed,
+            coloring: args.color,
+            device: crate::cloud::DeviceChoice::Auto,
+        },
+        cloud_gpu: args.device == Device::Gpu,
     };
     let (image, adapter) = super::headless::screenshot(setting, &options)?;
     image
@@ -714,8 +747,22 @@ fn fate(args: &FateArgs) -> Result<(), CliError> {
     }
     let start = std::time::Instant::now();
     let starts = lattice(&body, h, args.n as usize);
-    let threads = std::thread::available_parallelism().map_or(1, std::num::NonZero::get);
-    let outcomes = map(&body, &starts, args.t_max, threads);
+    let (outcomes, device) = match args.device {
+        Device::Cpu => {
+            let threads = std::thread::available_parallelism().map_or(1, std::num::NonZero::get);
+            (
+                map(&body, &starts, args.t_max, threads),
+                format!("{threads} CPU threads"),
+            )
+        }
+        Device::Gpu => {
+            let gpu = super::headless::Gpu::new()?;
+            (
+                super::headless::gpu_fates(&gpu, &body, &starts, args.t_max)?,
+                gpu.describe(),
+            )
+        }
+    };
     let seconds = start.elapsed().as_secs_f64();
     write_stdout(|out| match args.format {
         Format::Csv => {
@@ -762,7 +809,7 @@ fn fate(args: &FateArgs) -> Result<(), CliError> {
         .median_t_settle
         .map_or("—".to_owned(), |t| format!("{t}"));
     eprintln!(
-        "casimir: {} starts on H = {h:.6}: {}; {:.1} % settled, median t_settle {median}; {seconds:.2} s on {threads} threads",
+        "casimir: {} starts on H = {h:.6}: {}; {:.1} % settled, median t_settle {median}; {seconds:.2} s on {device}",
         outcomes.len(),
         counts.join(", "),
         100.0 * summary.settled

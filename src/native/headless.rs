@@ -46,10 +46,20 @@ impl Gpu {
         // Honours WGPU_ADAPTER_NAME (e.g. "llvmpipe" for reproducible snapshots).
         let adapter = pollster::block_on(wgpu::util::initialize_adapter_from_env_or_default(&instance, None))
             .map_err(|e| anyhow!("no graphics adapter found ({e}); on Linux install Mesa's lavapipe (mesa-vulkan-drivers) or llvmpipe"))?;
+        // The cloud's compute shader needs the downlevel limits where the
+        // adapter computes; elsewhere WebGL2's, as the page has.
+        let computes = adapter
+            .get_downlevel_capabilities()
+            .flags
+            .contains(wgpu::DownlevelFlags::COMPUTE_SHADERS);
+        let base = if computes {
+            wgpu::Limits::downlevel_defaults()
+        } else {
+            wgpu::Limits::downlevel_webgl2_defaults()
+        };
         let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
             label: Some("casimir headless device"),
-            required_limits:
-                wgpu::Limits::downlevel_webgl2_defaults().using_resolution(adapter.limits()),
+            required_limits: base.using_resolution(adapter.limits()),
             ..Default::default()
         }))
         .context("creating a device on the graphics adapter")?;
@@ -372,6 +382,10 @@ pub struct ScreenshotOptions {
     pub t: f64,
     /// The step budget of the run to `t`.
     pub max_steps: u64,
+    /// A particle cloud advanced to `t` and drawn in the momentum view.
+    pub cloud: crate::cloud::CloudRequest,
+    /// Run the cloud on the GPU (else the CPU, which is reproducible to the bit).
+    pub cloud_gpu: bool,
 }
 
 /// Runs `setting` to `options.t` and renders it; returns the image and the
@@ -401,14 +415,115 @@ pub fn screenshot(
         ))
         .into());
     }
+    let mut cloud = if options.cloud.n > 0 {
+        let gpu_ok = options.cloud_gpu && crate::render::cloud::supports_compute(&gpu.adapter, &gpu.device);
+        if options.cloud_gpu && !gpu_ok {
+            return Err(UsageError(format!(
+                "--device gpu: {} runs no compute shaders; use --device cpu",
+                gpu.describe()
+            ))
+            .into());
+        }
+        let mut cloud = crate::cloud::Cloud::new(&setting, options.cloud, gpu_ok, false)
+            .map_err(|e| UsageError(format!("--cloud: {e}")))?;
+        cloud.advance_to(options.t);
+        Some(cloud)
+    } else {
+        None
+    };
     let image = if options.ui {
         let mut app = CasimirApp::new(setting).map_err(|e| anyhow!(e))?;
         app.run = run;
         app.playing = false;
         app.clock = Clock::Fixed(0.0);
+        app.edit.raw.cloud = options.cloud;
+        app.cloud = cloud;
         render_app(&gpu, &mut app, options.size, 3)?
     } else {
-        render_views(&gpu, &run, options.size)?
+        let scale = scene::momentum_scale(&run) as f32;
+        render_views_edited(&gpu, &run, options.size, |momentum, _| {
+            if let Some(cloud) = &mut cloud {
+                let size = (900.0 / (cloud.len().max(1) as f32).sqrt()).clamp(2.5, 8.0)
+                    * (options.size.1 as f32 / 720.0).max(1.0);
+                momentum.cloud = Some(cloud.draw(scale, size));
+            }
+        })?
     };
     Ok((image, gpu.describe()))
+}
+
+/// The fate of every start on the GPU: the cloud's compute shader in f32
+/// (RK4 with the H rescale after every step) until `t_max`, read back once.
+/// The dispatches are cut so that none holds more than about 4·10⁸
+/// particle-steps (a desktop GPU's watchdog allows a few seconds).
+///
+/// # Errors
+/// The adapter runs no compute shaders, or the GPU failed.
+pub fn gpu_fates(
+    gpu: &Gpu,
+    body: &casimir_core::RigidBody,
+    starts: &[casimir_core::Vector<3>],
+    t_max: f64,
+) -> anyhow::Result<Vec<casimir_core::fate::Outcome>> {
+    use crate::render::cloud::{CloudSeed, GpuCloud, supports_compute};
+    use casimir_core::fate::{Fate, Outcome, SAMPLE_DT, Settler};
+    if !supports_compute(&gpu.adapter, &gpu.device) {
+        return Err(UsageError(format!(
+            "--device gpu: {} runs no compute shaders; use --device cpu",
+            gpu.describe()
+        ))
+        .into());
+    }
+    let h = starts.first().map_or(0.0, |x| body.energy(x));
+    let settler = Settler::new(body, h);
+    let dissipative = body.case().is_dissipative();
+    let particles = starts
+        .iter()
+        .map(|x| {
+            let code = if dissipative {
+                settler.fate_of(x).map_or(0, |f| f.code())
+            } else {
+                0
+            };
+            [x[0] as f32, x[1] as f32, x[2] as f32, code as f32]
+        })
+        .collect();
+    let seed = CloudSeed {
+        id: 0,
+        particles,
+        colors: vec![[0.0; 4]; starts.len()],
+        body: *body,
+        h,
+        rescale: true,
+    };
+    let cloud = GpuCloud::new(&gpu.device, &seed);
+    let samples = (t_max / SAMPLE_DT).floor() as u64;
+    let m = u64::from(casimir_core::cloud::steps_per_sample(body, h));
+    let per_dispatch = (4e8 as u64 / (starts.len().max(1) as u64 * m)).clamp(1, 4000);
+    let mut done = 0u64;
+    while done < samples {
+        let now = per_dispatch.min(samples - done);
+        let mut encoder = gpu.device.create_command_encoder(&Default::default());
+        cloud.record_advance(&gpu.queue, &mut encoder, done as f64 * SAMPLE_DT, now as u32);
+        gpu.queue.submit(Some(encoder.finish()));
+        gpu.device
+            .poll(wgpu::PollType::wait_indefinitely())
+            .map_err(|e| anyhow!("waiting for the GPU: {e}"))?;
+        done += now;
+    }
+    let (particles, settle) = cloud
+        .read_back(&gpu.device, &gpu.queue)
+        .map_err(|e| anyhow!(e))?;
+    Ok(starts
+        .iter()
+        .zip(particles.iter().zip(&settle))
+        .map(|(x, (p, t))| {
+            let fate = Fate::from_code((p[3].max(0.0) + 0.5) as u32);
+            Outcome {
+                start: *x,
+                fate,
+                t_settle: if fate == Fate::Unsettled { -1.0 } else { f64::from(*t) },
+            }
+        })
+        .collect())
 }

@@ -1,8 +1,12 @@
 //! Per-frame draw data: plain values, no GPU handles. A [`View3d`] is what one
-//! 3D view shows (mesh instances, polylines, a camera); a [`ViewRect`] is where
+//! 3D view shows (mesh instances, polylines, a particle cloud, a camera); a [`ViewRect`] is where
 //! on the target it goes. The scene builder (`crate::scene`) fills them.
 
+use std::sync::Arc;
+
 use glam::{Mat4, Vec3};
+
+use super::cloud::{CloudSeed, Particle};
 
 /// One point of a polyline: position and a scalar for the colormap.
 #[repr(C)]
@@ -99,6 +103,49 @@ pub struct Polyline {
     pub style: LineStyle,
 }
 
+/// Where a cloud's particles come from this frame.
+#[derive(Clone, Debug)]
+pub enum CloudSource {
+    /// The CPU path: this frame's particles, uploaded as vertex data, and the
+    /// start colours (uploaded again only when `colors_id` changes).
+    Cpu {
+        /// Momentum (xyz) and fate code (w) of every particle.
+        particles: Vec<Particle>,
+        /// The start colours.
+        colors: Arc<Vec<[f32; 4]>>,
+        /// Identifies `colors`.
+        colors_id: u64,
+    },
+    /// The GPU path: the renderer keeps the particles of `seed` (uploaded
+    /// when its id is new) and advances them by `samples` samples from time
+    /// `t` in the frame's encoder before drawing.
+    Gpu {
+        /// The cloud's start.
+        seed: Arc<CloudSeed>,
+        /// The time the advance starts from.
+        t: f64,
+        /// Samples of `SAMPLE_DT` to advance this frame.
+        samples: u32,
+        /// Copy the statistics back after this frame.
+        read_stats: bool,
+    },
+}
+
+/// A cloud of particles drawn as sprites.
+#[derive(Clone, Debug)]
+pub struct CloudDraw {
+    /// The particles.
+    pub source: CloudSource,
+    /// View units per momentum unit.
+    pub scale: f32,
+    /// Sprite diameter in physical pixels.
+    pub size: f32,
+    /// 0 by fate, 1 by C₀ (through viridis over `c_range`), 2 by start point.
+    pub coloring: u32,
+    /// The C₀ range of colouring 1.
+    pub c_range: [f32; 2],
+}
+
 /// Everything one 3D view draws in a frame.
 #[derive(Clone, Debug, Default)]
 pub struct View3d {
@@ -114,6 +161,9 @@ pub struct View3d {
     pub points: Vec<LinePoint>,
     /// Polylines into `points`.
     pub lines: Vec<Polyline>,
+    /// The particle cloud, if any (drawn after the opaque meshes and before
+    /// the translucent ones, so the glass veils the particles behind it).
+    pub cloud: Option<CloudDraw>,
 }
 
 impl View3d {
@@ -122,6 +172,7 @@ impl View3d {
         self.meshes.clear();
         self.points.clear();
         self.lines.clear();
+        self.cloud = None;
     }
 
     /// Appends a polyline.

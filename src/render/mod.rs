@@ -9,13 +9,17 @@
 //! that owns the encoder or the pass. No egui types appear here.
 
 mod camera;
+pub mod cloud;
 mod draw_data;
 mod geometry;
 mod renderer;
 pub mod shaders;
 
 pub use camera::OrbitCamera;
-pub use draw_data::{LinePoint, LineStyle, MeshDraw, MeshKind, Pass, Polyline, View3d, ViewRect};
+pub use draw_data::{
+    CloudDraw, CloudSource, LinePoint, LineStyle, MeshDraw, MeshKind, Pass, Polyline, View3d,
+    ViewRect,
+};
 pub use renderer::{
     DrawUniform, Frame, Renderer, TARGET_FORMAT, ViewUniform, supported_sample_count,
     target_texture,

@@ -6,7 +6,8 @@
 //!
 //! One render pass per frame: it clears the (multisampled) colour and depth
 //! attachments, then for each view sets its viewport and draws, in this order,
-//! opaque meshes (depth write), translucent back faces and then translucent
+//! opaque meshes (depth write), the particle cloud's sprites (depth write),
+//! translucent back faces and then translucent
 //! front faces (blended, depth test only, far to near; back faces only for
 //! double-sided meshes, such as the energy ellipsoid, whose inside shows through
 //! its front), and last
@@ -17,12 +18,15 @@
 //! dynamic offsets; polyline points in one vertex buffer bound twice (a point
 //! apart) so each instance sees the two ends of its segment. Buffers grow by
 //! doubling and are never shrunk, so a steady scene creates no GPU buffers per
-//! frame.
+//! frame. A cloud on the GPU path is advanced by a compute pass recorded in
+//! `prepare`'s encoder (see [`super::cloud`]), so the render pass draws the
+//! particles from the buffer the compute shader just wrote.
 
 use glam::{Mat4, Vec4};
 use wgpu::util::DeviceExt as _;
 
-use super::draw_data::{LinePoint, MeshKind, Pass, View3d, ViewRect};
+use super::cloud::{GpuCloud, GpuStats};
+use super::draw_data::{CloudDraw, CloudSource, LinePoint, MeshKind, Pass, View3d, ViewRect};
 use super::geometry::{self, MeshData, Vertex};
 
 /// The colour format of every target: sRGB-encoded values in `Rgba8Unorm`, as
@@ -206,6 +210,7 @@ pub struct Renderer {
     mesh_back: wgpu::RenderPipeline,
     mesh_front: wgpu::RenderPipeline,
     lines: wgpu::RenderPipeline,
+    sprites: wgpu::RenderPipeline,
     view_layout: wgpu::BindGroupLayout,
     draw_layout: wgpu::BindGroupLayout,
     views: UniformRing,
@@ -215,6 +220,17 @@ pub struct Renderer {
     meshes: [GpuMesh; 5],
     targets: Option<Targets>,
     draw_scratch: Vec<DrawUniform>,
+    /// The GPU path's cloud, kept between frames.
+    gpu_cloud: Option<GpuCloud>,
+    /// The CPU path's particles and start colours (vertex buffers).
+    cpu_cloud: Option<CpuCloudBuffers>,
+}
+
+struct CpuCloudBuffers {
+    particles: wgpu::Buffer,
+    colors: wgpu::Buffer,
+    capacity: u64,
+    colors_id: Option<u64>,
 }
 
 fn uniform_layout(device: &wgpu::Device, label: &str, size: u64) -> wgpu::BindGroupLayout {
@@ -270,7 +286,8 @@ fn pipelines(
     samples: u32,
     mesh_shader: &wgpu::ShaderModule,
     line_shader: &wgpu::ShaderModule,
-) -> [wgpu::RenderPipeline; 4] {
+    sprite_shader: &wgpu::ShaderModule,
+) -> [wgpu::RenderPipeline; 5] {
     let mesh_buffers = [Some(wgpu::VertexBufferLayout {
         array_stride: std::mem::size_of::<Vertex>() as u64,
         step_mode: wgpu::VertexStepMode::Vertex,
@@ -285,6 +302,19 @@ fn pipelines(
         }),
         Some(wgpu::VertexBufferLayout {
             array_stride: point_stride,
+            step_mode: wgpu::VertexStepMode::Instance,
+            attributes: &wgpu::vertex_attr_array![1 => Float32x4],
+        }),
+    ];
+    let particle_stride = std::mem::size_of::<[f32; 4]>() as u64;
+    let sprite_buffers = [
+        Some(wgpu::VertexBufferLayout {
+            array_stride: particle_stride,
+            step_mode: wgpu::VertexStepMode::Instance,
+            attributes: &wgpu::vertex_attr_array![0 => Float32x4],
+        }),
+        Some(wgpu::VertexBufferLayout {
+            array_stride: particle_stride,
             step_mode: wgpu::VertexStepMode::Instance,
             attributes: &wgpu::vertex_attr_array![1 => Float32x4],
         }),
@@ -368,7 +398,17 @@ fn pipelines(
         Some(BLEND),
         false,
     );
-    [mesh_opaque, mesh_back, mesh_front, lines]
+    // Sprites write depth (they hide each other) and blend only their
+    // anti-aliased edge.
+    let sprites = pipeline(
+        "sprite pipeline",
+        sprite_shader,
+        &sprite_buffers,
+        None,
+        Some(BLEND),
+        true,
+    );
+    [mesh_opaque, mesh_back, mesh_front, lines, sprites]
 }
 
 impl Renderer {
@@ -377,6 +417,8 @@ impl Renderer {
     pub fn new(device: &wgpu::Device, samples: u32) -> Self {
         let mesh_shader = super::shaders::module(device, "mesh shader", super::shaders::MESH);
         let line_shader = super::shaders::module(device, "line shader", super::shaders::LINE);
+        let sprite_shader =
+            super::shaders::module(device, "sprite shader", super::shaders::SPRITES);
         let view_size = std::mem::size_of::<ViewUniform>() as u64;
         let draw_size = std::mem::size_of::<DrawUniform>() as u64;
         let view_layout = uniform_layout(device, "view uniform layout", view_size);
@@ -386,8 +428,14 @@ impl Renderer {
             bind_group_layouts: &[Some(&view_layout), Some(&draw_layout)],
             immediate_size: 0,
         });
-        let [mesh_opaque, mesh_back, mesh_front, lines] =
-            pipelines(device, &layout, samples, &mesh_shader, &line_shader);
+        let [mesh_opaque, mesh_back, mesh_front, lines, sprites] = pipelines(
+            device,
+            &layout,
+            samples,
+            &mesh_shader,
+            &line_shader,
+            &sprite_shader,
+        );
         let align = u64::from(device.limits().min_uniform_buffer_offset_alignment);
         let stride = |size: u64| wgpu::util::align_to(size, align);
         let views = UniformRing::new(
@@ -425,6 +473,7 @@ impl Renderer {
             mesh_back,
             mesh_front,
             lines,
+            sprites,
             view_layout,
             draw_layout,
             views,
@@ -434,6 +483,8 @@ impl Renderer {
             meshes,
             targets: None,
             draw_scratch: Vec::new(),
+            gpu_cloud: None,
+            cpu_cloud: None,
         }
     }
 
@@ -501,6 +552,32 @@ impl Renderer {
         let frame = self.prepare(device, queue, &mut encoder, size, clear, views);
         self.encode(&mut encoder, target, &frame);
         queue.submit(Some(encoder.finish()));
+        self.after_submit(device);
+    }
+
+    /// After the submit of a prepared frame: starts the read-back of the
+    /// cloud's statistics if the frame copied them, and polls the device
+    /// without waiting so an earlier read-back can resolve.
+    pub fn after_submit(&self, device: &wgpu::Device) {
+        if let Some(cloud) = &self.gpu_cloud {
+            cloud.map_stats();
+            // Natively nothing else polls our buffers; in the browser this is
+            // a no-op and the event loop resolves the map.
+            let _ = device.poll(wgpu::PollType::Poll);
+        }
+    }
+
+    /// The GPU cloud's statistics, when a read-back has resolved: the seed
+    /// id they belong to and the counts.
+    pub fn take_cloud_stats(&self) -> Option<(u64, GpuStats)> {
+        let cloud = self.gpu_cloud.as_ref()?;
+        cloud.take_stats().map(|s| (cloud.id, s))
+    }
+
+    /// The GPU cloud, if one is kept (tests read it back).
+    #[must_use]
+    pub fn gpu_cloud(&self) -> Option<&GpuCloud> {
+        self.gpu_cloud.as_ref()
     }
 
     /// Uploads what `views` need this frame — one view uniform per view, one
@@ -514,7 +591,7 @@ impl Renderer {
         &mut self,
         device: &wgpu::Device,
         queue: &wgpu::Queue,
-        _encoder: &mut wgpu::CommandEncoder,
+        encoder: &mut wgpu::CommandEncoder,
         size: (u32, u32),
         clear: [f32; 4],
         views: &[(ViewRect, &View3d)],
@@ -536,21 +613,107 @@ impl Renderer {
         for (_, v) in views {
             draws.extend(v.meshes.iter().map(mesh_uniform));
             draws.extend(v.lines.iter().map(line_uniform));
+            draws.extend(v.cloud.iter().map(cloud_uniform));
         }
         self.draws.upload(device, queue, &self.draw_layout, &draws);
         self.draw_scratch = draws;
         let point_base = self.upload_points(device, queue, views);
+        let cloud_counts: Vec<Option<(bool, u32)>> = views
+            .iter()
+            .map(|(_, v)| {
+                v.cloud
+                    .as_ref()
+                    .and_then(|c| self.prepare_cloud(device, queue, encoder, c))
+            })
+            .collect();
         let mut draw_index = 0usize;
         let views = views
             .iter()
             .enumerate()
             .map(|(index, (vp, v))| {
-                let lists = self.view_draws(index, *vp, v, size, draw_index, point_base[index]);
-                draw_index += v.meshes.len() + v.lines.len();
+                let mut lists =
+                    self.view_draws(index, *vp, v, size, draw_index, point_base[index]);
+                let cloud_uniform = draw_index + v.meshes.len() + v.lines.len();
+                lists.cloud = cloud_counts[index].map(|(gpu, count)| CloudDrawList {
+                    uniform: self.draws.offset(cloud_uniform),
+                    gpu,
+                    count,
+                });
+                draw_index += v.meshes.len() + v.lines.len() + usize::from(v.cloud.is_some());
                 lists
             })
             .collect();
         Frame { clear, views }
+    }
+
+    /// Gets a cloud's particles ready to draw: the GPU path (re)uploads a new
+    /// seed and records its advance into `encoder`, before the render pass;
+    /// the CPU path uploads this frame's particles. Returns which buffers to
+    /// draw (GPU or CPU) and how many particles.
+    fn prepare_cloud(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        encoder: &mut wgpu::CommandEncoder,
+        cloud: &CloudDraw,
+    ) -> Option<(bool, u32)> {
+        match &cloud.source {
+            CloudSource::Gpu {
+                seed,
+                t,
+                samples,
+                read_stats,
+            } => {
+                if self.gpu_cloud.as_ref().is_none_or(|c| c.id != seed.id) {
+                    self.gpu_cloud = Some(GpuCloud::new(device, seed));
+                }
+                let gpu = self.gpu_cloud.as_ref()?;
+                gpu.record_advance(queue, encoder, *t, *samples);
+                if *read_stats {
+                    gpu.record_stats_copy(encoder);
+                }
+                Some((true, gpu.len()))
+            }
+            CloudSource::Cpu {
+                particles,
+                colors,
+                colors_id,
+            } => {
+                let n = particles.len() as u64;
+                if n == 0 {
+                    return None;
+                }
+                let stride = std::mem::size_of::<[f32; 4]>() as u64;
+                if self.cpu_cloud.as_ref().is_none_or(|b| b.capacity < n) {
+                    let capacity = n.next_power_of_two();
+                    let buffer = |label| {
+                        device.create_buffer(&wgpu::BufferDescriptor {
+                            label: Some(label),
+                            size: capacity * stride,
+                            usage: wgpu::BufferUsages::VERTEX | wgpu::BufferUsages::COPY_DST,
+                            mapped_at_creation: false,
+                        })
+                    };
+                    self.cpu_cloud = Some(CpuCloudBuffers {
+                        particles: buffer("cloud particles (CPU path)"),
+                        colors: buffer("cloud start colours (CPU path)"),
+                        capacity,
+                        colors_id: None,
+                    });
+                }
+                let buffers = self.cpu_cloud.as_mut()?;
+                queue.write_buffer(&buffers.particles, 0, bytemuck::cast_slice(particles));
+                if buffers.colors_id != Some(*colors_id) && colors.len() as u64 >= n {
+                    queue.write_buffer(
+                        &buffers.colors,
+                        0,
+                        bytemuck::cast_slice(&colors[..n as usize]),
+                    );
+                    buffers.colors_id = Some(*colors_id);
+                }
+                Some((false, n as u32))
+            }
+        }
     }
 
     /// Writes every view's points one after the other into the point buffer
@@ -642,6 +805,7 @@ impl Renderer {
             back,
             front,
             lines,
+            cloud: None,
         }
     }
 
@@ -701,11 +865,14 @@ impl Renderer {
             pass.set_viewport(x, y, w, h, 0.0, 1.0);
             pass.set_scissor_rect(x as u32, y as u32, w as u32, h as u32);
             pass.set_bind_group(0, &self.views.bind_group, &[v.view_uniform]);
-            for (pipeline, list) in [
-                (&self.mesh_opaque, &v.opaque),
-                (&self.mesh_back, &v.back),
-                (&self.mesh_front, &v.front),
-            ] {
+            pass.set_pipeline(&self.mesh_opaque);
+            for &(kind, uniform) in &v.opaque {
+                self.draw_mesh(pass, kind, uniform);
+            }
+            if let Some(cloud) = &v.cloud {
+                self.draw_cloud(pass, cloud);
+            }
+            for (pipeline, list) in [(&self.mesh_back, &v.back), (&self.mesh_front, &v.front)] {
                 pass.set_pipeline(pipeline);
                 for &(kind, uniform) in list {
                     self.draw_mesh(pass, kind, uniform);
@@ -719,6 +886,21 @@ impl Renderer {
                 pass.draw(0..6, 0..l.segments);
             }
         }
+    }
+
+    fn draw_cloud(&self, pass: &mut wgpu::RenderPass<'_>, cloud: &CloudDrawList) {
+        let (particles, colors) = if cloud.gpu {
+            let Some(gpu) = &self.gpu_cloud else { return };
+            (&gpu.particles, &gpu.colors)
+        } else {
+            let Some(cpu) = &self.cpu_cloud else { return };
+            (&cpu.particles, &cpu.colors)
+        };
+        pass.set_pipeline(&self.sprites);
+        pass.set_bind_group(1, &self.draws.bind_group, &[cloud.uniform]);
+        pass.set_vertex_buffer(0, particles.slice(..));
+        pass.set_vertex_buffer(1, colors.slice(..));
+        pass.draw(0..6, 0..cloud.count);
     }
 
     fn draw_mesh(&self, pass: &mut wgpu::RenderPass<'_>, kind: MeshKind, uniform: u32) {
@@ -754,6 +936,15 @@ struct ViewDraws {
     back: Vec<(MeshKind, u32)>,
     front: Vec<(MeshKind, u32)>,
     lines: Vec<LineDraw>,
+    cloud: Option<CloudDrawList>,
+}
+
+#[derive(Clone, Copy, Debug)]
+struct CloudDrawList {
+    uniform: u32,
+    /// The GPU path's buffers (else the CPU path's).
+    gpu: bool,
+    count: u32,
 }
 
 #[derive(Clone, Copy, Debug)]
@@ -769,6 +960,16 @@ fn mesh_uniform(m: &super::draw_data::MeshDraw) -> DrawUniform {
         normal: m.model.inverse().transpose().to_cols_array_2d(),
         color: m.color,
         params: [m.specular, m.rim, 0.0, 0.0],
+        extra: [0.0; 4],
+    }
+}
+
+fn cloud_uniform(c: &CloudDraw) -> DrawUniform {
+    DrawUniform {
+        model: Mat4::from_scale(glam::Vec3::splat(c.scale)).to_cols_array_2d(),
+        normal: Mat4::IDENTITY.to_cols_array_2d(),
+        color: [1.0, 1.0, 1.0, 1.0],
+        params: [c.size, c.coloring as f32, c.c_range[0], c.c_range[1]],
         extra: [0.0; 4],
     }
 }

@@ -9,6 +9,11 @@ pub const MESH: &str = include_str!("../../shaders/mesh.wgsl");
 /// The polyline shader's own part.
 pub const LINE: &str = include_str!("../../shaders/line.wgsl");
 
+/// The cloud's sprites' own part.
+pub const SPRITES: &str = include_str!("../../shaders/sprites.wgsl");
+/// The cloud's compute shader (stands alone: no common part).
+pub const CLOUD_ADVANCE: &str = super::cloud::ADVANCE_SHADER;
+
 /// A complete shader: [`COMMON`] followed by `own`.
 #[must_use]
 pub fn source(own: &str) -> String {

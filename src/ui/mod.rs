@@ -1,5 +1,6 @@
 //! The egui side panel and plots (no wgpu calls here).
 
+pub mod cloud;
 pub mod panel;
 pub mod plots;
 pub mod precision;

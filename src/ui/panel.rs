@@ -39,6 +39,10 @@ pub struct PanelState<'a> {
     pub run: &'a Run,
     /// The graphics backend's name.
     pub backend: &'a str,
+    /// The particle cloud, if one runs.
+    pub cloud: Option<&'a crate::cloud::Cloud>,
+    /// Why the requested cloud could not be made.
+    pub cloud_error: Option<&'a str>,
 }
 
 /// What the user asked for this frame.
@@ -74,6 +78,12 @@ pub fn show(ui: &mut egui::Ui, state: &PanelState<'_>) -> Vec<Action> {
     changed |= dissipation_section(ui, &mut raw, state.error);
     changed |= initial_state_section(ui, &mut raw, state.error, &mut actions);
     changed |= integrator_section(ui, &mut raw, state.error);
+    if let Some(request) =
+        crate::ui::cloud::show(ui, &raw.cloud, state.cloud, state.cloud_error)
+    {
+        raw.cloud = request;
+        changed = true;
+    }
     if changed {
         actions.insert(0, Action::Edit(raw));
     }

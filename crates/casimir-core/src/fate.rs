@@ -57,6 +57,30 @@ impl Fate {
         }
     }
 
+    /// A small integer for GPU buffers: 0 unsettled, `1 + 2·axis + (sign < 0)`
+    /// for an axis end (1…6), 7 for the cycle.
+    #[must_use]
+    pub fn code(&self) -> u32 {
+        match *self {
+            Self::Unsettled => 0,
+            Self::AxisEnd { axis, sign } => 1 + 2 * axis as u32 + u32::from(sign < 0),
+            Self::Cycle => 7,
+        }
+    }
+
+    /// The fate with this [`Fate::code`] (`Unsettled` for an unknown code).
+    #[must_use]
+    pub fn from_code(code: u32) -> Self {
+        match code {
+            1..=6 => Self::AxisEnd {
+                axis: ((code - 1) / 2) as usize,
+                sign: if (code - 1) % 2 == 0 { 1 } else { -1 },
+            },
+            7 => Self::Cycle,
+            _ => Self::Unsettled,
+        }
+    }
+
     /// The fate of the start `R·x` for `R` the rotation by π about `axis`,
     /// given this is the fate of `x` (the flow commutes with `R`).
     #[must_use]
@@ -122,31 +146,62 @@ pub fn classify(body: &RigidBody, x0: &Vector<3>, t_max: f64) -> Outcome {
     classify_with(body, x0, t_max, 1e-9)
 }
 
-/// [`classify`] at another relative tolerance (`atol = rtol/1000`).
-#[must_use]
-pub fn classify_with(body: &RigidBody, x0: &Vector<3>, t_max: f64, rtol: f64) -> Outcome {
-    let h = body.energy(x0);
-    let ends: Vec<(Vector<3>, Fate)> = body
-        .equilibria(h)
-        .iter()
-        .map(|e| {
-            let axis = (0..3).max_by(|&i, &j| e.point[i].abs().total_cmp(&e.point[j].abs()));
-            let axis = axis.unwrap_or(0);
-            let sign = if e.point[axis] >= 0.0 { 1 } else { -1 };
-            (e.point, Fate::AxisEnd { axis, sign })
-        })
-        .collect();
-    let critical = critical_casimir(body, h);
-    let settled = |x: &Vector<3>| {
-        if let Some(c) = critical
+/// The settle test of one energy level: which end (if any) a state is within
+/// [`SETTLE_TOL`] of. The cloud (CPU and GPU) and the fate map share it.
+#[derive(Clone, Debug)]
+pub struct Settler {
+    ends: Vec<(Vector<3>, Fate)>,
+    critical: Option<f64>,
+}
+
+impl Settler {
+    /// The test for the level `H = h` of `body`: its six axis ends and, if the
+    /// case has one on this level, the critical sphere.
+    #[must_use]
+    pub fn new(body: &RigidBody, h: f64) -> Self {
+        let ends = body
+            .equilibria(h)
+            .iter()
+            .map(|e| {
+                let axis = (0..3).max_by(|&i, &j| e.point[i].abs().total_cmp(&e.point[j].abs()));
+                let axis = axis.unwrap_or(0);
+                let sign = if e.point[axis] >= 0.0 { 1 } else { -1 };
+                (e.point, Fate::AxisEnd { axis, sign })
+            })
+            .collect();
+        Self {
+            ends,
+            critical: critical_casimir(body, h),
+        }
+    }
+
+    /// The critical value `c*` of this level, if any.
+    #[must_use]
+    pub fn critical(&self) -> Option<f64> {
+        self.critical
+    }
+
+    /// Where `x` has settled: the critical sphere first, then an axis end.
+    #[must_use]
+    pub fn fate_of(&self, x: &Vector<3>) -> Option<Fate> {
+        if let Some(c) = self.critical
             && (RigidBody::standard_casimir(x) - c).abs() <= SETTLE_TOL * c
         {
             return Some(Fate::Cycle);
         }
-        ends.iter()
+        self.ends
+            .iter()
             .find(|(p, _)| norm(&sub(x, p)) <= SETTLE_TOL * norm(p))
             .map(|(_, f)| *f)
-    };
+    }
+}
+
+/// [`classify`] at another relative tolerance (`atol = rtol/1000`).
+#[must_use]
+pub fn classify_with(body: &RigidBody, x0: &Vector<3>, t_max: f64, rtol: f64) -> Outcome {
+    let h = body.energy(x0);
+    let settler = Settler::new(body, h);
+    let settled = |x: &Vector<3>| settler.fate_of(x);
     let unsettled = Outcome {
         start: *x0,
         fate: Fate::Unsettled,
@@ -254,11 +309,7 @@ pub fn summary(outcomes: &[Outcome]) -> Summary {
         .map(|o| o.t_settle)
         .collect();
     times.sort_by(f64::total_cmp);
-    let median_t_settle = match times.len() {
-        0 => None,
-        n if n % 2 == 1 => Some(times[n / 2]),
-        n => Some(0.5 * (times[n / 2 - 1] + times[n / 2])),
-    };
+    let median_t_settle = crate::cloud::median(&times);
     Summary {
         counts,
         settled: times.len() as f64 / outcomes.len().max(1) as f64,

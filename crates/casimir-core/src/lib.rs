@@ -15,6 +15,7 @@
 //!   period and the paper's claims checked one by one;
 //! - [`ensemble`]: a vectorised RK4 over many independent trajectories;
 //! - [`exact`]: the free rigid body solved with Jacobi elliptic functions;
+//! - [`cloud`]: many particles on one energy level, their fates as they settle;
 //! - [`fate`]: where every start on an energy level ends (the fate map);
 //! - [`precision`]: the work–precision diagram of every integrator.
 //!
@@ -30,6 +31,7 @@ pub mod analysis;
 pub mod attitude;
 pub mod case;
 pub mod checks;
+pub mod cloud;
 pub mod ensemble;
 pub mod error;
 pub mod exact;

@@ -1,0 +1,503 @@
+//! The app's particle cloud: what the user asked for ([`CloudRequest`]), which
+//! path runs it ([`CloudPath`]), and its statistics over time.
+//!
+//! The **GPU path** keeps the particles on the device: each frame
+//! [`Cloud::advance_to`] decides how many samples of `SAMPLE_DT` are due, and
+//! [`Cloud::draw`] hands them to the renderer, which records the compute pass
+//! in the frame's encoder ([`crate::render::cloud`]); every few frames the
+//! counts come back through a small read-back ([`Cloud::receive`]). The **CPU
+//! path** (no compute shaders, as on WebGL2, or chosen by the user) advances
+//! the core's [`CpuCloud`] in f64 on the frame's thread(s) and uploads the
+//! particles as vertex data; interactively its N is capped so that one sample
+//! of the whole cloud costs at most [`CPU_SAMPLE_BUDGET_S`] (measured on this
+//! machine by a short calibration run when the cloud is made), and a frame
+//! does at most that much work, so the cloud lags the clock rather than
+//! freezing the frame. Both paths follow the run's clock.
+
+use std::sync::Arc;
+
+use casimir_core::Setting;
+use casimir_core::cloud::{CloudStats, CpuCloud, Seeding, seed};
+use casimir_core::fate::{Fate, SAMPLE_DT};
+
+use crate::render::cloud::{CloudSeed, GpuStats, Particle, start_color};
+use crate::render::{CloudDraw, CloudSource};
+
+/// The most particles a cloud may have.
+pub const MAX_CLOUD: usize = 1 << 20;
+/// The cloud the panel's switch turns on.
+pub const DEFAULT_CLOUD: usize = 20_000;
+/// CPU path, interactive: the most wall time one sample of the whole cloud
+/// may take, and the most cloud work per frame (with the rest of a 33 ms frame
+/// left to drawing).
+pub const CPU_SAMPLE_BUDGET_S: f64 = 0.015;
+/// GPU path: the most samples recorded in one frame.
+pub const MAX_GPU_SAMPLES_PER_FRAME: u64 = 64;
+/// GPU path: frames between two statistics read-backs.
+const READ_EVERY: u32 = 6;
+/// Points kept in the settled-fraction history (thinned by two when full).
+const HISTORY: usize = 2048;
+
+/// How the particles are coloured.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum CloudColoring {
+    /// By fate (grey until settled).
+    Fate,
+    /// By `C₀ = |x|²/2`, through viridis over the level's range.
+    Casimir,
+    /// By the start point's direction (shows the mixing).
+    Start,
+}
+
+impl CloudColoring {
+    /// Every colouring, in menu order.
+    pub const ALL: [Self; 3] = [Self::Fate, Self::Casimir, Self::Start];
+
+    /// The name in URLs and on the command line.
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Fate => "fate",
+            Self::Casimir => "c0",
+            Self::Start => "start",
+        }
+    }
+
+    /// Parses a [`CloudColoring::name`].
+    ///
+    /// # Errors
+    /// An unknown name, listing the known ones.
+    pub fn parse(text: &str) -> Result<Self, String> {
+        Self::ALL
+            .into_iter()
+            .find(|c| c.name() == text.trim())
+            .ok_or_else(|| {
+                format!(
+                    "unknown colouring '{}' (use fate, c0 or start)",
+                    crate::params::shown(text)
+                )
+            })
+    }
+}
+
+/// Which path the user wants.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum DeviceChoice {
+    /// The GPU where the adapter computes, else the CPU.
+    Auto,
+    /// The CPU.
+    Cpu,
+}
+
+impl DeviceChoice {
+    /// The name in URLs.
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Auto => "auto",
+            Self::Cpu => "cpu",
+        }
+    }
+
+    /// Parses `auto`, `gpu` (the same as auto: the GPU where it can) or `cpu`.
+    ///
+    /// # Errors
+    /// An unknown name.
+    pub fn parse(text: &str) -> Result<Self, String> {
+        match text.trim() {
+            "auto" | "gpu" => Ok(Self::Auto),
+            "cpu" => Ok(Self::Cpu),
+            other => Err(format!(
+                "unknown device '{}' (use auto, gpu or cpu)",
+                crate::params::shown(other)
+            )),
+        }
+    }
+}
+
+/// Which path runs a cloud.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum CloudPath {
+    /// WGSL compute, f32.
+    Gpu,
+    /// The core's ensemble, f64.
+    Cpu,
+}
+
+impl CloudPath {
+    /// `"gpu"` or `"cpu"`.
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Gpu => "gpu",
+            Self::Cpu => "cpu",
+        }
+    }
+}
+
+/// What the user asked for.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CloudRequest {
+    /// Particles (0: no cloud).
+    pub n: usize,
+    /// Where they start.
+    pub seeding: Seeding,
+    /// How they are coloured.
+    pub coloring: CloudColoring,
+    /// Which path.
+    pub device: DeviceChoice,
+}
+
+impl Default for CloudRequest {
+    fn default() -> Self {
+        Self {
+            n: 0,
+            seeding: Seeding::Level,
+            coloring: CloudColoring::Fate,
+            device: DeviceChoice::Auto,
+        }
+    }
+}
+
+/// Parses a particle count: a whole number from 0 (no cloud) to [`MAX_CLOUD`].
+///
+/// # Errors
+/// Not a whole number, or out of range.
+pub fn parse_count(text: &str) -> Result<usize, String> {
+    let value = crate::params::number(text)?;
+    if value.fract() != 0.0 || !(0.0..=MAX_CLOUD as f64).contains(&value) {
+        return Err(format!(
+            "'{}' must be a whole number of particles from 0 to {MAX_CLOUD}",
+            crate::params::shown(text)
+        ));
+    }
+    Ok(value as usize)
+}
+
+/// Parses a seeding: `level` or `ball:R` (R the radius relative to |x₀|, in (0, 1]).
+///
+/// # Errors
+/// Anything else.
+pub fn parse_seeding(text: &str) -> Result<Seeding, String> {
+    let text = text.trim();
+    if text == "level" {
+        return Ok(Seeding::Level);
+    }
+    if let Some(r) = text.strip_prefix("ball:") {
+        let radius = crate::params::positive(r)?;
+        if radius <= 1.0 {
+            return Ok(Seeding::Ball { radius });
+        }
+        return Err(format!("ball radius {radius} is above 1 (it is relative to |x0|)"));
+    }
+    Err(format!(
+        "'{}' is not a seeding (use level or ball:R, e.g. ball:0.1)",
+        crate::params::shown(text)
+    ))
+}
+
+/// Writes a seeding as [`parse_seeding`] reads it.
+#[must_use]
+pub fn seeding_name(seeding: Seeding) -> String {
+    match seeding {
+        Seeding::Level => "level".to_owned(),
+        Seeding::Ball { radius } => format!("ball:{radius}"),
+    }
+}
+
+/// A running cloud.
+pub struct Cloud {
+    /// What was asked for.
+    pub request: CloudRequest,
+    /// The path that runs it.
+    pub path: CloudPath,
+    /// The N asked for when the CPU path capped it.
+    pub capped_from: Option<usize>,
+    /// Counts per fate and the median settling time, as last known.
+    pub stats: CloudStats,
+    /// `(t, settled fraction)` over time.
+    pub history: Vec<[f64; 2]>,
+    /// The time of [`Cloud::stats`].
+    pub stats_t: f64,
+    seed: Arc<CloudSeed>,
+    colors: Arc<Vec<[f32; 4]>>,
+    cpu: Option<CpuCloud>,
+    threads: usize,
+    /// Samples done (CPU) or handed to the renderer (GPU).
+    samples: u64,
+    /// GPU: samples due this frame, not yet handed over.
+    pending: u64,
+    frames_since_read: u32,
+    /// The time of the statistics copy in flight.
+    reading_t: Option<f64>,
+    /// CPU path: measured seconds per particle-step.
+    seconds_per_step: f64,
+    interactive: bool,
+    c_range: [f32; 2],
+}
+
+static NEXT_ID: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(1);
+
+impl Cloud {
+    /// A cloud for `setting`: on the GPU if `gpu` (the adapter computes) and
+    /// the request allows, else on the CPU; `interactive` caps a CPU cloud to
+    /// this machine's speed (a screenshot is never capped).
+    ///
+    /// # Errors
+    /// An invalid setting, or `n` above [`MAX_CLOUD`].
+    pub fn new(
+        setting: &Setting,
+        request: CloudRequest,
+        gpu: bool,
+        interactive: bool,
+    ) -> Result<Self, String> {
+        if request.n > MAX_CLOUD {
+            return Err(format!(
+                "a cloud of {} particles is above the limit of {MAX_CLOUD}",
+                request.n
+            ));
+        }
+        let body = setting.body().map_err(|e| e.to_string())?;
+        let path = if gpu && request.device == DeviceChoice::Auto {
+            CloudPath::Gpu
+        } else {
+            CloudPath::Cpu
+        };
+        let threads = if cfg!(target_arch = "wasm32") {
+            1
+        } else {
+            std::thread::available_parallelism().map_or(1, usize::from)
+        };
+        let mut n = request.n;
+        let mut capped_from = None;
+        let mut seconds_per_step = 0.0;
+        let h = body.energy(&setting.x0);
+        if path == CloudPath::Cpu && interactive && n > 0 {
+            seconds_per_step = calibrate(&body, setting, threads);
+            let steps = f64::from(casimir_core::cloud::steps_per_sample(&body, h));
+            let cap = ((CPU_SAMPLE_BUDGET_S / (seconds_per_step * steps)) as usize / 16 * 16)
+                .clamp(256, MAX_CLOUD);
+            if n > cap {
+                capped_from = Some(n);
+                n = cap;
+            }
+        }
+        let starts = seed(&body, &setting.x0, n, request.seeding);
+        let cpu = CpuCloud::new(&body, starts.clone());
+        let particles: Vec<Particle> = (0..n)
+            .map(|i| {
+                let x = starts[i];
+                [x[0] as f32, x[1] as f32, x[2] as f32, cpu.fate[i].code() as f32]
+            })
+            .collect();
+        let colors: Vec<[f32; 4]> = starts.iter().map(start_color).collect();
+        let stats = cpu.stats();
+        let inertia = body.inertia();
+        let i_min = inertia.iter().copied().fold(f64::INFINITY, f64::min);
+        let c_range = [(i_min * h) as f32, (body.major_moment() * h) as f32];
+        let id = NEXT_ID.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        Ok(Self {
+            request,
+            path,
+            capped_from,
+            history: vec![[0.0, stats.settled()]],
+            stats,
+            stats_t: 0.0,
+            seed: Arc::new(CloudSeed {
+                id,
+                particles,
+                colors: colors.clone(),
+                body,
+                h,
+                rescale: true,
+            }),
+            colors: Arc::new(colors),
+            cpu: (path == CloudPath::Cpu).then_some(cpu),
+            threads,
+            samples: 0,
+            pending: 0,
+            frames_since_read: 0,
+            reading_t: None,
+            seconds_per_step,
+            interactive,
+            c_range,
+        })
+    }
+
+    /// Particles.
+    #[must_use]
+    pub fn len(&self) -> usize {
+        self.seed.particles.len()
+    }
+
+    /// Whether the cloud is empty.
+    #[must_use]
+    pub fn is_empty(&self) -> bool {
+        self.seed.particles.is_empty()
+    }
+
+    /// The cloud's time: samples done (or handed to the GPU) × SAMPLE_DT.
+    #[must_use]
+    pub fn t(&self) -> f64 {
+        (self.samples + self.pending) as f64 * SAMPLE_DT
+    }
+
+    /// The seed's id (the GPU statistics name it).
+    #[must_use]
+    pub fn id(&self) -> u64 {
+        self.seed.id
+    }
+
+    /// The CPU path's particles, if it runs.
+    #[must_use]
+    pub fn cpu(&self) -> Option<&CpuCloud> {
+        self.cpu.as_ref()
+    }
+
+    /// Moves towards the run's time `t`: whole samples only, at most
+    /// [`MAX_GPU_SAMPLES_PER_FRAME`] on the GPU and [`CPU_SAMPLE_BUDGET_S`] of
+    /// work on an interactive CPU path (the cloud then lags the clock).
+    pub fn advance_to(&mut self, t: f64) {
+        let target = (t / SAMPLE_DT).floor().max(0.0) as u64;
+        let due = target.saturating_sub(self.samples + self.pending);
+        if due == 0 {
+            return;
+        }
+        match self.path {
+            CloudPath::Gpu => {
+                self.pending += if self.interactive {
+                    due.min(MAX_GPU_SAMPLES_PER_FRAME.saturating_sub(self.pending))
+                } else {
+                    due
+                };
+            }
+            CloudPath::Cpu => {
+                let Some(cpu) = self.cpu.as_mut() else { return };
+                let mut samples = due;
+                if self.interactive && self.seconds_per_step > 0.0 {
+                    let per_sample = self.seconds_per_step * cpu.cost_per_sample() as f64;
+                    samples = samples.min(((CPU_SAMPLE_BUDGET_S / per_sample) as u64).max(1));
+                }
+                let start = web_time::Instant::now();
+                cpu.advance(samples, self.threads);
+                let spent = start.elapsed().as_secs_f64();
+                let steps = (samples * cpu.cost_per_sample()).max(1) as f64;
+                if self.interactive {
+                    self.seconds_per_step = 0.8 * self.seconds_per_step + 0.2 * spent / steps;
+                }
+                self.samples += samples;
+                self.stats = cpu.stats();
+                self.stats_t = cpu.t();
+                self.push_history();
+            }
+        }
+    }
+
+    /// This frame's draw of the cloud at `scale` view units per momentum unit,
+    /// `size` pixels across; on the GPU path it carries the due samples (and
+    /// every few frames asks for the statistics).
+    pub fn draw(&mut self, scale: f32, size: f32) -> CloudDraw {
+        let source = match (&self.cpu, self.path) {
+            (Some(cpu), CloudPath::Cpu) => CloudSource::Cpu {
+                particles: (0..cpu.ensemble.len())
+                    .map(|i| {
+                        let x = cpu.ensemble.state(i);
+                        [x[0] as f32, x[1] as f32, x[2] as f32, cpu.fate[i].code() as f32]
+                    })
+                    .collect(),
+                colors: Arc::clone(&self.colors),
+                colors_id: self.seed.id,
+            },
+            _ => {
+                let t = self.samples as f64 * SAMPLE_DT;
+                let samples = self.pending as u32;
+                self.samples += self.pending;
+                self.pending = 0;
+                self.frames_since_read += 1;
+                let read_stats = self.reading_t.is_none() && self.frames_since_read >= READ_EVERY;
+                if read_stats {
+                    self.frames_since_read = 0;
+                    self.reading_t = Some(self.samples as f64 * SAMPLE_DT);
+                }
+                CloudSource::Gpu {
+                    seed: Arc::clone(&self.seed),
+                    t,
+                    samples,
+                    read_stats,
+                }
+            }
+        };
+        CloudDraw {
+            source,
+            scale,
+            size,
+            coloring: match self.request.coloring {
+                CloudColoring::Fate => 0,
+                CloudColoring::Casimir => 1,
+                CloudColoring::Start => 2,
+            },
+            c_range: self.c_range,
+        }
+    }
+
+    /// Takes the GPU statistics read back for the seed `id` (others are stale).
+    pub fn receive(&mut self, id: u64, gpu: &GpuStats) {
+        if id != self.seed.id {
+            return;
+        }
+        let mut counts = [0usize; 8];
+        for (c, &v) in counts.iter_mut().zip(&gpu.counts).skip(1) {
+            *c = v as usize;
+        }
+        let settled: usize = counts[1..].iter().sum();
+        counts[0] = self.len().saturating_sub(settled);
+        self.stats = CloudStats {
+            n: self.len(),
+            counts,
+            median_t_settle: gpu.median_t_settle(),
+        };
+        self.stats_t = self.reading_t.take().unwrap_or(self.stats_t);
+        self.push_history();
+    }
+
+    /// A statistics copy was asked for but never came (no GPU frame drew the
+    /// cloud): allow the next.
+    pub fn read_lost(&mut self) {
+        self.reading_t = None;
+    }
+
+    fn push_history(&mut self) {
+        if self.history.len() >= HISTORY {
+            let kept: Vec<[f64; 2]> = self.history.iter().step_by(2).copied().collect();
+            self.history = kept;
+        }
+        self.history.push([self.stats_t, self.stats.settled()]);
+    }
+
+    /// The fraction per fate label (`"+3"`, `"-3"`, `"cycle"`, …).
+    #[must_use]
+    pub fn fractions(&self) -> Vec<(String, f64)> {
+        self.stats.fractions()
+    }
+}
+
+/// Seconds per particle-step of the CPU ensemble on this machine: a short
+/// run of up to 1024 particles of `setting`'s level, timed.
+fn calibrate(body: &casimir_core::RigidBody, setting: &Setting, threads: usize) -> f64 {
+    let starts = seed(body, &setting.x0, 1024, Seeding::Level);
+    let mut probe = CpuCloud::new(body, starts);
+    let start = web_time::Instant::now();
+    probe.advance(2, threads);
+    let spent = start.elapsed().as_secs_f64();
+    (spent / (2 * probe.cost_per_sample()).max(1) as f64).max(1e-12)
+}
+
+/// The label of a fate code, for the panel.
+#[must_use]
+pub fn fate_label(code: usize) -> String {
+    match Fate::from_code(code as u32) {
+        Fate::Unsettled => "not yet".to_owned(),
+        Fate::Cycle => "critical sphere (cycle)".to_owned(),
+        f => format!("axis end {}", f.label()),
+    }
+}

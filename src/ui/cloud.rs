@@ -1,0 +1,129 @@
+//! The panel's "Cloud" section: the request (N, seeding, colouring, path)
+//! and what the cloud has done — the path that runs it, the fraction settled
+//! and per fate, the median settling time, and the settled fraction against t.
+
+use casimir_core::cloud::Seeding;
+use egui::RichText;
+use egui_plot::{Line, Plot};
+
+use crate::cloud::{
+    Cloud, CloudColoring, CloudPath, CloudRequest, DEFAULT_CLOUD, DeviceChoice, MAX_CLOUD,
+};
+
+/// Draws the section; returns the edited request if the user changed it.
+pub fn show(
+    ui: &mut egui::Ui,
+    request: &CloudRequest,
+    cloud: Option<&Cloud>,
+    error: Option<&str>,
+) -> Option<CloudRequest> {
+    ui.separator();
+    ui.strong("Cloud: many starts at once");
+    let mut r = *request;
+    let mut on = r.n > 0;
+    if ui
+        .checkbox(&mut on, "show a cloud of particles")
+        .on_hover_text("N trajectories advanced with the run's clock: asymptotic stability is a property of neighbourhoods")
+        .changed()
+    {
+        r.n = if on { DEFAULT_CLOUD } else { 0 };
+    }
+    if r.n > 0 {
+        ui.horizontal(|ui| {
+            let label = ui.label("N");
+            let mut n = r.n as f64;
+            if ui
+                .add(
+                    egui::DragValue::new(&mut n)
+                        .speed(100.0)
+                        .range(1.0..=MAX_CLOUD as f64)
+                        .max_decimals(0),
+                )
+                .labelled_by(label.id)
+                .changed()
+            {
+                r.n = n as usize;
+            }
+        });
+        ui.horizontal(|ui| {
+            ui.label("start");
+            let mut ball = matches!(r.seeding, Seeding::Ball { .. });
+            ui.radio_value(&mut ball, false, "whole level")
+                .on_hover_text("the Fibonacci lattice on H = h, as casimir fate");
+            ui.radio_value(&mut ball, true, "ball around x₀")
+                .on_hover_text("a ball of radius r·|x₀| around x₀, pushed radially onto H = h");
+            r.seeding = match (ball, r.seeding) {
+                (true, Seeding::Ball { radius }) => Seeding::Ball { radius },
+                (true, Seeding::Level) => Seeding::Ball { radius: 0.1 },
+                (false, _) => Seeding::Level,
+            };
+        });
+        if let Seeding::Ball { radius } = &mut r.seeding {
+            ui.add(egui::Slider::new(radius, 0.01..=1.0).text("r / |x₀|"));
+        }
+        ui.horizontal(|ui| {
+            ui.label("colour");
+            for c in CloudColoring::ALL {
+                let text = match c {
+                    CloudColoring::Fate => "fate",
+                    CloudColoring::Casimir => "C₀",
+                    CloudColoring::Start => "start",
+                };
+                ui.radio_value(&mut r.coloring, c, text);
+            }
+        });
+        ui.horizontal(|ui| {
+            ui.label("path");
+            ui.radio_value(&mut r.device, DeviceChoice::Auto, "GPU if it computes");
+            ui.radio_value(&mut r.device, DeviceChoice::Cpu, "CPU");
+        });
+    }
+    if let Some(e) = error {
+        ui.label(RichText::new(format!("! {e}")).color(egui::Color32::from_rgb(190, 30, 30)));
+    }
+    if let Some(cloud) = cloud {
+        status(ui, cloud);
+    }
+    (r != *request).then_some(r)
+}
+
+fn status(ui: &mut egui::Ui, cloud: &Cloud) {
+    let path = match cloud.path {
+        CloudPath::Gpu => "GPU (WGSL compute, f32, H rescaled every step)",
+        CloudPath::Cpu => "CPU (RK4 ensemble, f64)",
+    };
+    ui.label(RichText::new(format!("{} particles on the {path}", cloud.len())).small());
+    if let Some(asked) = cloud.capped_from {
+        ui.label(
+            RichText::new(format!(
+                "capped from {asked}: one sample of the whole cloud must fit in {:.0} ms here",
+                1000.0 * crate::cloud::CPU_SAMPLE_BUDGET_S
+            ))
+            .small()
+            .color(egui::Color32::from_rgb(170, 100, 0)),
+        );
+    }
+    let stats = &cloud.stats;
+    let mut line = format!("t = {:.1}: settled {:.1} %", cloud.stats_t, 100.0 * stats.settled());
+    for (label, f) in cloud.fractions() {
+        line.push_str(&format!(",  {label}: {:.1} %", 100.0 * f));
+    }
+    ui.label(RichText::new(line).small());
+    if let Some(m) = stats.median_t_settle {
+        ui.label(RichText::new(format!("median t_settle {m:.1}")).small());
+    }
+    Plot::new("settled fraction")
+        .height(90.0)
+        .allow_scroll(false)
+        .allow_drag(false)
+        .include_y(0.0)
+        .include_y(1.0)
+        .x_axis_label("t")
+        .y_axis_label("settled")
+        .show(ui, |p| {
+            p.line(
+                Line::new("settled", cloud.history.clone())
+                    .color(egui::Color32::from_rgb(20, 130, 120)),
+            );
+        });
+}
