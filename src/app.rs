@@ -149,10 +149,9 @@ impl CasimirApp {
     /// Applies the panel's fields: restart on a valid setting, else keep the run
     /// and remember which field is wrong.
     pub fn apply_edit(&mut self) {
-        let cloud_changed = self
-            .cloud
-            .as_ref()
-            .map_or(self.edit.raw.cloud.n > 0, |c| c.request != self.edit.raw.cloud);
+        let cloud_changed = self.cloud.as_ref().map_or(self.edit.raw.cloud.n > 0, |c| {
+            c.request != self.edit.raw.cloud
+        });
         if cloud_changed {
             self.cloud = None;
             self.cloud_error = None;
@@ -314,7 +313,10 @@ impl CasimirApp {
             self.ctx = Some(ui.ctx().clone());
         }
         self.handle_keys(ui);
-        self.ensure_cloud(render_state.is_some_and(|rs| crate::render::cloud::supports_compute(&rs.adapter, &rs.device)));
+        self.ensure_cloud(
+            render_state
+                .is_some_and(|rs| crate::render::cloud::supports_compute(&rs.adapter, &rs.device)),
+        );
         if self.playing {
             let dt = self.frame_dt(ui) * self.time_scale;
             self.run.advance(dt);
@@ -465,7 +467,7 @@ impl CasimirApp {
             &self.options,
         );
         if let Some(cloud) = &mut self.cloud {
-            let size_px = (900.0 / (cloud.len().max(1) as f32).sqrt()).clamp(2.5, 8.0) * ppp;
+            let size_px = crate::cloud::sprite_size(cloud.len()) * ppp;
             self.momentum.cloud =
                 Some(cloud.draw(scene::momentum_scale(&self.run) as f32, size_px));
         }

@@ -188,7 +188,9 @@ pub fn parse_seeding(text: &str) -> Result<Seeding, String> {
         if radius <= 1.0 {
             return Ok(Seeding::Ball { radius });
         }
-        return Err(format!("ball radius {radius} is above 1 (it is relative to |x0|)"));
+        return Err(format!(
+            "ball radius {radius} is above 1 (it is relative to |x0|)"
+        ));
     }
     Err(format!(
         "'{}' is not a seeding (use level or ball:R, e.g. ball:0.1)",
@@ -287,7 +289,12 @@ impl Cloud {
         let particles: Vec<Particle> = (0..n)
             .map(|i| {
                 let x = starts[i];
-                [x[0] as f32, x[1] as f32, x[2] as f32, cpu.fate[i].code() as f32]
+                [
+                    x[0] as f32,
+                    x[1] as f32,
+                    x[2] as f32,
+                    cpu.fate[i].code() as f32,
+                ]
             })
             .collect();
         let colors: Vec<[f32; 4]> = starts.iter().map(start_color).collect();
@@ -402,7 +409,12 @@ impl Cloud {
                 particles: (0..cpu.ensemble.len())
                     .map(|i| {
                         let x = cpu.ensemble.state(i);
-                        [x[0] as f32, x[1] as f32, x[2] as f32, cpu.fate[i].code() as f32]
+                        [
+                            x[0] as f32,
+                            x[1] as f32,
+                            x[2] as f32,
+                            cpu.fate[i].code() as f32,
+                        ]
                     })
                     .collect(),
                 colors: Arc::clone(&self.colors),
@@ -490,6 +502,13 @@ fn calibrate(body: &casimir_core::RigidBody, setting: &Setting, threads: usize) 
     probe.advance(2, threads);
     let spent = start.elapsed().as_secs_f64();
     (spent / (2 * probe.cost_per_sample()).max(1) as f64).max(1e-12)
+}
+
+/// The sprite diameter in logical pixels for a cloud of `n`: smaller as the
+/// cloud grows, so 20 000 particles still read as a cloud and 500 as dots.
+#[must_use]
+pub fn sprite_size(n: usize) -> f32 {
+    (600.0 / (n.max(1) as f32).sqrt()).clamp(2.0, 7.0)
 }
 
 /// The label of a fate code, for the panel.

@@ -114,7 +114,10 @@ pub fn format(raw: &RawSetting) -> String {
         s.push_str(&format!("&cloud={}", cloud.n));
         let defaults = crate::cloud::CloudRequest::default();
         if cloud.seeding != defaults.seeding {
-            s.push_str(&format!("&seed={}", crate::cloud::seeding_name(cloud.seeding)));
+            s.push_str(&format!(
+                "&seed={}",
+                crate::cloud::seeding_name(cloud.seeding)
+            ));
         }
         if cloud.coloring != defaults.coloring {
             s.push_str(&format!("&color={}", cloud.coloring.name()));
@@ -160,11 +163,22 @@ mod tests {
         let (raw, notices) = parse(text);
         assert!(notices.is_empty(), "{notices:?}");
         assert_eq!(raw.cloud.n, 5000);
-        assert_eq!(raw.cloud.seeding, casimir_core::cloud::Seeding::Ball { radius: 0.2 });
+        assert_eq!(
+            raw.cloud.seeding,
+            casimir_core::cloud::Seeding::Ball { radius: 0.2 }
+        );
         assert_eq!(raw.cloud.coloring, crate::cloud::CloudColoring::Start);
         assert_eq!(raw.cloud.device, crate::cloud::DeviceChoice::Cpu);
         assert_eq!(parse(&format(&raw)).0, raw);
-        for bad in ["cloud=-1", "cloud=2e9", "cloud=1.5", "seed=ball:7", "seed=cube", "color=red", "device=tpu"] {
+        for bad in [
+            "cloud=-1",
+            "cloud=2e9",
+            "cloud=1.5",
+            "seed=ball:7",
+            "seed=cube",
+            "color=red",
+            "device=tpu",
+        ] {
             let (raw, notices) = parse(bad);
             assert_eq!(notices.len(), 1, "{bad}: {notices:?}");
             assert_eq!(raw.cloud, crate::cloud::CloudRequest::default(), "{bad}");

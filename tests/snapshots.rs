@@ -225,3 +225,36 @@ fn polylines_shorter_than_two_points_draw_nothing() {
     .expect("renders");
     assert_eq!(plain, edited, "nothing is drawn for them");
 }
+
+/// The cloud (CPU path, f64, so the picture is the same on every machine):
+/// the Case III limit-cycle setting, 3000 particles from a ball around x₀
+/// advanced to t = 200, coloured by fate; and without the cloud the picture
+/// no longer matches.
+#[test]
+#[ignore = "needs a GPU adapter (lavapipe); run by scripts/check.sh"]
+fn cloud_snapshot() {
+    use casimir::cloud::{Cloud, CloudRequest};
+    let gpu = Gpu::new().expect("a GPU adapter (install mesa-vulkan-drivers for lavapipe)");
+    let setting = setting("III", Some(0.25), [0.1, 0.2, 0.5]);
+    let run = run_until(setting, 200.0, 20_000).expect("runs");
+    let request = CloudRequest {
+        n: 3000,
+        seeding: casimir_core::cloud::Seeding::Ball { radius: 0.3 },
+        ..CloudRequest::default()
+    };
+    let mut cloud = Cloud::new(&setting, request, false, false).expect("a cloud");
+    cloud.advance_to(200.0);
+    assert!(cloud.stats.settled() > 0.05, "{:?}", cloud.stats);
+    let scale = casimir::scene::momentum_scale(&run) as f32;
+    let with = render_views_edited(&gpu, &run, (640, 360), |momentum, _| {
+        momentum.cloud = Some(cloud.draw(scale, 3.0));
+    })
+    .expect("renders");
+    assert_not_blank("scene_cloud", &with);
+    compare("scene_cloud", &with);
+    let without = render_views(&gpu, &run, (640, 360)).expect("renders");
+    assert!(
+        difference("scene_cloud", &without, false).is_err(),
+        "the picture without the cloud still matches"
+    );
+}

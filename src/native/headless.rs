@@ -416,7 +416,8 @@ pub fn screenshot(
         .into());
     }
     let mut cloud = if options.cloud.n > 0 {
-        let gpu_ok = options.cloud_gpu && crate::render::cloud::supports_compute(&gpu.adapter, &gpu.device);
+        let gpu_ok =
+            options.cloud_gpu && crate::render::cloud::supports_compute(&gpu.adapter, &gpu.device);
         if options.cloud_gpu && !gpu_ok {
             return Err(UsageError(format!(
                 "--device gpu: {} runs no compute shaders; use --device cpu",
@@ -443,7 +444,7 @@ pub fn screenshot(
         let scale = scene::momentum_scale(&run) as f32;
         render_views_edited(&gpu, &run, options.size, |momentum, _| {
             if let Some(cloud) = &mut cloud {
-                let size = (900.0 / (cloud.len().max(1) as f32).sqrt()).clamp(2.5, 8.0)
+                let size = crate::cloud::sprite_size(cloud.len())
                     * (options.size.1 as f32 / 720.0).max(1.0);
                 momentum.cloud = Some(cloud.draw(scale, size));
             }
@@ -504,7 +505,12 @@ pub fn gpu_fates(
     while done < samples {
         let now = per_dispatch.min(samples - done);
         let mut encoder = gpu.device.create_command_encoder(&Default::default());
-        cloud.record_advance(&gpu.queue, &mut encoder, done as f64 * SAMPLE_DT, now as u32);
+        cloud.record_advance(
+            &gpu.queue,
+            &mut encoder,
+            done as f64 * SAMPLE_DT,
+            now as u32,
+        );
         gpu.queue.submit(Some(encoder.finish()));
         gpu.device
             .poll(wgpu::PollType::wait_indefinitely())
@@ -522,7 +528,11 @@ pub fn gpu_fates(
             Outcome {
                 start: *x,
                 fate,
-                t_settle: if fate == Fate::Unsettled { -1.0 } else { f64::from(*t) },
+                t_settle: if fate == Fate::Unsettled {
+                    -1.0
+                } else {
+                    f64::from(*t)
+                },
             }
         })
         .collect())

@@ -631,8 +631,7 @@ impl Renderer {
             .iter()
             .enumerate()
             .map(|(index, (vp, v))| {
-                let mut lists =
-                    self.view_draws(index, *vp, v, size, draw_index, point_base[index]);
+                let mut lists = self.view_draws(index, *vp, v, size, draw_index, point_base[index]);
                 let cloud_uniform = draw_index + v.meshes.len() + v.lines.len();
                 lists.cloud = cloud_counts[index].map(|(gpu, count)| CloudDrawList {
                     uniform: self.draws.offset(cloud_uniform),

@@ -104,7 +104,11 @@ fn status(ui: &mut egui::Ui, cloud: &Cloud) {
         );
     }
     let stats = &cloud.stats;
-    let mut line = format!("t = {:.1}: settled {:.1} %", cloud.stats_t, 100.0 * stats.settled());
+    let mut line = format!(
+        "t = {:.1}: settled {:.1} %",
+        cloud.stats_t,
+        100.0 * stats.settled()
+    );
     for (label, f) in cloud.fractions() {
         line.push_str(&format!(",  {label}: {:.1} %", 100.0 * f));
     }

@@ -59,11 +59,15 @@ fn agrees_with_the_fate_map(case: Case, x0: [f64; 3], n: usize, t_max: f64) {
     let samples = (t_max / fate::SAMPLE_DT) as u64;
     cloud.advance(samples, 2);
     let mut same = 0;
+    let mut same_sample = 0;
     for (i, r) in reference.iter().enumerate() {
         if cloud.fate[i] == r.fate {
             same += 1;
             if r.fate != Fate::Unsettled {
                 let dt = (cloud.t_settle[i] - r.t_settle).abs();
+                if dt < 1e-9 {
+                    same_sample += 1;
+                }
                 assert!(
                     dt <= fate::SAMPLE_DT + 0.02 * r.t_settle,
                     "{case:?} start {i}: t_settle {} vs {}",
@@ -74,6 +78,11 @@ fn agrees_with_the_fate_map(case: Case, x0: [f64; 3], n: usize, t_max: f64) {
         }
     }
     assert!(same * 100 >= n * 99, "{case:?}: {same} of {n} fates agree");
+    // Both look at the same sample times: most settle at the very same one.
+    assert!(
+        same_sample * 10 >= same * 9,
+        "{case:?}: only {same_sample} of {same} settle at the same sample"
+    );
     let settled = reference
         .iter()
         .filter(|o| o.fate != Fate::Unsettled)

@@ -1,0 +1,156 @@
+//! The GPU path of the cloud (WGSL compute in f32) against the CPU: fates on
+//! a lattice for Cases I, II, III (the limit-cycle setting) and I-C1, the H
+//! drift over t = 1000 with the per-step rescale and without it, and the
+//! particles of the first frames.
+//!
+//! They need an adapter that computes; `scripts/check.sh` runs them on Mesa's
+//! lavapipe, hence `#[ignore]` for a plain `cargo test`.
+
+#![allow(
+    clippy::unwrap_used,
+    reason = "test helpers outside #[test] functions unwrap too"
+)]
+
+use casimir::native::headless::{Gpu, gpu_fates};
+use casimir::render::cloud::{CloudSeed, GpuCloud, supports_compute};
+use casimir_core::cloud::{CpuCloud, Seeding, seed};
+use casimir_core::fate::{self, Fate};
+use casimir_core::{Case, RigidBody};
+
+fn gpu() -> Gpu {
+    let gpu = Gpu::new().expect("a GPU adapter (install mesa-vulkan-drivers for lavapipe)");
+    assert!(
+        supports_compute(&gpu.adapter, &gpu.device),
+        "{} runs no compute shaders",
+        gpu.describe()
+    );
+    gpu
+}
+
+fn body(case: Case) -> RigidBody {
+    RigidBody::new([4.0, 1.5, 1.0], case, 1.0).unwrap()
+}
+
+fn gpu_against_cpu(gpu: &Gpu, case: Case, x0: [f64; 3], n: usize, t_max: f64) {
+    let rb = body(case);
+    let starts = fate::lattice(&rb, rb.energy(&x0), n);
+    let cpu = fate::map(&rb, &starts, t_max, 2);
+    let on_gpu = gpu_fates(gpu, &rb, &starts, t_max).unwrap();
+    let same = cpu
+        .iter()
+        .zip(&on_gpu)
+        .filter(|(a, b)| a.fate == b.fate)
+        .count();
+    assert!(same * 100 >= n * 99, "{case:?}: {same} of {n} agree");
+    let settled = on_gpu.iter().filter(|o| o.fate != Fate::Unsettled).count();
+    assert!(settled * 10 >= n * 9, "{case:?}: {settled} of {n} settled");
+    eprintln!("{case:?}: {same} of {n} GPU fates agree with the CPU's");
+}
+
+#[test]
+#[ignore = "needs a GPU adapter that computes (lavapipe); run by scripts/check.sh"]
+fn gpu_fates_agree_with_the_cpu_for_every_dissipative_case() {
+    let gpu = gpu();
+    gpu_against_cpu(&gpu, Case::I, [-0.1, 0.2, 0.175], 600, 400.0);
+    gpu_against_cpu(&gpu, Case::II, [-0.1, 0.2, 0.175], 600, 400.0);
+    gpu_against_cpu(&gpu, Case::IC1 { m0: 0.3 }, [-0.1, 0.2, 0.175], 600, 400.0);
+    // The limit-cycle setting: every start ends on the critical sphere.
+    let rb = body(Case::III { m0: 0.25 });
+    let starts = fate::lattice(&rb, rb.energy(&[0.1, 0.2, 0.5]), 300);
+    let outcomes = gpu_fates(&gpu, &rb, &starts, 3000.0).unwrap();
+    let cycles = outcomes.iter().filter(|o| o.fate == Fate::Cycle).count();
+    assert_eq!(cycles, 300, "{cycles} of 300 on the critical sphere");
+}
+
+/// Advances a GPU cloud of `starts` by `samples` samples and reads it back.
+fn advance_on_gpu(
+    gpu: &Gpu,
+    rb: &RigidBody,
+    starts: &[[f64; 3]],
+    samples: u32,
+    rescale: bool,
+) -> Vec<[f32; 4]> {
+    let seed = CloudSeed {
+        id: 1,
+        particles: starts
+            .iter()
+            .map(|x| [x[0] as f32, x[1] as f32, x[2] as f32, 0.0])
+            .collect(),
+        colors: vec![[0.0; 4]; starts.len()],
+        body: *rb,
+        h: rb.energy(&starts[0]),
+        rescale,
+    };
+    let cloud = GpuCloud::new(&gpu.device, &seed);
+    let mut done = 0;
+    while done < samples {
+        let now = 500.min(samples - done);
+        let mut encoder = gpu.device.create_command_encoder(&Default::default());
+        cloud.record_advance(
+            &gpu.queue,
+            &mut encoder,
+            f64::from(done) * fate::SAMPLE_DT,
+            now,
+        );
+        gpu.queue.submit(Some(encoder.finish()));
+        done += now;
+    }
+    cloud.read_back(&gpu.device, &gpu.queue).unwrap().0
+}
+
+fn worst_drift(rb: &RigidBody, h: f64, particles: &[[f32; 4]]) -> f64 {
+    particles
+        .iter()
+        .map(|p| {
+            let x = [f64::from(p[0]), f64::from(p[1]), f64::from(p[2])];
+            (rb.energy(&x) - h).abs() / h
+        })
+        .fold(0.0, f64::max)
+}
+
+/// With the rescale after every step H stays within 1e-5 over t = 1000 in
+/// f32; without it the drift is measured and must be larger. The free body
+/// (no dissipation) and Case I both.
+#[test]
+#[ignore = "needs a GPU adapter that computes (lavapipe); run by scripts/check.sh"]
+fn the_rescale_keeps_h_on_the_gpu() {
+    let gpu = gpu();
+    for case in [Case::Free, Case::I] {
+        let rb = body(case);
+        let x0 = [-0.1, 0.2, 0.175];
+        let h = rb.energy(&x0);
+        let starts = seed(&rb, &x0, 256, Seeding::Level);
+        let samples = (1000.0 / fate::SAMPLE_DT) as u32;
+        let with = worst_drift(&rb, h, &advance_on_gpu(&gpu, &rb, &starts, samples, true));
+        let without = worst_drift(&rb, h, &advance_on_gpu(&gpu, &rb, &starts, samples, false));
+        eprintln!(
+            "{case:?}: worst |H − h|/h at t = 1000 in f32: {with:.2e} with the rescale, {without:.2e} without"
+        );
+        assert!(with <= 1e-5, "{case:?}: {with}");
+        assert!(without > 2.0 * with, "{case:?}: {without} vs {with}");
+    }
+}
+
+/// The first frames: the GPU's f32 particles follow the CPU's f64 ones to
+/// f32 accuracy.
+#[test]
+#[ignore = "needs a GPU adapter that computes (lavapipe); run by scripts/check.sh"]
+fn gpu_and_cpu_particles_agree_on_the_first_frames() {
+    let gpu = gpu();
+    let rb = body(Case::I);
+    let x0 = [-0.1, 0.2, 0.175];
+    let starts = seed(&rb, &x0, 500, Seeding::Ball { radius: 0.2 });
+    for samples in [1u32, 4] {
+        let on_gpu = advance_on_gpu(&gpu, &rb, &starts, samples, true);
+        let mut cpu = CpuCloud::new(&rb, starts.clone());
+        cpu.advance(u64::from(samples), 1);
+        let r = casimir_core::vector::norm(&x0);
+        for (i, p) in on_gpu.iter().enumerate() {
+            let x = cpu.ensemble.state(i);
+            let d = (0..3)
+                .map(|k| (f64::from(p[k]) - x[k]).abs())
+                .fold(0.0, f64::max);
+            assert!(d <= 2e-5 * r, "particle {i} after {samples} samples: {d}");
+        }
+    }
+}
