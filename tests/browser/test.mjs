@@ -8,7 +8,9 @@
 // tests/browser/out/ and compared loosely (ImageMagick RMSE) with
 // tests/browser/reference-<path>.png (UPDATE_SNAPSHOTS=1 rewrites it; a missing
 // reference fails); 50 hostile hashes, each through setHash and through
-// navigation, leave state() valid, the frames coming and no page error.
+// navigation, leave state() valid, the frames coming and no page error;
+// `#cloud=20000` runs the cloud on the GPU path under WebGPU and the CPU path
+// under WebGL2, and its settled fraction grows.
 // Prints the time from navigation to first frame for each path.
 import { spawn, execFileSync } from "node:child_process";
 import { mkdirSync, existsSync, copyFileSync } from "node:fs";
@@ -187,6 +189,21 @@ async function runPath(name) {
     await sleep(1500);
     const m1 = await page.evaluate(() => window.casimir.state());
     check(m1.frames > m0.frames && m1.t > m0.t, `${name}: still running after the malformed hash`);
+    // The cloud: the GPU path where the adapter computes (WebGPU), the CPU
+    // path on WebGL2; the fraction settled grows.
+    await page.evaluate(() => window.casimir.setHash("#case=I&inertia=4,1.5,1&x0=-0.1,0.2,0.175&cloud=20000"));
+    const wantPath = name === "webgpu" ? "gpu" : "cpu";
+    await waitFor(page, () => { const c = window.casimir.state().cloud; return c && c.t > 20; }, null, 120000, `${name}: the cloud reaches t = 20`);
+    const c0 = await page.evaluate(() => window.casimir.state().cloud);
+    check(c0 && c0.path === wantPath && c0.n > 0, `${name}: #cloud=20000 runs on the ${wantPath} path (${JSON.stringify(c0)})`);
+    check(!c0 || c0.path === "cpu" || c0.n === 20000, `${name}: the GPU path keeps all 20 000 particles`);
+    await waitFor(page, (s) => { const c = window.casimir.state().cloud; return c && c.settled > s + 0.05; }, c0 ? c0.settled : 0, 180000, `${name}: the settled fraction grows`);
+    const c1 = await page.evaluate(() => window.casimir.state().cloud);
+    console.log(`   cloud (${c1.path}, n = ${c1.n}${c1.capped_from ? ", capped from " + c1.capped_from : ""}): settled ${(100 * c0.settled).toFixed(1)} % at t = ${c0.t.toFixed(1)} → ${(100 * c1.settled).toFixed(1)} % at t = ${c1.t.toFixed(1)}, ${JSON.stringify(c1.fractions)}`);
+    check(c1.settled > c0.settled && Object.keys(c1.fractions).every((k) => k === "+3" || k === "-3"), `${name}: the cloud settles on the minor axis ends only`);
+    check(page.url().includes("cloud=20000"), `${name}: the URL keeps the cloud`);
+    await page.evaluate(() => window.casimir.setHash("#case=I"));
+    check((await page.evaluate(() => window.casimir.state().cloud)) === null, `${name}: a hash without cloud removes it`);
     await hostileHashes(page, name, errors);
     check(foreign.length === 0, `${name}: no request leaves the page's origin ${foreign.join(" ")}`);
     const relevant = errors.filter((e) => !/favicon/.test(e));
