@@ -8,6 +8,7 @@
 //! circles of the sphere `|x|² = 2I₂h` in the planes
 //! `x_minor = ±κ·x_major`, `κ² = (1/I₂ − 1/I_major)/(1/I_minor − 1/I₂)` — the
 //! principal axes with their six equilibria (stable teal, unstable red), the
+//! curves where the critical sphere `φ′(C₀) = 0` cuts the level (amber), the
 //! predicted limit in gold, the trajectory coloured by time or by `C`, and the
 //! current state. The body view shows the body turned by the attitude
 //! quaternion, and the angular momentum `Rx` and angular velocity `Rω` in the
@@ -61,6 +62,7 @@ const SPHERE: [f32; 4] = [0.26, 0.48, 0.86, 0.20];
 const STABLE: [f32; 4] = [0.05, 0.55, 0.50, 1.0];
 const UNSTABLE: [f32; 4] = [0.82, 0.18, 0.20, 1.0];
 const LIMIT: [f32; 4] = [0.98, 0.72, 0.05, 1.0];
+const CRITICAL: [f32; 4] = [0.86, 0.55, 0.0, 0.95];
 const AXIS_COLORS: [[f32; 4]; 3] = [
     [0.75, 0.25, 0.25, 0.85],
     [0.25, 0.6, 0.3, 0.85],
@@ -246,6 +248,15 @@ pub fn momentum_view(
                 LineStyle::flat([0.35, 0.2, 0.45, 0.75], 1.6 * ppp, 0.6),
             );
         }
+    }
+
+    // The critical sphere's curves on the level (Case III, the Remark): where
+    // the torque vanishes and a trajectory may end on a free-body orbit.
+    for curve in casimir_core::fate::critical_curves(body, h, 256) {
+        view.polyline(
+            curve.iter().map(|x| (v3(x, scale), 0.0)),
+            LineStyle::flat(CRITICAL, 2.4 * ppp, 0.6),
+        );
     }
 
     // Principal axes and the six equilibria on this level.

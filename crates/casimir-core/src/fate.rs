@@ -146,6 +146,51 @@ pub fn classify(body: &RigidBody, x0: &Vector<3>, t_max: f64) -> Outcome {
     classify_with(body, x0, t_max, 1e-9)
 }
 
+/// The curves where the critical sphere `|x|² = 2c*` cuts the level `H = h`
+/// (empty without one): two closed free-body orbits, mirror images through
+/// the plane of the axis they circle, `n` points each (the first repeated at
+/// the end).
+///
+/// With `a` the axis they circle (the minor one if `c* < I₂h`, else the
+/// major) and `b`, `c` the others, eliminating `x_a²` from the two equations
+/// leaves the ellipse `α x_b² + β x_c² = γ`, `α = 1/I_a − 1/I_b`,
+/// `β = 1/I_a − 1/I_c`, `γ = 2c*/I_a − 2h`; then `x_a = ±√(2c* − x_b² − x_c²)`.
+#[must_use]
+pub fn critical_curves(body: &RigidBody, h: f64, n: usize) -> Vec<Vec<Vector<3>>> {
+    let Some(c) = critical_casimir(body, h) else {
+        return Vec::new();
+    };
+    let inertia = body.inertia();
+    let [minor, middle, major] = body.axes_by_moment();
+    let a = if c < inertia[middle] * h { minor } else { major };
+    let (b, cc) = match a {
+        _ if a == minor => (middle, major),
+        _ => (middle, minor),
+    };
+    let alpha = 1.0 / inertia[a] - 1.0 / inertia[b];
+    let beta = 1.0 / inertia[a] - 1.0 / inertia[cc];
+    let gamma = 2.0 * c / inertia[a] - 2.0 * h;
+    if !(gamma / alpha >= 0.0 && gamma / beta >= 0.0) {
+        return Vec::new();
+    }
+    let (rb, rc) = ((gamma / alpha).sqrt(), (gamma / beta).sqrt());
+    [1.0, -1.0]
+        .iter()
+        .map(|sign| {
+            (0..=n)
+                .map(|i| {
+                    let psi = std::f64::consts::TAU * i as f64 / n.max(1) as f64;
+                    let mut x = [0.0; 3];
+                    x[b] = rb * psi.cos();
+                    x[cc] = rc * psi.sin();
+                    x[a] = sign * (2.0 * c - x[b] * x[b] - x[cc] * x[cc]).max(0.0).sqrt();
+                    x
+                })
+                .collect()
+        })
+        .collect()
+}
+
 /// The settle test of one energy level: which end (if any) a state is within
 /// [`SETTLE_TOL`] of. The cloud (CPU and GPU) and the fate map share it.
 #[derive(Clone, Debug)]

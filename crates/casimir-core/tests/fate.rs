@@ -8,7 +8,9 @@
     reason = "test helpers outside #[test] functions unwrap too"
 )]
 
-use casimir_core::fate::{Fate, classify, classify_with, critical_casimir, lattice, map};
+use casimir_core::fate::{
+    Fate, classify, classify_with, critical_casimir, critical_curves, lattice, map,
+};
 use casimir_core::{Case, RigidBody};
 
 fn body(case: Case) -> RigidBody {
@@ -172,4 +174,29 @@ fn the_summary_counts_and_takes_the_median() {
     assert_eq!(s.settled, 0.8);
     assert_eq!(s.median_t_settle, Some(25.0));
     assert_eq!(summary(&[]).median_t_settle, None);
+}
+
+/// The critical curves lie on both the level and the critical sphere, for a
+/// c* below the middle level (circling the minor axis) and above it.
+#[test]
+fn the_critical_curves_lie_on_the_level_and_the_sphere() {
+    for (m0, x0) in [(0.25, [0.1, 0.2, 0.5]), (0.6, [0.5, 0.1, -0.08])] {
+        let rb = body(Case::III { m0 });
+        let h = rb.energy(&x0);
+        let Some(c) = critical_casimir(&rb, h) else {
+            // This level does not reach the sphere: no curves either.
+            assert!(critical_curves(&rb, h, 64).is_empty());
+            continue;
+        };
+        let curves = critical_curves(&rb, h, 64);
+        assert_eq!(curves.len(), 2, "m0 {m0}");
+        for curve in &curves {
+            assert_eq!(curve.len(), 65);
+            for x in curve {
+                assert!(((rb.energy(x) - h) / h).abs() < 1e-12, "{x:?}");
+                assert!(((RigidBody::standard_casimir(x) - c) / c).abs() < 1e-12, "{x:?}");
+            }
+        }
+    }
+    assert!(critical_curves(&body(Case::I), 0.03, 64).is_empty());
 }
