@@ -41,18 +41,16 @@ fn vs_main(in: VertexIn) -> VertexOut {
     return out;
 }
 
-@fragment
-fn fs_main(in: VertexOut, @builtin(front_facing) front: bool) -> @location(0) vec4<f32> {
-    let base = linear_from_srgb(draw.color.rgb);
-    if draw.params.z > 0.5 {
-        return vec4<f32>(draw.color.rgb, draw.color.a);
-    }
-    var n = normalize(in.normal);
+// Lights a surface point: `color` (sRGB, straight alpha) with the draw's
+// specular and rim strengths.
+fn shade(color: vec4<f32>, world: vec3<f32>, normal: vec3<f32>, front: bool) -> vec4<f32> {
+    let base = linear_from_srgb(color.rgb);
+    var n = normalize(normal);
     if !front {
         n = -n;
     }
     let l = normalize(view.light.xyz);
-    let v = normalize(view.eye.xyz - in.world);
+    let v = normalize(view.eye.xyz - world);
     let h = normalize(l + v);
     let hemi = 0.5 + 0.5 * n.z;
     let ambient = mix(0.28, 0.42, hemi);
@@ -65,6 +63,38 @@ fn fs_main(in: VertexOut, @builtin(front_facing) front: bool) -> @location(0) ve
     let lit = base * (ambient + diffuse) + vec3<f32>(specular);
     let grazing = 1.0 - abs(dot(n, v));
     let rim = grazing * grazing * grazing;
-    let alpha = clamp(draw.color.a * (1.0 + draw.params.y * rim), 0.0, 1.0);
+    let alpha = clamp(color.a * (1.0 + draw.params.y * rim), 0.0, 1.0);
     return vec4<f32>(srgb_from_linear(lit), alpha);
+}
+
+@fragment
+fn fs_main(in: VertexOut, @builtin(front_facing) front: bool) -> @location(0) vec4<f32> {
+    if draw.params.z > 0.5 {
+        return vec4<f32>(draw.color.rgb, draw.color.a);
+    }
+    return shade(draw.color, in.world, in.normal, front);
+}
+
+// The fate map: the same lighting with a colour per vertex (attribute 2).
+struct SurfaceOut {
+    @builtin(position) clip: vec4<f32>,
+    @location(0) world: vec3<f32>,
+    @location(1) normal: vec3<f32>,
+    @location(2) color: vec4<f32>,
+};
+
+@vertex
+fn vs_surface(in: VertexIn, @location(2) color: vec4<f32>) -> SurfaceOut {
+    var out: SurfaceOut;
+    let world = draw.model * vec4<f32>(in.position, 1.0);
+    out.world = world.xyz;
+    out.normal = (draw.normal * vec4<f32>(in.normal, 0.0)).xyz;
+    out.clip = view.view_proj * world;
+    out.color = color;
+    return out;
+}
+
+@fragment
+fn fs_surface(in: SurfaceOut, @builtin(front_facing) front: bool) -> @location(0) vec4<f32> {
+    return shade(in.color, in.world, in.normal, front);
 }

@@ -83,6 +83,8 @@ pub struct CasimirApp {
     pub cloud: Option<crate::cloud::Cloud>,
     /// Why the requested cloud could not be made.
     pub cloud_error: Option<String>,
+    /// The fate map on the ellipsoid, computed a slice per frame while shown.
+    pub fate_map: crate::fate_map::FateMapJob,
     momentum: View3d,
     body: View3d,
     viewport: Option<SceneTexture>,
@@ -139,6 +141,7 @@ impl CasimirApp {
             precision: crate::precision_job::PrecisionJob::default(),
             cloud: None,
             cloud_error: None,
+            fate_map: crate::fate_map::FateMapJob::default(),
             momentum: View3d::default(),
             body: View3d::default(),
             viewport: None,
@@ -327,6 +330,11 @@ impl CasimirApp {
         if let Some(cloud) = &mut self.cloud {
             cloud.advance_to(self.run.sim().time());
         }
+        if self.options.fate_map && !self.fate_map.finished() {
+            self.fate_map
+                .step(self.run.setting(), crate::fate_map::FRAME_BUDGET_S);
+            ui.ctx().request_repaint();
+        }
         egui::Panel::left("controls")
             .resizable(false)
             .exact_size(340.0)
@@ -345,6 +353,7 @@ impl CasimirApp {
                             backend: &self.backend,
                             cloud: self.cloud.as_ref(),
                             cloud_error: self.cloud_error.as_deref(),
+                            fate_map: &self.fate_map,
                         };
                         crate::ui::panel::show(ui, &state)
                     })
@@ -432,6 +441,27 @@ impl CasimirApp {
         }
     }
 
+    /// Puts the fate map (when shown and ready) and the cloud into the
+    /// momentum view just built.
+    fn add_fate_map_and_cloud(&mut self, ppp: f32) {
+        if self.options.fate_map
+            && let Some(map) = &self.fate_map.done
+        {
+            scene::attach_fate_map(
+                &mut self.momentum,
+                &self.run,
+                map.level,
+                &map.colors,
+                map.id,
+            );
+        }
+        if let Some(cloud) = &mut self.cloud {
+            let size_px = crate::cloud::sprite_size(cloud.len()) * ppp;
+            self.momentum.cloud =
+                Some(cloud.draw(scene::momentum_scale(&self.run) as f32, size_px));
+        }
+    }
+
     fn show_3d(&mut self, ui: &mut egui::Ui, render_state: Option<&egui_wgpu::RenderState>) {
         let rect = ui.available_rect_before_wrap();
         let response = ui.allocate_rect(rect, egui::Sense::click_and_drag());
@@ -466,11 +496,7 @@ impl CasimirApp {
             right,
             &self.options,
         );
-        if let Some(cloud) = &mut self.cloud {
-            let size_px = crate::cloud::sprite_size(cloud.len()) * ppp;
-            self.momentum.cloud =
-                Some(cloud.draw(scene::momentum_scale(&self.run) as f32, size_px));
-        }
+        self.add_fate_map_and_cloud(ppp);
         let viewport = self
             .viewport
             .get_or_insert_with(|| SceneTexture::new(render_state));

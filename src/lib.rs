@@ -10,6 +10,7 @@
 
 pub mod app;
 pub mod cloud;
+pub mod fate_map;
 pub mod hash;
 pub mod params;
 pub mod precision_job;

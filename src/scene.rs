@@ -39,6 +39,8 @@ pub struct SceneOptions {
     pub ghost_sphere: bool,
     /// Show the separatrices.
     pub separatrices: bool,
+    /// Colour the energy ellipsoid by the fate map.
+    pub fate_map: bool,
     /// Physical pixels per logical point (line widths scale with it).
     pub pixels_per_point: f32,
 }
@@ -49,6 +51,7 @@ impl Default for SceneOptions {
             coloring: TrailColoring::Time,
             ghost_sphere: true,
             separatrices: true,
+            fate_map: false,
             pixels_per_point: 1.0,
         }
     }
@@ -169,6 +172,35 @@ fn energy_ellipsoid(view: &mut View3d, semi_f: Vec3, ppp: f32) {
             faint(1.0, 0.22, ppp),
         );
     }
+}
+
+/// Puts a finished fate map (its mesh size and vertex colours) on the energy
+/// ellipsoid of a momentum view built by [`momentum_view`]: the opaque
+/// coloured surface replaces the translucent glass (the only double-sided
+/// mesh there), a hair inside it so the lines on it stay on top.
+pub fn attach_fate_map(
+    view: &mut View3d,
+    run: &Run,
+    level: (u32, u32),
+    colors: &std::sync::Arc<Vec<[f32; 4]>>,
+    id: u64,
+) {
+    let h = run.sim().initial_energy().max(1e-300);
+    let scale = momentum_scale(run);
+    let semi = run
+        .sim()
+        .body()
+        .inertia()
+        .map(|i| ((2.0 * i * h).sqrt() * scale * 0.998) as f32);
+    view.meshes
+        .retain(|m| !(m.kind == MeshKind::Sphere && m.double_sided));
+    view.surface = Some(crate::render::SurfaceDraw {
+        id,
+        rings: level.0,
+        segments: level.1,
+        colors: std::sync::Arc::clone(colors),
+        model: Mat4::from_scale(Vec3::from_array(semi)),
+    });
 }
 
 /// View units per momentum unit in the momentum view: one over the largest

@@ -140,6 +140,14 @@ pub struct FateArgs {
     /// cloud's f32 RK4 compute shader).
     #[arg(long, value_enum, default_value_t = Device::Cpu)]
     device: Device,
+    /// Also draw the fate map on the energy ellipsoid to this PNG, as the
+    /// app shows it (the starts at the vertices of its 48 × 96 mesh, on the
+    /// CPU).
+    #[arg(long)]
+    out: Option<std::path::PathBuf>,
+    /// Size of the PNG, WIDTHxHEIGHT.
+    #[arg(long, default_value = "1280x720", value_parser = parse_size, allow_hyphen_values = true)]
+    size: (u32, u32),
 }
 
 /// The most starts `casimir fate` takes.
@@ -814,5 +822,13 @@ fn fate(args: &FateArgs) -> Result<(), CliError> {
         counts.join(", "),
         100.0 * summary.settled
     );
+    if let Some(out) = &args.out {
+        let gpu = super::headless::Gpu::new()?;
+        let image = super::headless::fate_map_image(&gpu, setting, args.t_max, args.size)?;
+        image
+            .save(out)
+            .map_err(|e| CliError::Failed(anyhow::anyhow!("writing {}: {e}", out.display())))?;
+        eprintln!("casimir: wrote the fate map to {}", out.display());
+    }
     Ok(())
 }

@@ -146,6 +146,25 @@ pub struct CloudDraw {
     pub c_range: [f32; 2],
 }
 
+/// A surface coloured per vertex: the fate map on the energy ellipsoid. The
+/// mesh is the renderer's UV sphere of `rings × segments` bands (vertex
+/// `r·(segments + 1) + s` at polar angle `π r/rings`, longitude
+/// `2π s/segments`), placed by `model`; `colors` holds one sRGB colour per
+/// vertex in that order. A new `id` re-uploads.
+#[derive(Clone, Debug)]
+pub struct SurfaceDraw {
+    /// Identifies the colours.
+    pub id: u64,
+    /// Latitude bands.
+    pub rings: u32,
+    /// Longitudes.
+    pub segments: u32,
+    /// One colour per vertex.
+    pub colors: Arc<Vec<[f32; 4]>>,
+    /// Model matrix (the ellipsoid's semi-axes as a scale).
+    pub model: Mat4,
+}
+
 /// Everything one 3D view draws in a frame.
 #[derive(Clone, Debug, Default)]
 pub struct View3d {
@@ -164,6 +183,8 @@ pub struct View3d {
     /// The particle cloud, if any (drawn after the opaque meshes and before
     /// the translucent ones, so the glass veils the particles behind it).
     pub cloud: Option<CloudDraw>,
+    /// The fate map, if shown (opaque, drawn with the opaque meshes).
+    pub surface: Option<SurfaceDraw>,
 }
 
 impl View3d {
@@ -173,6 +194,7 @@ impl View3d {
         self.points.clear();
         self.lines.clear();
         self.cloud = None;
+        self.surface = None;
     }
 
     /// Appends a polyline.

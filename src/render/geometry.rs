@@ -19,6 +19,7 @@ pub struct MeshData {
 }
 
 /// A UV sphere of radius 1 with `rings` latitude bands and `segments` longitudes.
+#[must_use]
 pub fn sphere(rings: u32, segments: u32) -> MeshData {
     let mut vertices = Vec::new();
     for r in 0..=rings {

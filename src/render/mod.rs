@@ -17,8 +17,8 @@ pub mod shaders;
 
 pub use camera::OrbitCamera;
 pub use draw_data::{
-    CloudDraw, CloudSource, LinePoint, LineStyle, MeshDraw, MeshKind, Pass, Polyline, View3d,
-    ViewRect,
+    CloudDraw, CloudSource, LinePoint, LineStyle, MeshDraw, MeshKind, Pass, Polyline, SurfaceDraw,
+    View3d, ViewRect,
 };
 pub use renderer::{
     DrawUniform, Frame, Renderer, TARGET_FORMAT, ViewUniform, supported_sample_count,

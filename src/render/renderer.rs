@@ -26,7 +26,9 @@ use glam::{Mat4, Vec4};
 use wgpu::util::DeviceExt as _;
 
 use super::cloud::{GpuCloud, GpuStats};
-use super::draw_data::{CloudDraw, CloudSource, LinePoint, MeshKind, Pass, View3d, ViewRect};
+use super::draw_data::{
+    CloudDraw, CloudSource, LinePoint, MeshKind, Pass, SurfaceDraw, View3d, ViewRect,
+};
 use super::geometry::{self, MeshData, Vertex};
 
 /// The colour format of every target: sRGB-encoded values in `Rgba8Unorm`, as
@@ -211,6 +213,7 @@ pub struct Renderer {
     mesh_front: wgpu::RenderPipeline,
     lines: wgpu::RenderPipeline,
     sprites: wgpu::RenderPipeline,
+    surface: wgpu::RenderPipeline,
     view_layout: wgpu::BindGroupLayout,
     draw_layout: wgpu::BindGroupLayout,
     views: UniformRing,
@@ -224,6 +227,8 @@ pub struct Renderer {
     gpu_cloud: Option<GpuCloud>,
     /// The CPU path's particles and start colours (vertex buffers).
     cpu_cloud: Option<CpuCloudBuffers>,
+    /// The fate map's mesh and colours, and the id they were made for.
+    surface_mesh: Option<(u64, GpuMesh, wgpu::Buffer)>,
 }
 
 struct CpuCloudBuffers {
@@ -280,6 +285,10 @@ const BLEND: wgpu::BlendState = wgpu::BlendState {
 
 /// The four scene pipelines: opaque meshes, translucent back faces,
 /// translucent front faces, polylines.
+#[allow(
+    clippy::too_many_lines,
+    reason = "one descriptor per pipeline, in drawing order"
+)]
 fn pipelines(
     device: &wgpu::Device,
     layout: &wgpu::PipelineLayout,
@@ -287,7 +296,7 @@ fn pipelines(
     mesh_shader: &wgpu::ShaderModule,
     line_shader: &wgpu::ShaderModule,
     sprite_shader: &wgpu::ShaderModule,
-) -> [wgpu::RenderPipeline; 5] {
+) -> [wgpu::RenderPipeline; 6] {
     let mesh_buffers = [Some(wgpu::VertexBufferLayout {
         array_stride: std::mem::size_of::<Vertex>() as u64,
         step_mode: wgpu::VertexStepMode::Vertex,
@@ -324,18 +333,19 @@ fn pipelines(
         mask: !0,
         alpha_to_coverage_enabled: false,
     };
-    let pipeline = |label: &str,
-                    shader: &wgpu::ShaderModule,
-                    buffers: &[Option<wgpu::VertexBufferLayout<'_>>],
-                    cull: Option<wgpu::Face>,
-                    blend: Option<wgpu::BlendState>,
-                    depth_write: bool| {
+    let pipeline_with = |label: &str,
+                         [vs, fs]: [&str; 2],
+                         shader: &wgpu::ShaderModule,
+                         buffers: &[Option<wgpu::VertexBufferLayout<'_>>],
+                         cull: Option<wgpu::Face>,
+                         blend: Option<wgpu::BlendState>,
+                         depth_write: bool| {
         device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
             label: Some(label),
             layout: Some(layout),
             vertex: wgpu::VertexState {
                 module: shader,
-                entry_point: Some("vs_main"),
+                entry_point: Some(vs),
                 compilation_options: Default::default(),
                 buffers,
             },
@@ -354,7 +364,7 @@ fn pipelines(
             multisample,
             fragment: Some(wgpu::FragmentState {
                 module: shader,
-                entry_point: Some("fs_main"),
+                entry_point: Some(fs),
                 compilation_options: Default::default(),
                 targets: &[Some(wgpu::ColorTargetState {
                     format: TARGET_FORMAT,
@@ -365,6 +375,22 @@ fn pipelines(
             multiview_mask: None,
             cache: None,
         })
+    };
+    let pipeline = |label: &str,
+                    shader: &wgpu::ShaderModule,
+                    buffers: &[Option<wgpu::VertexBufferLayout<'_>>],
+                    cull: Option<wgpu::Face>,
+                    blend: Option<wgpu::BlendState>,
+                    depth_write: bool| {
+        pipeline_with(
+            label,
+            ["vs_main", "fs_main"],
+            shader,
+            buffers,
+            cull,
+            blend,
+            depth_write,
+        )
     };
     let mesh_opaque = pipeline(
         "mesh opaque pipeline",
@@ -408,7 +434,24 @@ fn pipelines(
         Some(BLEND),
         true,
     );
-    [mesh_opaque, mesh_back, mesh_front, lines, sprites]
+    let surface_buffers = [
+        mesh_buffers[0].clone(),
+        Some(wgpu::VertexBufferLayout {
+            array_stride: particle_stride,
+            step_mode: wgpu::VertexStepMode::Vertex,
+            attributes: &wgpu::vertex_attr_array![2 => Float32x4],
+        }),
+    ];
+    let surface = pipeline_with(
+        "fate-map surface pipeline",
+        ["vs_surface", "fs_surface"],
+        mesh_shader,
+        &surface_buffers,
+        Some(wgpu::Face::Back),
+        None,
+        true,
+    );
+    [mesh_opaque, mesh_back, mesh_front, lines, sprites, surface]
 }
 
 impl Renderer {
@@ -428,7 +471,7 @@ impl Renderer {
             bind_group_layouts: &[Some(&view_layout), Some(&draw_layout)],
             immediate_size: 0,
         });
-        let [mesh_opaque, mesh_back, mesh_front, lines, sprites] = pipelines(
+        let [mesh_opaque, mesh_back, mesh_front, lines, sprites, surface] = pipelines(
             device,
             &layout,
             samples,
@@ -474,6 +517,7 @@ impl Renderer {
             mesh_front,
             lines,
             sprites,
+            surface,
             view_layout,
             draw_layout,
             views,
@@ -485,6 +529,7 @@ impl Renderer {
             draw_scratch: Vec::new(),
             gpu_cloud: None,
             cpu_cloud: None,
+            surface_mesh: None,
         }
     }
 
@@ -614,6 +659,7 @@ impl Renderer {
             draws.extend(v.meshes.iter().map(mesh_uniform));
             draws.extend(v.lines.iter().map(line_uniform));
             draws.extend(v.cloud.iter().map(cloud_uniform));
+            draws.extend(v.surface.iter().map(surface_uniform));
         }
         self.draws.upload(device, queue, &self.draw_layout, &draws);
         self.draw_scratch = draws;
@@ -624,6 +670,14 @@ impl Renderer {
                 v.cloud
                     .as_ref()
                     .and_then(|c| self.prepare_cloud(device, queue, encoder, c))
+            })
+            .collect();
+        let surface_ready: Vec<bool> = views
+            .iter()
+            .map(|(_, v)| {
+                v.surface
+                    .as_ref()
+                    .is_some_and(|s| self.prepare_surface(device, queue, s))
             })
             .collect();
         let mut draw_index = 0usize;
@@ -638,11 +692,49 @@ impl Renderer {
                     gpu,
                     count,
                 });
-                draw_index += v.meshes.len() + v.lines.len() + usize::from(v.cloud.is_some());
+                let surface_uniform = cloud_uniform + usize::from(v.cloud.is_some());
+                lists.surface = surface_ready[index].then(|| self.draws.offset(surface_uniform));
+                draw_index += v.meshes.len()
+                    + v.lines.len()
+                    + usize::from(v.cloud.is_some())
+                    + usize::from(v.surface.is_some());
                 lists
             })
             .collect();
         Frame { clear, views }
+    }
+
+    /// Uploads the fate map's mesh (a UV sphere of its size) and colours when
+    /// its id is new. Returns whether there is something to draw.
+    fn prepare_surface(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        surface: &SurfaceDraw,
+    ) -> bool {
+        let vertices = ((surface.rings + 1) * (surface.segments + 1)) as usize;
+        if surface.colors.len() != vertices || surface.rings == 0 || surface.segments == 0 {
+            return false;
+        }
+        if self
+            .surface_mesh
+            .as_ref()
+            .is_none_or(|(id, _, _)| *id != surface.id)
+        {
+            let mesh = upload_mesh(
+                device,
+                "fate-map mesh",
+                &geometry::sphere(surface.rings, surface.segments),
+            );
+            let colors = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some("fate-map colours"),
+                contents: bytemuck::cast_slice(&surface.colors),
+                usage: wgpu::BufferUsages::VERTEX | wgpu::BufferUsages::COPY_DST,
+            });
+            self.surface_mesh = Some((surface.id, mesh, colors));
+        }
+        let _ = queue;
+        true
     }
 
     /// Gets a cloud's particles ready to draw: the GPU path (re)uploads a new
@@ -805,6 +897,7 @@ impl Renderer {
             front,
             lines,
             cloud: None,
+            surface: None,
         }
     }
 
@@ -867,6 +960,14 @@ impl Renderer {
             pass.set_pipeline(&self.mesh_opaque);
             for &(kind, uniform) in &v.opaque {
                 self.draw_mesh(pass, kind, uniform);
+            }
+            if let (Some(uniform), Some((_, mesh, colors))) = (v.surface, &self.surface_mesh) {
+                pass.set_pipeline(&self.surface);
+                pass.set_bind_group(1, &self.draws.bind_group, &[uniform]);
+                pass.set_vertex_buffer(0, mesh.vertices.slice(..));
+                pass.set_vertex_buffer(1, colors.slice(..));
+                pass.set_index_buffer(mesh.indices.slice(..), wgpu::IndexFormat::Uint32);
+                pass.draw_indexed(0..mesh.count, 0, 0..1);
             }
             if let Some(cloud) = &v.cloud {
                 self.draw_cloud(pass, cloud);
@@ -936,6 +1037,8 @@ struct ViewDraws {
     front: Vec<(MeshKind, u32)>,
     lines: Vec<LineDraw>,
     cloud: Option<CloudDrawList>,
+    /// The fate map's draw-uniform offset.
+    surface: Option<u32>,
 }
 
 #[derive(Clone, Copy, Debug)]
@@ -969,6 +1072,16 @@ fn cloud_uniform(c: &CloudDraw) -> DrawUniform {
         normal: Mat4::IDENTITY.to_cols_array_2d(),
         color: [1.0, 1.0, 1.0, 1.0],
         params: [c.size, c.coloring as f32, c.c_range[0], c.c_range[1]],
+        extra: [0.0; 4],
+    }
+}
+
+fn surface_uniform(s: &SurfaceDraw) -> DrawUniform {
+    DrawUniform {
+        model: s.model.to_cols_array_2d(),
+        normal: s.model.inverse().transpose().to_cols_array_2d(),
+        color: [1.0; 4],
+        params: [0.2, 0.0, 0.0, 0.0],
         extra: [0.0; 4],
     }
 }

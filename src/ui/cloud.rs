@@ -83,6 +83,9 @@ pub fn show(
     }
     if let Some(cloud) = cloud {
         status(ui, cloud);
+        if cloud.request.coloring == CloudColoring::Fate {
+            fate_legend(ui);
+        }
     }
     (r != *request).then_some(r)
 }
@@ -130,4 +133,21 @@ fn status(ui: &mut egui::Ui, cloud: &Cloud) {
                     .color(egui::Color32::from_rgb(20, 130, 120)),
             );
         });
+}
+
+/// The colours of the fates (those of the cloud and the fate map).
+pub fn fate_legend(ui: &mut egui::Ui) {
+    let to = |c: [f32; 3]| {
+        egui::Color32::from_rgb(
+            (c[0] * 255.0) as u8,
+            (c[1] * 255.0) as u8,
+            (c[2] * 255.0) as u8,
+        )
+    };
+    ui.horizontal_wrapped(|ui| {
+        for (code, color) in crate::fate_map::FATE_COLORS.iter().enumerate() {
+            ui.label(RichText::new("●").color(to(*color)));
+            ui.label(RichText::new(crate::cloud::fate_label(code)).small());
+        }
+    });
 }

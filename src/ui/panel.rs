@@ -43,6 +43,8 @@ pub struct PanelState<'a> {
     pub cloud: Option<&'a crate::cloud::Cloud>,
     /// Why the requested cloud could not be made.
     pub cloud_error: Option<&'a str>,
+    /// The fate map's progress.
+    pub fate_map: &'a crate::fate_map::FateMapJob,
 }
 
 /// What the user asked for this frame.
@@ -385,6 +387,23 @@ fn display_section(ui: &mut egui::Ui, state: &PanelState<'_>, actions: &mut Vec<
     ui.checkbox(&mut precision, "Integrators: work–precision diagram")
         .on_hover_text("every integrator over a range of steps and tolerances: error at t = 50 against RHS evaluations, computed one run per frame");
     ui.checkbox(&mut options.separatrices, "free-body separatrices");
+    ui.checkbox(&mut options.fate_map, "fate map on the ellipsoid")
+        .on_hover_text("the energy level coloured by where a start at each point ends (darker: settles later), DP5(4) to t = 3000; computed a slice per frame, coarse mesh first");
+    if options.fate_map {
+        let (done, total) = state.fate_map.progress();
+        if done < total {
+            ui.label(RichText::new(format!("fate map: {done} / {total} starts")).small());
+        }
+        if let Some(summary) = &state.fate_map.summary {
+            let counts: Vec<String> = summary
+                .counts
+                .iter()
+                .map(|(l, n)| format!("{l} {n}"))
+                .collect();
+            ui.label(RichText::new(format!("fates: {}", counts.join(", "))).small());
+        }
+        crate::ui::cloud::fate_legend(ui);
+    }
     ui.label(
         RichText::new("Drag to rotate, wheel to zoom, double-click to reset the views.").small(),
     );

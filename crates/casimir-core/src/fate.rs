@@ -74,7 +74,7 @@ impl Fate {
         match code {
             1..=6 => Self::AxisEnd {
                 axis: ((code - 1) / 2) as usize,
-                sign: if (code - 1) % 2 == 0 { 1 } else { -1 },
+                sign: if (code - 1).is_multiple_of(2) { 1 } else { -1 },
             },
             7 => Self::Cycle,
             _ => Self::Unsettled,
@@ -162,7 +162,11 @@ pub fn critical_curves(body: &RigidBody, h: f64, n: usize) -> Vec<Vec<Vector<3>>
     };
     let inertia = body.inertia();
     let [minor, middle, major] = body.axes_by_moment();
-    let a = if c < inertia[middle] * h { minor } else { major };
+    let a = if c < inertia[middle] * h {
+        minor
+    } else {
+        major
+    };
     let (b, cc) = match a {
         _ if a == minor => (middle, major),
         _ => (middle, minor),

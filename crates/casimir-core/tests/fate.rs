@@ -194,7 +194,10 @@ fn the_critical_curves_lie_on_the_level_and_the_sphere() {
             assert_eq!(curve.len(), 65);
             for x in curve {
                 assert!(((rb.energy(x) - h) / h).abs() < 1e-12, "{x:?}");
-                assert!(((RigidBody::standard_casimir(x) - c) / c).abs() < 1e-12, "{x:?}");
+                assert!(
+                    ((RigidBody::standard_casimir(x) - c) / c).abs() < 1e-12,
+                    "{x:?}"
+                );
             }
         }
     }
