@@ -27,22 +27,65 @@ fn validate(name: &str, own: &str) -> naga::Module {
 
 #[test]
 fn every_shader_validates() {
-    for (name, own) in [("mesh.wgsl", shaders::MESH), ("line.wgsl", shaders::LINE)] {
+    for (name, own, entry_points) in [
+        (
+            "mesh.wgsl",
+            shaders::MESH,
+            &["vs_main", "fs_main", "vs_surface", "fs_surface"][..],
+        ),
+        ("line.wgsl", shaders::LINE, &["vs_main", "fs_main"][..]),
+        (
+            "sprites.wgsl",
+            shaders::SPRITES,
+            &["vs_main", "fs_main"][..],
+        ),
+    ] {
         let module = validate(name, own);
-        for entry_point in ["vs_main", "fs_main"] {
+        for entry_point in entry_points {
             assert!(
-                module.entry_points.iter().any(|e| e.name == entry_point),
+                module.entry_points.iter().any(|e| e.name == *entry_point),
                 "{name} lacks {entry_point}"
             );
         }
     }
+    // The compute shader stands alone (no common part; WebGL2 never builds it).
+    let module = naga::front::wgsl::parse_str(shaders::CLOUD_ADVANCE).unwrap_or_else(|e| {
+        panic!(
+            "cloud_advance.wgsl: {}",
+            e.emit_to_string(shaders::CLOUD_ADVANCE)
+        )
+    });
+    naga::valid::Validator::new(
+        naga::valid::ValidationFlags::all(),
+        naga::valid::Capabilities::empty(),
+    )
+    .validate(&module)
+    .unwrap_or_else(|e| {
+        panic!(
+            "cloud_advance.wgsl: {}",
+            e.emit_to_string(shaders::CLOUD_ADVANCE)
+        )
+    });
+    assert!(module.entry_points.iter().any(|e| e.name == "cs_advance"));
+    assert_eq!(
+        wgsl_size(&module, "Params") as usize,
+        std::mem::size_of::<casimir::render::cloud::AdvanceParams>(),
+        "cloud_advance.wgsl's Params and AdvanceParams differ in size"
+    );
     // Every .wgsl file in shaders/ is one of those or the common part.
     let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("shaders");
     for entry in std::fs::read_dir(&dir).expect("shaders/ exists") {
         let path = entry.expect("readable entry").path();
         let name = path.file_name().unwrap().to_string_lossy().into_owned();
         assert!(
-            ["common.wgsl", "mesh.wgsl", "line.wgsl"].contains(&name.as_str()),
+            [
+                "common.wgsl",
+                "mesh.wgsl",
+                "line.wgsl",
+                "sprites.wgsl",
+                "cloud_advance.wgsl"
+            ]
+            .contains(&name.as_str()),
             "{name} is not built by render::shaders"
         );
     }
