@@ -29,7 +29,8 @@ struct VertexOut {
 
 // sRGB colours of the fates: grey while unsettled; per axis (in the order
 // the inertias were given) a light tone for the + end and a dark one for the
-// − end; gold for the critical sphere.
+// − end; gold for the critical sphere. `fate_map::FATE_COLORS` holds the
+// same colours for the fate map: change both together.
 fn fate_color(code: u32) -> vec3<f32> {
     var palette = array<vec3<f32>, 8>(
         vec3<f32>(0.55, 0.56, 0.60),
