@@ -167,7 +167,7 @@ impl CasimirApp {
                         Ok(run) => {
                             self.run = run;
                             self.cloud = None;
-                            if let Some(callback) = &mut self.on_setting_change {
+                            if !cloud_changed && let Some(callback) = &mut self.on_setting_change {
                                 callback(&self.edit.raw);
                             }
                         }
@@ -217,14 +217,16 @@ impl CasimirApp {
         }
     }
 
-    /// Makes the requested cloud if there is none: on the GPU where `gpu`
-    /// (the adapter computes), capped to this machine on an interactive CPU
+    /// Makes the requested cloud if there is none: on the GPU where the
+    /// adapter of `render_state` computes, capped to this machine on an interactive CPU
     /// path.
-    pub fn ensure_cloud(&mut self, gpu: bool) {
+    pub fn ensure_cloud(&mut self, render_state: Option<&egui_wgpu::RenderState>) {
         let request = self.edit.raw.cloud;
         if request.n == 0 || self.cloud.is_some() || self.cloud_error.is_some() {
             return;
         }
+        let gpu = render_state
+            .is_some_and(|rs| crate::render::cloud::supports_compute(&rs.adapter, &rs.device));
         let interactive = self.clock == Clock::Wall;
         match crate::cloud::Cloud::new(self.run.setting(), request, gpu, interactive) {
             Ok(cloud) => self.cloud = Some(cloud),
@@ -316,10 +318,7 @@ impl CasimirApp {
             self.ctx = Some(ui.ctx().clone());
         }
         self.handle_keys(ui);
-        self.ensure_cloud(
-            render_state
-                .is_some_and(|rs| crate::render::cloud::supports_compute(&rs.adapter, &rs.device)),
-        );
+        self.ensure_cloud(render_state);
         if self.playing {
             let dt = self.frame_dt(ui) * self.time_scale;
             self.run.advance(dt);
@@ -505,8 +504,9 @@ impl CasimirApp {
             size,
             &[(left, &self.momentum), (right, &self.body)],
         );
-        if let (Some(cloud), Some((id, stats))) = (&mut self.cloud, viewport.take_cloud_stats()) {
-            cloud.receive(id, &stats);
+        if let (Some(cloud), Some((id, t, stats))) = (&mut self.cloud, viewport.take_cloud_stats())
+        {
+            cloud.receive(id, t, &stats);
         }
         let painter = ui.painter_at(rect);
         painter.image(

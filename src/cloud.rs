@@ -20,7 +20,7 @@ use casimir_core::Setting;
 use casimir_core::cloud::{CloudStats, CpuCloud, Seeding, seed};
 use casimir_core::fate::{Fate, SAMPLE_DT};
 
-use crate::render::cloud::{CloudSeed, GpuStats, Particle, start_color};
+use crate::render::cloud::{CloudSeed, GpuStats};
 use crate::render::{CloudDraw, CloudSource};
 
 /// The most particles a cloud may have.
@@ -222,7 +222,6 @@ pub struct Cloud {
     /// The time of [`Cloud::stats`].
     pub stats_t: f64,
     seed: Arc<CloudSeed>,
-    colors: Arc<Vec<[f32; 4]>>,
     cpu: Option<CpuCloud>,
     threads: usize,
     /// Samples done (CPU) or handed to the renderer (GPU).
@@ -230,8 +229,6 @@ pub struct Cloud {
     /// GPU: samples due this frame, not yet handed over.
     pending: u64,
     frames_since_read: u32,
-    /// The time of the statistics copy in flight.
-    reading_t: Option<f64>,
     /// CPU path: measured seconds per particle-step.
     seconds_per_step: f64,
     interactive: bool,
@@ -285,24 +282,12 @@ impl Cloud {
             }
         }
         let starts = seed(&body, &setting.x0, n, request.seeding);
-        let cpu = CpuCloud::new(&body, starts.clone());
-        let particles: Vec<Particle> = (0..n)
-            .map(|i| {
-                let x = starts[i];
-                [
-                    x[0] as f32,
-                    x[1] as f32,
-                    x[2] as f32,
-                    cpu.fate[i].code() as f32,
-                ]
-            })
-            .collect();
-        let colors: Vec<[f32; 4]> = starts.iter().map(start_color).collect();
-        let stats = cpu.stats();
+        let id = NEXT_ID.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        let seed = CloudSeed::new(id, &body, &starts, true);
+        let stats = seed_stats(&seed);
         let inertia = body.inertia();
         let i_min = inertia.iter().copied().fold(f64::INFINITY, f64::min);
         let c_range = [(i_min * h) as f32, (body.major_moment() * h) as f32];
-        let id = NEXT_ID.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
         Ok(Self {
             request,
             path,
@@ -310,21 +295,12 @@ impl Cloud {
             history: vec![[0.0, stats.settled()]],
             stats,
             stats_t: 0.0,
-            seed: Arc::new(CloudSeed {
-                id,
-                particles,
-                colors: colors.clone(),
-                body,
-                h,
-                rescale: true,
-            }),
-            colors: Arc::new(colors),
-            cpu: (path == CloudPath::Cpu).then_some(cpu),
+            seed: Arc::new(seed),
+            cpu: (path == CloudPath::Cpu).then(|| CpuCloud::new(&body, starts)),
             threads,
             samples: 0,
             pending: 0,
             frames_since_read: 0,
-            reading_t: None,
             seconds_per_step,
             interactive,
             c_range,
@@ -347,18 +323,6 @@ impl Cloud {
     #[must_use]
     pub fn t(&self) -> f64 {
         (self.samples + self.pending) as f64 * SAMPLE_DT
-    }
-
-    /// The seed's id (the GPU statistics name it).
-    #[must_use]
-    pub fn id(&self) -> u64 {
-        self.seed.id
-    }
-
-    /// The CPU path's particles, if it runs.
-    #[must_use]
-    pub fn cpu(&self) -> Option<&CpuCloud> {
-        self.cpu.as_ref()
     }
 
     /// Moves towards the run's time `t`: whole samples only, at most
@@ -417,7 +381,7 @@ impl Cloud {
                         ]
                     })
                     .collect(),
-                colors: Arc::clone(&self.colors),
+                colors: Arc::clone(&self.seed.colors),
                 colors_id: self.seed.id,
             },
             _ => {
@@ -425,11 +389,12 @@ impl Cloud {
                 let samples = self.pending as u32;
                 self.samples += self.pending;
                 self.pending = 0;
+                // The renderer skips the copy while an earlier read-back is
+                // under way, and stamps the copy it makes with its time.
                 self.frames_since_read += 1;
-                let read_stats = self.reading_t.is_none() && self.frames_since_read >= READ_EVERY;
+                let read_stats = self.frames_since_read >= READ_EVERY;
                 if read_stats {
                     self.frames_since_read = 0;
-                    self.reading_t = Some(self.samples as f64 * SAMPLE_DT);
                 }
                 CloudSource::Gpu {
                     seed: Arc::clone(&self.seed),
@@ -452,8 +417,9 @@ impl Cloud {
         }
     }
 
-    /// Takes the GPU statistics read back for the seed `id` (others are stale).
-    pub fn receive(&mut self, id: u64, gpu: &GpuStats) {
+    /// Takes the GPU statistics of cloud time `t` read back for the seed `id`
+    /// (others are stale).
+    pub fn receive(&mut self, id: u64, t: f64, gpu: &GpuStats) {
         if id != self.seed.id {
             return;
         }
@@ -468,14 +434,8 @@ impl Cloud {
             counts,
             median_t_settle: gpu.median_t_settle(),
         };
-        self.stats_t = self.reading_t.take().unwrap_or(self.stats_t);
+        self.stats_t = t;
         self.push_history();
-    }
-
-    /// A statistics copy was asked for but never came (no GPU frame drew the
-    /// cloud): allow the next.
-    pub fn read_lost(&mut self) {
-        self.reading_t = None;
     }
 
     fn push_history(&mut self) {
@@ -490,6 +450,20 @@ impl Cloud {
     #[must_use]
     pub fn fractions(&self) -> Vec<(String, f64)> {
         self.stats.fractions()
+    }
+}
+
+/// The counts of a seed's codes (the starts already settled, at t = 0).
+fn seed_stats(seed: &CloudSeed) -> CloudStats {
+    let mut counts = [0usize; 8];
+    for p in &seed.particles {
+        counts[((p[3].max(0.0) + 0.5) as usize).min(7)] += 1;
+    }
+    let settled = seed.particles.len() - counts[0];
+    CloudStats {
+        n: seed.particles.len(),
+        counts,
+        median_t_settle: (settled > 0).then_some(0.0),
     }
 }
 

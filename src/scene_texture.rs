@@ -37,7 +37,7 @@ impl SceneTexture {
 
     /// The GPU cloud's statistics, when a read-back has resolved (see
     /// [`Renderer::take_cloud_stats`]).
-    pub fn take_cloud_stats(&self) -> Option<(u64, crate::render::cloud::GpuStats)> {
+    pub fn take_cloud_stats(&self) -> Option<(u64, f64, crate::render::cloud::GpuStats)> {
         self.renderer.take_cloud_stats()
     }
 

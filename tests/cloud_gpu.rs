@@ -70,17 +70,7 @@ fn advance_on_gpu(
     samples: u32,
     rescale: bool,
 ) -> Vec<[f32; 4]> {
-    let seed = CloudSeed {
-        id: 1,
-        particles: starts
-            .iter()
-            .map(|x| [x[0] as f32, x[1] as f32, x[2] as f32, 0.0])
-            .collect(),
-        colors: vec![[0.0; 4]; starts.len()],
-        body: *rb,
-        h: rb.energy(&starts[0]),
-        rescale,
-    };
+    let seed = CloudSeed::new(1, rb, starts, rescale);
     let cloud = GpuCloud::new(&gpu.device, &seed);
     let mut done = 0;
     while done < samples {
@@ -153,4 +143,41 @@ fn gpu_and_cpu_particles_agree_on_the_first_frames() {
             assert!(d <= 2e-5 * r, "particle {i} after {samples} samples: {d}");
         }
     }
+}
+
+/// The app's GPU cloud end to end: the compute pass runs inside the frames,
+/// the statistics come back by the non-blocking read-back, stamped with the
+/// cloud time of their copy, and the panel's numbers follow (Case I: the
+/// minor axis's two ends only).
+#[test]
+#[ignore = "needs a GPU adapter that computes (lavapipe); run by scripts/check.sh"]
+fn the_apps_gpu_cloud_reports_its_statistics() {
+    use casimir::app::{CasimirApp, Clock};
+    use casimir::cloud::{CloudPath, CloudRequest};
+    let gpu = gpu();
+    let mut app = CasimirApp::new(casimir_core::Setting::paper()).unwrap();
+    app.edit.raw.cloud = CloudRequest {
+        n: 2000,
+        ..CloudRequest::default()
+    };
+    app.apply_edit();
+    app.clock = Clock::Fixed(1.0);
+    app.time_scale = 10.0;
+    casimir::native::headless::render_app(&gpu, &mut app, (800, 500), 60).unwrap();
+    let cloud = app.cloud.as_ref().expect("a cloud");
+    assert_eq!(cloud.path, CloudPath::Gpu);
+    let t_run = app.run.sim().time();
+    assert!(
+        cloud.stats_t > 0.5 * t_run && cloud.stats_t <= t_run,
+        "statistics of t = {} at run time {t_run}",
+        cloud.stats_t
+    );
+    assert!(cloud.stats.settled() > 0.9, "{:?}", cloud.stats);
+    let labels: Vec<String> = cloud.fractions().into_iter().map(|(l, _)| l).collect();
+    assert!(labels.iter().all(|l| l == "+3" || l == "-3"), "{labels:?}");
+    assert!(
+        cloud.history.len() > 3,
+        "{} history points",
+        cloud.history.len()
+    );
 }

@@ -467,7 +467,7 @@ pub fn gpu_fates(
     t_max: f64,
 ) -> anyhow::Result<Vec<casimir_core::fate::Outcome>> {
     use crate::render::cloud::{CloudSeed, GpuCloud, supports_compute};
-    use casimir_core::fate::{Fate, Outcome, SAMPLE_DT, Settler};
+    use casimir_core::fate::{Fate, Outcome, SAMPLE_DT};
     if !supports_compute(&gpu.adapter, &gpu.device) {
         return Err(UsageError(format!(
             "--device gpu: {} runs no compute shaders; use --device cpu",
@@ -475,28 +475,8 @@ pub fn gpu_fates(
         ))
         .into());
     }
-    let h = starts.first().map_or(0.0, |x| body.energy(x));
-    let settler = Settler::new(body, h);
-    let dissipative = body.case().is_dissipative();
-    let particles = starts
-        .iter()
-        .map(|x| {
-            let code = if dissipative {
-                settler.fate_of(x).map_or(0, |f| f.code())
-            } else {
-                0
-            };
-            [x[0] as f32, x[1] as f32, x[2] as f32, code as f32]
-        })
-        .collect();
-    let seed = CloudSeed {
-        id: 0,
-        particles,
-        colors: vec![[0.0; 4]; starts.len()],
-        body: *body,
-        h,
-        rescale: true,
-    };
+    let seed = CloudSeed::new(0, body, starts, true);
+    let h = seed.h;
     let cloud = GpuCloud::new(&gpu.device, &seed);
     let samples = (t_max / SAMPLE_DT).floor() as u64;
     let m = u64::from(casimir_core::cloud::steps_per_sample(body, h));

@@ -19,7 +19,7 @@ use std::sync::atomic::{AtomicU8, Ordering};
 
 use casimir_core::RigidBody;
 use casimir_core::cloud::steps_per_sample;
-use casimir_core::fate::{SAMPLE_DT, SETTLE_TOL, Settler};
+use casimir_core::fate::{SAMPLE_DT, SETTLE_TOL, Settler, critical_casimir};
 use wgpu::util::DeviceExt as _;
 
 /// The compute shader.
@@ -53,14 +53,46 @@ pub struct CloudSeed {
     pub id: u64,
     /// The particles at `t = 0` (fate codes of those already settled).
     pub particles: Vec<Particle>,
-    /// The colour of each start point (sRGB, for "colour by start").
-    pub colors: Vec<[f32; 4]>,
+    /// The colour of each start point (sRGB, for "colour by start"; shared
+    /// with the CPU path's draws).
+    pub colors: Arc<Vec<[f32; 4]>>,
     /// The rigid body the compute shader integrates.
     pub body: RigidBody,
     /// The energy level.
     pub h: f64,
     /// Put the particles back on the level after every step.
     pub rescale: bool,
+}
+
+impl CloudSeed {
+    /// The seed of `starts` (all on the level of the first) for `body`: each
+    /// particle's fate code is that of a start already settled (the core's
+    /// `fate::Settler`; none for the free body), each colour [`start_color`].
+    #[must_use]
+    pub fn new(id: u64, body: &RigidBody, starts: &[[f64; 3]], rescale: bool) -> Self {
+        let h = starts.first().map_or(0.0, |x| body.energy(x));
+        let settler = Settler::new(body, h);
+        let dissipative = body.case().is_dissipative();
+        let particles = starts
+            .iter()
+            .map(|x| {
+                let code = if dissipative {
+                    settler.fate_of(x).map_or(0, |f| f.code())
+                } else {
+                    0
+                };
+                [x[0] as f32, x[1] as f32, x[2] as f32, code as f32]
+            })
+            .collect();
+        Self {
+            id,
+            particles,
+            colors: Arc::new(starts.iter().map(start_color).collect()),
+            body: *body,
+            h,
+            rescale,
+        }
+    }
 }
 
 /// The Rust mirror of `Params` in `shaders/cloud_advance.wgsl`.
@@ -88,7 +120,7 @@ impl AdvanceParams {
         let m = steps_per_sample(body, seed.h);
         let (a, b) = body.case().phi_prime_coefficients(body.major_moment());
         let k = body.effective_gain();
-        let c_star = Settler::new(body, seed.h).critical().unwrap_or(-1.0);
+        let c_star = critical_casimir(body, seed.h).unwrap_or(-1.0);
         let ends = inertia.map(|i| (2.0 * i * seed.h).sqrt() as f32);
         Self {
             inv: [
@@ -157,7 +189,9 @@ const MAP_READY: u8 = 3;
 pub struct GpuCloud {
     /// The seed's id.
     pub id: u64,
-    seed: CloudSeed,
+    /// The parameters of every dispatch but its start time and sample count
+    /// (computed once, at upload).
+    base: AdvanceParams,
     n: u32,
     pipeline: wgpu::ComputePipeline,
     bind_group: wgpu::BindGroup,
@@ -170,6 +204,8 @@ pub struct GpuCloud {
     stats: wgpu::Buffer,
     staging: wgpu::Buffer,
     map_state: Arc<AtomicU8>,
+    /// The cloud time of the statistics in the staging buffer.
+    copied_t: std::sync::Mutex<f64>,
 }
 
 impl GpuCloud {
@@ -191,7 +227,7 @@ impl GpuCloud {
         });
         let mut particles = seed.particles.clone();
         particles.resize(n, [0.0; 4]);
-        let mut colors = seed.colors.clone();
+        let mut colors = seed.colors.to_vec();
         colors.resize(n, [0.0; 4]);
         let storage = wgpu::BufferUsages::STORAGE
             | wgpu::BufferUsages::COPY_DST
@@ -251,7 +287,7 @@ impl GpuCloud {
         });
         Self {
             id: seed.id,
-            seed: seed.clone(),
+            base: AdvanceParams::new(seed, 0.0, 0),
             n: seed.particles.len() as u32,
             pipeline,
             bind_group,
@@ -262,6 +298,7 @@ impl GpuCloud {
             stats,
             staging,
             map_state: Arc::new(AtomicU8::new(MAP_IDLE)),
+            copied_t: std::sync::Mutex::new(0.0),
         }
     }
 
@@ -290,7 +327,9 @@ impl GpuCloud {
         if samples == 0 || self.n == 0 {
             return;
         }
-        let params = AdvanceParams::new(&self.seed, t, samples);
+        let mut params = self.base;
+        params.time[0] = t as f32;
+        params.counts[0] = samples;
         queue.write_buffer(&self.params, 0, bytemuck::bytes_of(&params));
         let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
             label: Some("cloud advance pass"),
@@ -301,11 +340,15 @@ impl GpuCloud {
         pass.dispatch_workgroups(self.n.div_ceil(WORKGROUP), 1, 1);
     }
 
-    /// Records a copy of the statistics into the staging buffer, unless a
-    /// read-back is already under way. Returns whether it did.
-    pub fn record_stats_copy(&self, encoder: &mut wgpu::CommandEncoder) -> bool {
+    /// Records a copy of the statistics — those of cloud time `t`, after
+    /// this frame's advance — into the staging buffer, unless a read-back is
+    /// already under way. Returns whether it did.
+    pub fn record_stats_copy(&self, encoder: &mut wgpu::CommandEncoder, t: f64) -> bool {
         if self.map_state.load(Ordering::Acquire) != MAP_IDLE {
             return false;
+        }
+        if let Ok(mut copied) = self.copied_t.lock() {
+            *copied = t;
         }
         encoder.copy_buffer_to_buffer(&self.stats, 0, &self.staging, 0, (STATS_LEN * 4) as u64);
         self.map_state.store(MAP_COPIED, Ordering::Release);
@@ -332,8 +375,8 @@ impl GpuCloud {
     }
 
     /// The statistics of the last resolved read-back, if one has resolved
-    /// since the last call.
-    pub fn take_stats(&self) -> Option<GpuStats> {
+    /// since the last call, with the cloud time they belong to.
+    pub fn take_stats(&self) -> Option<(f64, GpuStats)> {
         if self.map_state.load(Ordering::Acquire) != MAP_READY {
             return None;
         }
@@ -343,10 +386,14 @@ impl GpuCloud {
         };
         self.staging.unmap();
         self.map_state.store(MAP_IDLE, Ordering::Release);
-        Some(GpuStats {
-            counts: std::array::from_fn(|i| words.get(i).copied().unwrap_or(0)),
-            histogram: words.get(8..).unwrap_or_default().to_vec(),
-        })
+        let t = self.copied_t.lock().map_or(0.0, |t| *t);
+        Some((
+            t,
+            GpuStats {
+                counts: std::array::from_fn(|i| words.get(i).copied().unwrap_or(0)),
+                histogram: words.get(8..).unwrap_or_default().to_vec(),
+            },
+        ))
     }
 
     /// Everything, waiting for the GPU: the particles and the settling times.

@@ -613,16 +613,10 @@ impl Renderer {
     }
 
     /// The GPU cloud's statistics, when a read-back has resolved: the seed
-    /// id they belong to and the counts.
-    pub fn take_cloud_stats(&self) -> Option<(u64, GpuStats)> {
+    /// id and the cloud time they belong to, and the counts.
+    pub fn take_cloud_stats(&self) -> Option<(u64, f64, GpuStats)> {
         let cloud = self.gpu_cloud.as_ref()?;
-        cloud.take_stats().map(|s| (cloud.id, s))
-    }
-
-    /// The GPU cloud, if one is kept (tests read it back).
-    #[must_use]
-    pub fn gpu_cloud(&self) -> Option<&GpuCloud> {
-        self.gpu_cloud.as_ref()
+        cloud.take_stats().map(|(t, s)| (cloud.id, t, s))
     }
 
     /// Uploads what `views` need this frame — one view uniform per view, one
@@ -677,7 +671,7 @@ impl Renderer {
             .map(|(_, v)| {
                 v.surface
                     .as_ref()
-                    .is_some_and(|s| self.prepare_surface(device, queue, s))
+                    .is_some_and(|s| self.prepare_surface(device, s))
             })
             .collect();
         let mut draw_index = 0usize;
@@ -706,12 +700,7 @@ impl Renderer {
 
     /// Uploads the fate map's mesh (a UV sphere of its size) and colours when
     /// its id is new. Returns whether there is something to draw.
-    fn prepare_surface(
-        &mut self,
-        device: &wgpu::Device,
-        queue: &wgpu::Queue,
-        surface: &SurfaceDraw,
-    ) -> bool {
+    fn prepare_surface(&mut self, device: &wgpu::Device, surface: &SurfaceDraw) -> bool {
         let vertices = ((surface.rings + 1) * (surface.segments + 1)) as usize;
         if surface.colors.len() != vertices || surface.rings == 0 || surface.segments == 0 {
             return false;
@@ -733,7 +722,6 @@ impl Renderer {
             });
             self.surface_mesh = Some((surface.id, mesh, colors));
         }
-        let _ = queue;
         true
     }
 
@@ -761,7 +749,8 @@ impl Renderer {
                 let gpu = self.gpu_cloud.as_ref()?;
                 gpu.record_advance(queue, encoder, *t, *samples);
                 if *read_stats {
-                    gpu.record_stats_copy(encoder);
+                    let t_after = t + f64::from(*samples) * casimir_core::fate::SAMPLE_DT;
+                    gpu.record_stats_copy(encoder, t_after);
                 }
                 Some((true, gpu.len()))
             }

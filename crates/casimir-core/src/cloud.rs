@@ -15,8 +15,8 @@
 //! tested with the fate map's [`Settler`]; its first settled sample is its
 //! `t_settle`, and its fate is kept from then on. H is quadratic and
 //! homogeneous, so a particle can be put back on its level exactly by the
-//! rescale `x ← x·√(h/H(x))`; the f64 path does so once per sample (its
-//! drift without it is reported by `bench_figures`), the f32 GPU path after
+//! rescale `x ← x·√(h/H(x))`; the f64 path does so once per sample
+//! (`tests/cloud.rs` shows the drift without it), the f32 GPU path after
 //! every step.
 
 use crate::ensemble::Ensemble;
@@ -184,12 +184,6 @@ impl CpuCloud {
             samples: 0,
             rescale: true,
         }
-    }
-
-    /// The energy level.
-    #[must_use]
-    pub fn level(&self) -> f64 {
-        self.h
     }
 
     /// The cloud's time.

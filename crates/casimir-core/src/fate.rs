@@ -167,9 +167,10 @@ pub fn critical_curves(body: &RigidBody, h: f64, n: usize) -> Vec<Vec<Vector<3>>
     } else {
         major
     };
-    let (b, cc) = match a {
-        _ if a == minor => (middle, major),
-        _ => (middle, minor),
+    let (b, cc) = if a == minor {
+        (middle, major)
+    } else {
+        (middle, minor)
     };
     let alpha = 1.0 / inertia[a] - 1.0 / inertia[b];
     let beta = 1.0 / inertia[a] - 1.0 / inertia[cc];
@@ -222,12 +223,6 @@ impl Settler {
             ends,
             critical: critical_casimir(body, h),
         }
-    }
-
-    /// The critical value `c*` of this level, if any.
-    #[must_use]
-    pub fn critical(&self) -> Option<f64> {
-        self.critical
     }
 
     /// Where `x` has settled: the critical sphere first, then an axis end.
