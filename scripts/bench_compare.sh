@@ -1,7 +1,11 @@
 #!/usr/bin/env bash
 # Measures the core's speed side by side with the baselines named in the
 # project's issue, in one run on this machine:
-#   - a plain C RK4 ensemble loop (gcc -O3 -march=native, one core),
+#   - a plain C RK4 ensemble loop (gcc -O3 -march=native, one core), streamed
+#     through memory and blocked (256 particles kept in L1 for all steps,
+#     built preferring 256-bit and 512-bit vectors),
+#   - the cloud's WGSL compute path on whatever adapter wgpu finds (on a
+#     machine without a GPU, Mesa's lavapipe: a CPU, not a GPU figure),
 #   - SciPy's DOP853 on the paper's Case I trajectory (rtol 1e-10).
 # Prints every figure and the ratios. Installs SciPy into target/bench-venv.
 set -euo pipefail
@@ -12,6 +16,18 @@ cargo run -q --release -p casimir-core --example bench_figures | tee target/benc
 echo "==> C baseline (gcc -O3 -march=native)"
 gcc -O3 -march=native -o target/bench/rk4_ensemble benches/compare/rk4_ensemble.c
 target/bench/rk4_ensemble | tee target/bench/c.txt
+for w in 256 512; do
+  gcc -O3 -march=native -mprefer-vector-width=$w -DWIDTH=$w -o target/bench/rk4_blocked_$w benches/compare/rk4_ensemble.c
+  target/bench/rk4_blocked_$w | tee target/bench/c_blocked_$w.txt
+done
+echo "==> the cloud's GPU path (casimir fate --device gpu, 20 000 starts to t = 100)"
+cargo build -q --release --bin casimir
+if line=$(target/release/casimir fate --n 20000 --t-max 100 --device gpu 2>&1 >/dev/null | grep 'particle-steps/s'); then
+  echo "$line"
+  echo "$line" | sed -E 's/.*\(([0-9.e+]+) particle-steps\/s\).*/cloud_gpu_particle_steps_per_s \1/' | tee target/bench/gpu.txt
+else
+  echo "no adapter that computes: cloud_gpu_particle_steps_per_s not measured" | tee target/bench/gpu.txt
+fi
 echo "==> compiled peer: ode_solvers' DOP853 beside casimir's (release)"
 cargo run -q --release --manifest-path benches/peer/Cargo.toml --target-dir target/peer | tee target/bench/peer.txt
 echo "==> SciPy DOP853 baseline"
@@ -25,9 +41,11 @@ threads=$(nproc)
 echo "==> ratios (this run)"
 awk -v r1="$(val ensemble_particle_steps_per_s_1_threads)" -v rn="$(val "ensemble_particle_steps_per_s_${threads}_threads")" \
     -v c="$(val c_particle_steps_per_s)" -v n="$threads" \
+    -v b256="$(val c_blocked_256_particle_steps_per_s)" -v b512="$(val c_blocked_512_particle_steps_per_s)" \
     -v re="$(val dp54_rhs_evals)" -v se="$(val scipy_dop853_rhs_evals)" \
     -v rt="$(val dp54_wall_ms)" -v st="$(val scipy_dop853_wall_ms)" 'BEGIN {
   printf "RK4 ensemble, 1 thread:  %.2fx the C loop\n", r1 / c
+  printf "RK4 ensemble, 1 thread:  %.2fx the blocked C loop (256-bit), %.2fx (512-bit)\n", r1 / b256, r1 / b512
   printf "RK4 ensemble, %d threads: %.2fx the C loop\n", n, rn / c
   printf "single trajectory: %d RHS evaluations vs DOP853 %d (%.2fx), %.3f ms vs %.3f ms (%.0fx faster)\n", re, se, re / se, rt, st, st / rt
 }'

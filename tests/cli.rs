@@ -626,3 +626,54 @@ fn fate_maps_the_level() {
     assert_usage_error(&["fate", "--n", "1e9"], "--n");
     assert_usage_error(&["fate", "--x0=0,0,0"], "--x0");
 }
+
+/// `casimir fate --device gpu` prints the same CSV as the CPU (fates agree
+/// on the Case I lattice), its summary names the adapter and the dispatch
+/// rate; `--out` draws the fate map, whose ellipsoid is the minor axis's two
+/// blues (and `--device gpu` names the flag when the adapter cannot compute:
+/// not testable here, lavapipe computes).
+#[test]
+#[ignore = "needs a GPU adapter (lavapipe); run by scripts/check.sh"]
+fn fate_runs_on_the_gpu_and_draws_its_map() {
+    let path = std::env::temp_dir().join("casimir-fate-map-test.png");
+    let common = ["fate", "--n", "400", "--t-max", "400"];
+    let cpu = casimir(&common);
+    let mut args = common.to_vec();
+    args.extend([
+        "--device",
+        "gpu",
+        "--out",
+        path.to_str().unwrap(),
+        "--size",
+        "640x360",
+    ]);
+    let gpu = casimir(&args);
+    assert!(
+        gpu.status.success(),
+        "{}",
+        String::from_utf8_lossy(&gpu.stderr)
+    );
+    let summary = String::from_utf8_lossy(&gpu.stderr);
+    assert!(summary.contains("particle-steps/s"), "{summary}");
+    let fates = |out: &std::process::Output| -> Vec<String> {
+        String::from_utf8_lossy(&out.stdout)
+            .lines()
+            .skip(1)
+            .map(|l| l.split(',').nth(4).unwrap().to_owned())
+            .collect()
+    };
+    let (a, b) = (fates(&cpu), fates(&gpu));
+    assert_eq!(a.len(), 400);
+    let same = a.iter().zip(&b).filter(|(x, y)| x == y).count();
+    assert!(same >= 396, "{same} of 400 fates agree");
+    let image = image::open(&path).unwrap().to_rgba8();
+    assert_eq!(image.dimensions(), (640, 360));
+    let blue = image
+        .pixels()
+        .filter(|p| {
+            let [r, g, b] = [p[0], p[1], p[2]].map(i32::from);
+            b > 120 && b > r + 40 && b > g + 20
+        })
+        .count();
+    assert!(blue > 640 * 360 / 20, "only {blue} blue pixels");
+}

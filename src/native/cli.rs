@@ -765,9 +765,11 @@ fn fate(args: &FateArgs) -> Result<(), CliError> {
         }
         Device::Gpu => {
             let gpu = super::headless::Gpu::new()?;
+            let (outcomes, rate) =
+                super::headless::gpu_fates_timed(&gpu, &body, &starts, args.t_max)?;
             (
-                super::headless::gpu_fates(&gpu, &body, &starts, args.t_max)?,
-                gpu.describe(),
+                outcomes,
+                format!("{} ({rate:.3e} particle-steps/s)", gpu.describe()),
             )
         }
     };

@@ -466,6 +466,21 @@ pub fn gpu_fates(
     starts: &[casimir_core::Vector<3>],
     t_max: f64,
 ) -> anyhow::Result<Vec<casimir_core::fate::Outcome>> {
+    gpu_fates_timed(gpu, body, starts, t_max).map(|(outcomes, _)| outcomes)
+}
+
+/// [`gpu_fates`], and the particle-steps per second of its dispatches
+/// (from the first submit to the last one's completion: no upload, pipeline
+/// build or read-back).
+///
+/// # Errors
+/// As [`gpu_fates`].
+pub fn gpu_fates_timed(
+    gpu: &Gpu,
+    body: &casimir_core::RigidBody,
+    starts: &[casimir_core::Vector<3>],
+    t_max: f64,
+) -> anyhow::Result<(Vec<casimir_core::fate::Outcome>, f64)> {
     use crate::render::cloud::{CloudSeed, GpuCloud, supports_compute};
     use casimir_core::fate::{Fate, Outcome, SAMPLE_DT};
     if !supports_compute(&gpu.adapter, &gpu.device) {
@@ -482,6 +497,7 @@ pub fn gpu_fates(
     let m = u64::from(casimir_core::cloud::steps_per_sample(body, h));
     let per_dispatch = (4e8 as u64 / (starts.len().max(1) as u64 * m)).clamp(1, 4000);
     let mut done = 0u64;
+    let clock = std::time::Instant::now();
     while done < samples {
         let now = per_dispatch.min(samples - done);
         let mut encoder = gpu.device.create_command_encoder(&Default::default());
@@ -497,10 +513,11 @@ pub fn gpu_fates(
             .map_err(|e| anyhow!("waiting for the GPU: {e}"))?;
         done += now;
     }
+    let rate = (starts.len() as u64 * samples * m) as f64 / clock.elapsed().as_secs_f64().max(1e-9);
     let (particles, settle) = cloud
         .read_back(&gpu.device, &gpu.queue)
         .map_err(|e| anyhow!(e))?;
-    Ok(starts
+    let outcomes = starts
         .iter()
         .zip(particles.iter().zip(&settle))
         .map(|(x, (p, t))| {
@@ -515,7 +532,8 @@ pub fn gpu_fates(
                 },
             }
         })
-        .collect())
+        .collect();
+    Ok((outcomes, rate))
 }
 
 /// The fate map on the energy ellipsoid of `setting`, as the app shows it:
