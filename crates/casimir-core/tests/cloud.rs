@@ -83,6 +83,21 @@ fn agrees_with_the_fate_map(case: Case, x0: [f64; 3], n: usize, t_max: f64) {
         same_sample * 10 >= same * 9,
         "{case:?}: only {same_sample} of {same} settle at the same sample"
     );
+    // The cloud's own statistics: the settled fraction and the median
+    // settling time as the fate map's summary has them.
+    let (mine, theirs) = (cloud.stats(), fate::summary(&reference));
+    assert!(
+        (mine.settled() - theirs.settled).abs() <= 0.01,
+        "{mine:?} vs {theirs:?}"
+    );
+    let (m1, m2) = (
+        mine.median_t_settle.unwrap(),
+        theirs.median_t_settle.unwrap(),
+    );
+    assert!(
+        (m1 - m2).abs() <= fate::SAMPLE_DT + 0.02 * m2,
+        "median {m1} vs {m2}"
+    );
     let settled = reference
         .iter()
         .filter(|o| o.fate != Fate::Unsettled)
@@ -148,4 +163,62 @@ fn the_step_resolves_the_fastest_time_scale() {
     let mut cloud = CpuCloud::new(&free, seed(&free, &x0, 32, Seeding::Level));
     cloud.advance(40, 1);
     assert_eq!(cloud.stats().counts[0], 32);
+}
+
+/// The documented step rule, term by term: m = ⌈20·SAMPLE_DT·rate⌉ with
+/// rate = √(2I_max h)/I_min + |k|·(|a| + |b|·I_max h)·2h/I_min, for a
+/// constant φ′ (Case I) and a quartic one (I-C1) at other gains; a high
+/// level and I_min ≠ 1 so that every term moves m.
+#[test]
+fn the_step_follows_its_rule() {
+    let x0 = [-1.0, 2.0, 1.75];
+    let inertia = [4.0, 1.5, 0.5];
+    for (case, gain) in [
+        (Case::I, 1.0),
+        (Case::IC1 { m0: 0.3 }, 0.2),
+        (Case::II, 0.5),
+    ] {
+        let rb = RigidBody::new(inertia, case, gain).unwrap();
+        let h = rb.energy(&x0);
+        let (a, b) = case.phi_prime_coefficients(4.0);
+        let rate =
+            (2.0 * 4.0 * h).sqrt() / 0.5 + gain * (a.abs() + b.abs() * 4.0 * h) * 2.0 * h / 0.5;
+        let m = (20.0 * fate::SAMPLE_DT * rate).ceil() as u32;
+        assert!((10..4096).contains(&m), "{case:?}: m = {m}");
+        assert_eq!(steps_per_sample(&rb, h), m, "{case:?}");
+        let step = casimir_core::cloud::step_size(&rb, h);
+        assert!((step - fate::SAMPLE_DT / f64::from(m)).abs() < 1e-15);
+    }
+    // A level so high that the rule asks for more than 4096 steps is capped.
+    assert_eq!(steps_per_sample(&body(Case::I), 1e12), 4096);
+}
+
+#[test]
+fn stats_count_the_settled_and_every_fate() {
+    use casimir_core::cloud::CloudStats;
+    let stats = CloudStats {
+        n: 10,
+        counts: [4, 0, 0, 0, 0, 3, 1, 2],
+        median_t_settle: Some(5.0),
+    };
+    assert!((stats.settled() - 0.6).abs() < 1e-15);
+    assert_eq!(
+        stats.fractions(),
+        vec![
+            ("+3".to_owned(), 0.3),
+            ("-3".to_owned(), 0.1),
+            ("cycle".to_owned(), 0.2)
+        ]
+    );
+    assert_eq!(CloudStats::default().settled(), 0.0);
+}
+
+#[test]
+fn onto_level_refuses_what_has_no_level() {
+    use casimir_core::cloud::onto_level;
+    let rb = body(Case::I);
+    assert_eq!(onto_level(&rb, &[0.0; 3], 0.03), None);
+    assert_eq!(onto_level(&rb, &[0.1, 0.2, 0.3], -1.0), None);
+    let y = onto_level(&rb, &[0.1, 0.2, 0.3], 0.03).unwrap();
+    assert!((rb.energy(&y) - 0.03).abs() < 1e-16);
 }
