@@ -57,7 +57,7 @@ pub struct Check {
 }
 
 impl Check {
-    fn new(claim: impl Into<String>, ok: bool, figure: impl Into<String>) -> Self {
+    pub(crate) fn new(claim: impl Into<String>, ok: bool, figure: impl Into<String>) -> Self {
         Self {
             claim: claim.into(),
             figure: figure.into(),
@@ -107,10 +107,10 @@ impl Subject for RigidBody {
 pub use crate::simulation::{PAPER_INERTIA, PAPER_X0};
 
 /// A small deterministic generator (xorshift64*), so the checks are reproducible.
-struct Rng(u64);
+pub(crate) struct Rng(pub(crate) u64);
 
 impl Rng {
-    fn uniform(&mut self) -> f64 {
+    pub(crate) fn uniform(&mut self) -> f64 {
         self.0 ^= self.0 >> 12;
         self.0 ^= self.0 << 25;
         self.0 ^= self.0 >> 27;
@@ -118,7 +118,7 @@ impl Rng {
         bits as f64 / (1u64 << 53) as f64
     }
     /// A state in the unit cube, scaled by a factor between 10⁻² and 10.
-    fn state(&mut self) -> Vector<3> {
+    pub(crate) fn state(&mut self) -> Vector<3> {
         let scale = 10f64.powf(3.0 * self.uniform() - 2.0);
         std::array::from_fn(|_| scale * (2.0 * self.uniform() - 1.0))
     }
@@ -203,7 +203,11 @@ pub fn lemma_2_1_i(subjects: &[&dyn Subject]) -> Check {
             worst_ghh = worst_ghh.max(norm(&s.apply_g(&gh, &gh)) / (norm_squared(&gh) * norm(&gh)));
             let used = sub(&s.field(&x), &s.poisson(&x, &gh));
             let defined = mat_vec(&explicit_g(&gh), &gc).map(|v| s.gain() * v);
-            let scale = s.gain() * norm_squared(&gh) * norm(&gc) + norm(&used) + 1e-300;
+            // The torque is recovered as field − Π∇H, which rounds at ε|ẋ|.
+            let scale = s.gain() * norm_squared(&gh) * norm(&gc)
+                + norm(&used)
+                + norm(&s.field(&x))
+                + 1e-300;
             worst_torque = worst_torque.max(norm(&sub(&used, &defined)) / scale);
         }
     }

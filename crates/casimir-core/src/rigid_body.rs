@@ -105,6 +105,9 @@ pub enum Prediction {
     Degenerate,
     /// `x = 0`, the rest state.
     AtRest,
+    /// A custom system ([`crate::custom`]): the paper's §4 predictions are for
+    /// the rigid body; see [`crate::custom::CustomSystem::equilibria`] instead.
+    NotRigidBody,
 }
 
 impl Prediction {
@@ -139,6 +142,9 @@ impl Prediction {
                 format!("the critical sphere C₀ = {c0:.6} where ∇C = 0 (a free-body orbit)")
             }
             Self::NoDissipation => "none: the free body moves periodically".to_owned(),
+            Self::NotRigidBody => {
+                "none from §4 (a custom system): see its equilibria and their stability".to_owned()
+            }
             Self::Degenerate => "none: equal inertias make circles of equilibria".to_owned(),
             Self::AtRest => "the rest state x = 0".to_owned(),
         }

@@ -8,12 +8,14 @@
 
 use crate::attitude::{WithAttitude, join, split};
 use crate::case::Case;
+use crate::custom::CustomSystem;
 use crate::error::{ParameterError, StepError};
 use crate::integrators::{AnyIntegrator, Integrator, Method, Work};
 use crate::rigid_body::{Prediction, RigidBody};
-use crate::system::VectorField as _;
+use crate::system::VectorField;
 use crate::trajectory::{ENERGY_DRIFT_BOUND, EnergyWatch, Guard, advance_guarded};
 use crate::vector::{Vector, is_finite};
+use std::sync::Arc;
 
 /// The paper's inertias (§4, Figure 1): `I = (4, 1.5, 1)`. The one place the
 /// paper's setting is written; [`Setting::paper`], [`RigidBody::paper`], the
@@ -113,11 +115,26 @@ pub struct Sample {
     pub q: [f64; 4],
 }
 
+/// A custom system integrated in the 7-state of a run: its momentum-like state
+/// `x` moves, the attitude part stays at the identity (attitude belongs to the
+/// rigid body).
+struct Frozen<'a>(&'a CustomSystem);
+
+impl VectorField<7> for Frozen<'_> {
+    fn eval(&self, state: &Vector<7>) -> Vector<7> {
+        let dx = self.0.eval(&split(state).0);
+        [dx[0], dx[1], dx[2], 0.0, 0.0, 0.0, 0.0]
+    }
+}
+
 /// A run in progress.
 #[derive(Clone, Debug)]
 pub struct Simulation {
     setting: Setting,
     body: RigidBody,
+    /// `Some` for a custom system: then `body` is unused, and `setting` only
+    /// lends its `x0`, `gain` and `method`.
+    custom: Option<Arc<CustomSystem>>,
     integrator: AnyIntegrator<7>,
     t: f64,
     state: Vector<7>,
@@ -139,10 +156,59 @@ impl Simulation {
         Self::with_body(Setting::paper(), RigidBody::paper())
     }
 
+    /// Starts a run of a custom system from `setting.x0` with `setting.method`
+    /// (the setting's inertia, case and gain are not used: the gain is the
+    /// system's).
+    ///
+    /// # Errors
+    /// A non-finite start, an invalid method, the exact flow (which exists only
+    /// for the free rigid body), or a start where `H`, `K`, `C` or the field is
+    /// not finite.
+    pub fn custom(setting: Setting, system: Arc<CustomSystem>) -> Result<Self, ParameterError> {
+        if !is_finite(&setting.x0) {
+            return Err(ParameterError::State(setting.x0.to_vec()));
+        }
+        setting.method.validate()?;
+        if setting.method == Method::Exact {
+            return Err(ParameterError::ExactNeedsFreeBody);
+        }
+        let x = &setting.x0;
+        let velocity = system.eval(x);
+        let derived = [
+            ("H", system.energy(x)),
+            ("K", system.poisson_casimir(x)),
+            ("C", system.dissipated_casimir(x)),
+            ("dx/dt", velocity.iter().map(|v| v.abs()).sum()),
+        ];
+        if let Some(&(quantity, value)) = derived.iter().find(|(_, v)| !v.is_finite()) {
+            return Err(ParameterError::StateRange { quantity, value });
+        }
+        let mut sim = Self::with_body(setting, RigidBody::paper());
+        sim.h0 = system.energy(x);
+        sim.custom = Some(system);
+        Ok(sim)
+    }
+
+    /// The custom system this run integrates, if it is not the rigid body.
+    #[must_use]
+    pub fn custom_system(&self) -> Option<&Arc<CustomSystem>> {
+        self.custom.as_ref()
+    }
+
+    /// `H(x)` of the system this run integrates.
+    #[must_use]
+    pub fn energy_of(&self, x: &Vector<3>) -> f64 {
+        match &self.custom {
+            Some(c) => c.energy(x),
+            None => self.body.energy(x),
+        }
+    }
+
     fn with_body(setting: Setting, body: RigidBody) -> Self {
         Self {
             setting,
             body,
+            custom: None,
             integrator: setting.method.build(),
             t: 0.0,
             state: join(&setting.x0, &[1.0, 0.0, 0.0, 0.0]),
@@ -188,24 +254,40 @@ impl Simulation {
         budget: u64,
         mut on_step: impl FnMut(f64, &Vector<3>),
     ) -> Result<bool, StepError> {
-        let body = self.body;
-        let energy = move |s: &Vector<7>| body.energy(&split(s).0);
+        let (body, custom) = (self.body, self.custom.clone());
+        let energy = |s: &Vector<7>| {
+            let x = split(s).0;
+            custom.as_ref().map_or_else(|| body.energy(&x), |c| c.energy(&x))
+        };
         let mut watched = Guard::new(budget).with_energy(EnergyWatch {
             energy: &energy,
             h0: self.h0,
             bound: ENERGY_DRIFT_BOUND,
         });
-        let field = WithAttitude(&self.body);
-        advance_guarded(
-            &field,
-            &mut self.integrator,
-            &mut self.t,
-            &mut self.state,
-            t_end,
-            max_steps,
-            &mut watched,
-            |t, s| on_step(t, &split(s).0),
-        )
+        let (integrator, t, state) = (&mut self.integrator, &mut self.t, &mut self.state);
+        let on_step = |t: f64, s: &Vector<7>| on_step(t, &split(s).0);
+        match &custom {
+            Some(system) => advance_guarded(
+                &Frozen(system),
+                integrator,
+                t,
+                state,
+                t_end,
+                max_steps,
+                &mut watched,
+                on_step,
+            ),
+            None => advance_guarded(
+                &WithAttitude(&body),
+                integrator,
+                t,
+                state,
+                t_end,
+                max_steps,
+                &mut watched,
+                on_step,
+            ),
+        }
     }
 
     /// Takes exactly one step of the integrator (at most `h_max`).
@@ -261,7 +343,7 @@ impl Simulation {
     /// `|H − H₀| / H₀` (or the absolute drift when `H₀ = 0`).
     #[must_use]
     pub fn energy_drift(&self) -> f64 {
-        let drift = (self.body.energy(&self.momentum()) - self.h0).abs();
+        let drift = (self.energy_of(&self.momentum()) - self.h0).abs();
         if self.h0 > 0.0 {
             drift / self.h0
         } else {
@@ -278,13 +360,36 @@ impl Simulation {
     /// The observables now.
     #[must_use]
     pub fn sample(&self) -> Sample {
-        observe(&self.body, self.h0, self.t, &self.state)
+        self.observe(self.t, &self.state)
+    }
+
+    /// The observables of a 7-state of this run at time `t`. For a custom
+    /// system `c0` holds `K`, `c` holds `C = φ(K)` and `l` is NaN (no
+    /// Lyapunov function is known without a chosen equilibrium).
+    #[must_use]
+    pub fn observe(&self, t: f64, state: &Vector<7>) -> Sample {
+        let Some(system) = &self.custom else {
+            return observe(&self.body, self.h0, t, state);
+        };
+        let (x, q) = split(state);
+        Sample {
+            t,
+            x,
+            h: system.energy(&x),
+            c0: system.poisson_casimir(&x),
+            c: system.dissipated_casimir(&x),
+            l: f64::NAN,
+            q,
+        }
     }
 
     /// The paper's predicted limit for the current state (it sharpens from
     /// [`Prediction::EitherEnd`] once the separatrix is crossed).
     #[must_use]
     pub fn prediction(&self) -> Prediction {
+        if self.custom.is_some() {
+            return Prediction::NotRigidBody;
+        }
         self.body.predicted_limit(&self.momentum())
     }
 }
