@@ -37,6 +37,53 @@ fn main() {
     });
     println!("rhs_evals_per_s {:.4e}", evals as f64 / t);
 
+    // The same field typed as formulas (issue: within 5× of the built-in).
+    let typed = casimir_core::custom::SystemSpec {
+        hamiltonian: "x^2/8 + y^2/3 + z^2/2".into(),
+        casimir: "(x^2 + y^2 + z^2)/2".into(),
+        phi: "c".into(),
+        parameters: vec![],
+    }
+    .compile(1.0)
+    .expect("compiles");
+    let t_formula = best_of(5, || {
+        let mut x = x0;
+        let mut acc = 0.0;
+        for _ in 0..evals {
+            let f = typed.eval(black_box(&x));
+            acc += f[0];
+            x[0] = black_box(x[0]);
+        }
+        acc
+    });
+    println!("formula_rhs_evals_per_s {:.4e}", evals as f64 / t_formula);
+    println!("formula_rhs_slowdown {:.2}", t_formula / t);
+    // Not a polynomial (abs), so the stack machine runs: the figure for
+    // formulas with functions in them.
+    let interpreted = casimir_core::custom::SystemSpec {
+        hamiltonian: "abs(x)^2/8 + abs(y)^2/3 + abs(z)^2/2".into(),
+        casimir: "(abs(x)^2 + abs(y)^2 + abs(z)^2)/2".into(),
+        phi: "c".into(),
+        parameters: vec![],
+    }
+    .compile(1.0)
+    .expect("compiles");
+    let t_interpreted = best_of(5, || {
+        let mut x = x0;
+        let mut acc = 0.0;
+        for _ in 0..evals {
+            let f = interpreted.eval(black_box(&x));
+            acc += f[0];
+            x[0] = black_box(x[0]);
+        }
+        acc
+    });
+    println!(
+        "formula_interpreted_rhs_evals_per_s {:.4e}",
+        evals as f64 / t_interpreted
+    );
+    println!("formula_interpreted_rhs_slowdown {:.2}", t_interpreted / t);
+
     let n = 1_000_000;
     let steps = 20;
     let threads = std::thread::available_parallelism().map_or(1, |p| p.get());

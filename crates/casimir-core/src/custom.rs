@@ -21,7 +21,7 @@
 //! the literature, each with its source.
 
 use crate::checks::Subject;
-use crate::expr::{Dual, Formula, FormulaError, Hyper, Names};
+use crate::expr::{Dual, Formula, FormulaError, Hyper, Names, gradient_pair};
 use crate::system::{HamiltonPoisson, VectorField, dissipation_matrix_apply};
 use crate::vector::{Vector, cross, dot, norm, norm_squared};
 
@@ -98,7 +98,11 @@ impl SystemSpec {
             &self.casimir,
             Formula::parse(&self.casimir, &space),
         )?;
-        let phi_text = if self.phi.trim().is_empty() { "c" } else { self.phi.as_str() };
+        let phi_text = if self.phi.trim().is_empty() {
+            "c"
+        } else {
+            self.phi.as_str()
+        };
         let phi = wrap(
             Part::Phi,
             phi_text,
@@ -190,6 +194,7 @@ impl CustomSystem {
     }
 
     /// `φ'(K)` at the value `k`.
+    #[inline]
     fn phi_slope(&self, k: f64) -> f64 {
         self.phi
             .as_ref()
@@ -240,7 +245,9 @@ impl CustomSystem {
                 for l in 0..n {
                     let at = |m: usize| radius * (2.0 * (m as f64 + 0.5) / n as f64 - 1.0);
                     let seed = [at(i), at(j), at(l)];
-                    let Some(x) = self.newton(seed, h, radius) else { continue };
+                    let Some(x) = self.newton(seed, h, radius) else {
+                        continue;
+                    };
                     if found
                         .iter()
                         .any(|e| norm(&crate::vector::sub(&e.x, &x)) < 1e-6 * radius)
@@ -317,7 +324,11 @@ impl CustomSystem {
         let hj = self.h.hessian(&x);
         let cj = self.casimir_jet(&x);
         let gh2 = norm_squared(&hj.g);
-        let lambda = if gh2 > 0.0 { dot(&cj.g, &hj.g) / gh2 } else { 0.0 };
+        let lambda = if gh2 > 0.0 {
+            dot(&cj.g, &hj.g) / gh2
+        } else {
+            0.0
+        };
         let m: [[f64; 3]; 3] =
             std::array::from_fn(|i| std::array::from_fn(|j| cj.h[i][j] - lambda * hj.h[i][j]));
         let (u, v) = tangent_basis(&hj.g);
@@ -356,7 +367,11 @@ fn tangent_basis(n: &Vector<3>) -> (Vector<3>, Vector<3>) {
         return ([1.0, 0.0, 0.0], [0.0, 1.0, 0.0]);
     }
     let n = n.map(|v| v / len);
-    let helper = if n[0].abs() < 0.6 { [1.0, 0.0, 0.0] } else { [0.0, 1.0, 0.0] };
+    let helper = if n[0].abs() < 0.6 {
+        [1.0, 0.0, 0.0]
+    } else {
+        [0.0, 1.0, 0.0]
+    };
     let u = cross(&n, &helper);
     let u = u.map(|v| v / norm(&u));
     (u, cross(&n, &u))
@@ -385,8 +400,8 @@ fn solve3(a: &[[f64; 3]; 3], b: &[f64; 3]) -> Option<[f64; 3]> {
 impl VectorField<3> for CustomSystem {
     #[inline]
     fn eval(&self, x: &Vector<3>) -> Vector<3> {
-        let gh = self.h.gradient(x).g;
-        let k = self.k.gradient(x);
+        let (h, k) = gradient_pair(&self.h, &self.k, x);
+        let gh = h.g;
         let free = cross(&k.g, &gh);
         if self.gain == 0.0 {
             return free;
@@ -526,7 +541,14 @@ pub const PRESETS: [Preset; 5] = [
         hamiltonian: "(x - l1)^2/(2*I1) + (y - l2)^2/(2*I2) + (z - l3)^2/(2*I3)",
         casimir: "(x^2 + y^2 + z^2)/2",
         phi: "c",
-        parameters: &[("I1", 4.0), ("I2", 1.5), ("I3", 1.0), ("l1", 0.0), ("l2", 0.0), ("l3", 0.05)],
+        parameters: &[
+            ("I1", 4.0),
+            ("I2", 1.5),
+            ("I3", 1.0),
+            ("l1", 0.0),
+            ("l2", 0.0),
+            ("l3", 0.05),
+        ],
         x0: [-0.1, 0.2, 0.175],
         view: 0.45,
         source: "a rigid body carrying a rotor of constant angular momentum l: ẋ = x × ω, ωᵢ = (xᵢ − lᵢ)/Iᵢ (Zhukovsky 1885, Volterra 1899)",
@@ -590,7 +612,9 @@ mod tests {
         let eq = sys.equilibria(h, 0.6);
         assert_eq!(eq.len(), 6, "{eq:?}");
         for e in &eq {
-            let axis = (0..3).max_by(|&i, &j| e.x[i].abs().total_cmp(&e.x[j].abs())).expect("3");
+            let axis = (0..3)
+                .max_by(|&i, &j| e.x[i].abs().total_cmp(&e.x[j].abs()))
+                .expect("3");
             let want = match axis {
                 2 => Stability::Asymptotic, // minor axis, Case I
                 0 => Stability::Repelling,  // major axis

@@ -70,9 +70,16 @@ impl Names {
     /// `x y z` and `x1 x2 x3`, the coordinates of ℝ³, with these parameters.
     #[must_use]
     pub fn space(parameters: &[(String, f64)]) -> Self {
-        let variables = [("x", 0), ("y", 1), ("z", 2), ("x1", 0), ("x2", 1), ("x3", 2)]
-            .map(|(n, i)| (n.to_owned(), i))
-            .to_vec();
+        let variables = [
+            ("x", 0),
+            ("y", 1),
+            ("z", 2),
+            ("x1", 0),
+            ("x2", 1),
+            ("x3", 2),
+        ]
+        .map(|(n, i)| (n.to_owned(), i))
+        .to_vec();
         Self {
             variables,
             parameters: parameters.to_vec(),
@@ -225,6 +232,10 @@ pub trait Jet: Copy {
     /// `a · c` for a constant `c`.
     #[must_use]
     fn scale(self, c: f64) -> Self;
+    /// `a / c` for a constant `c` with `inverse = 1/c`: the value divided,
+    /// the derivatives scaled.
+    #[must_use]
+    fn div_const(self, c: f64, inverse: f64) -> Self;
     /// `f(a)` given `f(a), f'(a), f''(a)` (the chain rule).
     #[must_use]
     fn chain(self, f: (f64, f64, f64)) -> Self;
@@ -250,7 +261,11 @@ pub trait Jet: Copy {
     #[must_use]
     fn powf(self, p: f64) -> Self {
         let a = self.value();
-        self.chain((a.powf(p), p * a.powf(p - 1.0), p * (p - 1.0) * a.powf(p - 2.0)))
+        self.chain((
+            a.powf(p),
+            p * a.powf(p - 1.0),
+            p * (p - 1.0) * a.powf(p - 2.0),
+        ))
     }
     /// `a^b = exp(b ln a)`.
     #[must_use]
@@ -294,6 +309,9 @@ impl Jet for f64 {
     fn scale(self, c: f64) -> Self {
         self * c
     }
+    fn div_const(self, c: f64, _: f64) -> Self {
+        self / c
+    }
     fn chain(self, f: (f64, f64, f64)) -> Self {
         f.0
     }
@@ -312,7 +330,13 @@ impl Jet for f64 {
 }
 
 /// A value with its gradient in ℝ³ (first-order forward mode).
+///
+/// Every operation works on all four lanes `(v, ∂₁, ∂₂, ∂₃)` at once and the
+/// type is 32-byte aligned, so the interpreter's accumulator is stored and
+/// loaded whole (a lane-by-lane store followed by a whole load stalls the
+/// store-to-load forwarding of x86 cores, which cost 3× here).
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[repr(C, align(32))]
 pub struct Dual {
     /// The value.
     pub v: f64,
@@ -320,76 +344,93 @@ pub struct Dual {
     pub g: [f64; 3],
 }
 
+impl Dual {
+    #[inline]
+    fn lanes(self) -> [f64; 4] {
+        [self.v, self.g[0], self.g[1], self.g[2]]
+    }
+    #[inline]
+    fn from_lanes(l: [f64; 4]) -> Self {
+        Self {
+            v: l[0],
+            g: [l[1], l[2], l[3]],
+        }
+    }
+    #[inline]
+    fn zip(self, b: Self, f: impl Fn(f64, f64) -> f64) -> Self {
+        let (a, b) = (self.lanes(), b.lanes());
+        Self::from_lanes(std::array::from_fn(|i| f(a[i], b[i])))
+    }
+    #[inline]
+    fn times(self, m: [f64; 4]) -> Self {
+        let a = self.lanes();
+        Self::from_lanes(std::array::from_fn(|i| a[i] * m[i]))
+    }
+}
+
 impl Jet for Dual {
     fn constant(c: f64) -> Self {
         Self { v: c, g: [0.0; 3] }
     }
     fn variable(i: usize, x: f64) -> Self {
-        let mut g = [0.0; 3];
-        g[i] = 1.0;
+        // Built without an indexed store, which would go through memory.
+        let g = [0, 1, 2].map(|j| if i == j { 1.0 } else { 0.0 });
         Self { v: x, g }
     }
     fn value(&self) -> f64 {
         self.v
     }
     fn add(self, b: Self) -> Self {
-        Self {
-            v: self.v + b.v,
-            g: std::array::from_fn(|i| self.g[i] + b.g[i]),
-        }
+        self.zip(b, |a, b| a + b)
     }
     fn sub(self, b: Self) -> Self {
-        Self {
-            v: self.v - b.v,
-            g: std::array::from_fn(|i| self.g[i] - b.g[i]),
-        }
+        self.zip(b, |a, b| a - b)
     }
     fn mul(self, b: Self) -> Self {
-        Self {
-            v: self.v * b.v,
-            g: std::array::from_fn(|i| self.g[i] * b.v + self.v * b.g[i]),
-        }
+        // (a b)' = a' b + a b': lanes of a times b.v, plus a.v times lanes of b
+        // (lane 0 corrected to the plain product).
+        let (a, bl) = (self.lanes(), b.lanes());
+        let mut l: [f64; 4] = std::array::from_fn(|i| a[i] * b.v + self.v * bl[i]);
+        l[0] = self.v * b.v;
+        Self::from_lanes(l)
     }
     fn div(self, b: Self) -> Self {
         let v = self.v / b.v;
-        Self {
-            v,
-            g: std::array::from_fn(|i| (self.g[i] - v * b.g[i]) / b.v),
-        }
+        let inv = 1.0 / b.v;
+        let (a, bl) = (self.lanes(), b.lanes());
+        let mut l: [f64; 4] = std::array::from_fn(|i| (a[i] - v * bl[i]) * inv);
+        l[0] = v;
+        Self::from_lanes(l)
     }
     fn neg(self) -> Self {
-        Self {
-            v: -self.v,
-            g: self.g.map(|g| -g),
-        }
+        self.times([-1.0; 4])
     }
     fn scale(self, c: f64) -> Self {
-        Self {
-            v: self.v * c,
-            g: self.g.map(|g| g * c),
-        }
+        self.times([c; 4])
+    }
+    fn div_const(self, c: f64, inverse: f64) -> Self {
+        let mut d = self.times([inverse; 4]);
+        d.v = self.v / c;
+        d
     }
     fn chain(self, f: (f64, f64, f64)) -> Self {
-        Self {
-            v: f.0,
-            g: self.g.map(|g| g * f.1),
-        }
+        let mut d = self.times([f.1; 4]);
+        d.v = f.0;
+        d
     }
     fn powi(self, n: i32) -> Self {
         if n == 0 {
             return Self::constant(1.0);
         }
         if n == 2 {
-            return Self {
-                v: self.v * self.v,
-                g: self.g.map(|g| 2.0 * self.v * g),
-            };
+            let mut d = self.times([2.0 * self.v; 4]);
+            d.v = self.v * self.v;
+            return d;
         }
         let p = self.v.powi(n - 1);
-        Self {
-            v: p * self.v,
-            g: self.g.map(|g| f64::from(n) * p * g),
-        }
+        let mut d = self.times([f64::from(n) * p; 4]);
+        d.v = p * self.v;
+        d
     }
 }
 
@@ -464,6 +505,11 @@ impl Jet for Hyper {
             h: self.h.map(|row| row.map(|h| h * c)),
         }
     }
+    fn div_const(self, c: f64, inverse: f64) -> Self {
+        let mut q = self.scale(inverse);
+        q.v = self.v / c;
+        q
+    }
     fn chain(self, f: (f64, f64, f64)) -> Self {
         Self {
             v: f.0,
@@ -487,8 +533,11 @@ enum Op {
     Neg,
     /// Multiply the top by a constant.
     Scale(f64),
-    /// Divide the top by a constant (kept apart from `Scale` so `x/3` rounds as typed).
-    DivConst(f64),
+    /// Divide the top by a constant `c` (kept apart from `Scale` so that the
+    /// value of `x/3` rounds as typed); derivatives are scaled by `1/c`.
+    DivConst(f64, f64),
+    /// A variable raised to an integer power (`x^2`), fused.
+    VarPowi(u8, i32),
     Powi(i32),
     Powf(f64),
     Pow,
@@ -708,7 +757,11 @@ impl Parser<'_> {
             return Ok(self.push(Node::Call(f, arg)));
         }
         if self.peek() == Some('(') {
-            let hint = if name == "log" { "; use ln for the natural logarithm" } else { "" };
+            let hint = if name == "log" {
+                "; use ln for the natural logarithm"
+            } else {
+                ""
+            };
             return self.error(
                 start + 1,
                 format!(
@@ -739,10 +792,199 @@ pub struct Formula {
     source: String,
     code: Vec<Op>,
     max_stack: usize,
+    /// The same function as a sum of monomials, where it is a polynomial of
+    /// modest size: the gradient's fast path.
+    polynomial: Option<Polynomial>,
+}
+
+/// A polynomial in three variables, `Σ c·x^a y^b z^d`, with the
+/// coefficients of its first derivatives precomputed.
+#[derive(Clone, Debug, PartialEq)]
+struct Polynomial {
+    terms: Vec<Monomial>,
+    /// The highest power of each variable.
+    degree: [usize; 3],
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Monomial {
+    /// The powers, as table indices (each ≤ [`MAX_POWER`]).
+    index: [usize; 3],
+    coefficient: f64,
+    /// `coefficient · powers[i]`.
+    slopes: [f64; 3],
+}
+
+/// The largest polynomial kept in expanded form, in terms.
+const MAX_TERMS: usize = 64;
+/// The highest power of one variable kept in expanded form.
+const MAX_POWER: usize = 12;
+
+impl Polynomial {
+    fn constant(c: f64) -> Vec<([u8; 3], f64)> {
+        vec![([0; 3], c)]
+    }
+
+    fn add(mut a: Vec<([u8; 3], f64)>, b: &[([u8; 3], f64)], sign: f64) -> Vec<([u8; 3], f64)> {
+        for &(p, c) in b {
+            match a.iter_mut().find(|(q, _)| *q == p) {
+                Some((_, d)) => *d += sign * c,
+                None => a.push((p, sign * c)),
+            }
+        }
+        a
+    }
+
+    fn mul(a: &[([u8; 3], f64)], b: &[([u8; 3], f64)]) -> Option<Vec<([u8; 3], f64)>> {
+        let mut out: Vec<([u8; 3], f64)> = Vec::new();
+        for &(p, c) in a {
+            for &(q, d) in b {
+                let mut r = [0u8; 3];
+                for i in 0..3 {
+                    let sum = usize::from(p[i]) + usize::from(q[i]);
+                    if sum > MAX_POWER {
+                        return None;
+                    }
+                    r[i] = u8::try_from(sum).ok()?;
+                }
+                out = Self::add(out, &[(r, c * d)], 1.0);
+                if out.len() > MAX_TERMS {
+                    return None;
+                }
+            }
+        }
+        Some(out)
+    }
+
+    /// Expands postfix code, or `None` where it is not a small polynomial.
+    fn expand(code: &[Op]) -> Option<Self> {
+        let mut stack: Vec<Vec<([u8; 3], f64)>> = Vec::new();
+        let var = |i: u8, n: i32| -> Option<Vec<([u8; 3], f64)>> {
+            let n = u8::try_from(n)
+                .ok()
+                .filter(|&n| usize::from(n) <= MAX_POWER)?;
+            let mut p = [0u8; 3];
+            p[usize::from(i) % 3] = n;
+            Some(vec![(p, 1.0)])
+        };
+        for op in code {
+            let next = match *op {
+                Op::Const(c) => Self::constant(c),
+                Op::Var(i) => var(i, 1)?,
+                Op::VarPowi(i, n) => var(i, n)?,
+                Op::Add | Op::Sub | Op::Mul => {
+                    let b = stack.pop()?;
+                    let a = stack.pop()?;
+                    match *op {
+                        Op::Add => Self::add(a, &b, 1.0),
+                        Op::Sub => Self::add(a, &b, -1.0),
+                        _ => Self::mul(&a, &b)?,
+                    }
+                }
+                Op::Neg | Op::Scale(_) | Op::DivConst(..) => {
+                    let mut a = stack.pop()?;
+                    for (_, c) in &mut a {
+                        *c = match *op {
+                            Op::Neg => -*c,
+                            Op::Scale(k) => *c * k,
+                            Op::DivConst(k, _) => *c / k,
+                            _ => unreachable!("a scaling"),
+                        };
+                    }
+                    a
+                }
+                Op::Powi(n) if (0..=MAX_POWER as i32).contains(&n) => {
+                    let a = stack.pop()?;
+                    let mut r = Self::constant(1.0);
+                    for _ in 0..n {
+                        r = Self::mul(&r, &a)?;
+                    }
+                    r
+                }
+                _ => return None,
+            };
+            stack.push(next);
+        }
+        let terms = stack.pop()?;
+        let mut degree = [0usize; 3];
+        let terms: Vec<Monomial> = terms
+            .into_iter()
+            .filter(|(_, c)| *c != 0.0)
+            .map(|(powers, coefficient)| {
+                for i in 0..3 {
+                    degree[i] = degree[i].max(usize::from(powers[i]));
+                }
+                Monomial {
+                    index: powers.map(|p| usize::from(p).min(MAX_POWER)),
+                    coefficient,
+                    slopes: powers.map(|p| coefficient * f64::from(p)),
+                }
+            })
+            .collect();
+        Some(Self { terms, degree })
+    }
+
+    fn small(&self) -> bool {
+        // Most systems on ℝ³ in the literature are quadratic or cubic: a
+        // table that small is set up in registers, not by a memset.
+        self.degree.iter().all(|&d| d <= 3)
+    }
+
+    #[inline]
+    fn gradient(&self, x: &[f64; 3]) -> Dual {
+        if self.small() {
+            self.gradient_with(&power_table::<5>(x))
+        } else {
+            self.gradient_with(&power_table::<{ MAX_POWER + 2 }>(x))
+        }
+    }
+
+    #[inline(always)]
+    fn gradient_with<const W: usize>(&self, p: &[[f64; W]; 3]) -> Dual {
+        let (mut v, mut g0, mut g1, mut g2) = (0.0, 0.0, 0.0, 0.0);
+        for m in &self.terms {
+            let [a, b, d] = m.index;
+            let (pa, pb, pd) = (p[0][a + 1], p[1][b + 1], p[2][d + 1]);
+            v += m.coefficient * (pa * pb * pd);
+            g0 += m.slopes[0] * (p[0][a] * pb * pd);
+            g1 += m.slopes[1] * (pa * p[1][b] * pd);
+            g2 += m.slopes[2] * (pa * pb * p[2][d]);
+        }
+        Dual { v, g: [g0, g1, g2] }
+    }
+}
+
+/// `p[i][k] = xᵢ^(k−1)`, with `p[i][0] = 0` standing for "x^−1" so that a
+/// zero power's derivative term needs no branch (its slope is 0 too).
+#[inline(always)]
+fn power_table<const W: usize>(x: &[f64; 3]) -> [[f64; W]; 3] {
+    let mut p = [[0.0_f64; W]; 3];
+    for i in 0..3 {
+        p[i][1] = 1.0;
+        // The whole row, whatever the degree: a fixed count unrolls.
+        for k in 2..W {
+            p[i][k] = p[i][k - 1] * x[i];
+        }
+    }
+    p
+}
+
+/// The values and gradients of two formulas at one point, sharing the table
+/// of powers where both are small polynomials (`H` and `K` of a system).
+#[must_use]
+#[inline(always)]
+pub fn gradient_pair(a: &Formula, b: &Formula, x: &[f64; 3]) -> (Dual, Dual) {
+    match (&a.polynomial, &b.polynomial) {
+        (Some(pa), Some(pb)) if pa.small() && pb.small() => {
+            let table = power_table::<5>(x);
+            (pa.gradient_with(&table), pb.gradient_with(&table))
+        }
+        _ => (a.gradient(x), b.gradient(x)),
+    }
 }
 
 /// Stack slots kept on the machine stack; deeper formulas use the heap.
-const INLINE_STACK: usize = 12;
+const INLINE_STACK: usize = 8;
 
 impl Formula {
     /// Parses and compiles `source` with the given names.
@@ -772,16 +1014,25 @@ impl Formula {
         };
         let root = parser.sum()?;
         if let Some(c) = parser.peek() {
-            let hint = if c == ')' { "; there is no '(' to close" } else { "; expected an operator (+ - * / ^)" };
+            let hint = if c == ')' {
+                "; there is no '(' to close"
+            } else {
+                "; expected an operator (+ - * / ^)"
+            };
             return parser.error(parser.pos + 1, format!("unexpected '{c}'{hint}"));
         }
         let mut code = Vec::new();
         compile(&parser.nodes, root, &mut code);
         let max_stack = stack_depth(&code);
+        // Expanded, a polynomial is evaluated term by term; it is kept only
+        // where that is no longer than the code it replaces.
+        let polynomial = Polynomial::expand(&code)
+            .filter(|p| names.variables.len() > 1 && p.terms.len() <= code.len() + 2);
         Ok(Self {
             source: source.to_owned(),
             code,
             max_stack,
+            polynomial,
         })
     }
 
@@ -822,40 +1073,63 @@ impl Formula {
         }
     }
 
+    /// The interpreter. The top of the stack is cached in `acc` (it lives in
+    /// registers); a push spills it, so `stack` holds only pending left
+    /// operands (slot 0 receives a dummy from the first push).
     #[inline]
     fn run<T: Jet>(&self, vars: &[f64], stack: &mut [T]) -> T {
-        let mut top = 0usize; // number of live slots
+        let var = |i: u8| {
+            let i = usize::from(i);
+            T::variable(i, vars.get(i).copied().unwrap_or(f64::NAN))
+        };
+        let mut acc = T::constant(0.0);
+        let mut top = 0usize;
         for op in &self.code {
-            match *op {
+            acc = match *op {
                 Op::Const(c) => {
-                    stack[top] = T::constant(c);
+                    stack[top] = acc;
                     top += 1;
+                    T::constant(c)
                 }
                 Op::Var(i) => {
-                    let i = usize::from(i);
-                    stack[top] = T::variable(i, vars.get(i).copied().unwrap_or(f64::NAN));
+                    stack[top] = acc;
                     top += 1;
+                    var(i)
                 }
-                Op::Add | Op::Sub | Op::Mul | Op::Div | Op::Pow => {
+                Op::VarPowi(i, n) => {
+                    stack[top] = acc;
+                    top += 1;
+                    var(i).powi(n)
+                }
+                Op::Add => {
                     top -= 1;
-                    let (a, b) = (stack[top - 1], stack[top]);
-                    stack[top - 1] = match *op {
-                        Op::Add => a.add(b),
-                        Op::Sub => a.sub(b),
-                        Op::Mul => a.mul(b),
-                        Op::Div => a.div(b),
-                        _ => a.pow(b),
-                    };
+                    stack[top].add(acc)
                 }
-                Op::Neg => stack[top - 1] = stack[top - 1].neg(),
-                Op::Scale(c) => stack[top - 1] = stack[top - 1].scale(c),
-                Op::DivConst(c) => stack[top - 1] = stack[top - 1].div(T::constant(c)),
-                Op::Powi(n) => stack[top - 1] = stack[top - 1].powi(n),
-                Op::Powf(p) => stack[top - 1] = stack[top - 1].powf(p),
-                Op::Apply(f) => stack[top - 1] = stack[top - 1].apply(f),
-            }
+                Op::Sub => {
+                    top -= 1;
+                    stack[top].sub(acc)
+                }
+                Op::Mul => {
+                    top -= 1;
+                    stack[top].mul(acc)
+                }
+                Op::Div => {
+                    top -= 1;
+                    stack[top].div(acc)
+                }
+                Op::Pow => {
+                    top -= 1;
+                    stack[top].pow(acc)
+                }
+                Op::Neg => acc.neg(),
+                Op::Scale(c) => acc.scale(c),
+                Op::DivConst(c, inverse) => acc.div_const(c, inverse),
+                Op::Powi(n) => acc.powi(n),
+                Op::Powf(p) => acc.powf(p),
+                Op::Apply(f) => acc.apply(f),
+            };
         }
-        stack[0]
+        acc
     }
 
     /// The value at `x` in ℝ³.
@@ -864,10 +1138,139 @@ impl Formula {
         self.eval::<f64>(x)
     }
 
-    /// The value and gradient at `x`.
+    /// The value and gradient at `x`: the vector field's hot path.
+    #[inline]
+    ///
+    /// The same machine as [`Formula::eval`] with [`Dual`] numbers, written
+    /// out on four scalar stacks and four scalar accumulators: a `Dual`
+    /// accumulator is kept in memory by the compiler and stored lane by lane,
+    /// and reloading it whole stalls store-to-load forwarding (3× slower).
     #[must_use]
     pub fn gradient(&self, x: &[f64; 3]) -> Dual {
-        self.eval::<Dual>(x)
+        if let Some(p) = &self.polynomial {
+            return p.gradient(x);
+        }
+        self.interpreted_gradient(x)
+    }
+
+    /// [`Formula::gradient`] through the stack machine, also for polynomials.
+    #[must_use]
+    pub fn interpreted_gradient(&self, x: &[f64; 3]) -> Dual {
+        if self.max_stack <= INLINE_STACK {
+            let mut s = [[0.0; INLINE_STACK]; 4];
+            let [a, b, c, d] = &mut s;
+            self.run_dual(x, [a, b, c, d])
+        } else {
+            let mut s = vec![vec![0.0; self.max_stack]; 4];
+            let [a, b, c, d] = s.as_mut_slice() else {
+                unreachable!("four stacks")
+            };
+            self.run_dual(x, [a, b, c, d])
+        }
+    }
+
+    #[inline]
+    fn run_dual(&self, x: &[f64; 3], stack: [&mut [f64]; 4]) -> Dual {
+        let [sv, s0, s1, s2] = stack;
+        let (mut v, mut g0, mut g1, mut g2) = (0.0_f64, 0.0_f64, 0.0_f64, 0.0_f64);
+        let mut top = 0usize;
+        for op in &self.code {
+            match *op {
+                Op::Const(_) | Op::Var(_) | Op::VarPowi(..) => {
+                    sv[top] = v;
+                    s0[top] = g0;
+                    s1[top] = g1;
+                    s2[top] = g2;
+                    top += 1;
+                    let (value, slope, lane) = match *op {
+                        Op::Const(c) => (c, 0.0, 3),
+                        Op::Var(i) => (x[usize::from(i) % 3], 1.0, i),
+                        Op::VarPowi(i, n) => {
+                            let xi = x[usize::from(i) % 3];
+                            match n {
+                                0 => (1.0, 0.0, i),
+                                2 => (xi * xi, 2.0 * xi, i),
+                                _ => {
+                                    let p = xi.powi(n - 1);
+                                    (p * xi, f64::from(n) * p, i)
+                                }
+                            }
+                        }
+                        _ => unreachable!("a push"),
+                    };
+                    v = value;
+                    g0 = if lane == 0 { slope } else { 0.0 };
+                    g1 = if lane == 1 { slope } else { 0.0 };
+                    g2 = if lane == 2 { slope } else { 0.0 };
+                }
+                Op::Add | Op::Sub | Op::Mul | Op::Div | Op::Pow => {
+                    top -= 1;
+                    let (av, a0, a1, a2) = (sv[top], s0[top], s1[top], s2[top]);
+                    match *op {
+                        Op::Add => {
+                            v += av;
+                            g0 += a0;
+                            g1 += a1;
+                            g2 += a2;
+                        }
+                        Op::Sub => {
+                            v = av - v;
+                            g0 = a0 - g0;
+                            g1 = a1 - g1;
+                            g2 = a2 - g2;
+                        }
+                        Op::Mul => {
+                            g0 = a0 * v + av * g0;
+                            g1 = a1 * v + av * g1;
+                            g2 = a2 * v + av * g2;
+                            v *= av;
+                        }
+                        Op::Div => {
+                            let q = av / v;
+                            let inv = 1.0 / v;
+                            g0 = (a0 - q * g0) * inv;
+                            g1 = (a1 - q * g1) * inv;
+                            g2 = (a2 - q * g2) * inv;
+                            v = q;
+                        }
+                        _ => {
+                            let r = Dual {
+                                v: av,
+                                g: [a0, a1, a2],
+                            }
+                            .pow(Dual { v, g: [g0, g1, g2] });
+                            (v, g0, g1, g2) = (r.v, r.g[0], r.g[1], r.g[2]);
+                        }
+                    }
+                }
+                _ => {
+                    let (value, slope) = match *op {
+                        Op::Neg => (-v, -1.0),
+                        Op::Scale(c) => (v * c, c),
+                        Op::DivConst(c, inverse) => (v / c, inverse),
+                        Op::Powi(n) => match n {
+                            0 => (1.0, 0.0),
+                            2 => (v * v, 2.0 * v),
+                            _ => {
+                                let p = v.powi(n - 1);
+                                (p * v, f64::from(n) * p)
+                            }
+                        },
+                        Op::Powf(p) => (v.powf(p), p * v.powf(p - 1.0)),
+                        Op::Apply(f) => {
+                            let (f0, f1, _) = f.with_derivatives(v);
+                            (f0, f1)
+                        }
+                        _ => unreachable!("a unary operation"),
+                    };
+                    v = value;
+                    g0 *= slope;
+                    g1 *= slope;
+                    g2 *= slope;
+                }
+            }
+        }
+        Dual { v, g: [g0, g1, g2] }
     }
 
     /// The value, gradient and Hessian at `x`.
@@ -970,12 +1373,18 @@ fn emit_binary(op: char, code: &mut Vec<Op>, constants: &mut Vec<Option<f64>>) {
                 '+' => None,
                 '-' => None,
                 '*' => Some(Op::Scale(b)),
-                '/' => Some(Op::DivConst(b)),
+                '/' => Some(Op::DivConst(b, 1.0 / b)),
                 _ => Some(power_op(b)),
             };
             if let Some(fused) = fused {
                 code.pop();
-                code.push(fused);
+                match (fused, code.last().copied()) {
+                    (Op::Powi(n), Some(Op::Var(i))) => {
+                        code.pop();
+                        code.push(Op::VarPowi(i, n));
+                    }
+                    _ => code.push(fused),
+                }
             } else {
                 code.push(if op == '+' { Op::Add } else { Op::Sub });
             }
@@ -1010,7 +1419,7 @@ fn stack_depth(code: &[Op]) -> usize {
     let (mut depth, mut max) = (0usize, 0usize);
     for op in code {
         match op {
-            Op::Const(_) | Op::Var(_) => depth += 1,
+            Op::Const(_) | Op::Var(_) | Op::VarPowi(..) => depth += 1,
             Op::Add | Op::Sub | Op::Mul | Op::Div | Op::Pow => depth -= 1,
             _ => {}
         }
@@ -1082,9 +1491,60 @@ mod tests {
     }
 
     #[test]
+    fn the_fast_gradient_is_the_generic_dual_path() {
+        let sources = [
+            "x^2*y + sin(z)*y/x + exp(x*z)",
+            "x - y - z*x^3 + 2^x + x^y - sqrt(abs(y)) / (1 + z^2)",
+            "(x1 + 2)^0 * x3 + tan(x2)^2 - -y + x^1.5",
+        ];
+        let x = [0.7, -1.3, 0.4];
+        for src in sources {
+            let f = space(src).expect(src);
+            let (fast, generic) = (f.gradient(&x), f.eval::<Dual>(&x));
+            assert_eq!(fast.v.to_bits(), generic.v.to_bits(), "{src}");
+            for i in 0..3 {
+                assert!(
+                    (fast.g[i] - generic.g[i]).abs() <= 1e-15 * (1.0 + generic.g[i].abs()),
+                    "{src} {i}"
+                );
+            }
+        }
+        // Polynomials take the expanded path; it agrees with the machine.
+        let poly = space("x^2/8 - (y + 2*z)^3*x + 3*(x - y)*(y - z)*z + a").expect("polynomial");
+        assert!(poly.polynomial.is_some());
+        let (fast, slow) = (poly.gradient(&x), poly.interpreted_gradient(&x));
+        assert!((fast.v - slow.v).abs() <= 1e-14, "{fast:?} {slow:?}");
+        for i in 0..3 {
+            assert!((fast.g[i] - slow.g[i]).abs() <= 1e-14, "{fast:?} {slow:?}");
+        }
+        assert!(space("x^2 + sin(y)").expect("ok").polynomial.is_none());
+        assert!(
+            space("(x + y + z)^12").expect("ok").polynomial.is_none(),
+            "91 terms"
+        );
+        // A deep formula takes the heap stacks.
+        let deep =
+            (0..20).map(|i| format!("(x + {i})*(")).collect::<String>() + "y" + &")".repeat(20);
+        let f = space(&deep).expect("deep");
+        assert!(f.max_stack > INLINE_STACK);
+        assert_eq!(f.gradient(&x), f.eval::<Dual>(&x));
+    }
+
+    #[test]
     fn constants_fold_and_powers_stay_integral() {
         let f = space("x^2/8 + (1 + 2)*y").expect("parses");
-        assert_eq!(f.len(), 7, "{:?}", f.code);
+        // x² fused, /8 fused, (1 + 2) folded to 3.
+        assert_eq!(
+            f.code,
+            [
+                Op::VarPowi(0, 2),
+                Op::DivConst(8.0, 0.125),
+                Op::Const(3.0),
+                Op::Var(1),
+                Op::Mul,
+                Op::Add
+            ]
+        );
         // (−2)² through powi, where exp(2 ln(−2)) would be NaN.
         let d = f.gradient(&[-2.0, 0.0, 0.0]);
         assert_eq!(d.v, 0.5);
@@ -1129,7 +1589,12 @@ mod tests {
         let signs = format!("{}x", "-".repeat(5000));
         assert!(space(&signs).expect_err("signs").message.contains("nested"));
         let towers = vec!["x"; 5000].join("^");
-        assert!(space(&towers).expect_err("towers").message.contains("nested"));
+        assert!(
+            space(&towers)
+                .expect_err("towers")
+                .message
+                .contains("nested")
+        );
         let long = "x+".repeat(50_000) + "x"; // 100 kB
         assert!(space(&long).expect_err("long").message.contains("limit"));
         // A long flat sum inside the limit compiles (the compiler does not recurse).

@@ -257,7 +257,9 @@ impl Simulation {
         let (body, custom) = (self.body, self.custom.clone());
         let energy = |s: &Vector<7>| {
             let x = split(s).0;
-            custom.as_ref().map_or_else(|| body.energy(&x), |c| c.energy(&x))
+            custom
+                .as_ref()
+                .map_or_else(|| body.energy(&x), |c| c.energy(&x))
         };
         let mut watched = Guard::new(budget).with_energy(EnergyWatch {
             energy: &energy,

@@ -36,7 +36,7 @@ fn sine(a: &Vector<3>, b: &Vector<3>) -> f64 {
 /// Lemma 2.1 (ii) on random states, and at the given equilibria.
 #[must_use]
 pub fn lemma_2_1_ii_at(s: &dyn Subject, equilibria: &[Vector<3>]) -> Check {
-    let mut rng = Rng(0x5eed_0f_2_1_2);
+    let mut rng = Rng(0x0005_eed0_f212);
     let (mut worst_closed, mut worst_positive) = (0.0_f64, f64::NEG_INFINITY);
     for _ in 0..2000 {
         let x = rng.state();

@@ -3,8 +3,8 @@
 //! `H` and lowers `K`, and Lemma 2.2 holds on random polynomial systems.
 
 use casimir_core::checks::{Status, lemma_2_2};
-use casimir_core::system_checks::system_checks;
 use casimir_core::custom::{CustomSystem, Preset, SystemSpec};
+use casimir_core::system_checks::system_checks;
 use casimir_core::vector::{dot, norm};
 use casimir_core::{Case, Method, Setting, Simulation, VectorField};
 use proptest::prelude::*;
@@ -44,7 +44,11 @@ fn rigid_body_as_formulas_matches_the_built_in_case_i_at_t_200() {
         );
         let (a, b) = (built_in.momentum(), typed.momentum());
         let diff = (0..3).map(|i| (a[i] - b[i]).abs()).fold(0.0, f64::max);
-        assert!(diff <= 1e-12, "{}: {a:?} vs {b:?} ({diff:.1e})", method.name());
+        assert!(
+            diff <= 1e-12,
+            "{}: {a:?} vs {b:?} ({diff:.1e})",
+            method.name()
+        );
         let (sa, sb) = (built_in.sample(), typed.sample());
         assert!(
             (sa.h - sb.h).abs() <= 1e-12 && (sa.c0 - sb.c0).abs() <= 1e-12,
@@ -87,7 +91,11 @@ fn the_generic_lemma_checks_pass_on_every_preset() {
     for preset in &casimir_core::custom::PRESETS {
         let system = preset.spec().compile(1.0).expect("compiles");
         let h = system.energy(&preset.x0);
-        let equilibria: Vec<_> = system.equilibria(h, preset.view).iter().map(|e| e.x).collect();
+        let equilibria: Vec<_> = system
+            .equilibria(h, preset.view)
+            .iter()
+            .map(|e| e.x)
+            .collect();
         assert!(!equilibria.is_empty(), "{}", preset.key);
         for check in system_checks(&system, &equilibria) {
             assert_eq!(check.status, Status::Pass, "{}: {check:?}", preset.key);
@@ -107,7 +115,8 @@ fn the_checks_fail_on_a_system_whose_field_is_wrong() {
 /// A random cubic polynomial in x, y, z, as a formula and as coefficients.
 fn polynomial() -> impl Strategy<Value = Vec<(f64, [i32; 3])>> {
     prop::collection::vec(
-        (-2.0..2.0_f64, (0..=3_i32, 0..=3_i32, 0..=2_i32)).prop_map(|(c, (a, b, d))| (c, [a, b, d])),
+        (-2.0..2.0_f64, (0..=3_i32, 0..=3_i32, 0..=2_i32))
+            .prop_map(|(c, (a, b, d))| (c, [a, b, d])),
         1..6,
     )
 }
