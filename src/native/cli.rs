@@ -31,8 +31,9 @@ pub struct Cli {
 enum Command {
     /// Integrate one rigid-body run and print samples (CSV or JSON).
     Simulate(SimulateArgs),
-    /// Check the paper's lemmas, Hessians and limits numerically.
-    Check,
+    /// Check the paper's lemmas, Hessians and limits numerically (or, with
+    /// --hamiltonian and --casimir, the §2 lemmas on that system).
+    Check(super::custom_cli::CheckArgs),
     /// Work against precision: every integrator over a range of steps or
     /// tolerances, error at t-end against DOP853 at rtol 1e-14 (or the exact
     /// solution for the free body).
@@ -76,9 +77,51 @@ pub struct SettingFlags {
     /// Absolute tolerance of dp54 and dop853.
     #[arg(long, default_value_t = params::DEFAULT_ATOL, value_parser = params::positive, allow_hyphen_values = true)]
     atol: f64,
+    /// A custom Hamilton–Poisson system ẋ = ∇K × ∇H instead of the rigid
+    /// body: its Hamiltonian H(x, y, z) (grammar in the README). Needs --casimir.
+    #[arg(long, requires = "casimir", conflicts_with_all = ["case", "inertia", "m0"], allow_hyphen_values = true)]
+    hamiltonian: Option<String>,
+    /// The custom system's Casimir K(x, y, z).
+    #[arg(long, requires = "hamiltonian", allow_hyphen_values = true)]
+    casimir: Option<String>,
+    /// φ of the dissipated Casimir C = φ(K), in the variable c (default: c).
+    #[arg(long, requires = "hamiltonian", allow_hyphen_values = true)]
+    phi: Option<String>,
+    /// A parameter of the formulas, NAME=VALUE (repeat for several).
+    #[arg(long = "param", requires = "hamiltonian", value_parser = super::custom_cli::parse_param, allow_hyphen_values = true)]
+    params: Vec<(String, f64)>,
 }
 
 impl SettingFlags {
+    /// The custom system of `--hamiltonian` and `--casimir`, compiled, or
+    /// `None` for the rigid body.
+    ///
+    /// # Errors
+    /// The flag of the formula that does not compile, with its column.
+    pub fn custom_system(
+        &self,
+    ) -> Result<Option<std::sync::Arc<casimir_core::custom::CustomSystem>>, CliError> {
+        let (Some(h), Some(k)) = (&self.hamiltonian, &self.casimir) else {
+            return Ok(None);
+        };
+        super::custom_cli::compile(h, k, self.phi.as_deref(), &self.params, self.gain)
+            .map(|s| Some(std::sync::Arc::new(s)))
+            .map_err(CliError::Usage)
+    }
+
+    /// Refuses a custom system in a command that handles only the rigid body.
+    ///
+    /// # Errors
+    /// The usage error naming the command.
+    pub fn rigid_body_only(&self, command: &str) -> Result<(), CliError> {
+        if self.hamiltonian.is_some() {
+            return Err(CliError::Usage(format!(
+                "--hamiltonian: `casimir {command}` handles the rigid body only; custom systems run in `casimir simulate` and `casimir check`"
+            )));
+        }
+        Ok(())
+    }
+
     /// The validated setting, or the flag that is wrong.
     pub fn setting(&self) -> Result<Setting, String> {
         RawSetting {
@@ -264,8 +307,15 @@ fn clap_message(err: &clap::Error) -> String {
         );
     }
     let full = err.to_string();
-    let first = full.lines().next().unwrap_or("invalid arguments");
-    params::cut(first.trim_start_matches("error: "), 400)
+    let mut lines = full.lines().map(str::trim).filter(|l| !l.is_empty());
+    let first = lines.next().unwrap_or("invalid arguments");
+    // "the following required arguments were not provided:" names them on
+    // the next line.
+    let line = match lines.next() {
+        Some(next) if first.ends_with(':') => format!("{first} {next}"),
+        _ => first.to_owned(),
+    };
+    params::cut(line.trim_start_matches("error: "), 400)
 }
 
 /// Parses `casimir simulate ARGS…` and returns the validated setting or the
@@ -305,11 +355,17 @@ pub fn run() -> ExitCode {
     };
     let result = match cli.command {
         Some(Command::Simulate(args)) => simulate(&args),
-        Some(Command::Check) => check(),
+        Some(Command::Check(args)) => match args.system() {
+            Ok(Some((system, x0))) => super::custom_cli::check(&system, x0),
+            Ok(None) => check(),
+            Err(e) => Err(e),
+        },
         Some(Command::Precision(args)) => precision(&args),
         Some(Command::Fate(args)) => fate(&args),
         Some(Command::Screenshot(args)) => screenshot(&args),
-        Some(Command::View(flags)) => setting_with_warnings(&flags)
+        Some(Command::View(flags)) => flags
+            .rigid_body_only("view")
+            .and_then(|()| setting_with_warnings(&flags))
             .and_then(|s| super::viewer::run(s).map_err(CliError::from)),
         None => super::viewer::run(casimir_core::Setting::paper()).map_err(CliError::from),
     };
@@ -344,7 +400,9 @@ pub enum CliError {
 /// Runs `write` on a buffered, locked standard output and flushes it. A closed
 /// pipe becomes [`CliError::ClosedPipe`]; any other failure (a full disk) is a
 /// runtime failure naming what was being written.
-fn write_stdout(write: impl FnOnce(&mut dyn Write) -> std::io::Result<()>) -> Result<(), CliError> {
+pub(super) fn write_stdout(
+    write: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,
+) -> Result<(), CliError> {
     let stdout = std::io::stdout();
     let mut out = std::io::BufWriter::new(stdout.lock());
     let result = write(&mut out).and_then(|()| out.flush());
@@ -417,6 +475,14 @@ pub const MAX_SAMPLES: usize = 10_000_000;
 
 fn simulate(args: &SimulateArgs) -> Result<(), CliError> {
     let setting = setting_with_warnings(&args.setting)?;
+    if let Some(system) = args.setting.custom_system()? {
+        let times = sample_times(args)?;
+        let t_last = times.last().copied().unwrap_or(0.0);
+        fixed_step_budget(&setting, t_last, times.len(), args.max_steps)
+            .map_err(CliError::Usage)?;
+        let json = args.format == Format::Json;
+        return super::custom_cli::simulate(setting, system, &times, args.max_steps, json);
+    }
     if args.t_end < 0.0 {
         return Err(CliError::Usage(format!(
             "--t-end: {} must be ≥ 0",
@@ -576,6 +642,7 @@ struct TimedPoint {
 
 fn precision(args: &PrecisionArgs) -> Result<(), CliError> {
     use casimir_core::precision::{measure, methods, reference, reference_is_exact};
+    args.setting.rigid_body_only("precision")?;
     let setting = setting_with_warnings(&args.setting)?;
     let body = setting.body().map_err(|e| CliError::Usage(e.to_string()))?;
     let budget =
@@ -704,6 +771,7 @@ fn method_label(method: &casimir_core::Method) -> String {
 /// `casimir screenshot`: validates the flags, renders through
 /// [`super::headless::screenshot`] and writes the PNG.
 fn screenshot(args: &ScreenshotArgs) -> Result<(), CliError> {
+    args.setting.rigid_body_only("screenshot")?;
     let setting = setting_with_warnings(&args.setting)?;
     if args.t < 0.0 {
         return Err(CliError::Usage(format!("--t: {} must be ≥ 0", args.t)));
@@ -739,6 +807,7 @@ fn screenshot(args: &ScreenshotArgs) -> Result<(), CliError> {
 /// summary line (counts per fate, time taken) on stderr.
 fn fate(args: &FateArgs) -> Result<(), CliError> {
     use casimir_core::fate::{lattice, map};
+    args.setting.rigid_body_only("fate")?;
     let setting = setting_with_warnings(&args.setting)?;
     if args.n > MAX_FATE_POINTS {
         return Err(CliError::Usage(format!(

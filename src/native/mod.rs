@@ -2,6 +2,7 @@
 //! rendering.
 
 pub mod cli;
+pub mod custom_cli;
 pub mod flags;
 pub mod headless;
 pub mod viewer;

@@ -34,6 +34,8 @@ pub enum Part {
     Casimir,
     /// `φ(c)` in `C = φ(K)`.
     Phi,
+    /// A named parameter.
+    Parameter,
 }
 
 impl Part {
@@ -44,6 +46,7 @@ impl Part {
             Part::Hamiltonian => "H",
             Part::Casimir => "K",
             Part::Phi => "φ",
+            Part::Parameter => "parameter",
         }
     }
 }
@@ -80,6 +83,7 @@ impl SystemSpec {
     /// # Errors
     /// The first formula that does not compile.
     pub fn compile(&self, gain: f64) -> Result<CustomSystem, SystemError> {
+        self.check_parameters()?;
         let space = Names::space(&self.parameters);
         let wrap = |part, text: &str, r: Result<Formula, FormulaError>| {
             r.map_err(|error| SystemError {
@@ -115,6 +119,46 @@ impl SystemSpec {
             phi: (!identity).then_some(phi),
             gain,
         })
+    }
+}
+
+/// Names a parameter may not take: the variables, `c`, the constants and the functions.
+pub const RESERVED: [&str; 19] = [
+    "x", "y", "z", "x1", "x2", "x3", "c", "pi", "e", "sqrt", "exp", "ln", "sin", "cos", "tan",
+    "sinh", "cosh", "tanh", "abs",
+];
+
+impl SystemSpec {
+    fn check_parameters(&self) -> Result<(), SystemError> {
+        for (i, (name, value)) in self.parameters.iter().enumerate() {
+            let problem = if name.is_empty()
+                || !name
+                    .chars()
+                    .next()
+                    .is_some_and(|c| c.is_alphabetic() || c == '_')
+                || !name.chars().all(|c| c.is_alphanumeric() || c == '_')
+            {
+                Some("a parameter's name is a letter followed by letters, digits or _".to_owned())
+            } else if RESERVED.contains(&name.as_str()) {
+                Some(format!(
+                    "'{name}' is a variable, constant or function, not a parameter name"
+                ))
+            } else if self.parameters[..i].iter().any(|(n, _)| n == name) {
+                Some(format!("'{name}' is given twice"))
+            } else if !value.is_finite() {
+                Some(format!("{name} = {value} is not a finite number"))
+            } else {
+                None
+            };
+            if let Some(message) = problem {
+                return Err(SystemError {
+                    part: Part::Parameter,
+                    source_text: format!("{name}={value}"),
+                    error: FormulaError { column: 0, message },
+                });
+            }
+        }
+        Ok(())
     }
 }
 
