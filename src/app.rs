@@ -85,6 +85,8 @@ pub struct CasimirApp {
     pub cloud_error: Option<String>,
     /// The fate map on the ellipsoid, computed a slice per frame while shown.
     pub fate_map: crate::fate_map::FateMapJob,
+    /// A custom system's equilibria and level surfaces, computed a slice per frame.
+    pub levels: crate::levels::LevelJob,
     momentum: View3d,
     body: View3d,
     viewport: Option<SceneTexture>,
@@ -142,6 +144,7 @@ impl CasimirApp {
             cloud: None,
             cloud_error: None,
             fate_map: crate::fate_map::FateMapJob::default(),
+            levels: crate::levels::LevelJob::default(),
             momentum: View3d::default(),
             body: View3d::default(),
             viewport: None,
@@ -162,8 +165,9 @@ impl CasimirApp {
         match self.edit.raw.build() {
             Ok(setting) => {
                 self.edit.error = None;
-                if setting != *self.run.setting() {
-                    match Run::new(setting, TRAIL_CAPACITY) {
+                let spec = self.edit.raw.system.as_ref();
+                if setting != *self.run.setting() || spec != self.run.spec() {
+                    match Run::with_system(setting, spec, TRAIL_CAPACITY) {
                         Ok(run) => {
                             self.run = run;
                             self.cloud = None;
@@ -217,6 +221,39 @@ impl CasimirApp {
         }
     }
 
+    /// A custom system as the page's `state().system` reports it:
+    /// `{ H, K, phi, parameters: { name: value }, equilibria: [{ x,
+    /// eigenvalues, stability }] | null }`, or null for the rigid body.
+    #[must_use]
+    pub fn system_state(&self) -> serde_json::Value {
+        let Some(spec) = self.run.spec() else {
+            return serde_json::Value::Null;
+        };
+        let parameters: serde_json::Map<String, serde_json::Value> = spec
+            .parameters
+            .iter()
+            .map(|(n, v)| (n.clone(), serde_json::json!(v)))
+            .collect();
+        let equilibria = self.levels.equilibria.as_ref().map(|list| {
+            list.iter()
+                .map(|e| {
+                    serde_json::json!({
+                        "x": e.x,
+                        "eigenvalues": e.eigenvalues,
+                        "stability": e.stability.label(),
+                    })
+                })
+                .collect::<Vec<_>>()
+        });
+        serde_json::json!({
+            "H": spec.hamiltonian,
+            "K": spec.casimir,
+            "phi": spec.phi,
+            "parameters": parameters,
+            "equilibria": equilibria,
+        })
+    }
+
     /// Makes the requested cloud if there is none: on the GPU where the
     /// adapter of `render_state` computes, capped to this machine on an interactive CPU
     /// path.
@@ -225,9 +262,31 @@ impl CasimirApp {
         if request.n == 0 || self.cloud.is_some() || self.cloud_error.is_some() {
             return;
         }
+        let interactive = self.clock == Clock::Wall;
+        if let Some(system) = self.run.sim().custom_system() {
+            // Its targets are the level's stable equilibria: wait for them.
+            let Some(equilibria) = &self.levels.equilibria else {
+                return;
+            };
+            let targets: Vec<[f64; 3]> = equilibria
+                .iter()
+                .filter(|e| e.stability == casimir_core::custom::Stability::Asymptotic)
+                .map(|e| e.x)
+                .collect();
+            match crate::cloud::Cloud::custom(
+                self.run.setting(),
+                system,
+                &targets,
+                request,
+                interactive,
+            ) {
+                Ok(cloud) => self.cloud = Some(cloud),
+                Err(e) => self.cloud_error = Some(e),
+            }
+            return;
+        }
         let gpu = render_state
             .is_some_and(|rs| crate::render::cloud::supports_compute(&rs.adapter, &rs.device));
-        let interactive = self.clock == Clock::Wall;
         match crate::cloud::Cloud::new(self.run.setting(), request, gpu, interactive) {
             Ok(cloud) => self.cloud = Some(cloud),
             Err(e) => self.cloud_error = Some(e),
@@ -240,6 +299,7 @@ impl CasimirApp {
     pub fn link(&self) -> String {
         let raw = crate::params::RawSetting {
             cloud: self.edit.raw.cloud,
+            system: self.run.spec().cloned(),
             ..crate::params::RawSetting::from_setting(self.run.setting())
         };
         format!("{}{}", self.base_url, crate::hash::format(&raw))
@@ -247,10 +307,8 @@ impl CasimirApp {
 
     /// Restarts the current setting from `t = 0`.
     pub fn reset(&mut self) {
-        if let Ok(run) = Run::new(*self.run.setting(), TRAIL_CAPACITY) {
-            self.run = run;
-            self.cloud = None;
-        }
+        self.run = self.run.restarted();
+        self.cloud = None;
     }
 
     /// Applies one of the panel's actions.
@@ -329,7 +387,11 @@ impl CasimirApp {
         if let Some(cloud) = &mut self.cloud {
             cloud.advance_to(self.run.sim().time());
         }
-        if self.options.fate_map && !self.fate_map.finished() {
+        self.levels.step(&self.run, crate::levels::FRAME_BUDGET_S);
+        if !self.levels.idle() {
+            ui.ctx().request_repaint();
+        }
+        if self.options.fate_map && self.run.spec().is_none() && !self.fate_map.finished() {
             self.fate_map
                 .step(self.run.setting(), crate::fate_map::FRAME_BUDGET_S);
             ui.ctx().request_repaint();
@@ -353,6 +415,7 @@ impl CasimirApp {
                             cloud: self.cloud.as_ref(),
                             cloud_error: self.cloud_error.as_deref(),
                             fate_map: &self.fate_map,
+                            equilibria: self.levels.equilibria.as_deref(),
                         };
                         crate::ui::panel::show(ui, &state)
                     })
@@ -444,6 +507,7 @@ impl CasimirApp {
     /// momentum view just built.
     fn add_fate_map_and_cloud(&mut self, ppp: f32) {
         if self.options.fate_map
+            && self.run.spec().is_none()
             && let Some(map) = &self.fate_map.done
         {
             scene::attach_fate_map(
@@ -465,7 +529,13 @@ impl CasimirApp {
         let rect = ui.available_rect_before_wrap();
         let response = ui.allocate_rect(rect, egui::Sense::click_and_drag());
         let ppp = ui.ctx().pixels_per_point();
-        let split = rect.left() + rect.width() * scene::MOMENTUM_SHARE;
+        // A custom system has no body to turn: its view takes the whole area.
+        let custom = self.run.spec().is_some();
+        let split = if custom {
+            rect.right() + 1.0
+        } else {
+            rect.left() + rect.width() * scene::MOMENTUM_SHARE
+        };
         self.orbit_cameras(ui, &response, split);
         let Some(render_state) = render_state else {
             ui.painter()
@@ -480,30 +550,47 @@ impl CasimirApp {
             return;
         }
         self.options.pixels_per_point = ppp;
-        let (left, right) = scene::layout(ViewRect::full(size));
-        scene::momentum_view(
-            &mut self.momentum,
-            &self.run,
-            &self.momentum_camera,
-            left,
-            &self.options,
-        );
-        scene::body_view(
-            &mut self.body,
-            &self.run,
-            &self.body_camera,
-            right,
-            &self.options,
-        );
+        let (left, right) = if custom {
+            (ViewRect::full(size), ViewRect::full((0, 0)))
+        } else {
+            scene::layout(ViewRect::full(size))
+        };
+        if custom {
+            crate::scene_custom::custom_view(
+                &mut self.momentum,
+                &self.run,
+                &self.levels,
+                &self.momentum_camera,
+                left,
+                &self.options,
+            );
+            self.body.clear();
+        } else {
+            scene::momentum_view(
+                &mut self.momentum,
+                &self.run,
+                &self.momentum_camera,
+                left,
+                &self.options,
+            );
+            scene::body_view(
+                &mut self.body,
+                &self.run,
+                &self.body_camera,
+                right,
+                &self.options,
+            );
+        }
         self.add_fate_map_and_cloud(ppp);
         let viewport = self
             .viewport
             .get_or_insert_with(|| SceneTexture::new(render_state));
-        let id = viewport.render(
-            render_state,
-            size,
-            &[(left, &self.momentum), (right, &self.body)],
-        );
+        let views: &[(ViewRect, &View3d)] = if custom {
+            &[(left, &self.momentum)]
+        } else {
+            &[(left, &self.momentum), (right, &self.body)]
+        };
+        let id = viewport.render(render_state, size, views);
         if let (Some(cloud), Some((id, t, stats))) = (&mut self.cloud, viewport.take_cloud_stats())
         {
             cloud.receive(id, t, &stats);
@@ -518,6 +605,23 @@ impl CasimirApp {
         // Labels over the views.
         let font = egui::FontId::proportional(13.0);
         let ink = egui::Color32::from_rgb(60, 62, 70);
+        if custom {
+            painter.text(
+                rect.left_top() + egui::vec2(10.0, 8.0),
+                egui::Align2::LEFT_TOP,
+                "phase space: level H = h (orange), level K = K(x(t)) (blue), in the box |xᵢ| ≤ 2|x₀|",
+                font.clone(),
+                ink,
+            );
+            painter.text(
+                rect.left_top() + egui::vec2(10.0, 26.0),
+                egui::Align2::LEFT_TOP,
+                "equilibria on the level: teal asymptotically stable, red unstable (Theorem 3.4); no attitude: it belongs to the rigid body",
+                egui::FontId::proportional(11.0),
+                ink,
+            );
+            return;
+        }
         painter.text(
             rect.left_top() + egui::vec2(10.0, 8.0),
             egui::Align2::LEFT_TOP,

@@ -18,6 +18,8 @@ use std::sync::Arc;
 
 use casimir_core::Setting;
 use casimir_core::cloud::{CloudStats, CpuCloud, Seeding, seed};
+use casimir_core::custom::CustomSystem;
+use casimir_core::custom_cloud::CustomCloud;
 use casimir_core::fate::{Fate, SAMPLE_DT};
 
 use crate::render::cloud::{CloudSeed, GpuStats};
@@ -223,6 +225,8 @@ pub struct Cloud {
     pub stats_t: f64,
     seed: Arc<CloudSeed>,
     cpu: Option<CpuCloud>,
+    /// A custom system's cloud (CPU only), and the labels of its targets.
+    custom: Option<(CustomCloud, Vec<String>)>,
     threads: usize,
     /// Samples done (CPU) or handed to the renderer (GPU).
     samples: u64,
@@ -297,6 +301,7 @@ impl Cloud {
             stats_t: 0.0,
             seed: Arc::new(seed),
             cpu: (path == CloudPath::Cpu).then(|| CpuCloud::new(&body, starts)),
+            custom: None,
             threads,
             samples: 0,
             pending: 0,
@@ -305,6 +310,114 @@ impl Cloud {
             interactive,
             c_range,
         })
+    }
+
+    /// A cloud of a custom system, on the CPU (the compute shader integrates
+    /// the rigid body only), heading for `targets`, the level's asymptotically
+    /// stable equilibria; `interactive` caps N to this machine's speed.
+    ///
+    /// # Errors
+    /// `n` above [`MAX_CLOUD`].
+    pub fn custom(
+        setting: &Setting,
+        system: &Arc<CustomSystem>,
+        targets: &[[f64; 3]],
+        request: CloudRequest,
+        interactive: bool,
+    ) -> Result<Self, String> {
+        if request.n > MAX_CLOUD {
+            return Err(format!(
+                "a cloud of {} particles is above the limit of {MAX_CLOUD}",
+                request.n
+            ));
+        }
+        let radius = match request.seeding {
+            Seeding::Level => 0.5,
+            Seeding::Ball { radius } => radius,
+        };
+        let view = casimir_core::custom::view_radius(&setting.x0);
+        let make =
+            |n: usize| CustomCloud::new(Arc::clone(system), &setting.x0, radius, n, targets, view);
+        let mut n = request.n;
+        let mut capped_from = None;
+        let mut seconds_per_step = 0.0;
+        if interactive && n > 0 {
+            let mut probe = make(64);
+            let start = web_time::Instant::now();
+            probe.advance(1);
+            seconds_per_step =
+                (start.elapsed().as_secs_f64() / probe.cost_per_sample().max(1) as f64).max(1e-12);
+            let per_particle = seconds_per_step * (probe.cost_per_sample() as f64 / 64.0);
+            let cap = ((CPU_SAMPLE_BUDGET_S / per_particle) as usize).clamp(64, MAX_CLOUD);
+            if n > cap {
+                capped_from = Some(n);
+                n = cap;
+            }
+        }
+        let cloud = make(n);
+        let labels = cloud
+            .targets()
+            .iter()
+            .map(|t| format!("({:.3}, {:.3}, {:.3})", t[0], t[1], t[2]))
+            .collect();
+        let id = NEXT_ID.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        let particles = cloud
+            .starts
+            .iter()
+            .zip(&cloud.fate)
+            .map(|(x, &f)| [x[0] as f32, x[1] as f32, x[2] as f32, f as f32])
+            .collect();
+        let seed = CloudSeed {
+            id,
+            particles,
+            colors: Arc::new(
+                cloud
+                    .starts
+                    .iter()
+                    .map(crate::render::cloud::start_color)
+                    .collect(),
+            ),
+            // Not integrated: a custom cloud never takes the GPU path.
+            body: casimir_core::RigidBody::paper(),
+            h: system.energy(&setting.x0),
+            rescale: false,
+        };
+        let stats = cloud.stats();
+        // The sprites colour by C₀ = |x|²/2 (what the shader computes).
+        let k: Vec<f64> = cloud
+            .starts
+            .iter()
+            .map(|x| 0.5 * casimir_core::vector::norm_squared(x))
+            .collect();
+        let (lo, hi) = k
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
+                (a.min(v), b.max(v))
+            });
+        Ok(Self {
+            request,
+            path: CloudPath::Cpu,
+            capped_from,
+            history: vec![[0.0, stats.settled()]],
+            stats,
+            stats_t: 0.0,
+            seed: Arc::new(seed),
+            cpu: None,
+            custom: Some((cloud, labels)),
+            threads: 1,
+            samples: 0,
+            pending: 0,
+            frames_since_read: 0,
+            seconds_per_step,
+            interactive,
+            c_range: [lo as f32, hi.max(lo + 1e-12) as f32],
+        })
+    }
+
+    /// Whether this is a custom system's cloud.
+    #[must_use]
+    pub fn is_custom(&self) -> bool {
+        self.custom.is_some()
     }
 
     /// Particles.
@@ -342,6 +455,21 @@ impl Cloud {
                     due
                 };
             }
+            CloudPath::Cpu if self.custom.is_some() => {
+                let Some((cloud, _)) = self.custom.as_mut() else {
+                    return;
+                };
+                let mut samples = due;
+                if self.interactive && self.seconds_per_step > 0.0 {
+                    let per_sample = self.seconds_per_step * cloud.cost_per_sample() as f64;
+                    samples = samples.min(((CPU_SAMPLE_BUDGET_S / per_sample) as u64).max(1));
+                }
+                cloud.advance(samples);
+                self.samples += samples;
+                self.stats = cloud.stats();
+                self.stats_t = cloud.t();
+                self.push_history();
+            }
             CloudPath::Cpu => {
                 let Some(cpu) = self.cpu.as_mut() else { return };
                 let mut samples = due;
@@ -369,6 +497,19 @@ impl Cloud {
     /// every few frames asks for the statistics).
     pub fn draw(&mut self, scale: f32, size: f32) -> CloudDraw {
         let source = match (&self.cpu, self.path) {
+            _ if self.custom.is_some() => {
+                let particles = self.custom.as_ref().map_or_else(Vec::new, |(c, _)| {
+                    c.x.iter()
+                        .zip(&c.fate)
+                        .map(|(x, &f)| [x[0] as f32, x[1] as f32, x[2] as f32, f as f32])
+                        .collect()
+                });
+                CloudSource::Cpu {
+                    particles,
+                    colors: Arc::clone(&self.seed.colors),
+                    colors_id: self.seed.id,
+                }
+            }
             (Some(cpu), CloudPath::Cpu) => CloudSource::Cpu {
                 particles: (0..cpu.ensemble.len())
                     .map(|i| {
@@ -449,7 +590,20 @@ impl Cloud {
     /// The fraction per fate label (`"+3"`, `"-3"`, `"cycle"`, …).
     #[must_use]
     pub fn fractions(&self) -> Vec<(String, f64)> {
-        self.stats.fractions()
+        let Some((_, labels)) = &self.custom else {
+            return self.stats.fractions();
+        };
+        labels
+            .iter()
+            .enumerate()
+            .filter(|(j, _)| self.stats.counts[j + 1] > 0)
+            .map(|(j, l)| {
+                (
+                    l.clone(),
+                    self.stats.counts[j + 1] as f64 / self.len().max(1) as f64,
+                )
+            })
+            .collect()
     }
 }
 

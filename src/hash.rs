@@ -15,6 +15,7 @@ pub fn parse(hash: &str) -> (RawSetting, Vec<String>) {
     let mut raw = RawSetting::default();
     let mut messages = Vec::new();
     let text = hash.trim().trim_start_matches('#');
+    let mut custom = CustomParts::default();
     for part in text.split('&').filter(|p| !p.trim().is_empty()) {
         let Some((key, value)) = part.split_once('=') else {
             messages.push(format!(
@@ -40,6 +41,11 @@ pub fn parse(hash: &str) -> (RawSetting, Vec<String>) {
             "seed" => crate::cloud::parse_seeding(&value).map(|v| raw.cloud.seeding = v),
             "color" => crate::cloud::CloudColoring::parse(&value).map(|v| raw.cloud.coloring = v),
             "device" => crate::cloud::DeviceChoice::parse(&value).map(|v| raw.cloud.device = v),
+            "system" => preset(&value).map(|p| custom.preset = Some(p)),
+            "H" => Ok(custom.hamiltonian = Some(value.clone())),
+            "K" => Ok(custom.casimir = Some(value.clone())),
+            "phi" => Ok(custom.phi = Some(value.clone())),
+            "param" => parse_parameters(&value).map(|p| custom.parameters = Some(p)),
             other => Err(format!("unknown key '{}'", params::shown(other))),
         };
         if let Err(e) = result {
@@ -48,6 +54,9 @@ pub fn parse(hash: &str) -> (RawSetting, Vec<String>) {
                 params::shown(key)
             ));
         }
+    }
+    if let Err(e) = custom.apply(&mut raw, text.contains("x0=")) {
+        messages.push(format!("URL: {e}; using the rigid body"));
     }
     // Parts that parse alone may still not combine (III without m0, an x₀ whose
     // energy overflows for these inertias): fall back one part at a time.
@@ -68,6 +77,7 @@ pub fn parse(hash: &str) -> (RawSetting, Vec<String>) {
             Field::Rtol => raw.rtol = defaults.rtol,
             Field::Atol => raw.atol = defaults.atol,
             Field::Case | Field::Integrator => raw = defaults,
+            Field::Hamiltonian | Field::Casimir | Field::Phi | Field::Param => raw.system = None,
         }
     }
     if raw.build().is_err() {
@@ -88,21 +98,131 @@ fn cap_notices(mut messages: Vec<String>) -> Vec<String> {
     messages
 }
 
+/// The custom-system parts of a hash, combined once all are read.
+#[derive(Default)]
+struct CustomParts {
+    preset: Option<&'static casimir_core::custom::Preset>,
+    hamiltonian: Option<String>,
+    casimir: Option<String>,
+    phi: Option<String>,
+    parameters: Option<Vec<(String, f64)>>,
+}
+
+impl CustomParts {
+    /// Sets `raw.system` (and a preset's `x0` unless the hash has one).
+    fn apply(self, raw: &mut RawSetting, has_x0: bool) -> Result<(), String> {
+        let mut spec = match (self.preset, &self.hamiltonian, &self.casimir) {
+            (Some(p), _, _) => {
+                if !has_x0 {
+                    raw.x0 = p.x0;
+                }
+                p.spec()
+            }
+            (None, Some(_), Some(_)) => casimir_core::custom::SystemSpec {
+                hamiltonian: String::new(),
+                casimir: String::new(),
+                phi: "c".to_owned(),
+                parameters: Vec::new(),
+            },
+            (None, None, None) if self.phi.is_none() && self.parameters.is_none() => return Ok(()),
+            _ => return Err("a custom system needs both H and K (or system=PRESET)".to_owned()),
+        };
+        if let Some(h) = self.hamiltonian {
+            spec.hamiltonian = h;
+        }
+        if let Some(k) = self.casimir {
+            spec.casimir = k;
+        }
+        if let Some(phi) = self.phi {
+            spec.phi = phi;
+        }
+        if let Some(p) = self.parameters {
+            spec.parameters = p;
+        }
+        raw.system = Some(spec);
+        Ok(())
+    }
+}
+
+fn preset(key: &str) -> Result<&'static casimir_core::custom::Preset, String> {
+    casimir_core::custom::Preset::named(key.trim()).ok_or_else(|| {
+        let keys: Vec<&str> = casimir_core::custom::PRESETS
+            .iter()
+            .map(|p| p.key)
+            .collect();
+        format!(
+            "unknown system '{}' (presets: {})",
+            params::shown(key),
+            keys.join(", ")
+        )
+    })
+}
+
+/// `a:1.5,b:2` (or with `=`).
+fn parse_parameters(text: &str) -> Result<Vec<(String, f64)>, String> {
+    text.split(',')
+        .filter(|p| !p.trim().is_empty())
+        .map(|part| {
+            let (name, value) = part
+                .split_once([':', '='])
+                .ok_or_else(|| format!("expected NAME:VALUE, got '{}'", params::shown(part)))?;
+            Ok((name.trim().to_owned(), params::number(value)?))
+        })
+        .collect()
+}
+
+/// Percent-encodes everything but letters, digits and `-_.*()`, so a formula
+/// survives in a URL (`+`, `^`, `/`, spaces, `&`, `=` and `#` included).
+fn percent_encode(text: &str) -> String {
+    let mut out = String::with_capacity(text.len());
+    for b in text.bytes() {
+        if b.is_ascii_alphanumeric() || b"-_.*()".contains(&b) {
+            out.push(char::from(b));
+        } else {
+            out.push_str(&format!("%{b:02X}"));
+        }
+    }
+    out
+}
+
 /// Writes a setting as a hash (with the leading `#`).
 #[must_use]
 pub fn format(raw: &RawSetting) -> String {
     let v3 = |v: [f64; 3]| format!("{},{},{}", v[0], v[1], v[2]);
-    let mut s = format!(
-        "#case={}&inertia={}&x0={}&gain={}&integrator={}",
-        raw.case.name(),
-        v3(raw.inertia),
+    let mut s = match &raw.system {
+        Some(spec) => {
+            let mut s = format!(
+                "#H={}&K={}",
+                percent_encode(&spec.hamiltonian),
+                percent_encode(&spec.casimir)
+            );
+            if spec.phi.trim() != "c" {
+                s.push_str(&format!("&phi={}", percent_encode(&spec.phi)));
+            }
+            if !spec.parameters.is_empty() {
+                let list: Vec<String> = spec
+                    .parameters
+                    .iter()
+                    .map(|(n, v)| format!("{n}:{v}"))
+                    .collect();
+                s.push_str(&format!("&param={}", percent_encode(&list.join(","))));
+            }
+            s
+        }
+        None => {
+            let mut s = format!("#case={}&inertia={}", raw.case.name(), v3(raw.inertia));
+            if let Some(m0) = raw.m0 {
+                s.push_str(&format!("&m0={m0}"));
+            }
+            s
+        }
+    };
+    s.push_str(&format!(
+        "&x0={}&gain={}&integrator={}",
         v3(raw.x0),
         raw.gain,
         raw.integrator.name()
-    );
-    if let Some(m0) = raw.m0 {
-        s.push_str(&format!("&m0={m0}"));
-    }
+    ));
     // The closed form has no step and no tolerance.
     if raw.integrator.is_adaptive() {
         s.push_str(&format!("&rtol={}&atol={}", raw.rtol, raw.atol));
@@ -278,6 +398,64 @@ mod tests {
         let (_, messages) = parse(&long);
         assert_eq!(messages.len(), 1);
         assert!(messages[0].len() < 300, "{}", messages[0].len());
+    }
+
+    #[test]
+    fn custom_systems_round_trip_percent_encoded() {
+        let spec = casimir_core::custom::SystemSpec {
+            hamiltonian: "x^2/(2*a) + y*z - 3e-2 & #=".to_owned(),
+            casimir: "(y^2 + z^2)/2 + sin(x)".to_owned(),
+            phi: "c + c^2/2".to_owned(),
+            parameters: vec![("a".to_owned(), 1.5), ("b_2".to_owned(), -0.25)],
+        };
+        let raw = RawSetting {
+            system: Some(spec.clone()),
+            x0: [0.5, 0.6, -0.4],
+            ..RawSetting::default()
+        };
+        let text = format(&raw);
+        assert!(
+            !text.contains('^') && !text.contains('+') && !text.contains(' '),
+            "{text}"
+        );
+        let (back, notices) = parse(&text);
+        // The formula with '&', '#' and '=' does not compile: it is named, and
+        // the rigid body runs; but every part arrived intact.
+        assert_eq!(notices.len(), 1, "{notices:?}");
+        assert!(notices[0].contains("H"), "{notices:?}");
+        let valid = RawSetting {
+            system: Some(casimir_core::custom::SystemSpec {
+                hamiltonian: "x^2/(2*a) + y*z - 3e-2".to_owned(),
+                ..spec
+            }),
+            ..raw
+        };
+        let (back_valid, notices) = parse(&format(&valid));
+        assert!(notices.is_empty(), "{notices:?}");
+        assert_eq!(back_valid, valid);
+        assert!(back.system.is_none());
+        // Presets load with their start unless the hash gives one.
+        let (p, notices) = parse("#system=maxwell-bloch");
+        assert!(notices.is_empty(), "{notices:?}");
+        let preset = casimir_core::custom::Preset::named("maxwell-bloch").expect("preset");
+        assert_eq!(p.system, Some(preset.spec()));
+        assert_eq!(p.x0, preset.x0);
+        assert_eq!(
+            parse("#system=maxwell-bloch&x0=1,2,3").0.x0,
+            [1.0, 2.0, 3.0]
+        );
+        for bad in [
+            "system=nope",
+            "H=x^2",
+            "K=y",
+            "param=a",
+            "H=x+&K=y",
+            "param=a:1&H=b*x&K=y",
+        ] {
+            let (r, notices) = parse(bad);
+            assert_eq!(notices.len(), 1, "{bad}: {notices:?}");
+            assert!(r.system.is_none() && r.build().is_ok(), "{bad}");
+        }
     }
 
     #[test]

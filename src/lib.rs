@@ -12,11 +12,13 @@ pub mod app;
 pub mod cloud;
 pub mod fate_map;
 pub mod hash;
+pub mod levels;
 pub mod params;
 pub mod precision_job;
 pub mod render;
 pub mod run;
 pub mod scene;
+pub mod scene_custom;
 pub mod scene_texture;
 pub mod ui;
 

@@ -4,7 +4,10 @@
 //! `x0`, `m0`, `gain`, `integrator`, `dt`, `rtol`, `atol`), and every value is
 //! parsed here, so a malformed value gets the same message wherever it was typed.
 
-use casimir_core::{Case, CaseKind, Method, MethodKind, ParameterError, Setting};
+use std::sync::Arc;
+
+use casimir_core::custom::{CustomSystem, Part, SystemSpec};
+use casimir_core::{Case, CaseKind, Method, MethodKind, ParameterError, Setting, Simulation};
 
 /// `text` cut to at most `max` characters (on a character boundary), with `…`
 /// and the full length when it was longer, so a 100 kB value is never echoed.
@@ -145,11 +148,19 @@ pub enum Field {
     Rtol,
     /// `atol`.
     Atol,
+    /// `H`: a custom system's Hamiltonian.
+    Hamiltonian,
+    /// `K`: a custom system's Casimir.
+    Casimir,
+    /// `phi`: `φ` of `C = φ(K)`.
+    Phi,
+    /// `param`: a custom system's parameters.
+    Param,
 }
 
 impl Field {
     /// Every field.
-    pub const ALL: [Self; 9] = [
+    pub const ALL: [Self; 13] = [
         Self::Case,
         Self::Inertia,
         Self::X0,
@@ -159,6 +170,10 @@ impl Field {
         Self::Dt,
         Self::Rtol,
         Self::Atol,
+        Self::Hamiltonian,
+        Self::Casimir,
+        Self::Phi,
+        Self::Param,
     ];
 
     /// The flag / URL key name (`inertia`, `x0`, …).
@@ -174,6 +189,21 @@ impl Field {
             Self::Dt => "dt",
             Self::Rtol => "rtol",
             Self::Atol => "atol",
+            Self::Hamiltonian => "H",
+            Self::Casimir => "K",
+            Self::Phi => "phi",
+            Self::Param => "param",
+        }
+    }
+
+    /// The field holding a part of a custom system.
+    #[must_use]
+    pub fn of_part(part: Part) -> Self {
+        match part {
+            Part::Hamiltonian => Self::Hamiltonian,
+            Part::Casimir => Self::Casimir,
+            Part::Phi => Self::Phi,
+            Part::Parameter => Self::Param,
         }
     }
 
@@ -219,6 +249,9 @@ pub struct RawSetting {
     /// The particle cloud (not part of the core setting: a run has one
     /// whatever the cloud).
     pub cloud: crate::cloud::CloudRequest,
+    /// A custom Hamilton–Poisson system in place of the rigid body (then
+    /// `case`, `inertia` and `m0` are not used).
+    pub system: Option<SystemSpec>,
 }
 
 impl Default for RawSetting {
@@ -235,6 +268,7 @@ impl Default for RawSetting {
             rtol: DEFAULT_RTOL,
             atol: DEFAULT_ATOL,
             cloud: crate::cloud::CloudRequest::default(),
+            system: None,
         }
     }
 }
@@ -261,6 +295,17 @@ impl RawSetting {
     /// The first part that is wrong, by its key.
     pub fn build(&self) -> Result<Setting, SettingError> {
         let err = |key: Field, message: String| SettingError { key, message };
+        if let Some(system) = self.custom_system()? {
+            let method = self.integrator.with(self.dt, self.rtol, self.atol);
+            let setting = Setting {
+                gain: self.gain,
+                x0: self.x0,
+                method,
+                ..Setting::paper()
+            };
+            Simulation::custom(setting, system).map_err(|e| err(Field::of(&e), e.to_string()))?;
+            return Ok(setting);
+        }
         let m0 = match (self.case.needs_m0(), self.m0) {
             (true, None) => {
                 return Err(err(
@@ -293,6 +338,22 @@ impl RawSetting {
         Ok(setting)
     }
 
+    /// The custom system, compiled with the gain, or `None` for the rigid body.
+    ///
+    /// # Errors
+    /// The formula or parameter that does not compile, by its field.
+    pub fn custom_system(&self) -> Result<Option<Arc<CustomSystem>>, SettingError> {
+        let Some(spec) = &self.system else {
+            return Ok(None);
+        };
+        spec.compile(self.gain)
+            .map(|s| Some(Arc::new(s)))
+            .map_err(|e| SettingError {
+                key: Field::of_part(e.part),
+                message: e.error.to_string(),
+            })
+    }
+
     /// The parts of a core setting.
     #[must_use]
     pub fn from_setting(setting: &Setting) -> Self {
@@ -314,6 +375,7 @@ impl RawSetting {
             rtol,
             atol,
             cloud: crate::cloud::CloudRequest::default(),
+            system: None,
         }
     }
 }

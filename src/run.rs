@@ -11,7 +11,10 @@
 
 use casimir_core::analysis::{LinearRate, fit_exponential_rate, linear_rate};
 use casimir_core::vector::{norm, sub};
-use casimir_core::{Prediction, RigidBody, Setting, Simulation, StepError};
+use std::sync::Arc;
+
+use casimir_core::custom::SystemSpec;
+use casimir_core::{Prediction, Setting, Simulation, StepError};
 
 /// The most steps taken in one call to [`Run::advance`], so a frame never freezes.
 pub const MAX_STEPS_PER_ADVANCE: usize = 20_000;
@@ -115,10 +118,11 @@ impl History {
     }
 
     /// Records the state `x` at time `t` if the sampling interval has passed.
-    fn record(&mut self, t: f64, x: &[f64; 3], body: &RigidBody, h0: f64, limit: Option<[f64; 3]>) {
+    fn record(&mut self, t: f64, x: &[f64; 3], sim: &Simulation, limit: Option<[f64; 3]>) {
         if t < self.next {
             return;
         }
+        let h0 = sim.initial_energy();
         if self.t.len() >= HISTORY_CAPACITY {
             thin(&mut self.t);
             thin(&mut self.c);
@@ -128,11 +132,16 @@ impl History {
             thin(&mut self.distance);
             self.interval *= 2.0;
         }
-        let drift = (body.energy(x) - h0).abs();
+        let sample = sim.observe(t, &casimir_core::attitude::join(x, &[1.0, 0.0, 0.0, 0.0]));
+        let drift = (sample.h - h0).abs();
         self.t.push(t);
-        self.c.push(body.case_casimir(x));
-        self.l.push(body.lyapunov(x, h0));
-        self.drift.push(if h0 > 0.0 { drift / h0 } else { drift });
+        self.c.push(sample.c);
+        self.l.push(sample.l);
+        self.drift.push(if h0.abs() > 0.0 {
+            drift / h0.abs()
+        } else {
+            drift
+        });
         self.x.push(*x);
         self.distance
             .push(limit.map_or(f64::NAN, |p| norm(&sub(x, &p))));
@@ -154,6 +163,8 @@ fn thin<T: Copy>(v: &mut Vec<T>) {
 #[derive(Clone, Debug)]
 pub struct Run {
     sim: Simulation,
+    /// The custom system's formulas, for a run that is not the rigid body.
+    spec: Option<SystemSpec>,
     /// The trajectory drawn in the momentum view.
     pub trail: Trail,
     /// The plotted series.
@@ -178,15 +189,52 @@ impl Run {
         Ok(Self::start(sim, trail_capacity))
     }
 
+    /// Starts a run of a custom system (its gain is `setting.gain`), or of
+    /// the rigid body when `spec` is `None`.
+    ///
+    /// # Errors
+    /// A formula that does not compile or an invalid start, with a message.
+    pub fn with_system(
+        setting: Setting,
+        spec: Option<&SystemSpec>,
+        trail_capacity: usize,
+    ) -> Result<Self, String> {
+        let Some(spec) = spec else {
+            return Self::new(setting, trail_capacity);
+        };
+        let system = spec.compile(setting.gain).map_err(|e| e.to_string())?;
+        let sim = Simulation::custom(setting, Arc::new(system)).map_err(|e| e.to_string())?;
+        let mut run = Self::start(sim, trail_capacity);
+        run.spec = Some(spec.clone());
+        Ok(run)
+    }
+
     /// The paper's run ([`Simulation::paper`]), which cannot fail.
     #[must_use]
     pub fn paper(trail_capacity: usize) -> Self {
         Self::start(Simulation::paper(), trail_capacity)
     }
 
+    /// The custom system's formulas, or `None` for the rigid body.
+    #[must_use]
+    pub fn spec(&self) -> Option<&SystemSpec> {
+        self.spec.as_ref()
+    }
+
+    /// Restarts the same run from `t = 0`.
+    #[must_use]
+    pub fn restarted(&self) -> Self {
+        let mut sim = self.sim.clone();
+        sim.reset();
+        let mut run = Self::start(sim, self.trail.capacity());
+        run.spec.clone_from(&self.spec);
+        run
+    }
+
     fn start(sim: Simulation, trail_capacity: usize) -> Self {
         let mut run = Self {
             sim,
+            spec: None,
             trail: Trail::new(trail_capacity),
             history: History::new(),
             error: None,
@@ -195,13 +243,8 @@ impl Run {
         };
         run.trail.push(0.0, run.sim.momentum());
         let limit = run.prediction().point();
-        run.history.record(
-            0.0,
-            &run.sim.momentum(),
-            run.sim.body(),
-            run.sim.initial_energy(),
-            limit,
-        );
+        let x = run.sim.momentum();
+        run.history.record(0.0, &x, &run.sim, limit);
         run
     }
 
@@ -271,11 +314,13 @@ impl Run {
             history,
             ..
         } = self;
-        let (body, h0) = (*sim.body(), sim.initial_energy());
-        sim.advance_with(t_end, max_steps, budget, |t, x| {
-            trail.push(t, *x);
-            history.record(t, x, &body, h0, limit);
-        })
+        let mut steps: Vec<(f64, [f64; 3])> = Vec::new();
+        let result = sim.advance_with(t_end, max_steps, budget, |t, x| steps.push((t, *x)));
+        for (t, x) in &steps {
+            trail.push(*t, *x);
+            history.record(*t, x, sim, limit);
+        }
+        result
     }
 
     /// Takes exactly one integrator step (at most `h_max`).
@@ -288,8 +333,7 @@ impl Run {
                 let (t, x) = (self.sim.time(), self.sim.momentum());
                 self.trail.push(t, x);
                 let limit = self.prediction().point();
-                self.history
-                    .record(t, &x, self.sim.body(), self.sim.initial_energy(), limit);
+                self.history.record(t, &x, &self.sim, limit);
             }
             Err(e) => self.error = Some(paused_message(&e, self.sim.time())),
         }
@@ -300,7 +344,7 @@ impl Run {
     #[must_use]
     pub fn prediction(&self) -> Prediction {
         match self.sim.prediction() {
-            p @ Prediction::Equilibrium { .. } => p,
+            p @ (Prediction::Equilibrium { .. } | Prediction::NotRigidBody) => p,
             _ => self.sim.body().predicted_limit(&self.setting().x0),
         }
     }
@@ -308,6 +352,9 @@ impl Run {
     /// The linearised rate at the predicted limit.
     #[must_use]
     pub fn predicted_rate(&self) -> Option<LinearRate> {
+        if self.spec.is_some() {
+            return None;
+        }
         let point = self.prediction().point()?;
         linear_rate(self.sim.body(), &point)
     }

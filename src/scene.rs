@@ -59,14 +59,14 @@ impl Default for SceneOptions {
 
 /// The background of the 3D views (a warm paper white).
 pub const BACKGROUND: [f32; 4] = [0.972, 0.965, 0.949, 1.0];
-const INK: [f32; 4] = [0.16, 0.17, 0.2, 1.0];
-const ELLIPSOID: [f32; 4] = [0.93, 0.60, 0.28, 0.30];
-const SPHERE: [f32; 4] = [0.26, 0.48, 0.86, 0.20];
-const STABLE: [f32; 4] = [0.05, 0.55, 0.50, 1.0];
-const UNSTABLE: [f32; 4] = [0.82, 0.18, 0.20, 1.0];
+pub(crate) const INK: [f32; 4] = [0.16, 0.17, 0.2, 1.0];
+pub(crate) const ELLIPSOID: [f32; 4] = [0.93, 0.60, 0.28, 0.30];
+pub(crate) const SPHERE: [f32; 4] = [0.26, 0.48, 0.86, 0.20];
+pub(crate) const STABLE: [f32; 4] = [0.05, 0.55, 0.50, 1.0];
+pub(crate) const UNSTABLE: [f32; 4] = [0.82, 0.18, 0.20, 1.0];
 const LIMIT: [f32; 4] = [0.98, 0.72, 0.05, 1.0];
 const CRITICAL: [f32; 4] = [0.86, 0.55, 0.0, 0.95];
-const AXIS_COLORS: [[f32; 4]; 3] = [
+pub(crate) const AXIS_COLORS: [[f32; 4]; 3] = [
     [0.75, 0.25, 0.25, 0.85],
     [0.25, 0.6, 0.3, 0.85],
     [0.25, 0.35, 0.8, 0.85],
@@ -94,7 +94,7 @@ pub fn layout(area: ViewRect) -> (ViewRect, ViewRect) {
     )
 }
 
-fn v3(x: &[f64; 3], scale: f64) -> Vec3 {
+pub(crate) fn v3(x: &[f64; 3], scale: f64) -> Vec3 {
     (glam::DVec3::from_array(*x) * scale).as_vec3()
 }
 
@@ -111,21 +111,21 @@ fn circle(
     })
 }
 
-fn faint(width: f32, alpha: f32, ppp: f32) -> LineStyle {
+pub(crate) fn faint(width: f32, alpha: f32, ppp: f32) -> LineStyle {
     LineStyle::flat([INK[0], INK[1], INK[2], alpha], width * ppp, 0.7)
 }
 
 /// Starts a view: clears it and sets the camera and light (a key light over
 /// the viewer's shoulder); the background is the clear colour of the whole
 /// target, [`BACKGROUND`].
-fn begin_view(view: &mut View3d, camera: &OrbitCamera, viewport: ViewRect) {
+pub(crate) fn begin_view(view: &mut View3d, camera: &OrbitCamera, viewport: ViewRect) {
     view.clear();
     view.view_proj = camera.view_proj(1.0, viewport.aspect());
     view.eye = camera.eye(1.0);
     view.light = Vec3::new(0.4, 0.3, 0.85) + view.eye.normalize() * 0.6;
 }
 
-fn marker(center: Vec3, radius: f32, color: [f32; 4]) -> MeshDraw {
+pub(crate) fn marker(center: Vec3, radius: f32, color: [f32; 4]) -> MeshDraw {
     MeshDraw {
         kind: MeshKind::SmallSphere,
         model: Mat4::from_translation(center) * Mat4::from_scale(Vec3::splat(radius)),
@@ -203,11 +203,19 @@ pub fn attach_fate_map(
     });
 }
 
+/// Half the side of a custom system's view box, in view units.
+pub const CUSTOM_BOX: f64 = 0.62;
+
 /// View units per momentum unit in the momentum view: one over the largest
 /// semi-axis `√(2I_max h)` of the energy ellipsoid.
 #[must_use]
 pub fn momentum_scale(run: &Run) -> f64 {
     let sim = run.sim();
+    if sim.custom_system().is_some() {
+        // A custom system is shown in its view box, half side 2|x₀|, drawn
+        // 0.62 across so that the whole box fits the default camera.
+        return CUSTOM_BOX / casimir_core::custom::view_radius(&run.setting().x0);
+    }
     let h = sim.initial_energy().max(1e-300);
     let radius = sim
         .body()
@@ -328,22 +336,25 @@ pub fn momentum_view(
         _ => {}
     }
 
-    trajectory(view, run, viewport, scale, options);
+    let body = *body;
+    trajectory(view, run, viewport, scale, options, &|x| {
+        body.case_casimir(x)
+    });
     view.mesh(marker(v3(&x, scale), 0.035, INK));
 }
 
 /// The trajectory, oldest to newest, thinned to about one point per pixel of
 /// screen travel (a 100 000-point trail is mostly sub-pixel steps), coloured
 /// by time or by `C`.
-fn trajectory(
+pub(crate) fn trajectory(
     view: &mut View3d,
     run: &Run,
     viewport: ViewRect,
     scale: f64,
     options: &SceneOptions,
+    casimir: &dyn Fn(&[f64; 3]) -> f64,
 ) {
     let trail = &run.trail;
-    let body = run.sim().body();
     let ppp = options.pixels_per_point;
     if trail.len() >= 2 {
         let t_now = trail.t[trail.len() - 1].max(1e-300);
@@ -353,7 +364,7 @@ fn trajectory(
                 .x
                 .iter()
                 .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), x| {
-                    let c = body.case_casimir(x);
+                    let c = casimir(x);
                     (lo.min(c), hi.max(c))
                 })
         } else {
@@ -384,7 +395,7 @@ fn trajectory(
                 kept_px = px;
                 let value = match coloring {
                     TrailColoring::Time => (t / t_now) as f32,
-                    TrailColoring::Casimir => ((body.case_casimir(x) - c_lo) / c_span) as f32,
+                    TrailColoring::Casimir => ((casimir(x) - c_lo) / c_span) as f32,
                 };
                 Some((p, value))
             });

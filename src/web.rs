@@ -110,8 +110,10 @@ impl WebHandle {
     }
 
     /// The current state as a plain object:
-    /// `{ t, x, H, H0, C0, C, L, case, inertia, integrator, backend, frames, notices, error, cloud }`,
-    /// `cloud` as [`CasimirApp::cloud_state`] writes it.
+    /// `{ t, x, H, H0, C0, C, L, case, inertia, integrator, backend, frames, notices, error, cloud, system }`,
+    /// `cloud` and `system` as [`CasimirApp::cloud_state`] and
+    /// [`CasimirApp::system_state`] write them (for a custom system `C0`
+    /// holds `K` and `L` is null).
     pub fn state(&self) -> JsValue {
         let Some(app) = self.runner.app_mut::<CasimirApp>() else {
             return JsValue::NULL;
@@ -138,6 +140,7 @@ impl WebHandle {
             "notices": app.notices,
             "error": app.run.error,
             "cloud": app.cloud_state(),
+            "system": app.system_state(),
         });
         js_sys::JSON::parse(&state.to_string()).unwrap_or(JsValue::NULL)
     }

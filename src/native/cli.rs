@@ -101,12 +101,9 @@ impl SettingFlags {
     pub fn custom_system(
         &self,
     ) -> Result<Option<std::sync::Arc<casimir_core::custom::CustomSystem>>, CliError> {
-        let (Some(h), Some(k)) = (&self.hamiltonian, &self.casimir) else {
-            return Ok(None);
-        };
-        super::custom_cli::compile(h, k, self.phi.as_deref(), &self.params, self.gain)
-            .map(|s| Some(std::sync::Arc::new(s)))
-            .map_err(CliError::Usage)
+        self.raw()
+            .custom_system()
+            .map_err(|e| CliError::Usage(flag_message(&e)))
     }
 
     /// Refuses a custom system in a command that handles only the rigid body.
@@ -116,14 +113,14 @@ impl SettingFlags {
     pub fn rigid_body_only(&self, command: &str) -> Result<(), CliError> {
         if self.hamiltonian.is_some() {
             return Err(CliError::Usage(format!(
-                "--hamiltonian: `casimir {command}` handles the rigid body only; custom systems run in `casimir simulate` and `casimir check`"
+                "--hamiltonian: `casimir {command}` handles the rigid body only; custom systems run in `casimir simulate`, `check` and `screenshot`"
             )));
         }
         Ok(())
     }
 
-    /// The validated setting, or the flag that is wrong.
-    pub fn setting(&self) -> Result<Setting, String> {
+    /// The fields as the app's setting holds them.
+    fn raw(&self) -> RawSetting {
         RawSetting {
             case: self.case,
             inertia: self.inertia,
@@ -135,10 +132,33 @@ impl SettingFlags {
             rtol: self.rtol,
             atol: self.atol,
             cloud: crate::cloud::CloudRequest::default(),
+            system: self
+                .hamiltonian
+                .as_ref()
+                .map(|h| casimir_core::custom::SystemSpec {
+                    hamiltonian: h.clone(),
+                    casimir: self.casimir.clone().unwrap_or_default(),
+                    phi: self.phi.clone().unwrap_or_else(|| "c".to_owned()),
+                    parameters: self.params.clone(),
+                }),
         }
-        .build()
-        .map_err(|e| format!("--{}: {}", e.key.key(), e.message))
     }
+
+    /// The validated setting, or the flag that is wrong.
+    pub fn setting(&self) -> Result<Setting, String> {
+        self.raw().build().map_err(|e| flag_message(&e))
+    }
+}
+
+/// A setting error as the command line says it: `--flag: message`.
+fn flag_message(e: &crate::params::SettingError) -> String {
+    use crate::params::Field;
+    let flag = match e.key {
+        Field::Hamiltonian => "hamiltonian",
+        Field::Casimir => "casimir",
+        key => key.key(),
+    };
+    format!("--{flag}: {}", e.message)
 }
 
 #[derive(Args, Debug)]
@@ -771,7 +791,6 @@ fn method_label(method: &casimir_core::Method) -> String {
 /// `casimir screenshot`: validates the flags, renders through
 /// [`super::headless::screenshot`] and writes the PNG.
 fn screenshot(args: &ScreenshotArgs) -> Result<(), CliError> {
-    args.setting.rigid_body_only("screenshot")?;
     let setting = setting_with_warnings(&args.setting)?;
     if args.t < 0.0 {
         return Err(CliError::Usage(format!("--t: {} must be ≥ 0", args.t)));
@@ -789,6 +808,7 @@ fn screenshot(args: &ScreenshotArgs) -> Result<(), CliError> {
             device: crate::cloud::DeviceChoice::Auto,
         },
         cloud_gpu: args.device == Device::Gpu,
+        system: args.setting.raw().system,
     };
     let (image, adapter) = super::headless::screenshot(setting, &options)?;
     image

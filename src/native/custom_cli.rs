@@ -110,11 +110,6 @@ impl CheckArgs {
     }
 }
 
-/// The box the equilibria are searched in: twice the start's size, at least 1.
-fn search_radius(x0: &[f64; 3]) -> f64 {
-    (2.0 * casimir_core::vector::norm(x0)).max(1.0)
-}
-
 /// `casimir check --hamiltonian …`.
 ///
 /// # Errors
@@ -124,7 +119,7 @@ pub fn check(system: &CustomSystem, x0: [f64; 3]) -> Result<(), CliError> {
     if !h.is_finite() {
         return Err(CliError::Usage(format!("--x0: H(x0) = {h} is not finite")));
     }
-    let radius = search_radius(&x0);
+    let radius = casimir_core::custom::view_radius(&x0);
     let equilibria = system.equilibria(h, radius);
     let points: Vec<_> = equilibria.iter().map(|e| e.x).collect();
     let checks = system_checks(system, &points);

@@ -149,7 +149,21 @@ pub fn run_until_with(
     trail_capacity: usize,
     max_steps: u64,
 ) -> Result<Run, String> {
-    let mut run = Run::new(setting, trail_capacity)?;
+    run_system_until(setting, None, t, trail_capacity, max_steps)
+}
+
+/// [`run_until_with`] for a custom system (`spec`) or the rigid body (`None`).
+///
+/// # Errors
+/// As [`run_until_with`].
+pub fn run_system_until(
+    setting: casimir_core::Setting,
+    spec: Option<&casimir_core::custom::SystemSpec>,
+    t: f64,
+    trail_capacity: usize,
+    max_steps: u64,
+) -> Result<Run, String> {
+    let mut run = Run::with_system(setting, spec, trail_capacity)?;
     fixed_step_budget(&setting, t, 0, max_steps)?;
     run.advance_to(t, max_steps)
         .map_err(|e| step_failure(&e, &setting))?;
@@ -203,8 +217,35 @@ impl SceneRenderer {
         size: (u32, u32),
         edit: impl FnOnce(&mut View3d, &mut View3d),
     ) {
-        let (left, right) = scene::layout(ViewRect::full(size));
         let options = SceneOptions::default();
+        if run.spec().is_some() {
+            // A custom system: the whole image, its surfaces computed in full.
+            let mut levels = crate::levels::LevelJob::default();
+            while !levels.idle() {
+                levels.step(run, 1.0);
+            }
+            let full = ViewRect::full(size);
+            crate::scene_custom::custom_view(
+                &mut self.momentum,
+                run,
+                &levels,
+                &default_momentum_camera(),
+                full,
+                &options,
+            );
+            self.body.clear();
+            edit(&mut self.momentum, &mut self.body);
+            self.renderer.render(
+                &gpu.device,
+                &gpu.queue,
+                target,
+                size,
+                scene::BACKGROUND,
+                &[(full, &self.momentum)],
+            );
+            return;
+        }
+        let (left, right) = scene::layout(ViewRect::full(size));
         scene::momentum_view(
             &mut self.momentum,
             run,
@@ -372,7 +413,7 @@ pub fn render_ui(
 }
 
 /// What `casimir screenshot` draws.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct ScreenshotOptions {
     /// Image size in pixels.
     pub size: (u32, u32),
@@ -386,6 +427,8 @@ pub struct ScreenshotOptions {
     pub cloud: crate::cloud::CloudRequest,
     /// Run the cloud on the GPU (else the CPU, which is reproducible to the bit).
     pub cloud_gpu: bool,
+    /// A custom system in place of the rigid body.
+    pub system: Option<casimir_core::custom::SystemSpec>,
 }
 
 /// Runs `setting` to `options.t` and renders it; returns the image and the
@@ -399,13 +442,18 @@ pub fn screenshot(
     setting: casimir_core::Setting,
     options: &ScreenshotOptions,
 ) -> anyhow::Result<(RgbaImage, String)> {
-    let run = run_until_with(
+    let run = run_system_until(
         setting,
+        options.system.as_ref(),
         options.t,
         crate::app::TRAIL_CAPACITY,
         options.max_steps,
     )
     .map_err(|e| anyhow!(e))?;
+    let mut levels = crate::levels::LevelJob::default();
+    while run.spec().is_some() && !levels.idle() {
+        levels.step(&run, 1.0);
+    }
     let gpu = Gpu::new()?;
     let max_side = gpu.device.limits().max_texture_dimension_2d;
     if options.size.0 > max_side || options.size.1 > max_side {
@@ -425,8 +473,26 @@ pub fn screenshot(
             ))
             .into());
         }
-        let mut cloud = crate::cloud::Cloud::new(&setting, options.cloud, gpu_ok, false)
-            .map_err(|e| UsageError(format!("--cloud: {e}")))?;
+        let made = match run.sim().custom_system() {
+            Some(system) => {
+                if options.cloud_gpu {
+                    return Err(UsageError(
+                        "--device gpu: the compute shader integrates the rigid body only; a custom system's cloud runs on the CPU".to_owned(),
+                    )
+                    .into());
+                }
+                let targets: Vec<[f64; 3]> = levels
+                    .equilibria
+                    .iter()
+                    .flatten()
+                    .filter(|e| e.stability == casimir_core::custom::Stability::Asymptotic)
+                    .map(|e| e.x)
+                    .collect();
+                crate::cloud::Cloud::custom(&setting, system, &targets, options.cloud, false)
+            }
+            None => crate::cloud::Cloud::new(&setting, options.cloud, gpu_ok, false),
+        };
+        let mut cloud = made.map_err(|e| UsageError(format!("--cloud: {e}")))?;
         cloud.advance_to(options.t);
         Some(cloud)
     } else {
@@ -438,6 +504,8 @@ pub fn screenshot(
         app.playing = false;
         app.clock = Clock::Fixed(0.0);
         app.edit.raw.cloud = options.cloud;
+        app.edit.raw.system.clone_from(&options.system);
+        app.levels = levels;
         app.cloud = cloud;
         render_app(&gpu, &mut app, options.size, 3)?
     } else {

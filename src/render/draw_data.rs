@@ -31,6 +31,26 @@ pub enum MeshKind {
     Cone,
     /// Cylinder of radius 1 from z = 0 to z = 1.
     Cylinder,
+    /// The level surface uploaded in slot `n` by a [`LevelSurface`] (drawn
+    /// only once a mesh is there).
+    Level(u8),
+}
+
+/// The slots of [`MeshKind::Level`].
+pub const LEVEL_SLOTS: usize = 2;
+
+/// An extracted level surface for [`MeshKind::Level`]: uploaded when its id
+/// is new for its slot, and kept until the next.
+#[derive(Clone, Debug)]
+pub struct LevelSurface {
+    /// Which slot (below [`LEVEL_SLOTS`]).
+    pub slot: u8,
+    /// Identifies the mesh.
+    pub id: u64,
+    /// Vertices (positions and unit normals).
+    pub vertices: Arc<Vec<super::geometry::Vertex>>,
+    /// Triangle indices.
+    pub indices: Arc<Vec<u32>>,
 }
 
 /// Whether a mesh is drawn opaque or blended.
@@ -185,6 +205,8 @@ pub struct View3d {
     pub cloud: Option<CloudDraw>,
     /// The fate map, if shown (opaque, drawn with the opaque meshes).
     pub surface: Option<SurfaceDraw>,
+    /// Level surfaces to upload for [`MeshKind::Level`] instances.
+    pub levels: Vec<LevelSurface>,
 }
 
 impl View3d {
@@ -195,6 +217,7 @@ impl View3d {
         self.lines.clear();
         self.cloud = None;
         self.surface = None;
+        self.levels.clear();
     }
 
     /// Appends a polyline.

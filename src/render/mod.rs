@@ -10,8 +10,8 @@
 
 mod camera;
 pub mod cloud;
-mod draw_data;
-mod geometry;
+pub mod draw_data;
+pub mod geometry;
 mod renderer;
 pub mod shaders;
 

@@ -229,6 +229,8 @@ pub struct Renderer {
     cpu_cloud: Option<CpuCloudBuffers>,
     /// The fate map's mesh and colours, and the id they were made for.
     surface_mesh: Option<(u64, GpuMesh, wgpu::Buffer)>,
+    /// The level surfaces of [`MeshKind::Level`] and their ids.
+    level_meshes: [Option<(u64, GpuMesh)>; super::draw_data::LEVEL_SLOTS],
 }
 
 struct CpuCloudBuffers {
@@ -530,6 +532,7 @@ impl Renderer {
             gpu_cloud: None,
             cpu_cloud: None,
             surface_mesh: None,
+            level_meshes: [None, None],
         }
     }
 
@@ -666,6 +669,11 @@ impl Renderer {
                     .and_then(|c| self.prepare_cloud(device, queue, encoder, c))
             })
             .collect();
+        for (_, v) in views {
+            for level in &v.levels {
+                self.prepare_level(device, level);
+            }
+        }
         let surface_ready: Vec<bool> = views
             .iter()
             .map(|(_, v)| {
@@ -696,6 +704,24 @@ impl Renderer {
             })
             .collect();
         Frame { clear, views }
+    }
+
+    /// Uploads a level surface when its id is new for its slot (an empty one
+    /// empties the slot).
+    fn prepare_level(&mut self, device: &wgpu::Device, level: &super::draw_data::LevelSurface) {
+        let Some(slot) = self.level_meshes.get_mut(usize::from(level.slot)) else {
+            return;
+        };
+        if slot.as_ref().is_some_and(|(id, _)| *id == level.id) {
+            return;
+        }
+        *slot = (!level.indices.is_empty() && !level.vertices.is_empty()).then(|| {
+            let data = MeshData {
+                vertices: level.vertices.to_vec(),
+                indices: level.indices.to_vec(),
+            };
+            (level.id, upload_mesh(device, "level surface", &data))
+        });
     }
 
     /// Uploads the fate map's mesh (a UV sphere of its size) and colours when
@@ -993,13 +1019,23 @@ impl Renderer {
     }
 
     fn draw_mesh(&self, pass: &mut wgpu::RenderPass<'_>, kind: MeshKind, uniform: u32) {
-        let mesh = &self.meshes[match kind {
-            MeshKind::Sphere => 0,
-            MeshKind::SmallSphere => 1,
-            MeshKind::Box => 2,
-            MeshKind::Cone => 3,
-            MeshKind::Cylinder => 4,
-        }];
+        let mesh = match kind {
+            MeshKind::Sphere => &self.meshes[0],
+            MeshKind::SmallSphere => &self.meshes[1],
+            MeshKind::Box => &self.meshes[2],
+            MeshKind::Cone => &self.meshes[3],
+            MeshKind::Cylinder => &self.meshes[4],
+            MeshKind::Level(slot) => {
+                match self
+                    .level_meshes
+                    .get(usize::from(slot))
+                    .and_then(Option::as_ref)
+                {
+                    Some((_, mesh)) => mesh,
+                    None => return,
+                }
+            }
+        };
         pass.set_bind_group(1, &self.draws.bind_group, &[uniform]);
         pass.set_vertex_buffer(0, mesh.vertices.slice(..));
         pass.set_index_buffer(mesh.indices.slice(..), wgpu::IndexFormat::Uint32);

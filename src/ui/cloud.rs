@@ -83,7 +83,7 @@ pub fn show(
     }
     if let Some(cloud) = cloud {
         status(ui, cloud);
-        if cloud.request.coloring == CloudColoring::Fate {
+        if cloud.request.coloring == CloudColoring::Fate && !cloud.is_custom() {
             fate_legend(ui);
         }
     }
@@ -92,6 +92,9 @@ pub fn show(
 
 fn status(ui: &mut egui::Ui, cloud: &Cloud) {
     let path = match cloud.path {
+        _ if cloud.is_custom() => {
+            "CPU (RK4, f64; the GPU path integrates the rigid body only); settled: within 10⁻³ of a stable equilibrium"
+        }
         CloudPath::Gpu => "GPU (WGSL compute, f32, H rescaled every step)",
         CloudPath::Cpu => "CPU (RK4 ensemble, f64)",
     };

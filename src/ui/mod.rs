@@ -4,3 +4,4 @@ pub mod cloud;
 pub mod panel;
 pub mod plots;
 pub mod precision;
+pub mod system;

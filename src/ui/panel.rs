@@ -45,6 +45,8 @@ pub struct PanelState<'a> {
     pub cloud_error: Option<&'a str>,
     /// The fate map's progress.
     pub fate_map: &'a crate::fate_map::FateMapJob,
+    /// A custom system's equilibria on the current level, once found.
+    pub equilibria: Option<&'a [casimir_core::custom::Equilibrium]>,
 }
 
 /// What the user asked for this frame.
@@ -76,8 +78,14 @@ pub fn show(ui: &mut egui::Ui, state: &PanelState<'_>) -> Vec<Action> {
     let mut actions = Vec::new();
     header(ui, state);
     let mut raw = state.raw.clone();
-    let mut changed = body_section(ui, &mut raw, state.error);
-    changed |= dissipation_section(ui, &mut raw, state.error);
+    ui.separator();
+    let mut changed = crate::ui::system::choice(ui, &mut raw);
+    if raw.system.is_some() {
+        changed |= crate::ui::system::custom(ui, &mut raw, state.error, state.equilibria);
+    } else {
+        changed |= body_section(ui, &mut raw, state.error);
+        changed |= dissipation_section(ui, &mut raw, state.error);
+    }
     changed |= initial_state_section(ui, &mut raw, state.error, &mut actions);
     changed |= integrator_section(ui, &mut raw, state.error);
     if let Some(request) = crate::ui::cloud::show(ui, &raw.cloud, state.cloud, state.cloud_error) {
@@ -152,8 +160,6 @@ fn header(ui: &mut egui::Ui, state: &PanelState<'_>) {
 
 fn body_section(ui: &mut egui::Ui, raw: &mut RawSetting, error: Option<&SettingError>) -> bool {
     let mut changed = false;
-    ui.separator();
-    ui.strong("Rigid body");
     ui.horizontal(|ui| {
         for (i, name) in ["I₁", "I₂", "I₃"].iter().enumerate() {
             changed |= number(ui, name, &mut raw.inertia[i], 0.01, -1e6..=1e6, 4);
@@ -235,6 +241,9 @@ fn initial_state_section(
         }
     });
     field_error(ui, error, &[Field::X0]);
+    if raw.system.is_some() {
+        return changed;
+    }
     ui.horizontal_wrapped(|ui| {
         if ui.button("Paper Fig. 1").clicked() {
             let paper = casimir_core::Setting::paper();

@@ -42,29 +42,35 @@ pub fn seed(body: &RigidBody, x0: &Vector<3>, n: usize, seeding: Seeding) -> Vec
     let h = body.energy(x0);
     match seeding {
         Seeding::Level => fate::lattice(body, h, n),
-        Seeding::Ball { radius } => {
-            let r = radius * crate::vector::norm(x0);
-            // R₃: the fractional parts of i·(1/g, 1/g², 1/g³), g³ = g + 1.
-            let g = 1.220_744_084_605_759_5_f64;
-            let alpha = [1.0 / g, 1.0 / (g * g), 1.0 / (g * g * g)];
-            (0..n)
-                .map(|i| {
-                    let u = alpha.map(|a| (0.5 + a * i as f64).fract());
-                    // Uniform in the ball: radius ∝ u₀^(1/3), direction from (u₁, u₂).
-                    let z = 2.0 * u[1] - 1.0;
-                    let s = (1.0 - z * z).max(0.0).sqrt();
-                    let phi = std::f64::consts::TAU * u[2];
-                    let rho = r * u[0].cbrt();
-                    let p = [
-                        x0[0] + rho * s * phi.cos(),
-                        x0[1] + rho * s * phi.sin(),
-                        x0[2] + rho * z,
-                    ];
-                    onto_level(body, &p, h).unwrap_or(*x0)
-                })
-                .collect()
-        }
+        Seeding::Ball { radius } => ball(x0, radius * crate::vector::norm(x0), n)
+            .iter()
+            .map(|p| onto_level(body, p, h).unwrap_or(*x0))
+            .collect(),
     }
+}
+
+/// `n` points filling the ball of radius `r` around `x0` evenly: the R₃
+/// low-discrepancy sequence (fractional parts of `i·(1/g, 1/g², 1/g³)`,
+/// `g³ = g + 1`) mapped to the ball.
+#[must_use]
+pub fn ball(x0: &Vector<3>, r: f64, n: usize) -> Vec<Vector<3>> {
+    let g = 1.220_744_084_605_759_5_f64;
+    let alpha = [1.0 / g, 1.0 / (g * g), 1.0 / (g * g * g)];
+    (0..n)
+        .map(|i| {
+            let u = alpha.map(|a| (0.5 + a * i as f64).fract());
+            // Uniform in the ball: radius ∝ u₀^(1/3), direction from (u₁, u₂).
+            let z = 2.0 * u[1] - 1.0;
+            let s = (1.0 - z * z).max(0.0).sqrt();
+            let phi = std::f64::consts::TAU * u[2];
+            let rho = r * u[0].cbrt();
+            [
+                x0[0] + rho * s * phi.cos(),
+                x0[1] + rho * s * phi.sin(),
+                x0[2] + rho * z,
+            ]
+        })
+        .collect()
 }
 
 /// `x` pushed radially onto `H = h` (`None` at the origin or for a bad value).

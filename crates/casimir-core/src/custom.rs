@@ -279,31 +279,36 @@ impl CustomSystem {
 
     /// The equilibria on the level `H = h` inside the cube `|xᵢ| ≤ radius`:
     /// Newton (Gauss–Newton with a small damping) on `(∇K × ∇H, H − h) = 0`
-    /// from a 7×7×7 seed grid, duplicates merged, each classified.
+    /// from each of [`seeds`], duplicates merged, each classified.
     #[must_use]
     pub fn equilibria(&self, h: f64, radius: f64) -> Vec<Equilibrium> {
         let mut found: Vec<Equilibrium> = Vec::new();
-        let n = 7;
-        for i in 0..n {
-            for j in 0..n {
-                for l in 0..n {
-                    let at = |m: usize| radius * (2.0 * (m as f64 + 0.5) / n as f64 - 1.0);
-                    let seed = [at(i), at(j), at(l)];
-                    let Some(x) = self.newton(seed, h, radius) else {
-                        continue;
-                    };
-                    if found
-                        .iter()
-                        .any(|e| norm(&crate::vector::sub(&e.x, &x)) < 1e-6 * radius)
-                    {
-                        continue;
-                    }
-                    found.push(self.classify(x));
-                }
+        for seed in seeds(radius) {
+            if let Some(x) = self.equilibrium_from(seed, h, radius) {
+                self.insert_equilibrium(&mut found, x, radius);
             }
         }
-        found.sort_by(|a, b| a.x.partial_cmp(&b.x).unwrap_or(std::cmp::Ordering::Equal));
         found
+    }
+
+    /// Adds the equilibrium at `x`, classified, unless `list` has it already;
+    /// keeps `list` sorted.
+    pub fn insert_equilibrium(&self, list: &mut Vec<Equilibrium>, x: Vector<3>, radius: f64) {
+        if list
+            .iter()
+            .any(|e| norm(&crate::vector::sub(&e.x, &x)) < 1e-6 * radius)
+        {
+            return;
+        }
+        list.push(self.classify(x));
+        list.sort_by(|a, b| a.x.partial_cmp(&b.x).unwrap_or(std::cmp::Ordering::Equal));
+    }
+
+    /// Newton's method from `seed` towards an equilibrium on `H = h` inside
+    /// the cube `|xᵢ| ≤ radius`; `None` if it does not converge there.
+    #[must_use]
+    pub fn equilibrium_from(&self, seed: Vector<3>, h: f64, radius: f64) -> Option<Vector<3>> {
+        self.newton(seed, h, radius)
     }
 
     fn residual(&self, x: &Vector<3>, h: f64) -> ([f64; 4], [[f64; 3]; 4]) {
@@ -402,6 +407,24 @@ impl CustomSystem {
             stability,
         }
     }
+}
+
+/// The seeds of [`CustomSystem::equilibria`]: the centres of a 7×7×7 grid
+/// of the cube `|xᵢ| ≤ radius`.
+#[must_use]
+pub fn seeds(radius: f64) -> Vec<Vector<3>> {
+    let n = 7;
+    let at = |m: usize| radius * (2.0 * (m as f64 + 0.5) / n as f64 - 1.0);
+    (0..n * n * n)
+        .map(|i| [at(i % n), at((i / n) % n), at(i / (n * n))])
+        .collect()
+}
+
+/// Half the side of the box a custom system is shown (and its equilibria
+/// searched) in: 2 |x₀|, at least 0.1.
+#[must_use]
+pub fn view_radius(x0: &Vector<3>) -> f64 {
+    (2.0 * norm(x0)).max(0.1)
 }
 
 /// An orthonormal basis of the plane orthogonal to `n`.
@@ -514,8 +537,6 @@ pub struct Preset {
     pub parameters: &'static [(&'static str, f64)],
     /// A start that shows the dissipation well.
     pub x0: Vector<3>,
-    /// Half the side of the view box.
-    pub view: f64,
     /// One line on what it is and where it comes from.
     pub source: &'static str,
 }
@@ -554,7 +575,6 @@ pub const PRESETS: [Preset; 5] = [
         phi: "c",
         parameters: &[("I1", 4.0), ("I2", 1.5), ("I3", 1.0)],
         x0: crate::simulation::PAPER_X0,
-        view: 0.45,
         source: "Euler's equations ẋ = x × I⁻¹x with K = C₀; the paper's §4 (Case I with φ = c)",
     },
     Preset {
@@ -565,7 +585,6 @@ pub const PRESETS: [Preset; 5] = [
         phi: "c",
         parameters: &[],
         x0: [0.5, 0.6, -0.4],
-        view: 1.6,
         source: "ẋ = y, ẏ = xz, ż = −xy: the real Maxwell–Bloch equations of the laser–matter interaction (Holm & Kovačič 1992; Puta 1998)",
     },
     Preset {
@@ -576,7 +595,6 @@ pub const PRESETS: [Preset; 5] = [
         phi: "c",
         parameters: &[("a", 1.0)],
         x0: [0.6, 0.4, 0.3],
-        view: 1.8,
         source: "ẋ = yz, ẏ = x(z − a), ż = −xy: Rikitake's two-disk dynamo without friction (Rikitake 1958); its Hamilton–Poisson form studied by Tudoran, Aron & Nicoară (2009)",
     },
     Preset {
@@ -594,7 +612,6 @@ pub const PRESETS: [Preset; 5] = [
             ("l3", 0.05),
         ],
         x0: [-0.1, 0.2, 0.175],
-        view: 0.45,
         source: "a rigid body carrying a rotor of constant angular momentum l: ẋ = x × ω, ωᵢ = (xᵢ − lᵢ)/Iᵢ (Zhukovsky 1885, Volterra 1899)",
     },
     Preset {
@@ -605,7 +622,6 @@ pub const PRESETS: [Preset; 5] = [
         phi: "c",
         parameters: &[],
         x0: [0.5, 1.0, 2.0],
-        view: 3.0,
         source: "ẋ = x(y − z), ẏ = y(z − x), ż = z(x − y): three species in cyclic competition, with first integrals x + y + z and xyz (Volterra 1931)",
     },
 ];
@@ -653,7 +669,7 @@ mod tests {
         let mut spec = Preset::named("rigid-body").expect("exists").spec();
         let sys = spec.compile(1.0).expect("compiles");
         let h = sys.energy(&crate::simulation::PAPER_X0);
-        let eq = sys.equilibria(h, 0.6);
+        let eq = sys.equilibria(h, view_radius(&crate::simulation::PAPER_X0));
         assert_eq!(eq.len(), 6, "{eq:?}");
         for e in &eq {
             let axis = (0..3)
@@ -670,7 +686,10 @@ mod tests {
         }
         // Case II (C = −C₀) turns the verdicts round.
         spec.phi = "-c".to_owned();
-        let eq = spec.compile(1.0).expect("compiles").equilibria(h, 0.6);
+        let eq = spec
+            .compile(1.0)
+            .expect("compiles")
+            .equilibria(h, view_radius(&crate::simulation::PAPER_X0));
         let major = eq.iter().find(|e| e.x[0].abs() > 0.1).expect("major axis");
         assert_eq!(major.stability, Stability::Asymptotic);
     }
@@ -678,7 +697,7 @@ mod tests {
     #[test]
     fn lotka_volterra_has_its_stable_point_on_the_diagonal() {
         let sys = PRESETS[4].spec().compile(1.0).expect("compiles");
-        let eq = sys.equilibria(1.0, 3.0);
+        let eq = sys.equilibria(1.0, view_radius(&PRESETS[4].x0));
         let diag = eq
             .iter()
             .find(|e| (e.x[0] - 1.0).abs() < 1e-9 && (e.x[1] - 1.0).abs() < 1e-9)

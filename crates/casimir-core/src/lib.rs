@@ -33,6 +33,7 @@ pub mod case;
 pub mod checks;
 pub mod cloud;
 pub mod custom;
+pub mod custom_cloud;
 pub mod ensemble;
 pub mod error;
 pub mod exact;

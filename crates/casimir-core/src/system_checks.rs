@@ -118,7 +118,11 @@ mod tests {
         for p in &crate::custom::PRESETS {
             let system = p.spec().compile(1.0).expect("compiles");
             let h = system.energy(&p.x0);
-            let eq: Vec<_> = system.equilibria(h, p.view).iter().map(|e| e.x).collect();
+            let eq: Vec<_> = system
+                .equilibria(h, crate::custom::view_radius(&p.x0))
+                .iter()
+                .map(|e| e.x)
+                .collect();
             for check in system_checks(&system, &eq) {
                 assert_eq!(check.status, Status::Pass, "{}: {check:?}", p.key);
             }

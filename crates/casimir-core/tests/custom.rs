@@ -92,7 +92,7 @@ fn the_generic_lemma_checks_pass_on_every_preset() {
         let system = preset.spec().compile(1.0).expect("compiles");
         let h = system.energy(&preset.x0);
         let equilibria: Vec<_> = system
-            .equilibria(h, preset.view)
+            .equilibria(h, casimir_core::custom::view_radius(&preset.x0))
             .iter()
             .map(|e| e.x)
             .collect();

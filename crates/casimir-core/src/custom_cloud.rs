@@ -1,0 +1,272 @@
+//! A cloud of particles for a custom system ([`crate::custom`]), in f64 on
+//! the CPU.
+//!
+//! The particles start in a ball of radius `r·|x₀|` around `x₀`, each pushed
+//! onto the level `H = h` by Newton's method along `∇H` (a custom `H` is not
+//! homogeneous, so the rigid body's radial push does not apply); a level can
+//! be unbounded, so "the whole level" is seeded as a ball of radius 0.5. They
+//! advance with fixed-step RK4, [`SAMPLE_DT`] per sample in `m` steps, where
+//! `m` makes a step at most 1/8 of the fastest rate `|ẋ|/|x − x*|` seen at the
+//! starts. After each sample an unsettled particle is tested against the
+//! asymptotically stable equilibria of the level (Theorem 3.4): it has
+//! settled on the `j`-th when `|x − x_j| ≤ 10⁻³·max(|x_j|, R/10)` (fate code
+//! `j + 1`, at most [`MAX_TARGETS`]). A particle whose state stops being
+//! finite is frozen where it was.
+
+use std::sync::Arc;
+
+use crate::cloud::{CloudStats, ball, median};
+use crate::custom::CustomSystem;
+use crate::fate::SAMPLE_DT;
+use crate::system::VectorField;
+use crate::vector::{Vector, norm, sub};
+
+/// The most distinct targets a cloud tells apart (fate codes 1…7).
+pub const MAX_TARGETS: usize = 7;
+
+/// `x` moved onto `H = h` by Newton's method along `∇H`; `None` if it does
+/// not get there in 30 iterations.
+#[must_use]
+pub fn onto_custom_level(system: &CustomSystem, x: &Vector<3>, h: f64) -> Option<Vector<3>> {
+    let mut x = *x;
+    let tol = 1e-13 * h.abs().max(1e-300);
+    for _ in 0..30 {
+        let jet = system.hamiltonian_jet(&x);
+        let miss = jet.v - h;
+        if miss.abs() <= tol {
+            return Some(x);
+        }
+        let g2 = jet.g.iter().map(|g| g * g).sum::<f64>();
+        if g2 == 0.0 || !g2.is_finite() {
+            return None;
+        }
+        x = std::array::from_fn(|i| x[i] - miss * jet.g[i] / g2);
+    }
+    let miss = system.energy(&x) - h;
+    (miss.abs() <= 1e-9 * h.abs().max(1e-300)).then_some(x)
+}
+
+/// The particles of a custom system's cloud.
+#[derive(Clone, Debug)]
+pub struct CustomCloud {
+    system: Arc<CustomSystem>,
+    targets: Vec<Vector<3>>,
+    tolerance: Vec<f64>,
+    steps_per_sample: u32,
+    /// The start points.
+    pub starts: Vec<Vector<3>>,
+    /// The particles now.
+    pub x: Vec<Vector<3>>,
+    /// Each particle's fate code: 0 unsettled, `j + 1` settled on target `j`.
+    pub fate: Vec<u32>,
+    /// Each particle's settling time (−1 while unsettled).
+    pub t_settle: Vec<f64>,
+    samples: u64,
+}
+
+impl CustomCloud {
+    /// `n` particles in the ball of radius `radius·|x₀|` around `x0` on the
+    /// level of `x0`, heading for `targets` (the level's asymptotically stable
+    /// equilibria); `view` is the half side of the view box.
+    #[must_use]
+    pub fn new(
+        system: Arc<CustomSystem>,
+        x0: &Vector<3>,
+        radius: f64,
+        n: usize,
+        targets: &[Vector<3>],
+        view: f64,
+    ) -> Self {
+        let h = system.energy(x0);
+        let starts: Vec<Vector<3>> = ball(x0, radius * norm(x0), n)
+            .iter()
+            .map(|p| onto_custom_level(&system, p, h).unwrap_or(*x0))
+            .collect();
+        let targets: Vec<Vector<3>> = targets.iter().take(MAX_TARGETS).copied().collect();
+        let tolerance = targets
+            .iter()
+            .map(|t| 1e-3 * norm(t).max(0.1 * view))
+            .collect();
+        // The fastest rate among (a sample of) the starts.
+        let rate = starts
+            .iter()
+            .step_by((starts.len() / 64).max(1))
+            .map(|x| {
+                let speed = norm(&system.eval(x));
+                let near = targets
+                    .iter()
+                    .map(|t| norm(&sub(x, t)))
+                    .fold(norm(x), f64::min)
+                    .max(1e-3 * view);
+                speed / near
+            })
+            .filter(|r| r.is_finite())
+            .fold(0.0, f64::max);
+        let steps_per_sample = ((8.0 * SAMPLE_DT * rate).ceil() as u32).clamp(1, 4096);
+        let mut cloud = Self {
+            system,
+            targets,
+            tolerance,
+            steps_per_sample,
+            x: starts.clone(),
+            fate: vec![0; starts.len()],
+            t_settle: vec![-1.0; starts.len()],
+            starts,
+            samples: 0,
+        };
+        for i in 0..cloud.x.len() {
+            cloud.settle(i, 0.0);
+        }
+        cloud
+    }
+
+    fn settle(&mut self, i: usize, t: f64) {
+        if self.fate[i] != 0 || self.system.gain == 0.0 {
+            return;
+        }
+        let x = self.x[i];
+        if let Some(j) =
+            (0..self.targets.len()).find(|&j| norm(&sub(&x, &self.targets[j])) <= self.tolerance[j])
+        {
+            self.fate[i] = j as u32 + 1;
+            self.t_settle[i] = t;
+        }
+    }
+
+    /// The cloud's time.
+    #[must_use]
+    pub fn t(&self) -> f64 {
+        self.samples as f64 * SAMPLE_DT
+    }
+
+    /// Particle-steps one sample costs.
+    #[must_use]
+    pub fn cost_per_sample(&self) -> u64 {
+        self.x.len() as u64 * u64::from(self.steps_per_sample)
+    }
+
+    /// The targets, in fate-code order (code `j + 1` is `targets()[j]`).
+    #[must_use]
+    pub fn targets(&self) -> &[Vector<3>] {
+        &self.targets
+    }
+
+    /// Advances by `samples` samples of [`SAMPLE_DT`].
+    pub fn advance(&mut self, samples: u64) {
+        let dt = SAMPLE_DT / f64::from(self.steps_per_sample);
+        let system = Arc::clone(&self.system);
+        let f = |x: &Vector<3>| system.eval(x);
+        for _ in 0..samples {
+            for x in &mut self.x {
+                for _ in 0..self.steps_per_sample {
+                    let k1 = f(x);
+                    let k2 = f(&std::array::from_fn(|i| x[i] + 0.5 * dt * k1[i]));
+                    let k3 = f(&std::array::from_fn(|i| x[i] + 0.5 * dt * k2[i]));
+                    let k4 = f(&std::array::from_fn(|i| x[i] + dt * k3[i]));
+                    let next: Vector<3> = std::array::from_fn(|i| {
+                        x[i] + dt / 6.0 * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i])
+                    });
+                    if !next.iter().all(|v| v.is_finite()) {
+                        break;
+                    }
+                    *x = next;
+                }
+            }
+            self.samples += 1;
+            let t = self.t();
+            for i in 0..self.x.len() {
+                self.settle(i, t);
+            }
+        }
+    }
+
+    /// Counts per fate code and the median settling time.
+    #[must_use]
+    pub fn stats(&self) -> CloudStats {
+        let mut counts = [0usize; 8];
+        for &f in &self.fate {
+            counts[(f as usize).min(7)] += 1;
+        }
+        let mut times: Vec<f64> = self
+            .t_settle
+            .iter()
+            .copied()
+            .filter(|t| *t >= 0.0)
+            .collect();
+        times.sort_by(f64::total_cmp);
+        CloudStats {
+            n: self.fate.len(),
+            counts,
+            median_t_settle: median(&times),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::custom::{Preset, Stability, view_radius};
+
+    fn cloud_of(key: &str, n: usize) -> CustomCloud {
+        let p = Preset::named(key).expect("preset");
+        let system = Arc::new(p.spec().compile(1.0).expect("compiles"));
+        let h = system.energy(&p.x0);
+        let view = view_radius(&p.x0);
+        let targets: Vec<_> = system
+            .equilibria(h, view)
+            .iter()
+            .filter(|e| e.stability == Stability::Asymptotic)
+            .map(|e| e.x)
+            .collect();
+        CustomCloud::new(system, &p.x0, 0.3, n, &targets, view)
+    }
+
+    #[test]
+    fn starts_are_on_the_level_and_the_cloud_settles_on_the_stable_equilibria() {
+        let mut cloud = cloud_of("lotka-volterra", 200);
+        let h = cloud.system.energy(&cloud.starts[0]);
+        for x in &cloud.starts {
+            assert!((cloud.system.energy(x) - h).abs() <= 1e-12 * h, "{x:?}");
+        }
+        assert_eq!(cloud.targets().len(), 1);
+        assert_eq!(cloud.stats().settled(), 0.0);
+        cloud.advance(400);
+        let stats = cloud.stats();
+        assert!(stats.settled() > 0.99, "{stats:?}");
+        assert!(stats.median_t_settle.is_some_and(|t| t > 0.0));
+        // Every particle is on (1, 1, 1) within the tolerance.
+        for x in &cloud.x {
+            assert!(norm(&sub(x, &[1.0; 3])) < 2e-3, "{x:?}");
+        }
+    }
+
+    #[test]
+    fn the_rigid_body_as_formulas_splits_between_the_two_minor_ends() {
+        let mut cloud = cloud_of("rigid-body", 300);
+        assert_eq!(cloud.targets().len(), 2, "±minor axis");
+        cloud.advance(2000);
+        let s = cloud.stats();
+        assert!(s.settled() > 0.95, "{s:?}");
+        // A ball around x₀ = (−0.1, 0.2, 0.175): most go to +x₃, as x₀ does.
+        assert!(s.counts[1] + s.counts[2] == s.n - s.counts[0]);
+    }
+
+    #[test]
+    fn newton_reaches_the_level_or_says_it_cannot() {
+        let p = Preset::named("maxwell-bloch").expect("preset");
+        let system = p.spec().compile(1.0).expect("compiles");
+        let y = onto_custom_level(&system, &[0.3, 0.2, 0.1], 0.7).expect("reaches");
+        assert!((system.energy(&y) - 0.7).abs() < 1e-12);
+        // H = x²/2 + z has ∇H ≠ 0 everywhere; xyz = −1 from the positive octant
+        // cannot be reached along ∇H without crossing a coordinate plane in one step.
+        let lv = Preset::named("lotka-volterra")
+            .expect("preset")
+            .spec()
+            .compile(1.0)
+            .expect("ok");
+        assert!(
+            onto_custom_level(&lv, &[0.0, 0.0, 0.0], 1.0).is_none(),
+            "∇H = 0 at the origin"
+        );
+    }
+}

@@ -1,0 +1,258 @@
+//! The panel's "System" section: the rigid body, or a custom Hamilton–Poisson
+//! system typed as formulas.
+//!
+//! [`choice`] switches between the two (a custom system starts from the rigid
+//! body written as formulas, so the switch changes nothing visible until a
+//! formula is edited). [`custom`] edits `H`, `K` and `φ` (each field with its
+//! error beside it: the column and what was expected, while the last valid
+//! system keeps running), the parameters (a drag value each, plus adding and
+//! removing one), loads a preset, and lists the equilibria on the current
+//! level with Theorem 3.4's verdict and the eigenvalues it rests on.
+
+use casimir_core::custom::{Equilibrium, PRESETS, Preset, Stability, SystemSpec};
+use egui::{Color32, RichText};
+
+use crate::params::{Field, RawSetting, SettingError};
+
+const ERROR: Color32 = Color32::from_rgb(190, 30, 30);
+
+/// The rigid body or custom choice. Returns whether it changed.
+pub fn choice(ui: &mut egui::Ui, raw: &mut RawSetting) -> bool {
+    let mut custom = raw.system.is_some();
+    let before = custom;
+    ui.horizontal(|ui| {
+        ui.strong("System");
+        ui.radio_value(&mut custom, false, "Rigid body")
+            .on_hover_text(
+                "Euler's free rigid body, ẋ = x × ∇H, H = ½Σxᵢ²/Iᵢ, with the paper's Casimir cases",
+            );
+        ui.radio_value(&mut custom, true, "Custom").on_hover_text(
+            "any Hamilton–Poisson system on ℝ³: ẋ = ∇K × ∇H + k·∇H × (∇H × ∇C), C = φ(K)",
+        );
+    });
+    if custom == before {
+        return false;
+    }
+    if custom {
+        let preset = &PRESETS[0];
+        raw.system = Some(preset.spec());
+        raw.x0 = preset.x0;
+    } else {
+        raw.system = None;
+    }
+    true
+}
+
+fn formula_field(
+    ui: &mut egui::Ui,
+    label: &str,
+    hint: &str,
+    text: &mut String,
+    error: Option<&SettingError>,
+    field: Field,
+) -> bool {
+    let mut changed = false;
+    ui.horizontal(|ui| {
+        let l = ui
+            .label(RichText::new(label).monospace())
+            .on_hover_text(hint);
+        changed = ui
+            .add(
+                egui::TextEdit::singleline(text)
+                    .code_editor()
+                    .desired_width(f32::INFINITY),
+            )
+            .labelled_by(l.id)
+            .on_hover_text(hint)
+            .changed();
+    });
+    if let Some(e) = error
+        && e.key == field
+    {
+        ui.label(
+            RichText::new(format!("! {}", e.message))
+                .color(ERROR)
+                .small(),
+        );
+    }
+    changed
+}
+
+/// The custom system's fields. Returns whether any changed.
+pub fn custom(
+    ui: &mut egui::Ui,
+    raw: &mut RawSetting,
+    error: Option<&SettingError>,
+    equilibria: Option<&[Equilibrium]>,
+) -> bool {
+    let Some(spec) = raw.system.as_mut() else {
+        return false;
+    };
+    let mut changed = false;
+    ui.label(
+        RichText::new("dx/dt = ∇K × ∇H + k·∇H × (∇H × ∇C),  C = φ(K)")
+            .monospace()
+            .size(11.0),
+    );
+    let mut loaded: Option<&Preset> = None;
+    egui::ComboBox::from_id_salt("preset")
+        .selected_text("load a preset…")
+        .show_ui(ui, |ui| {
+            for p in &PRESETS {
+                if ui
+                    .selectable_label(false, p.name)
+                    .on_hover_text(p.source)
+                    .clicked()
+                {
+                    loaded = Some(p);
+                }
+            }
+        });
+    if let Some(p) = loaded {
+        *spec = p.spec();
+        raw.x0 = p.x0;
+        return true;
+    }
+    let grammar = "+ − * / ^, parentheses, numbers (1.5e-3), x y z or x1 x2 x3, pi, e, sqrt exp ln sin cos tan sinh cosh tanh abs, and the parameters below";
+    changed |= formula_field(
+        ui,
+        "H =",
+        &format!("the Hamiltonian H(x, y, z): {grammar}"),
+        &mut spec.hamiltonian,
+        error,
+        Field::Hamiltonian,
+    );
+    changed |= formula_field(
+        ui,
+        "K =",
+        &format!("the Casimir K(x, y, z) of Π(x)v = ∇K × v: {grammar}"),
+        &mut spec.casimir,
+        error,
+        Field::Casimir,
+    );
+    changed |= formula_field(
+        ui,
+        "φ =",
+        "φ(c) in C = φ(K), in the variable c (c: C = K; -c turns the verdicts round)",
+        &mut spec.phi,
+        error,
+        Field::Phi,
+    );
+    changed |= parameters(ui, spec);
+    if let Some(e) = error
+        && e.key == Field::Param
+    {
+        ui.label(
+            RichText::new(format!("! {}", e.message))
+                .color(ERROR)
+                .small(),
+        );
+    }
+    ui.horizontal(|ui| {
+        let label = ui.label("gain k");
+        changed |= ui
+            .add(
+                egui::DragValue::new(&mut raw.gain)
+                    .speed(0.01)
+                    .range(0.001..=100.0)
+                    .max_decimals(3),
+            )
+            .labelled_by(label.id)
+            .on_hover_text("the dissipation gain k > 0")
+            .changed();
+    });
+    if let Some(e) = error
+        && e.key == Field::Gain
+    {
+        ui.label(
+            RichText::new(format!("! {}", e.message))
+                .color(ERROR)
+                .small(),
+        );
+    }
+    equilibria_list(ui, equilibria);
+    changed
+}
+
+fn parameters(ui: &mut egui::Ui, spec: &mut SystemSpec) -> bool {
+    let mut changed = false;
+    let mut remove = None;
+    for (i, (name, value)) in spec.parameters.iter_mut().enumerate() {
+        ui.horizontal(|ui| {
+            changed |= ui
+                .add(egui::TextEdit::singleline(name).desired_width(48.0))
+                .on_hover_text("the parameter's name, as the formulas use it")
+                .changed();
+            let speed = (value.abs() * 0.01).max(0.001);
+            changed |= ui
+                .add(
+                    egui::Slider::new(value, -10.0..=10.0)
+                        .clamping(egui::SliderClamping::Never)
+                        .drag_value_speed(speed),
+                )
+                .changed();
+            if ui
+                .small_button("✕")
+                .on_hover_text("remove this parameter")
+                .clicked()
+            {
+                remove = Some(i);
+            }
+        });
+    }
+    if let Some(i) = remove {
+        spec.parameters.remove(i);
+        changed = true;
+    }
+    if ui.small_button("+ parameter").clicked() {
+        let name = (b'a'..=b'w')
+            .map(|c| char::from(c).to_string())
+            .find(|n| {
+                !spec.parameters.iter().any(|(p, _)| p == n)
+                    && !casimir_core::custom::RESERVED.contains(&n.as_str())
+            })
+            .unwrap_or_else(|| format!("p{}", spec.parameters.len()));
+        spec.parameters.push((name, 1.0));
+        changed = true;
+    }
+    changed
+}
+
+fn equilibria_list(ui: &mut egui::Ui, equilibria: Option<&[Equilibrium]>) {
+    ui.label(RichText::new("Equilibria on this level (Theorem 3.4, ψ = H + C)").strong())
+        .on_hover_text("points of H = h where ∇K × ∇H = 0 (Newton from a 7³ seed grid in the view box); δ²L on the level's tangent plane, (∇²C − λ∇²H) with ∇C = λ∇H: both eigenvalues > 0 is a strict minimum of C on the level, asymptotically stable there");
+    let Some(list) = equilibria else {
+        ui.label(RichText::new("searching…").small());
+        return;
+    };
+    if list.is_empty() {
+        ui.label(RichText::new("none in the view box").small());
+    }
+    for e in list {
+        let color = stability_color(e.stability);
+        ui.label(
+            RichText::new(format!(
+                "({:.4}, {:.4}, {:.4})  λ = {:.3e}, {:.3e}  {}",
+                e.x[0],
+                e.x[1],
+                e.x[2],
+                e.eigenvalues[0],
+                e.eigenvalues[1],
+                e.stability.label()
+            ))
+            .monospace()
+            .size(10.5)
+            .color(color),
+        );
+    }
+}
+
+/// The colour of a verdict, in the panel and (as linear RGBA) in the 3D view.
+#[must_use]
+pub fn stability_color(s: Stability) -> Color32 {
+    match s {
+        Stability::Asymptotic => Color32::from_rgb(13, 140, 128),
+        Stability::Repelling | Stability::Saddle => Color32::from_rgb(209, 46, 51),
+        Stability::Undecided => Color32::from_rgb(120, 120, 120),
+    }
+}
