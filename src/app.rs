@@ -316,7 +316,7 @@ impl CasimirApp {
         use crate::ui::panel::Action;
         match action {
             Action::Edit(raw) => {
-                self.edit.raw = raw;
+                self.edit.raw = *raw;
                 self.apply_edit();
             }
             Action::TogglePlay => self.playing = !self.playing,
@@ -602,6 +602,11 @@ impl CasimirApp {
             egui::Rect::from_min_max(egui::pos2(0.0, 0.0), egui::pos2(1.0, 1.0)),
             egui::Color32::WHITE,
         );
+        self.view_labels(&painter, rect, split, custom);
+    }
+
+    /// The titles over the 3D views.
+    fn view_labels(&self, painter: &egui::Painter, rect: egui::Rect, split: f32, custom: bool) {
         // Labels over the views.
         let font = egui::FontId::proportional(13.0);
         let ink = egui::Color32::from_rgb(60, 62, 70);
@@ -609,7 +614,7 @@ impl CasimirApp {
             painter.text(
                 rect.left_top() + egui::vec2(10.0, 8.0),
                 egui::Align2::LEFT_TOP,
-                "phase space: level H = h (orange), level K = K(x(t)) (blue), in the box |xᵢ| ≤ 2|x₀|",
+                "phase space: level H = h (orange), level K = K(x(t)) (blue), in a box of half side 2|x₀|",
                 font.clone(),
                 ink,
             );

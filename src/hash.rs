@@ -42,9 +42,18 @@ pub fn parse(hash: &str) -> (RawSetting, Vec<String>) {
             "color" => crate::cloud::CloudColoring::parse(&value).map(|v| raw.cloud.coloring = v),
             "device" => crate::cloud::DeviceChoice::parse(&value).map(|v| raw.cloud.device = v),
             "system" => preset(&value).map(|p| custom.preset = Some(p)),
-            "H" => Ok(custom.hamiltonian = Some(value.clone())),
-            "K" => Ok(custom.casimir = Some(value.clone())),
-            "phi" => Ok(custom.phi = Some(value.clone())),
+            "H" => {
+                custom.hamiltonian = Some(value.clone());
+                Ok(())
+            }
+            "K" => {
+                custom.casimir = Some(value.clone());
+                Ok(())
+            }
+            "phi" => {
+                custom.phi = Some(value.clone());
+                Ok(())
+            }
             "param" => parse_parameters(&value).map(|p| custom.parameters = Some(p)),
             other => Err(format!("unknown key '{}'", params::shown(other))),
         };

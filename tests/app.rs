@@ -104,3 +104,61 @@ fn a_blown_up_step_pauses_the_viewer_with_its_message() {
         "{error}"
     );
 }
+
+/// A custom system from the URL runs, finds its equilibria and meshes its
+/// level surfaces within a few frames; a bad formula typed afterwards is shown
+/// beside its field and the last valid system keeps running.
+#[test]
+fn a_custom_system_runs_and_a_bad_formula_keeps_the_last_valid_one() {
+    let mut app = CasimirApp::paper();
+    app.clock = Clock::Fixed(0.05);
+    let (raw, notices) = casimir::hash::parse("#system=maxwell-bloch&cloud=200&seed=ball:0.3");
+    assert!(notices.is_empty(), "{notices:?}");
+    app.edit.raw = raw;
+    app.apply_edit();
+    assert!(app.edit.error.is_none(), "{:?}", app.edit.error);
+    assert!(app.run.spec().is_some(), "the custom system runs");
+    frames(&mut app, 40);
+    assert!(app.run.sim().time() > 1.0);
+    let state = app.system_state();
+    assert_eq!(state["H"], "x^2/2 + z");
+    let equilibria = state["equilibria"]
+        .as_array()
+        .expect("found within 40 frames");
+    assert_eq!(equilibria.len(), 1, "{state}");
+    assert_eq!(equilibria[0]["stability"], "asymptotically stable");
+    assert!(app.levels.energy.is_some() && app.levels.casimir.is_some());
+    let cloud = app.cloud_state();
+    assert_eq!(cloud["path"], "cpu", "{cloud}");
+    assert_eq!(cloud["n"], 200);
+    // H does not change along the run (Lemma 2.2) and K falls.
+    let s = app.run.sim().sample();
+    assert!((s.h - app.run.sim().initial_energy()).abs() < 1e-9);
+    assert!(s.c0 < 0.26);
+    // A link reproduces the system.
+    let link = app.link();
+    let (again, notices) = casimir::hash::parse(&link);
+    assert!(notices.is_empty(), "{notices:?}");
+    assert_eq!(again.system, app.edit.raw.system);
+    // A bad formula: named, with its column; the run goes on.
+    let t = app.run.sim().time();
+    let mut bad = app.edit.raw.clone();
+    if let Some(spec) = bad.system.as_mut() {
+        spec.hamiltonian = "x^2/2 + ".to_owned();
+    }
+    app.edit.raw = bad;
+    app.apply_edit();
+    let error = app.edit.error.clone().expect("an error");
+    assert_eq!(error.key, casimir::params::Field::Hamiltonian);
+    assert!(error.message.contains("column 9"), "{}", error.message);
+    frames(&mut app, 5);
+    assert!(
+        app.run.sim().time() > t,
+        "the last valid system keeps running"
+    );
+    assert_eq!(app.run.spec().expect("custom").hamiltonian, "x^2/2 + z");
+    // Back to the rigid body.
+    app.edit.raw.system = None;
+    app.apply_edit();
+    assert!(app.run.spec().is_none() && app.system_state().is_null());
+}

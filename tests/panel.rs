@@ -104,3 +104,43 @@ fn case_iii_shows_the_m0_field() {
     assert_eq!(h.state().run.setting().case.name(), "III");
     assert_eq!(h.state().run.setting().case.m0(), Some(0.6));
 }
+
+#[test]
+fn the_custom_system_is_typed_into_its_fields_and_errors_are_shown_beside_them() {
+    let mut h = harness();
+    assert!(
+        h.query_by_label("H =").is_none(),
+        "the rigid body has no formula fields"
+    );
+    h.get_by_label("Custom").click();
+    h.run_steps(3);
+    assert!(h.state().run.spec().is_some(), "custom runs");
+    // The rigid body as formulas: its equilibria are the six axis ends.
+    h.run_steps(40);
+    assert_eq!(h.state().levels.equilibria.as_ref().map(Vec::len), Some(6));
+    assert_eq!(
+        h.query_all_by_label_contains("asymptotically stable")
+            .count(),
+        2,
+        "±minor axis"
+    );
+    // Type a bad K: its message, with the column, appears beside it.
+    h.get_by_label("K =").focus();
+    h.run_steps(2);
+    // The text is appended to the field's: "(x^2 + y^2 + z^2)/2 + /".
+    h.get_by_label("K =").type_text(" + /");
+    h.run_steps(3);
+    let error = h.state().edit.error.clone().expect("the field's error");
+    assert_eq!(error.key, casimir::params::Field::Casimir, "{error:?}");
+    assert_eq!(
+        h.state().edit.raw.system.as_ref().expect("custom").casimir,
+        "(x^2 + y^2 + z^2)/2 + /"
+    );
+    h.get_by_label_contains(&error.message);
+    assert!(error.message.contains("at column 23"), "{}", error.message);
+    assert_eq!(
+        h.state().run.spec().expect("custom").casimir,
+        "(x^2 + y^2 + z^2)/2",
+        "the last valid system keeps running"
+    );
+}

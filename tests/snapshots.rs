@@ -258,3 +258,40 @@ fn cloud_snapshot() {
         "the picture without the cloud still matches"
     );
 }
+
+/// A custom system (Maxwell–Bloch, and the cyclic Lotka–Volterra system with
+/// its open level surfaces clipped to the view box): the level surfaces, the
+/// equilibria and the trajectory; without the level surfaces the picture no
+/// longer matches.
+#[test]
+#[ignore = "needs a GPU adapter (lavapipe); run by scripts/check.sh"]
+fn custom_system_snapshots() {
+    use casimir::native::headless::run_system_until;
+    use casimir_core::custom::Preset;
+    let gpu = Gpu::new().expect("a GPU adapter (install mesa-vulkan-drivers for lavapipe)");
+    for (name, key, t) in [
+        ("scene_custom_maxwell_bloch", "maxwell-bloch", 2.0),
+        ("scene_custom_lotka_volterra", "lotka-volterra", 3.0),
+    ] {
+        let preset = Preset::named(key).expect("preset");
+        let setting = casimir_core::Setting {
+            x0: preset.x0,
+            ..casimir_core::Setting::paper()
+        };
+        let run =
+            run_system_until(setting, Some(&preset.spec()), t, 20_000, 1_000_000).expect("runs");
+        let image = render_views(&gpu, &run, (640, 360)).expect("renders");
+        assert_not_blank(name, &image);
+        compare(name, &image);
+        let bare = render_views_edited(&gpu, &run, (640, 360), |momentum, _| {
+            momentum
+                .meshes
+                .retain(|m| !matches!(m.kind, MeshKind::Level(_)));
+        })
+        .expect("renders");
+        assert!(
+            difference(name, &bare, false).is_err(),
+            "{name}: the picture without its level surfaces still matches"
+        );
+    }
+}

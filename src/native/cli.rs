@@ -380,7 +380,10 @@ pub fn run() -> ExitCode {
             Ok(None) => check(),
             Err(e) => Err(e),
         },
-        Some(Command::Precision(args)) => precision(&args),
+        Some(Command::Precision(args)) => args
+            .setting
+            .rigid_body_only("precision")
+            .and_then(|()| precision(&args)),
         Some(Command::Fate(args)) => fate(&args),
         Some(Command::Screenshot(args)) => screenshot(&args),
         Some(Command::View(flags)) => flags
@@ -662,7 +665,6 @@ struct TimedPoint {
 
 fn precision(args: &PrecisionArgs) -> Result<(), CliError> {
     use casimir_core::precision::{measure, methods, reference, reference_is_exact};
-    args.setting.rigid_body_only("precision")?;
     let setting = setting_with_warnings(&args.setting)?;
     let body = setting.body().map_err(|e| CliError::Usage(e.to_string()))?;
     let budget =

@@ -53,7 +53,7 @@ pub struct PanelState<'a> {
 #[derive(Clone, Debug, PartialEq)]
 pub enum Action {
     /// The fields changed: the whole edited setting.
-    Edit(RawSetting),
+    Edit(Box<RawSetting>),
     /// Run or pause.
     TogglePlay,
     /// Pause and take one integrator step.
@@ -93,7 +93,7 @@ pub fn show(ui: &mut egui::Ui, state: &PanelState<'_>) -> Vec<Action> {
         changed = true;
     }
     if changed {
-        actions.insert(0, Action::Edit(raw));
+        actions.insert(0, Action::Edit(Box::new(raw)));
     }
     controls_section(ui, state, &mut actions);
     ui.separator();

@@ -24,10 +24,10 @@ pub fn choice(ui: &mut egui::Ui, raw: &mut RawSetting) -> bool {
         ui.strong("System");
         ui.radio_value(&mut custom, false, "Rigid body")
             .on_hover_text(
-                "Euler's free rigid body, ẋ = x × ∇H, H = ½Σxᵢ²/Iᵢ, with the paper's Casimir cases",
+                "Euler's free rigid body, dx/dt = x × ∇H, H = ½ Σ x²/I per axis, with the paper's Casimir cases",
             );
         ui.radio_value(&mut custom, true, "Custom").on_hover_text(
-            "any Hamilton–Poisson system on ℝ³: ẋ = ∇K × ∇H + k·∇H × (∇H × ∇C), C = φ(K)",
+            "any Hamilton–Poisson system on ℝ³: dx/dt = ∇K × ∇H + k·∇H × (∇H × ∇C), C = φ(K)",
         );
     });
     if custom == before {
@@ -192,7 +192,7 @@ fn parameters(ui: &mut egui::Ui, spec: &mut SystemSpec) -> bool {
                 )
                 .changed();
             if ui
-                .small_button("✕")
+                .small_button("remove")
                 .on_hover_text("remove this parameter")
                 .clicked()
             {
