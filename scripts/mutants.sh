@@ -27,6 +27,9 @@ files=(
   crates/casimir-core/src/integrators/dopri.rs
   crates/casimir-core/src/integrators/gauss.rs
   crates/casimir-core/src/checks.rs
+  crates/casimir-core/src/expr.rs
+  crates/casimir-core/src/custom.rs
+  crates/casimir-core/src/system_checks.rs
 )
 list=0
 only=""

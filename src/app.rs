@@ -19,6 +19,21 @@ use crate::scene_texture::SceneTexture;
 /// Simulated time per second of wall time at start: the paper's Figure 1 run
 /// converges visibly in about half a minute.
 pub const DEFAULT_TIME_SCALE: f64 = 10.0;
+/// The help overlay's lines: what, and how.
+pub const HELP: &[(&str, &str)] = &[
+    ("Space", "run / pause"),
+    ("R", "restart the run from t = 0"),
+    ("?", "this help"),
+    ("drag (one finger)", "orbit the view under the pointer"),
+    ("wheel / pinch", "zoom (two fingers: pinch to zoom, move together to orbit)"),
+    ("double-click / double-tap", "reset both views"),
+    ("hover a plot", "the time and value under the pointer"),
+    ("hover a control", "its formula or meaning"),
+    ("Copy link", "a URL that reproduces the run (the setting is in the hash)"),
+];
+
+/// Below this width (in points; CSS px in the page) the layout is narrow.
+pub const NARROW_WIDTH: f32 = 700.0;
 /// Trail capacity in the viewer.
 pub const TRAIL_CAPACITY: usize = 20_000;
 
@@ -87,6 +102,16 @@ pub struct CasimirApp {
     pub fate_map: crate::fate_map::FateMapJob,
     /// A custom system's equilibria and level surfaces, computed a slice per frame.
     pub levels: crate::levels::LevelJob,
+    /// Whether the last frame used the narrow layout.
+    pub narrow: bool,
+    /// Narrow layout: whether the panel's drawer is open.
+    pub drawer_open: bool,
+    /// Narrow layout: whether the plots' strip is open.
+    pub plots_open: bool,
+    /// Whether the help overlay is shown.
+    pub help_open: bool,
+    /// The 3D view's size in points, as last drawn.
+    pub view_size: [f32; 2],
     momentum: View3d,
     body: View3d,
     viewport: Option<SceneTexture>,
@@ -145,6 +170,11 @@ impl CasimirApp {
             cloud_error: None,
             fate_map: crate::fate_map::FateMapJob::default(),
             levels: crate::levels::LevelJob::default(),
+            narrow: false,
+            drawer_open: false,
+            plots_open: false,
+            help_open: false,
+            view_size: [0.0, 0.0],
             momentum: View3d::default(),
             body: View3d::default(),
             viewport: None,
@@ -219,6 +249,26 @@ impl CasimirApp {
             (None, Some(e)) => serde_json::json!({ "error": e }),
             (None, None) => serde_json::Value::Null,
         }
+    }
+
+    /// Follows the theme asked for in the setting (or the system's
+    /// preference), and draws the 3D views to match.
+    fn apply_theme(&mut self, ctx: &egui::Context) {
+        let preference = match self.edit.raw.theme {
+            Some(crate::params::Theme::Light) => egui::ThemePreference::Light,
+            Some(crate::params::Theme::Dark) => egui::ThemePreference::Dark,
+            None => egui::ThemePreference::System,
+        };
+        if ctx.options(|o| o.theme_preference) != preference {
+            ctx.set_theme(preference);
+        }
+        self.options.dark = ctx.theme() == egui::Theme::Dark;
+    }
+
+    /// The theme in use: `"light"` or `"dark"` (the page's `state().theme`).
+    #[must_use]
+    pub fn theme_name(&self) -> &'static str {
+        if self.options.dark { "dark" } else { "light" }
     }
 
     /// A custom system as the page's `state().system` reports it:
@@ -305,6 +355,28 @@ impl CasimirApp {
         format!("{}{}", self.base_url, crate::hash::format(&raw))
     }
 
+    /// Loads a URL hash as a fresh page load would: the parts that parse,
+    /// a notice per part that does not, the run restarted and playing, the
+    /// link updated.
+    pub fn load_hash(&mut self, text: &str) {
+        let (raw, messages) = crate::hash::parse(text);
+        self.notices = messages;
+        let restart = raw.build().is_ok_and(|s| s == *self.run.setting())
+            && raw.system.as_ref() == self.run.spec();
+        self.edit.raw = raw;
+        self.playing = true;
+        if let Some(ctx) = &self.ctx {
+            ctx.request_repaint();
+        }
+        if restart {
+            self.reset();
+        }
+        self.apply_edit();
+        if let Some(callback) = &mut self.on_setting_change {
+            callback(&self.edit.raw);
+        }
+    }
+
     /// Restarts the current setting from `t = 0`.
     pub fn reset(&mut self) {
         self.run = self.run.restarted();
@@ -316,8 +388,13 @@ impl CasimirApp {
         use crate::ui::panel::Action;
         match action {
             Action::Edit(raw) => {
+                let theme_changed = raw.theme != self.edit.raw.theme;
                 self.edit.raw = *raw;
                 self.apply_edit();
+                // The theme restarts nothing, but the link should keep it.
+                if theme_changed && let Some(callback) = &mut self.on_setting_change {
+                    callback(&self.edit.raw);
+                }
             }
             Action::TogglePlay => self.playing = !self.playing,
             Action::Step => {
@@ -338,6 +415,8 @@ impl CasimirApp {
             Action::TimeScale(scale) => self.time_scale = scale,
             Action::Options(options) => self.options = options,
             Action::Precision(open) => self.precision.open = open,
+            Action::Hash(text) => self.load_hash(&text),
+            Action::Help => self.help_open = !self.help_open,
         }
     }
 
@@ -360,8 +439,16 @@ impl CasimirApp {
         if ui.ctx().egui_wants_keyboard_input() {
             return;
         }
-        let (space, r) =
-            ui.input(|i| (i.key_pressed(egui::Key::Space), i.key_pressed(egui::Key::R)));
+        let (space, r, help) = ui.input(|i| {
+            (
+                i.key_pressed(egui::Key::Space),
+                i.key_pressed(egui::Key::R),
+                i.key_pressed(egui::Key::Questionmark),
+            )
+        });
+        if help {
+            self.help_open = !self.help_open;
+        }
         if space {
             self.playing = !self.playing;
         }
@@ -376,6 +463,7 @@ impl CasimirApp {
             self.ctx = Some(ui.ctx().clone());
         }
         self.handle_keys(ui);
+        self.apply_theme(ui.ctx());
         self.ensure_cloud(render_state);
         if self.playing {
             let dt = self.frame_dt(ui) * self.time_scale;
@@ -396,45 +484,125 @@ impl CasimirApp {
                 .step(self.run.setting(), crate::fate_map::FRAME_BUDGET_S);
             ui.ctx().request_repaint();
         }
-        egui::Panel::left("controls")
-            .resizable(false)
-            .exact_size(340.0)
-            .show(ui, |ui| {
-                let actions = egui::ScrollArea::vertical()
-                    .show(ui, |ui| {
-                        let state = crate::ui::panel::PanelState {
-                            raw: &self.edit.raw,
-                            error: self.edit.error.as_ref(),
-                            notices: &self.notices,
-                            playing: self.playing,
-                            time_scale: self.time_scale,
-                            options: &self.options,
-                            precision_open: self.precision.open,
-                            run: &self.run,
-                            backend: &self.backend,
-                            cloud: self.cloud.as_ref(),
-                            cloud_error: self.cloud_error.as_deref(),
-                            fate_map: &self.fate_map,
-                            equilibria: self.levels.equilibria.as_deref(),
-                        };
-                        crate::ui::panel::show(ui, &state)
-                    })
-                    .inner;
-                for action in actions {
-                    self.apply(ui.ctx(), action);
-                }
-            });
-        let plot_height = (ui.available_height() * 0.34).clamp(120.0, 320.0);
-        egui::Panel::bottom("plots")
-            .resizable(false)
-            .exact_size(plot_height)
-            .show(ui, |ui| crate::ui::plots::show(ui, &self.run));
+        // Below NARROW_WIDTH points (CSS px in the page) the 3D view fills
+        // the screen, the panel is a drawer and the plots a strip, each
+        // opened from the top bar.
+        let width = ui.available_width();
+        self.narrow = width < NARROW_WIDTH;
+        if self.narrow {
+            self.top_bar(ui);
+        }
+        if !self.narrow || self.drawer_open {
+            let panel_width = if self.narrow { (width * 0.9).min(340.0) } else { 340.0 };
+            egui::Panel::left("controls")
+                .resizable(false)
+                .exact_size(panel_width)
+                .show(ui, |ui| self.show_panel(ui));
+        }
+        if !self.narrow || self.plots_open {
+            let plot_height = if self.narrow {
+                (ui.available_height() * 0.3).clamp(110.0, 200.0)
+            } else {
+                (ui.available_height() * 0.34).clamp(120.0, 320.0)
+            };
+            egui::Panel::bottom("plots")
+                .resizable(false)
+                .exact_size(plot_height)
+                .show(ui, |ui| crate::ui::plots::show(ui, &self.run));
+        }
         egui::CentralPanel::no_frame().show(ui, |ui| self.show_3d(ui, render_state));
         self.show_precision(ui);
+        self.show_help(ui);
         self.frames += 1;
         if self.playing {
             ui.ctx().request_repaint();
         }
+    }
+
+    /// The help overlay: keys, mouse and touch gestures.
+    fn show_help(&mut self, ui: &egui::Ui) {
+        if !self.help_open {
+            return;
+        }
+        let mut open = true;
+        egui::Window::new("Keys and gestures")
+            .open(&mut open)
+            .collapsible(false)
+            .resizable(false)
+            .anchor(egui::Align2::CENTER_CENTER, egui::Vec2::ZERO)
+            .show(ui.ctx(), |ui| {
+                egui::Grid::new("help").num_columns(2).spacing([16.0, 4.0]).show(ui, |ui| {
+                    for (what, how) in HELP {
+                        ui.label(egui::RichText::new(*what).strong());
+                        ui.label(*how);
+                        ui.end_row();
+                    }
+                });
+            });
+        self.help_open = open;
+    }
+
+    /// The side panel's contents, and the actions taken in it.
+    fn show_panel(&mut self, ui: &mut egui::Ui) {
+        let actions = egui::ScrollArea::vertical()
+            .show(ui, |ui| {
+                let state = crate::ui::panel::PanelState {
+                    raw: &self.edit.raw,
+                    error: self.edit.error.as_ref(),
+                    notices: &self.notices,
+                    playing: self.playing,
+                    time_scale: self.time_scale,
+                    options: &self.options,
+                    precision_open: self.precision.open,
+                    run: &self.run,
+                    backend: &self.backend,
+                    cloud: self.cloud.as_ref(),
+                    cloud_error: self.cloud_error.as_deref(),
+                    fate_map: &self.fate_map,
+                    equilibria: self.levels.equilibria.as_deref(),
+                };
+                crate::ui::panel::show(ui, &state)
+            })
+            .inner;
+        for action in actions {
+            self.apply(ui.ctx(), action);
+        }
+    }
+
+    /// The narrow layout's bar: the drawer, the plots, run/pause and help.
+    fn top_bar(&mut self, ui: &mut egui::Ui) {
+        egui::Panel::top("bar").show(ui, |ui| {
+            ui.horizontal(|ui| {
+                ui.toggle_value(&mut self.drawer_open, "Settings")
+                    .on_hover_text("the setting, the run's controls and readouts");
+                ui.toggle_value(&mut self.plots_open, "Plots")
+                    .on_hover_text("C, L, |x − x_h|, |H − H₀|/H₀ and x against t");
+                let label = if self.playing { "Pause" } else { "Run" };
+                if ui.button(label).clicked() {
+                    self.playing = !self.playing;
+                }
+                ui.toggle_value(&mut self.help_open, "?")
+                    .on_hover_text("keys and gestures");
+                ui.label(egui::RichText::new("casimir").strong());
+            });
+        });
+    }
+
+    /// The page's `state().layout`: `{ panel: "side" | "drawer", view: [w, h] }`
+    /// with the 3D view's size in points (CSS px in the page).
+    #[must_use]
+    pub fn layout_state(&self) -> serde_json::Value {
+        serde_json::json!({
+            "panel": if self.narrow { "drawer" } else { "side" },
+            "view": self.view_size,
+        })
+    }
+
+    /// The page's `state().camera`: the momentum view's `{ yaw, pitch, distance }`.
+    #[must_use]
+    pub fn camera_state(&self) -> serde_json::Value {
+        let c = &self.momentum_camera;
+        serde_json::json!({ "yaw": c.yaw, "pitch": c.pitch, "distance": c.distance })
     }
 
     /// The "Integrators" window: the work–precision diagram of the current
@@ -475,6 +643,24 @@ impl CasimirApp {
     /// pointer; a double click resets both.
     fn orbit_cameras(&mut self, ui: &egui::Ui, response: &egui::Response, split: f32) {
         let ppp = ui.ctx().pixels_per_point();
+        // Two fingers (or a trackpad pinch, or ctrl + wheel): zoom by the
+        // pinch, orbit by the fingers' common motion.
+        let (pinch, touch) = ui.input(|i| (i.zoom_delta(), i.multi_touch()));
+        if response.contains_pointer() || touch.is_some() {
+            let camera = if response.hover_pos().is_none_or(|p| p.x < split) {
+                &mut self.momentum_camera
+            } else {
+                &mut self.body_camera
+            };
+            if pinch != 1.0 {
+                camera.zoom_by(pinch);
+            }
+            if let Some(t) = touch {
+                let d = t.translation_delta * ppp;
+                camera.drag(d.x, d.y);
+                return;
+            }
+        }
         if response.dragged() {
             let delta = response.drag_delta() * ppp;
             let in_momentum = response.interact_pointer_pos().is_some_and(|p| p.x < split);
@@ -529,9 +715,12 @@ impl CasimirApp {
         let rect = ui.available_rect_before_wrap();
         let response = ui.allocate_rect(rect, egui::Sense::click_and_drag());
         let ppp = ui.ctx().pixels_per_point();
-        // A custom system has no body to turn: its view takes the whole area.
+        // A custom system has no body to turn, and a narrow screen has no
+        // room for it: the momentum view takes the whole area.
         let custom = self.run.spec().is_some();
-        let split = if custom {
+        let full = custom || self.narrow;
+        self.view_size = [rect.width(), rect.height()];
+        let split = if full {
             rect.right() + 1.0
         } else {
             rect.left() + rect.width() * scene::MOMENTUM_SHARE
@@ -550,7 +739,7 @@ impl CasimirApp {
             return;
         }
         self.options.pixels_per_point = ppp;
-        let (left, right) = if custom {
+        let (left, right) = if full {
             (ViewRect::full(size), ViewRect::full((0, 0)))
         } else {
             scene::layout(ViewRect::full(size))
@@ -573,24 +762,33 @@ impl CasimirApp {
                 left,
                 &self.options,
             );
-            scene::body_view(
-                &mut self.body,
-                &self.run,
-                &self.body_camera,
-                right,
-                &self.options,
-            );
+            if full {
+                self.body.clear();
+            } else {
+                scene::body_view(
+                    &mut self.body,
+                    &self.run,
+                    &self.body_camera,
+                    right,
+                    &self.options,
+                );
+            }
         }
         self.add_fate_map_and_cloud(ppp);
         let viewport = self
             .viewport
             .get_or_insert_with(|| SceneTexture::new(render_state));
-        let views: &[(ViewRect, &View3d)] = if custom {
+        let views: &[(ViewRect, &View3d)] = if full {
             &[(left, &self.momentum)]
         } else {
             &[(left, &self.momentum), (right, &self.body)]
         };
-        let id = viewport.render(render_state, size, views);
+        let id = viewport.render(
+            render_state,
+            size,
+            scene::background(self.options.dark),
+            views,
+        );
         if let (Some(cloud), Some((id, t, stats))) = (&mut self.cloud, viewport.take_cloud_stats())
         {
             cloud.receive(id, t, &stats);
@@ -602,14 +800,20 @@ impl CasimirApp {
             egui::Rect::from_min_max(egui::pos2(0.0, 0.0), egui::pos2(1.0, 1.0)),
             egui::Color32::WHITE,
         );
-        self.view_labels(&painter, rect, split, custom);
+        if !self.narrow {
+            self.view_labels(&painter, rect, split, custom);
+        }
     }
 
     /// The titles over the 3D views.
     fn view_labels(&self, painter: &egui::Painter, rect: egui::Rect, split: f32, custom: bool) {
         // Labels over the views.
         let font = egui::FontId::proportional(13.0);
-        let ink = egui::Color32::from_rgb(60, 62, 70);
+        let ink = if self.options.dark {
+            egui::Color32::from_rgb(205, 208, 215)
+        } else {
+            egui::Color32::from_rgb(60, 62, 70)
+        };
         if custom {
             painter.text(
                 rect.left_top() + egui::vec2(10.0, 8.0),

@@ -42,6 +42,7 @@ pub fn parse(hash: &str) -> (RawSetting, Vec<String>) {
             "color" => crate::cloud::CloudColoring::parse(&value).map(|v| raw.cloud.coloring = v),
             "device" => crate::cloud::DeviceChoice::parse(&value).map(|v| raw.cloud.device = v),
             "system" => preset(&value).map(|p| custom.preset = Some(p)),
+            "theme" => params::Theme::parse(&value).map(|t| raw.theme = Some(t)),
             "H" => {
                 custom.hamiltonian = Some(value.clone());
                 Ok(())
@@ -237,6 +238,9 @@ pub fn format(raw: &RawSetting) -> String {
         s.push_str(&format!("&rtol={}&atol={}", raw.rtol, raw.atol));
     } else if raw.integrator.has_fixed_step() {
         s.push_str(&format!("&dt={}", raw.dt));
+    }
+    if let Some(theme) = raw.theme {
+        s.push_str(&format!("&theme={}", theme.name()));
     }
     let cloud = &raw.cloud;
     if cloud.n > 0 {

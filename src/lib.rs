@@ -10,7 +10,9 @@
 
 pub mod app;
 pub mod cloud;
+pub mod export;
 pub mod fate_map;
+pub mod gallery;
 pub mod hash;
 pub mod levels;
 pub mod params;

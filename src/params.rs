@@ -252,6 +252,40 @@ pub struct RawSetting {
     /// A custom Hamilton–Poisson system in place of the rigid body (then
     /// `case`, `inertia` and `m0` are not used).
     pub system: Option<SystemSpec>,
+    /// The colour theme asked for (`None`: follow the system's preference).
+    pub theme: Option<Theme>,
+}
+
+/// The light or dark colour theme.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Theme {
+    /// Dark text on a light background.
+    Light,
+    /// Light text on a dark background.
+    Dark,
+}
+
+impl Theme {
+    /// The name in URLs and in the page's `state().theme`.
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Light => "light",
+            Self::Dark => "dark",
+        }
+    }
+
+    /// Parses `light` or `dark`.
+    ///
+    /// # Errors
+    /// Any other text.
+    pub fn parse(text: &str) -> Result<Self, String> {
+        match text.trim() {
+            "light" => Ok(Self::Light),
+            "dark" => Ok(Self::Dark),
+            other => Err(format!("unknown theme '{}' (light or dark)", shown(other))),
+        }
+    }
 }
 
 impl Default for RawSetting {
@@ -269,6 +303,7 @@ impl Default for RawSetting {
             atol: DEFAULT_ATOL,
             cloud: crate::cloud::CloudRequest::default(),
             system: None,
+            theme: None,
         }
     }
 }
@@ -376,6 +411,7 @@ impl RawSetting {
             atol,
             cloud: crate::cloud::CloudRequest::default(),
             system: None,
+            theme: None,
         }
     }
 }

@@ -43,6 +43,8 @@ pub struct SceneOptions {
     pub fate_map: bool,
     /// Physical pixels per logical point (line widths scale with it).
     pub pixels_per_point: f32,
+    /// Draw for the dark theme (background and ink).
+    pub dark: bool,
 }
 
 impl Default for SceneOptions {
@@ -53,13 +55,29 @@ impl Default for SceneOptions {
             separatrices: true,
             fate_map: false,
             pixels_per_point: 1.0,
+            dark: false,
         }
     }
 }
 
-/// The background of the 3D views (a warm paper white).
+/// The background of the 3D views in the light theme (a warm paper white).
 pub const BACKGROUND: [f32; 4] = [0.972, 0.965, 0.949, 1.0];
-pub(crate) const INK: [f32; 4] = [0.16, 0.17, 0.2, 1.0];
+/// The background in the dark theme (a blue-black, egui's dark panel tone).
+pub const BACKGROUND_DARK: [f32; 4] = [0.106, 0.110, 0.125, 1.0];
+const INK: [f32; 4] = [0.16, 0.17, 0.2, 1.0];
+const INK_DARK: [f32; 4] = [0.86, 0.87, 0.90, 1.0];
+
+/// The background of the theme.
+#[must_use]
+pub fn background(dark: bool) -> [f32; 4] {
+    if dark { BACKGROUND_DARK } else { BACKGROUND }
+}
+
+/// The ink of lines and the state marker in the theme.
+#[must_use]
+pub fn ink(dark: bool) -> [f32; 4] {
+    if dark { INK_DARK } else { INK }
+}
 pub(crate) const ELLIPSOID: [f32; 4] = [0.93, 0.60, 0.28, 0.30];
 pub(crate) const SPHERE: [f32; 4] = [0.26, 0.48, 0.86, 0.20];
 pub(crate) const STABLE: [f32; 4] = [0.05, 0.55, 0.50, 1.0];
@@ -111,8 +129,8 @@ fn circle(
     })
 }
 
-pub(crate) fn faint(width: f32, alpha: f32, ppp: f32) -> LineStyle {
-    LineStyle::flat([INK[0], INK[1], INK[2], alpha], width * ppp, 0.7)
+pub(crate) fn faint(width: f32, alpha: f32, ppp: f32, ink: [f32; 4]) -> LineStyle {
+    LineStyle::flat([ink[0], ink[1], ink[2], alpha], width * ppp, 0.7)
 }
 
 /// Starts a view: clears it and sets the camera and light (a key light over
@@ -139,7 +157,7 @@ pub(crate) fn marker(center: Vec3, radius: f32, color: [f32; 4]) -> MeshDraw {
 
 /// The energy ellipsoid (semi-axes `semi`, in view units) and its latitude
 /// and longitude lines.
-fn energy_ellipsoid(view: &mut View3d, semi_f: Vec3, ppp: f32) {
+fn energy_ellipsoid(view: &mut View3d, semi_f: Vec3, ppp: f32, ink: [f32; 4]) {
     view.mesh(MeshDraw {
         kind: MeshKind::Sphere,
         model: Mat4::from_scale(semi_f),
@@ -158,7 +176,7 @@ fn energy_ellipsoid(view: &mut View3d, semi_f: Vec3, ppp: f32) {
                 let a = std::f32::consts::TAU * i as f32 / 96.0;
                 (Vec3::new(r * a.cos(), r * a.sin(), z) * semi_f, 0.0)
             }),
-            faint(1.0, 0.22, ppp),
+            faint(1.0, 0.22, ppp, ink),
         );
     }
     for k in 0..12 {
@@ -169,7 +187,7 @@ fn energy_ellipsoid(view: &mut View3d, semi_f: Vec3, ppp: f32) {
                 let t = std::f32::consts::TAU * i as f32 / 96.0;
                 (Vec3::new(c * t.sin(), s * t.sin(), t.cos()) * semi_f, 0.0)
             }),
-            faint(1.0, 0.22, ppp),
+            faint(1.0, 0.22, ppp, ink),
         );
     }
 }
@@ -245,7 +263,7 @@ pub fn momentum_view(
     let ppp = options.pixels_per_point;
     let semi_f = glam::DVec3::from_array(semi).as_vec3() * scale as f32;
 
-    energy_ellipsoid(view, semi_f, ppp);
+    energy_ellipsoid(view, semi_f, ppp, ink(options.dark));
 
     // Momentum spheres: now (translucent) and at t = 0 (ghost circles).
     let x = sim.momentum();
@@ -340,7 +358,7 @@ pub fn momentum_view(
     trajectory(view, run, viewport, scale, options, &|x| {
         body.case_casimir(x)
     });
-    view.mesh(marker(v3(&x, scale), 0.035, INK));
+    view.mesh(marker(v3(&x, scale), 0.035, ink(options.dark)));
 }
 
 /// The trajectory, oldest to newest, thinned to about one point per pixel of

@@ -17,7 +17,7 @@ use crate::render::draw_data::LevelSurface;
 use crate::render::{LineStyle, MeshDraw, MeshKind, OrbitCamera, Pass, View3d, ViewRect};
 use crate::run::Run;
 use crate::scene::{
-    AXIS_COLORS, ELLIPSOID, INK, SPHERE, STABLE, SceneOptions, UNSTABLE, begin_view, faint, marker,
+    AXIS_COLORS, ELLIPSOID, SPHERE, STABLE, SceneOptions, UNSTABLE, begin_view, faint, ink, marker,
     momentum_scale, trajectory, v3,
 };
 
@@ -71,7 +71,7 @@ pub fn custom_view(
             if a & bit == 0 {
                 view.polyline(
                     [(corners(a), 0.0), (corners(a | bit), 0.0)],
-                    faint(1.0, 0.35, ppp),
+                    faint(1.0, 0.35, ppp, ink(options.dark)),
                 );
             }
         }
@@ -103,5 +103,9 @@ pub fn custom_view(
     trajectory(view, run, viewport, scale, options, &|x| {
         system.dissipated_casimir(x)
     });
-    view.mesh(marker(v3(&run.sim().momentum(), scale), 0.035, INK));
+    view.mesh(marker(
+        v3(&run.sim().momentum(), scale),
+        0.035,
+        ink(options.dark),
+    ));
 }

@@ -46,6 +46,7 @@ impl SceneTexture {
         &mut self,
         render_state: &egui_wgpu::RenderState,
         size: (u32, u32),
+        clear: [f32; 4],
         views: &[(ViewRect, &View3d)],
     ) -> egui::TextureId {
         let device = &render_state.device;
@@ -76,14 +77,8 @@ impl SceneTexture {
             }
         };
         let ((_, view, _), id) = (&current.0, current.1);
-        self.renderer.render(
-            device,
-            &render_state.queue,
-            view,
-            size,
-            crate::scene::BACKGROUND,
-            views,
-        );
+        self.renderer
+            .render(device, &render_state.queue, view, size, clear, views);
         self.texture_id = Some(id);
         self.texture = Some(current.0);
         id

@@ -41,26 +41,10 @@ fn write_hash(text: &str) {
     }
 }
 
-/// Applies a hash to the app: the parts that parse, and a message per part that does not.
+/// Applies a hash to the app ([`CasimirApp::load_hash`]) and writes the
+/// resulting link back to the address bar.
 fn apply_hash(app: &mut CasimirApp, text: &str) {
-    let (raw, messages) = hash::parse(text);
-    app.notices = messages;
-    // A changed setting restarts through `apply_edit`; an unchanged one restarts
-    // here, as a fresh page load would.
-    let unchanged = raw.build().is_ok_and(|s| s == *app.run.setting());
-    app.edit.raw = raw;
-    // A new link plays, as a fresh page load would (even after a paused error),
-    // and a paused app, which draws only on demand, is asked for a frame.
-    app.playing = true;
-    if let Some(ctx) = &app.ctx {
-        ctx.request_repaint();
-    }
-    if unchanged {
-        app.reset();
-        app.apply_edit();
-    } else {
-        app.apply_edit();
-    }
+    app.load_hash(text);
     write_hash(&hash::format(&app.edit.raw));
 }
 
@@ -90,7 +74,6 @@ impl WebHandle {
                 canvas,
                 options,
                 Box::new(|cc| {
-                    cc.egui_ctx.set_theme(egui::Theme::Light);
                     let mut app = CasimirApp::paper();
                     app.base_url = base_url();
                     if let Some(rs) = &cc.wgpu_render_state {
@@ -141,6 +124,9 @@ impl WebHandle {
             "error": app.run.error,
             "cloud": app.cloud_state(),
             "system": app.system_state(),
+            "theme": app.theme_name(),
+            "layout": app.layout_state(),
+            "camera": app.camera_state(),
         });
         js_sys::JSON::parse(&state.to_string()).unwrap_or(JsValue::NULL)
     }

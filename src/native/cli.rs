@@ -141,6 +141,7 @@ impl SettingFlags {
                     phi: self.phi.clone().unwrap_or_else(|| "c".to_owned()),
                     parameters: self.params.clone(),
                 }),
+            theme: None,
         }
     }
 
@@ -578,18 +579,10 @@ fn sample_is_finite(s: &Sample) -> bool {
 }
 
 /// The CSV header of `casimir simulate`.
-pub const CSV_HEADER: &str = "t,x1,x2,x3,H,C0,C,L,q0,q1,q2,q3";
+pub const CSV_HEADER: &str = crate::export::CSV_HEADER;
 
 fn write_csv(out: &mut dyn Write, rows: &[Sample]) -> std::io::Result<()> {
-    writeln!(out, "{CSV_HEADER}")?;
-    for s in rows {
-        writeln!(
-            out,
-            "{},{},{},{},{},{},{},{},{},{},{},{}",
-            s.t, s.x[0], s.x[1], s.x[2], s.h, s.c0, s.c, s.l, s.q[0], s.q[1], s.q[2], s.q[3]
-        )?;
-    }
-    Ok(())
+    crate::export::write_csv(out, rows, false)
 }
 
 fn write_json(
@@ -598,26 +591,7 @@ fn write_json(
     rows: &[Sample],
     error: Option<&str>,
 ) -> std::io::Result<()> {
-    let samples: Vec<serde_json::Value> = rows
-        .iter()
-        .map(|s| {
-            serde_json::json!({
-                "t": s.t, "x": s.x, "H": s.h, "C0": s.c0, "C": s.c, "L": s.l, "q": s.q,
-            })
-        })
-        .collect();
-    let mut doc = serde_json::json!({
-        "case": setting.case.name(),
-        "inertia": setting.inertia,
-        "x0": setting.x0,
-        "m0": setting.case.m0(),
-        "gain": setting.gain,
-        "integrator": setting.method.name(),
-        "samples": samples,
-    });
-    if let Some(e) = error {
-        doc["error"] = serde_json::Value::from(e);
-    }
+    let doc = crate::export::json(setting, None, rows, error);
     serde_json::to_writer(&mut *out, &doc).map_err(std::io::Error::other)?;
     writeln!(out)
 }

@@ -167,9 +167,6 @@ pub fn check(system: &CustomSystem, x0: [f64; 3]) -> Result<(), CliError> {
     }
 }
 
-/// The CSV header of `casimir simulate` for a custom system.
-pub const CSV_HEADER: &str = "t,x1,x2,x3,H,K,C";
-
 /// `casimir simulate --hamiltonian …` at the given sample times.
 ///
 /// # Errors
@@ -209,15 +206,7 @@ pub fn simulate(
         if json {
             write_json(out, &setting, &system, &rows, failure.as_deref())
         } else {
-            writeln!(out, "{CSV_HEADER}")?;
-            for s in &rows {
-                writeln!(
-                    out,
-                    "{},{},{},{},{},{},{}",
-                    s.t, s.x[0], s.x[1], s.x[2], s.h, s.c0, s.c
-                )?;
-            }
-            Ok(())
+            crate::export::write_csv(out, &rows, true)
         }
     })?;
     if let Some(message) = failure {
@@ -241,21 +230,7 @@ fn write_json(
     rows: &[Sample],
     error: Option<&str>,
 ) -> std::io::Result<()> {
-    let [h, k, phi] = system.sources();
-    let samples: Vec<serde_json::Value> = rows
-        .iter()
-        .map(|s| serde_json::json!({ "t": s.t, "x": s.x, "H": s.h, "K": s.c0, "C": s.c }))
-        .collect();
-    let mut doc = serde_json::json!({
-        "system": { "hamiltonian": h, "casimir": k, "phi": phi },
-        "x0": setting.x0,
-        "gain": system.gain,
-        "integrator": setting.method.name(),
-        "samples": samples,
-    });
-    if let Some(e) = error {
-        doc["error"] = serde_json::Value::from(e);
-    }
+    let doc = crate::export::json(setting, Some(system), rows, error);
     serde_json::to_writer(&mut *out, &doc).map_err(std::io::Error::other)?;
     writeln!(out)
 }

@@ -38,13 +38,6 @@ pub fn run(setting: casimir_core::Setting) -> anyhow::Result<()> {
             .with_min_inner_size([900.0, 600.0]),
         ..Default::default()
     };
-    eframe::run_native(
-        "casimir",
-        options,
-        Box::new(move |cc| {
-            cc.egui_ctx.set_theme(egui::Theme::Light);
-            Ok(Box::new(app))
-        }),
-    )
-    .map_err(|e| anyhow!("could not open the viewer window: {e}"))
+    eframe::run_native("casimir", options, Box::new(move |_cc| Ok(Box::new(app))))
+        .map_err(|e| anyhow!("could not open the viewer window: {e}"))
 }

@@ -44,6 +44,13 @@ impl OrbitCamera {
         self.distance = (self.distance * (-scroll * 0.002).exp()).clamp(1.2, 20.0);
     }
 
+    /// Zooms by `factor` (a pinch's; above 1 zooms in).
+    pub fn zoom_by(&mut self, factor: f32) {
+        if factor.is_finite() && factor > 0.0 {
+            self.distance = (self.distance / factor).clamp(1.2, 20.0);
+        }
+    }
+
     /// Returns to the default view.
     pub fn reset(&mut self) {
         (self.yaw, self.pitch, self.distance) = self.default;

@@ -70,6 +70,26 @@ pub enum Action {
     Options(SceneOptions),
     /// Open or close the work–precision window.
     Precision(bool),
+    /// Load a URL hash (a gallery entry).
+    Hash(String),
+    /// Show or hide the help overlay.
+    Help,
+}
+
+/// The gallery's entries as buttons; the hash of the one clicked.
+fn gallery(ui: &mut egui::Ui) -> Option<&'static str> {
+    let mut chosen = None;
+    egui::CollapsingHeader::new("Gallery: the paper's settings and more")
+        .default_open(false)
+        .show(ui, |ui| {
+            for e in &crate::gallery::GALLERY {
+                if ui.button(e.name).on_hover_text(e.line).clicked() {
+                    chosen = Some(e.hash);
+                }
+                ui.label(RichText::new(e.line).small());
+            }
+        });
+    chosen
 }
 
 /// Draws the panel and returns what the user did.
@@ -92,6 +112,10 @@ pub fn show(ui: &mut egui::Ui, state: &PanelState<'_>) -> Vec<Action> {
         raw.cloud = request;
         changed = true;
     }
+    changed |= theme_choice(ui, &mut raw);
+    if let Some(hash) = gallery(ui) {
+        actions.push(Action::Hash(hash.to_owned()));
+    }
     if changed {
         actions.insert(0, Action::Edit(Box::new(raw)));
     }
@@ -100,6 +124,19 @@ pub fn show(ui: &mut egui::Ui, state: &PanelState<'_>) -> Vec<Action> {
     readouts(ui, state.run);
     display_section(ui, state, &mut actions);
     actions
+}
+
+fn theme_choice(ui: &mut egui::Ui, raw: &mut RawSetting) -> bool {
+    use crate::params::Theme;
+    let before = raw.theme;
+    ui.horizontal(|ui| {
+        ui.label("theme")
+            .on_hover_text("light or dark; \"system\" follows the system's preference (theme=light|dark in the link)");
+        ui.radio_value(&mut raw.theme, None, "system");
+        ui.radio_value(&mut raw.theme, Some(Theme::Light), "light");
+        ui.radio_value(&mut raw.theme, Some(Theme::Dark), "dark");
+    });
+    raw.theme != before
 }
 
 fn field_error(ui: &mut egui::Ui, error: Option<&SettingError>, keys: &[Field]) {
@@ -350,6 +387,9 @@ fn controls_section(ui: &mut egui::Ui, state: &PanelState<'_>, actions: &mut Vec
             .clicked()
         {
             actions.push(Action::CopyLink);
+        }
+        if ui.button("?").on_hover_text("keys and gestures (?)").clicked() {
+            actions.push(Action::Help);
         }
     });
     ui.horizontal(|ui| {

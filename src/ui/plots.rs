@@ -1,42 +1,70 @@
-//! Live plots of the run: `C(t)`, `L(t)`, `|H − H₀|/H₀` (log scale) and `x(t)`.
+//! Live plots of the run: `C(t)`, `L(t)`, the distance `|x − x_h|` to the
+//! predicted limit, `|H − H₀|/H₀` and `x(t)`.
 //!
-//! The drift is plotted as `log₁₀` with a logarithmic grid, floored at 1e-17 so
-//! that an exactly conserved `H` (Gauss methods) shows as a flat line at the floor.
+//! Every plot labels its time axis (in the model's time units) and shows the
+//! value under the pointer. The distance and the drift span decades, so they
+//! are plotted as `log₁₀` on a logarithmic grid; the drift is floored at 1e-17
+//! so that an exactly conserved `H` (Gauss methods) shows as a flat line at the
+//! floor. Beside the measured distance, a dashed line of slope `σ` (the
+//! linearised decay rate at the limit, `|x − x_h| ∝ e^{σt}`) is drawn through
+//! the latest point, so the two can be compared by eye.
 
-use egui_plot::{Legend, Line, Plot, PlotPoints, log_grid_spacer};
+use egui_plot::{HoverPosition, Legend, Line, LineStyle, Plot, PlotPoints, log_grid_spacer};
 
 use crate::run::Run;
 
-/// Draws the four plots in a row.
+const TIME: &str = "t (time units of the model)";
+
+/// Draws the plots in a row.
 pub fn show(ui: &mut egui::Ui, run: &Run) {
     let h = &run.history;
-    let height = ui.available_height() - 6.0;
-    let width = (ui.available_width() - 24.0) / 4.0;
-    ui.horizontal(|ui| {
-        let series = |values: &[f64]| -> PlotPoints<'static> {
-            h.t.iter().zip(values).map(|(t, v)| [*t, *v]).collect()
-        };
-        plot(ui, "C(t)", width, height, |p| {
+    // Narrow screens scroll the strip sideways rather than squeeze a plot
+    // below 200 points.
+    let height = ui.available_height() - 18.0;
+    let width = ((ui.available_width() - 30.0) / 5.0).max(200.0);
+    let series = |values: &[f64]| -> PlotPoints<'static> {
+        h.t.iter().zip(values).map(|(t, v)| [*t, *v]).collect()
+    };
+    egui::ScrollArea::horizontal().show(ui, |ui| ui.horizontal(|ui| {
+        plot(ui, "C(t)", width, height, "C", |p| {
             p.line(Line::new("C", series(&h.c)).color(egui::Color32::from_rgb(40, 90, 200)));
         });
-        plot(ui, "L(t)  (Lyapunov)", width, height, |p| {
+        plot(ui, "L(t)  (Lyapunov)", width, height, "L", |p| {
             p.line(Line::new("L", series(&h.l)).color(egui::Color32::from_rgb(200, 110, 20)));
         });
-        let drift: Vec<f64> = h.drift.iter().map(|d| d.max(1e-17).log10()).collect();
-        Plot::new("|H − H₀|/H₀")
-            .width(width)
-            .height(height)
-            .allow_scroll(false)
-            .y_grid_spacer(log_grid_spacer(10))
-            .y_axis_formatter(|mark, _| format!("1e{:.0}", mark.value))
-            .legend(Legend::default())
-            .show(ui, |p| {
+        let distance: Vec<[f64; 2]> = h
+            .t
+            .iter()
+            .zip(&h.distance)
+            .filter(|(_, d)| d.is_finite() && **d > 0.0)
+            .map(|(t, d)| [*t, d.log10()])
+            .collect();
+        let sigma = run.predicted_rate().map(|r| r.sigma);
+        log_plot(ui, "|x − x_h|", width, height, |p| {
+            if let (Some(sigma), Some(&[t_last, y_last])) = (sigma, distance.last()) {
+                let t0 = h.t.first().copied().unwrap_or(0.0);
+                let line: PlotPoints<'static> = [t0, t_last]
+                    .iter()
+                    .map(|&t| [t, y_last + sigma * (t - t_last) / std::f64::consts::LN_10])
+                    .collect();
                 p.line(
-                    Line::new("|H − H₀|/H₀", series(&drift))
-                        .color(egui::Color32::from_rgb(150, 40, 120)),
+                    Line::new(format!("σ = {sigma:.4} (linearised)"), line)
+                        .color(egui::Color32::from_gray(120))
+                        .style(LineStyle::dashed_loose()),
                 );
-            });
-        plot(ui, "x(t)", width, height, |p| {
+            }
+            p.line(
+                Line::new("|x − x_h|", PlotPoints::from(distance.clone()))
+                    .color(egui::Color32::from_rgb(20, 130, 120)),
+            );
+        });
+        let drift: Vec<f64> = h.drift.iter().map(|d| d.max(1e-17).log10()).collect();
+        log_plot(ui, "|H − H₀|/H₀", width, height, |p| {
+            p.line(
+                Line::new("|H − H₀|/H₀", series(&drift)).color(egui::Color32::from_rgb(150, 40, 120)),
+            );
+        });
+        plot(ui, "x(t)", width, height, "x", |p| {
             let colors = [
                 egui::Color32::from_rgb(190, 60, 60),
                 egui::Color32::from_rgb(60, 150, 75),
@@ -48,7 +76,7 @@ pub fn show(ui: &mut egui::Ui, run: &Run) {
                 p.line(Line::new(*name, pts).color(colors[i]));
             }
         });
-    });
+    }));
 }
 
 fn plot(
@@ -56,12 +84,51 @@ fn plot(
     id: &str,
     width: f32,
     height: f32,
+    y_label: &str,
     content: impl FnOnce(&mut egui_plot::PlotUi<'_>),
 ) {
+    let y_name = y_label.to_owned();
     Plot::new(id)
         .width(width)
         .height(height)
         .allow_scroll(false)
         .legend(Legend::default())
+        .x_axis_label(TIME)
+        .label_formatter(move |pos| Some(hover(pos, &y_name, |y| y)))
         .show(ui, content);
+}
+
+/// A plot of `log₁₀` values on a logarithmic grid, labelled in powers of ten.
+fn log_plot(
+    ui: &mut egui::Ui,
+    id: &str,
+    width: f32,
+    height: f32,
+    content: impl FnOnce(&mut egui_plot::PlotUi<'_>),
+) {
+    let y_name = id.to_owned();
+    Plot::new(id)
+        .width(width)
+        .height(height)
+        .allow_scroll(false)
+        .y_grid_spacer(log_grid_spacer(10))
+        .y_axis_formatter(|mark, _| format!("1e{:.0}", mark.value))
+        .legend(Legend::default())
+        .x_axis_label(TIME)
+        .label_formatter(move |pos| Some(hover(pos, &y_name, |y| 10f64.powf(y))))
+        .show(ui, content);
+}
+
+/// The hover label: the time and the value (through `value`, which undoes a
+/// log scale), named by the nearest series or by the plot.
+fn hover(pos: &HoverPosition<'_>, plot: &str, value: impl Fn(f64) -> f64) -> String {
+    let (name, p) = match pos {
+        HoverPosition::NearDataPoint {
+            plot_name,
+            position,
+            ..
+        } => (*plot_name, position),
+        HoverPosition::Elsewhere { position } => (plot, position),
+    };
+    format!("t = {:.3}\n{name} = {:.4e}", p.x, value(p.y))
 }

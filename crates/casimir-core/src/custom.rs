@@ -706,6 +706,51 @@ mod tests {
     }
 
     #[test]
+    fn the_casimir_jet_through_phi_is_the_jet_of_the_composition() {
+        // C = φ(K) with φ(c) = c²/2 + 3c, against C typed out as a formula of x.
+        let k = "x^2/3 + y*z - z^3/4";
+        let through_phi = SystemSpec {
+            hamiltonian: "x^2 + y^2/2 + z^2/3".into(),
+            casimir: k.into(),
+            phi: "c^2/2 + 3*c".into(),
+            parameters: vec![],
+        }
+        .compile(1.0)
+        .expect("compiles");
+        let typed = SystemSpec {
+            casimir: format!("({k})^2/2 + 3*({k})"),
+            phi: "c".into(),
+            ..through_phi_spec(k)
+        }
+        .compile(1.0)
+        .expect("compiles");
+        for x in [[0.3, -0.7, 0.45], [1.2, 0.4, -0.9], [-0.2, 0.0, 0.6]] {
+            let (a, b) = (through_phi.casimir_jet(&x), typed.casimir_jet(&x));
+            assert!((a.v - b.v).abs() < 1e-13, "{a:?} {b:?}");
+            for i in 0..3 {
+                assert!((a.g[i] - b.g[i]).abs() < 1e-13, "{a:?} {b:?}");
+                for j in 0..3 {
+                    assert!((a.h[i][j] - b.h[i][j]).abs() < 1e-12, "{i}{j}: {a:?} {b:?}");
+                }
+            }
+            let g = HamiltonPoisson::casimir_gradient(&through_phi, &x);
+            for i in 0..3 {
+                assert!((g[i] - b.g[i]).abs() < 1e-13);
+            }
+            assert!((through_phi.dissipated_casimir(&x) - b.v).abs() < 1e-13);
+        }
+    }
+
+    fn through_phi_spec(k: &str) -> SystemSpec {
+        SystemSpec {
+            hamiltonian: "x^2 + y^2/2 + z^2/3".into(),
+            casimir: k.into(),
+            phi: "c".into(),
+            parameters: vec![],
+        }
+    }
+
+    #[test]
     fn bad_formulas_name_their_part() {
         let spec = SystemSpec {
             hamiltonian: "x^2".into(),
