@@ -25,11 +25,17 @@ pub const HELP: &[(&str, &str)] = &[
     ("R", "restart the run from t = 0"),
     ("?", "this help"),
     ("drag (one finger)", "orbit the view under the pointer"),
-    ("wheel / pinch", "zoom (two fingers: pinch to zoom, move together to orbit)"),
+    (
+        "wheel / pinch",
+        "zoom (two fingers: pinch to zoom, move together to orbit)",
+    ),
     ("double-click / double-tap", "reset both views"),
     ("hover a plot", "the time and value under the pointer"),
     ("hover a control", "its formula or meaning"),
-    ("Copy link", "a URL that reproduces the run (the setting is in the hash)"),
+    (
+        "Copy link",
+        "a URL that reproduces the run (the setting is in the hash)",
+    ),
 ];
 
 /// Below this width (in points; CSS px in the page) the layout is narrow.
@@ -57,6 +63,13 @@ pub struct Edit {
 
 /// A callback told of every accepted setting.
 pub type SettingCallback = Box<dyn FnMut(&RawSetting)>;
+
+/// Where an export goes: given the file name, MIME type and bytes, it saves
+/// or downloads them and says where (or why not).
+pub type ExportCallback = Box<dyn FnMut(&str, &str, Vec<u8>) -> Result<String, String>>;
+
+/// Where the screenshot a PNG export asked for arrives.
+type ScreenshotSlot = std::sync::Arc<std::sync::Mutex<Option<std::sync::Arc<egui::ColorImage>>>>;
 
 /// The casimir app.
 pub struct CasimirApp {
@@ -102,6 +115,17 @@ pub struct CasimirApp {
     pub fate_map: crate::fate_map::FateMapJob,
     /// A custom system's equilibria and level surfaces, computed a slice per frame.
     pub levels: crate::levels::LevelJob,
+    /// Where exports go (a file dialog natively, a download in the page);
+    /// without one they are kept in [`CasimirApp::last_export`].
+    pub on_export: Option<ExportCallback>,
+    /// The last export: its file name and bytes.
+    pub last_export: Option<(String, Vec<u8>)>,
+    /// What the last export did, for the panel.
+    pub export_message: Option<String>,
+    /// A PNG export waits for the frame's screenshot here.
+    png_slot: Option<ScreenshotSlot>,
+    /// The 3D view's rectangle in points, as last drawn (a PNG export crops to it).
+    view_rect: egui::Rect,
     /// Whether the last frame used the narrow layout.
     pub narrow: bool,
     /// Narrow layout: whether the panel's drawer is open.
@@ -170,6 +194,11 @@ impl CasimirApp {
             cloud_error: None,
             fate_map: crate::fate_map::FateMapJob::default(),
             levels: crate::levels::LevelJob::default(),
+            on_export: None,
+            last_export: None,
+            export_message: None,
+            png_slot: None,
+            view_rect: egui::Rect::NOTHING,
             narrow: false,
             drawer_open: false,
             plots_open: false,
@@ -417,6 +446,7 @@ impl CasimirApp {
             Action::Precision(open) => self.precision.open = open,
             Action::Hash(text) => self.load_hash(&text),
             Action::Help => self.help_open = !self.help_open,
+            Action::Export(kind) => self.export(ctx, kind),
         }
     }
 
@@ -463,6 +493,7 @@ impl CasimirApp {
             self.ctx = Some(ui.ctx().clone());
         }
         self.handle_keys(ui);
+        self.finish_png(ui);
         self.apply_theme(ui.ctx());
         self.ensure_cloud(render_state);
         if self.playing {
@@ -493,7 +524,11 @@ impl CasimirApp {
             self.top_bar(ui);
         }
         if !self.narrow || self.drawer_open {
-            let panel_width = if self.narrow { (width * 0.9).min(340.0) } else { 340.0 };
+            let panel_width = if self.narrow {
+                (width * 0.9).min(340.0)
+            } else {
+                340.0
+            };
             egui::Panel::left("controls")
                 .resizable(false)
                 .exact_size(panel_width)
@@ -519,6 +554,64 @@ impl CasimirApp {
         }
     }
 
+    /// Exports the run as `kind`: the trajectory at once, a PNG of the 3D
+    /// view from the next frame's screenshot (eframe's
+    /// `ViewportCommand::Screenshot`). The page's `exportFile(kind)` and the
+    /// panel's buttons call this.
+    pub fn export(&mut self, ctx: &egui::Context, kind: crate::export::Kind) {
+        use crate::export::Kind;
+        self.export_message = None;
+        match kind {
+            Kind::Png => {
+                let slot = ScreenshotSlot::default();
+                let (arrived, repaint) = (slot.clone(), ctx.clone());
+                ctx.request_screenshot(move |image| {
+                    if let Ok(mut s) = arrived.lock() {
+                        *s = Some(image);
+                    }
+                    repaint.request_repaint();
+                });
+                self.png_slot = Some(slot);
+                ctx.request_repaint();
+            }
+            Kind::Csv | Kind::Json => match crate::export::trajectory(&self.run, kind) {
+                Ok(bytes) => self.deliver(crate::export::file_name(&self.run, kind), kind, bytes),
+                Err(e) => self.export_message = Some(format!("export failed: {e}")),
+            },
+        }
+    }
+
+    fn deliver(&mut self, name: String, kind: crate::export::Kind, bytes: Vec<u8>) {
+        let size = bytes.len();
+        self.export_message = Some(match &mut self.on_export {
+            Some(save) => match save(&name, kind.mime(), bytes.clone()) {
+                Ok(message) => message,
+                Err(e) => format!("export failed: {e}"),
+            },
+            None => format!("{name}: {size} bytes"),
+        });
+        self.last_export = Some((name, bytes));
+    }
+
+    /// Takes the screenshot a PNG export asked for, crops it to the 3D view
+    /// and delivers it.
+    fn finish_png(&mut self, ui: &egui::Ui) {
+        let Some(slot) = &self.png_slot else { return };
+        let Some(image) = slot.lock().ok().and_then(|mut s| s.take()) else {
+            return;
+        };
+        self.png_slot = None;
+        let ppp = ui.ctx().pixels_per_point();
+        match crate::export::png_of(&image, self.view_rect, ppp) {
+            Ok(bytes) => self.deliver(
+                crate::export::file_name(&self.run, crate::export::Kind::Png),
+                crate::export::Kind::Png,
+                bytes,
+            ),
+            Err(e) => self.export_message = Some(format!("export failed: {e}")),
+        }
+    }
+
     /// The help overlay: keys, mouse and touch gestures.
     fn show_help(&mut self, ui: &egui::Ui) {
         if !self.help_open {
@@ -531,13 +624,16 @@ impl CasimirApp {
             .resizable(false)
             .anchor(egui::Align2::CENTER_CENTER, egui::Vec2::ZERO)
             .show(ui.ctx(), |ui| {
-                egui::Grid::new("help").num_columns(2).spacing([16.0, 4.0]).show(ui, |ui| {
-                    for (what, how) in HELP {
-                        ui.label(egui::RichText::new(*what).strong());
-                        ui.label(*how);
-                        ui.end_row();
-                    }
-                });
+                egui::Grid::new("help")
+                    .num_columns(2)
+                    .spacing([16.0, 4.0])
+                    .show(ui, |ui| {
+                        for (what, how) in HELP {
+                            ui.label(egui::RichText::new(*what).strong());
+                            ui.label(*how);
+                            ui.end_row();
+                        }
+                    });
             });
         self.help_open = open;
     }
@@ -560,6 +656,7 @@ impl CasimirApp {
                     cloud_error: self.cloud_error.as_deref(),
                     fate_map: &self.fate_map,
                     equilibria: self.levels.equilibria.as_deref(),
+                    export_message: self.export_message.as_deref(),
                 };
                 crate::ui::panel::show(ui, &state)
             })
@@ -720,6 +817,7 @@ impl CasimirApp {
         let custom = self.run.spec().is_some();
         let full = custom || self.narrow;
         self.view_size = [rect.width(), rect.height()];
+        self.view_rect = rect;
         let split = if full {
             rect.right() + 1.0
         } else {

@@ -32,7 +32,11 @@ pub fn write_csv(out: &mut dyn Write, rows: &[Sample], custom: bool) -> std::io:
     if custom {
         writeln!(out, "{CUSTOM_CSV_HEADER}")?;
         for s in rows {
-            writeln!(out, "{},{},{},{},{},{},{}", s.t, s.x[0], s.x[1], s.x[2], s.h, s.c0, s.c)?;
+            writeln!(
+                out,
+                "{},{},{},{},{},{},{}",
+                s.t, s.x[0], s.x[1], s.x[2], s.h, s.c0, s.c
+            )?;
         }
         return Ok(());
     }
@@ -154,36 +158,43 @@ pub fn file_name(run: &Run, kind: Kind) -> String {
         Some(_) => "custom".to_owned(),
         None => format!("case-{}", run.setting().case.name()),
     };
-    format!("casimir-{what}-t{:.0}.{}", run.sim().time().floor(), kind.extension())
+    format!(
+        "casimir-{what}-t{:.0}.{}",
+        run.sim().time().floor(),
+        kind.extension()
+    )
 }
 
-/// The run's trajectory from `t = 0` to its current time, sampled every
-/// [`EXPORT_EVERY`] and at the end, integrated again with its setting; the
+/// The trajectory of `setting` (with the custom system `spec`, if any) from
+/// `t = 0` to `t_end`, sampled every [`EXPORT_EVERY`] and at `t_end`; the
 /// rows computed and the reason, if a step failed on the way.
 #[must_use]
-pub fn rows(setting: Setting, spec: Option<&SystemSpec>) -> impl FnOnce(f64) -> (Vec<Sample>, Option<String>) {
-    let spec = spec.cloned();
-    move |t_end| {
-        let mut rows = Vec::new();
-        let run = Run::with_system(setting, spec.as_ref(), 16);
-        let mut sim: Simulation = match run {
-            Ok(run) => run.sim().clone(),
-            Err(e) => return (rows, Some(e)),
-        };
-        let n = (t_end / EXPORT_EVERY).floor().max(0.0) as u64;
-        let mut times: Vec<f64> = (0..=n).map(|i| i as f64 * EXPORT_EVERY).collect();
-        if times.last().is_some_and(|&t| t < t_end) {
-            times.push(t_end);
-        }
-        for t in times {
-            let budget = EXPORT_MAX_STEPS.saturating_sub(sim.work().steps);
-            if let Err(e) = sim.advance_with(t, u64::MAX, budget, |_, _| {}) {
-                return (rows, Some(format!("the export stopped at t = {:.3}: {e}", sim.time())));
-            }
-            rows.push(sim.sample());
-        }
-        (rows, None)
+pub fn rows(
+    setting: Setting,
+    spec: Option<&SystemSpec>,
+    t_end: f64,
+) -> (Vec<Sample>, Option<String>) {
+    let mut rows = Vec::new();
+    let mut sim: Simulation = match Run::with_system(setting, spec, 16) {
+        Ok(run) => run.sim().clone(),
+        Err(e) => return (rows, Some(e)),
+    };
+    let n = (t_end / EXPORT_EVERY).floor().max(0.0) as u64;
+    let mut times: Vec<f64> = (0..=n).map(|i| i as f64 * EXPORT_EVERY).collect();
+    if times.last().is_some_and(|&t| t < t_end) {
+        times.push(t_end);
     }
+    for t in times {
+        let budget = EXPORT_MAX_STEPS.saturating_sub(sim.work().steps);
+        if let Err(e) = sim.advance_with(t, u64::MAX, budget, |_, _| {}) {
+            return (
+                rows,
+                Some(format!("the export stopped at t = {:.3}: {e}", sim.time())),
+            );
+        }
+        rows.push(sim.sample());
+    }
+    (rows, None)
 }
 
 /// The run's trajectory as the bytes of `kind` (CSV or JSON).
@@ -193,7 +204,7 @@ pub fn rows(setting: Setting, spec: Option<&SystemSpec>) -> impl FnOnce(f64) -> 
 /// (the message says where).
 pub fn trajectory(run: &Run, kind: Kind) -> Result<Vec<u8>, String> {
     let setting = *run.setting();
-    let (rows, error) = rows(setting, run.spec())(run.sim().time());
+    let (rows, error) = rows(setting, run.spec(), run.sim().time());
     let system = run.sim().custom_system().map(|s| &**s);
     let mut out = Vec::new();
     match kind {
@@ -213,6 +224,39 @@ pub fn trajectory(run: &Run, kind: Kind) -> Result<Vec<u8>, String> {
     Ok(out)
 }
 
+/// The part of a screenshot inside `rect` (in points, `ppp` pixels each), as
+/// PNG bytes.
+///
+/// # Errors
+/// An empty crop, or the encoder failed.
+pub fn png_of(image: &egui::ColorImage, rect: egui::Rect, ppp: f32) -> Result<Vec<u8>, String> {
+    let [w, h] = image.size;
+    let clamp = |v: f32, max: usize| ((v * ppp).round().max(0.0) as usize).min(max);
+    let (x0, y0) = (clamp(rect.left(), w), clamp(rect.top(), h));
+    let (x1, y1) = (clamp(rect.right(), w), clamp(rect.bottom(), h));
+    let (cw, ch) = (x1.saturating_sub(x0), y1.saturating_sub(y0));
+    if cw == 0 || ch == 0 {
+        return Err("the 3D view is not on screen".to_owned());
+    }
+    let mut pixels = Vec::with_capacity(cw * ch * 4);
+    for y in y0..y1 {
+        for p in &image.pixels[y * w + x0..y * w + x1] {
+            pixels.extend_from_slice(&p.to_srgba_unmultiplied());
+        }
+    }
+    let mut out = Vec::new();
+    {
+        let mut encoder = png::Encoder::new(&mut out, cw as u32, ch as u32);
+        encoder.set_color(png::ColorType::Rgba);
+        encoder.set_depth(png::BitDepth::Eight);
+        let mut writer = encoder.write_header().map_err(|e| e.to_string())?;
+        writer
+            .write_image_data(&pixels)
+            .map_err(|e| e.to_string())?;
+    }
+    Ok(out)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -225,7 +269,10 @@ mod tests {
         let lines: Vec<&str> = csv.lines().collect();
         assert_eq!(lines[0], CSV_HEADER);
         assert_eq!(lines.len(), 1 + 13 + 1, "t = 0…12 and 12.5");
-        let last: Vec<f64> = lines[14].split(',').map(|v| v.parse().expect("number")).collect();
+        let last: Vec<f64> = lines[14]
+            .split(',')
+            .map(|v| v.parse().expect("number"))
+            .collect();
         assert_eq!(last[0], 12.5);
         let x = run.sim().momentum();
         for i in 0..3 {
@@ -242,7 +289,10 @@ mod tests {
     #[test]
     fn a_custom_run_exports_its_own_columns() {
         let p = casimir_core::custom::Preset::named("maxwell-bloch").expect("preset");
-        let setting = Setting { x0: p.x0, ..Setting::paper() };
+        let setting = Setting {
+            x0: p.x0,
+            ..Setting::paper()
+        };
         let mut run = Run::with_system(setting, Some(&p.spec()), 100).expect("valid");
         run.advance_to(3.0, 1_000_000).expect("runs");
         let csv = String::from_utf8(trajectory(&run, Kind::Csv).expect("csv")).expect("utf8");
@@ -250,5 +300,22 @@ mod tests {
         assert_eq!(csv.lines().count(), 1 + 4);
         assert_eq!(file_name(&run, Kind::Json), "casimir-custom-t3.json");
         assert!(Kind::parse("svg").is_err());
+    }
+
+    #[test]
+    fn a_png_is_the_view_cropped_from_the_screenshot() {
+        let mut image = egui::ColorImage::filled([40, 30], egui::Color32::WHITE);
+        image.pixels[10 * 40 + 20] = egui::Color32::RED;
+        let rect = egui::Rect::from_min_max(egui::pos2(5.0, 2.5), egui::pos2(15.0, 12.5));
+        let bytes = png_of(&image, rect, 2.0).expect("encodes");
+        let decoder = png::Decoder::new(std::io::Cursor::new(bytes));
+        let mut reader = decoder.read_info().expect("a PNG");
+        let mut buf = vec![0; reader.output_buffer_size().expect("size")];
+        let info = reader.next_frame(&mut buf).expect("a frame");
+        assert_eq!((info.width, info.height), (20, 20));
+        // (20, 10) in the screenshot is (10, 5) in the crop.
+        let at = (5 * 20 + 10) * 4;
+        assert_eq!(&buf[at..at + 4], &[255, 0, 0, 255]);
+        assert!(png_of(&image, egui::Rect::NOTHING, 1.0).is_err());
     }
 }

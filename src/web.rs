@@ -9,6 +9,7 @@
 //! the run. The page's tests and scripts read [`WebHandle::state`] and call
 //! [`WebHandle::set_hash`].
 
+use wasm_bindgen::JsCast as _;
 use wasm_bindgen::prelude::*;
 
 use crate::app::CasimirApp;
@@ -39,6 +40,30 @@ fn write_hash(text: &str) {
     if let Some(history) = web_sys::window().and_then(|w| w.history().ok()) {
         let _ = history.replace_state_with_url(&JsValue::NULL, "", Some(text));
     }
+}
+
+/// Downloads an export: a Blob, an object URL and a click on a temporary link.
+fn download(name: &str, mime: &str, bytes: Vec<u8>) -> Result<String, String> {
+    let fail = |e: JsValue| format!("download failed: {e:?}");
+    let document = web_sys::window()
+        .and_then(|w| w.document())
+        .ok_or("no document")?;
+    let parts = js_sys::Array::of1(&js_sys::Uint8Array::from(bytes.as_slice()));
+    let options = web_sys::BlobPropertyBag::new();
+    options.set_type(mime);
+    let blob =
+        web_sys::Blob::new_with_u8_array_sequence_and_options(&parts, &options).map_err(fail)?;
+    let url = web_sys::Url::create_object_url_with_blob(&blob).map_err(fail)?;
+    let link: web_sys::HtmlAnchorElement = document
+        .create_element("a")
+        .map_err(fail)?
+        .dyn_into()
+        .map_err(|_| "not an anchor".to_owned())?;
+    link.set_href(&url);
+    link.set_download(name);
+    link.click();
+    let _ = web_sys::Url::revoke_object_url(&url);
+    Ok(format!("downloaded {name} ({} bytes)", bytes.len()))
 }
 
 /// Applies a hash to the app ([`CasimirApp::load_hash`]) and writes the
@@ -80,6 +105,7 @@ impl WebHandle {
                         app.backend = backend_name(rs.adapter.get_info().backend).to_owned();
                     }
                     app.on_setting_change = Some(Box::new(|raw| write_hash(&hash::format(raw))));
+                    app.on_export = Some(Box::new(download));
                     let text = current_hash();
                     if !text.trim_start_matches('#').is_empty() {
                         apply_hash(&mut app, &text);
@@ -137,6 +163,37 @@ impl WebHandle {
         if let Some(mut app) = self.runner.app_mut::<CasimirApp>() {
             apply_hash(&mut app, text);
         }
+    }
+
+    /// Exports the run as `kind` (`"png"`, `"csv"` or `"json"`), as the
+    /// panel's buttons do: a download with a name that says what it is. A PNG
+    /// is taken from the next frame.
+    ///
+    /// # Errors
+    /// An unknown kind, or the app is not running.
+    #[wasm_bindgen(js_name = exportFile)]
+    pub fn export_file(&self, kind: &str) -> Result<(), JsValue> {
+        let kind = crate::export::Kind::parse(kind).map_err(|e| JsValue::from_str(&e))?;
+        let mut app = self
+            .runner
+            .app_mut::<CasimirApp>()
+            .ok_or_else(|| JsValue::from_str("the app is not running"))?;
+        let Some(ctx) = app.ctx.clone() else {
+            return Err(JsValue::from_str("the app has not drawn a frame yet"));
+        };
+        app.export(&ctx, kind);
+        match &app.export_message {
+            Some(m) if m.starts_with("export failed") => Err(JsValue::from_str(m)),
+            _ => Ok(()),
+        }
+    }
+
+    /// The gallery's hashes, in the panel's order.
+    pub fn gallery(&self) -> Vec<String> {
+        crate::gallery::GALLERY
+            .iter()
+            .map(|e| e.hash.to_owned())
+            .collect()
     }
 
     /// Whether the app has panicked.

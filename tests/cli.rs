@@ -902,3 +902,39 @@ fn bad_formulas_exit_2_with_one_line_and_no_panic() {
         "--hamiltonian: at column 4",
     );
 }
+
+/// The command line's defaults are written as text in clap's attributes
+/// ("4,1.5,1", "-0.1,0.2,0.175", "dp54"): they must stay the paper's setting.
+#[test]
+fn the_command_line_defaults_are_the_paper_setting() {
+    let out = casimir(&[
+        "simulate",
+        "--samples",
+        "0",
+        "--t-end",
+        "0",
+        "--format",
+        "json",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let doc: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let paper = casimir_core::Setting::paper();
+    let numbers = |v: &serde_json::Value| -> Vec<f64> {
+        v.as_array()
+            .unwrap()
+            .iter()
+            .map(|x| x.as_f64().unwrap())
+            .collect()
+    };
+    assert_eq!(numbers(&doc["inertia"]), paper.inertia.to_vec());
+    assert_eq!(numbers(&doc["x0"]), paper.x0.to_vec());
+    assert_eq!(doc["case"], paper.case.name());
+    assert_eq!(doc["gain"].as_f64(), Some(paper.gain));
+    assert_eq!(doc["integrator"], paper.method.name());
+    let parsed = casimir::native::cli::setting_from_args(Vec::<String>::new()).unwrap();
+    assert_eq!(parsed, paper, "every default, the tolerances included");
+}

@@ -1,5 +1,6 @@
 // Loads the casimir module with a progress bar, starts the app on the canvas,
-// exposes `window.casimir` ({ state(), setHash(s), firstFrameMs }) and shows a
+// exposes `window.casimir` ({ state(), setHash(s), exportFile(kind), gallery(),
+// firstFrameMs }) and shows a
 // readable message instead of a blank canvas if the browser lacks WebGPU and
 // WebGL2, the module fails to load, or the app panics. Nothing is fetched from
 // any origin but the page's own.
@@ -69,9 +70,26 @@ async function main() {
   window.casimir = {
     state: () => handle.state(),
     setHash: (s) => handle.setHash(String(s)),
+    exportFile: (kind) => handle.exportFile(String(kind)),
+    gallery: () => handle.gallery(),
     firstFrameMs: null,
   };
   window.addEventListener("hashchange", () => handle.setHash(location.hash));
+  // The canvas must hold devicePixelRatio pixels per CSS px. eframe sizes it
+  // from the ResizeObserver's device-pixel box, which some mobile engines
+  // (Chromium's phone emulation among them) report in CSS px; egui then lays
+  // out half the screen and maps touches past it. Correct it where it is off.
+  const canvas = document.getElementById("casimir-canvas");
+  const syncCanvas = () => {
+    const w = Math.round(canvas.clientWidth * devicePixelRatio);
+    const h = Math.round(canvas.clientHeight * devicePixelRatio);
+    if (w > 0 && h > 0 && (Math.abs(canvas.width - w) > 1 || Math.abs(canvas.height - h) > 1)) {
+      canvas.width = w;
+      canvas.height = h;
+    }
+    requestAnimationFrame(syncCanvas);
+  };
+  requestAnimationFrame(syncCanvas);
   const waitForFrame = () => {
     if (handle.hasPanicked()) return;
     const s = handle.state();

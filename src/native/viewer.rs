@@ -29,7 +29,8 @@ pub fn run(setting: casimir_core::Setting) -> anyhow::Result<()> {
             "no display found (DISPLAY and WAYLAND_DISPLAY are unset): use `casimir screenshot --out shot.png [--ui]` to render without a window, or `scripts/web.sh` for the browser page"
         ));
     }
-    let app = CasimirApp::new(setting).map_err(|e| anyhow!(e))?;
+    let mut app = CasimirApp::new(setting).map_err(|e| anyhow!(e))?;
+    app.on_export = Some(Box::new(save_with_dialog));
     let options = eframe::NativeOptions {
         renderer: eframe::Renderer::Wgpu,
         viewport: egui::ViewportBuilder::default()
@@ -40,4 +41,17 @@ pub fn run(setting: casimir_core::Setting) -> anyhow::Result<()> {
     };
     eframe::run_native("casimir", options, Box::new(move |_cc| Ok(Box::new(app))))
         .map_err(|e| anyhow!("could not open the viewer window: {e}"))
+}
+
+/// Saves an export where the user chooses (rfd's native dialog, the XDG
+/// portal on Linux), offering the export's own name.
+fn save_with_dialog(name: &str, _mime: &str, bytes: Vec<u8>) -> Result<String, String> {
+    let Some(path) = rfd::FileDialog::new().set_file_name(name).save_file() else {
+        return Err(
+            "not saved (no file was chosen, or no file dialog is available here)".to_owned(),
+        );
+    };
+    std::fs::write(&path, bytes)
+        .map(|()| format!("saved {}", path.display()))
+        .map_err(|e| format!("{}: {e}", path.display()))
 }

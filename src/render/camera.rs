@@ -71,6 +71,14 @@ impl OrbitCamera {
         let view = glam::camera::rh::view::look_at_mat4(eye, Vec3::ZERO, Vec3::Z);
         let near = (self.distance - 1.5).max(0.05) * radius;
         let far = (self.distance + 2.0) * radius;
-        glam::camera::rh::proj::directx::perspective(self.fov_y, aspect.max(0.1), near, far) * view
+        let aspect = aspect.max(0.1);
+        // A portrait view (a phone) keeps the horizontal field of view the
+        // vertical one would have had, so the scene fits across.
+        let fov_y = if aspect < 1.0 {
+            2.0 * ((0.5 * self.fov_y).tan() / aspect).atan()
+        } else {
+            self.fov_y
+        };
+        glam::camera::rh::proj::directx::perspective(fov_y, aspect, near, far) * view
     }
 }

@@ -47,6 +47,8 @@ pub struct PanelState<'a> {
     pub fate_map: &'a crate::fate_map::FateMapJob,
     /// A custom system's equilibria on the current level, once found.
     pub equilibria: Option<&'a [casimir_core::custom::Equilibrium]>,
+    /// What the last export did.
+    pub export_message: Option<&'a str>,
 }
 
 /// What the user asked for this frame.
@@ -74,6 +76,8 @@ pub enum Action {
     Hash(String),
     /// Show or hide the help overlay.
     Help,
+    /// Export the run.
+    Export(crate::export::Kind),
 }
 
 /// The gallery's entries as buttons; the hash of the one clicked.
@@ -388,7 +392,11 @@ fn controls_section(ui: &mut egui::Ui, state: &PanelState<'_>, actions: &mut Vec
         {
             actions.push(Action::CopyLink);
         }
-        if ui.button("?").on_hover_text("keys and gestures (?)").clicked() {
+        if ui
+            .button("?")
+            .on_hover_text("keys and gestures (?)")
+            .clicked()
+        {
             actions.push(Action::Help);
         }
     });
@@ -408,6 +416,34 @@ fn controls_section(ui: &mut egui::Ui, state: &PanelState<'_>, actions: &mut Vec
             actions.push(Action::TimeScale(scale));
         }
     });
+    ui.horizontal(|ui| {
+        use crate::export::Kind;
+        ui.label("export");
+        for (label, kind, hint) in [
+            (
+                "CSV",
+                Kind::Csv,
+                "the trajectory from t = 0, every time unit: the columns of casimir simulate",
+            ),
+            (
+                "JSON",
+                Kind::Json,
+                "the trajectory and its setting, as casimir simulate --format json",
+            ),
+            (
+                "PNG",
+                Kind::Png,
+                "a picture of the 3D view, at the screen's resolution",
+            ),
+        ] {
+            if ui.button(label).on_hover_text(hint).clicked() {
+                actions.push(Action::Export(kind));
+            }
+        }
+    });
+    if let Some(message) = state.export_message {
+        ui.label(RichText::new(message).small());
+    }
     if let Some(error) = &state.run.error {
         ui.label(RichText::new(error).color(ERROR));
     } else if state.run.lagging && state.playing {

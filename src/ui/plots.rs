@@ -25,58 +25,60 @@ pub fn show(ui: &mut egui::Ui, run: &Run) {
     let series = |values: &[f64]| -> PlotPoints<'static> {
         h.t.iter().zip(values).map(|(t, v)| [*t, *v]).collect()
     };
-    egui::ScrollArea::horizontal().show(ui, |ui| ui.horizontal(|ui| {
-        plot(ui, "C(t)", width, height, "C", |p| {
-            p.line(Line::new("C", series(&h.c)).color(egui::Color32::from_rgb(40, 90, 200)));
-        });
-        plot(ui, "L(t)  (Lyapunov)", width, height, "L", |p| {
-            p.line(Line::new("L", series(&h.l)).color(egui::Color32::from_rgb(200, 110, 20)));
-        });
-        let distance: Vec<[f64; 2]> = h
-            .t
-            .iter()
-            .zip(&h.distance)
-            .filter(|(_, d)| d.is_finite() && **d > 0.0)
-            .map(|(t, d)| [*t, d.log10()])
-            .collect();
-        let sigma = run.predicted_rate().map(|r| r.sigma);
-        log_plot(ui, "|x − x_h|", width, height, |p| {
-            if let (Some(sigma), Some(&[t_last, y_last])) = (sigma, distance.last()) {
-                let t0 = h.t.first().copied().unwrap_or(0.0);
-                let line: PlotPoints<'static> = [t0, t_last]
-                    .iter()
-                    .map(|&t| [t, y_last + sigma * (t - t_last) / std::f64::consts::LN_10])
+    egui::ScrollArea::horizontal().show(ui, |ui| {
+        ui.horizontal(|ui| {
+            plot(ui, "C(t)", width, height, "C", |p| {
+                p.line(Line::new("C", series(&h.c)).color(egui::Color32::from_rgb(40, 90, 200)));
+            });
+            plot(ui, "L(t)  (Lyapunov)", width, height, "L", |p| {
+                p.line(Line::new("L", series(&h.l)).color(egui::Color32::from_rgb(200, 110, 20)));
+            });
+            let distance: Vec<[f64; 2]> =
+                h.t.iter()
+                    .zip(&h.distance)
+                    .filter(|(_, d)| d.is_finite() && **d > 0.0)
+                    .map(|(t, d)| [*t, d.log10()])
                     .collect();
+            let sigma = run.predicted_rate().map(|r| r.sigma);
+            log_plot(ui, "|x − x_h|", width, height, |p| {
+                if let (Some(sigma), Some(&[t_last, y_last])) = (sigma, distance.last()) {
+                    let t0 = h.t.first().copied().unwrap_or(0.0);
+                    let line: PlotPoints<'static> = [t0, t_last]
+                        .iter()
+                        .map(|&t| [t, y_last + sigma * (t - t_last) / std::f64::consts::LN_10])
+                        .collect();
+                    p.line(
+                        Line::new(format!("σ = {sigma:.4} (linearised)"), line)
+                            .color(egui::Color32::from_gray(120))
+                            .style(LineStyle::dashed_loose()),
+                    );
+                }
                 p.line(
-                    Line::new(format!("σ = {sigma:.4} (linearised)"), line)
-                        .color(egui::Color32::from_gray(120))
-                        .style(LineStyle::dashed_loose()),
+                    Line::new("|x − x_h|", PlotPoints::from(distance.clone()))
+                        .color(egui::Color32::from_rgb(20, 130, 120)),
                 );
-            }
-            p.line(
-                Line::new("|x − x_h|", PlotPoints::from(distance.clone()))
-                    .color(egui::Color32::from_rgb(20, 130, 120)),
-            );
-        });
-        let drift: Vec<f64> = h.drift.iter().map(|d| d.max(1e-17).log10()).collect();
-        log_plot(ui, "|H − H₀|/H₀", width, height, |p| {
-            p.line(
-                Line::new("|H − H₀|/H₀", series(&drift)).color(egui::Color32::from_rgb(150, 40, 120)),
-            );
-        });
-        plot(ui, "x(t)", width, height, "x", |p| {
-            let colors = [
-                egui::Color32::from_rgb(190, 60, 60),
-                egui::Color32::from_rgb(60, 150, 75),
-                egui::Color32::from_rgb(60, 85, 200),
-            ];
-            for (i, name) in ["x₁", "x₂", "x₃"].iter().enumerate() {
-                let pts: PlotPoints<'static> =
-                    h.t.iter().zip(&h.x).map(|(t, x)| [*t, x[i]]).collect();
-                p.line(Line::new(*name, pts).color(colors[i]));
-            }
-        });
-    }));
+            });
+            let drift: Vec<f64> = h.drift.iter().map(|d| d.max(1e-17).log10()).collect();
+            log_plot(ui, "|H − H₀|/H₀", width, height, |p| {
+                p.line(
+                    Line::new("|H − H₀|/H₀", series(&drift))
+                        .color(egui::Color32::from_rgb(150, 40, 120)),
+                );
+            });
+            plot(ui, "x(t)", width, height, "x", |p| {
+                let colors = [
+                    egui::Color32::from_rgb(190, 60, 60),
+                    egui::Color32::from_rgb(60, 150, 75),
+                    egui::Color32::from_rgb(60, 85, 200),
+                ];
+                for (i, name) in ["x₁", "x₂", "x₃"].iter().enumerate() {
+                    let pts: PlotPoints<'static> =
+                        h.t.iter().zip(&h.x).map(|(t, x)| [*t, x[i]]).collect();
+                    p.line(Line::new(*name, pts).color(colors[i]));
+                }
+            });
+        })
+    });
 }
 
 fn plot(

@@ -10,7 +10,13 @@
 // reference fails); 50 hostile hashes, each through setHash and through
 // navigation, leave state() valid, the frames coming and no page error;
 // `#cloud=20000` runs the cloud on the GPU path under WebGPU and the CPU path
-// under WebGL2, and its settled fraction grows.
+// under WebGL2, and its settled fraction grows. Once, on the WebGL2 path, the
+// page as people use it: on a 390×844 touch phone the panel is a drawer and the
+// 3D view covers ≥ 60 % of the screen, a one-finger drag changes camera.yaw and
+// a pinch lowers camera.distance; exportFile("csv" | "json" | "png") each
+// download a file that parses; every gallery link loads without notices;
+// #system=lotka-volterra reports its stable equilibrium; colorScheme "dark"
+// gives theme "dark" and theme=light overrides it.
 // Prints the time from navigation to first frame for each path.
 import { spawn, execFileSync } from "node:child_process";
 import { mkdirSync, existsSync, copyFileSync } from "node:fs";
@@ -213,8 +219,121 @@ async function runPath(name) {
   }
 }
 
+// The page as people use it (once, on the WebGL2 path): a 390×844 phone with
+// touch, exports, the dark theme, every gallery link, a custom system.
+async function asPeopleUseIt() {
+  const name = "webgl2";
+  console.log(`\n== the page as people use it (${name})`);
+  const browser = await chromium.launch({
+    executablePath: process.env.CHROMIUM || "/usr/bin/chromium",
+    headless: true,
+    args: [...COMMON, ...PATHS[name]],
+  });
+  const errors = [];
+  const watch = (page) => {
+    page.on("console", (m) => { if (m.type() === "error") errors.push(m.text()); });
+    page.on("pageerror", (e) => errors.push(String(e)));
+  };
+  const ready = (page, what) => waitFor(page, () => window.casimir && window.casimir.state() && window.casimir.state().frames > 5, null, 180000, what);
+  try {
+    // A phone: the 3D view covers most of the screen; one finger orbits, two pinch.
+    const phone = await browser.newContext({ viewport: { width: 390, height: 844 }, deviceScaleFactor: 2, isMobile: true, hasTouch: true });
+    const page = await phone.newPage();
+    watch(page);
+    await page.goto(base, { waitUntil: "load" });
+    if (!(await ready(page, "phone: first frames"))) return;
+    const s = await page.evaluate(() => window.casimir.state());
+    const [w, h] = s.layout.view;
+    const share = (w * h) / (390 * 844);
+    check(s.layout.panel === "drawer", `phone: the panel is a drawer (${s.layout.panel})`);
+    check(share >= 0.6, `phone: the 3D view covers ${(100 * share).toFixed(0)} % of the screen (≥ 60 %)`);
+    const cdp = await phone.newCDPSession(page);
+    const touch = (type, points) => cdp.send("Input.dispatchTouchEvent", { type, touchPoints: points.map(([x, y], id) => ({ x, y, id })) });
+    const yaw0 = s.camera.yaw;
+    await touch("touchStart", [[195, 420]]);
+    for (let i = 1; i <= 8; i++) { await touch("touchMove", [[195 + 12 * i, 420]]); await sleep(30); }
+    await touch("touchEnd", []);
+    await sleep(300);
+    const yaw1 = (await page.evaluate(() => window.casimir.state().camera)).yaw;
+    check(Math.abs(yaw1 - yaw0) > 0.05, `phone: a one-finger drag changes camera.yaw (${yaw0.toFixed(3)} → ${yaw1.toFixed(3)})`);
+    const d0 = (await page.evaluate(() => window.casimir.state().camera)).distance;
+    await touch("touchStart", [[150, 420], [240, 420]]);
+    for (let i = 1; i <= 8; i++) { await touch("touchMove", [[150 - 10 * i, 420], [240 + 10 * i, 420]]); await sleep(30); }
+    await touch("touchEnd", []);
+    await sleep(300);
+    const d1 = (await page.evaluate(() => window.casimir.state().camera)).distance;
+    check(d1 < d0, `phone: a pinch lowers camera.distance (${d0.toFixed(3)} → ${d1.toFixed(3)})`);
+    await phone.close();
+
+    // Exports on a desktop-sized page: each a download that parses.
+    const desk = await browser.newContext({ viewport: { width: 1280, height: 800 }, acceptDownloads: true });
+    const dpage = await desk.newPage();
+    watch(dpage);
+    await dpage.goto(base + "#case=I&inertia=4,1.5,1&x0=-0.1,0.2,0.175", { waitUntil: "load" });
+    if (!(await ready(dpage, "desktop: first frames"))) return;
+    await waitFor(dpage, () => window.casimir.state().t > 3, null, 60000, "desktop: t > 3");
+    for (const kind of ["csv", "json", "png"]) {
+      const [download] = await Promise.all([
+        dpage.waitForEvent("download", { timeout: 30000 }),
+        dpage.evaluate((k) => window.casimir.exportFile(k), kind),
+      ]);
+      const file = path.join(outDir, download.suggestedFilename());
+      await download.saveAs(file);
+      const bytes = (await import("node:fs")).readFileSync(file);
+      let ok = false;
+      if (kind === "csv") {
+        const lines = bytes.toString().trim().split("\n");
+        ok = lines[0] === "t,x1,x2,x3,H,C0,C,L,q0,q1,q2,q3" && lines.length > 3 && lines[1].split(",").length === 12;
+      } else if (kind === "json") {
+        const doc = JSON.parse(bytes.toString());
+        ok = doc.case === "I" && Array.isArray(doc.samples) && doc.samples.length > 3;
+      } else {
+        ok = bytes.subarray(0, 8).toString("hex") === "89504e470d0a1a0a" && uniqueColours(file) > 200;
+      }
+      check(ok && /^casimir-case-I-t\d+\.(csv|json|png)$/.test(download.suggestedFilename()), `exportFile("${kind}") downloads ${download.suggestedFilename()} (${bytes.length} bytes) that parses`);
+    }
+    // Every gallery link loads without notices; a custom system reports itself.
+    const gallery = await dpage.evaluate(() => window.casimir.gallery());
+    check(gallery.length >= 8, `the gallery has ${gallery.length} links`);
+    const noisy = [];
+    for (const g of gallery) {
+      await dpage.goto(base + g, { waitUntil: "load" });
+      await ready(dpage, `gallery ${g}`);
+      const n = await dpage.evaluate(() => window.casimir.state().notices);
+      if (n.length) noisy.push(`${g}: ${n.join(" | ")}`);
+    }
+    check(noisy.length === 0, `every gallery link loads without notices${noisy.length ? ": " + noisy.join("; ") : ""}`);
+    await dpage.goto(base + "#system=lotka-volterra", { waitUntil: "load" });
+    await ready(dpage, "custom: first frames");
+    await waitFor(dpage, () => { const s = window.casimir.state().system; return s && Array.isArray(s.equilibria); }, null, 60000, "custom: equilibria found");
+    const sys = await dpage.evaluate(() => window.casimir.state().system);
+    check(sys && sys.H === "x*y*z" && sys.equilibria.length === 1 && sys.equilibria[0].stability === "asymptotically stable", `#system=lotka-volterra runs the custom system (${JSON.stringify(sys)})`);
+    await desk.close();
+
+    // The dark theme follows the system's preference, and theme= overrides it.
+    const dark = await browser.newContext({ viewport: { width: 1280, height: 800 }, colorScheme: "dark" });
+    const kpage = await dark.newPage();
+    watch(kpage);
+    await kpage.goto(base, { waitUntil: "load" });
+    await ready(kpage, "dark: first frames");
+    check((await kpage.evaluate(() => window.casimir.state().theme)) === "dark", `colorScheme "dark" gives theme "dark"`);
+    await kpage.evaluate(() => window.casimir.setHash("#case=I&theme=light"));
+    await sleep(500);
+    check((await kpage.evaluate(() => window.casimir.state().theme)) === "light", `theme=light in the hash overrides it`);
+    await dark.close();
+    // eframe's touch listeners call preventDefault in listeners Chromium
+    // treats as passive; Chromium logs an intervention (the gestures work, as
+    // checked above). Every other message counts.
+    const relevant = errors.filter((e) => !/favicon/.test(e) && !/Unable to preventDefault inside passive event listener/.test(e));
+    check(relevant.length === 0, `as people use it: no console or page error${relevant.length ? ": " + relevant.slice(0, 3).join(" | ") : ""}`);
+  } finally {
+    await browser.close();
+  }
+}
+
 try {
   await sleep(500);
+  await asPeopleUseIt();
   for (const name of Object.keys(PATHS)) await runPath(name);
 } finally {
   server.kill();

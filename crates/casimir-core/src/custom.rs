@@ -695,6 +695,88 @@ mod tests {
     }
 
     #[test]
+    fn the_field_with_a_quartic_casimir_and_a_gain_is_the_built_in_remark() {
+        // The Remark's C₁ = C₀ + (C₀ − M₀²/2)² as φ, at gain 0.7.
+        let spec = SystemSpec {
+            hamiltonian: "x^2/8 + y^2/3 + z^2/2".into(),
+            casimir: "(x^2 + y^2 + z^2)/2".into(),
+            phi: "c + (c - m^2/2)^2".into(),
+            parameters: vec![("m".into(), 0.25)],
+        };
+        let typed = spec.compile(0.7).expect("compiles");
+        let body =
+            RigidBody::new([4.0, 1.5, 1.0], crate::Case::IC1 { m0: 0.25 }, 0.7).expect("valid");
+        for x in [[0.3, -0.7, 0.45], [-0.1, 0.2, 0.175], [0.5, 0.1, -0.08]] {
+            let (a, b) = (typed.eval(&x), body.eval(&x));
+            for i in 0..3 {
+                assert!(
+                    (a[i] - b[i]).abs() <= 1e-15 * (1.0 + b[i].abs()),
+                    "{a:?} vs {b:?}"
+                );
+            }
+            let (ga, gb) = (
+                HamiltonPoisson::casimir_gradient(&typed, &x),
+                body.casimir_gradient(&x),
+            );
+            for i in 0..3 {
+                assert!((ga[i] - gb[i]).abs() <= 1e-15, "{ga:?} vs {gb:?}");
+            }
+        }
+    }
+
+    #[test]
+    fn the_eigenvalues_at_the_minor_axis_are_the_closed_form() {
+        // Case I at (0, 0, z): ∇²C − λ∇²H = I − I₃·diag(1/I) on the tangent
+        // plane span(e₁, e₂): 1 − I₃/I₁ = 3/4 and 1 − I₃/I₂ = 1/3.
+        let sys = Preset::named("rigid-body")
+            .expect("exists")
+            .spec()
+            .compile(1.0)
+            .expect("ok");
+        let e = sys.classify([0.0, 0.0, 0.3]);
+        assert!((e.eigenvalues[0] - 1.0 / 3.0).abs() < 1e-14, "{e:?}");
+        assert!((e.eigenvalues[1] - 0.75).abs() < 1e-14, "{e:?}");
+        // At the major axis: 1 − I₁/I₂ and 1 − I₁/I₃, both negative.
+        let e = sys.classify([0.5, 0.0, 0.0]);
+        assert!((e.eigenvalues[0] - (1.0 - 4.0)).abs() < 1e-14, "{e:?}");
+        assert!(
+            (e.eigenvalues[1] - (1.0 - 4.0 / 1.5)).abs() < 1e-14,
+            "{e:?}"
+        );
+        // At the middle axis, exactly: 1 − I₂/I₁ > 0 > 1 − I₂/I₃.
+        let e = sys.classify([0.0, -0.3, 0.0]);
+        assert!((e.eigenvalues[0] - (1.0 - 1.5)).abs() < 1e-14, "{e:?}");
+        assert!(
+            (e.eigenvalues[1] - (1.0 - 1.5 / 4.0)).abs() < 1e-14,
+            "{e:?}"
+        );
+        assert_eq!(e.stability, Stability::Saddle);
+    }
+
+    #[test]
+    fn a_polynomial_beyond_the_small_table_takes_its_own_path() {
+        // H = x⁴/4 + y²/2 + z²/2 (degree 4: not the shared table of cubics),
+        // K = C₀: ẋ = x × ∇H + x·∇H... written out: ∇H = (x³, y, z), ∇K = x.
+        let sys = SystemSpec {
+            hamiltonian: "x^4/4 + y^2/2 + z^2/2".into(),
+            casimir: "(x^2 + y^2 + z^2)/2".into(),
+            phi: "c".into(),
+            parameters: vec![],
+        }
+        .compile(0.5)
+        .expect("compiles");
+        let x: Vector<3> = [0.7, -0.4, 0.9];
+        let gh = [x[0].powi(3), x[1], x[2]];
+        let free = cross(&x, &gh);
+        let torque = dissipation_matrix_apply(&gh, &x);
+        let f = sys.eval(&x);
+        for i in 0..3 {
+            let want = free[i] + 0.5 * torque[i];
+            assert!((f[i] - want).abs() < 1e-15, "{f:?}");
+        }
+    }
+
+    #[test]
     fn lotka_volterra_has_its_stable_point_on_the_diagonal() {
         let sys = PRESETS[4].spec().compile(1.0).expect("compiles");
         let eq = sys.equilibria(1.0, view_radius(&PRESETS[4].x0));
