@@ -68,6 +68,9 @@ pub type SettingCallback = Box<dyn FnMut(&RawSetting)>;
 /// or downloads them and says where (or why not).
 pub type ExportCallback = Box<dyn FnMut(&str, &str, Vec<u8>) -> Result<String, String>>;
 
+/// Starts a recording of the view: seconds and file name; says what it did.
+pub type RecordCallback = Box<dyn FnMut(f64, &str) -> Result<String, String>>;
+
 /// Where the screenshot a PNG export asked for arrives.
 type ScreenshotSlot = std::sync::Arc<std::sync::Mutex<Option<std::sync::Arc<egui::ColorImage>>>>;
 
@@ -118,6 +121,10 @@ pub struct CasimirApp {
     /// Where exports go (a file dialog natively, a download in the page);
     /// without one they are kept in [`CasimirApp::last_export`].
     pub on_export: Option<ExportCallback>,
+    /// Records the view for a number of seconds to a named file (the page's
+    /// MediaRecorder); `None` where there is no recorder (natively, use
+    /// `casimir screenshot --frames`).
+    pub on_record: Option<RecordCallback>,
     /// The last export: its file name and bytes.
     pub last_export: Option<(String, Vec<u8>)>,
     /// What the last export did, for the panel.
@@ -195,6 +202,7 @@ impl CasimirApp {
             fate_map: crate::fate_map::FateMapJob::default(),
             levels: crate::levels::LevelJob::default(),
             on_export: None,
+            on_record: None,
             last_export: None,
             export_message: None,
             png_slot: None,
@@ -447,6 +455,14 @@ impl CasimirApp {
             Action::Hash(text) => self.load_hash(&text),
             Action::Help => self.help_open = !self.help_open,
             Action::Export(kind) => self.export(ctx, kind),
+            Action::Record(seconds) => {
+                let name = crate::export::recording_name(&self.run);
+                self.export_message = Some(match &mut self.on_record {
+                    Some(record) => record(seconds, &name).unwrap_or_else(|e| e),
+                    None => "recording is the page's (natively: casimir screenshot --frames N --every DT --out DIR)".to_owned(),
+                });
+                self.playing = true;
+            }
         }
     }
 
@@ -657,6 +673,7 @@ impl CasimirApp {
                     fate_map: &self.fate_map,
                     equilibria: self.levels.equilibria.as_deref(),
                     export_message: self.export_message.as_deref(),
+                    can_record: self.on_record.is_some(),
                 };
                 crate::ui::panel::show(ui, &state)
             })

@@ -165,6 +165,12 @@ pub fn file_name(run: &Run, kind: Kind) -> String {
     )
 }
 
+/// The file name of a recording of the run (`casimir-case-I-t80.webm`).
+#[must_use]
+pub fn recording_name(run: &Run) -> String {
+    file_name(run, Kind::Png).replace(".png", ".webm")
+}
+
 /// The trajectory of `setting` (with the custom system `spec`, if any) from
 /// `t = 0` to `t_end`, sampled every [`EXPORT_EVERY`] and at `t_end`; the
 /// rows computed and the reason, if a step failed on the way.

@@ -42,6 +42,22 @@ fn write_hash(text: &str) {
     }
 }
 
+/// Starts the page's recorder (`window.casimirRecord` in `main.js`).
+fn record(seconds: f64, name: &str) -> Result<String, String> {
+    let window = web_sys::window().ok_or("no window")?;
+    let f = js_sys::Reflect::get(&window, &JsValue::from_str("casimirRecord"))
+        .ok()
+        .and_then(|f| f.dyn_into::<js_sys::Function>().ok())
+        .ok_or("the page has no recorder")?;
+    f.call2(
+        &JsValue::NULL,
+        &JsValue::from_f64(seconds),
+        &JsValue::from_str(name),
+    )
+    .map_err(|e| format!("recording failed: {e:?}"))?;
+    Ok(format!("recording {seconds:.0} s to {name}…"))
+}
+
 /// Downloads an export: a Blob, an object URL and a click on a temporary link.
 fn download(name: &str, mime: &str, bytes: Vec<u8>) -> Result<String, String> {
     let fail = |e: JsValue| format!("download failed: {e:?}");
@@ -106,6 +122,7 @@ impl WebHandle {
                     }
                     app.on_setting_change = Some(Box::new(|raw| write_hash(&hash::format(raw))));
                     app.on_export = Some(Box::new(download));
+                    app.on_record = Some(Box::new(record));
                     let text = current_hash();
                     if !text.trim_start_matches('#').is_empty() {
                         apply_hash(&mut app, &text);
@@ -186,6 +203,15 @@ impl WebHandle {
             Some(m) if m.starts_with("export failed") => Err(JsValue::from_str(m)),
             _ => Ok(()),
         }
+    }
+
+    /// The file name of a recording of the current run.
+    #[wasm_bindgen(js_name = recordingName)]
+    pub fn recording_name(&self) -> String {
+        self.runner.app_mut::<CasimirApp>().map_or_else(
+            || "casimir.webm".to_owned(),
+            |app| crate::export::recording_name(&app.run),
+        )
     }
 
     /// The gallery's hashes, in the panel's order.

@@ -938,3 +938,42 @@ fn the_command_line_defaults_are_the_paper_setting() {
     let parsed = casimir::native::cli::setting_from_args(Vec::<String>::new()).unwrap();
     assert_eq!(parsed, paper, "every default, the tolerances included");
 }
+
+#[test]
+#[ignore = "needs a GPU adapter (lavapipe); run by scripts/check.sh"]
+fn screenshot_frames_writes_a_numbered_sequence_of_distinct_frames() {
+    let dir = std::env::temp_dir().join(format!("casimir-frames-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let out = casimir(&[
+        "screenshot",
+        "--frames",
+        "4",
+        "--every",
+        "5",
+        "--t",
+        "0",
+        "--size",
+        "160x90",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{stderr}");
+    let frames: Vec<Vec<u8>> = (0..4)
+        .map(|i| std::fs::read(dir.join(format!("frame-{i:04}.png"))).unwrap())
+        .collect();
+    assert!(
+        frames.windows(2).all(|w| w[0] != w[1]),
+        "each frame shows a later time"
+    );
+    assert!(!dir.join("frame-0004.png").exists());
+    assert_usage_error(
+        &["screenshot", "--frames", "3", "--ui", "--out", "/tmp/x"],
+        "--frames",
+    );
+    assert_usage_error(
+        &["screenshot", "--frames", "2e6", "--out", "/tmp/x"],
+        "--frames",
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}

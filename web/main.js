@@ -1,6 +1,6 @@
 // Loads the casimir module with a progress bar, starts the app on the canvas,
 // exposes `window.casimir` ({ state(), setHash(s), exportFile(kind), gallery(),
-// firstFrameMs }) and shows a
+// record(seconds), firstFrameMs }) and shows a
 // readable message instead of a blank canvas if the browser lacks WebGPU and
 // WebGL2, the module fails to load, or the app panics. Nothing is fetched from
 // any origin but the page's own.
@@ -67,8 +67,34 @@ async function main() {
     fail("casimir could not start.", String(err && err.message ? err.message : err));
     return;
   }
+  // Recording: the canvas as a WebM through MediaRecorder, for `seconds`,
+  // then downloaded as `name`. The panel's Record button calls this too.
+  window.casimirRecord = (seconds, name) => new Promise((resolve, reject) => {
+    const canvas = document.getElementById("casimir-canvas");
+    if (!canvas.captureStream || typeof MediaRecorder === "undefined") {
+      reject(new Error("this browser cannot record the canvas (no captureStream or MediaRecorder)"));
+      return;
+    }
+    const type = ["video/webm;codecs=vp9", "video/webm;codecs=vp8", "video/webm"].find((t) => MediaRecorder.isTypeSupported(t));
+    const recorder = new MediaRecorder(canvas.captureStream(30), type ? { mimeType: type } : {});
+    const chunks = [];
+    recorder.ondataavailable = (e) => { if (e.data && e.data.size) chunks.push(e.data); };
+    recorder.onerror = (e) => reject(e.error || new Error("recording failed"));
+    recorder.onstop = () => {
+      const blob = new Blob(chunks, { type: "video/webm" });
+      const a = document.createElement("a");
+      a.href = URL.createObjectURL(blob);
+      a.download = name;
+      a.click();
+      setTimeout(() => URL.revokeObjectURL(a.href), 1000);
+      resolve(blob.size);
+    };
+    recorder.start(250);
+    setTimeout(() => recorder.stop(), Math.max(0.2, Math.min(Number(seconds) || 10, 120)) * 1000);
+  });
   window.casimir = {
     state: () => handle.state(),
+    record: (seconds) => window.casimirRecord(seconds, handle.recordingName()),
     setHash: (s) => handle.setHash(String(s)),
     exportFile: (kind) => handle.exportFile(String(kind)),
     gallery: () => handle.gallery(),

@@ -276,7 +276,17 @@ pub struct ScreenshotArgs {
     /// Run the cloud on the `cpu` (f64, reproducible) or the `gpu` (f32 compute).
     #[arg(long, value_enum, default_value_t = Device::Cpu)]
     pub device: Device,
+    /// Write a sequence of N frames instead of one: `--out` is then a
+    /// directory, which gets frame-0000.png, frame-0001.png, … from `--t` on.
+    #[arg(long, default_value_t = 1, value_parser = params::count, allow_hyphen_values = true)]
+    pub frames: u64,
+    /// Simulated time between two frames of a sequence.
+    #[arg(long, default_value_t = 1.0, value_parser = params::positive, allow_hyphen_values = true)]
+    pub every: f64,
 }
+
+/// The most frames `casimir screenshot --frames` writes.
+pub const MAX_FRAMES: u64 = 100_000;
 
 /// Where a cloud or a fate map is computed.
 #[derive(Copy, Clone, Debug, PartialEq, Eq, ValueEnum)]
@@ -772,6 +782,9 @@ fn screenshot(args: &ScreenshotArgs) -> Result<(), CliError> {
         return Err(CliError::Usage(format!("--t: {} must be ≥ 0", args.t)));
     }
     fixed_step_budget(&setting, args.t, 0, args.max_steps).map_err(CliError::Usage)?;
+    if args.frames > 1 {
+        return frame_sequence(args, setting);
+    }
     let options = super::headless::ScreenshotOptions {
         size: args.size,
         ui: args.ui,
@@ -801,6 +814,48 @@ fn screenshot(args: &ScreenshotArgs) -> Result<(), CliError> {
 
 /// `casimir fate`: the lattice, each start's fate and settling time, and one
 /// summary line (counts per fate, time taken) on stderr.
+/// `casimir screenshot --frames N --every DT --out DIR`: the 3D views at
+/// `t, t + DT, …`, numbered, from one run.
+fn frame_sequence(args: &ScreenshotArgs, setting: Setting) -> Result<(), CliError> {
+    if args.frames > MAX_FRAMES {
+        return Err(CliError::Usage(format!(
+            "--frames: {} is more than the limit of {MAX_FRAMES}",
+            args.frames
+        )));
+    }
+    if args.ui || args.cloud > 0 {
+        return Err(CliError::Usage(
+            "--frames: a sequence draws the 3D views only (no --ui, no --cloud)".to_owned(),
+        ));
+    }
+    let t_last = args.t + args.every * (args.frames - 1) as f64;
+    fixed_step_budget(&setting, t_last, 0, args.max_steps).map_err(CliError::Usage)?;
+    std::fs::create_dir_all(&args.out).map_err(|e| {
+        CliError::Usage(format!(
+            "--out: cannot make the directory {}: {e}",
+            args.out.display()
+        ))
+    })?;
+    let spec = args.setting.raw().system;
+    let written = super::headless::frames(
+        setting,
+        spec.as_ref(),
+        args.t,
+        args.every,
+        args.frames,
+        args.size,
+        args.max_steps,
+        &args.out,
+    )?;
+    eprintln!(
+        "casimir: wrote {written} frames ({}x{}) to {}",
+        args.size.0,
+        args.size.1,
+        args.out.display()
+    );
+    Ok(())
+}
+
 fn fate(args: &FateArgs) -> Result<(), CliError> {
     use casimir_core::fate::{lattice, map};
     args.setting.rigid_body_only("fate")?;

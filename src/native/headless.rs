@@ -521,6 +521,38 @@ pub fn screenshot(
     Ok((image, gpu.describe()))
 }
 
+/// The 3D views of one run at `t0, t0 + every, …` (`n` frames), written to
+/// `dir/frame-0000.png` and on; returns how many were written.
+///
+/// # Errors
+/// The run stopped (its message names the flag), a GPU failure, or a write.
+#[allow(clippy::too_many_arguments, reason = "the flags of one command")]
+pub fn frames(
+    setting: casimir_core::Setting,
+    spec: Option<&casimir_core::custom::SystemSpec>,
+    t0: f64,
+    every: f64,
+    n: u64,
+    size: (u32, u32),
+    max_steps: u64,
+    dir: &std::path::Path,
+) -> anyhow::Result<u64> {
+    let mut run = run_system_until(setting, spec, t0, crate::app::TRAIL_CAPACITY, max_steps)
+        .map_err(|e| anyhow!(e))?;
+    let gpu = Gpu::new()?;
+    for i in 0..n {
+        let t = t0 + every * i as f64;
+        run.advance_to(t, max_steps)
+            .map_err(|e| anyhow!(step_failure(&e, &setting)))?;
+        let image = render_views(&gpu, &run, size)?;
+        let path = dir.join(format!("frame-{i:04}.png"));
+        image
+            .save(&path)
+            .map_err(|e| anyhow!("writing {}: {e}", path.display()))?;
+    }
+    Ok(n)
+}
+
 /// The fate of every start on the GPU: the cloud's compute shader in f32
 /// (RK4 with the H rescale after every step) until `t_max`, read back once.
 /// The dispatches are cut so that none holds more than about 4·10⁸

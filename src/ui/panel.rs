@@ -49,6 +49,8 @@ pub struct PanelState<'a> {
     pub equilibria: Option<&'a [casimir_core::custom::Equilibrium]>,
     /// What the last export did.
     pub export_message: Option<&'a str>,
+    /// Whether a recorder is there (the page).
+    pub can_record: bool,
 }
 
 /// What the user asked for this frame.
@@ -78,6 +80,8 @@ pub enum Action {
     Help,
     /// Export the run.
     Export(crate::export::Kind),
+    /// Record the view for this many seconds (the page).
+    Record(f64),
 }
 
 /// The gallery's entries as buttons; the hash of the one clicked.
@@ -439,6 +443,14 @@ fn controls_section(ui: &mut egui::Ui, state: &PanelState<'_>, actions: &mut Vec
             if ui.button(label).on_hover_text(hint).clicked() {
                 actions.push(Action::Export(kind));
             }
+        }
+        if state.can_record
+            && ui
+                .button("Record 10 s")
+                .on_hover_text("a WebM of the canvas for 10 s (MediaRecorder), then downloaded")
+                .clicked()
+        {
+            actions.push(Action::Record(10.0));
         }
     });
     if let Some(message) = state.export_message {

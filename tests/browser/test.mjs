@@ -292,6 +292,15 @@ async function asPeopleUseIt() {
       }
       check(ok && /^casimir-case-I-t\d+\.(csv|json|png)$/.test(download.suggestedFilename()), `exportFile("${kind}") downloads ${download.suggestedFilename()} (${bytes.length} bytes) that parses`);
     }
+    // Recording: a WebM of the canvas, downloaded.
+    const [video] = await Promise.all([
+      dpage.waitForEvent("download", { timeout: 30000 }),
+      dpage.evaluate(() => window.casimir.record(1.5)),
+    ]);
+    const videoFile = path.join(outDir, video.suggestedFilename());
+    await video.saveAs(videoFile);
+    const webm = (await import("node:fs")).readFileSync(videoFile);
+    check(/\.webm$/.test(video.suggestedFilename()) && webm.length > 1000 && webm.subarray(0, 4).toString("hex") === "1a45dfa3", `record(1.5) downloads ${video.suggestedFilename()} (${webm.length} bytes, a WebM)`);
     // Every gallery link loads without notices; a custom system reports itself.
     const gallery = await dpage.evaluate(() => window.casimir.gallery());
     check(gallery.length >= 8, `the gallery has ${gallery.length} links`);

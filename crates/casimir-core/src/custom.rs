@@ -785,6 +785,10 @@ mod tests {
             .find(|e| (e.x[0] - 1.0).abs() < 1e-9 && (e.x[1] - 1.0).abs() < 1e-9)
             .expect("(1, 1, 1) is on xyz = 1");
         assert_eq!(diag.stability, Stability::Asymptotic, "{eq:?}");
+        // ∇²C = 0, ∇²H = J − I, λ = 1: δ²L = I − J, which is I on the plane ⊥ (1, 1, 1).
+        for e in diag.eigenvalues {
+            assert!((e - 1.0).abs() < 1e-13, "{diag:?}");
+        }
     }
 
     #[test]
