@@ -1,7 +1,9 @@
 //! Time per frame on whatever adapter wgpu finds (the CPU adapter, lavapipe, on
 //! CI machines): simulation step + scene build + render + GPU wait, at
 //! 1280×720 with a 100 000-point trail. Prints the median and the 95th
-//! percentile over 120 frames, and the parts separately.
+//! percentile over 120 frames, and the parts separately. Then, for each
+//! custom-system preset, the longest frame's share of the level job
+//! (equilibria and level surfaces, `casimir::levels`) at its 4 ms budget.
 //!
 //! `cargo bench --bench frame`
 
@@ -97,4 +99,25 @@ fn main() {
         percentile(&mut build, 0.5),
         percentile(&mut render, 0.5)
     );
+    for preset in &casimir_core::custom::PRESETS {
+        let setting = casimir_core::Setting {
+            x0: preset.x0,
+            ..casimir_core::Setting::paper()
+        };
+        let run =
+            casimir::run::Run::with_system(setting, Some(&preset.spec()), 100).expect("valid");
+        let mut job = casimir::levels::LevelJob::default();
+        let (mut longest, mut frames) = (0.0_f64, 0);
+        while !job.idle() {
+            let t = Instant::now();
+            job.step(&run, casimir::levels::FRAME_BUDGET_S);
+            longest = longest.max(t.elapsed().as_secs_f64() * 1e3);
+            frames += 1;
+        }
+        println!(
+            "level job, {}: {frames} frames, longest {longest:.2} ms (budget {:.0} ms)",
+            preset.key,
+            casimir::levels::FRAME_BUDGET_S * 1e3
+        );
+    }
 }

@@ -138,6 +138,7 @@ pub fn custom(
         error,
         Field::Phi,
     );
+    changed |= phi_forms(ui, spec);
     changed |= parameters(ui, spec);
     if let Some(e) = error
         && e.key == Field::Param
@@ -172,6 +173,50 @@ pub fn custom(
     }
     equilibria_list(ui, equilibria);
     changed
+}
+
+/// A case's φ: its label, formula, and the parameters it uses (with defaults).
+type PhiForm = (&'static str, &'static str, &'static [(&'static str, f64)]);
+
+/// The paper's Casimir cases as forms of φ (with K = C₀ they are the rigid
+/// body's): picking one sets φ and adds the parameters it uses.
+const PHI_FORMS: [PhiForm; 4] = [
+    ("Case I: φ = c", "c", &[]),
+    ("Case II: φ = −c", "-c", &[]),
+    (
+        "Remark: φ = c + (c − M0²/2)²",
+        "c + (c - M0^2/2)^2",
+        &[("M0", 0.25)],
+    ),
+    (
+        "Case III: φ = (c − M0²/2)² − c/I1",
+        "(c - M0^2/2)^2 - c/I1",
+        &[("M0", 0.6), ("I1", 4.0)],
+    ),
+];
+
+fn phi_forms(ui: &mut egui::Ui, spec: &mut SystemSpec) -> bool {
+    let mut picked = None;
+    egui::ComboBox::from_id_salt("phi forms")
+        .selected_text("φ of a case…")
+        .show_ui(ui, |ui| {
+            for (i, (label, phi, _)) in PHI_FORMS.iter().enumerate() {
+                if ui.selectable_label(spec.phi == *phi, *label).clicked() {
+                    picked = Some(i);
+                }
+            }
+        })
+        .response
+        .on_hover_text("the paper's Casimirs C = φ(C₀), as φ of this system's K");
+    let Some(i) = picked else { return false };
+    let (_, phi, parameters) = PHI_FORMS[i];
+    spec.phi = phi.to_owned();
+    for &(name, value) in parameters {
+        if !spec.parameters.iter().any(|(n, _)| n == name) {
+            spec.parameters.push((name.to_owned(), value));
+        }
+    }
+    true
 }
 
 fn parameters(ui: &mut egui::Ui, spec: &mut SystemSpec) -> bool {
@@ -254,5 +299,45 @@ pub fn stability_color(s: Stability) -> Color32 {
         Stability::Asymptotic => Color32::from_rgb(13, 140, 128),
         Stability::Repelling | Stability::Saddle => Color32::from_rgb(209, 46, 51),
         Stability::Undecided => Color32::from_rgb(120, 120, 120),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use casimir_core::custom::Stability;
+
+    /// Each case's φ on the rigid body written as formulas gives the paper's
+    /// verdict at the axis it names (Case I and the Remark: the minor axis;
+    /// Case II and Case III with M₀ = 0.6: the major axis).
+    #[test]
+    fn the_case_forms_of_phi_give_the_papers_axes() {
+        let axis_of = |phi: &str, params: &[(&str, f64)]| {
+            let mut spec = PRESETS[0].spec();
+            spec.phi = phi.to_owned();
+            for &(n, v) in params {
+                spec.parameters.push((n.to_owned(), v));
+            }
+            let sys = spec.compile(1.0).expect("compiles");
+            let h = sys.energy(&PRESETS[0].x0);
+            let eq = sys.equilibria(h, casimir_core::custom::view_radius(&PRESETS[0].x0));
+            let stable: Vec<usize> = eq
+                .iter()
+                .filter(|e| e.stability == Stability::Asymptotic)
+                .map(|e| {
+                    (0..3)
+                        .max_by(|&i, &j| e.x[i].abs().total_cmp(&e.x[j].abs()))
+                        .unwrap_or(0)
+                })
+                .collect();
+            stable
+        };
+        let want = [vec![2, 2], vec![0, 0], vec![2, 2], vec![0, 0]];
+        for ((label, phi, params), want) in PHI_FORMS.iter().zip(want) {
+            // I1 is the preset's own parameter already.
+            let params: Vec<(&str, f64)> =
+                params.iter().copied().filter(|(n, _)| *n != "I1").collect();
+            assert_eq!(axis_of(phi, &params), want, "{label}");
+        }
     }
 }
