@@ -19,9 +19,9 @@ const TIME: &str = "t (time units of the model)";
 pub fn show(ui: &mut egui::Ui, run: &Run) {
     let h = &run.history;
     // Narrow screens scroll the strip sideways rather than squeeze a plot
-    // below 200 points.
+    // below 160 points.
     let height = ui.available_height() - 18.0;
-    let width = ((ui.available_width() - 30.0) / 5.0).max(200.0);
+    let width = ((ui.available_width() - 30.0) / 5.0).max(160.0);
     let series = |values: &[f64]| -> PlotPoints<'static> {
         h.t.iter().zip(values).map(|(t, v)| [*t, *v]).collect()
     };
@@ -114,7 +114,15 @@ fn log_plot(
         .height(height)
         .allow_scroll(false)
         .y_grid_spacer(log_grid_spacer(10))
-        .y_axis_formatter(|mark, _| format!("1e{:.0}", mark.value))
+        .y_axis_formatter(|mark, _| {
+            // Whole decades as powers of ten; marks between them (a range
+            // under a decade) by their value.
+            if (mark.value - mark.value.round()).abs() < 1e-9 {
+                format!("1e{:.0}", mark.value)
+            } else {
+                format!("{:.1e}", 10f64.powf(mark.value))
+            }
+        })
         .legend(Legend::default())
         .x_axis_label(TIME)
         .label_formatter(move |pos| Some(hover(pos, &y_name, |y| 10f64.powf(y))))
