@@ -289,7 +289,8 @@ impl CasimirApp {
     }
 
     /// Follows the theme asked for in the setting (or the system's
-    /// preference), and draws the 3D views to match.
+    /// preference, light where the system states none), and draws the 3D
+    /// views to match.
     fn apply_theme(&mut self, ctx: &egui::Context) {
         let preference = match self.edit.raw.theme {
             Some(crate::params::Theme::Light) => egui::ThemePreference::Light,
@@ -298,6 +299,11 @@ impl CasimirApp {
         };
         if ctx.options(|o| o.theme_preference) != preference {
             ctx.set_theme(preference);
+        }
+        // Where the system says nothing (a bare X server, a headless
+        // window), the views' own light paper rather than egui's dark.
+        if ctx.options(|o| o.fallback_theme) != egui::Theme::Light {
+            ctx.options_mut(|o| o.fallback_theme = egui::Theme::Light);
         }
         self.options.dark = ctx.theme() == egui::Theme::Dark;
     }

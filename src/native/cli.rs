@@ -610,6 +610,26 @@ fn integrator_work(integrator: &casimir_core::AnyIntegrator<7>) -> casimir_core:
     casimir_core::Integrator::work(integrator)
 }
 
+/// Each check as two lines: its status and claim, then its measured figure.
+///
+/// # Errors
+/// A failed write.
+pub(super) fn write_checks(
+    out: &mut dyn Write,
+    checks: &[casimir_core::checks::Check],
+) -> std::io::Result<()> {
+    for c in checks {
+        writeln!(
+            out,
+            "{:<7} {}\n        {}",
+            c.status.to_string(),
+            c.claim,
+            c.figure
+        )?;
+    }
+    Ok(())
+}
+
 fn check() -> Result<(), CliError> {
     let checks = paper_checks();
     let failed = checks.iter().filter(|c| c.status == Status::Fail).count();
@@ -618,15 +638,7 @@ fn check() -> Result<(), CliError> {
         .filter(|c| c.status == Status::Erratum)
         .count();
     write_stdout(|out| {
-        for c in &checks {
-            writeln!(
-                out,
-                "{:<7} {}\n        {}",
-                c.status.to_string(),
-                c.claim,
-                c.figure
-            )?;
-        }
+        write_checks(out, &checks)?;
         writeln!(
             out,
             "{} checks: {} passed, {failed} failed, {errata} erratum in the paper",

@@ -128,15 +128,7 @@ pub fn check(system: &CustomSystem, x0: [f64; 3]) -> Result<(), CliError> {
         .filter(|c| c.status == casimir_core::checks::Status::Fail)
         .count();
     write_stdout(|out| {
-        for c in &checks {
-            writeln!(
-                out,
-                "{:<7} {}\n        {}",
-                c.status.to_string(),
-                c.claim,
-                c.figure
-            )?;
-        }
+        super::cli::write_checks(out, &checks)?;
         writeln!(
             out,
             "equilibria on H = {h:.6} in |xi| <= {radius:.3} (Theorem 3.4, psi = H + C: second variation on the level's tangent plane):"

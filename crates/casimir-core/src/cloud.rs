@@ -252,19 +252,25 @@ impl CpuCloud {
     /// Counts and median settling time.
     #[must_use]
     pub fn stats(&self) -> CloudStats {
+        CloudStats::of(self.fate.iter().map(|f| f.code()), &self.t_settle)
+    }
+}
+
+impl CloudStats {
+    /// The counts of fate `codes` (one per particle, 0 unsettled, above 7
+    /// counted as 7) and the median of the settling times that are set (≥ 0).
+    #[must_use]
+    pub fn of(codes: impl Iterator<Item = u32>, t_settle: &[f64]) -> Self {
         let mut counts = [0usize; 8];
-        for f in &self.fate {
-            counts[f.code() as usize] += 1;
+        let mut n = 0;
+        for code in codes {
+            counts[(code as usize).min(7)] += 1;
+            n += 1;
         }
-        let mut times: Vec<f64> = self
-            .t_settle
-            .iter()
-            .copied()
-            .filter(|t| *t >= 0.0)
-            .collect();
+        let mut times: Vec<f64> = t_settle.iter().copied().filter(|t| *t >= 0.0).collect();
         times.sort_by(f64::total_cmp);
-        CloudStats {
-            n: self.fate.len(),
+        Self {
+            n,
             counts,
             median_t_settle: median(&times),
         }

@@ -15,7 +15,7 @@
 
 use std::sync::Arc;
 
-use crate::cloud::{CloudStats, ball, median};
+use crate::cloud::{CloudStats, ball};
 use crate::custom::CustomSystem;
 use crate::fate::SAMPLE_DT;
 use crate::system::VectorField;
@@ -183,22 +183,7 @@ impl CustomCloud {
     /// Counts per fate code and the median settling time.
     #[must_use]
     pub fn stats(&self) -> CloudStats {
-        let mut counts = [0usize; 8];
-        for &f in &self.fate {
-            counts[(f as usize).min(7)] += 1;
-        }
-        let mut times: Vec<f64> = self
-            .t_settle
-            .iter()
-            .copied()
-            .filter(|t| *t >= 0.0)
-            .collect();
-        times.sort_by(f64::total_cmp);
-        CloudStats {
-            n: self.fate.len(),
-            counts,
-            median_t_settle: median(&times),
-        }
+        CloudStats::of(self.fate.iter().copied(), &self.t_settle)
     }
 }
 
