@@ -596,6 +596,23 @@ impl CasimirApp {
                 self.png_slot = Some(slot);
                 ctx.request_repaint();
             }
+            Kind::Fates => match &self.fate_map.outcomes_done {
+                Some(outcomes) if self.run.spec().is_none() => {
+                    let mut bytes = Vec::new();
+                    match crate::export::write_fates_csv(&mut bytes, outcomes) {
+                        Ok(()) => {
+                            self.deliver(crate::export::file_name(&self.run, kind), kind, bytes);
+                        }
+                        Err(e) => self.export_message = Some(format!("export failed: {e}")),
+                    }
+                }
+                _ => {
+                    self.export_message = Some(
+                        "export failed: no fate map yet (tick \"fate map on the ellipsoid\" and let it finish a level)"
+                            .to_owned(),
+                    );
+                }
+            },
             Kind::Csv | Kind::Json => match crate::export::trajectory(&self.run, kind) {
                 Ok(bytes) => self.deliver(crate::export::file_name(&self.run, kind), kind, bytes),
                 Err(e) => self.export_message = Some(format!("export failed: {e}")),

@@ -101,6 +101,30 @@ pub fn json(
     doc
 }
 
+/// The fate of each start as CSV, the columns of `casimir fate`:
+/// `i,x1,x2,x3,fate,t_settle`.
+///
+/// # Errors
+/// A failed write.
+pub fn write_fates_csv(
+    out: &mut dyn Write,
+    outcomes: &[casimir_core::fate::Outcome],
+) -> std::io::Result<()> {
+    writeln!(out, "i,x1,x2,x3,fate,t_settle")?;
+    for (i, o) in outcomes.iter().enumerate() {
+        writeln!(
+            out,
+            "{i},{},{},{},{},{}",
+            o.start[0],
+            o.start[1],
+            o.start[2],
+            o.fate.label(),
+            o.t_settle
+        )?;
+    }
+    Ok(())
+}
+
 /// What an export holds.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Kind {
@@ -110,6 +134,8 @@ pub enum Kind {
     Json,
     /// A PNG of the 3D view.
     Png,
+    /// The fate map's starts and fates as CSV (once computed).
+    Fates,
 }
 
 impl Kind {
@@ -122,8 +148,9 @@ impl Kind {
             "csv" => Ok(Self::Csv),
             "json" => Ok(Self::Json),
             "png" => Ok(Self::Png),
+            "fates" => Ok(Self::Fates),
             other => Err(format!(
-                "unknown export '{}' (csv, json or png)",
+                "unknown export '{}' (csv, json, png or fates)",
                 crate::params::shown(other)
             )),
         }
@@ -133,7 +160,7 @@ impl Kind {
     #[must_use]
     pub fn extension(self) -> &'static str {
         match self {
-            Self::Csv => "csv",
+            Self::Csv | Self::Fates => "csv",
             Self::Json => "json",
             Self::Png => "png",
         }
@@ -143,7 +170,7 @@ impl Kind {
     #[must_use]
     pub fn mime(self) -> &'static str {
         match self {
-            Self::Csv => "text/csv",
+            Self::Csv | Self::Fates => "text/csv",
             Self::Json => "application/json",
             Self::Png => "image/png",
         }
@@ -158,6 +185,9 @@ pub fn file_name(run: &Run, kind: Kind) -> String {
         Some(_) => "custom".to_owned(),
         None => format!("case-{}", run.setting().case.name()),
     };
+    if kind == Kind::Fates {
+        return format!("casimir-{what}-fates.csv");
+    }
     format!(
         "casimir-{what}-t{:.0}.{}",
         run.sim().time().floor(),
@@ -226,6 +256,7 @@ pub fn trajectory(run: &Run, kind: Kind) -> Result<Vec<u8>, String> {
             out.push(b'\n');
         }
         Kind::Png => return Err("a PNG comes from the renderer".to_owned()),
+        Kind::Fates => return Err("the fates come from the fate map".to_owned()),
     }
     Ok(out)
 }
@@ -306,6 +337,28 @@ mod tests {
         assert_eq!(csv.lines().count(), 1 + 4);
         assert_eq!(file_name(&run, Kind::Json), "casimir-custom-t3.json");
         assert!(Kind::parse("svg").is_err());
+        assert_eq!(Kind::parse("fates"), Ok(Kind::Fates));
+        assert_eq!(file_name(&run, Kind::Fates), "casimir-custom-fates.csv");
+        assert!(trajectory(&run, Kind::Fates).is_err());
+    }
+
+    #[test]
+    fn fates_are_written_as_casimir_fate_writes_them() {
+        let body = casimir_core::RigidBody::paper();
+        let h = body.energy(&casimir_core::simulation::PAPER_X0);
+        let outcomes: Vec<_> = casimir_core::fate::lattice(&body, h, 3)
+            .iter()
+            .map(|x| casimir_core::fate::classify(&body, x, 3000.0))
+            .collect();
+        let mut out = Vec::new();
+        write_fates_csv(&mut out, &outcomes).expect("writes");
+        let text = String::from_utf8(out).expect("utf8");
+        let lines: Vec<&str> = text.lines().collect();
+        assert_eq!(lines[0], "i,x1,x2,x3,fate,t_settle");
+        assert_eq!(lines.len(), 4);
+        let row: Vec<&str> = lines[1].split(',').collect();
+        assert_eq!(row[0], "0");
+        assert_eq!(row[4], outcomes[0].fate.label());
     }
 
     #[test]

@@ -122,6 +122,8 @@ pub struct FateMapJob {
     pub done: Option<FinishedMap>,
     /// Counts per fate label of the last complete level.
     pub summary: Option<fate::Summary>,
+    /// The starts and fates of the last complete level (what an export writes).
+    pub outcomes_done: Option<Arc<Vec<Outcome>>>,
     /// Distinct starts per level.
     sizes: Vec<usize>,
 }
@@ -162,6 +164,7 @@ impl FateMapJob {
             id,
         });
         self.summary = Some(fate::summary(&self.outcomes));
+        self.outcomes_done = Some(Arc::new(self.outcomes.clone()));
         self.start_level(self.level + 1);
     }
 

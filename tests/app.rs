@@ -162,3 +162,55 @@ fn a_custom_system_runs_and_a_bad_formula_keeps_the_last_valid_one() {
     app.apply_edit();
     assert!(app.run.spec().is_none() && app.system_state().is_null());
 }
+
+/// The fate map exports as `casimir fate` writes it, once a level is done;
+/// before that the export says why not.
+#[test]
+fn the_fate_map_exports_once_a_level_is_done() {
+    use casimir::export::Kind;
+    let mut app = CasimirApp::paper();
+    let ctx = egui::Context::default();
+    app.export(&ctx, Kind::Fates);
+    assert!(app.last_export.is_none());
+    assert!(
+        app.export_message
+            .as_deref()
+            .is_some_and(|m| m.contains("no fate map yet")),
+        "{:?}",
+        app.export_message
+    );
+    let setting = *app.run.setting();
+    while app.fate_map.outcomes_done.is_none() {
+        app.fate_map.step(&setting, 10.0);
+    }
+    let n = app.fate_map.outcomes_done.as_ref().map_or(0, |o| o.len());
+    app.export(&ctx, Kind::Fates);
+    let (name, bytes) = app.last_export.clone().expect("exported");
+    assert_eq!(name, "casimir-case-I-fates.csv");
+    let text = String::from_utf8(bytes).unwrap();
+    assert_eq!(text.lines().next(), Some("i,x1,x2,x3,fate,t_settle"));
+    assert_eq!(text.lines().count(), n + 1);
+    // Case I: the starts end on the minor axis's ends, but for the few the
+    // mesh puts exactly on an unstable axis (equilibria themselves).
+    let fates: Vec<&str> = text
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').nth(4).unwrap())
+        .collect();
+    let minor = fates.iter().filter(|f| **f == "+3" || **f == "-3").count();
+    assert!(
+        minor * 100 >= 95 * fates.len(),
+        "{minor} of {}",
+        fates.len()
+    );
+    let others: std::collections::BTreeSet<&&str> = fates
+        .iter()
+        .filter(|f| **f != "+3" && **f != "-3")
+        .collect();
+    assert!(
+        others
+            .iter()
+            .all(|f| ["+1", "-1", "+2", "-2", "none"].contains(f)),
+        "{others:?}"
+    );
+}

@@ -907,21 +907,7 @@ fn fate(args: &FateArgs) -> Result<(), CliError> {
     };
     let seconds = start.elapsed().as_secs_f64();
     write_stdout(|out| match args.format {
-        Format::Csv => {
-            writeln!(out, "i,x1,x2,x3,fate,t_settle")?;
-            for (i, o) in outcomes.iter().enumerate() {
-                writeln!(
-                    out,
-                    "{i},{},{},{},{},{}",
-                    o.start[0],
-                    o.start[1],
-                    o.start[2],
-                    o.fate.label(),
-                    o.t_settle
-                )?;
-            }
-            Ok(())
-        }
+        Format::Csv => crate::export::write_fates_csv(out, &outcomes),
         Format::Json => {
             let points: Vec<serde_json::Value> = outcomes
                 .iter()

@@ -500,6 +500,14 @@ fn display_section(ui: &mut egui::Ui, state: &PanelState<'_>, actions: &mut Vec<
             ui.label(RichText::new(format!("fates: {}", counts.join(", "))).small());
         }
         crate::ui::cloud::fate_legend(ui);
+        if state.fate_map.outcomes_done.is_some()
+            && ui
+                .button("Export the fate map (CSV)")
+                .on_hover_text("i,x1,x2,x3,fate,t_settle of the finest level done: the columns of casimir fate")
+                .clicked()
+        {
+            actions.push(Action::Export(crate::export::Kind::Fates));
+        }
     }
     ui.label(
         RichText::new("Drag to rotate, wheel to zoom, double-click to reset the views.").small(),
