@@ -254,12 +254,7 @@ impl Cloud {
         gpu: bool,
         interactive: bool,
     ) -> Result<Self, String> {
-        if request.n > MAX_CLOUD {
-            return Err(format!(
-                "a cloud of {} particles is above the limit of {MAX_CLOUD}",
-                request.n
-            ));
-        }
+        check_size(request.n)?;
         let body = setting.body().map_err(|e| e.to_string())?;
         let path = if gpu && request.device == DeviceChoice::Auto {
             CloudPath::Gpu
@@ -325,12 +320,7 @@ impl Cloud {
         request: CloudRequest,
         interactive: bool,
     ) -> Result<Self, String> {
-        if request.n > MAX_CLOUD {
-            return Err(format!(
-                "a cloud of {} particles is above the limit of {MAX_CLOUD}",
-                request.n
-            ));
-        }
+        check_size(request.n)?;
         let radius = match request.seeding {
             Seeding::Level => 0.5,
             Seeding::Ball { radius } => radius,
@@ -459,11 +449,12 @@ impl Cloud {
                 let Some((cloud, _)) = self.custom.as_mut() else {
                     return;
                 };
-                let mut samples = due;
-                if self.interactive && self.seconds_per_step > 0.0 {
-                    let per_sample = self.seconds_per_step * cloud.cost_per_sample() as f64;
-                    samples = samples.min(((CPU_SAMPLE_BUDGET_S / per_sample) as u64).max(1));
-                }
+                let samples = cpu_samples(
+                    due,
+                    self.interactive,
+                    self.seconds_per_step,
+                    cloud.cost_per_sample(),
+                );
                 cloud.advance(samples);
                 self.samples += samples;
                 self.stats = cloud.stats();
@@ -472,11 +463,12 @@ impl Cloud {
             }
             CloudPath::Cpu => {
                 let Some(cpu) = self.cpu.as_mut() else { return };
-                let mut samples = due;
-                if self.interactive && self.seconds_per_step > 0.0 {
-                    let per_sample = self.seconds_per_step * cpu.cost_per_sample() as f64;
-                    samples = samples.min(((CPU_SAMPLE_BUDGET_S / per_sample) as u64).max(1));
-                }
+                let samples = cpu_samples(
+                    due,
+                    self.interactive,
+                    self.seconds_per_step,
+                    cpu.cost_per_sample(),
+                );
                 let start = web_time::Instant::now();
                 cpu.advance(samples, self.threads);
                 let spent = start.elapsed().as_secs_f64();
@@ -607,6 +599,27 @@ impl Cloud {
     }
 }
 
+/// Refuses a cloud above [`MAX_CLOUD`].
+fn check_size(n: usize) -> Result<(), String> {
+    if n > MAX_CLOUD {
+        return Err(format!(
+            "a cloud of {n} particles is above the limit of {MAX_CLOUD}"
+        ));
+    }
+    Ok(())
+}
+
+/// The samples a CPU cloud takes this frame: all that are `due`, or on an
+/// interactive path at most [`CPU_SAMPLE_BUDGET_S`] of work at the measured
+/// `seconds_per_step` (at least one).
+fn cpu_samples(due: u64, interactive: bool, seconds_per_step: f64, cost_per_sample: u64) -> u64 {
+    if !interactive || seconds_per_step <= 0.0 {
+        return due;
+    }
+    let per_sample = seconds_per_step * cost_per_sample as f64;
+    due.min(((CPU_SAMPLE_BUDGET_S / per_sample) as u64).max(1))
+}
+
 /// The counts of a seed's codes (the starts already settled, at t = 0).
 fn seed_stats(seed: &CloudSeed) -> CloudStats {
     let mut counts = [0usize; 8];
@@ -646,5 +659,29 @@ pub fn fate_label(code: usize) -> String {
         Fate::Unsettled => "not yet".to_owned(),
         Fate::Cycle => "critical sphere (cycle)".to_owned(),
         f => format!("axis end {}", f.label()),
+    }
+}
+
+#[cfg(test)]
+mod budget_tests {
+    use super::*;
+
+    #[test]
+    fn an_interactive_cpu_cloud_takes_one_frame_budget_of_samples() {
+        // 1 µs a particle-step, 1 000 a sample: 1 ms a sample, 15 in the budget.
+        assert_eq!(cpu_samples(100, true, 1e-6, 1000), 15);
+        assert_eq!(
+            cpu_samples(10, true, 1e-6, 1000),
+            10,
+            "no more than are due"
+        );
+        assert_eq!(
+            cpu_samples(100, false, 1e-6, 1000),
+            100,
+            "a screenshot takes them all"
+        );
+        assert_eq!(cpu_samples(100, true, 1.0, 1000), 1, "always at least one");
+        assert_eq!(cpu_samples(100, true, 0.0, 1000), 100, "not yet measured");
+        assert!(check_size(MAX_CLOUD).is_ok() && check_size(MAX_CLOUD + 1).is_err());
     }
 }

@@ -79,8 +79,12 @@ pub struct LevelJob {
     /// The surface `K = K(x(t))` (of some recent `t`).
     pub casimir: Option<LevelMesh>,
     work: Option<Extraction>,
-    next_id: u64,
 }
+
+/// Mesh ids, unique over the whole program: the renderer keeps a slot's mesh
+/// until it sees a new id, so a job started afresh (another system, a
+/// headless render) must never hand out an id an earlier job used.
+static NEXT_MESH_ID: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(1);
 
 impl LevelJob {
     /// Whether there is nothing left to do until the run moves on.
@@ -97,7 +101,9 @@ impl LevelJob {
     /// starts over.
     pub fn step(&mut self, run: &Run, budget_s: f64) {
         let Some(system) = run.sim().custom_system() else {
-            *self = Self::default();
+            if self.system.is_some() {
+                *self = Self::default();
+            }
             return;
         };
         let h = run.sim().initial_energy();
@@ -106,12 +112,10 @@ impl LevelJob {
             .as_ref()
             .is_some_and(|s| Arc::ptr_eq(s, system) && self.h == h);
         if !same {
-            let next_id = self.next_id;
             *self = Self {
                 system: Some(system.clone()),
                 h,
                 radius: view_radius(&run.setting().x0),
-                next_id,
                 ..Self::default()
             };
         }
@@ -149,9 +153,9 @@ impl LevelJob {
                 continue;
             }
             let Some(work) = self.work.take() else { break };
-            self.next_id += 1;
             let which = work.which;
-            let mesh = work.mesh(&system, self.radius, self.next_id);
+            let id = NEXT_MESH_ID.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+            let mesh = work.mesh(&system, self.radius, id);
             match which {
                 Which::Energy => self.energy = Some(mesh),
                 Which::Casimir => self.casimir = Some(mesh),
@@ -304,6 +308,26 @@ mod tests {
             assert!(outward > 0.0);
         }
         assert!(job.casimir.is_some());
+    }
+
+    #[test]
+    fn a_fresh_job_never_reuses_an_earlier_jobs_mesh_ids() {
+        // The renderer keeps a slot's mesh until the id changes: two jobs
+        // (two systems, or the same one after a rigid-body interlude) must
+        // not both hand out id 1.
+        let (a, b) = (run_of("maxwell-bloch"), run_of("lotka-volterra"));
+        let mut first = LevelJob::default();
+        finish(&mut first, &a);
+        let mut second = LevelJob::default();
+        finish(&mut second, &b);
+        let ids = |j: &LevelJob| {
+            [
+                j.energy.as_ref().expect("H").id,
+                j.casimir.as_ref().expect("K").id,
+            ]
+        };
+        let (x, y) = (ids(&first), ids(&second));
+        assert!(x.iter().all(|i| !y.contains(i)), "{x:?} {y:?}");
     }
 
     #[test]

@@ -570,15 +570,16 @@ fn simulate(args: &SimulateArgs) -> Result<(), CliError> {
     if let Some(message) = failure {
         return Err(CliError::Failed(anyhow::anyhow!(message)));
     }
-    let work = integrator_work(&integrator);
-    eprintln!(
-        "casimir: {} samples, {} steps ({} rejected), {} RHS evaluations",
-        rows.len(),
-        work.steps,
-        work.rejected,
-        work.rhs_evals
-    );
+    print_work(rows.len(), integrator_work(&integrator));
     Ok(())
+}
+
+/// The summary line `simulate` ends with on stderr.
+pub(super) fn print_work(samples: usize, work: casimir_core::Work) {
+    eprintln!(
+        "casimir: {samples} samples, {} steps ({} rejected), {} RHS evaluations",
+        work.steps, work.rejected, work.rhs_evals
+    );
 }
 
 fn sample_is_finite(s: &Sample) -> bool {

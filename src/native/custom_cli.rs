@@ -204,14 +204,7 @@ pub fn simulate(
     if let Some(message) = failure {
         return Err(CliError::Failed(anyhow::anyhow!(message)));
     }
-    let work = sim.work();
-    eprintln!(
-        "casimir: {} samples, {} steps ({} rejected), {} RHS evaluations",
-        rows.len(),
-        work.steps,
-        work.rejected,
-        work.rhs_evals
-    );
+    super::cli::print_work(rows.len(), sim.work());
     Ok(())
 }
 

@@ -345,9 +345,6 @@ pub fn render_ui(
             screen_rect: Some(screen),
             time: Some(frame as f64 / 60.0),
             predicted_dt: 1.0 / 60.0,
-            // A window has a system theme; headless, it is the light one
-            // (the app follows the system unless its setting says otherwise).
-            system_theme: Some(egui::Theme::Light),
             ..Default::default()
         };
         ctx.run_ui(input, |ui| draw(ui, &render_state))
