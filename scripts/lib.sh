@@ -59,3 +59,31 @@ build_wasm() {
   fi
   export WASM_TARGET_DIR
 }
+# make_module NAME [cargo feature args...]: builds one of the page's modules in
+# the size profile and writes dist/NAME.js and dist/NAME_bg.wasm (bindgen, then
+# wasm-opt -O1), unless the linked module is byte-identical to the last one.
+# Measured on the WebGPU module: -O1 takes 24 s and gzips to 1.49 MB; -Oz took
+# 8 minutes for 1.59 MB (smaller raw, but it compresses worse).
+make_module() {
+  local name=$1; shift
+  echo "==> building the $name module (profile wasm-release${*:+, $*})"
+  build_wasm --profile wasm-release --lib "$@"
+  local wasm="$WASM_TARGET_DIR/wasm32-unknown-unknown/wasm-release/casimir.wasm"
+  local keep="target/web-modules/$name.wasm"
+  if [ -f "dist/${name}_bg.wasm" ] && [ -f "$keep" ] && cmp -s "$wasm" "$keep"; then
+    echo "    unchanged since the last build"
+    return
+  fi
+  ensure_wasm_bindgen
+  ensure_node_modules
+  rm -rf target/web-bindgen
+  wasm-bindgen --target web --no-typescript --out-dir target/web-bindgen --out-name "$name" "$wasm"
+  echo "==> wasm-opt -O1 $name"
+  tests/browser/node_modules/.bin/wasm-opt -O1 --strip-debug --strip-producers \
+    --enable-bulk-memory --enable-nontrapping-float-to-int --enable-sign-ext \
+    --enable-mutable-globals --enable-reference-types --enable-multivalue \
+    "target/web-bindgen/${name}_bg.wasm" -o "dist/${name}_bg.wasm"
+  cp "target/web-bindgen/$name.js" "dist/$name.js"
+  mkdir -p target/web-modules
+  cp "$wasm" "$keep"
+}

@@ -1,11 +1,16 @@
 #!/usr/bin/env python3
 """Serves a folder on 127.0.0.1 with the right MIME type for .wasm and no caching.
 
+A .wasm with a precompressed FILE.gz beside it (scripts/web.sh writes them) is
+sent gzipped to a browser that accepts gzip, as any static host would send it,
+so the bytes the page downloads are the bytes a visitor downloads.
+
 Usage: scripts/serve.py [--port N] DIR
 """
 import argparse
 import functools
 import http.server
+import os
 
 
 class Handler(http.server.SimpleHTTPRequestHandler):
@@ -14,6 +19,19 @@ class Handler(http.server.SimpleHTTPRequestHandler):
         ".wasm": "application/wasm",
         ".js": "text/javascript",
     }
+
+    def send_head(self):
+        path = self.translate_path(self.path)
+        gz = path + ".gz"
+        if path.endswith(".wasm") and os.path.isfile(gz) and "gzip" in self.headers.get("Accept-Encoding", ""):
+            f = open(gz, "rb")
+            self.send_response(200)
+            self.send_header("Content-Type", "application/wasm")
+            self.send_header("Content-Encoding", "gzip")
+            self.send_header("Content-Length", str(os.fstat(f.fileno()).st_size))
+            self.end_headers()
+            return f
+        return super().send_head()
 
     def end_headers(self):
         self.send_header("Cache-Control", "no-store")

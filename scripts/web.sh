@@ -8,8 +8,8 @@
 # Installs what it needs: the wasm32 target route (rustup's, or Debian's
 # rustc-web with build-std), wasm-bindgen-cli at exactly the crate's version,
 # and wasm-opt from npm's binaryen. A second run with nothing changed takes
-# seconds: cargo's own check, then wasm-bindgen and wasm-opt only if the
-# module changed.
+# seconds: cargo's own check, then wasm-bindgen and wasm-opt only for a module
+# that changed.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 source scripts/lib.sh
@@ -27,29 +27,20 @@ while [ $# -gt 0 ]; do
 done
 case "$port" in ''|*[!0-9]*) echo "scripts/web.sh: --port: '$port' is not a number" >&2; exit 2 ;; esac
 
-echo "==> building the wasm module (release)"
-build_wasm --release --lib
-wasm="$WASM_TARGET_DIR/wasm32-unknown-unknown/release/casimir.wasm"
 mkdir -p dist
-stamp=dist/.module-stamp
-if [ ! -f dist/casimir_bg.wasm ] || [ ! -f "$stamp" ] || [ "$wasm" -nt "$stamp" ]; then
-  ensure_wasm_bindgen
-  ensure_node_modules
-  echo "==> wasm-bindgen"
-  rm -rf target/web-bindgen
-  wasm-bindgen --target web --no-typescript --out-dir target/web-bindgen --out-name casimir "$wasm"
-  echo "==> wasm-opt -Oz (about a minute and a half)"
-  tests/browser/node_modules/.bin/wasm-opt -Oz \
-    --enable-bulk-memory --enable-nontrapping-float-to-int --enable-sign-ext \
-    --enable-mutable-globals --enable-reference-types --enable-multivalue \
-    target/web-bindgen/casimir_bg.wasm -o dist/casimir_bg.wasm
-  cp target/web-bindgen/casimir.js dist/casimir.js
-  touch "$stamp"
-fi
+# Two modules, one backend each: the WebGPU build (the default features), and
+# the WebGL2 build that main.js fetches only where navigator.gpu gives no
+# adapter. One module with both was 2.93 MB gzipped; see the README's figures.
+make_module casimir
+make_module casimir-webgl --no-default-features --features webgl
 cp web/* dist/
-raw=$(stat -c %s dist/casimir_bg.wasm)
-gz=$(gzip -9 -c dist/casimir_bg.wasm | wc -c)
-echo "==> dist/ ready: casimir_bg.wasm $(awk -v b="$raw" 'BEGIN{printf "%.2f MB", b/1e6}') raw, $(awk -v b="$gz" 'BEGIN{printf "%.2f MB", b/1e6}') gzipped"
+rm -f dist/.module-stamp
+# Precompressed copies: scripts/serve.py sends them as a static host would.
+for m in casimir casimir-webgl; do
+  gzip -9 -k -f -n "dist/${m}_bg.wasm"
+  raw=$(stat -c %s "dist/${m}_bg.wasm"); gz=$(stat -c %s "dist/${m}_bg.wasm.gz")
+  echo "==> dist/${m}_bg.wasm: $(awk -v b="$raw" 'BEGIN{printf "%.2f MB", b/1e6}') raw, $(awk -v b="$gz" 'BEGIN{printf "%.2f MB", b/1e6}') gzipped"
+done
 [ "$build_only" = 1 ] && exit 0
 echo "==> serving http://127.0.0.1:$port (Ctrl-C stops)"
 exec python3 scripts/serve.py --port "$port" dist

@@ -511,6 +511,7 @@ impl CasimirApp {
 
     /// Draws one frame into `ui`; `render_state` is egui-wgpu's (None draws no 3D).
     pub fn show(&mut self, ui: &mut egui::Ui, render_state: Option<&egui_wgpu::RenderState>) {
+        crate::fonts::ensure(ui.ctx());
         if self.ctx.is_none() {
             self.ctx = Some(ui.ctx().clone());
         }

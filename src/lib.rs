@@ -12,6 +12,7 @@ pub mod app;
 pub mod cloud;
 pub mod export;
 pub mod fate_map;
+pub mod fonts;
 pub mod gallery;
 pub mod hash;
 pub mod levels;

@@ -2,8 +2,10 @@
 //!
 //! `web/index.html` loads the module, creates a [`WebHandle`] and calls
 //! [`WebHandle::start`] on the canvas; eframe's `WebRunner` then drives the same
-//! [`CasimirApp`] as the desktop. wgpu uses WebGPU where the browser offers an
-//! adapter and WebGL2 otherwise (egui-wgpu's default). The setting is read from
+//! [`CasimirApp`] as the desktop. The page has two builds of this module, one
+//! backend each (the `webgpu` and `webgl` features, `scripts/web.sh`);
+//! `web/main.js` fetches the WebGPU one where `navigator.gpu` gives an adapter
+//! and the WebGL2 one otherwise. The setting is read from
 //! the URL hash at start ([`crate::hash`]) and written back with
 //! `history.replaceState` after every accepted edit, so a copied link reproduces
 //! the run. The page's tests and scripts read [`WebHandle::state`] and call

@@ -1,10 +1,16 @@
-// Loads the casimir module with a progress bar, starts the app on the canvas,
+// Picks the module for the browser's GPU (the WebGPU build where
+// `navigator.gpu` gives an adapter, else the WebGL2 build: each carries one
+// backend, see scripts/web.sh; `?backend=webgl2|webgpu` forces one), loads it
+// with a progress bar, starts the app on the canvas,
 // exposes `window.casimir` ({ state(), setHash(s), exportFile(kind), gallery(),
-// record(seconds), firstFrameMs }) and shows a
+// record(seconds), module, timings, firstFrameMs }) and shows a
 // readable message instead of a blank canvas if the browser lacks WebGPU and
 // WebGL2, the module fails to load, or the app panics. Nothing is fetched from
 // any origin but the page's own.
-import init, { WebHandle } from "./casimir.js";
+const MODULES = {
+  webgpu: { js: "./casimir.js", wasm: "casimir_bg.wasm" },
+  webgl2: { js: "./casimir-webgl.js", wasm: "casimir-webgl_bg.wasm" },
+};
 
 const overlay = document.getElementById("overlay");
 const statusLine = document.getElementById("status");
@@ -27,10 +33,24 @@ function hasWebGl2() {
   }
 }
 
-async function fetchWithProgress(url) {
-  const response = await fetch(url);
+// "webgpu" where the browser gives a WebGPU adapter, else "webgl2".
+async function pickModule() {
+  const forced = new URLSearchParams(location.search).get("backend");
+  if (forced === "webgpu" || forced === "webgl2") return forced;
+  if (!("gpu" in navigator)) return "webgl2";
+  try {
+    return (await navigator.gpu.requestAdapter()) ? "webgpu" : "webgl2";
+  } catch (_) {
+    return "webgl2";
+  }
+}
+
+async function fetchWithProgress(url, signal) {
+  const response = await fetch(url, { signal });
   if (!response.ok) throw new Error(`${url}: HTTP ${response.status}`);
-  const total = Number(response.headers.get("Content-Length")) || 0;
+  // A compressed response's Content-Length counts compressed bytes, the
+  // reader decompressed ones: no percentage then.
+  const total = response.headers.get("Content-Encoding") ? 0 : Number(response.headers.get("Content-Length")) || 0;
   if (!response.body || !total) return await response.arrayBuffer();
   const reader = response.body.getReader();
   const chunks = [];
@@ -56,16 +76,47 @@ async function main() {
     return;
   }
   let handle;
-  try {
-    const bytes = await fetchWithProgress("casimir_bg.wasm");
-    fill.style.width = "100%";
-    statusLine.textContent = "Starting the GPU…";
-    await init({ module_or_path: bytes });
-    handle = new WebHandle();
-    await handle.start(document.getElementById("casimir-canvas"));
-  } catch (err) {
-    fail("casimir could not start.", String(err && err.message ? err.message : err));
-    return;
+  // Milliseconds since navigation at each step of the start (the README's
+  // start-up figures come from these).
+  const timings = {};
+  const mark = (step) => { timings[step] = Math.round(performance.now()); };
+  // The WebGPU module downloads while the adapter is asked for (on a network
+  // the download is the longer wait); where no adapter comes, it is aborted.
+  const picking = pickModule();
+  const forced = new URLSearchParams(location.search).get("backend");
+  const early = "gpu" in navigator && forced !== "webgl2" ? new AbortController() : null;
+  const prefetch = early ? fetchWithProgress(MODULES.webgpu.wasm, early.signal) : null;
+  if (prefetch) prefetch.catch(() => {});
+  let backend = await picking;
+  mark("picked");
+  if (early && backend !== "webgpu") early.abort();
+  for (;;) {
+    try {
+      const module = MODULES[backend];
+      const bytes = backend === "webgpu" && prefetch ? await prefetch : await fetchWithProgress(module.wasm);
+      mark("fetched");
+      fill.style.width = "100%";
+      statusLine.textContent = "Starting the GPU…";
+      const { default: init, WebHandle } = await import(module.js);
+      await init({ module_or_path: bytes });
+      mark("compiled");
+      handle = new WebHandle();
+      await handle.start(document.getElementById("casimir-canvas"));
+      mark("started");
+      break;
+    } catch (err) {
+      if (backend === "webgpu" && hasWebGl2()) {
+        // The adapter went away between the check and the start: a canvas
+        // that held a WebGPU context cannot give a WebGL2 one, so swap it.
+        console.warn("WebGPU start failed, trying WebGL2:", err);
+        const old = document.getElementById("casimir-canvas");
+        old.replaceWith(old.cloneNode(false));
+        backend = "webgl2";
+        continue;
+      }
+      fail("casimir could not start.", String(err && err.message ? err.message : err));
+      return;
+    }
   }
   // Recording: the canvas as a WebM through MediaRecorder, for `seconds`,
   // then downloaded as `name`. The panel's Record button calls this too.
@@ -98,6 +149,8 @@ async function main() {
     setHash: (s) => handle.setHash(String(s)),
     exportFile: (kind) => handle.exportFile(String(kind)),
     gallery: () => handle.gallery(),
+    module: MODULES[backend].wasm,
+    timings,
     firstFrameMs: null,
   };
   window.addEventListener("hashchange", () => handle.setHash(location.hash));
@@ -121,6 +174,7 @@ async function main() {
     const s = handle.state();
     if (s && s.frames > 0) {
       window.casimir.firstFrameMs = performance.now();
+      mark("first frame");
       overlay.classList.add("hidden");
       return;
     }
