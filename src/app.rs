@@ -72,6 +72,15 @@ pub type ExportCallback = Box<dyn FnMut(&str, &str, Vec<u8>) -> Result<String, S
 pub type RecordCallback = Box<dyn FnMut(f64, &str) -> Result<String, String>>;
 
 /// Where the screenshot a PNG export asked for arrives.
+/// A PNG export larger than the screen: asked for, or being read back.
+enum ScaledPng {
+    Requested(u32),
+    Reading(crate::render::readback::Readback),
+}
+
+/// The largest PNG scale offered.
+pub const MAX_PNG_SCALE: u32 = 4;
+
 type ScreenshotSlot = std::sync::Arc<std::sync::Mutex<Option<std::sync::Arc<egui::ColorImage>>>>;
 
 /// The casimir app.
@@ -131,6 +140,11 @@ pub struct CasimirApp {
     pub export_message: Option<String>,
     /// A PNG export waits for the frame's screenshot here.
     png_slot: Option<ScreenshotSlot>,
+    /// The PNG export's scale: 1 is the screenshot (with the labels), 2–4
+    /// render the 3D views alone at that many times the screen's pixels.
+    pub png_scale: u32,
+    /// A scaled PNG asked for (its scale), then on its way back from the GPU.
+    scaled_png: Option<ScaledPng>,
     /// The 3D view's rectangle in points, as last drawn (a PNG export crops to it).
     view_rect: egui::Rect,
     /// Whether the last frame used the narrow layout.
@@ -206,6 +220,8 @@ impl CasimirApp {
             last_export: None,
             export_message: None,
             png_slot: None,
+            png_scale: 1,
+            scaled_png: None,
             view_rect: egui::Rect::NOTHING,
             narrow: false,
             drawer_open: false,
@@ -461,6 +477,7 @@ impl CasimirApp {
             Action::Hash(text) => self.load_hash(&text),
             Action::Help => self.help_open = !self.help_open,
             Action::Export(kind) => self.export(ctx, kind),
+            Action::PngScale(scale) => self.png_scale = scale.clamp(1, MAX_PNG_SCALE),
             Action::Record(seconds) => {
                 let name = crate::export::recording_name(&self.run);
                 self.export_message = Some(match &mut self.on_record {
@@ -585,6 +602,10 @@ impl CasimirApp {
         use crate::export::Kind;
         self.export_message = None;
         match kind {
+            Kind::Png if self.png_scale > 1 => {
+                self.scaled_png = Some(ScaledPng::Requested(self.png_scale.min(MAX_PNG_SCALE)));
+                ctx.request_repaint();
+            }
             Kind::Png => {
                 let slot = ScreenshotSlot::default();
                 let (arrived, repaint) = (slot.clone(), ctx.clone());
@@ -697,6 +718,7 @@ impl CasimirApp {
                     fate_map: &self.fate_map,
                     equilibria: self.levels.equilibria.as_deref(),
                     export_message: self.export_message.as_deref(),
+                    png_scale: self.png_scale,
                     can_record: self.on_record.is_some(),
                 };
                 crate::ui::panel::show(ui, &state)
@@ -849,34 +871,15 @@ impl CasimirApp {
         }
     }
 
-    fn show_3d(&mut self, ui: &mut egui::Ui, render_state: Option<&egui_wgpu::RenderState>) {
-        let rect = ui.available_rect_before_wrap();
-        let response = ui.allocate_rect(rect, egui::Sense::click_and_drag());
-        let ppp = ui.ctx().pixels_per_point();
-        // A custom system has no body to turn, and a narrow screen has no
-        // room for it: the momentum view takes the whole area.
-        let custom = self.run.spec().is_some();
-        let full = custom || self.narrow;
-        self.view_size = [rect.width(), rect.height()];
-        self.view_rect = rect;
-        let split = if full {
-            rect.right() + 1.0
-        } else {
-            rect.left() + rect.width() * scene::MOMENTUM_SHARE
-        };
-        self.orbit_cameras(ui, &response, split);
-        let Some(render_state) = render_state else {
-            ui.painter()
-                .rect_filled(rect, 0.0, egui::Color32::from_gray(240));
-            return;
-        };
-        let size = (
-            (rect.width() * ppp).round() as u32,
-            (rect.height() * ppp).round() as u32,
-        );
-        if size.0 < 2 || size.1 < 2 {
-            return;
-        }
+    /// Fills the momentum (and body) views for a target of `size` pixels at
+    /// `ppp` pixels per point; returns their rectangles.
+    fn build_views(
+        &mut self,
+        size: (u32, u32),
+        ppp: f32,
+        full: bool,
+        custom: bool,
+    ) -> (ViewRect, ViewRect) {
         self.options.pixels_per_point = ppp;
         let (left, right) = if full {
             (ViewRect::full(size), ViewRect::full((0, 0)))
@@ -914,6 +917,97 @@ impl CasimirApp {
             }
         }
         self.add_fate_map_and_cloud(ppp);
+        (left, right)
+    }
+
+    /// The scaled PNG export: renders the views at `png_scale` times `size`
+    /// once asked, then polls the read-back each frame and delivers the PNG.
+    fn scaled_export(
+        &mut self,
+        render_state: &egui_wgpu::RenderState,
+        size: (u32, u32),
+        ppp: f32,
+        full: bool,
+        custom: bool,
+    ) {
+        use crate::export::Kind;
+        match self.scaled_png.take() {
+            None => {}
+            Some(ScaledPng::Requested(scale)) => {
+                let big = (size.0 * scale, size.1 * scale);
+                let (left, right) = self.build_views(big, ppp * scale as f32, full, custom);
+                let views: &[(ViewRect, &View3d)] = if full {
+                    &[(left, &self.momentum)]
+                } else {
+                    &[(left, &self.momentum), (right, &self.body)]
+                };
+                let background = scene::background(self.options.dark);
+                let viewport = self
+                    .viewport
+                    .get_or_insert_with(|| SceneTexture::new(render_state));
+                match viewport.render_offscreen(render_state, big, background, views) {
+                    Ok(readback) => self.scaled_png = Some(ScaledPng::Reading(readback)),
+                    Err(e) => {
+                        self.export_message =
+                            Some(format!("export failed: {e}; try a smaller scale"))
+                    }
+                }
+                // The next frame rebuilds the views at the screen's size.
+                if let Some(ctx) = &self.ctx {
+                    ctx.request_repaint();
+                }
+            }
+            Some(ScaledPng::Reading(readback)) => match readback.try_take(&render_state.device) {
+                None => {
+                    self.scaled_png = Some(ScaledPng::Reading(readback));
+                    if let Some(ctx) = &self.ctx {
+                        ctx.request_repaint();
+                    }
+                }
+                Some(Ok((w, h, pixels))) => match crate::export::encode_png(w, h, &pixels) {
+                    Ok(bytes) => {
+                        self.deliver(
+                            crate::export::file_name(&self.run, Kind::Png),
+                            Kind::Png,
+                            bytes,
+                        );
+                    }
+                    Err(e) => self.export_message = Some(format!("export failed: {e}")),
+                },
+                Some(Err(e)) => self.export_message = Some(format!("export failed: {e}")),
+            },
+        }
+    }
+
+    fn show_3d(&mut self, ui: &mut egui::Ui, render_state: Option<&egui_wgpu::RenderState>) {
+        let rect = ui.available_rect_before_wrap();
+        let response = ui.allocate_rect(rect, egui::Sense::click_and_drag());
+        let ppp = ui.ctx().pixels_per_point();
+        // A custom system has no body to turn, and a narrow screen has no
+        // room for it: the momentum view takes the whole area.
+        let custom = self.run.spec().is_some();
+        let full = custom || self.narrow;
+        self.view_size = [rect.width(), rect.height()];
+        self.view_rect = rect;
+        let split = if full {
+            rect.right() + 1.0
+        } else {
+            rect.left() + rect.width() * scene::MOMENTUM_SHARE
+        };
+        self.orbit_cameras(ui, &response, split);
+        let Some(render_state) = render_state else {
+            ui.painter()
+                .rect_filled(rect, 0.0, egui::Color32::from_gray(240));
+            return;
+        };
+        let size = (
+            (rect.width() * ppp).round() as u32,
+            (rect.height() * ppp).round() as u32,
+        );
+        if size.0 < 2 || size.1 < 2 {
+            return;
+        }
+        let (left, right) = self.build_views(size, ppp, full, custom);
         let viewport = self
             .viewport
             .get_or_insert_with(|| SceneTexture::new(render_state));
@@ -932,6 +1026,7 @@ impl CasimirApp {
         {
             cloud.receive(id, t, &stats);
         }
+        self.scaled_export(render_state, size, ppp, full, custom);
         let painter = ui.painter_at(rect);
         painter.image(
             id,

@@ -281,15 +281,27 @@ pub fn png_of(image: &egui::ColorImage, rect: egui::Rect, ppp: f32) -> Result<Ve
             pixels.extend_from_slice(&p.to_srgba_unmultiplied());
         }
     }
+    encode_png(cw as u32, ch as u32, &pixels)
+}
+
+/// RGBA8 pixels (rows top to bottom) as PNG bytes.
+///
+/// # Errors
+/// The pixels do not fill `w`×`h`, or the encoder failed.
+pub fn encode_png(w: u32, h: u32, pixels: &[u8]) -> Result<Vec<u8>, String> {
+    if pixels.len() != (w as usize) * (h as usize) * 4 {
+        return Err(format!(
+            "{} bytes are not a {w}×{h} RGBA image",
+            pixels.len()
+        ));
+    }
     let mut out = Vec::new();
     {
-        let mut encoder = png::Encoder::new(&mut out, cw as u32, ch as u32);
+        let mut encoder = png::Encoder::new(&mut out, w, h);
         encoder.set_color(png::ColorType::Rgba);
         encoder.set_depth(png::BitDepth::Eight);
         let mut writer = encoder.write_header().map_err(|e| e.to_string())?;
-        writer
-            .write_image_data(&pixels)
-            .map_err(|e| e.to_string())?;
+        writer.write_image_data(pixels).map_err(|e| e.to_string())?;
     }
     Ok(out)
 }

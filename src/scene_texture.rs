@@ -6,6 +6,7 @@
 //! Rendering is submitted on egui's own queue before egui paints the frame, so
 //! the image is always the current frame's.
 
+use crate::render::readback::Readback;
 use crate::render::{Renderer, View3d, ViewRect, supported_sample_count, target_texture};
 
 /// The renderer and its target texture, kept between frames.
@@ -82,5 +83,32 @@ impl SceneTexture {
         self.texture_id = Some(id);
         self.texture = Some(current.0);
         id
+    }
+
+    /// Renders `views` into a fresh texture of `size` pixels (a PNG export
+    /// larger than the screen) and starts its read-back.
+    ///
+    /// # Errors
+    /// `size` exceeds the device's largest texture (the message names it).
+    pub fn render_offscreen(
+        &mut self,
+        render_state: &egui_wgpu::RenderState,
+        size: (u32, u32),
+        clear: [f32; 4],
+        views: &[(ViewRect, &View3d)],
+    ) -> Result<Readback, String> {
+        let device = &render_state.device;
+        let max = device.limits().max_texture_dimension_2d;
+        if size.0 > max || size.1 > max || size.0 < 2 || size.1 < 2 {
+            return Err(format!(
+                "{}×{} px is more than this GPU draws at once (its largest texture is {max} px a side)",
+                size.0, size.1
+            ));
+        }
+        let texture = target_texture(device, "export texture", size);
+        let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
+        self.renderer
+            .render(device, &render_state.queue, &view, size, clear, views);
+        Ok(Readback::start(device, &render_state.queue, &texture))
     }
 }

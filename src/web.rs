@@ -186,17 +186,27 @@ impl WebHandle {
 
     /// Exports the run as `kind` (`"png"`, `"csv"` or `"json"`), as the
     /// panel's buttons do: a download with a name that says what it is. A PNG
-    /// is taken from the next frame.
+    /// is taken from the next frame; `scale` (1–4, the panel's choice where
+    /// absent) above 1 renders the 3D views at that many times the pixels.
     ///
     /// # Errors
-    /// An unknown kind, or the app is not running.
+    /// An unknown kind, a scale outside 1–4, or the app is not running.
     #[wasm_bindgen(js_name = exportFile)]
-    pub fn export_file(&self, kind: &str) -> Result<(), JsValue> {
+    pub fn export_file(&self, kind: &str, scale: Option<u32>) -> Result<(), JsValue> {
         let kind = crate::export::Kind::parse(kind).map_err(|e| JsValue::from_str(&e))?;
         let mut app = self
             .runner
             .app_mut::<CasimirApp>()
             .ok_or_else(|| JsValue::from_str("the app is not running"))?;
+        if let Some(scale) = scale {
+            if !(1..=crate::app::MAX_PNG_SCALE).contains(&scale) {
+                return Err(JsValue::from_str(&format!(
+                    "scale {scale}: the PNG's scale is 1 to {}",
+                    crate::app::MAX_PNG_SCALE
+                )));
+            }
+            app.png_scale = scale;
+        }
         let Some(ctx) = app.ctx.clone() else {
             return Err(JsValue::from_str("the app has not drawn a frame yet"));
         };

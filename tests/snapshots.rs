@@ -295,3 +295,52 @@ fn custom_system_snapshots() {
         );
     }
 }
+
+/// The PNG export at ×2: the 3D views alone, rendered offscreen at twice the
+/// view's pixels and read back over frames (as in the page, where the read-back
+/// cannot block). Its size is twice the view's, and halved it is the same
+/// picture as the views rendered at the view's size.
+#[test]
+#[ignore = "needs a GPU adapter (lavapipe); run by scripts/check.sh"]
+fn the_png_export_at_twice_the_pixels() {
+    let gpu = Gpu::new().expect("a GPU adapter (install mesa-vulkan-drivers for lavapipe)");
+    let setting = casimir_core::Setting::paper();
+    let mut app = CasimirApp::new(setting).expect("paper setting");
+    app.run = run_until(setting, 60.0, casimir::app::TRAIL_CAPACITY).expect("runs");
+    app.playing = false;
+    app.clock = Clock::Fixed(0.0);
+    render_app(&gpu, &mut app, (1280, 800), 2).expect("renders");
+    app.png_scale = 2;
+    let ctx = app.ctx.clone().expect("a frame was drawn");
+    app.export(&ctx, casimir::export::Kind::Png);
+    render_app(&gpu, &mut app, (1280, 800), 4).expect("renders");
+    let (name, bytes) = app.last_export.clone().expect("the PNG arrived");
+    assert!(name.ends_with(".png"), "{name}");
+    let image = image::load_from_memory(&bytes).expect("a PNG").to_rgba8();
+    let [vw, vh] = app.view_size;
+    let (w, h) = (vw.round() as u32, vh.round() as u32);
+    assert_eq!(
+        image.dimensions(),
+        (2 * w, 2 * h),
+        "twice the view's pixels"
+    );
+    let halved = image::imageops::resize(&image, w, h, image::imageops::FilterType::Triangle);
+    let direct = render_views(&gpu, &app.run, (w, h)).expect("renders");
+    let differing = halved
+        .pixels()
+        .zip(direct.pixels())
+        .filter(|(a, b)| (0..3).any(|c| a[c].abs_diff(b[c]) > 48))
+        .count() as f64
+        / f64::from(w * h);
+    println!(
+        "×2 export halved vs the views at ×1: {:.3} % of pixels differ by more than 48/255",
+        100.0 * differing
+    );
+    // Measured: 0.007 % as built; 1.5 % with the body view left out, 0.44 %
+    // with the lines and sprites not scaled (each made the test fail).
+    assert!(
+        differing < 0.002,
+        "the ×2 export is another picture ({:.3} % of pixels differ)",
+        100.0 * differing
+    );
+}

@@ -6,8 +6,8 @@
 //! window draws; [`render_app`] runs [`CasimirApp::show`] in an `egui::Context`
 //! with a fixed clock and the light theme, tessellates it and paints it with
 //! `egui_wgpu::Renderer` into the texture — the 3D area goes through the same
-//! native-texture path as in the window. Rows are copied out padded to 256
-//! bytes and unpadded on the CPU.
+//! native-texture path as in the window. Textures come back through
+//! [`crate::render::readback`], the same read-back as the app's scaled PNG.
 
 use std::sync::Arc;
 
@@ -87,53 +87,10 @@ impl Gpu {
     /// # Errors
     /// Mapping the read-back buffer failed.
     pub fn read(&self, texture: &wgpu::Texture) -> anyhow::Result<RgbaImage> {
-        let (w, h) = (texture.width(), texture.height());
-        let padded = (w * 4).div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT)
-            * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
-        let buffer = self.device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("headless read-back"),
-            size: u64::from(padded) * u64::from(h),
-            usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
-            mapped_at_creation: false,
-        });
-        let mut encoder = self
-            .device
-            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
-                label: Some("read-back encoder"),
-            });
-        encoder.copy_texture_to_buffer(
-            texture.as_image_copy(),
-            wgpu::TexelCopyBufferInfo {
-                buffer: &buffer,
-                layout: wgpu::TexelCopyBufferLayout {
-                    offset: 0,
-                    bytes_per_row: Some(padded),
-                    rows_per_image: Some(h),
-                },
-            },
-            texture.size(),
-        );
-        self.queue.submit(Some(encoder.finish()));
-        let slice = buffer.slice(..);
-        let (tx, rx) = std::sync::mpsc::channel();
-        slice.map_async(wgpu::MapMode::Read, move |r| {
-            let _ = tx.send(r);
-        });
-        self.device
-            .poll(wgpu::PollType::wait_indefinitely())
-            .map_err(|e| anyhow!("waiting for the GPU: {e}"))?;
-        rx.recv()
-            .context("read-back callback")?
-            .context("mapping the read-back buffer")?;
-        let data = slice
-            .get_mapped_range()
-            .map_err(|e| anyhow!("reading the mapped buffer: {e:?}"))?;
-        let mut pixels = Vec::with_capacity((w * h * 4) as usize);
-        for row in data.chunks(padded as usize).take(h as usize) {
-            pixels.extend_from_slice(&row[..(w * 4) as usize]);
-        }
-        drop(data);
-        buffer.unmap();
+        let (w, h, pixels) =
+            crate::render::readback::Readback::start(&self.device, &self.queue, texture)
+                .wait(&self.device)
+                .map_err(|e| anyhow!(e))?;
         RgbaImage::from_raw(w, h, pixels).ok_or_else(|| anyhow!("read-back size mismatch"))
     }
 }

@@ -51,6 +51,8 @@ pub struct PanelState<'a> {
     pub export_message: Option<&'a str>,
     /// Whether a recorder is there (the page).
     pub can_record: bool,
+    /// The PNG export's scale (1 = the screenshot).
+    pub png_scale: u32,
 }
 
 /// What the user asked for this frame.
@@ -60,6 +62,8 @@ pub enum Action {
     Edit(Box<RawSetting>),
     /// Run or pause.
     TogglePlay,
+    /// The PNG export's scale.
+    PngScale(u32),
     /// Pause and take one integrator step.
     Step,
     /// Restart the current setting.
@@ -372,6 +376,57 @@ fn integrator_section(
     changed
 }
 
+/// The export buttons, the PNG's scale and the recorder.
+fn export_row(ui: &mut egui::Ui, state: &PanelState<'_>, actions: &mut Vec<Action>) {
+    ui.horizontal(|ui| {
+        use crate::export::Kind;
+        ui.label("export");
+        for (label, kind, hint) in [
+            (
+                "CSV",
+                Kind::Csv,
+                "the trajectory from t = 0, every time unit: the columns of casimir simulate",
+            ),
+            (
+                "JSON",
+                Kind::Json,
+                "the trajectory and its setting, as casimir simulate --format json",
+            ),
+            (
+                "PNG",
+                Kind::Png,
+                "a picture of the 3D view: at ×1 the screenshot with its labels; at ×2–×4 the 3D views alone, rendered at that many times the screen's pixels",
+            ),
+        ] {
+            if ui.button(label).on_hover_text(hint).clicked() {
+                actions.push(Action::Export(kind));
+            }
+        }
+        let mut scale = state.png_scale;
+        egui::ComboBox::from_id_salt("png scale")
+            .width(44.0)
+            .selected_text(format!("×{scale}"))
+            .show_ui(ui, |ui| {
+                for s in 1..=crate::app::MAX_PNG_SCALE {
+                    ui.selectable_value(&mut scale, s, format!("×{s}"));
+                }
+            })
+            .response
+            .on_hover_text("the PNG's scale: ×1 the screen's pixels (with labels), ×2–×4 the 3D views alone at that many times the pixels");
+        if scale != state.png_scale {
+            actions.push(Action::PngScale(scale));
+        }
+        if state.can_record
+            && ui
+                .button("Record 10 s")
+                .on_hover_text("a WebM of the canvas for 10 s (MediaRecorder), then downloaded")
+                .clicked()
+        {
+            actions.push(Action::Record(10.0));
+        }
+    });
+}
+
 fn controls_section(ui: &mut egui::Ui, state: &PanelState<'_>, actions: &mut Vec<Action>) {
     ui.separator();
     ui.horizontal(|ui| {
@@ -420,39 +475,7 @@ fn controls_section(ui: &mut egui::Ui, state: &PanelState<'_>, actions: &mut Vec
             actions.push(Action::TimeScale(scale));
         }
     });
-    ui.horizontal(|ui| {
-        use crate::export::Kind;
-        ui.label("export");
-        for (label, kind, hint) in [
-            (
-                "CSV",
-                Kind::Csv,
-                "the trajectory from t = 0, every time unit: the columns of casimir simulate",
-            ),
-            (
-                "JSON",
-                Kind::Json,
-                "the trajectory and its setting, as casimir simulate --format json",
-            ),
-            (
-                "PNG",
-                Kind::Png,
-                "a picture of the 3D view, at the screen's resolution",
-            ),
-        ] {
-            if ui.button(label).on_hover_text(hint).clicked() {
-                actions.push(Action::Export(kind));
-            }
-        }
-        if state.can_record
-            && ui
-                .button("Record 10 s")
-                .on_hover_text("a WebM of the canvas for 10 s (MediaRecorder), then downloaded")
-                .clicked()
-        {
-            actions.push(Action::Record(10.0));
-        }
-    });
+    export_row(ui, state, actions);
     if let Some(message) = state.export_message {
         ui.label(RichText::new(message).small());
     }
