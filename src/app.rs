@@ -26,10 +26,14 @@ pub const HELP: &[(&str, &str)] = &[
     ("?", "this help"),
     ("drag (one finger)", "orbit the view under the pointer"),
     (
-        "wheel / pinch",
-        "zoom (two fingers: pinch to zoom, move together to orbit)",
+        "right-drag / shift-drag / two fingers",
+        "pan the view (two fingers also pinch to zoom)",
     ),
-    ("double-click / double-tap", "reset both views"),
+    ("wheel / pinch / ctrl + wheel", "zoom"),
+    (
+        "double-click / double-tap",
+        "reset both views (orbit, zoom and pan)",
+    ),
     ("hover a plot", "the time and value under the pointer"),
     ("hover a control", "its formula or meaning"),
     (
@@ -155,6 +159,8 @@ pub struct CasimirApp {
     pub plots_open: bool,
     /// Whether the help overlay is shown.
     pub help_open: bool,
+    /// Whether the Case III Hessian window is open.
+    pub hessian_open: bool,
     /// The 3D view's size in points, as last drawn.
     pub view_size: [f32; 2],
     momentum: View3d,
@@ -227,6 +233,7 @@ impl CasimirApp {
             drawer_open: false,
             plots_open: false,
             help_open: false,
+            hessian_open: false,
             view_size: [0.0, 0.0],
             momentum: View3d::default(),
             body: View3d::default(),
@@ -422,6 +429,11 @@ impl CasimirApp {
         self.notices = messages;
         let restart = raw.build().is_ok_and(|s| s == *self.run.setting())
             && raw.system.as_ref() == self.run.spec();
+        match raw.window {
+            Some(crate::params::WindowKind::Hessian) => self.hessian_open = true,
+            Some(crate::params::WindowKind::Precision) => self.precision.open = true,
+            None => {}
+        }
         self.edit.raw = raw;
         self.playing = true;
         if let Some(ctx) = &self.ctx {
@@ -477,6 +489,7 @@ impl CasimirApp {
             Action::Hash(text) => self.load_hash(&text),
             Action::Help => self.help_open = !self.help_open,
             Action::Export(kind) => self.export(ctx, kind),
+            Action::Hessian(open) => self.hessian_open = open,
             Action::PngScale(scale) => self.png_scale = scale.clamp(1, MAX_PNG_SCALE),
             Action::Record(seconds) => {
                 let name = crate::export::recording_name(&self.run);
@@ -587,6 +600,7 @@ impl CasimirApp {
         }
         egui::CentralPanel::no_frame().show(ui, |ui| self.show_3d(ui, render_state));
         self.show_precision(ui);
+        self.show_hessian(ui);
         self.show_help(ui);
         self.frames += 1;
         if self.playing {
@@ -711,6 +725,7 @@ impl CasimirApp {
                     time_scale: self.time_scale,
                     options: &self.options,
                     precision_open: self.precision.open,
+                    hessian_open: self.hessian_open,
                     run: &self.run,
                     backend: &self.backend,
                     cloud: self.cloud.as_ref(),
@@ -738,7 +753,11 @@ impl CasimirApp {
                 ui.toggle_value(&mut self.plots_open, "Plots")
                     .on_hover_text("C, L, |x − x_h|, |H − H₀|/H₀ and x against t");
                 let label = if self.playing { "Pause" } else { "Run" };
-                if ui.button(label).clicked() {
+                if ui
+                    .button(label)
+                    .on_hover_text("run or pause the simulation (Space)")
+                    .clicked()
+                {
                     self.playing = !self.playing;
                 }
                 ui.toggle_value(&mut self.help_open, "?")
@@ -758,11 +777,43 @@ impl CasimirApp {
         })
     }
 
-    /// The page's `state().camera`: the momentum view's `{ yaw, pitch, distance }`.
+    /// The page's `state().camera`: the momentum view's `{ yaw, pitch,
+    /// distance, target }` (the target in scene radii, panned from the origin).
     #[must_use]
     pub fn camera_state(&self) -> serde_json::Value {
         let c = &self.momentum_camera;
-        serde_json::json!({ "yaw": c.yaw, "pitch": c.pitch, "distance": c.distance })
+        serde_json::json!({
+            "yaw": c.yaw,
+            "pitch": c.pitch,
+            "distance": c.distance,
+            "target": [c.target.x, c.target.y, c.target.z],
+        })
+    }
+
+    /// The Case III Hessian window ([`crate::ui::hessian`]). Closing it drops
+    /// `window=hessian` from the link.
+    fn show_hessian(&mut self, ui: &egui::Ui) {
+        if !self.hessian_open {
+            return;
+        }
+        let mut open = true;
+        let setting = *self.run.setting();
+        let custom = self.run.spec().is_some();
+        egui::Window::new("Case III Hessian: as printed, as measured")
+            .open(&mut open)
+            .default_width(560.0)
+            .show(ui.ctx(), |ui| {
+                crate::ui::hessian::show(ui, &setting, custom)
+            });
+        if !open {
+            self.hessian_open = false;
+            if self.edit.raw.window == Some(crate::params::WindowKind::Hessian) {
+                self.edit.raw.window = None;
+                if let Some(callback) = &mut self.on_setting_change {
+                    callback(&self.edit.raw);
+                }
+            }
+        }
     }
 
     /// The "Integrators" window: the work–precision diagram of the current
@@ -803,8 +854,9 @@ impl CasimirApp {
     /// pointer; a double click resets both.
     fn orbit_cameras(&mut self, ui: &egui::Ui, response: &egui::Response, split: f32) {
         let ppp = ui.ctx().pixels_per_point();
+        let height_px = response.rect.height() * ppp;
         // Two fingers (or a trackpad pinch, or ctrl + wheel): zoom by the
-        // pinch, orbit by the fingers' common motion.
+        // pinch, pan by the fingers' common motion.
         let (pinch, touch) = ui.input(|i| (i.zoom_delta(), i.multi_touch()));
         if response.contains_pointer() || touch.is_some() {
             let camera = if response.hover_pos().is_none_or(|p| p.x < split) {
@@ -817,7 +869,7 @@ impl CasimirApp {
             }
             if let Some(t) = touch {
                 let d = t.translation_delta * ppp;
-                camera.drag(d.x, d.y);
+                camera.pan(d.x, d.y, height_px);
                 return;
             }
         }
@@ -829,7 +881,14 @@ impl CasimirApp {
             } else {
                 &mut self.body_camera
             };
-            camera.drag(delta.x, delta.y);
+            let pan = response.dragged_by(egui::PointerButton::Secondary)
+                || response.dragged_by(egui::PointerButton::Middle)
+                || ui.input(|i| i.modifiers.shift);
+            if pan {
+                camera.pan(delta.x, delta.y, height_px);
+            } else {
+                camera.drag(delta.x, delta.y);
+            }
         }
         if response.double_clicked() {
             self.momentum_camera.reset();

@@ -14,7 +14,7 @@ pub struct Entry {
 }
 
 /// The gallery, in the order the panel lists it.
-pub const GALLERY: [Entry; 11] = [
+pub const GALLERY: [Entry; 12] = [
     Entry {
         name: "Paper, Figure 1",
         hash: "#case=I&inertia=4,1.5,1&x0=-0.1,0.2,0.175&integrator=dp54",
@@ -39,6 +39,11 @@ pub const GALLERY: [Entry; 11] = [
         name: "Case III (M₀ = 0.6) to the major axis",
         hash: "#case=III&m0=0.6&inertia=4,1.5,1&x0=0.5,0.1,-0.08&integrator=dp54",
         line: "C₃ = (C₀ − M₀²/2)² − C₀/I₁: the major axis, with the paper's (corrected) Hessian test (see casimir check).",
+    },
+    Entry {
+        name: "Case III Hessian erratum, side by side",
+        hash: "#case=III&m0=0.6&inertia=4,1.5,1&x0=0.5,0.1,-0.08&integrator=dp54&window=hessian",
+        line: "§4 prints δ²L₃(x_e) = diag(8M₀², …); measured, the first entry is 2M₀² (0.72 at M₀ = 0.6). The corrected Hessian is positive definite: the conclusion stands.",
     },
     Entry {
         name: "Case III limit cycle",

@@ -43,6 +43,7 @@ pub fn parse(hash: &str) -> (RawSetting, Vec<String>) {
             "device" => crate::cloud::DeviceChoice::parse(&value).map(|v| raw.cloud.device = v),
             "system" => preset(&value).map(|p| custom.preset = Some(p)),
             "theme" => params::Theme::parse(&value).map(|t| raw.theme = Some(t)),
+            "window" => params::WindowKind::parse(&value).map(|w| raw.window = Some(w)),
             "H" => {
                 custom.hamiltonian = Some(value.clone());
                 Ok(())
@@ -241,6 +242,9 @@ pub fn format(raw: &RawSetting) -> String {
     }
     if let Some(theme) = raw.theme {
         s.push_str(&format!("&theme={}", theme.name()));
+    }
+    if let Some(window) = raw.window {
+        s.push_str(&format!("&window={}", window.name()));
     }
     let cloud = &raw.cloud;
     if cloud.n > 0 {

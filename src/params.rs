@@ -254,6 +254,43 @@ pub struct RawSetting {
     pub system: Option<SystemSpec>,
     /// The colour theme asked for (`None`: follow the system's preference).
     pub theme: Option<Theme>,
+    /// A window to open with the setting (`window=` in the URL).
+    pub window: Option<WindowKind>,
+}
+
+/// The windows a link can open.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum WindowKind {
+    /// The Case III Hessian, as printed beside as measured.
+    Hessian,
+    /// The integrators' work–precision diagram.
+    Precision,
+}
+
+impl WindowKind {
+    /// The name in URLs.
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Hessian => "hessian",
+            Self::Precision => "precision",
+        }
+    }
+
+    /// Parses a URL value.
+    ///
+    /// # Errors
+    /// Neither name.
+    pub fn parse(text: &str) -> Result<Self, String> {
+        match text.trim() {
+            "hessian" => Ok(Self::Hessian),
+            "precision" => Ok(Self::Precision),
+            other => Err(format!(
+                "unknown window '{}' (hessian or precision)",
+                shown(other)
+            )),
+        }
+    }
 }
 
 /// The light or dark colour theme.
@@ -304,6 +341,7 @@ impl Default for RawSetting {
             cloud: crate::cloud::CloudRequest::default(),
             system: None,
             theme: None,
+            window: None,
         }
     }
 }
@@ -412,6 +450,7 @@ impl RawSetting {
             cloud: crate::cloud::CloudRequest::default(),
             system: None,
             theme: None,
+            window: None,
         }
     }
 }

@@ -10,6 +10,7 @@
 
 use casimir::app::{CasimirApp, Clock};
 use egui_kittest::Harness;
+use egui_kittest::kittest::NodeT as _;
 use egui_kittest::kittest::Queryable as _;
 
 fn harness() -> Harness<'static, CasimirApp> {
@@ -142,5 +143,92 @@ fn the_custom_system_is_typed_into_its_fields_and_errors_are_shown_beside_them()
         h.state().run.spec().expect("custom").casimir,
         "(x^2 + y^2 + z^2)/2",
         "the last valid system keeps running"
+    );
+}
+
+/// The controls of the panel as it stands, without an explanation: each
+/// control's tooltip (`on_hover_text`) is also its accessible description, so
+/// a button, box, field or menu without one has none.
+fn controls_without_tooltips(h: &Harness<'static, CasimirApp>) -> Vec<String> {
+    use egui::accesskit::Role;
+    let interactive = |role: Role| {
+        matches!(
+            role,
+            Role::Button
+                | Role::CheckBox
+                | Role::RadioButton
+                | Role::SpinButton
+                | Role::ComboBox
+                | Role::Slider
+                | Role::TextInput
+                | Role::MultilineTextInput
+        )
+    };
+    // egui_plot's legend entries (a click shows or hides that curve) take no
+    // tooltip of ours; the plots show values under the pointer instead.
+    let legend = |role: Role, label: &str| {
+        role == Role::CheckBox
+            && (["C", "L", "x₁", "x₂", "x₃", "|H − H₀|/H₀", "|x − x_h|"].contains(&label)
+                || label.starts_with("σ = "))
+    };
+    h.query_all(egui_kittest::kittest::by().predicate(move |n| {
+        interactive(n.role()) && !legend(n.role(), &n.label().unwrap_or_default())
+    }))
+    .filter(|n| {
+        n.accesskit_node()
+            .description()
+            .is_none_or(|d| d.trim().is_empty())
+    })
+    .map(|n| {
+        let node = n.accesskit_node();
+        format!(
+            "{:?} '{}'",
+            node.role(),
+            node.label().or_else(|| node.value()).unwrap_or_default()
+        )
+    })
+    .collect()
+}
+
+#[test]
+fn every_control_says_what_it_does() {
+    let mut h = harness();
+    // The cloud's controls, and the ball's radius.
+    h.get_by_label("show a cloud of particles").click();
+    h.run_steps(3);
+    h.get_by_label("ball around x₀").click();
+    h.run_steps(3);
+    let mut missing = controls_without_tooltips(&h);
+    // The custom system's fields, parameters and equilibria list.
+    h.get_by_label("Custom").click();
+    h.run_steps(3);
+    missing.extend(controls_without_tooltips(&h));
+    missing.sort();
+    missing.dedup();
+    assert!(
+        missing.is_empty(),
+        "{} controls without a tooltip: {missing:#?}",
+        missing.len()
+    );
+}
+
+#[test]
+fn the_phone_layouts_controls_say_what_they_do_too() {
+    let mut app = CasimirApp::paper();
+    app.clock = Clock::Fixed(0.01);
+    let mut h = Harness::builder()
+        .with_size(egui::vec2(390.0, 844.0))
+        .build_ui_state(|ui, app: &mut CasimirApp| app.show(ui, None), app);
+    h.run_steps(2);
+    let mut missing = controls_without_tooltips(&h);
+    h.get_by_label("Settings").click();
+    h.run_steps(3);
+    missing.extend(controls_without_tooltips(&h));
+    missing.sort();
+    missing.dedup();
+    assert!(
+        missing.is_empty(),
+        "{} controls without a tooltip: {missing:#?}",
+        missing.len()
     );
 }

@@ -142,6 +142,7 @@ impl SettingFlags {
                     parameters: self.params.clone(),
                 }),
             theme: None,
+            window: None,
         }
     }
 

@@ -30,7 +30,9 @@ pub fn show(
     }
     if r.n > 0 {
         ui.horizontal(|ui| {
-            let label = ui.label("N");
+            let hint =
+                "the number of particles (the CPU path caps it to keep a frame within budget)";
+            let label = ui.label("N").on_hover_text(hint);
             let mut n = r.n as f64;
             if ui
                 .add(
@@ -40,6 +42,7 @@ pub fn show(
                         .max_decimals(0),
                 )
                 .labelled_by(label.id)
+                .on_hover_text(hint)
                 .changed()
             {
                 r.n = n as usize;
@@ -59,23 +62,41 @@ pub fn show(
             };
         });
         if let Seeding::Ball { radius } = &mut r.seeding {
-            ui.add(egui::Slider::new(radius, 0.01..=1.0).text("r / |x₀|"));
+            ui.horizontal(|ui| {
+                let hint = "the ball's radius r as a fraction of |x₀|";
+                ui.add(egui::Slider::new(radius, 0.01..=1.0).show_value(false))
+                    .on_hover_text(hint);
+                ui.add(egui::DragValue::new(radius).speed(0.005).range(0.01..=1.0))
+                    .on_hover_text(hint);
+                ui.label("r / |x₀|").on_hover_text(hint);
+            });
         }
         ui.horizontal(|ui| {
             ui.label("colour");
             for c in CloudColoring::ALL {
-                let text = match c {
-                    CloudColoring::Fate => "fate",
-                    CloudColoring::Casimir => "C₀",
-                    CloudColoring::Start => "start",
+                let (text, hint) = match c {
+                    CloudColoring::Fate => (
+                        "fate",
+                        "by the axis end (or cycle) each particle settles on; grey until it does",
+                    ),
+                    CloudColoring::Casimir => (
+                        "C₀",
+                        "by C₀ = ½|x|² now: the momentum sphere each particle is on",
+                    ),
+                    CloudColoring::Start => (
+                        "start",
+                        "by where each particle began: shows how the level mixes",
+                    ),
                 };
-                ui.radio_value(&mut r.coloring, c, text);
+                ui.radio_value(&mut r.coloring, c, text).on_hover_text(hint);
             }
         });
         ui.horizontal(|ui| {
             ui.label("path");
-            ui.radio_value(&mut r.device, DeviceChoice::Auto, "GPU if it computes");
-            ui.radio_value(&mut r.device, DeviceChoice::Cpu, "CPU");
+            ui.radio_value(&mut r.device, DeviceChoice::Auto, "GPU if it computes")
+                .on_hover_text("a WGSL compute shader in f32 where the adapter has compute shaders (not WebGL2), else the CPU");
+            ui.radio_value(&mut r.device, DeviceChoice::Cpu, "CPU")
+                .on_hover_text("the core's f64 RK4 ensemble, on threads natively");
         });
     }
     if let Some(e) = error {

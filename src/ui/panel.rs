@@ -35,6 +35,8 @@ pub struct PanelState<'a> {
     pub options: &'a SceneOptions,
     /// Whether the work–precision window is open.
     pub precision_open: bool,
+    /// Whether the Case III Hessian window is open.
+    pub hessian_open: bool,
     /// The current run (readouts, its error).
     pub run: &'a Run,
     /// The graphics backend's name.
@@ -64,6 +66,8 @@ pub enum Action {
     TogglePlay,
     /// The PNG export's scale.
     PngScale(u32),
+    /// Open or close the Case III Hessian window.
+    Hessian(bool),
     /// Pause and take one integrator step.
     Step,
     /// Restart the current setting.
@@ -144,9 +148,12 @@ fn theme_choice(ui: &mut egui::Ui, raw: &mut RawSetting) -> bool {
     ui.horizontal(|ui| {
         ui.label("theme")
             .on_hover_text("light or dark; \"system\" follows the system's preference (theme=light|dark in the link)");
-        ui.radio_value(&mut raw.theme, None, "system");
-        ui.radio_value(&mut raw.theme, Some(Theme::Light), "light");
-        ui.radio_value(&mut raw.theme, Some(Theme::Dark), "dark");
+        ui.radio_value(&mut raw.theme, None, "system")
+            .on_hover_text("follow the system's light or dark preference");
+        ui.radio_value(&mut raw.theme, Some(Theme::Light), "light")
+            .on_hover_text("dark ink on a light background (theme=light)");
+        ui.radio_value(&mut raw.theme, Some(Theme::Dark), "dark")
+            .on_hover_text("light ink on a dark background (theme=dark)");
     });
     raw.theme != before
 }
@@ -160,16 +167,18 @@ fn field_error(ui: &mut egui::Ui, error: Option<&SettingError>, keys: &[Field]) 
 }
 
 /// A labelled number field that keeps a value outside its drag range as
-/// given (the label also names it for accessibility and the kittest tests).
+/// given (the label also names it for accessibility and the kittest tests);
+/// `hint` is its tooltip, on the label and the field.
 fn number(
     ui: &mut egui::Ui,
     label: &str,
+    hint: &str,
     value: &mut f64,
     speed: f64,
     range: std::ops::RangeInclusive<f64>,
     decimals: usize,
 ) -> bool {
-    let label = ui.label(label);
+    let label = ui.label(label).on_hover_text(hint);
     ui.add(
         egui::DragValue::new(value)
             .speed(speed)
@@ -178,11 +187,17 @@ fn number(
             .max_decimals(decimals),
     )
     .labelled_by(label.id)
+    .on_hover_text(hint)
     .changed()
 }
 
-/// A tolerance field, shown as a power of ten.
-fn tolerance(ui: &mut egui::Ui, value: &mut f64, range: std::ops::RangeInclusive<f64>) -> bool {
+/// A tolerance field, shown as a power of ten, with its tooltip.
+fn tolerance(
+    ui: &mut egui::Ui,
+    value: &mut f64,
+    range: std::ops::RangeInclusive<f64>,
+    hint: &str,
+) -> bool {
     ui.add(
         egui::DragValue::new(value)
             .speed(0.0)
@@ -190,6 +205,7 @@ fn tolerance(ui: &mut egui::Ui, value: &mut f64, range: std::ops::RangeInclusive
             .clamp_existing_to_range(false)
             .custom_formatter(|v, _| format!("{v:.0e}")),
     )
+    .on_hover_text(hint)
     .changed()
 }
 
@@ -211,7 +227,11 @@ fn body_section(ui: &mut egui::Ui, raw: &mut RawSetting, error: Option<&SettingE
     let mut changed = false;
     ui.horizontal(|ui| {
         for (i, name) in ["I₁", "I₂", "I₃"].iter().enumerate() {
-            changed |= number(ui, name, &mut raw.inertia[i], 0.01, -1e6..=1e6, 4);
+            let hint = format!(
+                "the moment of inertia about body axis {}: H = ½ Σ xᵢ²/Iᵢ; the paper orders I₁ > I₂ > I₃ (major, middle, minor axis)",
+                i + 1
+            );
+            changed |= number(ui, name, &hint, &mut raw.inertia[i], 0.01, -1e6..=1e6, 4);
         }
     });
     field_error(ui, error, &[Field::Inertia]);
@@ -252,14 +272,24 @@ fn dissipation_section(
                     changed = true;
                 }
             }
-        });
+        })
+        .response
+        .on_hover_text("the Casimir C whose torque k·G∇C is added (G = ∇H⊗∇H − |∇H|² I): it decides which axis the motion settles on");
     {
         let case = raw.case.with_m0(raw.m0.unwrap_or(0.0));
         ui.label(RichText::new(case.formula()).monospace());
         if case.m0().is_some() {
             ui.horizontal(|ui| {
                 let mut m0 = raw.m0.unwrap_or(0.25);
-                if number(ui, "M₀", &mut m0, 0.005, -10.0..=10.0, 4) {
+                if number(
+                    ui,
+                    "M₀",
+                    "the radius in the quartic Casimirs C₁ = C₀ + (C₀ − M₀²/2)² and C₃ = (C₀ − M₀²/2)² − C₀/I₁",
+                    &mut m0,
+                    0.005,
+                    -10.0..=10.0,
+                    4,
+                ) {
                     raw.m0 = Some(m0);
                     changed = true;
                 }
@@ -267,7 +297,15 @@ fn dissipation_section(
         }
         if case.is_dissipative() {
             ui.horizontal(|ui| {
-                changed |= number(ui, "gain k", &mut raw.gain, 0.01, 0.001..=100.0, 3);
+                changed |= number(
+                    ui,
+                    "gain k",
+                    "k in dx/dt = Π∇H + k·G∇C: the torque's strength (the decay rates scale with k)",
+                    &mut raw.gain,
+                    0.01,
+                    0.001..=100.0,
+                    3,
+                );
             });
         }
     }
@@ -286,7 +324,11 @@ fn initial_state_section(
     ui.strong("Initial state x₀");
     ui.horizontal(|ui| {
         for (i, name) in ["x₁", "x₂", "x₃"].iter().enumerate() {
-            changed |= number(ui, name, &mut raw.x0[i], 0.002, -100.0..=100.0, 4);
+            let hint = format!(
+                "component {} of the start x₀ (the body's angular momentum); its energy h = H(x₀) fixes the level the motion stays on",
+                i + 1
+            );
+            changed |= number(ui, name, &hint, &mut raw.x0[i], 0.002, -100.0..=100.0, 4);
         }
     });
     field_error(ui, error, &[Field::X0]);
@@ -294,7 +336,11 @@ fn initial_state_section(
         return changed;
     }
     ui.horizontal_wrapped(|ui| {
-        if ui.button("Paper Fig. 1").clicked() {
+        if ui
+            .button("Paper Fig. 1")
+            .on_hover_text("the paper's Figure 1: Case I, I = (4, 1.5, 1), x₀ = (−0.1, 0.2, 0.175)")
+            .clicked()
+        {
             let paper = casimir_core::Setting::paper();
             raw.inertia = paper.inertia;
             raw.x0 = paper.x0;
@@ -347,25 +393,45 @@ fn integrator_section(
                     changed = true;
                 }
             }
-        });
+        })
+        .response
+        .on_hover_text("the method that advances the equations; the work–precision window (Display) compares them all on this setting");
     if raw.integrator.is_adaptive() {
         ui.horizontal(|ui| {
             ui.label("rtol");
-            changed |= tolerance(ui, &mut raw.rtol, 1e-14..=1e-2);
-            if ui.small_button("÷10").clicked() {
+            changed |= tolerance(
+                ui,
+                &mut raw.rtol,
+                1e-14..=1e-2,
+                "relative tolerance: a step is kept when its error estimate is below atol + rtol·|x|",
+            );
+            if ui.small_button("÷10").on_hover_text("rtol ÷ 10 (down to 1e-14)").clicked() {
                 raw.rtol = (raw.rtol / 10.0).max(1e-14);
                 changed = true;
             }
-            if ui.small_button("×10").clicked() {
+            if ui.small_button("×10").on_hover_text("rtol × 10 (up to 1e-2)").clicked() {
                 raw.rtol = (raw.rtol * 10.0).min(1e-2);
                 changed = true;
             }
             ui.label("atol");
-            changed |= tolerance(ui, &mut raw.atol, 1e-16..=1e-2);
+            changed |= tolerance(
+                ui,
+                &mut raw.atol,
+                1e-16..=1e-2,
+                "absolute tolerance: a step is kept when its error estimate is below atol + rtol·|x|",
+            );
         });
     } else if raw.integrator.has_fixed_step() {
         ui.horizontal(|ui| {
-            changed |= number(ui, "dt", &mut raw.dt, 0.001, 1e-5..=5.0, 5);
+            changed |= number(
+                ui,
+                "dt",
+                "the fixed step, in the model's time units",
+                &mut raw.dt,
+                0.001,
+                1e-5..=5.0,
+                5,
+            );
         });
     }
     field_error(
@@ -470,6 +536,7 @@ fn controls_section(ui: &mut egui::Ui, state: &PanelState<'_>, actions: &mut Vec
                     .clamp_existing_to_range(false)
                     .suffix(" t/s"),
             )
+            .on_hover_text("model time units per second of wall-clock time")
             .changed()
         {
             actions.push(Action::TimeScale(scale));
@@ -499,14 +566,24 @@ fn display_section(ui: &mut egui::Ui, state: &PanelState<'_>, actions: &mut Vec<
     let mut options = *state.options;
     ui.horizontal(|ui| {
         ui.label("trajectory colour");
-        ui.radio_value(&mut options.coloring, TrailColoring::Time, "time");
-        ui.radio_value(&mut options.coloring, TrailColoring::Casimir, "C");
+        ui.radio_value(&mut options.coloring, TrailColoring::Time, "time")
+            .on_hover_text("the trail shaded from its start (pale) to now");
+        ui.radio_value(&mut options.coloring, TrailColoring::Casimir, "C")
+            .on_hover_text("the trail coloured by the Casimir C(x(t)), which the torque decreases");
     });
-    ui.checkbox(&mut options.ghost_sphere, "initial sphere (ghost)");
+    ui.checkbox(&mut options.ghost_sphere, "initial sphere (ghost)")
+        .on_hover_text("the momentum sphere |x|² = 2C₀(0) of the start, beside the shrinking or growing current one");
     let mut precision = state.precision_open;
     ui.checkbox(&mut precision, "Integrators: work–precision diagram")
         .on_hover_text("every integrator over a range of steps and tolerances: error at t = 50 against RHS evaluations, computed one run per frame");
-    ui.checkbox(&mut options.separatrices, "free-body separatrices");
+    let mut hessian = state.hessian_open;
+    ui.checkbox(&mut hessian, "Case III Hessian: as printed vs measured")
+        .on_hover_text("the paper's δ²L₃(x_e) = diag(8M₀², …) beside the numerical Hessian and the corrected diag(2M₀², …), for this run's inertias and M₀ in Case III");
+    if hessian != state.hessian_open {
+        actions.push(Action::Hessian(hessian));
+    }
+    ui.checkbox(&mut options.separatrices, "free-body separatrices")
+        .on_hover_text("the free body's separatrices on this energy level: the two curves through the middle axis's ends, where the level meets the sphere |x|² = 2I₂h");
     ui.checkbox(&mut options.fate_map, "fate map on the ellipsoid")
         .on_hover_text("the energy level coloured by where a start at each point ends (darker: settles later), DP5(4) to t = 3000; computed a slice per frame, coarse mesh first");
     if options.fate_map {
@@ -533,7 +610,7 @@ fn display_section(ui: &mut egui::Ui, state: &PanelState<'_>, actions: &mut Vec<
         }
     }
     ui.label(
-        RichText::new("Drag to rotate, wheel to zoom, double-click to reset the views.").small(),
+        RichText::new("Drag to rotate, right-drag or shift-drag to pan, wheel to zoom, double-click to reset the views.").small(),
     );
     if !state.backend.is_empty() {
         ui.label(RichText::new(format!("graphics: {}", state.backend)).small());

@@ -107,7 +107,9 @@ pub fn custom(
                     loaded = Some(p);
                 }
             }
-        });
+        })
+        .response
+        .on_hover_text("known Hamilton–Poisson systems on ℝ³, each with its H, K and a start");
     if let Some(p) = loaded {
         *spec = p.spec();
         raw.x0 = p.x0;
@@ -233,8 +235,15 @@ fn parameters(ui: &mut egui::Ui, spec: &mut SystemSpec) -> bool {
                 .add(
                     egui::Slider::new(value, -10.0..=10.0)
                         .clamping(egui::SliderClamping::Never)
-                        .drag_value_speed(speed),
+                        .show_value(false),
                 )
+                .on_hover_text(
+                    "the parameter's value from −10 to 10 (the field beside takes any number)",
+                )
+                .changed();
+            changed |= ui
+                .add(egui::DragValue::new(value).speed(speed))
+                .on_hover_text("the parameter's value (drag, or type any number)")
                 .changed();
             if ui
                 .small_button("remove")
@@ -249,7 +258,11 @@ fn parameters(ui: &mut egui::Ui, spec: &mut SystemSpec) -> bool {
         spec.parameters.remove(i);
         changed = true;
     }
-    if ui.small_button("+ parameter").clicked() {
+    if ui
+        .small_button("+ parameter")
+        .on_hover_text("a new named constant for the formulas")
+        .clicked()
+    {
         let name = (b'a'..=b'w')
             .map(|c| char::from(c).to_string())
             .find(|n| {

@@ -13,7 +13,8 @@
 // under WebGL2, and its settled fraction grows. Once, on the WebGL2 path, the
 // page as people use it: on a 390×844 touch phone the panel is a drawer and the
 // 3D view covers ≥ 60 % of the screen, a one-finger drag changes camera.yaw and
-// a pinch lowers camera.distance; exportFile("csv" | "json" | "png") each
+// a pinch lowers camera.distance, two fingers moved together pan
+// (camera.target moves, yaw stays); exportFile("csv" | "json" | "png") each
 // download a file that parses; every gallery link loads without notices;
 // #system=lotka-volterra reports its stable equilibrium; colorScheme "dark"
 // gives theme "dark" and theme=light overrides it.
@@ -288,6 +289,15 @@ async function asPeopleUseIt() {
     await sleep(300);
     const d1 = (await page.evaluate(() => window.casimir.state().camera)).distance;
     check(d1 < d0, `phone: a pinch lowers camera.distance (${d0.toFixed(3)} → ${d1.toFixed(3)})`);
+    // Two fingers moved together pan: the target moves, the orbit stays.
+    const c0 = await page.evaluate(() => window.casimir.state().camera);
+    await touch("touchStart", [[150, 420], [240, 420]]);
+    for (let i = 1; i <= 8; i++) { await touch("touchMove", [[150 + 10 * i, 420 + 6 * i], [240 + 10 * i, 420 + 6 * i]]); await sleep(30); }
+    await touch("touchEnd", []);
+    await sleep(300);
+    const c1 = await page.evaluate(() => window.casimir.state().camera);
+    const moved = Math.hypot(...c1.target.map((v, k) => v - c0.target[k]));
+    check(moved > 0.05 && Math.abs(c1.yaw - c0.yaw) < 1e-6, `phone: two fingers moved together pan (target moved ${moved.toFixed(3)}, yaw ${c0.yaw.toFixed(3)} → ${c1.yaw.toFixed(3)})`);
     await phone.close();
 
     // Exports on a desktop-sized page: each a download that parses.

@@ -441,28 +441,85 @@ pub fn hessian_case_i(lyapunov: LyapunovFn<'_>) -> Check {
     )
 }
 
+/// The Case III Hessian of the Lyapunov function at `x_e = (M₀, 0, 0)`, side
+/// by side: the diagonal the paper prints, the Hessian measured by central
+/// differences, and the corrected diagonal (the first entry `2M₀²`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CaseIiiHessian {
+    /// `M₀`.
+    pub m0: f64,
+    /// `diag(8M₀², 1/I₂−1/I₁, 1/I₃−1/I₁)`, as printed in §4.
+    pub printed: [f64; 3],
+    /// The numerical Hessian.
+    pub measured: [[f64; 3]; 3],
+    /// `diag(2M₀², 1/I₂−1/I₁, 1/I₃−1/I₁)`.
+    pub corrected: [f64; 3],
+    /// `|δL₃(x_e)|`, numerically.
+    pub gradient: f64,
+}
+
+impl CaseIiiHessian {
+    /// The largest entry-wise distance of the measured Hessian from `diag`.
+    #[must_use]
+    pub fn error(&self, diag: [f64; 3]) -> f64 {
+        matrix_error(&self.measured, diag)
+    }
+
+    /// Whether the measured Hessian is positive definite.
+    #[must_use]
+    pub fn positive_definite(&self) -> bool {
+        positive_definite(&self.measured)
+    }
+}
+
+/// [`CaseIiiHessian`] for `inertia` and `m0`, with the Lyapunov function
+/// `lyapunov` (the checks pass the body's own). `None` where the body cannot
+/// be made (inertias not ordered, `M₀` not positive).
+pub fn case_iii_hessian(
+    lyapunov: LyapunovFn<'_>,
+    inertia: [f64; 3],
+    m0: f64,
+) -> Option<CaseIiiHessian> {
+    let [i1, i2, i3] = inertia;
+    let rb = RigidBody::new(inertia, Case::III { m0 }, 1.0).ok()?;
+    let xe = [m0, 0.0, 0.0];
+    let h_e = rb.energy(&xe);
+    let l = |x: &Vector<3>| lyapunov(&rb, x, h_e);
+    let printed = [8.0 * m0 * m0, 1.0 / i2 - 1.0 / i1, 1.0 / i3 - 1.0 / i1];
+    Some(CaseIiiHessian {
+        m0,
+        printed,
+        measured: hessian(l, &xe),
+        corrected: [2.0 * m0 * m0, printed[1], printed[2]],
+        gradient: gradient_norm(l, &xe),
+    })
+}
+
 /// §4 Case III at `x_e = (M₀, 0, 0)`: the Hessian as printed (a report: PASS if
 /// the printed `8M₀²` holds, ERRATUM if it does not — it never says FAIL), and
 /// the corrected form (a check).
 pub fn hessian_case_iii(lyapunov: LyapunovFn<'_>) -> [Check; 2] {
-    let [i1, i2, i3] = PAPER_INERTIA;
     let m0 = 0.6_f64;
-    let rb = body(Case::III { m0 });
-    let xe = [m0, 0.0, 0.0];
-    let h_e = rb.energy(&xe);
-    let l = |x: &Vector<3>| lyapunov(&rb, x, h_e);
-    let hess = hessian(l, &xe);
-    let printed = [8.0 * m0 * m0, 1.0 / i2 - 1.0 / i1, 1.0 / i3 - 1.0 / i1];
-    let corrected = [2.0 * m0 * m0, printed[1], printed[2]];
-    let err_printed = matrix_error(&hess, printed);
-    let err_corrected = matrix_error(&hess, corrected);
-    let grad = gradient_norm(l, &xe);
+    let Some(table) = case_iii_hessian(lyapunov, PAPER_INERTIA, m0) else {
+        let fail = || {
+            Check::new(
+                "§4 Case III Hessian",
+                false,
+                "the paper's body could not be made".to_owned(),
+            )
+        };
+        return [fail(), fail()];
+    };
+    let hess = table.measured;
+    let err_printed = table.error(table.printed);
+    let err_corrected = table.error(table.corrected);
+    let grad = table.gradient;
     [
         Check {
             claim: "§4 Case III as printed: δ²L₃(x_e) = diag(8M₀², 1/I₂−1/I₁, 1/I₃−1/I₁) (a report: PASS or ERRATUM)".into(),
             figure: format!(
                 "M₀ = {m0}: numerical (1,1) entry = {:.10}, printed 8M₀² = {:.4}, max |error| against the printed diagonal = {err_printed:.1e}: the measured entry is 2M₀², a quarter of the printed one",
-                hess[0][0], printed[0]
+                hess[0][0], table.printed[0]
             ),
             status: if err_printed <= 1e-8 {
                 Status::Pass
@@ -472,7 +529,7 @@ pub fn hessian_case_iii(lyapunov: LyapunovFn<'_>) -> [Check; 2] {
         },
         Check::new(
             "§4 Case III corrected: δL₃(x_e) = 0, δ²L₃(x_e) = diag(2M₀², 1/I₂−1/I₁, 1/I₃−1/I₁), positive definite",
-            err_corrected <= 1e-8 && grad <= 1e-9 && positive_definite(&hess),
+            err_corrected <= 1e-8 && grad <= 1e-9 && table.positive_definite(),
             format!(
                 "numerical diag = ({:.10}, {:.10}, {:.10}), max |error| = {err_corrected:.1e}, |δL₃| = {grad:.1e}",
                 hess[0][0], hess[1][1], hess[2][2]
