@@ -20,6 +20,8 @@ for w in 256 512; do
   gcc -O3 -march=native -mprefer-vector-width=$w -DWIDTH=$w -o target/bench/rk4_blocked_$w benches/compare/rk4_ensemble.c
   target/bench/rk4_blocked_$w | tee target/bench/c_blocked_$w.txt
 done
+gcc -O3 -march=native -mprefer-vector-width=512 -DWIDTH=512 -DCROSS -o target/bench/rk4_blocked_cross_512 benches/compare/rk4_ensemble.c
+target/bench/rk4_blocked_cross_512 | tee target/bench/c_blocked_cross_512.txt
 echo "==> the cloud's GPU path (casimir fate --device gpu, 20 000 starts to t = 100)"
 cargo build -q --release --bin casimir
 if line=$(target/release/casimir fate --n 20000 --t-max 100 --device gpu 2>&1 >/dev/null | grep 'particle-steps/s'); then
@@ -42,13 +44,15 @@ echo "==> ratios (this run)"
 awk -v r1="$(val ensemble_particle_steps_per_s_1_threads)" -v rn="$(val "ensemble_particle_steps_per_s_${threads}_threads")" \
     -v c="$(val c_particle_steps_per_s)" -v n="$threads" \
     -v b256="$(val c_blocked_256_particle_steps_per_s)" -v b512="$(val c_blocked_512_particle_steps_per_s)" \
+    -v x512="$(val c_blocked_cross_512_particle_steps_per_s)" \
     -v re="$(val dp54_rhs_evals)" -v se="$(val scipy_dop853_rhs_evals)" \
     -v rt="$(val dp54_wall_ms)" -v st="$(val scipy_dop853_wall_ms)" \
     -v fs="$(val formula_rhs_slowdown)" -v fi="$(val formula_interpreted_rhs_slowdown)" 'BEGIN {
   printf "RK4 ensemble, 1 thread:  %.2fx the C loop\n", r1 / c
   printf "RK4 ensemble, 1 thread:  %.2fx the blocked C loop (256-bit), %.2fx (512-bit)\n", r1 / b256, r1 / b512
+  printf "RK4 ensemble, 1 thread:  %.2fx the blocked 512-bit C loop with the same cross-product field\n", r1 / x512
   printf "RK4 ensemble, %d threads: %.2fx the C loop\n", n, rn / c
-  printf "rigid body as formulas: %.2fx the built-in field's time (polynomial path), %.2fx (stack machine, with abs)\n", fs, fi
+  printf "rigid body as formulas: %.2fx the built-in field time (polynomial path), %.2fx (stack machine, with abs)\n", fs, fi
   printf "single trajectory: %d RHS evaluations vs DOP853 %d (%.2fx), %.3f ms vs %.3f ms (%.0fx faster)\n", re, se, re / se, rt, st, st / rt
 }'
 awk -v ce="$(val casimir_dop853_rhs_evals)" -v pe="$(val ode_solvers_dop853_rhs_evals)" -v se="$(val scipy_dop853_rhs_evals)" \

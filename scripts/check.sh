@@ -22,6 +22,11 @@ step "system packages"
 apt_ensure mesa-vulkan-drivers libvulkan1 xvfb imagemagick
 [ "${CASIMIR_SKIP_BROWSER:-0}" = 1 ] || apt_ensure chromium
 
+step "shell scripts parse (bash -n)"
+# bench_compare.sh is not run here (it times things); a quote in its awk
+# program once cut the program short unseen, so every script is parsed.
+for script in scripts/*.sh .ci/run; do bash -n "$script"; done
+
 step "cargo fmt --check"
 cargo fmt --all -- --check
 

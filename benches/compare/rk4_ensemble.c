@@ -7,7 +7,10 @@
  *     steps, as the core's kernel keeps its 16-lane chunks in registers
  *     (c_blocked_<W>_particle_steps_per_s, W the vector width the build
  *     prefers: scripts/bench_compare.sh builds it with
- *     -mprefer-vector-width=256 and =512, -DWIDTH=256 / 512).
+ *     -mprefer-vector-width=256 and =512, -DWIDTH=256 / 512);
+ *   - the blocked 512-bit loop with -DCROSS: the field in the core kernel's
+ *     form, two cross products (c_blocked_cross_512_particle_steps_per_s), so
+ *     the comparison of loops is also made with the same arithmetic.
  * Built with gcc -O3 -march=native by scripts/bench_compare.sh. */
 #include <stdio.h>
 #include <stdlib.h>
@@ -22,6 +25,8 @@
 
 static double i1 = 1.0 / 4.0, i2 = 1.0 / 1.5, i3 = 1.0;
 
+#ifndef CROSS
+/* Case I's field as the paper writes it: x × ω + ω(ω·x) − |ω|²x. */
 static inline void rhs(double x, double y, double z, double *fx, double *fy, double *fz) {
     double wx = x * i1, wy = y * i2, wz = z * i3;
     double wdotx = wx * x + wy * y + wz * z;
@@ -30,6 +35,22 @@ static inline void rhs(double x, double y, double z, double *fx, double *fy, dou
     *fy = z * wx - x * wz + wdotx * wy - ww * y;
     *fz = x * wy - y * wx + wdotx * wz - ww * z;
 }
+#else
+/* The same field as the core's kernel computes it (-DCROSS): c + c × ω with
+ * c = x × ω, since ω(ω·x) − |ω|²x = ω × (ω × x) = c × ω. */
+static inline void rhs(double x, double y, double z, double *fx, double *fy, double *fz) {
+    double wx = x * i1, wy = y * i2, wz = z * i3;
+    double cx = y * wz - z * wy, cy = z * wx - x * wz, cz = x * wy - y * wx;
+    *fx = cx + (cy * wz - cz * wy);
+    *fy = cy + (cz * wx - cx * wz);
+    *fz = cz + (cx * wy - cy * wx);
+}
+#endif
+#ifdef CROSS
+#define NAME "c_blocked_cross_"
+#else
+#define NAME "c_blocked_"
+#endif
 
 /* One RK4 step of particles [lo, hi). */
 static inline void rk4_range(double *restrict x, double *restrict y, double *restrict z, int lo, int hi, double dt) {
@@ -95,8 +116,8 @@ int main(void) {
         double rate = blocked(x, y, z, dt);
         /* The same arithmetic in another order of loops: the same end state. */
         double check = x[N / 2] + y[N / 2] + z[N / 2];
-        printf("c_blocked_%d_particle_steps_per_s %.4e\n", WIDTH, rate);
-        printf("c_blocked_%d_check %.15e\n", WIDTH, check);
+        printf(NAME "%d_particle_steps_per_s %.4e\n", WIDTH, rate);
+        printf(NAME "%d_check %.15e\n", WIDTH, check);
         if (check != streamed_check) {
             printf("blocked and streamed loops disagree\n");
             return 1;

@@ -1,12 +1,15 @@
 //! Many independent rigid-body trajectories advanced with RK4, vectorised.
 //!
 //! Layout: structure of arrays (`x₁`, `x₂`, `x₃` each contiguous). The work is
-//! cut into chunks of [`LANES`] particles; a chunk is loaded into registers,
-//! advanced through *all* requested steps, and stored back, so memory traffic is
-//! two passes over the arrays however many steps are taken. Inside a chunk the
-//! scalar RK4 step is written once and applied lane by lane in a loop of fixed
-//! length, stage by stage (all lanes' `k₁`, then all lanes' `x + h/2·k₁`, …),
-//! which LLVM turns into SIMD. On x86-64 the kernel is also compiled for
+//! cut into blocks of [`BLOCK`] particles that stay in L1 through *all*
+//! requested steps, so memory traffic is two passes over the arrays however many
+//! steps are taken; each step sweeps a block in chunks of [`LANES`] particles
+//! (loaded into registers, stepped, stored back), and consecutive chunks are
+//! independent work the CPU overlaps. Inside a chunk the scalar RK4 step is
+//! written once and applied lane by lane in a loop of fixed length, stage by
+//! stage (all lanes' `k₁`, then all lanes' `x + h/2·k₁`, …), which LLVM turns
+//! into SIMD; the field is `c + g·(c × ω)` with `c = x × ω` (18 operations a
+//! lane, see `rhs_block`). On x86-64 the kernel is also compiled for
 //! AVX-512F + FMA and for AVX2 + FMA (using `mul_add`), and the best the CPU
 //! has is chosen at run time; everywhere else (and on wasm32) the portable copy
 //! runs. The ensemble does not check for non-finite values (it is a throughput
@@ -15,8 +18,10 @@
 
 use crate::rigid_body::RigidBody;
 
-/// Particles per chunk (two AVX-512 or four AVX2 registers of `f64`).
-pub const LANES: usize = 16;
+/// Particles per chunk (four AVX-512 registers of `f64` a component). Measured
+/// with `bench_figures`, blocked as below: 8 lanes 2.1×10⁸ particle-steps/s,
+/// 16 lanes 3.2×10⁸, 32 lanes 3.3×10⁸, 64 lanes 3.2×10⁸.
+pub const LANES: usize = 32;
 
 /// The constants of the right-hand side, copied into registers.
 #[derive(Clone, Copy, Debug)]
@@ -258,6 +263,12 @@ fn advance_avx2(p: &Params, dt: f64, steps: usize, x1: &mut [f64], x2: &mut [f64
 /// Three components of `LANES` particles.
 type Block = [[f64; LANES]; 3];
 
+/// Particles advanced together through all the steps: 256 of each component
+/// (6 KiB) stay in L1 while every step sweeps them [`LANES`] at a time, so
+/// consecutive chunks are independent work the CPU overlaps (one chunk's step
+/// depends on its previous step only).
+pub const BLOCK: usize = 256;
+
 #[inline(always)]
 fn advance_generic<const FMA: bool, const QUARTIC: bool>(
     p: &Params,
@@ -268,12 +279,33 @@ fn advance_generic<const FMA: bool, const QUARTIC: bool>(
     x3: &mut [f64],
 ) {
     let n = x1.len();
+    // The whole chunks, a block at a time, in place.
+    let whole = n / LANES * LANES;
     let mut start = 0;
-    while start < n {
-        // A block of LANES particles; the last one may be partial (its spare
-        // lanes hold zeros, a state the field maps to zero).
-        let len = LANES.min(n - start);
-        let range = start..start + len;
+    while start < whole {
+        let end = (start + BLOCK).min(whole);
+        for _ in 0..steps {
+            let mut chunk = start;
+            while chunk < end {
+                let range = chunk..chunk + LANES;
+                let mut x: Block = [[0.0; LANES]; 3];
+                x[0].copy_from_slice(&x1[range.clone()]);
+                x[1].copy_from_slice(&x2[range.clone()]);
+                x[2].copy_from_slice(&x3[range.clone()]);
+                rk4_block::<FMA, QUARTIC>(p, dt, &mut x);
+                x1[range.clone()].copy_from_slice(&x[0]);
+                x2[range.clone()].copy_from_slice(&x[1]);
+                x3[range].copy_from_slice(&x[2]);
+                chunk += LANES;
+            }
+        }
+        start = end;
+    }
+    // The last, partial chunk: its spare lanes hold zeros, a state the field
+    // maps to zero.
+    let len = n - whole;
+    if len > 0 {
+        let range = whole..n;
         let mut x: Block = [[0.0; LANES]; 3];
         x[0][..len].copy_from_slice(&x1[range.clone()]);
         x[1][..len].copy_from_slice(&x2[range.clone()]);
@@ -284,7 +316,6 @@ fn advance_generic<const FMA: bool, const QUARTIC: bool>(
         x1[range.clone()].copy_from_slice(&x[0][..len]);
         x2[range.clone()].copy_from_slice(&x[1][..len]);
         x3[range].copy_from_slice(&x[2][..len]);
-        start += len;
     }
 }
 
@@ -295,6 +326,12 @@ fn fma<const FMA: bool>(a: f64, b: f64, c: f64) -> f64 {
 
 /// `ẋ = x × ω + k·φ′(C₀)·(ω(ω·x) − |ω|²x)` for every lane; each statement is a
 /// loop over lanes with no branches, which LLVM vectorises.
+///
+/// Written as `c + g·(c × ω)` with `c = x × ω` and `g = k·φ′(C₀)`: since
+/// `ω × (ω × x) = ω(ω·x) − |ω|²x`, the torque is `g·ω × (ω × x) = g·(c × ω)`.
+/// Two cross products and three FMAs: 18 operations a lane where the dot
+/// products of the direct form took 26 (the C baseline's Case I, with `g = 1`
+/// folded in, takes 21).
 #[inline(always)]
 fn rhs_block<const FMA: bool, const QUARTIC: bool>(p: &Params, x: &Block, out: &mut Block) {
     for l in 0..LANES {
@@ -302,19 +339,23 @@ fn rhs_block<const FMA: bool, const QUARTIC: bool>(p: &Params, x: &Block, out: &
         let w0 = a * p.inv[0];
         let w1 = b * p.inv[1];
         let w2 = c * p.inv[2];
-        let wx = fma::<FMA>(w0, a, fma::<FMA>(w1, b, w2 * c));
-        let ww = fma::<FMA>(w0, w0, fma::<FMA>(w1, w1, w2 * w2));
+        // c = x × ω
+        let c0 = fma::<FMA>(b, w2, -(c * w1));
+        let c1 = fma::<FMA>(c, w0, -(a * w2));
+        let c2 = fma::<FMA>(a, w1, -(b * w0));
+        // d = c × ω
+        let d0 = fma::<FMA>(c1, w2, -(c2 * w1));
+        let d1 = fma::<FMA>(c2, w0, -(c0 * w2));
+        let d2 = fma::<FMA>(c0, w1, -(c1 * w0));
         let g = if QUARTIC {
-            let c0 = 0.5 * fma::<FMA>(a, a, fma::<FMA>(b, b, c * c));
-            fma::<FMA>(p.kb, c0, p.ka)
+            let casimir = 0.5 * fma::<FMA>(a, a, fma::<FMA>(b, b, c * c));
+            fma::<FMA>(p.kb, casimir, p.ka)
         } else {
             p.ka
         };
-        let gwx = g * wx;
-        let gww = g * ww;
-        out[0][l] = fma::<FMA>(b, w2, -c * w1) + fma::<FMA>(gwx, w0, -gww * a);
-        out[1][l] = fma::<FMA>(c, w0, -a * w2) + fma::<FMA>(gwx, w1, -gww * b);
-        out[2][l] = fma::<FMA>(a, w1, -b * w0) + fma::<FMA>(gwx, w2, -gww * c);
+        out[0][l] = fma::<FMA>(g, d0, c0);
+        out[1][l] = fma::<FMA>(g, d1, c1);
+        out[2][l] = fma::<FMA>(g, d2, c2);
     }
 }
 

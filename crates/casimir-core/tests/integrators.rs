@@ -187,18 +187,18 @@ fn gauss_large_step_conserves_energy() {
 }
 
 /// The vectorised ensemble agrees with the scalar RK4 particle by particle
-/// (to a few ulp: FMA changes the rounding) for every case, remainder lanes included.
+/// (to a few ulp: FMA and the cross-product form change the rounding) for
+/// every case: 601 particles are two whole blocks, a shorter block and a
+/// partial chunk.
 #[test]
 fn ensemble_matches_scalar_rk4() {
+    assert!(601 > 2 * casimir_core::ensemble::BLOCK && 601 % casimir_core::ensemble::LANES != 0);
     for case in Case::PAPER {
         let rb = body([4.0, 1.5, 1.0], case);
-        let states: Vec<[f64; 3]> = (0..37)
+        let states: Vec<[f64; 3]> = (0..601)
             .map(|i| {
-                [
-                    0.3 - 0.01 * i as f64,
-                    0.1 + 0.005 * i as f64,
-                    -0.2 + 0.01 * i as f64,
-                ]
+                let s = f64::from(i) / 601.0;
+                [0.3 - 0.4 * s, 0.1 + 0.3 * (7.0 * s).sin(), -0.2 + 0.5 * s]
             })
             .collect();
         for kernel in Kernel::available() {
