@@ -635,15 +635,35 @@ fn seed_stats(seed: &CloudSeed) -> CloudStats {
 }
 
 /// Seconds per particle-step of the CPU ensemble on this machine: a short
-/// run of up to 1024 particles of `setting`'s level, timed.
+/// run of up to 1024 particles of `setting`'s level, timed, the faster of two.
+///
+/// In the browser the kernel first runs as V8's baseline code, several times
+/// slower than the optimised code it is replaced by once it has run a while
+/// (at a call, never inside one): timed cold, the page capped a 20 000-particle
+/// cloud anywhere between 1 800 and 19 200 from run to run. So there it first
+/// runs short calls for [`WARM_UP_S`], to have the optimised code in place.
 fn calibrate(body: &casimir_core::RigidBody, setting: &Setting, threads: usize) -> f64 {
+    if cfg!(target_arch = "wasm32") {
+        let mut warm = CpuCloud::new(body, seed(body, &setting.x0, 64, Seeding::Level));
+        let start = web_time::Instant::now();
+        while start.elapsed().as_secs_f64() < WARM_UP_S {
+            warm.advance(1, threads);
+        }
+    }
     let starts = seed(body, &setting.x0, 1024, Seeding::Level);
-    let mut probe = CpuCloud::new(body, starts);
-    let start = web_time::Instant::now();
-    probe.advance(2, threads);
-    let spent = start.elapsed().as_secs_f64();
-    (spent / (2 * probe.cost_per_sample()).max(1) as f64).max(1e-12)
+    let mut best = f64::INFINITY;
+    for _ in 0..2 {
+        let mut probe = CpuCloud::new(body, starts.clone());
+        let start = web_time::Instant::now();
+        probe.advance(2, threads);
+        let spent = start.elapsed().as_secs_f64();
+        best = best.min(spent / (2 * probe.cost_per_sample()).max(1) as f64);
+    }
+    best.max(1e-12)
 }
+
+/// How long the page runs the CPU kernel before timing it ([`calibrate`]).
+const WARM_UP_S: f64 = 0.05;
 
 /// The sprite diameter in logical pixels for a cloud of `n`: smaller as the
 /// cloud grows, so 20 000 particles still read as a cloud and 500 as dots.

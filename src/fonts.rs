@@ -96,17 +96,22 @@ mod tests {
         chars
     }
 
+    /// A context with casimir's fonts, valid once a pass has run.
+    fn context_with_fonts() -> egui::Context {
+        let ctx = egui::Context::default();
+        ensure(&ctx);
+        ctx.run_ui(egui::RawInput::default(), |_| {})
+            .textures_delta
+            .clear();
+        ctx
+    }
+
     /// Hostile inputs of the tests, never shown as text of the app's own.
     const TEST_INPUTS: &[char] = &['中', '文', '🙂', 'é', '\u{202e}'];
 
     #[test]
     fn every_character_the_app_writes_has_a_glyph_in_both_families() {
-        let ctx = egui::Context::default();
-        ensure(&ctx);
-        // Fonts are valid once a pass has run.
-        ctx.run_ui(egui::RawInput::default(), |_| {})
-            .textures_delta
-            .clear();
+        let ctx = context_with_fonts();
         let written = characters_written();
         assert!(
             written.contains(&'∇') && written.contains(&'ẋ'),
@@ -136,11 +141,7 @@ mod tests {
     #[test]
     fn a_character_outside_the_subsets_is_reported_missing() {
         // The check above can fail: a CJK character is in none of the subsets.
-        let ctx = egui::Context::default();
-        ensure(&ctx);
-        ctx.run_ui(egui::RawInput::default(), |_| {})
-            .textures_delta
-            .clear();
+        let ctx = context_with_fonts();
         let id = egui::FontId::proportional(14.0);
         ctx.fonts_mut(|fonts| {
             assert!(fonts.has_glyph(&id, 'x'));

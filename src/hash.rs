@@ -324,6 +324,30 @@ mod tests {
     }
 
     #[test]
+    fn a_window_and_the_theme_round_trip_and_a_bad_window_is_named() {
+        let (raw, notices) = parse("#case=III&m0=0.6&window=hessian&theme=dark");
+        assert!(notices.is_empty(), "{notices:?}");
+        assert_eq!(raw.window, Some(params::WindowKind::Hessian));
+        let text = format(&raw);
+        assert!(
+            text.contains("window=hessian") && text.contains("theme=dark"),
+            "{text}"
+        );
+        assert_eq!(parse(&text).0, raw);
+        let (raw, notices) = parse("#window=precision");
+        assert_eq!(raw.window, Some(params::WindowKind::Precision));
+        assert!(notices.is_empty());
+        let (raw, notices) = parse("#window=erratum");
+        assert_eq!(raw.window, None);
+        assert!(
+            notices
+                .iter()
+                .any(|n| n.contains("unknown window 'erratum'")),
+            "{notices:?}"
+        );
+    }
+
+    #[test]
     fn round_trip() {
         let (raw, messages) = parse(
             "#case=II&inertia=4,1.5,1&x0=0.2,-0.1,0.15&m0=0.25&gain=1&integrator=gauss4&dt=0.05",

@@ -190,6 +190,17 @@ fn controls_without_tooltips(h: &Harness<'static, CasimirApp>) -> Vec<String> {
     .collect()
 }
 
+/// Fails with the list of the controls found without a tooltip.
+fn assert_all_explained(mut missing: Vec<String>) {
+    missing.sort();
+    missing.dedup();
+    assert!(
+        missing.is_empty(),
+        "{} controls without a tooltip: {missing:#?}",
+        missing.len()
+    );
+}
+
 #[test]
 fn every_control_says_what_it_does() {
     let mut h = harness();
@@ -203,13 +214,7 @@ fn every_control_says_what_it_does() {
     h.get_by_label("Custom").click();
     h.run_steps(3);
     missing.extend(controls_without_tooltips(&h));
-    missing.sort();
-    missing.dedup();
-    assert!(
-        missing.is_empty(),
-        "{} controls without a tooltip: {missing:#?}",
-        missing.len()
-    );
+    assert_all_explained(missing);
 }
 
 #[test]
@@ -224,11 +229,23 @@ fn the_phone_layouts_controls_say_what_they_do_too() {
     h.get_by_label("Settings").click();
     h.run_steps(3);
     missing.extend(controls_without_tooltips(&h));
-    missing.sort();
-    missing.dedup();
+    assert_all_explained(missing);
+}
+
+#[test]
+fn window_hessian_opens_the_erratum_side_by_side() {
+    let mut h = harness();
+    h.state_mut()
+        .load_hash("#case=III&m0=0.6&inertia=4,1.5,1&x0=0.5,0.1,-0.08&window=hessian");
+    h.run_steps(3);
+    assert!(h.state().hessian_open);
+    h.get_by_label("as printed (§4)");
+    // M₀ = 0.6: printed 8M₀² = 2.88, measured and corrected 2M₀² = 0.72.
+    h.get_by_label("8M₀² = 2.880000");
+    h.get_by_label("0.720000");
+    h.get_by_label("2M₀² = 0.720000");
     assert!(
-        missing.is_empty(),
-        "{} controls without a tooltip: {missing:#?}",
-        missing.len()
+        h.query_by_label_contains("The printed (1,1) entry is 4.000× the measured one")
+            .is_some()
     );
 }

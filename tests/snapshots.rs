@@ -145,15 +145,21 @@ fn scene_snapshots_for_every_case() {
     }
 }
 
-#[test]
-#[ignore = "needs a GPU adapter (lavapipe); run by scripts/check.sh"]
-fn full_ui_snapshot() {
+/// The GPU and the app on the paper's setting at t = 60, paused.
+fn paused_paper_app() -> (Gpu, CasimirApp) {
     let gpu = Gpu::new().expect("a GPU adapter (install mesa-vulkan-drivers for lavapipe)");
     let setting = casimir_core::Setting::paper();
     let mut app = CasimirApp::new(setting).expect("paper setting");
     app.run = run_until(setting, 60.0, casimir::app::TRAIL_CAPACITY).expect("runs");
     app.playing = false;
     app.clock = Clock::Fixed(0.0);
+    (gpu, app)
+}
+
+#[test]
+#[ignore = "needs a GPU adapter (lavapipe); run by scripts/check.sh"]
+fn full_ui_snapshot() {
+    let (gpu, mut app) = paused_paper_app();
     let image = render_app(&gpu, &mut app, (1280, 800), 3).expect("renders");
     assert_not_blank("ui", &image);
     compare("ui", &image);
@@ -303,12 +309,7 @@ fn custom_system_snapshots() {
 #[test]
 #[ignore = "needs a GPU adapter (lavapipe); run by scripts/check.sh"]
 fn the_png_export_at_twice_the_pixels() {
-    let gpu = Gpu::new().expect("a GPU adapter (install mesa-vulkan-drivers for lavapipe)");
-    let setting = casimir_core::Setting::paper();
-    let mut app = CasimirApp::new(setting).expect("paper setting");
-    app.run = run_until(setting, 60.0, casimir::app::TRAIL_CAPACITY).expect("runs");
-    app.playing = false;
-    app.clock = Clock::Fixed(0.0);
+    let (gpu, mut app) = paused_paper_app();
     render_app(&gpu, &mut app, (1280, 800), 2).expect("renders");
     app.png_scale = 2;
     let ctx = app.ctx.clone().expect("a frame was drawn");

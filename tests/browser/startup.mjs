@@ -10,19 +10,13 @@ import { spawn } from "node:child_process";
 import path from "node:path";
 import { fileURLToPath } from "node:url";
 import { chromium } from "playwright-core";
+import { COMMON, PATHS, EXECUTABLE } from "./chromium.mjs";
 
 const here = path.dirname(fileURLToPath(import.meta.url));
 const root = path.resolve(here, "../..");
 const runs = Number(process.argv[2]) || 5;
 const port = 20000 + Math.floor(Math.random() * 2000);
 const base = `http://127.0.0.1:${port}/`;
-const COMMON = ["--no-sandbox", "--disable-quic", "--no-first-run", "--disable-background-networking",
-  "--disable-component-update", "--disable-sync", "--disable-default-apps", "--mute-audio"];
-const PATHS = {
-  webgl2: [],
-  webgpu: ["--enable-unsafe-webgpu", "--enable-unsafe-swiftshader", "--use-angle=vulkan",
-    "--enable-features=Vulkan", "--use-vulkan=swiftshader"],
-};
 
 const server = spawn("python3", [path.join(root, "scripts/serve.py"), "--port", String(port), path.join(root, "dist")], { stdio: "inherit" });
 await new Promise((r) => setTimeout(r, 500));
@@ -32,7 +26,7 @@ try {
     const firsts = [];
     for (let i = 0; i < runs; i++) {
       const browser = await chromium.launch({
-        executablePath: process.env.CHROMIUM || "/usr/bin/chromium", headless: true, args: [...COMMON, ...args],
+        executablePath: EXECUTABLE, headless: true, args: [...COMMON, ...args],
       });
       const page = await browser.newPage({ viewport: { width: 1280, height: 800 }, deviceScaleFactor: 1 });
       const modules = [];

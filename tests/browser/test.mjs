@@ -26,6 +26,7 @@ import { mkdirSync, existsSync, copyFileSync } from "node:fs";
 import path from "node:path";
 import { fileURLToPath } from "node:url";
 import { chromium } from "playwright-core";
+import { COMMON, PATHS, EXECUTABLE } from "./chromium.mjs";
 
 const here = path.dirname(fileURLToPath(import.meta.url));
 const root = path.resolve(here, "../..");
@@ -34,13 +35,6 @@ mkdirSync(outDir, { recursive: true });
 const port = 18000 + Math.floor(Math.random() * 2000);
 const base = `http://127.0.0.1:${port}/`;
 const CASE_II = "#case=II&inertia=4,1.5,1&x0=0.2,-0.1,0.15&m0=0.25&gain=1&integrator=gauss4&dt=0.05";
-const COMMON = ["--no-sandbox", "--disable-quic", "--no-first-run", "--disable-background-networking",
-  "--disable-component-update", "--disable-sync", "--disable-default-apps", "--mute-audio"];
-const PATHS = {
-  webgl2: [],
-  webgpu: ["--enable-unsafe-webgpu", "--enable-unsafe-swiftshader", "--use-angle=vulkan",
-    "--enable-features=Vulkan", "--use-vulkan=swiftshader"],
-};
 const RMSE_LIMIT = 0.12;
 // The module each path downloads (served gzipped, as scripts/serve.py and any
 // static host do) and the issue's limit on its bytes.
@@ -135,7 +129,7 @@ async function hostileHashes(page, name, errors) {
 async function runPath(name) {
   console.log(`\n== ${name}`);
   const browser = await chromium.launch({
-    executablePath: process.env.CHROMIUM || "/usr/bin/chromium",
+    executablePath: EXECUTABLE,
     headless: true,
     args: [...COMMON, ...PATHS[name]],
   });
@@ -251,7 +245,7 @@ async function asPeopleUseIt() {
   const name = "webgl2";
   console.log(`\n== the page as people use it (${name})`);
   const browser = await chromium.launch({
-    executablePath: process.env.CHROMIUM || "/usr/bin/chromium",
+    executablePath: EXECUTABLE,
     headless: true,
     args: [...COMMON, ...PATHS[name]],
   });
