@@ -4,6 +4,9 @@
 //! percentile over 120 frames, and the parts separately. Then, for each
 //! custom-system preset, the longest frame's share of the level job
 //! (equilibria and level surfaces, `casimir::levels`) at its 4 ms budget.
+//! Then the frame with a cloud of 10⁴ and of 10⁵ particles on the GPU path
+//! (where the adapter computes: the compute pass in the frame's encoder and
+//! the sprites drawn from the same buffer), the run's clock at 10 t/s.
 //!
 //! `cargo bench --bench frame`
 
@@ -99,6 +102,7 @@ fn main() {
         percentile(&mut build, 0.5),
         percentile(&mut render, 0.5)
     );
+    cloud_frames(&gpu, &mut renderer, &view, size);
     for preset in &casimir_core::custom::PRESETS {
         let setting = casimir_core::Setting {
             x0: preset.x0,
@@ -118,6 +122,61 @@ fn main() {
             "level job, {}: {frames} frames, longest {longest:.2} ms (budget {:.0} ms)",
             preset.key,
             casimir::levels::FRAME_BUDGET_S * 1e3
+        );
+    }
+}
+
+/// Median and p95 frame times with a GPU cloud of 10⁴ and 10⁵ particles.
+fn cloud_frames(gpu: &Gpu, renderer: &mut Renderer, view: &wgpu::TextureView, size: (u32, u32)) {
+    use casimir::cloud::{Cloud, CloudRequest, sprite_size};
+    if !casimir::render::cloud::supports_compute(&gpu.adapter, &gpu.device) {
+        println!("cloud frames: the adapter has no compute shaders; not measured");
+        return;
+    }
+    let setting = casimir_core::Setting::paper();
+    let options = SceneOptions::default();
+    let (left, right) = scene::layout(ViewRect::full(size));
+    for n in [10_000, 100_000] {
+        let mut run = run_until(setting, 1.0, 20_000).expect("runs");
+        let request = CloudRequest {
+            n,
+            ..CloudRequest::default()
+        };
+        let mut cloud = Cloud::new(&setting, request, true, true).expect("a cloud");
+        let (mut momentum, mut body) = (View3d::default(), View3d::default());
+        let mut total = Vec::new();
+        for frame in 0..70 {
+            let t0 = Instant::now();
+            run.advance(10.0 / 60.0);
+            cloud.advance_to(run.sim().time());
+            scene::momentum_view(
+                &mut momentum,
+                &run,
+                &default_momentum_camera(),
+                left,
+                &options,
+            );
+            scene::body_view(&mut body, &run, &default_body_camera(), right, &options);
+            let scale = scene::momentum_scale(&run) as f32;
+            momentum.cloud = Some(cloud.draw(scale, sprite_size(n)));
+            renderer.render(
+                &gpu.device,
+                &gpu.queue,
+                view,
+                size,
+                scene::BACKGROUND,
+                &[(left, &momentum), (right, &body)],
+            );
+            let _ = gpu.device.poll(wgpu::PollType::wait_indefinitely());
+            if frame >= 10 {
+                total.push(t0.elapsed().as_secs_f64() * 1e3);
+            }
+        }
+        println!(
+            "frame with a GPU cloud of {n}: median {:.2} ms, p95 {:.2} ms (1280x720, 60 frames, t = {:.1})",
+            percentile(&mut total.clone(), 0.5),
+            percentile(&mut total, 0.95),
+            run.sim().time()
         );
     }
 }

@@ -6,9 +6,11 @@
 // the axis ends +1, −1, +2, −2, +3, −3, 7 the critical sphere); attribute 1
 // holds the colour of its start point. The same vertex buffer serves both
 // paths: the GPU path's storage buffer, written by cloud_advance.wgsl, or the
-// CPU path's upload. The vertex shader pushes the six corners of a quad out by
-// the radius in pixels; the fragment shader cuts a disc with a one-pixel
-// anti-aliased edge and shades it like a small ball.
+// CPU path's upload. The vertex shader pushes the three corners of a triangle
+// out around the particle — equilateral, its inscribed circle the disc plus a
+// pixel of edge: half the vertices of a quad, which on a CPU rasteriser
+// (lavapipe) halved the sprites' cost — and the fragment shader cuts the disc
+// with a one-pixel anti-aliased edge and shades it like a small ball.
 //
 // draw.params: x diameter in pixels, y colouring (0 fate, 1 C₀ through
 // viridis, 2 start point), z/w the C₀ range of the colouring.
@@ -31,36 +33,42 @@ struct VertexOut {
 // the inertias were given) a light tone for the + end and a dark one for the
 // − end; gold for the critical sphere. `fate_map::FATE_COLORS` holds the
 // same colours for the fate map: change both together.
+// A module-scope constant: a function-local `var` array was built anew in
+// every vertex invocation, which a CPU rasteriser pays for in full.
+const PALETTE = array<vec3<f32>, 8>(
+    vec3<f32>(0.55, 0.56, 0.60),
+    vec3<f32>(0.93, 0.42, 0.36), vec3<f32>(0.62, 0.12, 0.14),
+    vec3<f32>(0.45, 0.78, 0.42), vec3<f32>(0.12, 0.45, 0.20),
+    vec3<f32>(0.42, 0.62, 0.95), vec3<f32>(0.13, 0.25, 0.62),
+    vec3<f32>(0.96, 0.70, 0.08),
+);
+
 fn fate_color(code: u32) -> vec3<f32> {
-    var palette = array<vec3<f32>, 8>(
-        vec3<f32>(0.55, 0.56, 0.60),
-        vec3<f32>(0.93, 0.42, 0.36), vec3<f32>(0.62, 0.12, 0.14),
-        vec3<f32>(0.45, 0.78, 0.42), vec3<f32>(0.12, 0.45, 0.20),
-        vec3<f32>(0.42, 0.62, 0.95), vec3<f32>(0.13, 0.25, 0.62),
-        vec3<f32>(0.96, 0.70, 0.08),
-    );
-    return palette[min(code, 7u)];
+    return PALETTE[min(code, 7u)];
 }
 
 @vertex
 fn vs_main(@builtin(vertex_index) vertex: u32, in: ParticleIn) -> VertexOut {
-    var corners = array<vec2<f32>, 6>(
-        vec2<f32>(-1.0, -1.0), vec2<f32>(1.0, -1.0), vec2<f32>(-1.0, 1.0),
-        vec2<f32>(-1.0, 1.0), vec2<f32>(1.0, -1.0), vec2<f32>(1.0, 1.0),
+    // Circumradius 2 around an inscribed circle of radius 1: (0, 2),
+    // (−√3, −1), (√3, −1), from the index without an array.
+    let corner = vec2<f32>(
+        select(select(1.7320508, -1.7320508, vertex == 1u), 0.0, vertex == 0u),
+        select(-1.0, 2.0, vertex == 0u),
     );
-    let corner = corners[vertex];
     let radius = 0.5 * draw.params.x;
     let reach = radius + 1.0;
     var clip = view.view_proj * draw.model * vec4<f32>(in.particle.xyz, 1.0);
     let half_viewport = 0.5 * view.viewport.xy;
     clip = vec4<f32>(clip.xy + corner * reach / half_viewport * clip.w, clip.z - 3e-4 * clip.w, clip.w);
 
-    var rgb = fate_color(u32(max(in.particle.w, 0.0) + 0.5));
+    var rgb: vec3<f32>;
     if draw.params.y > 1.5 {
         rgb = in.start.rgb;
     } else if draw.params.y > 0.5 {
         let c0 = 0.5 * dot(in.particle.xyz, in.particle.xyz);
         rgb = viridis((c0 - draw.params.z) / max(draw.params.w - draw.params.z, 1e-30));
+    } else {
+        rgb = fate_color(u32(max(in.particle.w, 0.0) + 0.5));
     }
     var out: VertexOut;
     out.clip = clip;

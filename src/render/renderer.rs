@@ -1015,7 +1015,9 @@ impl Renderer {
         pass.set_bind_group(1, &self.draws.bind_group, &[cloud.uniform]);
         pass.set_vertex_buffer(0, particles.slice(..));
         pass.set_vertex_buffer(1, colors.slice(..));
-        pass.draw(0..6, 0..cloud.count);
+        // One triangle per particle (sprites.wgsl): half a quad's vertices,
+        // which is most of a sprite's cost on a CPU rasteriser.
+        pass.draw(0..3, 0..cloud.count);
     }
 
     fn draw_mesh(&self, pass: &mut wgpu::RenderPass<'_>, kind: MeshKind, uniform: u32) {
