@@ -34,8 +34,7 @@ function hasWebGl2() {
 }
 
 // "webgpu" where the browser gives a WebGPU adapter, else "webgl2".
-async function pickModule() {
-  const forced = new URLSearchParams(location.search).get("backend");
+async function pickModule(forced) {
   if (forced === "webgpu" || forced === "webgl2") return forced;
   if (!("gpu" in navigator)) return "webgl2";
   try {
@@ -49,9 +48,9 @@ async function fetchWithProgress(url, signal) {
   const response = await fetch(url, { signal });
   if (!response.ok) throw new Error(`${url}: HTTP ${response.status}`);
   // A compressed response's Content-Length counts compressed bytes, the
-  // reader decompressed ones: no percentage then.
+  // reader decompressed ones: then the bar only creeps towards the end.
   const total = response.headers.get("Content-Encoding") ? 0 : Number(response.headers.get("Content-Length")) || 0;
-  if (!response.body || !total) return await response.arrayBuffer();
+  if (!response.body) return await response.arrayBuffer();
   const reader = response.body.getReader();
   const chunks = [];
   let received = 0;
@@ -60,8 +59,13 @@ async function fetchWithProgress(url, signal) {
     if (done) break;
     chunks.push(value);
     received += value.length;
-    fill.style.width = `${Math.round((100 * received) / total)}%`;
-    statusLine.textContent = `Loading the module… ${(received / 1e6).toFixed(1)} of ${(total / 1e6).toFixed(1)} MB`;
+    if (total) {
+      fill.style.width = `${Math.round((100 * received) / total)}%`;
+      statusLine.textContent = `Loading the module… ${(received / 1e6).toFixed(1)} of ${(total / 1e6).toFixed(1)} MB`;
+    } else {
+      fill.style.width = `${Math.round(100 * (1 - Math.exp(-received / 4e6)))}%`;
+      statusLine.textContent = `Loading the module… ${(received / 1e6).toFixed(1)} MB`;
+    }
   }
   const bytes = new Uint8Array(received);
   let offset = 0;
@@ -82,8 +86,8 @@ async function main() {
   const mark = (step) => { timings[step] = Math.round(performance.now()); };
   // The WebGPU module downloads while the adapter is asked for (on a network
   // the download is the longer wait); where no adapter comes, it is aborted.
-  const picking = pickModule();
   const forced = new URLSearchParams(location.search).get("backend");
+  const picking = pickModule(forced);
   const early = "gpu" in navigator && forced !== "webgl2" ? new AbortController() : null;
   const prefetch = early ? fetchWithProgress(MODULES.webgpu.wasm, early.signal) : null;
   if (prefetch) prefetch.catch(() => {});

@@ -193,8 +193,12 @@ fn gauss_large_step_conserves_energy() {
 #[test]
 fn ensemble_matches_scalar_rk4() {
     assert!(601 > 2 * casimir_core::ensemble::BLOCK && 601 % casimir_core::ensemble::LANES != 0);
-    for case in Case::PAPER {
-        let rb = body([4.0, 1.5, 1.0], case);
+    // The paper's inertias, and a set with no inertia 1 (where x/I = x·I).
+    for (case, inertia) in Case::PAPER
+        .into_iter()
+        .flat_map(|c| [(c, [4.0, 1.5, 1.0]), (c, [3.0, 2.0, 0.5])])
+    {
+        let rb = body(inertia, case);
         let states: Vec<[f64; 3]> = (0..601)
             .map(|i| {
                 let s = f64::from(i) / 601.0;
