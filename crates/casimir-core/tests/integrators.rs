@@ -192,7 +192,9 @@ fn gauss_large_step_conserves_energy() {
 /// partial chunk.
 #[test]
 fn ensemble_matches_scalar_rk4() {
-    assert!(601 > 2 * casimir_core::ensemble::BLOCK && 601 % casimir_core::ensemble::LANES != 0);
+    const {
+        assert!(601 > 2 * casimir_core::ensemble::BLOCK && 601 % casimir_core::ensemble::LANES != 0)
+    };
     // The paper's inertias, and a set with no inertia 1 (where x/I = x·I).
     for (case, inertia) in Case::PAPER
         .into_iter()
