@@ -44,8 +44,8 @@ async function pickModule(forced) {
   }
 }
 
-async function fetchWithProgress(url, signal) {
-  const response = await fetch(url, { signal });
+async function fetchWithProgress(url) {
+  const response = await fetch(url);
   if (!response.ok) throw new Error(`${url}: HTTP ${response.status}`);
   // A compressed response's Content-Length counts compressed bytes, the
   // reader decompressed ones: then the bar only creeps towards the end.
@@ -84,20 +84,16 @@ async function main() {
   // start-up figures come from these).
   const timings = {};
   const mark = (step) => { timings[step] = Math.round(performance.now()); };
-  // The WebGPU module downloads while the adapter is asked for (on a network
-  // the download is the longer wait); where no adapter comes, it is aborted.
-  const forced = new URLSearchParams(location.search).get("backend");
-  const picking = pickModule(forced);
-  const early = "gpu" in navigator && forced !== "webgl2" ? new AbortController() : null;
-  const prefetch = early ? fetchWithProgress(MODULES.webgpu.wasm, early.signal) : null;
-  if (prefetch) prefetch.catch(() => {});
-  let backend = await picking;
+  // The module is fetched once the adapter has answered: fetching the WebGPU
+  // one meanwhile gained nothing measurable here, and where navigator.gpu
+  // exists without an adapter it could arrive whole before the answer, on a
+  // path whose download is capped (WebGL2's 2.5 MB).
+  let backend = await pickModule(new URLSearchParams(location.search).get("backend"));
   mark("picked");
-  if (early && backend !== "webgpu") early.abort();
   for (;;) {
     try {
       const module = MODULES[backend];
-      const bytes = backend === "webgpu" && prefetch ? await prefetch : await fetchWithProgress(module.wasm);
+      const bytes = await fetchWithProgress(module.wasm);
       mark("fetched");
       fill.style.width = "100%";
       statusLine.textContent = "Starting the GPU…";

@@ -30,8 +30,8 @@ try {
       });
       const page = await browser.newPage({ viewport: { width: 1280, height: 800 }, deviceScaleFactor: 1 });
       const modules = [];
-      page.on("requestfinished", async (r) => {
-        if (r.url().endsWith(".wasm")) modules.push(`${path.basename(r.url())} ${((await r.sizes()).responseBodySize / 1e6).toFixed(2)} MB`);
+      page.on("response", (r) => {
+        if (r.url().endsWith(".wasm")) modules.push(`${path.basename(r.url())} ${(Number(r.headers()["content-length"]) / 1e6).toFixed(2)} MB ${r.headers()["content-encoding"] || ""}`);
       });
       await page.goto(base, { waitUntil: "load" });
       try {

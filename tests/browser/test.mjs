@@ -140,11 +140,13 @@ async function runPath(name) {
   page.on("pageerror", (e) => errors.push(String(e)));
   page.on("request", (r) => { if (!r.url().startsWith(base) && !r.url().startsWith("data:")) foreign.push(r.url()); });
   // Every module the page fetches, with the bytes that came over the wire.
+  // The response's Content-Length is the body as sent (gzipped where the
+  // server sends it so); Playwright's "requestfinished" did not always come.
   const modules = [];
-  page.on("requestfinished", async (r) => {
+  page.on("response", (r) => {
     if (!r.url().endsWith(".wasm")) return;
-    const sizes = await r.sizes();
-    modules.push({ file: path.basename(r.url()), bytes: sizes.responseBodySize });
+    const headers = r.headers();
+    modules.push({ file: path.basename(r.url()), bytes: Number(headers["content-length"]), encoding: headers["content-encoding"] || "none" });
   });
   try {
     await page.goto(base, { waitUntil: "load" });
@@ -158,8 +160,9 @@ async function runPath(name) {
     console.log(`   navigation to first frame: ${Math.round(firstFrame)} ms (${Object.entries(timings).map(([k, v]) => `${k} ${v}`).join(", ")})`);
     // The download: one module, of this path's backend, within its limit.
     const want = MODULE[name];
-    const fetched = modules.map((m) => `${m.file} ${(m.bytes / 1e6).toFixed(2)} MB`).join(", ");
-    check(modules.length === 1 && modules[0].file === want.file && modules[0].bytes <= want.limit,
+    const got = modules;
+    const fetched = got.map((m) => `${m.file} ${(m.bytes / 1e6).toFixed(2)} MB, ${m.encoding}`).join(", ");
+    check(got.length === 1 && got[0].file === want.file && got[0].bytes <= want.limit,
       `${name}: fetches ${want.file} only, ≤ ${want.limit / 1e6} MB over the wire (${fetched})`);
     const state = await page.evaluate(() => window.casimir.state());
     check(state && typeof state.t === "number" && state.x.length === 3 && state.inertia.length === 3 &&
