@@ -22,6 +22,39 @@ fn percentile(v: &mut [f64], p: f64) -> f64 {
     v[((v.len() - 1) as f64 * p).round() as usize]
 }
 
+/// The two views of `run` with the default cameras.
+fn build_views(
+    momentum: &mut View3d,
+    body: &mut View3d,
+    run: &casimir::run::Run,
+    (left, right): (ViewRect, ViewRect),
+    options: &SceneOptions,
+) {
+    scene::momentum_view(momentum, run, &default_momentum_camera(), left, options);
+    scene::body_view(body, run, &default_body_camera(), right, options);
+}
+
+/// Renders the two views into `view` and waits for the GPU.
+fn render_and_wait(
+    gpu: &Gpu,
+    renderer: &mut Renderer,
+    view: &wgpu::TextureView,
+    size: (u32, u32),
+    (left, right): (ViewRect, ViewRect),
+    momentum: &View3d,
+    body: &View3d,
+) {
+    renderer.render(
+        &gpu.device,
+        &gpu.queue,
+        view,
+        size,
+        scene::BACKGROUND,
+        &[(left, momentum), (right, body)],
+    );
+    let _ = gpu.device.poll(wgpu::PollType::wait_indefinitely());
+}
+
 fn main() {
     // `cargo bench` passes --bench; there is nothing to filter.
     let gpu = match Gpu::new() {
@@ -62,24 +95,17 @@ fn main() {
         let t0 = Instant::now();
         run.advance(10.0 / 60.0);
         let t1 = Instant::now();
-        scene::momentum_view(
-            &mut momentum,
-            &run,
-            &default_momentum_camera(),
-            left,
-            &options,
-        );
-        scene::body_view(&mut body, &run, &default_body_camera(), right, &options);
+        build_views(&mut momentum, &mut body, &run, (left, right), &options);
         let t2 = Instant::now();
-        renderer.render(
-            &gpu.device,
-            &gpu.queue,
+        render_and_wait(
+            &gpu,
+            &mut renderer,
             &view,
             size,
-            scene::BACKGROUND,
-            &[(left, &momentum), (right, &body)],
+            (left, right),
+            &momentum,
+            &body,
         );
-        let _ = gpu.device.poll(wgpu::PollType::wait_indefinitely());
         let t3 = Instant::now();
         if frame >= 10 {
             total.push((t3 - t0).as_secs_f64() * 1e3);
@@ -149,25 +175,10 @@ fn cloud_frames(gpu: &Gpu, renderer: &mut Renderer, view: &wgpu::TextureView, si
             let t0 = Instant::now();
             run.advance(10.0 / 60.0);
             cloud.advance_to(run.sim().time());
-            scene::momentum_view(
-                &mut momentum,
-                &run,
-                &default_momentum_camera(),
-                left,
-                &options,
-            );
-            scene::body_view(&mut body, &run, &default_body_camera(), right, &options);
+            build_views(&mut momentum, &mut body, &run, (left, right), &options);
             let scale = scene::momentum_scale(&run) as f32;
             momentum.cloud = Some(cloud.draw(scale, sprite_size(n)));
-            renderer.render(
-                &gpu.device,
-                &gpu.queue,
-                view,
-                size,
-                scene::BACKGROUND,
-                &[(left, &momentum), (right, &body)],
-            );
-            let _ = gpu.device.poll(wgpu::PollType::wait_indefinitely());
+            render_and_wait(gpu, renderer, view, size, (left, right), &momentum, &body);
             if frame >= 10 {
                 total.push(t0.elapsed().as_secs_f64() * 1e3);
             }

@@ -14,10 +14,15 @@ use egui_kittest::kittest::NodeT as _;
 use egui_kittest::kittest::Queryable as _;
 
 fn harness() -> Harness<'static, CasimirApp> {
+    harness_of_size(1280.0, 900.0)
+}
+
+/// The paper's app on a fixed clock, in a window of `w` × `h` points.
+fn harness_of_size(w: f32, h: f32) -> Harness<'static, CasimirApp> {
     let mut app = CasimirApp::paper();
     app.clock = Clock::Fixed(0.01);
     let mut harness = Harness::builder()
-        .with_size(egui::vec2(1280.0, 900.0))
+        .with_size(egui::vec2(w, h))
         .build_ui_state(|ui, app: &mut CasimirApp| app.show(ui, None), app);
     harness.run_steps(2);
     harness
@@ -219,12 +224,7 @@ fn every_control_says_what_it_does() {
 
 #[test]
 fn the_phone_layouts_controls_say_what_they_do_too() {
-    let mut app = CasimirApp::paper();
-    app.clock = Clock::Fixed(0.01);
-    let mut h = Harness::builder()
-        .with_size(egui::vec2(390.0, 844.0))
-        .build_ui_state(|ui, app: &mut CasimirApp| app.show(ui, None), app);
-    h.run_steps(2);
+    let mut h = harness_of_size(390.0, 844.0);
     let mut missing = controls_without_tooltips(&h);
     h.get_by_label("Settings").click();
     h.run_steps(3);
