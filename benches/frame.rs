@@ -152,7 +152,10 @@ fn main() {
     }
 }
 
-/// Median and p95 frame times with a GPU cloud of 10⁴ and 10⁵ particles.
+/// Median and p95 frame times with a GPU cloud of 1 (the frame's own
+/// cost), 10⁴ and 10⁵ particles, drawn by the compute rasteriser and as
+/// instanced sprites on alternate frames of one run, so both see the same
+/// cloud and the same machine.
 fn cloud_frames(gpu: &Gpu, renderer: &mut Renderer, view: &wgpu::TextureView, size: (u32, u32)) {
     use casimir::cloud::{Cloud, CloudRequest, sprite_size};
     if !casimir::render::cloud::supports_compute(&gpu.adapter, &gpu.device) {
@@ -162,7 +165,7 @@ fn cloud_frames(gpu: &Gpu, renderer: &mut Renderer, view: &wgpu::TextureView, si
     let setting = casimir_core::Setting::paper();
     let options = SceneOptions::default();
     let (left, right) = scene::layout(ViewRect::full(size));
-    for n in [10_000, 100_000] {
+    for n in [1, 10_000, 100_000] {
         let mut run = run_until(setting, 1.0, 20_000).expect("runs");
         let request = CloudRequest {
             n,
@@ -170,8 +173,10 @@ fn cloud_frames(gpu: &Gpu, renderer: &mut Renderer, view: &wgpu::TextureView, si
         };
         let mut cloud = Cloud::new(&setting, request, true, true).expect("a cloud");
         let (mut momentum, mut body) = (View3d::default(), View3d::default());
-        let mut total = Vec::new();
-        for frame in 0..70 {
+        let mut times = [Vec::new(), Vec::new()];
+        for frame in 0..130 {
+            let splat = frame % 2 == 0;
+            renderer.set_cloud_splat(splat);
             let t0 = Instant::now();
             run.advance(10.0 / 60.0);
             cloud.advance_to(run.sim().time());
@@ -180,14 +185,18 @@ fn cloud_frames(gpu: &Gpu, renderer: &mut Renderer, view: &wgpu::TextureView, si
             momentum.cloud = Some(cloud.draw(scale, sprite_size(n)));
             render_and_wait(gpu, renderer, view, size, (left, right), &momentum, &body);
             if frame >= 10 {
-                total.push(t0.elapsed().as_secs_f64() * 1e3);
+                times[usize::from(splat)].push(t0.elapsed().as_secs_f64() * 1e3);
             }
         }
+        let [mut sprites, mut splat] = times;
+        let (m_sprites, m_splat) = (percentile(&mut sprites, 0.5), percentile(&mut splat, 0.5));
         println!(
-            "frame with a GPU cloud of {n}: median {:.2} ms, p95 {:.2} ms (1280x720, 60 frames, t = {:.1})",
-            percentile(&mut total.clone(), 0.5),
-            percentile(&mut total, 0.95),
+            "frame with a GPU cloud of {n}: compute splat median {m_splat:.2} ms (p95 {:.2}), instanced sprites median {m_sprites:.2} ms (p95 {:.2}), splat/sprites {:.2} (1280x720, 60 frames each, alternating, t = {:.1})",
+            percentile(&mut splat, 0.95),
+            percentile(&mut sprites, 0.95),
+            m_splat / m_sprites,
             run.sim().time()
         );
     }
+    renderer.set_cloud_splat(true);
 }

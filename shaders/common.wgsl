@@ -3,7 +3,8 @@
 // `render::ViewUniform` and `render::DrawUniform`; `tests/shaders.rs` checks
 // that naga's layout of each struct has exactly their size.
 
-// One per 3D view: camera, light, viewport size in pixels.
+// One per 3D view: camera, light, viewport (xy its size in pixels, zw its
+// top-left corner on the target).
 struct View {
     view_proj: mat4x4<f32>,
     eye: vec4<f32>,
@@ -40,3 +41,91 @@ fn viridis(t_in: f32) -> vec3<f32> {
 
 @group(0) @binding(0) var<uniform> view: View;
 @group(1) @binding(0) var<uniform> draw: Draw;
+
+// A cloud particle's clip position (momentum x, placed by `draw.model`).
+fn particle_clip(x: vec3<f32>) -> vec4<f32> {
+    return view.view_proj * draw.model * vec4<f32>(x, 1.0);
+}
+
+// A clip position's point in pixels from the view's top-left corner (y down),
+// as the rasteriser maps it: the splat shader and its composite both place
+// particles with this, so they agree to the bit.
+fn clip_to_pixel(clip: vec4<f32>) -> vec2<f32> {
+    let ndc = clip.xy / clip.w;
+    return vec2<f32>((0.5 + 0.5 * ndc.x) * view.viewport.x, (0.5 - 0.5 * ndc.y) * view.viewport.y);
+}
+
+// sRGB colours of the fates: grey while unsettled; per axis (in the order
+// the inertias were given) a light tone for the + end and a dark one for the
+// − end; gold for the critical sphere. `fate_map::FATE_COLORS` holds the
+// same colours for the fate map: change both together.
+// A module-scope constant: a function-local `var` array was built anew in
+// every vertex invocation, which a CPU rasteriser pays for in full.
+const PALETTE = array<vec3<f32>, 8>(
+    vec3<f32>(0.55, 0.56, 0.60),
+    vec3<f32>(0.93, 0.42, 0.36), vec3<f32>(0.62, 0.12, 0.14),
+    vec3<f32>(0.45, 0.78, 0.42), vec3<f32>(0.12, 0.45, 0.20),
+    vec3<f32>(0.42, 0.62, 0.95), vec3<f32>(0.13, 0.25, 0.62),
+    vec3<f32>(0.96, 0.70, 0.08),
+);
+
+fn fate_color(code: u32) -> vec3<f32> {
+    return PALETTE[min(code, 7u)];
+}
+
+// The sprite's colour: by start point, by C₀ through viridis, or by fate.
+fn sprite_rgb(particle: vec4<f32>, start: vec4<f32>) -> vec3<f32> {
+    if draw.params.y > 1.5 {
+        return start.rgb;
+    } else if draw.params.y > 0.5 {
+        let c0 = 0.5 * dot(particle.xyz, particle.xyz);
+        return viridis((c0 - draw.params.z) / max(draw.params.w - draw.params.z, 1e-30));
+    }
+    return fate_color(u32(max(particle.w, 0.0) + 0.5));
+}
+
+// The depth of a sprite: a little in front of its particle, so a particle on
+// the glass is not cut by it, and in front of the polylines (line.wgsl pulls
+// them 2e-4 forward) by more than the splat's nearness step (1/2048 of the
+// depth range, about 5e-4 of depth here): a disc the splat gives a pixel to
+// may lie that much behind the nearest one. Clip z; divide by w for the
+// depth buffer.
+fn sprite_clip_z(clip: vec4<f32>) -> f32 {
+    return clip.z - 1e-3 * clip.w;
+}
+
+// A splat key: nearness (0 far … 2047 near) in the top 11 bits XX, particle
+// index + 1 in the low 21 (0 is an empty pixel; casimir's clouds hold at
+// most 2²⁰ particles).
+const SPLAT_INDEX_BITS: u32 = 21u;
+const SPLAT_INDEX_MASK: u32 = 2097151u;
+const SPLAT_WHOLE: u32 = 2147483648u;
+// The side of the splat's tiles in pixels (`render::splat::TILE`).
+const SPLAT_TILE: i32 = 16;
+
+// Tiles across the view, and in all (T).
+fn splat_tiles_x() -> u32 {
+    return (u32(view.viewport.x) + u32(SPLAT_TILE) - 1u) / u32(SPLAT_TILE);
+}
+fn splat_tile_count() -> u32 {
+    return splat_tiles_x() * ((u32(view.viewport.y) + u32(SPLAT_TILE) - 1u) / u32(SPLAT_TILE));
+}
+
+// Where the particle records start in the splat's tile buffer: after the
+// indirect draw's 4 words, T flags and the list of up to T tiles. A record
+// is 3 words: the centre (`splat_pack_center`), the depth (f32 bits) and the
+// colour (`pack4x8unorm`).
+fn splat_records_start() -> u32 {
+    return 4u + 2u * splat_tile_count();
+}
+
+// A sprite's centre in pixels packed into 16 bits an axis over the view and
+// a margin of SPLAT_MARGIN pixels around it (a disc may hang over the edge):
+// steps of about 0.03 px at 1920 px.
+const SPLAT_MARGIN: f32 = 256.0;
+fn splat_pack_center(center: vec2<f32>) -> u32 {
+    return pack2x16unorm((center + SPLAT_MARGIN) / (view.viewport.xy + 2.0 * SPLAT_MARGIN));
+}
+fn splat_unpack_center(packed: u32) -> vec2<f32> {
+    return unpack2x16unorm(packed) * (view.viewport.xy + 2.0 * SPLAT_MARGIN) - SPLAT_MARGIN;
+}

@@ -11,6 +11,9 @@
 // pixel of edge: half the vertices of a quad, which on a CPU rasteriser
 // (lavapipe) halved the sprites' cost — and the fragment shader cuts the disc
 // with a one-pixel anti-aliased edge and shades it like a small ball.
+// Where the device computes, the renderer draws the cloud with the compute
+// rasteriser instead (cloud_splat.wgsl, then vs_splat/fs_splat below), and
+// this instanced path serves WebGL2.
 //
 // draw.params: x diameter in pixels, y colouring (0 fate, 1 C₀ through
 // viridis, 2 start point), z/w the C₀ range of the colouring.
@@ -29,22 +32,23 @@ struct VertexOut {
     @location(2) radius: f32,
 };
 
-// sRGB colours of the fates: grey while unsettled; per axis (in the order
-// the inertias were given) a light tone for the + end and a dark one for the
-// − end; gold for the critical sphere. `fate_map::FATE_COLORS` holds the
-// same colours for the fate map: change both together.
-// A module-scope constant: a function-local `var` array was built anew in
-// every vertex invocation, which a CPU rasteriser pays for in full.
-const PALETTE = array<vec3<f32>, 8>(
-    vec3<f32>(0.55, 0.56, 0.60),
-    vec3<f32>(0.93, 0.42, 0.36), vec3<f32>(0.62, 0.12, 0.14),
-    vec3<f32>(0.45, 0.78, 0.42), vec3<f32>(0.12, 0.45, 0.20),
-    vec3<f32>(0.42, 0.62, 0.95), vec3<f32>(0.13, 0.25, 0.62),
-    vec3<f32>(0.96, 0.70, 0.08),
-);
 
-fn fate_color(code: u32) -> vec3<f32> {
-    return PALETTE[min(code, 7u)];
+
+// How much of a pixel `offset` pixels from the centre (y up) the disc of
+// `radius` covers: whole inside the radius, then an anti-aliased half-pixel
+// edge from 1/2 to 0. (A pixel the disc covers at least half is opaque: in a
+// dense cloud it hides the discs behind rather than letting the scene through.)
+fn disc_coverage(offset: vec2<f32>, radius: f32) -> f32 {
+    let d = length(offset);
+    return select(clamp(radius + 0.5 - d, 0.0, 0.5), 1.0, d < radius);
+}
+
+// The disc shaded like a small ball lit from the upper left, with a darker
+// rim for contrast on the glass.
+fn disc_shade(color: vec4<f32>, offset: vec2<f32>, radius: f32, coverage: f32) -> vec4<f32> {
+    let r = clamp(length(offset) / max(radius, 1e-3), 0.0, 1.0);
+    let shade = 0.72 + 0.28 * sqrt(1.0 - r * r) + 0.08 * (-offset.x - offset.y) / max(radius, 1.0);
+    return vec4<f32>(clamp(color.rgb * shade, vec3<f32>(0.0), vec3<f32>(1.0)), color.a * coverage);
 }
 
 @vertex
@@ -57,22 +61,12 @@ fn vs_main(@builtin(vertex_index) vertex: u32, in: ParticleIn) -> VertexOut {
     );
     let radius = 0.5 * draw.params.x;
     let reach = radius + 1.0;
-    var clip = view.view_proj * draw.model * vec4<f32>(in.particle.xyz, 1.0);
+    var clip = particle_clip(in.particle.xyz);
     let half_viewport = 0.5 * view.viewport.xy;
-    clip = vec4<f32>(clip.xy + corner * reach / half_viewport * clip.w, clip.z - 3e-4 * clip.w, clip.w);
-
-    var rgb: vec3<f32>;
-    if draw.params.y > 1.5 {
-        rgb = in.start.rgb;
-    } else if draw.params.y > 0.5 {
-        let c0 = 0.5 * dot(in.particle.xyz, in.particle.xyz);
-        rgb = viridis((c0 - draw.params.z) / max(draw.params.w - draw.params.z, 1e-30));
-    } else {
-        rgb = fate_color(u32(max(in.particle.w, 0.0) + 0.5));
-    }
+    clip = vec4<f32>(clip.xy + corner * reach / half_viewport * clip.w, sprite_clip_z(clip), clip.w);
     var out: VertexOut;
     out.clip = clip;
-    out.color = vec4<f32>(rgb, draw.color.a);
+    out.color = vec4<f32>(sprite_rgb(in.particle, in.start), draw.color.a);
     out.offset = corner * reach;
     out.radius = radius;
     return out;
@@ -80,13 +74,91 @@ fn vs_main(@builtin(vertex_index) vertex: u32, in: ParticleIn) -> VertexOut {
 
 @fragment
 fn fs_main(in: VertexOut) -> @location(0) vec4<f32> {
-    let d = length(in.offset);
-    let coverage = clamp(in.radius + 0.5 - d, 0.0, 1.0);
+    let coverage = disc_coverage(in.offset, in.radius);
     if coverage <= 0.0 {
         discard;
     }
-    // A ball lit from the upper left, with a darker rim for contrast on the glass.
-    let r = clamp(d / max(in.radius, 1e-3), 0.0, 1.0);
-    let shade = 0.72 + 0.28 * sqrt(1.0 - r * r) + 0.08 * (-in.offset.x - in.offset.y) / max(in.radius, 1.0);
-    return vec4<f32>(clamp(in.color.rgb * shade, vec3<f32>(0.0), vec3<f32>(1.0)), in.color.a * coverage);
+    return disc_shade(in.color, in.offset, in.radius, coverage);
+}
+
+// ---- The composite of the compute rasteriser (cloud_splat.wgsl) ----------
+// One quad per tile the splat pass listed (an instance each, from its list
+// bound as a vertex buffer); each pixel looks up the particle the splat pass
+// left there and that particle's record — its centre in pixels, depth and
+// colour, written by the splat pass — and shades the same disc as fs_main.
+// Two loads a pixel: on a CPU rasteriser each is a gather, and recomputing
+// the particle's place and colour here had made the composite cost 4× more.
+
+@group(2) @binding(0) var<storage, read> splat_keys: array<u32>;
+@group(2) @binding(1) var<storage, read> splat_tiles: array<u32>;
+
+@vertex
+fn vs_splat(@builtin(vertex_index) vertex: u32, @location(0) tile: u32) -> @builtin(position) vec4<f32> {
+    // Two triangles: corners (0,0) (1,0) (0,1), (0,1) (1,0) (1,1).
+    let corner = vec2<u32>((0x32u >> vertex) & 1u, (0x2Cu >> vertex) & 1u);
+    let tiles_x = splat_tiles_x();
+    let cell = vec2<u32>(tile % tiles_x, tile / tiles_x) + corner;
+    let pixel = min(vec2<f32>(cell * u32(SPLAT_TILE)), view.viewport.xy);
+    let ndc = vec2<f32>(pixel.x / view.viewport.x * 2.0 - 1.0, 1.0 - pixel.y / view.viewport.y * 2.0);
+    return vec4<f32>(ndc, 0.0, 1.0);
+}
+
+struct SplatOut {
+    @location(0) color: vec4<f32>,
+    @builtin(frag_depth) depth: f32,
+};
+
+// One layer's disc at a pixel: its colour shaded at `local`, its coverage
+// and its depth, from the record of the particle `key` names (key ≠ 0).
+struct SplatDisc {
+    color: vec4<f32>,
+    depth: f32,
+};
+
+fn splat_disc(key: u32, local: vec2<f32>) -> SplatDisc {
+    let record = splat_records_start() + 3u * ((key & SPLAT_INDEX_MASK) - 1u);
+    let center = splat_unpack_center(splat_tiles[record]);
+    // y up, as the instanced sprites' corners.
+    let offset = vec2<f32>(local.x - center.x, center.y - local.y);
+    let radius = 0.5 * draw.params.x;
+    let coverage = disc_coverage(offset, radius);
+    let color = unpack4x8unorm(splat_tiles[record + 2u]);
+    return SplatDisc(disc_shade(color, offset, radius, coverage), bitcast<f32>(splat_tiles[record + 1u]));
+}
+
+@fragment
+fn fs_splat(@builtin(position) frag: vec4<f32>) -> SplatOut {
+    let local = frag.xy - view.viewport.zw;
+    let size = vec2<i32>(view.viewport.xy);
+    let cell = vec2<i32>(floor(local));
+    if any(cell < vec2<i32>(0)) || any(cell >= size) {
+        discard;
+    }
+    let at = u32(cell.y * size.x + cell.x);
+    let whole = splat_keys[at];
+    let edge = splat_keys[at + u32(size.x * size.y)];
+    // The edge counts only in front of the whole disc (nearness: the top bits).
+    let edge_in_front = edge != 0u && (whole == 0u || (edge >> SPLAT_INDEX_BITS) > (whole >> SPLAT_INDEX_BITS));
+    if whole == 0u && !edge_in_front {
+        discard;
+    }
+    var out: SplatOut;
+    if edge_in_front {
+        let front = splat_disc(edge, local);
+        if front.color.a <= 0.0 && whole == 0u {
+            discard;
+        }
+        out.color = front.color;
+        out.depth = front.depth;
+        if whole != 0u {
+            // Over the whole disc behind it: opaque.
+            let back = splat_disc(whole, local);
+            out.color = vec4<f32>(mix(back.color.rgb, front.color.rgb, front.color.a), 1.0);
+        }
+    } else {
+        let disc = splat_disc(whole, local);
+        out.color = disc.color;
+        out.depth = disc.depth;
+    }
+    return out;
 }

@@ -37,8 +37,9 @@ fn every_shader_validates() {
         (
             "sprites.wgsl",
             shaders::SPRITES,
-            &["vs_main", "fs_main"][..],
+            &["vs_main", "fs_main", "vs_splat", "fs_splat"][..],
         ),
+        ("cloud_splat.wgsl", shaders::CLOUD_SPLAT, &["cs_splat"][..]),
     ] {
         let module = validate(name, own);
         for entry_point in entry_points {
@@ -83,7 +84,8 @@ fn every_shader_validates() {
                 "mesh.wgsl",
                 "line.wgsl",
                 "sprites.wgsl",
-                "cloud_advance.wgsl"
+                "cloud_advance.wgsl",
+                "cloud_splat.wgsl"
             ]
             .contains(&name.as_str()),
             "{name} is not built by render::shaders"

@@ -78,7 +78,7 @@ impl Gpu {
         format!("{} ({:?}, {:?})", info.name, info.backend, info.device_type)
     }
 
-    fn target(&self, size: (u32, u32)) -> wgpu::Texture {
+    pub fn target(&self, size: (u32, u32)) -> wgpu::Texture {
         target_texture(&self.device, "headless target", size)
     }
 
@@ -155,6 +155,11 @@ impl SceneRenderer {
             momentum: View3d::default(),
             body: View3d::default(),
         }
+    }
+
+    /// The renderer (to switch how clouds are drawn, for comparisons).
+    pub fn renderer_mut(&mut self) -> &mut Renderer {
+        &mut self.renderer
     }
 
     /// Builds the scene of `run` and renders it into `target` (a view of a

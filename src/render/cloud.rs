@@ -32,12 +32,19 @@ const WORKGROUP: u32 = 64;
 /// was created with limits that allow this one.
 #[must_use]
 pub fn supports_compute(adapter: &wgpu::Adapter, device: &wgpu::Device) -> bool {
-    let limits = device.limits();
     adapter
         .get_downlevel_capabilities()
         .flags
         .contains(wgpu::DownlevelFlags::COMPUTE_SHADERS)
-        && limits.max_storage_buffers_per_shader_stage >= 3
+        && device_computes(device)
+}
+
+/// Whether `device`'s limits allow the cloud's compute shaders (the advance
+/// and the splat rasteriser): a WebGL2 device's compute limits are all 0.
+#[must_use]
+pub fn device_computes(device: &wgpu::Device) -> bool {
+    let limits = device.limits();
+    limits.max_storage_buffers_per_shader_stage >= 3
         && limits.max_compute_invocations_per_workgroup >= WORKGROUP
         && limits.max_compute_workgroup_size_x >= WORKGROUP
 }
@@ -240,7 +247,7 @@ impl GpuCloud {
         let colors = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some("cloud start colours"),
             contents: bytemuck::cast_slice(&colors),
-            usage: wgpu::BufferUsages::VERTEX,
+            usage: wgpu::BufferUsages::VERTEX | wgpu::BufferUsages::STORAGE,
         });
         let settle = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some("cloud settling times"),

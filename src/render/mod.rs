@@ -15,6 +15,7 @@ pub mod geometry;
 pub mod readback;
 mod renderer;
 pub mod shaders;
+mod splat;
 
 pub use camera::OrbitCamera;
 pub use draw_data::{

@@ -30,6 +30,7 @@ use super::draw_data::{
     CloudDraw, CloudSource, LinePoint, MeshKind, Pass, SurfaceDraw, View3d, ViewRect,
 };
 use super::geometry::{self, MeshData, Vertex};
+use super::splat::Splat;
 
 /// The colour format of every target: sRGB-encoded values in `Rgba8Unorm`, as
 /// egui expects of native textures (the shaders encode).
@@ -91,7 +92,8 @@ pub struct ViewUniform {
     pub eye: [f32; 4],
     /// Light direction (w = 0).
     pub light: [f32; 4],
-    /// ViewRect width and height in pixels.
+    /// The view's width and height in pixels, then its top-left corner on
+    /// the target (clamped to it).
     pub viewport: [f32; 4],
 }
 
@@ -225,8 +227,16 @@ pub struct Renderer {
     draw_scratch: Vec<DrawUniform>,
     /// The GPU path's cloud, kept between frames.
     gpu_cloud: Option<GpuCloud>,
-    /// The CPU path's particles and start colours (vertex buffers).
+    /// The CPU path's particles and start colours (vertex buffers, and
+    /// storage where the device computes).
     cpu_cloud: Option<CpuCloudBuffers>,
+    /// Bumped whenever `gpu_cloud` or `cpu_cloud` gets new buffers.
+    cloud_generation: u64,
+    /// The compute rasteriser of the cloud, where the device computes
+    /// (else the cloud is drawn as instanced sprites).
+    splat: Option<Splat>,
+    /// Whether a cloud is splatted where `splat` exists.
+    splat_enabled: bool,
     /// The fate map's mesh and colours, and the id they were made for.
     surface_mesh: Option<(u64, GpuMesh, wgpu::Buffer)>,
     /// The level surfaces of [`MeshKind::Level`] and their ids.
@@ -240,12 +250,35 @@ struct CpuCloudBuffers {
     colors_id: Option<u64>,
 }
 
-fn uniform_layout(device: &wgpu::Device, label: &str, size: u64) -> wgpu::BindGroupLayout {
+/// Every scene pipeline's depth test (less or equal), writing or not.
+fn depth_state(write: bool) -> wgpu::DepthStencilState {
+    wgpu::DepthStencilState {
+        format: DEPTH_FORMAT,
+        depth_write_enabled: Some(write),
+        depth_compare: Some(wgpu::CompareFunction::LessEqual),
+        stencil: Default::default(),
+        bias: Default::default(),
+    }
+}
+
+/// A uniform block's layout, visible to compute too where the device
+/// computes (the cloud's splat pass reads the view and draw uniforms).
+fn uniform_layout(
+    device: &wgpu::Device,
+    label: &str,
+    size: u64,
+    compute: bool,
+) -> wgpu::BindGroupLayout {
+    let visibility = if compute {
+        wgpu::ShaderStages::VERTEX_FRAGMENT | wgpu::ShaderStages::COMPUTE
+    } else {
+        wgpu::ShaderStages::VERTEX_FRAGMENT
+    };
     device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
         label: Some(label),
         entries: &[wgpu::BindGroupLayoutEntry {
             binding: 0,
-            visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
+            visibility,
             ty: wgpu::BindingType::Buffer {
                 ty: wgpu::BufferBindingType::Uniform,
                 has_dynamic_offset: true,
@@ -356,13 +389,7 @@ fn pipelines(
                 front_face: wgpu::FrontFace::Ccw,
                 ..Default::default()
             },
-            depth_stencil: Some(wgpu::DepthStencilState {
-                format: DEPTH_FORMAT,
-                depth_write_enabled: Some(depth_write),
-                depth_compare: Some(wgpu::CompareFunction::LessEqual),
-                stencil: Default::default(),
-                bias: Default::default(),
-            }),
+            depth_stencil: Some(depth_state(depth_write)),
             multisample,
             fragment: Some(wgpu::FragmentState {
                 module: shader,
@@ -466,8 +493,9 @@ impl Renderer {
             super::shaders::module(device, "sprite shader", super::shaders::SPRITES);
         let view_size = std::mem::size_of::<ViewUniform>() as u64;
         let draw_size = std::mem::size_of::<DrawUniform>() as u64;
-        let view_layout = uniform_layout(device, "view uniform layout", view_size);
-        let draw_layout = uniform_layout(device, "draw uniform layout", draw_size);
+        let compute = super::cloud::device_computes(device);
+        let view_layout = uniform_layout(device, "view uniform layout", view_size, compute);
+        let draw_layout = uniform_layout(device, "draw uniform layout", draw_size, compute);
         let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
             label: Some("scene pipeline layout"),
             bind_group_layouts: &[Some(&view_layout), Some(&draw_layout)],
@@ -481,6 +509,24 @@ impl Renderer {
             &line_shader,
             &sprite_shader,
         );
+        let splat = compute.then(|| {
+            Splat::new(
+                device,
+                [&view_layout, &draw_layout],
+                &sprite_shader,
+                wgpu::ColorTargetState {
+                    format: TARGET_FORMAT,
+                    blend: Some(BLEND),
+                    write_mask: wgpu::ColorWrites::ALL,
+                },
+                depth_state(true),
+                wgpu::MultisampleState {
+                    count: samples,
+                    mask: !0,
+                    alpha_to_coverage_enabled: false,
+                },
+            )
+        });
         let align = u64::from(device.limits().min_uniform_buffer_offset_alignment);
         let stride = |size: u64| wgpu::util::align_to(size, align);
         let views = UniformRing::new(
@@ -531,6 +577,9 @@ impl Renderer {
             draw_scratch: Vec::new(),
             gpu_cloud: None,
             cpu_cloud: None,
+            cloud_generation: 0,
+            splat,
+            splat_enabled: true,
             surface_mesh: None,
             level_meshes: [None, None],
         }
@@ -543,6 +592,21 @@ impl Renderer {
             usage: wgpu::BufferUsages::VERTEX | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         })
+    }
+
+    /// Whether clouds are drawn by the compute rasteriser (`render::splat`):
+    /// where the device computes, unless [`Renderer::set_cloud_splat`]
+    /// turned it off.
+    #[must_use]
+    pub fn cloud_splat(&self) -> bool {
+        self.splat.is_some() && self.splat_enabled
+    }
+
+    /// Turns the compute rasteriser of clouds off (instanced sprites, as
+    /// without compute) or back on where the device computes; for side-by-side
+    /// comparisons (`cargo bench --bench frame`, the snapshot tests).
+    pub fn set_cloud_splat(&mut self, on: bool) {
+        self.splat_enabled = on;
     }
 
     /// MSAA samples in use.
@@ -639,28 +703,25 @@ impl Renderer {
         views: &[(ViewRect, &View3d)],
     ) -> Frame {
         self.ensure_targets(device, size);
+        let rects: Vec<Option<[f32; 4]>> =
+            views.iter().map(|(vp, _)| pixel_rect(*vp, size)).collect();
         let view_uniforms: Vec<ViewUniform> = views
             .iter()
-            .map(|(vp, v)| ViewUniform {
-                view_proj: v.view_proj.to_cols_array_2d(),
-                eye: v.eye.extend(1.0).to_array(),
-                light: v.light.normalize_or_zero().extend(0.0).to_array(),
-                viewport: [vp.width, vp.height, 0.0, 0.0],
+            .zip(&rects)
+            .map(|((vp, v), rect)| {
+                let [x, y, w, h] = rect.unwrap_or([0.0, 0.0, vp.width, vp.height]);
+                ViewUniform {
+                    view_proj: v.view_proj.to_cols_array_2d(),
+                    eye: v.eye.extend(1.0).to_array(),
+                    light: v.light.normalize_or_zero().extend(0.0).to_array(),
+                    viewport: [w, h, x, y],
+                }
             })
             .collect();
         self.views
             .upload(device, queue, &self.view_layout, &view_uniforms);
-        let mut draws = std::mem::take(&mut self.draw_scratch);
-        draws.clear();
-        for (_, v) in views {
-            draws.extend(v.meshes.iter().map(mesh_uniform));
-            draws.extend(v.lines.iter().map(line_uniform));
-            draws.extend(v.cloud.iter().map(cloud_uniform));
-            draws.extend(v.surface.iter().map(surface_uniform));
-        }
-        self.draws.upload(device, queue, &self.draw_layout, &draws);
-        self.draw_scratch = draws;
-        let point_base = self.upload_points(device, queue, views);
+        // The clouds first: their counts go into their draw uniforms, and the
+        // GPU path's advance is recorded before the splat that reads it.
         let cloud_counts: Vec<Option<(bool, u32)>> = views
             .iter()
             .map(|(_, v)| {
@@ -669,6 +730,21 @@ impl Renderer {
                     .and_then(|c| self.prepare_cloud(device, queue, encoder, c))
             })
             .collect();
+        let mut draws = std::mem::take(&mut self.draw_scratch);
+        draws.clear();
+        let mut cloud_uniforms = Vec::with_capacity(views.len());
+        for ((_, v), count) in views.iter().zip(&cloud_counts) {
+            draws.extend(v.meshes.iter().map(mesh_uniform));
+            draws.extend(v.lines.iter().map(line_uniform));
+            cloud_uniforms.push(draws.len());
+            let count = count.map_or(0, |(_, n)| n);
+            draws.extend(v.cloud.iter().map(|c| cloud_uniform(c, count)));
+            draws.extend(v.surface.iter().map(surface_uniform));
+        }
+        self.draws.upload(device, queue, &self.draw_layout, &draws);
+        self.draw_scratch = draws;
+        let splatted = self.record_splat(device, encoder, &rects, &cloud_counts, &cloud_uniforms);
+        let point_base = self.upload_points(device, queue, views);
         for (_, v) in views {
             for level in &v.levels {
                 self.prepare_level(device, level);
@@ -686,13 +762,15 @@ impl Renderer {
         let views = views
             .iter()
             .enumerate()
-            .map(|(index, (vp, v))| {
-                let mut lists = self.view_draws(index, *vp, v, size, draw_index, point_base[index]);
-                let cloud_uniform = draw_index + v.meshes.len() + v.lines.len();
+            .map(|(index, (_, v))| {
+                let mut lists =
+                    self.view_draws(index, rects[index], v, draw_index, point_base[index]);
+                let cloud_uniform = cloud_uniforms[index];
                 lists.cloud = cloud_counts[index].map(|(gpu, count)| CloudDrawList {
                     uniform: self.draws.offset(cloud_uniform),
                     gpu,
                     count,
+                    splat: splatted == Some(index),
                 });
                 let surface_uniform = cloud_uniform + usize::from(v.cloud.is_some());
                 lists.surface = surface_ready[index].then(|| self.draws.offset(surface_uniform));
@@ -704,6 +782,51 @@ impl Renderer {
             })
             .collect();
         Frame { clear, views }
+    }
+
+    /// Where the device computes, records the splat (clears and dispatch,
+    /// `render::splat`) of the first view in `rects` that shows a cloud, and
+    /// returns that view's index (any other view's cloud is drawn as
+    /// instanced sprites, as every cloud is without compute).
+    fn record_splat(
+        &mut self,
+        device: &wgpu::Device,
+        encoder: &mut wgpu::CommandEncoder,
+        rects: &[Option<[f32; 4]>],
+        cloud_counts: &[Option<(bool, u32)>],
+        cloud_uniforms: &[usize],
+    ) -> Option<usize> {
+        if !self.splat_enabled {
+            return None;
+        }
+        let splat = self.splat.as_mut()?;
+        let (index, [_, _, w, h], (gpu, count)) = cloud_counts
+            .iter()
+            .zip(rects)
+            .enumerate()
+            .find_map(|(i, (c, r))| Some((i, (*r)?, (*c)?)))?;
+        let buffers = if gpu {
+            self.gpu_cloud.as_ref().map(|c| [&c.particles, &c.colors])
+        } else {
+            self.cpu_cloud.as_ref().map(|c| [&c.particles, &c.colors])
+        }?;
+        splat.bind(
+            device,
+            (w as u32, h as u32),
+            count,
+            self.cloud_generation,
+            buffers,
+        );
+        splat.record(
+            encoder,
+            (&self.views.bind_group, self.views.offset(index)),
+            (
+                &self.draws.bind_group,
+                self.draws.offset(cloud_uniforms[index]),
+            ),
+            count,
+        );
+        Some(index)
     }
 
     /// Uploads a level surface when its id is new for its slot (an empty one
@@ -771,6 +894,7 @@ impl Renderer {
             } => {
                 if self.gpu_cloud.as_ref().is_none_or(|c| c.id != seed.id) {
                     self.gpu_cloud = Some(GpuCloud::new(device, seed));
+                    self.cloud_generation += 1;
                 }
                 let gpu = self.gpu_cloud.as_ref()?;
                 gpu.record_advance(queue, encoder, *t, *samples);
@@ -792,14 +916,22 @@ impl Renderer {
                 let stride = std::mem::size_of::<[f32; 4]>() as u64;
                 if self.cpu_cloud.as_ref().is_none_or(|b| b.capacity < n) {
                     let capacity = n.next_power_of_two();
+                    let storage = if self.splat.is_some() {
+                        wgpu::BufferUsages::STORAGE
+                    } else {
+                        wgpu::BufferUsages::empty()
+                    };
                     let buffer = |label| {
                         device.create_buffer(&wgpu::BufferDescriptor {
                             label: Some(label),
                             size: capacity * stride,
-                            usage: wgpu::BufferUsages::VERTEX | wgpu::BufferUsages::COPY_DST,
+                            usage: wgpu::BufferUsages::VERTEX
+                                | wgpu::BufferUsages::COPY_DST
+                                | storage,
                             mapped_at_creation: false,
                         })
                     };
+                    self.cloud_generation += 1;
                     self.cpu_cloud = Some(CpuCloudBuffers {
                         particles: buffer("cloud particles (CPU path)"),
                         colors: buffer("cloud start colours (CPU path)"),
@@ -857,16 +989,11 @@ impl Renderer {
     fn view_draws(
         &self,
         index: usize,
-        vp: ViewRect,
+        rect: Option<[f32; 4]>,
         v: &View3d,
-        size: (u32, u32),
         first_draw: usize,
         first_point: u64,
     ) -> ViewDraws {
-        let x = vp.x.clamp(0.0, size.0 as f32);
-        let y = vp.y.clamp(0.0, size.1 as f32);
-        let w = vp.width.min(size.0 as f32 - x);
-        let h = vp.height.min(size.1 as f32 - y);
         let offset = |i: usize| self.draws.offset(first_draw + i);
         let opaque = v
             .meshes
@@ -905,7 +1032,7 @@ impl Renderer {
             })
             .collect();
         ViewDraws {
-            rect: (w >= 1.0 && h >= 1.0).then_some([x, y, w, h]),
+            rect,
             view_uniform: self.views.offset(index),
             opaque,
             back,
@@ -1004,6 +1131,10 @@ impl Renderer {
     }
 
     fn draw_cloud(&self, pass: &mut wgpu::RenderPass<'_>, cloud: &CloudDrawList) {
+        if let (true, Some(splat)) = (cloud.splat, &self.splat) {
+            splat.draw(pass, (&self.draws.bind_group, cloud.uniform));
+            return;
+        }
         let (particles, colors) = if cloud.gpu {
             let Some(gpu) = &self.gpu_cloud else { return };
             (&gpu.particles, &gpu.colors)
@@ -1074,6 +1205,8 @@ struct CloudDrawList {
     /// The GPU path's buffers (else the CPU path's).
     gpu: bool,
     count: u32,
+    /// Drawn by the splat's composite (else as instanced sprites).
+    splat: bool,
 }
 
 #[derive(Clone, Copy, Debug)]
@@ -1093,13 +1226,25 @@ fn mesh_uniform(m: &super::draw_data::MeshDraw) -> DrawUniform {
     }
 }
 
-fn cloud_uniform(c: &CloudDraw) -> DrawUniform {
+/// A view's pixel rectangle `[x, y, w, h]` on a target of `size`, clamped
+/// to it; `None` when less than a pixel is left.
+fn pixel_rect(vp: ViewRect, size: (u32, u32)) -> Option<[f32; 4]> {
+    let x = vp.x.clamp(0.0, size.0 as f32);
+    let y = vp.y.clamp(0.0, size.1 as f32);
+    let w = vp.width.min(size.0 as f32 - x);
+    let h = vp.height.min(size.1 as f32 - y);
+    (w >= 1.0 && h >= 1.0).then_some([x, y, w, h])
+}
+
+/// A cloud's draw uniform; `count` particles (the splat pass's bound; exact
+/// in f32 up to 2²⁴, above `MAX_CLOUD`).
+fn cloud_uniform(c: &CloudDraw, count: u32) -> DrawUniform {
     DrawUniform {
         model: Mat4::from_scale(glam::Vec3::splat(c.scale)).to_cols_array_2d(),
         normal: Mat4::IDENTITY.to_cols_array_2d(),
         color: [1.0, 1.0, 1.0, 1.0],
         params: [c.size, c.coloring as f32, c.c_range[0], c.c_range[1]],
-        extra: [0.0; 4],
+        extra: [count as f32, 0.0, 0.0, 0.0],
     }
 }
 

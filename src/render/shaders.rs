@@ -11,6 +11,9 @@ pub const LINE: &str = include_str!("../../shaders/line.wgsl");
 
 /// The cloud's sprites' own part.
 pub const SPRITES: &str = include_str!("../../shaders/sprites.wgsl");
+/// The cloud's compute rasteriser's own part (joined to the common part: it
+/// reads the view and draw uniforms).
+pub const CLOUD_SPLAT: &str = include_str!("../../shaders/cloud_splat.wgsl");
 /// The cloud's compute shader (stands alone: no common part).
 pub const CLOUD_ADVANCE: &str = super::cloud::ADVANCE_SHADER;
 

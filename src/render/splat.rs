@@ -1,0 +1,284 @@
+//! The cloud drawn by a compute rasteriser, where the device computes.
+//!
+//! [`Splat::record`] clears the splat buffers and dispatches
+//! `shaders/cloud_splat.wgsl`: for each pixel a particle's disc covers it
+//! keeps the key (nearness, index) of the nearest one, with an atomic max,
+//! and it lists each 16×16 tile any particle touches and counts them into an
+//! indirect draw. It is recorded in the frame's encoder after the cloud's
+//! advance and before the render pass. [`Splat::draw`] then draws one quad
+//! per listed tile (`draw_indirect`, the list bound as an instance vertex
+//! buffer) with `vs_splat`/`fs_splat` (`shaders/sprites.wgsl`), which shade
+//! each covered pixel from its particle — the same disc, colour and depth as
+//! the instanced sprites, depth-tested and depth-writing like them.
+//!
+//! Why: on a CPU rasteriser (lavapipe, llvmpipe) every instanced triangle
+//! goes through vertex processing and triangle set-up on one thread, about
+//! 0.6 µs a particle here, while compute runs on every core; the composite
+//! costs per pixel, so the tiles keep it to where particles are. On a
+//! discrete GPU compute splatting is how large point clouds are drawn. What it
+//! gives up: where two discs overlap, the nearer one's anti-aliased edge
+//! blends with the scene behind rather than with the other disc.
+//!
+//! One view a frame is splatted (the renderer gives any other view's cloud
+//! instanced sprites). The buffers grow by doubling and are never shrunk;
+//! bind groups are rebuilt only when the particle buffers or the splat
+//! buffers change.
+
+/// Particles per workgroup of `cs_splat`.
+const WORKGROUP: u32 = 64;
+/// The side of a tile in pixels (`SPLAT_TILE` in `shaders/common.wgsl`).
+pub const TILE: u32 = 16;
+
+/// The splat buffers: `keys` one u32 per pixel in each of two layers (discs
+/// covering the pixel whole, and edges); `tiles` the composite's
+/// indirect draw arguments (4 u32), then a flag per tile, the list of tiles
+/// and 3 words per particle (storage for the splat; indirect, vertex and
+/// storage for the composite; one buffer, since a device may allow only
+/// four storage buffers a stage).
+struct Buffers {
+    keys: wgpu::Buffer,
+    tiles: wgpu::Buffer,
+    /// Capacity in pixels, and in words of `tiles`.
+    pixels: u64,
+    words: u64,
+}
+
+impl Buffers {
+    fn new(device: &wgpu::Device, pixels: u64, words: u64) -> Self {
+        let buffer = |label, words: u64, usage| {
+            device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some(label),
+                size: words.max(1) * 4,
+                usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST | usage,
+                mapped_at_creation: false,
+            })
+        };
+        Self {
+            keys: buffer("cloud splat keys", 2 * pixels, wgpu::BufferUsages::empty()),
+            tiles: buffer(
+                "cloud splat tiles and records",
+                words,
+                wgpu::BufferUsages::VERTEX | wgpu::BufferUsages::INDIRECT,
+            ),
+            pixels,
+            words,
+        }
+    }
+}
+
+/// The pipelines, the splat buffers and their bind groups.
+pub(super) struct Splat {
+    compute: wgpu::ComputePipeline,
+    composite: wgpu::RenderPipeline,
+    compute_layout: wgpu::BindGroupLayout,
+    composite_layout: wgpu::BindGroupLayout,
+    buffers: Buffers,
+    /// The pixels and tiles of the view last bound.
+    view_pixels: u64,
+    view_tiles: u64,
+    /// Bumped whenever `buffers` are replaced.
+    generation: u64,
+    /// The bind groups and the (particle buffers, splat buffers) generations
+    /// they were built for.
+    bind_groups: Option<((u64, u64), wgpu::BindGroup, wgpu::BindGroup)>,
+}
+
+fn storage_entry(
+    binding: u32,
+    stage: wgpu::ShaderStages,
+    read_only: bool,
+) -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility: stage,
+        ty: wgpu::BindingType::Buffer {
+            ty: wgpu::BufferBindingType::Storage { read_only },
+            has_dynamic_offset: false,
+            min_binding_size: None,
+        },
+        count: None,
+    }
+}
+
+fn entries<'a>(buffers: &[&'a wgpu::Buffer]) -> Vec<wgpu::BindGroupEntry<'a>> {
+    buffers
+        .iter()
+        .enumerate()
+        .map(|(binding, buffer)| wgpu::BindGroupEntry {
+            binding: binding as u32,
+            resource: buffer.as_entire_binding(),
+        })
+        .collect()
+}
+
+impl Splat {
+    /// Builds both pipelines. `view_layout` and `draw_layout` are the
+    /// renderer's uniform layouts (visible to compute); `target`, `depth`
+    /// and `multisample` are the instanced sprites' states, so the composite
+    /// matches them.
+    pub(super) fn new(
+        device: &wgpu::Device,
+        uniform_layouts: [&wgpu::BindGroupLayout; 2],
+        sprite_shader: &wgpu::ShaderModule,
+        target: wgpu::ColorTargetState,
+        depth: wgpu::DepthStencilState,
+        multisample: wgpu::MultisampleState,
+    ) -> Self {
+        let compute_stage = wgpu::ShaderStages::COMPUTE;
+        let compute_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("cloud splat bindings"),
+            entries: &[
+                storage_entry(0, compute_stage, true),
+                storage_entry(1, compute_stage, true),
+                storage_entry(2, compute_stage, false),
+                storage_entry(3, compute_stage, false),
+            ],
+        });
+        let fragment = wgpu::ShaderStages::FRAGMENT;
+        let composite_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("cloud splat composite bindings"),
+            entries: &[
+                storage_entry(0, fragment, true),
+                storage_entry(1, fragment, true),
+            ],
+        });
+        let [view_layout, draw_layout] = uniform_layouts;
+        let layout = |label, group2| {
+            device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+                label: Some(label),
+                bind_group_layouts: &[Some(view_layout), Some(draw_layout), Some(group2)],
+                immediate_size: 0,
+            })
+        };
+        let splat_shader =
+            super::shaders::module(device, "cloud splat shader", super::shaders::CLOUD_SPLAT);
+        let compute = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+            label: Some("cloud splat pipeline"),
+            layout: Some(&layout("cloud splat layout", &compute_layout)),
+            module: &splat_shader,
+            entry_point: Some("cs_splat"),
+            compilation_options: Default::default(),
+            cache: None,
+        });
+        let composite = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+            label: Some("cloud splat composite pipeline"),
+            layout: Some(&layout("cloud splat composite layout", &composite_layout)),
+            vertex: wgpu::VertexState {
+                module: sprite_shader,
+                entry_point: Some("vs_splat"),
+                compilation_options: Default::default(),
+                buffers: &[Some(wgpu::VertexBufferLayout {
+                    array_stride: 4,
+                    step_mode: wgpu::VertexStepMode::Instance,
+                    attributes: &wgpu::vertex_attr_array![0 => Uint32],
+                })],
+            },
+            primitive: wgpu::PrimitiveState::default(),
+            depth_stencil: Some(depth),
+            multisample,
+            fragment: Some(wgpu::FragmentState {
+                module: sprite_shader,
+                entry_point: Some("fs_splat"),
+                compilation_options: Default::default(),
+                targets: &[Some(target)],
+            }),
+            multiview_mask: None,
+            cache: None,
+        });
+        Self {
+            compute,
+            composite,
+            compute_layout,
+            composite_layout,
+            buffers: Buffers::new(device, 1, 1),
+            view_pixels: 1,
+            view_tiles: 1,
+            generation: 0,
+            bind_groups: None,
+        }
+    }
+
+    /// Gets ready to splat `count` particles into a view of `width × height`
+    /// pixels with the cloud's `particles` and `colors` (`source` identifies
+    /// those buffers): grows the splat buffers if needed and builds the bind
+    /// groups unless they are current.
+    pub(super) fn bind(
+        &mut self,
+        device: &wgpu::Device,
+        (width, height): (u32, u32),
+        count: u32,
+        source: u64,
+        [particles, colors]: [&wgpu::Buffer; 2],
+    ) {
+        let pixels = u64::from(width) * u64::from(height);
+        let tiles = u64::from(width.div_ceil(TILE)) * u64::from(height.div_ceil(TILE));
+        self.view_pixels = pixels;
+        self.view_tiles = tiles;
+        let words = 4 + 2 * tiles + 3 * u64::from(count);
+        if pixels > self.buffers.pixels || words > self.buffers.words {
+            self.buffers = Buffers::new(
+                device,
+                pixels.max(self.buffers.pixels).next_power_of_two(),
+                words.max(self.buffers.words).next_power_of_two(),
+            );
+            self.generation += 1;
+        }
+        let key = (source, self.generation);
+        if self.bind_groups.as_ref().is_some_and(|(k, _, _)| *k == key) {
+            return;
+        }
+        let b = &self.buffers;
+        let compute = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("cloud splat bindings"),
+            layout: &self.compute_layout,
+            entries: &entries(&[particles, colors, &b.keys, &b.tiles]),
+        });
+        let composite = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("cloud splat composite bindings"),
+            layout: &self.composite_layout,
+            entries: &entries(&[&b.keys, &b.tiles]),
+        });
+        self.bind_groups = Some((key, compute, composite));
+    }
+
+    /// Records the clears and the splat of `count` particles with the view
+    /// uniform and the cloud's draw uniform at the given offsets.
+    pub(super) fn record(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        views: (&wgpu::BindGroup, u32),
+        draws: (&wgpu::BindGroup, u32),
+        count: u32,
+    ) {
+        let Some((_, bind_group, _)) = &self.bind_groups else {
+            return;
+        };
+        let b = &self.buffers;
+        encoder.clear_buffer(&b.keys, 0, Some(2 * self.view_pixels * 4));
+        // The arguments and the flags; the list is written before it is read.
+        encoder.clear_buffer(&b.tiles, 0, Some((4 + self.view_tiles) * 4));
+        let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
+            label: Some("cloud splat pass"),
+            timestamp_writes: None,
+        });
+        pass.set_pipeline(&self.compute);
+        pass.set_bind_group(0, views.0, &[views.1]);
+        pass.set_bind_group(1, draws.0, &[draws.1]);
+        pass.set_bind_group(2, bind_group, &[]);
+        pass.dispatch_workgroups(count.max(1).div_ceil(WORKGROUP), 1, 1);
+    }
+
+    /// Draws the composite with the cloud's draw uniform at the given offset
+    /// (the view's uniform is bound by the caller).
+    pub(super) fn draw(&self, pass: &mut wgpu::RenderPass<'_>, draws: (&wgpu::BindGroup, u32)) {
+        let Some((_, _, bind_group)) = &self.bind_groups else {
+            return;
+        };
+        pass.set_pipeline(&self.composite);
+        pass.set_bind_group(1, draws.0, &[draws.1]);
+        pass.set_bind_group(2, bind_group, &[]);
+        let tiles = &self.buffers.tiles;
+        pass.set_vertex_buffer(0, tiles.slice((4 + self.view_tiles) * 4..));
+        pass.draw_indirect(tiles, 0);
+    }
+}
