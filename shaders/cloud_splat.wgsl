@@ -1,34 +1,37 @@
-// The cloud's compute rasteriser (`render::splat`): one invocation per
-// particle finds the pixels its disc covers in the view and keeps, in each,
-// the key of the nearest particle with an atomic max — nearness in the top
-// bits, the particle's index in the low ones (common.wgsl's SPLAT_* constants)
-// — in two layers: discs that cover the pixel whole (its centre within the
-// radius), and discs whose anti-aliased edge covers it. The composite blends
-// the nearest edge, when it is in front, over the nearest whole disc, so a
-// dense cloud's edges fall on the discs behind them, as in front-to-back
-// compositing, rather than on the scene.
-// It also lists each 16×16 tile of the view it touches, once, and counts the
-// tiles into an indirect draw's instance count. The composite pass
-// (sprites.wgsl, vs_splat/fs_splat) then draws one quad per listed tile and
-// shades each covered pixel from the particle its key names, depth-tested
-// against the scene.
+// The cloud's compute rasteriser (`render::splat`). One invocation per
+// particle:
+//
+// - finds the pixels its disc covers in the view and keeps, in each, the key
+//   of the nearest particle with an atomic max — nearness in the top bits,
+//   the particle's index + 1 in the low ones (common.wgsl's SPLAT_*) — in
+//   two layers: discs that cover the pixel whole (its centre within the
+//   radius) and discs whose anti-aliased edge covers it;
+// - writes its record — centre, depth, colour (common.wgsl's
+//   splat_records_start) — so that the composite reads a few words a pixel
+//   rather than placing and colouring the particle again (which had made
+//   the composite 4× slower on lavapipe);
+// - lists each 16×16 tile of the view it touches, once, counting the tiles
+//   into the instance count of the composite's indirect draw.
+//
+// The composite (sprites.wgsl, vs_splat/fs_splat) draws one quad per listed
+// tile and shades each covered pixel: the nearest edge, where it is in front,
+// blended over the nearest whole disc, so that in a dense cloud edges fall
+// on the discs behind them, as in front-to-back compositing, not on the
+// scene; depth-tested against the scene, and writing depth.
 //
 // On a CPU rasteriser (lavapipe) this replaces a triangle per particle, whose
 // vertex and set-up work runs on one thread, by compute work on every core,
 // and the tiles keep the composite's per-pixel work to where particles are;
 // on a discrete GPU it is how large point clouds are drawn anyway.
 //
-// Each particle on screen also writes its record — centre, depth, colour
-// (common.wgsl's splat_records_start) — so the composite reads two words a
-// pixel rather than placing and colouring the particle again.
-//
 // draw.params.x is the disc's diameter in pixels, draw.extra.x the particle
-// count. With T the view's tiles (⌈w/16⌉·⌈h/16⌉), `keys` holds one u32 per
-// pixel (row-major) for each layer, the whole discs' and then the edges'; `tiles` holds the indirect draw's arguments (vertex
-// count, instance count, first vertex, first instance), then T flags, the
-// list of up to T tiles, and the records (one buffer: a device may allow
-// only four storage buffers a stage). `keys` and the arguments and flags are
-// cleared to 0 before the dispatch.
+// count. With P the view's pixels and T its tiles (⌈w/16⌉·⌈h/16⌉): `keys`
+// holds 2P words, the whole discs' layer then the edges', row-major; `tiles`
+// holds the indirect draw's arguments (vertex count, instance count, first
+// vertex, first instance), T flags, the list of up to T tiles, and 3 words a
+// particle (one buffer: a device may allow only four storage buffers a
+// stage). `keys`, the arguments and the flags are cleared to 0 before the
+// dispatch.
 
 @group(2) @binding(0) var<storage, read> particles: array<vec4<f32>>;
 @group(2) @binding(1) var<storage, read> starts: array<vec4<f32>>;
@@ -84,11 +87,10 @@ fn cs_splat(@builtin(global_invocation_id) id: vec3<u32>) {
             let dx = f32(px) + 0.5 - center.x;
             let edge = dx * dx + dy * dy >= radius * radius;
             let at = u32(py * size.x + px) + select(0u, pixels, edge);
-            // Most pixels of a settled cloud are already held by a nearer
-            // particle: read before the (contended) atomic write.
-            if atomicLoad(&keys[at]) < key {
-                atomicMax(&keys[at], key);
-            }
+            // No plain read first to skip the atomic where a nearer disc
+            // holds the pixel: on lavapipe that made the frames slower
+            // (measured 0.5–1 ms with 10⁴ particles).
+            atomicMax(&keys[at], key);
         }
     }
     let tiles_x = i32(splat_tiles_x());

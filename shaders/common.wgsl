@@ -1,7 +1,10 @@
-// The uniform blocks every scene shader shares, joined in front of each one
-// when its module is built (`render::shaders::source`). The Rust mirrors are
-// `render::ViewUniform` and `render::DrawUniform`; `tests/shaders.rs` checks
-// that naga's layout of each struct has exactly their size.
+// What every scene shader shares, joined in front of each one when its
+// module is built (`render::shaders::source`): the uniform blocks, viridis,
+// and the cloud's placing, colouring and splat layout, which the instanced
+// sprites (sprites.wgsl), the compute rasteriser (cloud_splat.wgsl) and its
+// composite all use. The Rust mirrors of the blocks are `render::ViewUniform`
+// and `render::DrawUniform`; `tests/shaders.rs` checks that naga's layout of
+// each struct has exactly their size.
 
 // One per 3D view: camera, light, viewport (xy its size in pixels, zw its
 // top-left corner on the target).

@@ -10,15 +10,17 @@
 // out around the particle — equilateral, its inscribed circle the disc plus a
 // pixel of edge: half the vertices of a quad, which on a CPU rasteriser
 // (lavapipe) halved the sprites' cost — and the fragment shader cuts the disc
-// with a one-pixel anti-aliased edge and shades it like a small ball.
-// Where the device computes, the renderer draws the cloud with the compute
-// rasteriser instead (cloud_splat.wgsl, then vs_splat/fs_splat below), and
-// this instanced path serves WebGL2.
+// (whole inside its radius, then a half-pixel anti-aliased edge) and shades
+// it like a small ball. Where the device computes, the renderer draws the
+// cloud with the compute rasteriser instead (cloud_splat.wgsl, then
+// vs_splat/fs_splat below: the same discs), and this instanced path serves
+// WebGL2.
 //
 // draw.params: x diameter in pixels, y colouring (0 fate, 1 C₀ through
 // viridis, 2 start point), z/w the C₀ range of the colouring.
 
-// `View`, `Draw`, `viridis` and the bindings come from common.wgsl.
+// `View`, `Draw`, `viridis`, the bindings, `sprite_rgb`, `particle_clip` and
+// the splat layout come from common.wgsl.
 
 struct ParticleIn {
     @location(0) particle: vec4<f32>,

@@ -26,8 +26,8 @@ pub const T_MAX: f64 = 3000.0;
 /// The wall time the job may take per frame.
 pub const FRAME_BUDGET_S: f64 = 0.006;
 
-/// sRGB colours of the fates, by [`Fate::code`]; the same as the sprite
-/// shader's (`shaders/sprites.wgsl`), so the cloud and the map agree.
+/// sRGB colours of the fates, by [`Fate::code`]; the same as the cloud's
+/// (`PALETTE` in `shaders/common.wgsl`), so the cloud and the map agree.
 pub const FATE_COLORS: [[f32; 3]; 8] = [
     [0.55, 0.56, 0.60],
     [0.93, 0.42, 0.36],

@@ -1,6 +1,6 @@
 //! The cloud on the GPU: particles in a storage buffer advanced by the WGSL
 //! compute shader `shaders/cloud_advance.wgsl`, and drawn from the same
-//! buffer as instanced sprites (`shaders/sprites.wgsl`) with no per-frame
+//! buffer (by the renderer's compute rasteriser, `render::splat`) with no per-frame
 //! read-back.
 //!
 //! [`GpuCloud::new`] uploads a [`CloudSeed`]; [`GpuCloud::record_advance`]

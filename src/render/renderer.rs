@@ -20,7 +20,11 @@
 //! doubling and are never shrunk, so a steady scene creates no GPU buffers per
 //! frame. A cloud on the GPU path is advanced by a compute pass recorded in
 //! `prepare`'s encoder (see [`super::cloud`]), so the render pass draws the
-//! particles from the buffer the compute shader just wrote.
+//! particles from the buffer the compute shader just wrote. Where the device
+//! computes, a cloud (either path's) is drawn by the compute rasteriser of
+//! [`super::splat`] — its splat pass also recorded in `prepare`, after the
+//! advance, and its composite in the cloud's place in the pass — and
+//! otherwise (WebGL2) as instanced sprites.
 
 use glam::{Mat4, Vec4};
 use wgpu::util::DeviceExt as _;
