@@ -535,6 +535,47 @@ fn area_and_tone(expected: &[[f32; 3]], got: &[[f32; 3]], plain: [f32; 3]) -> (f
     (area(got) / area(expected), tone)
 }
 
+/// Where the splat's buffers would exceed what the device can bind (a large
+/// offscreen export), the cloud is drawn as instanced sprites instead: on a
+/// device whose storage bindings are held to 1 MiB, the snapshot's cloud at
+/// 640×360 (2 × 412 × 360 keys, 1.2 MB) draws exactly the instanced picture,
+/// without a validation error.
+#[test]
+#[ignore = "needs a GPU adapter (lavapipe); run by scripts/check.sh"]
+fn a_cloud_too_large_to_splat_is_drawn_as_sprites() {
+    use casimir::cloud::{Cloud, CloudRequest};
+    use casimir::native::headless::SceneRenderer;
+    let gpu = Gpu::with_limits(|limits| limits.max_storage_buffer_binding_size = 1 << 20)
+        .expect("a GPU adapter (install mesa-vulkan-drivers for lavapipe)");
+    let setting = setting("III", Some(0.25), [0.1, 0.2, 0.5]);
+    let run = run_until(setting, 200.0, 20_000).expect("runs");
+    let request = CloudRequest {
+        n: 3000,
+        seeding: casimir_core::cloud::Seeding::Ball { radius: 0.3 },
+        ..CloudRequest::default()
+    };
+    let mut cloud = Cloud::new(&setting, request, false, false).expect("a cloud");
+    cloud.advance_to(200.0);
+    let scale = casimir::scene::momentum_scale(&run) as f32;
+    let size = (640, 360);
+    let mut scene = SceneRenderer::new(&gpu);
+    let mut draw = |splat: bool| {
+        scene.renderer_mut().set_cloud_splat(splat);
+        let texture = gpu.target(size);
+        let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
+        scene.render_edited(&gpu, &run, &view, size, |momentum, _| {
+            momentum.cloud = Some(cloud.draw(scale, 3.0));
+        });
+        gpu.read(&texture).expect("reads back")
+    };
+    let asked_to_splat = draw(true);
+    let instanced = draw(false);
+    assert!(
+        asked_to_splat == instanced,
+        "the fallback differs from the instanced sprites"
+    );
+}
+
 /// A custom system (Maxwell–Bloch, and the cyclic Lotka–Volterra system with
 /// its open level surfaces clipped to the view box): the level surfaces, the
 /// equilibria and the trajectory; without the level surfaces the picture no

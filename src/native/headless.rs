@@ -41,6 +41,15 @@ impl Gpu {
     /// # Errors
     /// No adapter or no device.
     pub fn new() -> anyhow::Result<Self> {
+        Self::with_limits(|_| {})
+    }
+
+    /// [`Gpu::new`] with the device's limits changed by `edit` (the tests
+    /// lower one to see what the renderer does at it).
+    ///
+    /// # Errors
+    /// No adapter or no device.
+    pub fn with_limits(edit: impl FnOnce(&mut wgpu::Limits)) -> anyhow::Result<Self> {
         let instance =
             wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
         // Honours WGPU_ADAPTER_NAME (e.g. "llvmpipe" for reproducible snapshots).
@@ -57,9 +66,11 @@ impl Gpu {
         } else {
             wgpu::Limits::downlevel_webgl2_defaults()
         };
+        let mut limits = base.using_resolution(adapter.limits());
+        edit(&mut limits);
         let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
             label: Some("casimir headless device"),
-            required_limits: base.using_resolution(adapter.limits()),
+            required_limits: limits,
             ..Default::default()
         }))
         .context("creating a device on the graphics adapter")?;

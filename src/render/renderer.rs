@@ -814,13 +814,15 @@ impl Renderer {
         } else {
             self.cpu_cloud.as_ref().map(|c| [&c.particles, &c.colors])
         }?;
-        splat.bind(
+        if !splat.bind(
             device,
             (w as u32, h as u32),
             count,
             self.cloud_generation,
             buffers,
-        );
+        ) {
+            return None;
+        }
         splat.record(
             encoder,
             (&self.views.bind_group, self.views.offset(index)),

@@ -38,13 +38,19 @@ pub const TILE: u32 = 16;
 struct Buffers {
     keys: wgpu::Buffer,
     tiles: wgpu::Buffer,
-    /// Capacity in pixels, and in words of `tiles`.
-    pixels: u64,
+    /// Capacity in words of `keys` and of `tiles`.
+    key_words: u64,
     words: u64,
 }
 
+/// Words to allocate for `needed`, grown by doubling from `have`, never
+/// above `limit`; `None` when `needed` is above it.
+fn capacity(needed: u64, have: u64, limit: u64) -> Option<u64> {
+    (needed <= limit).then(|| needed.max(have).next_power_of_two().min(limit))
+}
+
 impl Buffers {
-    fn new(device: &wgpu::Device, pixels: u64, words: u64) -> Self {
+    fn new(device: &wgpu::Device, key_words: u64, words: u64) -> Self {
         let buffer = |label, words: u64, usage| {
             device.create_buffer(&wgpu::BufferDescriptor {
                 label: Some(label),
@@ -54,13 +60,13 @@ impl Buffers {
             })
         };
         Self {
-            keys: buffer("cloud splat keys", 2 * pixels, wgpu::BufferUsages::empty()),
+            keys: buffer("cloud splat keys", key_words, wgpu::BufferUsages::empty()),
             tiles: buffer(
                 "cloud splat tiles and records",
                 words,
                 wgpu::BufferUsages::VERTEX | wgpu::BufferUsages::INDIRECT,
             ),
-            pixels,
+            key_words,
             words,
         }
     }
@@ -201,7 +207,9 @@ impl Splat {
     /// Gets ready to splat `count` particles into a view of `width × height`
     /// pixels with the cloud's `particles` and `colors` (`source` identifies
     /// those buffers): grows the splat buffers if needed and builds the bind
-    /// groups unless they are current.
+    /// groups unless they are current. Returns `false`, changing nothing,
+    /// when the buffers would exceed what the device can bind (a large
+    /// offscreen export): the caller then draws instanced sprites.
     pub(super) fn bind(
         &mut self,
         device: &wgpu::Device,
@@ -209,23 +217,30 @@ impl Splat {
         count: u32,
         source: u64,
         [particles, colors]: [&wgpu::Buffer; 2],
-    ) {
+    ) -> bool {
+        let limits = device.limits();
+        let limit = limits
+            .max_storage_buffer_binding_size
+            .min(limits.max_buffer_size)
+            / 4;
         let pixels = u64::from(width) * u64::from(height);
         let tiles = u64::from(width.div_ceil(TILE)) * u64::from(height.div_ceil(TILE));
+        let words = 4 + 2 * tiles + 3 * u64::from(count);
+        let (Some(key_words), Some(tile_words)) = (
+            capacity(2 * pixels, self.buffers.key_words, limit),
+            capacity(words, self.buffers.words, limit),
+        ) else {
+            return false;
+        };
         self.view_pixels = pixels;
         self.view_tiles = tiles;
-        let words = 4 + 2 * tiles + 3 * u64::from(count);
-        if pixels > self.buffers.pixels || words > self.buffers.words {
-            self.buffers = Buffers::new(
-                device,
-                pixels.max(self.buffers.pixels).next_power_of_two(),
-                words.max(self.buffers.words).next_power_of_two(),
-            );
+        if key_words > self.buffers.key_words || tile_words > self.buffers.words {
+            self.buffers = Buffers::new(device, key_words, tile_words);
             self.generation += 1;
         }
         let key = (source, self.generation);
         if self.bind_groups.as_ref().is_some_and(|(k, _, _)| *k == key) {
-            return;
+            return true;
         }
         let b = &self.buffers;
         let compute = device.create_bind_group(&wgpu::BindGroupDescriptor {
@@ -239,6 +254,7 @@ impl Splat {
             entries: &entries(&[&b.keys, &b.tiles]),
         });
         self.bind_groups = Some((key, compute, composite));
+        true
     }
 
     /// Records the clears and the splat of `count` particles with the view
@@ -280,5 +296,22 @@ impl Splat {
         let tiles = &self.buffers.tiles;
         pass.set_vertex_buffer(0, tiles.slice((4 + self.view_tiles) * 4..));
         pass.draw_indirect(tiles, 0);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::capacity;
+
+    #[test]
+    fn buffers_grow_by_doubling_up_to_the_limit_and_refuse_beyond_it() {
+        assert_eq!(capacity(1000, 1, 1 << 20), Some(1024));
+        assert_eq!(capacity(1000, 4096, 1 << 20), Some(4096));
+        // A power of two above the limit is cut to it; a need above it fails.
+        assert_eq!(
+            capacity(600_000, 1, 1 << 19 | 1 << 18),
+            Some(1 << 19 | 1 << 18)
+        );
+        assert_eq!(capacity(1 << 20 | 1, 1, 1 << 20), None);
     }
 }
