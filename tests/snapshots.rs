@@ -576,6 +576,66 @@ fn a_cloud_too_large_to_splat_is_drawn_as_sprites() {
     );
 }
 
+/// The splat's buffers grow with the view and the cloud: a renderer that drew
+/// a smaller view first draws the same picture as a fresh one; and a cloud
+/// of four particles (a tile buffer smaller than the view's tile flags would
+/// need if miscounted) draws the instanced sprites' picture, as discs that
+/// do not overlap should.
+#[test]
+#[ignore = "needs a GPU adapter (lavapipe); run by scripts/check.sh"]
+fn the_splat_follows_the_view_and_the_cloud_as_they_grow() {
+    use casimir::cloud::{Cloud, CloudRequest};
+    use casimir::native::headless::SceneRenderer;
+    let gpu = Gpu::new().expect("a GPU adapter (install mesa-vulkan-drivers for lavapipe)");
+    let setting = setting("III", Some(0.25), [0.1, 0.2, 0.5]);
+    let run = run_until(setting, 200.0, 20_000).expect("runs");
+    let scale = casimir::scene::momentum_scale(&run) as f32;
+    let cloud_of = |n: usize| {
+        let request = CloudRequest {
+            n,
+            seeding: casimir_core::cloud::Seeding::Ball { radius: 0.3 },
+            ..CloudRequest::default()
+        };
+        let mut cloud = Cloud::new(&setting, request, false, false).expect("a cloud");
+        cloud.advance_to(200.0);
+        cloud
+    };
+    let (mut small, mut large) = (cloud_of(4), cloud_of(3000));
+    let draw = |scene: &mut SceneRenderer, cloud: &mut Cloud, size: (u32, u32), splat: bool| {
+        scene.renderer_mut().set_cloud_splat(splat);
+        let texture = gpu.target(size);
+        let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
+        scene.render_edited(&gpu, &run, &view, size, |momentum, _| {
+            momentum.cloud = Some(cloud.draw(scale, 3.0));
+        });
+        gpu.read(&texture).expect("reads back")
+    };
+    let mut reused = SceneRenderer::new(&gpu);
+    let _ = draw(&mut reused, &mut small, (320, 180), true);
+    let grown = draw(&mut reused, &mut large, (640, 360), true);
+    let fresh = draw(&mut SceneRenderer::new(&gpu), &mut large, (640, 360), true);
+    assert!(
+        grown == fresh,
+        "a grown splat draws another picture than a fresh one"
+    );
+    let mut scene = SceneRenderer::new(&gpu);
+    let splatted = draw(&mut scene, &mut small, (640, 360), true);
+    let instanced = draw(&mut scene, &mut small, (640, 360), false);
+    let differing = splatted
+        .pixels()
+        .zip(instanced.pixels())
+        .filter(|(a, b)| (0..3).any(|c| a[c].abs_diff(b[c]) > PIXEL_TOLERANCE))
+        .count();
+    assert_eq!(
+        differing, 0,
+        "four separate discs differ from the sprites in {differing} pixels"
+    );
+    assert!(
+        splatted != draw(&mut scene, &mut cloud_of(0), (640, 360), true),
+        "the four discs are drawn"
+    );
+}
+
 /// A custom system (Maxwell–Bloch, and the cyclic Lotka–Volterra system with
 /// its open level surfaces clipped to the view box): the level surfaces, the
 /// equilibria and the trajectory; without the level surfaces the picture no

@@ -49,6 +49,32 @@ fn capacity(needed: u64, have: u64, limit: u64) -> Option<u64> {
     (needed <= limit).then(|| needed.max(have).next_power_of_two().min(limit))
 }
 
+/// The words the splat of `count` particles into a `width × height` view
+/// needs: keys (two layers of a word a pixel) and the tile buffer (the draw's
+/// 4 arguments, a flag and a list entry a tile, 3 record words a particle).
+fn needed_words((width, height): (u32, u32), count: u32) -> (u64, u64) {
+    let pixels = u64::from(width) * u64::from(height);
+    let tiles = u64::from(width.div_ceil(TILE)) * u64::from(height.div_ceil(TILE));
+    (2 * pixels, 4 + 2 * tiles + 3 * u64::from(count))
+}
+
+/// The capacities to hold `need` (keys, tiles) given `have`: `have` itself
+/// where it suffices, else each short one grown ([`capacity`]); `None` when
+/// a need is above `limit`.
+fn grown(have: (u64, u64), need: (u64, u64), limit: u64) -> Option<(u64, u64)> {
+    let keys = if need.0 <= have.0 {
+        have.0
+    } else {
+        capacity(need.0, have.0, limit)?
+    };
+    let tiles = if need.1 <= have.1 {
+        have.1
+    } else {
+        capacity(need.1, have.1, limit)?
+    };
+    Some((keys, tiles))
+}
+
 impl Buffers {
     fn new(device: &wgpu::Device, key_words: u64, words: u64) -> Self {
         let buffer = |label, words: u64, usage| {
@@ -223,19 +249,15 @@ impl Splat {
             .max_storage_buffer_binding_size
             .min(limits.max_buffer_size)
             / 4;
-        let pixels = u64::from(width) * u64::from(height);
-        let tiles = u64::from(width.div_ceil(TILE)) * u64::from(height.div_ceil(TILE));
-        let words = 4 + 2 * tiles + 3 * u64::from(count);
-        let (Some(key_words), Some(tile_words)) = (
-            capacity(2 * pixels, self.buffers.key_words, limit),
-            capacity(words, self.buffers.words, limit),
-        ) else {
+        let need = needed_words((width, height), count);
+        let have = (self.buffers.key_words, self.buffers.words);
+        let Some(capacities) = grown(have, need, limit) else {
             return false;
         };
-        self.view_pixels = pixels;
-        self.view_tiles = tiles;
-        if key_words > self.buffers.key_words || tile_words > self.buffers.words {
-            self.buffers = Buffers::new(device, key_words, tile_words);
+        self.view_pixels = need.0 / 2;
+        self.view_tiles = u64::from(width.div_ceil(TILE)) * u64::from(height.div_ceil(TILE));
+        if capacities != have {
+            self.buffers = Buffers::new(device, capacities.0, capacities.1);
             self.generation += 1;
         }
         let key = (source, self.generation);
@@ -301,7 +323,28 @@ impl Splat {
 
 #[cfg(test)]
 mod tests {
-    use super::capacity;
+    use super::{capacity, grown, needed_words};
+
+    #[test]
+    fn the_buffers_hold_two_key_layers_the_tiles_and_the_records() {
+        // 412 × 360: 26 × 23 tiles of 16 (the last ones partial); 3000 particles.
+        assert_eq!(
+            needed_words((412, 360), 3000),
+            (2 * 412 * 360, 4 + 2 * 26 * 23 + 9000)
+        );
+        assert_eq!(needed_words((16, 16), 0), (512, 6));
+    }
+
+    #[test]
+    fn only_a_short_buffer_grows() {
+        let limit = 1 << 30;
+        assert_eq!(grown((1024, 64), (1000, 60), limit), Some((1024, 64)));
+        assert_eq!(grown((1024, 64), (1000, 100), limit), Some((1024, 128)));
+        assert_eq!(grown((1024, 64), (3000, 10), limit), Some((4096, 64)));
+        assert_eq!(grown((1024, 64), (3000, 100), limit), Some((4096, 128)));
+        assert_eq!(grown((1024, 64), (10, 1 << 31), limit), None);
+        assert_eq!(grown((1024, 64), (1 << 31, 10), limit), None);
+    }
 
     #[test]
     fn buffers_grow_by_doubling_up_to_the_limit_and_refuse_beyond_it() {
