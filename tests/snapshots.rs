@@ -577,7 +577,7 @@ fn a_cloud_too_large_to_splat_is_drawn_as_sprites() {
 }
 
 /// The splat's buffers grow with the view and the cloud: a renderer that drew
-/// a smaller view first draws the same picture as a fresh one; and a cloud
+/// smaller clouds and views first draws the same picture as a fresh one; and a cloud
 /// of four particles (a tile buffer smaller than the view's tile flags would
 /// need if miscounted) draws the instanced sprites' picture, as discs that
 /// do not overlap should.
@@ -610,8 +610,12 @@ fn the_splat_follows_the_view_and_the_cloud_as_they_grow() {
         });
         gpu.read(&texture).expect("reads back")
     };
+    // The same renderer: four particles, then 3000 (new particle buffers),
+    // then the same 3000 in a view four times as large (only the splat's
+    // own buffers grow).
     let mut reused = SceneRenderer::new(&gpu);
     let _ = draw(&mut reused, &mut small, (320, 180), true);
+    let _ = draw(&mut reused, &mut large, (320, 180), true);
     let grown = draw(&mut reused, &mut large, (640, 360), true);
     let fresh = draw(&mut SceneRenderer::new(&gpu), &mut large, (640, 360), true);
     assert!(

@@ -1,28 +1,33 @@
 //! The cloud drawn by a compute rasteriser, where the device computes.
 //!
 //! [`Splat::record`] clears the splat buffers and dispatches
-//! `shaders/cloud_splat.wgsl`: for each pixel a particle's disc covers it
-//! keeps the key (nearness, index) of the nearest one, with an atomic max,
-//! and it lists each 16×16 tile any particle touches and counts them into an
-//! indirect draw. It is recorded in the frame's encoder after the cloud's
-//! advance and before the render pass. [`Splat::draw`] then draws one quad
-//! per listed tile (`draw_indirect`, the list bound as an instance vertex
-//! buffer) with `vs_splat`/`fs_splat` (`shaders/sprites.wgsl`), which shade
-//! each covered pixel from its particle — the same disc, colour and depth as
-//! the instanced sprites, depth-tested and depth-writing like them.
+//! `shaders/cloud_splat.wgsl`: one invocation per particle keeps, in each
+//! pixel its disc covers, the key (nearness, index) of the nearest particle
+//! with an atomic max — in two layers, discs covering the pixel whole and
+//! anti-aliased edges — writes the particle's record (centre, depth, colour),
+//! and lists each 16×16 tile it touches into an indirect draw. It is
+//! recorded in the frame's encoder after the cloud's advance and before the
+//! render pass. [`Splat::draw`] then draws one quad per listed tile
+//! (`draw_indirect`, the list bound as an instance vertex buffer) with
+//! `vs_splat`/`fs_splat` (`shaders/sprites.wgsl`): the nearest edge, where it
+//! is in front, blended over the nearest whole disc — the discs, colours and
+//! depths of the instanced sprites, composited front to back two layers
+//! deep — depth-tested and depth-writing like the sprites.
 //!
 //! Why: on a CPU rasteriser (lavapipe, llvmpipe) every instanced triangle
 //! goes through vertex processing and triangle set-up on one thread, about
 //! 0.6 µs a particle here, while compute runs on every core; the composite
 //! costs per pixel, so the tiles keep it to where particles are. On a
-//! discrete GPU compute splatting is how large point clouds are drawn. What it
-//! gives up: where two discs overlap, the nearer one's anti-aliased edge
-//! blends with the scene behind rather than with the other disc.
+//! discrete GPU compute splatting is how large point clouds are drawn. What
+//! it gives up: where several edges overlap, only the nearest counts, so
+//! such places are a little lighter than full compositing
+//! (`tests/snapshots.rs` measures it against a CPU reference).
 //!
-//! One view a frame is splatted (the renderer gives any other view's cloud
-//! instanced sprites). The buffers grow by doubling and are never shrunk;
-//! bind groups are rebuilt only when the particle buffers or the splat
-//! buffers change.
+//! One view a frame is splatted, and only where its buffers fit the
+//! device's binding and buffer limits ([`Splat::bind`] says); the renderer
+//! gives any other cloud instanced sprites. The buffers grow by doubling and
+//! are never shrunk; bind groups are rebuilt only when the particle buffers
+//! or the splat buffers change.
 
 /// Particles per workgroup of `cs_splat`.
 const WORKGROUP: u32 = 64;
