@@ -6,10 +6,11 @@
 //   the particle's index + 1 in the low ones (common.wgsl's SPLAT_*) — in
 //   two layers: discs that cover the pixel whole (its centre within the
 //   radius) and discs whose anti-aliased edge covers it;
-// - writes its record — centre, depth, colour (common.wgsl's
-//   splat_records_start) — so that the composite reads a few words a pixel
-//   rather than placing and colouring the particle again (which had made
-//   the composite 4× slower on lavapipe);
+// - writes its record — centre and colour (common.wgsl's
+//   splat_records_start; the depth comes from the key's level) — so that
+//   the composite reads a few words a pixel rather than placing and
+//   colouring the particle again (which had made the composite 4× slower on
+//   lavapipe);
 // - lists each 16×16 tile of the view it touches, once, counting the tiles
 //   into the instance count of the composite's indirect draw.
 //
@@ -28,7 +29,7 @@
 // count. With P the view's pixels and T its tiles (⌈w/16⌉·⌈h/16⌉): `keys`
 // holds 2P words, the whole discs' layer then the edges', row-major; `tiles`
 // holds the indirect draw's arguments (vertex count, instance count, first
-// vertex, first instance), T flags, the list of up to T tiles, and 3 words a
+// vertex, first instance), T flags, the list of up to T tiles, and 2 words a
 // particle (one buffer: a device may allow only four storage buffers a
 // stage). `keys`, the arguments and the flags are cleared to 0 before the
 // dispatch.
@@ -62,21 +63,15 @@ fn cs_splat(@builtin(global_invocation_id) id: vec3<u32>) {
     if any(lo > hi) {
         return;
     }
-    // Nearness from the distance to the eye over twice the eye's distance
-    // from the origin: the scene lies within that range.
-    let world = (draw.model * vec4<f32>(x, 1.0)).xyz;
-    let span = max(2.0 * length(view.eye.xyz), 1e-6);
-    let near = clamp(1.0 - distance(world, view.eye.xyz) / span, 0.0, 1.0);
-    let key = (u32(near * 2047.0) << SPLAT_INDEX_BITS) | (i + 1u);
+    let key = (splat_level(clip.z / clip.w) << SPLAT_INDEX_BITS) | (i + 1u);
     // A pixel whose centre lies within the radius is covered whole (its key
     // goes to the first layer), one further out by the anti-aliased edge
     // (the second layer, `pixels` further on).
     let radius = reach - 0.5;
     let pixels = u32(size.x * size.y);
-    let record = splat_records_start() + 3u * i;
+    let record = splat_records_start() + 2u * i;
     atomicStore(&tiles[record], splat_pack_center(center));
-    atomicStore(&tiles[record + 1u], bitcast<u32>(sprite_clip_z(clip) / clip.w));
-    atomicStore(&tiles[record + 2u], pack4x8unorm(vec4<f32>(sprite_rgb(particle, starts[i]), draw.color.a)));
+    atomicStore(&tiles[record + 1u], pack4x8unorm(vec4<f32>(sprite_rgb(particle, starts[i]), draw.color.a)));
     for (var py = lo.y; py <= hi.y; py++) {
         // The row's pixels whose centres lie inside the disc: |dx| < half.
         let dy = f32(py) + 0.5 - center.y;

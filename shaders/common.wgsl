@@ -89,20 +89,33 @@ fn sprite_rgb(particle: vec4<f32>, start: vec4<f32>) -> vec3<f32> {
 
 // The depth of a sprite: a little in front of its particle, so a particle on
 // the glass is not cut by it, and in front of the polylines (line.wgsl pulls
-// them 2e-4 forward) by more than the splat's nearness step (1/2048 of the
-// depth range, about 5e-4 of depth here): a disc the splat gives a pixel to
-// may lie that much behind the nearest one. Clip z; divide by w for the
-// depth buffer.
+// them 2e-4 forward) by more than the splat's nearness step (1/2047 of
+// depth, `splat_depth`). Clip z; divide by w for the depth buffer.
 fn sprite_clip_z(clip: vec4<f32>) -> f32 {
     return clip.z - 1e-3 * clip.w;
 }
 
-// A splat key: nearness (0 far … 2047 near) in the top 11 bits XX, particle
-// index + 1 in the low 21 (0 is an empty pixel; casimir's clouds hold at
-// most 2²⁰ particles).
+// A splat key: the particle's nearness level (`splat_level`, 0 far … 2047
+// near) in the top 11 bits, its index + 1 in the low 21 (0 is an empty
+// pixel; casimir's clouds hold at most 2²⁰ particles). The atomic max keeps
+// the nearest; within a level, the higher index.
 const SPLAT_INDEX_BITS: u32 = 21u;
 const SPLAT_INDEX_MASK: u32 = 2097151u;
-const SPLAT_WHOLE: u32 = 2147483648u;
+
+// A depth's nearness level: (1 − depth) in 2048 steps.
+fn splat_level(depth: f32) -> u32 {
+    return u32(clamp(1.0 - depth, 0.0, 1.0) * 2047.0);
+}
+
+// The depth the composite writes for a key's disc: the far end of its level
+// (behind the particle by less than a step, 1/2047), pulled forward like
+// every sprite (`sprite_clip_z`, 1e-3): still in front of the polylines
+// (2e-4) and of a surface the particle lies on. No depth in the record: one
+// gather a pixel fewer.
+fn splat_depth(key: u32) -> f32 {
+    return max(1.0 - f32(key >> SPLAT_INDEX_BITS) / 2047.0 - 1e-3, 0.0);
+}
+
 // The side of the splat's tiles in pixels (`render::splat::TILE`).
 const SPLAT_TILE: i32 = 16;
 
@@ -116,8 +129,8 @@ fn splat_tile_count() -> u32 {
 
 // Where the particle records start in the splat's tile buffer: after the
 // indirect draw's 4 words, T flags and the list of up to T tiles. A record
-// is 3 words: the centre (`splat_pack_center`), the depth (f32 bits) and the
-// colour (`pack4x8unorm`).
+// is 2 words: the centre (`splat_pack_center`) and the colour
+// (`pack4x8unorm`).
 fn splat_records_start() -> u32 {
     return 4u + 2u * splat_tile_count();
 }

@@ -118,14 +118,14 @@ struct SplatDisc {
 };
 
 fn splat_disc(key: u32, local: vec2<f32>) -> SplatDisc {
-    let record = splat_records_start() + 3u * ((key & SPLAT_INDEX_MASK) - 1u);
+    let record = splat_records_start() + 2u * ((key & SPLAT_INDEX_MASK) - 1u);
     let center = splat_unpack_center(splat_tiles[record]);
     // y up, as the instanced sprites' corners.
     let offset = vec2<f32>(local.x - center.x, center.y - local.y);
     let radius = 0.5 * draw.params.x;
     let coverage = disc_coverage(offset, radius);
-    let color = unpack4x8unorm(splat_tiles[record + 2u]);
-    return SplatDisc(disc_shade(color, offset, radius, coverage), bitcast<f32>(splat_tiles[record + 1u]));
+    let color = unpack4x8unorm(splat_tiles[record + 1u]);
+    return SplatDisc(disc_shade(color, offset, radius, coverage), splat_depth(key));
 }
 
 @fragment

@@ -4,7 +4,7 @@
 //! `shaders/cloud_splat.wgsl`: one invocation per particle keeps, in each
 //! pixel its disc covers, the key (nearness, index) of the nearest particle
 //! with an atomic max — in two layers, discs covering the pixel whole and
-//! anti-aliased edges — writes the particle's record (centre, depth, colour),
+//! anti-aliased edges — writes the particle's record (centre, colour),
 //! and lists each 16×16 tile it touches into an indirect draw. It is
 //! recorded in the frame's encoder after the cloud's advance and before the
 //! render pass. [`Splat::draw`] then draws one quad per listed tile
@@ -37,7 +37,7 @@ pub const TILE: u32 = 16;
 /// The splat buffers: `keys` one u32 per pixel in each of two layers (discs
 /// covering the pixel whole, and edges); `tiles` the composite's
 /// indirect draw arguments (4 u32), then a flag per tile, the list of tiles
-/// and 3 words per particle (storage for the splat; indirect, vertex and
+/// and 2 words per particle (storage for the splat; indirect, vertex and
 /// storage for the composite; one buffer, since a device may allow only
 /// four storage buffers a stage).
 struct Buffers {
@@ -56,11 +56,11 @@ fn capacity(needed: u64, have: u64, limit: u64) -> Option<u64> {
 
 /// The words the splat of `count` particles into a `width × height` view
 /// needs: keys (two layers of a word a pixel) and the tile buffer (the draw's
-/// 4 arguments, a flag and a list entry a tile, 3 record words a particle).
+/// 4 arguments, a flag and a list entry a tile, 2 record words a particle).
 fn needed_words((width, height): (u32, u32), count: u32) -> (u64, u64) {
     let pixels = u64::from(width) * u64::from(height);
     let tiles = u64::from(width.div_ceil(TILE)) * u64::from(height.div_ceil(TILE));
-    (2 * pixels, 4 + 2 * tiles + 3 * u64::from(count))
+    (2 * pixels, 4 + 2 * tiles + 2 * u64::from(count))
 }
 
 /// The capacities to hold `need` (keys, tiles) given `have`: `have` itself
@@ -335,7 +335,7 @@ mod tests {
         // 412 × 360: 26 × 23 tiles of 16 (the last ones partial); 3000 particles.
         assert_eq!(
             needed_words((412, 360), 3000),
-            (2 * 412 * 360, 4 + 2 * 26 * 23 + 9000)
+            (2 * 412 * 360, 4 + 2 * 26 * 23 + 6000)
         );
         assert_eq!(needed_words((16, 16), 0), (512, 6));
     }
