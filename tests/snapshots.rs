@@ -351,7 +351,7 @@ fn composite_reference(
 /// start point and by fate, on the plain background (no meshes, no lines: the glass
 /// would cover the discs), against [`composite_reference`], over 4×4-pixel
 /// blocks' mean colours (in a dense cloud, which of the discs at nearly the
-/// same depth — closer than the splat's 1/2048 of the depth range — a pixel
+/// same depth — closer than the splat's nearness step, 1/2047 of depth — a pixel
 /// shows is arbitrary, and their colours differ; the blocks' means do not).
 ///
 /// - Spread: at most 5 % of the cloud's blocks differ by more than 12/255
@@ -361,7 +361,7 @@ fn composite_reference(
 ///   the nearest edge in front of it, where the reference composites every
 ///   disc; so where several edges overlap it is lighter. The cloud's area is
 ///   within 10 % of the reference's and its mean colour within 20/255
-///   (measured 0.93× and 15–17/255); discs a pixel larger grow the area by
+///   (measured 0.93× and 14–15/255); discs a pixel larger grow the area by
 ///   more than 5 % (measured 1.09×).
 
 #[test]
