@@ -232,6 +232,49 @@ fn polylines_shorter_than_two_points_draw_nothing() {
     assert_eq!(plain, edited, "nothing is drawn for them");
 }
 
+/// The snapshot's cloud setting: Case III with M₀ = 0.25 and
+/// x₀ = (0.1, 0.2, 0.5), whose trajectories settle on the critical sphere;
+/// and its cloud's start, a ball of radius 0.3·|x₀| around x₀.
+fn case_iii_ball() -> (casimir_core::Setting, casimir::cloud::CloudRequest) {
+    let request = casimir::cloud::CloudRequest {
+        seeding: casimir_core::cloud::Seeding::Ball { radius: 0.3 },
+        ..casimir::cloud::CloudRequest::default()
+    };
+    (setting("III", Some(0.25), [0.1, 0.2, 0.5]), request)
+}
+
+/// The run of `setting` to `t`, a CPU-path cloud of `n` particles started as
+/// `request` says and advanced with it, and the momentum view's scale.
+fn advanced_cloud(
+    setting: casimir_core::Setting,
+    request: casimir::cloud::CloudRequest,
+    n: usize,
+    t: f64,
+) -> (casimir::run::Run, casimir::cloud::Cloud, f32) {
+    let run = run_until(setting, t, 20_000).expect("runs");
+    let request = casimir::cloud::CloudRequest { n, ..request };
+    let mut cloud = casimir::cloud::Cloud::new(&setting, request, false, false).expect("a cloud");
+    cloud.advance_to(t);
+    let scale = casimir::scene::momentum_scale(&run) as f32;
+    (run, cloud, scale)
+}
+
+/// `run`'s views rendered by `scene` into a `size` image, clouds drawn by
+/// the splat or as sprites, after `edit` of the momentum view.
+fn render_cloud(
+    gpu: &Gpu,
+    scene: &mut casimir::native::headless::SceneRenderer,
+    run: &casimir::run::Run,
+    (size, splat): ((u32, u32), bool),
+    edit: impl FnOnce(&mut casimir::render::View3d),
+) -> RgbaImage {
+    scene.renderer_mut().set_cloud_splat(splat);
+    let texture = gpu.target(size);
+    let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
+    scene.render_edited(gpu, run, &view, size, |momentum, _| edit(momentum));
+    gpu.read(&texture).expect("reads back")
+}
+
 /// The cloud (CPU path, f64, so the picture is the same on every machine):
 /// the Case III limit-cycle setting, 3000 particles from a ball around x₀
 /// advanced to t = 200, coloured by fate; and without the cloud the picture
@@ -239,19 +282,10 @@ fn polylines_shorter_than_two_points_draw_nothing() {
 #[test]
 #[ignore = "needs a GPU adapter (lavapipe); run by scripts/check.sh"]
 fn cloud_snapshot() {
-    use casimir::cloud::{Cloud, CloudRequest};
     let gpu = Gpu::new().expect("a GPU adapter (install mesa-vulkan-drivers for lavapipe)");
-    let setting = setting("III", Some(0.25), [0.1, 0.2, 0.5]);
-    let run = run_until(setting, 200.0, 20_000).expect("runs");
-    let request = CloudRequest {
-        n: 3000,
-        seeding: casimir_core::cloud::Seeding::Ball { radius: 0.3 },
-        ..CloudRequest::default()
-    };
-    let mut cloud = Cloud::new(&setting, request, false, false).expect("a cloud");
-    cloud.advance_to(200.0);
+    let (setting, request) = case_iii_ball();
+    let (run, mut cloud, scale) = advanced_cloud(setting, request, 3000, 200.0);
     assert!(cloud.stats.settled() > 0.05, "{:?}", cloud.stats);
-    let scale = casimir::scene::momentum_scale(&run) as f32;
     let with = render_views_edited(&gpu, &run, (640, 360), |momentum, _| {
         momentum.cloud = Some(cloud.draw(scale, 3.0));
     })
@@ -367,19 +401,13 @@ fn composite_reference(
 #[test]
 #[ignore = "needs a GPU adapter (lavapipe); run by scripts/check.sh"]
 fn the_splatted_cloud_composites_its_discs_front_to_back() {
-    use casimir::cloud::{Cloud, CloudColoring, CloudRequest};
+    use casimir::cloud::{CloudColoring, CloudRequest};
     use casimir::native::headless::SceneRenderer;
     use casimir::render::{CloudSource, ViewRect};
     let gpu = Gpu::new().expect("a GPU adapter (install mesa-vulkan-drivers for lavapipe)");
     let spread = (casimir_core::Setting::paper(), CloudRequest::default(), 5.0);
-    let settled = (
-        setting("III", Some(0.25), [0.1, 0.2, 0.5]),
-        CloudRequest {
-            seeding: casimir_core::cloud::Seeding::Ball { radius: 0.3 },
-            ..CloudRequest::default()
-        },
-        200.0,
-    );
+    let (iii, ball) = case_iii_ball();
+    let settled = (iii, ball, 200.0);
     let size = (640, 360);
     let (left, _) = casimir::scene::layout(ViewRect::full(size));
     let view_size = (left.width as u32, left.height as u32);
@@ -393,25 +421,22 @@ fn the_splatted_cloud_composites_its_discs_front_to_back() {
         (true, settled, CloudColoring::Fate),
     ];
     for (dense, (setting, request, t), coloring) in cases {
-        let run = run_until(setting, t, 20_000).expect("runs");
         let request = CloudRequest {
-            n: 3000,
             coloring,
             ..request
         };
-        let mut cloud = Cloud::new(&setting, request, false, false).expect("a cloud");
-        cloud.advance_to(t);
-        let scale = casimir::scene::momentum_scale(&run) as f32;
+        let (run, mut cloud, scale) = advanced_cloud(setting, request, 3000, t);
         let mut reference = Vec::new();
         let mut draw = |splat: bool, diameter: f32| {
-            scene.renderer_mut().set_cloud_splat(splat);
-            let texture = gpu.target(size);
-            let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
-            scene.render_edited(&gpu, &run, &view, size, |momentum, _| {
+            let image = render_cloud(&gpu, &mut scene, &run, (size, splat), |momentum| {
                 let draw = cloud.draw(scale, diameter);
-                if let CloudSource::Cpu {
-                    particles, colors, ..
-                } = &draw.source
+                // The reference of the 3-pixel discs, made once.
+                if let (
+                    true,
+                    CloudSource::Cpu {
+                        particles, colors, ..
+                    },
+                ) = (reference.is_empty(), &draw.source)
                 {
                     let by_fate = coloring == CloudColoring::Fate;
                     let style = (by_fate, 3.0, view_size, background);
@@ -422,7 +447,7 @@ fn the_splatted_cloud_composites_its_discs_front_to_back() {
                 momentum.meshes.clear();
                 momentum.lines.clear();
             });
-            view_pixels(&gpu.read(&texture).expect("reads back"), view_size)
+            view_pixels(&image, view_size)
         };
         let splatted = draw(true, 3.0);
         let instanced = draw(false, 3.0);
@@ -543,30 +568,16 @@ fn area_and_tone(expected: &[[f32; 3]], got: &[[f32; 3]], plain: [f32; 3]) -> (f
 #[test]
 #[ignore = "needs a GPU adapter (lavapipe); run by scripts/check.sh"]
 fn a_cloud_too_large_to_splat_is_drawn_as_sprites() {
-    use casimir::cloud::{Cloud, CloudRequest};
     use casimir::native::headless::SceneRenderer;
     let gpu = Gpu::with_limits(|limits| limits.max_storage_buffer_binding_size = 1 << 20)
         .expect("a GPU adapter (install mesa-vulkan-drivers for lavapipe)");
-    let setting = setting("III", Some(0.25), [0.1, 0.2, 0.5]);
-    let run = run_until(setting, 200.0, 20_000).expect("runs");
-    let request = CloudRequest {
-        n: 3000,
-        seeding: casimir_core::cloud::Seeding::Ball { radius: 0.3 },
-        ..CloudRequest::default()
-    };
-    let mut cloud = Cloud::new(&setting, request, false, false).expect("a cloud");
-    cloud.advance_to(200.0);
-    let scale = casimir::scene::momentum_scale(&run) as f32;
-    let size = (640, 360);
+    let (setting, request) = case_iii_ball();
+    let (run, mut cloud, scale) = advanced_cloud(setting, request, 3000, 200.0);
     let mut scene = SceneRenderer::new(&gpu);
     let mut draw = |splat: bool| {
-        scene.renderer_mut().set_cloud_splat(splat);
-        let texture = gpu.target(size);
-        let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
-        scene.render_edited(&gpu, &run, &view, size, |momentum, _| {
+        render_cloud(&gpu, &mut scene, &run, ((640, 360), splat), |momentum| {
             momentum.cloud = Some(cloud.draw(scale, 3.0));
-        });
-        gpu.read(&texture).expect("reads back")
+        })
     };
     let asked_to_splat = draw(true);
     let instanced = draw(false);
@@ -584,31 +595,17 @@ fn a_cloud_too_large_to_splat_is_drawn_as_sprites() {
 #[test]
 #[ignore = "needs a GPU adapter (lavapipe); run by scripts/check.sh"]
 fn the_splat_follows_the_view_and_the_cloud_as_they_grow() {
-    use casimir::cloud::{Cloud, CloudRequest};
+    use casimir::cloud::Cloud;
     use casimir::native::headless::SceneRenderer;
     let gpu = Gpu::new().expect("a GPU adapter (install mesa-vulkan-drivers for lavapipe)");
-    let setting = setting("III", Some(0.25), [0.1, 0.2, 0.5]);
-    let run = run_until(setting, 200.0, 20_000).expect("runs");
-    let scale = casimir::scene::momentum_scale(&run) as f32;
-    let cloud_of = |n: usize| {
-        let request = CloudRequest {
-            n,
-            seeding: casimir_core::cloud::Seeding::Ball { radius: 0.3 },
-            ..CloudRequest::default()
-        };
-        let mut cloud = Cloud::new(&setting, request, false, false).expect("a cloud");
-        cloud.advance_to(200.0);
-        cloud
-    };
-    let (mut small, mut large) = (cloud_of(4), cloud_of(3000));
+    let (setting, request) = case_iii_ball();
+    let cloud_of = |n: usize| advanced_cloud(setting, request, n, 200.0);
+    let (run, mut small, scale) = cloud_of(4);
+    let mut large = cloud_of(3000).1;
     let draw = |scene: &mut SceneRenderer, cloud: &mut Cloud, size: (u32, u32), splat: bool| {
-        scene.renderer_mut().set_cloud_splat(splat);
-        let texture = gpu.target(size);
-        let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
-        scene.render_edited(&gpu, &run, &view, size, |momentum, _| {
+        render_cloud(&gpu, scene, &run, (size, splat), |momentum| {
             momentum.cloud = Some(cloud.draw(scale, 3.0));
-        });
-        gpu.read(&texture).expect("reads back")
+        })
     };
     // The same renderer: four particles, then 3000 (new particle buffers),
     // then the same 3000 in a view four times as large (only the splat's
@@ -635,7 +632,7 @@ fn the_splat_follows_the_view_and_the_cloud_as_they_grow() {
         "four separate discs differ from the sprites in {differing} pixels"
     );
     assert!(
-        splatted != draw(&mut scene, &mut cloud_of(0), (640, 360), true),
+        splatted != draw(&mut scene, &mut cloud_of(0).1, (640, 360), true),
         "the four discs are drawn"
     );
 }

@@ -598,14 +598,6 @@ impl Renderer {
         })
     }
 
-    /// Whether clouds are drawn by the compute rasteriser (`render::splat`):
-    /// where the device computes, unless [`Renderer::set_cloud_splat`]
-    /// turned it off.
-    #[must_use]
-    pub fn cloud_splat(&self) -> bool {
-        self.splat.is_some() && self.splat_enabled
-    }
-
     /// Turns the compute rasteriser of clouds off (instanced sprites, as
     /// without compute) or back on where the device computes; for side-by-side
     /// comparisons (`cargo bench --bench frame`, the snapshot tests).

@@ -57,10 +57,21 @@ fn capacity(needed: u64, have: u64, limit: u64) -> Option<u64> {
 /// The words the splat of `count` particles into a `width × height` view
 /// needs: keys (two layers of a word a pixel) and the tile buffer (the draw's
 /// 4 arguments, a flag and a list entry a tile, 2 record words a particle).
-fn needed_words((width, height): (u32, u32), count: u32) -> (u64, u64) {
-    let pixels = u64::from(width) * u64::from(height);
-    let tiles = u64::from(width.div_ceil(TILE)) * u64::from(height.div_ceil(TILE));
-    (2 * pixels, 4 + 2 * tiles + 2 * u64::from(count))
+fn needed_words(size: (u32, u32), count: u32) -> (u64, u64) {
+    (
+        2 * pixel_count(size),
+        4 + 2 * tile_count(size) + 2 * u64::from(count),
+    )
+}
+
+/// Pixels of a `width × height` view.
+fn pixel_count((width, height): (u32, u32)) -> u64 {
+    u64::from(width) * u64::from(height)
+}
+
+/// Tiles of a `width × height` view (`splat_tile_count` in the shaders).
+fn tile_count((width, height): (u32, u32)) -> u64 {
+    u64::from(width.div_ceil(TILE)) * u64::from(height.div_ceil(TILE))
 }
 
 /// The capacities to hold `need` (keys, tiles) given `have`: `have` itself
@@ -110,9 +121,10 @@ pub(super) struct Splat {
     compute_layout: wgpu::BindGroupLayout,
     composite_layout: wgpu::BindGroupLayout,
     buffers: Buffers,
-    /// The pixels and tiles of the view last bound.
-    view_pixels: u64,
-    view_tiles: u64,
+    /// The largest buffer the device binds, in words.
+    limit_words: u64,
+    /// The size in pixels of the view last bound.
+    view: (u32, u32),
     /// Bumped whenever `buffers` are replaced.
     generation: u64,
     /// The bind groups and the (particle buffers, splat buffers) generations
@@ -120,21 +132,32 @@ pub(super) struct Splat {
     bind_groups: Option<((u64, u64), wgpu::BindGroup, wgpu::BindGroup)>,
 }
 
-fn storage_entry(
-    binding: u32,
+/// A bind-group layout of storage buffers at bindings 0, 1, … visible to
+/// `stage`, read-only where `read_only` says.
+fn storage_layout(
+    device: &wgpu::Device,
+    label: &str,
     stage: wgpu::ShaderStages,
-    read_only: bool,
-) -> wgpu::BindGroupLayoutEntry {
-    wgpu::BindGroupLayoutEntry {
-        binding,
-        visibility: stage,
-        ty: wgpu::BindingType::Buffer {
-            ty: wgpu::BufferBindingType::Storage { read_only },
-            has_dynamic_offset: false,
-            min_binding_size: None,
-        },
-        count: None,
-    }
+    read_only: &[bool],
+) -> wgpu::BindGroupLayout {
+    let entries: Vec<wgpu::BindGroupLayoutEntry> = read_only
+        .iter()
+        .enumerate()
+        .map(|(binding, &read_only)| wgpu::BindGroupLayoutEntry {
+            binding: binding as u32,
+            visibility: stage,
+            ty: wgpu::BindingType::Buffer {
+                ty: wgpu::BufferBindingType::Storage { read_only },
+                has_dynamic_offset: false,
+                min_binding_size: None,
+            },
+            count: None,
+        })
+        .collect();
+    device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+        label: Some(label),
+        entries: &entries,
+    })
 }
 
 fn entries<'a>(buffers: &[&'a wgpu::Buffer]) -> Vec<wgpu::BindGroupEntry<'a>> {
@@ -161,24 +184,18 @@ impl Splat {
         depth: wgpu::DepthStencilState,
         multisample: wgpu::MultisampleState,
     ) -> Self {
-        let compute_stage = wgpu::ShaderStages::COMPUTE;
-        let compute_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some("cloud splat bindings"),
-            entries: &[
-                storage_entry(0, compute_stage, true),
-                storage_entry(1, compute_stage, true),
-                storage_entry(2, compute_stage, false),
-                storage_entry(3, compute_stage, false),
-            ],
-        });
-        let fragment = wgpu::ShaderStages::FRAGMENT;
-        let composite_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some("cloud splat composite bindings"),
-            entries: &[
-                storage_entry(0, fragment, true),
-                storage_entry(1, fragment, true),
-            ],
-        });
+        let compute_layout = storage_layout(
+            device,
+            "cloud splat bindings",
+            wgpu::ShaderStages::COMPUTE,
+            &[true, true, false, false],
+        );
+        let composite_layout = storage_layout(
+            device,
+            "cloud splat composite bindings",
+            wgpu::ShaderStages::FRAGMENT,
+            &[true, true],
+        );
         let [view_layout, draw_layout] = uniform_layouts;
         let layout = |label, group2| {
             device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
@@ -228,8 +245,12 @@ impl Splat {
             compute_layout,
             composite_layout,
             buffers: Buffers::new(device, 1, 1),
-            view_pixels: 1,
-            view_tiles: 1,
+            limit_words: device
+                .limits()
+                .max_storage_buffer_binding_size
+                .min(device.limits().max_buffer_size)
+                / 4,
+            view: (1, 1),
             generation: 0,
             bind_groups: None,
         }
@@ -244,23 +265,17 @@ impl Splat {
     pub(super) fn bind(
         &mut self,
         device: &wgpu::Device,
-        (width, height): (u32, u32),
+        view: (u32, u32),
         count: u32,
         source: u64,
         [particles, colors]: [&wgpu::Buffer; 2],
     ) -> bool {
-        let limits = device.limits();
-        let limit = limits
-            .max_storage_buffer_binding_size
-            .min(limits.max_buffer_size)
-            / 4;
-        let need = needed_words((width, height), count);
+        let need = needed_words(view, count);
         let have = (self.buffers.key_words, self.buffers.words);
-        let Some(capacities) = grown(have, need, limit) else {
+        let Some(capacities) = grown(have, need, self.limit_words) else {
             return false;
         };
-        self.view_pixels = need.0 / 2;
-        self.view_tiles = u64::from(width.div_ceil(TILE)) * u64::from(height.div_ceil(TILE));
+        self.view = view;
         if capacities != have {
             self.buffers = Buffers::new(device, capacities.0, capacities.1);
             self.generation += 1;
@@ -284,6 +299,12 @@ impl Splat {
         true
     }
 
+    /// Where the tile list starts in the tile buffer, in words: after the
+    /// draw's 4 arguments and the view's tile flags.
+    fn list_start(&self) -> u64 {
+        4 + tile_count(self.view)
+    }
+
     /// Records the clears and the splat of `count` particles with the view
     /// uniform and the cloud's draw uniform at the given offsets.
     pub(super) fn record(
@@ -297,9 +318,9 @@ impl Splat {
             return;
         };
         let b = &self.buffers;
-        encoder.clear_buffer(&b.keys, 0, Some(2 * self.view_pixels * 4));
+        encoder.clear_buffer(&b.keys, 0, Some(2 * pixel_count(self.view) * 4));
         // The arguments and the flags; the list is written before it is read.
-        encoder.clear_buffer(&b.tiles, 0, Some((4 + self.view_tiles) * 4));
+        encoder.clear_buffer(&b.tiles, 0, Some(self.list_start() * 4));
         let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
             label: Some("cloud splat pass"),
             timestamp_writes: None,
@@ -321,7 +342,7 @@ impl Splat {
         pass.set_bind_group(1, draws.0, &[draws.1]);
         pass.set_bind_group(2, bind_group, &[]);
         let tiles = &self.buffers.tiles;
-        pass.set_vertex_buffer(0, tiles.slice((4 + self.view_tiles) * 4..));
+        pass.set_vertex_buffer(0, tiles.slice(self.list_start() * 4..));
         pass.draw_indirect(tiles, 0);
     }
 }
