@@ -4,9 +4,11 @@
 //! percentile over 120 frames, and the parts separately. Then, for each
 //! custom-system preset, the longest frame's share of the level job
 //! (equilibria and level surfaces, `casimir::levels`) at its 4 ms budget.
-//! Then the frame with a cloud of 10⁴ and of 10⁵ particles on the GPU path
+//! Then the frame with a cloud of 1, 10⁴ and 10⁵ particles on the GPU path
 //! (where the adapter computes: the compute pass in the frame's encoder and
-//! the sprites drawn from the same buffer), the run's clock at 10 t/s.
+//! the cloud drawn from the same buffer, by the compute splat and by
+//! instanced sprites), the run's clock at 10 t/s, and each layer's share of
+//! the frame with 10⁴.
 //!
 //! `cargo bench --bench frame`
 
@@ -14,7 +16,7 @@ use std::time::Instant;
 
 use casimir::app::{default_body_camera, default_momentum_camera};
 use casimir::native::headless::{Gpu, run_until};
-use casimir::render::{Renderer, View3d, ViewRect, supported_sample_count, target_texture};
+use casimir::render::{Layers, Renderer, View3d, ViewRect, supported_sample_count, target_texture};
 use casimir::scene::{self, SceneOptions};
 
 fn percentile(v: &mut [f64], p: f64) -> f64 {
@@ -152,51 +154,111 @@ fn main() {
     }
 }
 
+/// Frame times with a GPU cloud of `n` particles (the run's clock at 10
+/// t/s), 60 frames per setting after 10 of warm-up: the frames take the
+/// `settings` in turn, so every setting sees the same cloud and the same
+/// machine. Returns one list of frame times (ms) per setting.
+fn cloud_frame_times(
+    gpu: &Gpu,
+    renderer: &mut Renderer,
+    view: &wgpu::TextureView,
+    size: (u32, u32),
+    n: usize,
+    settings: &[&dyn Fn(&mut Renderer)],
+) -> (Vec<Vec<f64>>, f64) {
+    use casimir::cloud::{Cloud, CloudRequest, sprite_size};
+    let setting = casimir_core::Setting::paper();
+    let options = SceneOptions::default();
+    let (left, right) = scene::layout(ViewRect::full(size));
+    let mut run = run_until(setting, 1.0, 20_000).expect("runs");
+    let request = CloudRequest {
+        n,
+        ..CloudRequest::default()
+    };
+    let mut cloud = Cloud::new(&setting, request, true, true).expect("a cloud");
+    let (mut momentum, mut body) = (View3d::default(), View3d::default());
+    let mut times = vec![Vec::new(); settings.len()];
+    for frame in 0..(10 + 60) * settings.len() {
+        let which = frame % settings.len();
+        settings[which](renderer);
+        let t0 = Instant::now();
+        run.advance(10.0 / 60.0);
+        cloud.advance_to(run.sim().time());
+        build_views(&mut momentum, &mut body, &run, (left, right), &options);
+        let scale = scene::momentum_scale(&run) as f32;
+        momentum.cloud = Some(cloud.draw(scale, sprite_size(n)));
+        render_and_wait(gpu, renderer, view, size, (left, right), &momentum, &body);
+        if frame >= 10 * settings.len() {
+            times[which].push(t0.elapsed().as_secs_f64() * 1e3);
+        }
+    }
+    renderer.set_cloud_splat(true);
+    renderer.set_layers(Layers::ALL);
+    (times, run.sim().time())
+}
+
 /// Median and p95 frame times with a GPU cloud of 1 (the frame's own
 /// cost), 10⁴ and 10⁵ particles, drawn by the compute rasteriser and as
 /// instanced sprites on alternate frames of one run, so both see the same
-/// cloud and the same machine.
+/// cloud and the same machine. Then each layer's share of the frame with
+/// 10⁴ particles: frames with one layer left out, in turn with whole ones.
 fn cloud_frames(gpu: &Gpu, renderer: &mut Renderer, view: &wgpu::TextureView, size: (u32, u32)) {
-    use casimir::cloud::{Cloud, CloudRequest, sprite_size};
     if !casimir::render::cloud::supports_compute(&gpu.adapter, &gpu.device) {
         println!("cloud frames: the adapter has no compute shaders; not measured");
         return;
     }
-    let setting = casimir_core::Setting::paper();
-    let options = SceneOptions::default();
-    let (left, right) = scene::layout(ViewRect::full(size));
     for n in [1, 10_000, 100_000] {
-        let mut run = run_until(setting, 1.0, 20_000).expect("runs");
-        let request = CloudRequest {
+        let (times, t) = cloud_frame_times(
+            gpu,
+            renderer,
+            view,
+            size,
             n,
-            ..CloudRequest::default()
-        };
-        let mut cloud = Cloud::new(&setting, request, true, true).expect("a cloud");
-        let (mut momentum, mut body) = (View3d::default(), View3d::default());
-        let mut times = [Vec::new(), Vec::new()];
-        for frame in 0..130 {
-            let splat = frame % 2 == 0;
-            renderer.set_cloud_splat(splat);
-            let t0 = Instant::now();
-            run.advance(10.0 / 60.0);
-            cloud.advance_to(run.sim().time());
-            build_views(&mut momentum, &mut body, &run, (left, right), &options);
-            let scale = scene::momentum_scale(&run) as f32;
-            momentum.cloud = Some(cloud.draw(scale, sprite_size(n)));
-            render_and_wait(gpu, renderer, view, size, (left, right), &momentum, &body);
-            if frame >= 10 {
-                times[usize::from(splat)].push(t0.elapsed().as_secs_f64() * 1e3);
-            }
-        }
-        let [mut sprites, mut splat] = times;
+            &[&|r| r.set_cloud_splat(true), &|r| r.set_cloud_splat(false)],
+        );
+        let [mut splat, mut sprites] = <[Vec<f64>; 2]>::try_from(times).expect("two settings");
         let (m_sprites, m_splat) = (percentile(&mut sprites, 0.5), percentile(&mut splat, 0.5));
         println!(
-            "frame with a GPU cloud of {n}: compute splat median {m_splat:.2} ms (p95 {:.2}), instanced sprites median {m_sprites:.2} ms (p95 {:.2}), splat/sprites {:.2} (1280x720, 60 frames each, alternating, t = {:.1})",
+            "frame with a GPU cloud of {n}: compute splat median {m_splat:.2} ms (p95 {:.2}), instanced sprites median {m_sprites:.2} ms (p95 {:.2}), splat/sprites {:.2} (1280x720, 60 frames each, alternating, t = {t:.1})",
             percentile(&mut splat, 0.95),
             percentile(&mut sprites, 0.95),
             m_splat / m_sprites,
-            run.sim().time()
         );
     }
-    renderer.set_cloud_splat(true);
+    let without = |f: fn(&mut Layers)| {
+        move |r: &mut Renderer| {
+            let mut layers = Layers::ALL;
+            f(&mut layers);
+            r.set_layers(layers);
+        }
+    };
+    let (glass, lines, opaque, cloud) = (
+        without(|l| l.glass = false),
+        without(|l| l.lines = false),
+        without(|l| l.opaque = false),
+        without(|l| l.cloud = false),
+    );
+    let whole = without(|_| {});
+    let (times, _) = cloud_frame_times(
+        gpu,
+        renderer,
+        view,
+        size,
+        10_000,
+        &[&whole, &glass, &lines, &opaque, &cloud],
+    );
+    let medians: Vec<f64> = times
+        .into_iter()
+        .map(|mut t| percentile(&mut t, 0.5))
+        .collect();
+    let share = |i: usize| medians[0] - medians[i];
+    println!(
+        "layers of the frame with a GPU cloud of 10000 (medians, frames taking each setting in turn): whole {:.2} ms; glass {:.2} ms, lines {:.2} ms, opaque meshes {:.2} ms, the cloud's draw {:.2} ms; the rest (simulation, scene build, compute, clears, submit) {:.2} ms",
+        medians[0],
+        share(1),
+        share(2),
+        share(3),
+        share(4),
+        medians[0] - share(1) - share(2) - share(3) - share(4),
+    );
 }

@@ -29,7 +29,7 @@ struct Params {
     counts: vec4<u32>,
 };
 
-@group(0) @binding(0) var<uniform> p: Params;
+@group(0) @binding(0) var<storage, read> p: Params;
 @group(0) @binding(1) var<storage, read_write> particles: array<vec4<f32>>;
 @group(0) @binding(2) var<storage, read_write> settle: array<f32>;
 @group(0) @binding(3) var<storage, read_write> stats: array<atomic<u32>, 264>;

@@ -77,14 +77,15 @@ fn fate_color(code: u32) -> vec3<f32> {
 }
 
 // The sprite's colour: by start point, by C₀ through viridis, or by fate.
+// All three are computed and one selected: a branch on a uniform alone
+// (here the colouring) makes lavapipe compile the shader again with the
+// value inlined, which cost ~2 ms a frame (`cargo bench --bench frame`);
+// the shaders here keep uniforms out of their branches for that reason.
 fn sprite_rgb(particle: vec4<f32>, start: vec4<f32>) -> vec3<f32> {
-    if draw.params.y > 1.5 {
-        return start.rgb;
-    } else if draw.params.y > 0.5 {
-        let c0 = 0.5 * dot(particle.xyz, particle.xyz);
-        return viridis((c0 - draw.params.z) / max(draw.params.w - draw.params.z, 1e-30));
-    }
-    return fate_color(u32(max(particle.w, 0.0) + 0.5));
+    let c0 = 0.5 * dot(particle.xyz, particle.xyz);
+    let by_c0 = viridis((c0 - draw.params.z) / max(draw.params.w - draw.params.z, 1e-30));
+    let by_fate = fate_color(u32(max(particle.w, 0.0) + 0.5));
+    return select(select(by_fate, by_c0, draw.params.y > 0.5), start.rgb, draw.params.y > 1.5);
 }
 
 // The depth of a sprite: a little in front of its particle, so a particle on

@@ -3,8 +3,8 @@
 // Each instance is one segment: attribute 0 is point i and attribute 1 is point
 // i + 1 (the same buffer bound twice, one point apart). The vertex shader projects
 // both ends, and pushes the six corners of a quad out perpendicular to the
-// segment's screen direction by half the width in pixels (plus one pixel for the
-// anti-aliasing ramp), and along it by the same amount so consecutive segments
+// segment's screen direction to where the coverage reaches zero (half the width
+// plus half a pixel), and along it by half a pixel more so consecutive segments
 // overlap into a continuous line. The fragment shader turns the distance from
 // the centre line into coverage. The fourth component of a point is a scalar
 // coloured through a perceptual colormap when `params.y` is 1; `params.z` fades
@@ -52,9 +52,12 @@ fn vs_main(
         dir = dir / len;
     }
     let normal = vec2<f32>(-dir.y, dir.x);
-    let half_width = 0.5 * draw.params.x + 1.0;
+    // Across: out to zero coverage (fs_main), no further; the fragments
+    // beyond were all discarded, at a CPU rasteriser's full cost.
+    let reach = 0.5 * draw.params.x + 0.5;
+    let half_width = reach + 0.5;
     let along = (2.0 * corner.x - 1.0) * min(half_width, 0.5 * len + 0.5);
-    let offset = (normal * corner.y * half_width + dir * along) / half_viewport;
+    let offset = (normal * corner.y * reach + dir * along) / half_viewport;
     var clip = select(c0, c1, corner.x > 0.5);
     clip = vec4<f32>(clip.xy + offset * clip.w, clip.z, clip.w);
     // Pull lines slightly towards the camera so they sit on top of the surfaces they lie on.
@@ -63,18 +66,16 @@ fn vs_main(
     var out: VertexOut;
     out.clip = clip;
     let value = mix(in.p0.w, in.p1.w, corner.x);
-    var rgb = draw.color.rgb;
-    if draw.params.y > 0.5 {
-        rgb = viridis(value);
-    }
+    // Selected, not branched on: see sprite_rgb in common.wgsl.
+    let rgb = select(draw.color.rgb, viridis(value), draw.params.y > 0.5);
     let progress = (f32(instance) + corner.x) / max(draw.params.w, 1.0);
     let fade = mix(1.0 - draw.params.z, 1.0, sqrt(clamp(progress, 0.0, 1.0)));
     let p = mix(in.p0.xyz, in.p1.xyz, corner.x);
     let facing = dot(p, normalize(view.eye.xyz)) / max(length(p), 1e-6);
     let depth_cue = mix(1.0 - draw.extra.x, 1.0, smoothstep(-0.2, 0.2, facing));
     out.color = vec4<f32>(rgb, draw.color.a * fade * depth_cue);
-    out.across = corner.y * half_width;
-    out.half_width = 0.5 * draw.params.x + 0.5;
+    out.across = corner.y * reach;
+    out.half_width = reach;
     return out;
 }
 

@@ -268,7 +268,7 @@ impl GpuCloud {
         let params = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some("cloud advance parameters"),
             contents: bytemuck::bytes_of(&AdvanceParams::new(seed, 0.0, 0)),
-            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
         });
         let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("cloud advance bindings"),
@@ -334,14 +334,31 @@ impl GpuCloud {
         if samples == 0 || self.n == 0 {
             return;
         }
-        let mut params = self.base;
-        params.time[0] = t as f32;
-        params.counts[0] = samples;
-        queue.write_buffer(&self.params, 0, bytemuck::bytes_of(&params));
         let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
             label: Some("cloud advance pass"),
             timestamp_writes: None,
         });
+        self.advance_in(queue, &mut pass, t, samples);
+    }
+
+    /// Records the advance of [`GpuCloud::record_advance`] into a compute
+    /// pass the caller holds, so the frame's other compute work (the splat)
+    /// can share it: on lavapipe every compute pass costs about a millisecond
+    /// of synchronisation, whatever it dispatches.
+    pub fn advance_in(
+        &self,
+        queue: &wgpu::Queue,
+        pass: &mut wgpu::ComputePass<'_>,
+        t: f64,
+        samples: u32,
+    ) {
+        if samples == 0 || self.n == 0 {
+            return;
+        }
+        let mut params = self.base;
+        params.time[0] = t as f32;
+        params.counts[0] = samples;
+        queue.write_buffer(&self.params, 0, bytemuck::bytes_of(&params));
         pass.set_pipeline(&self.pipeline);
         pass.set_bind_group(0, &self.bind_group, &[]);
         pass.dispatch_workgroups(self.n.div_ceil(WORKGROUP), 1, 1);

@@ -23,6 +23,6 @@ pub use draw_data::{
     View3d, ViewRect,
 };
 pub use renderer::{
-    DrawUniform, Frame, Renderer, TARGET_FORMAT, ViewUniform, supported_sample_count,
+    DrawUniform, Frame, Layers, Renderer, TARGET_FORMAT, ViewUniform, supported_sample_count,
     target_texture,
 };
