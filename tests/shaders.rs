@@ -131,3 +131,169 @@ fn uniform_structs_match_their_rust_mirrors() {
         std::mem::size_of::<DrawUniform>()
     );
 }
+
+/// Where a value comes from, for [`uniform_branches`]: ordered so that the
+/// source of an expression is the largest of its operands'.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+enum Source {
+    /// Literals and constants, and local variables (a loop counter: lavapipe
+    /// inlines uniform trip counts too).
+    Constant,
+    /// A uniform buffer (and constants).
+    Uniform,
+    /// Anything else: inputs, storage, textures, calls.
+    Varying,
+}
+
+fn source_of(
+    module: &naga::Module,
+    f: &naga::Function,
+    e: naga::Handle<naga::Expression>,
+) -> Source {
+    use naga::Expression as E;
+    let s = |h| source_of(module, f, h);
+    match &f.expressions[e] {
+        E::Literal(_) | E::Constant(_) | E::Override(_) | E::ZeroValue(_) | E::LocalVariable(_) => {
+            Source::Constant
+        }
+        E::GlobalVariable(g)
+            if module.global_variables[*g].space == naga::AddressSpace::Uniform =>
+        {
+            Source::Uniform
+        }
+        E::Compose { components, .. } => components
+            .iter()
+            .map(|&c| s(c))
+            .max()
+            .unwrap_or(Source::Constant),
+        E::Access { base, index } => s(*base).max(s(*index)),
+        E::AccessIndex { base, .. } => s(*base),
+        E::Splat { value, .. } => s(*value),
+        E::Swizzle { vector, .. } => s(*vector),
+        E::Load { pointer } => s(*pointer),
+        E::Unary { expr, .. } | E::As { expr, .. } => s(*expr),
+        E::Relational { argument, .. } => s(*argument),
+        E::Binary { left, right, .. } => s(*left).max(s(*right)),
+        E::Select {
+            condition,
+            accept,
+            reject,
+        } => s(*condition).max(s(*accept)).max(s(*reject)),
+        E::Math {
+            arg,
+            arg1,
+            arg2,
+            arg3,
+            ..
+        } => [Some(*arg), *arg1, *arg2, *arg3]
+            .into_iter()
+            .flatten()
+            .map(s)
+            .max()
+            .unwrap_or(Source::Constant),
+        _ => Source::Varying,
+    }
+}
+
+/// The lines (in `source`) of the branches and loop exits of `module` whose
+/// condition comes from uniforms alone. lavapipe compiles such a shader
+/// again with the uniform's value inlined, at every draw or dispatch whose
+/// values differ from the last: ~1.5–2 ms each, the largest cost of a
+/// cloud frame before it was found (`cargo bench --bench frame`). The
+/// shaders select between the outcomes instead.
+fn uniform_branches(module: &naga::Module, source: &str) -> Vec<String> {
+    fn walk(
+        module: &naga::Module,
+        f: &naga::Function,
+        block: &naga::Block,
+        source: &str,
+        found: &mut Vec<String>,
+    ) {
+        let check = |e: naga::Handle<naga::Expression>, found: &mut Vec<String>| {
+            if source_of(module, f, e) == Source::Uniform {
+                let line = f.expressions.get_span(e).location(source).line_number;
+                let text = source.lines().nth(line as usize - 1).unwrap_or("").trim();
+                found.push(format!("line {line}: {text}"));
+            }
+        };
+        for statement in block.iter() {
+            match statement {
+                naga::Statement::Block(b) => walk(module, f, b, source, found),
+                naga::Statement::If {
+                    condition,
+                    accept,
+                    reject,
+                } => {
+                    check(*condition, found);
+                    walk(module, f, accept, source, found);
+                    walk(module, f, reject, source, found);
+                }
+                naga::Statement::Switch { selector, cases } => {
+                    check(*selector, found);
+                    for case in cases {
+                        walk(module, f, &case.body, source, found);
+                    }
+                }
+                naga::Statement::Loop {
+                    body,
+                    continuing,
+                    break_if,
+                } => {
+                    if let Some(b) = break_if {
+                        check(*b, found);
+                    }
+                    walk(module, f, body, source, found);
+                    walk(module, f, continuing, source, found);
+                }
+                _ => {}
+            }
+        }
+    }
+    let mut found = Vec::new();
+    let functions = module
+        .functions
+        .iter()
+        .map(|(_, f)| f)
+        .chain(module.entry_points.iter().map(|e| &e.function));
+    for f in functions {
+        walk(module, f, &f.body, source, &mut found);
+    }
+    found
+}
+
+#[test]
+fn no_shader_branches_on_uniforms_alone() {
+    for (name, source) in [
+        ("mesh.wgsl", shaders::source(shaders::MESH)),
+        ("line.wgsl", shaders::source(shaders::LINE)),
+        ("sprites.wgsl", shaders::source(shaders::SPRITES)),
+        ("cloud_splat.wgsl", shaders::source(shaders::CLOUD_SPLAT)),
+        ("cloud_advance.wgsl", shaders::CLOUD_ADVANCE.to_owned()),
+    ] {
+        let module = naga::front::wgsl::parse_str(&source).expect("parses");
+        let found = uniform_branches(&module, &source);
+        assert!(
+            found.is_empty(),
+            "{name} branches on uniforms alone: {found:#?}"
+        );
+    }
+    // The check can fail: the branches this test was written against (the
+    // colouring in sprite_rgb, the mesh's unlit switch, a loop over a
+    // uniform count) are found; one that also reads an input is not.
+    let source = format!(
+        "{}\n{}",
+        shaders::COMMON,
+        "@fragment fn fs(@location(0) v: f32) -> @location(0) vec4<f32> {
+            var c = vec4<f32>(0.0);
+            if draw.params.y > 1.5 { c.x = 1.0; } else if draw.params.y > 0.5 { c.y = 1.0; }
+            if draw.params.z > 0.5 { return draw.color; }
+            for (var i = 0u; i < u32(draw.extra.x); i++) { c.z += 0.1; }
+            if v > draw.params.x { c.w = 1.0; }
+            return c;
+        }"
+    );
+    let module = naga::front::wgsl::parse_str(&source).expect("parses");
+    let found = uniform_branches(&module, &source);
+    assert_eq!(found.len(), 4, "{found:#?}");
+    assert!(found.iter().all(|f| !f.contains("v > draw")), "{found:#?}");
+}
