@@ -77,10 +77,11 @@ fn fate_color(code: u32) -> vec3<f32> {
 }
 
 // The sprite's colour: by start point, by C₀ through viridis, or by fate.
-// All three are computed and one selected: a branch on a uniform alone
-// (here the colouring) makes lavapipe compile the shader again with the
-// value inlined, which cost ~2 ms a frame (`cargo bench --bench frame`);
-// the shaders here keep uniforms out of their branches for that reason.
+// All three are computed and one selected, because the compute splat calls
+// this: in a compute shader a branch on a uniform alone (here the
+// colouring) made lavapipe compile the shader again with the value inlined,
+// ~2 ms a frame (`cargo bench --bench frame`; tests/shaders.rs keeps such
+// branches out of the compute shaders).
 fn sprite_rgb(particle: vec4<f32>, start: vec4<f32>) -> vec3<f32> {
     let c0 = 0.5 * dot(particle.xyz, particle.xyz);
     let by_c0 = viridis((c0 - draw.params.z) / max(draw.params.w - draw.params.z, 1e-30));

@@ -66,8 +66,10 @@ fn vs_main(
     var out: VertexOut;
     out.clip = clip;
     let value = mix(in.p0.w, in.p1.w, corner.x);
-    // Selected, not branched on: see sprite_rgb in common.wgsl.
-    let rgb = select(draw.color.rgb, viridis(value), draw.params.y > 0.5);
+    var rgb = draw.color.rgb;
+    if draw.params.y > 0.5 {
+        rgb = viridis(value);
+    }
     let progress = (f32(instance) + corner.x) / max(draw.params.w, 1.0);
     let fade = mix(1.0 - draw.params.z, 1.0, sqrt(clamp(progress, 0.0, 1.0)));
     let p = mix(in.p0.xyz, in.p1.xyz, corner.x);

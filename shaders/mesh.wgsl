@@ -67,13 +67,12 @@ fn shade(color: vec4<f32>, world: vec3<f32>, normal: vec3<f32>, front: bool) -> 
     return vec4<f32>(srgb_from_linear(lit), alpha);
 }
 
-// Unlit draws (params.z = 1) take their colour as it is: selected, not
-// branched on, since a branch on a uniform alone makes lavapipe recompile
-// the shader per draw (sprite_rgb in common.wgsl).
 @fragment
 fn fs_main(in: VertexOut, @builtin(front_facing) front: bool) -> @location(0) vec4<f32> {
-    let lit = shade(draw.color, in.world, in.normal, front);
-    return select(lit, draw.color, draw.params.z > 0.5);
+    if draw.params.z > 0.5 {
+        return vec4<f32>(draw.color.rgb, draw.color.a);
+    }
+    return shade(draw.color, in.world, in.normal, front);
 }
 
 // The fate map: the same lighting with a colour per vertex (attribute 2).

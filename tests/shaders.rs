@@ -196,11 +196,14 @@ fn source_of(
 }
 
 /// The lines (in `source`) of the branches and loop exits of `module` whose
-/// condition comes from uniforms alone. lavapipe compiles such a shader
-/// again with the uniform's value inlined, at every draw or dispatch whose
-/// values differ from the last: ~1.5–2 ms each, the largest cost of a
-/// cloud frame before it was found (`cargo bench --bench frame`). The
-/// shaders select between the outcomes instead.
+/// condition comes from uniforms alone. In a compute shader lavapipe
+/// compiled such a shader again with the uniform's value inlined, at every
+/// dispatch: ~1.5–2 ms each, the largest cost of a cloud frame before it was
+/// found (`cargo bench --bench frame`: the frame with a one-particle cloud
+/// went from 14.4–14.8 to 11.5–12.4 ms). The compute shaders select between
+/// outcomes or read such values from storage instead. (The render shaders'
+/// branches on uniforms showed no such cost: frames without a cloud did not
+/// get faster when they were removed, so they stay.)
 fn uniform_branches(module: &naga::Module, source: &str) -> Vec<String> {
     fn walk(
         module: &naga::Module,
@@ -262,11 +265,8 @@ fn uniform_branches(module: &naga::Module, source: &str) -> Vec<String> {
 }
 
 #[test]
-fn no_shader_branches_on_uniforms_alone() {
+fn no_compute_shader_branches_on_uniforms_alone() {
     for (name, source) in [
-        ("mesh.wgsl", shaders::source(shaders::MESH)),
-        ("line.wgsl", shaders::source(shaders::LINE)),
-        ("sprites.wgsl", shaders::source(shaders::SPRITES)),
         ("cloud_splat.wgsl", shaders::source(shaders::CLOUD_SPLAT)),
         ("cloud_advance.wgsl", shaders::CLOUD_ADVANCE.to_owned()),
     ] {
@@ -277,9 +277,9 @@ fn no_shader_branches_on_uniforms_alone() {
             "{name} branches on uniforms alone: {found:#?}"
         );
     }
-    // The check can fail: the branches this test was written against (the
-    // colouring in sprite_rgb, the mesh's unlit switch, a loop over a
-    // uniform count) are found; one that also reads an input is not.
+    // The check can fail: branches like those this test was written against
+    // (the colouring in sprite_rgb, the advance's loops over a uniform
+    // count) are found; one that also reads an input is not.
     let source = format!(
         "{}\n{}",
         shaders::COMMON,

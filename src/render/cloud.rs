@@ -342,9 +342,8 @@ impl GpuCloud {
     }
 
     /// Records the advance of [`GpuCloud::record_advance`] into a compute
-    /// pass the caller holds, so the frame's other compute work (the splat)
-    /// can share it: on lavapipe every compute pass costs about a millisecond
-    /// of synchronisation, whatever it dispatches.
+    /// pass the caller holds, so the frame's compute work (this and the
+    /// splat) is one pass.
     pub fn advance_in(
         &self,
         queue: &wgpu::Queue,

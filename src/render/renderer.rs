@@ -796,9 +796,10 @@ impl Renderer {
         Frame { clear, views }
     }
 
-    /// Records the frame's compute work in one compute pass (on lavapipe
-    /// each pass costs about half a millisecond of synchronisation, whatever
-    /// it dispatches): the GPU cloud's `advances`, then the splat
+    /// Records the frame's compute work in one compute pass (two passes
+    /// measured the same on lavapipe once its shaders stopped being
+    /// recompiled, see tests/shaders.rs; one is simpler to follow): the GPU
+    /// cloud's `advances`, then the splat
     /// (`render::splat`, bound by [`Renderer::bind_splat`]) of `splatted` =
     /// (view index, particles, index of the cloud's draw uniform), whose
     /// buffers are cleared before the pass. The statistics copies follow the
