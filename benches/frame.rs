@@ -6,9 +6,9 @@
 //! (equilibria and level surfaces, `casimir::levels`) at its 4 ms budget.
 //! Then the frame with a cloud of 1, 10⁴ and 10⁵ particles on the GPU path
 //! (where the adapter computes: the compute pass in the frame's encoder and
-//! the cloud drawn from the same buffer, by the compute splat and by
-//! instanced sprites), the run's clock at 10 t/s, and each layer's share of
-//! the frame with 10⁴.
+//! the cloud drawn from the same buffer: every frame by the compute splat,
+//! then by the splat and by instanced sprites on alternate frames), the run's
+//! clock at 10 t/s, and each layer's share of the frame with 10⁴.
 //!
 //! `cargo bench --bench frame`
 
@@ -208,6 +208,20 @@ fn cloud_frames(gpu: &Gpu, renderer: &mut Renderer, view: &wgpu::TextureView, si
         return;
     }
     for n in [1, 10_000, 100_000] {
+        let (times, _) = cloud_frame_times(
+            gpu,
+            renderer,
+            view,
+            size,
+            n,
+            &[&|r| r.set_cloud_splat(true)],
+        );
+        let mut frames = times.into_iter().next().expect("one setting");
+        println!(
+            "frame with a GPU cloud of {n}, every frame splatted: median {:.2} ms (p95 {:.2}, 60 frames)",
+            percentile(&mut frames, 0.5),
+            percentile(&mut frames, 0.95),
+        );
         let (times, t) = cloud_frame_times(
             gpu,
             renderer,
