@@ -1,7 +1,8 @@
 //! The GPU path of the cloud (WGSL compute in f32) against the CPU: fates on
 //! a lattice for Cases I, II, III (the limit-cycle setting) and I-C1, the H
-//! drift over t = 1000 with the per-step rescale and without it, and the
-//! particles of the first frames.
+//! drift over t = 1000 with the per-step rescale and without it, the
+//! particles of the first frames, and the device limit below which the cloud
+//! takes the CPU path.
 //!
 //! They need an adapter that computes; `scripts/check.sh` runs them on Mesa's
 //! lavapipe, hence `#[ignore]` for a plain `cargo test`.
@@ -180,4 +181,30 @@ fn the_apps_gpu_cloud_reports_its_statistics() {
         "{} history points",
         cloud.history.len()
     );
+}
+
+/// The cloud's compute shaders bind four storage buffers in a stage (the
+/// advance: its parameters, the particles, the settle times, the statistics;
+/// the splat: particles, colours, keys, tiles). A device that allows three
+/// runs the app's cloud on the CPU path, without a validation error; one
+/// that allows four, on the GPU path.
+#[test]
+#[ignore = "needs a GPU adapter that computes (lavapipe); run by scripts/check.sh"]
+fn the_cloud_computes_only_where_four_storage_buffers_a_stage_are_allowed() {
+    use casimir::app::{CasimirApp, Clock};
+    use casimir::cloud::{CloudPath, CloudRequest};
+    for (allowed, path) in [(3, CloudPath::Cpu), (4, CloudPath::Gpu)] {
+        let gpu = Gpu::with_limits(|l| l.max_storage_buffers_per_shader_stage = allowed)
+            .expect("a GPU adapter (install mesa-vulkan-drivers for lavapipe)");
+        let mut app = CasimirApp::new(casimir_core::Setting::paper()).unwrap();
+        app.edit.raw.cloud = CloudRequest {
+            n: 500,
+            ..CloudRequest::default()
+        };
+        app.apply_edit();
+        app.clock = Clock::Fixed(1.0);
+        casimir::native::headless::render_app(&gpu, &mut app, (400, 300), 5).unwrap();
+        let cloud = app.cloud.as_ref().expect("a cloud");
+        assert_eq!(cloud.path, path, "{allowed} storage buffers a stage");
+    }
 }

@@ -40,11 +40,12 @@ pub fn supports_compute(adapter: &wgpu::Adapter, device: &wgpu::Device) -> bool 
 }
 
 /// Whether `device`'s limits allow the cloud's compute shaders (the advance
-/// and the splat rasteriser): a WebGL2 device's compute limits are all 0.
+/// and the splat rasteriser, four storage buffers each): a WebGL2 device's
+/// compute limits are all 0.
 #[must_use]
 pub fn device_computes(device: &wgpu::Device) -> bool {
     let limits = device.limits();
-    limits.max_storage_buffers_per_shader_stage >= 3
+    limits.max_storage_buffers_per_shader_stage >= 4
         && limits.max_compute_invocations_per_workgroup >= WORKGROUP
         && limits.max_compute_workgroup_size_x >= WORKGROUP
 }
