@@ -146,6 +146,19 @@ fn gpu_and_cpu_particles_agree_on_the_first_frames() {
     }
 }
 
+/// The paper's app with a cloud of `n` particles, on a fixed clock of one
+/// second a frame.
+fn app_with_cloud(n: usize) -> casimir::app::CasimirApp {
+    let mut app = casimir::app::CasimirApp::new(casimir_core::Setting::paper()).unwrap();
+    app.edit.raw.cloud = casimir::cloud::CloudRequest {
+        n,
+        ..casimir::cloud::CloudRequest::default()
+    };
+    app.apply_edit();
+    app.clock = casimir::app::Clock::Fixed(1.0);
+    app
+}
+
 /// The app's GPU cloud end to end: the compute pass runs inside the frames,
 /// the statistics come back by the non-blocking read-back, stamped with the
 /// cloud time of their copy, and the panel's numbers follow (Case I: the
@@ -153,16 +166,9 @@ fn gpu_and_cpu_particles_agree_on_the_first_frames() {
 #[test]
 #[ignore = "needs a GPU adapter that computes (lavapipe); run by scripts/check.sh"]
 fn the_apps_gpu_cloud_reports_its_statistics() {
-    use casimir::app::{CasimirApp, Clock};
-    use casimir::cloud::{CloudPath, CloudRequest};
+    use casimir::cloud::CloudPath;
     let gpu = gpu();
-    let mut app = CasimirApp::new(casimir_core::Setting::paper()).unwrap();
-    app.edit.raw.cloud = CloudRequest {
-        n: 2000,
-        ..CloudRequest::default()
-    };
-    app.apply_edit();
-    app.clock = Clock::Fixed(1.0);
+    let mut app = app_with_cloud(2000);
     app.time_scale = 10.0;
     casimir::native::headless::render_app(&gpu, &mut app, (800, 500), 60).unwrap();
     let cloud = app.cloud.as_ref().expect("a cloud");
@@ -191,18 +197,11 @@ fn the_apps_gpu_cloud_reports_its_statistics() {
 #[test]
 #[ignore = "needs a GPU adapter that computes (lavapipe); run by scripts/check.sh"]
 fn the_cloud_computes_only_where_four_storage_buffers_a_stage_are_allowed() {
-    use casimir::app::{CasimirApp, Clock};
-    use casimir::cloud::{CloudPath, CloudRequest};
+    use casimir::cloud::CloudPath;
     for (allowed, path) in [(3, CloudPath::Cpu), (4, CloudPath::Gpu)] {
         let gpu = Gpu::with_limits(|l| l.max_storage_buffers_per_shader_stage = allowed)
             .expect("a GPU adapter (install mesa-vulkan-drivers for lavapipe)");
-        let mut app = CasimirApp::new(casimir_core::Setting::paper()).unwrap();
-        app.edit.raw.cloud = CloudRequest {
-            n: 500,
-            ..CloudRequest::default()
-        };
-        app.apply_edit();
-        app.clock = Clock::Fixed(1.0);
+        let mut app = app_with_cloud(500);
         casimir::native::headless::render_app(&gpu, &mut app, (400, 300), 5).unwrap();
         let cloud = app.cloud.as_ref().expect("a cloud");
         assert_eq!(cloud.path, path, "{allowed} storage buffers a stage");
