@@ -717,3 +717,39 @@ fn the_png_export_at_twice_the_pixels() {
         100.0 * differing
     );
 }
+
+/// `Renderer::set_layers` (the frame bench's per-layer split) leaves out
+/// exactly the layer it names: each layer switched off changes the picture,
+/// and all of them back on draws the whole frame again.
+#[test]
+#[ignore = "needs a GPU adapter (lavapipe); run by scripts/check.sh"]
+fn each_layer_can_be_left_out_and_put_back() {
+    use casimir::native::headless::SceneRenderer;
+    use casimir::render::Layers;
+    let gpu = Gpu::new().expect("a GPU adapter (install mesa-vulkan-drivers for lavapipe)");
+    let (setting, request) = case_iii_ball();
+    let (run, mut cloud, scale) = advanced_cloud(setting, request, 3000, 200.0);
+    let mut scene = SceneRenderer::new(&gpu);
+    let mut draw = |layers: Layers| {
+        scene.renderer_mut().set_layers(layers);
+        render_cloud(&gpu, &mut scene, &run, ((640, 360), true), |momentum| {
+            momentum.cloud = Some(cloud.draw(scale, 3.0));
+        })
+    };
+    let whole = draw(Layers::ALL);
+    let without: [fn(&mut Layers); 4] = [
+        |l| l.opaque = false,
+        |l| l.cloud = false,
+        |l| l.glass = false,
+        |l| l.lines = false,
+    ];
+    for (i, leave_out) in without.into_iter().enumerate() {
+        let mut layers = Layers::ALL;
+        leave_out(&mut layers);
+        assert!(
+            draw(layers) != whole,
+            "leaving out layer {i} changed nothing"
+        );
+    }
+    assert!(draw(Layers::ALL) == whole, "all layers back on differ");
+}

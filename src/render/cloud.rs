@@ -335,30 +335,14 @@ impl GpuCloud {
         if samples == 0 || self.n == 0 {
             return;
         }
-        let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
-            label: Some("cloud advance pass"),
-            timestamp_writes: None,
-        });
-        self.advance_in(queue, &mut pass, t, samples);
-    }
-
-    /// Records the advance of [`GpuCloud::record_advance`] into a compute
-    /// pass the caller holds, so the frame's compute work (this and the
-    /// splat) is one pass.
-    pub fn advance_in(
-        &self,
-        queue: &wgpu::Queue,
-        pass: &mut wgpu::ComputePass<'_>,
-        t: f64,
-        samples: u32,
-    ) {
-        if samples == 0 || self.n == 0 {
-            return;
-        }
         let mut params = self.base;
         params.time[0] = t as f32;
         params.counts[0] = samples;
         queue.write_buffer(&self.params, 0, bytemuck::bytes_of(&params));
+        let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
+            label: Some("cloud advance pass"),
+            timestamp_writes: None,
+        });
         pass.set_pipeline(&self.pipeline);
         pass.set_bind_group(0, &self.bind_group, &[]);
         pass.dispatch_workgroups(self.n.div_ceil(WORKGROUP), 1, 1);

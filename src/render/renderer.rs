@@ -727,13 +727,12 @@ impl Renderer {
             .upload(device, queue, &self.view_layout, &view_uniforms);
         // The clouds first: their counts go into their draw uniforms, and the
         // GPU path's advance is recorded before the splat that reads it.
-        let mut advances = Vec::new();
         let cloud_counts: Vec<Option<(bool, u32)>> = views
             .iter()
             .map(|(_, v)| {
                 v.cloud
                     .as_ref()
-                    .and_then(|c| self.prepare_cloud(device, queue, c, &mut advances))
+                    .and_then(|c| self.prepare_cloud(device, queue, encoder, c))
             })
             .collect();
         let mut draws = std::mem::take(&mut self.draw_scratch);
@@ -749,13 +748,7 @@ impl Renderer {
         }
         self.draws.upload(device, queue, &self.draw_layout, &draws);
         self.draw_scratch = draws;
-        let splatted = self.bind_splat(device, &rects, &cloud_counts);
-        self.record_compute(
-            queue,
-            encoder,
-            &advances,
-            splatted.map(|i| (i, cloud_counts[i].map_or(0, |(_, n)| n), cloud_uniforms[i])),
-        );
+        let splatted = self.record_splat(device, encoder, &rects, &cloud_counts, &cloud_uniforms);
         let point_base = self.upload_points(device, queue, views);
         for (_, v) in views {
             for level in &v.levels {
@@ -796,63 +789,17 @@ impl Renderer {
         Frame { clear, views }
     }
 
-    /// Records the frame's compute work in one compute pass (two passes
-    /// measured the same on lavapipe once its shaders stopped being
-    /// recompiled, see tests/shaders.rs; one is simpler to follow): the GPU
-    /// cloud's `advances`, then the splat
-    /// (`render::splat`, bound by [`Renderer::bind_splat`]) of `splatted` =
-    /// (view index, particles, index of the cloud's draw uniform), whose
-    /// buffers are cleared before the pass. The statistics copies follow the
-    /// pass.
-    fn record_compute(
-        &self,
-        queue: &wgpu::Queue,
-        encoder: &mut wgpu::CommandEncoder,
-        advances: &[Advance],
-        splatted: Option<(usize, u32, usize)>,
-    ) {
-        let splat = splatted.and_then(|s| Some((s, self.splat.as_ref()?)));
-        if let Some((_, splat)) = splat {
-            splat.clear(encoder);
-        }
-        let gpu = self.gpu_cloud.as_ref();
-        if splat.is_some() || (gpu.is_some() && !advances.is_empty()) {
-            let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
-                label: Some("cloud compute pass"),
-                timestamp_writes: None,
-            });
-            if let Some(gpu) = gpu {
-                for a in advances {
-                    gpu.advance_in(queue, &mut pass, a.t, a.samples);
-                }
-            }
-            if let Some(((index, count, uniform), splat)) = splat {
-                splat.dispatch_in(
-                    &mut pass,
-                    (&self.views.bind_group, self.views.offset(index)),
-                    (&self.draws.bind_group, self.draws.offset(uniform)),
-                    count,
-                );
-            }
-        }
-        if let Some(gpu) = gpu {
-            for a in advances.iter().filter(|a| a.read_stats) {
-                let t_after = a.t + f64::from(a.samples) * casimir_core::fate::SAMPLE_DT;
-                gpu.record_stats_copy(encoder, t_after);
-            }
-        }
-    }
-
-    /// Where the device computes and the splat is on, binds the splat's
-    /// buffers for the first view in `rects` that shows a cloud and returns
-    /// that view's index; `None` where the splat cannot take it (the device's
-    /// limits). Any other view's cloud, and every cloud without compute, is
-    /// drawn as instanced sprites.
-    fn bind_splat(
+    /// Where the device computes, records the splat (clears and dispatch,
+    /// `render::splat`) of the first view in `rects` that shows a cloud, and
+    /// returns that view's index (any other view's cloud is drawn as
+    /// instanced sprites, as every cloud is without compute).
+    fn record_splat(
         &mut self,
         device: &wgpu::Device,
+        encoder: &mut wgpu::CommandEncoder,
         rects: &[Option<[f32; 4]>],
         cloud_counts: &[Option<(bool, u32)>],
+        cloud_uniforms: &[usize],
     ) -> Option<usize> {
         if !self.splat_enabled {
             return None;
@@ -868,15 +815,25 @@ impl Renderer {
         } else {
             self.cpu_cloud.as_ref().map(|c| [&c.particles, &c.colors])
         }?;
-        splat
-            .bind(
-                device,
-                (w as u32, h as u32),
-                count,
-                self.cloud_generation,
-                buffers,
-            )
-            .then_some(index)
+        if !splat.bind(
+            device,
+            (w as u32, h as u32),
+            count,
+            self.cloud_generation,
+            buffers,
+        ) {
+            return None;
+        }
+        splat.record(
+            encoder,
+            (&self.views.bind_group, self.views.offset(index)),
+            (
+                &self.draws.bind_group,
+                self.draws.offset(cloud_uniforms[index]),
+            ),
+            count,
+        );
+        Some(index)
     }
 
     /// Uploads a level surface when its id is new for its slot (an empty one
@@ -925,16 +882,15 @@ impl Renderer {
     }
 
     /// Gets a cloud's particles ready to draw: the GPU path (re)uploads a new
-    /// seed and adds its advance to `advances` (recorded by
-    /// [`Renderer::record_compute`], before the render pass); the CPU path
-    /// uploads this frame's particles. Returns which buffers to draw (GPU or
-    /// CPU) and how many particles.
+    /// seed and records its advance into `encoder`, before the render pass;
+    /// the CPU path uploads this frame's particles. Returns which buffers to
+    /// draw (GPU or CPU) and how many particles.
     fn prepare_cloud(
         &mut self,
         device: &wgpu::Device,
         queue: &wgpu::Queue,
+        encoder: &mut wgpu::CommandEncoder,
         cloud: &CloudDraw,
-        advances: &mut Vec<Advance>,
     ) -> Option<(bool, u32)> {
         match &cloud.source {
             CloudSource::Gpu {
@@ -948,11 +904,11 @@ impl Renderer {
                     self.cloud_generation += 1;
                 }
                 let gpu = self.gpu_cloud.as_ref()?;
-                advances.push(Advance {
-                    t: *t,
-                    samples: *samples,
-                    read_stats: *read_stats,
-                });
+                gpu.record_advance(queue, encoder, *t, *samples);
+                if *read_stats {
+                    let t_after = t + f64::from(*samples) * casimir_core::fate::SAMPLE_DT;
+                    gpu.record_stats_copy(encoder, t_after);
+                }
                 Some((true, gpu.len()))
             }
             CloudSource::Cpu {
@@ -1152,7 +1108,8 @@ impl Renderer {
             pass.set_scissor_rect(x as u32, y as u32, w as u32, h as u32);
             pass.set_bind_group(0, &self.views.bind_group, &[v.view_uniform]);
             pass.set_pipeline(&self.mesh_opaque);
-            for &(kind, uniform) in v.opaque.iter().filter(|_| layers.opaque) {
+            let opaque: &[_] = if layers.opaque { &v.opaque } else { &[] };
+            for &(kind, uniform) in opaque {
                 self.draw_mesh(pass, kind, uniform);
             }
             if let (Some(uniform), Some((_, mesh, colors))) = (v.surface, &self.surface_mesh) {
@@ -1163,17 +1120,19 @@ impl Renderer {
                 pass.set_index_buffer(mesh.indices.slice(..), wgpu::IndexFormat::Uint32);
                 pass.draw_indexed(0..mesh.count, 0, 0..1);
             }
-            if let (Some(cloud), true) = (&v.cloud, layers.cloud) {
+            if let Some(cloud) = v.cloud.as_ref().filter(|_| layers.cloud) {
                 self.draw_cloud(pass, cloud);
             }
             for (pipeline, list) in [(&self.mesh_back, &v.back), (&self.mesh_front, &v.front)] {
                 pass.set_pipeline(pipeline);
-                for &(kind, uniform) in list.iter().filter(|_| layers.glass) {
+                let list: &[_] = if layers.glass { list } else { &[] };
+                for &(kind, uniform) in list {
                     self.draw_mesh(pass, kind, uniform);
                 }
             }
             pass.set_pipeline(&self.lines);
-            for l in v.lines.iter().filter(|_| layers.lines) {
+            let lines: &[_] = if layers.lines { &v.lines } else { &[] };
+            for l in lines {
                 pass.set_bind_group(1, &self.draws.bind_group, &[l.uniform]);
                 pass.set_vertex_buffer(0, self.points.slice(l.first_point * stride..));
                 pass.set_vertex_buffer(1, self.points.slice((l.first_point + 1) * stride..));
@@ -1226,17 +1185,6 @@ impl Renderer {
         pass.set_index_buffer(mesh.indices.slice(..), wgpu::IndexFormat::Uint32);
         pass.draw_indexed(0..mesh.count, 0, 0..1);
     }
-}
-
-/// A GPU cloud's advance this frame, for [`Renderer::record_compute`].
-#[derive(Clone, Copy, Debug)]
-struct Advance {
-    /// The cloud time it starts from.
-    t: f64,
-    /// Samples of `SAMPLE_DT`.
-    samples: u32,
-    /// Whether the statistics are copied for read-back after it.
-    read_stats: bool,
 }
 
 /// Which layers [`Renderer::draw`] records: all of them, unless one is

@@ -1,13 +1,13 @@
 //! The cloud drawn by a compute rasteriser, where the device computes.
 //!
-//! [`Splat::clear`] clears the splat buffers and [`Splat::dispatch_in`]
-//! dispatches `shaders/cloud_splat.wgsl` (in the frame's one compute pass,
-//! after the cloud's advance): one invocation per particle keeps, in each
+//! [`Splat::record`] clears the splat buffers and dispatches
+//! `shaders/cloud_splat.wgsl`: one invocation per particle keeps, in each
 //! pixel its disc covers, the key (nearness, index) of the nearest particle
 //! with an atomic max — in two layers, discs covering the pixel whole and
 //! anti-aliased edges — writes the particle's record (centre, colour),
-//! and lists each 16×16 tile it touches into an indirect draw. Both are
-//! recorded in the frame's encoder before the render pass. [`Splat::draw`] then draws one quad per listed tile
+//! and lists each 16×16 tile it touches into an indirect draw. It is
+//! recorded in the frame's encoder after the cloud's advance and before the
+//! render pass. [`Splat::draw`] then draws one quad per listed tile
 //! (`draw_indirect`, the list bound as an instance vertex buffer) with
 //! `vs_splat`/`fs_splat` (`shaders/sprites.wgsl`): the nearest edge, where it
 //! is in front, blended over the nearest whole disc — the discs, colours and
@@ -305,24 +305,11 @@ impl Splat {
         4 + tile_count(self.view)
     }
 
-    /// Records the clears of the keys, the draw's arguments and the tile
-    /// flags, before the compute pass that holds [`Splat::dispatch_in`].
-    pub(super) fn clear(&self, encoder: &mut wgpu::CommandEncoder) {
-        if self.bind_groups.is_none() {
-            return;
-        }
-        let b = &self.buffers;
-        encoder.clear_buffer(&b.keys, 0, Some(2 * pixel_count(self.view) * 4));
-        // The arguments and the flags; the list is written before it is read.
-        encoder.clear_buffer(&b.tiles, 0, Some(self.list_start() * 4));
-    }
-
-    /// Records the splat of `count` particles into `pass` (after the cloud's
-    /// advance, in the same pass), with the view uniform and the cloud's draw
-    /// uniform at the given offsets.
-    pub(super) fn dispatch_in(
+    /// Records the clears and the splat of `count` particles with the view
+    /// uniform and the cloud's draw uniform at the given offsets.
+    pub(super) fn record(
         &self,
-        pass: &mut wgpu::ComputePass<'_>,
+        encoder: &mut wgpu::CommandEncoder,
         views: (&wgpu::BindGroup, u32),
         draws: (&wgpu::BindGroup, u32),
         count: u32,
@@ -330,6 +317,14 @@ impl Splat {
         let Some((_, bind_group, _)) = &self.bind_groups else {
             return;
         };
+        let b = &self.buffers;
+        encoder.clear_buffer(&b.keys, 0, Some(2 * pixel_count(self.view) * 4));
+        // The arguments and the flags; the list is written before it is read.
+        encoder.clear_buffer(&b.tiles, 0, Some(self.list_start() * 4));
+        let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
+            label: Some("cloud splat pass"),
+            timestamp_writes: None,
+        });
         pass.set_pipeline(&self.compute);
         pass.set_bind_group(0, views.0, &[views.1]);
         pass.set_bind_group(1, draws.0, &[draws.1]);
