@@ -154,6 +154,10 @@ fn main() {
     }
 }
 
+/// One way of drawing a frame in [`cloud_frame_times`]: set on the renderer,
+/// or an edit of the momentum view once the scene is built.
+type Setting = dyn Fn(&mut Renderer, &mut View3d);
+
 /// Frame times with a GPU cloud of `n` particles (the run's clock at 10
 /// t/s), 60 frames per setting after 10 of warm-up: the frames take the
 /// `settings` in turn, so every setting sees the same cloud and the same
@@ -164,7 +168,7 @@ fn cloud_frame_times(
     view: &wgpu::TextureView,
     size: (u32, u32),
     n: usize,
-    settings: &[&dyn Fn(&mut Renderer)],
+    settings: &[&Setting],
 ) -> (Vec<Vec<f64>>, f64) {
     use casimir::cloud::{Cloud, CloudRequest, sprite_size};
     let setting = casimir_core::Setting::paper();
@@ -180,13 +184,13 @@ fn cloud_frame_times(
     let mut times = vec![Vec::new(); settings.len()];
     for frame in 0..(10 + 60) * settings.len() {
         let which = frame % settings.len();
-        settings[which](renderer);
         let t0 = Instant::now();
         run.advance(10.0 / 60.0);
         cloud.advance_to(run.sim().time());
         build_views(&mut momentum, &mut body, &run, (left, right), &options);
         let scale = scene::momentum_scale(&run) as f32;
         momentum.cloud = Some(cloud.draw(scale, sprite_size(n)));
+        settings[which](renderer, &mut momentum);
         render_and_wait(gpu, renderer, view, size, (left, right), &momentum, &body);
         if frame >= 10 * settings.len() {
             times[which].push(t0.elapsed().as_secs_f64() * 1e3);
@@ -214,7 +218,7 @@ fn cloud_frames(gpu: &Gpu, renderer: &mut Renderer, view: &wgpu::TextureView, si
             view,
             size,
             n,
-            &[&|r| r.set_cloud_splat(true)],
+            &[&|r, _| r.set_cloud_splat(true)],
         );
         let mut frames = times.into_iter().next().expect("one setting");
         println!(
@@ -228,7 +232,9 @@ fn cloud_frames(gpu: &Gpu, renderer: &mut Renderer, view: &wgpu::TextureView, si
             view,
             size,
             n,
-            &[&|r| r.set_cloud_splat(true), &|r| r.set_cloud_splat(false)],
+            &[&|r, _| r.set_cloud_splat(true), &|r, _| {
+                r.set_cloud_splat(false)
+            }],
         );
         let [mut splat, mut sprites] = <[Vec<f64>; 2]>::try_from(times).expect("two settings");
         let (m_sprites, m_splat) = (percentile(&mut sprites, 0.5), percentile(&mut splat, 0.5));
@@ -239,8 +245,29 @@ fn cloud_frames(gpu: &Gpu, renderer: &mut Renderer, view: &wgpu::TextureView, si
             m_splat / m_sprites,
         );
     }
+    // The ellipsoid's grid drawn by the glass shader (as the scene builds
+    // it) and as the 19 polylines of 96 segments it replaced.
+    let (times, _) = cloud_frame_times(
+        gpu,
+        renderer,
+        view,
+        size,
+        10_000,
+        &[&|_, _| {}, &|_, momentum| momentum.grids_as_polylines(96)],
+    );
+    let [mut shader, mut polylines] = <[Vec<f64>; 2]>::try_from(times).expect("two settings");
+    let (m_shader, m_polylines) = (
+        percentile(&mut shader, 0.5),
+        percentile(&mut polylines, 0.5),
+    );
+    println!(
+        "frame with a GPU cloud of 10000: ellipsoid grid in the glass shader median {m_shader:.2} ms (p95 {:.2}), as polylines median {m_polylines:.2} ms (p95 {:.2}), shader/polylines {:.2} (60 frames each, alternating)",
+        percentile(&mut shader, 0.95),
+        percentile(&mut polylines, 0.95),
+        m_shader / m_polylines,
+    );
     let without = |f: fn(&mut Layers)| {
-        move |r: &mut Renderer| {
+        move |r: &mut Renderer, _: &mut View3d| {
             let mut layers = Layers::ALL;
             f(&mut layers);
             r.set_layers(layers);

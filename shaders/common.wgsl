@@ -25,8 +25,15 @@ struct Draw {
     // oldest end (0 = none, 1 = fully transparent), w segment count.
     params: vec4<f32>,
     // Lines: x opacity factor for points on the far side of the origin from
-    // the camera (the depth cue). Unused by meshes.
+    // the camera (the depth cue). Meshes with a grid: the grid's colour (sRGB,
+    // straight alpha).
     extra: vec4<f32>,
+    // Meshes (mesh.wgsl's `grid_coverage`): x the width in pixels of a
+    // latitude-longitude grid drawn on the surface (0 = none), y its depth
+    // cue (as a line's extra.x), z latitude bands (lines at polar angles
+    // kπ/z, 0 < k < z), w meridians per half turn (lines at azimuths kπ/w).
+    // Unused by lines and clouds.
+    grid: vec4<f32>,
 };
 
 // A compact fit of the viridis colormap (Matplotlib), sRGB output.

@@ -18,7 +18,9 @@ use casimir_core::attitude::to_quat;
 use casimir_core::{AxisKind, Prediction};
 use glam::{DVec3, Mat4, Quat, Vec3};
 
-use crate::render::{LineStyle, MeshDraw, MeshKind, OrbitCamera, Pass, View3d, ViewRect};
+use crate::render::{
+    LineStyle, MeshDraw, MeshKind, OrbitCamera, Pass, SurfaceGrid, View3d, ViewRect,
+};
 use crate::run::Run;
 
 /// How the trajectory is coloured.
@@ -152,11 +154,13 @@ pub(crate) fn marker(center: Vec3, radius: f32, color: [f32; 4]) -> MeshDraw {
         specular: 0.35,
         rim: 0.0,
         double_sided: false,
+        grid: None,
     }
 }
 
-/// The energy ellipsoid (semi-axes `semi`, in view units) and its latitude
-/// and longitude lines.
+/// The energy ellipsoid (semi-axes `semi`, in view units) with its grid of
+/// latitudes (every π/8) and meridians (every π/12), drawn by the glass's
+/// own shader ([`SurfaceGrid`]).
 fn energy_ellipsoid(view: &mut View3d, semi_f: Vec3, ppp: f32, ink: [f32; 4]) {
     view.mesh(MeshDraw {
         kind: MeshKind::Sphere,
@@ -166,36 +170,27 @@ fn energy_ellipsoid(view: &mut View3d, semi_f: Vec3, ppp: f32, ink: [f32; 4]) {
         specular: 0.25,
         rim: 0.9,
         double_sided: true,
+        grid: Some(ellipsoid_grid(ppp, ink)),
     });
-    for k in 1..8 {
-        let theta = std::f32::consts::PI * k as f32 / 8.0;
-        let z = theta.cos();
-        let r = theta.sin();
-        view.polyline(
-            (0..=96).map(|i| {
-                let a = std::f32::consts::TAU * i as f32 / 96.0;
-                (Vec3::new(r * a.cos(), r * a.sin(), z) * semi_f, 0.0)
-            }),
-            faint(1.0, 0.22, ppp, ink),
-        );
-    }
-    for k in 0..12 {
-        let a = std::f32::consts::PI * k as f32 / 12.0;
-        let (s, c) = a.sin_cos();
-        view.polyline(
-            (0..=96).map(|i| {
-                let t = std::f32::consts::TAU * i as f32 / 96.0;
-                (Vec3::new(c * t.sin(), s * t.sin(), t.cos()) * semi_f, 0.0)
-            }),
-            faint(1.0, 0.22, ppp, ink),
-        );
+}
+
+/// The energy ellipsoid's grid: faint lines one point wide.
+fn ellipsoid_grid(ppp: f32, ink: [f32; 4]) -> SurfaceGrid {
+    let style = faint(1.0, 0.22, ppp, ink);
+    SurfaceGrid {
+        color: style.color,
+        width: style.width,
+        back_dim: style.back_dim,
+        latitudes: 8,
+        meridians: 12,
     }
 }
 
 /// Puts a finished fate map (its mesh size and vertex colours) on the energy
 /// ellipsoid of a momentum view built by [`momentum_view`]: the opaque
 /// coloured surface replaces the translucent glass (the only double-sided
-/// mesh there), a hair inside it so the lines on it stay on top.
+/// mesh there) and draws its grid, a hair inside it so the lines on it stay
+/// on top.
 pub fn attach_fate_map(
     view: &mut View3d,
     run: &Run,
@@ -210,14 +205,18 @@ pub fn attach_fate_map(
         .body()
         .inertia()
         .map(|i| ((2.0 * i * h).sqrt() * scale * 0.998) as f32);
-    view.meshes
-        .retain(|m| !(m.kind == MeshKind::Sphere && m.double_sided));
+    let glass = view
+        .meshes
+        .iter()
+        .position(|m| m.kind == MeshKind::Sphere && m.double_sided);
+    let grid = glass.and_then(|i| view.meshes.remove(i).grid);
     view.surface = Some(crate::render::SurfaceDraw {
         id,
         rings: level.0,
         segments: level.1,
         colors: std::sync::Arc::clone(colors),
         model: Mat4::from_scale(Vec3::from_array(semi)),
+        grid,
     });
 }
 
@@ -278,6 +277,7 @@ pub fn momentum_view(
         // Its far half is seen through both front faces and adds little; one
         // blended pass fewer keeps CPU adapters interactive.
         double_sided: false,
+        grid: None,
     });
     if options.ghost_sphere {
         let r0 = (casimir_core::vector::norm(&run.setting().x0) * scale) as f32;
@@ -467,6 +467,7 @@ fn arrow(view: &mut View3d, direction: Vec3, length: f32, color: [f32; 4]) {
         specular: 0.3,
         rim: 0.0,
         double_sided: false,
+        grid: None,
     });
     view.mesh(MeshDraw {
         kind: MeshKind::Cone,
@@ -477,6 +478,7 @@ fn arrow(view: &mut View3d, direction: Vec3, length: f32, color: [f32; 4]) {
         specular: 0.3,
         rim: 0.0,
         double_sided: false,
+        grid: None,
     });
 }
 
@@ -502,6 +504,7 @@ pub fn body_view(
         specular: 0.25,
         rim: 0.0,
         double_sided: false,
+        grid: None,
     });
     // Body axes, turning with the body.
     for axis in 0..3 {

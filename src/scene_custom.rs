@@ -39,6 +39,7 @@ fn level(view: &mut View3d, slot: u8, mesh: &LevelMesh, scale: f32, color: [f32;
         rim: 0.8,
         // Level surfaces may be open (planes, saddles): show both sides.
         double_sided: true,
+        grid: None,
     });
 }
 

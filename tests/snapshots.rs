@@ -753,3 +753,130 @@ fn each_layer_can_be_left_out_and_put_back() {
     }
     assert!(draw(Layers::ALL) == whole, "all layers back on differ");
 }
+
+/// The grid the glass shader draws (`mesh.wgsl`'s `grid_coverage`) against
+/// one computed here from plane geometry: a unit sphere seen down its z axis
+/// in an orthographic view, where the latitude θ = kπ/8 is the circle of
+/// radius R·sin θ about the pole and the meridian φ = kπ/12 the line through
+/// it at that angle, so a pixel's distance to the grid is |ρ − R sin θ| or
+/// ρ·|sin(φ − kπ/12)|, its coverage `clamp(w/2 + 1/2 − d, 0, 1)` as a line's.
+/// The grid is made bold (opaque black, 2 px) so that a line out of place
+/// by a pixel, too wide or too narrow, shows. Compared within 0.96 R, clear
+/// of the rim, each pixel against the coverage of lines half a pixel nearer
+/// and farther (the mesh's flat faces move the surface that much here).
+#[test]
+#[ignore = "needs a GPU adapter (lavapipe); run by scripts/check.sh"]
+fn the_shader_grid_lies_on_its_circles() {
+    use casimir::render::{Pass, View3d, ViewRect};
+    use glam::{Mat4, Vec3};
+    let gpu = Gpu::new().expect("a GPU adapter (install mesa-vulkan-drivers for lavapipe)");
+    let run = run_until(setting("I", None, [-0.1, 0.2, 0.175]), 1.0, 1000).expect("runs");
+    let size = (640, 360);
+    let (rect, _) = casimir::scene::layout(ViewRect::full(size));
+    // Half the view's height in world units: the sphere's radius in pixels
+    // is then R = height / 2 / HALF.
+    const HALF: f32 = 1.25;
+    let width = 2.0;
+    const SLACK_PX: f64 = 0.5;
+    let draw = |grid: bool| {
+        render_views_edited(&gpu, &run, size, |momentum: &mut View3d, body| {
+            body.clear();
+            momentum.lines.clear();
+            momentum.points.clear();
+            momentum.meshes.retain(|m| m.grid.is_some());
+            assert_eq!(momentum.meshes.len(), 1, "the ellipsoid alone has a grid");
+            let aspect = rect.width / rect.height;
+            momentum.eye = Vec3::new(0.0, 0.0, 3.0);
+            momentum.view_proj =
+                glam::camera::rh::proj::directx::orthographic(
+                    -HALF * aspect,
+                    HALF * aspect,
+                    -HALF,
+                    HALF,
+                    0.1,
+                    10.0,
+                ) * glam::camera::rh::view::look_at_mat4(momentum.eye, Vec3::ZERO, Vec3::Y);
+            let sphere = &mut momentum.meshes[0];
+            sphere.model = Mat4::IDENTITY;
+            sphere.pass = Pass::Opaque;
+            sphere.double_sided = false;
+            sphere.color[3] = 1.0;
+            let g = sphere.grid.as_mut().expect("a grid");
+            (g.color, g.width) = ([0.0, 0.0, 0.0, 1.0], width);
+            if !grid {
+                sphere.grid = None;
+            }
+        })
+        .expect("renders")
+    };
+    let (shader, plain) = (draw(true), draw(false));
+    let radius = f64::from(rect.height) / 2.0 / f64::from(HALF);
+    let centre = (
+        f64::from(rect.x + rect.width / 2.0),
+        f64::from(rect.y + rect.height / 2.0),
+    );
+    let (mut compared, mut off, mut on_grid) = (0usize, 0usize, 0usize);
+    for (x, y, got) in shader.enumerate_pixels() {
+        let (u, v) = (
+            f64::from(x) + 0.5 - centre.0,
+            centre.1 - (f64::from(y) + 0.5),
+        );
+        let rho = u.hypot(v);
+        if rho > 0.96 * radius {
+            continue;
+        }
+        // The surface drawn is the sphere mesh's polyhedron, whose flat
+        // faces put its points up to half a pixel from the sphere's here:
+        // the grid may lie that much off the exact circles.
+        let d = distance_to_grid(rho, v.atan2(u), radius);
+        let coverage_at = |d: f64| (0.5 * f64::from(width) + 0.5 - d).clamp(0.0, 1.0);
+        let (coverage, most, least) = (
+            coverage_at(d),
+            coverage_at(d - SLACK_PX),
+            coverage_at(d + SLACK_PX),
+        );
+        let under = plain.get_pixel(x, y);
+        let worst = (0..3)
+            .map(|c| {
+                let (dark, light) = (
+                    f64::from(under[c]) * (1.0 - most),
+                    f64::from(under[c]) * (1.0 - least),
+                );
+                let g = f64::from(got[c]);
+                (dark - g).max(g - light).max(0.0)
+            })
+            .fold(0.0, f64::max);
+        compared += 1;
+        on_grid += usize::from(coverage > 0.5);
+        off += usize::from(worst > f64::from(PIXEL_TOLERANCE));
+    }
+    let share = off as f64 / compared as f64;
+    eprintln!(
+        "shader grid: {off} of {compared} pixels off by more than {PIXEL_TOLERANCE}/255 ({:.3} %); {on_grid} on the grid",
+        100.0 * share
+    );
+    assert!(
+        on_grid > compared / 20,
+        "the grid covers too little: {on_grid}"
+    );
+    assert!(
+        share < 0.005,
+        "{:.3} % of pixels off (limit 0.5 %)",
+        100.0 * share
+    );
+}
+
+/// In the polar view of [`the_shader_grid_lies_on_its_circles`], the
+/// distance in pixels from the point at radius `rho` and angle `phi` about
+/// the pole to the nearest latitude circle (radius `radius·sin(kπ/8)`) or
+/// meridian line (angle `kπ/12`).
+fn distance_to_grid(rho: f64, phi: f64, radius: f64) -> f64 {
+    use std::f64::consts::PI;
+    let to_latitude = (1..8)
+        .map(|k| (rho - radius * (PI * f64::from(k) / 8.0).sin()).abs())
+        .fold(f64::INFINITY, f64::min);
+    let to_meridian = (0..12)
+        .map(|k| rho * (phi - PI * f64::from(k) / 12.0).sin().abs())
+        .fold(f64::INFINITY, f64::min);
+    to_latitude.min(to_meridian)
+}

@@ -80,6 +80,48 @@ pub struct MeshDraw {
     pub rim: f32,
     /// For translucent meshes: draw the back faces too (the inside of the surface).
     pub double_sided: bool,
+    /// A latitude-longitude grid drawn on the surface by its own shader
+    /// (spheres and ellipsoids of [`MeshKind::Sphere`]).
+    pub grid: Option<SurfaceGrid>,
+}
+
+/// A latitude-longitude grid on a (scaled) unit sphere, drawn in the
+/// surface's fragment shader: lines of `width` pixels at the polar angles
+/// `kπ/latitudes` (`0 < k < latitudes`) and the azimuths `kπ/meridians`,
+/// anti-aliased and dimmed behind the origin as a [`LineStyle`] is. The same
+/// picture as polylines along those circles, without a line instance per
+/// segment (on a CPU rasteriser each costs about a microsecond).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SurfaceGrid {
+    /// sRGB colour and alpha.
+    pub color: [f32; 4],
+    /// Width in physical pixels.
+    pub width: f32,
+    /// How much to dim the parts behind the origin as seen from the camera.
+    pub back_dim: f32,
+    /// Latitude bands (one line fewer).
+    pub latitudes: u32,
+    /// Meridians per half turn (each a full circle's half).
+    pub meridians: u32,
+}
+
+impl SurfaceGrid {
+    /// The grid's uniform words: `Draw.grid` and `Draw.extra` (its colour)
+    /// in common.wgsl; zeros (no grid) for `None`.
+    #[must_use]
+    pub fn uniform(grid: Option<&Self>) -> ([f32; 4], [f32; 4]) {
+        grid.map_or(([0.0; 4], [0.0; 4]), |g| {
+            (
+                [
+                    g.width.max(0.0),
+                    g.back_dim,
+                    g.latitudes as f32,
+                    g.meridians as f32,
+                ],
+                g.color,
+            )
+        })
+    }
 }
 
 /// How a polyline is drawn.
@@ -183,6 +225,8 @@ pub struct SurfaceDraw {
     pub colors: Arc<Vec<[f32; 4]>>,
     /// Model matrix (the ellipsoid's semi-axes as a scale).
     pub model: Mat4,
+    /// The grid drawn on it (that of the glass it replaces).
+    pub grid: Option<SurfaceGrid>,
 }
 
 /// Everything one 3D view draws in a frame.
@@ -237,6 +281,50 @@ impl View3d {
     /// Appends a mesh instance.
     pub fn mesh(&mut self, draw: MeshDraw) {
         self.meshes.push(draw);
+    }
+
+    /// Replaces every surface grid (of a mesh or of the fate map) by
+    /// polylines of `segments` segments along the same circles, in the same
+    /// style: the way grids were drawn before the shaders drew them, kept for
+    /// comparisons of picture and frame time (the snapshot tests and
+    /// `cargo bench --bench frame`).
+    pub fn grids_as_polylines(&mut self, segments: usize) {
+        let mut grids: Vec<(Mat4, SurfaceGrid)> = Vec::new();
+        for mesh in &mut self.meshes {
+            if let Some(grid) = mesh.grid.take() {
+                grids.push((mesh.model, grid));
+            }
+        }
+        if let Some(surface) = &mut self.surface
+            && let Some(grid) = surface.grid.take()
+        {
+            grids.push((surface.model, grid));
+        }
+        let tau = std::f32::consts::TAU;
+        for (model, grid) in grids {
+            let style = LineStyle::flat(grid.color, grid.width, grid.back_dim);
+            let circle = |point: &dyn Fn(f32) -> Vec3| -> Vec<(Vec3, f32)> {
+                (0..=segments)
+                    .map(|i| {
+                        let a = tau * i as f32 / segments as f32;
+                        (model.transform_point3(point(a)), 0.0)
+                    })
+                    .collect()
+            };
+            for k in 1..grid.latitudes {
+                let theta = std::f32::consts::PI * k as f32 / grid.latitudes as f32;
+                let (r, z) = theta.sin_cos();
+                self.polyline(circle(&|a| Vec3::new(r * a.cos(), r * a.sin(), z)), style);
+            }
+            for k in 0..grid.meridians {
+                let phi = std::f32::consts::PI * k as f32 / grid.meridians as f32;
+                let (s, c) = phi.sin_cos();
+                self.polyline(
+                    circle(&|t| Vec3::new(c * t.sin(), s * t.sin(), t.cos())),
+                    style,
+                );
+            }
+        }
     }
 }
 

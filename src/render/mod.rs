@@ -20,7 +20,7 @@ mod splat;
 pub use camera::OrbitCamera;
 pub use draw_data::{
     CloudDraw, CloudSource, LinePoint, LineStyle, MeshDraw, MeshKind, Pass, Polyline, SurfaceDraw,
-    View3d, ViewRect,
+    SurfaceGrid, View3d, ViewRect,
 };
 pub use renderer::{
     DrawUniform, Frame, Layers, Renderer, TARGET_FORMAT, ViewUniform, supported_sample_count,

@@ -31,7 +31,7 @@ use wgpu::util::DeviceExt as _;
 
 use super::cloud::{GpuCloud, GpuStats};
 use super::draw_data::{
-    CloudDraw, CloudSource, LinePoint, MeshKind, Pass, SurfaceDraw, View3d, ViewRect,
+    CloudDraw, CloudSource, LinePoint, MeshKind, Pass, SurfaceDraw, SurfaceGrid, View3d, ViewRect,
 };
 use super::geometry::{self, MeshData, Vertex};
 use super::splat::Splat;
@@ -115,6 +115,8 @@ pub struct DrawUniform {
     pub params: [f32; 4],
     /// More per-shader parameters (see common.wgsl).
     pub extra: [f32; 4],
+    /// A mesh's surface grid (see common.wgsl), zeros for none.
+    pub grid: [f32; 4],
 }
 
 struct GpuMesh {
@@ -1254,12 +1256,14 @@ struct LineDraw {
 }
 
 fn mesh_uniform(m: &super::draw_data::MeshDraw) -> DrawUniform {
+    let (grid, extra) = SurfaceGrid::uniform(m.grid.as_ref());
     DrawUniform {
         model: m.model.to_cols_array_2d(),
         normal: m.model.inverse().transpose().to_cols_array_2d(),
         color: m.color,
         params: [m.specular, m.rim, 0.0, 0.0],
-        extra: [0.0; 4],
+        extra,
+        grid,
     }
 }
 
@@ -1282,16 +1286,19 @@ fn cloud_uniform(c: &CloudDraw, count: u32) -> DrawUniform {
         color: [1.0, 1.0, 1.0, 1.0],
         params: [c.size, c.coloring as f32, c.c_range[0], c.c_range[1]],
         extra: [count as f32, 0.0, 0.0, 0.0],
+        grid: [0.0; 4],
     }
 }
 
 fn surface_uniform(s: &SurfaceDraw) -> DrawUniform {
+    let (grid, extra) = SurfaceGrid::uniform(s.grid.as_ref());
     DrawUniform {
         model: s.model.to_cols_array_2d(),
         normal: s.model.inverse().transpose().to_cols_array_2d(),
         color: [1.0; 4],
         params: [0.2, 0.0, 0.0, 0.0],
-        extra: [0.0; 4],
+        extra,
+        grid,
     }
 }
 
@@ -1308,5 +1315,6 @@ fn line_uniform(l: &super::draw_data::Polyline) -> DrawUniform {
         )
         .to_array(),
         extra: [l.style.back_dim, 0.0, 0.0, 0.0],
+        grid: [0.0; 4],
     }
 }
