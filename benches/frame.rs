@@ -8,7 +8,10 @@
 //! (where the adapter computes: the compute pass in the frame's encoder and
 //! the cloud drawn from the same buffer: every frame by the compute splat,
 //! then by the splat and by instanced sprites on alternate frames), the run's
-//! clock at 10 t/s, and each layer's share of the frame with 10⁴.
+//! clock at 10 t/s; with 10⁴, the ellipsoid's grid drawn by the glass shader
+//! against the polylines it replaced, frames from the cached backdrop against
+//! frames drawn in full (the camera still, then turning), and each layer's
+//! share of the frame.
 //!
 //! `cargo bench --bench frame`
 
@@ -197,8 +200,19 @@ fn cloud_frame_times(
         }
     }
     renderer.set_cloud_splat(true);
+    renderer.set_backdrop(true);
     renderer.set_layers(Layers::ALL);
     (times, run.sim().time())
+}
+
+/// Turns the view's camera by a frame-to-frame different small angle about
+/// the vertical, as a drag would.
+fn turn(view: &mut View3d) {
+    use std::sync::atomic::{AtomicU32, Ordering};
+    static FRAME: AtomicU32 = AtomicU32::new(0);
+    let k = FRAME.fetch_add(1, Ordering::Relaxed);
+    let angle = 1e-3 * (k % 100) as f32;
+    view.view_proj *= glam::Mat4::from_rotation_z(angle);
 }
 
 /// Median and p95 frame times with a GPU cloud of 1 (the frame's own
@@ -245,27 +259,7 @@ fn cloud_frames(gpu: &Gpu, renderer: &mut Renderer, view: &wgpu::TextureView, si
             m_splat / m_sprites,
         );
     }
-    // The ellipsoid's grid drawn by the glass shader (as the scene builds
-    // it) and as the 19 polylines of 96 segments it replaced.
-    let (times, _) = cloud_frame_times(
-        gpu,
-        renderer,
-        view,
-        size,
-        10_000,
-        &[&|_, _| {}, &|_, momentum| momentum.grids_as_polylines(96)],
-    );
-    let [mut shader, mut polylines] = <[Vec<f64>; 2]>::try_from(times).expect("two settings");
-    let (m_shader, m_polylines) = (
-        percentile(&mut shader, 0.5),
-        percentile(&mut polylines, 0.5),
-    );
-    println!(
-        "frame with a GPU cloud of 10000: ellipsoid grid in the glass shader median {m_shader:.2} ms (p95 {:.2}), as polylines median {m_polylines:.2} ms (p95 {:.2}), shader/polylines {:.2} (60 frames each, alternating)",
-        percentile(&mut shader, 0.95),
-        percentile(&mut polylines, 0.95),
-        m_shader / m_polylines,
-    );
+    drawing_choices(gpu, renderer, view, size);
     let without = |f: fn(&mut Layers)| {
         move |r: &mut Renderer, _: &mut View3d| {
             let mut layers = Layers::ALL;
@@ -301,5 +295,73 @@ fn cloud_frames(gpu: &Gpu, renderer: &mut Renderer, view: &wgpu::TextureView, si
         share(3),
         share(4),
         medians[0] - share(1) - share(2) - share(3) - share(4),
+    );
+}
+
+/// Frames with a GPU cloud of 10⁴ particles drawn two ways each, on
+/// alternate frames of one run: the ellipsoid's grid by the glass shader or
+/// as polylines, and the frame from the cached backdrop or in full, with the
+/// camera still and turning.
+fn drawing_choices(gpu: &Gpu, renderer: &mut Renderer, view: &wgpu::TextureView, size: (u32, u32)) {
+    // The ellipsoid's grid drawn by the glass shader (as the scene builds
+    // it) and as the 19 polylines of 96 segments it replaced.
+    let (times, _) = cloud_frame_times(
+        gpu,
+        renderer,
+        view,
+        size,
+        10_000,
+        &[&|r, _| r.set_backdrop(false), &|r, momentum| {
+            r.set_backdrop(false);
+            momentum.grids_as_polylines(96);
+        }],
+    );
+    let [mut shader, mut polylines] = <[Vec<f64>; 2]>::try_from(times).expect("two settings");
+    let (m_shader, m_polylines) = (
+        percentile(&mut shader, 0.5),
+        percentile(&mut polylines, 0.5),
+    );
+    println!(
+        "frame with a GPU cloud of 10000: ellipsoid grid in the glass shader median {m_shader:.2} ms (p95 {:.2}), as polylines median {m_polylines:.2} ms (p95 {:.2}), shader/polylines {:.2} (60 frames each, alternating)",
+        percentile(&mut shader, 0.95),
+        percentile(&mut polylines, 0.95),
+        m_shader / m_polylines,
+    );
+    // Frames starting from the cached backdrop (the ellipsoid's back faces
+    // over the clear colour) and frames drawing every layer; then the same
+    // while the camera turns a little every frame (the backdrop is then
+    // never drawn).
+    let (times, _) = cloud_frame_times(
+        gpu,
+        renderer,
+        view,
+        size,
+        10_000,
+        &[
+            &|r, _| r.set_backdrop(true),
+            &|r, _| r.set_backdrop(false),
+            &|r, momentum| {
+                r.set_backdrop(true);
+                turn(momentum);
+            },
+            &|r, momentum| {
+                r.set_backdrop(false);
+                turn(momentum);
+            },
+        ],
+    );
+    let [mut cached, mut drawn, mut turning_cached, mut turning_drawn] =
+        <[Vec<f64>; 4]>::try_from(times).expect("four settings");
+    println!(
+        "frame with a GPU cloud of 10000, the camera turning: backdrop on median {:.2} ms, off median {:.2} ms",
+        percentile(&mut turning_cached, 0.5),
+        percentile(&mut turning_drawn, 0.5),
+    );
+    let (m_cached, m_drawn) = (percentile(&mut cached, 0.5), percentile(&mut drawn, 0.5));
+    println!(
+        "frame with a GPU cloud of 10000: from the cached backdrop median {m_cached:.2} ms (p95 {:.2}), back faces drawn median {m_drawn:.2} ms (p95 {:.2}), cached/drawn {:.2} (60 frames each, alternating)",
+        percentile(&mut cached, 0.95),
+        percentile(&mut drawn, 0.95),
+        m_cached / m_drawn,
     );
 }

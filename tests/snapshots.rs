@@ -880,3 +880,102 @@ fn distance_to_grid(rho: f64, phi: f64, radius: f64) -> f64 {
         .fold(f64::INFINITY, f64::min);
     to_latitude.min(to_meridian)
 }
+
+/// Frames that start from the cached backdrop (`Renderer::set_backdrop`:
+/// the back faces of the energy ellipsoid over the clear colour, drawn once
+/// and copied) look like frames drawn in full, and the backdrop is drawn
+/// again when what it shows changes (here the camera, then the shape of
+/// the energy level): never a stale picture. The first frame of a new view is drawn
+/// in full, the next ones start from the backdrop.
+#[test]
+#[ignore = "needs a GPU adapter (lavapipe); run by scripts/check.sh"]
+fn frames_from_the_backdrop_draw_what_full_frames_draw() {
+    use casimir::app::{default_body_camera, default_momentum_camera};
+    use casimir::render::{Renderer, View3d, ViewRect};
+    use casimir::scene::{self, SceneOptions};
+    let gpu = Gpu::new().expect("a GPU adapter (install mesa-vulkan-drivers for lavapipe)");
+    let size = (640, 360);
+    let texture = gpu.target(size);
+    let target = texture.create_view(&wgpu::TextureViewDescriptor::default());
+    let (left, right) = scene::layout(ViewRect::full(size));
+    let mut renderer = Renderer::new(&gpu.device, 1);
+    let frame = |renderer: &mut Renderer, views: &(View3d, View3d)| {
+        let mut encoder = gpu.device.create_command_encoder(&Default::default());
+        let views3 = [(left, &views.0), (right, &views.1)];
+        let frame = renderer.prepare(
+            &gpu.device,
+            &gpu.queue,
+            &mut encoder,
+            size,
+            scene::BACKGROUND,
+            &views3,
+        );
+        renderer.encode(&mut encoder, &target, &frame);
+        gpu.queue.submit(Some(encoder.finish()));
+        (
+            frame.starts_from_backdrop(),
+            gpu.read(&texture).expect("reads"),
+        )
+    };
+    let views_of = |run: &casimir::run::Run, turn: f32| {
+        let (mut momentum, mut body) = (View3d::default(), View3d::default());
+        let mut camera = default_momentum_camera();
+        camera.yaw += turn;
+        let options = SceneOptions::default();
+        scene::momentum_view(&mut momentum, run, &camera, left, &options);
+        scene::body_view(&mut body, run, &default_body_camera(), right, &options);
+        (momentum, body)
+    };
+    let paper = run_until(setting("I", None, [-0.1, 0.2, 0.175]), 1.0, 1000).expect("runs");
+    // Other inertias: another shape of level (the view is scaled to its
+    // largest semi-axis, so another energy alone would look the same).
+    let other = RawSetting {
+        inertia: [3.0, 2.0, 0.5],
+        x0: [0.3, 0.2, 0.5],
+        ..RawSetting::default()
+    }
+    .build()
+    .expect("valid test setting");
+    let other = run_until(other, 1.0, 1000).expect("runs");
+    for (name, views) in [
+        ("the first view", views_of(&paper, 0.0)),
+        ("the camera turned", views_of(&paper, 0.4)),
+        ("another level", views_of(&other, 0.4)),
+    ] {
+        renderer.set_backdrop(false);
+        let (cached, full) = frame(&mut renderer, &views);
+        assert!(!cached, "{name}: the backdrop is off");
+        renderer.set_backdrop(true);
+        let (cached, first) = frame(&mut renderer, &views);
+        assert!(
+            !cached && first == full,
+            "{name}: a new view is drawn in full"
+        );
+        for _ in 0..2 {
+            let (cached, later) = frame(&mut renderer, &views);
+            assert!(
+                cached,
+                "{name}: the same view again starts from the backdrop"
+            );
+            let off = differing_share(&later, &full);
+            eprintln!("{name}: {:.3} % of pixels off", 100.0 * off);
+            assert!(
+                off < MAX_DIFFERING,
+                "{name}: {:.3} % of pixels off (limit {:.2} %)",
+                100.0 * off,
+                100.0 * MAX_DIFFERING
+            );
+        }
+    }
+}
+
+/// The share of the pixels of `a` and `b` whose channels differ by more
+/// than [`PIXEL_TOLERANCE`].
+fn differing_share(a: &RgbaImage, b: &RgbaImage) -> f64 {
+    let differing = a
+        .pixels()
+        .zip(b.pixels())
+        .filter(|(p, q)| (0..3).any(|c| p[c].abs_diff(q[c]) > PIXEL_TOLERANCE))
+        .count();
+    differing as f64 / f64::from(a.width() * a.height())
+}

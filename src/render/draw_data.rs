@@ -19,7 +19,7 @@ pub struct LinePoint {
 }
 
 /// The built-in meshes.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum MeshKind {
     /// Unit sphere (scale it into an ellipsoid).
     Sphere,

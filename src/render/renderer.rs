@@ -5,12 +5,15 @@
 //! encoder, `paint` the pass) and of re_renderer's draw data.
 //!
 //! One render pass per frame: it clears the (multisampled) colour and depth
-//! attachments, then for each view sets its viewport and draws, in this order,
+//! attachments — or, without MSAA, starts the colour as a copy of the cached
+//! backdrop, the back faces of the glass over the clear colour, drawn again
+//! only when what it shows changes ([`Renderer::set_backdrop`]) — then for
+//! each view sets its viewport and draws, in this order,
 //! opaque meshes (depth write), the particle cloud's sprites (depth write),
-//! translucent back faces and then translucent
-//! front faces (blended, depth test only, far to near; back faces only for
-//! double-sided meshes, such as the energy ellipsoid, whose inside shows through
-//! its front), and last
+//! translucent back faces (unless the backdrop holds them) and then
+//! translucent front faces (blended, depth test only, far to near; back faces
+//! only for double-sided meshes, such as the energy ellipsoid, whose inside
+//! shows through its front, and whose grid its own shader draws), and last
 //! the polylines (depth test against the opaque meshes, no depth write), which
 //! stay crisp over the glass; a line's half that lies behind the origin as seen
 //! from the camera is dimmed by its style's `back_dim`, which gives curves on the
@@ -42,7 +45,9 @@ pub const TARGET_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
 const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
 
 /// A texture to render into: [`TARGET_FORMAT`], `size` pixels, usable as a render
-/// attachment, a texture binding (egui shows it) and a copy source (read-back).
+/// attachment, a texture binding (egui shows it), a copy source (read-back)
+/// and a copy destination (a frame starts as a copy of the cached backdrop,
+/// see [`Renderer::set_backdrop`]).
 #[must_use]
 pub fn target_texture(device: &wgpu::Device, label: &str, size: (u32, u32)) -> wgpu::Texture {
     device.create_texture(&wgpu::TextureDescriptor {
@@ -58,7 +63,8 @@ pub fn target_texture(device: &wgpu::Device, label: &str, size: (u32, u32)) -> w
         format: TARGET_FORMAT,
         usage: wgpu::TextureUsages::RENDER_ATTACHMENT
             | wgpu::TextureUsages::TEXTURE_BINDING
-            | wgpu::TextureUsages::COPY_SRC,
+            | wgpu::TextureUsages::COPY_SRC
+            | wgpu::TextureUsages::COPY_DST,
         view_formats: &[],
     })
 }
@@ -245,10 +251,26 @@ pub struct Renderer {
     splat_enabled: bool,
     /// The layers `draw` records.
     layers: Layers,
+    /// The cached backdrop: the clear colour with the back faces of
+    /// double-sided glass over it, and the key of what it shows.
+    backdrop: Option<Backdrop>,
+    /// Whether frames start from the backdrop where they can.
+    backdrop_enabled: bool,
+    /// The backdrop key of the last frame that could not start from it.
+    backdrop_seen: Option<u64>,
     /// The fate map's mesh and colours, and the id they were made for.
     surface_mesh: Option<(u64, GpuMesh, wgpu::Buffer)>,
     /// The level surfaces of [`MeshKind::Level`] and their ids.
     level_meshes: [Option<(u64, GpuMesh)>; super::draw_data::LEVEL_SLOTS],
+}
+
+/// A frame's clear colour with the back faces of its double-sided glass
+/// drawn over it, in a texture of the target's size; `key` hashes everything
+/// those draws depend on (see `Renderer::backdrop_key`).
+struct Backdrop {
+    texture: wgpu::Texture,
+    size: (u32, u32),
+    key: u64,
 }
 
 struct CpuCloudBuffers {
@@ -589,6 +611,9 @@ impl Renderer {
             splat,
             splat_enabled: true,
             layers: Layers::ALL,
+            backdrop: None,
+            backdrop_enabled: true,
+            backdrop_seen: None,
             surface_mesh: None,
             level_meshes: [None, None],
         }
@@ -607,6 +632,24 @@ impl Renderer {
     /// layer's share of a frame.
     pub fn set_layers(&mut self, layers: Layers) {
         self.layers = layers;
+    }
+
+    /// Starts frames from a cached backdrop (on by default), or draws every
+    /// layer every frame (off; for comparisons). Without MSAA the back faces
+    /// of double-sided glass (the energy ellipsoid's inside) are drawn over
+    /// the clear colour into a texture of their own while what they show
+    /// changes — the energy level never does, the camera only when moved —
+    /// once two frames in a row show the same, and each frame begins as a
+    /// copy of it, before the opaque meshes.
+    /// That leaves one blended layer out of a frame (on lavapipe a tenth of
+    /// the frame with a cloud of 10⁴). The order differs from drawing the
+    /// back faces after the opaque meshes only for what lies behind a back
+    /// face, outside the glass: the far halves of markers centred on it are
+    /// no longer seen through it. With MSAA (a frame cannot start from a
+    /// resolved copy) or a target that is not a whole [`target_texture`],
+    /// frames are drawn in full.
+    pub fn set_backdrop(&mut self, on: bool) {
+        self.backdrop_enabled = on;
     }
 
     /// Turns the compute rasteriser of clouds off (instanced sprites, as
@@ -766,7 +809,7 @@ impl Renderer {
             })
             .collect();
         let mut draw_index = 0usize;
-        let views = views
+        let lists: Vec<ViewDraws> = views
             .iter()
             .enumerate()
             .map(|(index, (_, v))| {
@@ -788,7 +831,139 @@ impl Renderer {
                 lists
             })
             .collect();
-        Frame { clear, views }
+        let backdrop = self.prepare_backdrop(
+            device,
+            encoder,
+            (size, clear),
+            views,
+            &lists,
+            &view_uniforms,
+        );
+        Frame {
+            clear,
+            views: lists,
+            backdrop,
+        }
+    }
+
+    /// Where a frame can start from the backdrop (no MSAA, the glass layer
+    /// on, double-sided glass in a view; see [`Renderer::set_backdrop`]),
+    /// draws it again into its texture, recorded in `encoder`, when its key
+    /// has changed. Returns whether this frame starts from it.
+    fn prepare_backdrop(
+        &mut self,
+        device: &wgpu::Device,
+        encoder: &mut wgpu::CommandEncoder,
+        (size, clear): ((u32, u32), [f32; 4]),
+        views: &[(ViewRect, &View3d)],
+        lists: &[ViewDraws],
+        view_uniforms: &[ViewUniform],
+    ) -> bool {
+        let has_back = lists.iter().any(|l| l.rect.is_some() && !l.back.is_empty());
+        if !self.backdrop_enabled || self.samples != 1 || !self.layers.glass || !has_back {
+            return false;
+        }
+        let key = self.backdrop_key((size, clear), views, lists, view_uniforms);
+        if self
+            .backdrop
+            .as_ref()
+            .is_some_and(|b| b.size == size && b.key == key)
+        {
+            return true;
+        }
+        // Drawn again only for what the previous frame showed too: while the
+        // camera is dragged every frame differs, and drawing the backdrop
+        // and copying it would cost more than the layer it saves.
+        if self.backdrop_seen.replace(key) != Some(key) {
+            return false;
+        }
+        let Some(targets) = self.targets.as_ref() else {
+            return false;
+        };
+        let texture = match self.backdrop.take() {
+            Some(b) if b.size == size => b.texture,
+            _ => target_texture(device, "backdrop", size),
+        };
+        {
+            let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
+            let [r, g, b, a] = clear.map(f64::from);
+            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: Some("backdrop pass"),
+                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                    view: &view,
+                    depth_slice: None,
+                    resolve_target: None,
+                    ops: wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(wgpu::Color { r, g, b, a }),
+                        store: wgpu::StoreOp::Store,
+                    },
+                })],
+                depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                    view: &targets.depth,
+                    depth_ops: Some(wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(1.0),
+                        store: wgpu::StoreOp::Discard,
+                    }),
+                    stencil_ops: None,
+                }),
+                timestamp_writes: None,
+                occlusion_query_set: None,
+                multiview_mask: None,
+            });
+            pass.set_pipeline(&self.mesh_back);
+            for l in lists {
+                let Some([x, y, w, h]) = l.rect else {
+                    continue;
+                };
+                pass.set_viewport(x, y, w, h, 0.0, 1.0);
+                pass.set_scissor_rect(x as u32, y as u32, w as u32, h as u32);
+                pass.set_bind_group(0, &self.views.bind_group, &[l.view_uniform]);
+                for &(kind, uniform) in &l.back {
+                    self.draw_mesh(&mut pass, kind, uniform);
+                }
+            }
+        }
+        self.backdrop = Some(Backdrop { texture, size, key });
+        true
+    }
+
+    /// Hashes everything the backdrop shows: the target's size and clear
+    /// colour, and per view its rectangle, its view uniform and the draw
+    /// uniforms and meshes (a level surface by its id) of its double-sided
+    /// glass.
+    fn backdrop_key(
+        &self,
+        (size, clear): ((u32, u32), [f32; 4]),
+        views: &[(ViewRect, &View3d)],
+        lists: &[ViewDraws],
+        view_uniforms: &[ViewUniform],
+    ) -> u64 {
+        use std::hash::{Hash as _, Hasher as _};
+        let mut hasher = std::hash::DefaultHasher::new();
+        size.hash(&mut hasher);
+        bytemuck::bytes_of(&clear).hash(&mut hasher);
+        for (((_, v), l), uniform) in views.iter().zip(lists).zip(view_uniforms) {
+            let Some(rect) = l.rect else {
+                continue;
+            };
+            bytemuck::bytes_of(&rect).hash(&mut hasher);
+            bytemuck::bytes_of(uniform).hash(&mut hasher);
+            for m in v
+                .meshes
+                .iter()
+                .filter(|m| m.pass == Pass::Translucent && m.double_sided)
+            {
+                m.kind.hash(&mut hasher);
+                if let MeshKind::Level(slot) = m.kind {
+                    self.level_meshes
+                        .get(usize::from(slot))
+                        .and_then(|l| l.as_ref().map(|(id, _)| *id))
+                        .hash(&mut hasher);
+                }
+                bytemuck::bytes_of(&mesh_uniform(m)).hash(&mut hasher);
+            }
+        }
+        hasher.finish()
     }
 
     /// Where the device computes, records the splat (clears and dispatch,
@@ -1070,6 +1245,21 @@ impl Renderer {
             Some(msaa) => (msaa, Some(target)),
             None => (target, None),
         };
+        let backdrop = self
+            .backdrop
+            .as_ref()
+            .filter(|b| frame.backdrop && resolve.is_none() && copies_into(b, target.texture()));
+        let load = match backdrop {
+            Some(b) => {
+                encoder.copy_texture_to_texture(
+                    b.texture.as_image_copy(),
+                    target.texture().as_image_copy(),
+                    b.texture.size(),
+                );
+                wgpu::LoadOp::Load
+            }
+            None => wgpu::LoadOp::Clear(wgpu::Color { r, g, b, a }),
+        };
         let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
             label: Some("scene pass"),
             color_attachments: &[Some(wgpu::RenderPassColorAttachment {
@@ -1077,7 +1267,7 @@ impl Renderer {
                 depth_slice: None,
                 resolve_target: resolve,
                 ops: wgpu::Operations {
-                    load: wgpu::LoadOp::Clear(wgpu::Color { r, g, b, a }),
+                    load,
                     store: wgpu::StoreOp::Store,
                 },
             })],
@@ -1093,13 +1283,20 @@ impl Renderer {
             occlusion_query_set: None,
             multiview_mask: None,
         });
-        self.draw(&mut pass, frame);
+        self.draw_layers(&mut pass, frame, backdrop.is_none());
     }
 
     /// Records the frame's draws into `pass`, which must target attachments
     /// like the renderer's own ([`TARGET_FORMAT`] with its sample count, and a
     /// depth buffer).
     pub fn draw(&self, pass: &mut wgpu::RenderPass<'_>, frame: &Frame) {
+        self.draw_layers(pass, frame, true);
+    }
+
+    /// [`Renderer::draw`], with the back faces of double-sided glass left
+    /// out unless `back` (the pass started from the backdrop, which holds
+    /// them).
+    fn draw_layers(&self, pass: &mut wgpu::RenderPass<'_>, frame: &Frame, back: bool) {
         let layers = self.layers;
         let stride = std::mem::size_of::<LinePoint>() as u64;
         for v in &frame.views {
@@ -1125,7 +1322,8 @@ impl Renderer {
             if let Some(cloud) = v.cloud.as_ref().filter(|_| layers.cloud) {
                 self.draw_cloud(pass, cloud);
             }
-            for (pipeline, list) in [(&self.mesh_back, &v.back), (&self.mesh_front, &v.front)] {
+            let back: &[_] = if back { &v.back } else { &[] };
+            for (pipeline, list) in [(&self.mesh_back, back), (&self.mesh_front, &v.front)] {
                 pass.set_pipeline(pipeline);
                 let list: &[_] = if layers.glass { list } else { &[] };
                 for &(kind, uniform) in list {
@@ -1221,6 +1419,28 @@ impl Layers {
 pub struct Frame {
     clear: [f32; 4],
     views: Vec<ViewDraws>,
+    /// Whether [`Renderer::encode`] may start the frame from the backdrop.
+    backdrop: bool,
+}
+
+impl Frame {
+    /// Whether [`Renderer::encode`] starts this frame as a copy of the
+    /// cached backdrop (where the target takes the copy) instead of
+    /// clearing it and drawing the back faces of its glass.
+    #[must_use]
+    pub fn starts_from_backdrop(&self) -> bool {
+        self.backdrop
+    }
+}
+
+/// Whether `backdrop` can be copied into `target` whole: a single-sampled
+/// texture of the same size and format that takes copies.
+fn copies_into(backdrop: &Backdrop, target: &wgpu::Texture) -> bool {
+    target.size() == backdrop.texture.size()
+        && target.format() == TARGET_FORMAT
+        && target.sample_count() == 1
+        && target.mip_level_count() == 1
+        && target.usage().contains(wgpu::TextureUsages::COPY_DST)
 }
 
 #[derive(Clone, Debug)]
