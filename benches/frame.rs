@@ -215,6 +215,17 @@ fn turn(view: &mut View3d) {
     view.view_proj *= glam::Mat4::from_rotation_z(angle);
 }
 
+/// [`cloud_frame_times`] with 10⁴ particles, the frame times alone.
+fn cloud_10k(
+    gpu: &Gpu,
+    renderer: &mut Renderer,
+    view: &wgpu::TextureView,
+    size: (u32, u32),
+    settings: &[&Setting],
+) -> Vec<Vec<f64>> {
+    cloud_frame_times(gpu, renderer, view, size, 10_000, settings).0
+}
+
 /// Median and p95 frame times with a GPU cloud of 1 (the frame's own
 /// cost), 10⁴ and 10⁵ particles, drawn by the compute rasteriser and as
 /// instanced sprites on alternate frames of one run, so both see the same
@@ -274,12 +285,11 @@ fn cloud_frames(gpu: &Gpu, renderer: &mut Renderer, view: &wgpu::TextureView, si
         without(|l| l.cloud = false),
     );
     let whole = without(|_| {});
-    let (times, _) = cloud_frame_times(
+    let times = cloud_10k(
         gpu,
         renderer,
         view,
         size,
-        10_000,
         &[&whole, &glass, &lines, &opaque, &cloud],
     );
     let medians: Vec<f64> = times
@@ -305,12 +315,11 @@ fn cloud_frames(gpu: &Gpu, renderer: &mut Renderer, view: &wgpu::TextureView, si
 fn drawing_choices(gpu: &Gpu, renderer: &mut Renderer, view: &wgpu::TextureView, size: (u32, u32)) {
     // The ellipsoid's grid drawn by the glass shader (as the scene builds
     // it) and as the 19 polylines of 96 segments it replaced.
-    let (times, _) = cloud_frame_times(
+    let times = cloud_10k(
         gpu,
         renderer,
         view,
         size,
-        10_000,
         &[&|r, _| r.set_backdrop(false), &|r, momentum| {
             r.set_backdrop(false);
             momentum.grids_as_polylines(96);
@@ -331,12 +340,11 @@ fn drawing_choices(gpu: &Gpu, renderer: &mut Renderer, view: &wgpu::TextureView,
     // over the clear colour) and frames drawing every layer; then the same
     // while the camera turns a little every frame (the backdrop is then
     // never drawn).
-    let (times, _) = cloud_frame_times(
+    let times = cloud_10k(
         gpu,
         renderer,
         view,
         size,
-        10_000,
         &[
             &|r, _| r.set_backdrop(true),
             &|r, _| r.set_backdrop(false),

@@ -887,29 +887,13 @@ impl Renderer {
         {
             let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
             let [r, g, b, a] = clear.map(f64::from);
-            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-                label: Some("backdrop pass"),
-                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                    view: &view,
-                    depth_slice: None,
-                    resolve_target: None,
-                    ops: wgpu::Operations {
-                        load: wgpu::LoadOp::Clear(wgpu::Color { r, g, b, a }),
-                        store: wgpu::StoreOp::Store,
-                    },
-                })],
-                depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-                    view: &targets.depth,
-                    depth_ops: Some(wgpu::Operations {
-                        load: wgpu::LoadOp::Clear(1.0),
-                        store: wgpu::StoreOp::Discard,
-                    }),
-                    stencil_ops: None,
-                }),
-                timestamp_writes: None,
-                occlusion_query_set: None,
-                multiview_mask: None,
-            });
+            let mut pass = begin_scene_pass(
+                encoder,
+                "backdrop pass",
+                (&view, None),
+                wgpu::LoadOp::Clear(wgpu::Color { r, g, b, a }),
+                &targets.depth,
+            );
             pass.set_pipeline(&self.mesh_back);
             for l in lists {
                 let Some([x, y, w, h]) = l.rect else {
@@ -1260,29 +1244,8 @@ impl Renderer {
             }
             None => wgpu::LoadOp::Clear(wgpu::Color { r, g, b, a }),
         };
-        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-            label: Some("scene pass"),
-            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                view,
-                depth_slice: None,
-                resolve_target: resolve,
-                ops: wgpu::Operations {
-                    load,
-                    store: wgpu::StoreOp::Store,
-                },
-            })],
-            depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-                view: &targets.depth,
-                depth_ops: Some(wgpu::Operations {
-                    load: wgpu::LoadOp::Clear(1.0),
-                    store: wgpu::StoreOp::Discard,
-                }),
-                stencil_ops: None,
-            }),
-            timestamp_writes: None,
-            occlusion_query_set: None,
-            multiview_mask: None,
-        });
+        let mut pass =
+            begin_scene_pass(encoder, "scene pass", (view, resolve), load, &targets.depth);
         self.draw_layers(&mut pass, frame, backdrop.is_none());
     }
 
@@ -1431,6 +1394,41 @@ impl Frame {
     pub fn starts_from_backdrop(&self) -> bool {
         self.backdrop
     }
+}
+
+/// Begins a render pass on `view` (resolved into `resolve`, if any), its
+/// colour loaded as `load`, with `depth` cleared to 1 and discarded at the
+/// end: the frame's pass and the backdrop's.
+fn begin_scene_pass<'e>(
+    encoder: &'e mut wgpu::CommandEncoder,
+    label: &str,
+    (view, resolve): (&wgpu::TextureView, Option<&wgpu::TextureView>),
+    load: wgpu::LoadOp<wgpu::Color>,
+    depth: &wgpu::TextureView,
+) -> wgpu::RenderPass<'e> {
+    encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+        label: Some(label),
+        color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+            view,
+            depth_slice: None,
+            resolve_target: resolve,
+            ops: wgpu::Operations {
+                load,
+                store: wgpu::StoreOp::Store,
+            },
+        })],
+        depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+            view: depth,
+            depth_ops: Some(wgpu::Operations {
+                load: wgpu::LoadOp::Clear(1.0),
+                store: wgpu::StoreOp::Discard,
+            }),
+            stencil_ops: None,
+        }),
+        timestamp_writes: None,
+        occlusion_query_set: None,
+        multiview_mask: None,
+    })
 }
 
 /// Whether `backdrop` can be copied into `target` whole: a single-sampled
