@@ -557,6 +557,7 @@ impl CasimirApp {
             }
         }
         if let Some(cloud) = &mut self.cloud {
+            cloud.set_last_frame(f64::from(ui.input(|i| i.unstable_dt)));
             cloud.advance_to(self.run.sim().time());
         }
         self.levels.step(&self.run, crate::levels::FRAME_BUDGET_S);

@@ -11,8 +11,9 @@
 //! particles as vertex data; interactively its N is capped so that one sample
 //! of the whole cloud costs at most [`CPU_SAMPLE_BUDGET_S`] (measured on this
 //! machine by a short calibration run when the cloud is made), and a frame
-//! does at most that much work, so the cloud lags the clock rather than
-//! freezing the frame. Both paths follow the run's clock.
+//! does at most that much work (or, where frames are slow anyway, a quarter
+//! of the last one: [`CPU_FRAME_SHARE`]), so the cloud lags the clock rather
+//! than freezing the frame. Both paths follow the run's clock.
 
 use std::sync::Arc;
 
@@ -33,6 +34,12 @@ pub const DEFAULT_CLOUD: usize = 20_000;
 /// may take, and the most cloud work per frame (with the rest of a 33 ms frame
 /// left to drawing).
 pub const CPU_SAMPLE_BUDGET_S: f64 = 0.015;
+/// CPU path, interactive: where frames are slow anyway (a CPU WebGL2 draws
+/// one in ~0.5 s), the cloud may take this share of the last frame's time
+/// instead of [`CPU_SAMPLE_BUDGET_S`], so that it keeps up with the clock
+/// at the cost of a third more time a frame; the share of a frame of at
+/// most 1 s (a tab brought back from the background must not get seconds).
+pub const CPU_FRAME_SHARE: f64 = 0.25;
 /// GPU path: the most samples recorded in one frame.
 pub const MAX_GPU_SAMPLES_PER_FRAME: u64 = 64;
 /// GPU path: frames between two statistics read-backs.
@@ -235,6 +242,8 @@ pub struct Cloud {
     frames_since_read: u32,
     /// CPU path: measured seconds per particle-step.
     seconds_per_step: f64,
+    /// CPU path, interactive: the most cloud work this frame, in seconds.
+    frame_budget_s: f64,
     interactive: bool,
     c_range: [f32; 2],
 }
@@ -302,6 +311,7 @@ impl Cloud {
             pending: 0,
             frames_since_read: 0,
             seconds_per_step,
+            frame_budget_s: CPU_SAMPLE_BUDGET_S,
             interactive,
             c_range,
         })
@@ -399,6 +409,7 @@ impl Cloud {
             pending: 0,
             frames_since_read: 0,
             seconds_per_step,
+            frame_budget_s: CPU_SAMPLE_BUDGET_S,
             interactive,
             c_range: [lo as f32, hi.max(lo + 1e-12) as f32],
         })
@@ -428,9 +439,22 @@ impl Cloud {
         (self.samples + self.pending) as f64 * SAMPLE_DT
     }
 
+    /// Tells an interactive CPU cloud how long the last frame took: its
+    /// work in the next frames is then at most [`CPU_SAMPLE_BUDGET_S`] or
+    /// [`CPU_FRAME_SHARE`] of that (of at most a second), whichever is more.
+    pub fn set_last_frame(&mut self, seconds: f64) {
+        let seconds = if seconds.is_finite() {
+            seconds.clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        self.frame_budget_s = CPU_SAMPLE_BUDGET_S.max(CPU_FRAME_SHARE * seconds);
+    }
+
     /// Moves towards the run's time `t`: whole samples only, at most
-    /// [`MAX_GPU_SAMPLES_PER_FRAME`] on the GPU and [`CPU_SAMPLE_BUDGET_S`] of
-    /// work on an interactive CPU path (the cloud then lags the clock).
+    /// [`MAX_GPU_SAMPLES_PER_FRAME`] on the GPU and a frame budget of work
+    /// on an interactive CPU path ([`Cloud::set_last_frame`]; the cloud then
+    /// lags the clock).
     pub fn advance_to(&mut self, t: f64) {
         let target = (t / SAMPLE_DT).floor().max(0.0) as u64;
         let due = target.saturating_sub(self.samples + self.pending);
@@ -454,6 +478,7 @@ impl Cloud {
                     self.interactive,
                     self.seconds_per_step,
                     cloud.cost_per_sample(),
+                    self.frame_budget_s,
                 );
                 cloud.advance(samples);
                 self.samples += samples;
@@ -468,6 +493,7 @@ impl Cloud {
                     self.interactive,
                     self.seconds_per_step,
                     cpu.cost_per_sample(),
+                    self.frame_budget_s,
                 );
                 let start = web_time::Instant::now();
                 cpu.advance(samples, self.threads);
@@ -610,14 +636,20 @@ fn check_size(n: usize) -> Result<(), String> {
 }
 
 /// The samples a CPU cloud takes this frame: all that are `due`, or on an
-/// interactive path at most [`CPU_SAMPLE_BUDGET_S`] of work at the measured
+/// interactive path at most `budget_s` of work at the measured
 /// `seconds_per_step` (at least one).
-fn cpu_samples(due: u64, interactive: bool, seconds_per_step: f64, cost_per_sample: u64) -> u64 {
+fn cpu_samples(
+    due: u64,
+    interactive: bool,
+    seconds_per_step: f64,
+    cost_per_sample: u64,
+    budget_s: f64,
+) -> u64 {
     if !interactive || seconds_per_step <= 0.0 {
         return due;
     }
     let per_sample = seconds_per_step * cost_per_sample as f64;
-    due.min(((CPU_SAMPLE_BUDGET_S / per_sample) as u64).max(1))
+    due.min(((budget_s / per_sample) as u64).max(1))
 }
 
 /// The counts of a seed's codes (the starts already settled, at t = 0).
@@ -687,21 +719,58 @@ mod budget_tests {
     use super::*;
 
     #[test]
+    fn a_slow_frame_lends_the_cloud_a_share_of_its_time() {
+        let request = CloudRequest {
+            n: 64,
+            ..CloudRequest::default()
+        };
+        let mut cloud = Cloud::new(&Setting::paper(), request, false, true).expect("a CPU cloud");
+        assert_eq!(cloud.frame_budget_s, CPU_SAMPLE_BUDGET_S);
+        cloud.set_last_frame(0.030);
+        assert_eq!(
+            cloud.frame_budget_s, CPU_SAMPLE_BUDGET_S,
+            "a fast frame keeps the fixed budget"
+        );
+        cloud.set_last_frame(0.5);
+        assert!(
+            (cloud.frame_budget_s - 0.125).abs() < 1e-12,
+            "a quarter of a slow one"
+        );
+        cloud.set_last_frame(30.0);
+        assert!(
+            (cloud.frame_budget_s - 0.25).abs() < 1e-12,
+            "of a second at most"
+        );
+        cloud.set_last_frame(f64::NAN);
+        assert_eq!(cloud.frame_budget_s, CPU_SAMPLE_BUDGET_S);
+    }
+
+    #[test]
     fn an_interactive_cpu_cloud_takes_one_frame_budget_of_samples() {
         // 1 µs a particle-step, 1 000 a sample: 1 ms a sample, 15 in the budget.
-        assert_eq!(cpu_samples(100, true, 1e-6, 1000), 15);
+        let b = CPU_SAMPLE_BUDGET_S;
+        assert_eq!(cpu_samples(100, true, 1e-6, 1000, b), 15);
+        assert_eq!(cpu_samples(100, true, 1e-6, 1000, 0.05), 50);
         assert_eq!(
-            cpu_samples(10, true, 1e-6, 1000),
+            cpu_samples(10, true, 1e-6, 1000, b),
             10,
             "no more than are due"
         );
         assert_eq!(
-            cpu_samples(100, false, 1e-6, 1000),
+            cpu_samples(100, false, 1e-6, 1000, b),
             100,
             "a screenshot takes them all"
         );
-        assert_eq!(cpu_samples(100, true, 1.0, 1000), 1, "always at least one");
-        assert_eq!(cpu_samples(100, true, 0.0, 1000), 100, "not yet measured");
+        assert_eq!(
+            cpu_samples(100, true, 1.0, 1000, b),
+            1,
+            "always at least one"
+        );
+        assert_eq!(
+            cpu_samples(100, true, 0.0, 1000, b),
+            100,
+            "not yet measured"
+        );
         assert!(check_size(MAX_CLOUD).is_ok() && check_size(MAX_CLOUD + 1).is_err());
     }
 }

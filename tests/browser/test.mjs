@@ -222,11 +222,11 @@ async function runPath(name) {
     const c0 = await page.evaluate(() => window.casimir.state().cloud);
     check(c0 && c0.path === wantPath && c0.n > 0, `${name}: #cloud=20000 runs on the ${wantPath} path (${JSON.stringify(c0)})`);
     check(!c0 || c0.path === "cpu" || c0.n === 20000, `${name}: the GPU path keeps all 20 000 particles`);
-    // On a CPU WebGL2 (SwiftShader) a frame with the cloud can take 0.5 s
-    // and the CPU path does at most one frame budget of cloud work a frame,
-    // so the cloud's clock may run at ~0.7 t/s there (measured on a 2-core
-    // machine, the build before and after the grid and backdrop changes
-    // alike): up to 8 minutes for it to pass t ≈ 300.
+    // On a CPU WebGL2 (SwiftShader) a frame with the cloud can take 0.5 s.
+    // With 15 ms of cloud work a frame the cloud's clock ran at ~0.65 t/s
+    // there (a 2-core machine) and took 380 s to pass t ≈ 180, where 5 % has
+    // settled; a slow frame now lends the cloud a quarter of its time
+    // (cloud::CPU_FRAME_SHARE). The wait allows 8 minutes all the same.
     const settleStart = Date.now();
     await waitFor(page, (s) => { const c = window.casimir.state().cloud; return c && c.settled > s + 0.05; }, c0 ? c0.settled : 0, 480000, `${name}: the settled fraction grows`);
     console.log(`   the settled fraction grew by 5 points in ${((Date.now() - settleStart) / 1000).toFixed(0)} s`);
