@@ -536,3 +536,39 @@ pub fn body_view(
         OMEGA_ARROW,
     );
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The fate map replaces the glass of the energy ellipsoid and draws the
+    /// grid that glass carried.
+    #[test]
+    fn the_fate_map_takes_over_the_glass_and_its_grid() {
+        let run = Run::new(casimir_core::Setting::paper(), 16).expect("a run");
+        let mut view = View3d::default();
+        let options = SceneOptions::default();
+        let viewport = ViewRect::full((320, 180));
+        momentum_view(
+            &mut view,
+            &run,
+            &crate::app::default_momentum_camera(),
+            viewport,
+            &options,
+        );
+        let glass_grid = view
+            .meshes
+            .iter()
+            .find(|m| m.double_sided)
+            .and_then(|m| m.grid)
+            .expect("the glass carries the grid");
+        let colors = std::sync::Arc::new(vec![[1.0; 4]; 4]);
+        attach_fate_map(&mut view, &run, (1, 1), &colors, 7);
+        assert!(
+            view.meshes.iter().all(|m| !m.double_sided),
+            "the glass is gone"
+        );
+        let surface = view.surface.as_ref().expect("a fate map");
+        assert_eq!(surface.grid, Some(glass_grid));
+    }
+}

@@ -90,7 +90,8 @@ pub struct MeshDraw {
 /// `kπ/latitudes` (`0 < k < latitudes`) and the azimuths `kπ/meridians`,
 /// anti-aliased and dimmed behind the origin as a [`LineStyle`] is. The same
 /// picture as polylines along those circles, without a line instance per
-/// segment (on a CPU rasteriser each costs about a microsecond).
+/// segment (on lavapipe the energy ellipsoid's 19 polylines of 96 segments
+/// cost 3.8–5.1 ms a frame more: `cargo bench --bench frame`).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SurfaceGrid {
     /// sRGB colour and alpha.

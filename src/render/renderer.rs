@@ -266,10 +266,9 @@ pub struct Renderer {
 
 /// A frame's clear colour with the back faces of its double-sided glass
 /// drawn over it, in a texture of the target's size; `key` hashes everything
-/// those draws depend on (see `Renderer::backdrop_key`).
+/// those draws depend on, the size included (see `Renderer::backdrop_key`).
 struct Backdrop {
     texture: wgpu::Texture,
-    size: (u32, u32),
     key: u64,
 }
 
@@ -831,14 +830,8 @@ impl Renderer {
                 lists
             })
             .collect();
-        let backdrop = self.prepare_backdrop(
-            device,
-            encoder,
-            (size, clear),
-            views,
-            &lists,
-            &view_uniforms,
-        );
+        let backdrop =
+            self.prepare_backdrop(device, encoder, (size, clear), &lists, &view_uniforms);
         Frame {
             clear,
             views: lists,
@@ -855,7 +848,6 @@ impl Renderer {
         device: &wgpu::Device,
         encoder: &mut wgpu::CommandEncoder,
         (size, clear): ((u32, u32), [f32; 4]),
-        views: &[(ViewRect, &View3d)],
         lists: &[ViewDraws],
         view_uniforms: &[ViewUniform],
     ) -> bool {
@@ -863,12 +855,8 @@ impl Renderer {
         if !self.backdrop_enabled || self.samples != 1 || !self.layers.glass || !has_back {
             return false;
         }
-        let key = self.backdrop_key((size, clear), views, lists, view_uniforms);
-        if self
-            .backdrop
-            .as_ref()
-            .is_some_and(|b| b.size == size && b.key == key)
-        {
+        let key = self.backdrop_key((size, clear), lists, view_uniforms);
+        if self.backdrop.as_ref().is_some_and(|b| b.key == key) {
             return true;
         }
         // Drawn again only for what the previous frame showed too: while the
@@ -881,7 +869,11 @@ impl Renderer {
             return false;
         };
         let texture = match self.backdrop.take() {
-            Some(b) if b.size == size => b.texture,
+            Some(b)
+                if (b.texture.width(), b.texture.height()) == (size.0.max(1), size.1.max(1)) =>
+            {
+                b.texture
+            }
             _ => target_texture(device, "backdrop", size),
         };
         {
@@ -907,18 +899,17 @@ impl Renderer {
                 }
             }
         }
-        self.backdrop = Some(Backdrop { texture, size, key });
+        self.backdrop = Some(Backdrop { texture, key });
         true
     }
 
     /// Hashes everything the backdrop shows: the target's size and clear
-    /// colour, and per view its rectangle, its view uniform and the draw
-    /// uniforms and meshes (a level surface by its id) of its double-sided
-    /// glass.
+    /// colour, and per view its rectangle, its view uniform and its back
+    /// faces' draws in order — mesh (a level surface by its id) and the draw
+    /// uniform this frame uploaded for it.
     fn backdrop_key(
         &self,
         (size, clear): ((u32, u32), [f32; 4]),
-        views: &[(ViewRect, &View3d)],
         lists: &[ViewDraws],
         view_uniforms: &[ViewUniform],
     ) -> u64 {
@@ -926,25 +917,24 @@ impl Renderer {
         let mut hasher = std::hash::DefaultHasher::new();
         size.hash(&mut hasher);
         bytemuck::bytes_of(&clear).hash(&mut hasher);
-        for (((_, v), l), uniform) in views.iter().zip(lists).zip(view_uniforms) {
+        for (l, uniform) in lists.iter().zip(view_uniforms) {
             let Some(rect) = l.rect else {
                 continue;
             };
             bytemuck::bytes_of(&rect).hash(&mut hasher);
             bytemuck::bytes_of(uniform).hash(&mut hasher);
-            for m in v
-                .meshes
-                .iter()
-                .filter(|m| m.pass == Pass::Translucent && m.double_sided)
-            {
-                m.kind.hash(&mut hasher);
-                if let MeshKind::Level(slot) = m.kind {
+            for &(kind, offset) in &l.back {
+                kind.hash(&mut hasher);
+                if let MeshKind::Level(slot) = kind {
                     self.level_meshes
                         .get(usize::from(slot))
                         .and_then(|l| l.as_ref().map(|(id, _)| *id))
                         .hash(&mut hasher);
                 }
-                bytemuck::bytes_of(&mesh_uniform(m)).hash(&mut hasher);
+                let draw = self
+                    .draw_scratch
+                    .get((u64::from(offset) / self.draws.stride) as usize);
+                draw.map(bytemuck::bytes_of).hash(&mut hasher);
             }
         }
         hasher.finish()
@@ -1232,7 +1222,7 @@ impl Renderer {
         let backdrop = self
             .backdrop
             .as_ref()
-            .filter(|b| frame.backdrop && resolve.is_none() && copies_into(b, target.texture()));
+            .filter(|b| frame.backdrop && copies_into(b, target.texture()));
         let load = match backdrop {
             Some(b) => {
                 encoder.copy_texture_to_texture(
