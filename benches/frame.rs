@@ -13,7 +13,8 @@
 //! frames drawn in full (the camera still, then turning), and each layer's
 //! share of the frame.
 //!
-//! `cargo bench --bench frame`
+//! `cargo bench --bench frame`; `CASIMIR_BENCH_PROFILE=N[,LAYERS]` draws
+//! only frames with a cloud of N, for a profiler ([`profile`]).
 
 use std::time::Instant;
 
@@ -70,6 +71,10 @@ fn main() {
         }
     };
     let size = (1280, 720);
+    if let Ok(spec) = std::env::var("CASIMIR_BENCH_PROFILE") {
+        profile(&gpu, size, &spec);
+        return;
+    }
     // A run whose trail holds at least 100 000 points for the whole measurement:
     // RK4 at dt = 0.01 adds one point per step; the capacity is large enough that
     // no thinning happens while the ~2 200 points of the measured frames arrive.
@@ -155,6 +160,37 @@ fn main() {
             casimir::levels::FRAME_BUDGET_S * 1e3
         );
     }
+}
+
+/// `CASIMIR_BENCH_PROFILE=N[,LAYERS]`: only frames with a GPU cloud of `N`
+/// particles (600 measured after 100 of warm-up, MSAA off, drawn as
+/// [`cloud_frame_times`] draws
+/// them), for a profiler (`perf record`) to watch; `LAYERS` names the layers
+/// drawn (`o` opaque meshes, `c` the cloud, `g` glass, `l` lines; all when
+/// left out). Prints the median frame time.
+fn profile(gpu: &Gpu, size: (u32, u32), spec: &str) {
+    let (n, names) = spec.split_once(',').unwrap_or((spec, "ocgl"));
+    let Ok(n) = n.trim().parse::<usize>() else {
+        eprintln!("CASIMIR_BENCH_PROFILE: expected N[,LAYERS] (a particle count), got {spec:?}");
+        std::process::exit(2);
+    };
+    let layers = Layers {
+        opaque: names.contains('o'),
+        cloud: names.contains('c'),
+        glass: names.contains('g'),
+        lines: names.contains('l'),
+    };
+    let texture = target_texture(&gpu.device, "bench target", size);
+    let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
+    let mut renderer = Renderer::new(&gpu.device, 1);
+    let same: &Setting = &move |r, _| r.set_layers(layers);
+    let (times, _) = cloud_frame_times(gpu, &mut renderer, &view, size, n, &[same; 10]);
+    let mut all: Vec<f64> = times.into_iter().flatten().collect();
+    println!(
+        "profile: {} frames with a GPU cloud of {n}, layers {names}: median {:.2} ms",
+        all.len(),
+        percentile(&mut all, 0.5)
+    );
 }
 
 /// One way of drawing a frame in [`cloud_frame_times`]: set on the renderer,

@@ -34,25 +34,30 @@ struct Params {
 @group(0) @binding(2) var<storage, read_write> settle: array<f32>;
 @group(0) @binding(3) var<storage, read_write> stats: array<atomic<u32>, 264>;
 
-fn field(x: vec3<f32>) -> vec3<f32> {
-    let w = x * p.inv.xyz;
-    let g = p.gain.x + p.gain.y * 0.5 * dot(x, x);
+// The parameters come in as an argument, read from storage once per
+// invocation: on lavapipe a storage read is a masked per-lane load that
+// LLVM cannot move out of a loop, and reading `p` in every field evaluation
+// made the advance 3× slower (`casimir fate --device gpu`, 2.2×10⁷ against
+// 7×10⁷ particle-steps/s; tests/shaders.rs fails on a loop that reads it).
+fn field(q: Params, x: vec3<f32>) -> vec3<f32> {
+    let w = x * q.inv.xyz;
+    let g = q.gain.x + q.gain.y * 0.5 * dot(x, x);
     return cross(x, w) + g * (w * dot(w, x) - dot(w, w) * x);
 }
 
-fn energy(x: vec3<f32>) -> f32 {
-    return 0.5 * dot(x, x * p.inv.xyz);
+fn energy(q: Params, x: vec3<f32>) -> f32 {
+    return 0.5 * dot(x, x * q.inv.xyz);
 }
 
 // The fate code x has settled at, or 0.
-fn settled(x: vec3<f32>) -> u32 {
-    let tol = p.time.z;
-    let c_star = p.ends.w;
+fn settled(q: Params, x: vec3<f32>) -> u32 {
+    let tol = q.time.z;
+    let c_star = q.ends.w;
     if c_star > 0.0 && abs(0.5 * dot(x, x) - c_star) <= tol * c_star {
         return 7u;
     }
     for (var j = 0u; j < 3u; j = j + 1u) {
-        let m = p.ends[j];
+        let m = q.ends[j];
         var e = vec3<f32>(0.0);
         e[j] = m;
         if length(x - e) <= tol * m {
@@ -67,32 +72,33 @@ fn settled(x: vec3<f32>) -> u32 {
 
 @compute @workgroup_size(64)
 fn cs_advance(@builtin(global_invocation_id) id: vec3<u32>) {
+    let q = p;
     let i = id.x;
-    if i >= p.counts.z {
+    if i >= q.counts.z {
         return;
     }
     var x = particles[i].xyz;
     var code = u32(max(particles[i].w, 0.0) + 0.5);
-    let dt = p.inv.w;
-    let h = p.gain.z;
-    for (var s = 0u; s < p.counts.x; s = s + 1u) {
-        for (var k = 0u; k < p.counts.y; k = k + 1u) {
-            let k1 = field(x);
-            let k2 = field(x + 0.5 * dt * k1);
-            let k3 = field(x + 0.5 * dt * k2);
-            let k4 = field(x + dt * k3);
+    let dt = q.inv.w;
+    let h = q.gain.z;
+    for (var s = 0u; s < q.counts.x; s = s + 1u) {
+        for (var k = 0u; k < q.counts.y; k = k + 1u) {
+            let k1 = field(q, x);
+            let k2 = field(q, x + 0.5 * dt * k1);
+            let k3 = field(q, x + 0.5 * dt * k2);
+            let k4 = field(q, x + dt * k3);
             x = x + (dt / 6.0) * (k1 + 2.0 * (k2 + k3) + k4);
-            if p.gain.w > 0.5 {
-                let e = energy(x);
+            if q.gain.w > 0.5 {
+                let e = energy(q, x);
                 if e > 0.0 {
                     x = x * sqrt(h / e);
                 }
             }
         }
-        if code == 0u && p.time.w > 0.5 {
-            code = settled(x);
+        if code == 0u && q.time.w > 0.5 {
+            code = settled(q, x);
             if code != 0u {
-                let t = p.time.x + f32(s + 1u) * p.time.y;
+                let t = q.time.x + f32(s + 1u) * q.time.y;
                 settle[i] = t;
                 atomicAdd(&stats[code], 1u);
                 let bin = min(u32(16.0 * log2(1.0 + t)), 255u);

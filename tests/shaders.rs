@@ -297,3 +297,129 @@ fn no_compute_shader_branches_on_uniforms_alone() {
     assert_eq!(found.len(), 4, "{found:#?}");
     assert!(found.iter().all(|f| !f.contains("v > draw")), "{found:#?}");
 }
+
+/// Whether `e` is a pointer into a storage buffer the shader only reads.
+fn in_read_only_storage(
+    module: &naga::Module,
+    f: &naga::Function,
+    e: naga::Handle<naga::Expression>,
+) -> bool {
+    match &f.expressions[e] {
+        naga::Expression::GlobalVariable(g) => matches!(
+            module.global_variables[*g].space,
+            naga::AddressSpace::Storage { access } if !access.contains(naga::StorageAccess::STORE)
+        ),
+        naga::Expression::Access { base, .. } | naga::Expression::AccessIndex { base, .. } => {
+            in_read_only_storage(module, f, *base)
+        }
+        _ => false,
+    }
+}
+
+/// The lines (in `source`) where a loop of `module`, or a function called in
+/// one, reads a read-only storage buffer. On lavapipe such a read is a masked
+/// per-lane load that LLVM cannot move out of the loop: the cloud's advance,
+/// which read its parameters from storage in every field evaluation, ran at
+/// 2.2×10⁷ particle-steps/s, and 1.1×10⁸ once it read them once
+/// (`casimir fate --n 20000 --t-max 400 --device gpu`, the same fates to the
+/// bit). Parameters that do not change are read once, before the loop.
+fn storage_reads_in_loops(module: &naga::Module, source: &str) -> Vec<String> {
+    struct Walk<'a> {
+        module: &'a naga::Module,
+        source: &'a str,
+        found: Vec<String>,
+    }
+    impl Walk<'_> {
+        /// Walks `block` of `f`; `looped` says whether it runs in a loop.
+        fn block(&mut self, f: &naga::Function, block: &naga::Block, looped: bool) {
+            for statement in block.iter() {
+                match statement {
+                    naga::Statement::Emit(range) if looped => {
+                        for e in range.clone() {
+                            if let naga::Expression::Load { pointer } = f.expressions[e]
+                                && in_read_only_storage(self.module, f, pointer)
+                            {
+                                let span = f.expressions.get_span(e);
+                                let line = span.location(self.source).line_number;
+                                let text = self
+                                    .source
+                                    .lines()
+                                    .nth(line as usize - 1)
+                                    .unwrap_or("")
+                                    .trim();
+                                self.found.push(format!("line {line}: {text}"));
+                            }
+                        }
+                    }
+                    naga::Statement::Call { function, .. } if looped => {
+                        let callee = &self.module.functions[*function];
+                        self.block(callee, &callee.body, true);
+                    }
+                    naga::Statement::Block(b) => self.block(f, b, looped),
+                    naga::Statement::If { accept, reject, .. } => {
+                        self.block(f, accept, looped);
+                        self.block(f, reject, looped);
+                    }
+                    naga::Statement::Switch { cases, .. } => {
+                        for case in cases {
+                            self.block(f, &case.body, looped);
+                        }
+                    }
+                    naga::Statement::Loop {
+                        body, continuing, ..
+                    } => {
+                        self.block(f, body, true);
+                        self.block(f, continuing, true);
+                    }
+                    _ => {}
+                }
+            }
+        }
+    }
+    let mut walk = Walk {
+        module,
+        source,
+        found: Vec::new(),
+    };
+    for entry in &module.entry_points {
+        walk.block(&entry.function, &entry.function.body, false);
+    }
+    walk.found.sort();
+    walk.found.dedup();
+    walk.found
+}
+
+#[test]
+fn no_compute_loop_reads_read_only_storage() {
+    for (name, source) in [
+        ("cloud_splat.wgsl", shaders::source(shaders::CLOUD_SPLAT)),
+        ("cloud_advance.wgsl", shaders::CLOUD_ADVANCE.to_owned()),
+    ] {
+        let module = naga::front::wgsl::parse_str(&source).expect("parses");
+        let found = storage_reads_in_loops(&module, &source);
+        assert!(
+            found.is_empty(),
+            "{name} reads read-only storage in a loop: {found:#?}"
+        );
+    }
+    // The check can fail: a read in a function called in a loop (as the
+    // advance's field evaluation read its parameters) and one in the loop
+    // itself are found; one before the loop, and a write, are not.
+    let source = "
+        @group(0) @binding(0) var<storage, read> p: vec4<f32>;
+        @group(0) @binding(1) var<storage, read_write> out: array<f32>;
+        fn f(x: f32) -> f32 { return x * p.x; }
+        @compute @workgroup_size(1) fn cs() {
+            let once = p.w;
+            var x = 0.0;
+            for (var i = 0u; i < 4u; i++) {
+                x = f(x) + p.y + once;
+                out[i] = x;
+            }
+        }";
+    let module = naga::front::wgsl::parse_str(source).expect("parses");
+    let found = storage_reads_in_loops(&module, source);
+    assert_eq!(found.len(), 2, "{found:#?}");
+    assert!(found[0].contains("x * p.x"), "{found:#?}");
+    assert!(found[1].contains("p.y"), "{found:#?}");
+}
