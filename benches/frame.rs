@@ -184,12 +184,23 @@ fn profile(gpu: &Gpu, size: (u32, u32), spec: &str) {
     let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
     let mut renderer = Renderer::new(&gpu.device, 1);
     let same: &Setting = &move |r, _| r.set_layers(layers);
-    let (times, _) = cloud_frame_times(gpu, &mut renderer, &view, size, n, &[same; 10]);
-    let mut all: Vec<f64> = times.into_iter().flatten().collect();
+    let (times, t) = cloud_frame_times(gpu, &mut renderer, &view, size, n, &[same; 10]);
+    // Back in the order the frames were drawn (the settings took turns).
+    let in_order: Vec<f64> = (0..times[0].len())
+        .flat_map(|k| times.iter().map(move |setting| setting[k]))
+        .collect();
+    let tenth = in_order.len() / 10;
+    let (mut first, mut last) = (
+        in_order[..tenth].to_vec(),
+        in_order[in_order.len() - tenth..].to_vec(),
+    );
+    let mut all = in_order;
     println!(
-        "profile: {} frames with a GPU cloud of {n}, layers {names}: median {:.2} ms",
+        "profile: {} frames with a GPU cloud of {n}, layers {names}: median {:.2} ms (first tenth {:.2} ms, last tenth {:.2} ms, t = {t:.0} at the end)",
         all.len(),
-        percentile(&mut all, 0.5)
+        percentile(&mut all, 0.5),
+        percentile(&mut first, 0.5),
+        percentile(&mut last, 0.5),
     );
 }
 
