@@ -264,13 +264,21 @@ fn uniform_branches(module: &naga::Module, source: &str) -> Vec<String> {
     found
 }
 
-#[test]
-fn no_compute_shader_branches_on_uniforms_alone() {
-    for (name, source) in [
+/// The compute shaders as the renderer builds them: name, source and module.
+fn compute_shaders() -> [(&'static str, String, naga::Module); 2] {
+    [
         ("cloud_splat.wgsl", shaders::source(shaders::CLOUD_SPLAT)),
         ("cloud_advance.wgsl", shaders::CLOUD_ADVANCE.to_owned()),
-    ] {
+    ]
+    .map(|(name, source)| {
         let module = naga::front::wgsl::parse_str(&source).expect("parses");
+        (name, source, module)
+    })
+}
+
+#[test]
+fn no_compute_shader_branches_on_uniforms_alone() {
+    for (name, source, module) in compute_shaders() {
         let found = uniform_branches(&module, &source);
         assert!(
             found.is_empty(),
@@ -391,11 +399,7 @@ fn storage_reads_in_loops(module: &naga::Module, source: &str) -> Vec<String> {
 
 #[test]
 fn no_compute_loop_reads_read_only_storage() {
-    for (name, source) in [
-        ("cloud_splat.wgsl", shaders::source(shaders::CLOUD_SPLAT)),
-        ("cloud_advance.wgsl", shaders::CLOUD_ADVANCE.to_owned()),
-    ] {
-        let module = naga::front::wgsl::parse_str(&source).expect("parses");
+    for (name, source, module) in compute_shaders() {
         let found = storage_reads_in_loops(&module, &source);
         assert!(
             found.is_empty(),
