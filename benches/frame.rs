@@ -164,14 +164,17 @@ fn main() {
 
 /// `CASIMIR_BENCH_PROFILE=N[,LAYERS]`: only frames with a GPU cloud of `N`
 /// particles (600 measured after 100 of warm-up, MSAA off, drawn as
-/// [`cloud_frame_times`] draws
-/// them), for a profiler (`perf record`) to watch; `LAYERS` names the layers
-/// drawn (`o` opaque meshes, `c` the cloud, `g` glass, `l` lines; all when
-/// left out). Prints the median frame time.
+/// [`cloud_frame_times`] draws them), for a profiler (`perf record`) to
+/// watch; `LAYERS` names the layers drawn (`o` opaque meshes, `c` the cloud,
+/// `g` glass, `l` lines, or `none`; all when left out). Prints the median
+/// frame time, and those of the first and the last tenth of the frames.
 fn profile(gpu: &Gpu, size: (u32, u32), spec: &str) {
     let (n, names) = spec.split_once(',').unwrap_or((spec, "ocgl"));
-    let Ok(n) = n.trim().parse::<usize>() else {
-        eprintln!("CASIMIR_BENCH_PROFILE: expected N[,LAYERS] (a particle count), got {spec:?}");
+    let known = names == "none" || names.chars().all(|c| "ocgl".contains(c));
+    let (Ok(n), true) = (n.trim().parse::<usize>(), known) else {
+        eprintln!(
+            "CASIMIR_BENCH_PROFILE: expected N[,LAYERS], a particle count and any of the letters o, c, g, l (or none), got {spec:?}"
+        );
         std::process::exit(2);
     };
     let layers = Layers {
