@@ -205,53 +205,6 @@ fn source_of(
 /// branches on uniforms showed no such cost: frames without a cloud did not
 /// get faster when they were removed, so they stay.)
 fn uniform_branches(module: &naga::Module, source: &str) -> Vec<String> {
-    fn walk(
-        module: &naga::Module,
-        f: &naga::Function,
-        block: &naga::Block,
-        source: &str,
-        found: &mut Vec<String>,
-    ) {
-        let check = |e: naga::Handle<naga::Expression>, found: &mut Vec<String>| {
-            if source_of(module, f, e) == Source::Uniform {
-                let line = f.expressions.get_span(e).location(source).line_number;
-                let text = source.lines().nth(line as usize - 1).unwrap_or("").trim();
-                found.push(format!("line {line}: {text}"));
-            }
-        };
-        for statement in block.iter() {
-            match statement {
-                naga::Statement::Block(b) => walk(module, f, b, source, found),
-                naga::Statement::If {
-                    condition,
-                    accept,
-                    reject,
-                } => {
-                    check(*condition, found);
-                    walk(module, f, accept, source, found);
-                    walk(module, f, reject, source, found);
-                }
-                naga::Statement::Switch { selector, cases } => {
-                    check(*selector, found);
-                    for case in cases {
-                        walk(module, f, &case.body, source, found);
-                    }
-                }
-                naga::Statement::Loop {
-                    body,
-                    continuing,
-                    break_if,
-                } => {
-                    if let Some(b) = break_if {
-                        check(*b, found);
-                    }
-                    walk(module, f, body, source, found);
-                    walk(module, f, continuing, source, found);
-                }
-                _ => {}
-            }
-        }
-    }
     let mut found = Vec::new();
     let functions = module
         .functions
@@ -259,9 +212,68 @@ fn uniform_branches(module: &naga::Module, source: &str) -> Vec<String> {
         .map(|(_, f)| f)
         .chain(module.entry_points.iter().map(|e| &e.function));
     for f in functions {
-        walk(module, f, &f.body, source, &mut found);
+        visit(module, f, &f.body, false, false, &mut |f, statement, _| {
+            let condition = match statement {
+                naga::Statement::If { condition, .. } => Some(*condition),
+                naga::Statement::Switch { selector, .. } => Some(*selector),
+                naga::Statement::Loop { break_if, .. } => *break_if,
+                _ => None,
+            };
+            if let Some(e) = condition.filter(|&e| source_of(module, f, e) == Source::Uniform) {
+                found.push(source_line(source, f, e));
+            }
+        });
     }
     found
+}
+
+/// `"line N: text"`, the line of `source` where expression `e` of `f` is.
+fn source_line(source: &str, f: &naga::Function, e: naga::Handle<naga::Expression>) -> String {
+    let line = f.expressions.get_span(e).location(source).line_number;
+    let text = source.lines().nth(line as usize - 1).unwrap_or("").trim();
+    format!("line {line}: {text}")
+}
+
+/// Calls `each` on every statement of `block` (of `f`) and of the blocks
+/// nested in it, with whether it runs in a loop (`looped`, or inside a loop
+/// of `block`); with `follow_calls`, also on the statements of the functions
+/// called in a loop, as in one.
+fn visit(
+    module: &naga::Module,
+    f: &naga::Function,
+    block: &naga::Block,
+    looped: bool,
+    follow_calls: bool,
+    each: &mut dyn FnMut(&naga::Function, &naga::Statement, bool),
+) {
+    for statement in block.iter() {
+        each(f, statement, looped);
+        let mut nested =
+            |b: &naga::Block, looped: bool| visit(module, f, b, looped, follow_calls, each);
+        match statement {
+            naga::Statement::Block(b) => nested(b, looped),
+            naga::Statement::If { accept, reject, .. } => {
+                nested(accept, looped);
+                nested(reject, looped);
+            }
+            naga::Statement::Switch { cases, .. } => {
+                for case in cases {
+                    nested(&case.body, looped);
+                }
+            }
+            naga::Statement::Loop {
+                body, continuing, ..
+            } => {
+                nested(body, true);
+                nested(continuing, true);
+            }
+            naga::Statement::Call { function, .. } if follow_calls && looped => {
+                let callee = &module.functions[*function];
+                visit(module, callee, &callee.body, true, follow_calls, each);
+            }
+            _ => {}
+        }
+    }
 }
 
 /// The compute shaders as the renderer builds them: name, source and module.
@@ -332,69 +344,32 @@ fn in_read_only_storage(
 /// (`casimir fate --n 20000 --t-max 400 --device gpu`, the same fates to the
 /// bit). Parameters that do not change are read once, before the loop.
 fn storage_reads_in_loops(module: &naga::Module, source: &str) -> Vec<String> {
-    struct Walk<'a> {
-        module: &'a naga::Module,
-        source: &'a str,
-        found: Vec<String>,
-    }
-    impl Walk<'_> {
-        /// Walks `block` of `f`; `looped` says whether it runs in a loop.
-        fn block(&mut self, f: &naga::Function, block: &naga::Block, looped: bool) {
-            for statement in block.iter() {
-                match statement {
-                    naga::Statement::Emit(range) if looped => {
-                        for e in range.clone() {
-                            if let naga::Expression::Load { pointer } = f.expressions[e]
-                                && in_read_only_storage(self.module, f, pointer)
-                            {
-                                let span = f.expressions.get_span(e);
-                                let line = span.location(self.source).line_number;
-                                let text = self
-                                    .source
-                                    .lines()
-                                    .nth(line as usize - 1)
-                                    .unwrap_or("")
-                                    .trim();
-                                self.found.push(format!("line {line}: {text}"));
-                            }
-                        }
-                    }
-                    naga::Statement::Call { function, .. } if looped => {
-                        let callee = &self.module.functions[*function];
-                        self.block(callee, &callee.body, true);
-                    }
-                    naga::Statement::Block(b) => self.block(f, b, looped),
-                    naga::Statement::If { accept, reject, .. } => {
-                        self.block(f, accept, looped);
-                        self.block(f, reject, looped);
-                    }
-                    naga::Statement::Switch { cases, .. } => {
-                        for case in cases {
-                            self.block(f, &case.body, looped);
-                        }
-                    }
-                    naga::Statement::Loop {
-                        body, continuing, ..
-                    } => {
-                        self.block(f, body, true);
-                        self.block(f, continuing, true);
-                    }
-                    _ => {}
-                }
-            }
-        }
-    }
-    let mut walk = Walk {
-        module,
-        source,
-        found: Vec::new(),
-    };
+    let mut found = Vec::new();
     for entry in &module.entry_points {
-        walk.block(&entry.function, &entry.function.body, false);
+        let f = &entry.function;
+        visit(
+            module,
+            f,
+            &f.body,
+            false,
+            true,
+            &mut |f, statement, looped| {
+                let naga::Statement::Emit(range) = statement else {
+                    return;
+                };
+                for e in range.clone().filter(|_| looped) {
+                    if let naga::Expression::Load { pointer } = f.expressions[e]
+                        && in_read_only_storage(module, f, pointer)
+                    {
+                        found.push(source_line(source, f, e));
+                    }
+                }
+            },
+        );
     }
-    walk.found.sort();
-    walk.found.dedup();
-    walk.found
+    found.sort();
+    found.dedup();
+    found
 }
 
 #[test]

@@ -888,12 +888,9 @@ impl Renderer {
             );
             pass.set_pipeline(&self.mesh_back);
             for l in lists {
-                let Some([x, y, w, h]) = l.rect else {
+                if !self.begin_view(&mut pass, l) {
                     continue;
-                };
-                pass.set_viewport(x, y, w, h, 0.0, 1.0);
-                pass.set_scissor_rect(x as u32, y as u32, w as u32, h as u32);
-                pass.set_bind_group(0, &self.views.bind_group, &[l.view_uniform]);
+                }
                 for &(kind, uniform) in &l.back {
                     self.draw_mesh(&mut pass, kind, uniform);
                 }
@@ -1253,12 +1250,9 @@ impl Renderer {
         let layers = self.layers;
         let stride = std::mem::size_of::<LinePoint>() as u64;
         for v in &frame.views {
-            let Some([x, y, w, h]) = v.rect else {
+            if !self.begin_view(pass, v) {
                 continue;
-            };
-            pass.set_viewport(x, y, w, h, 0.0, 1.0);
-            pass.set_scissor_rect(x as u32, y as u32, w as u32, h as u32);
-            pass.set_bind_group(0, &self.views.bind_group, &[v.view_uniform]);
+            }
             pass.set_pipeline(&self.mesh_opaque);
             let opaque: &[_] = if layers.opaque { &v.opaque } else { &[] };
             for &(kind, uniform) in opaque {
@@ -1292,6 +1286,18 @@ impl Renderer {
                 pass.draw(0..6, 0..l.segments);
             }
         }
+    }
+
+    /// Points `pass` at the view `v` (its viewport, scissor and view
+    /// uniform); `false` when the view is empty and draws nothing.
+    fn begin_view(&self, pass: &mut wgpu::RenderPass<'_>, v: &ViewDraws) -> bool {
+        let Some([x, y, w, h]) = v.rect else {
+            return false;
+        };
+        pass.set_viewport(x, y, w, h, 0.0, 1.0);
+        pass.set_scissor_rect(x as u32, y as u32, w as u32, h as u32);
+        pass.set_bind_group(0, &self.views.bind_group, &[v.view_uniform]);
+        true
     }
 
     fn draw_cloud(&self, pass: &mut wgpu::RenderPass<'_>, cloud: &CloudDrawList) {
