@@ -2,7 +2,8 @@
 # The project's test command — exactly what CI runs (.ci/run calls this).
 #
 #   formatting, clippy -D warnings, rustdoc -D warnings, every test (the GPU
-#   snapshot tests on Mesa's lavapipe and the real viewer under Xvfb included),
+#   snapshot tests on Mesa's lavapipe, again on llvmpipe's GL, and the real
+#   viewer under Xvfb included),
 #   the wasm32 build of casimir-core, and the browser test of the demo page in
 #   headless Chromium on both the WebGL2 and the WebGPU path.
 #
@@ -19,7 +20,7 @@ start=$(date +%s)
 step() { echo; echo "==> [$(( $(date +%s) - start ))s] $*"; }
 
 step "system packages"
-apt_ensure mesa-vulkan-drivers libvulkan1 xvfb imagemagick
+apt_ensure mesa-vulkan-drivers libvulkan1 libegl1 libegl-mesa0 libgl1-mesa-dri xvfb imagemagick
 [ "${CASIMIR_SKIP_BROWSER:-0}" = 1 ] || apt_ensure chromium
 
 step "shell scripts parse (bash -n)"
@@ -35,6 +36,13 @@ cargo clippy --workspace --all-targets -- -D warnings
 
 step "cargo test (all tests, GPU snapshots on lavapipe, the viewer under Xvfb)"
 WGPU_ADAPTER_NAME="${WGPU_ADAPTER_NAME:-llvmpipe}" cargo test --workspace -- --include-ignored
+
+# Every picture again on the other Mesa adapter: llvmpipe through EGL/GL
+# (what WebGL2, VMs and remote desktops are like), against the same
+# references. tests/backends.rs (in the run above) draws both in one process.
+step "picture tests on GL (WGPU_BACKEND=gl: Mesa's llvmpipe through EGL)"
+WGPU_BACKEND=gl WGPU_ADAPTER_NAME=llvmpipe cargo test --test snapshots --test cloud_gpu -- --include-ignored
+WGPU_BACKEND=gl WGPU_ADAPTER_NAME=llvmpipe cargo test --test cli -- --ignored
 
 step "casimir-core with the serde feature"
 cargo check -p casimir-core --features serde --quiet

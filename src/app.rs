@@ -182,6 +182,12 @@ pub fn default_body_camera() -> OrbitCamera {
 }
 
 impl CasimirApp {
+    /// The 3D area's renderer and texture, once a frame has drawn it.
+    #[must_use]
+    pub fn scene_texture(&self) -> Option<&SceneTexture> {
+        self.viewport.as_ref()
+    }
+
     /// An app running `setting` (which must be valid).
     ///
     /// # Errors

@@ -14,6 +14,9 @@ pub struct SceneTexture {
     renderer: Renderer,
     texture: Option<(wgpu::Texture, wgpu::TextureView, (u32, u32))>,
     texture_id: Option<egui::TextureId>,
+    /// The last frame's views: each one's rectangle and whether it must
+    /// leave pixels (for [`SceneTexture::blank_views`]).
+    last: Vec<(ViewRect, bool)>,
 }
 
 impl SceneTexture {
@@ -27,6 +30,7 @@ impl SceneTexture {
             ),
             texture: None,
             texture_id: None,
+            last: Vec::new(),
         }
     }
 
@@ -80,9 +84,35 @@ impl SceneTexture {
         let ((_, view, _), id) = (&current.0, current.1);
         self.renderer
             .render(device, &render_state.queue, view, size, clear, views);
+        self.last = views
+            .iter()
+            .map(|(rect, v)| (*rect, crate::render::guard::expects_pixels(v)))
+            .collect();
         self.texture_id = Some(id);
         self.texture = Some(current.0);
         id
+    }
+
+    /// Reads the last frame back and returns the indices of its views that
+    /// were asked to draw meshes and came out as one colour
+    /// ([`crate::render::guard`]); the headless `--ui` picture checks it.
+    ///
+    /// # Errors
+    /// The read-back failed.
+    pub fn blank_views(
+        &self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+    ) -> Result<Vec<usize>, String> {
+        let Some((texture, _, _)) = &self.texture else {
+            return Ok(Vec::new());
+        };
+        let (w, h, pixels) = Readback::start(device, queue, texture).wait(device)?;
+        Ok(crate::render::guard::blank_views(
+            &pixels,
+            (w, h),
+            &self.last,
+        ))
     }
 
     /// Renders `views` into a fresh texture of `size` pixels (a PNG export

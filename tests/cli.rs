@@ -977,3 +977,44 @@ fn screenshot_frames_writes_a_numbered_sequence_of_distinct_frames() {
     );
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// Paths that cannot take the picture are refused before any work, with one
+/// line naming `--out` and nothing on stdout: a missing folder (`screenshot`,
+/// `fate`, which once printed its statistics line first), a folder given as
+/// the image, and an image name given to a frame sequence (which once made a
+/// directory called `notadir.png`).
+#[test]
+fn out_paths_that_cannot_take_the_picture_are_refused_first() {
+    let missing = "/nonexistent-casimir-dir/map.png";
+    for args in [
+        vec!["fate", "--n", "10", "--t-max", "1", "--out", missing],
+        vec!["screenshot", "--t", "1", "--out", missing],
+        vec!["screenshot", "--t", "1", "--out", "/tmp"],
+        vec!["screenshot", "--frames", "3", "--out", "notadir.png"],
+    ] {
+        let out = casimir(&args);
+        assert!(out.stdout.is_empty(), "{args:?}: something on stdout");
+        assert_usage_error(&args, "--out");
+    }
+    assert!(!std::path::Path::new("notadir.png").exists());
+}
+
+/// A typed system whose formulas are not finite at x₀ says so in its own
+/// terms (it has no inertias).
+#[test]
+fn a_typed_system_not_finite_at_x0_names_its_formulas() {
+    let args = [
+        "simulate",
+        "--hamiltonian",
+        "x^2/2 + 1/z",
+        "--casimir",
+        "(x^2 + y^2 + z^2)/2",
+        "--x0=1,1,0",
+    ];
+    assert_usage_error(&args, "--x0");
+    let err = String::from_utf8(casimir(&args).stderr).unwrap();
+    assert!(
+        err.contains("formulas") && !err.contains("inertias"),
+        "{err}"
+    );
+}

@@ -15,7 +15,8 @@ use casimir_core::{Sample, Setting, WithAttitude};
 use clap::{Args, Parser, Subcommand, ValueEnum};
 
 use super::flags::{
-    DEFAULT_MAX_STEPS, MAX_IMAGE_SIDE, UsageError, fixed_step_budget, step_failure,
+    DEFAULT_MAX_STEPS, MAX_IMAGE_SIDE, UsageError, fixed_step_budget, has_image_extension,
+    image_path, step_failure,
 };
 use crate::params::{self, RawSetting};
 
@@ -213,6 +214,10 @@ pub struct FateArgs {
     /// Size of the PNG, WIDTHxHEIGHT.
     #[arg(long, default_value = "1280x720", value_parser = parse_size, allow_hyphen_values = true)]
     size: (u32, u32),
+    /// The graphics API to draw with: `vulkan`, `gl`, `metal`, `dx12`, or
+    /// `any` (wgpu's choice, honouring `WGPU_BACKEND`).
+    #[arg(long, value_enum, default_value_t = super::headless::Backend::Any)]
+    backend: super::headless::Backend,
 }
 
 /// The most starts `casimir fate` takes.
@@ -236,6 +241,10 @@ pub struct PrecisionArgs {
     /// Size of the diagram WIDTHxHEIGHT.
     #[arg(long, default_value = "900x600", value_parser = parse_size, allow_hyphen_values = true)]
     size: (u32, u32),
+    /// The graphics API to draw with: `vulkan`, `gl`, `metal`, `dx12`, or
+    /// `any` (wgpu's choice, honouring `WGPU_BACKEND`).
+    #[arg(long, value_enum, default_value_t = super::headless::Backend::Any)]
+    backend: super::headless::Backend,
 }
 
 #[derive(Copy, Clone, Debug, PartialEq, Eq, ValueEnum)]
@@ -284,6 +293,15 @@ pub struct ScreenshotArgs {
     /// Simulated time between two frames of a sequence.
     #[arg(long, default_value_t = 1.0, value_parser = params::positive, allow_hyphen_values = true)]
     pub every: f64,
+    /// The graphics API to draw with: `vulkan`, `gl`, `metal`, `dx12`, or
+    /// `any` (wgpu's choice, honouring `WGPU_BACKEND`).
+    #[arg(long, value_enum, default_value_t = super::headless::Backend::Any)]
+    pub backend: super::headless::Backend,
+    /// The device limits: `adapter` (what the cloud's compute needs, where
+    /// the adapter computes) or `webgl2` (as the page's WebGL2 path: no
+    /// compute, the cloud on the CPU drawn as sprites).
+    #[arg(long, value_enum, default_value_t = super::headless::DeviceLimits::Adapter)]
+    pub limits: super::headless::DeviceLimits,
 }
 
 /// The most frames `casimir screenshot --frames` writes.
@@ -747,7 +765,7 @@ fn precision(args: &PrecisionArgs) -> Result<(), CliError> {
         }
     })?;
     if let Some(path) = &args.out {
-        let gpu = super::headless::Gpu::new()?;
+        let gpu = super::headless::Gpu::on(args.backend)?;
         let points: Vec<_> = rows.iter().map(|r| r.point).collect();
         let title = format!(
             "work–precision, case {} to t = {}: error against {against}",
@@ -799,6 +817,7 @@ fn screenshot(args: &ScreenshotArgs) -> Result<(), CliError> {
     if args.frames > 1 {
         return frame_sequence(args, setting);
     }
+    image_path("--out", &args.out).map_err(CliError::Usage)?;
     let options = super::headless::ScreenshotOptions {
         size: args.size,
         ui: args.ui,
@@ -812,6 +831,8 @@ fn screenshot(args: &ScreenshotArgs) -> Result<(), CliError> {
         },
         cloud_gpu: args.device == Device::Gpu,
         system: args.setting.raw().system,
+        backend: args.backend,
+        limits: args.limits,
     };
     let (image, adapter) = super::headless::screenshot(setting, &options)?;
     image
@@ -842,6 +863,14 @@ fn frame_sequence(args: &ScreenshotArgs, setting: Setting) -> Result<(), CliErro
             "--frames: a sequence draws the 3D views only (no --ui, no --cloud)".to_owned(),
         ));
     }
+    if has_image_extension(&args.out) {
+        return Err(CliError::Usage(format!(
+            "--out: a sequence of {} frames is written into a directory, and {} names an image file; give a directory such as {}",
+            args.frames,
+            args.out.display(),
+            args.out.with_extension("").display()
+        )));
+    }
     let t_last = args.t + args.every * (args.frames - 1) as f64;
     fixed_step_budget(&setting, t_last, 0, args.max_steps).map_err(CliError::Usage)?;
     std::fs::create_dir_all(&args.out).map_err(|e| {
@@ -851,7 +880,7 @@ fn frame_sequence(args: &ScreenshotArgs, setting: Setting) -> Result<(), CliErro
         ))
     })?;
     let spec = args.setting.raw().system;
-    let written = super::headless::frames(
+    let (written, adapter) = super::headless::frames(
         setting,
         spec.as_ref(),
         args.t,
@@ -860,9 +889,10 @@ fn frame_sequence(args: &ScreenshotArgs, setting: Setting) -> Result<(), CliErro
         args.size,
         args.max_steps,
         &args.out,
+        args.backend,
     )?;
     eprintln!(
-        "casimir: wrote {written} frames ({}x{}) to {}",
+        "casimir: wrote {written} frames ({}x{}) to {} on {adapter}",
         args.size.0,
         args.size.1,
         args.out.display()
@@ -887,6 +917,9 @@ fn fate(args: &FateArgs) -> Result<(), CliError> {
             "--x0: the energy level H(x0) is 0 (x0 = 0): there is no ellipsoid to map".to_owned(),
         ));
     }
+    if let Some(out) = &args.out {
+        image_path("--out", out).map_err(CliError::Usage)?;
+    }
     let start = std::time::Instant::now();
     let starts = lattice(&body, h, args.n as usize);
     let (outcomes, device) = match args.device {
@@ -898,7 +931,7 @@ fn fate(args: &FateArgs) -> Result<(), CliError> {
             )
         }
         Device::Gpu => {
-            let gpu = super::headless::Gpu::new()?;
+            let gpu = super::headless::Gpu::on(args.backend)?;
             let (outcomes, rate) =
                 super::headless::gpu_fates_timed(&gpu, &body, &starts, args.t_max)?;
             (
@@ -929,6 +962,20 @@ fn fate(args: &FateArgs) -> Result<(), CliError> {
             writeln!(out)
         }
     })?;
+    // The picture before the summary: a failure is then one line alone.
+    let mut wrote = None;
+    if let Some(out) = &args.out {
+        let gpu = super::headless::Gpu::on(args.backend)?;
+        let image = super::headless::fate_map_image(&gpu, setting, args.t_max, args.size)?;
+        image
+            .save(out)
+            .map_err(|e| CliError::Failed(anyhow::anyhow!("writing {}: {e}", out.display())))?;
+        wrote = Some(format!(
+            "casimir: wrote the fate map to {} on {}",
+            out.display(),
+            gpu.describe()
+        ));
+    }
     let summary = casimir_core::fate::summary(&outcomes);
     let counts: Vec<String> = summary
         .counts
@@ -944,13 +991,8 @@ fn fate(args: &FateArgs) -> Result<(), CliError> {
         counts.join(", "),
         100.0 * summary.settled
     );
-    if let Some(out) = &args.out {
-        let gpu = super::headless::Gpu::new()?;
-        let image = super::headless::fate_map_image(&gpu, setting, args.t_max, args.size)?;
-        image
-            .save(out)
-            .map_err(|e| CliError::Failed(anyhow::anyhow!("writing {}: {e}", out.display())))?;
-        eprintln!("casimir: wrote the fate map to {}", out.display());
+    if let Some(line) = wrote {
+        eprintln!("{line}");
     }
     Ok(())
 }

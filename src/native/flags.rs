@@ -68,3 +68,40 @@ pub fn fixed_step_budget(
         _ => Ok(()),
     }
 }
+
+/// Checks an image path given to `flag` before any work is done: its folder
+/// must exist and it must not be a folder itself, so a run is never lost to
+/// a path that cannot be written at the end.
+///
+/// # Errors
+/// A message naming `flag` and the path.
+pub fn image_path(flag: &str, path: &std::path::Path) -> Result<(), String> {
+    if path.is_dir() {
+        return Err(format!(
+            "{flag}: {} is a directory; give a file name such as {}",
+            path.display(),
+            path.join("picture.png").display()
+        ));
+    }
+    let parent = path
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or_else(|| std::path::Path::new("."));
+    if !parent.is_dir() {
+        return Err(format!(
+            "{flag}: the directory {} does not exist (make it first)",
+            parent.display()
+        ));
+    }
+    Ok(())
+}
+
+/// Whether `path` ends in an image file's extension (a frame sequence's
+/// `--out` is a directory, and such a name is a mistake).
+#[must_use]
+pub fn has_image_extension(path: &std::path::Path) -> bool {
+    path.extension().and_then(|e| e.to_str()).is_some_and(|e| {
+        ["png", "jpg", "jpeg", "gif", "bmp", "tif", "tiff", "webp"]
+            .contains(&e.to_ascii_lowercase().as_str())
+    })
+}

@@ -16,6 +16,7 @@ use image::RgbaImage;
 
 use super::flags::{DEFAULT_MAX_STEPS, UsageError, fixed_step_budget, step_failure};
 use crate::app::{CasimirApp, Clock, default_body_camera, default_momentum_camera};
+use crate::render::guard::expects_pixels;
 use crate::render::{
     Renderer, TARGET_FORMAT, View3d, ViewRect, supported_sample_count, target_texture,
 };
@@ -34,6 +35,117 @@ pub struct Gpu {
     pub queue: wgpu::Queue,
 }
 
+/// The graphics API a headless picture is drawn with (`--backend`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum)]
+pub enum Backend {
+    /// Whatever wgpu picks, honouring `WGPU_BACKEND` where it is set.
+    #[default]
+    Any,
+    /// Vulkan (Mesa's lavapipe on a machine without a GPU).
+    Vulkan,
+    /// OpenGL / OpenGL ES (Mesa's llvmpipe through EGL; what WebGL2 is like).
+    Gl,
+    /// Metal (macOS).
+    Metal,
+    /// Direct3D 12 (Windows).
+    Dx12,
+}
+
+impl Backend {
+    /// wgpu's set for this choice (`None` for [`Backend::Any`]).
+    #[must_use]
+    pub fn backends(self) -> Option<wgpu::Backends> {
+        match self {
+            Self::Any => None,
+            Self::Vulkan => Some(wgpu::Backends::VULKAN),
+            Self::Gl => Some(wgpu::Backends::GL),
+            Self::Metal => Some(wgpu::Backends::METAL),
+            Self::Dx12 => Some(wgpu::Backends::DX12),
+        }
+    }
+}
+
+impl Backend {
+    /// The flag's value (`None` for [`Backend::Any`]).
+    #[must_use]
+    pub fn label(self) -> Option<&'static str> {
+        match self {
+            Self::Any => None,
+            Self::Vulkan => Some("vulkan"),
+            Self::Gl => Some("gl"),
+            Self::Metal => Some("metal"),
+            Self::Dx12 => Some("dx12"),
+        }
+    }
+}
+
+/// The device limits a headless picture asks for (`--limits`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum)]
+pub enum DeviceLimits {
+    /// What the cloud needs where the adapter computes (wgpu's downlevel
+    /// limits), else WebGL2's.
+    #[default]
+    Adapter,
+    /// WebGL2's, as the page's WebGL2 path has: no compute, so a cloud runs
+    /// on the CPU and is drawn as instanced sprites.
+    Webgl2,
+}
+
+impl DeviceLimits {
+    /// Applies the choice to `limits` (the adapter's, as [`Gpu::open`]
+    /// starts from).
+    pub fn apply(self, limits: &mut wgpu::Limits) {
+        if self == Self::Webgl2 {
+            *limits = wgpu::Limits::downlevel_webgl2_defaults().using_resolution(limits.clone());
+        }
+    }
+}
+
+/// Why [`pick_adapter`] found none.
+enum Pick {
+    /// `WGPU_ADAPTER_NAME` is set and no adapter's name contains it.
+    NoMatch(String),
+    /// wgpu offered no adapter on the instance's backends.
+    None(wgpu::RequestAdapterError),
+}
+
+/// The adapter on `instance`'s backends whose name contains
+/// `WGPU_ADAPTER_NAME` (case-insensitive; e.g. "llvmpipe" for reproducible
+/// snapshots), or wgpu's default choice where it is not set. (wgpu's own
+/// `initialize_adapter_from_env` panics on a name that matches nothing.)
+fn pick_adapter(instance: &wgpu::Instance) -> Result<wgpu::Adapter, Pick> {
+    match std::env::var("WGPU_ADAPTER_NAME") {
+        Ok(name) if !name.is_empty() => {
+            let wanted = name.to_lowercase();
+            pollster::block_on(instance.enumerate_adapters(wgpu::Backends::all()))
+                .into_iter()
+                .find(|a| a.get_info().name.to_lowercase().contains(&wanted))
+                .ok_or(Pick::NoMatch(name))
+        }
+        _ => pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions {
+            power_preference: wgpu::PowerPreference::from_env().unwrap_or_default(),
+            ..Default::default()
+        }))
+        .map_err(Pick::None),
+    }
+}
+
+/// Every adapter wgpu finds on this machine, on any backend, as
+/// `Backend: name` (for the message of a `--backend` that is not there).
+#[must_use]
+pub fn available_adapters() -> Vec<String> {
+    let mut descriptor = wgpu::InstanceDescriptor::new_without_display_handle_from_env();
+    descriptor.backends = wgpu::Backends::all();
+    let instance = wgpu::Instance::new(descriptor);
+    pollster::block_on(instance.enumerate_adapters(wgpu::Backends::all()))
+        .iter()
+        .map(|a| {
+            let info = a.get_info();
+            format!("{:?}: {}", info.backend, info.name)
+        })
+        .collect()
+}
+
 impl Gpu {
     /// Any adapter wgpu finds (respecting `WGPU_BACKEND` and `WGPU_ADAPTER_NAME`),
     /// CPU adapters included.
@@ -41,7 +153,16 @@ impl Gpu {
     /// # Errors
     /// No adapter or no device.
     pub fn new() -> anyhow::Result<Self> {
-        Self::with_limits(|_| {})
+        Self::open(Backend::Any, |_| {})
+    }
+
+    /// [`Gpu::new`] on the given backend (`--backend`).
+    ///
+    /// # Errors
+    /// No adapter on that backend (a [`UsageError`] naming `--backend` and
+    /// listing the adapters there are), or no device.
+    pub fn on(backend: Backend) -> anyhow::Result<Self> {
+        Self::open(backend, |_| {})
     }
 
     /// [`Gpu::new`] with the device's limits changed by `edit` (the tests
@@ -50,11 +171,40 @@ impl Gpu {
     /// # Errors
     /// No adapter or no device.
     pub fn with_limits(edit: impl FnOnce(&mut wgpu::Limits)) -> anyhow::Result<Self> {
-        let instance =
-            wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
-        // Honours WGPU_ADAPTER_NAME (e.g. "llvmpipe" for reproducible snapshots).
-        let adapter = pollster::block_on(wgpu::util::initialize_adapter_from_env_or_default(&instance, None))
-            .map_err(|e| anyhow!("no graphics adapter found ({e}); on Linux install Mesa's lavapipe (mesa-vulkan-drivers) or llvmpipe"))?;
+        Self::open(Backend::Any, edit)
+    }
+
+    /// [`Gpu::on`] with the device's limits changed by `edit`.
+    ///
+    /// # Errors
+    /// As [`Gpu::on`].
+    pub fn open(backend: Backend, edit: impl FnOnce(&mut wgpu::Limits)) -> anyhow::Result<Self> {
+        let mut descriptor = wgpu::InstanceDescriptor::new_without_display_handle_from_env();
+        if let Some(backends) = backend.backends() {
+            descriptor.backends = backends;
+        }
+        let instance = wgpu::Instance::new(descriptor);
+        let adapter = pick_adapter(&instance).map_err(|why| -> anyhow::Error {
+            let there = available_adapters();
+            let there = if there.is_empty() { "none".to_owned() } else { there.join(", ") };
+            match (backend, why) {
+                (_, Pick::NoMatch(name)) => UsageError(format!(
+                    "WGPU_ADAPTER_NAME={name}: no adapter{} has that in its name; the adapters there are: {there}",
+                    backend.label().map_or(String::new(), |b| format!(" on --backend {b}"))
+                ))
+                .into(),
+                (Backend::Any, Pick::None(e)) => anyhow!(
+                    "no graphics adapter found ({e}); on Linux install Mesa's lavapipe (mesa-vulkan-drivers) or llvmpipe (libegl-mesa0)"
+                ),
+                (_, Pick::None(_)) => {
+                    let name = backend.label().unwrap_or_default();
+                    UsageError(format!(
+                        "--backend {name}: no {name} adapter here; the adapters there are: {there}"
+                    ))
+                    .into()
+                }
+            }
+        })?;
         // The cloud's compute shader needs the downlevel limits where the
         // adapter computes; elsewhere WebGL2's, as the page has.
         let computes = adapter
@@ -174,9 +324,16 @@ impl SceneRenderer {
     }
 
     /// Builds the scene of `run` and renders it into `target` (a view of a
-    /// `TARGET_FORMAT` texture of `size`).
-    pub fn render(&mut self, gpu: &Gpu, run: &Run, target: &wgpu::TextureView, size: (u32, u32)) {
-        self.render_edited(gpu, run, target, size, |_, _| {});
+    /// `TARGET_FORMAT` texture of `size`). Returns each view's rectangle and
+    /// whether it must leave pixels (for [`crate::render::guard`]).
+    pub fn render(
+        &mut self,
+        gpu: &Gpu,
+        run: &Run,
+        target: &wgpu::TextureView,
+        size: (u32, u32),
+    ) -> Vec<(ViewRect, bool)> {
+        self.render_edited(gpu, run, target, size, |_, _| {})
     }
 
     /// [`SceneRenderer::render`], with `edit(momentum, body)` applied to the
@@ -189,7 +346,7 @@ impl SceneRenderer {
         target: &wgpu::TextureView,
         size: (u32, u32),
         edit: impl FnOnce(&mut View3d, &mut View3d),
-    ) {
+    ) -> Vec<(ViewRect, bool)> {
         let options = SceneOptions::default();
         if run.spec().is_some() {
             // A custom system: the whole image, its surfaces computed in full.
@@ -216,7 +373,7 @@ impl SceneRenderer {
                 scene::BACKGROUND,
                 &[(full, &self.momentum)],
             );
-            return;
+            return vec![(full, expects_pixels(&self.momentum))];
         }
         let (left, right) = scene::layout(ViewRect::full(size));
         scene::momentum_view(
@@ -236,8 +393,42 @@ impl SceneRenderer {
             scene::BACKGROUND,
             &[(left, &self.momentum), (right, &self.body)],
         );
+        vec![
+            (left, expects_pixels(&self.momentum)),
+            (right, expects_pixels(&self.body)),
+        ]
     }
 }
+
+/// Fails when a view that was asked to draw a mesh came out as one flat
+/// colour (the background, or never written) (see [`crate::render::guard`]): no blank picture is ever
+/// written with exit 0.
+///
+/// # Errors
+/// The names of the blank views, the adapter, and what to try.
+pub fn guard_views(gpu: &Gpu, image: &RgbaImage, views: &[(ViewRect, bool)]) -> anyhow::Result<()> {
+    let blank = crate::render::guard::blank_views(image.as_raw(), image.dimensions(), views);
+    blank_failure(gpu, &blank)
+}
+
+/// The error for the views `blank` (indices into [`VIEW_NAMES`]), if any.
+fn blank_failure(gpu: &Gpu, blank: &[usize]) -> anyhow::Result<()> {
+    if blank.is_empty() {
+        return Ok(());
+    }
+    let which: Vec<&str> = blank
+        .iter()
+        .map(|&i| VIEW_NAMES.get(i).copied().unwrap_or("3D"))
+        .collect();
+    Err(anyhow!(
+        "the {} view came out blank on {} although it was asked to draw meshes: a rendering failure on this adapter, so no picture was written; try another --backend (vulkan or gl) and report it",
+        which.join(" and the "),
+        gpu.describe()
+    ))
+}
+
+/// The names of the views [`SceneRenderer::render`] draws, in order.
+const VIEW_NAMES: [&str; 2] = ["momentum", "body"];
 
 /// Renders the 3D views of `run` to an image.
 ///
@@ -259,8 +450,10 @@ pub fn render_views_edited(
 ) -> anyhow::Result<RgbaImage> {
     let texture = gpu.target(size);
     let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
-    SceneRenderer::new(gpu).render_edited(gpu, run, &view, size, edit);
-    gpu.read(&texture)
+    let views = SceneRenderer::new(gpu).render_edited(gpu, run, &view, size, edit);
+    let image = gpu.read(&texture)?;
+    guard_views(gpu, &image, &views)?;
+    Ok(image)
 }
 
 /// Renders the whole app window (panel, plots, 3D views) to an image, after
@@ -275,9 +468,16 @@ pub fn render_app(
     frames: usize,
 ) -> anyhow::Result<RgbaImage> {
     app.backend = format!("{:?}", gpu.adapter.get_info().backend).to_lowercase();
-    render_ui(gpu, size, frames, |ui, render_state| {
+    let image = render_ui(gpu, size, frames, |ui, render_state| {
         app.show(ui, Some(render_state))
-    })
+    })?;
+    if let Some(scene) = app.scene_texture() {
+        let blank = scene
+            .blank_views(&gpu.device, &gpu.queue)
+            .map_err(|e| anyhow!(e))?;
+        blank_failure(gpu, &blank)?;
+    }
+    Ok(image)
 }
 
 /// Runs `draw` for `frames` frames (at least two) of an `egui::Context` with a
@@ -402,6 +602,10 @@ pub struct ScreenshotOptions {
     pub cloud_gpu: bool,
     /// A custom system in place of the rigid body.
     pub system: Option<casimir_core::custom::SystemSpec>,
+    /// The graphics API to draw with.
+    pub backend: Backend,
+    /// The device limits to ask for.
+    pub limits: DeviceLimits,
 }
 
 /// Runs `setting` to `options.t` and renders it; returns the image and the
@@ -427,7 +631,7 @@ pub fn screenshot(
     while run.spec().is_some() && !levels.idle() {
         levels.step(&run, 1.0);
     }
-    let gpu = Gpu::new()?;
+    let gpu = Gpu::open(options.backend, |l| options.limits.apply(l))?;
     let max_side = gpu.device.limits().max_texture_dimension_2d;
     if options.size.0 > max_side || options.size.1 > max_side {
         return Err(UsageError(format!(
@@ -495,7 +699,8 @@ pub fn screenshot(
 }
 
 /// The 3D views of one run at `t0, t0 + every, …` (`n` frames), written to
-/// `dir/frame-0000.png` and on; returns how many were written.
+/// `dir/frame-0000.png` and on; returns how many were written and the
+/// adapter's description.
 ///
 /// # Errors
 /// The run stopped (its message names the flag), a GPU failure, or a write.
@@ -509,10 +714,11 @@ pub fn frames(
     size: (u32, u32),
     max_steps: u64,
     dir: &std::path::Path,
-) -> anyhow::Result<u64> {
+    backend: Backend,
+) -> anyhow::Result<(u64, String)> {
     let mut run = run_system_until(setting, spec, t0, crate::app::TRAIL_CAPACITY, max_steps)
         .map_err(|e| anyhow!(e))?;
-    let gpu = Gpu::new()?;
+    let gpu = Gpu::on(backend)?;
     for i in 0..n {
         let t = t0 + every * i as f64;
         run.advance_to(t, max_steps)
@@ -523,7 +729,7 @@ pub fn frames(
             .save(&path)
             .map_err(|e| anyhow!("writing {}: {e}", path.display()))?;
     }
-    Ok(n)
+    Ok((n, gpu.describe()))
 }
 
 /// The fate of every start on the GPU: the cloud's compute shader in f32

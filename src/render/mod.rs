@@ -12,6 +12,7 @@ mod camera;
 pub mod cloud;
 pub mod draw_data;
 pub mod geometry;
+pub mod guard;
 pub mod readback;
 mod renderer;
 pub mod shaders;

@@ -834,6 +834,7 @@ impl Renderer {
             self.prepare_backdrop(device, encoder, (size, clear), &lists, &view_uniforms);
         Frame {
             clear,
+            size,
             views: lists,
             backdrop,
         }
@@ -1234,6 +1235,13 @@ impl Renderer {
         let mut pass =
             begin_scene_pass(encoder, "scene pass", (view, resolve), load, &targets.depth);
         self.draw_layers(&mut pass, frame, backdrop.is_none());
+        // The scissor back to the whole target before the pass ends: on GL
+        // (wgpu-hal's GLES backend) the MSAA resolve at the end of a pass is
+        // a glBlitFramebuffer, which the scissor test still clips, so only
+        // the last view's rectangle was resolved and every other view came
+        // out as the clear colour (tests/backends.rs).
+        let (w, h) = frame.size;
+        pass.set_scissor_rect(0, 0, w.max(1), h.max(1));
     }
 
     /// Records the frame's draws into `pass`, which must target attachments
@@ -1377,6 +1385,8 @@ impl Layers {
 #[derive(Clone, Debug)]
 pub struct Frame {
     clear: [f32; 4],
+    /// The target's size in pixels.
+    size: (u32, u32),
     views: Vec<ViewDraws>,
     /// Whether [`Renderer::encode`] may start the frame from the backdrop.
     backdrop: bool,

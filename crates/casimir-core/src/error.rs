@@ -75,6 +75,17 @@ pub enum ParameterError {
         /// Its value.
         value: f64,
     },
+    /// A typed system's `H`, `K`, `C` or field not finite at the initial
+    /// state (its formulas are undefined there, or overflow).
+    #[error(
+        "the initial state gives {quantity} = {value}, which is not finite: the system's formulas are undefined or overflow at x0; choose an x0 where they are finite"
+    )]
+    SystemStateRange {
+        /// Which derived quantity is not finite (`H`, `K`, `C`, `dx/dt`).
+        quantity: &'static str,
+        /// Its value.
+        value: f64,
+    },
 }
 
 impl ParameterError {
@@ -86,7 +97,7 @@ impl ParameterError {
             Self::Inertia { .. } | Self::InertiaRange { .. } => "inertia",
             Self::Gain(_) => "gain",
             Self::M0(_) | Self::M0Range(_) => "m0",
-            Self::State(_) | Self::StateRange { .. } => "x0",
+            Self::State(_) | Self::StateRange { .. } | Self::SystemStateRange { .. } => "x0",
             Self::Case(_) => "case",
             Self::Integrator(_) | Self::ExactNeedsFreeBody => "integrator",
             Self::Setting { name, .. } | Self::Tolerance { name, .. } => name,

@@ -181,7 +181,7 @@ impl Simulation {
             ("dx/dt", velocity.iter().map(|v| v.abs()).sum()),
         ];
         if let Some(&(quantity, value)) = derived.iter().find(|(_, v)| !v.is_finite()) {
-            return Err(ParameterError::StateRange { quantity, value });
+            return Err(ParameterError::SystemStateRange { quantity, value });
         }
         let mut sim = Self::with_body(setting, RigidBody::paper());
         sim.h0 = system.energy(x);
