@@ -27,27 +27,24 @@
     reason = "index loops mirror the matrix formulas they implement"
 )]
 
-pub mod analysis;
-pub mod attitude;
-pub mod case;
-pub mod checks;
-pub mod cloud;
-pub mod custom;
-pub mod custom_cloud;
-pub mod ensemble;
-pub mod error;
-pub mod exact;
-pub mod expr;
-pub mod fate;
+// The layers, bottom first: each folder imports only from the ones above it
+// in this list (ARCHITECTURE.md; `tests/house.rs` checks it).
+pub mod base;
+pub mod dissipation;
+pub mod ensembles;
 pub mod integrators;
-pub mod period;
-pub mod precision;
-pub mod rigid_body;
-pub mod simulation;
-pub mod system;
-pub mod system_checks;
-pub mod trajectory;
-pub mod vector;
+pub mod runs;
+pub mod systems;
+pub mod verify;
+
+// Every module under its short name too, as the app and the tests use them.
+pub use base::{error, expr, vector};
+pub use dissipation::system;
+pub use ensembles::{cloud, custom_cloud, ensemble, fate};
+pub use integrators::trajectory;
+pub use runs::{attitude, simulation};
+pub use systems::{case, custom, exact, period, rigid_body};
+pub use verify::{analysis, checks, precision, system_checks};
 
 pub use attitude::WithAttitude;
 pub use case::{AxisKind, Case, CaseKind};

@@ -13,9 +13,9 @@
 //! costs exactly what the method costs.
 
 use super::{Integrator, Step, Work};
-use crate::error::StepError;
-use crate::system::VectorField;
-use crate::vector::{Vector, is_finite};
+use crate::base::error::StepError;
+use crate::base::vector::{Vector, is_finite};
+use crate::dissipation::system::VectorField;
 
 mod tableau {
     // Hairer's DOP853 tableau (as in dop853.f and the ode_solvers crate,

@@ -10,9 +10,9 @@
 //! extra evaluations and do not shorten steps.
 
 use super::{Integrator, Step, Work};
-use crate::error::StepError;
-use crate::system::VectorField;
-use crate::vector::{Vector, is_finite};
+use crate::base::error::StepError;
+use crate::base::vector::{Vector, is_finite};
+use crate::dissipation::system::VectorField;
 
 const A21: f64 = 1.0 / 5.0;
 const A31: f64 = 3.0 / 40.0;

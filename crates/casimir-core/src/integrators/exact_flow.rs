@@ -1,13 +1,13 @@
 //! "Integration" by the closed-form solution: each step is the field's exact
 //! flow ([`VectorField::exact_flow_from`]), for the free rigid body the Jacobi
-//! elliptic solution of [`crate::exact`]. Steps are at most [`MAX_STEP`] long
+//! elliptic solution of [`crate::systems::exact`]. Steps are at most [`MAX_STEP`] long
 //! so a drawn trajectory has points to draw; their length does not affect the
 //! accuracy. A field with no closed form is an error, never a silent fallback.
 
 use super::{Integrator, Step, Work};
-use crate::error::StepError;
-use crate::system::VectorField;
-use crate::vector::{Vector, is_finite};
+use crate::base::error::StepError;
+use crate::base::vector::{Vector, is_finite};
+use crate::dissipation::system::VectorField;
 
 /// The longest step taken.
 pub const MAX_STEP: f64 = 0.05;

@@ -14,9 +14,9 @@
 //! monotonically, exactly as Lemma 2.2 says of the flow.
 
 use super::{Integrator, Step, Work};
-use crate::error::StepError;
-use crate::system::VectorField;
-use crate::vector::{Vector, is_finite};
+use crate::base::error::StepError;
+use crate::base::vector::{Vector, is_finite};
+use crate::dissipation::system::VectorField;
 
 const SQRT3: f64 = 1.732_050_807_568_877_2;
 const MAX_FIXED_POINT: usize = 60;

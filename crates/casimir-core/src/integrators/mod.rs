@@ -12,13 +12,15 @@
 //! A step is computed into a new state and checked before it is returned: a
 //! non-finite result is an error and the caller's state is left unchanged.
 //! [`Method`] is the plain, serialisable choice a user makes; [`AnyIntegrator`]
-//! dispatches to the chosen one at run time.
+//! dispatches to the chosen one at run time. [`trajectory`] drives one
+//! integrator over a run, behind the run guards.
 
 mod dop853;
 mod dopri;
 mod exact_flow;
 mod gauss;
 mod rk4;
+pub mod trajectory;
 
 pub use dop853::Dop853;
 pub use dopri::Dp54;
@@ -26,9 +28,9 @@ pub use exact_flow::ExactFlow;
 pub use gauss::Gauss;
 pub use rk4::Rk4;
 
-use crate::error::{ParameterError, StepError};
-use crate::system::VectorField;
-use crate::vector::Vector;
+use crate::base::error::{ParameterError, StepError};
+use crate::base::vector::Vector;
+use crate::dissipation::system::VectorField;
 
 /// `f(x)` for the first stage of an embedded pair: the last step's final stage
 /// when `x` is that step's end (first-same-as-last), else a new evaluation.
@@ -49,7 +51,7 @@ fn first_stage<const N: usize, F: VectorField<N>>(
             f.eval(x)
         }
     };
-    if crate::vector::is_finite(&k1) {
+    if crate::base::vector::is_finite(&k1) {
         Ok(k1)
     } else {
         Err(StepError::NonFinite { t })

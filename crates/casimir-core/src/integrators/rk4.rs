@@ -5,9 +5,9 @@
 //! when the caller passes back the state this method returned.
 
 use super::{Integrator, Step, Work};
-use crate::error::StepError;
-use crate::system::VectorField;
-use crate::vector::{Vector, add_scaled, is_finite};
+use crate::base::error::StepError;
+use crate::base::vector::{Vector, add_scaled, is_finite};
+use crate::dissipation::system::VectorField;
 
 /// Classical RK4: four evaluations per step, global error `O(dt⁴)`.
 #[derive(Clone, Debug)]

@@ -17,9 +17,9 @@
 
 use glam::{DQuat, DVec3};
 
-use crate::rigid_body::RigidBody;
-use crate::system::VectorField;
-use crate::vector::{Vector, cross, dot};
+use crate::base::vector::{Vector, cross, dot};
+use crate::dissipation::system::VectorField;
+use crate::systems::rigid_body::RigidBody;
 
 /// The rigid body's momentum and attitude as one vector field on ℝ⁷.
 #[derive(Clone, Copy, Debug)]
@@ -83,7 +83,7 @@ impl VectorField<7> for WithAttitude<'_> {
         if self.0.effective_gain() != 0.0 {
             return None;
         }
-        let flow = crate::exact::FreeBody::new(self.0.inertia(), &split(anchor).0).ok()?;
+        let flow = crate::systems::exact::FreeBody::new(self.0.inertia(), &split(anchor).0).ok()?;
         let kinematics = Kinematics {
             body: self.0,
             flow: &flow,
@@ -92,7 +92,7 @@ impl VectorField<7> for WithAttitude<'_> {
         let q = split(state).1;
         let start = [q[0], q[1], q[2], q[3], elapsed];
         let mut end = start;
-        crate::trajectory::sample(
+        crate::integrators::trajectory::sample(
             &kinematics,
             &mut crate::integrators::Dop853::new(1e-13, 1e-15),
             &start,
@@ -121,7 +121,7 @@ impl VectorField<7> for WithAttitude<'_> {
 /// solution: the attitude half of [`WithAttitude`]'s exact flow.
 struct Kinematics<'a> {
     body: &'a RigidBody,
-    flow: &'a crate::exact::FreeBody,
+    flow: &'a crate::systems::exact::FreeBody,
 }
 
 impl VectorField<5> for Kinematics<'_> {

@@ -17,11 +17,11 @@
 //! tolerance; a run stops as soon as it settles. [`map`] runs a whole lattice
 //! on threads (one in wasm).
 
-use crate::case::Case;
+use crate::base::vector::{Vector, norm, sub};
+use crate::integrators::trajectory::Guard;
 use crate::integrators::{Dp54, Integrator as _};
-use crate::rigid_body::RigidBody;
-use crate::trajectory::Guard;
-use crate::vector::{Vector, norm, sub};
+use crate::systems::case::Case;
+use crate::systems::rigid_body::RigidBody;
 
 /// How often a trajectory is looked at while it settles.
 pub const SAMPLE_DT: f64 = 0.25;
@@ -353,7 +353,7 @@ pub fn summary(outcomes: &[Outcome]) -> Summary {
         .map(|o| o.t_settle)
         .collect();
     times.sort_by(f64::total_cmp);
-    let median_t_settle = crate::cloud::median(&times);
+    let median_t_settle = crate::ensembles::cloud::median(&times);
     Summary {
         counts,
         settled: times.len() as f64 / outcomes.len().max(1) as f64,

@@ -15,14 +15,14 @@
 //! tests below feed each check one deliberately broken ingredient and assert that
 //! it reports FAIL, so no check passes whatever the code does.
 
-use crate::analysis::{fit_exponential_rate, hessian, linear_rate, positive_definite};
-use crate::attitude::WithAttitude;
-use crate::case::Case;
+use crate::base::vector::{Vector, dot, norm, norm_squared, sub, wedge_norm_squared};
+use crate::dissipation::system::{HamiltonPoisson, VectorField, dissipation_matrix_apply};
+use crate::integrators::trajectory::sample;
 use crate::integrators::{Dp54, Gauss, Integrator};
-use crate::rigid_body::RigidBody;
-use crate::system::{HamiltonPoisson, VectorField, dissipation_matrix_apply};
-use crate::trajectory::sample;
-use crate::vector::{Vector, dot, norm, norm_squared, sub, wedge_norm_squared};
+use crate::runs::attitude::WithAttitude;
+use crate::systems::case::Case;
+use crate::systems::rigid_body::RigidBody;
+use crate::verify::analysis::{fit_exponential_rate, hessian, linear_rate, positive_definite};
 
 /// The outcome of one check.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -104,7 +104,7 @@ impl Subject for RigidBody {
     }
 }
 
-pub use crate::simulation::{PAPER_INERTIA, PAPER_X0};
+pub use crate::runs::simulation::{PAPER_INERTIA, PAPER_X0};
 
 /// A small deterministic generator (xorshift64*), so the checks are reproducible.
 pub(crate) struct Rng(pub(crate) u64);
@@ -711,11 +711,17 @@ pub fn attitude(field: KinematicsFn<'_>) -> Check {
     let spatial = |body: RigidBody| {
         let field = Kinematics { body, field };
         let mut integrator = Gauss::gauss4(0.01);
-        let mut state = crate::attitude::join(&PAPER_X0, &[1.0, 0.0, 0.0, 0.0]);
-        let m0 = crate::attitude::spatial_momentum(&state);
+        let mut state = crate::runs::attitude::join(&PAPER_X0, &[1.0, 0.0, 0.0, 0.0]);
+        let m0 = crate::runs::attitude::spatial_momentum(&state);
         let mut t = 0.0;
-        let ok = crate::trajectory::advance(&field, &mut integrator, &mut t, &mut state, 100.0);
-        let m1 = crate::attitude::spatial_momentum(&state);
+        let ok = crate::integrators::trajectory::advance(
+            &field,
+            &mut integrator,
+            &mut t,
+            &mut state,
+            100.0,
+        );
+        let m1 = crate::runs::attitude::spatial_momentum(&state);
         (ok.is_ok(), (m1 - m0).length() / m0.length())
     };
     let (ok_free, change_free) = spatial(body(Case::Free));
@@ -733,7 +739,7 @@ mod tests {
     //! Case III Hessian, flip its report).
 
     use super::*;
-    use crate::vector::cross;
+    use crate::base::vector::cross;
 
     /// The rigid body with one ingredient replaced.
     struct Broken {

@@ -19,10 +19,10 @@
 //! (`tests/cloud.rs` shows the drift without it), the f32 GPU path after
 //! every step.
 
-use crate::ensemble::Ensemble;
-use crate::fate::{self, Fate, SAMPLE_DT, Settler};
-use crate::rigid_body::RigidBody;
-use crate::vector::Vector;
+use crate::base::vector::Vector;
+use crate::ensembles::ensemble::Ensemble;
+use crate::ensembles::fate::{self, Fate, SAMPLE_DT, Settler};
+use crate::systems::rigid_body::RigidBody;
 
 /// How the particles are placed at `t = 0`.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -42,7 +42,7 @@ pub fn seed(body: &RigidBody, x0: &Vector<3>, n: usize, seeding: Seeding) -> Vec
     let h = body.energy(x0);
     match seeding {
         Seeding::Level => fate::lattice(body, h, n),
-        Seeding::Ball { radius } => ball(x0, radius * crate::vector::norm(x0), n)
+        Seeding::Ball { radius } => ball(x0, radius * crate::base::vector::norm(x0), n)
             .iter()
             .map(|p| onto_level(body, p, h).unwrap_or(*x0))
             .collect(),

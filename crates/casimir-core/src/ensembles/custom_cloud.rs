@@ -1,4 +1,4 @@
-//! A cloud of particles for a custom system ([`crate::custom`]), in f64 on
+//! A cloud of particles for a custom system ([`crate::systems::custom`]), in f64 on
 //! the CPU.
 //!
 //! The particles start in a ball of radius `r·|x₀|` around `x₀`, each pushed
@@ -15,11 +15,11 @@
 
 use std::sync::Arc;
 
-use crate::cloud::{CloudStats, ball};
-use crate::custom::CustomSystem;
-use crate::fate::SAMPLE_DT;
-use crate::system::VectorField;
-use crate::vector::{Vector, norm, sub};
+use crate::base::vector::{Vector, norm, sub};
+use crate::dissipation::system::VectorField;
+use crate::ensembles::cloud::{CloudStats, ball};
+use crate::ensembles::fate::SAMPLE_DT;
+use crate::systems::custom::CustomSystem;
 
 /// The most distinct targets a cloud tells apart (fate codes 1…7).
 pub const MAX_TARGETS: usize = 7;
@@ -190,7 +190,7 @@ impl CustomCloud {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::custom::{Preset, Stability, view_radius};
+    use crate::systems::custom::{Preset, Stability, view_radius};
 
     fn cloud_of(key: &str, n: usize) -> CustomCloud {
         let p = Preset::named(key).expect("preset");

@@ -11,10 +11,10 @@
 //!
 //! `K(k) = π / (2·AGM(1, √(1 − k²)))` by the arithmetic–geometric mean.
 
-use crate::vector::{Vector, norm_squared};
+use crate::base::vector::{Vector, norm_squared};
 
 /// The complete elliptic integral of the first kind `K(k)`, for `0 ≤ k² < 1`
-/// (`∞` from `k² = 1` on). [`crate::exact`] uses it too.
+/// (`∞` from `k² = 1` on). [`crate::systems::exact`] uses it too.
 #[must_use]
 pub fn elliptic_k(k2: f64) -> f64 {
     if k2 >= 1.0 {

@@ -16,10 +16,10 @@
 //! whose inertias are not in the paper's order `I₁ > I₂ > I₃` is still simulated
 //! and analysed correctly; [`InertiaOrder`] says when the paper's statements apply.
 
-use crate::case::{AxisKind, Case};
-use crate::error::ParameterError;
-use crate::system::{HamiltonPoisson, VectorField, dissipation_matrix_apply};
-use crate::vector::{Vector, cross, dot, norm_squared};
+use crate::base::error::ParameterError;
+use crate::base::vector::{Vector, cross, dot, norm_squared};
+use crate::dissipation::system::{HamiltonPoisson, VectorField, dissipation_matrix_apply};
+use crate::systems::case::{AxisKind, Case};
 
 /// How the moments of inertia compare with the paper's assumption `I₁ > I₂ > I₃`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -105,8 +105,8 @@ pub enum Prediction {
     Degenerate,
     /// `x = 0`, the rest state.
     AtRest,
-    /// A custom system ([`crate::custom`]): the paper's §4 predictions are for
-    /// the rigid body; see [`crate::custom::CustomSystem::equilibria`] instead.
+    /// A custom system ([`crate::systems::custom`]): the paper's §4 predictions are for
+    /// the rigid body; see [`crate::systems::custom::CustomSystem::equilibria`] instead.
     NotRigidBody,
 }
 
@@ -207,7 +207,7 @@ impl RigidBody {
     /// validation, so it cannot fail.
     #[must_use]
     pub fn paper() -> Self {
-        Self::from_valid(crate::simulation::PAPER_INERTIA, Case::I, 1.0)
+        Self::from_valid(crate::runs::simulation::PAPER_INERTIA, Case::I, 1.0)
     }
 
     fn from_valid(inertia: [f64; 3], case: Case, gain: f64) -> Self {
@@ -483,7 +483,7 @@ impl VectorField<3> for RigidBody {
         if self.effective_gain() != 0.0 {
             return None;
         }
-        crate::exact::FreeBody::new(self.inertia, anchor)
+        crate::systems::exact::FreeBody::new(self.inertia, anchor)
             .ok()
             .map(|f| f.at(elapsed + h))
     }

@@ -12,9 +12,9 @@
 //! 2×2 block on the two other axes has eigenvalues `σ ± iν`. The distance to the
 //! limit then decays like `e^{σt}`.
 
-use crate::rigid_body::RigidBody;
-use crate::system::VectorField;
-use crate::vector::Vector;
+use crate::base::vector::Vector;
+use crate::dissipation::system::VectorField;
+use crate::systems::rigid_body::RigidBody;
 
 /// The Jacobian `∂fᵢ/∂xⱼ` by Richardson-extrapolated central differences.
 #[must_use]

@@ -22,9 +22,9 @@
 //! Carlson's duplication algorithm, so `H` and `C₀` hold to round-off by
 //! construction at any `t`.
 
-use crate::error::ParameterError;
-pub use crate::period::elliptic_k;
-use crate::vector::{Vector, norm_squared};
+use crate::base::error::ParameterError;
+use crate::base::vector::{Vector, norm_squared};
+pub use crate::systems::period::elliptic_k;
 
 /// Carlson's symmetric integral `R_F(x, y, z)` (duplication, DLMF 19.36.1).
 #[must_use]

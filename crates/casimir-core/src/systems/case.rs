@@ -13,7 +13,7 @@
 //! | II    | `C₂ = −C₀`                           | major (`I₁`)    |
 //! | III   | `C₃ = (C₀ − M₀²/2)² − C₀/I₁`         | major           |
 
-use crate::error::ParameterError;
+use crate::base::error::ParameterError;
 
 /// A dissipation case (paper §4, Case I, the Remark, Case II, Case III).
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -6,15 +6,15 @@
 //! the last good value and returns the error, so the caller can show it and
 //! pause.
 
-use crate::attitude::{WithAttitude, join, split};
-use crate::case::Case;
-use crate::custom::CustomSystem;
-use crate::error::{ParameterError, StepError};
+use crate::base::error::{ParameterError, StepError};
+use crate::base::vector::{Vector, is_finite};
+use crate::dissipation::system::VectorField;
+use crate::integrators::trajectory::{ENERGY_DRIFT_BOUND, EnergyWatch, Guard, advance_guarded};
 use crate::integrators::{AnyIntegrator, Integrator, Method, Work};
-use crate::rigid_body::{Prediction, RigidBody};
-use crate::system::VectorField;
-use crate::trajectory::{ENERGY_DRIFT_BOUND, EnergyWatch, Guard, advance_guarded};
-use crate::vector::{Vector, is_finite};
+use crate::runs::attitude::{WithAttitude, join, split};
+use crate::systems::case::Case;
+use crate::systems::custom::CustomSystem;
+use crate::systems::rigid_body::{Prediction, RigidBody};
 use std::sync::Arc;
 
 /// The paper's inertias (§4, Figure 1): `I = (4, 1.5, 1)`. The one place the
@@ -66,7 +66,7 @@ impl Setting {
         let body = RigidBody::new(self.inertia, self.case, self.gain)?;
         if self.method == Method::Exact
             && (self.case.is_dissipative()
-                || crate::exact::FreeBody::new(self.inertia, &self.x0).is_err())
+                || crate::systems::exact::FreeBody::new(self.inertia, &self.x0).is_err())
         {
             return Err(ParameterError::ExactNeedsFreeBody);
         }

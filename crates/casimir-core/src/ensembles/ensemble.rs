@@ -16,7 +16,7 @@
 //! kernel); [`Ensemble::count_non_finite`] tells afterwards.
 //! Chunks are shared among threads with `std::thread::scope`.
 
-use crate::rigid_body::RigidBody;
+use crate::systems::rigid_body::RigidBody;
 
 /// Particles per chunk (four AVX-512 registers of `f64` a component). Measured
 /// with `bench_figures`, blocked as below: 8 lanes 2.1×10⁸ particle-steps/s,

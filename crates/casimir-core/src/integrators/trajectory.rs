@@ -13,10 +13,10 @@
 //! steps), a non-finite energy, and an energy drift past a bound (the dissipation
 //! conserves `H` exactly, so a drift measures the integration error).
 
-use crate::error::StepError;
+use crate::base::error::StepError;
+use crate::base::vector::Vector;
+use crate::dissipation::system::VectorField;
 use crate::integrators::Integrator;
-use crate::system::VectorField;
-use crate::vector::Vector;
 
 /// The relative energy drift `|H − H₀|/H₀` past which a run is stopped as
 /// inaccurate: the dissipation conserves `H` exactly, so a larger drift is

@@ -14,7 +14,7 @@
 //! integral and `C` decreases (Lemma 2.2). [`Dissipated`] evaluates the field and
 //! exposes each of these pieces so they can be checked numerically.
 
-use crate::vector::{Vector, add_scaled, dot, norm_squared, scale, wedge_norm_squared};
+use crate::base::vector::{Vector, add_scaled, dot, norm_squared, scale, wedge_norm_squared};
 
 /// An autonomous vector field `ẋ = f(x)` on ℝⁿ: what every integrator advances.
 pub trait VectorField<const N: usize> {

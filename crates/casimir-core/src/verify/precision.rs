@@ -3,18 +3,18 @@
 //! `t_end`.
 //!
 //! The error is `|x(t_end) − x_ref(t_end)|` for the momentum `x`, against the
-//! exact solution ([`crate::exact::FreeBody`]) for the free body and against
+//! exact solution ([`crate::systems::exact::FreeBody`]) for the free body and against
 //! DOP853 at rtol 1e-14 otherwise; `max_drift` is the largest `|H − H₀|/H₀` at
 //! 51 evenly spaced times. The core reads no clock: callers time [`measure`]
 //! themselves (the CLI's `casimir precision` does, and prints the wall time).
 
-use crate::case::Case;
-use crate::error::{ParameterError, StepError};
-use crate::exact::FreeBody;
+use crate::base::error::{ParameterError, StepError};
+use crate::base::vector::{Vector, norm, sub};
+use crate::integrators::trajectory::sample;
 use crate::integrators::{Dop853, Integrator, Method};
-use crate::rigid_body::RigidBody;
-use crate::trajectory::sample;
-use crate::vector::{Vector, norm, sub};
+use crate::systems::case::Case;
+use crate::systems::exact::FreeBody;
+use crate::systems::rigid_body::RigidBody;
 
 /// The fixed steps tried for rk4, midpoint and gauss4.
 pub const STEPS: [f64; 7] = [0.4, 0.2, 0.1, 0.05, 0.025, 0.0125, 0.00625];

@@ -11,7 +11,7 @@
 //!
 //! and Lemma 2.2 holds for any `H`, `K`, `φ`: `H` is constant and `C`
 //! decreases. [`CustomSystem`] compiles the three formulas
-//! ([`crate::expr`]) and evaluates the field with exact gradients, computing
+//! ([`crate::base::expr`]) and evaluates the field with exact gradients, computing
 //! `∇K` once per call. [`CustomSystem::equilibria`] finds the equilibria on an
 //! energy level by Newton's method and classifies each with Theorem 3.4:
 //! with `ψ = H + C`, the second variation of `L` restricted to the tangent plane
@@ -20,10 +20,10 @@
 //! `C` on the level, asymptotically stable there. [`PRESETS`] are systems from
 //! the literature, each with its source.
 
-use crate::checks::Subject;
-use crate::expr::{Dual, Formula, FormulaError, Hyper, Names, gradient_pair};
-use crate::system::{HamiltonPoisson, VectorField, dissipation_matrix_apply};
-use crate::vector::{Vector, cross, dot, norm, norm_squared};
+use crate::base::expr::{Dual, Formula, FormulaError, Hyper, Names, gradient_pair};
+use crate::base::vector::{Vector, cross, dot, norm, norm_squared};
+use crate::dissipation::system::{HamiltonPoisson, VectorField, dissipation_matrix_apply};
+use crate::verify::checks::Subject;
 
 /// Which of the three formulas a problem is in.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -296,7 +296,7 @@ impl CustomSystem {
     pub fn insert_equilibrium(&self, list: &mut Vec<Equilibrium>, x: Vector<3>, radius: f64) {
         if list
             .iter()
-            .any(|e| norm(&crate::vector::sub(&e.x, &x)) < 1e-6 * radius)
+            .any(|e| norm(&crate::base::vector::sub(&e.x, &x)) < 1e-6 * radius)
         {
             return;
         }
@@ -320,7 +320,7 @@ impl CustomSystem {
         for c in 0..3 {
             let dk: Vector<3> = std::array::from_fn(|r| kj.h[r][c]);
             let dh: Vector<3> = std::array::from_fn(|r| hj.h[r][c]);
-            let col = crate::vector::add_scaled(&cross(&dk, &hj.g), 1.0, &cross(&kj.g, &dh));
+            let col = crate::base::vector::add_scaled(&cross(&dk, &hj.g), 1.0, &cross(&kj.g, &dh));
             for r in 0..3 {
                 jac[r][c] = col[r];
             }
@@ -574,7 +574,7 @@ pub const PRESETS: [Preset; 5] = [
         casimir: "(x^2 + y^2 + z^2)/2",
         phi: "c",
         parameters: &[("I1", 4.0), ("I2", 1.5), ("I3", 1.0)],
-        x0: crate::simulation::PAPER_X0,
+        x0: crate::runs::simulation::PAPER_X0,
         source: "Euler's equations ẋ = x × I⁻¹x with K = C₀; the paper's §4 (Case I with φ = c)",
     },
     Preset {
@@ -668,8 +668,8 @@ mod tests {
     fn rigid_body_equilibria_are_the_axes_classified_as_the_paper_says() {
         let mut spec = Preset::named("rigid-body").expect("exists").spec();
         let sys = spec.compile(1.0).expect("compiles");
-        let h = sys.energy(&crate::simulation::PAPER_X0);
-        let eq = sys.equilibria(h, view_radius(&crate::simulation::PAPER_X0));
+        let h = sys.energy(&crate::runs::simulation::PAPER_X0);
+        let eq = sys.equilibria(h, view_radius(&crate::runs::simulation::PAPER_X0));
         assert_eq!(eq.len(), 6, "{eq:?}");
         for e in &eq {
             let axis = (0..3)
@@ -689,7 +689,7 @@ mod tests {
         let eq = spec
             .compile(1.0)
             .expect("compiles")
-            .equilibria(h, view_radius(&crate::simulation::PAPER_X0));
+            .equilibria(h, view_radius(&crate::runs::simulation::PAPER_X0));
         let major = eq.iter().find(|e| e.x[0].abs() > 0.1).expect("major axis");
         assert_eq!(major.stability, Stability::Asymptotic);
     }

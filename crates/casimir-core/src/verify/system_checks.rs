@@ -1,9 +1,9 @@
 //! The §2 claims checked on any system on ℝ³, at that system's own equilibria.
 //!
-//! [`crate::checks`] checks the paper on the rigid body, whose equilibria are
-//! the axes. A custom system ([`crate::custom`]) has its equilibria wherever
+//! [`crate::verify::checks`] checks the paper on the rigid body, whose equilibria are
+//! the axes. A custom system ([`crate::systems::custom`]) has its equilibria wherever
 //! `∇K × ∇H = 0`, so [`system_checks`] takes them as found by Newton's method
-//! ([`crate::custom::CustomSystem::equilibria`]) and checks there what Lemma
+//! ([`crate::systems::custom::CustomSystem::equilibria`]) and checks there what Lemma
 //! 2.1 (ii) and Prop. 2.3 say: the dissipation vanishes exactly where the
 //! gradients are dependent, and so does the field; just off an equilibrium
 //! (10⁻⁹…10⁻³ across the level's normal) neither vanishes, and the speed goes
@@ -11,8 +11,8 @@
 //! Lemma 2.2 are the rigid body's checks, which are generic already, on random
 //! states.
 
-use crate::checks::{Check, Rng, Subject, lemma_2_1_i, lemma_2_2};
-use crate::vector::{Vector, dot, norm, norm_squared, wedge_norm_squared};
+use crate::base::vector::{Vector, dot, norm, norm_squared, wedge_norm_squared};
+use crate::verify::checks::{Check, Rng, Subject, lemma_2_1_i, lemma_2_2};
 
 /// Lemma 2.1 (i), 2.1 (ii), 2.2 and Prop. 2.3 on `subject`, with `equilibria`
 /// the points where its gradients are dependent (at least one is needed for
@@ -110,16 +110,16 @@ pub fn proposition_2_3_at(s: &dyn Subject, equilibria: &[Vector<3>]) -> Check {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::checks::Status;
-    use crate::custom::Preset;
+    use crate::systems::custom::Preset;
+    use crate::verify::checks::Status;
 
     #[test]
     fn every_preset_passes_at_its_own_equilibria() {
-        for p in &crate::custom::PRESETS {
+        for p in &crate::systems::custom::PRESETS {
             let system = p.spec().compile(1.0).expect("compiles");
             let h = system.energy(&p.x0);
             let eq: Vec<_> = system
-                .equilibria(h, crate::custom::view_radius(&p.x0))
+                .equilibria(h, crate::systems::custom::view_radius(&p.x0))
                 .iter()
                 .map(|e| e.x)
                 .collect();

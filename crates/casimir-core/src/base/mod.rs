@@ -1,0 +1,6 @@
+//! The bottom layer: vectors, errors, formulas (the parser and its tapes)
+//! and the paper's setting. Imports nothing from the crate.
+
+pub mod error;
+pub mod expr;
+pub mod vector;

@@ -1,0 +1,8 @@
+//! Many trajectories at once: the vectorised ensemble kernel, the particle
+//! cloud and the fate map, for the rigid body and typed systems. Imports
+//! the layers below.
+
+pub mod cloud;
+pub mod custom_cloud;
+pub mod ensemble;
+pub mod fate;

@@ -1,0 +1,5 @@
+//! A run: a setting driven through time with its guards, and the body's
+//! attitude integrated with it. Imports the layers below.
+
+pub mod attitude;
+pub mod simulation;

@@ -1,0 +1,8 @@
+//! The top layer: the paper's claims checked one by one (on the rigid body
+//! and on typed systems), numerical analysis (Hessians, derivatives) and the
+//! work–precision diagram. Imports any layer below; nothing imports it.
+
+pub mod analysis;
+pub mod checks;
+pub mod precision;
+pub mod system_checks;
