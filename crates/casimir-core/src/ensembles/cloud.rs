@@ -21,6 +21,7 @@
 
 use crate::base::vector::Vector;
 use crate::ensembles::ensemble::Ensemble;
+pub use crate::ensembles::fate::median;
 use crate::ensembles::fate::{self, Fate, SAMPLE_DT, Settler};
 use crate::systems::rigid_body::RigidBody;
 
@@ -274,15 +275,5 @@ impl CloudStats {
             counts,
             median_t_settle: median(&times),
         }
-    }
-}
-
-/// The median of sorted values.
-#[must_use]
-pub fn median(sorted: &[f64]) -> Option<f64> {
-    match sorted.len() {
-        0 => None,
-        n if n % 2 == 1 => Some(sorted[n / 2]),
-        n => Some(0.5 * (sorted[n / 2 - 1] + sorted[n / 2])),
     }
 }

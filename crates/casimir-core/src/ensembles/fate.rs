@@ -353,10 +353,20 @@ pub fn summary(outcomes: &[Outcome]) -> Summary {
         .map(|o| o.t_settle)
         .collect();
     times.sort_by(f64::total_cmp);
-    let median_t_settle = crate::ensembles::cloud::median(&times);
+    let median_t_settle = median(&times);
     Summary {
         counts,
         settled: times.len() as f64 / outcomes.len().max(1) as f64,
         median_t_settle,
+    }
+}
+
+/// The median of sorted values.
+#[must_use]
+pub fn median(sorted: &[f64]) -> Option<f64> {
+    match sorted.len() {
+        0 => None,
+        n if n % 2 == 1 => Some(sorted[n / 2]),
+        n => Some(0.5 * (sorted[n / 2 - 1] + sorted[n / 2])),
     }
 }

@@ -17,12 +17,7 @@ use crate::systems::custom::CustomSystem;
 use crate::systems::rigid_body::{Prediction, RigidBody};
 use std::sync::Arc;
 
-/// The paper's inertias (§4, Figure 1): `I = (4, 1.5, 1)`. The one place the
-/// paper's setting is written; [`Setting::paper`], [`RigidBody::paper`], the
-/// checks and the front doors' defaults all read it from here.
-pub const PAPER_INERTIA: [f64; 3] = [4.0, 1.5, 1.0];
-/// The paper's initial state (§4, Figure 1).
-pub const PAPER_X0: Vector<3> = [-0.1, 0.2, 0.175];
+pub use crate::base::paper::{PAPER_INERTIA, PAPER_X0};
 
 /// Everything that defines a run.
 #[derive(Clone, Copy, Debug, PartialEq)]

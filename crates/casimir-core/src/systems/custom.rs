@@ -22,8 +22,8 @@
 
 use crate::base::expr::{Dual, Formula, FormulaError, Hyper, Names, gradient_pair};
 use crate::base::vector::{Vector, cross, dot, norm, norm_squared};
+use crate::dissipation::subject::Subject;
 use crate::dissipation::system::{HamiltonPoisson, VectorField, dissipation_matrix_apply};
-use crate::verify::checks::Subject;
 
 /// Which of the three formulas a problem is in.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -574,7 +574,7 @@ pub const PRESETS: [Preset; 5] = [
         casimir: "(x^2 + y^2 + z^2)/2",
         phi: "c",
         parameters: &[("I1", 4.0), ("I2", 1.5), ("I3", 1.0)],
-        x0: crate::runs::simulation::PAPER_X0,
+        x0: crate::base::paper::PAPER_X0,
         source: "Euler's equations ẋ = x × I⁻¹x with K = C₀; the paper's §4 (Case I with φ = c)",
     },
     Preset {
@@ -668,8 +668,8 @@ mod tests {
     fn rigid_body_equilibria_are_the_axes_classified_as_the_paper_says() {
         let mut spec = Preset::named("rigid-body").expect("exists").spec();
         let sys = spec.compile(1.0).expect("compiles");
-        let h = sys.energy(&crate::runs::simulation::PAPER_X0);
-        let eq = sys.equilibria(h, view_radius(&crate::runs::simulation::PAPER_X0));
+        let h = sys.energy(&crate::base::paper::PAPER_X0);
+        let eq = sys.equilibria(h, view_radius(&crate::base::paper::PAPER_X0));
         assert_eq!(eq.len(), 6, "{eq:?}");
         for e in &eq {
             let axis = (0..3)
@@ -689,7 +689,7 @@ mod tests {
         let eq = spec
             .compile(1.0)
             .expect("compiles")
-            .equilibria(h, view_radius(&crate::runs::simulation::PAPER_X0));
+            .equilibria(h, view_radius(&crate::base::paper::PAPER_X0));
         let major = eq.iter().find(|e| e.x[0].abs() > 0.1).expect("major axis");
         assert_eq!(major.stability, Stability::Asymptotic);
     }

@@ -18,6 +18,7 @@
 
 use crate::base::error::ParameterError;
 use crate::base::vector::{Vector, cross, dot, norm_squared};
+use crate::dissipation::subject::Subject;
 use crate::dissipation::system::{HamiltonPoisson, VectorField, dissipation_matrix_apply};
 use crate::systems::case::{AxisKind, Case};
 
@@ -207,7 +208,7 @@ impl RigidBody {
     /// validation, so it cannot fail.
     #[must_use]
     pub fn paper() -> Self {
-        Self::from_valid(crate::runs::simulation::PAPER_INERTIA, Case::I, 1.0)
+        Self::from_valid(crate::base::paper::PAPER_INERTIA, Case::I, 1.0)
     }
 
     fn from_valid(inertia: [f64; 3], case: Case, gain: f64) -> Self {
@@ -509,5 +510,26 @@ impl HamiltonPoisson<3> for RigidBody {
             .case
             .phi_prime(Self::standard_casimir(x), self.major_moment());
         x.map(|v| phi_prime * v)
+    }
+}
+
+impl Subject for RigidBody {
+    fn grad_h(&self, x: &Vector<3>) -> Vector<3> {
+        self.hamiltonian_gradient(x)
+    }
+    fn grad_c(&self, x: &Vector<3>) -> Vector<3> {
+        self.casimir_gradient(x)
+    }
+    fn poisson(&self, x: &Vector<3>, v: &Vector<3>) -> Vector<3> {
+        HamiltonPoisson::poisson(self, x, v)
+    }
+    fn gain(&self) -> f64 {
+        self.effective_gain()
+    }
+    fn field(&self, x: &Vector<3>) -> Vector<3> {
+        self.eval(x)
+    }
+    fn apply_g(&self, grad_h: &Vector<3>, v: &Vector<3>) -> Vector<3> {
+        dissipation_matrix_apply(grad_h, v)
     }
 }

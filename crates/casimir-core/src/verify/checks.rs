@@ -16,7 +16,7 @@
 //! it reports FAIL, so no check passes whatever the code does.
 
 use crate::base::vector::{Vector, dot, norm, norm_squared, sub, wedge_norm_squared};
-use crate::dissipation::system::{HamiltonPoisson, VectorField, dissipation_matrix_apply};
+use crate::dissipation::system::VectorField;
 use crate::integrators::trajectory::sample;
 use crate::integrators::{Dp54, Gauss, Integrator};
 use crate::runs::attitude::WithAttitude;
@@ -66,45 +66,9 @@ impl Check {
     }
 }
 
-/// What the §2 checks measure on a system in ℝ³: its pieces, the vector field
-/// the integrators call, and the dissipation operator that field applies.
-pub trait Subject {
-    /// `∇H(x)`.
-    fn grad_h(&self, x: &Vector<3>) -> Vector<3>;
-    /// `∇C(x)` of the Casimir the dissipation is built from.
-    fn grad_c(&self, x: &Vector<3>) -> Vector<3>;
-    /// `Π(x)v`.
-    fn poisson(&self, x: &Vector<3>, v: &Vector<3>) -> Vector<3>;
-    /// The gain `k` of the dissipation.
-    fn gain(&self) -> f64;
-    /// The right-hand side the integrators call.
-    fn field(&self, x: &Vector<3>) -> Vector<3>;
-    /// `G v` as the simulation applies it, given `∇H`.
-    fn apply_g(&self, grad_h: &Vector<3>, v: &Vector<3>) -> Vector<3>;
-}
+pub use crate::dissipation::subject::Subject;
 
-impl Subject for RigidBody {
-    fn grad_h(&self, x: &Vector<3>) -> Vector<3> {
-        self.hamiltonian_gradient(x)
-    }
-    fn grad_c(&self, x: &Vector<3>) -> Vector<3> {
-        self.casimir_gradient(x)
-    }
-    fn poisson(&self, x: &Vector<3>, v: &Vector<3>) -> Vector<3> {
-        HamiltonPoisson::poisson(self, x, v)
-    }
-    fn gain(&self) -> f64 {
-        self.effective_gain()
-    }
-    fn field(&self, x: &Vector<3>) -> Vector<3> {
-        self.eval(x)
-    }
-    fn apply_g(&self, grad_h: &Vector<3>, v: &Vector<3>) -> Vector<3> {
-        dissipation_matrix_apply(grad_h, v)
-    }
-}
-
-pub use crate::runs::simulation::{PAPER_INERTIA, PAPER_X0};
+pub use crate::base::paper::{PAPER_INERTIA, PAPER_X0};
 
 /// A small deterministic generator (xorshift64*), so the checks are reproducible.
 pub(crate) struct Rng(pub(crate) u64);
@@ -740,6 +704,7 @@ mod tests {
 
     use super::*;
     use crate::base::vector::cross;
+    use crate::dissipation::system::{HamiltonPoisson, dissipation_matrix_apply};
 
     /// The rigid body with one ingredient replaced.
     struct Broken {
