@@ -12,7 +12,7 @@ use std::io::Write;
 use casimir_core::custom::{CustomSystem, SystemSpec};
 use casimir_core::{Sample, Setting, Simulation};
 
-use crate::run::Run;
+use crate::live::run::Run;
 
 /// The CSV header of the rigid body's rows.
 pub const CSV_HEADER: &str = "t,x1,x2,x3,H,C0,C,L,q0,q1,q2,q3";
@@ -151,7 +151,7 @@ impl Kind {
             "fates" => Ok(Self::Fates),
             other => Err(format!(
                 "unknown export '{}' (csv, json, png or fates)",
-                crate::params::shown(other)
+                crate::setting::params::shown(other)
             )),
         }
     }

@@ -8,22 +8,26 @@
 
 #![forbid(unsafe_code)]
 
+// Feature folders, bottom first: each uses only those above it in this list
+// (ARCHITECTURE.md; `tests/house.rs` checks it).
 pub mod app;
 pub mod cloud;
+pub mod custom;
 pub mod export;
-pub mod fate_map;
 pub mod fonts;
-pub mod gallery;
-pub mod hash;
-pub mod levels;
-pub mod params;
-pub mod precision_job;
+pub mod live;
 pub mod render;
-pub mod run;
 pub mod scene;
-pub mod scene_custom;
-pub mod scene_texture;
+pub mod setting;
 pub mod ui;
+
+// The modules under their short names too, as the tests and benches use them.
+pub use app::scene_texture;
+pub use cloud::fate_map;
+pub use custom::levels;
+pub use custom::scene as scene_custom;
+pub use live::{precision_job, run};
+pub use setting::{gallery, hash, params};
 
 #[cfg(not(target_arch = "wasm32"))]
 pub mod native;

@@ -6,7 +6,7 @@
 //! backend each (the `webgpu` and `webgl` features, `scripts/web.sh`);
 //! `web/main.js` fetches the WebGPU one where `navigator.gpu` gives an adapter
 //! and the WebGL2 one otherwise. The setting is read from
-//! the URL hash at start ([`crate::hash`]) and written back with
+//! the URL hash at start ([`crate::setting::hash`]) and written back with
 //! `history.replaceState` after every accepted edit, so a copied link reproduces
 //! the run. The page's tests and scripts read [`WebHandle::state`] and call
 //! [`WebHandle::set_hash`].
@@ -15,7 +15,7 @@ use wasm_bindgen::JsCast as _;
 use wasm_bindgen::prelude::*;
 
 use crate::app::CasimirApp;
-use crate::hash;
+use crate::setting::hash;
 
 /// The handle the page holds; exported to JavaScript.
 #[wasm_bindgen]
@@ -228,7 +228,7 @@ impl WebHandle {
 
     /// The gallery's hashes, in the panel's order.
     pub fn gallery(&self) -> Vec<String> {
-        crate::gallery::GALLERY
+        crate::setting::gallery::GALLERY
             .iter()
             .map(|e| e.hash.to_owned())
             .collect()

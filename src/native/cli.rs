@@ -1,7 +1,7 @@
 //! The command line: `casimir` (the viewer), `casimir simulate`, `casimir check`
 //! and `casimir screenshot`.
 //!
-//! Parsing is clap's; values go through [`crate::params`], the same code the URL
+//! Parsing is clap's; values go through [`crate::setting::params`], the same code the URL
 //! hash uses. Any bad value ends the program with status 2 and one line naming the
 //! flag — never a panic.
 
@@ -18,7 +18,7 @@ use super::flags::{
     DEFAULT_MAX_STEPS, MAX_IMAGE_SIDE, UsageError, fixed_step_budget, has_image_extension,
     image_path, step_failure,
 };
-use crate::params::{self, RawSetting};
+use crate::setting::params::{self, RawSetting};
 
 /// casimir — dissipated Hamilton–Poisson systems made visible (Birtea & Comănescu).
 #[derive(Parser, Debug)]
@@ -154,8 +154,8 @@ impl SettingFlags {
 }
 
 /// A setting error as the command line says it: `--flag: message`.
-fn flag_message(e: &crate::params::SettingError) -> String {
-    use crate::params::Field;
+fn flag_message(e: &crate::setting::params::SettingError) -> String {
+    use crate::setting::params::Field;
     let flag = match e.key {
         Field::Hamiltonian => "hamiltonian",
         Field::Casimir => "casimir",

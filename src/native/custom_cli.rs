@@ -21,7 +21,7 @@ use clap::Args;
 
 use super::cli::{CliError, write_stdout};
 use super::flags::step_failure;
-use crate::params;
+use crate::setting::params;
 
 /// `NAME=VALUE` of `--param`.
 ///

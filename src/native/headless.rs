@@ -16,11 +16,11 @@ use image::RgbaImage;
 
 use super::flags::{DEFAULT_MAX_STEPS, UsageError, fixed_step_budget, step_failure};
 use crate::app::{CasimirApp, Clock, default_body_camera, default_momentum_camera};
+use crate::live::run::Run;
 use crate::render::guard::expects_pixels;
 use crate::render::{
     Renderer, TARGET_FORMAT, View3d, ViewRect, supported_sample_count, target_texture,
 };
-use crate::run::Run;
 use crate::scene::{self, SceneOptions};
 
 /// A headless GPU: instance, adapter, device and queue.
@@ -350,12 +350,12 @@ impl SceneRenderer {
         let options = SceneOptions::default();
         if run.spec().is_some() {
             // A custom system: the whole image, its surfaces computed in full.
-            let mut levels = crate::levels::LevelJob::default();
+            let mut levels = crate::custom::levels::LevelJob::default();
             while !levels.idle() {
                 levels.step(run, 1.0);
             }
             let full = ViewRect::full(size);
-            crate::scene_custom::custom_view(
+            crate::custom::scene::custom_view(
                 &mut self.momentum,
                 run,
                 &levels,
@@ -627,7 +627,7 @@ pub fn screenshot(
         options.max_steps,
     )
     .map_err(|e| anyhow!(e))?;
-    let mut levels = crate::levels::LevelJob::default();
+    let mut levels = crate::custom::levels::LevelJob::default();
     while run.spec().is_some() && !levels.idle() {
         levels.step(&run, 1.0);
     }
@@ -816,7 +816,7 @@ pub fn gpu_fates_timed(
 }
 
 /// The fate map on the energy ellipsoid of `setting`, as the app shows it:
-/// the finest mesh of [`crate::fate_map::LEVELS`], every distinct start
+/// the finest mesh of [`crate::cloud::fate_map::LEVELS`], every distinct start
 /// classified to `t_max` on threads, drawn in the 3D views at t = 0.
 ///
 /// # Errors
@@ -827,7 +827,7 @@ pub fn fate_map_image(
     t_max: f64,
     size: (u32, u32),
 ) -> anyhow::Result<RgbaImage> {
-    use crate::fate_map::{LEVELS, colors_for, grid_starts};
+    use crate::cloud::fate_map::{LEVELS, colors_for, grid_starts};
     let body = setting.body().map_err(|e| anyhow!(e.to_string()))?;
     let h = body.energy(&setting.x0);
     let level = LEVELS[LEVELS.len() - 1];

@@ -169,7 +169,7 @@ pub fn fate_legend(ui: &mut egui::Ui) {
         )
     };
     ui.horizontal_wrapped(|ui| {
-        for (code, color) in crate::fate_map::FATE_COLORS.iter().enumerate() {
+        for (code, color) in crate::cloud::fate_map::FATE_COLORS.iter().enumerate() {
             ui.label(RichText::new("●").color(to(*color)));
             ui.label(RichText::new(crate::cloud::fate_label(code)).small());
         }

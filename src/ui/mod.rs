@@ -5,4 +5,3 @@ pub mod hessian;
 pub mod panel;
 pub mod plots;
 pub mod precision;
-pub mod system;

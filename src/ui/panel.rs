@@ -12,9 +12,9 @@ use casimir_core::vector::norm;
 use casimir_core::{Case, CaseKind, InertiaOrder, MethodKind, RigidBody};
 use egui::{Color32, RichText};
 
-use crate::params::{Field, RawSetting, SettingError};
-use crate::run::Run;
+use crate::live::run::Run;
 use crate::scene::{SceneOptions, TrailColoring};
+use crate::setting::params::{Field, RawSetting, SettingError};
 
 const WARN: Color32 = Color32::from_rgb(170, 100, 0);
 const ERROR: Color32 = Color32::from_rgb(190, 30, 30);
@@ -46,7 +46,7 @@ pub struct PanelState<'a> {
     /// Why the requested cloud could not be made.
     pub cloud_error: Option<&'a str>,
     /// The fate map's progress.
-    pub fate_map: &'a crate::fate_map::FateMapJob,
+    pub fate_map: &'a crate::cloud::fate_map::FateMapJob,
     /// A custom system's equilibria on the current level, once found.
     pub equilibria: Option<&'a [casimir_core::custom::Equilibrium]>,
     /// What the last export did.
@@ -98,7 +98,7 @@ fn gallery(ui: &mut egui::Ui) -> Option<&'static str> {
     egui::CollapsingHeader::new("Gallery: the paper's settings and more")
         .default_open(false)
         .show(ui, |ui| {
-            for e in &crate::gallery::GALLERY {
+            for e in &crate::setting::gallery::GALLERY {
                 if ui.button(e.name).on_hover_text(e.line).clicked() {
                     chosen = Some(e.hash);
                 }
@@ -115,9 +115,9 @@ pub fn show(ui: &mut egui::Ui, state: &PanelState<'_>) -> Vec<Action> {
     header(ui, state);
     let mut raw = state.raw.clone();
     ui.separator();
-    let mut changed = crate::ui::system::choice(ui, &mut raw);
+    let mut changed = crate::custom::panel::choice(ui, &mut raw);
     if raw.system.is_some() {
-        changed |= crate::ui::system::custom(ui, &mut raw, state.error, state.equilibria);
+        changed |= crate::custom::panel::custom(ui, &mut raw, state.error, state.equilibria);
     } else {
         changed |= body_section(ui, &mut raw, state.error);
         changed |= dissipation_section(ui, &mut raw, state.error);
@@ -143,7 +143,7 @@ pub fn show(ui: &mut egui::Ui, state: &PanelState<'_>) -> Vec<Action> {
 }
 
 fn theme_choice(ui: &mut egui::Ui, raw: &mut RawSetting) -> bool {
-    use crate::params::Theme;
+    use crate::setting::params::Theme;
     let before = raw.theme;
     ui.horizontal(|ui| {
         ui.label("theme")
@@ -267,7 +267,7 @@ fn dissipation_section(
                 {
                     raw.case = kind;
                     if kind.needs_m0() && raw.m0.is_none() {
-                        raw.m0 = Some(crate::params::default_m0(kind));
+                        raw.m0 = Some(crate::setting::params::default_m0(kind));
                     }
                     changed = true;
                 }

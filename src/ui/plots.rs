@@ -11,7 +11,7 @@
 
 use egui_plot::{HoverPosition, Legend, Line, LineStyle, Plot, PlotPoints, log_grid_spacer};
 
-use crate::run::Run;
+use crate::live::run::Run;
 
 const TIME: &str = "t (time units of the model)";
 

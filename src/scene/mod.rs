@@ -18,10 +18,10 @@ use casimir_core::attitude::to_quat;
 use casimir_core::{AxisKind, Prediction};
 use glam::{DVec3, Mat4, Quat, Vec3};
 
+use crate::live::run::Run;
 use crate::render::{
     LineStyle, MeshDraw, MeshKind, OrbitCamera, Pass, SurfaceGrid, View3d, ViewRect,
 };
-use crate::run::Run;
 
 /// How the trajectory is coloured.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

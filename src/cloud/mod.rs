@@ -15,6 +15,8 @@
 //! of the last one: [`CPU_FRAME_SHARE`]), so the cloud lags the clock rather
 //! than freezing the frame. Both paths follow the run's clock.
 
+pub mod fate_map;
+
 use std::sync::Arc;
 
 use casimir_core::Setting;
@@ -83,7 +85,7 @@ impl CloudColoring {
             .ok_or_else(|| {
                 format!(
                     "unknown colouring '{}' (use fate, c0 or start)",
-                    crate::params::shown(text)
+                    crate::setting::params::shown(text)
                 )
             })
     }
@@ -118,7 +120,7 @@ impl DeviceChoice {
             "cpu" => Ok(Self::Cpu),
             other => Err(format!(
                 "unknown device '{}' (use auto, gpu or cpu)",
-                crate::params::shown(other)
+                crate::setting::params::shown(other)
             )),
         }
     }
@@ -173,11 +175,11 @@ impl Default for CloudRequest {
 /// # Errors
 /// Not a whole number, or out of range.
 pub fn parse_count(text: &str) -> Result<usize, String> {
-    let value = crate::params::number(text)?;
+    let value = crate::setting::params::number(text)?;
     if value.fract() != 0.0 || !(0.0..=MAX_CLOUD as f64).contains(&value) {
         return Err(format!(
             "'{}' must be a whole number of particles from 0 to {MAX_CLOUD}",
-            crate::params::shown(text)
+            crate::setting::params::shown(text)
         ));
     }
     Ok(value as usize)
@@ -193,7 +195,7 @@ pub fn parse_seeding(text: &str) -> Result<Seeding, String> {
         return Ok(Seeding::Level);
     }
     if let Some(r) = text.strip_prefix("ball:") {
-        let radius = crate::params::positive(r)?;
+        let radius = crate::setting::params::positive(r)?;
         if radius <= 1.0 {
             return Ok(Seeding::Ball { radius });
         }
@@ -203,7 +205,7 @@ pub fn parse_seeding(text: &str) -> Result<Seeding, String> {
     }
     Err(format!(
         "'{}' is not a seeding (use level or ball:R, e.g. ball:0.1)",
-        crate::params::shown(text)
+        crate::setting::params::shown(text)
     ))
 }
 

@@ -3,18 +3,20 @@
 //! [`CasimirApp::show`] is the whole frame — side panel, plots and the 3D area —
 //! given an `egui::Ui` and egui-wgpu's render state. The desktop viewer (through
 //! `eframe::App::ui`), the web page and the headless `--ui` screenshot all call
-//! it, so they show the same thing. Edits go through [`crate::params`]: a valid
+//! it, so they show the same thing. Edits go through [`crate::setting::params`]: a valid
 //! change restarts the run, an invalid one is shown beside its field and the last
 //! valid run keeps going.
+
+pub mod scene_texture;
 
 use casimir_core::Setting;
 use casimir_core::vector::norm;
 
-use crate::params::{RawSetting, SettingError};
+use crate::app::scene_texture::SceneTexture;
+use crate::live::run::Run;
 use crate::render::{OrbitCamera, View3d, ViewRect};
-use crate::run::Run;
 use crate::scene::{self, SceneOptions};
-use crate::scene_texture::SceneTexture;
+use crate::setting::params::{RawSetting, SettingError};
 
 /// Simulated time per second of wall time at start: the paper's Figure 1 run
 /// converges visibly in about half a minute.
@@ -120,7 +122,7 @@ pub struct CasimirApp {
     /// the frame (the page's `setHash`) can ask for a repaint.
     pub ctx: Option<egui::Context>,
     /// The work–precision view ("Integrators").
-    pub precision: crate::precision_job::PrecisionJob,
+    pub precision: crate::live::precision_job::PrecisionJob,
     /// The particle cloud, when `edit.raw.cloud.n > 0` (made on the first
     /// frame that knows the adapter, remade when the setting or the request
     /// changes).
@@ -128,9 +130,9 @@ pub struct CasimirApp {
     /// Why the requested cloud could not be made.
     pub cloud_error: Option<String>,
     /// The fate map on the ellipsoid, computed a slice per frame while shown.
-    pub fate_map: crate::fate_map::FateMapJob,
+    pub fate_map: crate::cloud::fate_map::FateMapJob,
     /// A custom system's equilibria and level surfaces, computed a slice per frame.
-    pub levels: crate::levels::LevelJob,
+    pub levels: crate::custom::levels::LevelJob,
     /// Where exports go (a file dialog natively, a download in the page);
     /// without one they are kept in [`CasimirApp::last_export`].
     pub on_export: Option<ExportCallback>,
@@ -222,11 +224,11 @@ impl CasimirApp {
             base_url: String::new(),
             on_setting_change: None,
             ctx: None,
-            precision: crate::precision_job::PrecisionJob::default(),
+            precision: crate::live::precision_job::PrecisionJob::default(),
             cloud: None,
             cloud_error: None,
-            fate_map: crate::fate_map::FateMapJob::default(),
-            levels: crate::levels::LevelJob::default(),
+            fate_map: crate::cloud::fate_map::FateMapJob::default(),
+            levels: crate::custom::levels::LevelJob::default(),
             on_export: None,
             on_record: None,
             last_export: None,
@@ -275,7 +277,7 @@ impl CasimirApp {
                             // Unreachable in practice (`build` validated the
                             // setting); named by the case, the whole choice.
                             self.edit.error = Some(SettingError {
-                                key: crate::params::Field::Case,
+                                key: crate::setting::params::Field::Case,
                                 message,
                             });
                         }
@@ -322,8 +324,8 @@ impl CasimirApp {
     /// views to match.
     fn apply_theme(&mut self, ctx: &egui::Context) {
         let preference = match self.edit.raw.theme {
-            Some(crate::params::Theme::Light) => egui::ThemePreference::Light,
-            Some(crate::params::Theme::Dark) => egui::ThemePreference::Dark,
+            Some(crate::setting::params::Theme::Light) => egui::ThemePreference::Light,
+            Some(crate::setting::params::Theme::Dark) => egui::ThemePreference::Dark,
             None => egui::ThemePreference::System,
         };
         if ctx.options(|o| o.theme_preference) != preference {
@@ -419,25 +421,25 @@ impl CasimirApp {
     /// setting as a URL hash.
     #[must_use]
     pub fn link(&self) -> String {
-        let raw = crate::params::RawSetting {
+        let raw = crate::setting::params::RawSetting {
             cloud: self.edit.raw.cloud,
             system: self.run.spec().cloned(),
-            ..crate::params::RawSetting::from_setting(self.run.setting())
+            ..crate::setting::params::RawSetting::from_setting(self.run.setting())
         };
-        format!("{}{}", self.base_url, crate::hash::format(&raw))
+        format!("{}{}", self.base_url, crate::setting::hash::format(&raw))
     }
 
     /// Loads a URL hash as a fresh page load would: the parts that parse,
     /// a notice per part that does not, the run restarted and playing, the
     /// link updated.
     pub fn load_hash(&mut self, text: &str) {
-        let (raw, messages) = crate::hash::parse(text);
+        let (raw, messages) = crate::setting::hash::parse(text);
         self.notices = messages;
         let restart = raw.build().is_ok_and(|s| s == *self.run.setting())
             && raw.system.as_ref() == self.run.spec();
         match raw.window {
-            Some(crate::params::WindowKind::Hessian) => self.hessian_open = true,
-            Some(crate::params::WindowKind::Precision) => self.precision.open = true,
+            Some(crate::setting::params::WindowKind::Hessian) => self.hessian_open = true,
+            Some(crate::setting::params::WindowKind::Precision) => self.precision.open = true,
             None => {}
         }
         self.edit.raw = raw;
@@ -566,13 +568,14 @@ impl CasimirApp {
             cloud.set_last_frame(f64::from(ui.input(|i| i.unstable_dt)));
             cloud.advance_to(self.run.sim().time());
         }
-        self.levels.step(&self.run, crate::levels::FRAME_BUDGET_S);
+        self.levels
+            .step(&self.run, crate::custom::levels::FRAME_BUDGET_S);
         if !self.levels.idle() {
             ui.ctx().request_repaint();
         }
         if self.options.fate_map && self.run.spec().is_none() && !self.fate_map.finished() {
             self.fate_map
-                .step(self.run.setting(), crate::fate_map::FRAME_BUDGET_S);
+                .step(self.run.setting(), crate::cloud::fate_map::FRAME_BUDGET_S);
             ui.ctx().request_repaint();
         }
         // Below NARROW_WIDTH points (CSS px in the page) the 3D view fills
@@ -814,7 +817,7 @@ impl CasimirApp {
             });
         if !open {
             self.hessian_open = false;
-            if self.edit.raw.window == Some(crate::params::WindowKind::Hessian) {
+            if self.edit.raw.window == Some(crate::setting::params::WindowKind::Hessian) {
                 self.edit.raw.window = None;
                 if let Some(callback) = &mut self.on_setting_change {
                     callback(&self.edit.raw);
@@ -833,7 +836,7 @@ impl CasimirApp {
         let (done, total) = self.precision.progress();
         let title = format!(
             "error at t = {} against {} ({done}/{total} runs)",
-            crate::precision_job::APP_T_END,
+            crate::live::precision_job::APP_T_END,
             self.precision.reference_name()
         );
         let mut open = true;
@@ -953,7 +956,7 @@ impl CasimirApp {
             scene::layout(ViewRect::full(size))
         };
         if custom {
-            crate::scene_custom::custom_view(
+            crate::custom::scene::custom_view(
                 &mut self.momentum,
                 &self.run,
                 &self.levels,

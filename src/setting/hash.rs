@@ -6,7 +6,7 @@
 //! keeps its default, the rest still applies); [`format()`] writes a setting back,
 //! so a copied link reproduces the run.
 
-use crate::params::{self, Field, RawSetting};
+use crate::setting::params::{self, Field, RawSetting};
 
 /// Parses a hash (with or without the leading `#`). Returns the setting and one
 /// message per malformed or unknown part.

@@ -12,7 +12,7 @@
 use casimir_core::custom::{Equilibrium, PRESETS, Preset, Stability, SystemSpec};
 use egui::{Color32, RichText};
 
-use crate::params::{Field, RawSetting, SettingError};
+use crate::setting::params::{Field, RawSetting, SettingError};
 
 const ERROR: Color32 = Color32::from_rgb(190, 30, 30);
 

@@ -84,7 +84,7 @@ mod tests {
     #[test]
     fn every_entry_loads_without_notices() {
         for e in &GALLERY {
-            let (raw, notices) = crate::hash::parse(e.hash);
+            let (raw, notices) = crate::setting::hash::parse(e.hash);
             assert!(notices.is_empty(), "{}: {notices:?}", e.name);
             assert!(raw.build().is_ok(), "{}", e.name);
         }

@@ -20,8 +20,8 @@ use fast_surface_nets::ndshape::{RuntimeShape, Shape};
 use fast_surface_nets::{SurfaceNetsBuffer, surface_nets};
 use web_time::Instant;
 
+use crate::live::run::Run;
 use crate::render::geometry::Vertex;
-use crate::run::Run;
 
 /// Grid points per side of the view box.
 pub const GRID: u32 = 40;

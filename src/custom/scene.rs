@@ -1,7 +1,7 @@
 //! The momentum view of a custom Hamilton–Poisson system.
 //!
 //! A custom system has no ellipsoid or sphere in closed form, so the view
-//! shows what [`crate::levels::LevelJob`] has computed: the level surfaces
+//! shows what [`crate::custom::levels::LevelJob`] has computed: the level surfaces
 //! `H = h` (orange glass, the same colour as the rigid body's energy
 //! ellipsoid) and `K = K(x(t))` (blue glass, as the momentum sphere), clipped
 //! to the view box drawn around them, the equilibria on the level coloured by
@@ -12,10 +12,10 @@
 use casimir_core::custom::Stability;
 use glam::{Mat4, Vec3};
 
-use crate::levels::{LevelJob, LevelMesh};
+use crate::custom::levels::{LevelJob, LevelMesh};
+use crate::live::run::Run;
 use crate::render::draw_data::LevelSurface;
 use crate::render::{LineStyle, MeshDraw, MeshKind, OrbitCamera, Pass, View3d, ViewRect};
-use crate::run::Run;
 use crate::scene::{
     AXIS_COLORS, ELLIPSOID, SPHERE, STABLE, SceneOptions, UNSTABLE, begin_view, faint, ink, marker,
     momentum_scale, trajectory, v3,

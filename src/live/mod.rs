@@ -1,0 +1,6 @@
+//! What runs while the app shows it: a live run with its bounded trail and
+//! plot history ([`run`]), and the work–precision diagram computed a run per
+//! frame ([`precision_job`]). Imports [`crate::setting`] and the core.
+
+pub mod precision_job;
+pub mod run;
