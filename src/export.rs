@@ -14,6 +14,10 @@ use casimir_core::{Sample, Setting, Simulation};
 
 use crate::live::run::Run;
 
+/// The largest PNG scale offered (the panel's menu, the page's
+/// `exportFile("png", scale)`).
+pub const MAX_PNG_SCALE: u32 = 4;
+
 /// The CSV header of the rigid body's rows.
 pub const CSV_HEADER: &str = "t,x1,x2,x3,H,C0,C,L,q0,q1,q2,q3";
 /// The CSV header of a custom system's rows (`K` in place of `C0`; no `L`,

@@ -84,8 +84,7 @@ enum ScaledPng {
     Reading(crate::render::readback::Readback),
 }
 
-/// The largest PNG scale offered.
-pub const MAX_PNG_SCALE: u32 = 4;
+pub use crate::export::MAX_PNG_SCALE;
 
 type ScreenshotSlot = std::sync::Arc<std::sync::Mutex<Option<std::sync::Arc<egui::ColorImage>>>>;
 

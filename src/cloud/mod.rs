@@ -25,13 +25,14 @@ use casimir_core::custom::CustomSystem;
 use casimir_core::custom_cloud::CustomCloud;
 use casimir_core::fate::{Fate, SAMPLE_DT};
 
+pub use crate::setting::cloud_request::{
+    CloudColoring, CloudPath, CloudRequest, DEFAULT_CLOUD, DeviceChoice, MAX_CLOUD, parse_count,
+    parse_seeding, seeding_name,
+};
+
 use crate::render::cloud::{CloudSeed, GpuStats};
 use crate::render::{CloudDraw, CloudSource};
 
-/// The most particles a cloud may have.
-pub const MAX_CLOUD: usize = 1 << 20;
-/// The cloud the panel's switch turns on.
-pub const DEFAULT_CLOUD: usize = 20_000;
 /// CPU path, interactive: the most wall time one sample of the whole cloud
 /// may take, and the most cloud work per frame (with the rest of a 33 ms frame
 /// left to drawing).
@@ -48,175 +49,6 @@ pub const MAX_GPU_SAMPLES_PER_FRAME: u64 = 64;
 const READ_EVERY: u32 = 6;
 /// Points kept in the settled-fraction history (thinned by two when full).
 const HISTORY: usize = 2048;
-
-/// How the particles are coloured.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum CloudColoring {
-    /// By fate (grey until settled).
-    Fate,
-    /// By `C₀ = |x|²/2`, through viridis over the level's range.
-    Casimir,
-    /// By the start point's direction (shows the mixing).
-    Start,
-}
-
-impl CloudColoring {
-    /// Every colouring, in menu order.
-    pub const ALL: [Self; 3] = [Self::Fate, Self::Casimir, Self::Start];
-
-    /// The name in URLs and on the command line.
-    #[must_use]
-    pub fn name(self) -> &'static str {
-        match self {
-            Self::Fate => "fate",
-            Self::Casimir => "c0",
-            Self::Start => "start",
-        }
-    }
-
-    /// Parses a [`CloudColoring::name`].
-    ///
-    /// # Errors
-    /// An unknown name, listing the known ones.
-    pub fn parse(text: &str) -> Result<Self, String> {
-        Self::ALL
-            .into_iter()
-            .find(|c| c.name() == text.trim())
-            .ok_or_else(|| {
-                format!(
-                    "unknown colouring '{}' (use fate, c0 or start)",
-                    crate::setting::params::shown(text)
-                )
-            })
-    }
-}
-
-/// Which path the user wants.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum DeviceChoice {
-    /// The GPU where the adapter computes, else the CPU.
-    Auto,
-    /// The CPU.
-    Cpu,
-}
-
-impl DeviceChoice {
-    /// The name in URLs.
-    #[must_use]
-    pub fn name(self) -> &'static str {
-        match self {
-            Self::Auto => "auto",
-            Self::Cpu => "cpu",
-        }
-    }
-
-    /// Parses `auto`, `gpu` (the same as auto: the GPU where it can) or `cpu`.
-    ///
-    /// # Errors
-    /// An unknown name.
-    pub fn parse(text: &str) -> Result<Self, String> {
-        match text.trim() {
-            "auto" | "gpu" => Ok(Self::Auto),
-            "cpu" => Ok(Self::Cpu),
-            other => Err(format!(
-                "unknown device '{}' (use auto, gpu or cpu)",
-                crate::setting::params::shown(other)
-            )),
-        }
-    }
-}
-
-/// Which path runs a cloud.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum CloudPath {
-    /// WGSL compute, f32.
-    Gpu,
-    /// The core's ensemble, f64.
-    Cpu,
-}
-
-impl CloudPath {
-    /// `"gpu"` or `"cpu"`.
-    #[must_use]
-    pub fn name(self) -> &'static str {
-        match self {
-            Self::Gpu => "gpu",
-            Self::Cpu => "cpu",
-        }
-    }
-}
-
-/// What the user asked for.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct CloudRequest {
-    /// Particles (0: no cloud).
-    pub n: usize,
-    /// Where they start.
-    pub seeding: Seeding,
-    /// How they are coloured.
-    pub coloring: CloudColoring,
-    /// Which path.
-    pub device: DeviceChoice,
-}
-
-impl Default for CloudRequest {
-    fn default() -> Self {
-        Self {
-            n: 0,
-            seeding: Seeding::Level,
-            coloring: CloudColoring::Fate,
-            device: DeviceChoice::Auto,
-        }
-    }
-}
-
-/// Parses a particle count: a whole number from 0 (no cloud) to [`MAX_CLOUD`].
-///
-/// # Errors
-/// Not a whole number, or out of range.
-pub fn parse_count(text: &str) -> Result<usize, String> {
-    let value = crate::setting::params::number(text)?;
-    if value.fract() != 0.0 || !(0.0..=MAX_CLOUD as f64).contains(&value) {
-        return Err(format!(
-            "'{}' must be a whole number of particles from 0 to {MAX_CLOUD}",
-            crate::setting::params::shown(text)
-        ));
-    }
-    Ok(value as usize)
-}
-
-/// Parses a seeding: `level` or `ball:R` (R the radius relative to |x₀|, in (0, 1]).
-///
-/// # Errors
-/// Anything else.
-pub fn parse_seeding(text: &str) -> Result<Seeding, String> {
-    let text = text.trim();
-    if text == "level" {
-        return Ok(Seeding::Level);
-    }
-    if let Some(r) = text.strip_prefix("ball:") {
-        let radius = crate::setting::params::positive(r)?;
-        if radius <= 1.0 {
-            return Ok(Seeding::Ball { radius });
-        }
-        return Err(format!(
-            "ball radius {radius} is above 1 (it is relative to |x0|)"
-        ));
-    }
-    Err(format!(
-        "'{}' is not a seeding (use level or ball:R, e.g. ball:0.1)",
-        crate::setting::params::shown(text)
-    ))
-}
-
-/// Writes a seeding as [`parse_seeding`] reads it.
-#[must_use]
-pub fn seeding_name(seeding: Seeding) -> String {
-    match seeding {
-        Seeding::Level => "level".to_owned(),
-        Seeding::Ball { radius } => format!("ball:{radius}"),
-    }
-}
 
 /// A running cloud.
 pub struct Cloud {

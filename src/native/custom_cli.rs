@@ -19,8 +19,8 @@ use casimir_core::system_checks::system_checks;
 use casimir_core::{Sample, Setting, Simulation};
 use clap::Args;
 
-use super::cli::{CliError, write_stdout};
 use super::flags::step_failure;
+use super::output::{CliError, write_stdout};
 use crate::setting::params;
 
 /// `NAME=VALUE` of `--param`.
@@ -128,7 +128,7 @@ pub fn check(system: &CustomSystem, x0: [f64; 3]) -> Result<(), CliError> {
         .filter(|c| c.status == casimir_core::checks::Status::Fail)
         .count();
     write_stdout(|out| {
-        super::cli::write_checks(out, &checks)?;
+        super::output::write_checks(out, &checks)?;
         writeln!(
             out,
             "equilibria on H = {h:.6} in |xi| <= {radius:.3} (Theorem 3.4, psi = H + C: second variation on the level's tangent plane):"
@@ -204,7 +204,7 @@ pub fn simulate(
     if let Some(message) = failure {
         return Err(CliError::Failed(anyhow::anyhow!(message)));
     }
-    super::cli::print_work(rows.len(), sim.work());
+    super::output::print_work(rows.len(), sim.work());
     Ok(())
 }
 

@@ -2,7 +2,10 @@
 //! rendering.
 
 pub mod cli;
+pub mod commands;
 pub mod custom_cli;
 pub mod flags;
 pub mod headless;
+pub mod output;
+pub mod setting_flags;
 pub mod viewer;

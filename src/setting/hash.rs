@@ -37,10 +37,14 @@ pub fn parse(hash: &str) -> (RawSetting, Vec<String>) {
             "dt" => params::positive(&value).map(|v| raw.dt = v),
             "rtol" => params::positive(&value).map(|v| raw.rtol = v),
             "atol" => params::positive(&value).map(|v| raw.atol = v),
-            "cloud" => crate::cloud::parse_count(&value).map(|n| raw.cloud.n = n),
-            "seed" => crate::cloud::parse_seeding(&value).map(|v| raw.cloud.seeding = v),
-            "color" => crate::cloud::CloudColoring::parse(&value).map(|v| raw.cloud.coloring = v),
-            "device" => crate::cloud::DeviceChoice::parse(&value).map(|v| raw.cloud.device = v),
+            "cloud" => crate::setting::cloud_request::parse_count(&value).map(|n| raw.cloud.n = n),
+            "seed" => {
+                crate::setting::cloud_request::parse_seeding(&value).map(|v| raw.cloud.seeding = v)
+            }
+            "color" => crate::setting::cloud_request::CloudColoring::parse(&value)
+                .map(|v| raw.cloud.coloring = v),
+            "device" => crate::setting::cloud_request::DeviceChoice::parse(&value)
+                .map(|v| raw.cloud.device = v),
             "system" => preset(&value).map(|p| custom.preset = Some(p)),
             "theme" => params::Theme::parse(&value).map(|t| raw.theme = Some(t)),
             "window" => params::WindowKind::parse(&value).map(|w| raw.window = Some(w)),
@@ -249,11 +253,11 @@ pub fn format(raw: &RawSetting) -> String {
     let cloud = &raw.cloud;
     if cloud.n > 0 {
         s.push_str(&format!("&cloud={}", cloud.n));
-        let defaults = crate::cloud::CloudRequest::default();
+        let defaults = crate::setting::cloud_request::CloudRequest::default();
         if cloud.seeding != defaults.seeding {
             s.push_str(&format!(
                 "&seed={}",
-                crate::cloud::seeding_name(cloud.seeding)
+                crate::setting::cloud_request::seeding_name(cloud.seeding)
             ));
         }
         if cloud.coloring != defaults.coloring {
@@ -304,8 +308,14 @@ mod tests {
             raw.cloud.seeding,
             casimir_core::cloud::Seeding::Ball { radius: 0.2 }
         );
-        assert_eq!(raw.cloud.coloring, crate::cloud::CloudColoring::Start);
-        assert_eq!(raw.cloud.device, crate::cloud::DeviceChoice::Cpu);
+        assert_eq!(
+            raw.cloud.coloring,
+            crate::setting::cloud_request::CloudColoring::Start
+        );
+        assert_eq!(
+            raw.cloud.device,
+            crate::setting::cloud_request::DeviceChoice::Cpu
+        );
         assert_eq!(parse(&format(&raw)).0, raw);
         for bad in [
             "cloud=-1",
@@ -318,7 +328,11 @@ mod tests {
         ] {
             let (raw, notices) = parse(bad);
             assert_eq!(notices.len(), 1, "{bad}: {notices:?}");
-            assert_eq!(raw.cloud, crate::cloud::CloudRequest::default(), "{bad}");
+            assert_eq!(
+                raw.cloud,
+                crate::setting::cloud_request::CloudRequest::default(),
+                "{bad}"
+            );
         }
         assert_eq!(parse("cloud=0").0.cloud.n, 0);
     }

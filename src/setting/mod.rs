@@ -2,6 +2,8 @@
 //! hash parsed with one set of messages ([`params`], [`hash`]), and the
 //! gallery of hash links ([`gallery`]). Imports only `casimir_core`.
 
+pub mod cloud_request;
 pub mod gallery;
 pub mod hash;
 pub mod params;
+pub mod values;

@@ -9,88 +9,7 @@ use std::sync::Arc;
 use casimir_core::custom::{CustomSystem, Part, SystemSpec};
 use casimir_core::{Case, CaseKind, Method, MethodKind, ParameterError, Setting, Simulation};
 
-/// `text` cut to at most `max` characters (on a character boundary), with `…`
-/// and the full length when it was longer, so a 100 kB value is never echoed.
-#[must_use]
-pub fn cut(text: &str, max: usize) -> String {
-    let count = text.chars().count();
-    if count <= max {
-        text.to_owned()
-    } else {
-        let head: String = text.chars().take(max).collect();
-        format!("{head}… ({count} characters)")
-    }
-}
-
-/// A value as quoted in a message: at most 40 characters.
-#[must_use]
-pub fn shown(text: &str) -> String {
-    cut(text, 40)
-}
-
-/// Parses a count of steps: a whole number from 1 to 10¹², written as an
-/// integer or in float syntax (`5e6`).
-///
-/// # Errors
-/// Not a number, not whole, or out of range.
-pub fn count(text: &str) -> Result<u64, String> {
-    let value = number(text)?;
-    if value.fract() != 0.0 || !(1.0..=1e12).contains(&value) {
-        return Err(format!(
-            "'{}' must be a whole number from 1 to 1e12",
-            shown(text)
-        ));
-    }
-    Ok(value as u64)
-}
-
-/// Parses `a,b,c` into three finite numbers.
-///
-/// # Errors
-/// A message saying what is wrong with the text.
-pub fn vec3(text: &str) -> Result<[f64; 3], String> {
-    let parts: Vec<&str> = text.split(',').map(str::trim).collect();
-    if parts.len() != 3 {
-        return Err(format!(
-            "expected three comma-separated numbers, got '{}'",
-            shown(text)
-        ));
-    }
-    let mut out = [0.0; 3];
-    for (slot, part) in out.iter_mut().zip(&parts) {
-        *slot = number(part)?;
-    }
-    Ok(out)
-}
-
-/// Parses one finite number.
-///
-/// # Errors
-/// Not a number, or not finite.
-pub fn number(text: &str) -> Result<f64, String> {
-    let value: f64 = text
-        .trim()
-        .parse()
-        .map_err(|_| format!("'{}' is not a number", shown(text)))?;
-    if value.is_finite() {
-        Ok(value)
-    } else {
-        Err(format!("'{}' is not a finite number", shown(text)))
-    }
-}
-
-/// Parses a positive finite number.
-///
-/// # Errors
-/// Not a number, or not positive and finite.
-pub fn positive(text: &str) -> Result<f64, String> {
-    let value = number(text)?;
-    if value > 0.0 {
-        Ok(value)
-    } else {
-        Err(format!("'{}' must be positive", shown(text)))
-    }
-}
+pub use super::values::{count, cut, number, positive, shown, vec3};
 
 /// Parses three positive finite inertias.
 ///
@@ -248,7 +167,7 @@ pub struct RawSetting {
     pub atol: f64,
     /// The particle cloud (not part of the core setting: a run has one
     /// whatever the cloud).
-    pub cloud: crate::cloud::CloudRequest,
+    pub cloud: super::cloud_request::CloudRequest,
     /// A custom Hamilton–Poisson system in place of the rigid body (then
     /// `case`, `inertia` and `m0` are not used).
     pub system: Option<SystemSpec>,
@@ -338,7 +257,7 @@ impl Default for RawSetting {
             dt: DEFAULT_DT,
             rtol: DEFAULT_RTOL,
             atol: DEFAULT_ATOL,
-            cloud: crate::cloud::CloudRequest::default(),
+            cloud: super::cloud_request::CloudRequest::default(),
             system: None,
             theme: None,
             window: None,
@@ -447,7 +366,7 @@ impl RawSetting {
             dt,
             rtol,
             atol,
-            cloud: crate::cloud::CloudRequest::default(),
+            cloud: super::cloud_request::CloudRequest::default(),
             system: None,
             theme: None,
             window: None,

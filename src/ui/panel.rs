@@ -473,7 +473,7 @@ fn export_row(ui: &mut egui::Ui, state: &PanelState<'_>, actions: &mut Vec<Actio
             .width(44.0)
             .selected_text(format!("×{scale}"))
             .show_ui(ui, |ui| {
-                for s in 1..=crate::app::MAX_PNG_SCALE {
+                for s in 1..=crate::export::MAX_PNG_SCALE {
                     ui.selectable_value(&mut scale, s, format!("×{s}"));
                 }
             })

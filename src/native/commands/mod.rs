@@ -1,0 +1,7 @@
+//! One file per subcommand: its flags (clap `Args`) and what it does.
+
+pub mod check;
+pub mod fate;
+pub mod precision;
+pub mod screenshot;
+pub mod simulate;

@@ -1,0 +1,169 @@
+//! `casimir simulate`: a run sampled at the times asked, as CSV or JSON on
+//! stdout, with one summary line on stderr.
+
+use std::io::Write;
+
+use casimir_core::Setting;
+use casimir_core::simulation::observe;
+use casimir_core::trajectory::{ENERGY_DRIFT_BOUND, EnergyWatch, Guard, sample_guarded};
+use casimir_core::{Sample, WithAttitude};
+use clap::Args;
+
+use crate::native::flags::{DEFAULT_MAX_STEPS, fixed_step_budget, step_failure};
+use crate::native::output::{CliError, print_work, write_stdout};
+use crate::native::setting_flags::{Format, SettingFlags, setting_with_warnings};
+use crate::setting::params;
+
+#[derive(Args, Debug)]
+pub struct SimulateArgs {
+    #[command(flatten)]
+    pub(crate) setting: SettingFlags,
+    /// End time of the run.
+    #[arg(long, default_value_t = 200.0, value_parser = params::number, allow_hyphen_values = true)]
+    t_end: f64,
+    /// Output times, comma-separated (default: every 1 time unit).
+    #[arg(long, value_delimiter = ',', value_parser = params::number, allow_hyphen_values = true, conflicts_with = "every")]
+    samples: Option<Vec<f64>>,
+    /// Output every DT time units.
+    #[arg(long, value_parser = params::positive, allow_hyphen_values = true)]
+    every: Option<f64>,
+    /// The most integrator steps the run may take; a run that needs more stops
+    /// with a message (a fixed-step run that needs more is refused at once).
+    #[arg(long, default_value_t = DEFAULT_MAX_STEPS, value_parser = params::count, allow_hyphen_values = true)]
+    max_steps: u64,
+    /// Output format.
+    #[arg(long, value_enum, default_value_t = Format::Csv)]
+    format: Format,
+}
+
+fn sample_times(args: &SimulateArgs) -> Result<Vec<f64>, CliError> {
+    match (&args.samples, args.every) {
+        (Some(list), _) => {
+            if let Some(bad) = list.iter().find(|&&t| t < 0.0 || t > args.t_end) {
+                return Err(CliError::Usage(format!(
+                    "--samples: {bad} is outside [0, t-end = {}]",
+                    args.t_end
+                )));
+            }
+            if list.len() > MAX_SAMPLES {
+                return Err(CliError::Usage(format!(
+                    "--samples: {} times is more than the limit of {MAX_SAMPLES}",
+                    list.len()
+                )));
+            }
+            let mut sorted = list.clone();
+            sorted.sort_by(f64::total_cmp);
+            Ok(sorted)
+        }
+        (None, every) => {
+            let every = every.unwrap_or(1.0);
+            let n = (args.t_end / every).floor();
+            if n >= MAX_SAMPLES as f64 {
+                return Err(CliError::Usage(format!(
+                    "--every: {every} gives {n:.0} samples up to t-end = {}, more than the limit of {MAX_SAMPLES}",
+                    args.t_end
+                )));
+            }
+            Ok((0..=n as usize).map(|i| i as f64 * every).collect())
+        }
+    }
+}
+
+/// The most output rows `simulate` writes (about 1 GB of CSV).
+pub const MAX_SAMPLES: usize = 10_000_000;
+
+pub(crate) fn simulate(args: &SimulateArgs) -> Result<(), CliError> {
+    let setting = setting_with_warnings(&args.setting)?;
+    if let Some(system) = args.setting.custom_system()? {
+        let times = sample_times(args)?;
+        let t_last = times.last().copied().unwrap_or(0.0);
+        fixed_step_budget(&setting, t_last, times.len(), args.max_steps)
+            .map_err(CliError::Usage)?;
+        let json = args.format == Format::Json;
+        return crate::native::custom_cli::simulate(setting, system, &times, args.max_steps, json);
+    }
+    if args.t_end < 0.0 {
+        return Err(CliError::Usage(format!(
+            "--t-end: {} must be ≥ 0",
+            args.t_end
+        )));
+    }
+    let times = sample_times(args)?;
+    // A fixed-step run's work is known: refuse at once if it cannot fit.
+    let t_last = times.last().copied().unwrap_or(0.0);
+    fixed_step_budget(&setting, t_last, times.len(), args.max_steps).map_err(CliError::Usage)?;
+    let body = setting.body().map_err(|e| CliError::Usage(e.to_string()))?;
+    let h0 = body.energy(&setting.x0);
+    let field = WithAttitude(&body);
+    let mut integrator = setting.method.build::<7>();
+    let x0 = casimir_core::attitude::join(&setting.x0, &[1.0, 0.0, 0.0, 0.0]);
+    let energy = |s: &casimir_core::Vector<7>| body.energy(&[s[0], s[1], s[2]]);
+    let mut guard = Guard::new(args.max_steps).with_energy(EnergyWatch {
+        energy: &energy,
+        h0,
+        bound: ENERGY_DRIFT_BOUND,
+    });
+    let mut rows: Vec<Sample> = Vec::with_capacity(times.len());
+    let mut overflow = None;
+    let outcome = sample_guarded(
+        &field,
+        &mut integrator,
+        &x0,
+        &times,
+        &mut guard,
+        |t, state| {
+            let row = observe(&body, h0, t, state);
+            if overflow.is_none() && !sample_is_finite(&row) {
+                overflow = Some(t);
+            }
+            if overflow.is_none() {
+                rows.push(row);
+            }
+        },
+    );
+    let failure = match (outcome, overflow) {
+        (Err(e), _) => Some(step_failure(&e, &setting)),
+        (Ok(()), Some(t)) => Some(format!(
+            "integration stopped: an observable (H, C0, C or L) is not finite at t = {t}; the state overflows double precision"
+        )),
+        (Ok(()), None) => None,
+    };
+    write_stdout(|out| match args.format {
+        Format::Csv => write_csv(out, &rows),
+        Format::Json => write_json(out, &setting, &rows, failure.as_deref()),
+    })?;
+    if let Some(message) = failure {
+        return Err(CliError::Failed(anyhow::anyhow!(message)));
+    }
+    print_work(rows.len(), integrator_work(&integrator));
+    Ok(())
+}
+
+fn sample_is_finite(s: &Sample) -> bool {
+    s.x.iter()
+        .chain(&s.q)
+        .chain(&[s.t, s.h, s.c0, s.c, s.l])
+        .all(|v| v.is_finite())
+}
+
+/// The CSV header of `casimir simulate`.
+pub const CSV_HEADER: &str = crate::export::CSV_HEADER;
+
+fn write_csv(out: &mut dyn Write, rows: &[Sample]) -> std::io::Result<()> {
+    crate::export::write_csv(out, rows, false)
+}
+
+fn write_json(
+    out: &mut dyn Write,
+    setting: &Setting,
+    rows: &[Sample],
+    error: Option<&str>,
+) -> std::io::Result<()> {
+    let doc = crate::export::json(setting, None, rows, error);
+    serde_json::to_writer(&mut *out, &doc).map_err(std::io::Error::other)?;
+    writeln!(out)
+}
+
+fn integrator_work(integrator: &casimir_core::AnyIntegrator<7>) -> casimir_core::Work {
+    casimir_core::Integrator::work(integrator)
+}
