@@ -5,6 +5,7 @@ pub mod cli;
 pub mod commands;
 pub mod custom_cli;
 pub mod flags;
+pub mod gpu;
 pub mod headless;
 pub mod output;
 pub mod setting_flags;

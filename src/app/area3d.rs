@@ -1,0 +1,305 @@
+//! The 3D area: the cloud kept in step with the setting, the orbit cameras
+//! driven by the pointer, the views built and rendered into the scene
+//! texture, and their labels.
+
+use super::*;
+
+impl CasimirApp {
+    /// Makes the requested cloud if there is none: on the GPU where the
+    /// adapter of `render_state` computes, capped to this machine on an interactive CPU
+    /// path.
+    pub fn ensure_cloud(&mut self, render_state: Option<&egui_wgpu::RenderState>) {
+        let request = self.edit.raw.cloud;
+        if request.n == 0 || self.cloud.is_some() || self.cloud_error.is_some() {
+            return;
+        }
+        let interactive = self.clock == Clock::Wall;
+        if let Some(system) = self.run.sim().custom_system() {
+            // Its targets are the level's stable equilibria: wait for them.
+            let Some(equilibria) = &self.levels.equilibria else {
+                return;
+            };
+            let targets: Vec<[f64; 3]> = equilibria
+                .iter()
+                .filter(|e| e.stability == casimir_core::custom::Stability::Asymptotic)
+                .map(|e| e.x)
+                .collect();
+            match crate::cloud::Cloud::custom(
+                self.run.setting(),
+                system,
+                &targets,
+                request,
+                interactive,
+            ) {
+                Ok(cloud) => self.cloud = Some(cloud),
+                Err(e) => self.cloud_error = Some(e),
+            }
+            return;
+        }
+        let gpu = render_state
+            .is_some_and(|rs| crate::render::cloud::supports_compute(&rs.adapter, &rs.device));
+        match crate::cloud::Cloud::new(self.run.setting(), request, gpu, interactive) {
+            Ok(cloud) => self.cloud = Some(cloud),
+            Err(e) => self.cloud_error = Some(e),
+        }
+    }
+
+    /// Drag orbits and the wheel zooms the camera of the view under the
+    /// pointer; a double click resets both.
+    pub(super) fn orbit_cameras(&mut self, ui: &egui::Ui, response: &egui::Response, split: f32) {
+        let ppp = ui.ctx().pixels_per_point();
+        let height_px = response.rect.height() * ppp;
+        // Two fingers (or a trackpad pinch, or ctrl + wheel): zoom by the
+        // pinch, pan by the fingers' common motion.
+        let (pinch, touch) = ui.input(|i| (i.zoom_delta(), i.multi_touch()));
+        if response.contains_pointer() || touch.is_some() {
+            let camera = if response.hover_pos().is_none_or(|p| p.x < split) {
+                &mut self.momentum_camera
+            } else {
+                &mut self.body_camera
+            };
+            if pinch != 1.0 {
+                camera.zoom_by(pinch);
+            }
+            if let Some(t) = touch {
+                let d = t.translation_delta * ppp;
+                camera.pan(d.x, d.y, height_px);
+                return;
+            }
+        }
+        if response.dragged() {
+            let delta = response.drag_delta() * ppp;
+            let in_momentum = response.interact_pointer_pos().is_some_and(|p| p.x < split);
+            let camera = if in_momentum {
+                &mut self.momentum_camera
+            } else {
+                &mut self.body_camera
+            };
+            let pan = response.dragged_by(egui::PointerButton::Secondary)
+                || response.dragged_by(egui::PointerButton::Middle)
+                || ui.input(|i| i.modifiers.shift);
+            if pan {
+                camera.pan(delta.x, delta.y, height_px);
+            } else {
+                camera.drag(delta.x, delta.y);
+            }
+        }
+        if response.double_clicked() {
+            self.momentum_camera.reset();
+            self.body_camera.reset();
+        }
+        if response.hovered() {
+            let scroll = ui.input(|i| i.smooth_scroll_delta.y);
+            if scroll != 0.0 {
+                let in_momentum = response.hover_pos().is_some_and(|p| p.x < split);
+                let camera = if in_momentum {
+                    &mut self.momentum_camera
+                } else {
+                    &mut self.body_camera
+                };
+                camera.zoom(scroll);
+            }
+        }
+    }
+
+    /// Puts the fate map (when shown and ready) and the cloud into the
+    /// momentum view just built.
+    pub(super) fn add_fate_map_and_cloud(&mut self, ppp: f32) {
+        if self.options.fate_map
+            && self.run.spec().is_none()
+            && let Some(map) = &self.fate_map.done
+        {
+            scene::attach_fate_map(
+                &mut self.momentum,
+                &self.run,
+                map.level,
+                &map.colors,
+                map.id,
+            );
+        }
+        if let Some(cloud) = &mut self.cloud {
+            let size_px = crate::cloud::sprite_size(cloud.len()) * ppp;
+            self.momentum.cloud =
+                Some(cloud.draw(scene::momentum_scale(&self.run) as f32, size_px));
+        }
+    }
+
+    /// Fills the momentum (and body) views for a target of `size` pixels at
+    /// `ppp` pixels per point; returns their rectangles.
+    pub(super) fn build_views(
+        &mut self,
+        size: (u32, u32),
+        ppp: f32,
+        full: bool,
+        custom: bool,
+    ) -> (ViewRect, ViewRect) {
+        self.options.pixels_per_point = ppp;
+        let (left, right) = if full {
+            (ViewRect::full(size), ViewRect::full((0, 0)))
+        } else {
+            scene::layout(ViewRect::full(size))
+        };
+        if custom {
+            crate::custom::scene::custom_view(
+                &mut self.momentum,
+                &self.run,
+                &self.levels,
+                &self.momentum_camera,
+                left,
+                &self.options,
+            );
+            self.body.clear();
+        } else {
+            scene::momentum_view(
+                &mut self.momentum,
+                &self.run,
+                &self.momentum_camera,
+                left,
+                &self.options,
+            );
+            if full {
+                self.body.clear();
+            } else {
+                scene::body_view(
+                    &mut self.body,
+                    &self.run,
+                    &self.body_camera,
+                    right,
+                    &self.options,
+                );
+            }
+        }
+        self.add_fate_map_and_cloud(ppp);
+        (left, right)
+    }
+
+    pub(super) fn show_3d(
+        &mut self,
+        ui: &mut egui::Ui,
+        render_state: Option<&egui_wgpu::RenderState>,
+    ) {
+        let rect = ui.available_rect_before_wrap();
+        let response = ui.allocate_rect(rect, egui::Sense::click_and_drag());
+        let ppp = ui.ctx().pixels_per_point();
+        // A custom system has no body to turn, and a narrow screen has no
+        // room for it: the momentum view takes the whole area.
+        let custom = self.run.spec().is_some();
+        let full = custom || self.narrow;
+        self.view_size = [rect.width(), rect.height()];
+        self.view_rect = rect;
+        let split = if full {
+            rect.right() + 1.0
+        } else {
+            rect.left() + rect.width() * scene::MOMENTUM_SHARE
+        };
+        self.orbit_cameras(ui, &response, split);
+        let Some(render_state) = render_state else {
+            ui.painter()
+                .rect_filled(rect, 0.0, egui::Color32::from_gray(240));
+            return;
+        };
+        let size = (
+            (rect.width() * ppp).round() as u32,
+            (rect.height() * ppp).round() as u32,
+        );
+        if size.0 < 2 || size.1 < 2 {
+            return;
+        }
+        let (left, right) = self.build_views(size, ppp, full, custom);
+        let viewport = self
+            .viewport
+            .get_or_insert_with(|| SceneTexture::new(render_state));
+        let views: &[(ViewRect, &View3d)] = if full {
+            &[(left, &self.momentum)]
+        } else {
+            &[(left, &self.momentum), (right, &self.body)]
+        };
+        let id = viewport.render(
+            render_state,
+            size,
+            scene::background(self.options.dark),
+            views,
+        );
+        if let (Some(cloud), Some((id, t, stats))) = (&mut self.cloud, viewport.take_cloud_stats())
+        {
+            cloud.receive(id, t, &stats);
+        }
+        self.scaled_export(render_state, size, ppp, full, custom);
+        let painter = ui.painter_at(rect);
+        painter.image(
+            id,
+            rect,
+            egui::Rect::from_min_max(egui::pos2(0.0, 0.0), egui::pos2(1.0, 1.0)),
+            egui::Color32::WHITE,
+        );
+        if !self.narrow {
+            self.view_labels(&painter, rect, split, custom);
+        }
+    }
+
+    /// The titles over the 3D views.
+    pub(super) fn view_labels(
+        &self,
+        painter: &egui::Painter,
+        rect: egui::Rect,
+        split: f32,
+        custom: bool,
+    ) {
+        // Labels over the views.
+        let font = egui::FontId::proportional(13.0);
+        let ink = if self.options.dark {
+            egui::Color32::from_rgb(205, 208, 215)
+        } else {
+            egui::Color32::from_rgb(60, 62, 70)
+        };
+        if custom {
+            painter.text(
+                rect.left_top() + egui::vec2(10.0, 8.0),
+                egui::Align2::LEFT_TOP,
+                "phase space: level H = h (orange), level K = K(x(t)) (blue), in a box of half side 2|x₀|",
+                font.clone(),
+                ink,
+            );
+            painter.text(
+                rect.left_top() + egui::vec2(10.0, 26.0),
+                egui::Align2::LEFT_TOP,
+                "equilibria on the level: teal asymptotically stable, red unstable (Theorem 3.4); no attitude: it belongs to the rigid body",
+                egui::FontId::proportional(11.0),
+                ink,
+            );
+            return;
+        }
+        painter.text(
+            rect.left_top() + egui::vec2(10.0, 8.0),
+            egui::Align2::LEFT_TOP,
+            "momentum space: energy ellipsoid H = h, sphere |x|² = 2C₀(t)",
+            font.clone(),
+            ink,
+        );
+        let body_label =
+            if casimir_core::rigid_body::inertias_are_physical(self.run.setting().inertia) {
+                "the body (uniform box), space frame"
+            } else {
+                "Poinsot inertia ellipsoid (no real body has these inertias)"
+            };
+        painter.text(
+            egui::pos2(split + 10.0, rect.top() + 8.0),
+            egui::Align2::LEFT_TOP,
+            body_label,
+            font.clone(),
+            ink,
+        );
+        painter.text(
+            egui::pos2(split + 10.0, rect.top() + 26.0),
+            egui::Align2::LEFT_TOP,
+            "orange: angular momentum Rx   violet: angular velocity Rω",
+            egui::FontId::proportional(11.0),
+            ink,
+        );
+        painter.vline(
+            split,
+            rect.y_range(),
+            egui::Stroke::new(1.0, egui::Color32::from_gray(210)),
+        );
+    }
+}

@@ -1,0 +1,96 @@
+//! The JSON state the page reports (`window.casimir.state()`): the cloud,
+//! the typed system, the layout, the cameras and the theme's name.
+
+use super::*;
+
+impl CasimirApp {
+    /// The cloud as the page's `state().cloud` reports it:
+    /// `{ n, path: "gpu" | "cpu", settled, fractions: { "+3": …, "cycle": … },
+    /// t, median_t_settle, capped_from }`, or null without a cloud (with
+    /// `{ error }` when the requested one could not be made).
+    #[must_use]
+    pub fn cloud_state(&self) -> serde_json::Value {
+        match (&self.cloud, &self.cloud_error) {
+            (Some(c), _) => {
+                let fractions: serde_json::Map<String, serde_json::Value> = c
+                    .fractions()
+                    .into_iter()
+                    .map(|(label, f)| (label, serde_json::json!(f)))
+                    .collect();
+                serde_json::json!({
+                    "n": c.len(),
+                    "path": c.path.name(),
+                    "settled": c.stats.settled(),
+                    "fractions": fractions,
+                    "t": c.stats_t,
+                    "median_t_settle": c.stats.median_t_settle,
+                    "capped_from": c.capped_from,
+                })
+            }
+            (None, Some(e)) => serde_json::json!({ "error": e }),
+            (None, None) => serde_json::Value::Null,
+        }
+    }
+
+    /// The theme in use: `"light"` or `"dark"` (the page's `state().theme`).
+    #[must_use]
+    pub fn theme_name(&self) -> &'static str {
+        if self.options.dark { "dark" } else { "light" }
+    }
+
+    /// A custom system as the page's `state().system` reports it:
+    /// `{ H, K, phi, parameters: { name: value }, equilibria: [{ x,
+    /// eigenvalues, stability }] | null }`, or null for the rigid body.
+    #[must_use]
+    pub fn system_state(&self) -> serde_json::Value {
+        let Some(spec) = self.run.spec() else {
+            return serde_json::Value::Null;
+        };
+        let parameters: serde_json::Map<String, serde_json::Value> = spec
+            .parameters
+            .iter()
+            .map(|(n, v)| (n.clone(), serde_json::json!(v)))
+            .collect();
+        let equilibria = self.levels.equilibria.as_ref().map(|list| {
+            list.iter()
+                .map(|e| {
+                    serde_json::json!({
+                        "x": e.x,
+                        "eigenvalues": e.eigenvalues,
+                        "stability": e.stability.label(),
+                    })
+                })
+                .collect::<Vec<_>>()
+        });
+        serde_json::json!({
+            "H": spec.hamiltonian,
+            "K": spec.casimir,
+            "phi": spec.phi,
+            "parameters": parameters,
+            "equilibria": equilibria,
+        })
+    }
+
+    /// The page's `state().layout`: `{ panel: "side" | "drawer", view: [w, h] }`
+    /// with the 3D view's size in points (CSS px in the page).
+    #[must_use]
+    pub fn layout_state(&self) -> serde_json::Value {
+        serde_json::json!({
+            "panel": if self.narrow { "drawer" } else { "side" },
+            "view": self.view_size,
+        })
+    }
+
+    /// The page's `state().camera`: the momentum view's `{ yaw, pitch,
+    /// distance, target }` (the target in scene radii, panned from the origin).
+    #[must_use]
+    pub fn camera_state(&self) -> serde_json::Value {
+        let c = &self.momentum_camera;
+        serde_json::json!({
+            "yaw": c.yaw,
+            "pitch": c.pitch,
+            "distance": c.distance,
+            "target": [c.target.x, c.target.y, c.target.z],
+        })
+    }
+}

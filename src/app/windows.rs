@@ -1,0 +1,167 @@
+//! The window's chrome: the theme, the top bar, the side panel (or the
+//! phone's drawer), the help overlay, and the Hessian and work–precision
+//! windows.
+
+use super::*;
+
+impl CasimirApp {
+    /// Follows the theme asked for in the setting (or the system's
+    /// preference, light where the system states none), and draws the 3D
+    /// views to match.
+    pub(super) fn apply_theme(&mut self, ctx: &egui::Context) {
+        let preference = match self.edit.raw.theme {
+            Some(crate::setting::params::Theme::Light) => egui::ThemePreference::Light,
+            Some(crate::setting::params::Theme::Dark) => egui::ThemePreference::Dark,
+            None => egui::ThemePreference::System,
+        };
+        if ctx.options(|o| o.theme_preference) != preference {
+            ctx.set_theme(preference);
+        }
+        // Where the system says nothing (a bare X server, a headless
+        // window), the views' own light paper rather than egui's dark.
+        if ctx.options(|o| o.fallback_theme) != egui::Theme::Light {
+            ctx.options_mut(|o| o.fallback_theme = egui::Theme::Light);
+        }
+        self.options.dark = ctx.theme() == egui::Theme::Dark;
+    }
+
+    /// The help overlay: keys, mouse and touch gestures.
+    pub(super) fn show_help(&mut self, ui: &egui::Ui) {
+        if !self.help_open {
+            return;
+        }
+        let mut open = true;
+        egui::Window::new("Keys and gestures")
+            .open(&mut open)
+            .collapsible(false)
+            .resizable(false)
+            .anchor(egui::Align2::CENTER_CENTER, egui::Vec2::ZERO)
+            .show(ui.ctx(), |ui| {
+                egui::Grid::new("help")
+                    .num_columns(2)
+                    .spacing([16.0, 4.0])
+                    .show(ui, |ui| {
+                        for (what, how) in HELP {
+                            ui.label(egui::RichText::new(*what).strong());
+                            ui.label(*how);
+                            ui.end_row();
+                        }
+                    });
+            });
+        self.help_open = open;
+    }
+
+    /// The side panel's contents, and the actions taken in it.
+    pub(super) fn show_panel(&mut self, ui: &mut egui::Ui) {
+        let actions = egui::ScrollArea::vertical()
+            .show(ui, |ui| {
+                let state = crate::ui::panel::PanelState {
+                    raw: &self.edit.raw,
+                    error: self.edit.error.as_ref(),
+                    notices: &self.notices,
+                    playing: self.playing,
+                    time_scale: self.time_scale,
+                    options: &self.options,
+                    precision_open: self.precision.open,
+                    hessian_open: self.hessian_open,
+                    run: &self.run,
+                    backend: &self.backend,
+                    cloud: self.cloud.as_ref(),
+                    cloud_error: self.cloud_error.as_deref(),
+                    fate_map: &self.fate_map,
+                    equilibria: self.levels.equilibria.as_deref(),
+                    export_message: self.export_message.as_deref(),
+                    png_scale: self.png_scale,
+                    can_record: self.on_record.is_some(),
+                };
+                crate::ui::panel::show(ui, &state)
+            })
+            .inner;
+        for action in actions {
+            self.apply(ui.ctx(), action);
+        }
+    }
+
+    /// The narrow layout's bar: the drawer, the plots, run/pause and help.
+    pub(super) fn top_bar(&mut self, ui: &mut egui::Ui) {
+        egui::Panel::top("bar").show(ui, |ui| {
+            ui.horizontal(|ui| {
+                ui.toggle_value(&mut self.drawer_open, "Settings")
+                    .on_hover_text("the setting, the run's controls and readouts");
+                ui.toggle_value(&mut self.plots_open, "Plots")
+                    .on_hover_text("C, L, |x − x_h|, |H − H₀|/H₀ and x against t");
+                let label = if self.playing { "Pause" } else { "Run" };
+                if ui
+                    .button(label)
+                    .on_hover_text("run or pause the simulation (Space)")
+                    .clicked()
+                {
+                    self.playing = !self.playing;
+                }
+                ui.toggle_value(&mut self.help_open, "?")
+                    .on_hover_text("keys and gestures");
+                ui.label(egui::RichText::new("casimir").strong());
+            });
+        });
+    }
+
+    /// The Case III Hessian window ([`crate::ui::hessian`]). Closing it drops
+    /// `window=hessian` from the link.
+    pub(super) fn show_hessian(&mut self, ui: &egui::Ui) {
+        if !self.hessian_open {
+            return;
+        }
+        let mut open = true;
+        let setting = *self.run.setting();
+        let custom = self.run.spec().is_some();
+        egui::Window::new("Case III Hessian: as printed, as measured")
+            .open(&mut open)
+            .default_width(560.0)
+            .show(ui.ctx(), |ui| {
+                crate::ui::hessian::show(ui, &setting, custom)
+            });
+        if !open {
+            self.hessian_open = false;
+            if self.edit.raw.window == Some(crate::setting::params::WindowKind::Hessian) {
+                self.edit.raw.window = None;
+                if let Some(callback) = &mut self.on_setting_change {
+                    callback(&self.edit.raw);
+                }
+            }
+        }
+    }
+
+    /// The "Integrators" window: the work–precision diagram of the current
+    /// setting, one run computed per frame.
+    pub(super) fn show_precision(&mut self, ui: &egui::Ui) {
+        if !self.precision.open {
+            return;
+        }
+        self.precision.step(self.run.setting());
+        let (done, total) = self.precision.progress();
+        let title = format!(
+            "error at t = {} against {} ({done}/{total} runs)",
+            crate::live::precision_job::APP_T_END,
+            self.precision.reference_name()
+        );
+        let mut open = true;
+        egui::Window::new("Integrators: work–precision")
+            .open(&mut open)
+            .default_size([560.0, 380.0])
+            .show(ui.ctx(), |ui| {
+                crate::ui::precision::show(
+                    ui,
+                    &self.precision.points,
+                    egui::vec2(540.0, 340.0),
+                    &title,
+                );
+                if let Some(e) = &self.precision.error {
+                    ui.label(egui::RichText::new(e).color(egui::Color32::from_rgb(190, 30, 30)));
+                }
+            });
+        self.precision.open = open;
+        if done < total {
+            ui.ctx().request_repaint();
+        }
+    }
+}
