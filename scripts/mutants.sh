@@ -19,17 +19,21 @@ if ! command -v cargo-mutants >/dev/null; then
   cargo install cargo-mutants --locked --quiet
 fi
 files=(
-  crates/casimir-core/src/system.rs
-  crates/casimir-core/src/rigid_body.rs
-  crates/casimir-core/src/case.rs
+  crates/casimir-core/src/dissipation/system.rs
+  crates/casimir-core/src/systems/rigid_body.rs
+  crates/casimir-core/src/systems/case.rs
   crates/casimir-core/src/integrators/mod.rs
   crates/casimir-core/src/integrators/rk4.rs
   crates/casimir-core/src/integrators/dopri.rs
   crates/casimir-core/src/integrators/gauss.rs
-  crates/casimir-core/src/checks.rs
-  crates/casimir-core/src/expr.rs
-  crates/casimir-core/src/custom.rs
-  crates/casimir-core/src/system_checks.rs
+  crates/casimir-core/src/verify/checks/mod.rs
+  crates/casimir-core/src/base/expr/mod.rs
+  crates/casimir-core/src/base/expr/jet.rs
+  crates/casimir-core/src/base/expr/parse.rs
+  crates/casimir-core/src/base/expr/poly.rs
+  crates/casimir-core/src/base/expr/compile.rs
+  crates/casimir-core/src/systems/custom/mod.rs
+  crates/casimir-core/src/verify/system_checks.rs
 )
 list=0
 only=""

@@ -5,7 +5,7 @@
 //! They need both Mesa drivers (`mesa-vulkan-drivers` for lavapipe, EGL's
 //! llvmpipe for GL), hence `#[ignore]`; `scripts/check.sh` installs both and
 //! runs them. Tolerance between the two backends: a pixel differs when a
-//! channel is off by more than 24/255 (as `tests/snapshots.rs`), and at most
+//! channel is off by more than 24/255 (as `tests/snapshots/`), and at most
 //! 0.05 % of the pixels may differ. Measured on the Mesa 22.3 pair:
 //! see `docs/` and the closing note of issue 21 for the figures.
 

@@ -41,7 +41,7 @@ pub struct SettingFlags {
     #[arg(long, default_value_t = params::DEFAULT_ATOL, value_parser = params::positive, allow_hyphen_values = true)]
     atol: f64,
     /// A custom Hamilton–Poisson system ẋ = ∇K × ∇H instead of the rigid
-    /// body: its Hamiltonian H(x, y, z) (grammar in the README). Needs --casimir.
+    /// body: its Hamiltonian H(x, y, z) (grammar: docs/typed-systems.md). Needs --casimir.
     #[arg(long, requires = "casimir", conflicts_with_all = ["case", "inertia", "m0"], allow_hyphen_values = true)]
     hamiltonian: Option<String>,
     /// The custom system's Casimir K(x, y, z).

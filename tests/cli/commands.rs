@@ -16,12 +16,15 @@ fn check_passes() {
 /// the figures there come from this test, not from a hand copy.
 #[test]
 fn readme_figures_match_the_commands() {
-    let readme =
-        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/README.md")).unwrap();
-    let after = readme
+    let cli_doc =
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/docs/cli.md")).unwrap();
+    let math_doc =
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/docs/mathematics.md"))
+            .unwrap();
+    let after = cli_doc
         .split("The paper's setting (the defaults), DP5(4) at rtol 1e-12:")
         .nth(1)
-        .expect("the README's sample output section");
+        .expect("docs/cli.md's sample output section");
     let block = after
         .split("```text\n")
         .nth(1)
@@ -32,7 +35,7 @@ fn readme_figures_match_the_commands() {
     assert_eq!(
         block,
         String::from_utf8_lossy(&out.stdout),
-        "README sample output is stale"
+        "docs/cli.md's sample output is stale"
     );
 
     let out = casimir(&["check"]);
@@ -50,7 +53,10 @@ fn readme_figures_match_the_commands() {
     let sentence = format!(
         "`casimir check` reports {total} checks; {passed} pass and {errata} is an **erratum**"
     );
-    assert!(readme.contains(&sentence), "README should say: {sentence}");
+    assert!(
+        math_doc.contains(&sentence),
+        "docs/mathematics.md should say: {sentence}"
+    );
 }
 
 /// `casimir precision` prints one row per run with the documented columns,
