@@ -240,6 +240,7 @@ fn command_line_pictures() -> Vec<(&'static str, String)> {
             "screenshot --hamiltonian x^2/2+z --casimir (y^2+z^2)/2 --x0=0.5,0.6,-0.4 --t 20",
         ),
         ("fate", "fate --n 50 --t-max 50"),
+        ("precision", "precision --t-end 5 --size 900x600"),
         ("frames", "screenshot --frames 2 --every 5 --t 0"),
     ]
     .into_iter()
@@ -274,8 +275,8 @@ fn picture_on(name: &str, args: &str, (backend, said): (&str, &str)) -> RgbaImag
 }
 
 /// Every picture the command line makes — the 3D views, the whole window
-/// (`--ui`), a CPU cloud, a typed system, the fate map and a frame of a
-/// sequence — drawn with `--backend vulkan` and `--backend gl`: each run
+/// (`--ui`), a CPU cloud, a typed system, the fate map, the work–precision
+/// diagram and a frame of a sequence — drawn with `--backend vulkan` and `--backend gl`: each run
 /// names the adapter it used, and the two pictures agree within the
 /// tolerance.
 #[test]

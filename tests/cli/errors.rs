@@ -187,6 +187,7 @@ fn out_paths_that_cannot_take_the_picture_are_refused_first() {
     for args in [
         vec!["fate", "--n", "10", "--t-max", "1", "--out", missing],
         vec!["screenshot", "--t", "1", "--out", missing],
+        vec!["precision", "--t-end", "1", "--out", missing],
         vec!["screenshot", "--t", "1", "--out", "/tmp"],
         vec!["screenshot", "--frames", "3", "--out", "notadir.png"],
     ] {

@@ -3,7 +3,7 @@
 
 use clap::Args;
 
-use crate::native::flags::DEFAULT_MAX_STEPS;
+use crate::native::flags::{DEFAULT_MAX_STEPS, image_path};
 use crate::native::output::{CliError, write_stdout};
 use crate::native::setting_flags::{Format, SettingFlags, parse_size, setting_with_warnings};
 use crate::setting::params;
@@ -42,6 +42,9 @@ pub(crate) fn precision(args: &PrecisionArgs) -> Result<(), CliError> {
     use casimir_core::precision::{measure, methods, reference, reference_is_exact};
     let setting = setting_with_warnings(&args.setting)?;
     let body = setting.body().map_err(|e| CliError::Usage(e.to_string()))?;
+    if let Some(path) = &args.out {
+        image_path("--out", path).map_err(CliError::Usage)?;
+    }
     let budget =
         args.t_end / casimir_core::precision::STEPS[casimir_core::precision::STEPS.len() - 1];
     if budget > DEFAULT_MAX_STEPS as f64 {
@@ -139,7 +142,7 @@ pub(crate) fn precision(args: &PrecisionArgs) -> Result<(), CliError> {
         image
             .save(path)
             .map_err(|e| CliError::Failed(anyhow::anyhow!("writing {}: {e}", path.display())))?;
-        eprintln!("casimir: wrote {}", path.display());
+        eprintln!("casimir: wrote {} on {}", path.display(), gpu.describe());
     }
     eprintln!("casimir: {} runs against {against}", rows.len());
     Ok(())
