@@ -127,22 +127,12 @@ pub(crate) fn precision(args: &PrecisionArgs) -> Result<(), CliError> {
         }
     })?;
     if let Some(path) = &args.out {
-        let gpu = crate::native::headless::Gpu::on(args.backend)?;
         let points: Vec<_> = rows.iter().map(|r| r.point).collect();
         let title = format!(
             "work–precision, case {} to t = {}: error against {against}",
             setting.case, args.t_end
         );
-        let size = egui::vec2(args.size.0 as f32 - 16.0, args.size.1 as f32 - 16.0);
-        let image = crate::native::headless::render_ui(&gpu, args.size, 3, |ui, _| {
-            egui::CentralPanel::default().show(ui, |ui| {
-                crate::ui::precision::show(ui, &points, size, &title);
-            });
-        })?;
-        image
-            .save(path)
-            .map_err(|e| CliError::Failed(anyhow::anyhow!("writing {}: {e}", path.display())))?;
-        eprintln!("casimir: wrote {} on {}", path.display(), gpu.describe());
+        draw_diagram(args, path, &points, &title)?;
     }
     eprintln!("casimir: {} runs against {against}", rows.len());
     Ok(())
@@ -166,4 +156,25 @@ fn method_label(method: &casimir_core::Method) -> String {
         (_, Some(rtol)) => format!("{} rtol = {rtol:e}", method.name()),
         _ => method.name().to_owned(),
     }
+}
+
+/// Draws the log–log diagram of `points` to the PNG `path` (`--out`).
+fn draw_diagram(
+    args: &PrecisionArgs,
+    path: &std::path::Path,
+    points: &[casimir_core::precision::Point],
+    title: &str,
+) -> Result<(), CliError> {
+    let gpu = crate::native::headless::Gpu::on(args.backend)?;
+    let size = egui::vec2(args.size.0 as f32 - 16.0, args.size.1 as f32 - 16.0);
+    let image = crate::native::headless::render_ui(&gpu, args.size, 3, |ui, _| {
+        egui::CentralPanel::default().show(ui, |ui| {
+            crate::ui::precision::show(ui, points, size, title);
+        });
+    })?;
+    image
+        .save(path)
+        .map_err(|e| CliError::Failed(anyhow::anyhow!("writing {}: {e}", path.display())))?;
+    eprintln!("casimir: wrote {} on {}", path.display(), gpu.describe());
+    Ok(())
 }
