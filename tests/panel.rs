@@ -249,3 +249,78 @@ fn window_hessian_opens_the_erratum_side_by_side() {
             .is_some()
     );
 }
+
+/// Every label of the window whose text holds a non-finite number (`NaN`,
+/// `inf`), as a word.
+fn non_finite_text(h: &Harness<'static, CasimirApp>) -> Vec<String> {
+    let bad = |text: &str| {
+        text.split(|c: char| c.is_whitespace() || "(),=:;[]{}".contains(c))
+            .any(|w| {
+                matches!(
+                    w.trim_start_matches(['-', '+']),
+                    "NaN" | "nan" | "inf" | "∞"
+                )
+            })
+    };
+    // A label's text is its accesskit label or value.
+    let text = |n: &egui_kittest::Node<'_>| {
+        let node = n.accesskit_node();
+        [node.label(), node.value()]
+            .into_iter()
+            .flatten()
+            .collect::<Vec<_>>()
+            .join(" ")
+    };
+    h.query_all(egui_kittest::kittest::by().predicate(move |n| {
+        bad(&format!(
+            "{} {}",
+            n.label().unwrap_or_default(),
+            n.value().unwrap_or_default()
+        ))
+    }))
+    .map(|n| text(&n))
+    .collect()
+}
+
+/// No NaN or inf anywhere in the window, for every gallery entry and every
+/// preset (a typed system's `L` once read `NaN`, and `|x − x_e|` a dash, for
+/// Maxwell–Bloch converging to a stable equilibrium); a typed system's `L`
+/// and `x_e` are shown. The check itself finds a planted `NaN` label.
+#[test]
+fn no_nan_or_inf_in_the_window_for_any_gallery_entry_or_preset() {
+    let mut links: Vec<String> = casimir::gallery::GALLERY
+        .iter()
+        .map(|e| e.hash.to_owned())
+        .collect();
+    links.extend(
+        casimir_core::custom::PRESETS
+            .iter()
+            .map(|p| format!("#system={}", p.key)),
+    );
+    links.push("#system=maxwell-bloch&x0=0.5,0.6,-0.4".to_owned());
+    for link in &links {
+        let mut h = harness();
+        h.state_mut().load_hash(link);
+        h.run_steps(40);
+        assert_eq!(non_finite_text(&h), Vec::<String>::new(), "{link}");
+        if link.starts_with("#system=") {
+            assert!(h.query_by_label("x_e").is_some(), "{link}: no x_e shown");
+        }
+    }
+    let mut planted = Harness::builder()
+        .with_size(egui::vec2(200.0, 100.0))
+        .build_ui_state(
+            |ui, _: &mut CasimirApp| {
+                casimir::fonts::ensure(ui.ctx());
+                ui.label("L");
+                ui.label(format!("{:.3e}", f64::NAN));
+            },
+            CasimirApp::paper(),
+        );
+    planted.run_steps(4);
+    let found = non_finite_text(&planted);
+    assert!(
+        !found.is_empty() && found.iter().all(|t| t == "NaN"),
+        "{found:?}"
+    );
+}

@@ -13,7 +13,7 @@ use casimir_core::analysis::{LinearRate, fit_exponential_rate, linear_rate};
 use casimir_core::vector::{norm, sub};
 use std::sync::Arc;
 
-use casimir_core::custom::SystemSpec;
+use casimir_core::custom::{CustomSystem, Stability, SystemSpec};
 use casimir_core::{Prediction, Setting, Simulation, StepError};
 
 /// The most steps taken in one call to [`Run::advance`], so a frame never freezes.
@@ -136,7 +136,10 @@ impl History {
         let drift = (sample.h - h0).abs();
         self.t.push(t);
         self.c.push(sample.c);
-        self.l.push(sample.l);
+        self.l.push(match sim.custom_system() {
+            Some(system) => limit.map_or(f64::NAN, |e| typed_lyapunov(system, x, &e)),
+            None => sample.l,
+        });
         self.drift.push(if h0.abs() > 0.0 {
             drift / h0.abs()
         } else {
@@ -147,6 +150,16 @@ impl History {
             .push(limit.map_or(f64::NAN, |p| norm(&sub(x, &p))));
         self.next = t + self.interval;
     }
+}
+
+/// A typed system's Lyapunov function against the equilibrium `e`:
+/// `L = ψ(H, C)(x) − ψ(H, C)(e)` with `ψ = H + C`, the function whose second
+/// variation Theorem 3.4's test reads (on the level `H` is constant, so
+/// `L = C(x) − C(e)`, which the dissipation drives down to 0).
+#[must_use]
+pub fn typed_lyapunov(system: &CustomSystem, x: &[f64; 3], e: &[f64; 3]) -> f64 {
+    let psi = |p: &[f64; 3]| system.energy(p) + system.dissipated_casimir(p);
+    psi(x) - psi(e)
 }
 
 /// The viewer's message for a failed step: what happened and what to do.
@@ -165,6 +178,10 @@ pub struct Run {
     sim: Simulation,
     /// The custom system's formulas, for a run that is not the rigid body.
     spec: Option<SystemSpec>,
+    /// A typed system's asymptotically stable equilibria on the run's energy
+    /// level (Theorem 3.4's verdict): what its `L` and `|x − x_e|` are
+    /// measured against. Empty for the rigid body.
+    stable: Vec<[f64; 3]>,
     /// The trajectory drawn in the momentum view.
     pub trail: Trail,
     /// The plotted series.
@@ -203,10 +220,21 @@ impl Run {
             return Self::new(setting, trail_capacity);
         };
         let system = spec.compile(setting.gain).map_err(|e| e.to_string())?;
+        let h = system.energy(&setting.x0);
+        let radius = casimir_core::custom::view_radius(&setting.x0);
+        let stable = system
+            .equilibria(h, radius)
+            .into_iter()
+            .filter(|e| e.stability == Stability::Asymptotic)
+            .map(|e| e.x)
+            .collect();
         let sim = Simulation::custom(setting, Arc::new(system)).map_err(|e| e.to_string())?;
-        let mut run = Self::start(sim, trail_capacity);
-        run.spec = Some(spec.clone());
-        Ok(run)
+        Ok(Self::start_with(
+            sim,
+            trail_capacity,
+            Some(spec.clone()),
+            stable,
+        ))
     }
 
     /// The paper's run ([`Simulation::paper`]), which cannot fail.
@@ -226,15 +254,28 @@ impl Run {
     pub fn restarted(&self) -> Self {
         let mut sim = self.sim.clone();
         sim.reset();
-        let mut run = Self::start(sim, self.trail.capacity());
-        run.spec.clone_from(&self.spec);
-        run
+        Self::start_with(
+            sim,
+            self.trail.capacity(),
+            self.spec.clone(),
+            self.stable.clone(),
+        )
     }
 
     fn start(sim: Simulation, trail_capacity: usize) -> Self {
+        Self::start_with(sim, trail_capacity, None, Vec::new())
+    }
+
+    fn start_with(
+        sim: Simulation,
+        trail_capacity: usize,
+        spec: Option<SystemSpec>,
+        stable: Vec<[f64; 3]>,
+    ) -> Self {
         let mut run = Self {
             sim,
-            spec: None,
+            spec,
+            stable,
             trail: Trail::new(trail_capacity),
             history: History::new(),
             error: None,
@@ -242,7 +283,7 @@ impl Run {
             last_progress: 0.0,
         };
         run.trail.push(0.0, run.sim.momentum());
-        let limit = run.prediction().point();
+        let limit = run.limit();
         let x = run.sim.momentum();
         run.history.record(0.0, &x, &run.sim, limit);
         run
@@ -307,7 +348,7 @@ impl Run {
         max_steps: u64,
         budget: u64,
     ) -> Result<bool, StepError> {
-        let limit = self.prediction().point();
+        let limit = self.limit();
         let Self {
             sim,
             trail,
@@ -332,7 +373,7 @@ impl Run {
             Ok(()) => {
                 let (t, x) = (self.sim.time(), self.sim.momentum());
                 self.trail.push(t, x);
-                let limit = self.prediction().point();
+                let limit = self.limit();
                 self.history.record(t, &x, &self.sim, limit);
             }
             Err(e) => self.error = Some(paused_message(&e, self.sim.time())),
@@ -362,8 +403,45 @@ impl Run {
     /// Distance of the current state to the predicted limit.
     #[must_use]
     pub fn distance_to_limit(&self) -> Option<f64> {
-        let point = self.prediction().point()?;
+        let point = self.limit()?;
         Some(norm(&sub(&self.sim.momentum(), &point)))
+    }
+
+    /// The point the run is measured against: the rigid body's predicted
+    /// limit (Corollary 3.5) or, for a typed system, the asymptotically
+    /// stable equilibrium of its level nearest the current state (the one it
+    /// approaches); `None` where there is none.
+    #[must_use]
+    pub fn limit(&self) -> Option<[f64; 3]> {
+        if self.spec.is_none() {
+            return self.prediction().point();
+        }
+        let x = self.sim.momentum();
+        self.stable
+            .iter()
+            .min_by(|a, b| norm(&sub(&x, a)).total_cmp(&norm(&sub(&x, b))))
+            .copied()
+    }
+
+    /// The typed system's stable equilibria on the level (empty for the
+    /// rigid body).
+    #[must_use]
+    pub fn stable_equilibria(&self) -> &[[f64; 3]] {
+        &self.stable
+    }
+
+    /// The Lyapunov function at the current state: the case's `L` for the
+    /// rigid body; for a typed system [`typed_lyapunov`] against
+    /// [`Run::limit`], `None` where the level holds no stable equilibrium.
+    #[must_use]
+    pub fn lyapunov(&self) -> Option<f64> {
+        match self.sim.custom_system() {
+            None => Some(self.sim.sample().l),
+            Some(system) => {
+                let e = self.limit()?;
+                Some(typed_lyapunov(system, &self.sim.momentum(), &e))
+            }
+        }
     }
 
     /// The exponential rate fitted to the recorded distances in the linear regime
@@ -385,6 +463,61 @@ impl Run {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Every preset's run (each has an asymptotically stable equilibrium on
+    /// its level) reports a finite `L` and `|x − x_e|`, now and in every
+    /// plotted sample, and `L ≥ 0`; Maxwell–Bloch from the gallery's start
+    /// is measured against (0, 0, −0.275), the equilibrium it approaches.
+    /// (Before, a typed system's `L` was NaN and its distance empty.)
+    #[test]
+    fn typed_systems_measure_l_and_the_distance_against_their_stable_equilibrium() {
+        for preset in &casimir_core::custom::PRESETS {
+            let setting = Setting {
+                x0: preset.x0,
+                ..Setting::paper()
+            };
+            let mut run = Run::with_system(setting, Some(&preset.spec()), 1000).unwrap();
+            assert!(!run.stable_equilibria().is_empty(), "{}", preset.key);
+            run.advance_to(30.0, 5_000_000).unwrap();
+            let h = &run.history;
+            assert!(h.l.len() > 100, "{}", preset.key);
+            for (name, series) in [("L", &h.l), ("distance", &h.distance)] {
+                let bad = series.iter().filter(|v| !v.is_finite()).count();
+                assert_eq!(bad, 0, "{}: {bad} non-finite {name} samples", preset.key);
+            }
+            // C falls along the flow and H stays, so against the equilibrium
+            // being approached L stays >= 0 (the nearest one may change on
+            // the way, and L with it).
+            let l = run.lyapunov().unwrap();
+            assert!(l.is_finite() && l >= -1e-9, "{}: L = {l}", preset.key);
+            assert!(
+                run.distance_to_limit().is_some_and(f64::is_finite),
+                "{}",
+                preset.key
+            );
+        }
+        let mb = casimir_core::custom::PRESETS
+            .iter()
+            .find(|p| p.key == "maxwell-bloch")
+            .unwrap();
+        let setting = Setting {
+            x0: [0.5, 0.6, -0.4],
+            ..Setting::paper()
+        };
+        let mut run = Run::with_system(setting, Some(&mb.spec()), 1000).unwrap();
+        run.advance_to(60.0, 5_000_000).unwrap();
+        let e = run.limit().unwrap();
+        assert!(norm(&sub(&e, &[0.0, 0.0, -0.275])) < 1e-6, "{e:?}");
+        assert!(run.distance_to_limit().unwrap() < 0.05);
+    }
+
+    /// The rigid body keeps its own `L` (the case's Lyapunov function).
+    #[test]
+    fn the_rigid_body_keeps_its_case_lyapunov_function() {
+        let run = Run::paper(100);
+        assert_eq!(run.lyapunov(), Some(run.sim().sample().l));
+        assert!(run.stable_equilibria().is_empty());
+    }
 
     #[test]
     fn trail_stays_bounded_and_keeps_both_ends() {

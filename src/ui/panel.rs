@@ -662,16 +662,47 @@ fn readouts(ui: &mut egui::Ui, run: &Run) {
             row("|H − H₀|/H₀", format!("{:.2e}", sim.energy_drift()));
             row("C₀ = ½|x|²", format!("{:.9}", s.c0));
             row("C", format!("{:.9}", s.c));
-            row("L", format!("{:.3e}", s.l));
-            row(
-                "x",
-                format!("({:.5}, {:.5}, {:.5})", s.x[0], s.x[1], s.x[2]),
+            // A typed system is measured against the stable equilibrium of
+            // its level that the run approaches; without one there is no L.
+            let typed = run.spec().is_some();
+            let none = if typed {
+                "no asymptotically stable equilibrium on this level (Theorem 3.4), so no L to measure against"
+            } else {
+                "no predicted limit point yet (the trajectory has not chosen an end)"
+            };
+            let measured = |ui: &mut egui::Ui, name: &str, value: Option<f64>| {
+                ui.label(name);
+                match value.filter(|v| v.is_finite()) {
+                    Some(v) => ui.label(RichText::new(format!("{v:.3e}")).monospace()),
+                    None => ui.label(RichText::new("—").monospace()).on_hover_text(none),
+                };
+                ui.end_row();
+            };
+            measured(ui, "L", run.lyapunov());
+            ui.label("x");
+            ui.label(
+                RichText::new(format!("({:.5}, {:.5}, {:.5})", s.x[0], s.x[1], s.x[2])).monospace(),
             );
-            row(
-                "|x − x_h|",
-                run.distance_to_limit()
-                    .map_or("—".into(), |d| format!("{d:.3e}")),
-            );
+            ui.end_row();
+            if typed {
+                ui.label("x_e");
+                ui.label(
+                    RichText::new(run.limit().map_or("—".into(), |e| {
+                        format!("({:.5}, {:.5}, {:.5})", e[0], e[1], e[2])
+                    }))
+                    .monospace(),
+                )
+                .on_hover_text(
+                    "the asymptotically stable equilibrium of the level nearest the state: what L and |x − x_e| are measured against",
+                );
+                ui.end_row();
+            }
+            measured(ui, if typed { "|x − x_e|" } else { "|x − x_h|" }, run.distance_to_limit());
+            let mut row = |name: &str, value: String| {
+                ui.label(name);
+                ui.label(RichText::new(value).monospace());
+                ui.end_row();
+            };
             row(
                 "steps / RHS",
                 format!("{} / {}", work.steps, work.rhs_evals),
