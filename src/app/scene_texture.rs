@@ -15,7 +15,11 @@ pub struct SceneTexture {
     texture: Option<(wgpu::Texture, wgpu::TextureView, (u32, u32))>,
     texture_id: Option<egui::TextureId>,
     /// The last frame's views: each one's rectangle and whether it must
-    /// leave pixels (for [`SceneTexture::blank_views`]).
+    /// leave pixels (for `SceneTexture::blank_views`, native only).
+    #[cfg_attr(
+        target_arch = "wasm32",
+        allow(dead_code, reason = "read by the headless guard")
+    )]
     last: Vec<(ViewRect, bool)>,
 }
 
@@ -93,12 +97,14 @@ impl SceneTexture {
         id
     }
 
-    /// Reads the last frame back and returns the indices of its views that
+    /// Reads the last frame back (blocking: native only) and returns the
+    /// indices of its views that
     /// were asked to draw meshes and came out as one colour
     /// ([`crate::render::guard`]); the headless `--ui` picture checks it.
     ///
     /// # Errors
     /// The read-back failed.
+    #[cfg(not(target_arch = "wasm32"))]
     pub fn blank_views(
         &self,
         device: &wgpu::Device,
