@@ -51,9 +51,7 @@ impl Backend {
             Self::Dx12 => Some(wgpu::Backends::DX12),
         }
     }
-}
 
-impl Backend {
     /// The flag's value (`None` for [`Backend::Any`]).
     #[must_use]
     pub fn label(self) -> Option<&'static str> {
