@@ -88,10 +88,14 @@ impl SceneTexture {
         let ((_, view, _), id) = (&current.0, current.1);
         self.renderer
             .render(device, &render_state.queue, view, size, clear, views);
-        self.last = views
-            .iter()
-            .map(|(rect, v)| (*rect, crate::render::guard::expects_pixels(v)))
-            .collect();
+        // Kept for the headless guard; the list's capacity is reused, so a
+        // frame allocates nothing for it.
+        self.last.clear();
+        self.last.extend(
+            views
+                .iter()
+                .map(|(rect, v)| (*rect, crate::render::guard::expects_pixels(v))),
+        );
         self.texture_id = Some(id);
         self.texture = Some(current.0);
         id
