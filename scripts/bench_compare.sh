@@ -6,6 +6,8 @@
 #     built preferring 256-bit and 512-bit vectors),
 #   - the cloud's WGSL compute path on whatever adapter wgpu finds (on a
 #     machine without a GPU, Mesa's lavapipe: a CPU, not a GPU figure),
+#   - the 512x1024 fate grid on that GPU path against the CPU path (the same
+#     starts, and the share of fates they agree on),
 #   - SciPy's DOP853 on the paper's Case I trajectory (rtol 1e-10).
 # Prints every figure and the ratios. Installs SciPy into target/bench-venv.
 set -euo pipefail
@@ -29,6 +31,19 @@ if line=$(target/release/casimir fate --n 20000 --t-max 100 --device gpu 2>&1 >/
   echo "$line" | sed -E 's/.*\(([0-9.e+]+) particle-steps\/s\).*/cloud_gpu_particle_steps_per_s \1/' | tee target/bench/gpu.txt
 else
   echo "no adapter that computes: cloud_gpu_particle_steps_per_s not measured" | tee target/bench/gpu.txt
+fi
+echo "==> the fate map on a 512x1024 grid: the GPU path against the CPU path, the same starts"
+seconds() { sed -nE 's/.*; ([0-9.]+) s on .*/\1/p'; }
+cpu_s=$(target/release/casimir fate --grid 512x1024 --device cpu 2>&1 >target/bench/grid_cpu.csv | seconds)
+echo "fate_grid_512x1024_cpu_seconds $cpu_s" | tee target/bench/grid.txt
+if gpu_line=$(target/release/casimir fate --grid 512x1024 --device gpu 2>&1 >target/bench/grid_gpu.csv); then
+  gpu_s=$(echo "$gpu_line" | seconds)
+  echo "fate_grid_512x1024_gpu_seconds $gpu_s" | tee -a target/bench/grid.txt
+  same=$(paste -d, target/bench/grid_cpu.csv target/bench/grid_gpu.csv | awk -F, 'NR > 1 { n++; if ($6 == $13) s++ } END { printf "%.4f", s / n }')
+  echo "fate_grid_512x1024_gpu_cpu_same_fate $same" | tee -a target/bench/grid.txt
+  awk -v c="$cpu_s" -v g="$gpu_s" 'BEGIN { printf "fate grid 512x1024: GPU path %.2fx the CPU path'"'"'s time\n", g / c }'
+else
+  echo "no adapter that computes: fate_grid_512x1024_gpu_seconds not measured" | tee -a target/bench/grid.txt
 fi
 echo "==> compiled peer: ode_solvers' DOP853 beside casimir's (release)"
 cargo run -q --release --manifest-path benches/peer/Cargo.toml --target-dir target/peer | tee target/bench/peer.txt

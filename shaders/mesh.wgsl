@@ -60,7 +60,18 @@ const PI: f32 = 3.14159265358979;
 // in pixels to the nearest latitude (θ = kπ/grid.z, 0 < k < grid.z, the poles
 // are no lines) or meridian (φ = kπ/grid.w), as coverage of a line
 // `grid.x` pixels wide. Called in uniform control flow (derivatives).
-fn grid_coverage(p: vec3<f32>) -> f32 {
+// The polar angle θ and azimuth φ of model-space point `p` (any radius),
+// and their screen gradients (along x, along y) by the chain rule from
+// dpdx/dpdy of `p`, so φ's jump at ±π never shows. Called in uniform
+// control flow (derivatives).
+struct Angles {
+    theta: f32,
+    phi: f32,
+    dtheta: vec2<f32>,
+    dphi: vec2<f32>,
+};
+
+fn angles(p: vec3<f32>) -> Angles {
     let dx = dpdx(p);
     let dy = dpdy(p);
     let r2 = max(p.x * p.x + p.y * p.y, 1e-12);
@@ -70,11 +81,18 @@ fn grid_coverage(p: vec3<f32>) -> f32 {
     let dr = vec2<f32>(p.x * dx.x + p.y * dx.y, p.x * dy.x + p.y * dy.y) / r;
     let dtheta = (p.z * dr - r * vec2<f32>(dx.z, dy.z)) / rho2;
     let dphi = vec2<f32>(p.x * dx.y - p.y * dx.x, p.x * dy.y - p.y * dy.x) / r2;
-    let lat = atan2(r, p.z) * (draw.grid.z / PI);
+    return Angles(atan2(r, p.z), atan2(p.y, p.x), dtheta, dphi);
+}
+
+fn grid_coverage(p: vec3<f32>) -> f32 {
+    let a = angles(p);
+    let dtheta = a.dtheta;
+    let dphi = a.dphi;
+    let lat = a.theta * (draw.grid.z / PI);
     let lat_k = round(lat);
     let lat_px = abs(lat - lat_k) / max(length(dtheta) * (draw.grid.z / PI), 1e-9);
     let on_pole = lat_k < 0.5 || lat_k > draw.grid.z - 0.5;
-    let lon = atan2(p.y, p.x) * (draw.grid.w / PI);
+    let lon = a.phi * (draw.grid.w / PI);
     let lon_px = abs(lon - round(lon)) / max(length(dphi) * (draw.grid.w / PI), 1e-9);
     let px = min(select(lat_px, 1e9, on_pole), lon_px);
     return clamp(0.5 * draw.grid.x + 0.5 - px, 0.0, 1.0);
@@ -139,30 +157,121 @@ fn fs_main(in: VertexOut, @builtin(front_facing) front: bool) -> @location(0) ve
     return surface;
 }
 
-// The fate map: the same lighting with a colour per vertex (attribute 2).
+// The fate map: the same lighting, the colour read per fragment from the
+// fate grid (render::FateTexture: r the fate code / 255, g the settling-time
+// brightness; rows in θ from the +z pole, columns in φ from φ = 0, each
+// texel a cell centre). At a fragment's (θ, φ) the four nearest cell centres
+// give each fate a bilinear weight W; the fragment takes the heaviest fate
+// P, and the boundary with the next heaviest S is where W_P = W_S. The
+// distance to it in pixels is (W_P − W_S) over the screen gradient of
+// W_P − W_S (by the chain rule through θ and φ, as the grid's lines), so the
+// boundary is a smooth curve through the cells, anti-aliased over one pixel,
+// however large a cell is on screen.
+@group(2) @binding(0) var fates: texture_2d<f32>;
+
 struct SurfaceOut {
     @builtin(position) clip: vec4<f32>,
     @location(0) world: vec3<f32>,
     @location(1) normal: vec3<f32>,
-    @location(2) color: vec4<f32>,
     @location(3) local: vec3<f32>,
 };
 
 @vertex
-fn vs_surface(in: VertexIn, @location(2) color: vec4<f32>) -> SurfaceOut {
+fn vs_surface(in: VertexIn) -> SurfaceOut {
     var out: SurfaceOut;
     let world = draw.model * vec4<f32>(in.position, 1.0);
     out.world = world.xyz;
     out.normal = (draw.normal * vec4<f32>(in.normal, 0.0)).xyz;
     out.clip = view.view_proj * world;
-    out.color = color;
     out.local = in.position;
     return out;
 }
 
+// The fate grid's texel at row `i` (clamped at the poles) and column `j`
+// (wrapped in φ): (fate code, brightness).
+fn fate_texel(i: i32, j: i32, size: vec2<i32>) -> vec2<f32> {
+    let row = clamp(i, 0, size.y - 1);
+    let col = ((j % size.x) + size.x) % size.x;
+    let t = textureLoad(fates, vec2<i32>(col, row), 0);
+    return vec2<f32>(round(t.r * 255.0), t.g);
+}
+
+// The fate map's sRGB colour at model-space point `p`. Called in uniform
+// control flow (derivatives).
+fn fate_map_rgb(p: vec3<f32>) -> vec3<f32> {
+    let size = vec2<i32>(textureDimensions(fates));
+    let a = angles(p);
+    // Grid coordinates with cell centres at whole numbers, and their
+    // screen gradients.
+    let u = a.phi / (2.0 * PI) * f32(size.x) - 0.5;
+    let v = a.theta / PI * f32(size.y) - 0.5;
+    let du = a.dphi * (f32(size.x) / (2.0 * PI));
+    let dv = a.dtheta * (f32(size.y) / PI);
+    let j0 = i32(floor(u));
+    let i0 = i32(floor(v));
+    let fx = u - floor(u);
+    let fy = v - floor(v);
+    let t00 = fate_texel(i0, j0, size);
+    let t01 = fate_texel(i0, j0 + 1, size);
+    let t10 = fate_texel(i0 + 1, j0, size);
+    let t11 = fate_texel(i0 + 1, j0 + 1, size);
+    // Function-scope `var`s: every backend indexes those at run time.
+    var code = array<f32, 4>(t00.x, t01.x, t10.x, t11.x);
+    var light = array<f32, 4>(t00.y, t01.y, t10.y, t11.y);
+    // Each corner's weight and its derivatives along u (fx) and v (fy).
+    var w = array<f32, 4>((1.0 - fx) * (1.0 - fy), fx * (1.0 - fy), (1.0 - fx) * fy, fx * fy);
+    var wu = array<f32, 4>(-(1.0 - fy), 1.0 - fy, -fy, fy);
+    var wv = array<f32, 4>(-(1.0 - fx), -fx, 1.0 - fx, fx);
+    // Per corner: the total weight of its fate, that weight's gradient in
+    // (u, v), and the brightness of its fate's corners.
+    var weight = array<f32, 4>();
+    var grad = array<vec2<f32>, 4>();
+    var bright = array<f32, 4>();
+    for (var k = 0; k < 4; k++) {
+        var total = 0.0;
+        var g = vec2<f32>(0.0);
+        var b = 0.0;
+        for (var m = 0; m < 4; m++) {
+            if code[m] == code[k] {
+                total += w[m];
+                g += vec2<f32>(wu[m], wv[m]);
+                b += w[m] * light[m];
+            }
+        }
+        weight[k] = total;
+        grad[k] = g;
+        bright[k] = b / max(total, 1e-6);
+    }
+    var first = 0;
+    for (var k = 1; k < 4; k++) {
+        if weight[k] > weight[first] {
+            first = k;
+        }
+    }
+    var second = -1;
+    for (var k = 0; k < 4; k++) {
+        if code[k] != code[first] && (second < 0 || weight[k] > weight[second]) {
+            second = k;
+        }
+    }
+    let colour = fate_color(u32(code[first])) * bright[first];
+    if second < 0 {
+        return colour;
+    }
+    let d = weight[first] - weight[second];
+    let g = grad[first] - grad[second];
+    // d's screen gradient: along screen x, g·(∂u/∂x, ∂v/∂x); along y likewise.
+    let screen = vec2<f32>(g.x * du.x + g.y * dv.x, g.x * du.y + g.y * dv.y);
+    let px = d / max(length(screen), 1e-9);
+    let coverage = clamp(0.5 + px, 0.0, 1.0);
+    let other = fate_color(u32(code[second])) * bright[second];
+    return mix(other, colour, coverage);
+}
+
 @fragment
 fn fs_surface(in: SurfaceOut, @builtin(front_facing) front: bool) -> @location(0) vec4<f32> {
-    let surface = shade(in.color, in.world, in.normal, front);
+    let rgb = fate_map_rgb(in.local);
+    let surface = shade(vec4<f32>(rgb, 1.0), in.world, in.normal, front);
     if draw.grid.x > 0.0 {
         return with_grid(surface, in.local, in.world, front);
     }

@@ -4,8 +4,10 @@
 //!
 //! The app's trail keeps the momentum only, so the viewer's export
 //! integrates the run again from `t = 0` to its current time with the same
-//! setting and integrator, sampled every [`EXPORT_EVERY`] — exactly the rows
-//! `casimir simulate --t-end T` prints for that setting.
+//! setting and integrator, sampled as the user asked ([`Sampling`]: N rows
+//! per time unit, or every accepted step) — the rows `casimir simulate
+//! --t-end T --rate N|steps` prints for that setting. The CSV's first line
+//! (a `#` comment) and the JSON's `sampling` say how it was sampled.
 
 use std::io::Write;
 
@@ -13,6 +15,7 @@ use casimir_core::custom::{CustomSystem, SystemSpec};
 use casimir_core::{Sample, Setting, Simulation};
 
 use crate::live::run::Run;
+use crate::setting::sampling::Sampling;
 
 /// The largest PNG scale offered (the panel's menu, the page's
 /// `exportFile("png", scale)`).
@@ -23,10 +26,10 @@ pub const CSV_HEADER: &str = "t,x1,x2,x3,H,C0,C,L,q0,q1,q2,q3";
 /// The CSV header of a custom system's rows (`K` in place of `C0`; no `L`,
 /// which needs a chosen equilibrium, and no attitude).
 pub const CUSTOM_CSV_HEADER: &str = "t,x1,x2,x3,H,K,C";
-/// The sampling interval of the viewer's exports (that of `casimir simulate`).
-pub const EXPORT_EVERY: f64 = 1.0;
 /// The most steps the viewer's export may take.
 pub const EXPORT_MAX_STEPS: u64 = 20_000_000;
+/// The most rows an export holds (about 100 MB of CSV).
+pub const EXPORT_MAX_ROWS: usize = 1_000_000;
 
 /// The rows, as CSV.
 ///
@@ -114,11 +117,42 @@ pub fn write_fates_csv(
     out: &mut dyn Write,
     outcomes: &[casimir_core::fate::Outcome],
 ) -> std::io::Result<()> {
-    writeln!(out, "i,x1,x2,x3,fate,t_settle")?;
-    for (i, o) in outcomes.iter().enumerate() {
+    write_points(out, None, outcomes)
+}
+
+/// The fate of each start of a (θ, φ) grid with `cols` columns, row by
+/// row, as CSV: `i,j,x1,x2,x3,fate,t_settle` (`i` the row, `j` the column;
+/// the columns of `casimir fate --grid`).
+///
+/// # Errors
+/// A failed write.
+pub fn write_grid_csv(
+    out: &mut dyn Write,
+    cols: usize,
+    outcomes: &[casimir_core::fate::Outcome],
+) -> std::io::Result<()> {
+    write_points(out, Some(cols.max(1)), outcomes)
+}
+
+/// The rows of either: with `cols`, the index split into row and column.
+fn write_points(
+    out: &mut dyn Write,
+    cols: Option<usize>,
+    outcomes: &[casimir_core::fate::Outcome],
+) -> std::io::Result<()> {
+    let index = match cols {
+        Some(_) => "i,j",
+        None => "i",
+    };
+    writeln!(out, "{index},x1,x2,x3,fate,t_settle")?;
+    for (n, o) in outcomes.iter().enumerate() {
+        match cols {
+            Some(c) => write!(out, "{},{},", n / c, n % c)?,
+            None => write!(out, "{n},")?,
+        }
         writeln!(
             out,
-            "{i},{},{},{},{},{}",
+            "{},{},{},{},{}",
             o.start[0],
             o.start[1],
             o.start[2],
@@ -206,45 +240,104 @@ pub fn recording_name(run: &Run) -> String {
 }
 
 /// The trajectory of `setting` (with the custom system `spec`, if any) from
-/// `t = 0` to `t_end`, sampled every [`EXPORT_EVERY`] and at `t_end`; the
-/// rows computed and the reason, if a step failed on the way.
+/// `t = 0` to `t_end`, sampled as `sampling` says (and at `t_end`), in at
+/// most `max_steps` integrator steps; the rows computed and the reason, if
+/// a step failed on the way or the rows would be more than
+/// [`EXPORT_MAX_ROWS`].
 #[must_use]
 pub fn rows(
     setting: Setting,
     spec: Option<&SystemSpec>,
     t_end: f64,
+    sampling: Sampling,
+    max_steps: u64,
 ) -> (Vec<Sample>, Option<String>) {
     let mut rows = Vec::new();
     let mut sim: Simulation = match Run::with_system(setting, spec, 16) {
         Ok(run) => run.sim().clone(),
         Err(e) => return (rows, Some(e)),
     };
-    let n = (t_end / EXPORT_EVERY).floor().max(0.0) as u64;
-    let mut times: Vec<f64> = (0..=n).map(|i| i as f64 * EXPORT_EVERY).collect();
-    if times.last().is_some_and(|&t| t < t_end) {
-        times.push(t_end);
+    let failed = |sim: &Simulation, e: &dyn std::fmt::Display| {
+        Some(format!("the export stopped at t = {:.3}: {e}", sim.time()))
+    };
+    let Some(times) = sampling.times(t_end) else {
+        // Every accepted step: one step per call.
+        rows.push(sim.sample());
+        while sim.time() < t_end {
+            if rows.len() >= EXPORT_MAX_ROWS {
+                let e = format!(
+                    "every step would be more than {EXPORT_MAX_ROWS} rows; choose a number of rows per time unit"
+                );
+                return (rows, failed(&sim, &e));
+            }
+            let budget = max_steps.saturating_sub(sim.work().steps);
+            if let Err(e) = sim.advance_with(t_end, 1, budget, |_, _| {}) {
+                return (rows, failed(&sim, &e));
+            }
+            rows.push(sim.sample());
+        }
+        return (rows, None);
+    };
+    if times.len() > EXPORT_MAX_ROWS {
+        let e = format!(
+            "{} rows up to t = {t_end} is more than the {EXPORT_MAX_ROWS} an export holds; choose fewer rows per time unit",
+            times.len()
+        );
+        return (rows, Some(e));
     }
     for t in times {
-        let budget = EXPORT_MAX_STEPS.saturating_sub(sim.work().steps);
+        let budget = max_steps.saturating_sub(sim.work().steps);
         if let Err(e) = sim.advance_with(t, u64::MAX, budget, |_, _| {}) {
-            return (
-                rows,
-                Some(format!("the export stopped at t = {:.3}: {e}", sim.time())),
-            );
+            return (rows, failed(&sim, &e));
         }
         rows.push(sim.sample());
     }
     (rows, None)
 }
 
-/// The run's trajectory as the bytes of `kind` (CSV or JSON).
+/// The CSV's first line: how the rows were sampled, as a `#` comment
+/// (`numpy.loadtxt` skips it; pandas with `comment="#"`).
+#[must_use]
+pub fn sampling_line(sampling: Sampling, rows: &[Sample], method: &str) -> String {
+    let t_end = rows.last().map_or(0.0, |s| s.t);
+    format!(
+        "# casimir: sampled at {}, t = 0 to {t_end}, {} rows, integrator {method}",
+        sampling.describe(),
+        rows.len()
+    )
+}
+
+/// The JSON's `sampling`: `{ rule: "per time unit" | "steps", rate, rows,
+/// description }`.
+#[must_use]
+pub fn sampling_json(sampling: Sampling, rows: usize) -> serde_json::Value {
+    let (rule, rate) = match sampling {
+        Sampling::PerUnit(n) => ("per time unit", Some(n)),
+        Sampling::Steps => ("steps", None),
+    };
+    serde_json::json!({
+        "rule": rule,
+        "rate": rate,
+        "rows": rows,
+        "description": sampling.describe(),
+    })
+}
+
+/// The run's trajectory as the bytes of `kind` (CSV or JSON), sampled as
+/// `sampling` says.
 ///
 /// # Errors
 /// `kind` is a PNG (which the renderer makes), or a step failed on the way
 /// (the message says where).
-pub fn trajectory(run: &Run, kind: Kind) -> Result<Vec<u8>, String> {
+pub fn trajectory(run: &Run, kind: Kind, sampling: Sampling) -> Result<Vec<u8>, String> {
     let setting = *run.setting();
-    let (rows, error) = rows(setting, run.spec(), run.sim().time());
+    let (rows, error) = rows(
+        setting,
+        run.spec(),
+        run.sim().time(),
+        sampling,
+        EXPORT_MAX_STEPS,
+    );
     let system = run.sim().custom_system().map(|s| &**s);
     let mut out = Vec::new();
     match kind {
@@ -252,10 +345,13 @@ pub fn trajectory(run: &Run, kind: Kind) -> Result<Vec<u8>, String> {
             if let Some(e) = error {
                 return Err(e);
             }
+            let first = sampling_line(sampling, &rows, setting.method.name());
+            writeln!(out, "{first}").map_err(|e| e.to_string())?;
             write_csv(&mut out, &rows, system.is_some()).map_err(|e| e.to_string())?;
         }
         Kind::Json => {
-            let doc = json(&setting, system, &rows, error.as_deref());
+            let mut doc = json(&setting, system, &rows, error.as_deref());
+            doc["sampling"] = sampling_json(sampling, rows.len());
             out = doc.to_string().into_bytes();
             out.push(b'\n');
         }
@@ -314,15 +410,21 @@ pub fn encode_png(w: u32, h: u32, pixels: &[u8]) -> Result<Vec<u8>, String> {
 mod tests {
     use super::*;
 
+    const ONE: Sampling = Sampling::PerUnit(1);
+
     #[test]
     fn the_export_is_the_simulate_output_of_the_run_so_far() {
         let mut run = Run::new(Setting::paper(), 1000).expect("valid");
         run.advance_to(12.5, 1_000_000).expect("runs");
-        let csv = String::from_utf8(trajectory(&run, Kind::Csv).expect("csv")).expect("utf8");
+        let csv = String::from_utf8(trajectory(&run, Kind::Csv, ONE).expect("csv")).expect("utf8");
         let lines: Vec<&str> = csv.lines().collect();
-        assert_eq!(lines[0], CSV_HEADER);
-        assert_eq!(lines.len(), 1 + 13 + 1, "t = 0…12 and 12.5");
-        let last: Vec<f64> = lines[14]
+        assert_eq!(
+            lines[0],
+            "# casimir: sampled at 1 row per time unit, t = 0 to 12.5, 14 rows, integrator dp54"
+        );
+        assert_eq!(lines[1], CSV_HEADER);
+        assert_eq!(lines.len(), 2 + 13 + 1, "t = 0…12 and 12.5");
+        let last: Vec<f64> = lines[15]
             .split(',')
             .map(|v| v.parse().expect("number"))
             .collect();
@@ -332,11 +434,51 @@ mod tests {
             assert!((last[1 + i] - x[i]).abs() < 1e-9, "{last:?} vs {x:?}");
         }
         let doc: serde_json::Value =
-            serde_json::from_slice(&trajectory(&run, Kind::Json).expect("json")).expect("valid");
+            serde_json::from_slice(&trajectory(&run, Kind::Json, ONE).expect("json"))
+                .expect("valid");
         assert_eq!(doc["samples"].as_array().map(Vec::len), Some(14));
+        assert_eq!(doc["sampling"]["rate"], 1);
         assert_eq!(doc["case"], "I");
         assert_eq!(file_name(&run, Kind::Csv), "casimir-case-I-t12.csv");
-        assert!(trajectory(&run, Kind::Png).is_err());
+        assert!(trajectory(&run, Kind::Png, ONE).is_err());
+    }
+
+    #[test]
+    fn an_export_holds_as_many_rows_as_asked() {
+        let mut run = Run::new(Setting::paper(), 1000).expect("valid");
+        run.advance_to(3.0, 1_000_000).expect("runs");
+        let count = |sampling| {
+            let csv = trajectory(&run, Kind::Csv, sampling).expect("csv");
+            String::from_utf8(csv).expect("utf8").lines().count() - 2
+        };
+        assert_eq!(count(ONE), 4, "t = 0, 1, 2, 3");
+        assert_eq!(count(Sampling::PerUnit(100)), 301);
+        // Every accepted step: the steps an independent run takes to t = 3.
+        let mut sim = run.sim().clone();
+        sim.reset();
+        let mut steps = 0;
+        sim.advance(3.0, usize::MAX, |_, _| steps += 1)
+            .expect("runs");
+        assert!(steps > 4, "the paper's run takes {steps} steps to t = 3");
+        assert_eq!(count(Sampling::Steps), steps + 1, "t = 0 and each step");
+        let doc: serde_json::Value =
+            serde_json::from_slice(&trajectory(&run, Kind::Json, Sampling::Steps).expect("json"))
+                .expect("valid");
+        assert_eq!(doc["sampling"]["rule"], "steps");
+        assert_eq!(doc["sampling"]["rows"], steps + 1);
+        let times: Vec<f64> = doc["samples"]
+            .as_array()
+            .expect("samples")
+            .iter()
+            .map(|s| s["t"].as_f64().expect("t"))
+            .collect();
+        assert!(times.windows(2).all(|w| w[1] > w[0]), "{times:?}");
+        assert_eq!(times.last().copied(), Some(3.0));
+        // Too many rows: a message that says what to do, no file.
+        let mut long = Run::new(Setting::paper(), 1000).expect("valid");
+        long.advance_to(1001.0, u64::MAX).expect("runs");
+        let e = trajectory(&long, Kind::Csv, Sampling::PerUnit(1000)).expect_err("too many");
+        assert!(e.contains("fewer rows per time unit"), "{e}");
     }
 
     #[test]
@@ -348,14 +490,19 @@ mod tests {
         };
         let mut run = Run::with_system(setting, Some(&p.spec()), 100).expect("valid");
         run.advance_to(3.0, 1_000_000).expect("runs");
-        let csv = String::from_utf8(trajectory(&run, Kind::Csv).expect("csv")).expect("utf8");
-        assert!(csv.starts_with(CUSTOM_CSV_HEADER));
-        assert_eq!(csv.lines().count(), 1 + 4);
+        let csv = String::from_utf8(trajectory(&run, Kind::Csv, ONE).expect("csv")).expect("utf8");
+        assert_eq!(csv.lines().nth(1), Some(CUSTOM_CSV_HEADER));
+        assert_eq!(csv.lines().count(), 2 + 4);
+        let fine = trajectory(&run, Kind::Csv, Sampling::PerUnit(20)).expect("csv");
+        assert_eq!(
+            String::from_utf8(fine).expect("utf8").lines().count(),
+            2 + 61
+        );
         assert_eq!(file_name(&run, Kind::Json), "casimir-custom-t3.json");
         assert!(Kind::parse("svg").is_err());
         assert_eq!(Kind::parse("fates"), Ok(Kind::Fates));
         assert_eq!(file_name(&run, Kind::Fates), "casimir-custom-fates.csv");
-        assert!(trajectory(&run, Kind::Fates).is_err());
+        assert!(trajectory(&run, Kind::Fates, ONE).is_err());
     }
 
     #[test]

@@ -38,6 +38,13 @@ fn base_url() -> String {
         .unwrap_or_default()
 }
 
+/// Whether the page's main pointer is a finger (CSS `pointer: coarse`).
+fn coarse_pointer() -> bool {
+    web_sys::window()
+        .and_then(|w| w.match_media("(pointer: coarse)").ok().flatten())
+        .is_some_and(|m| m.matches())
+}
+
 fn write_hash(text: &str) {
     if let Some(history) = web_sys::window().and_then(|w| w.history().ok()) {
         let _ = history.replace_state_with_url(&JsValue::NULL, "", Some(text));
@@ -119,6 +126,7 @@ impl WebHandle {
                 Box::new(|cc| {
                     let mut app = CasimirApp::paper();
                     app.base_url = base_url();
+                    app.coarse_pointer = coarse_pointer();
                     if let Some(rs) = &cc.wgpu_render_state {
                         app.backend = backend_name(rs.adapter.get_info().backend).to_owned();
                     }
@@ -184,28 +192,53 @@ impl WebHandle {
         }
     }
 
-    /// Exports the run as `kind` (`"png"`, `"csv"` or `"json"`), as the
-    /// panel's buttons do: a download with a name that says what it is. A PNG
-    /// is taken from the next frame; `scale` (1–4, the panel's choice where
-    /// absent) above 1 renders the 3D views at that many times the pixels.
+    /// Exports the run as `kind` (`"png"`, `"csv"`, `"json"` or `"fates"`),
+    /// as the panel's buttons do: a download with a name that says what it
+    /// is. For a PNG, `option` is the scale (1–4, the panel's choice where
+    /// absent; above 1 renders the 3D views at that many times the pixels),
+    /// taken from the next frame. For CSV and JSON it is the sampling: rows
+    /// per time unit (1–1000) or `"steps"` (every accepted step), remembered
+    /// in the link as `samples=` (the panel's choice where absent).
     ///
     /// # Errors
-    /// An unknown kind, a scale outside 1–4, or the app is not running.
+    /// An unknown kind, an option out of range, or the app is not running.
     #[wasm_bindgen(js_name = exportFile)]
-    pub fn export_file(&self, kind: &str, scale: Option<u32>) -> Result<(), JsValue> {
-        let kind = crate::export::Kind::parse(kind).map_err(|e| JsValue::from_str(&e))?;
+    pub fn export_file(&self, kind: &str, option: JsValue) -> Result<(), JsValue> {
+        use crate::export::Kind;
+        let kind = Kind::parse(kind).map_err(|e| JsValue::from_str(&e))?;
         let mut app = self
             .runner
             .app_mut::<CasimirApp>()
             .ok_or_else(|| JsValue::from_str("the app is not running"))?;
-        if let Some(scale) = scale {
-            if !(1..=crate::app::MAX_PNG_SCALE).contains(&scale) {
-                return Err(JsValue::from_str(&format!(
-                    "scale {scale}: the PNG's scale is 1 to {}",
-                    crate::app::MAX_PNG_SCALE
-                )));
+        let given = !(option.is_undefined() || option.is_null());
+        let text = option
+            .as_f64()
+            .map(|v| v.to_string())
+            .or_else(|| option.as_string())
+            .unwrap_or_default();
+        match kind {
+            Kind::Png if given => {
+                let scale = text
+                    .parse::<u32>()
+                    .ok()
+                    .filter(|s| (1..=crate::app::MAX_PNG_SCALE).contains(s))
+                    .ok_or_else(|| {
+                        JsValue::from_str(&format!(
+                            "scale {text}: the PNG's scale is a whole number from 1 to {}",
+                            crate::app::MAX_PNG_SCALE
+                        ))
+                    })?;
+                app.png_scale = scale;
             }
-            app.png_scale = scale;
+            Kind::Csv | Kind::Json if given => {
+                let sampling = crate::setting::sampling::Sampling::parse(&text)
+                    .map_err(|e| JsValue::from_str(&e))?;
+                if sampling != app.edit.raw.sampling {
+                    app.edit.raw.sampling = sampling;
+                    write_hash(&hash::format(&app.edit.raw));
+                }
+            }
+            _ => {}
         }
         let Some(ctx) = app.ctx.clone() else {
             return Err(JsValue::from_str("the app has not drawn a frame yet"));

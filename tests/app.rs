@@ -180,37 +180,27 @@ fn the_fate_map_exports_once_a_level_is_done() {
         app.export_message
     );
     let setting = *app.run.setting();
-    while app.fate_map.outcomes_done.is_none() {
+    while app.fate_map.done.is_none() {
         app.fate_map.step(&setting, 10.0);
     }
-    let n = app.fate_map.outcomes_done.as_ref().map_or(0, |o| o.len());
+    let (rows, cols, _) = app.fate_map.outcomes_done().expect("a level");
+    assert_eq!((rows, cols), casimir::fate_map::LEVELS[0]);
     app.export(&ctx, Kind::Fates);
     let (name, bytes) = app.last_export.clone().expect("exported");
     assert_eq!(name, "casimir-case-I-fates.csv");
     let text = String::from_utf8(bytes).unwrap();
-    assert_eq!(text.lines().next(), Some("i,x1,x2,x3,fate,t_settle"));
-    assert_eq!(text.lines().count(), n + 1);
-    // Case I: the starts end on the minor axis's ends, but for the few the
-    // mesh puts exactly on an unstable axis (equilibria themselves).
+    assert_eq!(text.lines().next(), Some("i,j,x1,x2,x3,fate,t_settle"));
+    assert_eq!(text.lines().count(), rows * cols + 1);
+    // Row and column of each line, row by row.
+    let last: Vec<&str> = text.lines().last().unwrap().split(',').collect();
+    assert_eq!(last[..2], [(rows - 1).to_string(), (cols - 1).to_string()]);
+    // Case I: every start of the grid (none on an axis) ends on one of the
+    // minor axis's ends.
     let fates: Vec<&str> = text
         .lines()
         .skip(1)
-        .map(|l| l.split(',').nth(4).unwrap())
+        .map(|l| l.split(',').nth(5).unwrap())
         .collect();
-    let minor = fates.iter().filter(|f| **f == "+3" || **f == "-3").count();
-    assert!(
-        minor * 100 >= 95 * fates.len(),
-        "{minor} of {}",
-        fates.len()
-    );
-    let others: std::collections::BTreeSet<&&str> = fates
-        .iter()
-        .filter(|f| **f != "+3" && **f != "-3")
-        .collect();
-    assert!(
-        others
-            .iter()
-            .all(|f| ["+1", "-1", "+2", "-2", "none"].contains(f)),
-        "{others:?}"
-    );
+    assert!(fates.iter().all(|f| *f == "+3" || *f == "-3"), "{fates:?}");
+    assert!(fates.contains(&"+3") && fates.contains(&"-3"));
 }

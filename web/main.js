@@ -2,7 +2,7 @@
 // `navigator.gpu` gives an adapter, else the WebGL2 build: each carries one
 // backend, see scripts/web.sh; `?backend=webgl2|webgpu` forces one), loads it
 // with a progress bar, starts the app on the canvas,
-// exposes `window.casimir` ({ state(), setHash(s), exportFile(kind, scale?), gallery(),
+// exposes `window.casimir` ({ state(), setHash(s), exportFile(kind, option?), gallery(),
 // record(seconds), module, timings, firstFrameMs }) and shows a
 // readable message instead of a blank canvas if the browser lacks WebGPU and
 // WebGL2, the module fails to load, or the app panics. Nothing is fetched from
@@ -147,7 +147,7 @@ async function main() {
     state: () => handle.state(),
     record: (seconds) => window.casimirRecord(seconds, handle.recordingName()),
     setHash: (s) => handle.setHash(String(s)),
-    exportFile: (kind, scale) => handle.exportFile(String(kind), scale === undefined ? undefined : Number(scale)),
+    exportFile: (kind, option) => handle.exportFile(String(kind), option),
     gallery: () => handle.gallery(),
     module: MODULES[backend].wasm,
     timings,

@@ -4,6 +4,29 @@
 
 use super::*;
 
+/// How the 3D area is divided between the momentum view and the body's
+/// (the coordinate of the line between them, in points).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(super) enum Split {
+    /// The momentum view alone (a typed system, a phone).
+    One,
+    /// Side by side: the momentum view left of `x`.
+    Columns(f32),
+    /// Stacked: the momentum view above `y`.
+    Rows(f32),
+}
+
+impl Split {
+    /// Whether the point `p` is over the momentum view.
+    fn in_momentum(self, p: egui::Pos2) -> bool {
+        match self {
+            Self::One => true,
+            Self::Columns(x) => p.x < x,
+            Self::Rows(y) => p.y < y,
+        }
+    }
+}
+
 impl CasimirApp {
     /// Makes the requested cloud if there is none: on the GPU where the
     /// adapter of `render_state` computes, capped to this machine on an interactive CPU
@@ -46,14 +69,14 @@ impl CasimirApp {
 
     /// Drag orbits and the wheel zooms the camera of the view under the
     /// pointer; a double click resets both.
-    pub(super) fn orbit_cameras(&mut self, ui: &egui::Ui, response: &egui::Response, split: f32) {
+    pub(super) fn orbit_cameras(&mut self, ui: &egui::Ui, response: &egui::Response, split: Split) {
         let ppp = ui.ctx().pixels_per_point();
         let height_px = response.rect.height() * ppp;
         // Two fingers (or a trackpad pinch, or ctrl + wheel): zoom by the
         // pinch, pan by the fingers' common motion.
         let (pinch, touch) = ui.input(|i| (i.zoom_delta(), i.multi_touch()));
         if response.contains_pointer() || touch.is_some() {
-            let camera = if response.hover_pos().is_none_or(|p| p.x < split) {
+            let camera = if response.hover_pos().is_none_or(|p| split.in_momentum(p)) {
                 &mut self.momentum_camera
             } else {
                 &mut self.body_camera
@@ -69,7 +92,9 @@ impl CasimirApp {
         }
         if response.dragged() {
             let delta = response.drag_delta() * ppp;
-            let in_momentum = response.interact_pointer_pos().is_some_and(|p| p.x < split);
+            let in_momentum = response
+                .interact_pointer_pos()
+                .is_some_and(|p| split.in_momentum(p));
             let camera = if in_momentum {
                 &mut self.momentum_camera
             } else {
@@ -91,7 +116,7 @@ impl CasimirApp {
         if response.hovered() {
             let scroll = ui.input(|i| i.smooth_scroll_delta.y);
             if scroll != 0.0 {
-                let in_momentum = response.hover_pos().is_some_and(|p| p.x < split);
+                let in_momentum = response.hover_pos().is_some_and(|p| split.in_momentum(p));
                 let camera = if in_momentum {
                     &mut self.momentum_camera
                 } else {
@@ -109,13 +134,7 @@ impl CasimirApp {
             && self.run.spec().is_none()
             && let Some(map) = &self.fate_map.done
         {
-            scene::attach_fate_map(
-                &mut self.momentum,
-                &self.run,
-                map.level,
-                &map.colors,
-                map.id,
-            );
+            scene::attach_fate_map(&mut self.momentum, &self.run, &map.fates, map.id);
         }
         if let Some(cloud) = &mut self.cloud {
             let size_px = crate::cloud::sprite_size(cloud.len()) * ppp;
@@ -130,14 +149,15 @@ impl CasimirApp {
         &mut self,
         size: (u32, u32),
         ppp: f32,
-        full: bool,
+        split: Split,
         custom: bool,
     ) -> (ViewRect, ViewRect) {
         self.options.pixels_per_point = ppp;
-        let (left, right) = if full {
-            (ViewRect::full(size), ViewRect::full((0, 0)))
-        } else {
-            scene::layout(ViewRect::full(size))
+        let full = split == Split::One;
+        let (left, right) = match split {
+            Split::One => (ViewRect::full(size), ViewRect::full((0, 0))),
+            Split::Columns(_) => scene::layout(ViewRect::full(size)),
+            Split::Rows(_) => scene::stacked(ViewRect::full(size)),
         };
         if custom {
             crate::custom::scene::custom_view(
@@ -181,17 +201,19 @@ impl CasimirApp {
         let rect = ui.available_rect_before_wrap();
         let response = ui.allocate_rect(rect, egui::Sense::click_and_drag());
         let ppp = ui.ctx().pixels_per_point();
-        // A custom system has no body to turn, and a narrow screen has no
-        // room for it: the momentum view takes the whole area.
+        // A custom system has no body to turn, and a phone has no room for
+        // it: the momentum view takes the whole area. A tablet in portrait
+        // stacks the two views.
         let custom = self.run.spec().is_some();
-        let full = custom || self.narrow;
+        let split = match self.layout {
+            _ if custom => Split::One,
+            Layout::Phone => Split::One,
+            Layout::Tablet => Split::Rows(rect.top() + rect.height() * scene::MOMENTUM_SHARE),
+            Layout::Desktop => Split::Columns(rect.left() + rect.width() * scene::MOMENTUM_SHARE),
+        };
+        let full = split == Split::One;
         self.view_size = [rect.width(), rect.height()];
         self.view_rect = rect;
-        let split = if full {
-            rect.right() + 1.0
-        } else {
-            rect.left() + rect.width() * scene::MOMENTUM_SHARE
-        };
         self.orbit_cameras(ui, &response, split);
         let Some(render_state) = render_state else {
             ui.painter()
@@ -205,7 +227,7 @@ impl CasimirApp {
         if size.0 < 2 || size.1 < 2 {
             return;
         }
-        let (left, right) = self.build_views(size, ppp, full, custom);
+        let (left, right) = self.build_views(size, ppp, split, custom);
         let viewport = self
             .viewport
             .get_or_insert_with(|| SceneTexture::new(render_state));
@@ -224,7 +246,7 @@ impl CasimirApp {
         {
             cloud.receive(id, t, &stats);
         }
-        self.scaled_export(render_state, size, ppp, full, custom);
+        self.scaled_export(render_state, size, ppp, split, custom);
         let painter = ui.painter_at(rect);
         painter.image(
             id,
@@ -232,7 +254,7 @@ impl CasimirApp {
             egui::Rect::from_min_max(egui::pos2(0.0, 0.0), egui::pos2(1.0, 1.0)),
             egui::Color32::WHITE,
         );
-        if !self.narrow {
+        if self.layout != Layout::Phone {
             self.view_labels(&painter, rect, split, custom);
         }
     }
@@ -242,7 +264,7 @@ impl CasimirApp {
         &self,
         painter: &egui::Painter,
         rect: egui::Rect,
-        split: f32,
+        split: Split,
         custom: bool,
     ) {
         // Labels over the views.
@@ -282,24 +304,32 @@ impl CasimirApp {
             } else {
                 "Poinsot inertia ellipsoid (no real body has these inertias)"
             };
+        // The body view's corner, and the line between the two views.
+        let (corner, line) = match split {
+            Split::Columns(x) => (
+                egui::pos2(x + 10.0, rect.top() + 8.0),
+                [egui::pos2(x, rect.top()), egui::pos2(x, rect.bottom())],
+            ),
+            Split::Rows(y) => (
+                egui::pos2(rect.left() + 10.0, y + 8.0),
+                [egui::pos2(rect.left(), y), egui::pos2(rect.right(), y)],
+            ),
+            Split::One => return,
+        };
         painter.text(
-            egui::pos2(split + 10.0, rect.top() + 8.0),
+            corner,
             egui::Align2::LEFT_TOP,
             body_label,
             font.clone(),
             ink,
         );
         painter.text(
-            egui::pos2(split + 10.0, rect.top() + 26.0),
+            corner + egui::vec2(0.0, 18.0),
             egui::Align2::LEFT_TOP,
             "orange: angular momentum Rx   violet: angular velocity Rω",
             egui::FontId::proportional(11.0),
             ink,
         );
-        painter.vline(
-            split,
-            rect.y_range(),
-            egui::Stroke::new(1.0, egui::Color32::from_gray(210)),
-        );
+        painter.line_segment(line, egui::Stroke::new(1.0, egui::Color32::from_gray(210)));
     }
 }

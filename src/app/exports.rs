@@ -29,10 +29,10 @@ impl CasimirApp {
                 self.png_slot = Some(slot);
                 ctx.request_repaint();
             }
-            Kind::Fates => match &self.fate_map.outcomes_done {
-                Some(outcomes) if self.run.spec().is_none() => {
+            Kind::Fates => match self.fate_map.outcomes_done() {
+                Some((_, cols, outcomes)) if self.run.spec().is_none() => {
                     let mut bytes = Vec::new();
-                    match crate::export::write_fates_csv(&mut bytes, outcomes) {
+                    match crate::export::write_grid_csv(&mut bytes, cols, &outcomes) {
                         Ok(()) => {
                             self.deliver(crate::export::file_name(&self.run, kind), kind, bytes);
                         }
@@ -46,10 +46,14 @@ impl CasimirApp {
                     );
                 }
             },
-            Kind::Csv | Kind::Json => match crate::export::trajectory(&self.run, kind) {
-                Ok(bytes) => self.deliver(crate::export::file_name(&self.run, kind), kind, bytes),
-                Err(e) => self.export_message = Some(format!("export failed: {e}")),
-            },
+            Kind::Csv | Kind::Json => {
+                match crate::export::trajectory(&self.run, kind, self.edit.raw.sampling) {
+                    Ok(bytes) => {
+                        self.deliver(crate::export::file_name(&self.run, kind), kind, bytes)
+                    }
+                    Err(e) => self.export_message = Some(format!("export failed: {e}")),
+                }
+            }
         }
     }
 
@@ -91,7 +95,7 @@ impl CasimirApp {
         render_state: &egui_wgpu::RenderState,
         size: (u32, u32),
         ppp: f32,
-        full: bool,
+        split: super::area3d::Split,
         custom: bool,
     ) {
         use crate::export::Kind;
@@ -99,8 +103,8 @@ impl CasimirApp {
             None => {}
             Some(ScaledPng::Requested(scale)) => {
                 let big = (size.0 * scale, size.1 * scale);
-                let (left, right) = self.build_views(big, ppp * scale as f32, full, custom);
-                let views: &[(ViewRect, &View3d)] = if full {
+                let (left, right) = self.build_views(big, ppp * scale as f32, split, custom);
+                let views: &[(ViewRect, &View3d)] = if split == super::area3d::Split::One {
                     &[(left, &self.momentum)]
                 } else {
                     &[(left, &self.momentum), (right, &self.body)]

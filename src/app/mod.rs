@@ -49,8 +49,58 @@ pub const HELP: &[(&str, &str)] = &[
     ),
 ];
 
-/// Below this width (in points; CSS px in the page) the layout is narrow.
+/// Below this width (in points; CSS px in the page) the layout is the phone's.
 pub const NARROW_WIDTH: f32 = 700.0;
+/// Up to this width, a screen taller than it is wide (a tablet in portrait)
+/// gets the stacked layout rather than the desktop's.
+pub const TABLET_MAX_WIDTH: f32 = 1100.0;
+/// The height of buttons and value fields where the pointer is coarse (a
+/// finger): platform guidelines ask for about 44 px.
+pub const TOUCH_TARGET: f32 = 44.0;
+
+/// How the frame is laid out, chosen from the window's size each frame.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Layout {
+    /// Side panel, plots below, the momentum and body views side by side.
+    Desktop,
+    /// A tall screen (a tablet in portrait): a top bar, the panel as a
+    /// drawer and the plots as a strip (each opened from the bar), the two
+    /// views stacked, momentum above the body.
+    Tablet,
+    /// Under [`NARROW_WIDTH`]: a top bar, drawer and strip as the tablet's,
+    /// and the momentum view alone.
+    Phone,
+}
+
+impl Layout {
+    /// The layout of a window `width` × `height` points.
+    #[must_use]
+    pub fn of(width: f32, height: f32) -> Self {
+        if width < NARROW_WIDTH {
+            Self::Phone
+        } else if width <= TABLET_MAX_WIDTH && height > 1.1 * width {
+            Self::Tablet
+        } else {
+            Self::Desktop
+        }
+    }
+
+    /// The name `state().layout.mode` reports.
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Desktop => "desktop",
+            Self::Tablet => "tablet",
+            Self::Phone => "phone",
+        }
+    }
+
+    /// Whether the panel is a drawer opened from a top bar.
+    #[must_use]
+    pub fn has_drawer(self) -> bool {
+        self != Self::Desktop
+    }
+}
 /// Trail capacity in the viewer.
 pub const TRAIL_CAPACITY: usize = 20_000;
 
@@ -157,12 +207,16 @@ pub struct CasimirApp {
     scaled_png: Option<ScaledPng>,
     /// The 3D view's rectangle in points, as last drawn (a PNG export crops to it).
     view_rect: egui::Rect,
-    /// Whether the last frame used the narrow layout.
-    pub narrow: bool,
-    /// Narrow layout: whether the panel's drawer is open.
+    /// The last frame's layout.
+    pub layout: Layout,
+    /// Phone and tablet: whether the panel's drawer is open.
     pub drawer_open: bool,
-    /// Narrow layout: whether the plots' strip is open.
+    /// Phone and tablet: whether the plots' strip is open.
     pub plots_open: bool,
+    /// Whether the pointer is coarse (a finger): set by the page from CSS
+    /// `pointer: coarse`, and by the first touch seen. Buttons and value
+    /// fields are then at least [`TOUCH_TARGET`] high.
+    pub coarse_pointer: bool,
     /// Whether the help overlay is shown.
     pub help_open: bool,
     /// Whether the Case III Hessian window is open.
@@ -241,9 +295,10 @@ impl CasimirApp {
             png_scale: 1,
             scaled_png: None,
             view_rect: egui::Rect::NOTHING,
-            narrow: false,
+            layout: Layout::Desktop,
             drawer_open: false,
             plots_open: false,
+            coarse_pointer: false,
             help_open: false,
             hessian_open: false,
             view_size: [0.0, 0.0],
@@ -302,6 +357,7 @@ impl CasimirApp {
         let raw = crate::setting::params::RawSetting {
             cloud: self.edit.raw.cloud,
             system: self.run.spec().cloned(),
+            sampling: self.edit.raw.sampling,
             ..crate::setting::params::RawSetting::from_setting(self.run.setting())
         };
         format!("{}{}", self.base_url, crate::setting::hash::format(&raw))
@@ -345,10 +401,12 @@ impl CasimirApp {
         use crate::ui::panel::Action;
         match action {
             Action::Edit(raw) => {
-                let theme_changed = raw.theme != self.edit.raw.theme;
+                let theme_changed =
+                    raw.theme != self.edit.raw.theme || raw.sampling != self.edit.raw.sampling;
                 self.edit.raw = *raw;
                 self.apply_edit();
-                // The theme restarts nothing, but the link should keep it.
+                // The theme and the export's sampling restart nothing, but
+                // the link should keep them.
                 if theme_changed && let Some(callback) = &mut self.on_setting_change {
                     callback(&self.edit.raw);
                 }
@@ -456,30 +514,41 @@ impl CasimirApp {
                 .step(self.run.setting(), crate::cloud::fate_map::FRAME_BUDGET_S);
             ui.ctx().request_repaint();
         }
-        // Below NARROW_WIDTH points (CSS px in the page) the 3D view fills
-        // the screen, the panel is a drawer and the plots a strip, each
-        // opened from the top bar.
-        let width = ui.available_width();
-        self.narrow = width < NARROW_WIDTH;
-        if self.narrow {
+        // A phone or a tablet in portrait gets the views on most of the
+        // screen, the panel as a drawer and the plots as a strip, each
+        // opened from the top bar (see [`Layout`]).
+        let (width, height) = (ui.available_width(), ui.available_height());
+        self.layout = Layout::of(width, height);
+        if ui.input(|i| {
+            i.events
+                .iter()
+                .any(|e| matches!(e, egui::Event::Touch { .. }))
+        }) {
+            self.coarse_pointer = true;
+        }
+        let drawer = self.layout.has_drawer();
+        if drawer {
             self.top_bar(ui);
         }
-        if !self.narrow || self.drawer_open {
-            let panel_width = if self.narrow {
-                (width * 0.9).min(340.0)
-            } else {
-                340.0
+        if !drawer || self.drawer_open {
+            let panel_width = match self.layout {
+                Layout::Phone => (width * 0.9).min(340.0),
+                Layout::Tablet => 380.0,
+                Layout::Desktop => 340.0,
             };
             egui::Panel::left("controls")
                 .resizable(false)
                 .exact_size(panel_width)
-                .show(ui, |ui| self.show_panel(ui));
+                .show(ui, |ui| {
+                    self.touch_sized(ui);
+                    self.show_panel(ui);
+                });
         }
-        if !self.narrow || self.plots_open {
-            let plot_height = if self.narrow {
-                (ui.available_height() * 0.3).clamp(110.0, 200.0)
-            } else {
-                (ui.available_height() * 0.34).clamp(120.0, 320.0)
+        if !drawer || self.plots_open {
+            let plot_height = match self.layout {
+                Layout::Phone => (ui.available_height() * 0.3).clamp(110.0, 200.0),
+                Layout::Tablet => (ui.available_height() * 0.25).clamp(140.0, 280.0),
+                Layout::Desktop => (ui.available_height() * 0.34).clamp(120.0, 320.0),
             };
             egui::Panel::bottom("plots")
                 .resizable(false)

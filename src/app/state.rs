@@ -71,13 +71,24 @@ impl CasimirApp {
         })
     }
 
-    /// The page's `state().layout`: `{ panel: "side" | "drawer", view: [w, h] }`
-    /// with the 3D view's size in points (CSS px in the page).
+    /// The page's `state().layout`: `{ mode: "desktop" | "tablet" | "phone",
+    /// panel: "side" | "drawer", views: "side by side" | "stacked" | "one",
+    /// view: [w, h], coarse_pointer }` with the 3D area's size in points (CSS
+    /// px in the page).
     #[must_use]
     pub fn layout_state(&self) -> serde_json::Value {
+        let views = match self.layout {
+            _ if self.run.spec().is_some() => "one",
+            Layout::Desktop => "side by side",
+            Layout::Tablet => "stacked",
+            Layout::Phone => "one",
+        };
         serde_json::json!({
-            "panel": if self.narrow { "drawer" } else { "side" },
+            "mode": self.layout.name(),
+            "panel": if self.layout.has_drawer() { "drawer" } else { "side" },
+            "views": views,
             "view": self.view_size,
+            "coarse_pointer": self.coarse_pointer,
         })
     }
 

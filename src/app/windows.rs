@@ -82,9 +82,22 @@ impl CasimirApp {
         }
     }
 
-    /// The narrow layout's bar: the drawer, the plots, run/pause and help.
+    /// Where the pointer is a finger, buttons and value fields at least
+    /// [`TOUCH_TARGET`] high, with room between them.
+    pub(super) fn touch_sized(&self, ui: &mut egui::Ui) {
+        if !self.coarse_pointer {
+            return;
+        }
+        let spacing = &mut ui.style_mut().spacing;
+        spacing.interact_size.y = spacing.interact_size.y.max(TOUCH_TARGET);
+        spacing.button_padding.x = spacing.button_padding.x.max(12.0);
+        spacing.item_spacing.y = spacing.item_spacing.y.max(6.0);
+    }
+
+    /// The phone's and tablet's bar: the drawer, the plots, run/pause and help.
     pub(super) fn top_bar(&mut self, ui: &mut egui::Ui) {
         egui::Panel::top("bar").show(ui, |ui| {
+            self.touch_sized(ui);
             ui.horizontal(|ui| {
                 ui.toggle_value(&mut self.drawer_open, "Settings")
                     .on_hover_text("the setting, the run's controls and readouts");

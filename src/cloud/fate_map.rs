@@ -1,30 +1,40 @@
-//! The fate map drawn on the energy ellipsoid: the start at every vertex of a
-//! UV-sphere mesh scaled onto the ellipsoid is classified by the core's
-//! [`casimir_core::fate::classify`], and the vertex gets its fate's colour,
-//! darker the longer it takes to settle (as Attractors.jl shades its basins).
+//! The fate map drawn on the energy ellipsoid: the starts of a (θ, φ) grid
+//! of the level ([`casimir_core::fate_grid`]) classified by the core's
+//! [`casimir_core::fate::classify`], and the grid handed to the renderer as
+//! a texture ([`FateTexture`]) that the surface shader samples per fragment:
+//! each cell's fate colour, darker the longer it takes to settle (as
+//! Attractors.jl shades its basins), with the boundary between two fates
+//! drawn sharp (`fs_surface` in `shaders/mesh.wgsl`).
 //!
-//! The vertex at polar angle θ and longitude φ of the unit sphere, scaled by
-//! the semi-axes `√(2Iᵢh)`, is the start `xᵢ = √(2Iᵢh)·uᵢ`, which lies on
-//! `H = h` exactly. Only distinct vertices are classified (one per pole, the
-//! seam's copy taken from its twin). [`FateMapJob`] computes the map in the
-//! background of the app's frames — a slice of the starts per frame, within a
-//! time budget, so it works in the single-threaded page too — first on a
-//! coarse mesh and then on a finer one, showing each as soon as it is
-//! complete. `casimir fate --out` computes the finest level at once on
-//! threads ([`colors_for`] and [`grid_starts`] are shared).
+//! [`FateMapJob`] computes the map in the background of the app's frames —
+//! a slice of the starts per frame, within a time budget, so it works in the
+//! single-threaded page too. The first level ([`LEVELS`]`[0]`, 32 × 64) is
+//! classified start by start; each next level doubles the resolution and
+//! classifies only the cells whose coarse cell or one of its neighbours has
+//! another fate ([`casimir_core::fate_grid::Refinement`]), so the work
+//! follows the boundaries rather than the area. Each level is shown as soon
+//! as it is complete. Before a level starts the job estimates its time from
+//! the speed it measured so far, and stops (saying so) when that is more
+//! than [`LEVEL_LIMIT_S`]. `casimir fate --out` computes the same levels at
+//! once on threads ([`refined_grid`]).
 
 use std::sync::Arc;
 
 use casimir_core::fate::{self, Fate, Outcome};
+use casimir_core::fate_grid::{FateGrid, Refinement, grid};
 use casimir_core::{RigidBody, Setting};
-use glam::DVec3;
 
-/// The meshes, coarse to fine: `(rings, segments)`.
-pub const LEVELS: [(u32, u32); 2] = [(24, 48), (48, 96)];
+use crate::render::FateTexture;
+
+/// The grids, coarse to fine: `(rows, cols)`; each twice the one before.
+pub const LEVELS: [(usize, usize); 5] = [(32, 64), (64, 128), (128, 256), (256, 512), (512, 1024)];
 /// The longest a start is followed on the map.
 pub const T_MAX: f64 = 3000.0;
 /// The wall time the job may take per frame.
 pub const FRAME_BUDGET_S: f64 = 0.006;
+/// The job does not start a level it expects to take longer than this (at
+/// the speed measured so far, within the frame budget).
+pub const LEVEL_LIMIT_S: f64 = 600.0;
 
 /// sRGB colours of the fates, by [`Fate::code`]; the same as the cloud's
 /// (`PALETTE` in `shaders/common.wgsl`), so the cloud and the map agree.
@@ -39,72 +49,112 @@ pub const FATE_COLORS: [[f32; 3]; 8] = [
     [0.96, 0.70, 0.08],
 ];
 
-/// The distinct starts of a `rings × segments` mesh on the level `h`, and for
-/// every mesh vertex the index of its start.
-#[must_use]
-pub fn grid_starts(
-    body: &RigidBody,
-    h: f64,
-    rings: u32,
-    segments: u32,
-) -> (Vec<[f64; 3]>, Vec<usize>) {
-    let semi = DVec3::from_array(body.inertia().map(|i| (2.0 * i * h).sqrt()));
-    let mut starts = Vec::new();
-    let mut index = Vec::with_capacity(((rings + 1) * (segments + 1)) as usize);
-    for r in 0..=rings {
-        let theta = std::f64::consts::PI * f64::from(r) / f64::from(rings);
-        let pole = r == 0 || r == rings;
-        let row_start = starts.len();
-        for s in 0..=segments {
-            if (pole && s > 0) || s == segments {
-                // A pole's copies and the seam's repeat share their row's first start.
-                index.push(row_start);
-                continue;
-            }
-            let phi = std::f64::consts::TAU * f64::from(s) / f64::from(segments);
-            let u = DVec3::new(
-                theta.sin() * phi.cos(),
-                theta.sin() * phi.sin(),
-                theta.cos(),
-            );
-            index.push(starts.len());
-            starts.push((semi * u).to_array());
-        }
+/// The brightness of a cell: 1 unsettled, else `1 − 0.35·√(t / t_longest)`.
+fn brightness(fate: Fate, t_settle: f64, longest: f64) -> f32 {
+    if fate == Fate::Unsettled {
+        1.0
+    } else {
+        1.0 - 0.35 * (t_settle / longest).sqrt() as f32
     }
-    (starts, index)
 }
 
-/// The colour of every vertex: its start's fate, darkened by up to 35 %
-/// as `√(t_settle / t_longest)` grows.
+/// The grid as the renderer's texture.
 #[must_use]
-pub fn colors_for(outcomes: &[Outcome], index: &[usize]) -> Vec<[f32; 4]> {
-    let longest = outcomes
+pub fn texture_of(grid: &FateGrid) -> FateTexture {
+    let longest = grid
+        .cells
         .iter()
-        .map(|o| o.t_settle)
+        .map(|c| c.t_settle)
         .fold(0.0, f64::max)
         .max(1e-9);
-    index
+    FateTexture {
+        rows: grid.rows as u32,
+        cols: grid.cols as u32,
+        texels: grid
+            .cells
+            .iter()
+            .map(|c| {
+                let b = brightness(c.fate, c.t_settle, longest);
+                [c.fate.code() as u8, (b * 255.0).round() as u8, 0, 255]
+            })
+            .collect(),
+    }
+}
+
+/// The grid as an sRGB image, one pixel per start (row 0 at the `+x₃`
+/// pole, column 0 at `φ = 0`): `rows × cols` RGBA pixels.
+#[must_use]
+pub fn equirect_pixels(grid: &FateGrid) -> Vec<[u8; 4]> {
+    texture_of(grid)
+        .texels
         .iter()
-        .map(|&i| {
-            let o = &outcomes[i];
-            let [r, g, b] = FATE_COLORS[o.fate.code() as usize];
-            let dark = if o.fate == Fate::Unsettled {
-                1.0
-            } else {
-                1.0 - 0.35 * (o.t_settle / longest).sqrt() as f32
-            };
-            [r * dark, g * dark, b * dark, 1.0]
+        .map(|t| {
+            let [r, g, b] = FATE_COLORS[usize::from(t[0]).min(7)];
+            let k = f32::from(t[1]) / 255.0;
+            let c = |v: f32| (v * k * 255.0).round() as u8;
+            [c(r), c(g), c(b), 255]
         })
         .collect()
+}
+
+/// The outcomes of a grid's cells, row by row, with their starts.
+#[must_use]
+pub fn grid_outcomes(body: &RigidBody, h: f64, grid: &FateGrid) -> Vec<Outcome> {
+    let starts = casimir_core::fate_grid::grid(body, h, grid.rows, grid.cols);
+    starts
+        .iter()
+        .zip(&grid.cells)
+        .map(|(x, c)| Outcome {
+            start: *x,
+            fate: c.fate,
+            t_settle: c.t_settle,
+        })
+        .collect()
+}
+
+/// The first level classified outright, then refined up to `levels` levels
+/// of [`LEVELS`], on `threads` threads: the grid `casimir fate --out` draws.
+#[must_use]
+pub fn refined_grid(
+    body: &RigidBody,
+    h: f64,
+    t_max: f64,
+    levels: usize,
+    threads: usize,
+) -> FateGrid {
+    let (rows, cols) = LEVELS[0];
+    let first = fate::map(body, &grid(body, h, rows, cols), t_max, threads);
+    let mut map = FateGrid::from_outcomes(rows, cols, &first);
+    for _ in 1..levels.clamp(1, LEVELS.len()) {
+        let mut refine = Refinement::of(&map);
+        let mut todo = Vec::new();
+        let mut cells = Vec::new();
+        while let Some((n, x)) = refine.next_start(body, h) {
+            todo.push(x);
+            cells.push(n);
+            refine.record(&Outcome {
+                start: x,
+                fate: Fate::Unsettled,
+                t_settle: -1.0,
+            });
+        }
+        let outcomes = fate::map(body, &todo, t_max, threads);
+        let mut fine = refine.into_grid();
+        for (n, o) in cells.iter().zip(&outcomes) {
+            fine.cells[*n] = casimir_core::fate_grid::GridCell::of(o);
+        }
+        map = fine;
+    }
+    map
 }
 
 /// A complete level of the map.
 #[derive(Clone, Debug)]
 pub struct FinishedMap {
-    /// Its mesh, `(rings, segments)`.
-    pub level: (u32, u32),
-    /// One colour per mesh vertex.
-    pub colors: Arc<Vec<[f32; 4]>>,
+    /// Its grid.
+    pub grid: Arc<FateGrid>,
+    /// Its texture.
+    pub fates: Arc<FateTexture>,
     /// Identifies it (the renderer re-uploads a new one).
     pub id: u64,
 }
@@ -114,18 +164,20 @@ pub struct FinishedMap {
 pub struct FateMapJob {
     setting: Option<Setting>,
     body: Option<RigidBody>,
+    h: f64,
     level: usize,
-    starts: Vec<[f64; 3]>,
-    index: Vec<usize>,
-    outcomes: Vec<Outcome>,
+    /// The first level's starts and outcomes so far.
+    first: (Vec<[f64; 3]>, Vec<Outcome>),
+    /// A later level being refined.
+    refine: Option<Refinement>,
     /// The last complete level.
     pub done: Option<FinishedMap>,
     /// Counts per fate label of the last complete level.
     pub summary: Option<fate::Summary>,
-    /// The starts and fates of the last complete level (what an export writes).
-    pub outcomes_done: Option<Arc<Vec<Outcome>>>,
-    /// Distinct starts per level.
-    sizes: Vec<usize>,
+    /// Starts classified so far and the seconds they took.
+    work: (usize, f64),
+    /// Why the job stopped before the finest level, if it did.
+    pub stopped: Option<String>,
 }
 
 impl FateMapJob {
@@ -135,67 +187,104 @@ impl FateMapJob {
         if self.setting.as_ref() != Some(setting) {
             *self = Self::default();
             let Ok(body) = setting.body() else { return };
+            let h = body.energy(&setting.x0);
             self.setting = Some(*setting);
             self.body = Some(body);
-            let h = body.energy(&setting.x0);
-            self.sizes = LEVELS
-                .iter()
-                .map(|&(r, s)| grid_starts(&body, h, r, s).0.len())
-                .collect();
-            self.start_level(0);
+            self.h = h;
+            let (rows, cols) = LEVELS[0];
+            self.first.0 = grid(&body, h, rows, cols);
         }
         let Some(body) = self.body else { return };
-        if self.level >= LEVELS.len() {
+        if self.finished() {
             return;
         }
         let start = web_time::Instant::now();
-        while self.outcomes.len() < self.starts.len() {
-            let x = self.starts[self.outcomes.len()];
-            self.outcomes.push(fate::classify(&body, &x, T_MAX));
-            if start.elapsed().as_secs_f64() > budget_s {
-                return;
+        let mut classified = 0usize;
+        let out_of_time =
+            |classified: usize| classified > 0 && start.elapsed().as_secs_f64() > budget_s;
+        if self.level == 0 {
+            while self.first.1.len() < self.first.0.len() && !out_of_time(classified) {
+                let x = self.first.0[self.first.1.len()];
+                self.first.1.push(fate::classify(&body, &x, T_MAX));
+                classified += 1;
+            }
+            if self.first.1.len() == self.first.0.len() {
+                let (rows, cols) = LEVELS[0];
+                self.finish(FateGrid::from_outcomes(rows, cols, &self.first.1));
+            }
+        } else if let Some(refine) = &mut self.refine {
+            while let Some((_, x)) = refine.next_start(&body, self.h) {
+                if out_of_time(classified) {
+                    break;
+                }
+                refine.record(&fate::classify(&body, &x, T_MAX));
+                classified += 1;
+            }
+            if refine.finished()
+                && let Some(refine) = self.refine.take()
+            {
+                self.finish(refine.into_grid());
             }
         }
-        let colors = colors_for(&self.outcomes, &self.index);
-        let id = self.done.as_ref().map_or(1, |d| d.id + 1);
-        self.done = Some(FinishedMap {
-            level: LEVELS[self.level],
-            colors: Arc::new(colors),
-            id,
-        });
-        self.summary = Some(fate::summary(&self.outcomes));
-        self.outcomes_done = Some(Arc::new(self.outcomes.clone()));
-        self.start_level(self.level + 1);
+        self.work.0 += classified;
+        self.work.1 += start.elapsed().as_secs_f64();
     }
 
-    fn start_level(&mut self, level: usize) {
-        self.level = level;
-        self.outcomes.clear();
-        let (Some(body), Some(setting)) = (self.body, self.setting) else {
+    /// Shows `grid` and starts the next level, if it fits the limit.
+    fn finish(&mut self, grid: FateGrid) {
+        let id = self.done.as_ref().map_or(1, |d| d.id + 1);
+        self.summary = self
+            .body
+            .map(|b| fate::summary(&grid_outcomes(&b, self.h, &grid)));
+        let grid = Arc::new(grid);
+        self.done = Some(FinishedMap {
+            fates: Arc::new(texture_of(&grid)),
+            grid: Arc::clone(&grid),
+            id,
+        });
+        self.level += 1;
+        if self.level >= LEVELS.len() {
             return;
-        };
-        if let Some(&(rings, segments)) = LEVELS.get(level) {
-            let h = body.energy(&setting.x0);
-            (self.starts, self.index) = grid_starts(&body, h, rings, segments);
+        }
+        let refine = Refinement::of(&grid);
+        let (_, todo) = refine.progress();
+        let per_start = self.work.1 / self.work.0.max(1) as f64;
+        let expected = per_start * todo as f64;
+        if expected > LEVEL_LIMIT_S {
+            let (rows, cols) = LEVELS[self.level];
+            self.stopped = Some(format!(
+                "stopped at {}×{}: {rows}×{cols} would classify {todo} starts, about {expected:.0} s here",
+                grid.rows, grid.cols
+            ));
+            self.level = LEVELS.len();
+            return;
+        }
+        self.refine = Some(refine);
+    }
+
+    /// The level being computed, `(rows, cols)`, and `(classified, to
+    /// classify)` in it; `None` when finished.
+    #[must_use]
+    pub fn progress(&self) -> Option<((usize, usize), (usize, usize))> {
+        if self.finished() {
+            return None;
+        }
+        match &self.refine {
+            Some(r) => Some((r.size(), r.progress())),
+            None => Some((LEVELS[0], (self.first.1.len(), self.first.0.len()))),
         }
     }
 
-    /// `(starts classified, starts in all levels)`.
+    /// The starts and fates of the last complete level, row by row (what an
+    /// export writes), with the grid's size.
     #[must_use]
-    pub fn progress(&self) -> (usize, usize) {
-        let level = self.level.min(self.sizes.len());
-        let current = if self.level < LEVELS.len() {
-            self.outcomes.len()
-        } else {
-            0
-        };
-        (
-            self.sizes[..level].iter().sum::<usize>() + current,
-            self.sizes.iter().sum(),
-        )
+    pub fn outcomes_done(&self) -> Option<(usize, usize, Vec<Outcome>)> {
+        let (done, body) = (self.done.as_ref()?, self.body?);
+        let g = &done.grid;
+        Some((g.rows, g.cols, grid_outcomes(&body, self.h, g)))
     }
 
-    /// Whether every level is done.
+    /// Whether every level is done (or the job stopped).
     #[must_use]
     pub fn finished(&self) -> bool {
         self.level >= LEVELS.len()
@@ -207,51 +296,70 @@ mod tests {
     use super::*;
 
     #[test]
-    fn the_grid_lies_on_the_level_and_indexes_every_vertex() {
-        let body = RigidBody::paper();
-        let h = body.energy(&[-0.1, 0.2, 0.175]);
-        let (rings, segments) = LEVELS[0];
-        let (starts, index) = grid_starts(&body, h, rings, segments);
-        assert_eq!(index.len(), ((rings + 1) * (segments + 1)) as usize);
-        // Two poles, and each inner ring once without its seam copy.
-        assert_eq!(starts.len(), 2 + ((rings - 1) * segments) as usize);
-        assert!(index.iter().all(|&i| i < starts.len()));
-        for x in &starts {
-            assert!(((body.energy(x) - h) / h).abs() < 1e-13, "{x:?}");
-        }
-        // The seam vertex of a ring is its first vertex's start.
-        let row = (segments + 1) as usize;
-        assert_eq!(index[row * 3 + segments as usize], index[row * 3]);
+    fn the_texture_holds_codes_and_shades_row_by_row() {
+        let cell = |fate, t_settle| casimir_core::fate_grid::GridCell {
+            fate,
+            t_settle,
+            inherited: false,
+        };
+        let plus = Fate::AxisEnd { axis: 2, sign: 1 };
+        let g = FateGrid {
+            rows: 1,
+            cols: 3,
+            cells: vec![
+                cell(plus, 0.0),
+                cell(plus, 100.0),
+                cell(Fate::Unsettled, -1.0),
+            ],
+        };
+        let t = texture_of(&g);
+        assert_eq!((t.rows, t.cols), (1, 3));
+        assert_eq!(t.texels[0], [5, 255, 0, 255]);
+        assert_eq!(t.texels[1], [5, 166, 0, 255], "the latest is 35 % darker");
+        assert_eq!(t.texels[2], [0, 255, 0, 255]);
+        let px = equirect_pixels(&g);
+        assert_eq!(px[0], [107, 158, 242, 255]);
+        assert_eq!(px[2], [140, 143, 153, 255]);
     }
 
     #[test]
-    fn the_job_finishes_every_level_and_colours_by_fate() {
+    fn the_job_shows_each_level_and_refines_near_the_boundaries() {
         let setting = Setting::paper();
         let mut job = FateMapJob::default();
-        for _ in 0..100_000 {
+        let mut shown = Vec::new();
+        for _ in 0..10_000_000 {
             job.step(&setting, 1.0);
-            if job.finished() {
+            if let Some(d) = &job.done
+                && shown.last() != Some(&(d.grid.rows, d.id))
+            {
+                shown.push((d.grid.rows, d.id));
+            }
+            if job.finished() || shown.len() >= 3 {
                 break;
             }
         }
-        assert!(job.finished());
-        let (done, total) = job.progress();
-        assert_eq!(done, total);
-        let map = job.done.as_ref().unwrap();
-        assert_eq!(map.level, LEVELS[LEVELS.len() - 1]);
-        let colors = &map.colors;
-        // Case I: every start ends at one of the minor axis's ends (blue),
-        // but for the mesh vertices that are themselves the other four
-        // equilibria (fixed points: they stay where they are).
-        let summary = job.summary.as_ref().unwrap();
-        let elsewhere: usize = summary
-            .counts
-            .iter()
-            .filter(|(l, _)| l != "+3" && l != "-3")
-            .map(|(_, n)| n)
-            .sum();
-        assert!(elsewhere <= 4, "{summary:?}");
-        let blue = colors.iter().filter(|c| c[2] > c[0]).count();
-        assert!(blue + 4 * 97 >= colors.len(), "{blue} of {}", colors.len());
+        assert_eq!(
+            shown.iter().map(|s| s.0).collect::<Vec<_>>(),
+            vec![32, 64, 128],
+            "each level shown once, coarse first"
+        );
+        let map = job.done.as_ref().expect("a map");
+        assert_eq!((map.fates.rows, map.fates.cols), (128, 256));
+        let share = map.grid.classified_share();
+        assert!(share > 0.01 && share < 0.8, "classified {share}");
+        // Case I: every start ends at one of the minor axis's ends.
+        let summary = job.summary.as_ref().expect("summary");
+        let labels: Vec<&str> = summary.counts.iter().map(|(l, _)| l.as_str()).collect();
+        assert_eq!(labels, ["+3", "-3"], "{summary:?}");
+        // The export's rows are the grid's starts, on the level.
+        let (rows, cols, outcomes) = job.outcomes_done().expect("outcomes");
+        assert_eq!(outcomes.len(), rows * cols);
+        let body = setting.body().expect("body");
+        let h = body.energy(&setting.x0);
+        assert!(
+            outcomes
+                .iter()
+                .all(|o| ((body.energy(&o.start) - h) / h).abs() < 1e-12)
+        );
     }
 }

@@ -581,28 +581,20 @@ pub fn gpu_fates_timed(
     Ok((outcomes, rate))
 }
 
-/// The fate map on the energy ellipsoid of `setting`, as the app shows it:
-/// the finest mesh of [`crate::cloud::fate_map::LEVELS`], every distinct start
-/// classified to `t_max` on threads, drawn in the 3D views at t = 0.
+/// The fate map `grid` (of the level of `setting`) on the energy ellipsoid,
+/// as the app shows it, drawn in the 3D views at t = 0.
 ///
 /// # Errors
 /// An invalid setting, or a GPU failure.
 pub fn fate_map_image(
     gpu: &Gpu,
     setting: casimir_core::Setting,
-    t_max: f64,
+    grid: &casimir_core::fate_grid::FateGrid,
     size: (u32, u32),
 ) -> anyhow::Result<RgbaImage> {
-    use crate::cloud::fate_map::{LEVELS, colors_for, grid_starts};
-    let body = setting.body().map_err(|e| anyhow!(e.to_string()))?;
-    let h = body.energy(&setting.x0);
-    let level = LEVELS[LEVELS.len() - 1];
-    let (starts, index) = grid_starts(&body, h, level.0, level.1);
-    let threads = std::thread::available_parallelism().map_or(1, std::num::NonZero::get);
-    let outcomes = casimir_core::fate::map(&body, &starts, t_max, threads);
-    let colors = Arc::new(colors_for(&outcomes, &index));
+    let fates = Arc::new(crate::cloud::fate_map::texture_of(grid));
     let run = Run::new(setting, 16).map_err(|e| anyhow!(e))?;
     render_views_edited(gpu, &run, size, |momentum, _| {
-        scene::attach_fate_map(momentum, &run, level, &colors, 1);
+        scene::attach_fate_map(momentum, &run, &fates, 1);
     })
 }

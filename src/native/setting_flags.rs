@@ -106,6 +106,7 @@ impl SettingFlags {
                 }),
             theme: None,
             window: None,
+            sampling: crate::setting::sampling::Sampling::default(),
         }
     }
 

@@ -209,21 +209,32 @@ pub struct CloudDraw {
     pub c_range: [f32; 2],
 }
 
-/// A surface coloured per vertex: the fate map on the energy ellipsoid. The
-/// mesh is the renderer's UV sphere of `rings × segments` bands (vertex
-/// `r·(segments + 1) + s` at polar angle `π r/rings`, longitude
-/// `2π s/segments`), placed by `model`; `colors` holds one sRGB colour per
-/// vertex in that order. A new `id` re-uploads.
+/// A fate map as the GPU samples it: `rows × cols` texels, row `i` at the
+/// polar angle `θ = π(i + ½)/rows` of the unit sphere and column `j` at the
+/// azimuth `φ = 2π(j + ½)/cols` (the cells of `casimir_core::fate_grid`),
+/// each `[fate code, brightness·255, 0, 255]` (the code as
+/// `casimir_core::fate::Fate::code`, the brightness the settling-time shade).
+#[derive(Clone, Debug, PartialEq)]
+pub struct FateTexture {
+    /// Rows (θ).
+    pub rows: u32,
+    /// Columns (φ).
+    pub cols: u32,
+    /// `rows · cols` texels, row by row.
+    pub texels: Vec<[u8; 4]>,
+}
+
+/// The fate map on the energy ellipsoid, drawn per fragment: the renderer's
+/// 48 × 96 UV sphere placed by `model` gives the shape, and each fragment
+/// takes its colour from `fates` at its own (θ, φ) — the boundary between
+/// two fates drawn where their bilinear weights balance, anti-aliased over
+/// one pixel (`fs_surface` in `shaders/mesh.wgsl`). A new `id` re-uploads.
 #[derive(Clone, Debug)]
 pub struct SurfaceDraw {
-    /// Identifies the colours.
+    /// Identifies the fates.
     pub id: u64,
-    /// Latitude bands.
-    pub rings: u32,
-    /// Longitudes.
-    pub segments: u32,
-    /// One colour per vertex.
-    pub colors: Arc<Vec<[f32; 4]>>,
+    /// The fate of every grid cell.
+    pub fates: Arc<FateTexture>,
     /// Model matrix (the ellipsoid's semi-axes as a scale).
     pub model: Mat4,
     /// The grid drawn on it (that of the glass it replaces).

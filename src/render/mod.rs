@@ -20,8 +20,8 @@ mod splat;
 
 pub use camera::OrbitCamera;
 pub use draw_data::{
-    CloudDraw, CloudSource, LinePoint, LineStyle, MeshDraw, MeshKind, Pass, Polyline, SurfaceDraw,
-    SurfaceGrid, View3d, ViewRect,
+    CloudDraw, CloudSource, FateTexture, LinePoint, LineStyle, MeshDraw, MeshKind, Pass, Polyline,
+    SurfaceDraw, SurfaceGrid, View3d, ViewRect,
 };
 pub use renderer::{
     DrawUniform, Frame, Layers, Renderer, TARGET_FORMAT, ViewUniform, supported_sample_count,

@@ -114,6 +114,24 @@ pub fn layout(area: ViewRect) -> (ViewRect, ViewRect) {
     )
 }
 
+/// Splits a 3D area into the momentum view (top, [`MOMENTUM_SHARE`] of the
+/// height) and the body view below it: a tablet in portrait.
+#[must_use]
+pub fn stacked(area: ViewRect) -> (ViewRect, ViewRect) {
+    let split = (area.height * MOMENTUM_SHARE).round();
+    (
+        ViewRect {
+            height: split,
+            ..area
+        },
+        ViewRect {
+            y: area.y + split,
+            height: area.height - split,
+            ..area
+        },
+    )
+}
+
 pub(crate) fn v3(x: &[f64; 3], scale: f64) -> Vec3 {
     (glam::DVec3::from_array(*x) * scale).as_vec3()
 }
@@ -186,7 +204,7 @@ fn ellipsoid_grid(ppp: f32, ink: [f32; 4]) -> SurfaceGrid {
     }
 }
 
-/// Puts a finished fate map (its mesh size and vertex colours) on the energy
+/// Puts a finished fate map (its grid as a texture) on the energy
 /// ellipsoid of a momentum view built by [`momentum_view`]: the opaque
 /// coloured surface replaces the translucent glass (the only double-sided
 /// mesh there) and draws its grid, a hair inside it so the lines on it stay
@@ -194,8 +212,7 @@ fn ellipsoid_grid(ppp: f32, ink: [f32; 4]) -> SurfaceGrid {
 pub fn attach_fate_map(
     view: &mut View3d,
     run: &Run,
-    level: (u32, u32),
-    colors: &std::sync::Arc<Vec<[f32; 4]>>,
+    fates: &std::sync::Arc<crate::render::FateTexture>,
     id: u64,
 ) {
     let h = run.sim().initial_energy().max(1e-300);
@@ -212,9 +229,7 @@ pub fn attach_fate_map(
     let grid = glass.and_then(|i| view.meshes.remove(i).grid);
     view.surface = Some(crate::render::SurfaceDraw {
         id,
-        rings: level.0,
-        segments: level.1,
-        colors: std::sync::Arc::clone(colors),
+        fates: std::sync::Arc::clone(fates),
         model: Mat4::from_scale(Vec3::from_array(semi)),
         grid,
     });
@@ -562,8 +577,12 @@ mod tests {
             .find(|m| m.double_sided)
             .and_then(|m| m.grid)
             .expect("the glass carries the grid");
-        let colors = std::sync::Arc::new(vec![[1.0; 4]; 4]);
-        attach_fate_map(&mut view, &run, (1, 1), &colors, 7);
+        let fates = std::sync::Arc::new(crate::render::FateTexture {
+            rows: 1,
+            cols: 1,
+            texels: vec![[5, 255, 0, 255]],
+        });
+        attach_fate_map(&mut view, &run, &fates, 7);
         assert!(
             view.meshes.iter().all(|m| !m.double_sided),
             "the glass is gone"

@@ -48,6 +48,9 @@ pub fn parse(hash: &str) -> (RawSetting, Vec<String>) {
             "system" => preset(&value).map(|p| custom.preset = Some(p)),
             "theme" => params::Theme::parse(&value).map(|t| raw.theme = Some(t)),
             "window" => params::WindowKind::parse(&value).map(|w| raw.window = Some(w)),
+            "samples" => {
+                crate::setting::sampling::Sampling::parse(&value).map(|v| raw.sampling = v)
+            }
             "H" => {
                 custom.hamiltonian = Some(value.clone());
                 Ok(())
@@ -250,6 +253,9 @@ pub fn format(raw: &RawSetting) -> String {
     if let Some(window) = raw.window {
         s.push_str(&format!("&window={}", window.name()));
     }
+    if raw.sampling != crate::setting::sampling::Sampling::default() {
+        s.push_str(&format!("&samples={}", raw.sampling.name()));
+    }
     let cloud = &raw.cloud;
     if cloud.n > 0 {
         s.push_str(&format!("&cloud={}", cloud.n));
@@ -357,6 +363,29 @@ mod tests {
             notices
                 .iter()
                 .any(|n| n.contains("unknown window 'erratum'")),
+            "{notices:?}"
+        );
+    }
+
+    #[test]
+    fn the_export_sampling_round_trips_and_a_bad_one_is_named() {
+        use crate::setting::sampling::Sampling;
+        for (text, sampling) in [("20", Sampling::PerUnit(20)), ("steps", Sampling::Steps)] {
+            let (raw, notices) = parse(&format!("#case=I&samples={text}"));
+            assert!(notices.is_empty(), "{notices:?}");
+            assert_eq!(raw.sampling, sampling);
+            let link = format(&raw);
+            assert!(link.contains(&format!("&samples={text}")), "{link}");
+            assert_eq!(parse(&link).0, raw);
+        }
+        // The default is not written.
+        assert!(!format(&parse("#case=I&samples=1").0).contains("samples"));
+        let (raw, notices) = parse("#case=I&samples=0");
+        assert_eq!(raw.sampling, Sampling::default());
+        assert!(
+            notices
+                .iter()
+                .any(|n| n.contains("samples") && n.contains("rows per time unit")),
             "{notices:?}"
         );
     }

@@ -6,4 +6,5 @@ pub mod cloud_request;
 pub mod gallery;
 pub mod hash;
 pub mod params;
+pub mod sampling;
 pub mod values;

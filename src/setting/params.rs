@@ -175,6 +175,8 @@ pub struct RawSetting {
     pub theme: Option<Theme>,
     /// A window to open with the setting (`window=` in the URL).
     pub window: Option<WindowKind>,
+    /// How the trajectory exports are sampled (`samples=` in the URL).
+    pub sampling: super::sampling::Sampling,
 }
 
 /// The windows a link can open.
@@ -261,6 +263,7 @@ impl Default for RawSetting {
             system: None,
             theme: None,
             window: None,
+            sampling: super::sampling::Sampling::default(),
         }
     }
 }
@@ -370,6 +373,7 @@ impl RawSetting {
             system: None,
             theme: None,
             window: None,
+            sampling: super::sampling::Sampling::default(),
         }
     }
 }

@@ -405,11 +405,11 @@ fn integrator_section(
                 1e-14..=1e-2,
                 "relative tolerance: a step is kept when its error estimate is below atol + rtol·|x|",
             );
-            if ui.small_button("÷10").on_hover_text("rtol ÷ 10 (down to 1e-14)").clicked() {
+            if step_button(ui, "÷10").on_hover_text("rtol ÷ 10 (down to 1e-14)").clicked() {
                 raw.rtol = (raw.rtol / 10.0).max(1e-14);
                 changed = true;
             }
-            if ui.small_button("×10").on_hover_text("rtol × 10 (up to 1e-2)").clicked() {
+            if step_button(ui, "×10").on_hover_text("rtol × 10 (up to 1e-2)").clicked() {
                 raw.rtol = (raw.rtol * 10.0).min(1e-2);
                 changed = true;
             }
@@ -451,7 +451,7 @@ fn export_row(ui: &mut egui::Ui, state: &PanelState<'_>, actions: &mut Vec<Actio
             (
                 "CSV",
                 Kind::Csv,
-                "the trajectory from t = 0, every time unit: the columns of casimir simulate",
+                "the trajectory from t = 0, sampled as the menu beside says: the columns of casimir simulate --rate",
             ),
             (
                 "JSON",
@@ -468,6 +468,7 @@ fn export_row(ui: &mut egui::Ui, state: &PanelState<'_>, actions: &mut Vec<Actio
                 actions.push(Action::Export(kind));
             }
         }
+        sampling_choice(ui, state, actions);
         let mut scale = state.png_scale;
         egui::ComboBox::from_id_salt("png scale")
             .width(44.0)
@@ -585,11 +586,15 @@ fn display_section(ui: &mut egui::Ui, state: &PanelState<'_>, actions: &mut Vec<
     ui.checkbox(&mut options.separatrices, "free-body separatrices")
         .on_hover_text("the free body's separatrices on this energy level: the two curves through the middle axis's ends, where the level meets the sphere |x|² = 2I₂h");
     ui.checkbox(&mut options.fate_map, "fate map on the ellipsoid")
-        .on_hover_text("the energy level coloured by where a start at each point ends (darker: settles later), DP5(4) to t = 3000; computed a slice per frame, coarse mesh first");
+        .on_hover_text("the energy level coloured by where a start at each point ends (darker: settles later), DP5(4) to t = 3000, on a (θ, φ) grid from 32×64 to 512×1024: each finer level classifies only the cells next to a boundary, a slice per frame");
     if options.fate_map {
-        let (done, total) = state.fate_map.progress();
-        if done < total {
-            ui.label(RichText::new(format!("fate map: {done} / {total} starts")).small());
+        if let Some(((rows, cols), (done, total))) = state.fate_map.progress() {
+            ui.label(
+                RichText::new(format!("fate map {rows}×{cols}: {done} / {total} starts")).small(),
+            );
+        }
+        if let Some(why) = &state.fate_map.stopped {
+            ui.label(RichText::new(format!("fate map {why}")).small());
         }
         if let Some(summary) = &state.fate_map.summary {
             let counts: Vec<String> = summary
@@ -600,10 +605,10 @@ fn display_section(ui: &mut egui::Ui, state: &PanelState<'_>, actions: &mut Vec<
             ui.label(RichText::new(format!("fates: {}", counts.join(", "))).small());
         }
         crate::ui::cloud::fate_legend(ui);
-        if state.fate_map.outcomes_done.is_some()
+        if state.fate_map.done.is_some()
             && ui
                 .button("Export the fate map (CSV)")
-                .on_hover_text("i,x1,x2,x3,fate,t_settle of the finest level done: the columns of casimir fate")
+                .on_hover_text("i,j,x1,x2,x3,fate,t_settle of the finest level done, row i and column j of its (θ, φ) grid: the columns of casimir fate --grid")
                 .clicked()
         {
             actions.push(Action::Export(crate::export::Kind::Fates));
@@ -734,4 +739,40 @@ fn readouts(ui: &mut egui::Ui, run: &Run) {
             .monospace(),
         );
     });
+}
+
+/// A small button, full height where the controls are touch-sized (the
+/// app raises `interact_size` for a coarse pointer).
+fn step_button(ui: &mut egui::Ui, text: &str) -> egui::Response {
+    if ui.spacing().interact_size.y > 30.0 {
+        ui.button(text)
+    } else {
+        ui.small_button(text)
+    }
+}
+
+/// The CSV and JSON exports' sampling: rows per time unit, or every step.
+fn sampling_choice(ui: &mut egui::Ui, state: &PanelState<'_>, actions: &mut Vec<Action>) {
+    use crate::setting::sampling::Sampling;
+    let mut sampling = state.raw.sampling;
+    let label = |s: Sampling| match s {
+        Sampling::PerUnit(n) => format!("{n}/t"),
+        Sampling::Steps => "steps".to_owned(),
+    };
+    egui::ComboBox::from_id_salt("export sampling")
+        .width(58.0)
+        .selected_text(label(sampling))
+        .show_ui(ui, |ui| {
+            for n in [1, 10, 100, 1000] {
+                ui.selectable_value(&mut sampling, Sampling::PerUnit(n), format!("{n} per time unit"));
+            }
+            ui.selectable_value(&mut sampling, Sampling::Steps, "every step (as drawn)");
+        })
+        .response
+        .on_hover_text("the CSV and JSON exports' rows: so many per time unit of the model, or every step the integrator kept (samples= in the link)");
+    if sampling != state.raw.sampling {
+        let mut raw = state.raw.clone();
+        raw.sampling = sampling;
+        actions.push(Action::Edit(Box::new(raw)));
+    }
 }

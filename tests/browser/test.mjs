@@ -14,8 +14,12 @@
 // page as people use it: on a 390×844 touch phone the panel is a drawer and the
 // 3D view covers ≥ 60 % of the screen, a one-finger drag changes camera.yaw and
 // a pinch lowers camera.distance, two fingers moved together pan
-// (camera.target moves, yaw stays); exportFile("csv" | "json" | "png") each
-// download a file that parses; every gallery link loads without notices;
+// (camera.target moves, yaw stays); on 820×1180 and 768×1024 touch tablets
+// the layout is "tablet" with the views stacked over ≥ 60 % and the pointer
+// coarse; exportFile("csv" | "json" | "png") each
+// download a file that parses, exportFile("csv", 20 | "steps") holds that
+// many rows, says so in its first line and keeps samples= in the link, and
+// exportFile("csv", 0) is refused; every gallery link loads without notices;
 // #system=lotka-volterra reports its stable equilibrium; colorScheme "dark"
 // gives theme "dark" and theme=light overrides it.
 // Each path fetches its own module only (the WebGPU build or the WebGL2 build)
@@ -304,6 +308,24 @@ async function asPeopleUseIt() {
     check(moved > 0.05 && Math.abs(c1.yaw - c0.yaw) < 1e-6, `phone: two fingers moved together pan (target moved ${moved.toFixed(3)}, yaw ${c0.yaw.toFixed(3)} → ${c1.yaw.toFixed(3)})`);
     await phone.close();
 
+    // Tablets in portrait: the views stacked over ≥ 60 % of the screen, the
+    // panel a drawer, the pointer coarse (touch-sized controls).
+    for (const [tw, th] of [[820, 1180], [768, 1024]]) {
+      const tablet = await browser.newContext({ viewport: { width: tw, height: th }, deviceScaleFactor: 2, isMobile: true, hasTouch: true });
+      const tpage = await tablet.newPage();
+      watch(tpage);
+      await tpage.goto(base, { waitUntil: "load" });
+      if (!(await ready(tpage, `tablet ${tw}×${th}: first frames`))) return;
+      const ts = await tpage.evaluate(() => window.casimir.state());
+      const [vw, vh] = ts.layout.view;
+      const tshare = (vw * vh) / (tw * th);
+      check(ts.layout.mode === "tablet" && ts.layout.views === "stacked" && ts.layout.panel === "drawer",
+        `tablet ${tw}×${th}: the stacked layout (${JSON.stringify(ts.layout)})`);
+      check(tshare >= 0.6, `tablet ${tw}×${th}: the 3D views cover ${(100 * tshare).toFixed(0)} % of the screen (≥ 60 %)`);
+      check(ts.layout.coarse_pointer === true, `tablet ${tw}×${th}: the pointer is coarse (touch-sized controls)`);
+      await tablet.close();
+    }
+
     // Exports on a desktop-sized page: each a download that parses.
     const desk = await browser.newContext({ viewport: { width: 1280, height: 800 }, acceptDownloads: true });
     const dpage = await desk.newPage();
@@ -322,7 +344,7 @@ async function asPeopleUseIt() {
       let ok = false;
       if (kind === "csv") {
         const lines = bytes.toString().trim().split("\n");
-        ok = lines[0] === "t,x1,x2,x3,H,C0,C,L,q0,q1,q2,q3" && lines.length > 3 && lines[1].split(",").length === 12;
+        ok = lines[0].startsWith("# casimir: sampled at 1 row per time unit") && lines[1] === "t,x1,x2,x3,H,C0,C,L,q0,q1,q2,q3" && lines.length > 4 && lines[2].split(",").length === 12;
       } else if (kind === "json") {
         const doc = JSON.parse(bytes.toString());
         ok = doc.case === "I" && Array.isArray(doc.samples) && doc.samples.length > 3;
@@ -331,6 +353,23 @@ async function asPeopleUseIt() {
       }
       check(ok && /^casimir-case-I-t\d+\.(csv|json|png)$/.test(download.suggestedFilename()), `exportFile("${kind}") downloads ${download.suggestedFilename()} (${bytes.length} bytes) that parses`);
     }
+    // The export's sampling: 20 rows per time unit, then every step, each
+    // remembered in the link and said in the file's first line.
+    for (const [option, min] of [[20, 60], ["steps", 4]]) {
+      const [download] = await Promise.all([
+        dpage.waitForEvent("download", { timeout: 30000 }),
+        dpage.evaluate((o) => window.casimir.exportFile("csv", o), option),
+      ]);
+      const file = path.join(outDir, `sampled-${option}.csv`);
+      await download.saveAs(file);
+      const lines = (await import("node:fs")).readFileSync(file).toString().trim().split("\n");
+      const said = option === "steps" ? "every accepted step" : "20 rows per time unit";
+      const rows = lines.length - 2;
+      check(lines[0].includes(said) && rows >= min && dpage.url().includes(`samples=${option}`),
+        `exportFile("csv", ${JSON.stringify(option)}): ${rows} rows, "${lines[0]}", the link keeps samples=${option}`);
+    }
+    const refused = await dpage.evaluate(() => { try { window.casimir.exportFile("csv", 0); return ""; } catch (e) { return String(e); } });
+    check(/rows per time unit/.test(refused), `exportFile("csv", 0) is refused: ${refused}`);
     // Recording: a WebM of the canvas, downloaded.
     const [video] = await Promise.all([
       dpage.waitForEvent("download", { timeout: 30000 }),

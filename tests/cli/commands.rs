@@ -330,3 +330,125 @@ fn screenshot_frames_writes_a_numbered_sequence_of_distinct_frames() {
     );
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// `casimir fate --grid`: the rows are the documented (θ, φ) grid, row by
+/// row, and their fates are what an independent follow of the same start
+/// gives (DOP853 at rtol 1e-11 through `Simulation`, to t = 3000, ending
+/// near the +x₃ or −x₃ end); `--equirect` writes the grid one pixel a start;
+/// bad grids are refused.
+#[test]
+fn fate_grid_is_the_grid_and_agrees_with_an_independent_follow() {
+    let eq = std::env::temp_dir().join(format!("casimir-equirect-{}.png", std::process::id()));
+    let out = casimir(&[
+        "fate",
+        "--grid",
+        "16x32",
+        "--equirect",
+        eq.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = String::from_utf8_lossy(&out.stdout);
+    let mut lines = text.lines();
+    assert_eq!(lines.next(), Some("i,j,x1,x2,x3,fate,t_settle"));
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    assert_eq!(rows.len(), 16 * 32);
+    let paper = casimir_core::Setting::paper();
+    let h = casimir_core::RigidBody::paper().energy(&paper.x0);
+    let image = image::open(&eq).unwrap().to_rgba8();
+    assert_eq!(image.dimensions(), (32, 16));
+    let mut seed = 7u64;
+    let mut agree = 0;
+    let mut followed = 0;
+    for (n, r) in rows.iter().enumerate() {
+        let (i, j) = (n / 32, n % 32);
+        assert_eq!(
+            (r[0], r[1]),
+            (i.to_string().as_str(), j.to_string().as_str())
+        );
+        let theta = std::f64::consts::PI * (i as f64 + 0.5) / 16.0;
+        let phi = std::f64::consts::TAU * (j as f64 + 0.5) / 32.0;
+        let u = [
+            theta.sin() * phi.cos(),
+            theta.sin() * phi.sin(),
+            theta.cos(),
+        ];
+        let x: [f64; 3] = std::array::from_fn(|k| r[2 + k].parse().unwrap());
+        for k in 0..3 {
+            let expected = (2.0 * paper.inertia[k] * h).sqrt() * u[k];
+            assert!(
+                (x[k] - expected).abs() < 1e-12,
+                "{r:?}: x{} vs {expected}",
+                k + 1
+            );
+        }
+        // The equirect pixel is the fate's colour: +3 the light blue.
+        let p = image.get_pixel(j as u32, i as u32);
+        assert_eq!(p[0] > 55, r[5] == "+3", "{r:?}: pixel {p:?}");
+        seed = seed.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1);
+        if !(seed >> 33).is_multiple_of(5) {
+            continue;
+        }
+        let mut setting = paper;
+        setting.x0 = x;
+        setting.method = casimir_core::Method::Dop853 {
+            rtol: 1e-11,
+            atol: 1e-14,
+        };
+        let mut sim = casimir_core::Simulation::new(setting).unwrap();
+        sim.advance(3000.0, usize::MAX, |_, _| {}).unwrap();
+        let end = sim.momentum();
+        let fate = if end[2] > 0.0 { "+3" } else { "-3" };
+        assert!(
+            end[2].abs() > 0.99 * (2.0 * paper.inertia[2] * h).sqrt(),
+            "{end:?}"
+        );
+        followed += 1;
+        agree += usize::from(fate == r[5]);
+    }
+    assert!(followed > 60, "{followed}");
+    assert!(agree * 100 >= 99 * followed, "{agree} of {followed} agree");
+    let _ = std::fs::remove_file(&eq);
+    assert_usage_error(&["fate", "--grid", "0x5"], "--grid");
+    assert_usage_error(&["fate", "--grid", "3000x3000"], "--grid");
+    assert_usage_error(&["fate", "--grid", "sixteen"], "--grid");
+    assert_usage_error(&["fate", "--grid", "4x8", "--n", "10"], "--grid");
+    assert_usage_error(&["fate", "--equirect", "/tmp/x.png"], "--grid");
+    assert_usage_error(
+        &["fate", "--grid", "4x8", "--equirect", "/nonexistent/x.png"],
+        "--equirect",
+    );
+}
+
+/// `casimir fate --grid … --device gpu`: the GPU path classifies the same
+/// grid starts as the CPU (≥ 99 % of fates agree) and writes the same rows.
+#[test]
+#[ignore = "needs a GPU adapter (lavapipe); run by scripts/check.sh"]
+fn fate_grid_on_the_gpu_agrees_with_the_cpu() {
+    let cpu = casimir(&["fate", "--grid", "16x32"]);
+    let gpu = casimir(&["fate", "--grid", "16x32", "--device", "gpu"]);
+    assert!(
+        gpu.status.success(),
+        "{}",
+        String::from_utf8_lossy(&gpu.stderr)
+    );
+    let rows = |out: &std::process::Output| -> Vec<Vec<String>> {
+        String::from_utf8_lossy(&out.stdout)
+            .lines()
+            .skip(1)
+            .map(|l| l.split(',').map(str::to_owned).collect())
+            .collect()
+    };
+    let (a, b) = (rows(&cpu), rows(&gpu));
+    assert_eq!(a.len(), 512);
+    assert_eq!(b.len(), 512);
+    let same = a.iter().zip(&b).filter(|(x, y)| x[5] == y[5]).count();
+    assert!(same * 100 >= 99 * 512, "{same} of 512 fates agree");
+    assert!(
+        a.iter().zip(&b).all(|(x, y)| x[..5] == y[..5]),
+        "the same starts"
+    );
+}

@@ -187,3 +187,91 @@ fn closed_pipe_is_quiet_and_full_disk_is_an_error() {
         }
     }
 }
+
+#[test]
+fn rate_samples_as_the_viewer_exports_and_says_so() {
+    let text = |out: &std::process::Output| String::from_utf8_lossy(&out.stdout).into_owned();
+    let out = casimir(&["simulate", "--t-end", "3", "--rate", "20"]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let csv = text(&out);
+    let lines: Vec<&str> = csv.lines().collect();
+    assert!(
+        lines[0].starts_with("# casimir: sampled at 20 rows per time unit, t = 0 to 3, 61 rows"),
+        "{}",
+        lines[0]
+    );
+    assert_eq!(lines[1], "t,x1,x2,x3,H,C0,C,L,q0,q1,q2,q3");
+    assert_eq!(lines.len(), 2 + 61);
+    // The rows at whole times are those of the default sampling.
+    let fine: Vec<Vec<f64>> = lines[2..]
+        .iter()
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    let coarse = rows(&casimir(&["simulate", "--t-end", "3"]));
+    for row in &coarse {
+        let same = fine
+            .iter()
+            .find(|r| r[0] == row[0])
+            .expect("the time is there");
+        for k in 1..4 {
+            assert!(
+                (same[k] - row[k]).abs() < 1e-9,
+                "t = {}: {same:?} vs {row:?}",
+                row[0]
+            );
+        }
+    }
+    // Every step: increasing times ending at t-end, the rk4 grid for a fixed step.
+    let out = casimir(&[
+        "simulate",
+        "--t-end",
+        "3",
+        "--rate",
+        "steps",
+        "--integrator",
+        "rk4",
+        "--dt",
+        "0.25",
+    ]);
+    let csv = text(&out);
+    assert!(
+        csv.lines().next().unwrap().contains("every accepted step"),
+        "{csv}"
+    );
+    let t: Vec<f64> = csv
+        .lines()
+        .skip(2)
+        .map(|l| l.split(',').next().unwrap().parse().unwrap())
+        .collect();
+    assert_eq!(t.len(), 13, "{t:?}");
+    assert!(
+        t.iter()
+            .enumerate()
+            .all(|(i, &t)| (t - 0.25 * i as f64).abs() < 1e-12),
+        "{t:?}"
+    );
+    // A typed system and JSON.
+    let out = casimir(&[
+        "simulate",
+        "--hamiltonian",
+        RIGID_H,
+        "--casimir",
+        RIGID_K,
+        "--t-end",
+        "2",
+        "--rate",
+        "4",
+        "--format",
+        "json",
+    ]);
+    let doc: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(doc["sampling"]["rate"], 4);
+    assert_eq!(doc["samples"].as_array().map(Vec::len), Some(9));
+    assert_usage_error(&["simulate", "--rate", "0"], "--rate");
+    assert_usage_error(&["simulate", "--rate", "20", "--every", "0.5"], "--rate");
+    assert_usage_error(&["simulate", "--t-end", "2000", "--rate", "1000"], "--rate");
+}

@@ -19,6 +19,7 @@
 )]
 
 mod clouds;
+mod fate_boundary;
 mod layers;
 mod scenes;
 

@@ -1,5 +1,7 @@
-//! `casimir fate`: where every start of a lattice on the energy level ends,
-//! with its settling time, and (with `--out`) the fate map drawn.
+//! `casimir fate`: where every start of a lattice (or, with `--grid`, of a
+//! (θ, φ) grid) on the energy level ends, with its settling time; with
+//! `--out` the fate map drawn on the ellipsoid, with `--equirect` the grid
+//! itself as an image.
 
 use clap::Args;
 
@@ -20,6 +22,17 @@ pub struct FateArgs {
     /// Number of starts on the level (a Fibonacci lattice).
     #[arg(long, default_value_t = 20_000, value_parser = params::count, allow_hyphen_values = true)]
     n: u64,
+    /// Starts on a (θ, φ) grid of ROWSxCOLS cells instead of the lattice:
+    /// x = √(2Iₖh)·uₖ(θᵢ, φⱼ) with θᵢ = π(i + ½)/rows from the +x₃ pole and
+    /// φⱼ = 2π(j + ½)/cols, every start classified; the CSV is then
+    /// i,j,x1,x2,x3,fate,t_settle (row i, column j), and --out draws this grid.
+    #[arg(long, value_parser = parse_grid, conflicts_with = "n", allow_hyphen_values = true)]
+    grid: Option<(usize, usize)>,
+    /// Also write the --grid as a PNG, one pixel a start (row i from the top,
+    /// column j from the left): the fate colours, darker the later a start
+    /// settles, as the map on the ellipsoid.
+    #[arg(long, requires = "grid")]
+    equirect: Option<std::path::PathBuf>,
     /// The longest time a start is followed.
     #[arg(long, default_value_t = 3000.0, value_parser = params::positive, allow_hyphen_values = true)]
     t_max: f64,
@@ -31,8 +44,8 @@ pub struct FateArgs {
     #[arg(long, value_enum, default_value_t = Device::Cpu)]
     device: Device,
     /// Also draw the fate map on the energy ellipsoid to this PNG, as the
-    /// app shows it (the starts at the vertices of its 48 × 96 mesh, on the
-    /// CPU).
+    /// app shows it: the --grid, or else the app's grids from 32×64 refined
+    /// near the boundaries up to 512×1024 (on the CPU).
     #[arg(long)]
     out: Option<std::path::PathBuf>,
     /// Size of the PNG, WIDTHxHEIGHT.
@@ -47,10 +60,36 @@ pub struct FateArgs {
 /// The most starts `casimir fate` takes.
 pub const MAX_FATE_POINTS: u64 = 2_000_000;
 
+/// Parses `--grid ROWSxCOLS`: each side at least 1, at most 8192 (a GPU
+/// texture's side), and no more than [`MAX_FATE_POINTS`] starts in all.
+fn parse_grid(text: &str) -> Result<(usize, usize), String> {
+    let (r, c) = text.split_once(['x', 'X']).ok_or_else(|| {
+        format!(
+            "expected ROWSxCOLS, e.g. 256x512, got '{}'",
+            params::shown(text)
+        )
+    })?;
+    let side = |s: &str| {
+        s.trim()
+            .parse::<usize>()
+            .ok()
+            .filter(|v| (1..=8192).contains(v))
+            .ok_or_else(|| format!("'{}' is not a side between 1 and 8192", params::shown(s)))
+    };
+    let (rows, cols) = (side(r)?, side(c)?);
+    if (rows * cols) as u64 > MAX_FATE_POINTS {
+        return Err(format!(
+            "{rows}x{cols} is {} starts, more than the limit of {MAX_FATE_POINTS}",
+            rows * cols
+        ));
+    }
+    Ok((rows, cols))
+}
+
 /// `casimir fate`: the lattice, each start's fate and settling time, and one
 /// summary line (counts per fate, time taken) on stderr.
 pub(crate) fn fate(args: &FateArgs) -> Result<(), CliError> {
-    use casimir_core::fate::{lattice, map};
+    use casimir_core::fate::lattice;
     args.setting.rigid_body_only("fate")?;
     let setting = setting_with_warnings(&args.setting)?;
     if args.n > MAX_FATE_POINTS {
@@ -69,62 +108,28 @@ pub(crate) fn fate(args: &FateArgs) -> Result<(), CliError> {
     if let Some(out) = &args.out {
         image_path("--out", out).map_err(CliError::Usage)?;
     }
-    let start = std::time::Instant::now();
-    let starts = lattice(&body, h, args.n as usize);
-    let (outcomes, device) = match args.device {
-        Device::Cpu => {
-            let threads = std::thread::available_parallelism().map_or(1, std::num::NonZero::get);
-            (
-                map(&body, &starts, args.t_max, threads),
-                format!("{threads} CPU threads"),
-            )
-        }
-        Device::Gpu => {
-            let gpu = crate::native::headless::Gpu::on(args.backend)?;
-            let (outcomes, rate) =
-                crate::native::headless::gpu_fates_timed(&gpu, &body, &starts, args.t_max)?;
-            (
-                outcomes,
-                format!("{} ({rate:.3e} particle-steps/s)", gpu.describe()),
-            )
-        }
-    };
-    let seconds = start.elapsed().as_secs_f64();
-    write_stdout(|out| match args.format {
-        Format::Csv => crate::export::write_fates_csv(out, &outcomes),
-        Format::Json => {
-            let points: Vec<serde_json::Value> = outcomes
-                .iter()
-                .enumerate()
-                .map(|(i, o)| {
-                    serde_json::json!({
-                        "i": i, "x": o.start, "fate": o.fate.label(), "t_settle": o.t_settle,
-                    })
-                })
-                .collect();
-            let doc = serde_json::json!({
-                "case": setting.case.name(), "inertia": setting.inertia, "x0": setting.x0,
-                "m0": setting.case.m0(), "gain": setting.gain, "h": h, "t_max": args.t_max,
-                "points": points,
-            });
-            serde_json::to_writer(&mut *out, &doc).map_err(std::io::Error::other)?;
-            writeln!(out)
-        }
-    })?;
-    // The picture before the summary: a failure is then one line alone.
-    let mut wrote = None;
-    if let Some(out) = &args.out {
-        let gpu = crate::native::headless::Gpu::on(args.backend)?;
-        let image = crate::native::headless::fate_map_image(&gpu, setting, args.t_max, args.size)?;
-        image
-            .save(out)
-            .map_err(|e| CliError::Failed(anyhow::anyhow!("writing {}: {e}", out.display())))?;
-        wrote = Some(format!(
-            "casimir: wrote the fate map to {} on {}",
-            out.display(),
-            gpu.describe()
-        ));
+    if let Some(out) = &args.equirect {
+        image_path("--equirect", out).map_err(CliError::Usage)?;
     }
+    let start = std::time::Instant::now();
+    let starts = match args.grid {
+        Some((rows, cols)) => casimir_core::fate_grid::grid(&body, h, rows, cols),
+        None => lattice(&body, h, args.n as usize),
+    };
+    let (outcomes, device) = classify_all(args, &body, &starts)?;
+    let seconds = start.elapsed().as_secs_f64();
+    write_points(args, &setting, h, &outcomes)?;
+    // The pictures before the summary: a failure is then one line alone.
+    let grid = args.grid.map(|(rows, cols)| {
+        casimir_core::fate_grid::FateGrid::from_outcomes(rows, cols, &outcomes)
+    });
+    if let (Some(path), Some(grid)) = (&args.equirect, &grid) {
+        write_equirect(path, grid)?;
+    }
+    let wrote = match &args.out {
+        Some(out) => Some(draw_map(args, out, setting, grid)?),
+        None => None,
+    };
     let summary = casimir_core::fate::summary(&outcomes);
     let counts: Vec<String> = summary
         .counts
@@ -144,4 +149,136 @@ pub(crate) fn fate(args: &FateArgs) -> Result<(), CliError> {
         eprintln!("{line}");
     }
     Ok(())
+}
+
+/// Every start's fate, on the device asked for, and the device in words.
+fn classify_all(
+    args: &FateArgs,
+    body: &casimir_core::RigidBody,
+    starts: &[casimir_core::Vector<3>],
+) -> Result<(Vec<casimir_core::fate::Outcome>, String), CliError> {
+    Ok(match args.device {
+        Device::Cpu => {
+            let threads = std::thread::available_parallelism().map_or(1, std::num::NonZero::get);
+            (
+                casimir_core::fate::map(body, starts, args.t_max, threads),
+                format!("{threads} CPU threads"),
+            )
+        }
+        Device::Gpu => {
+            let gpu = crate::native::headless::Gpu::on(args.backend)?;
+            let (outcomes, rate) =
+                crate::native::headless::gpu_fates_timed(&gpu, body, starts, args.t_max)?;
+            (
+                outcomes,
+                format!("{} ({rate:.3e} particle-steps/s)", gpu.describe()),
+            )
+        }
+    })
+}
+
+/// The starts and fates on stdout, as CSV or JSON.
+fn write_points(
+    args: &FateArgs,
+    setting: &casimir_core::Setting,
+    h: f64,
+    outcomes: &[casimir_core::fate::Outcome],
+) -> Result<(), CliError> {
+    write_stdout(|out| match args.format {
+        Format::Csv => match args.grid {
+            Some((_, cols)) => crate::export::write_grid_csv(out, cols, outcomes),
+            None => crate::export::write_fates_csv(out, outcomes),
+        },
+        Format::Json => {
+            let points: Vec<serde_json::Value> = outcomes
+                .iter()
+                .enumerate()
+                .map(|(n, o)| {
+                    let mut p = serde_json::json!({
+                        "i": n, "x": o.start, "fate": o.fate.label(), "t_settle": o.t_settle,
+                    });
+                    if let Some((_, cols)) = args.grid {
+                        p["i"] = serde_json::json!(n / cols);
+                        p["j"] = serde_json::json!(n % cols);
+                    }
+                    p
+                })
+                .collect();
+            let mut doc = serde_json::json!({
+                "case": setting.case.name(), "inertia": setting.inertia, "x0": setting.x0,
+                "m0": setting.case.m0(), "gain": setting.gain, "h": h, "t_max": args.t_max,
+                "points": points,
+            });
+            if let Some((rows, cols)) = args.grid {
+                doc["grid"] = serde_json::json!({ "rows": rows, "cols": cols });
+            }
+            serde_json::to_writer(&mut *out, &doc).map_err(std::io::Error::other)?;
+            writeln!(out)
+        }
+    })?;
+    Ok(())
+}
+
+/// Draws the fate map (`grid`, or else the app's refined grids) to `out`;
+/// the line that says so.
+fn draw_map(
+    args: &FateArgs,
+    out: &std::path::Path,
+    setting: casimir_core::Setting,
+    grid: Option<casimir_core::fate_grid::FateGrid>,
+) -> Result<String, CliError> {
+    let body = setting.body().map_err(|e| CliError::Usage(e.to_string()))?;
+    let h = body.energy(&setting.x0);
+    let gpu = crate::native::headless::Gpu::on(args.backend)?;
+    let max = gpu.device.limits().max_texture_dimension_2d as usize;
+    let grid = match grid {
+        Some(g) if g.rows > max || g.cols > max => {
+            return Err(CliError::Usage(format!(
+                "--grid {}x{}: {} takes textures of at most {max} a side, so --out cannot draw it; use --equirect",
+                g.rows,
+                g.cols,
+                gpu.describe()
+            )));
+        }
+        Some(g) => g,
+        None => {
+            let threads = std::thread::available_parallelism().map_or(1, std::num::NonZero::get);
+            crate::cloud::fate_map::refined_grid(
+                &body,
+                h,
+                args.t_max,
+                crate::cloud::fate_map::LEVELS.len(),
+                threads,
+            )
+        }
+    };
+    let image = crate::native::headless::fate_map_image(&gpu, setting, &grid, args.size)?;
+    let drawn = format!(
+        "a {}×{} grid, {:.1} % of its cells classified from their own start",
+        grid.rows,
+        grid.cols,
+        100.0 * grid.classified_share()
+    );
+    image
+        .save(out)
+        .map_err(|e| CliError::Failed(anyhow::anyhow!("writing {}: {e}", out.display())))?;
+    Ok(format!(
+        "casimir: wrote the fate map ({drawn}) to {} on {}",
+        out.display(),
+        gpu.describe()
+    ))
+}
+
+/// Writes the grid as a PNG, one pixel a start.
+fn write_equirect(
+    path: &std::path::Path,
+    grid: &casimir_core::fate_grid::FateGrid,
+) -> Result<(), CliError> {
+    let pixels = crate::cloud::fate_map::equirect_pixels(grid);
+    let bytes: Vec<u8> = pixels.iter().flatten().copied().collect();
+    let image = image::RgbaImage::from_raw(grid.cols as u32, grid.rows as u32, bytes)
+        .ok_or_else(|| CliError::Failed(anyhow::anyhow!("the grid image has the wrong size")))?;
+    image
+        .save(path)
+        .map_err(|e| CliError::Failed(anyhow::anyhow!("writing {}: {e}", path.display())))
 }

@@ -13,6 +13,7 @@ use crate::native::flags::{DEFAULT_MAX_STEPS, fixed_step_budget, step_failure};
 use crate::native::output::{CliError, print_work, write_stdout};
 use crate::native::setting_flags::{Format, SettingFlags, setting_with_warnings};
 use crate::setting::params;
+use crate::setting::sampling::Sampling;
 
 #[derive(Args, Debug)]
 pub struct SimulateArgs {
@@ -27,6 +28,12 @@ pub struct SimulateArgs {
     /// Output every DT time units.
     #[arg(long, value_parser = params::positive, allow_hyphen_values = true)]
     every: Option<f64>,
+    /// Rows per time unit (1 to 1000: t = 0, 1/N, 2/N, … and t-end), or
+    /// `steps` for every step the integrator kept, as the viewer's exports
+    /// sample; the CSV's first line (a # comment) and the JSON's `sampling`
+    /// then say how it was sampled.
+    #[arg(long, value_parser = Sampling::parse, conflicts_with_all = ["samples", "every"])]
+    rate: Option<Sampling>,
     /// The most integrator steps the run may take; a run that needs more stops
     /// with a message (a fixed-step run that needs more is refused at once).
     #[arg(long, default_value_t = DEFAULT_MAX_STEPS, value_parser = params::count, allow_hyphen_values = true)]
@@ -74,6 +81,9 @@ pub const MAX_SAMPLES: usize = 10_000_000;
 
 pub(crate) fn simulate(args: &SimulateArgs) -> Result<(), CliError> {
     let setting = setting_with_warnings(&args.setting)?;
+    if let Some(sampling) = args.rate {
+        return simulate_at_rate(args, setting, sampling);
+    }
     if let Some(system) = args.setting.custom_system()? {
         let times = sample_times(args)?;
         let t_last = times.last().copied().unwrap_or(0.0);
@@ -136,6 +146,57 @@ pub(crate) fn simulate(args: &SimulateArgs) -> Result<(), CliError> {
         return Err(CliError::Failed(anyhow::anyhow!(message)));
     }
     print_work(rows.len(), integrator_work(&integrator));
+    Ok(())
+}
+
+/// `simulate --rate`: the viewer's export of the run to `t-end`, sampled as
+/// asked, with its first line (CSV) or `sampling` (JSON) saying how.
+fn simulate_at_rate(
+    args: &SimulateArgs,
+    setting: Setting,
+    sampling: Sampling,
+) -> Result<(), CliError> {
+    if args.t_end < 0.0 {
+        return Err(CliError::Usage(format!(
+            "--t-end: {} must be ≥ 0",
+            args.t_end
+        )));
+    }
+    if let Some(times) = sampling.times(args.t_end) {
+        if times.len() > crate::export::EXPORT_MAX_ROWS {
+            return Err(CliError::Usage(format!(
+                "--rate {}: {} rows up to t-end = {} is more than the limit of {}; choose fewer rows per time unit",
+                sampling.name(),
+                times.len(),
+                args.t_end,
+                crate::export::EXPORT_MAX_ROWS
+            )));
+        }
+        fixed_step_budget(&setting, args.t_end, times.len(), args.max_steps)
+            .map_err(CliError::Usage)?;
+    }
+    let system = args.setting.custom_system()?;
+    let spec = args.setting.raw().system;
+    let (rows, failure) =
+        crate::export::rows(setting, spec.as_ref(), args.t_end, sampling, args.max_steps);
+    write_stdout(|out| match args.format {
+        Format::Csv => {
+            let first = crate::export::sampling_line(sampling, &rows, setting.method.name());
+            writeln!(out, "{first}")?;
+            crate::export::write_csv(out, &rows, system.is_some())
+        }
+        Format::Json => {
+            let mut doc =
+                crate::export::json(&setting, system.as_deref(), &rows, failure.as_deref());
+            doc["sampling"] = crate::export::sampling_json(sampling, rows.len());
+            serde_json::to_writer(&mut *out, &doc).map_err(std::io::Error::other)?;
+            writeln!(out)
+        }
+    })?;
+    if let Some(message) = failure {
+        return Err(CliError::Failed(anyhow::anyhow!(message)));
+    }
+    eprintln!("{} rows, sampled at {}", rows.len(), sampling.describe());
     Ok(())
 }
 

@@ -108,11 +108,12 @@ impl Renderer {
             for &(kind, uniform) in opaque {
                 self.draw_mesh(pass, kind, uniform);
             }
-            if let (Some(uniform), Some((_, mesh, colors))) = (v.surface, &self.surface_mesh) {
+            if let (Some(uniform), Some((_, fates))) = (v.surface, &self.surface_fates) {
+                let mesh = &self.surface_mesh;
                 pass.set_pipeline(&self.surface);
                 pass.set_bind_group(1, &self.draws.bind_group, &[uniform]);
+                pass.set_bind_group(2, fates, &[]);
                 pass.set_vertex_buffer(0, mesh.vertices.slice(..));
-                pass.set_vertex_buffer(1, colors.slice(..));
                 pass.set_index_buffer(mesh.indices.slice(..), wgpu::IndexFormat::Uint32);
                 pass.draw_indexed(0..mesh.count, 0, 0..1);
             }

@@ -263,8 +263,12 @@ pub struct Renderer {
     backdrop_enabled: bool,
     /// The backdrop key of the last frame that could not start from it.
     backdrop_seen: Option<u64>,
-    /// The fate map's mesh and colours, and the id they were made for.
-    surface_mesh: Option<(u64, GpuMesh, wgpu::Buffer)>,
+    /// The fate map's texture layout.
+    fate_layout: wgpu::BindGroupLayout,
+    /// The fate map's mesh (48 × 96, for the shape only).
+    surface_mesh: GpuMesh,
+    /// The fate map's texture bound, and the id it was made for.
+    surface_fates: Option<(u64, wgpu::BindGroup)>,
     /// The level surfaces of [`MeshKind::Level`] and their ids.
     level_meshes: [Option<(u64, GpuMesh)>; super::draw_data::LEVEL_SLOTS],
 }
@@ -289,14 +293,11 @@ impl Renderer {
         let compute = super::cloud::device_computes(device);
         let view_layout = uniform_layout(device, "view uniform layout", view_size, compute);
         let draw_layout = uniform_layout(device, "draw uniform layout", draw_size, compute);
-        let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-            label: Some("scene pipeline layout"),
-            bind_group_layouts: &[Some(&view_layout), Some(&draw_layout)],
-            immediate_size: 0,
-        });
+        let (layout, surface_layout, fate_layout) =
+            scene_layouts(device, &view_layout, &draw_layout);
         let [mesh_opaque, mesh_back, mesh_front, lines, sprites, surface] = pipelines(
             device,
-            &layout,
+            [&layout, &surface_layout],
             samples,
             &mesh_shader,
             &line_shader,
@@ -377,7 +378,9 @@ impl Renderer {
             backdrop: None,
             backdrop_enabled: true,
             backdrop_seen: None,
-            surface_mesh: None,
+            fate_layout,
+            surface_mesh: upload_mesh(device, "fate-map mesh", &geometry::sphere(48, 96)),
+            surface_fates: None,
             level_meshes: [None, None],
         }
     }
@@ -568,7 +571,7 @@ impl Renderer {
             .map(|(_, v)| {
                 v.surface
                     .as_ref()
-                    .is_some_and(|s| self.prepare_surface(device, s))
+                    .is_some_and(|s| self.prepare_surface(device, queue, s))
             })
             .collect();
         let mut draw_index = 0usize;

@@ -46,6 +46,49 @@ pub(super) fn uniform_layout(
     })
 }
 
+/// The fate map's texture, read texel by texel (`textureLoad`) in the
+/// surface's fragment shader.
+pub(super) fn fate_texture_layout(device: &wgpu::Device) -> wgpu::BindGroupLayout {
+    device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+        label: Some("fate-map texture layout"),
+        entries: &[wgpu::BindGroupLayoutEntry {
+            binding: 0,
+            visibility: wgpu::ShaderStages::FRAGMENT,
+            ty: wgpu::BindingType::Texture {
+                sample_type: wgpu::TextureSampleType::Float { filterable: false },
+                view_dimension: wgpu::TextureViewDimension::D2,
+                multisampled: false,
+            },
+            count: None,
+        }],
+    })
+}
+
+/// The scene pipelines' layout (view and draw uniforms), the fate-map
+/// surface's (the same and its texture), and the texture's bind group layout.
+pub(super) fn scene_layouts(
+    device: &wgpu::Device,
+    view_layout: &wgpu::BindGroupLayout,
+    draw_layout: &wgpu::BindGroupLayout,
+) -> (
+    wgpu::PipelineLayout,
+    wgpu::PipelineLayout,
+    wgpu::BindGroupLayout,
+) {
+    let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+        label: Some("scene pipeline layout"),
+        bind_group_layouts: &[Some(view_layout), Some(draw_layout)],
+        immediate_size: 0,
+    });
+    let fate_layout = fate_texture_layout(device);
+    let surface_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+        label: Some("fate-map surface pipeline layout"),
+        bind_group_layouts: &[Some(view_layout), Some(draw_layout), Some(&fate_layout)],
+        immediate_size: 0,
+    });
+    (layout, surface_layout, fate_layout)
+}
+
 pub(super) fn upload_mesh(device: &wgpu::Device, label: &str, data: &MeshData) -> GpuMesh {
     GpuMesh {
         vertices: device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
@@ -83,7 +126,7 @@ pub(super) const BLEND: wgpu::BlendState = wgpu::BlendState {
 )]
 pub(super) fn pipelines(
     device: &wgpu::Device,
-    layout: &wgpu::PipelineLayout,
+    [layout, surface_layout]: [&wgpu::PipelineLayout; 2],
     samples: u32,
     mesh_shader: &wgpu::ShaderModule,
     line_shader: &wgpu::ShaderModule,
@@ -126,6 +169,7 @@ pub(super) fn pipelines(
         alpha_to_coverage_enabled: false,
     };
     let pipeline_with = |label: &str,
+                         layout: &wgpu::PipelineLayout,
                          [vs, fs]: [&str; 2],
                          shader: &wgpu::ShaderModule,
                          buffers: &[Option<wgpu::VertexBufferLayout<'_>>],
@@ -170,6 +214,7 @@ pub(super) fn pipelines(
                     depth_write: bool| {
         pipeline_with(
             label,
+            layout,
             ["vs_main", "fs_main"],
             shader,
             buffers,
@@ -220,19 +265,12 @@ pub(super) fn pipelines(
         Some(BLEND),
         true,
     );
-    let surface_buffers = [
-        mesh_buffers[0].clone(),
-        Some(wgpu::VertexBufferLayout {
-            array_stride: particle_stride,
-            step_mode: wgpu::VertexStepMode::Vertex,
-            attributes: &wgpu::vertex_attr_array![2 => Float32x4],
-        }),
-    ];
     let surface = pipeline_with(
         "fate-map surface pipeline",
+        surface_layout,
         ["vs_surface", "fs_surface"],
         mesh_shader,
-        &surface_buffers,
+        &mesh_buffers,
         Some(wgpu::Face::Back),
         None,
         true,

@@ -7,7 +7,7 @@ use crate::render::cloud::GpuCloud;
 use crate::render::draw_data::{
     CloudDraw, CloudSource, LinePoint, Pass, SurfaceDraw, SurfaceGrid, View3d, ViewRect,
 };
-use crate::render::geometry::{self, MeshData};
+use crate::render::geometry::MeshData;
 use glam::{Mat4, Vec4};
 use wgpu::util::DeviceExt as _;
 
@@ -145,29 +145,60 @@ impl Renderer {
         });
     }
 
-    /// Uploads the fate map's mesh (a UV sphere of its size) and colours when
-    /// its id is new. Returns whether there is something to draw.
-    pub(super) fn prepare_surface(&mut self, device: &wgpu::Device, surface: &SurfaceDraw) -> bool {
-        let vertices = ((surface.rings + 1) * (surface.segments + 1)) as usize;
-        if surface.colors.len() != vertices || surface.rings == 0 || surface.segments == 0 {
+    /// Uploads the fate map's texture when its id is new. Returns whether
+    /// there is something to draw (an empty or inconsistent map draws
+    /// nothing rather than a wrong picture; one larger than the device's
+    /// textures is refused the same way).
+    pub(super) fn prepare_surface(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        surface: &SurfaceDraw,
+    ) -> bool {
+        let fates = &surface.fates;
+        let max = device.limits().max_texture_dimension_2d;
+        if fates.rows == 0
+            || fates.cols == 0
+            || fates.rows > max
+            || fates.cols > max
+            || fates.texels.len() != (fates.rows * fates.cols) as usize
+        {
             return false;
         }
         if self
-            .surface_mesh
+            .surface_fates
             .as_ref()
-            .is_none_or(|(id, _, _)| *id != surface.id)
+            .is_none_or(|(id, _)| *id != surface.id)
         {
-            let mesh = upload_mesh(
-                device,
-                "fate-map mesh",
-                &geometry::sphere(surface.rings, surface.segments),
+            let texture = device.create_texture_with_data(
+                queue,
+                &wgpu::TextureDescriptor {
+                    label: Some("fate-map texture"),
+                    size: wgpu::Extent3d {
+                        width: fates.cols,
+                        height: fates.rows,
+                        depth_or_array_layers: 1,
+                    },
+                    mip_level_count: 1,
+                    sample_count: 1,
+                    dimension: wgpu::TextureDimension::D2,
+                    format: wgpu::TextureFormat::Rgba8Unorm,
+                    usage: wgpu::TextureUsages::TEXTURE_BINDING,
+                    view_formats: &[],
+                },
+                wgpu::util::TextureDataOrder::LayerMajor,
+                bytemuck::cast_slice(&fates.texels),
             );
-            let colors = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                label: Some("fate-map colours"),
-                contents: bytemuck::cast_slice(&surface.colors),
-                usage: wgpu::BufferUsages::VERTEX | wgpu::BufferUsages::COPY_DST,
+            let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
+            let group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some("fate-map texture"),
+                layout: &self.fate_layout,
+                entries: &[wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: wgpu::BindingResource::TextureView(&view),
+                }],
             });
-            self.surface_mesh = Some((surface.id, mesh, colors));
+            self.surface_fates = Some((surface.id, group));
         }
         true
     }

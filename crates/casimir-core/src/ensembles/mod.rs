@@ -6,3 +6,4 @@ pub mod cloud;
 pub mod custom_cloud;
 pub mod ensemble;
 pub mod fate;
+pub mod fate_grid;

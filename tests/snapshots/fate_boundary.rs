@@ -1,0 +1,224 @@
+//! The fate map's basin boundaries, measured in the picture: how far the
+//! drawn boundary lies from the true one, in pixels, at 1280×720.
+//!
+//! The map is drawn three times with the same camera and shade: as computed,
+//! with every cell `+3`, and with every cell `−3`. A pixel of the first is
+//! *drawn* `+3` or `−3` by which of the other two it is nearer (so lighting,
+//! glass and lines over the surface cancel out); pixels where the two uniform
+//! pictures agree show no surface and are skipped. Around the drawn
+//! boundaries (within 4 px of a pixel whose neighbour is drawn otherwise),
+//! each sampled pixel's ray is cast onto the ellipsoid and its start
+//! classified by the core's `classify`: its *true* fate. Where the drawn fate
+//! is wrong, the pixel's displacement is its distance to the nearest pixel
+//! drawn with the true fate — the height of the staircase there.
+
+use super::*;
+use casimir::fate_map::{LEVELS, refined_grid};
+use casimir::native::headless::render_views_edited;
+use casimir_core::fate::{Fate, classify};
+use casimir_core::fate_grid::FateGrid;
+use glam::{Mat4, Vec3, Vec4};
+
+const SIZE: (u32, u32) = (1280, 720);
+const PLUS: Fate = Fate::AxisEnd { axis: 2, sign: 1 };
+const MINUS: Fate = Fate::AxisEnd { axis: 2, sign: -1 };
+
+/// What the measure found.
+#[derive(Debug)]
+struct Displacement {
+    /// Pixels sampled near the drawn boundaries.
+    sampled: usize,
+    /// Of those, the ones drawn with the wrong fate.
+    wrong: usize,
+    /// The largest displacement, in pixels.
+    max: f64,
+    /// The 99th percentile over the sampled pixels (0 for a right one).
+    p99: f64,
+}
+
+/// The paper's Case I level with its map drawn from `grid` (every cell's
+/// settling time set to 0, so the shade is uniform), and the clip-from-model
+/// matrix and rectangle of its momentum view.
+fn draw(gpu: &Gpu, grid: &FateGrid) -> (RgbaImage, Mat4) {
+    let run = casimir::run::Run::new(casimir_core::Setting::paper(), 16).unwrap();
+    let mut flat = grid.clone();
+    for c in &mut flat.cells {
+        c.t_settle = 0.0;
+    }
+    let fates = std::sync::Arc::new(casimir::fate_map::texture_of(&flat));
+    let mut clip_from_unit = Mat4::IDENTITY;
+    let image = render_views_edited(gpu, &run, SIZE, |momentum, _| {
+        casimir::scene::attach_fate_map(momentum, &run, &fates, 1);
+        let surface = momentum.surface.as_ref().unwrap();
+        clip_from_unit = momentum.view_proj * surface.model;
+    })
+    .unwrap();
+    (image, clip_from_unit)
+}
+
+fn uniform(grid: &FateGrid, fate: Fate) -> FateGrid {
+    let mut g = grid.clone();
+    for c in &mut g.cells {
+        c.fate = fate;
+    }
+    g
+}
+
+/// Measures `grid`'s drawn boundaries against the true fates.
+fn measure(gpu: &Gpu, grid: &FateGrid) -> Displacement {
+    let body = casimir_core::RigidBody::paper();
+    let h = body.energy(&casimir_core::simulation::PAPER_X0);
+    let (map, clip_from_unit) = draw(gpu, grid);
+    let (plus, _) = draw(gpu, &uniform(grid, PLUS));
+    let (minus, _) = draw(gpu, &uniform(grid, MINUS));
+    let (momentum, _) = casimir::scene::layout(casimir::render::ViewRect::full(SIZE));
+    let (w, hgt) = (momentum.width as i32, momentum.height as i32);
+    let drawn = drawn_fates([&map, &plus, &minus], w, hgt);
+    let at = |x: i32, y: i32| {
+        (x >= 0 && y >= 0 && x < w && y < hgt)
+            .then(|| drawn[(y * w + x) as usize])
+            .flatten()
+    };
+    let candidates = near_boundaries(&drawn, w, hgt);
+    let stride = (candidates.len() / 1500).max(1);
+    let unit_from_clip = clip_from_unit.inverse();
+    let semi = body.inertia().map(|i| (2.0 * i * h).sqrt());
+    let mut displacements = Vec::new();
+    for &n in candidates.iter().step_by(stride) {
+        let (x, y) = (n % w, n / w);
+        let ndc = (
+            2.0 * (x as f32 + 0.5) / w as f32 - 1.0,
+            1.0 - 2.0 * (y as f32 + 0.5) / hgt as f32,
+        );
+        let unproject = |z: f32| {
+            let p = unit_from_clip * Vec4::new(ndc.0, ndc.1, z, 1.0);
+            p.truncate() / p.w
+        };
+        let (near_p, far_p) = (unproject(0.0), unproject(1.0));
+        let Some(p) = first_hit(near_p, far_p) else {
+            continue;
+        };
+        let x0 = std::array::from_fn(|k| semi[k] * f64::from(p[k]));
+        let truth = classify(&body, &x0, casimir::fate_map::T_MAX).fate;
+        let truly_plus = match truth {
+            PLUS => true,
+            MINUS => false,
+            _ => continue,
+        };
+        let shown = drawn[n as usize].unwrap();
+        if shown == truly_plus {
+            displacements.push(0.0);
+            continue;
+        }
+        let mut best = f64::INFINITY;
+        for dy in -16..=16 {
+            for dx in -16..=16 {
+                if at(x + dx, y + dy) == Some(truly_plus) {
+                    best = best.min(f64::from(dx * dx + dy * dy).sqrt());
+                }
+            }
+        }
+        displacements.push(best.min(17.0));
+    }
+    let wrong = displacements.iter().filter(|&&d| d > 0.0).count();
+    let mut sorted = displacements.clone();
+    sorted.sort_by(f64::total_cmp);
+    let p99 = sorted
+        .get((sorted.len() as f64 * 0.99) as usize)
+        .copied()
+        .unwrap_or(0.0);
+    Displacement {
+        sampled: displacements.len(),
+        wrong,
+        max: sorted.last().copied().unwrap_or(0.0),
+        p99,
+    }
+}
+
+/// The drawn fate of each pixel of the momentum view (`w × h`, row by row):
+/// `Some(true)` for `+3`, `Some(false)` for `−3`, `None` where the pictures
+/// with every cell `+3` and every cell `−3` agree (no surface there).
+fn drawn_fates([map, plus, minus]: [&RgbaImage; 3], w: i32, h: i32) -> Vec<Option<bool>> {
+    let d2 = |a: &Rgba<u8>, b: &Rgba<u8>| -> i32 {
+        (0..3)
+            .map(|c| (i32::from(a[c]) - i32::from(b[c])).pow(2))
+            .sum()
+    };
+    (0..w * h)
+        .map(|n| {
+            let (x, y) = ((n % w) as u32, (n / w) as u32);
+            let (p, m, a) = (
+                plus.get_pixel(x, y),
+                minus.get_pixel(x, y),
+                map.get_pixel(x, y),
+            );
+            (d2(p, m) > 12 * 12).then(|| d2(a, p) < d2(a, m))
+        })
+        .collect()
+}
+
+/// The pixels within 4 px of a drawn boundary (a pixel with a 4-neighbour
+/// drawn otherwise), by index.
+fn near_boundaries(drawn: &[Option<bool>], w: i32, h: i32) -> Vec<i32> {
+    let at = |x: i32, y: i32| {
+        (x >= 0 && y >= 0 && x < w && y < h)
+            .then(|| drawn[(y * w + x) as usize])
+            .flatten()
+    };
+    let edge = |x: i32, y: i32| {
+        at(x, y).is_some_and(|c| {
+            [(1, 0), (-1, 0), (0, 1), (0, -1)]
+                .iter()
+                .any(|(dx, dy)| at(x + dx, y + dy).is_some_and(|o| o != c))
+        })
+    };
+    let mut near = vec![false; (w * h) as usize];
+    for (x, y) in (0..w * h)
+        .map(|n| (n % w, n / w))
+        .filter(|&(x, y)| edge(x, y))
+    {
+        for dy in -4..=4 {
+            for dx in -4..=4 {
+                if at(x + dx, y + dy).is_some() {
+                    near[((y + dy) * w + x + dx) as usize] = true;
+                }
+            }
+        }
+    }
+    (0..w * h).filter(|&n| near[n as usize]).collect()
+}
+
+/// The first point where the segment from `a` to `b` meets the unit sphere.
+fn first_hit(a: Vec3, b: Vec3) -> Option<Vec3> {
+    let d = b - a;
+    let (qa, qb, qc) = (d.dot(d), 2.0 * a.dot(d), a.dot(a) - 1.0);
+    let disc = qb * qb - 4.0 * qa * qc;
+    (disc >= 0.0).then(|| a + d * ((-qb - disc.sqrt()) / (2.0 * qa)))
+}
+
+#[test]
+#[ignore = "needs a GPU adapter (lavapipe); run by scripts/check.sh"]
+fn the_basin_boundaries_are_drawn_within_two_pixels() {
+    let gpu = Gpu::new().expect("a GPU adapter (install mesa-vulkan-drivers for lavapipe)");
+    let body = casimir_core::RigidBody::paper();
+    let h = body.energy(&casimir_core::simulation::PAPER_X0);
+    let threads = std::thread::available_parallelism().map_or(1, std::num::NonZero::get);
+    let fine = refined_grid(&body, h, casimir::fate_map::T_MAX, LEVELS.len(), threads);
+    assert_eq!((fine.rows, fine.cols), (512, 1024));
+    let sharp = measure(&gpu, &fine);
+    eprintln!("512×1024: {sharp:?}");
+    assert!(sharp.sampled > 500, "{sharp:?}");
+    assert!(
+        sharp.max <= 2.0 && sharp.p99 <= 1.0,
+        "the boundary is off by more than 2 px: {sharp:?}"
+    );
+    // The measure sees a staircase: the first level alone (32×64) is off
+    // by many pixels.
+    let coarse = refined_grid(&body, h, casimir::fate_map::T_MAX, 1, threads);
+    let stairs = measure(&gpu, &coarse);
+    eprintln!("32×64: {stairs:?}");
+    assert!(
+        stairs.max > 4.0 && stairs.wrong > sharp.wrong,
+        "{stairs:?} vs {sharp:?}"
+    );
+}
