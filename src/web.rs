@@ -180,6 +180,7 @@ impl WebHandle {
             "theme": app.theme_name(),
             "layout": app.layout_state(),
             "camera": app.camera_state(),
+            "fate_map": app.fate_map_state(),
         });
         js_sys::JSON::parse(&state.to_string()).unwrap_or(JsValue::NULL)
     }

@@ -207,3 +207,44 @@ fn the_cloud_computes_only_where_four_storage_buffers_a_stage_are_allowed() {
         assert_eq!(cloud.path, path, "{allowed} storage buffers a stage");
     }
 }
+
+/// The app's fate map on the GPU path (`FateMapJob::step_gpu`, a batch per
+/// level advanced over frames and read back without blocking) gives the CPU
+/// path's grids: the first two levels of the paper's Case I map, ≥ 99 % of
+/// cells the same fate at each.
+#[test]
+#[ignore = "needs a GPU adapter that computes (lavapipe); run by scripts/check.sh"]
+fn the_app_fate_map_on_the_gpu_is_the_cpu_map() {
+    use casimir::fate_map::FateMapJob;
+    let gpu = gpu();
+    let setting = casimir_core::Setting::paper();
+    let (mut on_gpu, mut on_cpu) = (FateMapJob::default(), FateMapJob::default());
+    for level in [32usize, 64] {
+        let mut frames = 0;
+        while on_gpu.done.as_ref().is_none_or(|d| d.grid.rows < level) {
+            on_gpu.step_gpu(&setting, &gpu.device, &gpu.queue, 0.01);
+            frames += 1;
+            assert!(frames < 100_000, "the GPU path stalls at {level}");
+        }
+        assert!(on_gpu.gpu_error.is_none(), "{:?}", on_gpu.gpu_error);
+        while on_cpu.done.as_ref().is_none_or(|d| d.grid.rows < level) {
+            on_cpu.step(&setting, 1.0);
+        }
+        let (a, b) = (
+            &on_gpu.done.as_ref().unwrap().grid,
+            &on_cpu.done.as_ref().unwrap().grid,
+        );
+        assert_eq!((a.rows, a.cols), (b.rows, b.cols));
+        let same = a
+            .cells
+            .iter()
+            .zip(&b.cells)
+            .filter(|(x, y)| x.fate == y.fate)
+            .count();
+        assert!(
+            same * 100 >= 99 * a.cells.len(),
+            "{level}: {same} of {} cells agree ({frames} frames)",
+            a.cells.len()
+        );
+    }
+}

@@ -358,6 +358,7 @@ impl CasimirApp {
             cloud: self.edit.raw.cloud,
             system: self.run.spec().cloned(),
             sampling: self.edit.raw.sampling,
+            fate_map: self.edit.raw.fate_map,
             ..crate::setting::params::RawSetting::from_setting(self.run.setting())
         };
         format!("{}{}", self.base_url, crate::setting::hash::format(&raw))
@@ -375,6 +376,13 @@ impl CasimirApp {
             Some(crate::setting::params::WindowKind::Hessian) => self.hessian_open = true,
             Some(crate::setting::params::WindowKind::Precision) => self.precision.open = true,
             None => {}
+        }
+        self.options.fate_map = raw.fate_map;
+        if raw.fate_map && raw.system.is_some() {
+            self.notices.push(
+                "fates=on: the fate map is drawn for the rigid body only, not for a typed system"
+                    .to_owned(),
+            );
         }
         self.edit.raw = raw;
         self.playing = true;
@@ -428,7 +436,17 @@ impl CasimirApp {
                 self.apply_edit();
             }
             Action::TimeScale(scale) => self.time_scale = scale,
-            Action::Options(options) => self.options = options,
+            Action::Options(options) => {
+                let fates = options.fate_map != self.options.fate_map;
+                self.options = options;
+                // The fate map is in the link: a copied link shows it.
+                if fates {
+                    self.edit.raw.fate_map = options.fate_map;
+                    if let Some(callback) = &mut self.on_setting_change {
+                        callback(&self.edit.raw);
+                    }
+                }
+            }
             Action::Precision(open) => self.precision.open = open,
             Action::Hash(text) => self.load_hash(&text),
             Action::Help => self.help_open = !self.help_open,
@@ -510,8 +528,20 @@ impl CasimirApp {
             ui.ctx().request_repaint();
         }
         if self.options.fate_map && self.run.spec().is_none() && !self.fate_map.finished() {
-            self.fate_map
-                .step(self.run.setting(), crate::cloud::fate_map::FRAME_BUDGET_S);
+            // Where the device computes, the GPU path; else the CPU's slice.
+            let gpu = render_state
+                .filter(|rs| crate::render::cloud::supports_compute(&rs.adapter, &rs.device));
+            match gpu {
+                Some(rs) => self.fate_map.step_gpu(
+                    self.run.setting(),
+                    &rs.device,
+                    &rs.queue,
+                    f64::from(ui.input(|i| i.unstable_dt)),
+                ),
+                None => self
+                    .fate_map
+                    .step(self.run.setting(), crate::cloud::fate_map::FRAME_BUDGET_S),
+            }
             ui.ctx().request_repaint();
         }
         // A phone or a tablet in portrait gets the views on most of the

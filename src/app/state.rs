@@ -92,6 +92,30 @@ impl CasimirApp {
         })
     }
 
+    /// The page's `state().fate_map`: `{ shown, done: [rows, cols] | null,
+    /// computing: [rows, cols] | null, progress: [classified, to classify],
+    /// finished, stopped, path: "gpu" | "cpu" }` (the last complete grid, the
+    /// one being computed, and whether a GPU batch is running now).
+    #[must_use]
+    pub fn fate_map_state(&self) -> serde_json::Value {
+        let job = &self.fate_map;
+        let (computing, progress) = match job.progress() {
+            Some(((r, c), (done, total))) => {
+                (serde_json::json!([r, c]), serde_json::json!([done, total]))
+            }
+            None => (serde_json::Value::Null, serde_json::Value::Null),
+        };
+        serde_json::json!({
+            "shown": self.options.fate_map,
+            "done": job.done.as_ref().map(|d| [d.grid.rows, d.grid.cols]),
+            "computing": computing,
+            "progress": progress,
+            "finished": job.finished(),
+            "stopped": job.stopped,
+            "path": if job.gpu_progress().is_some() { "gpu" } else { "cpu" },
+        })
+    }
+
     /// The page's `state().camera`: the momentum view's `{ yaw, pitch,
     /// distance, target }` (the target in scene radii, panned from the origin).
     #[must_use]

@@ -178,6 +178,10 @@ pub struct FateMapJob {
     work: (usize, f64),
     /// Why the job stopped before the finest level, if it did.
     pub stopped: Option<String>,
+    /// The GPU path's batch: the starts of the level being computed.
+    batch: Option<(crate::render::fate_batch::FateBatch, web_time::Instant)>,
+    /// Why the GPU path failed, if it did (the CPU path then takes over).
+    pub gpu_error: Option<String>,
 }
 
 impl FateMapJob {
@@ -228,6 +232,69 @@ impl FateMapJob {
         }
         self.work.0 += classified;
         self.work.1 += start.elapsed().as_secs_f64();
+    }
+
+    /// The GPU path's frame: the level's remaining starts as one batch
+    /// ([`crate::render::fate_batch::FateBatch`]) advanced a slice per frame
+    /// (`frame_s` the last frame's wall time), their outcomes recorded when
+    /// they arrive. A failure is kept in [`FateMapJob::gpu_error`] and the
+    /// CPU path ([`FateMapJob::step`]) goes on from where it stood.
+    pub fn step_gpu(
+        &mut self,
+        setting: &Setting,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        frame_s: f64,
+    ) {
+        if self.gpu_error.is_some() || self.setting.as_ref() != Some(setting) {
+            self.batch = None;
+            self.step(setting, FRAME_BUDGET_S);
+            return;
+        }
+        let Some(body) = self.body else { return };
+        if self.finished() {
+            return;
+        }
+        let (batch, started) = self.batch.get_or_insert_with(|| {
+            let starts = match &self.refine {
+                Some(r) => r.remaining(&body, self.h),
+                None => self.first.0[self.first.1.len()..].to_vec(),
+            };
+            let batch = crate::render::fate_batch::FateBatch::new(device, &body, &starts, T_MAX);
+            (batch, web_time::Instant::now())
+        });
+        let Some(result) = batch.step(device, queue, frame_s) else {
+            return;
+        };
+        // The batch's wall time, over all its frames: the speed the next
+        // level's estimate uses.
+        let seconds = started.elapsed().as_secs_f64();
+        self.batch = None;
+        let outcomes = match result {
+            Ok(o) => o,
+            Err(e) => {
+                self.gpu_error = Some(e);
+                return;
+            }
+        };
+        self.work.0 += outcomes.len();
+        self.work.1 += seconds;
+        if let Some(mut refine) = self.refine.take() {
+            for o in &outcomes {
+                refine.record(o);
+            }
+            self.finish(refine.into_grid());
+        } else {
+            self.first.1.extend(outcomes);
+            let (rows, cols) = LEVELS[0];
+            self.finish(FateGrid::from_outcomes(rows, cols, &self.first.1));
+        }
+    }
+
+    /// The GPU batch's `(samples advanced, samples to t_max)`, while one runs.
+    #[must_use]
+    pub fn gpu_progress(&self) -> Option<(u64, u64)> {
+        self.batch.as_ref().map(|(b, _)| b.progress())
     }
 
     /// Shows `grid` and starts the next level, if it fits the limit.

@@ -527,7 +527,7 @@ pub fn gpu_fates_timed(
     t_max: f64,
 ) -> anyhow::Result<(Vec<casimir_core::fate::Outcome>, f64)> {
     use crate::render::cloud::{CloudSeed, GpuCloud, supports_compute};
-    use casimir_core::fate::{Fate, Outcome, SAMPLE_DT};
+    use casimir_core::fate::SAMPLE_DT;
     if !supports_compute(&gpu.adapter, &gpu.device) {
         return Err(UsageError(format!(
             "--device gpu: {} runs no compute shaders; use --device cpu",
@@ -562,22 +562,7 @@ pub fn gpu_fates_timed(
     let (particles, settle) = cloud
         .read_back(&gpu.device, &gpu.queue)
         .map_err(|e| anyhow!(e))?;
-    let outcomes = starts
-        .iter()
-        .zip(particles.iter().zip(&settle))
-        .map(|(x, (p, t))| {
-            let fate = Fate::from_code((p[3].max(0.0) + 0.5) as u32);
-            Outcome {
-                start: *x,
-                fate,
-                t_settle: if fate == Fate::Unsettled {
-                    -1.0
-                } else {
-                    f64::from(*t)
-                },
-            }
-        })
-        .collect();
+    let outcomes = crate::render::fate_batch::outcomes_of(starts, &particles, &settle);
     Ok((outcomes, rate))
 }
 

@@ -107,6 +107,7 @@ impl SettingFlags {
             theme: None,
             window: None,
             sampling: crate::setting::sampling::Sampling::default(),
+            fate_map: false,
         }
     }
 

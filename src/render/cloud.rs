@@ -404,6 +404,19 @@ impl GpuCloud {
         ))
     }
 
+    /// Records copies of the particles and the settling times into `particles`
+    /// and `settle` (16 and 4 bytes a particle).
+    pub fn record_copies(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        particles: &wgpu::Buffer,
+        settle: &wgpu::Buffer,
+    ) {
+        let n = u64::from(self.n.max(1));
+        encoder.copy_buffer_to_buffer(&self.particles, 0, particles, 0, n * 16);
+        encoder.copy_buffer_to_buffer(&self.settle, 0, settle, 0, n * 4);
+    }
+
     /// Everything, waiting for the GPU: the particles and the settling times.
     ///
     /// # Errors

@@ -11,6 +11,7 @@
 mod camera;
 pub mod cloud;
 pub mod draw_data;
+pub mod fate_batch;
 pub mod geometry;
 pub mod guard;
 pub mod readback;

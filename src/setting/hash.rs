@@ -51,6 +51,7 @@ pub fn parse(hash: &str) -> (RawSetting, Vec<String>) {
             "samples" => {
                 crate::setting::sampling::Sampling::parse(&value).map(|v| raw.sampling = v)
             }
+            "fates" => crate::setting::values::on_off(&value).map(|on| raw.fate_map = on),
             "H" => {
                 custom.hamiltonian = Some(value.clone());
                 Ok(())
@@ -253,6 +254,9 @@ pub fn format(raw: &RawSetting) -> String {
     if let Some(window) = raw.window {
         s.push_str(&format!("&window={}", window.name()));
     }
+    if raw.fate_map {
+        s.push_str("&fates=on");
+    }
     if raw.sampling != crate::setting::sampling::Sampling::default() {
         s.push_str(&format!("&samples={}", raw.sampling.name()));
     }
@@ -380,6 +384,14 @@ mod tests {
         }
         // The default is not written.
         assert!(!format(&parse("#case=I&samples=1").0).contains("samples"));
+        // The fate map, on and off.
+        let (raw, notices) = parse("#case=I&fates=on");
+        assert!(raw.fate_map && notices.is_empty(), "{notices:?}");
+        assert!(format(&raw).contains("&fates=on"));
+        assert!(!format(&parse("#case=I&fates=off").0).contains("fates"));
+        let (raw, notices) = parse("#case=I&fates=maybe");
+        assert!(!raw.fate_map);
+        assert!(notices.iter().any(|n| n.contains("fates")), "{notices:?}");
         let (raw, notices) = parse("#case=I&samples=0");
         assert_eq!(raw.sampling, Sampling::default());
         assert!(

@@ -177,6 +177,8 @@ pub struct RawSetting {
     pub window: Option<WindowKind>,
     /// How the trajectory exports are sampled (`samples=` in the URL).
     pub sampling: super::sampling::Sampling,
+    /// Whether the fate map is drawn on the ellipsoid (`fates=on` in the URL).
+    pub fate_map: bool,
 }
 
 /// The windows a link can open.
@@ -264,6 +266,7 @@ impl Default for RawSetting {
             theme: None,
             window: None,
             sampling: super::sampling::Sampling::default(),
+            fate_map: false,
         }
     }
 }
@@ -374,6 +377,7 @@ impl RawSetting {
             theme: None,
             window: None,
             sampling: super::sampling::Sampling::default(),
+            fate_map: false,
         }
     }
 }

@@ -84,3 +84,15 @@ pub fn positive(text: &str) -> Result<f64, String> {
         Err(format!("'{}' must be positive", shown(text)))
     }
 }
+
+/// Parses `on`/`1` or `off`/`0` (a switch in a link).
+///
+/// # Errors
+/// Anything else.
+pub fn on_off(text: &str) -> Result<bool, String> {
+    match text.trim() {
+        "on" | "1" => Ok(true),
+        "off" | "0" => Ok(false),
+        other => Err(format!("'{}' is not on or off", shown(other))),
+    }
+}

@@ -589,9 +589,18 @@ fn display_section(ui: &mut egui::Ui, state: &PanelState<'_>, actions: &mut Vec<
         .on_hover_text("the energy level coloured by where a start at each point ends (darker: settles later), DP5(4) to t = 3000, on a (θ, φ) grid from 32×64 to 512×1024: each finer level classifies only the cells next to a boundary, a slice per frame");
     if options.fate_map {
         if let Some(((rows, cols), (done, total))) = state.fate_map.progress() {
-            ui.label(
-                RichText::new(format!("fate map {rows}×{cols}: {done} / {total} starts")).small(),
-            );
+            let text = match state.fate_map.gpu_progress() {
+                Some((s, of)) => format!(
+                    "fate map {rows}×{cols}: {total} starts on the GPU, t = {:.0} of {:.0}",
+                    s as f64 * casimir_core::fate::SAMPLE_DT,
+                    of as f64 * casimir_core::fate::SAMPLE_DT
+                ),
+                None => format!("fate map {rows}×{cols}: {done} / {total} starts"),
+            };
+            ui.label(RichText::new(text).small());
+        }
+        if let Some(e) = &state.fate_map.gpu_error {
+            ui.label(RichText::new(format!("fate map on the CPU: {e}")).small());
         }
         if let Some(why) = &state.fate_map.stopped {
             ui.label(RichText::new(format!("fate map {why}")).small());

@@ -186,6 +186,17 @@ impl Refinement {
         }
     }
 
+    /// The starts of every cell still to classify, in the order
+    /// [`Refinement::record`] takes their outcomes.
+    #[must_use]
+    pub fn remaining(&self, body: &RigidBody, h: f64) -> Vec<Vector<3>> {
+        let (rows, cols) = self.size();
+        self.todo[self.next.min(self.todo.len())..]
+            .iter()
+            .map(|&n| grid_start(body, h, rows, cols, n / cols, n % cols))
+            .collect()
+    }
+
     /// Whether every cell to classify is classified.
     #[must_use]
     pub fn finished(&self) -> bool {
