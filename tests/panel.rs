@@ -298,11 +298,30 @@ fn no_nan_or_inf_in_the_window_for_any_gallery_entry_or_preset() {
             .map(|p| format!("#system={}", p.key)),
     );
     links.push("#system=maxwell-bloch&x0=0.5,0.6,-0.4".to_owned());
+    // A few random systems of the grammar: quadratic Hamiltonians with
+    // seeded coefficients, and the rigid body's Casimir or a quartic one.
+    let mut seed = 11u64;
+    let mut pick = |options: &[&'static str]| {
+        seed = seed.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1);
+        options[((seed >> 33) % options.len() as u64) as usize]
+    };
+    for _ in 0..4 {
+        let [a, b, c, d] = [(); 4].map(|()| pick(&["0.5", "1", "2", "3"]));
+        let k = pick(&["(x^2 + y^2 + z^2)/2", "(x^2 + y^2 + z^2)^2/4"]);
+        links.push(format!(
+            "#H={a}*x^2/2 + {b}*y^2/2 + {c}*z^2/2 + {d}*x*y&K={k}&x0=0.3,-0.2,0.5"
+        ));
+    }
     for link in &links {
         let mut h = harness();
         h.state_mut().load_hash(link);
         h.run_steps(40);
         assert_eq!(non_finite_text(&h), Vec::<String>::new(), "{link}");
+        assert!(
+            h.state().run.spec().is_some() || !link.starts_with("#H="),
+            "{link}: not loaded: {:?}",
+            h.state().notices
+        );
         if link.starts_with("#system=") {
             assert!(h.query_by_label("x_e").is_some(), "{link}: no x_e shown");
         }

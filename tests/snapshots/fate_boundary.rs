@@ -3,9 +3,11 @@
 //!
 //! The map is drawn three times with the same camera and shade: as computed,
 //! with every cell `+3`, and with every cell `−3`. A pixel of the first is
-//! *drawn* `+3` or `−3` by which of the other two it is nearer (so lighting,
-//! glass and lines over the surface cancel out); pixels where the two uniform
-//! pictures agree show no surface and are skipped. Around the drawn
+//! *drawn* `+3` or `−3` by which of the other two its chromaticity (the
+//! colour over its length, so a settling-time shade cancels) is nearer;
+//! lighting, glass and lines over the surface are the same in all three.
+//! Pixels where the two uniform pictures agree show no surface and are
+//! skipped. Around the drawn
 //! boundaries (within 4 px of a pixel whose neighbour is drawn otherwise),
 //! each sampled pixel's ray is cast onto the ellipsoid and its start
 //! classified by the core's `classify`: its *true* fate. Where the drawn fate
@@ -66,14 +68,31 @@ fn uniform(grid: &FateGrid, fate: Fate) -> FateGrid {
 
 /// Measures `grid`'s drawn boundaries against the true fates.
 fn measure(gpu: &Gpu, grid: &FateGrid) -> Displacement {
+    let (map, _) = draw(gpu, grid);
+    measure_image(gpu, &map)
+}
+
+/// Measures the boundaries of a fate map of the paper's Case I level drawn
+/// at 1280×720 as `casimir fate --out` draws it (`map`) against the true
+/// fates.
+fn measure_image(gpu: &Gpu, map: &RgbaImage) -> Displacement {
     let body = casimir_core::RigidBody::paper();
     let h = body.energy(&casimir_core::simulation::PAPER_X0);
-    let (map, clip_from_unit) = draw(gpu, grid);
-    let (plus, _) = draw(gpu, &uniform(grid, PLUS));
+    let grid = FateGrid::from_outcomes(
+        1,
+        1,
+        &[casimir_core::fate::Outcome {
+            start: [0.0; 3],
+            fate: PLUS,
+            t_settle: 0.0,
+        }],
+    );
+    let grid = &grid;
+    let (plus, clip_from_unit) = draw(gpu, &uniform(grid, PLUS));
     let (minus, _) = draw(gpu, &uniform(grid, MINUS));
     let (momentum, _) = casimir::scene::layout(casimir::render::ViewRect::full(SIZE));
     let (w, hgt) = (momentum.width as i32, momentum.height as i32);
-    let drawn = drawn_fates([&map, &plus, &minus], w, hgt);
+    let drawn = drawn_fates([map, &plus, &minus], w, hgt);
     let at = |x: i32, y: i32| {
         (x >= 0 && y >= 0 && x < w && y < hgt)
             .then(|| drawn[(y * w + x) as usize])
@@ -144,6 +163,10 @@ fn drawn_fates([map, plus, minus]: [&RgbaImage; 3], w: i32, h: i32) -> Vec<Optio
             .map(|c| (i32::from(a[c]) - i32::from(b[c])).pow(2))
             .sum()
     };
+    let chroma = |a: &Rgba<u8>| {
+        let v = Vec3::new(f32::from(a[0]), f32::from(a[1]), f32::from(a[2]));
+        v / v.length().max(1.0)
+    };
     (0..w * h)
         .map(|n| {
             let (x, y) = ((n % w) as u32, (n / w) as u32);
@@ -152,7 +175,8 @@ fn drawn_fates([map, plus, minus]: [&RgbaImage; 3], w: i32, h: i32) -> Vec<Optio
                 minus.get_pixel(x, y),
                 map.get_pixel(x, y),
             );
-            (d2(p, m) > 12 * 12).then(|| d2(a, p) < d2(a, m))
+            let (cp, cm, ca) = (chroma(p), chroma(m), chroma(a));
+            (d2(p, m) > 12 * 12).then(|| ca.distance(cp) < ca.distance(cm))
         })
         .collect()
 }
@@ -221,4 +245,13 @@ fn the_basin_boundaries_are_drawn_within_two_pixels() {
         stairs.max > 4.0 && stairs.wrong > sharp.wrong,
         "{stairs:?} vs {sharp:?}"
     );
+    // Any other picture of that map, e.g. an older casimir's `fate --out`.
+    if let Some(path) = std::env::var_os("FATE_BOUNDARY_IMAGE") {
+        let other = image::open(&path).unwrap().to_rgba8();
+        eprintln!(
+            "{}: {:?}",
+            path.to_string_lossy(),
+            measure_image(&gpu, &other)
+        );
+    }
 }
