@@ -6,10 +6,11 @@
 //! frame, once the map has resolved (a native poll, or the browser's event
 //! loop).
 //!
-//! The slice adapts to the frame: it grows by a quarter while frames take
-//! under 20 ms and halves above 30 ms, between 1 sample and
-//! [`MAX_SAMPLES_PER_FRAME`], so a real GPU finishes a 500 000-start level
-//! in seconds and a CPU adapter stays interactive.
+//! The slice is at least [`FLOOR_PARTICLE_STEPS`] RK4 particle-steps a
+//! frame (as much as the cloud's own GPU path records), so slow frames —
+//! a CPU adapter drawing the page at 2 fps — do not starve it; it grows by
+//! a quarter while frames take under 20 ms, up to [`MAX_SAMPLES_PER_FRAME`],
+//! and falls back towards the floor by half when a frame takes over 50 ms.
 
 use std::sync::{Arc, Mutex};
 
@@ -20,6 +21,8 @@ use crate::render::cloud::{CloudSeed, GpuCloud, Particle};
 
 /// The most samples a frame advances a batch.
 pub const MAX_SAMPLES_PER_FRAME: u32 = 400;
+/// The least work a frame gives a batch, in particle-steps.
+pub const FLOOR_PARTICLE_STEPS: f64 = 2e6;
 
 type Mapped = Arc<Mutex<[Option<bool>; 2]>>;
 
@@ -30,6 +33,7 @@ pub struct FateBatch {
     samples: u64,
     done: u64,
     per_frame: u32,
+    floor: u32,
     reading: Option<(wgpu::Buffer, wgpu::Buffer, Mapped)>,
 }
 
@@ -60,12 +64,16 @@ impl FateBatch {
     #[must_use]
     pub fn new(device: &wgpu::Device, body: &RigidBody, starts: &[[f64; 3]], t_max: f64) -> Self {
         let seed = CloudSeed::new(0, body, starts, true);
+        let m = f64::from(casimir_core::cloud::steps_per_sample(body, seed.h));
+        let floor = (FLOOR_PARTICLE_STEPS / (starts.len().max(1) as f64 * m))
+            .clamp(1.0, f64::from(MAX_SAMPLES_PER_FRAME)) as u32;
         Self {
             cloud: GpuCloud::new(device, &seed),
             starts: starts.to_vec(),
             samples: (t_max / SAMPLE_DT).floor() as u64,
             done: 0,
-            per_frame: 8,
+            per_frame: floor,
+            floor,
             reading: None,
         }
     }
@@ -86,8 +94,8 @@ impl FateBatch {
         frame_s: f64,
     ) -> Option<Result<Vec<Outcome>, String>> {
         if self.done < self.samples {
-            self.per_frame = if frame_s > 0.030 {
-                (self.per_frame / 2).max(1)
+            self.per_frame = if frame_s > 0.050 {
+                (self.per_frame / 2).max(self.floor)
             } else if frame_s < 0.020 {
                 (self.per_frame + self.per_frame.div_ceil(4)).min(MAX_SAMPLES_PER_FRAME)
             } else {

@@ -244,8 +244,8 @@ async function runPath(name) {
     check(c1.settled > c0.settled && elsewhere <= 1e-3 && (c1.fractions["+3"] || 0) + (c1.fractions["-3"] || 0) > 0.04, `${name}: the cloud settles on the minor axis ends (elsewhere ${(100 * elsewhere).toFixed(3)} %)`);
     check(page.url().includes("cloud=20000"), `${name}: the URL keeps the cloud`);
     // The fate map from the link: each level shown as it completes, timed.
-    // FATE_MAP_WAIT_S (default 60) is how long to follow it; the check asks
-    // for the 64×128 level at least.
+    // The check asks for the 64×128 level within a minute; with
+    // FATE_MAP_WAIT_S the levels are followed that long (or to the end).
     await page.evaluate(() => window.casimir.setHash("#case=I&fates=on"));
     const fateStart = Date.now();
     const levels = [];
@@ -254,7 +254,7 @@ async function runPath(name) {
       const f = await page.evaluate(() => window.casimir.state().fate_map);
       const key = f.done ? f.done.join("×") : null;
       if (key && !levels.find((l) => l.key === key)) levels.push({ key, s: (Date.now() - fateStart) / 1000 });
-      if (f.finished) break;
+      if (f.finished || (!process.env.FATE_MAP_WAIT_S && levels.some((l) => l.key === "64×128"))) break;
       await sleep(500);
     }
     console.log(`   fate map levels: ${levels.map((l) => `${l.key} at ${l.s.toFixed(1)} s`).join(", ")}`);
