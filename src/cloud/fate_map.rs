@@ -127,23 +127,11 @@ pub fn refined_grid(
     let mut map = FateGrid::from_outcomes(rows, cols, &first);
     for _ in 1..levels.clamp(1, LEVELS.len()) {
         let mut refine = Refinement::of(&map);
-        let mut todo = Vec::new();
-        let mut cells = Vec::new();
-        while let Some((n, x)) = refine.next_start(body, h) {
-            todo.push(x);
-            cells.push(n);
-            refine.record(&Outcome {
-                start: x,
-                fate: Fate::Unsettled,
-                t_settle: -1.0,
-            });
+        let starts = refine.remaining(body, h);
+        for o in &fate::map(body, &starts, t_max, threads) {
+            refine.record(o);
         }
-        let outcomes = fate::map(body, &todo, t_max, threads);
-        let mut fine = refine.into_grid();
-        for (n, o) in cells.iter().zip(&outcomes) {
-            fine.cells[*n] = casimir_core::fate_grid::GridCell::of(o);
-        }
-        map = fine;
+        map = refine.into_grid();
     }
     map
 }
