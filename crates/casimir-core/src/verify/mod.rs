@@ -4,5 +4,6 @@
 
 pub mod analysis;
 pub mod checks;
+pub mod neighbourhood;
 pub mod precision;
 pub mod system_checks;
