@@ -188,12 +188,30 @@ fn vs_surface(in: VertexIn) -> SurfaceOut {
 }
 
 // The fate grid's texel at row `i` (clamped at the poles) and column `j`
-// (wrapped in φ): (fate code, brightness).
-fn fate_texel(i: i32, j: i32, size: vec2<i32>) -> vec2<f32> {
+// (wrapped in φ): (fate code, brightness, certified channel).
+fn fate_texel(i: i32, j: i32, size: vec2<i32>) -> vec3<f32> {
     let row = clamp(i, 0, size.y - 1);
     let col = ((j % size.x) + size.x) % size.x;
     let t = textureLoad(fates, vec2<i32>(col, row), 0);
-    return vec2<f32>(round(t.r * 255.0), t.g);
+    let certified = (round(t.b * 255.0) * 256.0 + round(t.a * 255.0)) / 65535.0;
+    return vec3<f32>(round(t.r * 255.0), t.g, certified);
+}
+
+// Theorem 3.4's certified neighbourhoods (cloud::certified): the 16-bit
+// value in blue (high byte) and alpha, interpolated bilinearly, crosses ½
+// only on their boundaries, drawn as a
+// warm white line about 2 px wide, anti-aliased like the fate boundary, and
+// their inside lightened a little.
+fn with_certified(rgb: vec3<f32>, m: vec4<f32>, fx: f32, fy: f32, du: vec2<f32>, dv: vec2<f32>) -> vec3<f32> {
+    let value = mix(mix(m.x, m.y, fx), mix(m.z, m.w, fx), fy);
+    let gu = mix(m.y - m.x, m.w - m.z, fy);
+    let gv = mix(m.z - m.x, m.w - m.y, fx);
+    let screen = vec2<f32>(gu * du.x + gv * dv.x, gu * du.y + gv * dv.y);
+    let px = (value - 0.5) / max(length(screen), 1e-9);
+    let line = clamp(1.5 - abs(px), 0.0, 1.0);
+    let inside = select(0.0, 0.12, px > 0.0);
+    let lit = mix(rgb, vec3<f32>(1.0), inside);
+    return mix(lit, vec3<f32>(1.0, 0.96, 0.82), line);
 }
 
 // The fate map's sRGB colour at model-space point `p`. Called in uniform
@@ -254,8 +272,14 @@ fn fate_map_rgb(p: vec3<f32>) -> vec3<f32> {
             second = k;
         }
     }
+    // The certified channel is 0 far from every neighbourhood.
+    let m = vec4<f32>(t00.z, t01.z, t10.z, t11.z);
+    let outlined = max(max(m.x, m.y), max(m.z, m.w)) > 0.0;
     let colour = fate_color(u32(code[first])) * bright[first];
     if second < 0 {
+        if outlined {
+            return with_certified(colour, m, fx, fy, du, dv);
+        }
         return colour;
     }
     let d = weight[first] - weight[second];
@@ -265,7 +289,11 @@ fn fate_map_rgb(p: vec3<f32>) -> vec3<f32> {
     let px = d / max(length(screen), 1e-9);
     let coverage = clamp(0.5 + px, 0.0, 1.0);
     let other = fate_color(u32(code[second])) * bright[second];
-    return mix(other, colour, coverage);
+    let mixed = mix(other, colour, coverage);
+    if outlined {
+        return with_certified(mixed, m, fx, fy, du, dv);
+    }
+    return mixed;
 }
 
 @fragment

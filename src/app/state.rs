@@ -94,8 +94,10 @@ impl CasimirApp {
 
     /// The page's `state().fate_map`: `{ shown, done: [rows, cols] | null,
     /// computing: [rows, cols] | null, progress: [classified, to classify],
-    /// finished, stopped, path: "gpu" | "cpu" }` (the last complete grid, the
-    /// one being computed, and whether a GPU batch is running now).
+    /// finished, stopped, path: "gpu" | "cpu", certified: [...] }` (the last
+    /// complete grid, the one being computed, whether a GPU batch is running
+    /// now, and Theorem 3.4's certified neighbourhoods:
+    /// `FateMapJob::certified_state`).
     #[must_use]
     pub fn fate_map_state(&self) -> serde_json::Value {
         let job = &self.fate_map;
@@ -113,6 +115,7 @@ impl CasimirApp {
             "finished": job.finished(),
             "stopped": job.stopped,
             "path": if job.gpu_progress().is_some() { "gpu" } else { "cpu" },
+            "certified": job.certified_state(),
         })
     }
 

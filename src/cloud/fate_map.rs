@@ -22,6 +22,7 @@ use std::sync::Arc;
 
 use casimir_core::fate::{self, Fate, Outcome};
 use casimir_core::fate_grid::{FateGrid, Refinement, grid};
+use casimir_core::neighbourhood::{LevelGrid, Neighbourhood};
 use casimir_core::{RigidBody, Setting};
 
 use crate::render::FateTexture;
@@ -75,7 +76,7 @@ pub fn texture_of(grid: &FateGrid) -> FateTexture {
             .iter()
             .map(|c| {
                 let b = brightness(c.fate, c.t_settle, longest);
-                [c.fate.code() as u8, (b * 255.0).round() as u8, 0, 255]
+                [c.fate.code() as u8, (b * 255.0).round() as u8, 0, 0]
             })
             .collect(),
     }
@@ -170,6 +171,9 @@ pub struct FateMapJob {
     batch: Option<(crate::render::fate_batch::FateBatch, web_time::Instant)>,
     /// Why the GPU path failed, if it did (the CPU path then takes over).
     pub gpu_error: Option<String>,
+    /// Theorem 3.4's certified neighbourhoods of the level, with the grid
+    /// they were computed on (made with the first level).
+    pub certified: Option<Arc<(LevelGrid, Vec<Neighbourhood>)>>,
 }
 
 impl FateMapJob {
@@ -292,8 +296,17 @@ impl FateMapJob {
             .body
             .map(|b| fate::summary(&grid_outcomes(&b, self.h, &grid)));
         let grid = Arc::new(grid);
+        let mut texture = texture_of(&grid);
+        if let Some(body) = &self.body {
+            crate::cloud::certified::outline(&mut texture, body, self.h);
+            if self.certified.is_none() {
+                self.certified = Some(Arc::new(crate::cloud::certified::neighbourhoods(
+                    body, self.h,
+                )));
+            }
+        }
         self.done = Some(FinishedMap {
-            fates: Arc::new(texture_of(&grid)),
+            fates: Arc::new(texture),
             grid: Arc::clone(&grid),
             id,
         });
@@ -339,6 +352,45 @@ impl FateMapJob {
         Some((g.rows, g.cols, grid_outcomes(&body, self.h, g)))
     }
 
+    /// One line per certified neighbourhood, with the share of its basin on
+    /// the last complete level (`cloud::certified::describe`).
+    #[must_use]
+    pub fn certified_lines(&self) -> Vec<String> {
+        let (Some(c), Some(done)) = (&self.certified, &self.done) else {
+            return Vec::new();
+        };
+        let (grid, hoods) = &**c;
+        hoods
+            .iter()
+            .map(|n| {
+                let basin = crate::cloud::certified::basin_share(&done.grid, grid, n.fate);
+                crate::cloud::certified::describe(n, Some(basin))
+            })
+            .collect()
+    }
+
+    /// The certified neighbourhoods for the page's state: `[{ fate,
+    /// casimir_bound, lyapunov_bound, through, fraction, basin }]`, `basin`
+    /// the share of the last complete level's area with that fate.
+    #[must_use]
+    pub fn certified_state(&self) -> serde_json::Value {
+        let (Some(c), Some(done)) = (&self.certified, &self.done) else {
+            return serde_json::json!([]);
+        };
+        let (grid, hoods) = &**c;
+        hoods
+            .iter()
+            .map(|n| {
+                serde_json::json!({
+                    "fate": n.fate.label(), "casimir_bound": n.casimir_bound,
+                    "lyapunov_bound": n.lyapunov_bound, "through": n.through,
+                    "fraction": n.fraction,
+                    "basin": crate::cloud::certified::basin_share(&done.grid, grid, n.fate),
+                })
+            })
+            .collect()
+    }
+
     /// Whether every level is done (or the job stopped).
     #[must_use]
     pub fn finished(&self) -> bool {
@@ -369,9 +421,9 @@ mod tests {
         };
         let t = texture_of(&g);
         assert_eq!((t.rows, t.cols), (1, 3));
-        assert_eq!(t.texels[0], [5, 255, 0, 255]);
-        assert_eq!(t.texels[1], [5, 166, 0, 255], "the latest is 35 % darker");
-        assert_eq!(t.texels[2], [0, 255, 0, 255]);
+        assert_eq!(t.texels[0], [5, 255, 0, 0]);
+        assert_eq!(t.texels[1], [5, 166, 0, 0], "the latest is 35 % darker");
+        assert_eq!(t.texels[2], [0, 255, 0, 0]);
         let px = equirect_pixels(&g);
         assert_eq!(px[0], [107, 158, 242, 255]);
         assert_eq!(px[2], [140, 143, 153, 255]);
@@ -406,6 +458,25 @@ mod tests {
         let summary = job.summary.as_ref().expect("summary");
         let labels: Vec<&str> = summary.counts.iter().map(|(l, _)| l.as_str()).collect();
         assert_eq!(labels, ["+3", "-3"], "{summary:?}");
+        // Theorem 3.4 certifies a cap about each end, up to the middle axis.
+        let lines = job.certified_lines();
+        assert_eq!(lines.len(), 2, "{lines:?}");
+        assert!(
+            lines[0].starts_with("+3") && lines[0].contains("the value at"),
+            "{lines:?}"
+        );
+        let state = job.certified_state();
+        let c = state[0]["casimir_bound"].as_f64().unwrap();
+        let hh = setting.body().unwrap().energy(&setting.x0);
+        assert!((c - setting.inertia[1] * hh).abs() < 1e-12, "{c}");
+        let (basin, share) = (
+            state[0]["basin"].as_f64().unwrap(),
+            state[0]["fraction"].as_f64().unwrap(),
+        );
+        assert!(
+            share < basin && (basin - 0.5).abs() < 0.01,
+            "{share} {basin}"
+        );
         // The export's rows are the grid's starts, on the level.
         let (rows, cols, outcomes) = job.outcomes_done().expect("outcomes");
         assert_eq!(outcomes.len(), rows * cols);

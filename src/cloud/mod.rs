@@ -15,6 +15,7 @@
 //! of the last one: [`CPU_FRAME_SHARE`]), so the cloud lags the clock rather
 //! than freezing the frame. Both paths follow the run's clock.
 
+pub mod certified;
 pub mod fate_map;
 
 use std::sync::Arc;

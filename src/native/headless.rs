@@ -577,7 +577,10 @@ pub fn fate_map_image(
     grid: &casimir_core::fate_grid::FateGrid,
     size: (u32, u32),
 ) -> anyhow::Result<RgbaImage> {
-    let fates = Arc::new(crate::cloud::fate_map::texture_of(grid));
+    let mut texture = crate::cloud::fate_map::texture_of(grid);
+    let body = setting.body().map_err(|e| anyhow!(e))?;
+    crate::cloud::certified::outline(&mut texture, &body, body.energy(&setting.x0));
+    let fates = Arc::new(texture);
     let run = Run::new(setting, 16).map_err(|e| anyhow!(e))?;
     render_views_edited(gpu, &run, size, |momentum, _| {
         scene::attach_fate_map(momentum, &run, &fates, 1);

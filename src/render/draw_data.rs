@@ -212,8 +212,10 @@ pub struct CloudDraw {
 /// A fate map as the GPU samples it: `rows × cols` texels, row `i` at the
 /// polar angle `θ = π(i + ½)/rows` of the unit sphere and column `j` at the
 /// azimuth `φ = 2π(j + ½)/cols` (the cells of `casimir_core::fate_grid`),
-/// each `[fate code, brightness·255, 0, 255]` (the code as
-/// `casimir_core::fate::Fate::code`, the brightness the settling-time shade).
+/// each `[fate code, brightness·255, certified high byte, low byte]` (the
+/// code as `casimir_core::fate::Fate::code`, the brightness the
+/// settling-time shade, the last two Theorem 3.4's certified neighbourhoods
+/// as `crate::cloud::certified` encodes them, 0 for none).
 #[derive(Clone, Debug, PartialEq)]
 pub struct FateTexture {
     /// Rows (θ).

@@ -1,6 +1,8 @@
 //! The panel's "Cloud" section: the request (N, seeding, colouring, path)
 //! and what the cloud has done — the path that runs it, the fraction settled
-//! and per fate, the median settling time, and the settled fraction against t.
+//! and per fate, the median settling time, and the settled fraction against t;
+//! and the fate map's status, with Theorem 3.4's certified neighbourhoods
+//! beside the basins the map measured.
 
 use casimir_core::cloud::Seeding;
 use egui::RichText;
@@ -174,4 +176,44 @@ pub fn fate_legend(ui: &mut egui::Ui) {
             ui.label(RichText::new(crate::cloud::fate_label(code)).small());
         }
     });
+}
+
+/// The fate map's progress, summary, Theorem 3.4's certified neighbourhoods
+/// (one line each), legend and export button; whether that was clicked.
+pub fn fate_map_status(ui: &mut egui::Ui, job: &crate::cloud::fate_map::FateMapJob) -> bool {
+    if let Some(((rows, cols), (done, total))) = job.progress() {
+        let text = match job.gpu_progress() {
+            Some((s, of)) => format!(
+                "fate map {rows}×{cols}: {total} starts on the GPU, t = {:.0} of {:.0}",
+                s as f64 * casimir_core::fate::SAMPLE_DT,
+                of as f64 * casimir_core::fate::SAMPLE_DT
+            ),
+            None => format!("fate map {rows}×{cols}: {done} / {total} starts"),
+        };
+        ui.label(RichText::new(text).small());
+    }
+    if let Some(e) = &job.gpu_error {
+        ui.label(RichText::new(format!("fate map on the CPU: {e}")).small());
+    }
+    if let Some(why) = &job.stopped {
+        ui.label(RichText::new(format!("fate map {why}")).small());
+    }
+    if let Some(summary) = &job.summary {
+        let counts: Vec<String> = summary
+            .counts
+            .iter()
+            .map(|(l, n)| format!("{l} {n}"))
+            .collect();
+        ui.label(RichText::new(format!("fates: {}", counts.join(", "))).small());
+    }
+    for line in job.certified_lines() {
+        ui.label(RichText::new(format!("Theorem 3.4 {line}")).small())
+            .on_hover_text("the component of {L < c} about this equilibrium on the level, with c the first critical value it meets (here the point named): L̇ ≤ 0 and LaSalle prove that every start in it ends at the equilibrium; outlined in warm white on the map. Its basin, measured by the map, is larger");
+    }
+    fate_legend(ui);
+    job.done.is_some()
+        && ui
+            .button("Export the fate map (CSV)")
+            .on_hover_text("i,j,x1,x2,x3,fate,t_settle of the finest level done, row i and column j of its (θ, φ) grid: the columns of casimir fate --grid")
+            .clicked()
 }

@@ -587,41 +587,8 @@ fn display_section(ui: &mut egui::Ui, state: &PanelState<'_>, actions: &mut Vec<
         .on_hover_text("the free body's separatrices on this energy level: the two curves through the middle axis's ends, where the level meets the sphere |x|² = 2I₂h");
     ui.checkbox(&mut options.fate_map, "fate map on the ellipsoid")
         .on_hover_text("the energy level coloured by where a start at each point ends (darker: settles later), DP5(4) to t = 3000, on a (θ, φ) grid from 32×64 to 512×1024: each finer level classifies only the cells next to a boundary, a slice per frame");
-    if options.fate_map {
-        if let Some(((rows, cols), (done, total))) = state.fate_map.progress() {
-            let text = match state.fate_map.gpu_progress() {
-                Some((s, of)) => format!(
-                    "fate map {rows}×{cols}: {total} starts on the GPU, t = {:.0} of {:.0}",
-                    s as f64 * casimir_core::fate::SAMPLE_DT,
-                    of as f64 * casimir_core::fate::SAMPLE_DT
-                ),
-                None => format!("fate map {rows}×{cols}: {done} / {total} starts"),
-            };
-            ui.label(RichText::new(text).small());
-        }
-        if let Some(e) = &state.fate_map.gpu_error {
-            ui.label(RichText::new(format!("fate map on the CPU: {e}")).small());
-        }
-        if let Some(why) = &state.fate_map.stopped {
-            ui.label(RichText::new(format!("fate map {why}")).small());
-        }
-        if let Some(summary) = &state.fate_map.summary {
-            let counts: Vec<String> = summary
-                .counts
-                .iter()
-                .map(|(l, n)| format!("{l} {n}"))
-                .collect();
-            ui.label(RichText::new(format!("fates: {}", counts.join(", "))).small());
-        }
-        crate::ui::cloud::fate_legend(ui);
-        if state.fate_map.done.is_some()
-            && ui
-                .button("Export the fate map (CSV)")
-                .on_hover_text("i,j,x1,x2,x3,fate,t_settle of the finest level done, row i and column j of its (θ, φ) grid: the columns of casimir fate --grid")
-                .clicked()
-        {
-            actions.push(Action::Export(crate::export::Kind::Fates));
-        }
+    if options.fate_map && crate::ui::cloud::fate_map_status(ui, state.fate_map) {
+        actions.push(Action::Export(crate::export::Kind::Fates));
     }
     ui.label(
         RichText::new("Drag to rotate, right-drag or shift-drag to pan, wheel to zoom, double-click to reset the views.").small(),

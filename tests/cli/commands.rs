@@ -452,3 +452,45 @@ fn fate_grid_on_the_gpu_agrees_with_the_cpu() {
         "the same starts"
     );
 }
+
+#[test]
+fn fate_prints_theorem_3_4s_certified_neighbourhoods_and_checks_their_starts() {
+    // Case I: the caps C₀ < I₂h about both ends of the minor axis; Case II:
+    // C = −C₀ < −I₂h about the major axis's ends.
+    let paper = casimir_core::Setting::paper();
+    let h = casimir_core::RigidBody::paper().energy(&paper.x0);
+    for (case, sign, ends) in [("I", 1.0, ["+3", "-3"]), ("II", -1.0, ["+1", "-1"])] {
+        let out = casimir(&["fate", "--case", case, "--n", "3000", "--format", "json"]);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(out.status.success(), "{err}");
+        let doc: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        let certified = doc["certified"].as_array().unwrap();
+        assert_eq!(certified.len(), 2, "{certified:?}");
+        for (c, end) in certified.iter().zip(ends) {
+            assert_eq!(c["fate"], end);
+            let bound = c["casimir_bound"].as_f64().unwrap();
+            assert!(
+                (bound - sign * paper.inertia[1] * h).abs() < 1e-12,
+                "{bound}"
+            );
+            assert!(c["starts_inside"].as_u64().unwrap() > 300, "{c}");
+            assert_eq!(c["ending_elsewhere"], 0, "{c}");
+            let (share, basin) = (
+                c["fraction"].as_f64().unwrap(),
+                c["basin"].as_f64().unwrap(),
+            );
+            assert!(share > 0.1 && share < basin, "{c}");
+        }
+        assert!(
+            err.contains(&format!("Theorem 3.4 {}: certified L <", ends[0]))
+                && err.contains("starts inside, all end there"),
+            "{err}"
+        );
+    }
+    // The free body dissipates nothing: no neighbourhood is certified.
+    let out = casimir(&[
+        "fate", "--case", "free", "--n", "50", "--t-max", "1", "--format", "json",
+    ]);
+    let doc: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(doc["certified"], serde_json::json!([]));
+}

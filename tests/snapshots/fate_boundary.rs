@@ -213,7 +213,7 @@ fn near_boundaries(drawn: &[Option<bool>], w: i32, h: i32) -> Vec<i32> {
 }
 
 /// The first point where the segment from `a` to `b` meets the unit sphere.
-fn first_hit(a: Vec3, b: Vec3) -> Option<Vec3> {
+pub(super) fn first_hit(a: Vec3, b: Vec3) -> Option<Vec3> {
     let d = b - a;
     let (qa, qb, qc) = (d.dot(d), 2.0 * a.dot(d), a.dot(a) - 1.0);
     let disc = qb * qb - 4.0 * qa * qc;

@@ -18,6 +18,7 @@
     reason = "test helpers outside #[test] functions unwrap too"
 )]
 
+mod certified;
 mod clouds;
 mod fate_boundary;
 mod layers;

@@ -118,11 +118,12 @@ pub(crate) fn fate(args: &FateArgs) -> Result<(), CliError> {
     };
     let (outcomes, device) = classify_all(args, &body, &starts)?;
     let seconds = start.elapsed().as_secs_f64();
-    write_points(args, &setting, h, &outcomes)?;
-    // The pictures before the summary: a failure is then one line alone.
     let grid = args.grid.map(|(rows, cols)| {
         casimir_core::fate_grid::FateGrid::from_outcomes(rows, cols, &outcomes)
     });
+    let certified = certify(&body, h, &outcomes, grid.as_ref());
+    write_points(args, &setting, h, &outcomes, &certified)?;
+    // The pictures before the summary: a failure is then one line alone.
     if let (Some(path), Some(grid)) = (&args.equirect, &grid) {
         write_equirect(path, grid)?;
     }
@@ -145,10 +146,77 @@ pub(crate) fn fate(args: &FateArgs) -> Result<(), CliError> {
         counts.join(", "),
         100.0 * summary.settled
     );
+    for c in &certified {
+        eprintln!("casimir: Theorem 3.4 {}", c.line);
+    }
     if let Some(line) = wrote {
         eprintln!("{line}");
     }
     Ok(())
+}
+
+/// One certified neighbourhood as `fate` reports it.
+struct Certified {
+    /// The neighbourhood.
+    hood: casimir_core::neighbourhood::Neighbourhood,
+    /// Its basin's share: of the level's area on a grid, else of the starts.
+    basin: f64,
+    /// Starts inside it, and how many of those end elsewhere.
+    inside: (usize, usize),
+    /// What stderr says.
+    line: String,
+}
+
+/// The level's certified neighbourhoods (`cloud::certified`), each with its
+/// basin's share and the starts inside it, checked: every one should end at
+/// its equilibrium (a line says so, or warns).
+fn certify(
+    body: &casimir_core::RigidBody,
+    h: f64,
+    outcomes: &[casimir_core::fate::Outcome],
+    grid: Option<&casimir_core::fate_grid::FateGrid>,
+) -> Vec<Certified> {
+    use casimir_core::neighbourhood::rigid_body_cell;
+    let (level, hoods) = crate::cloud::certified::neighbourhoods(body, h);
+    hoods
+        .into_iter()
+        .map(|hood| {
+            let basin = match grid {
+                Some(g) => crate::cloud::certified::basin_share(g, &level, hood.fate),
+                None => {
+                    outcomes.iter().filter(|o| o.fate == hood.fate).count() as f64
+                        / outcomes.len().max(1) as f64
+                }
+            };
+            let of = if grid.is_some() { "" } else { " of the starts" };
+            let mut inside = (0, 0);
+            for o in outcomes {
+                let cell = rigid_body_cell(body, &level, &o.start);
+                if hood.contains(&level, cell, body.case_casimir(&o.start)) {
+                    inside.0 += 1;
+                    inside.1 += usize::from(o.fate != hood.fate);
+                }
+            }
+            let checked = if inside.1 == 0 {
+                format!("{} starts inside, all end there", inside.0)
+            } else {
+                format!(
+                    "warning: {} of the {} starts inside end elsewhere",
+                    inside.1, inside.0
+                )
+            };
+            let line = format!(
+                "{}{of}; {checked}",
+                crate::cloud::certified::describe(&hood, Some(basin))
+            );
+            Certified {
+                hood,
+                basin,
+                inside,
+                line,
+            }
+        })
+        .collect()
 }
 
 /// Every start's fate, on the device asked for, and the device in words.
@@ -183,6 +251,7 @@ fn write_points(
     setting: &casimir_core::Setting,
     h: f64,
     outcomes: &[casimir_core::fate::Outcome],
+    certified: &[Certified],
 ) -> Result<(), CliError> {
     write_stdout(|out| match args.format {
         Format::Csv => match args.grid {
@@ -212,6 +281,19 @@ fn write_points(
             if let Some((rows, cols)) = args.grid {
                 doc["grid"] = serde_json::json!({ "rows": rows, "cols": cols });
             }
+            doc["certified"] = certified
+                .iter()
+                .map(|c| {
+                    serde_json::json!({
+                        "fate": c.hood.fate.label(), "equilibrium": c.hood.equilibrium,
+                        "lyapunov_bound": c.hood.lyapunov_bound,
+                        "casimir_bound": c.hood.casimir_bound,
+                        "through": c.hood.through, "fraction": c.hood.fraction,
+                        "basin": c.basin, "starts_inside": c.inside.0,
+                        "ending_elsewhere": c.inside.1,
+                    })
+                })
+                .collect();
             serde_json::to_writer(&mut *out, &doc).map_err(std::io::Error::other)?;
             writeln!(out)
         }

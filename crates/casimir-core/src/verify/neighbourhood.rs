@@ -67,7 +67,10 @@ impl LevelGrid {
         at: impl Fn(f64, f64) -> Vector<3>,
         f: impl Fn(&Vector<3>) -> f64,
     ) -> Self {
-        let (dt, dp) = (std::f64::consts::PI / rows as f64, std::f64::consts::TAU / cols as f64);
+        let (dt, dp) = (
+            std::f64::consts::PI / rows as f64,
+            std::f64::consts::TAU / cols as f64,
+        );
         let mut values = Vec::with_capacity(rows * cols);
         let mut areas = Vec::with_capacity(rows * cols);
         for i in 0..rows {
@@ -75,14 +78,21 @@ impl LevelGrid {
                 let (theta, phi) = ((i as f64 + 0.5) * dt, (j as f64 + 0.5) * dp);
                 values.push(f(&at(theta, phi)));
                 let e = 1e-5;
-                let d = |a: Vector<3>, b: Vector<3>| std::array::from_fn::<f64, 3, _>(|k| (a[k] - b[k]) / (2.0 * e));
+                let d = |a: Vector<3>, b: Vector<3>| {
+                    std::array::from_fn::<f64, 3, _>(|k| (a[k] - b[k]) / (2.0 * e))
+                };
                 let xt = d(at(theta + e, phi), at(theta - e, phi));
                 let xp = d(at(theta, phi + e), at(theta, phi - e));
                 let n = crate::base::vector::cross(&xt, &xp);
                 areas.push(crate::base::vector::norm(&n) * dt * dp);
             }
         }
-        Self { rows, cols, values, areas }
+        Self {
+            rows,
+            cols,
+            values,
+            areas,
+        }
     }
 
     /// The cell at row `i` (clamped) and column `j` (wrapped).
@@ -93,7 +103,8 @@ impl LevelGrid {
 
     /// The neighbours of cell `n`: the eight around it, and in a polar row
     /// the cell across the pole.
-    fn neighbours(&self, n: usize) -> Vec<usize> {
+    #[must_use]
+    pub fn neighbours(&self, n: usize) -> Vec<usize> {
         let (i, j) = ((n / self.cols) as isize, (n % self.cols) as isize);
         let mut out = Vec::with_capacity(9);
         for di in -1..=1 {
@@ -176,12 +187,20 @@ pub fn flood(grid: &LevelGrid, seed: usize) -> Option<Pass> {
     let (mut level, mut cell) = (grid.values[seed], seed);
     while let Some((Reverse(OrderedF64(value)), n)) = heap.pop() {
         if value < level {
-            return Some(Pass { level, cell, reached });
+            return Some(Pass {
+                level,
+                cell,
+                reached,
+            });
         }
         let around = grid.neighbours(n);
         reached[n] = true;
         if n != seed && around.iter().all(|&m| grid.values[m] < value) {
-            return Some(Pass { level: value, cell: n, reached });
+            return Some(Pass {
+                level: value,
+                cell: n,
+                reached,
+            });
         }
         (level, cell) = (value, n);
         for m in around {
@@ -407,12 +426,18 @@ pub fn certified(
         .fold(0.0, f64::max)
         * 2.0;
     let own = |c: &Critical| {
-        c.points.len() == 1 && crate::base::vector::norm(&crate::base::vector::sub(&c.points[0], equilibrium)) < 1e-9
+        c.points.len() == 1
+            && crate::base::vector::norm(&crate::base::vector::sub(&c.points[0], equilibrium))
+                < 1e-9
     };
     let snapped = criticals
         .iter()
         .filter(|c| !own(c) && (c.value - pass.level).abs() <= tol)
-        .min_by(|a, b| (a.value - pass.level).abs().total_cmp(&(b.value - pass.level).abs()));
+        .min_by(|a, b| {
+            (a.value - pass.level)
+                .abs()
+                .total_cmp(&(b.value - pass.level).abs())
+        });
     let (mut bound, mut through) = match snapped {
         Some(c) => (c.value, Some(c.label.clone())),
         None => (pass.level, None),
@@ -423,9 +448,10 @@ pub fn certified(
     let mut cells = inner(bound);
     // A known critical point inside the component lowers the bound to it.
     loop {
-        let inside = criticals.iter().filter(|c| !own(c)).find(|c| {
-            c.value < bound && c.points.iter().any(|p| cells[cell_of(p)])
-        });
+        let inside = criticals
+            .iter()
+            .filter(|c| !own(c))
+            .find(|c| c.value < bound && c.points.iter().any(|p| cells[cell_of(p)]));
         match inside {
             Some(c) => {
                 bound = c.value;
@@ -477,7 +503,11 @@ mod tests {
         let n = rigid_body_neighbourhoods(&b, h, 128, 256);
         assert_eq!(n.len(), 2, "both ends of the minor axis");
         for v in &n {
-            assert!((v.casimir_bound - 1.5 * h).abs() < 1e-12, "{}", v.casimir_bound);
+            assert!(
+                (v.casimir_bound - 1.5 * h).abs() < 1e-12,
+                "{}",
+                v.casimir_bound
+            );
             assert_eq!(v.through.as_deref().map(|t| t.ends_with('2')), Some(true));
             assert!(v.fraction > 0.05 && v.fraction < 0.5, "{}", v.fraction);
             assert!((v.grid_estimate - 1.5 * h).abs() < 0.02 * h);
@@ -493,7 +523,11 @@ mod tests {
         let n = rigid_body_neighbourhoods(&b, 0.7, 128, 256);
         assert_eq!(n.len(), 2);
         for v in &n {
-            assert!((v.casimir_bound + 1.5 * 0.7).abs() < 1e-12, "{}", v.casimir_bound);
+            assert!(
+                (v.casimir_bound + 1.5 * 0.7).abs() < 1e-12,
+                "{}",
+                v.casimir_bound
+            );
             assert_eq!(v.equilibrium[0].abs(), (2.0 * 2.0 * 0.7_f64).sqrt());
         }
     }
@@ -506,7 +540,10 @@ mod tests {
         let (mut inside, mut wrong) = (0, 0);
         for x in &lattice(b, h, 1500) {
             let cell = rigid_body_cell(b, &grid, x);
-            for n in hoods.iter().filter(|n| n.contains(&grid, cell, b.case_casimir(x))) {
+            for n in hoods
+                .iter()
+                .filter(|n| n.contains(&grid, cell, b.case_casimir(x)))
+            {
                 inside += 1;
                 wrong += usize::from(classify(b, x, 3000.0).fate != n.fate);
             }
@@ -526,7 +563,10 @@ mod tests {
             let hoods = rigid_body_neighbourhoods(&b, h, 128, 256);
             let (inside, wrong) = inside_and_wrong(&b, h, &hoods);
             assert!(inside >= least, "{case:?}: {inside} starts inside");
-            assert_eq!(wrong, 0, "{case:?}: {wrong} of {inside} starts end elsewhere");
+            assert_eq!(
+                wrong, 0,
+                "{case:?}: {wrong} of {inside} starts end elsewhere"
+            );
         }
     }
 
