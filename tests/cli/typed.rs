@@ -201,7 +201,7 @@ fn bad_formulas_exit_2_with_one_line_and_no_panic() {
         assert_usage_error(&args, needle);
     }
     assert_usage_error(
-        &["fate", "--hamiltonian", "x", "--casimir", "y"],
+        &["precision", "--hamiltonian", "x", "--casimir", "y"],
         "--hamiltonian",
     );
     assert_usage_error(
@@ -235,4 +235,144 @@ fn a_typed_system_not_finite_at_x0_names_its_formulas() {
         err.contains("formulas") && !err.contains("inertias"),
         "{err}"
     );
+}
+
+#[test]
+fn fate_of_a_typed_system_lists_its_equilibria_and_where_each_start_ends() {
+    // Maxwell–Bloch: one equilibrium on the level of (0.5, 0.6, −0.4),
+    // asymptotically stable, and every start around x0 ends there.
+    let (h_text, k_text) = ("x^2/2 + z", "(y^2 + z^2)/2");
+    let out = casimir(&[
+        "fate",
+        "--hamiltonian",
+        h_text,
+        "--casimir",
+        k_text,
+        "--x0=0.5,0.6,-0.4",
+        "--n",
+        "400",
+    ]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{err}");
+    let text = String::from_utf8_lossy(&out.stdout);
+    let mut lines = text.lines();
+    assert_eq!(lines.next(), Some("i,x1,x2,x3,fate,t_settle,e1,e2,e3"));
+    let h = 0.5 * 0.25 - 0.4;
+    let mut n = 0;
+    for line in lines {
+        let f: Vec<&str> = line.split(',').collect();
+        assert_eq!(f.len(), 9, "{line}");
+        let x: Vec<f64> = f[1..4].iter().map(|v| v.parse().unwrap()).collect();
+        let energy = 0.5 * x[0] * x[0] + x[2];
+        assert!(((energy - h) / h).abs() <= 1e-12, "{line}");
+        assert_eq!(f[4], "eq1", "{line}");
+        assert_eq!(f[6..9], ["0", "0", "-0.275"], "{line}");
+        n += 1;
+    }
+    assert_eq!(n, 400);
+    assert!(
+        err.contains("eq1 = (0.000000, 0.000000, -0.275000), asymptotically stable"),
+        "{err}"
+    );
+    // The list is `casimir check`'s.
+    let check = casimir(&[
+        "check",
+        "--hamiltonian",
+        h_text,
+        "--casimir",
+        k_text,
+        "--x0=0.5,0.6,-0.4",
+    ]);
+    assert!(String::from_utf8_lossy(&check.stdout).contains("-0.275000)  eigenvalues"));
+}
+
+#[test]
+fn fate_of_the_rigid_body_typed_agrees_with_the_built_in_follow() {
+    let out = casimir(&[
+        "fate",
+        "--hamiltonian",
+        RIGID_H,
+        "--casimir",
+        RIGID_K,
+        "--n",
+        "300",
+        "--radius",
+        "1",
+        "--format",
+        "json",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let doc: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let body = casimir_core::RigidBody::new([4.0, 1.5, 1.0], casimir_core::Case::I, 1.0).unwrap();
+    let points = doc["points"].as_array().unwrap();
+    assert!(points.len() >= 290, "{}", points.len());
+    let mut agree = 0;
+    let mut ends = std::collections::BTreeSet::new();
+    for p in points {
+        let x: [f64; 3] = std::array::from_fn(|k| p["x"][k].as_f64().unwrap());
+        let built = casimir_core::fate::classify(&body, &x, 3000.0).fate.label();
+        // eq<k>'s point, as the built-in body labels its axis end.
+        let e: Vec<f64> = p["e"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|v| v.as_f64().unwrap())
+            .collect();
+        let axis = (0..3)
+            .max_by(|&a, &b| e[a].abs().total_cmp(&e[b].abs()))
+            .unwrap();
+        let typed = format!("{}{}", if e[axis] > 0.0 { '+' } else { '-' }, axis + 1);
+        ends.insert(typed.clone());
+        agree += usize::from(typed == built);
+    }
+    assert!(
+        agree * 100 >= points.len() * 99,
+        "{agree} of {}",
+        points.len()
+    );
+    assert_eq!(ends.into_iter().collect::<Vec<_>>(), ["+3", "-3"]);
+}
+
+#[test]
+fn fate_of_a_typed_case_iii_ends_on_the_cycle_and_refuses_what_it_lacks() {
+    let args = [
+        "fate",
+        "--hamiltonian",
+        "x^2/4 + y^2/3 + z^2/2",
+        "--casimir",
+        "(x^2 + y^2 + z^2)/2",
+        "--phi",
+        "(c - m^2/2)^2 - c/2",
+        "--param",
+        "m=0.6",
+        "--x0=0.6,0.5,0.45",
+        "--n",
+        "40",
+    ];
+    let out = casimir(&args);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        text.lines()
+            .skip(1)
+            .all(|l| l.contains(",cycle,") && l.ends_with(",,,")),
+        "{text}"
+    );
+    for (extra, flag) in [
+        (&["--grid", "8x16"][..], "--grid"),
+        (&["--out", "/tmp/casimir-typed-map.png"][..], "--out"),
+        (&["--device", "gpu"][..], "--device"),
+    ] {
+        let mut all = args.to_vec();
+        all.extend_from_slice(extra);
+        assert_usage_error(&all, flag);
+    }
 }

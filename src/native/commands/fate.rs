@@ -33,6 +33,10 @@ pub struct FateArgs {
     /// settles, as the map on the ellipsoid.
     #[arg(long, requires = "grid")]
     equirect: Option<std::path::PathBuf>,
+    /// A typed system's starts: Fibonacci directions at this radius
+    /// (relative to |x0|) around x0, moved onto the level along ∇H.
+    #[arg(long, default_value_t = 0.3, value_parser = params::positive, allow_hyphen_values = true)]
+    radius: f64,
     /// The longest time a start is followed.
     #[arg(long, default_value_t = 3000.0, value_parser = params::positive, allow_hyphen_values = true)]
     t_max: f64,
@@ -90,13 +94,30 @@ fn parse_grid(text: &str) -> Result<(usize, usize), String> {
 /// summary line (counts per fate, time taken) on stderr.
 pub(crate) fn fate(args: &FateArgs) -> Result<(), CliError> {
     use casimir_core::fate::lattice;
-    args.setting.rigid_body_only("fate")?;
     let setting = setting_with_warnings(&args.setting)?;
     if args.n > MAX_FATE_POINTS {
         return Err(CliError::Usage(format!(
             "--n: {} starts is more than the limit of {MAX_FATE_POINTS}",
             args.n
         )));
+    }
+    if let Some(system) = args.setting.custom_system()? {
+        let given = [
+            ("--grid", args.grid.is_some()),
+            ("--equirect", args.equirect.is_some()),
+            ("--out", args.out.is_some()),
+        ];
+        let refused: Vec<&str> = given.iter().filter(|g| g.1).map(|g| g.0).collect();
+        return super::fate_typed::fate(&super::fate_typed::TypedFate {
+            system,
+            x0: setting.x0,
+            n: args.n as usize,
+            radius: args.radius,
+            t_max: args.t_max,
+            format: args.format,
+            device: args.device,
+            refused: &refused,
+        });
     }
     let body = setting.body().map_err(|e| CliError::Usage(e.to_string()))?;
     let h = body.energy(&setting.x0);
@@ -131,6 +152,9 @@ pub(crate) fn fate(args: &FateArgs) -> Result<(), CliError> {
         Some(out) => Some(draw_map(args, out, setting, grid)?),
         None => None,
     };
+    for c in &certified {
+        eprintln!("casimir: Theorem 3.4 {}", c.line);
+    }
     let summary = casimir_core::fate::summary(&outcomes);
     let counts: Vec<String> = summary
         .counts
@@ -146,9 +170,6 @@ pub(crate) fn fate(args: &FateArgs) -> Result<(), CliError> {
         counts.join(", "),
         100.0 * summary.settled
     );
-    for c in &certified {
-        eprintln!("casimir: Theorem 3.4 {}", c.line);
-    }
     if let Some(line) = wrote {
         eprintln!("{line}");
     }

@@ -261,40 +261,51 @@ pub fn classify_with(body: &RigidBody, x0: &Vector<3>, t_max: f64, rtol: f64) ->
             t_settle: 0.0,
         };
     }
-    // Free steps; the samples between two steps come from the dense output,
-    // so looking every SAMPLE_DT shortens no step, and the run stops as soon
-    // as it has settled.
+    match follow(body, x0, t_max, rtol, |x| settled(x)) {
+        Some((fate, t_settle)) => Outcome {
+            start: *x0,
+            fate,
+            t_settle,
+        },
+        None => unsettled,
+    }
+}
+
+/// Follows `x0` under `field` with DP5(4) (`atol = rtol/1000`) and looks at
+/// it every [`SAMPLE_DT`] through the dense output (so looking shortens no
+/// step) until `settled` says where it is, or to `t_max`: the verdict and
+/// the sample time, `None` if none came (or a step failed, or the guard
+/// stopped a stalled run).
+pub fn follow<F: crate::dissipation::system::VectorField<3>, T>(
+    field: &F,
+    x0: &Vector<3>,
+    t_max: f64,
+    rtol: f64,
+    mut settled: impl FnMut(&Vector<3>) -> Option<T>,
+) -> Option<(T, f64)> {
     let mut integrator = Dp54::<3>::new(rtol, rtol * 1e-3);
     // t_max bounds the run; the guard still stops a stalled one.
     let mut guard = Guard::<3>::unlimited();
     let (mut t, mut x) = (0.0, *x0);
     let mut next = SAMPLE_DT;
     while t < t_max {
-        let Ok(step) = integrator.step(body, t, &x, t_max - t) else {
-            return unsettled;
-        };
+        let step = integrator.step(field, t, &x, t_max - t).ok()?;
         let t_new = if step.h >= t_max - t {
             t_max
         } else {
             t + step.h
         };
-        if guard.check(t, step.h, t_new, &step.x, t_max).is_err() {
-            return unsettled;
-        }
+        guard.check(t, step.h, t_new, &step.x, t_max).ok()?;
         while next <= t_new {
             let at = integrator.dense((next - t) / step.h).unwrap_or(step.x);
-            if let Some(fate) = settled(&at) {
-                return Outcome {
-                    start: *x0,
-                    fate,
-                    t_settle: next,
-                };
+            if let Some(v) = settled(&at) {
+                return Some((v, next));
             }
             next += SAMPLE_DT;
         }
         (t, x) = (t_new, step.x);
     }
-    unsettled
+    None
 }
 
 /// The fate of every start, on `threads` threads (1 in wasm).

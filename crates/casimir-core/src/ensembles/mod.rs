@@ -4,6 +4,7 @@
 
 pub mod cloud;
 pub mod custom_cloud;
+pub mod custom_fate;
 pub mod ensemble;
 pub mod fate;
 pub mod fate_grid;

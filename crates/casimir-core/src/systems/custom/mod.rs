@@ -261,6 +261,19 @@ impl CustomSystem {
         self.h.hessian(x)
     }
 
+    /// `(K, φ′(K), φ″(K))` at `x` (`φ′ = 1`, `φ″ = 0` where `C = K`).
+    #[must_use]
+    pub fn phi_jet(&self, x: &Vector<3>) -> [f64; 3] {
+        let k = self.k.gradient(x).v;
+        match &self.phi {
+            Some(phi) => {
+                let p = phi.hessian(&[k, 0.0, 0.0]);
+                [k, p.g[0], p.h[0][0]]
+            }
+            None => [k, 1.0, 0.0],
+        }
+    }
+
     /// `(C, ∇C, ∇²C)`, through `∇C = φ'∇K`, `∇²C = φ''∇K∇Kᵀ + φ'∇²K`.
     #[must_use]
     pub fn casimir_jet(&self, x: &Vector<3>) -> Hyper {

@@ -1,0 +1,308 @@
+//! Where every start around `x₀` on a typed system's energy level ends: the
+//! fate map of a system typed as formulas ([`crate::systems::custom`]).
+//!
+//! [`starts`] takes `N` Fibonacci directions `uᵢ` on the unit sphere and
+//! moves each point `x₀ + R·|x₀|·uᵢ` onto the level `H = H(x₀)` by Newton's
+//! method along `∇H` ([`onto_custom_level`], to 10⁻¹³ relative); a point that
+//! Newton cannot bring there (a critical point of `H` on the way) is left
+//! out, and the count says so. [`classify`] follows each start with DP5(4)
+//! at rtol 10⁻⁹ (the rigid body's [`crate::fate::follow`]) and looks every
+//! [`SAMPLE_DT`]:
+//!
+//! - **`eq<k>`**: within `10⁻³·max(|x_k|, R_view/10)` of the `k`-th
+//!   equilibrium of the level, in the order `casimir check` lists them
+//!   ([`CustomSystem::equilibria`] in the view cube `|xᵢ| ≤ R_view`);
+//! - **`cycle`**: for [`CYCLE_TIME`], at least `R_view/20` from every
+//!   equilibrium, with `K` within `10⁻³·|K|` of a critical value of `φ`
+//!   (by the Newton step `|φ′/φ″|`): `∇C = φ′(K)∇K` vanishes there, and so
+//!   the torque `G∇C`, on a free orbit that is not a point (Case III's
+//!   critical sphere; `C = φ(K)` is the only form a typed `C` takes);
+//! - **`none`**: neither by `t_max`, or the state left `|xᵢ| ≤ 10⁶·R_view`.
+
+use crate::base::vector::{Vector, norm, sub};
+use crate::ensembles::custom_cloud::onto_custom_level;
+use crate::ensembles::fate::{SAMPLE_DT, follow};
+use crate::systems::custom::{CustomSystem, Equilibrium};
+
+/// How long `∇C ∥ ∇H` must hold, away from the equilibria, for a cycle.
+pub const CYCLE_TIME: f64 = 10.0;
+
+/// Where a start of a typed system ends.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum CustomFate {
+    /// The equilibrium with this 0-based index in the level's list.
+    Equilibrium(usize),
+    /// A free orbit on which `∇C = 0` (the torque vanishes), not a point.
+    Cycle,
+    /// Neither by `t_max`.
+    Unsettled,
+}
+
+impl CustomFate {
+    /// The CSV label: `eq<k>` (1-based), `cycle`, `none`.
+    #[must_use]
+    pub fn label(&self) -> String {
+        match self {
+            Self::Equilibrium(k) => format!("eq{}", k + 1),
+            Self::Cycle => "cycle".to_owned(),
+            Self::Unsettled => "none".to_owned(),
+        }
+    }
+}
+
+/// One start and where it ends.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CustomOutcome {
+    /// The start, on the level.
+    pub start: Vector<3>,
+    /// Where it ends.
+    pub fate: CustomFate,
+    /// The first sample time of the verdict (`-1` unsettled).
+    pub t_settle: f64,
+}
+
+/// `n` starts around `x0` on its level (module docs) and how many Newton
+/// could not bring onto it.
+#[must_use]
+pub fn starts(
+    system: &CustomSystem,
+    x0: &Vector<3>,
+    radius: f64,
+    n: usize,
+) -> (Vec<Vector<3>>, usize) {
+    let h = system.energy(x0);
+    let r = radius * norm(x0);
+    let golden = 0.5 * (1.0 + 5f64.sqrt());
+    let mut out = Vec::with_capacity(n);
+    for i in 0..n {
+        let z = 1.0 - (2.0 * i as f64 + 1.0) / n as f64;
+        let s = (1.0 - z * z).max(0.0).sqrt();
+        let phi = std::f64::consts::TAU * (i as f64 / golden).fract();
+        let p = [
+            x0[0] + r * s * phi.cos(),
+            x0[1] + r * s * phi.sin(),
+            x0[2] + r * z,
+        ];
+        if let Some(x) = onto_custom_level(system, &p, h) {
+            out.push(x);
+        }
+    }
+    let missed = n - out.len();
+    (out, missed)
+}
+
+/// The settle test of one level: its equilibria and the size of its view.
+#[derive(Clone, Debug)]
+pub struct CustomSettler {
+    equilibria: Vec<Vector<3>>,
+    tolerance: Vec<f64>,
+    view: f64,
+}
+
+impl CustomSettler {
+    /// The test for the equilibria `list` of a level shown in the cube
+    /// `|xᵢ| ≤ view`.
+    #[must_use]
+    pub fn new(list: &[Equilibrium], view: f64) -> Self {
+        Self {
+            equilibria: list.iter().map(|e| e.x).collect(),
+            tolerance: list
+                .iter()
+                .map(|e| 1e-3 * norm(&e.x).max(0.1 * view))
+                .collect(),
+            view,
+        }
+    }
+
+    /// The equilibrium `x` is within the tolerance of, if any.
+    #[must_use]
+    pub fn equilibrium_at(&self, x: &Vector<3>) -> Option<usize> {
+        (0..self.equilibria.len())
+            .find(|&k| norm(&sub(x, &self.equilibria[k])) <= self.tolerance[k])
+    }
+
+    /// Whether `x` is at least `view/20` from every equilibrium.
+    fn far(&self, x: &Vector<3>) -> bool {
+        self.equilibria
+            .iter()
+            .all(|e| norm(&sub(x, e)) >= 0.05 * self.view)
+    }
+}
+
+/// Whether `x` lies on a critical level of `φ`: `K` within `10⁻³·|K|` of
+/// a zero of `φ′`, by the Newton step `|φ′/φ″|` towards it (there
+/// `∇C = φ′(K)∇K` vanishes).
+fn on_a_critical_level(system: &CustomSystem, x: &Vector<3>) -> bool {
+    let [k, d1, d2] = system.phi_jet(x);
+    d2 != 0.0 && (d1 / d2).abs() <= 1e-3 * k.abs().max(f64::MIN_POSITIVE)
+}
+
+/// Where `x0` ends (module docs), following it to `t_max` at most.
+#[must_use]
+pub fn classify(
+    system: &CustomSystem,
+    settler: &CustomSettler,
+    x0: &Vector<3>,
+    t_max: f64,
+) -> CustomOutcome {
+    let unsettled = CustomOutcome {
+        start: *x0,
+        fate: CustomFate::Unsettled,
+        t_settle: -1.0,
+    };
+    if let Some(k) = settler.equilibrium_at(x0) {
+        return CustomOutcome {
+            start: *x0,
+            fate: CustomFate::Equilibrium(k),
+            t_settle: 0.0,
+        };
+    }
+    if system.gain == 0.0 {
+        return unsettled;
+    }
+    let needed = (CYCLE_TIME / SAMPLE_DT).ceil() as u32;
+    let mut aligned = 0u32;
+    let mut since = 0.0;
+    let mut t = 0.0;
+    let bound = 1e6 * settler.view;
+    let verdict = follow(system, x0, t_max, 1e-9, |x| {
+        t += SAMPLE_DT;
+        if x.iter().any(|v| !v.is_finite() || v.abs() > bound) {
+            return Some((CustomFate::Unsettled, -1.0));
+        }
+        if let Some(k) = settler.equilibrium_at(x) {
+            return Some((CustomFate::Equilibrium(k), t));
+        }
+        if settler.far(x) && on_a_critical_level(system, x) {
+            if aligned == 0 {
+                since = t;
+            }
+            aligned += 1;
+            if aligned >= needed {
+                return Some((CustomFate::Cycle, since));
+            }
+        } else {
+            aligned = 0;
+        }
+        None
+    });
+    match verdict {
+        Some(((fate, t_settle), _)) => CustomOutcome {
+            start: *x0,
+            fate,
+            t_settle,
+        },
+        None => unsettled,
+    }
+}
+
+/// The fate of every start, on `threads` threads (1 in wasm).
+#[must_use]
+pub fn map(
+    system: &CustomSystem,
+    settler: &CustomSettler,
+    starts: &[Vector<3>],
+    t_max: f64,
+    threads: usize,
+) -> Vec<CustomOutcome> {
+    let threads = threads.clamp(1, starts.len().max(1));
+    let chunk = starts.len().div_ceil(threads).max(1);
+    std::thread::scope(|scope| {
+        let handles: Vec<_> = starts
+            .chunks(chunk)
+            .map(|part| {
+                scope.spawn(move || {
+                    part.iter()
+                        .map(|x| classify(system, settler, x, t_max))
+                        .collect::<Vec<_>>()
+                })
+            })
+            .collect();
+        handles
+            .into_iter()
+            .flat_map(|h| h.join().unwrap_or_default())
+            .collect()
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::systems::custom::{Preset, view_radius};
+
+    fn preset(key: &str) -> (CustomSystem, Vector<3>) {
+        let p = Preset::named(key).expect("preset");
+        (p.spec().compile(1.0).expect("compiles"), p.x0)
+    }
+
+    #[test]
+    fn the_starts_lie_on_the_level_around_x0() {
+        let (system, x0) = preset("maxwell-bloch");
+        let h = system.energy(&x0);
+        let (s, missed) = starts(&system, &x0, 0.3, 400);
+        assert_eq!(s.len() + missed, 400);
+        assert!(s.len() > 300, "{missed} missed");
+        for x in &s {
+            assert!(((system.energy(x) - h) / h).abs() <= 1e-12, "{x:?}");
+            assert!(norm(&sub(x, &x0)) < 1.0 * norm(&x0), "{x:?}");
+        }
+    }
+
+    #[test]
+    fn the_rigid_body_as_formulas_ends_where_the_built_in_body_does() {
+        use crate::ensembles::fate::{Fate, classify as rigid_classify};
+        let (system, x0) = preset("rigid-body");
+        let h = system.energy(&x0);
+        let view = view_radius(&x0);
+        let list = system.equilibria(h, view);
+        let settler = CustomSettler::new(&list, view);
+        let body = crate::RigidBody::new([4.0, 1.5, 1.0], crate::Case::I, 1.0).unwrap();
+        let (s, _) = starts(&system, &x0, 0.5, 60);
+        let mut agree = 0;
+        for x in &s {
+            let typed = classify(&system, &settler, x, 3000.0);
+            let built = rigid_classify(&body, x, 3000.0);
+            let same = match (typed.fate, built.fate) {
+                (CustomFate::Equilibrium(k), Fate::AxisEnd { axis, sign }) => {
+                    let e = list[k].x;
+                    e[axis].signum() == f64::from(sign) && norm(&e) - e[axis].abs() < 1e-9
+                }
+                (CustomFate::Unsettled, Fate::Unsettled) => true,
+                _ => false,
+            };
+            agree += usize::from(same);
+        }
+        assert_eq!(agree, s.len(), "the typed body's fates are the built-in's");
+    }
+
+    #[test]
+    fn case_iii_typed_as_formulas_ends_on_the_cycle() {
+        // The Remark's C₃ = (C₀ − M₀²/2)² − C₀/I₁ with M₀ = 0.6, I = (2, 1.5, 1):
+        // on a level between the axes' C₀ values its critical sphere
+        // C₀ = 0.43 is where every start ends (the built-in fate says cycle).
+        let spec = crate::systems::custom::SystemSpec {
+            hamiltonian: "x^2/4 + y^2/3 + z^2/2".to_owned(),
+            casimir: "(x^2 + y^2 + z^2)/2".to_owned(),
+            phi: "(c - m^2/2)^2 - c/2".to_owned(),
+            parameters: vec![("m".to_owned(), 0.6)],
+        };
+        let system = spec.compile(1.0).expect("compiles");
+        let x0 = [0.6, 0.5, 0.45];
+        let h = system.energy(&x0);
+        let view = view_radius(&x0);
+        let list = system.equilibria(h, view);
+        let settler = CustomSettler::new(&list, view);
+        let body =
+            crate::RigidBody::new([2.0, 1.5, 1.0], crate::Case::III { m0: 0.6 }, 1.0).unwrap();
+        let (s, _) = starts(&system, &x0, 0.3, 24);
+        for x in &s {
+            assert_eq!(
+                crate::fate::classify(&body, x, 3000.0).fate,
+                crate::fate::Fate::Cycle
+            );
+            let typed = classify(&system, &settler, x, 3000.0);
+            assert_eq!(typed.fate, CustomFate::Cycle, "{x:?}");
+            assert!(typed.t_settle > 0.0);
+        }
+    }
+}

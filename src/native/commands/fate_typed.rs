@@ -1,0 +1,181 @@
+//! `casimir fate --hamiltonian H --casimir K …`: the fate map of a typed
+//! system, N starts around `x0` on its level ([`casimir_core::custom_fate`]),
+//! each followed with DP5(4) until it settles on one of the level's
+//! equilibria (`eq<k>`, numbered as `casimir check` lists them), on a cycle
+//! where the torque vanishes, or not at all (`none`). The CSV is
+//! `i,x1,x2,x3,fate,t_settle,e1,e2,e3` (the equilibrium reached, empty
+//! otherwise); stderr lists the equilibria and the counts.
+
+use std::sync::Arc;
+
+use casimir_core::custom::{CustomSystem, view_radius};
+use casimir_core::custom_fate::{CustomFate, CustomOutcome, CustomSettler, map, starts};
+
+use crate::native::output::{CliError, write_stdout};
+use crate::native::setting_flags::{Device, Format};
+
+/// What the typed path needs from `casimir fate`'s arguments.
+pub(crate) struct TypedFate<'a> {
+    /// The system.
+    pub system: Arc<CustomSystem>,
+    /// The start that fixes the level.
+    pub x0: [f64; 3],
+    /// Number of starts.
+    pub n: usize,
+    /// The starts' radius, relative to `|x0|`.
+    pub radius: f64,
+    /// The longest time a start is followed.
+    pub t_max: f64,
+    /// Output format.
+    pub format: Format,
+    /// The device asked for.
+    pub device: Device,
+    /// Flags the typed path does not take yet, if given: their names.
+    pub refused: &'a [&'a str],
+}
+
+/// `casimir fate` for a typed system.
+///
+/// # Errors
+/// A flag the typed path does not take, a level where `H(x0)` is not
+/// finite, no start Newton could bring onto the level, or a write error.
+pub(crate) fn fate(run: &TypedFate<'_>) -> Result<(), CliError> {
+    if let Some(flag) = run.refused.first() {
+        return Err(CliError::Usage(format!(
+            "{flag}: a typed system's fate map is a set of starts around x0 (--n, --radius); {flag} takes the rigid body only for now"
+        )));
+    }
+    if run.device == Device::Gpu {
+        return Err(CliError::Usage(
+            "--device gpu: the GPU path runs the rigid body only for now; a typed system's fate map runs on the CPU (--device cpu)".to_owned(),
+        ));
+    }
+    let system = &*run.system;
+    let h = system.energy(&run.x0);
+    if !h.is_finite() {
+        return Err(CliError::Usage(format!("--x0: H(x0) = {h} is not finite")));
+    }
+    let view = view_radius(&run.x0);
+    let equilibria = system.equilibria(h, view);
+    let settler = CustomSettler::new(&equilibria, view);
+    let start = std::time::Instant::now();
+    let (points, missed) = starts(system, &run.x0, run.radius, run.n);
+    if points.is_empty() {
+        return Err(CliError::Usage(format!(
+            "--x0: Newton's method along ∇H brought none of the {} starts around x0 onto the level H = {h}; try a smaller --radius",
+            run.n
+        )));
+    }
+    let threads = std::thread::available_parallelism().map_or(1, std::num::NonZero::get);
+    let outcomes = map(system, &settler, &points, run.t_max, threads);
+    let seconds = start.elapsed().as_secs_f64();
+    // The equilibria as written: Newton's round-off below 1e-14 |x| is 0.
+    let written: Vec<[f64; 3]> = equilibria
+        .iter()
+        .map(|e| {
+            let size = casimir_core::vector::norm(&e.x);
+            e.x.map(|v| if v.abs() < 1e-14 * size { 0.0 } else { v })
+        })
+        .collect();
+    write_points(run, h, &equilibria, &written, &outcomes, missed)?;
+    for (k, e) in equilibria.iter().enumerate() {
+        eprintln!(
+            "casimir: eq{} = ({:.6}, {:.6}, {:.6}), {}",
+            k + 1,
+            written[k][0],
+            written[k][1],
+            written[k][2],
+            e.stability.label()
+        );
+    }
+    let mut counts: Vec<(String, usize)> = Vec::new();
+    for o in &outcomes {
+        let label = o.fate.label();
+        match counts.iter_mut().find(|(l, _)| *l == label) {
+            Some((_, n)) => *n += 1,
+            None => counts.push((label, 1)),
+        }
+    }
+    counts.sort();
+    let counts: Vec<String> = counts.iter().map(|(l, n)| format!("{l} {n}")).collect();
+    let dropped = if missed > 0 {
+        format!(
+            " ({missed} of {} starts could not be brought onto the level and were left out)",
+            run.n
+        )
+    } else {
+        String::new()
+    };
+    eprintln!(
+        "casimir: {} starts around x0 on H = {h:.6}{dropped}: {}; {seconds:.2} s on {threads} CPU threads",
+        outcomes.len(),
+        counts.join(", ")
+    );
+    Ok(())
+}
+
+/// The starts and fates on stdout, as CSV or JSON (`written`: the
+/// equilibria as written).
+fn write_points(
+    run: &TypedFate<'_>,
+    h: f64,
+    equilibria: &[casimir_core::custom::Equilibrium],
+    written: &[[f64; 3]],
+    outcomes: &[CustomOutcome],
+    missed: usize,
+) -> Result<(), CliError> {
+    let system = &*run.system;
+    let reached = |o: &CustomOutcome| match o.fate {
+        CustomFate::Equilibrium(k) => Some(written[k]),
+        _ => None,
+    };
+    write_stdout(|out| match run.format {
+        Format::Csv => {
+            writeln!(out, "i,x1,x2,x3,fate,t_settle,e1,e2,e3")?;
+            for (i, o) in outcomes.iter().enumerate() {
+                let e =
+                    reached(o).map_or(",,".to_owned(), |e| format!("{},{},{}", e[0], e[1], e[2]));
+                writeln!(
+                    out,
+                    "{i},{},{},{},{},{},{e}",
+                    o.start[0],
+                    o.start[1],
+                    o.start[2],
+                    o.fate.label(),
+                    o.t_settle
+                )?;
+            }
+            Ok(())
+        }
+        Format::Json => {
+            let list: Vec<serde_json::Value> = equilibria
+                .iter()
+                .enumerate()
+                .map(|(k, e)| {
+                    serde_json::json!({
+                        "label": format!("eq{}", k + 1), "x": written[k],
+                        "eigenvalues": e.eigenvalues, "stability": e.stability.label(),
+                    })
+                })
+                .collect();
+            let points: Vec<serde_json::Value> = outcomes
+                .iter()
+                .enumerate()
+                .map(|(i, o)| {
+                    serde_json::json!({
+                        "i": i, "x": o.start, "fate": o.fate.label(),
+                        "t_settle": o.t_settle, "e": reached(o),
+                    })
+                })
+                .collect();
+            let [hs, ks, phi] = system.sources();
+            let doc = serde_json::json!({
+                "system": { "hamiltonian": hs, "casimir": ks, "phi": phi },
+                "x0": run.x0, "h": h, "radius": run.radius, "t_max": run.t_max,
+                "gain": system.gain, "equilibria": list, "missed": missed, "points": points,
+            });
+            serde_json::to_writer(&mut *out, &doc).map_err(std::io::Error::other)?;
+            writeln!(out)
+        }
+    })
+}
