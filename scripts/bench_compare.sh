@@ -67,7 +67,7 @@ awk -v r1="$(val ensemble_particle_steps_per_s_1_threads)" -v rn="$(val "ensembl
   printf "RK4 ensemble, 1 thread:  %.2fx the blocked C loop (256-bit), %.2fx (512-bit)\n", r1 / b256, r1 / b512
   printf "RK4 ensemble, 1 thread:  %.2fx the blocked 512-bit C loop with the same cross-product field\n", r1 / x512
   printf "RK4 ensemble, %d threads: %.2fx the C loop\n", n, rn / c
-  printf "rigid body as formulas: %.2fx the built-in field time (polynomial path), %.2fx (stack machine, with abs)\n", fs, fi
+  printf "rigid body as formulas: %.2fx the built-in field time (quadratic path; the issue asks for at most 2x), %.2fx (stack machine, with abs)\n", fs, fi
   printf "single trajectory: %d RHS evaluations vs DOP853 %d (%.2fx), %.3f ms vs %.3f ms (%.0fx faster)\n", re, se, re / se, rt, st, st / rt
 }'
 awk -v ce="$(val casimir_dop853_rhs_evals)" -v pe="$(val ode_solvers_dop853_rhs_evals)" -v se="$(val scipy_dop853_rhs_evals)" \

@@ -20,24 +20,25 @@ fn best_of<T>(reps: usize, mut f: impl FnMut() -> T) -> f64 {
         .fold(f64::INFINITY, f64::min)
 }
 
+/// `evals` evaluations of `field` at (about) `x0`, summed so none is
+/// optimised away.
+fn field_loop<F: VectorField<3>>(field: &F, x0: [f64; 3], evals: usize) -> f64 {
+    let mut x = x0;
+    let mut acc = 0.0;
+    for _ in 0..evals {
+        let v = field.eval(black_box(&x));
+        acc += v[0];
+        x[0] = black_box(x[0]);
+    }
+    acc
+}
+
 fn main() {
     let body = RigidBody::new([4.0, 1.5, 1.0], Case::I, 1.0).expect("valid");
     let x0 = [-0.1, 0.2, 0.175];
 
     let evals = 10_000_000;
-    let t = best_of(5, || {
-        let mut x = x0;
-        let mut acc = 0.0;
-        for _ in 0..evals {
-            let f = body.eval(black_box(&x));
-            acc += f[0];
-            x[0] = black_box(x[0]);
-        }
-        acc
-    });
-    println!("rhs_evals_per_s {:.4e}", evals as f64 / t);
-
-    // The same field typed as formulas (issue: within 5× of the built-in).
+    // The same field typed as formulas (issue: within 2× of the built-in).
     let typed = casimir_core::custom::SystemSpec {
         hamiltonian: "x^2/8 + y^2/3 + z^2/2".into(),
         casimir: "(x^2 + y^2 + z^2)/2".into(),
@@ -46,16 +47,14 @@ fn main() {
     }
     .compile(1.0)
     .expect("compiles");
-    let t_formula = best_of(5, || {
-        let mut x = x0;
-        let mut acc = 0.0;
-        for _ in 0..evals {
-            let f = typed.eval(black_box(&x));
-            acc += f[0];
-            x[0] = black_box(x[0]);
-        }
-        acc
-    });
+    // Interleaved, built-in and typed in turn, best of seven each: the
+    // machine's load falls on both alike.
+    let (mut t, mut t_formula) = (f64::INFINITY, f64::INFINITY);
+    for _ in 0..7 {
+        t = t.min(best_of(1, || field_loop(&body, x0, evals)));
+        t_formula = t_formula.min(best_of(1, || field_loop(&typed, x0, evals)));
+    }
+    println!("rhs_evals_per_s {:.4e}", evals as f64 / t);
     println!("formula_rhs_evals_per_s {:.4e}", evals as f64 / t_formula);
     println!("formula_rhs_slowdown {:.2}", t_formula / t);
     // Not a polynomial (abs), so the stack machine runs: the figure for

@@ -227,6 +227,8 @@ pub struct Formula {
     /// The same function as a sum of monomials, where it is a polynomial of
     /// modest size: the gradient's fast path.
     polynomial: Option<Polynomial>,
+    /// The same polynomial as a quadratic form, where its degree is ≤ 2.
+    quadratic: Option<Quadratic>,
 }
 
 /// The values and gradients of two formulas at one point, sharing the table
@@ -234,6 +236,9 @@ pub struct Formula {
 #[must_use]
 #[inline(always)]
 pub fn gradient_pair(a: &Formula, b: &Formula, x: &[f64; 3]) -> (Dual, Dual) {
+    if let (Some(qa), Some(qb)) = (&a.quadratic, &b.quadratic) {
+        return (qa.gradient(x), qb.gradient(x));
+    }
     match (&a.polynomial, &b.polynomial) {
         (Some(pa), Some(pb)) if pa.small() && pb.small() => {
             let table = power_table::<5>(x);
@@ -288,11 +293,13 @@ impl Formula {
         // where that is no longer than the code it replaces.
         let polynomial = Polynomial::expand(&code)
             .filter(|p| names.variables.len() > 1 && p.terms.len() <= code.len() + 2);
+        let quadratic = polynomial.as_ref().and_then(Quadratic::of);
         Ok(Self {
             source: source.to_owned(),
             code,
             max_stack,
             polynomial,
+            quadratic,
         })
     }
 
@@ -407,10 +414,22 @@ impl Formula {
     /// and reloading it whole stalls store-to-load forwarding (3× slower).
     #[must_use]
     pub fn gradient(&self, x: &[f64; 3]) -> Dual {
+        if let Some(q) = &self.quadratic {
+            return q.gradient(x);
+        }
         if let Some(p) = &self.polynomial {
             return p.gradient(x);
         }
         self.interpreted_gradient(x)
+    }
+
+    /// The gradient alone where the formula is a polynomial of degree ≤ 2
+    /// (nine multiply-adds), `None` otherwise: the vector field's fastest
+    /// path, which needs no value.
+    #[must_use]
+    #[inline(always)]
+    pub fn quadratic_gradient(&self, x: &[f64; 3]) -> Option<[f64; 3]> {
+        self.quadratic.as_ref().map(|q| q.slope(x))
     }
 
     /// [`Formula::gradient`] through the stack machine, also for polynomials.

@@ -1,6 +1,9 @@
 //! The polynomial path: a formula that is a small polynomial in `x, y, z`
 //! is also kept expanded, with its first derivatives' coefficients, and
-//! evaluated from one table of powers (the rigid body's `H` and `K`).
+//! evaluated from one table of powers. A polynomial of degree at most 2 (the
+//! rigid body's `H` and `K`, most Hamiltonians and Casimirs on ℝ³) is kept
+//! once more as `c + b·x + ½xᵀAx` ([`Quadratic`]): its gradient `b + Ax` is
+//! nine multiply-adds, with no table.
 
 use super::*;
 
@@ -162,6 +165,78 @@ impl Polynomial {
             g2 += m.slopes[2] * (pa * pb * p[2][d]);
         }
         Dual { v, g: [g0, g1, g2] }
+    }
+}
+
+/// `c + b·x + ½xᵀAx`, `A` symmetric: a polynomial of degree ≤ 2.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(super) struct Quadratic {
+    pub(super) a: [[f64; 3]; 3],
+    pub(super) b: [f64; 3],
+    pub(super) c: f64,
+    /// Whether `A` is diagonal (no cross terms: the rigid body's `H` and
+    /// `K`): the gradient is then three multiply-adds.
+    pub(super) diagonal: bool,
+}
+
+impl Quadratic {
+    /// The polynomial's quadratic form, or `None` above degree 2.
+    pub(super) fn of(p: &Polynomial) -> Option<Self> {
+        let mut q = Self {
+            a: [[0.0; 3]; 3],
+            b: [0.0; 3],
+            c: 0.0,
+            diagonal: false,
+        };
+        for m in &p.terms {
+            let [i, j, k] = m.index;
+            match i + j + k {
+                0 => q.c += m.coefficient,
+                1 => q.b[if i == 1 { 0 } else if j == 1 { 1 } else { 2 }] += m.coefficient,
+                2 => {
+                    // x_r x_s: ∂² = coefficient (r ≠ s) on both sides, 2·coefficient for r = s.
+                    let mut axes = [0usize; 2];
+                    let mut n = 0;
+                    for (axis, power) in m.index.iter().enumerate() {
+                        for _ in 0..*power {
+                            axes[n] = axis;
+                            n += 1;
+                        }
+                    }
+                    let (r, s) = (axes[0], axes[1]);
+                    if r == s {
+                        q.a[r][r] += 2.0 * m.coefficient;
+                    } else {
+                        q.a[r][s] += m.coefficient;
+                        q.a[s][r] += m.coefficient;
+                    }
+                }
+                _ => return None,
+            }
+        }
+        q.diagonal = (0..3).all(|r| (0..3).all(|s| r == s || q.a[r][s] == 0.0));
+        Some(q)
+    }
+
+    /// The gradient `b + Ax` alone.
+    #[inline(always)]
+    pub(super) fn slope(&self, x: &[f64; 3]) -> [f64; 3] {
+        let a = &self.a;
+        if self.diagonal {
+            return std::array::from_fn(|r| self.b[r] + a[r][r] * x[r]);
+        }
+        // Summed as a tree: two additions deep, not three.
+        std::array::from_fn(|r| (self.b[r] + a[r][0] * x[0]) + (a[r][1] * x[1] + a[r][2] * x[2]))
+    }
+
+    /// The value and gradient at `x`.
+    #[inline(always)]
+    pub(super) fn gradient(&self, x: &[f64; 3]) -> Dual {
+        let g = self.slope(x);
+        // c + b·x + ½xᵀAx = c + ½x·(b + g).
+        let v = self.c
+            + 0.5 * (x[0] * (self.b[0] + g[0]) + x[1] * (self.b[1] + g[1]) + x[2] * (self.b[2] + g[2]));
+        Dual { v, g }
     }
 }
 

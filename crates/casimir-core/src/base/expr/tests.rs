@@ -88,6 +88,26 @@ fn the_fast_gradient_is_the_generic_dual_path() {
     for i in 0..3 {
         assert!((fast.g[i] - slow.g[i]).abs() <= 1e-14, "{fast:?} {slow:?}");
     }
+    assert!(poly.quadratic.is_none(), "degree 4");
+    // Degree ≤ 2 takes the quadratic form, every kind of term in it.
+    for src in [
+        "x^2/8 + y^2/3 + z^2/2",
+        "(x^2 + y^2 + z^2)/2",
+        "x^2/2 + z",
+        "(x - 0.3)*(y + 2*z) - 3*x*z + 7 + a*y^2",
+        "x*y + y*z + z*x - 1.5*x",
+        "4",
+    ] {
+        let f = space(src).expect("quadratic");
+        assert!(f.quadratic.is_some(), "{src}");
+        for p in [[0.3, -0.7, 1.9], [-2.0, 0.5, 0.25], [0.0, 0.0, 0.0]] {
+            let (fast, slow) = (f.gradient(&p), f.interpreted_gradient(&p));
+            assert!((fast.v - slow.v).abs() <= 1e-13 * (1.0 + slow.v.abs()), "{src} {fast:?} {slow:?}");
+            for i in 0..3 {
+                assert!((fast.g[i] - slow.g[i]).abs() <= 1e-13 * (1.0 + slow.g[i].abs()), "{src} {fast:?} {slow:?}");
+            }
+        }
+    }
     assert!(space("x^2 + sin(y)").expect("ok").polynomial.is_none());
     assert!(
         space("(x + y + z)^12").expect("ok").polynomial.is_none(),

@@ -478,8 +478,30 @@ fn solve3(a: &[[f64; 3]; 3], b: &[f64; 3]) -> Option<[f64; 3]> {
 }
 
 impl VectorField<3> for CustomSystem {
-    #[inline]
+    /// Quadratic `H` and `K` with `C = K` and a gain (most systems on ℝ³)
+    /// take the inlined fast path: two gradients of nine multiply-adds at most, no
+    /// values. Everything else goes through [`CustomSystem::eval_general`],
+    /// kept out of line so that its stack frame does not weigh on the fast
+    /// path.
+    #[inline(always)]
     fn eval(&self, x: &Vector<3>) -> Vector<3> {
+        if self.phi.is_none()
+            && self.gain != 0.0
+            && let (Some(gh), Some(gk)) = (self.h.quadratic_gradient(x), self.k.quadratic_gradient(x))
+        {
+            let free = cross(&gk, &gh);
+            let torque = dissipation_matrix_apply(&gh, &gk);
+            let d = self.gain;
+            return std::array::from_fn(|i| free[i] + d * torque[i]);
+        }
+        self.eval_general(x)
+    }
+}
+
+impl CustomSystem {
+    /// The vector field through the general paths (module docs).
+    #[inline(never)]
+    fn eval_general(&self, x: &Vector<3>) -> Vector<3> {
         let (h, k) = gradient_pair(&self.h, &self.k, x);
         let gh = h.g;
         let free = cross(&k.g, &gh);
