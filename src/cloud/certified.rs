@@ -103,16 +103,15 @@ pub fn basin_share(map: &FateGrid, grid: &LevelGrid, fate: casimir_core::fate::F
 /// share of its basin.
 #[must_use]
 pub fn describe(n: &Neighbourhood, basin: Option<f64>) -> String {
-    let through = n
-        .through
-        .as_deref()
-        .map_or(" (a grid estimate)".to_owned(), |t| {
-            format!(", the value at {t}")
-        });
+    let through = match n.through.as_deref() {
+        None => ", a grid estimate".to_owned(),
+        Some(t) if t.starts_with("the view cube") => format!(", where {t} cut it off"),
+        Some(t) => format!(", the value at {t}"),
+    };
     let basin = basin.map_or(String::new(), |b| format!("; its basin {:.1} %", 100.0 * b));
     format!(
         "{}: certified L < {:.6} (C < {:.6}{through}): {:.1} % of the level{basin}",
-        n.fate.label(),
+        n.label,
         n.lyapunov_bound,
         n.casimir_bound,
         100.0 * n.fraction

@@ -44,7 +44,7 @@ pub use ensembles::{cloud, custom_cloud, custom_fate, ensemble, fate, fate_grid}
 pub use integrators::trajectory;
 pub use runs::{attitude, simulation};
 pub use systems::{case, custom, exact, period, rigid_body};
-pub use verify::{analysis, checks, neighbourhood, precision, system_checks};
+pub use verify::{analysis, checks, neighbourhood, precision, system_checks, typed_neighbourhood};
 
 pub use attitude::WithAttitude;
 pub use case::{AxisKind, Case, CaseKind};

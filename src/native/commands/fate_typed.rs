@@ -77,7 +77,8 @@ pub(crate) fn fate(run: &TypedFate<'_>) -> Result<(), CliError> {
             e.x.map(|v| if v.abs() < 1e-14 * size { 0.0 } else { v })
         })
         .collect();
-    write_points(run, h, &equilibria, &written, &outcomes, missed)?;
+    let (certified, lines) = certify(run, h, view, &equilibria, &outcomes);
+    write_points(run, h, &equilibria, &written, &outcomes, missed, &certified)?;
     for (k, e) in equilibria.iter().enumerate() {
         eprintln!(
             "casimir: eq{} = ({:.6}, {:.6}, {:.6}), {}",
@@ -87,6 +88,9 @@ pub(crate) fn fate(run: &TypedFate<'_>) -> Result<(), CliError> {
             written[k][2],
             e.stability.label()
         );
+    }
+    for line in lines {
+        eprintln!("{line}");
     }
     let mut counts: Vec<(String, usize)> = Vec::new();
     for o in &outcomes {
@@ -123,6 +127,7 @@ fn write_points(
     written: &[[f64; 3]],
     outcomes: &[CustomOutcome],
     missed: usize,
+    certified: &[serde_json::Value],
 ) -> Result<(), CliError> {
     let system = &*run.system;
     let reached = |o: &CustomOutcome| match o.fate {
@@ -173,9 +178,65 @@ fn write_points(
                 "system": { "hamiltonian": hs, "casimir": ks, "phi": phi },
                 "x0": run.x0, "h": h, "radius": run.radius, "t_max": run.t_max,
                 "gain": system.gain, "equilibria": list, "missed": missed, "points": points,
+                "certified": certified,
             });
             serde_json::to_writer(&mut *out, &doc).map_err(std::io::Error::other)?;
             writeln!(out)
         }
     })
+}
+
+/// Theorem 3.4's certified neighbourhoods of the level's asymptotically
+/// stable equilibria ([`casimir_core::typed_neighbourhood`], on a mesh of
+/// the level in the view cube), one stderr line each, with the share of the
+/// starts that end there and the check that every start inside does: the
+/// JSON for `--format json` and the lines.
+fn certify(
+    run: &TypedFate<'_>,
+    h: f64,
+    view: f64,
+    equilibria: &[casimir_core::custom::Equilibrium],
+    outcomes: &[CustomOutcome],
+) -> (Vec<serde_json::Value>, Vec<String>) {
+    let system = &*run.system;
+    let Some((level, hoods)) =
+        casimir_core::typed_neighbourhood::typed_neighbourhoods(system, h, view, equilibria)
+    else {
+        return (Vec::new(), Vec::new());
+    };
+    let mut lines = Vec::new();
+    let json = hoods
+        .iter()
+        .map(|(k, n)| {
+            let ending = outcomes
+                .iter()
+                .filter(|o| o.fate == CustomFate::Equilibrium(*k))
+                .count();
+            let basin = ending as f64 / outcomes.len().max(1) as f64;
+            let (mut inside, mut elsewhere) = (0, 0);
+            for o in outcomes {
+                if level.contains(n, system, &o.start) {
+                    inside += 1;
+                    elsewhere += usize::from(o.fate != CustomFate::Equilibrium(*k));
+                }
+            }
+            let checked = if elsewhere == 0 {
+                format!("{inside} starts inside, all end there")
+            } else {
+                format!("warning: {elsewhere} of the {inside} starts inside end elsewhere")
+            };
+            lines.push(format!(
+                "casimir: Theorem 3.4 {} in |xi| <= {view:.3}; {:.1} % of the starts end there; {checked}",
+                crate::cloud::certified::describe(n, None),
+                100.0 * basin
+            ));
+            serde_json::json!({
+                "fate": n.label, "equilibrium": equilibria[*k].x,
+                "lyapunov_bound": n.lyapunov_bound, "casimir_bound": n.casimir_bound,
+                "through": n.through, "fraction": n.fraction, "basin_of_starts": basin,
+                "starts_inside": inside, "ending_elsewhere": elsewhere,
+            })
+        })
+        .collect();
+    (json, lines)
 }

@@ -7,3 +7,4 @@ pub mod checks;
 pub mod neighbourhood;
 pub mod precision;
 pub mod system_checks;
+pub mod typed_neighbourhood;

@@ -45,6 +45,12 @@ pub struct LevelGrid {
     pub values: Vec<f64>,
     /// Each cell's area.
     pub areas: Vec<f64>,
+    /// Each cell's neighbours, where the cells are not a `(θ, φ)` grid (a
+    /// mesh of a typed system's level: [`crate::verify::typed_neighbourhood`]).
+    pub links: Option<Vec<Vec<u32>>>,
+    /// Cells where the piece of the level ends (a mesh's cells at the faces
+    /// of its box): a flood that reaches one stops there. Empty for none.
+    pub edge: Vec<bool>,
 }
 
 /// Where a flood from a minimum stopped.
@@ -92,7 +98,15 @@ impl LevelGrid {
             cols,
             values,
             areas,
+            links: None,
+            edge: Vec::new(),
         }
+    }
+
+    /// Whether cell `n` is where the piece of the level ends.
+    #[must_use]
+    pub fn is_edge(&self, n: usize) -> bool {
+        self.edge.get(n).copied().unwrap_or(false)
     }
 
     /// The cell at row `i` (clamped) and column `j` (wrapped).
@@ -105,6 +119,9 @@ impl LevelGrid {
     /// the cell across the pole.
     #[must_use]
     pub fn neighbours(&self, n: usize) -> Vec<usize> {
+        if let Some(links) = &self.links {
+            return links[n].iter().map(|&m| m as usize).collect();
+        }
         let (i, j) = ((n / self.cols) as isize, (n % self.cols) as isize);
         let mut out = Vec::with_capacity(9);
         for di in -1..=1 {
@@ -193,6 +210,15 @@ pub fn flood(grid: &LevelGrid, seed: usize) -> Option<Pass> {
                 reached,
             });
         }
+        if grid.is_edge(n) {
+            // The piece of the level ends here: no bound above this value is
+            // known to close the component.
+            return Some(Pass {
+                level: value,
+                cell: n,
+                reached,
+            });
+        }
         let around = grid.neighbours(n);
         reached[n] = true;
         if n != seed && around.iter().all(|&m| grid.values[m] < value) {
@@ -242,7 +268,11 @@ pub struct Critical {
 /// The certified neighbourhood of one stable equilibrium.
 #[derive(Clone, Debug)]
 pub struct Neighbourhood {
-    /// The equilibrium's fate.
+    /// The equilibrium's name: its fate's label (`+3`), or `eq<k>` for a
+    /// typed system.
+    pub label: String,
+    /// The equilibrium's fate (the rigid body's; `Unsettled` for a typed
+    /// system).
     pub fate: Fate,
     /// The equilibrium.
     pub equilibrium: Vector<3>,
@@ -256,7 +286,8 @@ pub struct Neighbourhood {
     /// [`Self::contains`] keep to `C < casimir_bound − margin`.
     pub margin: f64,
     /// The critical point or curve on its boundary, if the bound was snapped
-    /// to one.
+    /// to one, or `the view cube's faces` where a typed level's mesh ends
+    /// first.
     pub through: Option<String>,
     /// Its share of the level's area.
     pub fraction: f64,
@@ -364,9 +395,10 @@ pub fn rigid_body_neighbourhoods(
             };
             let seed = grid.descend(rigid_body_cell(body, &grid, &e.point));
             let mut n = certified(&grid, seed, &e.point, &criticals, |x| {
-                rigid_body_cell(body, &grid, x)
+                Some(rigid_body_cell(body, &grid, x))
             })?;
             n.fate = fate;
+            n.label = fate.label();
             n.lyapunov_bound = lyapunov_at_casimir(body, h, n.casimir_bound);
             Some(n)
         })
@@ -408,14 +440,14 @@ fn lyapunov_at_casimir(body: &RigidBody, h: f64, c: f64) -> f64 {
 
 /// The certified neighbourhood of the minimum at `seed` (the equilibrium
 /// `x_e`) given the known critical points and a map from a point to its cell
-/// (module docs, steps 1–3); `None` if the flood never stops (a grid with
-/// one extremum).
+/// (module docs, steps 1–3; `cell_of` is `None` for a point off the grid);
+/// `None` if the flood never stops (a grid with one extremum).
 pub fn certified(
     grid: &LevelGrid,
     seed: usize,
     equilibrium: &Vector<3>,
     criticals: &[Critical],
-    cell_of: impl Fn(&Vector<3>) -> usize,
+    cell_of: impl Fn(&Vector<3>) -> Option<usize>,
 ) -> Option<Neighbourhood> {
     let pass = flood(grid, seed)?;
     // The grid's resolution in C around the pass.
@@ -448,10 +480,12 @@ pub fn certified(
     let mut cells = inner(bound);
     // A known critical point inside the component lowers the bound to it.
     loop {
-        let inside = criticals
-            .iter()
-            .filter(|c| !own(c))
-            .find(|c| c.value < bound && c.points.iter().any(|p| cells[cell_of(p)]));
+        let inside = criticals.iter().filter(|c| !own(c)).find(|c| {
+            c.value < bound
+                && c.points
+                    .iter()
+                    .any(|p| cell_of(p).is_some_and(|k| cells[k]))
+        });
         match inside {
             Some(c) => {
                 bound = c.value;
@@ -463,6 +497,7 @@ pub fn certified(
     }
     let total: f64 = grid.areas.iter().sum();
     Some(Neighbourhood {
+        label: String::new(),
         fate: Fate::Unsettled,
         equilibrium: *equilibrium,
         casimir_bound: bound,

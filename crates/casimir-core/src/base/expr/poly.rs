@@ -192,7 +192,15 @@ impl Quadratic {
             let [i, j, k] = m.index;
             match i + j + k {
                 0 => q.c += m.coefficient,
-                1 => q.b[if i == 1 { 0 } else if j == 1 { 1 } else { 2 }] += m.coefficient,
+                1 => {
+                    q.b[if i == 1 {
+                        0
+                    } else if j == 1 {
+                        1
+                    } else {
+                        2
+                    }] += m.coefficient
+                }
                 2 => {
                     // x_r x_s: ∂² = coefficient (r ≠ s) on both sides, 2·coefficient for r = s.
                     let mut axes = [0usize; 2];
@@ -235,7 +243,10 @@ impl Quadratic {
         let g = self.slope(x);
         // c + b·x + ½xᵀAx = c + ½x·(b + g).
         let v = self.c
-            + 0.5 * (x[0] * (self.b[0] + g[0]) + x[1] * (self.b[1] + g[1]) + x[2] * (self.b[2] + g[2]));
+            + 0.5
+                * (x[0] * (self.b[0] + g[0])
+                    + x[1] * (self.b[1] + g[1])
+                    + x[2] * (self.b[2] + g[2]));
         Dual { v, g }
     }
 }

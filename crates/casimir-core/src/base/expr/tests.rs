@@ -102,9 +102,15 @@ fn the_fast_gradient_is_the_generic_dual_path() {
         assert!(f.quadratic.is_some(), "{src}");
         for p in [[0.3, -0.7, 1.9], [-2.0, 0.5, 0.25], [0.0, 0.0, 0.0]] {
             let (fast, slow) = (f.gradient(&p), f.interpreted_gradient(&p));
-            assert!((fast.v - slow.v).abs() <= 1e-13 * (1.0 + slow.v.abs()), "{src} {fast:?} {slow:?}");
+            assert!(
+                (fast.v - slow.v).abs() <= 1e-13 * (1.0 + slow.v.abs()),
+                "{src} {fast:?} {slow:?}"
+            );
             for i in 0..3 {
-                assert!((fast.g[i] - slow.g[i]).abs() <= 1e-13 * (1.0 + slow.g[i].abs()), "{src} {fast:?} {slow:?}");
+                assert!(
+                    (fast.g[i] - slow.g[i]).abs() <= 1e-13 * (1.0 + slow.g[i].abs()),
+                    "{src} {fast:?} {slow:?}"
+                );
             }
         }
     }

@@ -487,7 +487,8 @@ impl VectorField<3> for CustomSystem {
     fn eval(&self, x: &Vector<3>) -> Vector<3> {
         if self.phi.is_none()
             && self.gain != 0.0
-            && let (Some(gh), Some(gk)) = (self.h.quadratic_gradient(x), self.k.quadratic_gradient(x))
+            && let (Some(gh), Some(gk)) =
+                (self.h.quadratic_gradient(x), self.k.quadratic_gradient(x))
         {
             let free = cross(&gk, &gh);
             let torque = dissipation_matrix_apply(&gh, &gk);
