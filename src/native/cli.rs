@@ -131,10 +131,10 @@ pub fn run() -> ExitCode {
         Some(Command::Fate(args)) => commands::fate::fate(&args),
         Some(Command::Screenshot(args)) => commands::screenshot::screenshot(&args),
         Some(Command::View(flags)) => flags
-            .rigid_body_only("view")
-            .and_then(|()| setting_with_warnings(&flags))
-            .and_then(|s| super::viewer::run(s).map_err(CliError::from)),
-        None => super::viewer::run(casimir_core::Setting::paper()).map_err(CliError::from),
+            .custom_system()
+            .and_then(|_| setting_with_warnings(&flags))
+            .and_then(|s| super::viewer::run(s, flags.raw().system).map_err(CliError::from)),
+        None => super::viewer::run(casimir_core::Setting::paper(), None).map_err(CliError::from),
     };
     match result {
         Ok(()) | Err(CliError::ClosedPipe) => ExitCode::SUCCESS,

@@ -76,7 +76,7 @@ impl SettingFlags {
     pub fn rigid_body_only(&self, command: &str) -> Result<(), CliError> {
         if self.hamiltonian.is_some() {
             return Err(CliError::Usage(format!(
-                "--hamiltonian: `casimir {command}` handles the rigid body only; custom systems run in `casimir simulate`, `check`, `fate` and `screenshot`"
+                "--hamiltonian: `casimir {command}` handles the rigid body only; custom systems run in `casimir simulate`, `check`, `fate`, `screenshot` and `view`"
             )));
         }
         Ok(())

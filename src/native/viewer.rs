@@ -19,17 +19,41 @@ fn display_available() -> bool {
     }
 }
 
-/// Opens the viewer on `setting` (validated by the caller).
+/// The app the viewer opens: `setting`, and the typed system `system` if
+/// one is given (as the panel's System → Custom would load it).
+///
+/// # Errors
+/// An invalid setting, or a typed system that does not run from its `x0`.
+pub fn app_for(
+    setting: casimir_core::Setting,
+    system: Option<casimir_core::custom::SystemSpec>,
+) -> anyhow::Result<CasimirApp> {
+    let mut app = CasimirApp::new(setting).map_err(|e| anyhow!(e))?;
+    if let Some(spec) = system {
+        app.edit.raw.system = Some(spec);
+        app.apply_edit();
+        if let Some(e) = &app.edit.error {
+            return Err(anyhow!("{e}"));
+        }
+    }
+    Ok(app)
+}
+
+/// Opens the viewer on `setting` and, if given, the typed `system`
+/// (validated by the caller).
 ///
 /// # Errors
 /// No display, an invalid setting, or a window/GPU failure.
-pub fn run(setting: casimir_core::Setting) -> anyhow::Result<()> {
+pub fn run(
+    setting: casimir_core::Setting,
+    system: Option<casimir_core::custom::SystemSpec>,
+) -> anyhow::Result<()> {
+    let mut app = app_for(setting, system)?;
     if !display_available() {
         return Err(anyhow!(
             "no display found (DISPLAY and WAYLAND_DISPLAY are unset): use `casimir screenshot --out shot.png [--ui]` to render without a window, or `scripts/web.sh` for the browser page"
         ));
     }
-    let mut app = CasimirApp::new(setting).map_err(|e| anyhow!(e))?;
     app.on_export = Some(Box::new(save_with_dialog));
     let options = eframe::NativeOptions {
         renderer: eframe::Renderer::Wgpu,

@@ -376,3 +376,38 @@ fn fate_of_a_typed_case_iii_ends_on_the_cycle_and_refuses_what_it_lacks() {
         assert_usage_error(&all, flag);
     }
 }
+
+#[test]
+fn view_takes_a_typed_system_and_refuses_a_bad_formula_first() {
+    // No display here: the typed system is accepted and loaded, and the
+    // viewer then says it has no window to open.
+    let out = casimir(&[
+        "view",
+        "--hamiltonian",
+        "x^2/2 + z",
+        "--casimir",
+        "(y^2 + z^2)/2",
+        "--x0=0.5,0.6,-0.4",
+    ]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("no display found") && !err.contains("rigid body only"),
+        "{err}"
+    );
+    assert_usage_error(
+        &["view", "--hamiltonian", "x^", "--casimir", "y"],
+        "--hamiltonian",
+    );
+    // The app the viewer opens runs the typed system.
+    let spec = casimir_core::custom::SystemSpec {
+        hamiltonian: "x^2/2 + z".to_owned(),
+        casimir: "(y^2 + z^2)/2".to_owned(),
+        phi: "c".to_owned(),
+        parameters: vec![],
+    };
+    let mut setting = casimir_core::Setting::paper();
+    setting.x0 = [0.5, 0.6, -0.4];
+    let app = casimir::native::viewer::app_for(setting, Some(spec.clone())).unwrap();
+    assert_eq!(app.run.spec(), Some(&spec));
+}
