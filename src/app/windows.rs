@@ -150,7 +150,8 @@ impl CasimirApp {
         if !self.precision.open {
             return;
         }
-        self.precision.step(self.run.setting());
+        self.precision
+            .step(self.run.setting(), self.run.sim().custom_system());
         let (done, total) = self.precision.progress();
         let title = format!(
             "error at t = {} against {} ({done}/{total} runs)",

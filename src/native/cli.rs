@@ -124,10 +124,7 @@ pub fn run() -> ExitCode {
             Ok(None) => commands::check::check(),
             Err(e) => Err(e),
         },
-        Some(Command::Precision(args)) => args
-            .setting
-            .rigid_body_only("precision")
-            .and_then(|()| commands::precision::precision(&args)),
+        Some(Command::Precision(args)) => commands::precision::precision(&args),
         Some(Command::Fate(args)) => commands::fate::fate(&args),
         Some(Command::Screenshot(args)) => commands::screenshot::screenshot(&args),
         Some(Command::View(flags)) => flags

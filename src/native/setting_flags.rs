@@ -69,19 +69,6 @@ impl SettingFlags {
             .map_err(|e| CliError::Usage(flag_message(&e)))
     }
 
-    /// Refuses a custom system in a command that handles only the rigid body.
-    ///
-    /// # Errors
-    /// The usage error naming the command.
-    pub fn rigid_body_only(&self, command: &str) -> Result<(), CliError> {
-        if self.hamiltonian.is_some() {
-            return Err(CliError::Usage(format!(
-                "--hamiltonian: `casimir {command}` handles the rigid body only; custom systems run in `casimir simulate`, `check`, `fate`, `screenshot` and `view`"
-            )));
-        }
-        Ok(())
-    }
-
     /// The fields as the app's setting holds them.
     pub(crate) fn raw(&self) -> RawSetting {
         RawSetting {

@@ -201,10 +201,6 @@ fn bad_formulas_exit_2_with_one_line_and_no_panic() {
         assert_usage_error(&args, needle);
     }
     assert_usage_error(
-        &["precision", "--hamiltonian", "x", "--casimir", "y"],
-        "--hamiltonian",
-    );
-    assert_usage_error(
         &[
             "check",
             "--hamiltonian",
@@ -410,4 +406,54 @@ fn view_takes_a_typed_system_and_refuses_a_bad_formula_first() {
     setting.x0 = [0.5, 0.6, -0.4];
     let app = casimir::native::viewer::app_for(setting, Some(spec.clone())).unwrap();
     assert_eq!(app.run.spec(), Some(&spec));
+}
+
+#[test]
+fn precision_of_the_rigid_body_typed_is_the_built_in_diagram() {
+    let typed = casimir(&[
+        "precision",
+        "--hamiltonian",
+        RIGID_H,
+        "--casimir",
+        RIGID_K,
+        "--t-end",
+        "20",
+        "--format",
+        "json",
+    ]);
+    assert!(
+        typed.status.success(),
+        "{}",
+        String::from_utf8_lossy(&typed.stderr)
+    );
+    let built = casimir(&[
+        "precision",
+        "--case",
+        "I",
+        "--inertia",
+        "4,1.5,1",
+        "--t-end",
+        "20",
+        "--format",
+        "json",
+    ]);
+    let (a, b): (serde_json::Value, serde_json::Value) = (
+        serde_json::from_slice(&typed.stdout).unwrap(),
+        serde_json::from_slice(&built.stdout).unwrap(),
+    );
+    assert_eq!(a["system"]["hamiltonian"], RIGID_H);
+    assert_eq!(a["reference"], "DOP853 at rtol 1e-14");
+    let (ra, rb) = (a["runs"].as_array().unwrap(), b["runs"].as_array().unwrap());
+    assert_eq!(ra.len(), rb.len());
+    assert!(ra.len() >= 40, "{}", ra.len());
+    for (p, q) in ra.iter().zip(rb) {
+        assert_eq!(p["method"], q["method"]);
+        let (e, f) = (p["error"].as_f64().unwrap(), q["error"].as_f64().unwrap());
+        // The same field: the same error, down to where round-off and the
+        // two references' own error (1e-14) take over.
+        assert!((e - f).abs() <= 1e-3 * f + 1e-11, "{p} vs {q}");
+        if p["dt"].is_number() {
+            assert_eq!(p["rhs_evals"], q["rhs_evals"], "{p} vs {q}");
+        }
+    }
 }

@@ -53,8 +53,23 @@ pub(crate) fn precision(args: &PrecisionArgs) -> Result<(), CliError> {
             args.t_end
         )));
     }
-    let x_ref = reference(&body, &setting.x0, args.t_end)
-        .map_err(|e| CliError::Failed(anyhow::anyhow!("the reference run failed: {e}")))?;
+    let system = args.setting.custom_system()?;
+    let x_ref = match &system {
+        Some(f) => casimir_core::precision::reference_of(&**f, &setting.x0, args.t_end),
+        None => reference(&body, &setting.x0, args.t_end),
+    }
+    .map_err(|e| CliError::Failed(anyhow::anyhow!("the reference run failed: {e}")))?;
+    let run = |method| match &system {
+        Some(f) => casimir_core::precision::measure_of(
+            &**f,
+            |x| f.energy(x),
+            &setting.x0,
+            args.t_end,
+            method,
+            &x_ref,
+        ),
+        None => measure(&body, &setting.x0, args.t_end, method, &x_ref),
+    };
     let mut rows = Vec::new();
     for method in methods() {
         // Time by repetition until 20 ms have passed (at most 50 runs), so the
@@ -62,7 +77,7 @@ pub(crate) fn precision(args: &PrecisionArgs) -> Result<(), CliError> {
         let start = std::time::Instant::now();
         let mut reps = 0u32;
         let point = loop {
-            let p = measure(&body, &setting.x0, args.t_end, method, &x_ref);
+            let p = run(method);
             reps += 1;
             if p.is_err() || reps >= 50 || start.elapsed().as_secs_f64() > 0.02 {
                 break p;
@@ -76,7 +91,7 @@ pub(crate) fn precision(args: &PrecisionArgs) -> Result<(), CliError> {
             Err(e) => eprintln!("casimir: {} failed: {e}", method_label(&method)),
         }
     }
-    let against = if reference_is_exact(&body) {
+    let against = if system.is_none() && reference_is_exact(&body) {
         "the exact solution"
     } else {
         "DOP853 at rtol 1e-14"
@@ -117,20 +132,30 @@ pub(crate) fn precision(args: &PrecisionArgs) -> Result<(), CliError> {
                     })
                 })
                 .collect();
-            let doc = serde_json::json!({
+            let mut doc = serde_json::json!({
                 "case": setting.case.name(), "inertia": setting.inertia, "x0": setting.x0,
                 "m0": setting.case.m0(), "gain": setting.gain, "t_end": args.t_end,
                 "reference": against, "runs": runs,
             });
+            if let Some(f) = &system {
+                let [h, k, phi] = f.sources();
+                doc["system"] = serde_json::json!({ "hamiltonian": h, "casimir": k, "phi": phi });
+                doc["case"] = serde_json::Value::Null;
+                doc["inertia"] = serde_json::Value::Null;
+            }
             serde_json::to_writer(&mut *out, &doc).map_err(std::io::Error::other)?;
             writeln!(out)
         }
     })?;
     if let Some(path) = &args.out {
         let points: Vec<_> = rows.iter().map(|r| r.point).collect();
+        let what = match &system {
+            Some(f) => format!("H = {}, K = {}", f.sources()[0], f.sources()[1]),
+            None => format!("case {}", setting.case),
+        };
         let title = format!(
-            "work–precision, case {} to t = {}: error against {against}",
-            setting.case, args.t_end
+            "work–precision, {what} to t = {}: error against {against}",
+            args.t_end
         );
         draw_diagram(args, path, &points, &title)?;
     }

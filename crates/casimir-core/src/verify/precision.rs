@@ -4,12 +4,15 @@
 //!
 //! The error is `|x(t_end) − x_ref(t_end)|` for the momentum `x`, against the
 //! exact solution ([`crate::systems::exact::FreeBody`]) for the free body and against
-//! DOP853 at rtol 1e-14 otherwise; `max_drift` is the largest `|H − H₀|/H₀` at
-//! 51 evenly spaced times. The core reads no clock: callers time [`measure`]
+//! DOP853 at rtol 1e-14 otherwise; `max_drift` is the largest `|H − H₀|/|H₀|` at
+//! 51 evenly spaced times. Any vector field on ℝ³ with an energy can be
+//! measured ([`reference_of`], [`measure_of`]: a typed system); the rigid
+//! body's [`reference`] and [`measure`] are those with its exact solution. The core reads no clock: callers time [`measure`]
 //! themselves (the CLI's `casimir precision` does, and prints the wall time).
 
 use crate::base::error::{ParameterError, StepError};
 use crate::base::vector::{Vector, norm, sub};
+use crate::dissipation::system::VectorField;
 use crate::integrators::trajectory::sample;
 use crate::integrators::{Dop853, Integrator, Method};
 use crate::systems::case::Case;
@@ -75,9 +78,21 @@ pub fn reference(body: &RigidBody, x0: &Vector<3>, t_end: f64) -> Result<Vector<
             .map(|f| f.at(t_end))
             .map_err(|e: ParameterError| e.to_string());
     }
+    reference_of(body, x0, t_end)
+}
+
+/// The reference end state of any field: DOP853 at rtol 1e-14.
+///
+/// # Errors
+/// A failed reference run.
+pub fn reference_of<F: VectorField<3>>(
+    field: &F,
+    x0: &Vector<3>,
+    t_end: f64,
+) -> Result<Vector<3>, String> {
     let mut end = *x0;
     sample(
-        body,
+        field,
         &mut Dop853::new(1e-14, 1e-16),
         x0,
         &[t_end],
@@ -104,13 +119,29 @@ pub fn measure(
     method: Method,
     reference: &Vector<3>,
 ) -> Result<Point, StepError> {
-    let h0 = body.energy(x0);
+    measure_of(body, |x| body.energy(x), x0, t_end, method, reference)
+}
+
+/// [`measure`] for any field with the energy `energy` (a typed system's `H`).
+///
+/// # Errors
+/// The integration failed.
+pub fn measure_of<F: VectorField<3>>(
+    field: &F,
+    energy: impl Fn(&Vector<3>) -> f64,
+    x0: &Vector<3>,
+    t_end: f64,
+    method: Method,
+    reference: &Vector<3>,
+) -> Result<Point, StepError> {
+    let h0 = energy(x0);
+    let scale = h0.abs().max(f64::MIN_POSITIVE);
     let times: Vec<f64> = (0..=50).map(|i| t_end * f64::from(i) / 50.0).collect();
     let mut integrator = method.build::<3>();
     let mut end = *x0;
     let mut max_drift = 0.0_f64;
-    sample(body, &mut integrator, x0, &times, |_, x| {
-        max_drift = max_drift.max(((body.energy(x) - h0) / h0).abs());
+    sample(field, &mut integrator, x0, &times, |_, x| {
+        max_drift = max_drift.max(((energy(x) - h0) / scale).abs());
         end = *x;
     })?;
     let work = integrator.work();
