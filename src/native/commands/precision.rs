@@ -39,7 +39,7 @@ struct TimedPoint {
 }
 
 pub(crate) fn precision(args: &PrecisionArgs) -> Result<(), CliError> {
-    use casimir_core::precision::{measure, methods, reference, reference_is_exact};
+    use casimir_core::precision::{measure, reference, reference_is_exact};
     let setting = setting_with_warnings(&args.setting)?;
     let body = setting.body().map_err(|e| CliError::Usage(e.to_string()))?;
     if let Some(path) = &args.out {
@@ -70,27 +70,7 @@ pub(crate) fn precision(args: &PrecisionArgs) -> Result<(), CliError> {
         ),
         None => measure(&body, &setting.x0, args.t_end, method, &x_ref),
     };
-    let mut rows = Vec::new();
-    for method in methods() {
-        // Time by repetition until 20 ms have passed (at most 50 runs), so the
-        // fast runs are not lost in the clock's resolution.
-        let start = std::time::Instant::now();
-        let mut reps = 0u32;
-        let point = loop {
-            let p = run(method);
-            reps += 1;
-            if p.is_err() || reps >= 50 || start.elapsed().as_secs_f64() > 0.02 {
-                break p;
-            }
-        };
-        let wall_ms = start.elapsed().as_secs_f64() * 1e3 / f64::from(reps);
-        match point {
-            Ok(point) => rows.push(TimedPoint { point, wall_ms }),
-            // A method that fails at this setting is a point of the diagram too:
-            // report it and go on.
-            Err(e) => eprintln!("casimir: {} failed: {e}", method_label(&method)),
-        }
-    }
+    let rows = timed_rows(run);
     let against = if system.is_none() && reference_is_exact(&body) {
         "the exact solution"
     } else {
@@ -138,10 +118,7 @@ pub(crate) fn precision(args: &PrecisionArgs) -> Result<(), CliError> {
                 "reference": against, "runs": runs,
             });
             if let Some(f) = &system {
-                let [h, k, phi] = f.sources();
-                doc["system"] = serde_json::json!({ "hamiltonian": h, "casimir": k, "phi": phi });
-                doc["case"] = serde_json::Value::Null;
-                doc["inertia"] = serde_json::Value::Null;
+                typed_fields(&mut doc, f);
             }
             serde_json::to_writer(&mut *out, &doc).map_err(std::io::Error::other)?;
             writeln!(out)
@@ -161,6 +138,45 @@ pub(crate) fn precision(args: &PrecisionArgs) -> Result<(), CliError> {
     }
     eprintln!("casimir: {} runs against {against}", rows.len());
     Ok(())
+}
+
+/// Every method of the diagram run by `run`, each timed by repetition; a
+/// failure is reported on stderr and left out.
+fn timed_rows(
+    run: impl Fn(
+        casimir_core::Method,
+    ) -> Result<casimir_core::precision::Point, casimir_core::StepError>,
+) -> Vec<TimedPoint> {
+    let mut rows = Vec::new();
+    for method in casimir_core::precision::methods() {
+        // Time by repetition until 20 ms have passed (at most 50 runs), so the
+        // fast runs are not lost in the clock's resolution.
+        let start = std::time::Instant::now();
+        let mut reps = 0u32;
+        let point = loop {
+            let p = run(method);
+            reps += 1;
+            if p.is_err() || reps >= 50 || start.elapsed().as_secs_f64() > 0.02 {
+                break p;
+            }
+        };
+        let wall_ms = start.elapsed().as_secs_f64() * 1e3 / f64::from(reps);
+        match point {
+            Ok(point) => rows.push(TimedPoint { point, wall_ms }),
+            // A method that fails at this setting is a point of the diagram too:
+            // report it and go on.
+            Err(e) => eprintln!("casimir: {} failed: {e}", method_label(&method)),
+        }
+    }
+    rows
+}
+
+/// A typed system's JSON names its formulas instead of a case and inertias.
+fn typed_fields(doc: &mut serde_json::Value, system: &casimir_core::custom::CustomSystem) {
+    let [h, k, phi] = system.sources();
+    doc["system"] = serde_json::json!({ "hamiltonian": h, "casimir": k, "phi": phi });
+    doc["case"] = serde_json::Value::Null;
+    doc["inertia"] = serde_json::Value::Null;
 }
 
 fn method_parameters(method: &casimir_core::Method) -> (Option<f64>, Option<f64>) {
