@@ -70,6 +70,11 @@ impl CasimirApp {
                     cloud_error: self.cloud_error.as_deref(),
                     fate_map: &self.fate_map,
                     equilibria: self.levels.equilibria.as_deref(),
+                    certified: self
+                        .levels
+                        .certified
+                        .as_ref()
+                        .map_or(&[], |c| c.lines.as_slice()),
                     export_message: self.export_message.as_deref(),
                     png_scale: self.png_scale,
                     can_record: self.on_record.is_some(),

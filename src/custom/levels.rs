@@ -8,7 +8,9 @@
 //! a [`GRID`]³ grid of the view box a slab of `z` at a time and extracts the
 //! surface with Naive Surface Nets (the `fast-surface-nets` crate), with
 //! normals from the formula's exact gradient. The grid is the view box, so a
-//! surface that leaves the box is clipped at its faces. `K` decreases along the
+//! surface that leaves the box is clipped at its faces. Once the equilibria
+//! are known, Theorem 3.4's certified neighbourhoods are computed once
+//! ([`certify`]) for the panel's lines and the view's outlines. `K` decreases along the
 //! run, so its surface is extracted again whenever `K(x(t))` has moved by more
 //! than [`RELEVEL`] of the range `K` takes on the grid: visibly, and never
 //! every frame.
@@ -79,6 +81,49 @@ pub struct LevelJob {
     /// The surface `K = K(x(t))` (of some recent `t`).
     pub casimir: Option<LevelMesh>,
     work: Option<Extraction>,
+    /// Theorem 3.4's certified neighbourhoods, once the equilibria are known.
+    pub certified: Option<Arc<TypedCertified>>,
+}
+
+/// Theorem 3.4's certified neighbourhoods of a typed level (the core's
+/// `typed_neighbourhood` on a [`CERTIFIED_GRID`]³ mesh of the view box).
+#[derive(Clone, Debug, Default)]
+pub struct TypedCertified {
+    /// One line each, as `casimir fate` prints it.
+    pub lines: Vec<String>,
+    /// Their boundaries on the level, as polylines in momentum units.
+    pub contours: Vec<Vec<[f64; 3]>>,
+}
+
+/// The grid of the app's certified-neighbourhood mesh (the command line's
+/// is 64³): a few tens of milliseconds, once per level.
+pub const CERTIFIED_GRID: u32 = 40;
+
+/// The certified neighbourhoods of `system`'s level `h` with these
+/// equilibria, in the view box of half side `radius`.
+#[must_use]
+pub fn certify(
+    system: &CustomSystem,
+    h: f64,
+    radius: f64,
+    equilibria: &[Equilibrium],
+) -> TypedCertified {
+    let Some((level, hoods)) = casimir_core::typed_neighbourhood::typed_neighbourhoods_on(
+        system,
+        h,
+        radius,
+        equilibria,
+        CERTIFIED_GRID,
+    ) else {
+        return TypedCertified::default();
+    };
+    TypedCertified {
+        lines: hoods
+            .iter()
+            .map(|(_, n)| crate::cloud::certified::describe(n, None))
+            .collect(),
+        contours: hoods.iter().flat_map(|(_, n)| level.contour(n)).collect(),
+    }
 }
 
 /// Mesh ids, unique over the whole program: the renderer keeps a slot's mesh
@@ -91,6 +136,7 @@ impl LevelJob {
     #[must_use]
     pub fn idle(&self) -> bool {
         self.equilibria.is_some()
+            && self.certified.is_some()
             && self.energy.is_some()
             && self.casimir.is_some()
             && self.work.is_none()
@@ -133,6 +179,12 @@ impl LevelJob {
             if self.seeds_done == seeds.len() {
                 self.equilibria = Some(std::mem::take(&mut self.found));
             }
+        }
+        if self.certified.is_none()
+            && within()
+            && let Some(list) = &self.equilibria
+        {
+            self.certified = Some(Arc::new(certify(&system, h, self.radius, list)));
         }
         let k_now = system.poisson_casimir(&run.sim().momentum());
         while within() {

@@ -84,6 +84,7 @@ pub fn custom(
     raw: &mut RawSetting,
     error: Option<&SettingError>,
     equilibria: Option<&[Equilibrium]>,
+    certified: &[String],
 ) -> bool {
     let Some(spec) = raw.system.as_mut() else {
         return false;
@@ -174,6 +175,10 @@ pub fn custom(
         );
     }
     equilibria_list(ui, equilibria);
+    for line in certified {
+        ui.label(RichText::new(format!("Theorem 3.4 {line}")).small())
+            .on_hover_text("the component of {L < c} about this equilibrium on the level (L = C − C(x_e), ψ = H + C), for the first c at which it meets another equilibrium's value or the view box's faces: dL/dt ≤ 0 and LaSalle prove every start in it ends at the equilibrium. Outlined in warm white in the view; computed on a 40³ mesh of the level");
+    }
     changed
 }
 

@@ -6,7 +6,8 @@
 //! ellipsoid) and `K = K(x(t))` (blue glass, as the momentum sphere), clipped
 //! to the view box drawn around them, the equilibria on the level coloured by
 //! Theorem 3.4's verdict (teal asymptotically stable, red unstable, grey
-//! undecided), the trajectory and the current state. Lengths are in units of
+//! undecided), Theorem 3.4's certified neighbourhoods outlined in warm
+//! white, the trajectory and the current state. Lengths are in units of
 //! the box's half side, [`casimir_core::custom::view_radius`].
 
 use casimir_core::custom::Stability;
@@ -91,6 +92,15 @@ pub fn custom_view(
     }
     if let Some(mesh) = &levels.casimir {
         level(view, 1, mesh, s, SPHERE);
+    }
+    // Theorem 3.4's certified neighbourhoods, outlined on the level.
+    if let Some(c) = &levels.certified {
+        for line in &c.contours {
+            view.polyline(
+                line.iter().map(|p| (v3(p, scale), 0.0)),
+                LineStyle::flat([1.0, 0.96, 0.82, 1.0], 2.0 * ppp, 0.5),
+            );
+        }
     }
     for e in levels.equilibria.iter().flatten() {
         let color = match e.stability {

@@ -208,7 +208,7 @@ pub fn fate_map_status(ui: &mut egui::Ui, job: &crate::cloud::fate_map::FateMapJ
     }
     for line in job.certified_lines() {
         ui.label(RichText::new(format!("Theorem 3.4 {line}")).small())
-            .on_hover_text("the component of {L < c} about this equilibrium on the level, with c the first critical value it meets (here the point named): L̇ ≤ 0 and LaSalle prove that every start in it ends at the equilibrium; outlined in warm white on the map. Its basin, measured by the map, is larger");
+            .on_hover_text("the component of {L < c} about this equilibrium on the level, with c the first critical value it meets (here the point named): dL/dt ≤ 0 and LaSalle prove that every start in it ends at the equilibrium; outlined in warm white on the map. Its basin, measured by the map, is larger");
     }
     fate_legend(ui);
     job.done.is_some()

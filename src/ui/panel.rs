@@ -49,6 +49,8 @@ pub struct PanelState<'a> {
     pub fate_map: &'a crate::cloud::fate_map::FateMapJob,
     /// A custom system's equilibria on the current level, once found.
     pub equilibria: Option<&'a [casimir_core::custom::Equilibrium]>,
+    /// Theorem 3.4's certified neighbourhoods of a custom system, one line each.
+    pub certified: &'a [String],
     /// What the last export did.
     pub export_message: Option<&'a str>,
     /// Whether a recorder is there (the page).
@@ -117,7 +119,13 @@ pub fn show(ui: &mut egui::Ui, state: &PanelState<'_>) -> Vec<Action> {
     ui.separator();
     let mut changed = crate::custom::panel::choice(ui, &mut raw);
     if raw.system.is_some() {
-        changed |= crate::custom::panel::custom(ui, &mut raw, state.error, state.equilibria);
+        changed |= crate::custom::panel::custom(
+            ui,
+            &mut raw,
+            state.error,
+            state.equilibria,
+            state.certified,
+        );
     } else {
         changed |= body_section(ui, &mut raw, state.error);
         changed |= dissipation_section(ui, &mut raw, state.error);

@@ -37,6 +37,8 @@ pub struct TypedLevel {
     pub grid: LevelGrid,
     /// The vertices, on the level.
     pub points: Vec<Vector<3>>,
+    /// The mesh's triangles.
+    pub triangles: Vec<[u32; 3]>,
     radius: f64,
     n: u32,
     /// Voxel stride → vertex index (`u32::MAX` for none).
@@ -114,6 +116,11 @@ impl TypedLevel {
                 edge,
             },
             points,
+            triangles: buffer
+                .indices
+                .chunks_exact(3)
+                .map(|t| [t[0], t[1], t[2]])
+                .collect(),
             radius,
             n,
             stride_to_index: buffer.stride_to_index,
@@ -165,6 +172,84 @@ impl TypedLevel {
     }
 }
 
+impl TypedLevel {
+    /// The boundary of `hood` on the mesh as polylines: in each triangle
+    /// whose vertices lie on both sides, the segment between the points of
+    /// its two crossed edges where `C` is the component's edge value
+    /// (`casimir_bound − margin`), linearly interpolated; the segments are
+    /// chained through the edges they share. A vertex outside the component
+    /// yet below that value (beyond a pass) counts as far outside.
+    #[must_use]
+    pub fn contour(&self, hood: &Neighbourhood) -> Vec<Vec<Vector<3>>> {
+        use std::collections::HashMap;
+        let edge_value = hood.casimir_bound - hood.margin;
+        let v = &self.grid.values;
+        // Signed: > 0 inside, < 0 outside.
+        let side = |k: usize| {
+            if hood.cells[k] {
+                (edge_value - v[k]).max(f64::MIN_POSITIVE)
+            } else if v[k] >= edge_value {
+                (edge_value - v[k]).min(-f64::MIN_POSITIVE)
+            } else {
+                -f64::MAX.sqrt()
+            }
+        };
+        let key = |a: u32, b: u32| if a < b { (a, b) } else { (b, a) };
+        let point = |a: u32, b: u32| {
+            let (fa, fb) = (side(a as usize), side(b as usize));
+            let t = (fa / (fa - fb)).clamp(0.0, 1.0);
+            let (p, q) = (self.points[a as usize], self.points[b as usize]);
+            std::array::from_fn(|i| p[i] + t * (q[i] - p[i]))
+        };
+        // Each crossed edge's (up to two) segments.
+        let mut segments: Vec<[(u32, u32); 2]> = Vec::new();
+        let mut at_edge: HashMap<(u32, u32), Vec<usize>> = HashMap::new();
+        for t in &self.triangles {
+            let crossed: Vec<(u32, u32)> = [(t[0], t[1]), (t[1], t[2]), (t[2], t[0])]
+                .into_iter()
+                .filter(|&(a, b)| (side(a as usize) > 0.0) != (side(b as usize) > 0.0))
+                .map(|(a, b)| key(a, b))
+                .collect();
+            if let [e0, e1] = crossed[..] {
+                for e in [e0, e1] {
+                    at_edge.entry(e).or_default().push(segments.len());
+                }
+                segments.push([e0, e1]);
+            }
+        }
+        let mut used = vec![false; segments.len()];
+        let mut lines = Vec::new();
+        for first in 0..segments.len() {
+            if used[first] {
+                continue;
+            }
+            used[first] = true;
+            let mut chain = std::collections::VecDeque::from(segments[first].to_vec());
+            for forward in [true, false] {
+                loop {
+                    let end = if forward {
+                        chain[chain.len() - 1]
+                    } else {
+                        chain[0]
+                    };
+                    let next = at_edge[&end].iter().copied().find(|&s| !used[s]);
+                    let Some(s) = next else { break };
+                    used[s] = true;
+                    let [a, b] = segments[s];
+                    let other = if a == end { b } else { a };
+                    if forward {
+                        chain.push_back(other);
+                    } else {
+                        chain.push_front(other);
+                    }
+                }
+            }
+            lines.push(chain.iter().map(|&(a, b)| point(a, b)).collect());
+        }
+        lines
+    }
+}
+
 /// The certified neighbourhood of each asymptotically stable equilibrium in
 /// `equilibria` (the level's list, as `casimir check` prints it), with its
 /// index in that list, on the mesh of the level in the cube `|xᵢ| ≤ radius`.
@@ -175,10 +260,23 @@ pub fn typed_neighbourhoods(
     radius: f64,
     equilibria: &[Equilibrium],
 ) -> Option<(TypedLevel, Vec<(usize, Neighbourhood)>)> {
-    if system.gain == 0.0 {
+    typed_neighbourhoods_on(system, h, radius, equilibria, MESH_GRID)
+}
+
+/// [`typed_neighbourhoods`] on an `n³` grid (the app takes a coarser one
+/// than the command line's [`MESH_GRID`]).
+#[must_use]
+pub fn typed_neighbourhoods_on(
+    system: &CustomSystem,
+    h: f64,
+    radius: f64,
+    equilibria: &[Equilibrium],
+    n: u32,
+) -> Option<(TypedLevel, Vec<(usize, Neighbourhood)>)> {
+    if system.gain == 0.0 || n < 4 {
         return None;
     }
-    let level = TypedLevel::new(system, h, radius, MESH_GRID)?;
+    let level = TypedLevel::new(system, h, radius, n)?;
     let criticals: Vec<Critical> = equilibria
         .iter()
         .enumerate()
@@ -266,6 +364,38 @@ mod tests {
             }
         }
         assert!(inside_total > 100, "{inside_total} starts inside");
+    }
+
+    #[test]
+    fn the_typed_rigid_bodys_outline_lies_on_the_separatrix() {
+        // Each cap's boundary is one closed curve on C₀ = I₂h (to the
+        // margin), through points near the middle axis's ends.
+        let (system, x0) = preset("rigid-body");
+        let h = system.energy(&x0);
+        let view = view_radius(&x0);
+        let list = system.equilibria(h, view);
+        let (level, hoods) = typed_neighbourhoods(&system, h, view, &list).expect("a mesh");
+        for (_, n) in &hoods {
+            let lines = level.contour(n);
+            let longest = lines.iter().map(Vec::len).max().unwrap_or(0);
+            let total: usize = lines.iter().map(Vec::len).sum();
+            assert!(
+                longest * 10 >= total * 9,
+                "one main curve: {longest} of {total}"
+            );
+            for p in lines.iter().flatten() {
+                let c0 = 0.5 * (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]);
+                assert!(
+                    (c0 / (1.5 * h) - 1.0).abs() < 0.03,
+                    "{p:?}: C0/I2h = {}",
+                    c0 / (1.5 * h)
+                );
+                assert!(
+                    ((system.energy(p) - h) / h).abs() < 0.02,
+                    "on the level: {p:?}"
+                );
+            }
+        }
     }
 
     #[test]
