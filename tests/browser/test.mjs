@@ -265,6 +265,11 @@ async function runPath(name) {
     console.log(`   fate map levels: ${levels.map((l) => `${l.key} at ${l.s.toFixed(1)} s`).join(", ")}`);
     check(levels.some((l) => l.key === wantLevel), `${name}: #fates=on shows the fate map, ${wantLevel} within ${waitS} s (${levels.map((l) => l.key).join(", ")})`);
     check(page.url().includes("fates=on"), `${name}: the URL keeps fates=on`);
+    // Theorem 3.4's certified caps about both minor ends, each bounded at a
+    // middle-axis end and smaller than its measured basin.
+    const certified = (await page.evaluate(() => window.casimir.state().fate_map)).certified || [];
+    console.log(`   certified: ${certified.map((c) => `${c.fate} C < ${c.casimir_bound.toFixed(6)} through ${c.through}, ${(100 * c.fraction).toFixed(1)} % (basin ${(100 * c.basin).toFixed(1)} %)`).join("; ")}`);
+    check(certified.length === 2 && certified.every((c) => /^[+-]2$/.test(c.through) && c.fraction > 0.05 && c.fraction < c.basin), `${name}: the fate map reports Theorem 3.4's two certified caps`);
     await page.evaluate(() => window.casimir.setHash("#case=I"));
     check((await page.evaluate(() => window.casimir.state().cloud)) === null, `${name}: a hash without cloud removes it`);
     await hostileHashes(page, name, errors);
