@@ -7,8 +7,9 @@
 //! DOP853 at rtol 1e-14 otherwise; `max_drift` is the largest `|H − H₀|/|H₀|` at
 //! 51 evenly spaced times. Any vector field on ℝ³ with an energy can be
 //! measured ([`reference_of`], [`measure_of`]: a typed system); the rigid
-//! body's [`reference`] and [`measure`] are those with its exact solution. The core reads no clock: callers time [`measure`]
-//! themselves (the CLI's `casimir precision` does, and prints the wall time).
+//! body's [`reference()`] and [`measure()`] are those with its exact
+//! solution. The core reads no clock: callers time [`measure()`] themselves
+//! (the CLI's `casimir precision` does, and prints the wall time).
 
 use crate::base::error::{ParameterError, StepError};
 use crate::base::vector::{Vector, norm, sub};

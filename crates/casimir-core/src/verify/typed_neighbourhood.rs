@@ -13,7 +13,7 @@
 //! `ψ = H + C` the Lyapunov function on the level is `L = C − C(x_e)`.
 //!
 //! [`typed_neighbourhoods`] floods from each asymptotically stable
-//! equilibrium of the level ([`neighbourhood::certified`]): it stops at a
+//! equilibrium of the level ([`crate::verify::neighbourhood::certified`]): it stops at a
 //! pass, a maximum, or the cube's faces, and snaps to the exact `C` of the
 //! level's other equilibria (the list `casimir check` prints). A
 //! neighbourhood that reaches the faces is bounded by the cube, not by the

@@ -480,7 +480,7 @@ fn solve3(a: &[[f64; 3]; 3], b: &[f64; 3]) -> Option<[f64; 3]> {
 impl VectorField<3> for CustomSystem {
     /// Quadratic `H` and `K` with `C = K` and a gain (most systems on ℝ³)
     /// take the inlined fast path: two gradients of nine multiply-adds at most, no
-    /// values. Everything else goes through [`CustomSystem::eval_general`],
+    /// values. Everything else goes through `CustomSystem::eval_general`,
     /// kept out of line so that its stack frame does not weigh on the fast
     /// path.
     #[inline(always)]
