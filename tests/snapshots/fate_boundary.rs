@@ -38,11 +38,28 @@ struct Displacement {
     p99: f64,
 }
 
-/// The paper's Case I level with its map drawn from `grid` (every cell's
+/// A level whose map has two fates: its setting and the two.
+#[derive(Clone, Copy)]
+struct Level {
+    setting: casimir_core::Setting,
+    plus: Fate,
+    minus: Fate,
+}
+
+/// The paper's Case I level: the two ends of the minor axis.
+fn case_i() -> Level {
+    Level {
+        setting: casimir_core::Setting::paper(),
+        plus: PLUS,
+        minus: MINUS,
+    }
+}
+
+/// The level of `level` with its map drawn from `grid` (every cell's
 /// settling time set to 0, so the shade is uniform), and the clip-from-model
 /// matrix and rectangle of its momentum view.
-fn draw(gpu: &Gpu, grid: &FateGrid) -> (RgbaImage, Mat4) {
-    let run = casimir::run::Run::new(casimir_core::Setting::paper(), 16).unwrap();
+fn draw(gpu: &Gpu, grid: &FateGrid, level: Level) -> (RgbaImage, Mat4) {
+    let run = casimir::run::Run::new(level.setting, 16).unwrap();
     let mut flat = grid.clone();
     for c in &mut flat.cells {
         c.t_settle = 0.0;
@@ -67,29 +84,29 @@ fn uniform(grid: &FateGrid, fate: Fate) -> FateGrid {
 }
 
 /// Measures `grid`'s drawn boundaries against the true fates.
-fn measure(gpu: &Gpu, grid: &FateGrid) -> Displacement {
-    let (map, _) = draw(gpu, grid);
-    measure_image(gpu, &map)
+fn measure(gpu: &Gpu, grid: &FateGrid, level: Level) -> Displacement {
+    let (map, _) = draw(gpu, grid, level);
+    measure_image(gpu, &map, level)
 }
 
 /// Measures the boundaries of a fate map of the paper's Case I level drawn
 /// at 1280×720 as `casimir fate --out` draws it (`map`) against the true
 /// fates.
-fn measure_image(gpu: &Gpu, map: &RgbaImage) -> Displacement {
-    let body = casimir_core::RigidBody::paper();
-    let h = body.energy(&casimir_core::simulation::PAPER_X0);
+fn measure_image(gpu: &Gpu, map: &RgbaImage, level: Level) -> Displacement {
+    let body = level.setting.body().unwrap();
+    let h = body.energy(&level.setting.x0);
     let grid = FateGrid::from_outcomes(
         1,
         1,
         &[casimir_core::fate::Outcome {
             start: [0.0; 3],
-            fate: PLUS,
+            fate: level.plus,
             t_settle: 0.0,
         }],
     );
     let grid = &grid;
-    let (plus, clip_from_unit) = draw(gpu, &uniform(grid, PLUS));
-    let (minus, _) = draw(gpu, &uniform(grid, MINUS));
+    let (plus, clip_from_unit) = draw(gpu, &uniform(grid, level.plus), level);
+    let (minus, _) = draw(gpu, &uniform(grid, level.minus), level);
     let (momentum, _) = casimir::scene::layout(casimir::render::ViewRect::full(SIZE));
     let (w, hgt) = (momentum.width as i32, momentum.height as i32);
     let drawn = drawn_fates([map, &plus, &minus], w, hgt);
@@ -119,10 +136,12 @@ fn measure_image(gpu: &Gpu, map: &RgbaImage) -> Displacement {
         };
         let x0 = std::array::from_fn(|k| semi[k] * f64::from(p[k]));
         let truth = classify(&body, &x0, casimir::fate_map::T_MAX).fate;
-        let truly_plus = match truth {
-            PLUS => true,
-            MINUS => false,
-            _ => continue,
+        let truly_plus = if truth == level.plus {
+            true
+        } else if truth == level.minus {
+            false
+        } else {
+            continue;
         };
         let shown = drawn[n as usize].unwrap();
         if shown == truly_plus {
@@ -229,7 +248,7 @@ fn the_basin_boundaries_are_drawn_within_two_pixels() {
     let threads = std::thread::available_parallelism().map_or(1, std::num::NonZero::get);
     let fine = refined_grid(&body, h, casimir::fate_map::T_MAX, LEVELS.len(), threads);
     assert_eq!((fine.rows, fine.cols), (512, 1024));
-    let sharp = measure(&gpu, &fine);
+    let sharp = measure(&gpu, &fine, case_i());
     eprintln!("512×1024: {sharp:?}");
     assert!(sharp.sampled > 500, "{sharp:?}");
     assert!(
@@ -239,7 +258,7 @@ fn the_basin_boundaries_are_drawn_within_two_pixels() {
     // The measure sees a staircase: the first level alone (32×64) is off
     // by many pixels.
     let coarse = refined_grid(&body, h, casimir::fate_map::T_MAX, 1, threads);
-    let stairs = measure(&gpu, &coarse);
+    let stairs = measure(&gpu, &coarse, case_i());
     eprintln!("32×64: {stairs:?}");
     assert!(
         stairs.max > 4.0 && stairs.wrong > sharp.wrong,
@@ -251,7 +270,30 @@ fn the_basin_boundaries_are_drawn_within_two_pixels() {
         eprintln!(
             "{}: {:?}",
             path.to_string_lossy(),
-            measure_image(&gpu, &other)
+            measure_image(&gpu, &other, case_i())
         );
+    }
+    // FATE_BOUNDARY_CASE_III=1: the same measure on the Remark's Case III at
+    // M₀ = 0.6 from the paper's x0 (the major axis's ends, their basins
+    // spiralling about the minor axis), 512×1024 and 32×64; printed only.
+    if std::env::var_os("FATE_BOUNDARY_CASE_III").is_some() {
+        let mut setting = casimir_core::Setting::paper();
+        setting.case = casimir_core::Case::III { m0: 0.6 };
+        let level = Level {
+            setting,
+            plus: Fate::AxisEnd { axis: 0, sign: 1 },
+            minus: Fate::AxisEnd { axis: 0, sign: -1 },
+        };
+        let body = setting.body().unwrap();
+        let h = body.energy(&setting.x0);
+        for levels in [LEVELS.len(), 1] {
+            let g = refined_grid(&body, h, casimir::fate_map::T_MAX, levels, threads);
+            eprintln!(
+                "Case III {}×{}: {:?}",
+                g.rows,
+                g.cols,
+                measure(&gpu, &g, level)
+            );
+        }
     }
 }
