@@ -171,6 +171,9 @@ pub struct FateMapJob {
     batch: Option<(crate::render::fate_batch::FateBatch, web_time::Instant)>,
     /// Why the GPU path failed, if it did (the CPU path then takes over).
     pub gpu_error: Option<String>,
+    /// The share of each certified neighbourhood's basin on the last
+    /// complete level, computed when the level is finished.
+    basins: Vec<f64>,
     /// Theorem 3.4's certified neighbourhoods of the level, with the grid
     /// they were computed on (made with the first level).
     pub certified: Option<Arc<(LevelGrid, Vec<Neighbourhood>)>>,
@@ -305,6 +308,13 @@ impl FateMapJob {
                 )));
             }
         }
+        self.basins = self.certified.as_ref().map_or(Vec::new(), |c| {
+            let (level, hoods) = &**c;
+            hoods
+                .iter()
+                .map(|n| crate::cloud::certified::basin_share(&grid, level, n.fate))
+                .collect()
+        });
         self.done = Some(FinishedMap {
             fates: Arc::new(texture),
             grid: Arc::clone(&grid),
@@ -353,19 +363,16 @@ impl FateMapJob {
     }
 
     /// One line per certified neighbourhood, with the share of its basin on
-    /// the last complete level (`cloud::certified::describe`).
+    /// the last complete level (`cloud::certified::describe`; the shares are
+    /// computed once per level, not per frame).
     #[must_use]
     pub fn certified_lines(&self) -> Vec<String> {
-        let (Some(c), Some(done)) = (&self.certified, &self.done) else {
+        let (Some(c), Some(_)) = (&self.certified, &self.done) else {
             return Vec::new();
         };
-        let (grid, hoods) = &**c;
-        hoods
-            .iter()
-            .map(|n| {
-                let basin = crate::cloud::certified::basin_share(&done.grid, grid, n.fate);
-                crate::cloud::certified::describe(n, Some(basin))
-            })
+        c.1.iter()
+            .zip(&self.basins)
+            .map(|(n, basin)| crate::cloud::certified::describe(n, Some(*basin)))
             .collect()
     }
 
@@ -374,18 +381,16 @@ impl FateMapJob {
     /// the share of the last complete level's area with that fate.
     #[must_use]
     pub fn certified_state(&self) -> serde_json::Value {
-        let (Some(c), Some(done)) = (&self.certified, &self.done) else {
+        let (Some(c), Some(_)) = (&self.certified, &self.done) else {
             return serde_json::json!([]);
         };
-        let (grid, hoods) = &**c;
-        hoods
-            .iter()
-            .map(|n| {
+        c.1.iter()
+            .zip(&self.basins)
+            .map(|(n, basin)| {
                 serde_json::json!({
                     "fate": n.fate.label(), "casimir_bound": n.casimir_bound,
                     "lyapunov_bound": n.lyapunov_bound, "through": n.through,
-                    "fraction": n.fraction,
-                    "basin": crate::cloud::certified::basin_share(&done.grid, grid, n.fate),
+                    "fraction": n.fraction, "basin": basin,
                 })
             })
             .collect()

@@ -21,7 +21,7 @@
 
 use crate::base::vector::{Vector, norm, sub};
 use crate::ensembles::custom_cloud::onto_custom_level;
-use crate::ensembles::fate::{SAMPLE_DT, follow};
+use crate::ensembles::fate::{SAMPLE_DT, follow, on_threads};
 use crate::systems::custom::{CustomSystem, Equilibrium};
 
 /// How long `∇C ∥ ∇H` must hold, away from the equilibria, for a cycle.
@@ -205,24 +205,7 @@ pub fn map(
     t_max: f64,
     threads: usize,
 ) -> Vec<CustomOutcome> {
-    let threads = threads.clamp(1, starts.len().max(1));
-    let chunk = starts.len().div_ceil(threads).max(1);
-    std::thread::scope(|scope| {
-        let handles: Vec<_> = starts
-            .chunks(chunk)
-            .map(|part| {
-                scope.spawn(move || {
-                    part.iter()
-                        .map(|x| classify(system, settler, x, t_max))
-                        .collect::<Vec<_>>()
-                })
-            })
-            .collect();
-        handles
-            .into_iter()
-            .flat_map(|h| h.join().unwrap_or_default())
-            .collect()
-    })
+    on_threads(starts, threads, |x| classify(system, settler, x, t_max))
 }
 
 #[cfg(test)]

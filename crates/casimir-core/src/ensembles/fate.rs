@@ -311,21 +311,26 @@ pub fn follow<F: crate::dissipation::system::VectorField<3>, T>(
 /// The fate of every start, on `threads` threads (1 in wasm).
 #[must_use]
 pub fn map(body: &RigidBody, starts: &[Vector<3>], t_max: f64, threads: usize) -> Vec<Outcome> {
+    on_threads(starts, threads, |x| classify(body, x, t_max))
+}
+
+/// `f` of every start, in order, the starts split into `threads` runs of
+/// consecutive ones (one thread: in place, as in wasm).
+pub fn on_threads<T: Send>(
+    starts: &[Vector<3>],
+    threads: usize,
+    f: impl Fn(&Vector<3>) -> T + Sync,
+) -> Vec<T> {
     let threads = threads.clamp(1, starts.len().max(1));
     if threads == 1 {
-        return starts.iter().map(|x| classify(body, x, t_max)).collect();
+        return starts.iter().map(&f).collect();
     }
     let chunk = starts.len().div_ceil(threads);
+    let f = &f;
     std::thread::scope(|scope| {
         let handles: Vec<_> = starts
             .chunks(chunk)
-            .map(|part| {
-                scope.spawn(move || {
-                    part.iter()
-                        .map(|x| classify(body, x, t_max))
-                        .collect::<Vec<_>>()
-                })
-            })
+            .map(|part| scope.spawn(move || part.iter().map(f).collect::<Vec<_>>()))
             .collect();
         handles
             .into_iter()

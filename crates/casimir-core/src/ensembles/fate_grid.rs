@@ -32,6 +32,12 @@ pub fn grid_start(
 ) -> Vector<3> {
     let theta = std::f64::consts::PI * (i as f64 + 0.5) / rows as f64;
     let phi = std::f64::consts::TAU * (j as f64 + 0.5) / cols as f64;
+    level_point(body, h, theta, phi)
+}
+
+/// The point of the level `h` at `(θ, φ)`: `√(2Iₖh)·uₖ(θ, φ)` (module docs).
+#[must_use]
+pub fn level_point(body: &RigidBody, h: f64, theta: f64, phi: f64) -> Vector<3> {
     let u = [
         theta.sin() * phi.cos(),
         theta.sin() * phi.sin(),

@@ -289,6 +289,9 @@ pub struct Neighbourhood {
     /// to one, or `the view cube's faces` where a typed level's mesh ends
     /// first.
     pub through: Option<String>,
+    /// Whether the flood stopped at the edge of the piece of level it ran
+    /// on ([`LevelGrid::edge`]) rather than at a pass or a maximum.
+    pub at_edge: bool,
     /// Its share of the level's area.
     pub fraction: f64,
     /// The component's cells on the grid it was computed on.
@@ -329,17 +332,10 @@ pub fn rigid_body_criticals(body: &RigidBody, h: f64) -> Vec<Critical> {
 /// (the fate grid's cells).
 #[must_use]
 pub fn rigid_body_grid(body: &RigidBody, h: f64, rows: usize, cols: usize) -> LevelGrid {
-    let s = body.inertia().map(|i| (2.0 * i * h).sqrt());
     LevelGrid::sample(
         rows,
         cols,
-        |theta, phi| {
-            [
-                s[0] * theta.sin() * phi.cos(),
-                s[1] * theta.sin() * phi.sin(),
-                s[2] * theta.cos(),
-            ]
-        },
+        |theta, phi| crate::ensembles::fate_grid::level_point(body, h, theta, phi),
         |x| body.case_casimir(x),
     )
 }
@@ -505,6 +501,7 @@ pub fn certified(
         grid_estimate: pass.level,
         margin: tol,
         through,
+        at_edge: grid.is_edge(pass.cell),
         fraction: grid.area_of(&cells) / total,
         cells,
     })

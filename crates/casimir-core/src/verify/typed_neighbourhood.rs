@@ -295,18 +295,13 @@ pub fn typed_neighbourhoods_on(
             let mut n = certified(&level.grid, seed, &e.x, &criticals, |p| level.nearest(p))?;
             n.label = format!("eq{}", k + 1);
             n.lyapunov_bound = n.casimir_bound - system.dissipated_casimir(&e.x);
-            if n.through.is_none() && level.grid.is_edge(flood_stop(&level.grid, seed)) {
+            if n.through.is_none() && n.at_edge {
                 n.through = Some("the view cube's faces".to_owned());
             }
             Some((k, n))
         })
         .collect();
     Some((level, hoods))
-}
-
-/// The cell where a flood from `seed` stops.
-fn flood_stop(grid: &LevelGrid, seed: usize) -> usize {
-    crate::verify::neighbourhood::flood(grid, seed).map_or(seed, |p| p.cell)
 }
 
 #[cfg(test)]
