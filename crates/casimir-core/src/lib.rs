@@ -42,9 +42,11 @@ pub use base::{error, expr, vector};
 pub use dissipation::system;
 pub use ensembles::{cloud, custom_cloud, custom_fate, ensemble, fate, fate_grid};
 pub use integrators::trajectory;
-pub use runs::{attitude, simulation};
-pub use systems::{case, custom, exact, period, rigid_body};
-pub use verify::{analysis, checks, neighbourhood, precision, system_checks, typed_neighbourhood};
+pub use runs::{attitude, poisson_run, simulation};
+pub use systems::{case, custom, exact, period, poisson, rigid_body};
+pub use verify::{
+    analysis, checks, neighbourhood, poisson_checks, precision, system_checks, typed_neighbourhood,
+};
 
 pub use attitude::WithAttitude;
 pub use case::{AxisKind, Case, CaseKind};

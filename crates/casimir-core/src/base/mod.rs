@@ -3,5 +3,6 @@
 
 pub mod error;
 pub mod expr;
+pub mod linalg;
 pub mod paper;
 pub mod vector;

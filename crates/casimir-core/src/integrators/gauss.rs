@@ -191,7 +191,7 @@ impl Gauss {
                     matrix[i * N + r][i * N + r] += 1.0;
                 }
             }
-            let delta = solve_linear(matrix, residual)?;
+            let delta = crate::base::linalg::solve(matrix, residual)?;
             let mut size = 0.0_f64;
             let mut change = 0.0_f64;
             for (zi, di) in z.iter_mut().zip(&delta) {
@@ -224,37 +224,6 @@ impl Gauss {
         self.work.rhs_evals += s as u64;
         Some(())
     }
-}
-
-/// Gaussian elimination with partial pivoting; `None` for a singular matrix.
-fn solve_linear(mut a: Vec<Vec<f64>>, mut b: Vec<f64>) -> Option<Vec<f64>> {
-    let n = b.len();
-    for col in 0..n {
-        let pivot = (col..n).max_by(|&p, &q| a[p][col].abs().total_cmp(&a[q][col].abs()))?;
-        if a[pivot][col].abs() < 1e-300 {
-            return None;
-        }
-        a.swap(col, pivot);
-        b.swap(col, pivot);
-        for row in (col + 1)..n {
-            let factor = a[row][col] / a[col][col];
-            if factor != 0.0 {
-                for c in col..n {
-                    a[row][c] -= factor * a[col][c];
-                }
-                b[row] -= factor * b[col];
-            }
-        }
-    }
-    let mut x = vec![0.0; n];
-    for row in (0..n).rev() {
-        let mut sum = b[row];
-        for c in (row + 1)..n {
-            sum -= a[row][c] * x[c];
-        }
-        x[row] = sum / a[row][row];
-    }
-    Some(x)
 }
 
 impl Gauss {

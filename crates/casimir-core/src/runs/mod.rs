@@ -2,4 +2,5 @@
 //! attitude integrated with it. Imports the layers below.
 
 pub mod attitude;
+pub mod poisson_run;
 pub mod simulation;

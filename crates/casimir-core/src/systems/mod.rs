@@ -6,4 +6,5 @@ pub mod case;
 pub mod custom;
 pub mod exact;
 pub mod period;
+pub mod poisson;
 pub mod rigid_body;

@@ -5,6 +5,7 @@
 pub mod analysis;
 pub mod checks;
 pub mod neighbourhood;
+pub mod poisson_checks;
 pub mod precision;
 pub mod system_checks;
 pub mod typed_neighbourhood;

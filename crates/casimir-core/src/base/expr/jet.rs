@@ -233,31 +233,38 @@ impl Jet for Dual {
 }
 
 /// A value with its gradient and Hessian in ℝ³ (second-order forward mode).
+pub type Hyper = HyperOf<3>;
+
+/// A value with its gradient and Hessian in `N` variables (second-order
+/// forward mode): [`Hyper`] on ℝ³, and the Newton steps and stability tests
+/// of the systems on ℝⁿ.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Hyper {
+pub struct HyperOf<const N: usize> {
     /// The value.
     pub v: f64,
     /// The gradient.
-    pub g: [f64; 3],
+    pub g: [f64; N],
     /// The Hessian (symmetric).
-    pub h: [[f64; 3]; 3],
+    pub h: [[f64; N]; N],
 }
 
-impl Jet for Hyper {
+impl<const N: usize> Jet for HyperOf<N> {
     fn constant(c: f64) -> Self {
         Self {
             v: c,
-            g: [0.0; 3],
-            h: [[0.0; 3]; 3],
+            g: [0.0; N],
+            h: [[0.0; N]; N],
         }
     }
     fn variable(i: usize, x: f64) -> Self {
-        let mut g = [0.0; 3];
-        g[i] = 1.0;
+        let mut g = [0.0; N];
+        if let Some(slot) = g.get_mut(i) {
+            *slot = 1.0;
+        }
         Self {
             v: x,
             g,
-            h: [[0.0; 3]; 3],
+            h: [[0.0; N]; N],
         }
     }
     fn value(&self) -> f64 {
@@ -315,6 +322,79 @@ impl Jet for Hyper {
             h: std::array::from_fn(|i| {
                 std::array::from_fn(|j| f.1 * self.h[i][j] + f.2 * self.g[i] * self.g[j])
             }),
+        }
+    }
+}
+
+/// A value with its gradient in `N` variables (first-order forward mode),
+/// for the formulas of the systems on ℝⁿ. Plainer than [`Dual`], which is
+/// laid out for the ℝ³ field's hot path.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DualOf<const N: usize> {
+    /// The value.
+    pub v: f64,
+    /// The gradient.
+    pub g: [f64; N],
+}
+
+impl<const N: usize> Jet for DualOf<N> {
+    fn constant(c: f64) -> Self {
+        Self { v: c, g: [0.0; N] }
+    }
+    fn variable(i: usize, x: f64) -> Self {
+        Self {
+            v: x,
+            g: std::array::from_fn(|j| if i == j { 1.0 } else { 0.0 }),
+        }
+    }
+    fn value(&self) -> f64 {
+        self.v
+    }
+    fn add(self, b: Self) -> Self {
+        Self {
+            v: self.v + b.v,
+            g: std::array::from_fn(|i| self.g[i] + b.g[i]),
+        }
+    }
+    fn sub(self, b: Self) -> Self {
+        Self {
+            v: self.v - b.v,
+            g: std::array::from_fn(|i| self.g[i] - b.g[i]),
+        }
+    }
+    fn mul(self, b: Self) -> Self {
+        Self {
+            v: self.v * b.v,
+            g: std::array::from_fn(|i| self.g[i] * b.v + self.v * b.g[i]),
+        }
+    }
+    fn div(self, b: Self) -> Self {
+        let v = self.v / b.v;
+        let inv = 1.0 / b.v;
+        Self {
+            v,
+            g: std::array::from_fn(|i| (self.g[i] - v * b.g[i]) * inv),
+        }
+    }
+    fn neg(self) -> Self {
+        self.scale(-1.0)
+    }
+    fn scale(self, c: f64) -> Self {
+        Self {
+            v: self.v * c,
+            g: self.g.map(|g| g * c),
+        }
+    }
+    fn div_const(self, c: f64, inverse: f64) -> Self {
+        Self {
+            v: self.v / c,
+            g: self.g.map(|g| g * inverse),
+        }
+    }
+    fn chain(self, f: (f64, f64, f64)) -> Self {
+        Self {
+            v: f.0,
+            g: self.g.map(|g| g * f.1),
         }
     }
 }

@@ -40,7 +40,7 @@ mod poly;
 mod tests;
 
 use compile::*;
-pub use jet::{Dual, Hyper, Jet};
+pub use jet::{Dual, DualOf, Hyper, HyperOf, Jet};
 use parse::*;
 use poly::*;
 
@@ -103,6 +103,20 @@ impl Names {
     pub fn casimir_argument(parameters: &[(String, f64)]) -> Self {
         Self {
             variables: vec![("c".to_owned(), 0)],
+            parameters: parameters.to_vec(),
+        }
+    }
+
+    /// Variables named by the caller, in order (the coordinates of ℝⁿ: the
+    /// `i`-th name is variable `i`), with these parameters.
+    #[must_use]
+    pub fn list(variables: &[String], parameters: &[(String, f64)]) -> Self {
+        Self {
+            variables: variables
+                .iter()
+                .zip(0u8..)
+                .map(|(n, i)| (n.clone(), i))
+                .collect(),
             parameters: parameters.to_vec(),
         }
     }
@@ -291,8 +305,11 @@ impl Formula {
         let max_stack = stack_depth(&code);
         // Expanded, a polynomial is evaluated term by term; it is kept only
         // where that is no longer than the code it replaces.
+        // (The expanded forms are in x, y, z: a formula in more variables
+        // has none, and is evaluated by the interpreter alone.)
+        let in_space = names.variables.iter().all(|&(_, i)| i < 3);
         let polynomial = Polynomial::expand(&code)
-            .filter(|p| names.variables.len() > 1 && p.terms.len() <= code.len() + 2);
+            .filter(|p| in_space && names.variables.len() > 1 && p.terms.len() <= code.len() + 2);
         let quadratic = polynomial.as_ref().and_then(Quadratic::of);
         Ok(Self {
             source: source.to_owned(),
@@ -324,7 +341,10 @@ impl Formula {
     /// Whether the formula is a constant (uses no variable).
     #[must_use]
     pub fn is_constant(&self) -> bool {
-        !self.code.iter().any(|op| matches!(op, Op::Var(_)))
+        !self
+            .code
+            .iter()
+            .any(|op| matches!(op, Op::Var(_) | Op::VarPowi(..)))
     }
 
     /// Runs the formula on jets: `vars[i]` is the value of variable `i`.

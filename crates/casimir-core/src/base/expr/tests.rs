@@ -199,3 +199,30 @@ fn deep_and_long_inputs_are_refused_without_overflow() {
     let nested = format!("{}x{}", "(".repeat(60), ")".repeat(60));
     assert!(space(&nested).is_ok());
 }
+
+#[test]
+fn a_power_of_a_variable_is_not_a_constant() {
+    // `y^3` compiles to one VarPowi instruction, with no plain Var.
+    let names = Names::list(&["x".to_owned(), "y".to_owned()], &[]);
+    for (text, constant) in [("y^3", false), ("-x^2", false), ("2^3", true), ("pi", true)] {
+        let f = Formula::parse(text, &names).expect("parses");
+        assert_eq!(f.is_constant(), constant, "{text}");
+    }
+}
+
+#[test]
+fn formulas_in_named_variables_have_gradients_in_all_of_them() {
+    let names = Names::list(
+        &["m1", "m2", "m3", "g1", "g2", "g3"].map(str::to_owned),
+        &[("Mgl".to_owned(), 2.0)],
+    );
+    let f = Formula::parse("m1*g1 + m3^2/2 + Mgl*g3", &names).expect("parses");
+    let x = [0.5, 0.0, 3.0, -2.0, 0.0, 0.25];
+    let d = f.eval::<DualOf<9>>(&x);
+    assert!((d.v - (0.5 * -2.0 + 4.5 + 0.5)).abs() < 1e-15);
+    assert_eq!(&d.g[..6], &[-2.0, 0.0, 3.0, 0.5, 0.0, 2.0]);
+    let h = f.eval::<HyperOf<6>>(&x);
+    assert_eq!(h.h[0][3], 1.0);
+    assert_eq!(h.h[2][2], 1.0);
+    assert_eq!(h.h[1][1], 0.0);
+}
