@@ -119,16 +119,18 @@ pub fn run() -> ExitCode {
     };
     let result = match cli.command {
         Some(Command::Simulate(args)) => commands::simulate::simulate(&args),
-        Some(Command::Check(args)) => match args.system() {
-            Ok(Some((system, x0))) => super::custom_cli::check(&system, x0),
-            Ok(None) => commands::check::check(),
-            Err(e) => Err(e),
+        Some(Command::Check(args)) => match (args.poisson(), args.system()) {
+            (Ok(Some(chosen)), _) => super::poisson_cli::check(&chosen),
+            (Err(e), _) | (Ok(None), Err(e)) => Err(e),
+            (Ok(None), Ok(Some((system, x0)))) => super::custom_cli::check(&system, x0),
+            (Ok(None), Ok(None)) => commands::check::check(),
         },
         Some(Command::Precision(args)) => commands::precision::precision(&args),
         Some(Command::Fate(args)) => commands::fate::fate(&args),
         Some(Command::Screenshot(args)) => commands::screenshot::screenshot(&args),
         Some(Command::View(flags)) => flags
-            .custom_system()
+            .refuse_poisson("view")
+            .and_then(|()| flags.custom_system())
             .and_then(|_| setting_with_warnings(&flags))
             .and_then(|s| super::viewer::run(s, flags.raw().system).map_err(CliError::from)),
         None => super::viewer::run(casimir_core::Setting::paper(), None).map_err(CliError::from),

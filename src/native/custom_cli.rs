@@ -79,14 +79,17 @@ pub struct CheckArgs {
     #[arg(long, requires = "hamiltonian", allow_hyphen_values = true)]
     phi: Option<String>,
     /// A parameter of the formulas, NAME=VALUE (repeat for several).
-    #[arg(long = "param", requires = "hamiltonian", value_parser = parse_param, allow_hyphen_values = true)]
+    #[arg(long = "param", value_parser = parse_param, allow_hyphen_values = true)]
     params: Vec<(String, f64)>,
-    /// A point on the energy level whose equilibria are checked (x1,x2,x3).
-    #[arg(long, requires = "hamiltonian", value_parser = params::vec3, allow_hyphen_values = true)]
-    x0: Option<[f64; 3]>,
+    /// A point on the energy level whose equilibria are checked (x1,x2,x3,
+    /// or n numbers on ℝⁿ).
+    #[arg(long, value_parser = params::coordinates, allow_hyphen_values = true)]
+    x0: Option<params::Coordinates>,
     /// Dissipation gain k > 0.
     #[arg(long, default_value_t = 1.0, value_parser = params::positive, allow_hyphen_values = true)]
     gain: f64,
+    #[command(flatten)]
+    poisson: super::poisson_cli::PoissonFlags,
 }
 
 impl CheckArgs {
@@ -96,17 +99,47 @@ impl CheckArgs {
     /// A formula that does not compile, or a custom system without `--x0`.
     pub fn system(&self) -> Result<Option<(CustomSystem, [f64; 3])>, CliError> {
         let (Some(h), Some(k)) = (&self.hamiltonian, &self.casimir) else {
+            if let Some(flag) = [
+                self.params.first().map(|_| "--param"),
+                self.x0.as_ref().map(|_| "--x0"),
+            ]
+            .into_iter()
+            .flatten()
+            .next()
+            {
+                return Err(CliError::Usage(format!(
+                    "{flag}: the paper's checks take no {flag}; check a typed system with --hamiltonian and --casimir"
+                )));
+            }
             return Ok(None);
         };
         let system =
             compile(h, k, self.phi.as_deref(), &self.params, self.gain).map_err(CliError::Usage)?;
-        let x0 = self.x0.ok_or_else(|| {
-            CliError::Usage(
+        let x0 = self
+            .x0
+            .as_ref()
+            .ok_or_else(|| {
                 "--x0: a custom system's checks need a point on the energy level (--x0=X1,X2,X3)"
-                    .to_owned(),
-            )
-        })?;
+                    .to_owned()
+            })
+            .and_then(|c| c.triple().map_err(|e| format!("--x0: {e}")))
+            .map_err(CliError::Usage)?;
         Ok(Some((system, x0)))
+    }
+
+    /// The system on ℝⁿ to check, or `None`.
+    ///
+    /// # Errors
+    /// The flag at fault, as one line.
+    pub fn poisson(&self) -> Result<Option<super::poisson_cli::Chosen>, CliError> {
+        self.poisson.chosen(&super::poisson_cli::Typed {
+            hamiltonian: self.hamiltonian.as_deref(),
+            casimir: self.casimir.as_deref(),
+            phi: self.phi.as_deref(),
+            params: &self.params,
+            x0: self.x0.as_ref(),
+            gain: self.gain,
+        })
     }
 }
 

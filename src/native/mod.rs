@@ -8,5 +8,6 @@ pub mod flags;
 pub mod gpu;
 pub mod headless;
 pub mod output;
+pub mod poisson_cli;
 pub mod setting_flags;
 pub mod viewer;

@@ -19,9 +19,11 @@ pub struct SettingFlags {
     /// Moments of inertia I1,I2,I3 (the paper assumes I1 > I2 > I3).
     #[arg(long, default_value = "4,1.5,1", value_parser = params::inertia, allow_hyphen_values = true)]
     inertia: [f64; 3],
-    /// Initial body angular momentum x1,x2,x3 (write --x0=-0.1,0.2,0.175).
-    #[arg(long, default_value = "-0.1,0.2,0.175", value_parser = params::vec3, allow_hyphen_values = true)]
-    x0: [f64; 3],
+    /// Initial state: the body angular momentum x1,x2,x3 (write
+    /// --x0=-0.1,0.2,0.175, the default), or n numbers for a system on ℝⁿ
+    /// (default: the preset's start).
+    #[arg(long, value_parser = params::coordinates, allow_hyphen_values = true)]
+    x0: Option<params::Coordinates>,
     /// The Casimir parameter M0 (required by I-C1 and III).
     #[arg(long, value_parser = params::number, allow_hyphen_values = true)]
     m0: Option<f64>,
@@ -51,8 +53,10 @@ pub struct SettingFlags {
     #[arg(long, requires = "hamiltonian", allow_hyphen_values = true)]
     phi: Option<String>,
     /// A parameter of the formulas, NAME=VALUE (repeat for several).
-    #[arg(long = "param", requires = "hamiltonian", value_parser = super::custom_cli::parse_param, allow_hyphen_values = true)]
+    #[arg(long = "param", value_parser = super::custom_cli::parse_param, allow_hyphen_values = true)]
     params: Vec<(String, f64)>,
+    #[command(flatten)]
+    pub(crate) poisson: super::poisson_cli::PoissonFlags,
 }
 
 impl SettingFlags {
@@ -64,17 +68,72 @@ impl SettingFlags {
     pub fn custom_system(
         &self,
     ) -> Result<Option<std::sync::Arc<casimir_core::custom::CustomSystem>>, CliError> {
+        if self.poisson.is_set() {
+            return Ok(None);
+        }
+        self.start().map_err(CliError::Usage)?;
+        if self.hamiltonian.is_none()
+            && let Some((name, _)) = self.params.first()
+        {
+            return Err(CliError::Usage(format!(
+                "--param: {name} is a parameter of a typed system's formulas; type the system with --hamiltonian and --casimir (or --preset on R^n)"
+            )));
+        }
         self.raw()
             .custom_system()
             .map_err(|e| CliError::Usage(flag_message(&e)))
     }
 
-    /// The fields as the app's setting holds them.
+    /// The start in ℝ³: `--x0`, or the paper's.
+    fn start(&self) -> Result<[f64; 3], String> {
+        self.x0
+            .as_ref()
+            .map_or(Ok(casimir_core::base::paper::PAPER_X0), |c| {
+                c.triple().map_err(|e| format!("--x0: {e}"))
+            })
+    }
+
+    /// The system on ℝⁿ of `--vars`/`--algebra`/`--preset`, or `None`.
+    ///
+    /// # Errors
+    /// The flag at fault, as one line.
+    pub fn poisson_system(&self) -> Result<Option<super::poisson_cli::Chosen>, CliError> {
+        self.poisson.chosen(&super::poisson_cli::Typed {
+            hamiltonian: self.hamiltonian.as_deref(),
+            casimir: self.casimir.as_deref(),
+            phi: self.phi.as_deref(),
+            params: &self.params,
+            x0: self.x0.as_ref(),
+            gain: self.gain,
+        })
+    }
+
+    /// Refuses a system on ℝⁿ where `command` does not take one yet.
+    ///
+    /// # Errors
+    /// A usage error naming the flag.
+    pub fn refuse_poisson(&self, command: &str) -> Result<(), CliError> {
+        if self.poisson.is_set() {
+            return Err(CliError::Usage(format!(
+                "--vars/--algebra/--preset: `casimir {command}` does not take systems on R^n yet; `simulate` and `check` do"
+            )));
+        }
+        Ok(())
+    }
+
+    /// The fields as the app's setting holds them (a start that is not
+    /// three numbers, or a system on ℝⁿ, leaves the paper's start and no
+    /// typed system: [`SettingFlags::setting`] says why first).
     pub(crate) fn raw(&self) -> RawSetting {
+        let poisson = self.poisson.is_set();
         RawSetting {
             case: self.case,
             inertia: self.inertia,
-            x0: self.x0,
+            x0: if poisson {
+                casimir_core::base::paper::PAPER_X0
+            } else {
+                self.start().unwrap_or([f64::NAN; 3])
+            },
             m0: self.m0,
             gain: self.gain,
             integrator: self.integrator,
@@ -82,15 +141,14 @@ impl SettingFlags {
             rtol: self.rtol,
             atol: self.atol,
             cloud: crate::cloud::CloudRequest::default(),
-            system: self
-                .hamiltonian
-                .as_ref()
-                .map(|h| casimir_core::custom::SystemSpec {
+            system: self.hamiltonian.as_ref().filter(|_| !poisson).map(|h| {
+                casimir_core::custom::SystemSpec {
                     hamiltonian: h.clone(),
                     casimir: self.casimir.clone().unwrap_or_default(),
                     phi: self.phi.clone().unwrap_or_else(|| "c".to_owned()),
                     parameters: self.params.clone(),
-                }),
+                }
+            }),
             theme: None,
             window: None,
             sampling: crate::setting::sampling::Sampling::default(),
@@ -100,6 +158,9 @@ impl SettingFlags {
 
     /// The validated setting, or the flag that is wrong.
     pub fn setting(&self) -> Result<Setting, String> {
+        if !self.poisson.is_set() {
+            self.start()?;
+        }
         self.raw().build().map_err(|e| flag_message(&e))
     }
 }

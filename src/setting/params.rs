@@ -9,7 +9,7 @@ use std::sync::Arc;
 use casimir_core::custom::{CustomSystem, Part, SystemSpec};
 use casimir_core::{Case, CaseKind, Method, MethodKind, ParameterError, Setting, Simulation};
 
-pub use super::values::{count, cut, number, positive, shown, vec3};
+pub use super::values::{Coordinates, coordinates, count, cut, number, positive, shown, vec3};
 
 /// Parses three positive finite inertias.
 ///

@@ -56,6 +56,49 @@ pub fn vec3(text: &str) -> Result<[f64; 3], String> {
     Ok(out)
 }
 
+/// A start typed as `a,b,…`: as many finite numbers as the system has
+/// variables (three for the rigid body and the systems on ℝ³, 2 to 9 on ℝⁿ).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Coordinates(pub Vec<f64>);
+
+impl Coordinates {
+    /// The three numbers of a start in ℝ³.
+    ///
+    /// # Errors
+    /// The message of [`vec3`] for another count.
+    pub fn triple(&self) -> Result<[f64; 3], String> {
+        match self.0.as_slice() {
+            &[a, b, c] => Ok([a, b, c]),
+            other => Err(format!(
+                "expected three comma-separated numbers, got {}",
+                other.len()
+            )),
+        }
+    }
+}
+
+/// The most numbers a start may have (the largest ℝⁿ casimir takes).
+pub const MAX_COORDINATES: usize = 9;
+
+/// Parses `a,b,…` into 1 to [`MAX_COORDINATES`] finite numbers.
+///
+/// # Errors
+/// A number that does not parse or is not finite, or too many.
+pub fn coordinates(text: &str) -> Result<Coordinates, String> {
+    let parts: Vec<&str> = text.split(',').map(str::trim).collect();
+    if parts.len() > MAX_COORDINATES {
+        return Err(format!(
+            "{} numbers; a start has at most {MAX_COORDINATES}",
+            parts.len()
+        ));
+    }
+    parts
+        .iter()
+        .map(|p| number(p))
+        .collect::<Result<Vec<f64>, String>>()
+        .map(Coordinates)
+}
+
 /// Parses one finite number.
 ///
 /// # Errors

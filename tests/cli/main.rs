@@ -7,6 +7,7 @@
 
 mod commands;
 mod errors;
+mod poisson;
 mod simulate;
 mod typed;
 

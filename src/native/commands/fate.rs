@@ -94,6 +94,7 @@ fn parse_grid(text: &str) -> Result<(usize, usize), String> {
 /// summary line (counts per fate, time taken) on stderr.
 pub(crate) fn fate(args: &FateArgs) -> Result<(), CliError> {
     use casimir_core::fate::lattice;
+    args.setting.refuse_poisson("fate")?;
     let setting = setting_with_warnings(&args.setting)?;
     if args.n > MAX_FATE_POINTS {
         return Err(CliError::Usage(format!(

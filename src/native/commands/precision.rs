@@ -39,6 +39,7 @@ struct TimedPoint {
 }
 
 pub(crate) fn precision(args: &PrecisionArgs) -> Result<(), CliError> {
+    args.setting.refuse_poisson("precision")?;
     use casimir_core::precision::{measure, reference, reference_is_exact};
     let setting = setting_with_warnings(&args.setting)?;
     let body = setting.body().map_err(|e| CliError::Usage(e.to_string()))?;

@@ -66,6 +66,7 @@ pub const MAX_FRAMES: u64 = 100_000;
 /// `casimir screenshot`: validates the flags, renders through
 /// [`crate::native::headless::screenshot`] and writes the PNG.
 pub(crate) fn screenshot(args: &ScreenshotArgs) -> Result<(), CliError> {
+    args.setting.refuse_poisson("screenshot")?;
     let setting = setting_with_warnings(&args.setting)?;
     if args.t < 0.0 {
         return Err(CliError::Usage(format!("--t: {} must be ≥ 0", args.t)));

@@ -81,6 +81,26 @@ pub const MAX_SAMPLES: usize = 10_000_000;
 
 pub(crate) fn simulate(args: &SimulateArgs) -> Result<(), CliError> {
     let setting = setting_with_warnings(&args.setting)?;
+    if let Some(chosen) = args.setting.poisson_system()? {
+        if let Some(sampling) = args.rate {
+            return Err(CliError::Usage(format!(
+                "--rate {}: a run on R^n is sampled with --samples or --every",
+                sampling.name()
+            )));
+        }
+        let times = sample_times(args)?;
+        let t_last = times.last().copied().unwrap_or(0.0);
+        fixed_step_budget(&setting, t_last, times.len(), args.max_steps)
+            .map_err(CliError::Usage)?;
+        let json = args.format == Format::Json;
+        return crate::native::poisson_cli::simulate(
+            &chosen,
+            setting.method,
+            &times,
+            args.max_steps,
+            json,
+        );
+    }
     if let Some(sampling) = args.rate {
         return simulate_at_rate(args, setting, sampling);
     }

@@ -5,8 +5,8 @@
 //! ([`crate::trajectory::sample_guarded`], with the energy watch).
 
 use crate::base::error::StepError;
-use crate::integrators::Method;
 use crate::integrators::trajectory::{ENERGY_DRIFT_BOUND, EnergyWatch, Guard, sample_guarded};
+use crate::integrators::{Integrator, Method, Work};
 use crate::systems::poisson::{FieldOf, PoissonSystem};
 
 /// One sample of a run on ℝⁿ.
@@ -46,11 +46,21 @@ impl PoissonSample {
     }
 }
 
-/// The samples written and the step error that ended the run early, if any.
-pub type PoissonRun = (Vec<PoissonSample>, Option<StepError>);
+/// A finished (or stopped) run on ℝⁿ.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PoissonRun {
+    /// The samples written.
+    pub rows: Vec<PoissonSample>,
+    /// The step error that ended the run early, if any.
+    pub error: Option<StepError>,
+    /// The integrator's work.
+    pub work: Work,
+}
 
-/// Integrates `system` from `x0` (of length `system.dim()`) with `method`
-/// and samples it at `times` (ascending), at most `max_steps` steps.
+/// Integrates `system` from `x0` with `method` and samples it at `times`
+/// (ascending), at most `max_steps` steps. `x0` has `system.dim()` numbers
+/// (the caller checks; a start of another length gives no rows and a
+/// non-finite-state error at t = 0).
 #[must_use]
 pub fn sample_poisson(
     system: &PoissonSystem,
@@ -63,8 +73,19 @@ pub fn sample_poisson(
         ($($n:literal)*) => {
             match x0.len() {
                 $($n => run::<$n>(system, x0, method, times, max_steps),)*
-                _ => (Vec::new(), Some(StepError::NonFinite { t: 0.0 })),
+                _ => PoissonRun {
+                    rows: Vec::new(),
+                    error: Some(StepError::NonFinite { t: 0.0 }),
+                    work: Work::default(),
+                },
             }
+        };
+    }
+    if x0.len() != system.dim() {
+        return PoissonRun {
+            rows: Vec::new(),
+            error: Some(StepError::NonFinite { t: 0.0 }),
+            work: Work::default(),
         };
     }
     dispatch!(2 3 4 5 6 7 8 9)
@@ -98,5 +119,9 @@ fn run<const N: usize>(
             rows.push(PoissonSample::of(system, t, x));
         },
     );
-    (rows, outcome.err())
+    PoissonRun {
+        rows,
+        error: outcome.err(),
+        work: integrator.work(),
+    }
 }

@@ -1,0 +1,497 @@
+//! The command line for systems on ℝⁿ: `--vars V --poisson ROWS` (or
+//! `--algebra so3|se3|so4`, or `--preset NAME`) with `--hamiltonian H
+//! --casimir C [--keep K]… [--param a=1]… --x0=…`, for `simulate` and `check`.
+//!
+//! [`PoissonFlags`] are flattened into every command's flags; the core
+//! compiles and tests the structure ([`casimir_core::poisson`]), and each
+//! refusal is a usage error (status 2) naming the flag it comes from.
+//! `simulate` prints `t`, the variables by name, `H`, `C`, `K1`, `K2`…;
+//! `check` prints the §2 checks, the level of the start, the critical points
+//! of `C` on it with Theorem 3.4's verdicts, and where the simulation from
+//! the start ends beside them.
+
+use std::io::Write;
+
+use casimir_core::Method;
+use casimir_core::checks::Status;
+use casimir_core::custom::Stability;
+use casimir_core::poisson::equilibria::Critical;
+use casimir_core::poisson::presets::{POISSON_PRESETS, PoissonPreset};
+use casimir_core::poisson::{Algebra, PoissonError, PoissonSpec, PoissonSystem, Where};
+use casimir_core::poisson_checks::poisson_checks;
+use casimir_core::poisson_run::{PoissonSample, sample_poisson};
+use clap::Args;
+
+use super::output::{CliError, write_stdout};
+use crate::setting::params::{self, Coordinates};
+
+/// The flags that choose a system on ℝⁿ.
+#[derive(Args, Debug, Clone, Default)]
+pub struct PoissonFlags {
+    /// A system on ℝⁿ instead of the rigid body: its variables, comma-separated
+    /// (2 to 9 names; needs --poisson, --hamiltonian and --casimir).
+    #[arg(long, requires = "poisson", conflicts_with_all = ["algebra", "preset"])]
+    vars: Option<String>,
+    /// The Poisson matrix Π(x) of --vars: rows separated by ';', entries by
+    /// ',', each a formula in the variables ("0,-z,y; z,0,-x; -y,x,0").
+    #[arg(long, requires = "vars", allow_hyphen_values = true)]
+    poisson: Option<String>,
+    /// A Lie–Poisson structure by name instead of --vars and --poisson: so3
+    /// (x,y,z), se3 (m1,m2,m3,g1,g2,g3), so4 (a1,a2,a3,b1,b2,b3).
+    #[arg(long, value_parser = algebra_name, conflicts_with = "preset")]
+    algebra: Option<Algebra>,
+    /// A Casimir of Π the dissipation keeps constant (repeat for several).
+    #[arg(long = "keep", allow_hyphen_values = true)]
+    keep: Vec<String>,
+    /// A system on ℝⁿ by name: heavy-top, lagrange-top, so4, rotor (its
+    /// formulas and start; --hamiltonian, --casimir, --keep, --param and --x0
+    /// override them).
+    #[arg(long, value_parser = preset_name)]
+    preset: Option<&'static PoissonPreset>,
+}
+
+fn algebra_name(text: &str) -> Result<Algebra, String> {
+    Algebra::named(text).ok_or_else(|| {
+        let names: Vec<&str> = Algebra::ALL.iter().map(|a| a.name()).collect();
+        format!(
+            "'{}' is not an algebra ({})",
+            params::shown(text),
+            names.join(", ")
+        )
+    })
+}
+
+fn preset_name(text: &str) -> Result<&'static PoissonPreset, String> {
+    PoissonPreset::named(text).ok_or_else(|| {
+        let names: Vec<&str> = POISSON_PRESETS.iter().map(|p| p.key).collect();
+        format!(
+            "'{}' is not a system on R^n ({})",
+            params::shown(text),
+            names.join(", ")
+        )
+    })
+}
+
+/// The typed parts a command passes along with [`PoissonFlags`].
+pub struct Typed<'a> {
+    /// `--hamiltonian`.
+    pub hamiltonian: Option<&'a str>,
+    /// `--casimir`.
+    pub casimir: Option<&'a str>,
+    /// `--phi`.
+    pub phi: Option<&'a str>,
+    /// `--param`.
+    pub params: &'a [(String, f64)],
+    /// `--x0`.
+    pub x0: Option<&'a Coordinates>,
+    /// `--gain`.
+    pub gain: f64,
+}
+
+/// A compiled system on ℝⁿ and its start.
+pub struct Chosen {
+    /// The system.
+    pub system: PoissonSystem,
+    /// The start, on the system's variables.
+    pub x0: Vec<f64>,
+    /// The structure's name (`se3`, or `typed` for --poisson).
+    pub structure: String,
+}
+
+impl PoissonFlags {
+    /// Whether these flags choose a system on ℝⁿ.
+    #[must_use]
+    pub fn is_set(&self) -> bool {
+        self.vars.is_some() || self.algebra.is_some() || self.preset.is_some()
+    }
+
+    /// The system on ℝⁿ these flags choose, or `None`.
+    ///
+    /// # Errors
+    /// The flag at fault and what is wrong, as one line.
+    pub fn chosen(&self, typed: &Typed<'_>) -> Result<Option<Chosen>, CliError> {
+        if !self.is_set() {
+            if let Some(k) = self.keep.first() {
+                return Err(usage(format!(
+                    "--keep: '{}' keeps a Casimir of a system on R^n; choose one with --vars and --poisson, --algebra or --preset",
+                    params::shown(k)
+                )));
+            }
+            return Ok(None);
+        }
+        if typed.phi.is_some() {
+            return Err(usage(
+                "--phi: a system on R^n dissipates --casimir as typed (C = φ(K) is for systems on R^3)",
+            ));
+        }
+        let spec = self.spec(typed)?;
+        let structure = match (self.algebra, self.preset) {
+            (Some(a), _) => a.name().to_owned(),
+            (None, Some(p)) => p.algebra.name().to_owned(),
+            (None, None) => "typed".to_owned(),
+        };
+        let system = spec.compile(typed.gain).map_err(|e| self.flag_error(&e))?;
+        let x0 = match (typed.x0, self.preset) {
+            (Some(c), _) => c.0.clone(),
+            (None, Some(p)) => p.x0.to_vec(),
+            (None, None) => {
+                return Err(usage(format!(
+                    "--x0: a system on R^n needs a start of {} numbers ({})",
+                    system.dim(),
+                    system.names().join(",")
+                )));
+            }
+        };
+        if x0.len() != system.dim() {
+            return Err(usage(format!(
+                "--x0: {} numbers, but the system has {} variables ({})",
+                x0.len(),
+                system.dim(),
+                system.names().join(", ")
+            )));
+        }
+        let h = system.energy(&x0);
+        if !h.is_finite() || !system.casimir(&x0).is_finite() {
+            return Err(usage(format!(
+                "--x0: H or C is not finite at the start (H = {h})"
+            )));
+        }
+        Ok(Some(Chosen {
+            system,
+            x0,
+            structure,
+        }))
+    }
+
+    fn spec(&self, typed: &Typed<'_>) -> Result<PoissonSpec, CliError> {
+        let mut spec = match (self.preset, self.algebra, &self.vars, &self.poisson) {
+            (Some(p), ..) => p.spec(),
+            (None, Some(a), ..) => PoissonSpec::with_algebra(a, "", "", &[], &[]),
+            (None, None, Some(vars), Some(rows)) => PoissonSpec {
+                variables: vars.split(',').map(|v| v.trim().to_owned()).collect(),
+                rows: casimir_core::poisson::parse_rows(rows),
+                hamiltonian: String::new(),
+                casimir: String::new(),
+                keep: Vec::new(),
+                parameters: Vec::new(),
+            },
+            _ => return Err(usage("--vars: needs --poisson (the matrix Π)")),
+        };
+        match (typed.hamiltonian, typed.casimir) {
+            (Some(h), Some(c)) => {
+                spec.hamiltonian = h.to_owned();
+                spec.casimir = c.to_owned();
+            }
+            _ if self.preset.is_some() => {}
+            _ => {
+                return Err(usage(
+                    "--hamiltonian: a system on R^n needs --hamiltonian H and --casimir C (the Casimir to dissipate)",
+                ));
+            }
+        }
+        if !self.keep.is_empty() {
+            spec.keep.clone_from(&self.keep);
+        }
+        for (name, value) in typed.params {
+            match spec.parameters.iter_mut().find(|(n, _)| n == name) {
+                Some(slot) => slot.1 = *value,
+                None => spec.parameters.push((name.clone(), *value)),
+            }
+        }
+        Ok(spec)
+    }
+
+    /// A core refusal as the command line says it: the flag, then why.
+    fn flag_error(&self, e: &PoissonError) -> CliError {
+        let structure_flag = if self.vars.is_some() {
+            "--poisson"
+        } else if self.algebra.is_some() {
+            "--algebra"
+        } else {
+            "--preset"
+        };
+        let flag = match e.part {
+            Where::Variables if self.vars.is_some() => "--vars",
+            Where::Variables | Where::Poisson => structure_flag,
+            Where::Hamiltonian => "--hamiltonian",
+            Where::Casimir => "--casimir",
+            Where::Keep(_) => "--keep",
+            Where::Parameter => "--param",
+        };
+        usage(format!("{flag}: {}", e.message))
+    }
+}
+
+fn usage(message: impl Into<String>) -> CliError {
+    CliError::Usage(params::cut(&message.into(), 400))
+}
+
+/// The CSV header of a run on ℝⁿ: `t`, the variables, `H`, `C`, `K1`…
+#[must_use]
+pub fn csv_header(system: &PoissonSystem) -> String {
+    let mut columns = vec!["t".to_owned()];
+    columns.extend(system.names().iter().cloned());
+    columns.extend(["H".to_owned(), "C".to_owned()]);
+    columns.extend((1..=system.kept()).map(|j| format!("K{j}")));
+    columns.join(",")
+}
+
+fn csv_row(r: &PoissonSample) -> String {
+    let mut values = vec![r.t];
+    values.extend(&r.x);
+    values.extend([r.h, r.c]);
+    values.extend(&r.k);
+    let text: Vec<String> = values.iter().map(f64::to_string).collect();
+    text.join(",")
+}
+
+/// `casimir simulate` on ℝⁿ.
+///
+/// # Errors
+/// A failed step (status 1, after the rows computed before it) or a write error.
+pub fn simulate(
+    chosen: &Chosen,
+    method: Method,
+    times: &[f64],
+    max_steps: u64,
+    json: bool,
+) -> Result<(), CliError> {
+    let run = sample_poisson(&chosen.system, &chosen.x0, method, times, max_steps);
+    let mut rows = run.rows;
+    let overflow = rows.iter().position(|r| !r.is_finite());
+    if let Some(i) = overflow {
+        rows.truncate(i);
+    }
+    let failure = match (&run.error, overflow) {
+        (Some(e), _) => Some(format!("integration stopped: {e}")),
+        (None, Some(_)) => Some(
+            "integration stopped: H, C or a kept Casimir is no longer finite; the state overflows double precision"
+                .to_owned(),
+        ),
+        (None, None) => None,
+    };
+    write_stdout(|out| {
+        if json {
+            write_json(out, chosen, method, &rows, failure.as_deref())
+        } else {
+            writeln!(out, "{}", csv_header(&chosen.system))?;
+            for r in &rows {
+                writeln!(out, "{}", csv_row(r))?;
+            }
+            Ok(())
+        }
+    })?;
+    if let Some(message) = failure {
+        return Err(CliError::Failed(anyhow::anyhow!(message)));
+    }
+    super::output::print_work(rows.len(), run.work);
+    Ok(())
+}
+
+fn write_json(
+    out: &mut dyn Write,
+    chosen: &Chosen,
+    method: Method,
+    rows: &[PoissonSample],
+    error: Option<&str>,
+) -> std::io::Result<()> {
+    let s = &chosen.system;
+    let sources = s.sources();
+    let n = s.dim();
+    let matrix: Vec<Vec<f64>> = (0..n)
+        .map(|i| (0..n).map(|j| s.entry(&chosen.x0, i, j)).collect())
+        .collect();
+    let doc = serde_json::json!({
+        "system": {
+            "variables": s.names(),
+            "structure": chosen.structure,
+            "hamiltonian": sources[0],
+            "casimir": sources[1],
+            "keep": &sources[2..],
+            "gain": s.gain,
+            "poisson_at_x0": matrix,
+        },
+        "x0": chosen.x0,
+        "integrator": method.name(),
+        "samples": rows.iter().map(|r| serde_json::json!({
+            "t": r.t, "x": r.x, "H": r.h, "C": r.c, "K": r.k,
+        })).collect::<Vec<_>>(),
+        "error": error,
+    });
+    serde_json::to_writer(&mut *out, &doc).map_err(std::io::Error::other)?;
+    writeln!(out)
+}
+
+/// How long `check` follows the start to see where it settles.
+const CHECK_T_END: f64 = 400.0;
+
+fn vector(x: &[f64]) -> String {
+    let parts: Vec<String> = x.iter().map(|v| format!("{v:.6}")).collect();
+    format!("({})", parts.join(", "))
+}
+
+/// `casimir check` on ℝⁿ.
+///
+/// # Errors
+/// A failed check ([`CliError::ChecksFailed`]) or a write error.
+pub fn check(chosen: &Chosen) -> Result<(), CliError> {
+    let s = &chosen.system;
+    let method = Method::Dop853 {
+        rtol: 1e-11,
+        atol: 1e-13,
+    };
+    let run = sample_poisson(s, &chosen.x0, method, &[0.0, CHECK_T_END], 50_000_000);
+    let end = run.rows.last().filter(|_| run.error.is_none()).cloned();
+    let seeds: Vec<Vec<f64>> = end.iter().map(|r| r.x.clone()).collect();
+    let critical = s.critical_points(&chosen.x0, &seeds);
+    let at_rest: Vec<Vec<f64>> = critical
+        .iter()
+        .filter(|c| c.at_rest())
+        .map(|c| c.x.clone())
+        .collect();
+    let checks = poisson_checks(s, &at_rest);
+    let failed = checks.iter().filter(|c| c.status == Status::Fail).count();
+    let names = s.names().join(", ");
+    write_stdout(|out| {
+        let sources = s.sources();
+        writeln!(
+            out,
+            "system on R^{} ({}; {names}): H = {}, C = {}{}",
+            s.dim(),
+            chosen.structure,
+            sources[0],
+            sources[1],
+            sources[2..]
+                .iter()
+                .enumerate()
+                .map(|(j, k)| format!(", kept K{} = {k}", j + 1))
+                .collect::<String>()
+        )?;
+        writeln!(
+            out,
+            "PASS    the structure: Π antisymmetric, the Jacobi identity, Π∇C = 0 and Π∇Kⱼ = 0\n        at {} sample points in [-1.5, 1.5]^{} (a failing structure is refused before this)",
+            casimir_core::poisson::structure::SAMPLES,
+            s.dim()
+        )?;
+        super::output::write_checks(out, &checks)?;
+        let kept = s.kept_values(&chosen.x0);
+        let level: String = kept
+            .iter()
+            .enumerate()
+            .map(|(j, k)| format!(", K{} = {k:.6}", j + 1))
+            .collect();
+        writeln!(
+            out,
+            "the level of x0 = {}: H = {:.6}{level}; the leaf of x0: C = {:.6}",
+            vector(&chosen.x0),
+            s.energy(&chosen.x0),
+            s.casimir(&chosen.x0)
+        )?;
+        writeln!(
+            out,
+            "critical points of C on that level (Theorem 3.4 with psi = C: the Hessian of C - lambda H - sum mu_j K_j on the level's tangent space):"
+        )?;
+        write_critical(out, &critical)?;
+        write_end(out, s, end.as_ref(), run.error.as_ref(), &critical)?;
+        writeln!(
+            out,
+            "{} checks: {} passed, {failed} failed",
+            checks.len() + 1,
+            checks.len() + 1 - failed
+        )
+    })?;
+    if failed == 0 {
+        Ok(())
+    } else {
+        Err(CliError::ChecksFailed)
+    }
+}
+
+/// The critical points, one line each (a family's points once).
+fn write_critical(out: &mut dyn Write, critical: &[Critical]) -> std::io::Result<()> {
+    for (i, c) in critical.iter().enumerate() {
+        // Points of one family (a symmetry's orbit: the same C and
+        // spectrum, a zero eigenvalue along it) are shown once.
+        let same = |d: &Critical| {
+            d.stability == Stability::Undecided
+                && (d.casimir - c.casimir).abs() <= 1e-9 * (1.0 + c.casimir.abs())
+                && d.eigenvalues
+                    .iter()
+                    .zip(&c.eigenvalues)
+                    .all(|(a, b)| (a - b).abs() <= 1e-6)
+        };
+        if i > 0 && same(&critical[i - 1]) {
+            continue;
+        }
+        let family = critical[i..].iter().take_while(|d| same(d)).count();
+        let eig: Vec<String> = c.eigenvalues.iter().map(|e| format!("{e:.4e}")).collect();
+        writeln!(
+            out,
+            "  [{}] {}  C = {:.6}  eigenvalues {}  {}{}{}",
+            i + 1,
+            vector(&c.x),
+            c.casimir,
+            eig.join(", "),
+            c.stability.label(),
+            if c.at_rest() {
+                String::new()
+            } else {
+                format!(" (moving: |Π∇H| = {:.2e}, not an equilibrium)", c.speed)
+            },
+            if family > 1 {
+                format!(
+                    " (one of a family: {family} points of it found, [{}]..[{}])",
+                    i + 1,
+                    i + family
+                )
+            } else {
+                String::new()
+            }
+        )?;
+    }
+    Ok(())
+}
+
+/// Where the simulation from the start ends, beside the critical points.
+fn write_end(
+    out: &mut dyn Write,
+    s: &PoissonSystem,
+    end: Option<&PoissonSample>,
+    error: Option<&casimir_core::StepError>,
+    critical: &[Critical],
+) -> std::io::Result<()> {
+    match (end, error) {
+        (Some(r), _) => {
+            let speed = s.field(&r.x).iter().map(|v| v * v).sum::<f64>().sqrt();
+            let nearest = critical
+                .iter()
+                .enumerate()
+                .map(|(i, c)| {
+                    let d =
+                        c.x.iter()
+                            .zip(&r.x)
+                            .map(|(a, b)| (a - b).powi(2))
+                            .sum::<f64>();
+                    (i, d.sqrt())
+                })
+                .min_by(|a, b| a.1.total_cmp(&b.1));
+            let verdict = match nearest {
+                Some((i, d)) if d < 1e-4 => format!(
+                    "at critical point [{}] ({}), {d:.1e} from it",
+                    i + 1,
+                    critical[i].stability.label()
+                ),
+                _ => "at none of the critical points found".to_owned(),
+            };
+            writeln!(
+                out,
+                "the simulation from x0 (dop853, rtol 1e-11) ends at t = {CHECK_T_END}: {}  C = {:.6}  |x'| = {speed:.2e}: {verdict}",
+                vector(&r.x),
+                r.c
+            )?;
+        }
+        (None, Some(e)) => writeln!(out, "the simulation from x0 stopped: {e}")?,
+        (None, None) => writeln!(out, "the simulation from x0 wrote no samples")?,
+    }
+    Ok(())
+}

@@ -1,0 +1,337 @@
+//! Systems on ℝⁿ on the command line: the presets run and keep their first
+//! integrals, the typed so3 structure is the built-in rigid body, `check`
+//! prints the verdicts beside the simulation, and every bad structure is
+//! refused with exit 2, one line naming the flag and nothing on stdout.
+
+use super::*;
+
+fn ok(args: &[&str]) -> std::process::Output {
+    let out = casimir(args);
+    assert!(
+        out.status.success(),
+        "{args:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    out
+}
+
+#[test]
+fn the_heavy_top_runs_keeps_h_and_gamma_and_names_its_columns() {
+    let out = ok(&[
+        "simulate",
+        "--preset",
+        "heavy-top",
+        "--integrator",
+        "dop853",
+        "--rtol",
+        "1e-12",
+        "--atol",
+        "1e-14",
+        "--t-end",
+        "100",
+        "--every",
+        "10",
+    ]);
+    let header = String::from_utf8_lossy(&out.stdout)
+        .lines()
+        .next()
+        .unwrap()
+        .to_owned();
+    assert_eq!(header, "t,m1,m2,m3,g1,g2,g3,H,C,K1");
+    let r = rows(&out);
+    assert_eq!(r.len(), 11);
+    for row in &r {
+        assert!(
+            (row[7] - r[0][7]).abs() <= 1e-9 * r[0][7].abs(),
+            "H {row:?}"
+        );
+        assert!(
+            (row[9] - r[0][9]).abs() <= 1e-9 * r[0][9].abs(),
+            "K1 {row:?}"
+        );
+        let gamma2: f64 = row[4..7].iter().map(|g| g * g).sum();
+        assert!((gamma2 - row[9]).abs() < 1e-12, "K1 is |Γ|²");
+    }
+    assert!(
+        r[10][8] < r[0][8] - 0.5,
+        "C = −Π·Γ falls: {} → {}",
+        r[0][8],
+        r[10][8]
+    );
+}
+
+#[test]
+fn the_typed_so3_structure_is_the_built_in_rigid_body() {
+    let typed = ok(&[
+        "simulate",
+        "--algebra",
+        "so3",
+        "--hamiltonian",
+        RIGID_H,
+        "--casimir",
+        RIGID_K,
+        "--x0=-0.1,0.2,0.175",
+        "--integrator",
+        "dop853",
+        "--rtol",
+        "1e-12",
+        "--atol",
+        "1e-14",
+        "--samples",
+        "0,50,100",
+    ]);
+    let built_in = ok(&[
+        "simulate",
+        "--case",
+        "I",
+        "--integrator",
+        "dop853",
+        "--rtol",
+        "1e-12",
+        "--atol",
+        "1e-14",
+        "--samples",
+        "0,50,100",
+    ]);
+    let header = String::from_utf8_lossy(&typed.stdout)
+        .lines()
+        .next()
+        .unwrap()
+        .to_owned();
+    assert_eq!(header, "t,x,y,z,H,C");
+    for (a, b) in rows(&typed).iter().zip(&rows(&built_in)) {
+        for i in 1..4 {
+            assert!((a[i] - b[i]).abs() <= 1e-10, "{a:?} vs {b:?}");
+        }
+    }
+}
+
+#[test]
+fn a_matrix_typed_entry_by_entry_runs_as_its_algebra_does() {
+    let common = [
+        "--hamiltonian",
+        "x^2/2 + y^2/3",
+        "--casimir",
+        "-(x^2+y^2+z^2)/2",
+        "--x0=0.3,0.4,0.5",
+        "--samples",
+        "0,5",
+    ];
+    let mut a = vec![
+        "simulate",
+        "--vars",
+        "x,y,z",
+        "--poisson",
+        "0,-z,y; z,0,-x; -y,x,0",
+    ];
+    a.extend(common);
+    let mut b = vec!["simulate", "--algebra", "so3"];
+    b.extend(common);
+    assert_eq!(rows(&ok(&a)), rows(&ok(&b)));
+}
+
+#[test]
+fn check_prints_the_verdicts_and_where_the_simulation_ends() {
+    for (preset, stable) in [("heavy-top", 1), ("so4", 1), ("rotor", 1)] {
+        let out = ok(&["check", "--preset", preset]);
+        let text = String::from_utf8_lossy(&out.stdout);
+        assert!(text.contains("critical points of C"), "{text}");
+        assert_eq!(
+            text.lines()
+                .filter(|l| l.starts_with("  [") && l.contains("asymptotically stable"))
+                .count(),
+            if preset == "heavy-top" {
+                2 * stable
+            } else {
+                stable
+            },
+            "{preset}: {text}"
+        );
+        let end = text
+            .lines()
+            .find(|l| l.starts_with("the simulation from x0"))
+            .unwrap();
+        assert!(end.contains("(asymptotically stable)"), "{preset}: {end}");
+        assert!(!text.contains("FAIL"), "{text}");
+    }
+    // The rotor below its threshold (k < 1 − I3/l2 = 1/3): the middle axis is a saddle.
+    let out = ok(&[
+        "check",
+        "--preset",
+        "rotor",
+        "--param",
+        "k=0.2",
+        "--x0=0.3,1,0.4",
+    ]);
+    let text = String::from_utf8_lossy(&out.stdout);
+    let y_axis = text
+        .lines()
+        .find(|l| l.contains("(0.000000, 1.") || l.contains("(-0.000000, 1."))
+        .unwrap();
+    assert!(y_axis.contains("saddle"), "{text}");
+}
+
+/// Exit 2, nothing on stdout, one line naming `flag` and saying `words`.
+fn refuse(args: &[&str], flag: &str, words: &str) {
+    let out = casimir(args);
+    assert!(out.stdout.is_empty(), "{args:?}: stdout not empty");
+    let err = String::from_utf8_lossy(&out.stderr).into_owned();
+    assert_usage_error(args, flag);
+    assert!(err.contains(words), "{args:?}: {err}");
+}
+
+const SO3: &str = "0,-z,y; z,0,-x; -y,x,0";
+
+#[test]
+fn bad_structures_are_refused_naming_the_flag() {
+    let h = "x^2/2 + y^2/3 + z^2";
+    let c0 = "(x^2+y^2+z^2)/2";
+    let with = |rows: &'static str, c: &'static str, x0: &'static str| {
+        vec![
+            "simulate",
+            "--vars",
+            "x,y,z",
+            "--poisson",
+            rows,
+            "--hamiltonian",
+            h,
+            "--casimir",
+            c,
+            x0,
+        ]
+    };
+    // The good structure runs: each refusal is the broken piece's.
+    ok(&with("0,-z,y; z,0,-x; -y,x,0", c0, "--x0=1,2,3"));
+    refuse(
+        &with("0,-z,y; z,0,-x; y,x,0", c0, "--x0=1,2,3"),
+        "--poisson",
+        "not antisymmetric",
+    );
+    refuse(
+        &with("0,-1,0; 1,0,-y; 0,y,0", c0, "--x0=1,2,3"),
+        "--poisson",
+        "Jacobi identity",
+    );
+    refuse(
+        &with("0,-z,y; z,0; -y,x,0", c0, "--x0=1,2,3"),
+        "--poisson",
+        "row 2 has 2 entries",
+    );
+    refuse(
+        &with("0,-z,y; z,0,-x; -y,x,0", "x^2", "--x0=1,2,3"),
+        "--casimir",
+        "not a Casimir",
+    );
+}
+
+#[test]
+fn bad_starts_sizes_and_commands_are_refused_naming_the_flag() {
+    let h = "x^2/2 + y^2/3 + z^2";
+    let c0 = "(x^2+y^2+z^2)/2";
+    let with = |x0: &'static str| {
+        vec![
+            "simulate",
+            "--vars",
+            "x,y,z",
+            "--poisson",
+            SO3,
+            "--hamiltonian",
+            h,
+            "--casimir",
+            c0,
+            x0,
+        ]
+    };
+    refuse(&with("--x0=1,2"), "--x0", "2 numbers, but the system has 3");
+    let mut keep = with("--x0=1,2,3");
+    keep.extend(["--keep", "x+y"]);
+    refuse(&keep, "--keep", "K1");
+    refuse(
+        &[
+            "simulate",
+            "--vars",
+            "a",
+            "--poisson",
+            "0",
+            "--hamiltonian",
+            "a",
+            "--casimir",
+            "a",
+            "--x0=1",
+        ],
+        "--vars",
+        "casimir takes 2 to 9",
+    );
+    refuse(
+        &[
+            "simulate",
+            "--vars",
+            "a,b,c,d,e,f,g,h,i,j",
+            "--poisson",
+            "0",
+            "--hamiltonian",
+            "a",
+            "--casimir",
+            "a",
+            "--x0=1",
+        ],
+        "--vars",
+        "10 variables",
+    );
+    refuse(
+        &[
+            "simulate",
+            "--algebra",
+            "so5",
+            "--hamiltonian",
+            "x",
+            "--casimir",
+            "x",
+        ],
+        "--algebra",
+        "so3, se3, so4",
+    );
+    refuse(
+        &[
+            "simulate",
+            "--algebra",
+            "so3",
+            "--hamiltonian",
+            h,
+            "--casimir",
+            c0,
+            "--phi",
+            "c^2",
+            "--x0=1,2,3",
+        ],
+        "--phi",
+        "R^n",
+    );
+}
+
+#[test]
+fn commands_that_take_no_system_on_rn_yet_say_so() {
+    refuse(
+        &[
+            "screenshot",
+            "--preset",
+            "heavy-top",
+            "--out",
+            "/tmp/never-written.png",
+        ],
+        "--vars/--algebra/--preset",
+        "simulate",
+    );
+    refuse(
+        &["fate", "--preset", "so4"],
+        "--vars/--algebra/--preset",
+        "simulate",
+    );
+    refuse(
+        &["precision", "--preset", "so4"],
+        "--vars/--algebra/--preset",
+        "simulate",
+    );
+    refuse(&["simulate", "--keep", "x"], "--keep", "R^n");
+    refuse(&["simulate", "--x0=1,2"], "--x0", "three");
+}
