@@ -330,20 +330,140 @@ fn vector(x: &[f64]) -> String {
     format!("({})", parts.join(", "))
 }
 
+/// The critical points of `C` on the level of the start, found from the
+/// start, from where the run from it ends (DOP853 at rtol 1e-11 to
+/// [`CHECK_T_END`]) and from a cube around it: `check` lists them, `fate`
+/// names its starts' ends by their numbers.
+struct Level {
+    critical: Vec<Critical>,
+    end: Option<PoissonSample>,
+    error: Option<casimir_core::StepError>,
+}
+
+fn level(chosen: &Chosen) -> Level {
+    let method = Method::Dop853 {
+        rtol: 1e-11,
+        atol: 1e-13,
+    };
+    let run = sample_poisson(
+        &chosen.system,
+        &chosen.x0,
+        method,
+        &[0.0, CHECK_T_END],
+        50_000_000,
+    );
+    let end = run.rows.last().filter(|_| run.error.is_none()).cloned();
+    let seeds: Vec<Vec<f64>> = end.iter().map(|r| r.x.clone()).collect();
+    Level {
+        critical: chosen.system.critical_points(&chosen.x0, &seeds),
+        end,
+        error: run.error,
+    }
+}
+
+/// The most starts `fate` follows on ℝⁿ.
+pub const MAX_POISSON_FATES: usize = 100_000;
+
+/// `casimir fate` on ℝⁿ: CSV `i,<vars>,fate,t_settle,<e_vars>` (`fate` is
+/// `eq<k>`, `k` the number `check` gives the critical point, or `none`), and
+/// the count of each fate on stderr.
+///
+/// # Errors
+/// Too many starts, none on the level, or a write error.
+pub fn fate(
+    chosen: &Chosen,
+    n: usize,
+    radius: f64,
+    t_max: f64,
+    json: bool,
+) -> Result<(), CliError> {
+    use casimir_core::poisson_fate::{poisson_fates, poisson_starts};
+    if n > MAX_POISSON_FATES {
+        return Err(usage(format!(
+            "--n: {n} starts on R^n is more than the limit of {MAX_POISSON_FATES}"
+        )));
+    }
+    let s = &chosen.system;
+    let Level { mut critical, .. } = level(chosen);
+    let starts = poisson_starts(s, &chosen.x0, n, radius);
+    if starts.is_empty() {
+        return Err(CliError::Failed(anyhow::anyhow!(
+            "no start within --radius {radius} of x0 could be moved onto its level; try a smaller --radius"
+        )));
+    }
+    let threads = std::thread::available_parallelism().map_or(1, std::num::NonZero::get);
+    let fates = poisson_fates(s, &chosen.x0, &starts, &mut critical, t_max, threads);
+    let label = |f: Option<usize>| f.map_or("none".to_owned(), |i| format!("eq{}", i + 1));
+    write_stdout(|out| {
+        if json {
+            let doc = serde_json::json!({
+                "variables": s.names(),
+                "critical": critical.iter().map(|c| serde_json::json!({
+                    "x": c.x, "C": c.casimir, "stability": c.stability.label(), "eigenvalues": c.eigenvalues,
+                })).collect::<Vec<_>>(),
+                "starts": fates.iter().map(|f| serde_json::json!({
+                    "x": f.start, "fate": label(f.fate), "t_settle": f.t_settle,
+                })).collect::<Vec<_>>(),
+            });
+            serde_json::to_writer(&mut *out, &doc).map_err(std::io::Error::other)?;
+            return writeln!(out);
+        }
+        let ends: Vec<String> = s.names().iter().map(|v| format!("e_{v}")).collect();
+        writeln!(
+            out,
+            "i,{},fate,t_settle,{}",
+            s.names().join(","),
+            ends.join(",")
+        )?;
+        for (i, f) in fates.iter().enumerate() {
+            let x: Vec<String> = f.start.iter().map(f64::to_string).collect();
+            let e: Vec<String> = match f.fate {
+                Some(k) => critical[k].x.iter().map(f64::to_string).collect(),
+                None => vec![String::new(); s.dim()],
+            };
+            let t = f.t_settle.map_or(String::new(), |t| t.to_string());
+            writeln!(
+                out,
+                "{i},{},{},{t},{}",
+                x.join(","),
+                label(f.fate),
+                e.join(",")
+            )?;
+        }
+        Ok(())
+    })?;
+    let mut counts: Vec<(String, usize)> = Vec::new();
+    for f in &fates {
+        let l = label(f.fate);
+        match counts.iter_mut().find(|c| c.0 == l) {
+            Some(c) => c.1 += 1,
+            None => counts.push((l, 1)),
+        }
+    }
+    counts.sort();
+    let summary: Vec<String> = counts
+        .iter()
+        .map(|(l, c)| format!("{l} {:.1} %", 100.0 * *c as f64 / fates.len() as f64))
+        .collect();
+    eprintln!(
+        "casimir: {} starts within {radius}·|x0| of x0 on its level: {}",
+        fates.len(),
+        summary.join(", ")
+    );
+    Ok(())
+}
+
 /// `casimir check` on ℝⁿ.
 ///
 /// # Errors
 /// A failed check ([`CliError::ChecksFailed`]) or a write error.
 pub fn check(chosen: &Chosen) -> Result<(), CliError> {
     let s = &chosen.system;
-    let method = Method::Dop853 {
-        rtol: 1e-11,
-        atol: 1e-13,
-    };
-    let run = sample_poisson(s, &chosen.x0, method, &[0.0, CHECK_T_END], 50_000_000);
-    let end = run.rows.last().filter(|_| run.error.is_none()).cloned();
-    let seeds: Vec<Vec<f64>> = end.iter().map(|r| r.x.clone()).collect();
-    let critical = s.critical_points(&chosen.x0, &seeds);
+    let Level {
+        critical,
+        end,
+        error,
+    } = level(chosen);
     let at_rest: Vec<Vec<f64>> = critical
         .iter()
         .filter(|c| c.at_rest())
@@ -392,7 +512,7 @@ pub fn check(chosen: &Chosen) -> Result<(), CliError> {
             "critical points of C on that level (Theorem 3.4 with psi = C: the Hessian of C - lambda H - sum mu_j K_j on the level's tangent space):"
         )?;
         write_critical(out, &critical)?;
-        write_end(out, s, end.as_ref(), run.error.as_ref(), &critical)?;
+        write_end(out, s, end.as_ref(), error.as_ref(), &critical)?;
         writeln!(
             out,
             "{} checks: {} passed, {failed} failed",

@@ -323,9 +323,14 @@ fn commands_that_take_no_system_on_rn_yet_say_so() {
         "simulate",
     );
     refuse(
-        &["fate", "--preset", "so4"],
-        "--vars/--algebra/--preset",
-        "simulate",
+        &["fate", "--preset", "so4", "--grid", "8x8"],
+        "--grid",
+        "R^3 only",
+    );
+    refuse(
+        &["fate", "--preset", "so4", "--device", "gpu"],
+        "--device",
+        "R^3 only",
     );
     refuse(
         &["precision", "--preset", "so4"],
@@ -334,4 +339,48 @@ fn commands_that_take_no_system_on_rn_yet_say_so() {
     );
     refuse(&["simulate", "--keep", "x"], "--keep", "R^n");
     refuse(&["simulate", "--x0=1,2"], "--x0", "three");
+}
+
+#[test]
+fn fate_on_rn_names_each_start_by_check_s_numbering() {
+    let out = ok(&[
+        "fate",
+        "--preset",
+        "heavy-top",
+        "--n",
+        "40",
+        "--radius",
+        "1.5",
+    ]);
+    let text = String::from_utf8_lossy(&out.stdout);
+    let mut lines = text.lines();
+    assert_eq!(
+        lines.next().unwrap(),
+        "i,m1,m2,m3,g1,g2,g3,fate,t_settle,e_m1,e_m2,e_m3,e_g1,e_g2,e_g3"
+    );
+    let check =
+        String::from_utf8_lossy(&ok(&["check", "--preset", "heavy-top"]).stdout).into_owned();
+    let mut seen = std::collections::BTreeSet::new();
+    for line in lines {
+        let cells: Vec<&str> = line.split(',').collect();
+        assert_eq!(cells.len(), 15, "{line}");
+        let fate = cells[7];
+        seen.insert(fate.to_owned());
+        let k: usize = fate.trim_start_matches("eq").parse().unwrap();
+        // The end columns are the point check lists as [k], asymptotically stable.
+        let listed = check
+            .lines()
+            .find(|l| l.starts_with(&format!("  [{k}] ")))
+            .unwrap();
+        assert!(listed.contains("asymptotically stable"), "{listed}");
+        let m1: f64 = cells[9].parse().unwrap();
+        assert!(listed.contains(&format!("({m1:.6},")), "{listed} vs {m1}");
+    }
+    // Far enough out both Staude rotations have starts.
+    assert_eq!(seen.len(), 2, "{seen:?}");
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("40 starts") && err.contains("eq1") && err.contains("eq2"),
+        "{err}"
+    );
 }

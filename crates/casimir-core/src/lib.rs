@@ -40,7 +40,7 @@ pub mod verify;
 // Every module under its short name too, as the app and the tests use them.
 pub use base::{error, expr, vector};
 pub use dissipation::system;
-pub use ensembles::{cloud, custom_cloud, custom_fate, ensemble, fate, fate_grid};
+pub use ensembles::{cloud, custom_cloud, custom_fate, ensemble, fate, fate_grid, poisson_fate};
 pub use integrators::trajectory;
 pub use runs::{attitude, poisson_run, simulation};
 pub use systems::{case, custom, exact, period, poisson, rigid_body};

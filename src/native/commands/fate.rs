@@ -19,9 +19,10 @@ pub struct FateArgs {
     /// ignored: DP5(4) at rtol 1e-9 classifies).
     #[command(flatten)]
     setting: SettingFlags,
-    /// Number of starts on the level (a Fibonacci lattice).
-    #[arg(long, default_value_t = 20_000, value_parser = params::count, allow_hyphen_values = true)]
-    n: u64,
+    /// Number of starts on the level (a Fibonacci lattice; default 20000,
+    /// or 200 around x0 for a system on ℝⁿ).
+    #[arg(long, value_parser = params::count, allow_hyphen_values = true)]
+    n: Option<u64>,
     /// Starts on a (θ, φ) grid of ROWSxCOLS cells instead of the lattice:
     /// x = √(2Iₖh)·uₖ(θᵢ, φⱼ) with θᵢ = π(i + ½)/rows from the +x₃ pole and
     /// φⱼ = 2π(j + ½)/cols, every start classified; the CSV is then
@@ -34,7 +35,8 @@ pub struct FateArgs {
     #[arg(long, requires = "grid")]
     equirect: Option<std::path::PathBuf>,
     /// A typed system's starts: Fibonacci directions at this radius
-    /// (relative to |x0|) around x0, moved onto the level along ∇H.
+    /// (relative to |x0|) around x0, moved onto the level along ∇H (on ℝⁿ:
+    /// pseudo-random directions, moved onto the level of H and every kept K).
     #[arg(long, default_value_t = 0.3, value_parser = params::positive, allow_hyphen_values = true)]
     radius: f64,
     /// The longest time a start is followed.
@@ -94,13 +96,32 @@ fn parse_grid(text: &str) -> Result<(usize, usize), String> {
 /// summary line (counts per fate, time taken) on stderr.
 pub(crate) fn fate(args: &FateArgs) -> Result<(), CliError> {
     use casimir_core::fate::lattice;
-    args.setting.refuse_poisson("fate")?;
     let setting = setting_with_warnings(&args.setting)?;
-    if args.n > MAX_FATE_POINTS {
+    let n = args.n.unwrap_or(20_000);
+    if n > MAX_FATE_POINTS {
         return Err(CliError::Usage(format!(
-            "--n: {} starts is more than the limit of {MAX_FATE_POINTS}",
-            args.n
+            "--n: {n} starts is more than the limit of {MAX_FATE_POINTS}"
         )));
+    }
+    if let Some(chosen) = args.setting.poisson_system()? {
+        let given = [
+            ("--grid", args.grid.is_some()),
+            ("--equirect", args.equirect.is_some()),
+            ("--out", args.out.is_some()),
+            ("--device", args.device == Device::Gpu),
+        ];
+        if let Some((flag, _)) = given.iter().find(|g| g.1) {
+            return Err(CliError::Usage(format!(
+                "{flag}: a system on R^n's fate map is a set of starts around x0 on the CPU (--n, --radius); {flag} takes systems on R^3 only for now"
+            )));
+        }
+        return crate::native::poisson_cli::fate(
+            &chosen,
+            args.n.unwrap_or(200) as usize,
+            args.radius,
+            args.t_max,
+            args.format == Format::Json,
+        );
     }
     if let Some(system) = args.setting.custom_system()? {
         let given = [
@@ -112,7 +133,7 @@ pub(crate) fn fate(args: &FateArgs) -> Result<(), CliError> {
         return super::fate_typed::fate(&super::fate_typed::TypedFate {
             system,
             x0: setting.x0,
-            n: args.n as usize,
+            n: n as usize,
             radius: args.radius,
             t_max: args.t_max,
             format: args.format,
@@ -136,7 +157,7 @@ pub(crate) fn fate(args: &FateArgs) -> Result<(), CliError> {
     let start = std::time::Instant::now();
     let starts = match args.grid {
         Some((rows, cols)) => casimir_core::fate_grid::grid(&body, h, rows, cols),
-        None => lattice(&body, h, args.n as usize),
+        None => lattice(&body, h, n as usize),
     };
     let (outcomes, device) = classify_all(args, &body, &starts)?;
     let seconds = start.elapsed().as_secs_f64();

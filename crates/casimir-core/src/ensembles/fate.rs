@@ -316,10 +316,10 @@ pub fn map(body: &RigidBody, starts: &[Vector<3>], t_max: f64, threads: usize) -
 
 /// `f` of every start, in order, the starts split into `threads` runs of
 /// consecutive ones (one thread: in place, as in wasm).
-pub fn on_threads<T: Send>(
-    starts: &[Vector<3>],
+pub fn on_threads<S: Sync, T: Send>(
+    starts: &[S],
     threads: usize,
-    f: impl Fn(&Vector<3>) -> T + Sync,
+    f: impl Fn(&S) -> T + Sync,
 ) -> Vec<T> {
     let threads = threads.clamp(1, starts.len().max(1));
     if threads == 1 {

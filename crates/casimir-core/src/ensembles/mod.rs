@@ -8,3 +8,4 @@ pub mod custom_fate;
 pub mod ensemble;
 pub mod fate;
 pub mod fate_grid;
+pub mod poisson_fate;

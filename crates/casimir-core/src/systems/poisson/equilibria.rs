@@ -66,8 +66,6 @@ impl PoissonSystem {
     #[must_use]
     pub fn critical_points(&self, x0: &[f64], seeds: &[Vec<f64>]) -> Vec<Critical> {
         let n = self.dim();
-        let h = self.energy(x0);
-        let k = self.kept_values(x0);
         let radius = 1.5 * x0.iter().map(|v| v.abs()).fold(0.0, f64::max).max(1e-3);
         let cube = super::structure::sample_points(n)
             .into_iter()
@@ -84,27 +82,37 @@ impl PoissonSystem {
                     .collect::<Vec<f64>>()
             });
         let mut found: Vec<Critical> = Vec::new();
-        for seed in seeds
+        let all: Vec<Vec<f64>> = seeds
             .iter()
             .cloned()
             .chain(std::iter::once(x0.to_vec()))
             .chain(cube)
-        {
-            let Some((x, multipliers)) = self.newton(seed, h, &k) else {
+            .collect();
+        self.extend_critical(&mut found, x0, &all);
+        found.sort_by(|a, b| a.casimir.total_cmp(&b.casimir));
+        found
+    }
+
+    /// Adds to `list` the critical points on the level of `x0` that Newton's
+    /// method finds from `seeds` and `list` lacks, in the order found
+    /// (the points already listed keep their places and numbers).
+    pub fn extend_critical(&self, list: &mut Vec<Critical>, x0: &[f64], seeds: &[Vec<f64>]) {
+        let h = self.energy(x0);
+        let k = self.kept_values(x0);
+        for seed in seeds {
+            let Some((x, multipliers)) = self.newton(seed.clone(), h, &k) else {
                 continue;
             };
             let scale = 1.0 + x.iter().map(|v| v.abs()).fold(0.0, f64::max);
-            if found.iter().any(|c| {
+            if list.iter().any(|c| {
                 c.x.iter()
                     .zip(&x)
                     .all(|(a, b)| (a - b).abs() <= 1e-6 * scale)
             }) {
                 continue;
             }
-            found.push(self.classify(x, multipliers));
+            list.push(self.classify(x, multipliers));
         }
-        found.sort_by(|a, b| a.casimir.total_cmp(&b.casimir));
-        found
     }
 
     /// `(residual, Jacobian)` of the Lagrange system at `(x, λ, μ)`.
