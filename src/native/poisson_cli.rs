@@ -96,6 +96,8 @@ pub struct Chosen {
     pub x0: Vec<f64>,
     /// The structure's name (`se3`, or `typed` for --poisson).
     pub structure: String,
+    /// The preset it came from, if any.
+    pub preset: Option<&'static PoissonPreset>,
 }
 
 impl PoissonFlags {
@@ -160,6 +162,7 @@ impl PoissonFlags {
             system,
             x0,
             structure,
+            preset: self.preset,
         }))
     }
 
@@ -487,6 +490,9 @@ pub fn check(chosen: &Chosen) -> Result<(), CliError> {
                 .map(|(j, k)| format!(", kept K{} = {k}", j + 1))
                 .collect::<String>()
         )?;
+        if let Some(p) = chosen.preset {
+            writeln!(out, "{}: {}\n  ({})", p.name, p.about, p.source)?;
+        }
         writeln!(
             out,
             "PASS    the structure: Π antisymmetric, the Jacobi identity, Π∇C = 0 and Π∇Kⱼ = 0\n        at {} sample points in [-1.5, 1.5]^{} (a failing structure is refused before this)",

@@ -136,6 +136,13 @@ fn check_prints_the_verdicts_and_where_the_simulation_ends() {
         let out = ok(&["check", "--preset", preset]);
         let text = String::from_utf8_lossy(&out.stdout);
         assert!(text.contains("critical points of C"), "{text}");
+        let about = casimir_core::poisson::presets::PoissonPreset::named(preset)
+            .unwrap()
+            .about;
+        assert!(
+            text.lines().nth(1).unwrap().contains(about),
+            "{preset}: the one-line explanation: {text}"
+        );
         assert_eq!(
             text.lines()
                 .filter(|l| l.starts_with("  [") && l.contains("asymptotically stable"))

@@ -80,7 +80,7 @@ pub const POISSON_PRESETS: [PoissonPreset; 4] = [
         parameters: &[("I1", 1.0), ("I2", 1.0), ("I3", 0.5), ("Mgl", 1.0)],
         x0: &[0.05, 0.0, 3.0, 0.05, 0.0, 0.998_749_217_771_909],
         about: "the symmetric top near the sleeping top, spun fast (m3² = 9 > 4·Mgl·I1, stable without dissipation): the sleeping top is a saddle of C = −Π·Γ on its level, so the dissipation tips it into a steady rotation about a tilted axis (one of a circle of them, by the symmetry)",
-        source: "Lagrange (1788); the fast-top condition m3² > 4·Mgl·I1 is Maiewski's (see Marsden & Ratiu, Introduction to Mechanics and Symmetry, §15.10)",
+        source: "Lagrange (1788); m3² > 4·Mgl·I1 is the classical condition for the sleeping top to be stable (its energy–Casimir proof: e.g. Holm, Marsden, Ratiu & Weinstein, Phys. Rep. 123, 1985)",
     },
     PoissonPreset {
         key: "so4",
