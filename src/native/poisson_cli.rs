@@ -495,7 +495,7 @@ pub fn check(chosen: &Chosen) -> Result<(), CliError> {
         }
         writeln!(
             out,
-            "PASS    the structure: Π antisymmetric, the Jacobi identity, Π∇C = 0 and Π∇Kⱼ = 0\n        at {} sample points in [-1.5, 1.5]^{} (a failing structure is refused before this)",
+            "PASS    the structure: Π antisymmetric, the Jacobi identity, Π∇C = 0 and Π∇K_j = 0\n        at {} sample points in [-1.5, 1.5]^{} (a failing structure is refused before this)",
             casimir_core::poisson::structure::SAMPLES,
             s.dim()
         )?;

@@ -73,10 +73,10 @@ pub fn poisson_checks(system: &PoissonSystem, equilibria: &[Vec<f64>]) -> Vec<Ch
     let kept = system.kept();
     vec![
         Check::new(
-            "Lemma 2.1 (i) with kept Casimirs: G∇H = 0 and G∇Kⱼ = 0 (G = −‖∇H‖²P)",
+            "Lemma 2.1 (i) with kept Casimirs: G∇H = 0 and G∇K_j = 0 (G = −‖∇H‖²P)",
             tested > 0 && g_h <= 1e-13 && g_k <= 1e-13,
             format!(
-                "max |G∇H|/|∇H|³ = {g_h:.1e}, max |G∇Kⱼ|/(|∇H|²|∇Kⱼ|) = {g_k:.1e} ({kept} kept) on {tested} random states"
+                "max |G∇H|/|∇H|³ = {g_h:.1e}, max |G∇K_j|/(|∇H|²|∇K_j|) = {g_k:.1e} ({kept} kept) on {tested} random states"
             ),
         ),
         Check::new(
@@ -87,10 +87,10 @@ pub fn poisson_checks(system: &PoissonSystem, equilibria: &[Vec<f64>]) -> Vec<Ch
             ),
         ),
         Check::new(
-            "Lemma 2.2: dH/dt = 0, dKⱼ/dt = 0 and dC/dt ≤ 0 along the field",
+            "Lemma 2.2: dH/dt = 0, dK_j/dt = 0 and dC/dt ≤ 0 along the field",
             tested > 0 && dh <= 1e-13 && dk <= 1e-13 && dc <= 1e-15,
             format!(
-                "max |dH/dt|/(|∇H||ẋ|) = {dh:.1e}, max |dKⱼ/dt|/(|∇Kⱼ||ẋ|) = {dk:.1e}, max (dC/dt)/(|∇C||ẋ|) = {dc:.1e} on {tested} random states"
+                "max |dH/dt|/(|∇H||ẋ|) = {dh:.1e}, max |dK_j/dt|/(|∇K_j||ẋ|) = {dk:.1e}, max (dC/dt)/(|∇C||ẋ|) = {dc:.1e} on {tested} random states"
             ),
         ),
         proposition_2_3(system, equilibria),
@@ -107,7 +107,7 @@ fn proposition_2_3(system: &PoissonSystem, equilibria: &[Vec<f64>]) -> Check {
         off_span = off_span.max(norm(&p.dissipation) / (nh * nh * norm(&p.grad_c)).max(1e-300));
     }
     Check::new(
-        "Prop. 2.3: at the equilibria found, ẋ = 0 and ∇C ∈ span{∇H, ∇Kⱼ} (P∇C = 0)",
+        "Prop. 2.3: at the equilibria found, ẋ = 0 and ∇C ∈ span{∇H, ∇K_j} (P∇C = 0)",
         !equilibria.is_empty() && speed <= 1e-10 && off_span <= 1e-10,
         format!(
             "{} equilibria: max |ẋ| (relative) = {speed:.1e}, max |P∇C|/|∇C| = {off_span:.1e}",
