@@ -18,8 +18,8 @@ use crate::live::run::Run;
 use crate::render::draw_data::LevelSurface;
 use crate::render::{LineStyle, MeshDraw, MeshKind, OrbitCamera, Pass, View3d, ViewRect};
 use crate::scene::{
-    AXIS_COLORS, ELLIPSOID, SPHERE, STABLE, SceneOptions, UNSTABLE, begin_view, faint, ink, marker,
-    momentum_scale, trajectory, v3,
+    ELLIPSOID, SPHERE, STABLE, SceneOptions, UNSTABLE, begin_view, ink, marker, momentum_scale,
+    trajectory, v3,
 };
 
 const UNDECIDED: [f32; 4] = [0.5, 0.5, 0.5, 1.0];
@@ -60,32 +60,7 @@ pub fn custom_view(
     let scale = momentum_scale(run);
     let ppp = options.pixels_per_point;
     // The view box (the surfaces are clipped to it) and the coordinate axes.
-    let b = crate::scene::CUSTOM_BOX as f32;
-    let corners = |i: u32| {
-        Vec3::new(
-            if i & 1 == 0 { -b } else { b },
-            if i & 2 == 0 { -b } else { b },
-            if i & 4 == 0 { -b } else { b },
-        )
-    };
-    for a in 0..8u32 {
-        for bit in [1u32, 2, 4] {
-            if a & bit == 0 {
-                view.polyline(
-                    [(corners(a), 0.0), (corners(a | bit), 0.0)],
-                    faint(1.0, 0.35, ppp, ink(options.dark)),
-                );
-            }
-        }
-    }
-    for (axis, color) in AXIS_COLORS.iter().enumerate() {
-        let mut e = Vec3::ZERO;
-        e[axis] = b;
-        view.polyline(
-            [(-e, 0.0), (e, 0.0)],
-            LineStyle::flat(*color, 1.5 * ppp, 0.5),
-        );
-    }
+    crate::scene::box_and_axes(view, crate::scene::CUSTOM_BOX as f32, ppp, options.dark);
     let s = scale as f32;
     if let Some(mesh) = &levels.energy {
         level(view, 0, mesh, s, ELLIPSOID);

@@ -222,6 +222,34 @@ pub fn render_views_edited(
     Ok(image)
 }
 
+/// Renders views already built (a system on ℝⁿ's, say) side by side into
+/// an image, through the same renderer and blank-view guard as every picture.
+///
+/// # Errors
+/// Read-back failed, or a view that was asked to draw came out blank.
+pub fn render_built(
+    gpu: &Gpu,
+    views: &[(ViewRect, &View3d)],
+    size: (u32, u32),
+) -> anyhow::Result<RgbaImage> {
+    let texture = gpu.target(size);
+    let target = texture.create_view(&wgpu::TextureViewDescriptor::default());
+    let mut renderer = Renderer::new(&gpu.device, supported_sample_count(&gpu.adapter, false));
+    renderer.render(
+        &gpu.device,
+        &gpu.queue,
+        &target,
+        size,
+        scene::BACKGROUND,
+        views,
+    );
+    let image = gpu.read(&texture)?;
+    let expected: Vec<(ViewRect, bool)> =
+        views.iter().map(|(r, v)| (*r, expects_pixels(v))).collect();
+    guard_views(gpu, &image, &expected)?;
+    Ok(image)
+}
+
 /// Renders the whole app window (panel, plots, 3D views) to an image, after
 /// `frames` frames of a fixed clock (the app should be paused or set up already).
 ///

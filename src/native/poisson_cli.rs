@@ -621,3 +621,111 @@ fn write_end(
     }
     Ok(())
 }
+
+/// What `screenshot` on ℝⁿ draws.
+pub struct Shot<'a> {
+    /// The time drawn.
+    pub t: f64,
+    /// The integrator.
+    pub method: Method,
+    /// The step budget.
+    pub max_steps: u64,
+    /// The image size.
+    pub size: (u32, u32),
+    /// `--coords`.
+    pub coords: Option<&'a str>,
+    /// `--out`.
+    pub out: &'a std::path::Path,
+    /// The graphics API.
+    pub backend: crate::native::headless::Backend,
+}
+
+/// Samples a screenshot's trajectory is drawn from.
+const SHOT_SAMPLES: usize = 4000;
+
+/// `casimir screenshot` on ℝⁿ: the run to `t` in the structure's views
+/// ([`crate::scene::poisson`]), side by side, written to `--out`.
+///
+/// # Errors
+/// A bad `--coords`, a failed step, no GPU, or a blank view.
+pub fn screenshot(chosen: &Chosen, shot: &Shot<'_>) -> Result<(), CliError> {
+    use crate::render::{View3d, ViewRect};
+    let s = &chosen.system;
+    let asked = match shot.coords {
+        None => None,
+        Some(text) => {
+            let index = |name: &str| {
+                s.names()
+                    .iter()
+                    .position(|v| v == name.trim())
+                    .ok_or_else(|| {
+                        usage(format!(
+                            "--coords: '{}' is not a variable ({})",
+                            params::shown(name),
+                            s.names().join(", ")
+                        ))
+                    })
+            };
+            let parts: Vec<&str> = text.split(',').collect();
+            let [a, b, c] = parts.as_slice() else {
+                return Err(usage(format!(
+                    "--coords: expected three variable names, got '{}'",
+                    params::shown(text)
+                )));
+            };
+            Some([index(a)?, index(b)?, index(c)?])
+        }
+    };
+    let times: Vec<f64> = (0..=SHOT_SAMPLES)
+        .map(|i| shot.t * i as f64 / SHOT_SAMPLES as f64)
+        .collect();
+    let run = sample_poisson(s, &chosen.x0, shot.method, &times, shot.max_steps);
+    if let Some(e) = run.error {
+        return Err(CliError::Failed(anyhow::anyhow!(
+            "integration stopped: {e}"
+        )));
+    }
+    let Level { critical, .. } = level(chosen);
+    let triples = crate::scene::poisson::triples(&chosen.structure, s.names(), asked);
+    let gpu = crate::native::gpu::Gpu::open(shot.backend, |_| {})?;
+    let full = ViewRect::full(shot.size);
+    let rects: Vec<ViewRect> = if triples.len() == 2 {
+        let (l, r) = crate::scene::layout(full);
+        vec![l, r]
+    } else {
+        vec![full]
+    };
+    let options = crate::scene::SceneOptions::default();
+    let views: Vec<View3d> = triples
+        .iter()
+        .zip(&rects)
+        .map(|(triple, rect)| {
+            let mut view = View3d::default();
+            crate::scene::poisson::poisson_view(
+                &mut view,
+                &run.rows,
+                &critical,
+                triple,
+                &crate::app::default_momentum_camera(),
+                *rect,
+                &options,
+            );
+            view
+        })
+        .collect();
+    let pairs: Vec<(ViewRect, &View3d)> = rects.iter().copied().zip(&views).collect();
+    let image = crate::native::headless::render_built(&gpu, &pairs, shot.size)?;
+    image
+        .save(shot.out)
+        .map_err(|e| CliError::Failed(anyhow::anyhow!("writing {}: {e}", shot.out.display())))?;
+    let titles: Vec<&str> = triples.iter().map(|t| t.title.as_str()).collect();
+    eprintln!(
+        "casimir: wrote {} ({}x{}, {}) on {}",
+        shot.out.display(),
+        shot.size.0,
+        shot.size.1,
+        titles.join(" | "),
+        gpu.describe()
+    );
+    Ok(())
+}

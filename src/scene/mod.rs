@@ -14,6 +14,8 @@
 //! quaternion, and the angular momentum `Rx` and angular velocity `Rω` in the
 //! space frame.
 
+pub mod poisson;
+
 use casimir_core::attitude::to_quat;
 use casimir_core::{AxisKind, Prediction};
 use glam::{DVec3, Mat4, Quat, Vec3};
@@ -163,6 +165,52 @@ pub(crate) fn begin_view(view: &mut View3d, camera: &OrbitCamera, viewport: View
     view.light = Vec3::new(0.4, 0.3, 0.85) + view.eye.normalize() * 0.6;
 }
 
+/// The momentum sphere's glass, of radius `radius` about the origin.
+pub(crate) fn sphere_glass(radius: f32) -> MeshDraw {
+    MeshDraw {
+        kind: MeshKind::Sphere,
+        model: Mat4::from_scale(Vec3::splat(radius)),
+        color: SPHERE,
+        pass: Pass::Translucent,
+        specular: 0.3,
+        rim: 0.8,
+        // Its far half is seen through both front faces and adds little; one
+        // blended pass fewer keeps CPU adapters interactive.
+        double_sided: false,
+        grid: None,
+    }
+}
+
+/// The view box of half side `b` (faint edges) and the coordinate axes
+/// through it, as the typed and the ℝⁿ views draw them.
+pub(crate) fn box_and_axes(view: &mut View3d, b: f32, ppp: f32, dark: bool) {
+    let corner = |i: u32| {
+        Vec3::new(
+            if i & 1 == 0 { -b } else { b },
+            if i & 2 == 0 { -b } else { b },
+            if i & 4 == 0 { -b } else { b },
+        )
+    };
+    for a in 0..8u32 {
+        for bit in [1u32, 2, 4] {
+            if a & bit == 0 {
+                view.polyline(
+                    [(corner(a), 0.0), (corner(a | bit), 0.0)],
+                    faint(1.0, 0.35, ppp, ink(dark)),
+                );
+            }
+        }
+    }
+    for (axis, color) in AXIS_COLORS.iter().enumerate() {
+        let mut e = Vec3::ZERO;
+        e[axis] = b;
+        view.polyline(
+            [(-e, 0.0), (e, 0.0)],
+            LineStyle::flat(*color, 1.5 * ppp, 0.5),
+        );
+    }
+}
+
 pub(crate) fn marker(center: Vec3, radius: f32, color: [f32; 4]) -> MeshDraw {
     MeshDraw {
         kind: MeshKind::SmallSphere,
@@ -282,18 +330,7 @@ pub fn momentum_view(
     // Momentum spheres: now (translucent) and at t = 0 (ghost circles).
     let x = sim.momentum();
     let r_now = (casimir_core::vector::norm(&x) * scale) as f32;
-    view.mesh(MeshDraw {
-        kind: MeshKind::Sphere,
-        model: Mat4::from_scale(Vec3::splat(r_now)),
-        color: SPHERE,
-        pass: Pass::Translucent,
-        specular: 0.3,
-        rim: 0.8,
-        // Its far half is seen through both front faces and adds little; one
-        // blended pass fewer keeps CPU adapters interactive.
-        double_sided: false,
-        grid: None,
-    });
+    view.mesh(sphere_glass(r_now));
     if options.ghost_sphere {
         let r0 = (casimir_core::vector::norm(&run.setting().x0) * scale) as f32;
         for (u, v) in [(Vec3::X, Vec3::Y), (Vec3::Y, Vec3::Z), (Vec3::Z, Vec3::X)] {

@@ -319,17 +319,6 @@ fn bad_starts_sizes_and_commands_are_refused_naming_the_flag() {
 #[test]
 fn commands_that_take_no_system_on_rn_yet_say_so() {
     refuse(
-        &[
-            "screenshot",
-            "--preset",
-            "heavy-top",
-            "--out",
-            "/tmp/never-written.png",
-        ],
-        "--vars/--algebra/--preset",
-        "simulate",
-    );
-    refuse(
         &["fate", "--preset", "so4", "--grid", "8x8"],
         "--grid",
         "R^3 only",
@@ -389,5 +378,96 @@ fn fate_on_rn_names_each_start_by_check_s_numbering() {
     assert!(
         err.contains("40 starts") && err.contains("eq1") && err.contains("eq2"),
         "{err}"
+    );
+}
+
+#[test]
+#[ignore = "needs a GPU adapter (lavapipe); run by scripts/check.sh"]
+fn screenshot_on_rn_draws_each_structure_s_views() {
+    let dir = std::env::temp_dir();
+    let shot = |t: &str, name: &str| {
+        let path = dir.join(format!("casimir-rn-{name}-{}.png", std::process::id()));
+        let out = casimir(&[
+            "screenshot",
+            "--preset",
+            "heavy-top",
+            "--t",
+            t,
+            "--size",
+            "480x270",
+            "--out",
+            path.to_str().unwrap(),
+        ]);
+        let err = String::from_utf8_lossy(&out.stderr).into_owned();
+        assert!(out.status.success(), "{err}");
+        assert!(err.contains("(m1, m2, m3) | (g1, g2, g3)"), "{err}");
+        let image = image::open(&path).unwrap().to_rgba8();
+        let _ = std::fs::remove_file(&path);
+        image
+    };
+    let (start, later) = (shot("0", "start"), shot("60", "later"));
+    // Γ's view (the right half) holds the unit sphere's blue glass.
+    let bluish = later
+        .enumerate_pixels()
+        .filter(|(x, _, p)| *x > 240 && u16::from(p[2]) > u16::from(p[0]) + 20)
+        .count();
+    assert!(bluish > 2000, "the Γ sphere: {bluish} blue pixels");
+    // The trajectory to t = 60 changes both halves of the picture.
+    for half in [0..240, 240..480] {
+        let differ = later
+            .enumerate_pixels()
+            .filter(|(x, y, p)| half.contains(x) && start.get_pixel(*x, *y) != *p)
+            .count();
+        assert!(
+            differ > 200,
+            "{half:?}: only {differ} pixels differ from t = 0"
+        );
+    }
+}
+
+#[test]
+fn screenshot_coords_are_checked_before_any_gpu_work() {
+    refuse(
+        &[
+            "screenshot",
+            "--preset",
+            "so4",
+            "--coords",
+            "a1,q,b3",
+            "--out",
+            "/tmp/never.png",
+        ],
+        "--coords",
+        "'q' is not a variable (a1, a2, a3, b1, b2, b3)",
+    );
+    refuse(
+        &[
+            "screenshot",
+            "--preset",
+            "so4",
+            "--coords",
+            "a1,b3",
+            "--out",
+            "/tmp/never.png",
+        ],
+        "--coords",
+        "three variable names",
+    );
+    refuse(
+        &["screenshot", "--coords", "x,y,z", "--out", "/tmp/never.png"],
+        "--coords",
+        "R^n",
+    );
+    refuse(
+        &[
+            "screenshot",
+            "--preset",
+            "so4",
+            "--ui",
+            "--out",
+            "/tmp/never.png",
+        ],
+        "--ui",
+        "3D views only",
     );
 }

@@ -18,6 +18,10 @@ pub struct ScreenshotArgs {
     /// Output PNG.
     #[arg(long)]
     pub out: std::path::PathBuf,
+    /// A system on ℝⁿ: three of its variables to draw, comma-separated
+    /// (default: the structure's own views, or the first three).
+    #[arg(long)]
+    pub coords: Option<String>,
     /// Image size WIDTHxHEIGHT, each between 16 and 4096.
     #[arg(long, default_value = "1280x720", value_parser = parse_size, allow_hyphen_values = true)]
     pub size: (u32, u32),
@@ -66,10 +70,41 @@ pub const MAX_FRAMES: u64 = 100_000;
 /// `casimir screenshot`: validates the flags, renders through
 /// [`crate::native::headless::screenshot`] and writes the PNG.
 pub(crate) fn screenshot(args: &ScreenshotArgs) -> Result<(), CliError> {
-    args.setting.refuse_poisson("screenshot")?;
     let setting = setting_with_warnings(&args.setting)?;
     if args.t < 0.0 {
         return Err(CliError::Usage(format!("--t: {} must be ≥ 0", args.t)));
+    }
+    if let Some(chosen) = args.setting.poisson_system()? {
+        let given = [
+            ("--ui", args.ui),
+            ("--cloud", args.cloud > 0),
+            ("--frames", args.frames > 1),
+            ("--device", args.device == Device::Gpu),
+        ];
+        if let Some((flag, _)) = given.iter().find(|g| g.1) {
+            return Err(CliError::Usage(format!(
+                "{flag}: a system on R^n's screenshot is its 3D views only, for now"
+            )));
+        }
+        image_path("--out", &args.out).map_err(CliError::Usage)?;
+        return crate::native::poisson_cli::screenshot(
+            &chosen,
+            &crate::native::poisson_cli::Shot {
+                t: args.t,
+                method: setting.method,
+                max_steps: args.max_steps,
+                size: args.size,
+                coords: args.coords.as_deref(),
+                out: &args.out,
+                backend: args.backend,
+            },
+        );
+    }
+    if let Some(coords) = &args.coords {
+        return Err(CliError::Usage(format!(
+            "--coords: '{}' picks coordinates of a system on R^n (--vars, --algebra or --preset)",
+            params::shown(coords)
+        )));
     }
     fixed_step_budget(&setting, args.t, 0, args.max_steps).map_err(CliError::Usage)?;
     if args.frames > 1 {
