@@ -8,12 +8,17 @@
 //! per time unit, or every accepted step) — the rows `casimir simulate
 //! --t-end T --rate N|steps` prints for that setting. The CSV's first line
 //! (a `#` comment) and the JSON's `sampling` say how it was sampled.
+//! A run on ℝⁿ keeps its samples, so its export ([`rn_trajectory`]) writes
+//! those up to the time shown, in the columns of `casimir simulate` on ℝⁿ.
 
 use std::io::Write;
 
 use casimir_core::custom::{CustomSystem, SystemSpec};
+use casimir_core::poisson::PoissonSystem;
+use casimir_core::poisson_run::PoissonSample;
 use casimir_core::{Sample, Setting, Simulation};
 
+use crate::live::rn_run::RnRun;
 use crate::live::run::Run;
 use crate::setting::sampling::Sampling;
 
@@ -231,6 +236,103 @@ pub fn file_name(run: &Run, kind: Kind) -> String {
         run.sim().time().floor(),
         kind.extension()
     )
+}
+
+/// The CSV header of a run on ℝⁿ: `t`, the variables, `H`, `C`, `K1`…
+#[must_use]
+pub fn rn_csv_header(system: &PoissonSystem) -> String {
+    let mut columns = vec!["t".to_owned()];
+    columns.extend(system.names().iter().cloned());
+    columns.extend(["H".to_owned(), "C".to_owned()]);
+    columns.extend((1..=system.kept()).map(|j| format!("K{j}")));
+    columns.join(",")
+}
+
+/// One sample of a run on ℝⁿ as a CSV row of [`rn_csv_header`]'s columns.
+#[must_use]
+pub fn rn_csv_row(r: &PoissonSample) -> String {
+    let mut values = vec![r.t];
+    values.extend(&r.x);
+    values.extend([r.h, r.c]);
+    values.extend(&r.k);
+    let text: Vec<String> = values.iter().map(f64::to_string).collect();
+    text.join(",")
+}
+
+/// A run on ℝⁿ as JSON: the system (its formulas and `Π` at the start),
+/// the start, the integrator, the samples and the error that ended it.
+#[must_use]
+pub fn rn_json(
+    system: &PoissonSystem,
+    structure: &str,
+    x0: &[f64],
+    method: &str,
+    rows: &[PoissonSample],
+    error: Option<&str>,
+) -> serde_json::Value {
+    let sources = system.sources();
+    let n = system.dim();
+    let matrix: Vec<Vec<f64>> = (0..n)
+        .map(|i| (0..n).map(|j| system.entry(x0, i, j)).collect())
+        .collect();
+    serde_json::json!({
+        "system": {
+            "variables": system.names(),
+            "structure": structure,
+            "hamiltonian": sources[0],
+            "casimir": sources[1],
+            "keep": &sources[2..],
+            "gain": system.gain,
+            "poisson_at_x0": matrix,
+        },
+        "x0": x0,
+        "integrator": method,
+        "samples": rows.iter().map(|r| serde_json::json!({
+            "t": r.t, "x": r.x, "H": r.h, "C": r.c, "K": r.k,
+        })).collect::<Vec<_>>(),
+        "error": error,
+    })
+}
+
+/// The run on ℝⁿ so far (every sample it holds up to the time shown) as
+/// CSV or JSON, and its file name (`casimir-heavy-top-t40.csv`).
+///
+/// # Errors
+/// A kind that is not a trajectory.
+pub fn rn_trajectory(run: &RnRun, kind: Kind) -> Result<(String, Vec<u8>), String> {
+    let rows = run.shown();
+    let bytes = match kind {
+        Kind::Csv => {
+            let mut text = rn_csv_header(&run.system);
+            text.push('\n');
+            for r in rows {
+                text.push_str(&rn_csv_row(r));
+                text.push('\n');
+            }
+            text.into_bytes()
+        }
+        Kind::Json => {
+            let doc = rn_json(
+                &run.system,
+                &run.setting.structure,
+                &run.setting.x0,
+                run.method.name(),
+                rows,
+                run.error.as_deref(),
+            );
+            let mut text = doc.to_string();
+            text.push('\n');
+            text.into_bytes()
+        }
+        other => return Err(format!("{} is not a trajectory export", other.extension())),
+    };
+    let what = run.setting.preset.unwrap_or(run.setting.structure.as_str());
+    let name = format!(
+        "casimir-{what}-t{:.0}.{}",
+        run.current().t.floor(),
+        kind.extension()
+    );
+    Ok((name, bytes))
 }
 
 /// The file name of a recording of the run (`casimir-case-I-t80.webm`).

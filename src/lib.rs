@@ -17,6 +17,7 @@ pub mod export;
 pub mod fonts;
 pub mod live;
 pub mod render;
+pub mod rn;
 pub mod scene;
 pub mod setting;
 pub mod ui;

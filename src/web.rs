@@ -146,7 +146,8 @@ impl WebHandle {
     }
 
     /// The current state as a plain object:
-    /// `{ t, x, H, H0, C0, C, L, case, inertia, integrator, backend, frames, notices, error, cloud, system }`,
+    /// `{ t, x, H, H0, C0, C, L, case, inertia, integrator, backend, frames, notices, error, cloud, system, rn }`,
+    /// `rn` as [`CasimirApp::rn_state`] writes it (null without a system on ℝⁿ),
     /// `cloud` and `system` as [`CasimirApp::cloud_state`] and
     /// [`CasimirApp::system_state`] write them (for a custom system `C0`
     /// holds `K` and `L` is null).
@@ -177,6 +178,7 @@ impl WebHandle {
             "error": app.run.error,
             "cloud": app.cloud_state(),
             "system": app.system_state(),
+            "rn": app.rn_state(),
             "theme": app.theme_name(),
             "layout": app.layout_state(),
             "camera": app.camera_state(),

@@ -32,7 +32,7 @@ const CORE_LAYERS: &[&str] = &[
 
 /// The app's feature folders (and top-level files), bottom first.
 const APP_LAYERS: &[&str] = &[
-    "setting", "live", "render", "scene", "cloud", "custom", "export", "fonts", "ui", "app",
+    "setting", "live", "render", "scene", "cloud", "custom", "rn", "export", "fonts", "ui", "app",
     "native", "web",
 ];
 

@@ -118,7 +118,7 @@ fn the_custom_system_is_typed_into_its_fields_and_errors_are_shown_beside_them()
         h.query_by_label("H =").is_none(),
         "the rigid body has no formula fields"
     );
-    h.get_by_label("Custom").click();
+    h.get_by_label("Custom ℝ³").click();
     h.run_steps(3);
     assert!(h.state().run.spec().is_some(), "custom runs");
     // The rigid body as formulas: its equilibria are the six axis ends.
@@ -216,7 +216,7 @@ fn every_control_says_what_it_does() {
     h.run_steps(3);
     let mut missing = controls_without_tooltips(&h);
     // The custom system's fields, parameters and equilibria list.
-    h.get_by_label("Custom").click();
+    h.get_by_label("Custom ℝ³").click();
     h.run_steps(3);
     missing.extend(controls_without_tooltips(&h));
     assert_all_explained(missing);
@@ -342,4 +342,53 @@ fn no_nan_or_inf_in_the_window_for_any_gallery_entry_or_preset() {
         !found.is_empty() && found.iter().all(|t| t == "NaN"),
         "{found:?}"
     );
+}
+
+/// System → Poisson ℝⁿ runs the heavy top: time advances, `H` and `|Γ|²`
+/// stay, the critical points are listed with their verdicts; as a typed
+/// matrix, an entry that breaks antisymmetry is refused with the entry
+/// named and the last valid run goes on.
+#[test]
+fn a_system_on_rn_is_chosen_run_and_a_bad_entry_refused() {
+    let mut h = harness();
+    h.get_by_label("Poisson ℝⁿ").click();
+    h.run_steps(3);
+    let rn = h.state().rn.as_ref().expect("a run on R^n");
+    assert_eq!(rn.setting.preset, Some("heavy-top"));
+    assert_eq!(rn.system.dim(), 6);
+    h.run_steps(30);
+    let rn = h.state().rn.as_ref().unwrap();
+    assert!(rn.time > 1.0, "time advances: {}", rn.time);
+    let (first, now) = (&rn.samples[0], rn.current());
+    assert!((now.h - first.h).abs() < 1e-8 * first.h.abs());
+    assert!((now.k[0] - first.k[0]).abs() < 1e-8);
+    assert!(now.c < first.c, "C falls: {} → {}", first.c, now.c);
+    assert!(
+        h.query_all_by_label_contains("asymptotically stable")
+            .count()
+            >= 1
+    );
+    h.get_by_label_contains("|ΔH|/|H|");
+    h.get_by_value("se3").click();
+    h.run_steps(2);
+    h.get_by_label("typed").click();
+    h.run_steps(3);
+    assert_eq!(h.state().edit.raw.rn.as_ref().unwrap().structure, "typed");
+    // Π[1][2] (a TextEdit's value shows on its node and its text's).
+    h.get_all_by_value("-m3").next().unwrap().focus();
+    h.run_steps(2);
+    h.get_all_by_value("-m3").next().unwrap().type_text("+1");
+    h.run_steps(3);
+    let error = h.state().edit.error.clone().expect("the entry's error");
+    assert_eq!(error.key, casimir::params::Field::Poisson, "{error:?}");
+    h.get_by_label_contains("Π is not antisymmetric: Π[1][2]");
+    let t = h.state().rn.as_ref().unwrap().time;
+    h.run_steps(3);
+    assert!(
+        h.state().rn.as_ref().unwrap().time > t,
+        "the last valid run goes on"
+    );
+    h.get_by_label("Rigid body").click();
+    h.run_steps(3);
+    assert!(h.state().rn.is_none(), "back to the rigid body");
 }

@@ -36,6 +36,13 @@ impl CasimirApp {
         if request.n == 0 || self.cloud.is_some() || self.cloud_error.is_some() {
             return;
         }
+        if self.rn.is_some() {
+            self.cloud_error = Some(
+                "the cloud runs on the rigid body and on systems on ℝ³; on ℝⁿ use casimir fate --preset …"
+                    .to_owned(),
+            );
+            return;
+        }
         let interactive = self.clock == Clock::Wall;
         if let Some(system) = self.run.sim().custom_system() {
             // Its targets are the level's stable equilibria: wait for them.
@@ -159,6 +166,32 @@ impl CasimirApp {
             Split::Columns(_) => scene::layout(ViewRect::full(size)),
             Split::Rows(_) => scene::stacked(ViewRect::full(size)),
         };
+        if let Some(rn) = &self.rn {
+            let triples = self.rn_triples();
+            let shown = rn.shown();
+            scene::poisson::poisson_view(
+                &mut self.momentum,
+                shown,
+                &rn.critical,
+                &triples[0],
+                &self.momentum_camera,
+                left,
+                &self.options,
+            );
+            match triples.get(1) {
+                Some(second) if !full => scene::poisson::poisson_view(
+                    &mut self.body,
+                    shown,
+                    &rn.critical,
+                    second,
+                    &self.body_camera,
+                    right,
+                    &self.options,
+                ),
+                _ => self.body.clear(),
+            }
+            return (left, right);
+        }
         if custom {
             crate::custom::scene::custom_view(
                 &mut self.momentum,
@@ -204,9 +237,10 @@ impl CasimirApp {
         // A custom system has no body to turn, and a phone has no room for
         // it: the momentum view takes the whole area. A tablet in portrait
         // stacks the two views.
-        let custom = self.run.spec().is_some();
+        let custom = self.run.spec().is_some() && self.rn.is_none();
+        let one = (custom || self.rn.is_some()) && self.rn_triples().len() < 2;
         let split = match self.layout {
-            _ if custom => Split::One,
+            _ if one => Split::One,
             Layout::Phone => Split::One,
             Layout::Tablet => Split::Rows(rect.top() + rect.height() * scene::MOMENTUM_SHARE),
             Layout::Desktop => Split::Columns(rect.left() + rect.width() * scene::MOMENTUM_SHARE),
@@ -259,6 +293,61 @@ impl CasimirApp {
         }
     }
 
+    /// The coordinate triples the views of the ℝⁿ run show (empty without one).
+    pub(super) fn rn_triples(&self) -> Vec<scene::poisson::Triple> {
+        self.rn.as_ref().map_or_else(Vec::new, |rn| {
+            scene::poisson::triples(&rn.setting.structure, rn.system.names(), rn.setting.coords)
+        })
+    }
+
+    /// The titles over the views of the ℝⁿ run.
+    fn rn_labels(
+        &self,
+        painter: &egui::Painter,
+        rect: egui::Rect,
+        split: Split,
+        ink: egui::Color32,
+    ) {
+        let triples = self.rn_triples();
+        let small = egui::FontId::proportional(11.0);
+        let corner = |i: usize| match (i, split) {
+            (1, Split::Columns(x)) => egui::pos2(x + 10.0, rect.top() + 8.0),
+            (1, Split::Rows(y)) => egui::pos2(rect.left() + 10.0, y + 8.0),
+            _ => rect.left_top() + egui::vec2(10.0, 8.0),
+        };
+        for (i, t) in triples
+            .iter()
+            .enumerate()
+            .take(if split == Split::One { 1 } else { 2 })
+        {
+            let sphere = if t.sphere {
+                ", on the sphere of its kept length"
+            } else {
+                ""
+            };
+            painter.text(
+                corner(i),
+                egui::Align2::LEFT_TOP,
+                format!("{}{sphere}", t.title),
+                egui::FontId::proportional(13.0),
+                ink,
+            );
+        }
+        painter.text(
+            corner(0) + egui::vec2(0.0, 18.0),
+            egui::Align2::LEFT_TOP,
+            "trajectory coloured by C (viridis: early to late); critical points teal asymptotically stable, red unstable; dot: now",
+            small,
+            ink,
+        );
+        if let Split::Columns(x) = split {
+            painter.line_segment(
+                [egui::pos2(x, rect.top()), egui::pos2(x, rect.bottom())],
+                egui::Stroke::new(1.0, egui::Color32::from_gray(210)),
+            );
+        }
+    }
+
     /// The titles over the 3D views.
     pub(super) fn view_labels(
         &self,
@@ -274,6 +363,10 @@ impl CasimirApp {
         } else {
             egui::Color32::from_rgb(60, 62, 70)
         };
+        if self.rn.is_some() {
+            self.rn_labels(painter, rect, split, ink);
+            return;
+        }
         if custom {
             painter.text(
                 rect.left_top() + egui::vec2(10.0, 8.0),

@@ -46,6 +46,17 @@ impl CasimirApp {
                     );
                 }
             },
+            Kind::Csv | Kind::Json if self.rn.is_some() => {
+                let done = self
+                    .rn
+                    .as_ref()
+                    .map(|rn| crate::export::rn_trajectory(rn, kind));
+                match done {
+                    Some(Ok((name, bytes))) => self.deliver(name, kind, bytes),
+                    Some(Err(e)) => self.export_message = Some(format!("export failed: {e}")),
+                    None => {}
+                }
+            }
             Kind::Csv | Kind::Json => {
                 match crate::export::trajectory(&self.run, kind, self.edit.raw.sampling) {
                     Ok(bytes) => {

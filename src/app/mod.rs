@@ -147,6 +147,9 @@ type ScreenshotSlot = std::sync::Arc<std::sync::Mutex<Option<std::sync::Arc<egui
 pub struct CasimirApp {
     /// The current (last valid) run.
     pub run: Run,
+    /// The run of a system on ℝⁿ, while one is chosen (then it is what the
+    /// views, plots and readouts show, and `run` waits).
+    pub rn: Option<crate::live::rn_run::RnRun>,
     /// The panel's fields.
     pub edit: Edit,
     /// Whether time advances.
@@ -266,6 +269,7 @@ impl CasimirApp {
         let setting = *run.setting();
         Self {
             run,
+            rn: None,
             edit: Edit {
                 raw: RawSetting::from_setting(&setting),
                 error: None,
@@ -319,6 +323,13 @@ impl CasimirApp {
             self.cloud = None;
             self.cloud_error = None;
         }
+        if self.edit.raw.rn.is_some() {
+            self.apply_rn_edit();
+            return;
+        }
+        if self.rn.take().is_some() {
+            self.cloud_error = None;
+        }
         match self.edit.raw.build() {
             Ok(setting) => {
                 self.edit.error = None;
@@ -350,10 +361,43 @@ impl CasimirApp {
         }
     }
 
+    /// Applies fields holding a system on ℝⁿ: a new run when the system,
+    /// the start, the gain or the integrator changed.
+    fn apply_rn_edit(&mut self) {
+        let raw = &self.edit.raw;
+        let same = self.rn.as_ref().is_some_and(|r| {
+            Some(&r.setting) == raw.rn.as_ref()
+                && r.system.gain == raw.gain
+                && r.method == raw.integrator.with(raw.dt, raw.rtol, raw.atol)
+        });
+        if same {
+            self.edit.error = None;
+            return;
+        }
+        match crate::live::rn_run::RnRun::new(raw) {
+            Ok(run) => {
+                self.edit.error = None;
+                self.rn = Some(run);
+                self.cloud = None;
+                if let Some(callback) = &mut self.on_setting_change {
+                    callback(&self.edit.raw);
+                }
+            }
+            Err(e) => self.edit.error = Some(e),
+        }
+    }
+
     /// A link that reproduces this run: the page's address (on the web) plus the
     /// setting as a URL hash.
     #[must_use]
     pub fn link(&self) -> String {
+        if let Some(rn) = &self.rn {
+            let raw = crate::setting::params::RawSetting {
+                rn: Some(rn.setting.clone()),
+                ..self.edit.raw.clone()
+            };
+            return format!("{}{}", self.base_url, crate::setting::hash::format(&raw));
+        }
         let raw = crate::setting::params::RawSetting {
             cloud: self.edit.raw.cloud,
             system: self.run.spec().cloned(),
@@ -370,15 +414,21 @@ impl CasimirApp {
     pub fn load_hash(&mut self, text: &str) {
         let (raw, messages) = crate::setting::hash::parse(text);
         self.notices = messages;
-        let restart = raw.build().is_ok_and(|s| s == *self.run.setting())
-            && raw.system.as_ref() == self.run.spec();
+        let restart = match (&raw.rn, &self.rn) {
+            (Some(a), Some(b)) => *a == b.setting,
+            (None, None) => {
+                raw.build().is_ok_and(|s| s == *self.run.setting())
+                    && raw.system.as_ref() == self.run.spec()
+            }
+            _ => false,
+        };
         match raw.window {
             Some(crate::setting::params::WindowKind::Hessian) => self.hessian_open = true,
             Some(crate::setting::params::WindowKind::Precision) => self.precision.open = true,
             None => {}
         }
         self.options.fate_map = raw.fate_map;
-        if raw.fate_map && raw.system.is_some() {
+        if raw.fate_map && (raw.system.is_some() || raw.rn.is_some()) {
             self.notices.push(
                 "fates=on: the fate map is drawn for the rigid body only, not for a typed system"
                     .to_owned(),
@@ -400,6 +450,9 @@ impl CasimirApp {
 
     /// Restarts the current setting from `t = 0`.
     pub fn reset(&mut self) {
+        if let Some(rn) = &mut self.rn {
+            *rn = rn.restarted();
+        }
         self.run = self.run.restarted();
         self.cloud = None;
     }
@@ -420,6 +473,12 @@ impl CasimirApp {
                 }
             }
             Action::TogglePlay => self.playing = !self.playing,
+            Action::Step if self.rn.is_some() => {
+                self.playing = false;
+                if let Some(rn) = &mut self.rn {
+                    rn.advance(crate::live::rn_run::SAMPLE_DT);
+                }
+            }
             Action::Step => {
                 self.playing = false;
                 let h = self.run.setting().method.fixed_step().unwrap_or(0.1);
@@ -513,9 +572,16 @@ impl CasimirApp {
         self.ensure_cloud(render_state);
         if self.playing {
             let dt = self.frame_dt(ui) * self.time_scale;
-            self.run.advance(dt);
-            if self.run.error.is_some() {
-                self.playing = false;
+            if let Some(rn) = &mut self.rn {
+                rn.advance(dt);
+                if rn.error.is_some() {
+                    self.playing = false;
+                }
+            } else {
+                self.run.advance(dt);
+                if self.run.error.is_some() {
+                    self.playing = false;
+                }
             }
         }
         if let Some(cloud) = &mut self.cloud {
@@ -527,7 +593,11 @@ impl CasimirApp {
         if !self.levels.idle() {
             ui.ctx().request_repaint();
         }
-        if self.options.fate_map && self.run.spec().is_none() && !self.fate_map.finished() {
+        if self.options.fate_map
+            && self.rn.is_none()
+            && self.run.spec().is_none()
+            && !self.fate_map.finished()
+        {
             // Where the device computes, the GPU path; else the CPU's slice,
             // which takes the cloud's share of a slow frame (a CPU WebGL2
             // draws one in ~0.5 s) so that it does not crawl there.
@@ -586,7 +656,10 @@ impl CasimirApp {
             egui::Panel::bottom("plots")
                 .resizable(false)
                 .exact_size(plot_height)
-                .show(ui, |ui| crate::ui::plots::show(ui, &self.run));
+                .show(ui, |ui| match &self.rn {
+                    Some(rn) => crate::ui::plots::show_rn(ui, rn),
+                    None => crate::ui::plots::show(ui, &self.run),
+                });
         }
         egui::CentralPanel::no_frame().show(ui, |ui| self.show_3d(ui, render_state));
         self.show_precision(ui);

@@ -1,5 +1,6 @@
 //! The JSON state the page reports (`window.casimir.state()`): the cloud,
-//! the typed system, the layout, the cameras and the theme's name.
+//! the typed system, a system on ℝⁿ, the layout, the cameras and the
+//! theme's name.
 
 use super::*;
 
@@ -68,6 +69,42 @@ impl CasimirApp {
             "phi": spec.phi,
             "parameters": parameters,
             "equilibria": equilibria,
+        })
+    }
+
+    /// A system on ℝⁿ as the page's `state().rn` reports it: `{ structure,
+    /// preset, variables, t, x, H, C, K, H_drift, error, critical: [{ x,
+    /// eigenvalues, stability, at_rest }] }`, or null without one.
+    #[must_use]
+    pub fn rn_state(&self) -> serde_json::Value {
+        let Some(rn) = &self.rn else {
+            return serde_json::Value::Null;
+        };
+        let (first, now) = (&rn.samples[0], rn.current());
+        let critical: Vec<serde_json::Value> = rn
+            .critical
+            .iter()
+            .map(|c| {
+                serde_json::json!({
+                    "x": c.x,
+                    "eigenvalues": c.eigenvalues,
+                    "stability": c.stability.label(),
+                    "at_rest": c.at_rest(),
+                })
+            })
+            .collect();
+        serde_json::json!({
+            "structure": rn.setting.structure,
+            "preset": rn.setting.preset,
+            "variables": rn.system.names(),
+            "t": now.t,
+            "x": now.x,
+            "H": now.h,
+            "C": now.c,
+            "K": now.k,
+            "H_drift": (now.h - first.h).abs() / first.h.abs().max(1e-300),
+            "error": rn.error,
+            "critical": critical,
         })
     }
 

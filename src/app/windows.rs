@@ -65,6 +65,7 @@ impl CasimirApp {
                     precision_open: self.precision.open,
                     hessian_open: self.hessian_open,
                     run: &self.run,
+                    rn: self.rn.as_ref(),
                     backend: &self.backend,
                     cloud: self.cloud.as_ref(),
                     cloud_error: self.cloud_error.as_deref(),

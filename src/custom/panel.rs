@@ -1,9 +1,10 @@
 //! The panel's "System" section: the rigid body, or a custom Hamilton–Poisson
 //! system typed as formulas.
 //!
-//! [`choice`] switches between the two (a custom system starts from the rigid
-//! body written as formulas, so the switch changes nothing visible until a
-//! formula is edited). [`custom`] edits `H`, `K` and `φ` (each field with its
+//! [`choice`] switches between them and a system on ℝⁿ (a custom system
+//! starts from the rigid body written as formulas, so the switch changes
+//! nothing visible until a formula is edited; ℝⁿ starts from the heavy top,
+//! edited in [`crate::rn::panel`]). [`custom`] edits `H`, `K` and `φ` (each field with its
 //! error beside it: the column and what was expected, while the last valid
 //! system keeps running), the parameters (a drag value each, plus adding and
 //! removing one), loads a preset, and lists the equilibria on the current
@@ -16,34 +17,58 @@ use crate::setting::params::{Field, RawSetting, SettingError};
 
 const ERROR: Color32 = Color32::from_rgb(190, 30, 30);
 
-/// The rigid body or custom choice. Returns whether it changed.
+/// Which system the panel edits.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Kind {
+    RigidBody,
+    Custom,
+    Rn,
+}
+
+/// The rigid body, custom (ℝ³) or ℝⁿ choice. Returns whether it changed.
 pub fn choice(ui: &mut egui::Ui, raw: &mut RawSetting) -> bool {
-    let mut custom = raw.system.is_some();
-    let before = custom;
-    ui.horizontal(|ui| {
+    let kind = |raw: &RawSetting| match (&raw.rn, &raw.system) {
+        (Some(_), _) => Kind::Rn,
+        (None, Some(_)) => Kind::Custom,
+        (None, None) => Kind::RigidBody,
+    };
+    let before = kind(raw);
+    let mut chosen = before;
+    ui.horizontal_wrapped(|ui| {
         ui.strong("System");
-        ui.radio_value(&mut custom, false, "Rigid body")
+        ui.radio_value(&mut chosen, Kind::RigidBody, "Rigid body")
             .on_hover_text(
                 "Euler's free rigid body, dx/dt = x × ∇H, H = ½ Σ x²/I per axis, with the paper's Casimir cases",
             );
-        ui.radio_value(&mut custom, true, "Custom").on_hover_text(
+        ui.radio_value(&mut chosen, Kind::Custom, "Custom ℝ³").on_hover_text(
             "any Hamilton–Poisson system on ℝ³: dx/dt = ∇K × ∇H + k·∇H × (∇H × ∇C), C = φ(K)",
         );
+        ui.radio_value(&mut chosen, Kind::Rn, "Poisson ℝⁿ").on_hover_text(
+            "any Poisson matrix Π(x) on ℝⁿ (n = 2 to 9; the heavy top, so(4), typed matrices): dx/dt = Π∇H − k|∇H|² P∇C, P the projector off ∇H and the kept Casimirs",
+        );
     });
-    if custom == before {
+    if chosen == before {
         return false;
     }
-    if custom {
-        let preset = &PRESETS[0];
-        raw.system = Some(preset.spec());
-        raw.x0 = preset.x0;
-    } else {
-        raw.system = None;
+    raw.rn = None;
+    raw.system = None;
+    match chosen {
+        Kind::Custom => {
+            let preset = &PRESETS[0];
+            raw.system = Some(preset.spec());
+            raw.x0 = preset.x0;
+        }
+        Kind::Rn => {
+            raw.rn = Some(crate::setting::rn::RnSetting::preset(
+                &casimir_core::poisson::presets::POISSON_PRESETS[0],
+            ));
+        }
+        Kind::RigidBody => {}
     }
     true
 }
 
-fn formula_field(
+pub(crate) fn formula_field(
     ui: &mut egui::Ui,
     label: &str,
     hint: &str,
@@ -142,7 +167,7 @@ pub fn custom(
         Field::Phi,
     );
     changed |= phi_forms(ui, spec);
-    changed |= parameters(ui, spec);
+    changed |= parameters(ui, &mut spec.parameters);
     if let Some(e) = error
         && e.key == Field::Param
     {
@@ -226,10 +251,12 @@ fn phi_forms(ui: &mut egui::Ui, spec: &mut SystemSpec) -> bool {
     true
 }
 
-fn parameters(ui: &mut egui::Ui, spec: &mut SystemSpec) -> bool {
+/// The parameters' editor: a name, a slider and a number each, removing
+/// one, adding one. Returns whether any changed.
+pub(crate) fn parameters(ui: &mut egui::Ui, list: &mut Vec<(String, f64)>) -> bool {
     let mut changed = false;
     let mut remove = None;
-    for (i, (name, value)) in spec.parameters.iter_mut().enumerate() {
+    for (i, (name, value)) in list.iter_mut().enumerate() {
         ui.horizontal(|ui| {
             changed |= ui
                 .add(egui::TextEdit::singleline(name).desired_width(48.0))
@@ -260,7 +287,7 @@ fn parameters(ui: &mut egui::Ui, spec: &mut SystemSpec) -> bool {
         });
     }
     if let Some(i) = remove {
-        spec.parameters.remove(i);
+        list.remove(i);
         changed = true;
     }
     if ui
@@ -271,11 +298,11 @@ fn parameters(ui: &mut egui::Ui, spec: &mut SystemSpec) -> bool {
         let name = (b'a'..=b'w')
             .map(|c| char::from(c).to_string())
             .find(|n| {
-                !spec.parameters.iter().any(|(p, _)| p == n)
+                !list.iter().any(|(p, _)| p == n)
                     && !casimir_core::custom::RESERVED.contains(&n.as_str())
             })
-            .unwrap_or_else(|| format!("p{}", spec.parameters.len()));
-        spec.parameters.push((name, 1.0));
+            .unwrap_or_else(|| format!("p{}", list.len()));
+        list.push((name, 1.0));
         changed = true;
     }
     changed

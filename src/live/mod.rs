@@ -3,4 +3,5 @@
 //! frame ([`precision_job`]). Imports [`crate::setting`] and the core.
 
 pub mod precision_job;
+pub mod rn_run;
 pub mod run;

@@ -274,6 +274,39 @@ pub fn render_app(
     Ok(image)
 }
 
+/// The whole app showing the system on ℝⁿ of `raw` at time `t`: its panel,
+/// plots and views, through [`render_app`] (and its blank-view guard).
+///
+/// # Errors
+/// A field the app refuses (a [`UsageError`] naming it), a failed step, or
+/// a GPU failure.
+pub fn screenshot_rn_app(
+    gpu: &Gpu,
+    raw: crate::setting::params::RawSetting,
+    t: f64,
+    size: (u32, u32),
+) -> anyhow::Result<RgbaImage> {
+    let mut app = CasimirApp::paper();
+    app.edit.raw = raw;
+    app.apply_edit();
+    if let Some(e) = &app.edit.error {
+        return Err(UsageError(format!("--{}: {}", e.key.key(), e.message)).into());
+    }
+    let rn = app
+        .rn
+        .as_mut()
+        .ok_or_else(|| anyhow!("the app holds no system on R^n"))?;
+    while rn.time < t && rn.error.is_none() {
+        rn.advance(t - rn.time);
+    }
+    if let Some(e) = &rn.error {
+        return Err(anyhow!("integration stopped: {e}"));
+    }
+    app.playing = false;
+    app.clock = Clock::Fixed(0.0);
+    render_app(gpu, &mut app, size, 3)
+}
+
 /// Runs `draw` for `frames` frames (at least two) of an `egui::Context` with a
 /// fixed clock and the light theme over a window of `size` pixels, and paints
 /// the last frame into an image with `egui_wgpu::Renderer`.

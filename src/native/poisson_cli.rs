@@ -98,6 +98,8 @@ pub struct Chosen {
     pub structure: String,
     /// The preset it came from, if any.
     pub preset: Option<&'static PoissonPreset>,
+    /// Its text, as the app holds it.
+    pub spec: PoissonSpec,
 }
 
 impl PoissonFlags {
@@ -163,6 +165,7 @@ impl PoissonFlags {
             x0,
             structure,
             preset: self.preset,
+            spec,
         }))
     }
 
@@ -229,25 +232,6 @@ fn usage(message: impl Into<String>) -> CliError {
     CliError::Usage(params::cut(&message.into(), 400))
 }
 
-/// The CSV header of a run on ℝⁿ: `t`, the variables, `H`, `C`, `K1`…
-#[must_use]
-pub fn csv_header(system: &PoissonSystem) -> String {
-    let mut columns = vec!["t".to_owned()];
-    columns.extend(system.names().iter().cloned());
-    columns.extend(["H".to_owned(), "C".to_owned()]);
-    columns.extend((1..=system.kept()).map(|j| format!("K{j}")));
-    columns.join(",")
-}
-
-fn csv_row(r: &PoissonSample) -> String {
-    let mut values = vec![r.t];
-    values.extend(&r.x);
-    values.extend([r.h, r.c]);
-    values.extend(&r.k);
-    let text: Vec<String> = values.iter().map(f64::to_string).collect();
-    text.join(",")
-}
-
 /// `casimir simulate` on ℝⁿ.
 ///
 /// # Errors
@@ -277,9 +261,9 @@ pub fn simulate(
         if json {
             write_json(out, chosen, method, &rows, failure.as_deref())
         } else {
-            writeln!(out, "{}", csv_header(&chosen.system))?;
+            writeln!(out, "{}", crate::export::rn_csv_header(&chosen.system))?;
             for r in &rows {
-                writeln!(out, "{}", csv_row(r))?;
+                writeln!(out, "{}", crate::export::rn_csv_row(r))?;
             }
             Ok(())
         }
@@ -298,29 +282,14 @@ fn write_json(
     rows: &[PoissonSample],
     error: Option<&str>,
 ) -> std::io::Result<()> {
-    let s = &chosen.system;
-    let sources = s.sources();
-    let n = s.dim();
-    let matrix: Vec<Vec<f64>> = (0..n)
-        .map(|i| (0..n).map(|j| s.entry(&chosen.x0, i, j)).collect())
-        .collect();
-    let doc = serde_json::json!({
-        "system": {
-            "variables": s.names(),
-            "structure": chosen.structure,
-            "hamiltonian": sources[0],
-            "casimir": sources[1],
-            "keep": &sources[2..],
-            "gain": s.gain,
-            "poisson_at_x0": matrix,
-        },
-        "x0": chosen.x0,
-        "integrator": method.name(),
-        "samples": rows.iter().map(|r| serde_json::json!({
-            "t": r.t, "x": r.x, "H": r.h, "C": r.c, "K": r.k,
-        })).collect::<Vec<_>>(),
-        "error": error,
-    });
+    let doc = crate::export::rn_json(
+        &chosen.system,
+        &chosen.structure,
+        &chosen.x0,
+        method.name(),
+        rows,
+        error,
+    );
     serde_json::to_writer(&mut *out, &doc).map_err(std::io::Error::other)?;
     writeln!(out)
 }
@@ -638,6 +607,9 @@ pub struct Shot<'a> {
     pub out: &'a std::path::Path,
     /// The graphics API.
     pub backend: crate::native::headless::Backend,
+    /// `--ui`: the whole app, with these fields (the integrator's and the
+    /// gain) beside the system.
+    pub ui: Option<crate::setting::params::RawSetting>,
 }
 
 /// Samples a screenshot's trajectory is drawn from.
@@ -676,6 +648,32 @@ pub fn screenshot(chosen: &Chosen, shot: &Shot<'_>) -> Result<(), CliError> {
             Some([index(a)?, index(b)?, index(c)?])
         }
     };
+    if let Some(raw) = &shot.ui {
+        let raw = crate::setting::params::RawSetting {
+            rn: Some(crate::setting::rn::RnSetting {
+                spec: chosen.spec.clone(),
+                structure: chosen.structure.clone(),
+                x0: chosen.x0.clone(),
+                coords: asked,
+                preset: chosen.preset.map(|p| p.key),
+            }),
+            ..raw.clone()
+        };
+        let gpu = crate::native::gpu::Gpu::open(shot.backend, |_| {})?;
+        let image = crate::native::headless::screenshot_rn_app(&gpu, raw, shot.t, shot.size)?;
+        image.save(shot.out).map_err(|e| {
+            CliError::Failed(anyhow::anyhow!("writing {}: {e}", shot.out.display()))
+        })?;
+        eprintln!(
+            "casimir: wrote {} ({}x{}, the app at t = {}) on {}",
+            shot.out.display(),
+            shot.size.0,
+            shot.size.1,
+            shot.t,
+            gpu.describe()
+        );
+        return Ok(());
+    }
     let times: Vec<f64> = (0..=SHOT_SAMPLES)
         .map(|i| shot.t * i as f64 / SHOT_SAMPLES as f64)
         .collect();

@@ -149,6 +149,7 @@ impl SettingFlags {
                     parameters: self.params.clone(),
                 }
             }),
+            rn: None,
             theme: None,
             window: None,
             sampling: crate::setting::sampling::Sampling::default(),

@@ -14,7 +14,7 @@ pub struct Entry {
 }
 
 /// The gallery, in the order the panel lists it.
-pub const GALLERY: [Entry; 12] = [
+pub const GALLERY: [Entry; 15] = [
     Entry {
         name: "Paper, Figure 1",
         hash: "#case=I&inertia=4,1.5,1&x0=-0.1,0.2,0.175&integrator=dp54",
@@ -75,6 +75,21 @@ pub const GALLERY: [Entry; 12] = [
         hash: "#system=rikitake",
         line: "Rikitake's two-disk dynamo without friction, dissipated: the equilibria of the level and their verdicts.",
     },
+    Entry {
+        name: "Heavy top into a Staude rotation (se(3), ℝ⁶)",
+        hash: "#rn=heavy-top",
+        line: "The asymmetric heavy top, C = −Π·Γ dissipated with |Γ|² kept: the energy stays, the vertical angular momentum grows, and the top ends turning steadily about the vertical.",
+    },
+    Entry {
+        name: "so(4) free rigid body (Manakov, ℝ⁶)",
+        hash: "#rn=so4",
+        line: "so(4) split as two copies of so(3): |a|² dissipated, |b|² kept; a and b each move on their sphere to the stable point of the level.",
+    },
+    Entry {
+        name: "Rotor stabilising the middle axis (ℝ³)",
+        hash: "#rn=rotor",
+        line: "Bloch–Krishnaprasad–Marsden–Sánchez de Alvarez: with rotor gain k > 1 − I₃/λ₂ the middle axis is stable, and the dissipation makes it attract.",
+    },
 ];
 
 #[cfg(test)]
@@ -85,8 +100,12 @@ mod tests {
     fn every_entry_loads_without_notices() {
         for e in &GALLERY {
             let (raw, notices) = crate::setting::hash::parse(e.hash);
+            assert_eq!(e.hash.starts_with("#rn="), raw.rn.is_some(), "{}", e.name);
             assert!(notices.is_empty(), "{}: {notices:?}", e.name);
             assert!(raw.build().is_ok(), "{}", e.name);
+            if let Some(rn) = &raw.rn {
+                assert!(rn.compile(raw.gain).is_ok(), "{}", e.name);
+            }
         }
     }
 }

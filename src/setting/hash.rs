@@ -7,6 +7,7 @@
 //! so a copied link reproduces the run.
 
 use crate::setting::params::{self, Field, RawSetting};
+use crate::setting::values::percent_encode;
 
 /// Parses a hash (with or without the leading `#`). Returns the setting and one
 /// message per malformed or unknown part.
@@ -16,6 +17,9 @@ pub fn parse(hash: &str) -> (RawSetting, Vec<String>) {
     let mut messages = Vec::new();
     let text = hash.trim().trim_start_matches('#');
     let mut custom = CustomParts::default();
+    let mut rn = crate::setting::rn::RnParts::default();
+    let mut x0_text: Option<String> = None;
+    let on_rn = text.split('&').any(|p| p.trim_start().starts_with("rn="));
     for part in text.split('&').filter(|p| !p.trim().is_empty()) {
         let Some((key, value)) = part.split_once('=') else {
             messages.push(format!(
@@ -30,7 +34,33 @@ pub fn parse(hash: &str) -> (RawSetting, Vec<String>) {
         let result: Result<(), String> = match key {
             "case" => params::case_name(&value).map(|v| raw.case = v),
             "inertia" => params::inertia(&value).map(|v| raw.inertia = v),
-            "x0" => params::vec3(&value).map(|v| raw.x0 = v),
+            "x0" => {
+                x0_text = Some(value.clone());
+                // A start on ℝⁿ has n numbers: the ℝⁿ parts check it.
+                params::vec3(&value)
+                    .map(|v| raw.x0 = v)
+                    .or_else(|e| if on_rn { Ok(()) } else { Err(e) })
+            }
+            "rn" => {
+                rn.rn = Some(value.clone());
+                Ok(())
+            }
+            "vars" => {
+                rn.vars = Some(value.clone());
+                Ok(())
+            }
+            "poisson" => {
+                rn.poisson = Some(value.clone());
+                Ok(())
+            }
+            "keep" => {
+                rn.keep.push(value.clone());
+                Ok(())
+            }
+            "view" => {
+                rn.view = Some(value.clone());
+                Ok(())
+            }
             "m0" => params::number(&value).map(|v| raw.m0 = Some(v)),
             "gain" => params::positive(&value).map(|v| raw.gain = v),
             "integrator" => params::integrator_name(&value).map(|v| raw.integrator = v),
@@ -74,7 +104,27 @@ pub fn parse(hash: &str) -> (RawSetting, Vec<String>) {
             ));
         }
     }
-    if let Err(e) = custom.apply(&mut raw, text.contains("x0=")) {
+    if rn.is_set() || rn.vars.is_some() || rn.poisson.is_some() || !rn.keep.is_empty() {
+        match rn.apply(
+            custom.hamiltonian.as_deref(),
+            custom.casimir.as_deref(),
+            custom.parameters.as_deref(),
+            x0_text.as_deref(),
+        ) {
+            Ok(setting) => raw.rn = setting,
+            Err(e) => messages.push(format!("URL: {e}; using the rigid body")),
+        }
+        if let Some(setting) = &raw.rn
+            && let Err(e) = setting.compile(raw.gain)
+        {
+            messages.push(format!(
+                "URL part '{}': {}; using the rigid body",
+                Field::of_rn(e.part).key(),
+                e.message
+            ));
+            raw.rn = None;
+        }
+    } else if let Err(e) = custom.apply(&mut raw, text.contains("x0=")) {
         messages.push(format!("URL: {e}; using the rigid body"));
     }
     // Parts that parse alone may still not combine (III without m0, an x₀ whose
@@ -97,6 +147,8 @@ pub fn parse(hash: &str) -> (RawSetting, Vec<String>) {
             Field::Atol => raw.atol = defaults.atol,
             Field::Case | Field::Integrator => raw = defaults,
             Field::Hamiltonian | Field::Casimir | Field::Phi | Field::Param => raw.system = None,
+            // Checked above; the rigid body's build never names them.
+            Field::Vars | Field::Poisson | Field::Keep | Field::View => raw.rn = None,
         }
     }
     if raw.build().is_err() {
@@ -190,26 +242,13 @@ fn parse_parameters(text: &str) -> Result<Vec<(String, f64)>, String> {
         .collect()
 }
 
-/// Percent-encodes everything but letters, digits and `-_.*()`, so a formula
-/// survives in a URL (`+`, `^`, `/`, spaces, `&`, `=` and `#` included).
-fn percent_encode(text: &str) -> String {
-    let mut out = String::with_capacity(text.len());
-    for b in text.bytes() {
-        if b.is_ascii_alphanumeric() || b"-_.*()".contains(&b) {
-            out.push(char::from(b));
-        } else {
-            out.push_str(&format!("%{b:02X}"));
-        }
-    }
-    out
-}
-
 /// Writes a setting as a hash (with the leading `#`).
 #[must_use]
 pub fn format(raw: &RawSetting) -> String {
     let v3 = |v: [f64; 3]| format!("{},{},{}", v[0], v[1], v[2]);
-    let mut s = match &raw.system {
-        Some(spec) => {
+    let mut s = match (&raw.rn, &raw.system) {
+        (Some(rn), _) => rn.hash(),
+        (None, Some(spec)) => {
             let mut s = format!(
                 "#H={}&K={}",
                 percent_encode(&spec.hamiltonian),
@@ -228,7 +267,7 @@ pub fn format(raw: &RawSetting) -> String {
             }
             s
         }
-        None => {
+        (None, None) => {
             let mut s = format!("#case={}&inertia={}", raw.case.name(), v3(raw.inertia));
             if let Some(m0) = raw.m0 {
                 s.push_str(&format!("&m0={m0}"));
@@ -236,9 +275,11 @@ pub fn format(raw: &RawSetting) -> String {
             s
         }
     };
+    if raw.rn.is_none() {
+        s.push_str(&format!("&x0={}", v3(raw.x0)));
+    }
     s.push_str(&format!(
-        "&x0={}&gain={}&integrator={}",
-        v3(raw.x0),
+        "&gain={}&integrator={}",
         raw.gain,
         raw.integrator.name()
     ));
@@ -494,6 +535,51 @@ mod tests {
         let (_, messages) = parse(&long);
         assert_eq!(messages.len(), 1);
         assert!(messages[0].len() < 300, "{}", messages[0].len());
+    }
+
+    /// A system on ℝⁿ survives the link: a preset as `rn=KEY`, an edited
+    /// algebra with its formulas and kept Casimirs, a typed matrix with its
+    /// variables and view; a bad one falls back to the rigid body, named.
+    #[test]
+    fn systems_on_rn_round_trip_and_bad_ones_are_named() {
+        use crate::setting::rn::{RnSetting, TYPED};
+        use casimir_core::poisson::presets::POISSON_PRESETS;
+        let mut edited = RnSetting::preset(&POISSON_PRESETS[0]);
+        edited.spec.casimir = "-(m1*g1 + m2*g2 + m3*g3)/2".to_owned();
+        edited.preset = None;
+        edited.coords = Some([0, 3, 5]);
+        let mut typed = RnSetting::preset(&POISSON_PRESETS[3]);
+        typed.structure = TYPED.to_owned();
+        typed.preset = None;
+        typed.spec.parameters.push(("q".to_owned(), 0.5));
+        for rn in [RnSetting::preset(&POISSON_PRESETS[1]), edited, typed] {
+            let raw = RawSetting {
+                rn: Some(rn.clone()),
+                gain: 0.5,
+                ..RawSetting::default()
+            };
+            let text = format(&raw);
+            let (back, notices) = parse(&text);
+            assert!(notices.is_empty(), "{text}: {notices:?}");
+            assert_eq!(back.rn.as_ref(), Some(&rn), "{text}");
+            assert_eq!(back.gain, 0.5);
+        }
+        for (bad, says) in [
+            ("#rn=heavy-top&x0=1,2,3", "x0"),
+            ("#rn=so5", "so5"),
+            (
+                "#rn=typed&vars=p,q&poisson=0,1;1,0&H=p&K=q&x0=1,1",
+                "antisymmetric",
+            ),
+            ("#keep=x", "rn=typed"),
+        ] {
+            let (raw, notices) = parse(bad);
+            assert!(raw.rn.is_none(), "{bad}");
+            assert!(
+                notices.iter().any(|n| n.contains(says)),
+                "{bad}: {notices:?}"
+            );
+        }
     }
 
     #[test]

@@ -6,5 +6,6 @@ pub mod cloud_request;
 pub mod gallery;
 pub mod hash;
 pub mod params;
+pub mod rn;
 pub mod sampling;
 pub mod values;

@@ -75,11 +75,19 @@ pub enum Field {
     Phi,
     /// `param`: a custom system's parameters.
     Param,
+    /// `vars`: the variables of a system on ℝⁿ.
+    Vars,
+    /// `poisson`: the Poisson matrix of a system on ℝⁿ.
+    Poisson,
+    /// `keep`: a Casimir a system on ℝⁿ keeps.
+    Keep,
+    /// `view`: the coordinates a view of a system on ℝⁿ shows.
+    View,
 }
 
 impl Field {
     /// Every field.
-    pub const ALL: [Self; 13] = [
+    pub const ALL: [Self; 17] = [
         Self::Case,
         Self::Inertia,
         Self::X0,
@@ -93,6 +101,10 @@ impl Field {
         Self::Casimir,
         Self::Phi,
         Self::Param,
+        Self::Vars,
+        Self::Poisson,
+        Self::Keep,
+        Self::View,
     ];
 
     /// The flag / URL key name (`inertia`, `x0`, …).
@@ -112,6 +124,10 @@ impl Field {
             Self::Casimir => "K",
             Self::Phi => "phi",
             Self::Param => "param",
+            Self::Vars => "vars",
+            Self::Poisson => "poisson",
+            Self::Keep => "keep",
+            Self::View => "view",
         }
     }
 
@@ -123,6 +139,22 @@ impl Field {
             Part::Casimir => Self::Casimir,
             Part::Phi => Self::Phi,
             Part::Parameter => Self::Param,
+        }
+    }
+
+    /// The field a refusal of a system on ℝⁿ is about.
+    #[must_use]
+    pub fn of_rn(part: super::rn::RnPart) -> Self {
+        use casimir_core::poisson::Where;
+        match part {
+            super::rn::RnPart::System(Where::Variables) => Self::Vars,
+            super::rn::RnPart::System(Where::Poisson) => Self::Poisson,
+            super::rn::RnPart::System(Where::Hamiltonian) => Self::Hamiltonian,
+            super::rn::RnPart::System(Where::Casimir) => Self::Casimir,
+            super::rn::RnPart::System(Where::Keep(_)) => Self::Keep,
+            super::rn::RnPart::System(Where::Parameter) => Self::Param,
+            super::rn::RnPart::X0 => Self::X0,
+            super::rn::RnPart::View => Self::View,
         }
     }
 
@@ -171,6 +203,9 @@ pub struct RawSetting {
     /// A custom Hamilton–Poisson system in place of the rigid body (then
     /// `case`, `inertia` and `m0` are not used).
     pub system: Option<SystemSpec>,
+    /// A system on ℝⁿ in place of both (then only the gain and the
+    /// integrator's fields are used with it).
+    pub rn: Option<super::rn::RnSetting>,
     /// The colour theme asked for (`None`: follow the system's preference).
     pub theme: Option<Theme>,
     /// A window to open with the setting (`window=` in the URL).
@@ -263,6 +298,7 @@ impl Default for RawSetting {
             atol: DEFAULT_ATOL,
             cloud: super::cloud_request::CloudRequest::default(),
             system: None,
+            rn: None,
             theme: None,
             window: None,
             sampling: super::sampling::Sampling::default(),
@@ -374,6 +410,7 @@ impl RawSetting {
             atol,
             cloud: super::cloud_request::CloudRequest::default(),
             system: None,
+            rn: None,
             theme: None,
             window: None,
             sampling: super::sampling::Sampling::default(),

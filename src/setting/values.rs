@@ -139,3 +139,17 @@ pub fn on_off(text: &str) -> Result<bool, String> {
         other => Err(format!("'{}' is not on or off", shown(other))),
     }
 }
+
+/// Percent-encodes everything but letters, digits and `-_.*()`, so a formula
+/// survives in a URL (`+`, `^`, `/`, spaces, `&`, `=` and `#` included).
+pub fn percent_encode(text: &str) -> String {
+    let mut out = String::with_capacity(text.len());
+    for b in text.bytes() {
+        if b.is_ascii_alphanumeric() || b"-_.*()".contains(&b) {
+            out.push(char::from(b));
+        } else {
+            out.push_str(&format!("%{b:02X}"));
+        }
+    }
+    out
+}

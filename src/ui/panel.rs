@@ -39,6 +39,8 @@ pub struct PanelState<'a> {
     pub hessian_open: bool,
     /// The current run (readouts, its error).
     pub run: &'a Run,
+    /// The run of a system on ℝⁿ, while one is chosen.
+    pub rn: Option<&'a crate::live::rn_run::RnRun>,
     /// The graphics backend's name.
     pub backend: &'a str,
     /// The particle cloud, if one runs.
@@ -118,7 +120,10 @@ pub fn show(ui: &mut egui::Ui, state: &PanelState<'_>) -> Vec<Action> {
     let mut raw = state.raw.clone();
     ui.separator();
     let mut changed = crate::custom::panel::choice(ui, &mut raw);
-    if raw.system.is_some() {
+    let rn = raw.rn.is_some();
+    if rn {
+        changed |= crate::rn::panel::editor(ui, &mut raw, state.error, state.rn);
+    } else if raw.system.is_some() {
         changed |= crate::custom::panel::custom(
             ui,
             &mut raw,
@@ -130,9 +135,14 @@ pub fn show(ui: &mut egui::Ui, state: &PanelState<'_>) -> Vec<Action> {
         changed |= body_section(ui, &mut raw, state.error);
         changed |= dissipation_section(ui, &mut raw, state.error);
     }
-    changed |= initial_state_section(ui, &mut raw, state.error, &mut actions);
+    if !rn {
+        changed |= initial_state_section(ui, &mut raw, state.error, &mut actions);
+    }
     changed |= integrator_section(ui, &mut raw, state.error);
-    if let Some(request) = crate::ui::cloud::show(ui, &raw.cloud, state.cloud, state.cloud_error) {
+    if !rn
+        && let Some(request) =
+            crate::ui::cloud::show(ui, &raw.cloud, state.cloud, state.cloud_error)
+    {
         raw.cloud = request;
         changed = true;
     }
@@ -145,7 +155,10 @@ pub fn show(ui: &mut egui::Ui, state: &PanelState<'_>) -> Vec<Action> {
     }
     controls_section(ui, state, &mut actions);
     ui.separator();
-    readouts(ui, state.run);
+    match state.rn {
+        Some(rn) => crate::rn::panel::readouts(ui, rn),
+        None => readouts(ui, state.run),
+    }
     display_section(ui, state, &mut actions);
     actions
 }

@@ -8,9 +8,14 @@
 //! floor. Beside the measured distance, a dashed line of slope `σ` (the
 //! linearised decay rate at the limit, `|x − x_h| ∝ e^{σt}`) is drawn through
 //! the latest point, so the two can be compared by eye.
+//!
+//! A run on ℝⁿ ([`show_rn`]) gets `C(t)`, `L(t) = C − C(x_e)`, the drifts
+//! `|H − H₀|/|H₀|` and `|K_j − K_j(0)|/|K_j(0)|` on one log plot, and its
+//! coordinates.
 
 use egui_plot::{HoverPosition, Legend, Line, LineStyle, Plot, PlotPoints, log_grid_spacer};
 
+use crate::live::rn_run::RnRun;
 use crate::live::run::Run;
 
 const TIME: &str = "t (time units of the model)";
@@ -75,6 +80,71 @@ pub fn show(ui: &mut egui::Ui, run: &Run) {
                     let pts: PlotPoints<'static> =
                         h.t.iter().zip(&h.x).map(|(t, x)| [*t, x[i]]).collect();
                     p.line(Line::new(*name, pts).color(colors[i]));
+                }
+            });
+        })
+    });
+}
+
+/// Draws the plots of a run on ℝⁿ in a row.
+pub fn show_rn(ui: &mut egui::Ui, run: &RnRun) {
+    let samples = run.shown();
+    let height = ui.available_height() - 18.0;
+    let width = ((ui.available_width() - 30.0) / 4.0).max(160.0);
+    let series =
+        |value: &dyn Fn(&casimir_core::poisson_run::PoissonSample) -> f64| -> PlotPoints<'static> {
+            samples.iter().map(|s| [s.t, value(s)]).collect()
+        };
+    let first = &run.samples[0];
+    let palette = [
+        egui::Color32::from_rgb(190, 60, 60),
+        egui::Color32::from_rgb(60, 150, 75),
+        egui::Color32::from_rgb(60, 85, 200),
+        egui::Color32::from_rgb(200, 130, 20),
+        egui::Color32::from_rgb(130, 60, 170),
+        egui::Color32::from_rgb(20, 140, 150),
+        egui::Color32::from_rgb(120, 120, 120),
+        egui::Color32::from_rgb(170, 90, 120),
+        egui::Color32::from_rgb(90, 110, 40),
+    ];
+    egui::ScrollArea::horizontal().show(ui, |ui| {
+        ui.horizontal(|ui| {
+            plot(ui, "rn C(t)", width, height, "C", |p| {
+                p.line(
+                    Line::new("C", series(&|s| s.c)).color(egui::Color32::from_rgb(40, 90, 200)),
+                );
+            });
+            let e = run.nearest_stable().map(|(_, e)| e.casimir);
+            plot(ui, "rn L(t)", width, height, "L", |p| {
+                if let Some(ce) = e {
+                    p.line(
+                        Line::new("L = C − C(x_e)", series(&|s| s.c - ce))
+                            .color(egui::Color32::from_rgb(200, 110, 20)),
+                    );
+                }
+            });
+            let drift = |a: f64, b: f64| ((b - a).abs() / a.abs().max(1e-300)).max(1e-17).log10();
+            log_plot(ui, "rn drifts", width, height, |p| {
+                p.line(
+                    Line::new("|H − H₀|/|H₀|", series(&|s| drift(first.h, s.h)))
+                        .color(egui::Color32::from_rgb(150, 40, 120)),
+                );
+                for j in 0..first.k.len() {
+                    p.line(
+                        Line::new(
+                            format!("K{} drift", j + 1),
+                            series(&|s| drift(first.k[j], s.k[j])),
+                        )
+                        .color(palette[(j + 2) % palette.len()]),
+                    );
+                }
+            });
+            plot(ui, "rn x(t)", width, height, "x", |p| {
+                for (i, name) in run.system.names().iter().enumerate() {
+                    p.line(
+                        Line::new(name.as_str(), series(&|s| s.x[i]))
+                            .color(palette[i % palette.len()]),
+                    );
                 }
             });
         })

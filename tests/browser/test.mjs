@@ -22,7 +22,8 @@
 // download a file that parses, exportFile("csv", 20 | "steps") holds that
 // many rows, says so in its first line and keeps samples= in the link, and
 // exportFile("csv", 0) is refused; every gallery link loads without notices;
-// #system=lotka-volterra reports its stable equilibrium; colorScheme "dark"
+// #system=lotka-volterra reports its stable equilibrium; #rn=heavy-top runs
+// on R^6 with H and |Γ|² kept; colorScheme "dark"
 // gives theme "dark" and theme=light overrides it.
 // Each path fetches its own module only (the WebGPU build or the WebGL2 build)
 // and its gzipped bytes stay within the limit (1.6 MB WebGPU, 2.5 MB WebGL2).
@@ -423,6 +424,12 @@ async function asPeopleUseIt() {
     await waitFor(dpage, () => { const s = window.casimir.state().system; return s && Array.isArray(s.equilibria); }, null, 60000, "custom: equilibria found");
     const sys = await dpage.evaluate(() => window.casimir.state().system);
     check(sys && sys.H === "x*y*z" && sys.equilibria.length === 1 && sys.equilibria[0].stability === "asymptotically stable", `#system=lotka-volterra runs the custom system (${JSON.stringify(sys)})`);
+    // A system on R^6: the heavy top runs in the page, H and |Γ|² kept.
+    await dpage.goto(base + "#rn=heavy-top", { waitUntil: "load" });
+    await ready(dpage, "R^n: first frames");
+    await waitFor(dpage, () => { const s = window.casimir.state().rn; return s && s.t > 1; }, null, 60000, "R^n: time advances");
+    const rn = await dpage.evaluate(() => window.casimir.state().rn);
+    check(rn && rn.preset === "heavy-top" && rn.variables.length === 6 && rn.H_drift < 1e-8 && Math.abs(rn.K[0] - 1) < 1e-8 && rn.critical.some((c) => c.stability === "asymptotically stable") && !rn.error, `#rn=heavy-top runs the heavy top on R^6 (t = ${rn && rn.t}, H drift ${rn && rn.H_drift})`);
     await desk.close();
 
     // The dark theme follows the system's preference, and theme= overrides it.

@@ -76,14 +76,13 @@ pub(crate) fn screenshot(args: &ScreenshotArgs) -> Result<(), CliError> {
     }
     if let Some(chosen) = args.setting.poisson_system()? {
         let given = [
-            ("--ui", args.ui),
             ("--cloud", args.cloud > 0),
             ("--frames", args.frames > 1),
             ("--device", args.device == Device::Gpu),
         ];
         if let Some((flag, _)) = given.iter().find(|g| g.1) {
             return Err(CliError::Usage(format!(
-                "{flag}: a system on R^n's screenshot is its 3D views only, for now"
+                "{flag}: a system on R^n's screenshot is one picture of its run (the 3D views, or the app with --ui), on the CPU's integration"
             )));
         }
         image_path("--out", &args.out).map_err(CliError::Usage)?;
@@ -97,6 +96,7 @@ pub(crate) fn screenshot(args: &ScreenshotArgs) -> Result<(), CliError> {
                 coords: args.coords.as_deref(),
                 out: &args.out,
                 backend: args.backend,
+                ui: args.ui.then(|| args.setting.raw()),
             },
         );
     }
