@@ -425,6 +425,48 @@ fn screenshot_on_rn_draws_each_structure_s_views() {
     }
 }
 
+/// `--ui` on ℝⁿ draws the whole app (panel, plots, the two se(3) views)
+/// through the blank-view guard; the run to t = 20 changes the views and
+/// the plots against t = 0, and the panel is the same width either way.
+#[test]
+#[ignore = "needs a GPU adapter (lavapipe); run by scripts/check.sh"]
+fn screenshot_ui_on_rn_draws_the_app() {
+    let dir = std::env::temp_dir();
+    let shot = |t: &str| {
+        let path = dir.join(format!("casimir-rn-ui-{t}-{}.png", std::process::id()));
+        let out = casimir(&[
+            "screenshot",
+            "--preset",
+            "heavy-top",
+            "--ui",
+            "--t",
+            t,
+            "--size",
+            "1024x640",
+            "--out",
+            path.to_str().unwrap(),
+        ]);
+        let err = String::from_utf8_lossy(&out.stderr).into_owned();
+        assert!(out.status.success(), "{err}");
+        assert!(err.contains(&format!("the app at t = {t}")), "{err}");
+        let image = image::open(&path).unwrap().to_rgba8();
+        let _ = std::fs::remove_file(&path);
+        image
+    };
+    let (start, later) = (shot("0"), shot("20"));
+    assert_eq!(start.dimensions(), (1024, 640));
+    // Right of the 340-point panel: the views (top) and the plots (bottom).
+    let differ = |ys: std::ops::Range<u32>| {
+        later
+            .enumerate_pixels()
+            .filter(|(x, y, p)| *x > 360 && ys.contains(y) && start.get_pixel(*x, *y) != *p)
+            .count()
+    };
+    let (views, plots) = (differ(40..380), differ(460..640));
+    assert!(views > 500, "the views change with the run: {views} pixels");
+    assert!(plots > 500, "the plots change with the run: {plots} pixels");
+}
+
 #[test]
 fn screenshot_coords_are_checked_before_any_gpu_work() {
     refuse(
@@ -463,11 +505,12 @@ fn screenshot_coords_are_checked_before_any_gpu_work() {
             "screenshot",
             "--preset",
             "so4",
-            "--ui",
+            "--cloud",
+            "100",
             "--out",
             "/tmp/never.png",
         ],
-        "--ui",
-        "3D views only",
+        "--cloud",
+        "one picture of its run",
     );
 }
