@@ -560,6 +560,28 @@ impl CasimirApp {
         }
     }
 
+    /// Advances the run shown (the one on ℝⁿ where there is one) by a
+    /// frame's time; a failed step pauses.
+    fn advance_run(&mut self, ui: &egui::Ui) {
+        if !self.playing {
+            return;
+        }
+        let dt = self.frame_dt(ui) * self.time_scale;
+        let failed = match &mut self.rn {
+            Some(rn) => {
+                rn.advance(dt);
+                rn.error.is_some()
+            }
+            None => {
+                self.run.advance(dt);
+                self.run.error.is_some()
+            }
+        };
+        if failed {
+            self.playing = false;
+        }
+    }
+
     /// Draws one frame into `ui`; `render_state` is egui-wgpu's (None draws no 3D).
     pub fn show(&mut self, ui: &mut egui::Ui, render_state: Option<&egui_wgpu::RenderState>) {
         crate::fonts::ensure(ui.ctx());
@@ -570,20 +592,7 @@ impl CasimirApp {
         self.finish_png(ui);
         self.apply_theme(ui.ctx());
         self.ensure_cloud(render_state);
-        if self.playing {
-            let dt = self.frame_dt(ui) * self.time_scale;
-            if let Some(rn) = &mut self.rn {
-                rn.advance(dt);
-                if rn.error.is_some() {
-                    self.playing = false;
-                }
-            } else {
-                self.run.advance(dt);
-                if self.run.error.is_some() {
-                    self.playing = false;
-                }
-            }
-        }
+        self.advance_run(ui);
         if let Some(cloud) = &mut self.cloud {
             cloud.set_last_frame(f64::from(ui.input(|i| i.unstable_dt)));
             cloud.advance_to(self.run.sim().time());

@@ -615,6 +615,40 @@ pub struct Shot<'a> {
 /// Samples a screenshot's trajectory is drawn from.
 const SHOT_SAMPLES: usize = 4000;
 
+/// `casimir screenshot --ui` on ℝⁿ: the whole app at `t`
+/// ([`crate::native::headless::screenshot_rn_app`]), written to `--out`.
+fn screenshot_ui(
+    chosen: &Chosen,
+    shot: &Shot<'_>,
+    raw: &crate::setting::params::RawSetting,
+    asked: Option<[usize; 3]>,
+) -> Result<(), CliError> {
+    let raw = crate::setting::params::RawSetting {
+        rn: Some(crate::setting::rn::RnSetting {
+            spec: chosen.spec.clone(),
+            structure: chosen.structure.clone(),
+            x0: chosen.x0.clone(),
+            coords: asked,
+            preset: chosen.preset.map(|p| p.key),
+        }),
+        ..raw.clone()
+    };
+    let gpu = crate::native::gpu::Gpu::open(shot.backend, |_| {})?;
+    let image = crate::native::headless::screenshot_rn_app(&gpu, raw, shot.t, shot.size)?;
+    image
+        .save(shot.out)
+        .map_err(|e| CliError::Failed(anyhow::anyhow!("writing {}: {e}", shot.out.display())))?;
+    eprintln!(
+        "casimir: wrote {} ({}x{}, the app at t = {}) on {}",
+        shot.out.display(),
+        shot.size.0,
+        shot.size.1,
+        shot.t,
+        gpu.describe()
+    );
+    Ok(())
+}
+
 /// `casimir screenshot` on ℝⁿ: the run to `t` in the structure's views
 /// ([`crate::scene::poisson`]), side by side, written to `--out`.
 ///
@@ -649,30 +683,7 @@ pub fn screenshot(chosen: &Chosen, shot: &Shot<'_>) -> Result<(), CliError> {
         }
     };
     if let Some(raw) = &shot.ui {
-        let raw = crate::setting::params::RawSetting {
-            rn: Some(crate::setting::rn::RnSetting {
-                spec: chosen.spec.clone(),
-                structure: chosen.structure.clone(),
-                x0: chosen.x0.clone(),
-                coords: asked,
-                preset: chosen.preset.map(|p| p.key),
-            }),
-            ..raw.clone()
-        };
-        let gpu = crate::native::gpu::Gpu::open(shot.backend, |_| {})?;
-        let image = crate::native::headless::screenshot_rn_app(&gpu, raw, shot.t, shot.size)?;
-        image.save(shot.out).map_err(|e| {
-            CliError::Failed(anyhow::anyhow!("writing {}: {e}", shot.out.display()))
-        })?;
-        eprintln!(
-            "casimir: wrote {} ({}x{}, the app at t = {}) on {}",
-            shot.out.display(),
-            shot.size.0,
-            shot.size.1,
-            shot.t,
-            gpu.describe()
-        );
-        return Ok(());
+        return screenshot_ui(chosen, shot, raw, asked);
     }
     let times: Vec<f64> = (0..=SHOT_SAMPLES)
         .map(|i| shot.t * i as f64 / SHOT_SAMPLES as f64)

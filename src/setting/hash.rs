@@ -41,24 +41,8 @@ pub fn parse(hash: &str) -> (RawSetting, Vec<String>) {
                     .map(|v| raw.x0 = v)
                     .or_else(|e| if on_rn { Ok(()) } else { Err(e) })
             }
-            "rn" => {
-                rn.rn = Some(value.clone());
-                Ok(())
-            }
-            "vars" => {
-                rn.vars = Some(value.clone());
-                Ok(())
-            }
-            "poisson" => {
-                rn.poisson = Some(value.clone());
-                Ok(())
-            }
-            "keep" => {
-                rn.keep.push(value.clone());
-                Ok(())
-            }
-            "view" => {
-                rn.view = Some(value.clone());
+            "rn" | "vars" | "poisson" | "keep" | "view" => {
+                rn.take(key, &value);
                 Ok(())
             }
             "m0" => params::number(&value).map(|v| raw.m0 = Some(v)),
@@ -105,30 +89,18 @@ pub fn parse(hash: &str) -> (RawSetting, Vec<String>) {
         }
     }
     if rn.is_set() || rn.vars.is_some() || rn.poisson.is_some() || !rn.keep.is_empty() {
-        match rn.apply(
-            custom.hamiltonian.as_deref(),
-            custom.casimir.as_deref(),
-            custom.parameters.as_deref(),
-            x0_text.as_deref(),
-        ) {
-            Ok(setting) => raw.rn = setting,
-            Err(e) => messages.push(format!("URL: {e}; using the rigid body")),
-        }
-        if let Some(setting) = &raw.rn
-            && let Err(e) = setting.compile(raw.gain)
-        {
-            messages.push(format!(
-                "URL part '{}': {}; using the rigid body",
-                Field::of_rn(e.part).key(),
-                e.message
-            ));
-            raw.rn = None;
-        }
+        apply_rn(&mut raw, &rn, &custom, x0_text.as_deref(), &mut messages);
     } else if let Err(e) = custom.apply(&mut raw, text.contains("x0=")) {
         messages.push(format!("URL: {e}; using the rigid body"));
     }
-    // Parts that parse alone may still not combine (III without m0, an x₀ whose
-    // energy overflows for these inertias): fall back one part at a time.
+    fall_back(&mut raw, &mut messages);
+    (raw, cap_notices(messages))
+}
+
+/// Parts that parse alone may still not combine (III without m0, an x₀ whose
+/// energy overflows for these inertias): falls back one part at a time, each
+/// named, and to the defaults if that is not enough.
+fn fall_back(raw: &mut RawSetting, messages: &mut Vec<String>) {
     for _ in 0..4 {
         let Err(e) = raw.build() else { break };
         messages.push(format!(
@@ -145,16 +117,44 @@ pub fn parse(hash: &str) -> (RawSetting, Vec<String>) {
             Field::Dt => raw.dt = defaults.dt,
             Field::Rtol => raw.rtol = defaults.rtol,
             Field::Atol => raw.atol = defaults.atol,
-            Field::Case | Field::Integrator => raw = defaults,
+            Field::Case | Field::Integrator => *raw = defaults,
             Field::Hamiltonian | Field::Casimir | Field::Phi | Field::Param => raw.system = None,
             // Checked above; the rigid body's build never names them.
             Field::Vars | Field::Poisson | Field::Keep | Field::View => raw.rn = None,
         }
     }
     if raw.build().is_err() {
-        raw = RawSetting::default();
+        *raw = RawSetting::default();
     }
-    (raw, cap_notices(messages))
+}
+
+/// Sets `raw.rn` from the ℝⁿ parts and the shared ones, or names why not.
+fn apply_rn(
+    raw: &mut RawSetting,
+    rn: &crate::setting::rn::RnParts,
+    custom: &CustomParts,
+    x0: Option<&str>,
+    messages: &mut Vec<String>,
+) {
+    match rn.apply(
+        custom.hamiltonian.as_deref(),
+        custom.casimir.as_deref(),
+        custom.parameters.as_deref(),
+        x0,
+    ) {
+        Ok(setting) => raw.rn = setting,
+        Err(e) => messages.push(format!("URL: {e}; using the rigid body")),
+    }
+    if let Some(setting) = &raw.rn
+        && let Err(e) = setting.compile(raw.gain)
+    {
+        messages.push(format!(
+            "URL part '{}': {}; using the rigid body",
+            Field::of_rn(e.part).key(),
+            e.message
+        ));
+        raw.rn = None;
+    }
 }
 
 /// The most notices a hash produces; the rest are counted in one more line.

@@ -188,6 +188,20 @@ pub struct RnParts {
 }
 
 impl RnParts {
+    /// Keeps the value of one of the keys `rn`, `vars`, `poisson`, `keep`
+    /// (repeated) and `view`; another key is ignored.
+    pub fn take(&mut self, key: &str, value: &str) {
+        let value = value.to_owned();
+        match key {
+            "rn" => self.rn = Some(value),
+            "vars" => self.vars = Some(value),
+            "poisson" => self.poisson = Some(value),
+            "keep" => self.keep.push(value),
+            "view" => self.view = Some(value),
+            _ => {}
+        }
+    }
+
     /// Whether the hash chose a system on ℝⁿ.
     #[must_use]
     pub fn is_set(&self) -> bool {
