@@ -150,15 +150,16 @@ impl CasimirApp {
         }
     }
 
-    /// Fills the momentum (and body) views for a target of `size` pixels at
-    /// `ppp` pixels per point; returns their rectangles.
+    /// Fills the views for a target of `size` pixels at `ppp` pixels per
+    /// point; returns their rectangles, one per view in the order
+    /// [`CasimirApp::views`] pairs them (momentum, body, third).
     pub(super) fn build_views(
         &mut self,
         size: (u32, u32),
         ppp: f32,
         split: Split,
         custom: bool,
-    ) -> (ViewRect, ViewRect) {
+    ) -> Vec<ViewRect> {
         self.options.pixels_per_point = ppp;
         let full = split == Split::One;
         let (left, right) = match split {
@@ -166,31 +167,8 @@ impl CasimirApp {
             Split::Columns(_) => scene::layout(ViewRect::full(size)),
             Split::Rows(_) => scene::stacked(ViewRect::full(size)),
         };
-        if let Some(rn) = &self.rn {
-            let triples = self.rn_triples();
-            let shown = rn.shown();
-            scene::poisson::poisson_view(
-                &mut self.momentum,
-                shown,
-                &rn.critical,
-                &triples[0],
-                &self.momentum_camera,
-                left,
-                &self.options,
-            );
-            match triples.get(1) {
-                Some(second) if !full => scene::poisson::poisson_view(
-                    &mut self.body,
-                    shown,
-                    &rn.critical,
-                    second,
-                    &self.body_camera,
-                    right,
-                    &self.options,
-                ),
-                _ => self.body.clear(),
-            }
-            return (left, right);
+        if self.rn.is_some() {
+            return self.build_rn_views(left, right, split);
         }
         if custom {
             crate::custom::scene::custom_view(
@@ -223,7 +201,81 @@ impl CasimirApp {
             }
         }
         self.add_fate_map_and_cloud(ppp);
-        (left, right)
+        if full { vec![left] } else { vec![left, right] }
+    }
+
+    /// The views of the run on ℝⁿ: a top on its pivot beside its Π and Γ
+    /// (the top in the first view, the other two sharing the body's camera
+    /// in the second area); else the structure's one or two triples.
+    fn build_rn_views(&mut self, left: ViewRect, right: ViewRect, split: Split) -> Vec<ViewRect> {
+        let Some(rn) = &self.rn else {
+            return Vec::new();
+        };
+        let triples = self.rn_triples();
+        let shown = rn.shown();
+        let full = split == Split::One;
+        if rn.is_top() && !full && triples.len() == 2 {
+            let (upper, lower) = scene::poisson::halves(right, matches!(split, Split::Rows(_)));
+            scene::poisson::top_view(
+                &mut self.momentum,
+                shown,
+                rn.shown_attitudes(),
+                &self.momentum_camera,
+                left,
+                &self.options,
+            );
+            for (view, triple, rect) in [
+                (&mut self.body, &triples[0], upper),
+                (&mut self.third, &triples[1], lower),
+            ] {
+                scene::poisson::poisson_view(
+                    view,
+                    shown,
+                    &rn.critical,
+                    triple,
+                    &self.body_camera,
+                    rect,
+                    &self.options,
+                );
+            }
+            return vec![left, upper, lower];
+        }
+        scene::poisson::poisson_view(
+            &mut self.momentum,
+            shown,
+            &rn.critical,
+            &triples[0],
+            &self.momentum_camera,
+            left,
+            &self.options,
+        );
+        match triples.get(1) {
+            Some(second) if !full => {
+                scene::poisson::poisson_view(
+                    &mut self.body,
+                    shown,
+                    &rn.critical,
+                    second,
+                    &self.body_camera,
+                    right,
+                    &self.options,
+                );
+                vec![left, right]
+            }
+            _ => {
+                self.body.clear();
+                vec![left]
+            }
+        }
+    }
+
+    /// The views built, paired with their rectangles.
+    pub(super) fn views(&self, rects: &[ViewRect]) -> Vec<(ViewRect, &View3d)> {
+        rects
+            .iter()
+            .copied()
+            .zip([&self.momentum, &self.body, &self.third])
+            .collect()
     }
 
     pub(super) fn show_3d(
@@ -245,7 +297,6 @@ impl CasimirApp {
             Layout::Tablet => Split::Rows(rect.top() + rect.height() * scene::MOMENTUM_SHARE),
             Layout::Desktop => Split::Columns(rect.left() + rect.width() * scene::MOMENTUM_SHARE),
         };
-        let full = split == Split::One;
         self.view_size = [rect.width(), rect.height()];
         self.view_rect = rect;
         self.orbit_cameras(ui, &response, split);
@@ -261,23 +312,20 @@ impl CasimirApp {
         if size.0 < 2 || size.1 < 2 {
             return;
         }
-        let (left, right) = self.build_views(size, ppp, split, custom);
-        let viewport = self
+        let rects = self.build_views(size, ppp, split, custom);
+        let mut viewport = self
             .viewport
-            .get_or_insert_with(|| SceneTexture::new(render_state));
-        let views: &[(ViewRect, &View3d)] = if full {
-            &[(left, &self.momentum)]
-        } else {
-            &[(left, &self.momentum), (right, &self.body)]
-        };
+            .take()
+            .unwrap_or_else(|| SceneTexture::new(render_state));
         let id = viewport.render(
             render_state,
             size,
             scene::background(self.options.dark),
-            views,
+            &self.views(&rects),
         );
-        if let (Some(cloud), Some((id, t, stats))) = (&mut self.cloud, viewport.take_cloud_stats())
-        {
+        let stats = viewport.take_cloud_stats();
+        self.viewport = Some(viewport);
+        if let (Some(cloud), Some((id, t, stats))) = (&mut self.cloud, stats) {
             cloud.receive(id, t, &stats);
         }
         self.scaled_export(render_state, size, ppp, split, custom);
@@ -310,25 +358,39 @@ impl CasimirApp {
     ) {
         let triples = self.rn_triples();
         let small = egui::FontId::proportional(11.0);
+        let top = self.rn.as_ref().is_some_and(|r| r.is_top()) && split != Split::One;
+        // Where each view's title goes: the first view's corner, the
+        // second area's, and (a top's third view) the second area's middle.
         let corner = |i: usize| match (i, split) {
             (1, Split::Columns(x)) => egui::pos2(x + 10.0, rect.top() + 8.0),
             (1, Split::Rows(y)) => egui::pos2(rect.left() + 10.0, y + 8.0),
+            (2, Split::Columns(x)) => egui::pos2(x + 10.0, rect.center().y + 8.0),
+            (2, Split::Rows(y)) => egui::pos2(rect.center().x + 10.0, y + 8.0),
             _ => rect.left_top() + egui::vec2(10.0, 8.0),
         };
-        for (i, t) in triples
+        let mut titles: Vec<String> = triples
             .iter()
-            .enumerate()
             .take(if split == Split::One { 1 } else { 2 })
-        {
-            let sphere = if t.sphere {
-                ", on the sphere of its kept length"
-            } else {
-                ""
-            };
+            .map(|t| {
+                let sphere = if t.sphere {
+                    ", on the sphere of its kept length"
+                } else {
+                    ""
+                };
+                format!("{}{sphere}", t.title)
+            })
+            .collect();
+        if top {
+            titles.insert(
+                0,
+                "the top on its pivot, vertical up: figure axis and the apex's path (attitude from Ω = ∂H/∂Π)".to_owned(),
+            );
+        }
+        for (i, title) in titles.iter().enumerate() {
             painter.text(
                 corner(i),
                 egui::Align2::LEFT_TOP,
-                format!("{}{sphere}", t.title),
+                title,
                 egui::FontId::proportional(13.0),
                 ink,
             );

@@ -114,17 +114,16 @@ impl CasimirApp {
             None => {}
             Some(ScaledPng::Requested(scale)) => {
                 let big = (size.0 * scale, size.1 * scale);
-                let (left, right) = self.build_views(big, ppp * scale as f32, split, custom);
-                let views: &[(ViewRect, &View3d)] = if split == super::area3d::Split::One {
-                    &[(left, &self.momentum)]
-                } else {
-                    &[(left, &self.momentum), (right, &self.body)]
-                };
+                let rects = self.build_views(big, ppp * scale as f32, split, custom);
                 let background = scene::background(self.options.dark);
-                let viewport = self
+                let mut viewport = self
                     .viewport
-                    .get_or_insert_with(|| SceneTexture::new(render_state));
-                match viewport.render_offscreen(render_state, big, background, views) {
+                    .take()
+                    .unwrap_or_else(|| SceneTexture::new(render_state));
+                let done =
+                    viewport.render_offscreen(render_state, big, background, &self.views(&rects));
+                self.viewport = Some(viewport);
+                match done {
                     Ok(readback) => self.scaled_png = Some(ScaledPng::Reading(readback)),
                     Err(e) => {
                         self.export_message =

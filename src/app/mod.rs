@@ -228,6 +228,8 @@ pub struct CasimirApp {
     pub view_size: [f32; 2],
     momentum: View3d,
     body: View3d,
+    /// A third view (a top's Γ, beside the top and its Π).
+    third: View3d,
     viewport: Option<SceneTexture>,
     rng: u64,
 }
@@ -308,6 +310,7 @@ impl CasimirApp {
             view_size: [0.0, 0.0],
             momentum: View3d::default(),
             body: View3d::default(),
+            third: View3d::default(),
             viewport: None,
             rng: 0x9E37_79B9_7F4A_7C15,
         }

@@ -10,7 +10,9 @@
 //! last sample, at most [`MAX_CHUNKS_PER_ADVANCE`] a frame. Samples are
 //! [`SAMPLE_DT`] apart; when [`MAX_SAMPLES`] are held every other one is
 //! dropped and the spacing doubles, so a run goes on in constant memory. A
-//! failed step ends the run where it failed, with its message.
+//! failed step ends the run where it failed, with its message. A top (the
+//! se(3) structure) also gets its attitude at each sample, reconstructed
+//! chunk by chunk from the last one.
 
 use std::sync::Arc;
 
@@ -51,6 +53,10 @@ pub struct RnRun {
     pub time: f64,
     /// Why the run ended early, if it did.
     pub error: Option<String>,
+    /// A top's attitude at each sample (body to space; se(3) only, else
+    /// empty), reconstructed from `Ω = ∂H/∂Π` and `Γ`
+    /// ([`casimir_core::top_attitude`]).
+    pub attitudes: Vec<glam::DQuat>,
     spacing: f64,
 }
 
@@ -91,7 +97,7 @@ impl RnRun {
             });
         };
         let critical = system.critical_points(&setting.x0, &[]);
-        Ok(Self {
+        let mut run = Self {
             setting,
             system: Arc::new(system),
             method,
@@ -99,8 +105,11 @@ impl RnRun {
             critical,
             time: 0.0,
             error: None,
+            attitudes: Vec::new(),
             spacing: SAMPLE_DT,
-        })
+        };
+        run.extend_attitudes();
+        Ok(run)
     }
 
     /// The same run from `t = 0` (the critical points kept).
@@ -108,11 +117,40 @@ impl RnRun {
     pub fn restarted(&self) -> Self {
         Self {
             samples: self.samples[..1].to_vec(),
+            attitudes: self.attitudes.iter().take(1).copied().collect(),
             time: 0.0,
             error: None,
             spacing: SAMPLE_DT,
             ..self.clone()
         }
+    }
+
+    /// Whether the system is a top (the se(3) structure: `Π` then `Γ`).
+    #[must_use]
+    pub fn is_top(&self) -> bool {
+        self.setting.structure == "se3" && self.system.dim() == 6
+    }
+
+    /// Reconstructs the attitude of the samples that have none yet.
+    fn extend_attitudes(&mut self) {
+        if !self.is_top() {
+            return;
+        }
+        let from = self.attitudes.len().saturating_sub(1);
+        let new = &self.samples[from..];
+        let times: Vec<f64> = new.iter().map(|s| s.t).collect();
+        let omega: Vec<[f64; 3]> = new
+            .iter()
+            .map(|s| {
+                let g = self.system.pieces(&s.x).grad_h;
+                [g[0], g[1], g[2]]
+            })
+            .collect();
+        let gamma: Vec<[f64; 3]> = new.iter().map(|s| [s.x[3], s.x[4], s.x[5]]).collect();
+        let start = self.attitudes.last().copied();
+        let found = casimir_core::top_attitude::top_attitudes(start, &times, &omega, &gamma);
+        self.attitudes.truncate(from);
+        self.attitudes.extend(found.rotations);
     }
 
     /// The time of the last sample computed.
@@ -160,9 +198,11 @@ impl RnRun {
                 self.computed_until()
             ));
         }
+        self.extend_attitudes();
         if self.samples.len() > MAX_SAMPLES {
             let kept: Vec<PoissonSample> = self.samples.iter().step_by(2).cloned().collect();
             self.samples = kept;
+            self.attitudes = self.attitudes.iter().step_by(2).copied().collect();
             self.spacing *= 2.0;
         }
     }
@@ -172,6 +212,13 @@ impl RnRun {
     pub fn shown(&self) -> &[PoissonSample] {
         let end = self.samples.partition_point(|s| s.t <= self.time + 1e-12);
         &self.samples[..end.max(1)]
+    }
+
+    /// The top's attitudes up to the time shown (empty for another system).
+    #[must_use]
+    pub fn shown_attitudes(&self) -> &[glam::DQuat] {
+        let n = self.shown().len().min(self.attitudes.len());
+        &self.attitudes[..n]
     }
 
     /// The state shown.
@@ -251,6 +298,17 @@ mod tests {
         assert!(run.samples.len() <= MAX_SAMPLES + (CHUNK_T / SAMPLE_DT) as usize * 2);
         let l = run.lyapunov(run.current()).unwrap();
         assert!((0.0..1e-3).contains(&l), "L = {l}");
+        assert_eq!(
+            run.attitudes.len(),
+            run.samples.len(),
+            "one attitude a sample"
+        );
+        let up = run.shown_attitudes().last().unwrap().inverse() * glam::DVec3::Z;
+        let g = &run.current().x[3..6];
+        assert!(
+            (up - glam::DVec3::new(g[0], g[1], g[2])).length() < 1e-9,
+            "Γ is the vertical"
+        );
         let restarted = run.restarted();
         assert_eq!(restarted.samples.len(), 1);
         assert_eq!(restarted.time, 0.0);

@@ -615,6 +615,21 @@ pub struct Shot<'a> {
 /// Samples a screenshot's trajectory is drawn from.
 const SHOT_SAMPLES: usize = 4000;
 
+/// A top's attitude at each sample of `rows` ([`casimir_core::top_attitude`]:
+/// `Ω = ∂H/∂Π`, the first three components of `∇H`, and `Γ`).
+fn top_attitudes_of(s: &PoissonSystem, rows: &[PoissonSample]) -> Vec<glam::DQuat> {
+    let times: Vec<f64> = rows.iter().map(|r| r.t).collect();
+    let omega: Vec<[f64; 3]> = rows
+        .iter()
+        .map(|r| {
+            let g = s.pieces(&r.x).grad_h;
+            [g[0], g[1], g[2]]
+        })
+        .collect();
+    let gamma: Vec<[f64; 3]> = rows.iter().map(|r| [r.x[3], r.x[4], r.x[5]]).collect();
+    casimir_core::top_attitude::top_attitudes(None, &times, &omega, &gamma).rotations
+}
+
 /// `casimir screenshot --ui` on ℝⁿ: the whole app at `t`
 /// ([`crate::native::headless::screenshot_rn_app`]), written to `--out`.
 fn screenshot_ui(
@@ -698,36 +713,41 @@ pub fn screenshot(chosen: &Chosen, shot: &Shot<'_>) -> Result<(), CliError> {
     let triples = crate::scene::poisson::triples(&chosen.structure, s.names(), asked);
     let gpu = crate::native::gpu::Gpu::open(shot.backend, |_| {})?;
     let full = ViewRect::full(shot.size);
-    let rects: Vec<ViewRect> = if triples.len() == 2 {
+    let options = crate::scene::SceneOptions::default();
+    let camera = crate::app::default_momentum_camera();
+    let top = chosen.structure == "se3" && asked.is_none() && triples.len() == 2;
+    let mut views: Vec<View3d> = Vec::new();
+    let rects: Vec<ViewRect> = if top {
+        // The top on its pivot, its Π above its Γ beside it: as the app.
+        let (left, right) = crate::scene::layout(full);
+        let (upper, lower) = crate::scene::poisson::halves(right, false);
+        let attitudes = top_attitudes_of(s, &run.rows);
+        let mut view = View3d::default();
+        crate::scene::poisson::top_view(&mut view, &run.rows, &attitudes, &camera, left, &options);
+        views.push(view);
+        vec![left, upper, lower]
+    } else if triples.len() == 2 {
         let (l, r) = crate::scene::layout(full);
         vec![l, r]
     } else {
         vec![full]
     };
-    let options = crate::scene::SceneOptions::default();
-    let views: Vec<View3d> = triples
-        .iter()
-        .zip(&rects)
-        .map(|(triple, rect)| {
-            let mut view = View3d::default();
-            crate::scene::poisson::poisson_view(
-                &mut view,
-                &run.rows,
-                &critical,
-                triple,
-                &crate::app::default_momentum_camera(),
-                *rect,
-                &options,
-            );
-            view
-        })
-        .collect();
+    for (triple, rect) in triples.iter().zip(&rects[views.len()..]) {
+        let mut view = View3d::default();
+        crate::scene::poisson::poisson_view(
+            &mut view, &run.rows, &critical, triple, &camera, *rect, &options,
+        );
+        views.push(view);
+    }
     let pairs: Vec<(ViewRect, &View3d)> = rects.iter().copied().zip(&views).collect();
     let image = crate::native::headless::render_built(&gpu, &pairs, shot.size)?;
     image
         .save(shot.out)
         .map_err(|e| CliError::Failed(anyhow::anyhow!("writing {}: {e}", shot.out.display())))?;
-    let titles: Vec<&str> = triples.iter().map(|t| t.title.as_str()).collect();
+    let mut titles: Vec<&str> = triples.iter().map(|t| t.title.as_str()).collect();
+    if top {
+        titles.insert(0, "the top on its pivot");
+    }
     eprintln!(
         "casimir: wrote {} ({}x{}, {}) on {}",
         shot.out.display(),

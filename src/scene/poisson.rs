@@ -10,13 +10,19 @@
 //! x of so(3)), the sphere through the end state is drawn as glass, the way
 //! the rigid body's momentum sphere is. Lengths are scaled so the run and the
 //! points fit [`crate::scene::CUSTOM_BOX`].
+//!
+//! A top (se(3)) is also drawn as a body on its pivot ([`top_view`]): the
+//! attitude reconstructed from `Ω` turns a cone (tip on the pivot) with a
+//! crown whose body-fixed stripe shows the spin, the figure axis runs from
+//! the pivot to the apex, and the apex's path on its sphere (the nutation
+//! loops, the precession) is drawn coloured by `C` as the trajectory is.
 
 use casimir_core::custom::Stability;
 use casimir_core::poisson::equilibria::Critical;
 use casimir_core::poisson_run::PoissonSample;
-use glam::Vec3;
+use glam::{DQuat, Mat4, Quat, Vec3};
 
-use crate::render::{LineStyle, OrbitCamera, View3d, ViewRect};
+use crate::render::{LineStyle, MeshDraw, MeshKind, OrbitCamera, Pass, View3d, ViewRect};
 use crate::scene::{
     CUSTOM_BOX, STABLE, SceneOptions, UNSTABLE, begin_view, box_and_axes, ink, marker, sphere_glass,
 };
@@ -132,9 +138,175 @@ pub fn poisson_view(
     ));
 }
 
+/// `area` halved: into two columns when `side_by_side`, else two rows (a
+/// top's Π and Γ, in the area beside or under the top).
+#[must_use]
+pub fn halves(area: ViewRect, side_by_side: bool) -> (ViewRect, ViewRect) {
+    if side_by_side {
+        let w = (area.width / 2.0).round();
+        (
+            ViewRect { width: w, ..area },
+            ViewRect {
+                x: area.x + w,
+                width: area.width - w,
+                ..area
+            },
+        )
+    } else {
+        let h = (area.height / 2.0).round();
+        (
+            ViewRect { height: h, ..area },
+            ViewRect {
+                y: area.y + h,
+                height: area.height - h,
+                ..area
+            },
+        )
+    }
+}
+
+/// The top's figure axis in view units (the pivot at the origin).
+pub const TOP_LENGTH: f32 = 1.0;
+
+fn solid(kind: MeshKind, model: Mat4, color: [f32; 4]) -> MeshDraw {
+    MeshDraw {
+        kind,
+        model,
+        color,
+        pass: Pass::Opaque,
+        specular: 0.3,
+        rim: 0.0,
+        double_sided: false,
+        grid: None,
+    }
+}
+
+/// Fills `view` with the top on its pivot at the last of `samples`, turned
+/// by the last of `attitudes` (one per sample, body to space), and the
+/// apex's path over all of them. Space `z` is up.
+pub fn top_view(
+    view: &mut View3d,
+    samples: &[PoissonSample],
+    attitudes: &[DQuat],
+    camera: &OrbitCamera,
+    viewport: ViewRect,
+    options: &SceneOptions,
+) {
+    begin_view(view, camera, viewport);
+    let Some(q) = attitudes.last() else {
+        return;
+    };
+    let ppp = options.pixels_per_point;
+    let ink = ink(options.dark);
+    let l = TOP_LENGTH;
+    let turn: Quat = q.as_quat();
+    // The vertical through the pivot, and the apex's sphere.
+    view.polyline(
+        [
+            (Vec3::new(0.0, 0.0, -1.25 * l), 0.0),
+            (Vec3::new(0.0, 0.0, 1.25 * l), 0.0),
+        ],
+        crate::scene::faint(1.0, 0.6, ppp, ink),
+    );
+    view.mesh(sphere_glass(l));
+    // The body: a cone from the pivot, a crown, a stripe fixed in it.
+    let body = Mat4::from_quat(turn);
+    let flip = Mat4::from_rotation_x(std::f32::consts::PI);
+    view.mesh(solid(
+        MeshKind::Cone,
+        body * Mat4::from_translation(Vec3::new(0.0, 0.0, 0.7 * l))
+            * flip
+            * Mat4::from_scale(Vec3::new(0.26 * l, 0.26 * l, 0.7 * l)),
+        [0.80, 0.74, 0.62, 1.0],
+    ));
+    view.mesh(solid(
+        MeshKind::Sphere,
+        body * Mat4::from_translation(Vec3::new(0.0, 0.0, 0.7 * l))
+            * Mat4::from_scale(Vec3::new(0.3 * l, 0.3 * l, 0.05 * l)),
+        [0.70, 0.62, 0.50, 1.0],
+    ));
+    view.mesh(solid(
+        MeshKind::Box,
+        body * Mat4::from_translation(Vec3::new(0.0, 0.0, 0.75 * l))
+            * Mat4::from_scale(Vec3::new(0.29 * l, 0.03 * l, 0.012 * l)),
+        [0.75, 0.22, 0.18, 1.0],
+    ));
+    // The figure axis, pivot to apex, and the apex's path.
+    let apex = |a: &DQuat| a.as_quat() * Vec3::Z * l;
+    view.polyline(
+        [(Vec3::ZERO, 0.0), (apex(q), 0.0)],
+        LineStyle::flat(ink, 2.0 * ppp, 0.0),
+    );
+    let (c_lo, c_hi) = samples
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), s| {
+            (lo.min(s.c), hi.max(s.c))
+        });
+    let span = (c_hi - c_lo).max(1e-300);
+    view.polyline(
+        attitudes
+            .iter()
+            .zip(samples)
+            .map(|(a, s)| (apex(a), ((c_hi - s.c) / span) as f32)),
+        LineStyle {
+            color: [1.0; 4],
+            width: 1.6 * ppp,
+            colormap: true,
+            fade: 0.0,
+            back_dim: 0.4,
+        },
+    );
+    view.mesh(marker(apex(q), 0.03, ink));
+    view.mesh(marker(Vec3::ZERO, 0.035, ink));
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The top stands on its pivot with its apex at `R e_z`, and its
+    /// apex's path has a point per sample.
+    #[test]
+    fn the_top_is_drawn_where_its_attitude_puts_it() {
+        let sample = |t: f64| PoissonSample {
+            t,
+            x: vec![0.0; 6],
+            h: 0.0,
+            c: -t,
+            k: vec![1.0],
+        };
+        let samples = vec![sample(0.0), sample(1.0)];
+        let tilt = DQuat::from_rotation_x(0.5);
+        let attitudes = vec![DQuat::IDENTITY, tilt];
+        let mut view = View3d::default();
+        top_view(
+            &mut view,
+            &samples,
+            &attitudes,
+            &crate::app::default_momentum_camera(),
+            ViewRect::full((320, 180)),
+            &SceneOptions::default(),
+        );
+        let want = tilt.as_quat() * Vec3::Z;
+        let points = |l: &crate::render::Polyline| {
+            &view.points[l.start as usize..(l.start + l.len) as usize]
+        };
+        let axis = view
+            .lines
+            .iter()
+            .find(|l| l.len == 2 && points(l)[0].position == [0.0; 3] && !l.style.colormap)
+            .expect("the figure axis");
+        let end = Vec3::from_array(points(axis)[1].position);
+        assert!((end - want).length() < 1e-6, "{end} vs {want}");
+        let path = view
+            .lines
+            .iter()
+            .find(|l| l.style.colormap)
+            .expect("the apex path");
+        assert_eq!(path.len, 2, "a point per sample");
+        assert!((Vec3::from_array(points(path)[0].position) - Vec3::Z).length() < 1e-6);
+        assert!(view.meshes.iter().any(|m| m.kind == MeshKind::Cone));
+    }
 
     #[test]
     fn each_structure_gets_its_views() {

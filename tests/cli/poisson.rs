@@ -400,27 +400,56 @@ fn screenshot_on_rn_draws_each_structure_s_views() {
         ]);
         let err = String::from_utf8_lossy(&out.stderr).into_owned();
         assert!(out.status.success(), "{err}");
-        assert!(err.contains("(m1, m2, m3) | (g1, g2, g3)"), "{err}");
+        assert!(
+            err.contains("the top on its pivot | (m1, m2, m3) | (g1, g2, g3)"),
+            "{err}"
+        );
         let image = image::open(&path).unwrap().to_rgba8();
         let _ = std::fs::remove_file(&path);
         image
     };
     let (start, later) = (shot("0", "start"), shot("60", "later"));
-    // Γ's view (the right half) holds the unit sphere's blue glass.
+    // The layout: the top on the left (62 %), Π above Γ on the right.
+    let left = 298;
+    // Γ's view (bottom right) holds the unit sphere's blue glass.
     let bluish = later
         .enumerate_pixels()
-        .filter(|(x, _, p)| *x > 240 && u16::from(p[2]) > u16::from(p[0]) + 20)
+        .filter(|(x, y, p)| *x > left && *y > 135 && u16::from(p[2]) > u16::from(p[0]) + 20)
         .count();
-    assert!(bluish > 2000, "the Γ sphere: {bluish} blue pixels");
-    // The trajectory to t = 60 changes both halves of the picture.
-    for half in [0..240, 240..480] {
+    // The top's body (a shaded grey cone and crown, darker than the glass
+    // and the background, wider than any line) stands in the left view.
+    let grey = |image: &image::RgbaImage| {
+        image
+            .enumerate_pixels()
+            .filter(|(x, _, p)| {
+                let (hi, lo) = (p[0].max(p[1]).max(p[2]), p[0].min(p[1]).min(p[2]));
+                *x < left && hi - lo < 40 && hi < 190 && lo > 50
+            })
+            .count()
+    };
+    eprintln!(
+        "Γ sphere: {bluish} bluish pixels; the top: {} grey pixels",
+        grey(&later)
+    );
+    assert!(bluish > 1500, "the Γ sphere: {bluish} blue pixels");
+    assert!(
+        grey(&later) > 1500,
+        "the top's body: {} pixels",
+        grey(&later)
+    );
+    // The run to t = 60 changes each view: the top turns, Π and Γ move.
+    for (xs, ys) in [
+        (0..left, 0..270),
+        (left..480, 0..135),
+        (left..480, 135..270),
+    ] {
         let differ = later
             .enumerate_pixels()
-            .filter(|(x, y, p)| half.contains(x) && start.get_pixel(*x, *y) != *p)
+            .filter(|(x, y, p)| xs.contains(x) && ys.contains(y) && start.get_pixel(*x, *y) != *p)
             .count();
         assert!(
             differ > 200,
-            "{half:?}: only {differ} pixels differ from t = 0"
+            "{xs:?} × {ys:?}: only {differ} pixels differ from t = 0"
         );
     }
 }

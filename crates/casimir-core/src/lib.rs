@@ -42,7 +42,7 @@ pub use base::{error, expr, vector};
 pub use dissipation::system;
 pub use ensembles::{cloud, custom_cloud, custom_fate, ensemble, fate, fate_grid, poisson_fate};
 pub use integrators::trajectory;
-pub use runs::{attitude, poisson_run, simulation};
+pub use runs::{attitude, poisson_run, simulation, top_attitude};
 pub use systems::{case, custom, exact, period, poisson, rigid_body};
 pub use verify::{
     analysis, checks, neighbourhood, poisson_checks, precision, system_checks, typed_neighbourhood,

@@ -175,3 +175,40 @@ fn the_heavy_top_settles_into_a_staude_rotation_that_check_calls_stable() {
     // and it is the minimum of C among them.
     assert!(critical.iter().all(|c| c.casimir >= reached.casimir - 1e-9));
 }
+
+/// The attitude reconstructed from Ω = ∂H/∂Π agrees with Γ on the free
+/// heavy top (no dissipation: Γ̇ = Γ × Ω exactly): each sample step's
+/// correction is at the level of the stepping error, and shrinks as the
+/// spacing does (second order); a sign error in Ω is 10⁴ times larger.
+#[test]
+fn the_tops_attitude_from_omega_matches_gamma() {
+    use casimir_core::top_attitude::top_attitudes;
+    let heavy = PoissonPreset::named("heavy-top").expect("preset");
+    let free = heavy.spec().compile(0.0).expect("compiles");
+    let method = Method::Dop853 {
+        rtol: 1e-12,
+        atol: 1e-14,
+    };
+    let correction = |dt: f64, sign: f64| {
+        let times: Vec<f64> = (0..=(10.0 / dt) as usize).map(|i| i as f64 * dt).collect();
+        let run = sample_poisson(&free, heavy.x0, method, &times, 1_000_000);
+        let omega: Vec<[f64; 3]> = run
+            .rows
+            .iter()
+            .map(|r| {
+                let g = free.pieces(&r.x).grad_h;
+                [sign * g[0], sign * g[1], sign * g[2]]
+            })
+            .collect();
+        let gamma: Vec<[f64; 3]> = run.rows.iter().map(|r| [r.x[3], r.x[4], r.x[5]]).collect();
+        top_attitudes(None, &times, &omega, &gamma).largest_correction
+    };
+    let (coarse, fine) = (correction(0.05, 1.0), correction(0.025, 1.0));
+    assert!(coarse < 1e-3, "at spacing 0.05: {coarse}");
+    assert!(fine < coarse / 3.0, "second order: {coarse} → {fine}");
+    let wrong = correction(0.05, -1.0);
+    eprintln!(
+        "largest correction: {coarse:.2e} (spacing 0.05), {fine:.2e} (0.025), {wrong:.2e} (Ω reversed)"
+    );
+    assert!(wrong > 1e4 * coarse, "a reversed Ω: {wrong} vs {coarse}");
+}
