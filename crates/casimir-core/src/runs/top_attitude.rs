@@ -123,7 +123,10 @@ mod tests {
             &gamma[20..],
         );
         for (p, q) in rest.rotations.iter().zip(&a.rotations[20..]) {
-            assert!(p.angle_between(*q) < 1e-9);
+            // As rotations (q and −q are the same one).
+            for e in [DVec3::X, DVec3::Z] {
+                assert!((*p * e - *q * e).length() < 1e-9);
+            }
         }
     }
 }
