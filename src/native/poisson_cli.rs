@@ -348,6 +348,7 @@ pub fn fate(
     radius: f64,
     t_max: f64,
     json: bool,
+    picture: Option<&FatePicture<'_>>,
 ) -> Result<(), CliError> {
     use casimir_core::poisson_fate::{poisson_fates, poisson_starts};
     if n > MAX_POISSON_FATES {
@@ -421,6 +422,73 @@ pub fn fate(
         "casimir: {} starts within {radius}·|x0| of x0 on its level: {}",
         fates.len(),
         summary.join(", ")
+    );
+    if let Some(picture) = picture {
+        let starts: Vec<(Vec<f64>, Option<usize>)> =
+            fates.iter().map(|f| (f.start.clone(), f.fate)).collect();
+        draw_fates(chosen, &starts, &critical, picture)?;
+    }
+    Ok(())
+}
+
+/// Where `fate --out` on ℝⁿ draws, and how large.
+pub struct FatePicture<'a> {
+    /// `--out`.
+    pub out: &'a std::path::Path,
+    /// `--size`.
+    pub size: (u32, u32),
+    /// `--backend`.
+    pub backend: crate::native::headless::Backend,
+}
+
+/// The fate map on ℝⁿ as a picture: the structure's views (Π and Γ for
+/// se(3), a and b for so(4)), each start a dot in its fate's colour and each
+/// critical point reached a larger one ([`crate::scene::poisson::fates_view`]).
+fn draw_fates(
+    chosen: &Chosen,
+    starts: &[(Vec<f64>, Option<usize>)],
+    critical: &[Critical],
+    picture: &FatePicture<'_>,
+) -> Result<(), CliError> {
+    use crate::render::{View3d, ViewRect};
+    let triples = crate::scene::poisson::triples(&chosen.structure, chosen.system.names(), None);
+    let gpu = crate::native::gpu::Gpu::open(picture.backend, |_| {})?;
+    let full = ViewRect::full(picture.size);
+    let rects: Vec<ViewRect> = if triples.len() == 2 {
+        let (l, r) = crate::scene::layout(full);
+        vec![l, r]
+    } else {
+        vec![full]
+    };
+    let options = crate::scene::SceneOptions::default();
+    let views: Vec<View3d> = triples
+        .iter()
+        .zip(&rects)
+        .map(|(triple, rect)| {
+            let mut view = View3d::default();
+            crate::scene::poisson::fates_view(
+                &mut view,
+                starts,
+                critical,
+                triple,
+                &crate::app::default_momentum_camera(),
+                *rect,
+                &options,
+            );
+            view
+        })
+        .collect();
+    let pairs: Vec<(ViewRect, &View3d)> = rects.iter().copied().zip(&views).collect();
+    let image = crate::native::headless::render_built(&gpu, &pairs, picture.size)?;
+    image
+        .save(picture.out)
+        .map_err(|e| CliError::Failed(anyhow::anyhow!("writing {}: {e}", picture.out.display())))?;
+    let titles: Vec<&str> = triples.iter().map(|t| t.title.as_str()).collect();
+    eprintln!(
+        "casimir: wrote {} ({}, a dot a start in its fate's colour: eq1 blue, eq2 orange, eq3 green, eq4 red, none grey) on {}",
+        picture.out.display(),
+        titles.join(" | "),
+        gpu.describe()
     );
     Ok(())
 }

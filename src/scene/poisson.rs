@@ -165,6 +165,70 @@ pub fn halves(area: ViewRect, side_by_side: bool) -> (ViewRect, ViewRect) {
     }
 }
 
+/// The colours of the fates `eq1, eq2, …` (then repeated), as sRGB: the
+/// fate picture's and its legend's.
+pub const FATE_COLORS: [[f32; 4]; 6] = [
+    [0.12, 0.47, 0.71, 1.0],
+    [1.00, 0.50, 0.05, 1.0],
+    [0.17, 0.63, 0.17, 1.0],
+    [0.84, 0.15, 0.16, 1.0],
+    [0.58, 0.40, 0.74, 1.0],
+    [0.55, 0.34, 0.29, 1.0],
+];
+
+/// The colour of a fate (`None`: settled nowhere, grey).
+#[must_use]
+pub fn fate_color(fate: Option<usize>) -> [f32; 4] {
+    fate.map_or([0.55, 0.55, 0.55, 1.0], |k| {
+        FATE_COLORS[k % FATE_COLORS.len()]
+    })
+}
+
+/// Fills `view` with one triple of a fate map on ℝⁿ: each start a dot in
+/// its fate's colour ([`fate_color`]), each critical point a start reached
+/// a larger dot in the same colour, in the box and axes.
+pub fn fates_view(
+    view: &mut View3d,
+    starts: &[(Vec<f64>, Option<usize>)],
+    critical: &[Critical],
+    triple: &Triple,
+    camera: &OrbitCamera,
+    viewport: ViewRect,
+    options: &SceneOptions,
+) {
+    begin_view(view, camera, viewport);
+    let points: Vec<(Vec3, Option<usize>)> = starts
+        .iter()
+        .map(|(x, f)| (pick(x, &triple.coords), *f))
+        .collect();
+    let reached: Vec<(Vec3, usize)> = critical
+        .iter()
+        .enumerate()
+        .filter(|(k, _)| starts.iter().any(|(_, f)| *f == Some(*k)))
+        .map(|(k, c)| (pick(&c.x, &triple.coords), k))
+        .collect();
+    let reach = points
+        .iter()
+        .map(|(p, _)| p)
+        .chain(reached.iter().map(|(p, _)| p))
+        .map(|p| p.abs().max_element())
+        .fold(0.0_f32, f32::max)
+        .max(1e-12);
+    let scale = CUSTOM_BOX as f32 / reach;
+    box_and_axes(
+        view,
+        CUSTOM_BOX as f32,
+        options.pixels_per_point,
+        options.dark,
+    );
+    for (p, f) in &points {
+        view.mesh(marker(*p * scale, 0.014, fate_color(*f)));
+    }
+    for (p, k) in &reached {
+        view.mesh(marker(*p * scale, 0.045, fate_color(Some(*k))));
+    }
+}
+
 /// The top's figure axis in view units (the pivot at the origin).
 pub const TOP_LENGTH: f32 = 1.0;
 

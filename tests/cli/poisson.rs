@@ -337,6 +337,63 @@ fn commands_that_take_no_system_on_rn_yet_say_so() {
     refuse(&["simulate", "--x0=1,2"], "--x0", "three");
 }
 
+/// `fate --out` on ℝⁿ draws each start in its fate's colour in the
+/// structure's views: the heavy top's two Staude rotations split the
+/// starts, so both colours are there, in proportion to the counts.
+#[test]
+#[ignore = "needs a GPU adapter (lavapipe); run by scripts/check.sh"]
+fn fate_out_on_rn_draws_the_starts_in_their_fates_colours() {
+    let path = std::env::temp_dir().join(format!("casimir-rn-fates-{}.png", std::process::id()));
+    let out = casimir(&[
+        "fate",
+        "--preset",
+        "heavy-top",
+        "--n",
+        "120",
+        "--radius",
+        "1.5",
+        "--size",
+        "480x270",
+        "--out",
+        path.to_str().unwrap(),
+    ]);
+    let err = String::from_utf8_lossy(&out.stderr).into_owned();
+    assert!(out.status.success(), "{err}");
+    let csv = String::from_utf8_lossy(&out.stdout).into_owned();
+    let count = |fate: &str| {
+        csv.lines()
+            .filter(|l| l.contains(&format!(",{fate},")))
+            .count()
+    };
+    let (one, two) = (count("eq1"), count("eq2"));
+    assert_eq!(
+        one + two,
+        120,
+        "every start settles at one of the two: {err}"
+    );
+    let image = image::open(&path).unwrap().to_rgba8();
+    let _ = std::fs::remove_file(&path);
+    // eq1 blue (31, 120, 181), eq2 orange (255, 127, 13), shaded.
+    let blue = image
+        .pixels()
+        .filter(|p| p[2] > 120 && p[0] < 90 && p[1] > 70 && p[1] < 160)
+        .count();
+    let orange = image
+        .pixels()
+        .filter(|p| p[0] > 180 && p[1] > 70 && p[1] < 170 && p[2] < 80)
+        .count();
+    eprintln!("eq1 {one} starts, {blue} pixels; eq2 {two} starts, {orange} pixels");
+    assert!(
+        blue > 4 * one && orange > 4 * two,
+        "{blue} blue, {orange} orange"
+    );
+    let ratio = (blue as f64 / orange as f64) / (one as f64 / two as f64);
+    assert!(
+        (0.5..2.0).contains(&ratio),
+        "pixels in proportion to starts: {ratio}"
+    );
+}
+
 #[test]
 fn fate_on_rn_names_each_start_by_check_s_numbering() {
     let out = ok(&[

@@ -51,7 +51,8 @@ pub struct FateArgs {
     device: Device,
     /// Also draw the fate map on the energy ellipsoid to this PNG, as the
     /// app shows it: the --grid, or else the app's grids from 32×64 refined
-    /// near the boundaries up to 512×1024 (on the CPU).
+    /// near the boundaries up to 512×1024 (on the CPU). On ℝⁿ: each start a
+    /// dot in its fate's colour, in the structure's views.
     #[arg(long)]
     out: Option<std::path::PathBuf>,
     /// Size of the PNG, WIDTHxHEIGHT.
@@ -107,20 +108,31 @@ pub(crate) fn fate(args: &FateArgs) -> Result<(), CliError> {
         let given = [
             ("--grid", args.grid.is_some()),
             ("--equirect", args.equirect.is_some()),
-            ("--out", args.out.is_some()),
             ("--device", args.device == Device::Gpu),
         ];
         if let Some((flag, _)) = given.iter().find(|g| g.1) {
             return Err(CliError::Usage(format!(
-                "{flag}: a system on R^n's fate map is a set of starts around x0 on the CPU (--n, --radius); {flag} takes systems on R^3 only for now"
+                "{flag}: a system on R^n's fate map is a set of starts around x0 on the CPU (--n, --radius; --out draws them); {flag} takes systems on R^3 only for now"
             )));
         }
+        if let Some(out) = &args.out {
+            crate::native::flags::image_path("--out", out).map_err(CliError::Usage)?;
+        }
+        let picture = args
+            .out
+            .as_deref()
+            .map(|out| crate::native::poisson_cli::FatePicture {
+                out,
+                size: args.size,
+                backend: args.backend,
+            });
         return crate::native::poisson_cli::fate(
             &chosen,
             args.n.unwrap_or(200) as usize,
             args.radius,
             args.t_max,
             args.format == Format::Json,
+            picture.as_ref(),
         );
     }
     if let Some(system) = args.setting.custom_system()? {
