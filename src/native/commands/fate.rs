@@ -64,6 +64,40 @@ pub struct FateArgs {
     backend: crate::native::headless::Backend,
 }
 
+/// `casimir fate` on ℝⁿ: the flags it refuses there, then the starts
+/// around x0 and, with `--out`, their picture.
+fn fate_rn(args: &FateArgs, chosen: &crate::native::poisson_cli::Chosen) -> Result<(), CliError> {
+    let given = [
+        ("--grid", args.grid.is_some()),
+        ("--equirect", args.equirect.is_some()),
+        ("--device", args.device == Device::Gpu),
+    ];
+    if let Some((flag, _)) = given.iter().find(|g| g.1) {
+        return Err(CliError::Usage(format!(
+            "{flag}: a system on R^n's fate map is a set of starts around x0 on the CPU (--n, --radius; --out draws them); {flag} takes systems on R^3 only for now"
+        )));
+    }
+    if let Some(out) = &args.out {
+        crate::native::flags::image_path("--out", out).map_err(CliError::Usage)?;
+    }
+    let picture = args
+        .out
+        .as_deref()
+        .map(|out| crate::native::poisson_cli::FatePicture {
+            out,
+            size: args.size,
+            backend: args.backend,
+        });
+    crate::native::poisson_cli::fate(
+        chosen,
+        args.n.unwrap_or(200) as usize,
+        args.radius,
+        args.t_max,
+        args.format == Format::Json,
+        picture.as_ref(),
+    )
+}
+
 /// The most starts `casimir fate` takes.
 pub const MAX_FATE_POINTS: u64 = 2_000_000;
 
@@ -105,35 +139,7 @@ pub(crate) fn fate(args: &FateArgs) -> Result<(), CliError> {
         )));
     }
     if let Some(chosen) = args.setting.poisson_system()? {
-        let given = [
-            ("--grid", args.grid.is_some()),
-            ("--equirect", args.equirect.is_some()),
-            ("--device", args.device == Device::Gpu),
-        ];
-        if let Some((flag, _)) = given.iter().find(|g| g.1) {
-            return Err(CliError::Usage(format!(
-                "{flag}: a system on R^n's fate map is a set of starts around x0 on the CPU (--n, --radius; --out draws them); {flag} takes systems on R^3 only for now"
-            )));
-        }
-        if let Some(out) = &args.out {
-            crate::native::flags::image_path("--out", out).map_err(CliError::Usage)?;
-        }
-        let picture = args
-            .out
-            .as_deref()
-            .map(|out| crate::native::poisson_cli::FatePicture {
-                out,
-                size: args.size,
-                backend: args.backend,
-            });
-        return crate::native::poisson_cli::fate(
-            &chosen,
-            args.n.unwrap_or(200) as usize,
-            args.radius,
-            args.t_max,
-            args.format == Format::Json,
-            picture.as_ref(),
-        );
+        return fate_rn(args, &chosen);
     }
     if let Some(system) = args.setting.custom_system()? {
         let given = [
