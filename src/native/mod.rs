@@ -9,5 +9,6 @@ pub mod gpu;
 pub mod headless;
 pub mod output;
 pub mod poisson_cli;
+pub mod poisson_pictures;
 pub mod setting_flags;
 pub mod viewer;

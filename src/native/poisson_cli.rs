@@ -8,7 +8,8 @@
 //! `simulate` prints `t`, the variables by name, `H`, `C`, `K1`, `K2`…;
 //! `check` prints the §2 checks, the level of the start, the critical points
 //! of `C` on it with Theorem 3.4's verdicts, and where the simulation from
-//! the start ends beside them.
+//! the start ends beside them. Their pictures are
+//! [`crate::native::poisson_pictures`]'s.
 
 use std::io::Write;
 
@@ -228,7 +229,7 @@ impl PoissonFlags {
     }
 }
 
-fn usage(message: impl Into<String>) -> CliError {
+pub(crate) fn usage(message: impl Into<String>) -> CliError {
     CliError::Usage(params::cut(&message.into(), 400))
 }
 
@@ -306,13 +307,13 @@ fn vector(x: &[f64]) -> String {
 /// start, from where the run from it ends (DOP853 at rtol 1e-11 to
 /// [`CHECK_T_END`]) and from a cube around it: `check` lists them, `fate`
 /// names its starts' ends by their numbers.
-struct Level {
-    critical: Vec<Critical>,
+pub(crate) struct Level {
+    pub(crate) critical: Vec<Critical>,
     end: Option<PoissonSample>,
     error: Option<casimir_core::StepError>,
 }
 
-fn level(chosen: &Chosen) -> Level {
+pub(crate) fn level(chosen: &Chosen) -> Level {
     let method = Method::Dop853 {
         rtol: 1e-11,
         atol: 1e-13,
@@ -338,7 +339,7 @@ pub const MAX_POISSON_FATES: usize = 100_000;
 
 /// `casimir fate` on ℝⁿ: CSV `i,<vars>,fate,t_settle,<e_vars>` (`fate` is
 /// `eq<k>`, `k` the number `check` gives the critical point, or `none`), and
-/// the count of each fate on stderr.
+/// the count of each fate on stderr; returns the starts and their fates.
 ///
 /// # Errors
 /// Too many starts, none on the level, or a write error.
@@ -348,8 +349,7 @@ pub fn fate(
     radius: f64,
     t_max: f64,
     json: bool,
-    picture: Option<&FatePicture<'_>>,
-) -> Result<(), CliError> {
+) -> Result<FateMap, CliError> {
     use casimir_core::poisson_fate::{poisson_fates, poisson_starts};
     if n > MAX_POISSON_FATES {
         return Err(usage(format!(
@@ -423,74 +423,18 @@ pub fn fate(
         fates.len(),
         summary.join(", ")
     );
-    if let Some(picture) = picture {
-        let starts: Vec<(Vec<f64>, Option<usize>)> =
-            fates.iter().map(|f| (f.start.clone(), f.fate)).collect();
-        draw_fates(chosen, &starts, &critical, picture)?;
-    }
-    Ok(())
+    Ok(FateMap {
+        starts: fates.iter().map(|f| (f.start.clone(), f.fate)).collect(),
+        critical,
+    })
 }
 
-/// Where `fate --out` on ℝⁿ draws, and how large.
-pub struct FatePicture<'a> {
-    /// `--out`.
-    pub out: &'a std::path::Path,
-    /// `--size`.
-    pub size: (u32, u32),
-    /// `--backend`.
-    pub backend: crate::native::headless::Backend,
-}
-
-/// The fate map on ℝⁿ as a picture: the structure's views (Π and Γ for
-/// se(3), a and b for so(4)), each start a dot in its fate's colour and each
-/// critical point reached a larger one ([`crate::scene::poisson::fates_view`]).
-fn draw_fates(
-    chosen: &Chosen,
-    starts: &[(Vec<f64>, Option<usize>)],
-    critical: &[Critical],
-    picture: &FatePicture<'_>,
-) -> Result<(), CliError> {
-    use crate::render::{View3d, ViewRect};
-    let triples = crate::scene::poisson::triples(&chosen.structure, chosen.system.names(), None);
-    let gpu = crate::native::gpu::Gpu::open(picture.backend, |_| {})?;
-    let full = ViewRect::full(picture.size);
-    let rects: Vec<ViewRect> = if triples.len() == 2 {
-        let (l, r) = crate::scene::layout(full);
-        vec![l, r]
-    } else {
-        vec![full]
-    };
-    let options = crate::scene::SceneOptions::default();
-    let views: Vec<View3d> = triples
-        .iter()
-        .zip(&rects)
-        .map(|(triple, rect)| {
-            let mut view = View3d::default();
-            crate::scene::poisson::fates_view(
-                &mut view,
-                starts,
-                critical,
-                triple,
-                &crate::app::default_momentum_camera(),
-                *rect,
-                &options,
-            );
-            view
-        })
-        .collect();
-    let pairs: Vec<(ViewRect, &View3d)> = rects.iter().copied().zip(&views).collect();
-    let image = crate::native::headless::render_built(&gpu, &pairs, picture.size)?;
-    image
-        .save(picture.out)
-        .map_err(|e| CliError::Failed(anyhow::anyhow!("writing {}: {e}", picture.out.display())))?;
-    let titles: Vec<&str> = triples.iter().map(|t| t.title.as_str()).collect();
-    eprintln!(
-        "casimir: wrote {} ({}, a dot a start in its fate's colour: eq1 blue, eq2 orange, eq3 green, eq4 red, none grey) on {}",
-        picture.out.display(),
-        titles.join(" | "),
-        gpu.describe()
-    );
-    Ok(())
+/// What `fate` on ℝⁿ found, for its picture.
+pub struct FateMap {
+    /// Each start and the index of the critical point it reached.
+    pub starts: Vec<(Vec<f64>, Option<usize>)>,
+    /// The critical points, numbered as `check` numbers them.
+    pub critical: Vec<Critical>,
 }
 
 /// `casimir check` on ℝⁿ.
@@ -656,173 +600,5 @@ fn write_end(
         (None, Some(e)) => writeln!(out, "the simulation from x0 stopped: {e}")?,
         (None, None) => writeln!(out, "the simulation from x0 wrote no samples")?,
     }
-    Ok(())
-}
-
-/// What `screenshot` on ℝⁿ draws.
-pub struct Shot<'a> {
-    /// The time drawn.
-    pub t: f64,
-    /// The integrator.
-    pub method: Method,
-    /// The step budget.
-    pub max_steps: u64,
-    /// The image size.
-    pub size: (u32, u32),
-    /// `--coords`.
-    pub coords: Option<&'a str>,
-    /// `--out`.
-    pub out: &'a std::path::Path,
-    /// The graphics API.
-    pub backend: crate::native::headless::Backend,
-    /// `--ui`: the whole app, with these fields (the integrator's and the
-    /// gain) beside the system.
-    pub ui: Option<crate::setting::params::RawSetting>,
-}
-
-/// Samples a screenshot's trajectory is drawn from.
-const SHOT_SAMPLES: usize = 4000;
-
-/// A top's attitude at each sample of `rows` ([`casimir_core::top_attitude`]:
-/// `Ω = ∂H/∂Π`, the first three components of `∇H`, and `Γ`).
-fn top_attitudes_of(s: &PoissonSystem, rows: &[PoissonSample]) -> Vec<glam::DQuat> {
-    let times: Vec<f64> = rows.iter().map(|r| r.t).collect();
-    let omega: Vec<[f64; 3]> = rows
-        .iter()
-        .map(|r| {
-            let g = s.pieces(&r.x).grad_h;
-            [g[0], g[1], g[2]]
-        })
-        .collect();
-    let gamma: Vec<[f64; 3]> = rows.iter().map(|r| [r.x[3], r.x[4], r.x[5]]).collect();
-    casimir_core::top_attitude::top_attitudes(None, &times, &omega, &gamma).rotations
-}
-
-/// `casimir screenshot --ui` on ℝⁿ: the whole app at `t`
-/// ([`crate::native::headless::screenshot_rn_app`]), written to `--out`.
-fn screenshot_ui(
-    chosen: &Chosen,
-    shot: &Shot<'_>,
-    raw: &crate::setting::params::RawSetting,
-    asked: Option<[usize; 3]>,
-) -> Result<(), CliError> {
-    let raw = crate::setting::params::RawSetting {
-        rn: Some(crate::setting::rn::RnSetting {
-            spec: chosen.spec.clone(),
-            structure: chosen.structure.clone(),
-            x0: chosen.x0.clone(),
-            coords: asked,
-            preset: chosen.preset.map(|p| p.key),
-        }),
-        ..raw.clone()
-    };
-    let gpu = crate::native::gpu::Gpu::open(shot.backend, |_| {})?;
-    let image = crate::native::headless::screenshot_rn_app(&gpu, raw, shot.t, shot.size)?;
-    image
-        .save(shot.out)
-        .map_err(|e| CliError::Failed(anyhow::anyhow!("writing {}: {e}", shot.out.display())))?;
-    eprintln!(
-        "casimir: wrote {} ({}x{}, the app at t = {}) on {}",
-        shot.out.display(),
-        shot.size.0,
-        shot.size.1,
-        shot.t,
-        gpu.describe()
-    );
-    Ok(())
-}
-
-/// `casimir screenshot` on ℝⁿ: the run to `t` in the structure's views
-/// ([`crate::scene::poisson`]), side by side, written to `--out`.
-///
-/// # Errors
-/// A bad `--coords`, a failed step, no GPU, or a blank view.
-pub fn screenshot(chosen: &Chosen, shot: &Shot<'_>) -> Result<(), CliError> {
-    use crate::render::{View3d, ViewRect};
-    let s = &chosen.system;
-    let asked = match shot.coords {
-        None => None,
-        Some(text) => {
-            let index = |name: &str| {
-                s.names()
-                    .iter()
-                    .position(|v| v == name.trim())
-                    .ok_or_else(|| {
-                        usage(format!(
-                            "--coords: '{}' is not a variable ({})",
-                            params::shown(name),
-                            s.names().join(", ")
-                        ))
-                    })
-            };
-            let parts: Vec<&str> = text.split(',').collect();
-            let [a, b, c] = parts.as_slice() else {
-                return Err(usage(format!(
-                    "--coords: expected three variable names, got '{}'",
-                    params::shown(text)
-                )));
-            };
-            Some([index(a)?, index(b)?, index(c)?])
-        }
-    };
-    if let Some(raw) = &shot.ui {
-        return screenshot_ui(chosen, shot, raw, asked);
-    }
-    let times: Vec<f64> = (0..=SHOT_SAMPLES)
-        .map(|i| shot.t * i as f64 / SHOT_SAMPLES as f64)
-        .collect();
-    let run = sample_poisson(s, &chosen.x0, shot.method, &times, shot.max_steps);
-    if let Some(e) = run.error {
-        return Err(CliError::Failed(anyhow::anyhow!(
-            "integration stopped: {e}"
-        )));
-    }
-    let Level { critical, .. } = level(chosen);
-    let triples = crate::scene::poisson::triples(&chosen.structure, s.names(), asked);
-    let gpu = crate::native::gpu::Gpu::open(shot.backend, |_| {})?;
-    let full = ViewRect::full(shot.size);
-    let options = crate::scene::SceneOptions::default();
-    let camera = crate::app::default_momentum_camera();
-    let top = chosen.structure == "se3" && asked.is_none() && triples.len() == 2;
-    let mut views: Vec<View3d> = Vec::new();
-    let rects: Vec<ViewRect> = if top {
-        // The top on its pivot, its Π above its Γ beside it: as the app.
-        let (left, right) = crate::scene::layout(full);
-        let (upper, lower) = crate::scene::poisson::halves(right, false);
-        let attitudes = top_attitudes_of(s, &run.rows);
-        let mut view = View3d::default();
-        crate::scene::poisson::top_view(&mut view, &run.rows, &attitudes, &camera, left, &options);
-        views.push(view);
-        vec![left, upper, lower]
-    } else if triples.len() == 2 {
-        let (l, r) = crate::scene::layout(full);
-        vec![l, r]
-    } else {
-        vec![full]
-    };
-    for (triple, rect) in triples.iter().zip(&rects[views.len()..]) {
-        let mut view = View3d::default();
-        crate::scene::poisson::poisson_view(
-            &mut view, &run.rows, &critical, triple, &camera, *rect, &options,
-        );
-        views.push(view);
-    }
-    let pairs: Vec<(ViewRect, &View3d)> = rects.iter().copied().zip(&views).collect();
-    let image = crate::native::headless::render_built(&gpu, &pairs, shot.size)?;
-    image
-        .save(shot.out)
-        .map_err(|e| CliError::Failed(anyhow::anyhow!("writing {}: {e}", shot.out.display())))?;
-    let mut titles: Vec<&str> = triples.iter().map(|t| t.title.as_str()).collect();
-    if top {
-        titles.insert(0, "the top on its pivot");
-    }
-    eprintln!(
-        "casimir: wrote {} ({}x{}, {}) on {}",
-        shot.out.display(),
-        shot.size.0,
-        shot.size.1,
-        titles.join(" | "),
-        gpu.describe()
-    );
     Ok(())
 }

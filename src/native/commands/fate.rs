@@ -80,22 +80,26 @@ fn fate_rn(args: &FateArgs, chosen: &crate::native::poisson_cli::Chosen) -> Resu
     if let Some(out) = &args.out {
         crate::native::flags::image_path("--out", out).map_err(CliError::Usage)?;
     }
-    let picture = args
-        .out
-        .as_deref()
-        .map(|out| crate::native::poisson_cli::FatePicture {
-            out,
-            size: args.size,
-            backend: args.backend,
-        });
-    crate::native::poisson_cli::fate(
+    let map = crate::native::poisson_cli::fate(
         chosen,
         args.n.unwrap_or(200) as usize,
         args.radius,
         args.t_max,
         args.format == Format::Json,
-        picture.as_ref(),
-    )
+    )?;
+    match &args.out {
+        Some(out) => crate::native::poisson_pictures::draw_fates(
+            chosen,
+            &map.starts,
+            &map.critical,
+            &crate::native::poisson_pictures::FatePicture {
+                out,
+                size: args.size,
+                backend: args.backend,
+            },
+        ),
+        None => Ok(()),
+    }
 }
 
 /// The most starts `casimir fate` takes.

@@ -86,9 +86,9 @@ pub(crate) fn screenshot(args: &ScreenshotArgs) -> Result<(), CliError> {
             )));
         }
         image_path("--out", &args.out).map_err(CliError::Usage)?;
-        return crate::native::poisson_cli::screenshot(
+        return crate::native::poisson_pictures::screenshot(
             &chosen,
-            &crate::native::poisson_cli::Shot {
+            &crate::native::poisson_pictures::Shot {
                 t: args.t,
                 method: setting.method,
                 max_steps: args.max_steps,
