@@ -364,13 +364,76 @@ fn fate_of_a_typed_case_iii_ends_on_the_cycle_and_refuses_what_it_lacks() {
     );
     for (extra, flag) in [
         (&["--grid", "8x16"][..], "--grid"),
-        (&["--out", "/tmp/casimir-typed-map.png"][..], "--out"),
+        (
+            &["--out", "/no-such-dir/casimir-typed-map.png"][..],
+            "--out",
+        ),
         (&["--device", "gpu"][..], "--device"),
     ] {
         let mut all = args.to_vec();
         all.extend_from_slice(extra);
         assert_usage_error(&all, flag);
     }
+}
+
+/// `fate --out` of the rigid body typed as formulas draws its level with
+/// each start a dot in its fate's colour: Case I's two minor-axis ends
+/// (eq2 orange, eq3 green) share the starts, and both colours are there in
+/// proportion to their counts.
+#[test]
+#[ignore = "needs a GPU adapter (lavapipe); run by scripts/check.sh"]
+fn fate_out_of_a_typed_system_draws_its_starts_on_the_level() {
+    let path = std::env::temp_dir().join(format!("casimir-typed-fates-{}.png", std::process::id()));
+    let out = casimir(&[
+        "fate",
+        "--hamiltonian",
+        "x^2/8 + y^2/3 + z^2/2",
+        "--casimir",
+        "(x^2 + y^2 + z^2)/2",
+        "--x0=-0.1,0.2,0.175",
+        "--n",
+        "1500",
+        "--radius",
+        "3",
+        "--size",
+        "480x270",
+        "--out",
+        path.to_str().unwrap(),
+    ]);
+    let err = String::from_utf8_lossy(&out.stderr).into_owned();
+    assert!(out.status.success(), "{err}");
+    let csv = String::from_utf8_lossy(&out.stdout).into_owned();
+    let count = |fate: &str| {
+        csv.lines()
+            .filter(|l| l.contains(&format!(",{fate},")))
+            .count()
+    };
+    let (two, three) = (count("eq2"), count("eq3"));
+    assert!(
+        two > 300 && three > 300,
+        "both minor-axis ends: {two} and {three}"
+    );
+    let image = image::open(&path).unwrap().to_rgba8();
+    let _ = std::fs::remove_file(&path);
+    // eq2 orange (255, 127, 13), eq3 green (44, 160, 44), shaded.
+    let orange = image
+        .pixels()
+        .filter(|p| p[0] > 170 && p[1] > 60 && p[1] < 160 && p[2] < 70)
+        .count();
+    let green = image
+        .pixels()
+        .filter(|p| p[1] > 110 && p[0] < 100 && p[2] < 100 && p[1] > p[0] + 50)
+        .count();
+    eprintln!("eq2 {two} starts, {orange} pixels; eq3 {three} starts, {green} pixels");
+    assert!(
+        orange > 1000 && green > 1000,
+        "{orange} orange, {green} green"
+    );
+    let ratio = (orange as f64 / green as f64) / (two as f64 / three as f64);
+    assert!(
+        (0.5..2.0).contains(&ratio),
+        "pixels in proportion to starts: {ratio}"
+    );
 }
 
 #[test]

@@ -51,8 +51,9 @@ pub struct FateArgs {
     device: Device,
     /// Also draw the fate map on the energy ellipsoid to this PNG, as the
     /// app shows it: the --grid, or else the app's grids from 32×64 refined
-    /// near the boundaries up to 512×1024 (on the CPU). On ℝⁿ: each start a
-    /// dot in its fate's colour, in the structure's views.
+    /// near the boundaries up to 512×1024 (on the CPU). A typed system: its
+    /// level with each start a dot in its fate's colour; on ℝⁿ the same in
+    /// the structure's views.
     #[arg(long)]
     out: Option<std::path::PathBuf>,
     /// Size of the PNG, WIDTHxHEIGHT.
@@ -149,9 +150,23 @@ pub(crate) fn fate(args: &FateArgs) -> Result<(), CliError> {
         let given = [
             ("--grid", args.grid.is_some()),
             ("--equirect", args.equirect.is_some()),
-            ("--out", args.out.is_some()),
         ];
         let refused: Vec<&str> = given.iter().filter(|g| g.1).map(|g| g.0).collect();
+        if let Some(out) = &args.out {
+            image_path("--out", out).map_err(CliError::Usage)?;
+        }
+        let spec = args.setting.raw().system;
+        let picture =
+            args.out
+                .as_deref()
+                .zip(spec)
+                .map(|(out, spec)| super::fate_typed::TypedPicture {
+                    out,
+                    size: args.size,
+                    backend: args.backend,
+                    setting,
+                    spec,
+                });
         return super::fate_typed::fate(&super::fate_typed::TypedFate {
             system,
             x0: setting.x0,
@@ -161,6 +176,7 @@ pub(crate) fn fate(args: &FateArgs) -> Result<(), CliError> {
             format: args.format,
             device: args.device,
             refused: &refused,
+            picture,
         });
     }
     let body = setting.body().map_err(|e| CliError::Usage(e.to_string()))?;

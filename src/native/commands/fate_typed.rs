@@ -4,7 +4,8 @@
 //! equilibria (`eq<k>`, numbered as `casimir check` lists them), on a cycle
 //! where the torque vanishes, or not at all (`none`). The CSV is
 //! `i,x1,x2,x3,fate,t_settle,e1,e2,e3` (the equilibrium reached, empty
-//! otherwise); stderr lists the equilibria and the counts.
+//! otherwise); stderr lists the equilibria and the counts. `--out` draws
+//! the starts on the level, each a dot in its fate's colour.
 
 use std::sync::Arc;
 
@@ -32,6 +33,22 @@ pub(crate) struct TypedFate<'a> {
     pub device: Device,
     /// Flags the typed path does not take yet, if given: their names.
     pub refused: &'a [&'a str],
+    /// `--out`: the map drawn on the level, with what drawing it needs.
+    pub picture: Option<TypedPicture<'a>>,
+}
+
+/// Where `fate --out` draws a typed system's map, and what it draws it from.
+pub(crate) struct TypedPicture<'a> {
+    /// `--out`.
+    pub out: &'a std::path::Path,
+    /// `--size`.
+    pub size: (u32, u32),
+    /// `--backend`.
+    pub backend: crate::native::headless::Backend,
+    /// The setting (gain, start, integrator) the system runs with.
+    pub setting: casimir_core::Setting,
+    /// The system's text, as the app's level picture takes it.
+    pub spec: casimir_core::custom::SystemSpec,
 }
 
 /// `casimir fate` for a typed system.
@@ -114,6 +131,60 @@ pub(crate) fn fate(run: &TypedFate<'_>) -> Result<(), CliError> {
         "casimir: {} starts around x0 on H = {h:.6}{dropped}: {}; {seconds:.2} s on {threads} CPU threads",
         outcomes.len(),
         counts.join(", ")
+    );
+    match &run.picture {
+        Some(picture) => draw(picture, &outcomes),
+        None => Ok(()),
+    }
+}
+
+/// The fate map on the level as a picture: the app's view of the typed
+/// system (its level surfaces, equilibria by verdict and certified
+/// outlines, [`crate::custom::scene::custom_view`]) with each start a dot
+/// in its fate's colour ([`crate::scene::poisson::fate_color`]; a cycle
+/// violet).
+fn draw(picture: &TypedPicture<'_>, outcomes: &[CustomOutcome]) -> Result<(), CliError> {
+    use crate::render::{View3d, ViewRect};
+    let run = crate::live::run::Run::with_system(picture.setting, Some(&picture.spec), 16)
+        .map_err(|e| CliError::Usage(format!("--hamiltonian: {e}")))?;
+    let mut levels = crate::custom::levels::LevelJob::default();
+    while !levels.idle() {
+        levels.step(&run, 1.0);
+    }
+    let rect = ViewRect::full(picture.size);
+    let mut view = View3d::default();
+    let options = crate::scene::SceneOptions::default();
+    crate::custom::scene::custom_view(
+        &mut view,
+        &run,
+        &levels,
+        &crate::app::default_momentum_camera(),
+        rect,
+        &options,
+    );
+    let scale = crate::scene::momentum_scale(&run);
+    let radius = (0.012 * (2000.0 / outcomes.len().max(1) as f32).sqrt()).clamp(0.004, 0.016);
+    for o in outcomes {
+        let color = match o.fate {
+            CustomFate::Equilibrium(k) => crate::scene::poisson::fate_color(Some(k)),
+            CustomFate::Cycle => [0.58, 0.40, 0.74, 1.0],
+            CustomFate::Unsettled => crate::scene::poisson::fate_color(None),
+        };
+        view.mesh(crate::scene::marker(
+            crate::scene::v3(&o.start, scale),
+            radius,
+            color,
+        ));
+    }
+    let gpu = crate::native::gpu::Gpu::open(picture.backend, |_| {})?;
+    let image = crate::native::headless::render_built(&gpu, &[(rect, &view)], picture.size)?;
+    image
+        .save(picture.out)
+        .map_err(|e| CliError::Failed(anyhow::anyhow!("writing {}: {e}", picture.out.display())))?;
+    eprintln!(
+        "casimir: wrote {} (the level, a dot a start in its fate's colour: eq1 blue, eq2 orange, eq3 green, eq4 red, cycle violet, none grey) on {}",
+        picture.out.display(),
+        gpu.describe()
     );
     Ok(())
 }
