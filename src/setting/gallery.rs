@@ -14,7 +14,7 @@ pub struct Entry {
 }
 
 /// The gallery, in the order the panel lists it.
-pub const GALLERY: [Entry; 15] = [
+pub const GALLERY: [Entry; 16] = [
     Entry {
         name: "Paper, Figure 1",
         hash: "#case=I&inertia=4,1.5,1&x0=-0.1,0.2,0.175&integrator=dp54",
@@ -79,6 +79,11 @@ pub const GALLERY: [Entry; 15] = [
         name: "Heavy top into a Staude rotation (se(3), ℝ⁶)",
         hash: "#rn=heavy-top",
         line: "The asymmetric heavy top, C = −Π·Γ dissipated with |Γ|² kept: the energy stays, the vertical angular momentum grows, and the top ends turning steadily about the vertical.",
+    },
+    Entry {
+        name: "Lagrange top, fast and sleeping (se(3), ℝ⁶)",
+        hash: "#rn=lagrange-top",
+        line: "The symmetric top spun fast near the sleeping position: stable without dissipation, but a saddle of C = −Π·Γ on its level, so the dissipation tips it into a steady rotation about a tilted axis.",
     },
     Entry {
         name: "so(4) free rigid body (Manakov, ℝ⁶)",
