@@ -115,13 +115,17 @@ pub fn show_rn(ui: &mut egui::Ui, run: &RnRun) {
                 );
             });
             let e = run.nearest_stable().map(|(_, e)| e.casimir);
-            plot(ui, "rn L(t)", width, height, "L", |p| {
-                if let Some(ce) = e {
-                    p.line(
-                        Line::new("L = C − C(x_e)", series(&|s| s.c - ce))
-                            .color(egui::Color32::from_rgb(200, 110, 20)),
-                    );
-                }
+            plot(ui, "rn L(t)", width, height, "L", |p| match e {
+                Some(ce) => p.line(
+                    Line::new("L = C − C(x_e)", series(&|s| s.c - ce))
+                        .color(egui::Color32::from_rgb(200, 110, 20)),
+                ),
+                // No point for L to measure against: say so where it would be.
+                None => p.text(egui_plot::Text::new(
+                    "no L",
+                    egui_plot::PlotPoint::new(0.0, 0.0),
+                    "no stable point: no L",
+                )),
             });
             let drift = |a: f64, b: f64| ((b - a).abs() / a.abs().max(1e-300)).max(1e-17).log10();
             log_plot(ui, "rn drifts", width, height, |p| {
