@@ -9,7 +9,10 @@
 //! dissipated Casimir (as `--hamiltonian` and `--casimir`), `keep=` a kept
 //! Casimir (repeated), `param=` the parameters, `x0=` the start (n
 //! numbers), `view=` three 1-based coordinates. [`RnParts::apply`] builds
-//! the setting once every part is read, so their order does not matter.
+//! the setting once every part is read, so their order does not matter. A
+//! preset's key brings its formulas, kept Casimirs, parameters and start
+//! (each part given overrides its own); an algebra's name brings only its
+//! variables and matrix, so nothing is kept that the link does not name.
 
 use casimir_core::poisson::presets::{POISSON_PRESETS, PoissonPreset};
 use casimir_core::poisson::{Algebra, PoissonSpec, PoissonSystem, Where};
@@ -229,8 +232,12 @@ impl RnParts {
         let mut setting = if let Some(p) = PoissonPreset::named(rn) {
             RnSetting::preset(p)
         } else if let Some(a) = Algebra::named(rn) {
+            // The algebra's matrix and variables only: what is kept and
+            // the parameters are the link's (none unless it names them).
             let mut s = RnSetting::algebra(a);
             s.preset = None;
+            s.spec.keep.clear();
+            s.spec.parameters.clear();
             s
         } else if rn == TYPED {
             let (Some(vars), Some(rows)) = (&self.vars, &self.poisson) else {
