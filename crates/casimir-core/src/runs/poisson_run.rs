@@ -1,13 +1,24 @@
 //! A run of a system on ℝⁿ ([`crate::systems::poisson`]) sampled at given
-//! times: the dimension is known only at run time, the integrators are
-//! generic over it, so [`sample_poisson`] picks the instance for `n` (2 to
-//! 9) once and the rest is the rigid body's driver
-//! ([`crate::trajectory::sample_guarded`], with the energy watch).
+//! times, with the rigid body's driver ([`crate::trajectory::sample_guarded`],
+//! with the energy watch).
+//!
+//! The dimension is known only at run time and the integrators are generic
+//! over it, so every system runs in ℝ⁹ ([`MAX_VARS`]): its `n` numbers, then
+//! zeros whose derivatives are zero (one instance of each integrator where
+//! one per `n` took 80 kB of the page's gzipped module). That is the same
+//! run as in ℝⁿ: the padded components add nothing to the adaptive
+//! methods' error sums, and their root-mean-square norms divide by the
+//! dimension, so `rtol` and `atol` are scaled by `√(n/9)` to divide by `n`
+//! again (the initial-step estimate of DOP853 likewise); the Gauss methods'
+//! iterations use the largest component, which the zeros never are; RK4
+//! has no norm.
 
 use crate::base::error::StepError;
+use crate::base::vector::Vector;
+use crate::dissipation::system::VectorField;
 use crate::integrators::trajectory::{ENERGY_DRIFT_BOUND, EnergyWatch, Guard, sample_guarded};
 use crate::integrators::{Integrator, Method, Work};
-use crate::systems::poisson::{FieldOf, PoissonSystem};
+use crate::systems::poisson::{MAX_VARS, PoissonSystem};
 
 /// One sample of a run on ℝⁿ.
 #[derive(Clone, Debug, PartialEq)]
@@ -69,18 +80,6 @@ pub fn sample_poisson(
     times: &[f64],
     max_steps: u64,
 ) -> PoissonRun {
-    macro_rules! dispatch {
-        ($($n:literal)*) => {
-            match x0.len() {
-                $($n => run::<$n>(system, x0, method, times, max_steps),)*
-                _ => PoissonRun {
-                    rows: Vec::new(),
-                    error: Some(StepError::NonFinite { t: 0.0 }),
-                    work: Work::default(),
-                },
-            }
-        };
-    }
     if x0.len() != system.dim() {
         return PoissonRun {
             rows: Vec::new(),
@@ -88,20 +87,52 @@ pub fn sample_poisson(
             work: Work::default(),
         };
     }
-    dispatch!(2 3 4 5 6 7 8 9)
+    run(system, x0, padded(method, x0.len()), times, max_steps)
 }
 
-fn run<const N: usize>(
+/// A system of `n ≤ 9` variables as a field on ℝ⁹: its field in the first
+/// `n` components, 0 in the rest.
+struct Padded<'a> {
+    system: &'a PoissonSystem,
+    n: usize,
+}
+
+impl VectorField<MAX_VARS> for Padded<'_> {
+    fn eval(&self, x: &Vector<MAX_VARS>) -> Vector<MAX_VARS> {
+        let f = self.system.field(&x[..self.n]);
+        std::array::from_fn(|i| if i < self.n { f[i] } else { 0.0 })
+    }
+}
+
+/// `method` with its tolerances scaled for a run of `n` variables in ℝ⁹
+/// (module docs).
+fn padded(method: Method, n: usize) -> Method {
+    let c = (n as f64 / MAX_VARS as f64).sqrt();
+    match method {
+        Method::Dp54 { rtol, atol } => Method::Dp54 {
+            rtol: rtol * c,
+            atol: atol * c,
+        },
+        Method::Dop853 { rtol, atol } => Method::Dop853 {
+            rtol: rtol * c,
+            atol: atol * c,
+        },
+        other => other,
+    }
+}
+
+fn run(
     system: &PoissonSystem,
     x0: &[f64],
     method: Method,
     times: &[f64],
     max_steps: u64,
 ) -> PoissonRun {
-    let start: [f64; N] = std::array::from_fn(|i| x0[i]);
-    let field = FieldOf::<N>(system);
-    let mut integrator = method.build::<N>();
-    let energy = |x: &[f64; N]| system.energy(x);
+    let n = x0.len();
+    let start: Vector<MAX_VARS> = std::array::from_fn(|i| x0.get(i).copied().unwrap_or(0.0));
+    let field = Padded { system, n };
+    let mut integrator = method.build::<MAX_VARS>();
+    let energy = |x: &Vector<MAX_VARS>| system.energy(&x[..n]);
     let h0 = system.energy(x0);
     let mut guard = Guard::new(max_steps).with_energy(EnergyWatch {
         energy: &energy,
@@ -116,7 +147,7 @@ fn run<const N: usize>(
         times,
         &mut guard,
         |t, x| {
-            rows.push(PoissonSample::of(system, t, x));
+            rows.push(PoissonSample::of(system, t, &x[..n]));
         },
     );
     PoissonRun {

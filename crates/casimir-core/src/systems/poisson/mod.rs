@@ -19,9 +19,9 @@
 //! then tests the structure numerically at sample points
 //! ([`structure`]): `Π` antisymmetric, the Jacobi identity, `Π∇C = 0` and
 //! `Π∇Kⱼ = 0`; the first failure is refused with the point where it fails.
-//! Gradients are exact (forward mode, [`DualOf`]); the field copies the
-//! state into arrays of [`MAX_VARS`] and [`FieldOf`] lends it to the
-//! integrators, which are generic over the dimension.
+//! Gradients are exact (forward mode, [`DualOf`]); the field takes the
+//! state as a slice of its `n` numbers ([`crate::poisson_run`] lends it to
+//! the integrators in ℝ⁹).
 
 pub mod equilibria;
 pub mod presets;
@@ -33,8 +33,6 @@ pub use structure::Algebra;
 
 use crate::base::expr::{DualOf, Formula, FormulaError, Names};
 use crate::base::linalg;
-use crate::base::vector::Vector;
-use crate::dissipation::system::VectorField;
 
 /// The fewest variables a system on ℝⁿ may have.
 pub const MIN_VARS: usize = 2;
@@ -445,15 +443,4 @@ pub struct Rates {
     pub k: Vec<f64>,
     /// `k·∇C·G∇C = −k‖∇H‖²‖P∇C‖²`.
     pub c_predicted: f64,
-}
-
-/// A [`PoissonSystem`] as a field on ℝᴺ for the integrators (`N` its `n`).
-#[derive(Clone, Copy, Debug)]
-pub struct FieldOf<'a, const N: usize>(pub &'a PoissonSystem);
-
-impl<const N: usize> VectorField<N> for FieldOf<'_, N> {
-    fn eval(&self, x: &Vector<N>) -> Vector<N> {
-        let f = self.0.field(x);
-        std::array::from_fn(|i| f.get(i).copied().unwrap_or(f64::NAN))
-    }
 }
