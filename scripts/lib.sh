@@ -46,16 +46,22 @@ ensure_node_modules() {
 
 # Build the library for wasm32 in release: rustup's target where installed,
 # otherwise Debian's rustc-web with build-std. Prints the .wasm path.
+# WASM_SIMD=1 builds with WebAssembly SIMD (+simd128) in a target folder of
+# its own (so the two modules' builds do not undo each other's).
 # Usage: build_wasm [cargo args...]
 build_wasm() {
+  local suffix="" flags="${RUSTFLAGS:-}"
+  if [ "${WASM_SIMD:-0}" = 1 ]; then
+    suffix="-simd"; flags="${flags:+$flags }-C target-feature=+simd128"
+  fi
   if command -v rustup >/dev/null && rustup target list --installed 2>/dev/null | grep -qx wasm32-unknown-unknown; then
-    cargo build --target wasm32-unknown-unknown --target-dir target/wasm-rustup "$@" >&2
-    WASM_TARGET_DIR=target/wasm-rustup
+    env ${flags:+"RUSTFLAGS=$flags"} cargo build --target wasm32-unknown-unknown --target-dir "target/wasm-rustup$suffix" "$@" >&2
+    WASM_TARGET_DIR="target/wasm-rustup$suffix"
   else
     apt_ensure rustc-web cargo-web rust-web-src lld-22
-    RUSTC=/usr/bin/rustc RUSTC_BOOTSTRAP=1 CARGO_UNSTABLE_BUILD_STD=std,panic_abort \
-      /usr/bin/cargo build --target wasm32-unknown-unknown --target-dir target/wasm "$@" >&2
-    WASM_TARGET_DIR=target/wasm
+    env ${flags:+"RUSTFLAGS=$flags"} RUSTC=/usr/bin/rustc RUSTC_BOOTSTRAP=1 CARGO_UNSTABLE_BUILD_STD=std,panic_abort \
+      /usr/bin/cargo build --target wasm32-unknown-unknown --target-dir "target/wasm$suffix" "$@" >&2
+    WASM_TARGET_DIR="target/wasm$suffix"
   fi
   export WASM_TARGET_DIR
 }
@@ -63,7 +69,8 @@ build_wasm() {
 # the size profile and writes dist/NAME.js and dist/NAME_bg.wasm (bindgen, then
 # wasm-opt -O1), unless the linked module is byte-identical to the last one.
 # Measured on the WebGPU module: -O1 takes 24 s and gzips to 1.49 MB; -Oz took
-# 8 minutes for 1.59 MB (smaller raw, but it compresses worse).
+# 8 minutes for 1.59 MB (smaller raw, but it compresses worse). On 2026-12-18,
+# before SIMD: -O1 1.64 MB in 80 s, -O2 1.73 MB, -Os 1.74 MB in 444 s.
 make_module() {
   local name=$1; shift
   echo "==> building the $name module (profile wasm-release${*:+, $*})"
@@ -80,7 +87,7 @@ make_module() {
   wasm-bindgen --target web --no-typescript --out-dir target/web-bindgen --out-name "$name" "$wasm"
   echo "==> wasm-opt -O1 $name"
   tests/browser/node_modules/.bin/wasm-opt -O1 --strip-debug --strip-producers \
-    --enable-bulk-memory --enable-nontrapping-float-to-int --enable-sign-ext \
+    --enable-simd --enable-bulk-memory --enable-nontrapping-float-to-int --enable-sign-ext \
     --enable-mutable-globals --enable-reference-types --enable-multivalue \
     "target/web-bindgen/${name}_bg.wasm" -o "dist/${name}_bg.wasm"
   cp "target/web-bindgen/$name.js" "dist/$name.js"

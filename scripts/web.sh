@@ -31,7 +31,11 @@ mkdir -p dist
 # Two modules, one backend each: the WebGPU build (the default features), and
 # the WebGL2 build that main.js fetches only where navigator.gpu gives no
 # adapter. One module with both was 2.93 MB gzipped; see the README's figures.
-make_module casimir
+# The WebGPU module uses WebAssembly SIMD, which every browser with WebGPU
+# runs: egui's rasteriser (vello_cpu through fearless_simd) then compiles its
+# SIMD path instead of the scalar emulation that was 40 % of the module's
+# code. The WebGL2 module, for older browsers too, stays without.
+WASM_SIMD=1 make_module casimir
 make_module casimir-webgl --no-default-features --features webgl
 cp web/* dist/
 rm -f dist/.module-stamp
