@@ -124,6 +124,12 @@ fn the_so3_structure_reproduces_the_built_in_rigid_body() {
         built_in.push(*x)
     })
     .expect("runs");
+    // Run in R^9 with its tolerances scaled, the typed system takes the
+    // built-in body's steps (unscaled, the padded norm would take fewer).
+    use casimir_core::Integrator as _;
+    let (typed_work, body_work) = (run.work, integrator.work());
+    eprintln!("steps: typed {typed_work:?}, built-in {body_work:?}");
+    assert_eq!(typed_work.steps, body_work.steps);
     let worst = rows
         .iter()
         .zip(&built_in)
