@@ -392,3 +392,24 @@ fn a_system_on_rn_is_chosen_run_and_a_bad_entry_refused() {
     h.run_steps(3);
     assert!(h.state().rn.is_none(), "back to the rigid body");
 }
+
+/// A system on ℝⁿ in every layout: the heavy top on a phone (one view),
+/// a tablet in portrait (the top above, Π and Γ side by side under it) and
+/// the desktop runs, its time advancing, with no panic and no NaN shown.
+#[test]
+fn a_system_on_rn_runs_in_every_layout() {
+    for (w, h, mode) in [
+        (390.0, 844.0, "phone"),
+        (820.0, 1180.0, "tablet"),
+        (1280.0, 900.0, "desktop"),
+    ] {
+        let mut harness = harness_of_size(w, h);
+        harness.state_mut().load_hash("#rn=heavy-top");
+        harness.run_steps(20);
+        let app = harness.state();
+        assert_eq!(app.layout.name(), mode);
+        let rn = app.rn.as_ref().expect("the heavy top runs");
+        assert!(rn.time > 0.5, "{mode}: t = {}", rn.time);
+        assert!(non_finite_text(&harness).is_empty(), "{mode}");
+    }
+}
