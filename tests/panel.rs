@@ -369,6 +369,7 @@ fn a_system_on_rn_is_chosen_run_and_a_bad_entry_refused() {
             >= 1
     );
     h.get_by_label_contains("|ΔH|/|H|");
+    h.get_by_label_contains("The paper's §2 checks: 4 of 4 pass");
     h.get_by_value("se3").click();
     h.run_steps(2);
     h.get_by_label("typed").click();

@@ -74,7 +74,8 @@ impl CasimirApp {
 
     /// A system on ℝⁿ as the page's `state().rn` reports it: `{ structure,
     /// preset, variables, t, x, H, C, K, H_drift, error, critical: [{ x,
-    /// eigenvalues, stability, at_rest }] }`, or null without one.
+    /// eigenvalues, stability, at_rest }], checks: [{ claim, status }] }`,
+    /// or null without one.
     #[must_use]
     pub fn rn_state(&self) -> serde_json::Value {
         let Some(rn) = &self.rn else {
@@ -105,6 +106,10 @@ impl CasimirApp {
             "H_drift": (now.h - first.h).abs() / first.h.abs().max(1e-300),
             "error": rn.error,
             "critical": critical,
+            "checks": rn.checks.iter().map(|c| serde_json::json!({
+                "claim": c.claim,
+                "status": c.status.to_string(),
+            })).collect::<Vec<_>>(),
         })
     }
 

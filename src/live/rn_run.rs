@@ -49,6 +49,9 @@ pub struct RnRun {
     pub samples: Vec<PoissonSample>,
     /// The critical points of `C` on the start's level, sorted by `C`.
     pub critical: Vec<Critical>,
+    /// The paper's §2 checks on this system (Lemma 2.1, 2.2 at sample
+    /// states, Prop. 2.3 at the critical points at rest), as `check` prints.
+    pub checks: Vec<casimir_core::checks::Check>,
     /// The time shown.
     pub time: f64,
     /// Why the run ended early, if it did.
@@ -97,12 +100,19 @@ impl RnRun {
             });
         };
         let critical = system.critical_points(&setting.x0, &[]);
+        let at_rest: Vec<Vec<f64>> = critical
+            .iter()
+            .filter(|c| c.at_rest())
+            .map(|c| c.x.clone())
+            .collect();
+        let checks = casimir_core::poisson_checks::poisson_checks(&system, &at_rest);
         let mut run = Self {
             setting,
             system: Arc::new(system),
             method,
             samples: vec![first_sample],
             critical,
+            checks,
             time: 0.0,
             error: None,
             attitudes: Vec::new(),
@@ -312,6 +322,29 @@ mod tests {
         let restarted = run.restarted();
         assert_eq!(restarted.samples.len(), 1);
         assert_eq!(restarted.time, 0.0);
+    }
+
+    /// Every preset passes the paper's §2 checks, each of them run.
+    #[test]
+    fn every_preset_passes_the_section_2_checks() {
+        for p in &POISSON_PRESETS {
+            let run = RnRun::new(&raw(p.key)).unwrap();
+            assert!(
+                run.checks.len() >= 4,
+                "{}: {} checks",
+                p.key,
+                run.checks.len()
+            );
+            for c in &run.checks {
+                assert_eq!(
+                    c.status,
+                    casimir_core::checks::Status::Pass,
+                    "{}: {}",
+                    p.key,
+                    c.claim
+                );
+            }
+        }
     }
 
     #[test]

@@ -7,8 +7,8 @@
 //! outlined red and the refusal is written under the grid), `H`, the
 //! dissipated Casimir `C`, the kept Casimirs `K_j` (added and removed
 //! here), the parameters, the gain, the start (one field per variable),
-//! the coordinates the view shows, and the critical points of `C` on the
-//! level with Theorem 3.4's verdicts. [`readouts`] is the run's time and
+//! the coordinates the view shows, the critical points of `C` on the
+//! level with Theorem 3.4's verdicts, and the paper's §2 checks on it. [`readouts`] is the run's time and
 //! drifts. Edits change a copy of the setting; the app applies it.
 
 use casimir_core::custom::Stability;
@@ -325,6 +325,38 @@ fn critical_list(ui: &mut egui::Ui, run: Option<&RnRun>) {
     }
 }
 
+/// The paper's §2 checks on the system, under one header that counts them.
+fn checks_list(ui: &mut egui::Ui, run: Option<&RnRun>) {
+    let Some(run) = run else { return };
+    let passed = run
+        .checks
+        .iter()
+        .filter(|c| c.status == casimir_core::checks::Status::Pass)
+        .count();
+    egui::CollapsingHeader::new(format!(
+        "The paper's §2 checks: {passed} of {} pass",
+        run.checks.len()
+    ))
+    .id_salt("rn checks")
+    .default_open(false)
+    .show(ui, |ui| {
+        for c in &run.checks {
+            let color = if c.status == casimir_core::checks::Status::Pass {
+                stability_color(Stability::Asymptotic)
+            } else {
+                ERROR
+            };
+            ui.label(
+                RichText::new(format!("{} {}: {}", c.status, c.claim, c.figure))
+                    .size(10.5)
+                    .color(color),
+            );
+        }
+    })
+    .header_response
+    .on_hover_text("at sample states: Lemma 2.1 (i) G∇H = 0 and G∇K_j = 0, (ii) ∇C·G∇C = −|∇H|²|P∇C|² ≤ 0, Lemma 2.2 dH/dt = 0, dK_j/dt = 0, dC/dt ≤ 0; Prop. 2.3 at the critical points at rest: the field vanishes and ∇C lies in span{∇H, ∇K_j}. What casimir check prints");
+}
+
 /// The ℝⁿ editor. Returns whether any field changed.
 pub fn editor(
     ui: &mut egui::Ui,
@@ -390,6 +422,7 @@ pub fn editor(
     changed |= start(ui, rn, error);
     changed |= view_coords(ui, rn, error);
     critical_list(ui, run);
+    checks_list(ui, run);
     if changed
         && rn.preset.is_some_and(|key| {
             PoissonPreset::named(key).is_some_and(|p| {
