@@ -177,19 +177,7 @@ pub fn custom(
                 .small(),
         );
     }
-    ui.horizontal(|ui| {
-        let label = ui.label("gain k");
-        changed |= ui
-            .add(
-                egui::DragValue::new(&mut raw.gain)
-                    .speed(0.01)
-                    .range(0.001..=100.0)
-                    .max_decimals(3),
-            )
-            .labelled_by(label.id)
-            .on_hover_text("the dissipation gain k > 0")
-            .changed();
-    });
+    changed |= gain_field(ui, &mut raw.gain);
     if let Some(e) = error
         && e.key == Field::Gain
     {
@@ -205,6 +193,24 @@ pub fn custom(
             .on_hover_text("the component of {L < c} about this equilibrium on the level (L = C − C(x_e), ψ = H + C), for the first c at which it meets another equilibrium's value or the view box's faces: dL/dt ≤ 0 and LaSalle prove every start in it ends at the equilibrium. Outlined in warm white in the view; computed on a 40³ mesh of the level");
     }
     changed
+}
+
+/// The gain `k` as a labelled drag value (typed systems on ℝ³ and ℝⁿ).
+/// Returns whether it changed.
+pub(crate) fn gain_field(ui: &mut egui::Ui, gain: &mut f64) -> bool {
+    ui.horizontal(|ui| {
+        let label = ui.label("gain k");
+        ui.add(
+            egui::DragValue::new(gain)
+                .speed(0.01)
+                .range(0.001..=100.0)
+                .max_decimals(3),
+        )
+        .labelled_by(label.id)
+        .on_hover_text("the dissipation gain k > 0")
+        .changed()
+    })
+    .inner
 }
 
 /// A case's φ: its label, formula, and the parameters it uses (with defaults).

@@ -147,18 +147,9 @@ impl RnRun {
             return;
         }
         let from = self.attitudes.len().saturating_sub(1);
-        let new = &self.samples[from..];
-        let times: Vec<f64> = new.iter().map(|s| s.t).collect();
-        let omega: Vec<[f64; 3]> = new
-            .iter()
-            .map(|s| {
-                let g = self.system.pieces(&s.x).grad_h;
-                [g[0], g[1], g[2]]
-            })
-            .collect();
-        let gamma: Vec<[f64; 3]> = new.iter().map(|s| [s.x[3], s.x[4], s.x[5]]).collect();
         let start = self.attitudes.last().copied();
-        let found = casimir_core::top_attitude::top_attitudes(start, &times, &omega, &gamma);
+        let found =
+            casimir_core::top_attitude::of_samples(&self.system, &self.samples[from..], start);
         self.attitudes.truncate(from);
         self.attitudes.extend(found.rotations);
     }

@@ -4,9 +4,8 @@
 //! through [`crate::native::headless`] and its blank-view guard.
 
 use casimir_core::Method;
-use casimir_core::poisson::PoissonSystem;
 use casimir_core::poisson::equilibria::Critical;
-use casimir_core::poisson_run::{PoissonSample, sample_poisson};
+use casimir_core::poisson_run::sample_poisson;
 
 use super::output::CliError;
 use super::poisson_cli::{Chosen, Level, level, usage};
@@ -97,21 +96,6 @@ pub struct Shot<'a> {
 
 /// Samples a screenshot's trajectory is drawn from.
 const SHOT_SAMPLES: usize = 4000;
-
-/// A top's attitude at each sample of `rows` ([`casimir_core::top_attitude`]:
-/// `Ω = ∂H/∂Π`, the first three components of `∇H`, and `Γ`).
-fn top_attitudes_of(s: &PoissonSystem, rows: &[PoissonSample]) -> Vec<glam::DQuat> {
-    let times: Vec<f64> = rows.iter().map(|r| r.t).collect();
-    let omega: Vec<[f64; 3]> = rows
-        .iter()
-        .map(|r| {
-            let g = s.pieces(&r.x).grad_h;
-            [g[0], g[1], g[2]]
-        })
-        .collect();
-    let gamma: Vec<[f64; 3]> = rows.iter().map(|r| [r.x[3], r.x[4], r.x[5]]).collect();
-    casimir_core::top_attitude::top_attitudes(None, &times, &omega, &gamma).rotations
-}
 
 /// `casimir screenshot --ui` on ℝⁿ: the whole app at `t`
 /// ([`crate::native::headless::screenshot_rn_app`]), written to `--out`.
@@ -204,7 +188,7 @@ pub fn screenshot(chosen: &Chosen, shot: &Shot<'_>) -> Result<(), CliError> {
         // The top on its pivot, its Π above its Γ beside it: as the app.
         let (left, right) = crate::scene::layout(full);
         let (upper, lower) = crate::scene::poisson::halves(right, false);
-        let attitudes = top_attitudes_of(s, &run.rows);
+        let attitudes = casimir_core::top_attitude::of_samples(s, &run.rows, None).rotations;
         let mut view = View3d::default();
         crate::scene::poisson::top_view(&mut view, &run.rows, &attitudes, &camera, left, &options);
         views.push(view);

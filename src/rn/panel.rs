@@ -16,7 +16,7 @@ use casimir_core::poisson::Algebra;
 use casimir_core::poisson::presets::{POISSON_PRESETS, PoissonPreset};
 use egui::{Color32, RichText};
 
-use crate::custom::panel::{formula_field, parameters, stability_color};
+use crate::custom::panel::{formula_field, gain_field, parameters, stability_color};
 use crate::live::rn_run::RnRun;
 use crate::setting::params::{Field, RawSetting, SettingError};
 use crate::setting::rn::{RnSetting, TYPED};
@@ -405,19 +405,7 @@ pub fn editor(
     changed |= kept(ui, rn, error);
     changed |= parameters(ui, &mut rn.spec.parameters);
     error_line(ui, error, &[Field::Param]);
-    ui.horizontal(|ui| {
-        let label = ui.label("gain k");
-        changed |= ui
-            .add(
-                egui::DragValue::new(gain)
-                    .speed(0.01)
-                    .range(0.001..=100.0)
-                    .max_decimals(3),
-            )
-            .labelled_by(label.id)
-            .on_hover_text("the dissipation gain k > 0")
-            .changed();
-    });
+    changed |= gain_field(ui, gain);
     error_line(ui, error, &[Field::Gain]);
     changed |= start(ui, rn, error);
     changed |= view_coords(ui, rn, error);

@@ -501,6 +501,20 @@ pub fn body_shape(inertia: [f64; 3]) -> (MeshKind, Vec3, bool) {
     (kind, Vec3::from_array(e), real)
 }
 
+/// An opaque mesh instance with the arrows' and the top's light specular.
+pub(crate) fn solid(kind: MeshKind, model: Mat4, color: [f32; 4]) -> MeshDraw {
+    MeshDraw {
+        kind,
+        model,
+        color,
+        pass: Pass::Opaque,
+        specular: 0.3,
+        rim: 0.0,
+        double_sided: false,
+        grid: None,
+    }
+}
+
 fn arrow(view: &mut View3d, direction: Vec3, length: f32, color: [f32; 4]) {
     let drawable = length.is_finite() && length > 1e-4;
     if !drawable || !direction.is_finite() || direction.length_squared() == 0.0 {
@@ -510,28 +524,18 @@ fn arrow(view: &mut View3d, direction: Vec3, length: f32, color: [f32; 4]) {
     let rotation = Quat::from_rotation_arc(Vec3::Z, dir);
     let head = (0.16_f32).min(length * 0.4);
     let shaft = length - head;
-    view.mesh(MeshDraw {
-        kind: MeshKind::Cylinder,
-        model: Mat4::from_rotation_translation(rotation, Vec3::ZERO)
+    view.mesh(solid(
+        MeshKind::Cylinder,
+        Mat4::from_rotation_translation(rotation, Vec3::ZERO)
             * Mat4::from_scale(Vec3::new(0.022, 0.022, shaft)),
         color,
-        pass: Pass::Opaque,
-        specular: 0.3,
-        rim: 0.0,
-        double_sided: false,
-        grid: None,
-    });
-    view.mesh(MeshDraw {
-        kind: MeshKind::Cone,
-        model: Mat4::from_rotation_translation(rotation, dir * shaft)
+    ));
+    view.mesh(solid(
+        MeshKind::Cone,
+        Mat4::from_rotation_translation(rotation, dir * shaft)
             * Mat4::from_scale(Vec3::new(0.06, 0.06, head)),
         color,
-        pass: Pass::Opaque,
-        specular: 0.3,
-        rim: 0.0,
-        double_sided: false,
-        grid: None,
-    });
+    ));
 }
 
 /// Fills `view` with the rotating body, oriented by the attitude quaternion.

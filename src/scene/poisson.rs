@@ -22,9 +22,10 @@ use casimir_core::poisson::equilibria::Critical;
 use casimir_core::poisson_run::PoissonSample;
 use glam::{DQuat, Mat4, Quat, Vec3};
 
-use crate::render::{LineStyle, MeshDraw, MeshKind, OrbitCamera, Pass, View3d, ViewRect};
+use crate::render::{LineStyle, MeshKind, OrbitCamera, View3d, ViewRect};
 use crate::scene::{
-    CUSTOM_BOX, STABLE, SceneOptions, UNSTABLE, begin_view, box_and_axes, ink, marker, sphere_glass,
+    CUSTOM_BOX, STABLE, SceneOptions, UNSTABLE, begin_view, box_and_axes, ink, marker, solid,
+    sphere_glass,
 };
 
 /// Which coordinates a view shows (`None`: the axis is 0, for n = 2), its
@@ -67,6 +68,29 @@ pub fn triples(structure: &str, names: &[String], asked: Option<[usize; 3]>) -> 
     }
 }
 
+/// The colormap value of `C` along a run: 0 at its largest `C` (the
+/// start), 1 at its smallest (late), as the trajectories are shaded.
+fn c_shade(samples: &[PoissonSample]) -> impl Fn(f64) -> f32 {
+    let (lo, hi) = samples
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), s| {
+            (lo.min(s.c), hi.max(s.c))
+        });
+    let span = (hi - lo).max(1e-300);
+    move |c| ((hi - c) / span) as f32
+}
+
+/// A line coloured by its points' values (viridis), `width` pixels wide.
+fn by_c(width: f32) -> LineStyle {
+    LineStyle {
+        color: [1.0; 4],
+        width,
+        colormap: true,
+        fade: 0.0,
+        back_dim: 0.4,
+    }
+}
+
 fn pick(x: &[f64], coords: &[Option<usize>; 3]) -> Vec3 {
     let at = |c: Option<usize>| c.and_then(|i| x.get(i)).copied().unwrap_or(0.0) as f32;
     Vec3::new(at(coords[0]), at(coords[1]), at(coords[2]))
@@ -104,24 +128,13 @@ pub fn poisson_view(
     if triple.sphere {
         view.mesh(sphere_glass(pick(&last.x, &triple.coords).length() * scale));
     }
-    let (c_lo, c_hi) = samples
-        .iter()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), s| {
-            (lo.min(s.c), hi.max(s.c))
-        });
-    let span = (c_hi - c_lo).max(1e-300);
+    let shade = c_shade(samples);
     view.polyline(
         points
             .iter()
             .zip(samples)
-            .map(|(p, s)| (*p * scale, ((c_hi - s.c) / span) as f32)),
-        LineStyle {
-            color: [1.0; 4],
-            width: 2.0 * ppp,
-            colormap: true,
-            fade: 0.0,
-            back_dim: 0.4,
-        },
+            .map(|(p, s)| (*p * scale, shade(s.c))),
+        by_c(2.0 * ppp),
     );
     for (p, stability) in &stable {
         let color = match stability {
@@ -232,19 +245,6 @@ pub fn fates_view(
 /// The top's figure axis in view units (the pivot at the origin).
 pub const TOP_LENGTH: f32 = 1.0;
 
-fn solid(kind: MeshKind, model: Mat4, color: [f32; 4]) -> MeshDraw {
-    MeshDraw {
-        kind,
-        model,
-        color,
-        pass: Pass::Opaque,
-        specular: 0.3,
-        rim: 0.0,
-        double_sided: false,
-        grid: None,
-    }
-}
-
 /// Fills `view` with the top on its pivot at the last of `samples`, turned
 /// by the last of `attitudes` (one per sample, body to space), and the
 /// apex's path over all of them. Space `z` is up.
@@ -301,24 +301,13 @@ pub fn top_view(
         [(Vec3::ZERO, 0.0), (apex(q), 0.0)],
         LineStyle::flat(ink, 2.0 * ppp, 0.0),
     );
-    let (c_lo, c_hi) = samples
-        .iter()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), s| {
-            (lo.min(s.c), hi.max(s.c))
-        });
-    let span = (c_hi - c_lo).max(1e-300);
+    let shade = c_shade(samples);
     view.polyline(
         attitudes
             .iter()
             .zip(samples)
-            .map(|(a, s)| (apex(a), ((c_hi - s.c) / span) as f32)),
-        LineStyle {
-            color: [1.0; 4],
-            width: 1.6 * ppp,
-            colormap: true,
-            fade: 0.0,
-            back_dim: 0.4,
-        },
+            .map(|(a, s)| (apex(a), shade(s.c))),
+        by_c(1.6 * ppp),
     );
     view.mesh(marker(apex(q), 0.03, ink));
     view.mesh(marker(Vec3::ZERO, 0.035, ink));

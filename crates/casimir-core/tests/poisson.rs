@@ -198,6 +198,11 @@ fn the_tops_attitude_from_omega_matches_gamma() {
     let correction = |dt: f64, sign: f64| {
         let times: Vec<f64> = (0..=(10.0 / dt) as usize).map(|i| i as f64 * dt).collect();
         let run = sample_poisson(&free, heavy.x0, method, &times, 1_000_000);
+        if sign > 0.0 {
+            // What the app and the screenshot call.
+            return casimir_core::top_attitude::of_samples(&free, &run.rows, None)
+                .largest_correction;
+        }
         let omega: Vec<[f64; 3]> = run
             .rows
             .iter()

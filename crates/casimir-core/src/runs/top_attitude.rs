@@ -16,6 +16,9 @@
 
 use glam::{DQuat, DVec3};
 
+use crate::runs::poisson_run::PoissonSample;
+use crate::systems::poisson::PoissonSystem;
+
 /// The attitudes along a run, one per sample.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Attitudes {
@@ -74,6 +77,26 @@ pub fn top_attitudes(
         rotations,
         largest_correction: largest,
     }
+}
+
+/// [`top_attitudes`] along samples of a top on se(3)* (`x = (Π, Γ)`):
+/// `Ω = ∂H/∂Π`, the first three components of `∇H`, and `Γ` the last three.
+#[must_use]
+pub fn of_samples(
+    system: &PoissonSystem,
+    samples: &[PoissonSample],
+    start: Option<DQuat>,
+) -> Attitudes {
+    let times: Vec<f64> = samples.iter().map(|s| s.t).collect();
+    let omega: Vec<[f64; 3]> = samples
+        .iter()
+        .map(|s| {
+            let g = system.grad_energy(&s.x);
+            [g[0], g[1], g[2]]
+        })
+        .collect();
+    let gamma: Vec<[f64; 3]> = samples.iter().map(|s| [s.x[3], s.x[4], s.x[5]]).collect();
+    top_attitudes(start, &times, &omega, &gamma)
 }
 
 #[cfg(test)]

@@ -369,6 +369,12 @@ impl PoissonSystem {
             .collect()
     }
 
+    /// `∇H(x)` alone (what a top's angular velocity `Ω = ∂H/∂Π` needs).
+    #[must_use]
+    pub fn grad_energy(&self, x: &[f64]) -> Vec<f64> {
+        Self::gradient(&self.h, x, self.dim())
+    }
+
     fn gradient(f: &Formula, x: &[f64], n: usize) -> Vec<f64> {
         f.eval::<Grad>(x).g[..n].to_vec()
     }
