@@ -5,7 +5,7 @@
 //! The dimension is known only at run time and the integrators are generic
 //! over it, so every system runs in ℝ⁹ ([`MAX_VARS`]): its `n` numbers, then
 //! zeros whose derivatives are zero (one instance of each integrator where
-//! one per `n` took 80 kB of the page's gzipped module). That is the same
+//! one per `n` cost the page 0.02 MB of its gzipped module). That is the same
 //! run as in ℝⁿ: the padded components add nothing to the adaptive
 //! methods' error sums, and their root-mean-square norms divide by the
 //! dimension, so `rtol` and `atol` are scaled by `√(n/9)` to divide by `n`
