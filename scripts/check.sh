@@ -41,7 +41,7 @@ WGPU_ADAPTER_NAME="${WGPU_ADAPTER_NAME:-llvmpipe}" cargo test --workspace -- --i
 # (what WebGL2, VMs and remote desktops are like), against the same
 # references. tests/backends.rs (in the run above) draws both in one process.
 step "picture tests on GL (WGPU_BACKEND=gl: Mesa's llvmpipe through EGL)"
-WGPU_BACKEND=gl WGPU_ADAPTER_NAME=llvmpipe cargo test --test snapshots --test cloud_gpu -- --include-ignored
+WGPU_BACKEND=gl WGPU_ADAPTER_NAME=llvmpipe cargo test --test snapshots --test cloud_gpu --test typed_gpu -- --include-ignored
 WGPU_BACKEND=gl WGPU_ADAPTER_NAME=llvmpipe cargo test --test cli -- --ignored
 
 step "casimir-core with the serde feature"

@@ -63,6 +63,40 @@ fn gpu_fates_agree_with_the_cpu_for_every_dissipative_case() {
     assert_eq!(cycles, 300, "{cycles} of 300 on the critical sphere");
 }
 
+/// A level of many steps per sample and slow settling (energy ×100, gain
+/// 3·10⁻⁴: 63 steps a sample, 4 000 samples a dispatch): an advance runs more
+/// loop iterations than lavapipe lets one invocation run (it ended them
+/// silently at 65 535), so `record_advance` splits it into passes. Unsplit,
+/// 875 of 1 000 such starts stayed unsettled by t = 300 (12.5 % agreed).
+#[test]
+#[ignore = "needs a GPU adapter that computes (lavapipe); run by scripts/check.sh"]
+fn a_long_advance_is_split_into_passes_and_loses_no_step() {
+    let gpu = gpu();
+    let rb = RigidBody::new([4.0, 1.5, 1.0], Case::I, 3e-4).unwrap();
+    let h = rb.energy(&[-10.0, 20.0, 17.5]);
+    let m = casimir_core::cloud::steps_per_sample(&rb, h);
+    let starts = fate::lattice(&rb, h, 200);
+    let seed = CloudSeed::new(0, &rb, &starts, true);
+    let cloud = GpuCloud::new(&gpu.device, &seed);
+    assert!(
+        u64::from(cloud.samples_per_pass()) * u64::from(m + 1) < 65_535,
+        "a pass stays under lavapipe's loop limit"
+    );
+    assert!(
+        4000 * u64::from(m) > 65_535,
+        "m = {m}: the test must need more than one pass"
+    );
+    let cpu = fate::map(&rb, &starts, 300.0, 2);
+    let on_gpu = gpu_fates(&gpu, &rb, &starts, 300.0).unwrap();
+    let same = cpu
+        .iter()
+        .zip(&on_gpu)
+        .filter(|(a, b)| a.fate == b.fate)
+        .count();
+    assert!(same * 100 >= 200 * 99, "{same} of 200 agree");
+    assert!(on_gpu.iter().all(|o| o.fate != Fate::Unsettled));
+}
+
 /// Advances a GPU cloud of `starts` by `samples` samples and reads it back.
 fn advance_on_gpu(
     gpu: &Gpu,

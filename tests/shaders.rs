@@ -85,7 +85,9 @@ fn every_shader_validates() {
                 "line.wgsl",
                 "sprites.wgsl",
                 "cloud_advance.wgsl",
-                "cloud_splat.wgsl"
+                "cloud_splat.wgsl",
+                "jets.wgsl",
+                "typed_advance.wgsl"
             ]
             .contains(&name.as_str()),
             "{name} is not built by render::shaders"
@@ -276,16 +278,30 @@ fn visit(
     }
 }
 
-/// The compute shaders as the renderer builds them: name, source and module.
-fn compute_shaders() -> [(&'static str, String, naga::Module); 2] {
-    [
-        ("cloud_splat.wgsl", shaders::source(shaders::CLOUD_SPLAT)),
-        ("cloud_advance.wgsl", shaders::CLOUD_ADVANCE.to_owned()),
-    ]
-    .map(|(name, source)| {
-        let module = naga::front::wgsl::parse_str(&source).expect("parses");
-        (name, source, module)
-    })
+/// The compute shaders as the renderer builds them: name, source and module
+/// (a typed system's advance for each preset).
+fn compute_shaders() -> Vec<(String, String, naga::Module)> {
+    let mut all = vec![
+        (
+            "cloud_splat.wgsl".to_owned(),
+            shaders::source(shaders::CLOUD_SPLAT),
+        ),
+        (
+            "cloud_advance.wgsl".to_owned(),
+            shaders::CLOUD_ADVANCE.to_owned(),
+        ),
+    ];
+    for p in casimir_core::custom::PRESETS {
+        let system = p.spec().compile(1.0).expect("a preset compiles");
+        let source = casimir::render::typed_kernel::shader_source(&system).expect("has WGSL");
+        all.push((format!("typed_advance.wgsl ({})", p.key), source));
+    }
+    all.into_iter()
+        .map(|(name, source)| {
+            let module = naga::front::wgsl::parse_str(&source).expect("parses");
+            (name, source, module)
+        })
+        .collect()
 }
 
 #[test]
@@ -401,4 +417,111 @@ fn no_compute_loop_reads_read_only_storage() {
     assert_eq!(found.len(), 2, "{found:#?}");
     assert!(found[0].contains("x * p.x"), "{found:#?}");
     assert!(found[1].contains("p.y"), "{found:#?}");
+}
+
+/// Validates a typed system's whole advance shader with naga, and checks its
+/// `Params` against the Rust mirror.
+fn validate_typed(system: &casimir_core::custom::CustomSystem) -> Result<(), String> {
+    let source = casimir::render::typed_kernel::shader_source(system)?;
+    let module = naga::front::wgsl::parse_str(&source)
+        .map_err(|e| format!("parse: {}", e.emit_to_string(&source)))?;
+    naga::valid::Validator::new(
+        naga::valid::ValidationFlags::all(),
+        naga::valid::Capabilities::empty(),
+    )
+    .validate(&module)
+    .map_err(|e| format!("validate: {}", e.emit_to_string(&source)))?;
+    assert!(module.entry_points.iter().any(|e| e.name == "cs_advance"));
+    assert_eq!(
+        wgsl_size(&module, "Params") as usize,
+        std::mem::size_of::<casimir::render::typed_kernel::TypedParams>(),
+        "typed_advance.wgsl's Params and TypedParams differ in size"
+    );
+    Ok(())
+}
+
+#[test]
+fn every_preset_s_typed_kernel_validates() {
+    for p in casimir_core::custom::PRESETS {
+        let system = p.spec().compile(1.0).expect("a preset compiles");
+        validate_typed(&system).unwrap_or_else(|e| panic!("{}: {e}", p.key));
+    }
+    // The check can fail: a generated function that returns the wrong jet.
+    let system = casimir_core::custom::PRESETS[0]
+        .spec()
+        .compile(1.0)
+        .expect("compiles");
+    let source = casimir::render::typed_kernel::shader_source(&system)
+        .expect("has WGSL")
+        .replace(
+            "fn phi_jet(c: f32) -> vec3<f32> {\n    return vec3<f32>(c, 1.0, 0.0);",
+            "fn phi_jet(c: f32) -> vec3<f32> {\n    return vec4<f32>(c, 1.0, 0.0, 0.0);",
+        );
+    let module = naga::front::wgsl::parse_str(&source).expect("parses");
+    assert!(
+        naga::valid::Validator::new(
+            naga::valid::ValidationFlags::all(),
+            naga::valid::Capabilities::empty()
+        )
+        .validate(&module)
+        .is_err()
+    );
+}
+
+const FUNCS: [&str; 10] = [
+    "sqrt", "exp", "ln", "sin", "cos", "tan", "sinh", "cosh", "tanh", "abs",
+];
+const OPERATORS: [&str; 5] = ["+", "-", "*", "/", "^"];
+
+/// A random formula of the grammar (docs/typed-systems.md) in `vars`.
+fn formula(vars: &'static [&'static str]) -> impl proptest::strategy::Strategy<Value = String> {
+    use proptest::prelude::*;
+    let leaf = prop_oneof![
+        proptest::sample::select(vars).prop_map(str::to_owned),
+        (-50i32..50).prop_map(|n| format!("{}", f64::from(n) / 8.0)),
+        Just("pi".to_owned()),
+        Just("1e-3".to_owned()),
+    ];
+    leaf.prop_recursive(5, 40, 3, |inner| {
+        prop_oneof![
+            (
+                inner.clone(),
+                inner.clone(),
+                proptest::sample::select(&OPERATORS[..])
+            )
+                .prop_map(|(a, b, op)| format!("({a}) {op} ({b})")),
+            (inner.clone(), -4i32..6).prop_map(|(a, n)| format!("({a})^{n}")),
+            (inner.clone(), proptest::sample::select(&FUNCS[..]))
+                .prop_map(|(a, f)| format!("{f}({a})")),
+            inner.prop_map(|a| format!("-({a})")),
+        ]
+    })
+}
+
+proptest::proptest! {
+    #![proptest_config(proptest::prelude::ProptestConfig::with_cases(48))]
+
+    /// Any system of the grammar compiles to a shader naga accepts, or is
+    /// refused with a reason (a constant out of f32's range, a tape too long).
+    #[test]
+    fn random_typed_systems_compile_to_valid_wgsl_or_say_why_not(
+        h in formula(&["x", "y", "z", "x1"]),
+        k in formula(&["x", "y", "z"]),
+        phi in formula(&["c"]),
+    ) {
+        let spec = casimir_core::custom::SystemSpec {
+            hamiltonian: h,
+            casimir: k,
+            phi,
+            parameters: Vec::new(),
+        };
+        let Ok(system) = spec.compile(1.0) else { return Ok(()) };
+        if let Err(e) = validate_typed(&system) {
+            proptest::prop_assert!(
+                !e.starts_with("parse") && !e.starts_with("validate"),
+                "{spec:?}: {e}"
+            );
+            proptest::prop_assert!(e.contains("finite f32") || e.contains("at most"), "{e}");
+        }
+    }
 }

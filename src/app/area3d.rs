@@ -44,6 +44,8 @@ impl CasimirApp {
             return;
         }
         let interactive = self.clock == Clock::Wall;
+        let gpu = render_state
+            .is_some_and(|rs| crate::render::cloud::supports_compute(&rs.adapter, &rs.device));
         if let Some(system) = self.run.sim().custom_system() {
             // Its targets are the level's stable equilibria: wait for them.
             let Some(equilibria) = &self.levels.equilibria else {
@@ -59,6 +61,7 @@ impl CasimirApp {
                 system,
                 &targets,
                 request,
+                gpu,
                 interactive,
             ) {
                 Ok(cloud) => self.cloud = Some(cloud),
@@ -66,8 +69,6 @@ impl CasimirApp {
             }
             return;
         }
-        let gpu = render_state
-            .is_some_and(|rs| crate::render::cloud::supports_compute(&rs.adapter, &rs.device));
         match crate::cloud::Cloud::new(self.run.setting(), request, gpu, interactive) {
             Ok(cloud) => self.cloud = Some(cloud),
             Err(e) => self.cloud_error = Some(e),

@@ -67,8 +67,14 @@ pub struct Cloud {
     pub stats_t: f64,
     seed: Arc<CloudSeed>,
     cpu: Option<CpuCloud>,
-    /// A custom system's cloud (CPU only), and the labels of its targets.
-    custom: Option<(CustomCloud, Vec<String>)>,
+    /// A custom system's cloud on the CPU path (on the GPU path its seed
+    /// only).
+    custom: Option<CustomCloud>,
+    /// A custom system's targets, labelled (both paths).
+    labels: Option<Vec<String>>,
+    /// Why a custom system's cloud is on the CPU although the GPU computes
+    /// (its formulas have no WGSL form, or its level too many targets).
+    pub gpu_refused: Option<String>,
     threads: usize,
     /// Samples done (CPU) or handed to the renderer (GPU).
     samples: u64,
@@ -141,6 +147,8 @@ impl Cloud {
             seed: Arc::new(seed),
             cpu: (path == CloudPath::Cpu).then(|| CpuCloud::new(&body, starts)),
             custom: None,
+            labels: None,
+            gpu_refused: None,
             threads,
             samples: 0,
             pending: 0,
@@ -152,9 +160,11 @@ impl Cloud {
         })
     }
 
-    /// A cloud of a custom system, on the CPU (the compute shader integrates
-    /// the rigid body only), heading for `targets`, the level's asymptotically
-    /// stable equilibria; `interactive` caps N to this machine's speed.
+    /// A cloud of a custom system heading for `targets`, the level's
+    /// asymptotically stable equilibria: on the GPU if `gpu` (the adapter
+    /// computes), the request allows and the formulas compile to WGSL
+    /// ([`crate::render::typed_kernel`]), else on the CPU, where
+    /// `interactive` caps N to this machine's speed.
     ///
     /// # Errors
     /// `n` above [`MAX_CLOUD`].
@@ -163,6 +173,7 @@ impl Cloud {
         system: &Arc<CustomSystem>,
         targets: &[[f64; 3]],
         request: CloudRequest,
+        gpu: bool,
         interactive: bool,
     ) -> Result<Self, String> {
         check_size(request.n)?;
@@ -173,72 +184,62 @@ impl Cloud {
         let view = casimir_core::custom::view_radius(&setting.x0);
         let make =
             |n: usize| CustomCloud::new(Arc::clone(system), &setting.x0, radius, n, targets, view);
+        let wants_gpu = gpu && request.device == DeviceChoice::Auto;
         let mut n = request.n;
         let mut capped_from = None;
         let mut seconds_per_step = 0.0;
-        if interactive && n > 0 {
-            let mut probe = make(64);
-            let start = web_time::Instant::now();
-            probe.advance(1);
-            seconds_per_step =
-                (start.elapsed().as_secs_f64() / probe.cost_per_sample().max(1) as f64).max(1e-12);
-            let per_particle = seconds_per_step * (probe.cost_per_sample() as f64 / 64.0);
-            let cap = ((CPU_SAMPLE_BUDGET_S / per_particle) as usize).clamp(64, MAX_CLOUD);
-            if n > cap {
-                capped_from = Some(n);
-                n = cap;
-            }
+        if interactive && n > 0 && !wants_gpu {
+            (seconds_per_step, capped_from, n) = cap_custom(&make(64), n);
         }
         let cloud = make(n);
+        let h = system.energy(&setting.x0);
+        let (kernel, gpu_refused) = if wants_gpu {
+            match typed_kernel(system, &cloud, h, view) {
+                Ok(kernel) => (Some(Arc::new(kernel)), None),
+                Err(why) => (None, Some(why)),
+            }
+        } else {
+            (None, None)
+        };
+        // Refused the GPU: the CPU path, capped as it always is.
+        let cloud = if gpu_refused.is_some() && interactive && n > 0 {
+            (seconds_per_step, capped_from, n) = cap_custom(&make(64), n);
+            make(n)
+        } else {
+            cloud
+        };
         let labels = cloud
             .targets()
             .iter()
             .map(|t| format!("({:.3}, {:.3}, {:.3})", t[0], t[1], t[2]))
             .collect();
-        let id = NEXT_ID.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-        let particles = cloud
-            .starts
-            .iter()
-            .zip(&cloud.fate)
-            .map(|(x, &f)| [x[0] as f32, x[1] as f32, x[2] as f32, f as f32])
-            .collect();
-        let seed = CloudSeed {
-            id,
-            particles,
-            colors: Arc::new(
-                cloud
-                    .starts
-                    .iter()
-                    .map(crate::render::cloud::start_color)
-                    .collect(),
-            ),
-            // Not integrated: a custom cloud never takes the GPU path.
-            body: casimir_core::RigidBody::paper(),
-            h: system.energy(&setting.x0),
-            rescale: false,
+        let path = if kernel.is_some() {
+            CloudPath::Gpu
+        } else {
+            CloudPath::Cpu
         };
+        let seed = custom_seed(&cloud, h, kernel);
         let stats = cloud.stats();
         // The sprites colour by C₀ = |x|²/2 (what the shader computes).
-        let k: Vec<f64> = cloud
+        let (lo, hi) = cloud
             .starts
             .iter()
             .map(|x| 0.5 * casimir_core::vector::norm_squared(x))
-            .collect();
-        let (lo, hi) = k
-            .iter()
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
                 (a.min(v), b.max(v))
             });
         Ok(Self {
             request,
-            path: CloudPath::Cpu,
+            path,
             capped_from,
             history: vec![[0.0, stats.settled()]],
             stats,
             stats_t: 0.0,
             seed: Arc::new(seed),
             cpu: None,
-            custom: Some((cloud, labels)),
+            custom: (path == CloudPath::Cpu).then_some(cloud),
+            labels: Some(labels),
+            gpu_refused,
             threads: 1,
             samples: 0,
             pending: 0,
@@ -253,7 +254,7 @@ impl Cloud {
     /// Whether this is a custom system's cloud.
     #[must_use]
     pub fn is_custom(&self) -> bool {
-        self.custom.is_some()
+        self.labels.is_some()
     }
 
     /// Particles.
@@ -305,7 +306,7 @@ impl Cloud {
                 };
             }
             CloudPath::Cpu if self.custom.is_some() => {
-                let Some((cloud, _)) = self.custom.as_mut() else {
+                let Some(cloud) = self.custom.as_mut() else {
                     return;
                 };
                 let samples = cpu_samples(
@@ -351,7 +352,7 @@ impl Cloud {
     pub fn draw(&mut self, scale: f32, size: f32) -> CloudDraw {
         let source = match (&self.cpu, self.path) {
             _ if self.custom.is_some() => {
-                let particles = self.custom.as_ref().map_or_else(Vec::new, |(c, _)| {
+                let particles = self.custom.as_ref().map_or_else(Vec::new, |c| {
                     c.x.iter()
                         .zip(&c.fate)
                         .map(|(x, &f)| [x[0] as f32, x[1] as f32, x[2] as f32, f as f32])
@@ -443,7 +444,7 @@ impl Cloud {
     /// The fraction per fate label (`"+3"`, `"-3"`, `"cycle"`, …).
     #[must_use]
     pub fn fractions(&self) -> Vec<(String, f64)> {
-        let Some((_, labels)) = &self.custom else {
+        let Some(labels) = &self.labels else {
             return self.stats.fractions();
         };
         labels
@@ -457,6 +458,81 @@ impl Cloud {
                 )
             })
             .collect()
+    }
+}
+
+/// The measured seconds per particle-step of a custom cloud (timed on
+/// `probe`, 64 particles), and `n` capped so that one sample fits in
+/// [`CPU_SAMPLE_BUDGET_S`] (with the N asked for where it was capped).
+fn cap_custom(probe: &CustomCloud, n: usize) -> (f64, Option<usize>, usize) {
+    let mut probe = probe.clone();
+    let start = web_time::Instant::now();
+    probe.advance(1);
+    let seconds_per_step =
+        (start.elapsed().as_secs_f64() / probe.cost_per_sample().max(1) as f64).max(1e-12);
+    let per_particle = seconds_per_step * (probe.cost_per_sample() as f64 / 64.0);
+    let cap = ((CPU_SAMPLE_BUDGET_S / per_particle) as usize).clamp(64, MAX_CLOUD);
+    if n > cap {
+        (seconds_per_step, Some(n), cap)
+    } else {
+        (seconds_per_step, None, n)
+    }
+}
+
+/// The GPU kernel of a custom cloud: its targets, tolerances and schedule,
+/// particles put back on the level every step.
+fn typed_kernel(
+    system: &CustomSystem,
+    cloud: &CustomCloud,
+    h: f64,
+    view: f64,
+) -> Result<crate::render::typed_kernel::TypedKernel, String> {
+    let targets: Vec<([f64; 3], f64)> = cloud
+        .targets()
+        .iter()
+        .copied()
+        .zip(cloud.tolerances().iter().copied())
+        .collect();
+    crate::render::typed_kernel::TypedKernel::new(
+        system,
+        &crate::render::typed_kernel::KernelLevel {
+            h,
+            targets: &targets,
+            view,
+            cycle_samples: 0,
+            steps_per_sample: cloud.steps_per_sample(),
+            rescale: true,
+        },
+    )
+}
+
+/// The seed of a custom cloud's starts (with the fates of those settled at
+/// t = 0), integrated by `kernel` on the GPU path.
+fn custom_seed(
+    cloud: &CustomCloud,
+    h: f64,
+    kernel: Option<Arc<crate::render::typed_kernel::TypedKernel>>,
+) -> CloudSeed {
+    CloudSeed {
+        id: NEXT_ID.fetch_add(1, std::sync::atomic::Ordering::Relaxed),
+        particles: cloud
+            .starts
+            .iter()
+            .zip(&cloud.fate)
+            .map(|(x, &f)| [x[0] as f32, x[1] as f32, x[2] as f32, f as f32])
+            .collect(),
+        colors: Arc::new(
+            cloud
+                .starts
+                .iter()
+                .map(crate::render::cloud::start_color)
+                .collect(),
+        ),
+        // Not integrated: the kernel (or the CPU) runs the custom system.
+        body: casimir_core::RigidBody::paper(),
+        h,
+        rescale: true,
+        kernel,
     }
 }
 

@@ -479,12 +479,6 @@ pub fn screenshot(
         }
         let made = match run.sim().custom_system() {
             Some(system) => {
-                if options.cloud_gpu {
-                    return Err(UsageError(
-                        "--device gpu: the compute shader integrates the rigid body only; a custom system's cloud runs on the CPU".to_owned(),
-                    )
-                    .into());
-                }
                 let targets: Vec<[f64; 3]> = levels
                     .equilibria
                     .iter()
@@ -492,7 +486,25 @@ pub fn screenshot(
                     .filter(|e| e.stability == casimir_core::custom::Stability::Asymptotic)
                     .map(|e| e.x)
                     .collect();
-                crate::cloud::Cloud::custom(&setting, system, &targets, options.cloud, false)
+                let cloud = crate::cloud::Cloud::custom(
+                    &setting,
+                    system,
+                    &targets,
+                    options.cloud,
+                    gpu_ok,
+                    false,
+                );
+                if let (
+                    true,
+                    Ok(crate::cloud::Cloud {
+                        gpu_refused: Some(why),
+                        ..
+                    }),
+                ) = (options.cloud_gpu, &cloud)
+                {
+                    return Err(UsageError(format!("--device gpu: {why}; use --device cpu")).into());
+                }
+                cloud
             }
             None => crate::cloud::Cloud::new(&setting, options.cloud, gpu_ok, false),
         };
@@ -588,7 +600,6 @@ pub fn gpu_fates_timed(
     t_max: f64,
 ) -> anyhow::Result<(Vec<casimir_core::fate::Outcome>, f64)> {
     use crate::render::cloud::{CloudSeed, GpuCloud, supports_compute};
-    use casimir_core::fate::SAMPLE_DT;
     if !supports_compute(&gpu.adapter, &gpu.device) {
         return Err(UsageError(format!(
             "--device gpu: {} runs no compute shaders; use --device cpu",
@@ -597,11 +608,118 @@ pub fn gpu_fates_timed(
         .into());
     }
     let seed = CloudSeed::new(0, body, starts, true);
-    let h = seed.h;
+    let m = casimir_core::cloud::steps_per_sample(body, seed.h);
     let cloud = GpuCloud::new(&gpu.device, &seed);
+    let rate = advance_until(gpu, &cloud, m, t_max)?;
+    let (particles, settle) = cloud
+        .read_back(&gpu.device, &gpu.queue)
+        .map_err(|e| anyhow!(e))?;
+    let outcomes = crate::render::fate_batch::outcomes_of(starts, &particles, &settle);
+    Ok((outcomes, rate))
+}
+
+/// Every start's fate on the level of the first (all on one level) on the GPU ([`crate::render::typed_kernel`]): the
+/// system's formulas compiled to WGSL, every equilibrium of the level a
+/// target in its listed order and the cycle test on, RK4 in f32 at the CPU
+/// cloud's steps per sample, back on the level every step; with the rate in
+/// particle-steps per second.
+///
+/// # Errors
+/// No compute shaders on the adapter, formulas with no WGSL form, more
+/// equilibria than the kernel tells apart, or a lost device.
+pub fn gpu_typed_fates(
+    gpu: &Gpu,
+    system: &casimir_core::custom::CustomSystem,
+    settler: &casimir_core::custom_fate::CustomSettler,
+    points: &[[f64; 3]],
+    t_max: f64,
+) -> anyhow::Result<(Vec<casimir_core::custom_fate::CustomOutcome>, f64)> {
+    use crate::render::cloud::{CloudSeed, GpuCloud, start_color, supports_compute};
+    use crate::render::typed_kernel::{CYCLE_CODE, KernelLevel, TypedKernel};
+    use casimir_core::custom_fate::{CustomFate, CustomOutcome, CustomSettler};
+    if !supports_compute(&gpu.adapter, &gpu.device) {
+        return Err(UsageError(format!(
+            "--device gpu: {} runs no compute shaders; use --device cpu",
+            gpu.describe()
+        ))
+        .into());
+    }
+    let h = points.first().map_or(0.0, |x| system.energy(x));
+    let view = settler.view();
+    let targets: Vec<([f64; 3], f64)> = settler.targets().collect();
+    let places: Vec<[f64; 3]> = targets.iter().map(|t| t.0).collect();
+    let m = casimir_core::custom_cloud::steps_per_sample(system, points, &places, view);
+    let level = KernelLevel {
+        h,
+        targets: &targets,
+        view,
+        cycle_samples: CustomSettler::cycle_samples(),
+        steps_per_sample: m,
+        rescale: true,
+    };
+    let kernel = TypedKernel::new(system, &level)
+        .map_err(|why| UsageError(format!("--device gpu: {why}; use --device cpu")))?;
+    let seed = CloudSeed {
+        id: 0,
+        particles: points
+            .iter()
+            .map(|x| {
+                let code = settler.equilibrium_at(x).map_or(0, |k| k + 1);
+                [x[0] as f32, x[1] as f32, x[2] as f32, code as f32]
+            })
+            .collect(),
+        colors: Arc::new(points.iter().map(start_color).collect()),
+        body: casimir_core::RigidBody::paper(),
+        h,
+        rescale: true,
+        kernel: Some(Arc::new(kernel)),
+    };
+    let cloud = GpuCloud::new(&gpu.device, &seed);
+    let rate = advance_until(gpu, &cloud, m, t_max)?;
+    let (particles, settle) = cloud
+        .read_back(&gpu.device, &gpu.queue)
+        .map_err(|e| anyhow!(e))?;
+    let outcomes = points
+        .iter()
+        .zip(particles.iter().zip(&settle))
+        .map(|(x, (p, &t))| {
+            let code = (p[3].max(0.0) + 0.5) as u32;
+            let fate = match code {
+                0 => CustomFate::Unsettled,
+                CYCLE_CODE => CustomFate::Cycle,
+                k => CustomFate::Equilibrium(k as usize - 1),
+            };
+            CustomOutcome {
+                start: *x,
+                fate,
+                t_settle: if fate == CustomFate::Unsettled {
+                    -1.0
+                } else {
+                    f64::from(t)
+                },
+            }
+        })
+        .collect();
+    Ok((outcomes, rate))
+}
+
+/// Advances `cloud` (`m` steps a sample) to `t_max` in dispatches of at most
+/// about 4·10⁸ particle-steps, waiting for each; its rate in particle-steps
+/// per second.
+///
+/// # Errors
+/// The device was lost.
+pub fn advance_until(
+    gpu: &Gpu,
+    cloud: &crate::render::cloud::GpuCloud,
+    m: u32,
+    t_max: f64,
+) -> anyhow::Result<f64> {
+    use casimir_core::fate::SAMPLE_DT;
+    let n = u64::from(cloud.len().max(1));
     let samples = (t_max / SAMPLE_DT).floor() as u64;
-    let m = u64::from(casimir_core::cloud::steps_per_sample(body, h));
-    let per_dispatch = (4e8 as u64 / (starts.len().max(1) as u64 * m)).clamp(1, 4000);
+    let m = u64::from(m.max(1));
+    let per_dispatch = (4e8 as u64 / (n * m)).clamp(1, 4000);
     let mut done = 0u64;
     let clock = std::time::Instant::now();
     while done < samples {
@@ -619,12 +737,7 @@ pub fn gpu_fates_timed(
             .map_err(|e| anyhow!("waiting for the GPU: {e}"))?;
         done += now;
     }
-    let rate = (starts.len() as u64 * samples * m) as f64 / clock.elapsed().as_secs_f64().max(1e-9);
-    let (particles, settle) = cloud
-        .read_back(&gpu.device, &gpu.queue)
-        .map_err(|e| anyhow!(e))?;
-    let outcomes = crate::render::fate_batch::outcomes_of(starts, &particles, &settle);
-    Ok((outcomes, rate))
+    Ok((n * samples * m) as f64 / clock.elapsed().as_secs_f64().max(1e-9))
 }
 
 /// The fate map `grid` (of the level of `setting`) on the energy ellipsoid,

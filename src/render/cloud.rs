@@ -13,6 +13,13 @@
 //! map has resolved (a later frame; nothing waits). [`GpuCloud::read_back`]
 //! is the blocking read of everything, for `casimir fate --device gpu` and the
 //! tests.
+//!
+//! A seed with a [`TypedKernel`] runs a typed system's shader
+//! (`shaders/typed_advance.wgsl` with its formulas compiled to WGSL) instead
+//! of the rigid body's, with the same buffers and statistics. An advance of
+//! many samples is recorded as several passes of at most
+//! [`GpuCloud::samples_per_pass`] each ([`LOOP_BUDGET`]: lavapipe silently
+//! ends a shader's loops after 65 535 iterations).
 
 use std::sync::Arc;
 use std::sync::atomic::{AtomicU8, Ordering};
@@ -22,11 +29,22 @@ use casimir_core::cloud::steps_per_sample;
 use casimir_core::fate::{SAMPLE_DT, SETTLE_TOL, Settler, critical_casimir};
 use wgpu::util::DeviceExt as _;
 
+use super::typed_kernel::TypedKernel;
+
 /// The compute shader.
 pub const ADVANCE_SHADER: &str = include_str!("../../shaders/cloud_advance.wgsl");
 /// Slots in the statistics buffer: 8 fate counts and 256 histogram bins.
 pub const STATS_LEN: usize = 264;
 const WORKGROUP: u32 = 64;
+/// Loop iterations one invocation of an advance may run: Mesa's
+/// llvmpipe/lavapipe ends a shader's loops after 65 535 iterations in all,
+/// silently (a dispatch of 4 000 samples of 64 steps stopped at sample 964,
+/// with no error), so a long advance is split into passes that stay at half
+/// of that ([`GpuCloud::samples_per_pass`]).
+pub const LOOP_BUDGET: u32 = 32_768;
+/// Loop iterations of one sample's settle test: the six axis ends and the
+/// sphere, or a typed system's targets and its cycle test (8 each at most).
+const SETTLE_LOOPS: u32 = 16;
 
 /// Whether the adapter runs compute shaders (WebGL2 does not) and `device`
 /// was created with limits that allow this one.
@@ -70,6 +88,9 @@ pub struct CloudSeed {
     pub h: f64,
     /// Put the particles back on the level after every step.
     pub rescale: bool,
+    /// A typed system's kernel, which the compute shader integrates instead
+    /// of `body` ([`crate::render::typed_kernel`]).
+    pub kernel: Option<Arc<TypedKernel>>,
 }
 
 impl CloudSeed {
@@ -99,6 +120,7 @@ impl CloudSeed {
             body: *body,
             h,
             rescale,
+            kernel: None,
         }
     }
 }
@@ -212,6 +234,10 @@ pub struct GpuCloud {
     stats: wgpu::Buffer,
     staging: wgpu::Buffer,
     map_state: Arc<AtomicU8>,
+    /// The device, for the per-pass parameters' buffer.
+    device: wgpu::Device,
+    /// The per-pass parameters' buffer, made on the first long advance.
+    pass_params: std::sync::Mutex<Option<wgpu::Buffer>>,
     /// The cloud time of the statistics in the staging buffer.
     copied_t: std::sync::Mutex<f64>,
 }
@@ -221,18 +247,7 @@ impl GpuCloud {
     #[must_use]
     pub fn new(device: &wgpu::Device, seed: &CloudSeed) -> Self {
         let n = seed.particles.len().max(1);
-        let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-            label: Some("cloud advance shader"),
-            source: wgpu::ShaderSource::Wgsl(ADVANCE_SHADER.into()),
-        });
-        let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-            label: Some("cloud advance pipeline"),
-            layout: None,
-            module: &module,
-            entry_point: Some("cs_advance"),
-            compilation_options: Default::default(),
-            cache: None,
-        });
+        let (pipeline, base, tail) = advance_pipeline(device, seed);
         let mut particles = seed.particles.clone();
         particles.resize(n, [0.0; 4]);
         let mut colors = seed.colors.to_vec();
@@ -266,9 +281,11 @@ impl GpuCloud {
             usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         });
+        let mut contents = bytemuck::bytes_of(&base).to_vec();
+        contents.extend_from_slice(&tail);
         let params = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some("cloud advance parameters"),
-            contents: bytemuck::bytes_of(&AdvanceParams::new(seed, 0.0, 0)),
+            contents: &contents,
             usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
         });
         let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
@@ -295,7 +312,7 @@ impl GpuCloud {
         });
         Self {
             id: seed.id,
-            base: AdvanceParams::new(seed, 0.0, 0),
+            base,
             n: seed.particles.len() as u32,
             pipeline,
             bind_group,
@@ -306,6 +323,8 @@ impl GpuCloud {
             stats,
             staging,
             map_state: Arc::new(AtomicU8::new(MAP_IDLE)),
+            device: device.clone(),
+            pass_params: std::sync::Mutex::new(None),
             copied_t: std::sync::Mutex::new(0.0),
         }
     }
@@ -322,9 +341,11 @@ impl GpuCloud {
         self.n == 0
     }
 
-    /// Records one compute pass advancing every particle by `samples` samples
-    /// from time `t` (the parameters are written through `queue`, which orders
-    /// them before the pass).
+    /// Records compute passes advancing every particle by `samples` samples
+    /// from time `t`: as many passes as [`GpuCloud::samples_per_pass`]
+    /// needs, each with its own start time and count, copied into the
+    /// parameters buffer before it from a buffer written through `queue`
+    /// (which orders the write before the passes).
     pub fn record_advance(
         &self,
         queue: &wgpu::Queue,
@@ -335,17 +356,57 @@ impl GpuCloud {
         if samples == 0 || self.n == 0 {
             return;
         }
-        let mut params = self.base;
-        params.time[0] = t as f32;
-        params.counts[0] = samples;
-        queue.write_buffer(&self.params, 0, bytemuck::bytes_of(&params));
-        let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
-            label: Some("cloud advance pass"),
-            timestamp_writes: None,
+        let per_pass = self.samples_per_pass();
+        let passes = samples.div_ceil(per_pass);
+        let size = std::mem::size_of::<AdvanceParams>() as u64;
+        let mut sets = Vec::with_capacity(passes as usize * size as usize);
+        for k in 0..passes {
+            let mut params = self.base;
+            let first = k * per_pass;
+            params.time[0] = (t + f64::from(first) * SAMPLE_DT) as f32;
+            params.counts[0] = per_pass.min(samples - first);
+            sets.extend_from_slice(bytemuck::bytes_of(&params));
+        }
+        let staging = self.pass_params(u64::from(passes) * size);
+        queue.write_buffer(&staging, 0, &sets);
+        for k in 0..u64::from(passes) {
+            encoder.copy_buffer_to_buffer(&staging, k * size, &self.params, 0, size);
+            let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                label: Some("cloud advance pass"),
+                timestamp_writes: None,
+            });
+            pass.set_pipeline(&self.pipeline);
+            pass.set_bind_group(0, &self.bind_group, &[]);
+            pass.dispatch_workgroups(self.n.div_ceil(WORKGROUP), 1, 1);
+        }
+    }
+
+    /// The most samples one pass advances: an invocation's loops may run
+    /// [`LOOP_BUDGET`] iterations in all (steps, samples and the settle
+    /// test's loops over targets).
+    #[must_use]
+    pub fn samples_per_pass(&self) -> u32 {
+        (LOOP_BUDGET / (self.base.counts[1].max(1) + 1 + SETTLE_LOOPS)).max(1)
+    }
+
+    /// A buffer of at least `size` bytes for the passes' parameters (the
+    /// last one made, where it is large enough).
+    fn pass_params(&self, size: u64) -> wgpu::Buffer {
+        let mut held = self
+            .pass_params
+            .lock()
+            .unwrap_or_else(std::sync::PoisonError::into_inner);
+        if let Some(buffer) = held.as_ref().filter(|b| b.size() >= size) {
+            return buffer.clone();
+        }
+        let buffer = self.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("cloud advance parameters per pass"),
+            size: size.max(1024),
+            usage: wgpu::BufferUsages::COPY_SRC | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
         });
-        pass.set_pipeline(&self.pipeline);
-        pass.set_bind_group(0, &self.bind_group, &[]);
-        pass.dispatch_workgroups(self.n.div_ceil(WORKGROUP), 1, 1);
+        *held = Some(buffer.clone());
+        buffer
     }
 
     /// Records a copy of the statistics — those of cloud time `t`, after
@@ -463,6 +524,41 @@ impl GpuCloud {
         settle.truncate(self.n as usize);
         Ok((particles, settle))
     }
+}
+
+/// The advance's pipeline for `seed` — the rigid body's shader, or a typed
+/// system's — with its parameters (the five vec4s every advance starts
+/// with, and the bytes a typed kernel's targets add).
+fn advance_pipeline(
+    device: &wgpu::Device,
+    seed: &CloudSeed,
+) -> (wgpu::ComputePipeline, AdvanceParams, Vec<u8>) {
+    let (source, mut base, tail) = match &seed.kernel {
+        None => (
+            std::borrow::Cow::Borrowed(ADVANCE_SHADER),
+            AdvanceParams::new(seed, 0.0, 0),
+            Vec::new(),
+        ),
+        Some(kernel) => (
+            std::borrow::Cow::Owned(kernel.source.clone()),
+            bytemuck::cast::<_, AdvanceParams>(kernel.params.base),
+            bytemuck::bytes_of(&kernel.params.targets).to_vec(),
+        ),
+    };
+    base.counts[2] = seed.particles.len() as u32;
+    let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+        label: Some("cloud advance shader"),
+        source: wgpu::ShaderSource::Wgsl(source),
+    });
+    let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+        label: Some("cloud advance pipeline"),
+        layout: None,
+        module: &module,
+        entry_point: Some("cs_advance"),
+        compilation_options: Default::default(),
+        cache: None,
+    });
+    (pipeline, base, tail)
 }
 
 fn initial_settle(seed: &CloudSeed, n: usize) -> Vec<f32> {

@@ -12,12 +12,14 @@ mod camera;
 pub mod cloud;
 pub mod draw_data;
 pub mod fate_batch;
+pub mod formula_wgsl;
 pub mod geometry;
 pub mod guard;
 pub mod readback;
 mod renderer;
 pub mod shaders;
 mod splat;
+pub mod typed_kernel;
 
 pub use camera::OrbitCamera;
 pub use draw_data::{

@@ -115,13 +115,21 @@ pub fn show(
 
 fn status(ui: &mut egui::Ui, cloud: &Cloud) {
     let path = match cloud.path {
-        _ if cloud.is_custom() => {
-            "CPU (RK4, f64; the GPU path integrates the rigid body only); settled: within 10⁻³ of a stable equilibrium"
+        CloudPath::Gpu if cloud.is_custom() => {
+            "GPU (WGSL compiled from the formulas, f32, back on the level every step); settled: within 10⁻³ of a stable equilibrium"
         }
+        _ if cloud.is_custom() => "CPU (RK4, f64); settled: within 10⁻³ of a stable equilibrium",
         CloudPath::Gpu => "GPU (WGSL compute, f32, H rescaled every step)",
         CloudPath::Cpu => "CPU (RK4 ensemble, f64)",
     };
     ui.label(RichText::new(format!("{} particles on the {path}", cloud.len())).small());
+    if let Some(why) = &cloud.gpu_refused {
+        ui.label(
+            RichText::new(format!("on the CPU: {why}"))
+                .small()
+                .color(egui::Color32::from_rgb(170, 100, 0)),
+        );
+    }
     if let Some(asked) = cloud.capped_from {
         ui.label(
             RichText::new(format!(

@@ -368,12 +368,72 @@ fn fate_of_a_typed_case_iii_ends_on_the_cycle_and_refuses_what_it_lacks() {
             &["--out", "/no-such-dir/casimir-typed-map.png"][..],
             "--out",
         ),
-        (&["--device", "gpu"][..], "--device"),
     ] {
         let mut all = args.to_vec();
         all.extend_from_slice(extra);
         assert_usage_error(&all, flag);
     }
+}
+
+/// The fates' column of a `casimir fate` CSV.
+fn fate_column(out: &std::process::Output) -> Vec<String> {
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8_lossy(&out.stdout)
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').nth(4).unwrap_or_default().to_owned())
+        .collect()
+}
+
+/// `fate --device gpu` of a typed system runs the formulas compiled to WGSL:
+/// the rigid body typed as formulas (the two minor ends' spirals) gives the
+/// CPU's fates to ≥ 99 %, the typed Case III ends on the cycle, and stderr
+/// names the adapter and its rate.
+#[test]
+#[ignore = "needs a GPU adapter that computes (lavapipe); run by scripts/check.sh"]
+fn fate_of_a_typed_system_on_the_gpu_is_the_cpu_s() {
+    let rigid = [
+        "fate",
+        "--hamiltonian",
+        "x^2/8 + y^2/3 + z^2/2",
+        "--casimir",
+        "(x^2 + y^2 + z^2)/2",
+        "--x0=-0.1,0.2,0.175",
+        "--n",
+        "600",
+        "--radius",
+        "3",
+    ];
+    let cpu = fate_column(&casimir(&[&rigid[..], &["--device", "cpu"]].concat()));
+    let out = casimir(&[&rigid[..], &["--device", "gpu"]].concat());
+    let err = String::from_utf8_lossy(&out.stderr).into_owned();
+    assert!(err.contains("particle-steps/s"), "{err}");
+    let gpu = fate_column(&out);
+    assert_eq!(cpu.len(), 600);
+    let same = cpu.iter().zip(&gpu).filter(|(a, b)| a == b).count();
+    assert!(same * 100 >= 600 * 99, "{same} of 600 agree");
+    assert!(gpu.iter().any(|f| f == "eq2") && gpu.iter().any(|f| f == "eq3"));
+    let cycle = casimir(&[
+        "fate",
+        "--hamiltonian",
+        "x^2/4 + y^2/3 + z^2/2",
+        "--casimir",
+        "(x^2 + y^2 + z^2)/2",
+        "--phi",
+        "(c - m^2/2)^2 - c/2",
+        "--param",
+        "m=0.6",
+        "--x0=0.6,0.5,0.45",
+        "--n",
+        "40",
+        "--device",
+        "gpu",
+    ]);
+    assert!(fate_column(&cycle).iter().all(|f| f == "cycle"));
 }
 
 /// `fate --out` of the rigid body typed as formulas draws its level with

@@ -175,6 +175,7 @@ pub(crate) fn fate(args: &FateArgs) -> Result<(), CliError> {
             t_max: args.t_max,
             format: args.format,
             device: args.device,
+            backend: args.backend,
             refused: &refused,
             picture,
         });

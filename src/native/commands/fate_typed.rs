@@ -31,6 +31,8 @@ pub(crate) struct TypedFate<'a> {
     pub format: Format,
     /// The device asked for.
     pub device: Device,
+    /// `--backend`, for `--device gpu`.
+    pub backend: crate::native::headless::Backend,
     /// Flags the typed path does not take yet, if given: their names.
     pub refused: &'a [&'a str],
     /// `--out`: the map drawn on the level, with what drawing it needs.
@@ -62,11 +64,6 @@ pub(crate) fn fate(run: &TypedFate<'_>) -> Result<(), CliError> {
             "{flag}: a typed system's fate map is a set of starts around x0 (--n, --radius); {flag} takes the rigid body only for now"
         )));
     }
-    if run.device == Device::Gpu {
-        return Err(CliError::Usage(
-            "--device gpu: the GPU path runs the rigid body only for now; a typed system's fate map runs on the CPU (--device cpu)".to_owned(),
-        ));
-    }
     let system = &*run.system;
     let h = system.energy(&run.x0);
     if !h.is_finite() {
@@ -83,8 +80,23 @@ pub(crate) fn fate(run: &TypedFate<'_>) -> Result<(), CliError> {
             run.n
         )));
     }
-    let threads = std::thread::available_parallelism().map_or(1, std::num::NonZero::get);
-    let outcomes = map(system, &settler, &points, run.t_max, threads);
+    let (outcomes, device) = match run.device {
+        Device::Cpu => {
+            let threads = std::thread::available_parallelism().map_or(1, std::num::NonZero::get);
+            let outcomes = map(system, &settler, &points, run.t_max, threads);
+            (outcomes, format!("{threads} CPU threads"))
+        }
+        Device::Gpu => {
+            let gpu = crate::native::gpu::Gpu::on(run.backend)?;
+            let (outcomes, rate) = crate::native::headless::gpu_typed_fates(
+                &gpu, system, &settler, &points, run.t_max,
+            )?;
+            (
+                outcomes,
+                format!("{} ({rate:.3e} particle-steps/s)", gpu.describe()),
+            )
+        }
+    };
     let seconds = start.elapsed().as_secs_f64();
     // The equilibria as written: Newton's round-off below 1e-14 |x| is 0.
     let written: Vec<[f64; 3]> = equilibria
@@ -128,7 +140,7 @@ pub(crate) fn fate(run: &TypedFate<'_>) -> Result<(), CliError> {
         String::new()
     };
     eprintln!(
-        "casimir: {} starts around x0 on H = {h:.6}{dropped}: {}; {seconds:.2} s on {threads} CPU threads",
+        "casimir: {} starts around x0 on H = {h:.6}{dropped}: {}; {seconds:.2} s on {device}",
         outcomes.len(),
         counts.join(", ")
     );

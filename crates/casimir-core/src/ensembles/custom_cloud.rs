@@ -46,6 +46,43 @@ pub fn onto_custom_level(system: &CustomSystem, x: &Vector<3>, h: f64) -> Option
     (miss.abs() <= 1e-9 * h.abs().max(1e-300)).then_some(x)
 }
 
+/// How close a state must come to the equilibrium `x` of a level shown in
+/// the cube `|xᵢ| ≤ view` to have settled there: `10⁻³·max(|x|, view/10)`
+/// (the fate map, the CPU cloud and the GPU kernel all take it).
+#[must_use]
+pub fn settle_tolerance(x: &Vector<3>, view: f64) -> f64 {
+    1e-3 * norm(x).max(0.1 * view)
+}
+
+/// RK4 steps per [`SAMPLE_DT`] for `starts` heading for `targets` (module
+/// docs): a step is at most 1/8 of the fastest rate `|ẋ|/|x − x*|` among (a
+/// sample of) the starts, `x*` the nearest target (or the origin), at least
+/// `10⁻³·view` away. The CPU cloud and the GPU kernel of a typed system
+/// both take it.
+#[must_use]
+pub fn steps_per_sample(
+    system: &CustomSystem,
+    starts: &[Vector<3>],
+    targets: &[Vector<3>],
+    view: f64,
+) -> u32 {
+    let rate = starts
+        .iter()
+        .step_by((starts.len() / 64).max(1))
+        .map(|x| {
+            let speed = norm(&system.eval(x));
+            let near = targets
+                .iter()
+                .map(|t| norm(&sub(x, t)))
+                .fold(norm(x), f64::min)
+                .max(1e-3 * view);
+            speed / near
+        })
+        .filter(|r| r.is_finite())
+        .fold(0.0, f64::max);
+    ((8.0 * SAMPLE_DT * rate).ceil() as u32).clamp(1, 4096)
+}
+
 /// The particles of a custom system's cloud.
 #[derive(Clone, Debug)]
 pub struct CustomCloud {
@@ -83,26 +120,8 @@ impl CustomCloud {
             .map(|p| onto_custom_level(&system, p, h).unwrap_or(*x0))
             .collect();
         let targets: Vec<Vector<3>> = targets.iter().take(MAX_TARGETS).copied().collect();
-        let tolerance = targets
-            .iter()
-            .map(|t| 1e-3 * norm(t).max(0.1 * view))
-            .collect();
-        // The fastest rate among (a sample of) the starts.
-        let rate = starts
-            .iter()
-            .step_by((starts.len() / 64).max(1))
-            .map(|x| {
-                let speed = norm(&system.eval(x));
-                let near = targets
-                    .iter()
-                    .map(|t| norm(&sub(x, t)))
-                    .fold(norm(x), f64::min)
-                    .max(1e-3 * view);
-                speed / near
-            })
-            .filter(|r| r.is_finite())
-            .fold(0.0, f64::max);
-        let steps_per_sample = ((8.0 * SAMPLE_DT * rate).ceil() as u32).clamp(1, 4096);
+        let tolerance = targets.iter().map(|t| settle_tolerance(t, view)).collect();
+        let steps_per_sample = steps_per_sample(&system, &starts, &targets, view);
         let mut cloud = Self {
             system,
             targets,
@@ -137,6 +156,18 @@ impl CustomCloud {
     #[must_use]
     pub fn t(&self) -> f64 {
         self.samples as f64 * SAMPLE_DT
+    }
+
+    /// RK4 steps per sample.
+    #[must_use]
+    pub fn steps_per_sample(&self) -> u32 {
+        self.steps_per_sample
+    }
+
+    /// Each target's settle tolerance, in the order of [`CustomCloud::targets`].
+    #[must_use]
+    pub fn tolerances(&self) -> &[f64] {
+        &self.tolerance
     }
 
     /// Particle-steps one sample costs.

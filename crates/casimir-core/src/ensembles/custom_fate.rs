@@ -20,7 +20,7 @@
 //! - **`none`**: neither by `t_max`, or the state left `|xᵢ| ≤ 10⁶·R_view`.
 
 use crate::base::vector::{Vector, norm, sub};
-use crate::ensembles::custom_cloud::onto_custom_level;
+use crate::ensembles::custom_cloud::{onto_custom_level, settle_tolerance};
 use crate::ensembles::fate::{SAMPLE_DT, follow, on_threads};
 use crate::systems::custom::{CustomSystem, Equilibrium};
 
@@ -106,12 +106,35 @@ impl CustomSettler {
     pub fn new(list: &[Equilibrium], view: f64) -> Self {
         Self {
             equilibria: list.iter().map(|e| e.x).collect(),
-            tolerance: list
-                .iter()
-                .map(|e| 1e-3 * norm(&e.x).max(0.1 * view))
-                .collect(),
+            tolerance: list.iter().map(|e| settle_tolerance(&e.x, view)).collect(),
             view,
         }
+    }
+
+    /// Each equilibrium with its tolerance, in the level's order.
+    pub fn targets(&self) -> impl Iterator<Item = (Vector<3>, f64)> + '_ {
+        self.equilibria
+            .iter()
+            .copied()
+            .zip(self.tolerance.iter().copied())
+    }
+
+    /// Samples in a row the cycle test must hold for ([`CYCLE_TIME`]).
+    #[must_use]
+    pub fn cycle_samples() -> u32 {
+        (CYCLE_TIME / SAMPLE_DT).ceil() as u32
+    }
+
+    /// The half side of the view cube.
+    #[must_use]
+    pub fn view(&self) -> f64 {
+        self.view
+    }
+
+    /// The bound on `|xᵢ|` past which a state is `none`.
+    #[must_use]
+    pub fn bound(&self) -> f64 {
+        1e6 * self.view
     }
 
     /// The equilibrium `x` is within the tolerance of, if any.
@@ -160,11 +183,11 @@ pub fn classify(
     if system.gain == 0.0 {
         return unsettled;
     }
-    let needed = (CYCLE_TIME / SAMPLE_DT).ceil() as u32;
+    let needed = CustomSettler::cycle_samples();
     let mut aligned = 0u32;
     let mut since = 0.0;
     let mut t = 0.0;
-    let bound = 1e6 * settler.view;
+    let bound = settler.bound();
     let verdict = follow(system, x0, t_max, 1e-9, |x| {
         t += SAMPLE_DT;
         if x.iter().any(|v| !v.is_finite() || v.abs() > bound) {

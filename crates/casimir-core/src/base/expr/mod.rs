@@ -41,6 +41,7 @@ mod tests;
 
 use compile::*;
 pub use jet::{Dual, DualOf, Hyper, HyperOf, Jet};
+pub use parse::Op;
 use parse::*;
 use poly::*;
 
@@ -324,6 +325,12 @@ impl Formula {
     #[must_use]
     pub fn source(&self) -> &str {
         &self.source
+    }
+
+    /// The compiled instructions, in postfix order (constants folded).
+    #[must_use]
+    pub fn tape(&self) -> &[Op] {
+        &self.code
     }
 
     /// Number of instructions (after constant folding).

@@ -4,26 +4,41 @@
 
 use super::*;
 
-/// One instruction of the stack machine.
+/// One instruction of the stack machine: the formula's tape, in postfix
+/// order (each instruction pops its operands and pushes its result), read by
+/// the interpreters here and by code generators elsewhere (the GPU cloud
+/// compiles a tape to WGSL).
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub(super) enum Op {
+pub enum Op {
+    /// Push a constant.
     Const(f64),
+    /// Push the variable with this index.
     Var(u8),
+    /// Pop `b`, pop `a`, push `a + b`.
     Add,
+    /// Pop `b`, pop `a`, push `a − b`.
     Sub,
+    /// Pop `b`, pop `a`, push `a·b`.
     Mul,
+    /// Pop `b`, pop `a`, push `a / b`.
     Div,
+    /// Negate the top.
     Neg,
     /// Multiply the top by a constant.
     Scale(f64),
     /// Divide the top by a constant `c` (kept apart from `Scale` so that the
-    /// value of `x/3` rounds as typed); derivatives are scaled by `1/c`.
+    /// value of `x/3` rounds as typed); derivatives are scaled by the second
+    /// number, `1/c`.
     DivConst(f64, f64),
-    /// A variable raised to an integer power (`x^2`), fused.
+    /// Push a variable raised to an integer power (`x^2`), fused.
     VarPowi(u8, i32),
+    /// Raise the top to an integer power.
     Powi(i32),
+    /// Raise the top to a constant real power.
     Powf(f64),
+    /// Pop `b`, pop `a`, push `a^b` (`exp(b·ln a)`).
     Pow,
+    /// Apply a function of the grammar to the top.
     Apply(Func),
 }
 

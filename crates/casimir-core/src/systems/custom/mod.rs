@@ -245,6 +245,13 @@ impl CustomSystem {
             .map_or(1.0, |phi| phi.eval::<Dual>(&[k]).g[0])
     }
 
+    /// The compiled formulas `H`, `K` and `φ` (`None` where `C = K`), for
+    /// code generators (the GPU cloud compiles their tapes to WGSL).
+    #[must_use]
+    pub fn formulas(&self) -> (&Formula, &Formula, Option<&Formula>) {
+        (&self.h, &self.k, self.phi.as_ref())
+    }
+
     /// The formulas, as typed.
     #[must_use]
     pub fn sources(&self) -> [&str; 3] {
