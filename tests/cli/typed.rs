@@ -580,3 +580,134 @@ fn precision_of_the_rigid_body_typed_is_the_built_in_diagram() {
         }
     }
 }
+
+/// `fate --grid` of a typed system: a (θ, φ) grid of the level seen from the
+/// origin, `i,j,x1,x2,x3,fate,t_settle,e1,e2,e3` row by row. The rigid body
+/// typed as formulas meets every ray, each start on its ray and its level,
+/// both minor ends reached, and a start's fate is where `simulate` takes it;
+/// Maxwell–Bloch's open level is met by the rays that descend only (`off`
+/// elsewhere, transparent in `--equirect`).
+#[test]
+fn fate_grid_of_a_typed_system_is_its_level_seen_from_the_origin() {
+    let rigid = [
+        "fate",
+        "--hamiltonian",
+        "x^2/8 + y^2/3 + z^2/2",
+        "--casimir",
+        "(x^2 + y^2 + z^2)/2",
+        "--x0=-0.1,0.2,0.175",
+        "--grid",
+        "8x16",
+    ];
+    let out = casimir(&rigid);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = String::from_utf8_lossy(&out.stdout).into_owned();
+    let mut lines = text.lines();
+    assert_eq!(lines.next(), Some("i,j,x1,x2,x3,fate,t_settle,e1,e2,e3"));
+    let cells: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    assert_eq!(cells.len(), 128);
+    let h = 0.5 * (0.01 / 4.0 + 0.04 / 1.5 + 0.175f64.powi(2));
+    let mut ends = std::collections::BTreeSet::new();
+    for (n, r) in cells.iter().enumerate() {
+        assert_eq!(
+            (
+                r[0].parse::<usize>().unwrap(),
+                r[1].parse::<usize>().unwrap()
+            ),
+            (n / 16, n % 16)
+        );
+        let x: Vec<f64> = r[2..5].iter().map(|v| v.parse().unwrap()).collect();
+        let energy = x[0] * x[0] / 8.0 + x[1] * x[1] / 3.0 + x[2] * x[2] / 2.0;
+        assert!((energy - h).abs() <= 1e-12 * h, "row {n}: H = {energy}");
+        ends.insert(r[5].to_owned());
+    }
+    assert_eq!(ends.into_iter().collect::<Vec<_>>(), ["eq2", "eq3"]);
+    // An independent follow of a few cells: simulate ends at the equilibrium
+    // the grid names (eq2 at −x₃, eq3 at +x₃).
+    for n in [0, 37, 64, 90, 127] {
+        let r = &cells[n];
+        let x0 = format!("--x0={},{},{}", r[2], r[3], r[4]);
+        let run = casimir(&[
+            "simulate",
+            "--hamiltonian",
+            "x^2/8 + y^2/3 + z^2/2",
+            "--casimir",
+            "(x^2 + y^2 + z^2)/2",
+            &x0,
+            "--t-end",
+            "3000",
+            "--every",
+            "3000",
+        ]);
+        let last = super::rows(&run);
+        let z = last.last().unwrap()[3];
+        assert_eq!(
+            if z > 0.0 { "eq3" } else { "eq2" },
+            r[5],
+            "cell {n}: ends at x3 = {z}"
+        );
+    }
+    let png =
+        std::env::temp_dir().join(format!("casimir-typed-equirect-{}.png", std::process::id()));
+    let out = casimir(&[
+        "fate",
+        "--hamiltonian",
+        "x^2/2 + z",
+        "--casimir",
+        "(y^2 + z^2)/2",
+        "--x0=0.5,0.6,-0.4",
+        "--grid",
+        "8x16",
+        "--equirect",
+        png.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = String::from_utf8_lossy(&out.stdout).into_owned();
+    let off = text.lines().filter(|l| l.contains(",off,")).count();
+    assert!(off > 0 && off < 128, "{off} of 128 cells off the level");
+    assert!(
+        text.lines().skip(1).take(16).all(|l| l.contains(",off,")),
+        "row 0 looks up"
+    );
+    let image = image::open(&png).unwrap().to_rgba8();
+    std::fs::remove_file(&png).ok();
+    assert_eq!(image.dimensions(), (16, 8));
+    let clear = image.pixels().filter(|p| p.0[3] == 0).count();
+    assert_eq!(
+        clear, off,
+        "a transparent pixel for each cell off the level"
+    );
+}
+
+/// The same grid on the GPU: the typed kernel's fates are the CPU's.
+#[test]
+#[ignore = "needs a GPU adapter that computes (lavapipe); run by scripts/check.sh"]
+fn fate_grid_of_a_typed_system_on_the_gpu_is_the_cpu_s() {
+    let args = [
+        "fate",
+        "--hamiltonian",
+        "x^2/8 + y^2/3 + z^2/2",
+        "--casimir",
+        "(x^2 + y^2 + z^2)/2",
+        "--x0=-0.1,0.2,0.175",
+        "--grid",
+        "24x48",
+    ];
+    let cpu = fate_column(&casimir(&[&args[..], &["--device", "cpu"]].concat()));
+    let gpu = fate_column(&casimir(&[&args[..], &["--device", "gpu"]].concat()));
+    assert_eq!(cpu.len(), 24 * 48);
+    let same = cpu.iter().zip(&gpu).filter(|(a, b)| a == b).count();
+    assert!(
+        same * 100 >= cpu.len() * 99,
+        "{same} of {} agree",
+        cpu.len()
+    );
+}

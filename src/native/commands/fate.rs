@@ -27,11 +27,15 @@ pub struct FateArgs {
     /// x = √(2Iₖh)·uₖ(θᵢ, φⱼ) with θᵢ = π(i + ½)/rows from the +x₃ pole and
     /// φⱼ = 2π(j + ½)/cols, every start classified; the CSV is then
     /// i,j,x1,x2,x3,fate,t_settle (row i, column j), and --out draws this grid.
+    /// A typed system's grid is its level seen from the origin: the start of
+    /// cell (i, j) is where the ray in the direction u(θᵢ, φⱼ) first meets
+    /// H = h in the view cube (`off` where it does not); its CSV adds e1,e2,e3.
     #[arg(long, value_parser = parse_grid, conflicts_with = "n", allow_hyphen_values = true)]
     grid: Option<(usize, usize)>,
     /// Also write the --grid as a PNG, one pixel a start (row i from the top,
     /// column j from the left): the fate colours, darker the later a start
-    /// settles, as the map on the ellipsoid.
+    /// settles, as the map on the ellipsoid (a typed cell off the level:
+    /// transparent).
     #[arg(long, requires = "grid")]
     equirect: Option<std::path::PathBuf>,
     /// A typed system's starts: Fibonacci directions at this radius
@@ -147,13 +151,11 @@ pub(crate) fn fate(args: &FateArgs) -> Result<(), CliError> {
         return fate_rn(args, &chosen);
     }
     if let Some(system) = args.setting.custom_system()? {
-        let given = [
-            ("--grid", args.grid.is_some()),
-            ("--equirect", args.equirect.is_some()),
-        ];
-        let refused: Vec<&str> = given.iter().filter(|g| g.1).map(|g| g.0).collect();
         if let Some(out) = &args.out {
             image_path("--out", out).map_err(CliError::Usage)?;
+        }
+        if let Some(out) = &args.equirect {
+            image_path("--equirect", out).map_err(CliError::Usage)?;
         }
         let spec = args.setting.raw().system;
         let picture =
@@ -176,7 +178,8 @@ pub(crate) fn fate(args: &FateArgs) -> Result<(), CliError> {
             format: args.format,
             device: args.device,
             backend: args.backend,
-            refused: &refused,
+            grid: args.grid,
+            equirect: args.equirect.as_deref(),
             picture,
         });
     }

@@ -33,8 +33,11 @@ pub(crate) struct TypedFate<'a> {
     pub device: Device,
     /// `--backend`, for `--device gpu`.
     pub backend: crate::native::headless::Backend,
-    /// Flags the typed path does not take yet, if given: their names.
-    pub refused: &'a [&'a str],
+    /// `--grid ROWSxCOLS`: the starts of a (θ, φ) grid of the level seen
+    /// from the origin instead of the starts around x0.
+    pub grid: Option<(usize, usize)>,
+    /// `--equirect`: the grid as an image, one pixel a cell.
+    pub equirect: Option<&'a std::path::Path>,
     /// `--out`: the map drawn on the level, with what drawing it needs.
     pub picture: Option<TypedPicture<'a>>,
 }
@@ -53,17 +56,50 @@ pub(crate) struct TypedPicture<'a> {
     pub spec: casimir_core::custom::SystemSpec,
 }
 
+/// The starts of `run` on the level `h`: the grid's cells (each on the level
+/// or `None`) with the points of those on it, or the starts around x0; and
+/// how many were left out.
+///
+/// # Errors
+/// No start on the level.
+#[allow(clippy::type_complexity, reason = "a private helper's three results")]
+fn level_starts(
+    run: &TypedFate<'_>,
+    h: f64,
+    view: f64,
+) -> Result<(Option<Vec<Option<[f64; 3]>>>, Vec<[f64; 3]>, usize), CliError> {
+    let system = &*run.system;
+    let cells = run
+        .grid
+        .map(|(rows, cols)| casimir_core::custom_fate::grid_starts(system, h, view, rows, cols));
+    let (points, missed) = match &cells {
+        Some(cells) => {
+            let points: Vec<[f64; 3]> = cells.iter().flatten().copied().collect();
+            let off = cells.len() - points.len();
+            (points, off)
+        }
+        None => starts(system, &run.x0, run.radius, run.n),
+    };
+    if points.is_empty() {
+        return Err(CliError::Usage(match run.grid {
+            Some((rows, cols)) => format!(
+                "--grid {rows}x{cols}: no ray from the origin meets the level H = {h} inside the view cube |xi| <= {view:.3}; use --n and --radius (starts around x0)"
+            ),
+            None => format!(
+                "--x0: Newton's method along ∇H brought none of the {} starts around x0 onto the level H = {h}; try a smaller --radius",
+                run.n
+            ),
+        }));
+    }
+    Ok((cells, points, missed))
+}
+
 /// `casimir fate` for a typed system.
 ///
 /// # Errors
-/// A flag the typed path does not take, a level where `H(x0)` is not
-/// finite, no start Newton could bring onto the level, or a write error.
+/// A level where `H(x0)` is not finite, no start on the level, or a write
+/// error.
 pub(crate) fn fate(run: &TypedFate<'_>) -> Result<(), CliError> {
-    if let Some(flag) = run.refused.first() {
-        return Err(CliError::Usage(format!(
-            "{flag}: a typed system's fate map is a set of starts around x0 (--n, --radius); {flag} takes the rigid body only for now"
-        )));
-    }
     let system = &*run.system;
     let h = system.energy(&run.x0);
     if !h.is_finite() {
@@ -73,13 +109,7 @@ pub(crate) fn fate(run: &TypedFate<'_>) -> Result<(), CliError> {
     let equilibria = system.equilibria(h, view);
     let settler = CustomSettler::new(&equilibria, view);
     let start = std::time::Instant::now();
-    let (points, missed) = starts(system, &run.x0, run.radius, run.n);
-    if points.is_empty() {
-        return Err(CliError::Usage(format!(
-            "--x0: Newton's method along ∇H brought none of the {} starts around x0 onto the level H = {h}; try a smaller --radius",
-            run.n
-        )));
-    }
+    let (cells, points, missed) = level_starts(run, h, view)?;
     let (outcomes, device) = match run.device {
         Device::Cpu => {
             let threads = std::thread::available_parallelism().map_or(1, std::num::NonZero::get);
@@ -107,7 +137,15 @@ pub(crate) fn fate(run: &TypedFate<'_>) -> Result<(), CliError> {
         })
         .collect();
     let (certified, lines) = certify(run, h, view, &equilibria, &outcomes);
-    write_points(run, h, &equilibria, &written, &outcomes, missed, &certified)?;
+    match (&cells, run.grid) {
+        (Some(cells), Some((_, cols))) => {
+            write_grid(run, cols, cells, &written, &outcomes)?;
+            if let Some(path) = run.equirect {
+                write_equirect(path, run.grid.unwrap_or_default(), cells, &outcomes)?;
+            }
+        }
+        _ => write_points(run, h, &equilibria, &written, &outcomes, missed, &certified)?,
+    }
     for (k, e) in equilibria.iter().enumerate() {
         eprintln!(
             "casimir: eq{} = ({:.6}, {:.6}, {:.6}), {}",
@@ -131,17 +169,23 @@ pub(crate) fn fate(run: &TypedFate<'_>) -> Result<(), CliError> {
     }
     counts.sort();
     let counts: Vec<String> = counts.iter().map(|(l, n)| format!("{l} {n}")).collect();
-    let dropped = if missed > 0 {
-        format!(
+    let dropped = match (missed, run.grid) {
+        (0, _) => String::new(),
+        (_, Some((rows, cols))) => format!(
+            " ({missed} of {} cells' rays miss the level in the view cube: `off`)",
+            rows * cols
+        ),
+        _ => format!(
             " ({missed} of {} starts could not be brought onto the level and were left out)",
             run.n
-        )
-    } else {
-        String::new()
+        ),
     };
     eprintln!(
-        "casimir: {} starts around x0 on H = {h:.6}{dropped}: {}; {seconds:.2} s on {device}",
+        "casimir: {} starts {} on H = {h:.6}{dropped}: {}; {seconds:.2} s on {device}",
         outcomes.len(),
+        run.grid.map_or("around x0".to_owned(), |(r, c)| format!(
+            "of a {r}x{c} grid seen from the origin"
+        )),
         counts.join(", ")
     );
     match &run.picture {
@@ -177,11 +221,7 @@ fn draw(picture: &TypedPicture<'_>, outcomes: &[CustomOutcome]) -> Result<(), Cl
     let scale = crate::scene::momentum_scale(&run);
     let radius = (0.012 * (2000.0 / outcomes.len().max(1) as f32).sqrt()).clamp(0.004, 0.016);
     for o in outcomes {
-        let color = match o.fate {
-            CustomFate::Equilibrium(k) => crate::scene::poisson::fate_color(Some(k)),
-            CustomFate::Cycle => [0.58, 0.40, 0.74, 1.0],
-            CustomFate::Unsettled => crate::scene::poisson::fate_color(None),
-        };
+        let color = fate_rgba(o.fate);
         view.mesh(crate::scene::marker(
             crate::scene::v3(&o.start, scale),
             radius,
@@ -197,6 +237,112 @@ fn draw(picture: &TypedPicture<'_>, outcomes: &[CustomOutcome]) -> Result<(), Cl
         "casimir: wrote {} (the level, a dot a start in its fate's colour: eq1 blue, eq2 orange, eq3 green, eq4 red, cycle violet, none grey) on {}",
         picture.out.display(),
         gpu.describe()
+    );
+    Ok(())
+}
+
+/// The colour of a fate in the typed pictures (a cycle violet).
+fn fate_rgba(fate: CustomFate) -> [f32; 4] {
+    match fate {
+        CustomFate::Equilibrium(k) => crate::scene::poisson::fate_color(Some(k)),
+        CustomFate::Cycle => [0.58, 0.40, 0.74, 1.0],
+        CustomFate::Unsettled => crate::scene::poisson::fate_color(None),
+    }
+}
+
+/// The grid's fates on stdout: CSV `i,j,x1,x2,x3,fate,t_settle,e1,e2,e3`
+/// row by row (a cell whose ray misses the level: `off`, no coordinates),
+/// or JSON with the same rows as objects.
+fn write_grid(
+    run: &TypedFate<'_>,
+    cols: usize,
+    cells: &[Option<[f64; 3]>],
+    written: &[[f64; 3]],
+    outcomes: &[CustomOutcome],
+) -> Result<(), CliError> {
+    let mut rows = Vec::with_capacity(cells.len());
+    let mut next = outcomes.iter();
+    for (n, cell) in cells.iter().enumerate() {
+        let o = cell.and_then(|_| next.next());
+        rows.push((n / cols, n % cols, o));
+    }
+    let reached = |o: &CustomOutcome| match o.fate {
+        CustomFate::Equilibrium(k) => Some(written[k]),
+        _ => None,
+    };
+    write_stdout(|out| match run.format {
+        Format::Csv => {
+            writeln!(out, "i,j,x1,x2,x3,fate,t_settle,e1,e2,e3")?;
+            for (i, j, o) in &rows {
+                match o {
+                    Some(o) => {
+                        let e = reached(o)
+                            .map_or(",,".to_owned(), |e| format!("{},{},{}", e[0], e[1], e[2]));
+                        let x = o.start;
+                        let (f, t) = (o.fate.label(), o.t_settle);
+                        writeln!(out, "{i},{j},{},{},{},{f},{t},{e}", x[0], x[1], x[2])?;
+                    }
+                    None => writeln!(out, "{i},{j},,,,off,,,,")?,
+                }
+            }
+            Ok(())
+        }
+        Format::Json => {
+            let cells: Vec<serde_json::Value> = rows
+                .iter()
+                .map(|(i, j, o)| match o {
+                    Some(o) => serde_json::json!({
+                        "i": i, "j": j, "x": o.start, "fate": o.fate.label(),
+                        "t_settle": o.t_settle, "e": reached(o),
+                    }),
+                    None => serde_json::json!({ "i": i, "j": j, "fate": "off" }),
+                })
+                .collect();
+            let doc = serde_json::json!({
+                "grid": { "rows": cells.len() / cols.max(1), "cols": cols },
+                "x0": run.x0, "t_max": run.t_max, "cells": cells,
+            });
+            serde_json::to_writer(&mut *out, &doc).map_err(std::io::Error::other)?;
+            writeln!(out)
+        }
+    })
+}
+
+/// `--equirect`: the grid as an image, row `i` from the top, a pixel a cell
+/// in its fate's colour, darker the later it settled (as the rigid body's:
+/// brightness `1 − 0.35·√(t / t_longest)`), a cell whose ray misses the
+/// level transparent.
+fn write_equirect(
+    path: &std::path::Path,
+    (rows, cols): (usize, usize),
+    cells: &[Option<[f64; 3]>],
+    outcomes: &[CustomOutcome],
+) -> Result<(), CliError> {
+    let mut image = image::RgbaImage::new(cols as u32, rows as u32);
+    let longest = outcomes.iter().map(|o| o.t_settle).fold(1e-9, f64::max);
+    let mut next = outcomes.iter();
+    for (n, cell) in cells.iter().enumerate() {
+        let rgba = match cell.and_then(|_| next.next()) {
+            Some(o) => {
+                let k = if o.fate == CustomFate::Unsettled {
+                    1.0
+                } else {
+                    1.0 - 0.35 * (o.t_settle.max(0.0) / longest).sqrt() as f32
+                };
+                let c = fate_rgba(o.fate);
+                let byte = |v: f32| (v.clamp(0.0, 1.0) * k * 255.0).round() as u8;
+                [byte(c[0]), byte(c[1]), byte(c[2]), 255]
+            }
+            None => [0; 4],
+        };
+        image.put_pixel((n % cols) as u32, (n / cols) as u32, image::Rgba(rgba));
+    }
+    image
+        .save(path)
+        .map_err(|e| CliError::Failed(anyhow::anyhow!("writing {}: {e}", path.display())))?;
+    eprintln!(
+        "casimir: wrote {} ({cols}x{rows}, a pixel a cell, row 0 at the +x3 pole; off the level transparent)",
+        path.display()
     );
     Ok(())
 }

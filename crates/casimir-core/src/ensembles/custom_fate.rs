@@ -91,6 +91,77 @@ pub fn starts(
     (out, missed)
 }
 
+/// Samples along a ray before the first crossing of the level is refined.
+const RAY_SAMPLES: usize = 128;
+
+/// The start of cell `(i, j)` of a `rows × cols` grid of the level `H = h`,
+/// seen from the origin (the centre of the view cube `|xₖ| ≤ view`): the first
+/// point where the ray from 0 in the direction
+/// `u = (sin θ cos φ, sin θ sin φ, cos θ)`, `θᵢ = π(i + ½)/rows`,
+/// `φⱼ = 2π(j + ½)/cols`, meets the level inside the cube, found by
+/// [`RAY_SAMPLES`] samples of `H − h` along it and bisection of the first sign
+/// change; `None` where the ray leaves the cube without meeting it (an open
+/// level seen from outside, a cylinder along its axis). A level that every
+/// ray from the origin meets once (an ellipsoid, `xyz = h` in its octant)
+/// is parametrised exactly; the rigid body typed as formulas is its energy
+/// ellipsoid with rows from the `+x₃` pole, as the built-in grid.
+#[must_use]
+pub fn grid_start(
+    system: &CustomSystem,
+    h: f64,
+    view: f64,
+    (rows, cols): (usize, usize),
+    (i, j): (usize, usize),
+) -> Option<Vector<3>> {
+    let theta = std::f64::consts::PI * (i as f64 + 0.5) / rows as f64;
+    let phi = std::f64::consts::TAU * (j as f64 + 0.5) / cols as f64;
+    let u = [
+        theta.sin() * phi.cos(),
+        theta.sin() * phi.sin(),
+        theta.cos(),
+    ];
+    let reach = view / u.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let miss = |s: f64| system.energy(&u.map(|v| s * v)) - h;
+    let mut before = (0.0, miss(0.0));
+    for n in 1..=RAY_SAMPLES {
+        let s = reach * n as f64 / RAY_SAMPLES as f64;
+        let now = (s, miss(s));
+        if before.1.is_finite() && now.1.is_finite() && (before.1 <= 0.0) != (now.1 <= 0.0) {
+            let (mut lo, mut hi) = (before, now);
+            for _ in 0..80 {
+                let mid = 0.5 * (lo.0 + hi.0);
+                if mid <= lo.0 || mid >= hi.0 {
+                    break;
+                }
+                let m = (mid, miss(mid));
+                if (m.1 <= 0.0) == (lo.1 <= 0.0) {
+                    lo = m;
+                } else {
+                    hi = m;
+                }
+            }
+            let best = if lo.1.abs() <= hi.1.abs() { lo } else { hi };
+            return Some(u.map(|v| best.0 * v));
+        }
+        before = now;
+    }
+    None
+}
+
+/// Every start of a `rows × cols` grid ([`grid_start`]), row by row.
+#[must_use]
+pub fn grid_starts(
+    system: &CustomSystem,
+    h: f64,
+    view: f64,
+    rows: usize,
+    cols: usize,
+) -> Vec<Option<Vector<3>>> {
+    (0..rows * cols)
+        .map(|n| grid_start(system, h, view, (rows, cols), (n / cols, n % cols)))
+        .collect()
+}
+
 /// The settle test of one level: its equilibria and the size of its view.
 #[derive(Clone, Debug)]
 pub struct CustomSettler {
@@ -239,6 +310,46 @@ mod tests {
     fn preset(key: &str) -> (CustomSystem, Vector<3>) {
         let p = Preset::named(key).expect("preset");
         (p.spec().compile(1.0).expect("compiles"), p.x0)
+    }
+
+    #[test]
+    fn a_grid_start_is_where_its_ray_meets_the_level() {
+        // The rigid body typed as formulas: every ray from 0 meets its
+        // ellipsoid once, at s = √(2h / Σ uₖ²/Iₖ).
+        let (system, x0) = preset("rigid-body");
+        let h = system.energy(&x0);
+        let view = view_radius(&x0);
+        let (rows, cols) = (12, 24);
+        let starts = grid_starts(&system, h, view, rows, cols);
+        assert!(starts.iter().all(Option::is_some));
+        for (n, x) in starts.iter().flatten().enumerate() {
+            let (i, j) = (n / cols, n % cols);
+            let theta = std::f64::consts::PI * (i as f64 + 0.5) / rows as f64;
+            let phi = std::f64::consts::TAU * (j as f64 + 0.5) / cols as f64;
+            let u = [
+                theta.sin() * phi.cos(),
+                theta.sin() * phi.sin(),
+                theta.cos(),
+            ];
+            let s = (2.0 * h / (u[0] * u[0] / 4.0 + u[1] * u[1] / 1.5 + u[2] * u[2])).sqrt();
+            for k in 0..3 {
+                assert!((x[k] - s * u[k]).abs() <= 1e-12, "cell {i},{j}: {x:?}");
+            }
+            assert!((system.energy(x) - h).abs() <= 1e-13 * h);
+        }
+        // Row 0 is next to the +x₃ pole, as the built-in grid's.
+        assert!(starts[0].expect("on the level")[2] > 0.9 * (2.0 * h).sqrt());
+        // Maxwell–Bloch's level z = h − x²/2 (h < 0) lies below the origin:
+        // the rays that climb never meet it.
+        let (mb, x0) = preset("maxwell-bloch");
+        let h = mb.energy(&x0);
+        let starts = grid_starts(&mb, h, view_radius(&x0), 8, 16);
+        let met = starts.iter().flatten().count();
+        assert!(met > 16 && met < 8 * 16, "{met} of 128 met");
+        for x in starts.iter().flatten() {
+            assert!(x[2] < 0.0 && (mb.energy(x) - h).abs() <= 1e-13 * h.abs());
+        }
+        assert!(starts[0].is_none(), "straight up misses it");
     }
 
     #[test]
