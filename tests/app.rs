@@ -204,3 +204,32 @@ fn the_fate_map_exports_once_a_level_is_done() {
     assert!(fates.iter().all(|f| *f == "+3" || *f == "-3"), "{fates:?}");
     assert!(fates.contains(&"+3") && fates.contains(&"-3"));
 }
+
+/// `fates=on` for a typed system: the map of its level is computed over the
+/// frames (the first level, 16×32, of the rigid body typed as formulas: both
+/// minor ends, nothing grey), with no notice; `tests/typed_gpu.rs` draws it.
+#[test]
+fn a_typed_system_s_fate_map_is_drawn_on_its_level() {
+    let mut app = CasimirApp::paper();
+    app.load_hash("#system=rigid-body&fates=on");
+    app.clock = Clock::Fixed(0.0);
+    for _ in 0..400 {
+        frames(&mut app, 1);
+        if app.typed_fates.done.is_some() && app.levels.energy.is_some() {
+            break;
+        }
+    }
+    assert!(
+        app.notices.iter().all(|n| !n.contains("fates=on")),
+        "{:?}",
+        app.notices
+    );
+    let done = app.typed_fates.done.as_ref().expect("a level of the map");
+    assert_eq!(done.size, casimir::custom::fate_map::LEVELS[0]);
+    assert_eq!(done.counts[0], 0, "{:?}", done.counts);
+    assert!(
+        done.counts[2] > 100 && done.counts[3] > 100,
+        "{:?}",
+        done.counts
+    );
+}

@@ -297,3 +297,68 @@ fn typed_fates_on_the_gpu_are_the_cpu_s_and_the_built_in_shader_s() {
     );
     assert!(fates.iter().all(|o| o.fate == CustomFate::Cycle));
 }
+
+/// The app with `#system=rigid-body&fates=on`: once the first level of the
+/// map is done it is drawn per fragment on the level surface — its two
+/// minor ends' colours (code 2 dark red, code 3 light green) cover the
+/// ellipsoid — in place of the level's orange glass; with the map off there
+/// is none of either.
+#[test]
+#[ignore = "needs a GPU adapter that computes (lavapipe); run by scripts/check.sh"]
+fn the_app_draws_a_typed_system_s_fate_map_on_its_level() {
+    use casimir::app::{CasimirApp, Clock};
+    let gpu = gpu();
+    let shot = |fates: bool| {
+        let mut app = CasimirApp::paper();
+        app.load_hash(if fates {
+            "#system=rigid-body&fates=on"
+        } else {
+            "#system=rigid-body"
+        });
+        app.clock = Clock::Fixed(0.0);
+        // The level surfaces and the map's first level, computed here: a
+        // headless app gets one render (a new renderer's texture each call).
+        while !app.levels.idle() {
+            app.levels.step(&app.run, 1.0);
+        }
+        if fates {
+            let system = app.run.sim().custom_system().unwrap().clone();
+            let x0 = app.run.setting().x0;
+            while app.typed_fates.done.is_none() {
+                app.typed_fates.step(&system, &x0, 1.0);
+            }
+        }
+        let image = casimir::native::headless::render_app(&gpu, &mut app, (960, 600), 3).unwrap();
+        let surface = app.momentum_view().surface.as_ref().map(|s| s.level);
+        (image, surface)
+    };
+    let count = |image: &image::RgbaImage| {
+        let rgb = |p: &image::Rgba<u8>| [p[0], p[1], p[2]].map(i32::from);
+        let red = image
+            .pixels()
+            .map(rgb)
+            .filter(|[r, g, b]| *r > 90 && *g < 60 && *b < 60 && *r > *g + 50)
+            .count();
+        let green = image
+            .pixels()
+            .map(rgb)
+            .filter(|[r, g, b]| *g > 90 && *g > *r + 30 && *g > *b + 30)
+            .count();
+        (red, green)
+    };
+    let (on, level) = shot(true);
+    assert_eq!(level, Some(Some(casimir::custom::fate_map::MAP_SLOT)));
+    let (red, green) = count(&on);
+    let (off, none) = shot(false);
+    assert_eq!(none, None);
+    let (red_off, green_off) = count(&off);
+    eprintln!("map on: {red} dark red, {green} green pixels; off: {red_off}, {green_off}");
+    // Measured on lavapipe at 960×600: 2702 and 7116 with the map (its
+    // first level, 16×32), 256 and 120 without (the unstable equilibria's
+    // red markers, the axes).
+    assert!(red > 1500 && green > 3000, "{red} dark red, {green} green");
+    assert!(
+        red_off < 500 && green_off < 500,
+        "{red_off} dark red, {green_off} green without the map"
+    );
+}

@@ -144,6 +144,13 @@ impl CasimirApp {
         {
             scene::attach_fate_map(&mut self.momentum, &self.run, &map.fates, map.id);
         }
+        if self.options.fate_map
+            && self.run.sim().custom_system().is_some()
+            && let Some(energy) = &self.levels.energy
+        {
+            let scale = scene::momentum_scale(&self.run) as f32;
+            self.typed_fates.attach(&mut self.momentum, energy, scale);
+        }
         if let Some(cloud) = &mut self.cloud {
             let size_px = crate::cloud::sprite_size(cloud.len()) * ppp;
             self.momentum.cloud =

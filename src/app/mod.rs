@@ -188,6 +188,8 @@ pub struct CasimirApp {
     pub cloud_error: Option<String>,
     /// The fate map on the ellipsoid, computed a slice per frame while shown.
     pub fate_map: crate::cloud::fate_map::FateMapJob,
+    /// A typed system's fate map on its level surface, likewise.
+    pub typed_fates: crate::custom::fate_map::TypedFateMap,
     /// A custom system's equilibria and level surfaces, computed a slice per frame.
     pub levels: crate::custom::levels::LevelJob,
     /// Where exports go (a file dialog natively, a download in the page);
@@ -292,6 +294,7 @@ impl CasimirApp {
             cloud: None,
             cloud_error: None,
             fate_map: crate::cloud::fate_map::FateMapJob::default(),
+            typed_fates: crate::custom::fate_map::TypedFateMap::default(),
             levels: crate::custom::levels::LevelJob::default(),
             on_export: None,
             on_record: None,
@@ -411,6 +414,12 @@ impl CasimirApp {
         format!("{}{}", self.base_url, crate::setting::hash::format(&raw))
     }
 
+    /// The momentum view as last built (what the renderer was handed).
+    #[must_use]
+    pub fn momentum_view(&self) -> &View3d {
+        &self.momentum
+    }
+
     /// Loads a URL hash as a fresh page load would: the parts that parse,
     /// a notice per part that does not, the run restarted and playing, the
     /// link updated.
@@ -431,9 +440,9 @@ impl CasimirApp {
             None => {}
         }
         self.options.fate_map = raw.fate_map;
-        if raw.fate_map && (raw.system.is_some() || raw.rn.is_some()) {
+        if raw.fate_map && raw.rn.is_some() {
             self.notices.push(
-                "fates=on: the fate map is drawn for the rigid body only, not for a typed system"
+                "fates=on: the fate map is drawn on ℝ³ only (the rigid body and typed systems), not for a system on ℝⁿ"
                     .to_owned(),
             );
         }
@@ -603,6 +612,18 @@ impl CasimirApp {
         self.levels
             .step(&self.run, crate::custom::levels::FRAME_BUDGET_S);
         if !self.levels.idle() {
+            ui.ctx().request_repaint();
+        }
+        if self.options.fate_map
+            && self.rn.is_none()
+            && let Some(system) = self.run.sim().custom_system()
+            && self.typed_fates.needs_work(system, &self.run.setting().x0)
+        {
+            let frame_s = f64::from(ui.input(|i| i.unstable_dt));
+            let budget = crate::custom::fate_map::FRAME_BUDGET_S
+                .max(crate::cloud::CPU_FRAME_SHARE * frame_s.min(1.0));
+            self.typed_fates
+                .step(system, &self.run.setting().x0, budget);
             ui.ctx().request_repaint();
         }
         if self.options.fate_map

@@ -3,6 +3,7 @@
 //! ([`panel`]). Imports the setting, the live run, the renderer's types and
 //! the scene builder.
 
+pub mod fate_map;
 pub mod levels;
 pub mod panel;
 pub mod scene;

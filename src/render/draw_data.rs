@@ -37,7 +37,7 @@ pub enum MeshKind {
 }
 
 /// The slots of [`MeshKind::Level`].
-pub const LEVEL_SLOTS: usize = 2;
+pub const LEVEL_SLOTS: usize = 3;
 
 /// An extracted level surface for [`MeshKind::Level`]: uploaded when its id
 /// is new for its slot, and kept until the next.
@@ -227,10 +227,12 @@ pub struct FateTexture {
 }
 
 /// The fate map on the energy ellipsoid, drawn per fragment: the renderer's
-/// 48 × 96 UV sphere placed by `model` gives the shape, and each fragment
-/// takes its colour from `fates` at its own (θ, φ) — the boundary between
-/// two fates drawn where their bilinear weights balance, anti-aliased over
-/// one pixel (`fs_surface` in `shaders/mesh.wgsl`). A new `id` re-uploads.
+/// 48 × 96 UV sphere placed by `model` gives the shape (or, for a typed
+/// system, the level surface in slot `level`), and each fragment takes its
+/// colour from `fates` at its own (θ, φ) — the direction of its model-space
+/// point from the origin — the boundary between two fates drawn where their
+/// bilinear weights balance, anti-aliased over one pixel (`fs_surface` in
+/// `shaders/mesh.wgsl`). A new `id` re-uploads.
 #[derive(Clone, Debug)]
 pub struct SurfaceDraw {
     /// Identifies the fates.
@@ -241,6 +243,10 @@ pub struct SurfaceDraw {
     pub model: Mat4,
     /// The grid drawn on it (that of the glass it replaces).
     pub grid: Option<SurfaceGrid>,
+    /// The level surface (a [`LevelSurface`] slot) that gives the shape
+    /// instead of the sphere; drawn with back faces culled, so its mesh
+    /// holds both sides.
+    pub level: Option<u8>,
 }
 
 /// Everything one 3D view draws in a frame.

@@ -280,6 +280,7 @@ pub fn attach_fate_map(
         fates: std::sync::Arc::clone(fates),
         model: Mat4::from_scale(Vec3::from_array(semi)),
         grid,
+        level: None,
     });
 }
 

@@ -438,7 +438,7 @@ fn fate_of_a_typed_system_on_the_gpu_is_the_cpu_s() {
 
 /// `fate --out` of the rigid body typed as formulas draws its level with
 /// each start a dot in its fate's colour: Case I's two minor-axis ends
-/// (eq2 orange, eq3 green) share the starts, and both colours are there in
+/// (eq2 dark red, eq3 light green) share the starts, and both colours are there in
 /// proportion to their counts.
 #[test]
 #[ignore = "needs a GPU adapter (lavapipe); run by scripts/check.sh"]
@@ -475,14 +475,18 @@ fn fate_out_of_a_typed_system_draws_its_starts_on_the_level() {
     );
     let image = image::open(&path).unwrap().to_rgba8();
     let _ = std::fs::remove_file(&path);
-    // eq2 orange (255, 127, 13), eq3 green (44, 160, 44), shaded.
+    // eq2 dark red (158, 31, 36), eq3 light green (115, 199, 107), shaded:
+    // the fate map's colours of codes 2 and 3.
+    let rgb = |p: &image::Rgba<u8>| [p[0], p[1], p[2]].map(i32::from);
     let orange = image
         .pixels()
-        .filter(|p| p[0] > 170 && p[1] > 60 && p[1] < 160 && p[2] < 70)
+        .map(rgb)
+        .filter(|[r, g, b]| *r > 90 && *g < 60 && *b < 60 && *r > *g + 50)
         .count();
     let green = image
         .pixels()
-        .filter(|p| p[1] > 110 && p[0] < 100 && p[2] < 100 && p[1] > p[0] + 50)
+        .map(rgb)
+        .filter(|[r, g, b]| *g > 110 && *g > *r + 40 && *g > *b + 40)
         .count();
     eprintln!("eq2 {two} starts, {orange} pixels; eq3 {three} starts, {green} pixels");
     assert!(

@@ -189,17 +189,52 @@ pub(crate) fn fate(run: &TypedFate<'_>) -> Result<(), CliError> {
         counts.join(", ")
     );
     match &run.picture {
-        Some(picture) => draw(picture, &outcomes),
+        Some(picture) => {
+            let map = match (&cells, run.grid) {
+                (Some(cells), Some(size)) => Some(grid_texture(run, size, cells, &outcomes)),
+                _ => None,
+            };
+            draw(picture, &outcomes, map)
+        }
         None => Ok(()),
     }
 }
 
+/// The grid's texture for the picture: each cell's fate, grey where its ray
+/// misses the level or meets it again further out
+/// ([`crate::custom::fate_map`]).
+fn grid_texture(
+    run: &TypedFate<'_>,
+    (rows, cols): (usize, usize),
+    cells: &[Option<[f64; 3]>],
+    outcomes: &[CustomOutcome],
+) -> crate::render::FateTexture {
+    let system = &*run.system;
+    let h = system.energy(&run.x0);
+    let view = view_radius(&run.x0);
+    let mut next = outcomes.iter();
+    let cells: Vec<Option<(CustomFate, f64)>> = cells
+        .iter()
+        .map(|c| {
+            let o = c.and_then(|_| next.next())?;
+            (!crate::custom::fate_map::met_again(system, &o.start, h, view))
+                .then_some((o.fate, o.t_settle))
+        })
+        .collect();
+    crate::custom::fate_map::texture(rows, cols, &cells)
+}
+
 /// The fate map on the level as a picture: the app's view of the typed
 /// system (its level surfaces, equilibria by verdict and certified
-/// outlines, [`crate::custom::scene::custom_view`]) with each start a dot
-/// in its fate's colour ([`crate::scene::poisson::fate_color`]; a cycle
-/// violet).
-fn draw(picture: &TypedPicture<'_>, outcomes: &[CustomOutcome]) -> Result<(), CliError> {
+/// outlines, [`crate::custom::scene::custom_view`]) with, for a grid, the
+/// map drawn per fragment on the level surface as the app draws it
+/// ([`crate::custom::fate_map::attach`]), else each start a dot in its
+/// fate's colour ([`fate_rgba`]).
+fn draw(
+    picture: &TypedPicture<'_>,
+    outcomes: &[CustomOutcome],
+    map: Option<crate::render::FateTexture>,
+) -> Result<(), CliError> {
     use crate::render::{View3d, ViewRect};
     let run = crate::live::run::Run::with_system(picture.setting, Some(&picture.spec), 16)
         .map_err(|e| CliError::Usage(format!("--hamiltonian: {e}")))?;
@@ -219,35 +254,49 @@ fn draw(picture: &TypedPicture<'_>, outcomes: &[CustomOutcome]) -> Result<(), Cl
         &options,
     );
     let scale = crate::scene::momentum_scale(&run);
-    let radius = (0.012 * (2000.0 / outcomes.len().max(1) as f32).sqrt()).clamp(0.004, 0.016);
-    for o in outcomes {
-        let color = fate_rgba(o.fate);
-        view.mesh(crate::scene::marker(
-            crate::scene::v3(&o.start, scale),
-            radius,
-            color,
-        ));
-    }
+    let what = match (map, &levels.energy) {
+        (Some(map), Some(energy)) => {
+            let (vertices, indices) =
+                crate::custom::fate_map::both_sides(&energy.vertices, &energy.indices);
+            let two_sided = (energy.id, Arc::new(vertices), Arc::new(indices));
+            crate::custom::fate_map::attach(&mut view, &two_sided, scale as f32, &Arc::new(map), 1);
+            "the level coloured by the fate of the grid start on each point's ray"
+        }
+        _ => {
+            let radius =
+                (0.012 * (2000.0 / outcomes.len().max(1) as f32).sqrt()).clamp(0.004, 0.016);
+            for o in outcomes {
+                view.mesh(crate::scene::marker(
+                    crate::scene::v3(&o.start, scale),
+                    radius,
+                    fate_rgba(o.fate),
+                ));
+            }
+            "the level, a dot a start in its fate's colour"
+        }
+    };
     let gpu = crate::native::gpu::Gpu::open(picture.backend, |_| {})?;
     let image = crate::native::headless::render_built(&gpu, &[(rect, &view)], picture.size)?;
     image
         .save(picture.out)
         .map_err(|e| CliError::Failed(anyhow::anyhow!("writing {}: {e}", picture.out.display())))?;
     eprintln!(
-        "casimir: wrote {} (the level, a dot a start in its fate's colour: eq1 blue, eq2 orange, eq3 green, eq4 red, cycle violet, none grey) on {}",
+        "casimir: wrote {} ({what}: {COLOURS}) on {}",
         picture.out.display(),
         gpu.describe()
     );
     Ok(())
 }
 
-/// The colour of a fate in the typed pictures (a cycle violet).
+/// The typed pictures' colours, in words.
+const COLOURS: &str = "eq1 light red, eq2 dark red, eq3 light green, eq4 dark green, eq5 light blue, eq6 dark blue, cycle amber, none grey";
+
+/// The colour of a fate in the typed pictures: the fate map's and the
+/// cloud's colour of its code ([`crate::custom::fate_map::code_of`]).
 fn fate_rgba(fate: CustomFate) -> [f32; 4] {
-    match fate {
-        CustomFate::Equilibrium(k) => crate::scene::poisson::fate_color(Some(k)),
-        CustomFate::Cycle => [0.58, 0.40, 0.74, 1.0],
-        CustomFate::Unsettled => crate::scene::poisson::fate_color(None),
-    }
+    let [r, g, b] =
+        crate::cloud::fate_map::FATE_COLORS[usize::from(crate::custom::fate_map::code_of(fate))];
+    [r, g, b, 1.0]
 }
 
 /// The grid's fates on stdout: CSV `i,j,x1,x2,x3,fate,t_settle,e1,e2,e3`

@@ -108,14 +108,23 @@ impl Renderer {
             for &(kind, uniform) in opaque {
                 self.draw_mesh(pass, kind, uniform);
             }
-            if let (Some(uniform), Some((_, fates))) = (v.surface, &self.surface_fates) {
-                let mesh = &self.surface_mesh;
-                pass.set_pipeline(&self.surface);
-                pass.set_bind_group(1, &self.draws.bind_group, &[uniform]);
-                pass.set_bind_group(2, fates, &[]);
-                pass.set_vertex_buffer(0, mesh.vertices.slice(..));
-                pass.set_index_buffer(mesh.indices.slice(..), wgpu::IndexFormat::Uint32);
-                pass.draw_indexed(0..mesh.count, 0, 0..1);
+            if let (Some((uniform, level)), Some((_, fates))) = (v.surface, &self.surface_fates) {
+                let mesh = match level {
+                    None => Some(&self.surface_mesh),
+                    Some(slot) => self
+                        .level_meshes
+                        .get(usize::from(slot))
+                        .and_then(Option::as_ref)
+                        .map(|(_, mesh)| mesh),
+                };
+                if let Some(mesh) = mesh {
+                    pass.set_pipeline(&self.surface);
+                    pass.set_bind_group(1, &self.draws.bind_group, &[uniform]);
+                    pass.set_bind_group(2, fates, &[]);
+                    pass.set_vertex_buffer(0, mesh.vertices.slice(..));
+                    pass.set_index_buffer(mesh.indices.slice(..), wgpu::IndexFormat::Uint32);
+                    pass.draw_indexed(0..mesh.count, 0, 0..1);
+                }
             }
             if let Some(cloud) = v.cloud.as_ref().filter(|_| layers.cloud) {
                 self.draw_cloud(pass, cloud);

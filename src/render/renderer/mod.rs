@@ -381,7 +381,7 @@ impl Renderer {
             fate_layout,
             surface_mesh: upload_mesh(device, "fate-map mesh", &geometry::sphere(48, 96)),
             surface_fates: None,
-            level_meshes: [None, None],
+            level_meshes: [None, None, None],
         }
     }
 
@@ -589,7 +589,12 @@ impl Renderer {
                     splat: splatted == Some(index),
                 });
                 let surface_uniform = cloud_uniform + usize::from(v.cloud.is_some());
-                lists.surface = surface_ready[index].then(|| self.draws.offset(surface_uniform));
+                lists.surface = surface_ready[index].then(|| {
+                    (
+                        self.draws.offset(surface_uniform),
+                        v.surface.as_ref().and_then(|s| s.level),
+                    )
+                });
                 draw_index += v.meshes.len()
                     + v.lines.len()
                     + usize::from(v.cloud.is_some())
@@ -667,8 +672,9 @@ struct ViewDraws {
     front: Vec<(MeshKind, u32)>,
     lines: Vec<LineDraw>,
     cloud: Option<CloudDrawList>,
-    /// The fate map's draw-uniform offset.
-    surface: Option<u32>,
+    /// The fate map's draw-uniform offset, and the level slot that gives
+    /// its shape (else the sphere).
+    surface: Option<(u32, Option<u8>)>,
 }
 
 #[derive(Clone, Copy, Debug)]

@@ -1,0 +1,366 @@
+//! The fate map of a typed system, drawn on its level surface: the (θ, φ)
+//! grid of the level seen from the origin
+//! ([`casimir_core::custom_fate::grid_start`]: a cell's start is where the
+//! ray in its direction first meets `H = h` in the view cube), each start
+//! classified by the core's [`casimir_core::custom_fate::classify`], and the
+//! grid handed to the renderer as the same per-fragment texture as the rigid
+//! body's map ([`crate::render::FateTexture`]). The surface shader reads a
+//! fragment's cell from the direction of its point from the origin, so on
+//! the level's own mesh each point shows the fate of the grid start on its
+//! ray: exact where every ray meets the level once (an ellipsoid, `xyz = h`
+//! in its octant). Where a ray meets the level again further out the cell
+//! is grey there too (its code is 0, "not mapped"), so no farther sheet is
+//! shown the nearer's fate.
+//!
+//! [`TypedFateMap`] computes the levels [`LEVELS`] one after the other
+//! within a time budget per frame (it works in the single-threaded page
+//! too), each shown when it is complete. The colours are the rigid body's
+//! fate codes ([`crate::cloud::fate_map::FATE_COLORS`]): `eq<k>` code `k`
+//! for k ≤ 6, a cycle code 7, unsettled, off the level and later
+//! equilibria grey ([`code_of`]).
+
+use std::sync::Arc;
+
+use casimir_core::custom::CustomSystem;
+use casimir_core::custom_fate::{CustomFate, CustomSettler, classify, grid_start};
+
+use crate::custom::levels::LevelMesh;
+use crate::render::draw_data::LevelSurface;
+use crate::render::geometry::Vertex;
+use crate::render::{FateTexture, SurfaceDraw, View3d};
+
+/// The grids, coarse to fine: `(rows, cols)`.
+pub const LEVELS: [(usize, usize); 5] = [(16, 32), (32, 64), (64, 128), (128, 256), (256, 512)];
+/// The longest a start is followed.
+pub const T_MAX: f64 = 3000.0;
+/// The wall time the job may take per frame.
+pub const FRAME_BUDGET_S: f64 = 0.006;
+/// The level slot the map's two-sided mesh is uploaded to.
+pub const MAP_SLOT: u8 = 2;
+
+/// The texture code of a typed fate (module docs).
+#[must_use]
+pub fn code_of(fate: CustomFate) -> u8 {
+    match fate {
+        CustomFate::Equilibrium(k) if k < 6 => k as u8 + 1,
+        CustomFate::Cycle => 7,
+        _ => 0,
+    }
+}
+
+/// A level mesh with both sides ([`both_sides`]) and the id of the mesh it
+/// was made from.
+pub type TwoSided = (u64, Arc<Vec<Vertex>>, Arc<Vec<u32>>);
+
+/// One cell: its code and settling time (`None`: off the level, or met
+/// again further out).
+type Cell = Option<(CustomFate, f64)>;
+
+/// The texture of a grid of cells: each cell's code and its brightness,
+/// `1 − 0.35·√(t / t_longest)` (as the rigid body's map).
+#[must_use]
+pub fn texture(rows: usize, cols: usize, cells: &[Cell]) -> FateTexture {
+    let longest = cells.iter().flatten().map(|c| c.1).fold(1e-9, f64::max);
+    FateTexture {
+        rows: rows as u32,
+        cols: cols as u32,
+        texels: cells
+            .iter()
+            .map(|c| match c {
+                Some((fate, t)) if *fate != CustomFate::Unsettled => {
+                    let b = 1.0 - 0.35 * (t.max(0.0) / longest).sqrt();
+                    [code_of(*fate), (b * 255.0).round() as u8, 0, 0]
+                }
+                _ => [0, 255, 0, 0],
+            })
+            .collect(),
+    }
+}
+
+/// Whether the ray through `x` (on the level `h`) meets the level again
+/// further out inside the cube `|xₖ| ≤ view` (64 samples of `H − h`).
+#[must_use]
+pub fn met_again(system: &CustomSystem, x: &[f64; 3], h: f64, view: f64) -> bool {
+    let r = casimir_core::vector::norm(x);
+    if r == 0.0 {
+        return false;
+    }
+    let u = x.map(|v| v / r);
+    let reach = view / u.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let miss = |s: f64| system.energy(&u.map(|v| s * v)) - h;
+    let start = r * (1.0 + 1e-6);
+    let mut before = miss(start);
+    for n in 1..=64 {
+        let s = start + (reach - start) * f64::from(n) / 64.0;
+        let now = miss(s);
+        if before.is_finite() && now.is_finite() && (before <= 0.0) != (now <= 0.0) {
+            return true;
+        }
+        before = now;
+    }
+    false
+}
+
+/// A finished level of the map.
+#[derive(Clone, Debug)]
+pub struct TypedMapLevel {
+    /// Identifies the texture.
+    pub id: u64,
+    /// Rows and columns.
+    pub size: (usize, usize),
+    /// The texture.
+    pub fates: Arc<FateTexture>,
+    /// Cells per code (0: grey).
+    pub counts: [usize; 8],
+}
+
+/// The job computing a typed system's fate map over frames.
+#[derive(Default)]
+pub struct TypedFateMap {
+    key: Option<(CustomSystem, [f64; 3])>,
+    system: Option<Arc<CustomSystem>>,
+    settler: Option<CustomSettler>,
+    h: f64,
+    view: f64,
+    level: usize,
+    cells: Vec<Cell>,
+    /// The last complete level.
+    pub done: Option<TypedMapLevel>,
+    /// The map's two-sided copy of the level mesh, with the id it was made from.
+    two_sided: Option<TwoSided>,
+}
+
+static NEXT_ID: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(1 << 40);
+
+impl TypedFateMap {
+    /// Works on the map of `system` from `x0`'s level for about `budget_s`
+    /// seconds (restarting if either changed).
+    pub fn step(&mut self, system: &Arc<CustomSystem>, x0: &[f64; 3], budget_s: f64) {
+        if self.key.as_ref() != Some(&(CustomSystem::clone(system), *x0)) {
+            let two_sided = self.two_sided.take();
+            *self = Self::default();
+            self.two_sided = two_sided;
+            self.key = Some((CustomSystem::clone(system), *x0));
+            self.h = system.energy(x0);
+            self.view = casimir_core::custom::view_radius(x0);
+            self.settler = Some(CustomSettler::new(
+                &system.equilibria(self.h, self.view),
+                self.view,
+            ));
+            self.system = Some(Arc::clone(system));
+        }
+        let (Some(system), Some(settler)) = (&self.system, &self.settler) else {
+            return;
+        };
+        let clock = web_time::Instant::now();
+        // At least one cell a call, then as many as the budget allows.
+        while let Some(&(rows, cols)) = LEVELS.get(self.level) {
+            if !self.h.is_finite() {
+                return;
+            }
+            let n = self.cells.len();
+            let cell = grid_start(
+                system,
+                self.h,
+                self.view,
+                (rows, cols),
+                (n / cols, n % cols),
+            )
+            .filter(|x| !met_again(system, x, self.h, self.view))
+            .map(|x| {
+                let o = classify(system, settler, &x, T_MAX);
+                (o.fate, o.t_settle)
+            });
+            self.cells.push(cell);
+            if self.cells.len() == rows * cols {
+                let mut counts = [0; 8];
+                for c in &self.cells {
+                    counts[usize::from(c.map_or(0, |c| code_of(c.0)))] += 1;
+                }
+                self.done = Some(TypedMapLevel {
+                    id: NEXT_ID.fetch_add(1, std::sync::atomic::Ordering::Relaxed),
+                    size: (rows, cols),
+                    fates: Arc::new(texture(rows, cols, &self.cells)),
+                    counts,
+                });
+                self.cells.clear();
+                self.level += 1;
+            }
+            if clock.elapsed().as_secs_f64() > budget_s {
+                return;
+            }
+        }
+    }
+
+    /// Whether every level is done.
+    #[must_use]
+    pub fn finished(&self) -> bool {
+        self.level >= LEVELS.len()
+    }
+
+    /// Whether [`TypedFateMap::step`] has work for this system and start:
+    /// a level to compute, or a new system or level to start on.
+    #[must_use]
+    pub fn needs_work(&self, system: &CustomSystem, x0: &[f64; 3]) -> bool {
+        !self.finished()
+            || self
+                .key
+                .as_ref()
+                .is_none_or(|(s, x)| s != system || x != x0)
+    }
+
+    /// The panel's lines: progress, then the last level's cells per fate.
+    #[must_use]
+    pub fn status(&self) -> Vec<String> {
+        let mut lines = Vec::new();
+        if let Some(((rows, cols), share)) = self.progress() {
+            lines.push(format!(
+                "fate map {rows}×{cols}: {:.0} % of the cells",
+                100.0 * share
+            ));
+        }
+        if let Some(done) = &self.done {
+            let (rows, cols) = done.size;
+            let names = ["grey", "eq1", "eq2", "eq3", "eq4", "eq5", "eq6", "cycle"];
+            let counts: Vec<String> = (1..8)
+                .chain([0])
+                .filter(|&c| done.counts[c] > 0)
+                .map(|c| format!("{} {}", names[c], done.counts[c]))
+                .collect();
+            lines.push(format!("{rows}×{cols}: {}", counts.join(", ")));
+        }
+        lines
+    }
+
+    /// The level being computed and its share done, while not finished.
+    #[must_use]
+    pub fn progress(&self) -> Option<((usize, usize), f64)> {
+        LEVELS
+            .get(self.level)
+            .map(|&(r, c)| ((r, c), self.cells.len() as f64 / (r * c) as f64))
+    }
+
+    /// Draws the last complete level on `energy`, the level surface, in
+    /// `view` ([`attach`]), keeping the mesh's two-sided copy between frames.
+    pub fn attach(&mut self, view: &mut View3d, energy: &LevelMesh, scale: f32) {
+        let Some(done) = &self.done else { return };
+        if self
+            .two_sided
+            .as_ref()
+            .is_none_or(|(id, ..)| *id != energy.id)
+        {
+            let (vertices, indices) = both_sides(&energy.vertices, &energy.indices);
+            self.two_sided = Some((energy.id, Arc::new(vertices), Arc::new(indices)));
+        }
+        if let Some(two_sided) = &self.two_sided {
+            attach(view, two_sided, scale, &done.fates, done.id);
+        }
+    }
+}
+
+/// Puts the fate map `fates` (texture id `id`) on a level surface in `view`
+/// (scaled by `scale` view units per unit): the level's translucent glass
+/// (slot 0) is replaced by the map on `two_sided`, the level's mesh with
+/// both sides ([`both_sides`]; the surface pipeline culls back faces), with
+/// the id it was made from.
+pub fn attach(
+    view: &mut View3d,
+    two_sided: &TwoSided,
+    scale: f32,
+    fates: &Arc<FateTexture>,
+    id: u64,
+) {
+    let (mesh_id, vertices, indices) = two_sided;
+    view.meshes
+        .retain(|m| m.kind != crate::render::MeshKind::Level(0));
+    view.levels.push(LevelSurface {
+        slot: MAP_SLOT,
+        id: *mesh_id,
+        vertices: Arc::clone(vertices),
+        indices: Arc::clone(indices),
+    });
+    view.surface = Some(SurfaceDraw {
+        id,
+        fates: Arc::clone(fates),
+        model: glam::Mat4::from_scale(glam::Vec3::splat(scale)),
+        grid: None,
+        level: Some(MAP_SLOT),
+    });
+}
+
+/// A mesh and its mirror image (normals turned, triangles wound the other
+/// way), so that a renderer culling back faces shows whichever side faces
+/// the camera, lit on that side.
+#[must_use]
+pub fn both_sides(vertices: &[Vertex], indices: &[u32]) -> (Vec<Vertex>, Vec<u32>) {
+    let n = vertices.len() as u32;
+    let mut all = vertices.to_vec();
+    all.extend(vertices.iter().map(|v| Vertex {
+        position: v.position,
+        normal: v.normal.map(|c| -c),
+    }));
+    let mut tris = indices.to_vec();
+    for t in indices.chunks_exact(3) {
+        tris.extend_from_slice(&[t[0] + n, t[2] + n, t[1] + n]);
+    }
+    (all, tris)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_rigid_body_typed_maps_both_minor_ends_and_nothing_grey() {
+        let p = casimir_core::custom::Preset::named("rigid-body").expect("preset");
+        let system = Arc::new(p.spec().compile(1.0).expect("compiles"));
+        let mut job = TypedFateMap::default();
+        while job.done.is_none() {
+            job.step(&system, &p.x0, 0.0);
+        }
+        let done = job.done.as_ref().expect("the first level");
+        assert_eq!(done.size, LEVELS[0]);
+        // eq2 (−x₃) and eq3 (+x₃) share the ellipsoid; every ray meets it once.
+        assert_eq!(done.counts[0], 0, "{:?}", done.counts);
+        assert!(
+            done.counts[2] > 100 && done.counts[3] > 100,
+            "{:?}",
+            done.counts
+        );
+        assert_eq!(done.counts[2] + done.counts[3], 16 * 32);
+        // Row 0 (the +x₃ pole) goes to +x₃: eq3, code 3.
+        assert_eq!(done.fates.texels[0][0], 3);
+    }
+
+    #[test]
+    fn a_ray_that_meets_the_level_twice_is_not_mapped() {
+        // Maxwell–Bloch's paraboloid z = h − x²/2 below the origin: a ray
+        // that descends at a slant enters it and leaves it in the cube; the
+        // rigid body's ellipsoid is met once by every ray.
+        let twice = |key: &str| {
+            let p = casimir_core::custom::Preset::named(key).expect("preset");
+            let system = p.spec().compile(1.0).expect("compiles");
+            let h = system.energy(&p.x0);
+            let view = casimir_core::custom::view_radius(&p.x0);
+            (0..16 * 32)
+                .filter_map(|n| grid_start(&system, h, view, (16, 32), (n / 32, n % 32)))
+                .filter(|x| met_again(&system, x, h, view))
+                .count()
+        };
+        let mb = twice("maxwell-bloch");
+        assert!(mb > 10, "{mb} Maxwell–Bloch cells met twice");
+        assert_eq!(twice("rigid-body"), 0);
+    }
+
+    #[test]
+    fn both_sides_mirror_every_triangle() {
+        let v = |z: f32| Vertex {
+            position: [0.0, 0.0, z],
+            normal: [0.0, 0.0, 1.0],
+        };
+        let (vs, is) = both_sides(&[v(0.0), v(1.0), v(2.0)], &[0, 1, 2]);
+        assert_eq!(vs.len(), 6);
+        assert_eq!(is, [0, 1, 2, 3, 5, 4]);
+        assert_eq!(vs[4].normal, [0.0, 0.0, -1.0]);
+    }
+}
