@@ -92,7 +92,7 @@ pub fn starts(
 }
 
 /// Samples along a ray before the first crossing of the level is refined.
-const RAY_SAMPLES: usize = 128;
+pub const RAY_SAMPLES: usize = 128;
 
 /// The start of cell `(i, j)` of a `rows × cols` grid of the level `H = h`,
 /// seen from the origin (the centre of the view cube `|xₖ| ≤ view`): the first
