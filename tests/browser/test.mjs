@@ -245,6 +245,17 @@ async function runPath(name) {
     const elsewhere = Object.entries(c1.fractions).filter(([k]) => k !== "+3" && k !== "-3").reduce((a, [, f]) => a + f, 0);
     check(c1.settled > c0.settled && elsewhere <= 1e-3 && (c1.fractions["+3"] || 0) + (c1.fractions["-3"] || 0) > 0.04, `${name}: the cloud settles on the minor axis ends (elsewhere ${(100 * elsewhere).toFixed(3)} %)`);
     check(page.url().includes("cloud=20000"), `${name}: the URL keeps the cloud`);
+    // A typed system's cloud takes the same path: on WebGPU its formulas
+    // compiled to WGSL; its particles settle on the stable equilibrium.
+    await page.evaluate(() => window.casimir.setHash("#system=lotka-volterra&cloud=2000&seed=ball:0.3"));
+    await waitFor(page, () => { const c = window.casimir.state().cloud; return c && c.t > 2; }, null, 120000, `${name}: the typed cloud runs`);
+    const t0 = await page.evaluate(() => window.casimir.state().cloud);
+    check(t0 && t0.path === wantPath && t0.n > 0, `${name}: a typed system's cloud runs on the ${wantPath} path (${JSON.stringify(t0)})`);
+    if (wantPath === "gpu") {
+      await waitFor(page, () => { const c = window.casimir.state().cloud; return c && c.settled > 0.5; }, null, 180000, `${name}: the typed cloud settles on the GPU`);
+      const t1 = await page.evaluate(() => window.casimir.state().cloud);
+      console.log(`   typed cloud (gpu, n = ${t1.n}): settled ${(100 * t1.settled).toFixed(1)} % at t = ${t1.t.toFixed(1)}`);
+    }
     // The fate map from the link: each level shown as it completes, timed.
     // With FATE_MAP_WAIT_S the levels are followed that long (or to the end).
     await page.evaluate(() => window.casimir.setHash("#case=I&fates=on"));
