@@ -36,6 +36,9 @@ struct Displacement {
     max: f64,
     /// The 99th percentile over the sampled pixels (0 for a right one).
     p99: f64,
+    /// The start of the worst pixel, and its angle in degrees from the
+    /// nearest end of the minor axis (where the basins spiral).
+    worst: ([f64; 3], f64),
 }
 
 /// A level whose map has two fates: its setting and the two.
@@ -120,6 +123,7 @@ fn measure_image(gpu: &Gpu, map: &RgbaImage, level: Level) -> Displacement {
     let unit_from_clip = clip_from_unit.inverse();
     let semi = body.inertia().map(|i| (2.0 * i * h).sqrt());
     let mut displacements = Vec::new();
+    let mut worst = ([0.0; 3], 0.0, 0.0);
     for &n in candidates.iter().step_by(stride) {
         let (x, y) = (n % w, n / w);
         let ndc = (
@@ -157,6 +161,11 @@ fn measure_image(gpu: &Gpu, map: &RgbaImage, level: Level) -> Displacement {
             }
         }
         displacements.push(best.min(17.0));
+        if best > worst.2 {
+            let r = casimir_core::vector::norm(&x0);
+            let angle = (x0[2].abs() / r).clamp(-1.0, 1.0).acos().to_degrees();
+            worst = (x0, angle, best);
+        }
     }
     let wrong = displacements.iter().filter(|&&d| d > 0.0).count();
     let mut sorted = displacements.clone();
@@ -170,6 +179,7 @@ fn measure_image(gpu: &Gpu, map: &RgbaImage, level: Level) -> Displacement {
         wrong,
         max: sorted.last().copied().unwrap_or(0.0),
         p99,
+        worst: (worst.0, worst.1),
     }
 }
 

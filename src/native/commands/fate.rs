@@ -50,14 +50,15 @@ pub struct FateArgs {
     #[arg(long, value_enum, default_value_t = Format::Csv)]
     format: Format,
     /// Compute on the `cpu` (f64 DP5(4), rtol 1e-9) or the `gpu` (the
-    /// cloud's f32 RK4 compute shader).
+    /// cloud's f32 RK4 compute shader; for a typed system its formulas
+    /// compiled to WGSL).
     #[arg(long, value_enum, default_value_t = Device::Cpu)]
     device: Device,
     /// Also draw the fate map on the energy ellipsoid to this PNG, as the
     /// app shows it: the --grid, or else the app's grids from 32×64 refined
     /// near the boundaries up to 512×1024 (on the CPU). A typed system: its
-    /// level with each start a dot in its fate's colour; on ℝⁿ the same in
-    /// the structure's views.
+    /// level with each start a dot in its fate's colour, or with --grid the
+    /// map drawn on the level surface; on ℝⁿ dots in the structure's views.
     #[arg(long)]
     out: Option<std::path::PathBuf>,
     /// Size of the PNG, WIDTHxHEIGHT.
