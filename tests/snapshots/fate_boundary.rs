@@ -38,6 +38,7 @@ struct Displacement {
     p99: f64,
     /// The start of the worst pixel, and its angle in degrees from the
     /// nearest end of the minor axis (where the basins spiral).
+    #[allow(dead_code, reason = "printed through Debug, never asserted")]
     worst: ([f64; 3], f64),
 }
 
