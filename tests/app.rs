@@ -232,4 +232,9 @@ fn a_typed_system_s_fate_map_is_drawn_on_its_level() {
         "{:?}",
         done.counts
     );
+    // The page's state().fate_map reports it.
+    let state = app.fate_map_state();
+    assert_eq!(state["typed"], true);
+    assert_eq!(state["done"], serde_json::json!([16, 32]));
+    assert_eq!(state["counts"][2], done.counts[2]);
 }

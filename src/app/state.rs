@@ -139,9 +139,22 @@ impl CasimirApp {
     /// finished, stopped, path: "gpu" | "cpu", certified: [...] }` (the last
     /// complete grid, the one being computed, whether a GPU batch is running
     /// now, and Theorem 3.4's certified neighbourhoods:
-    /// `FateMapJob::certified_state`).
+    /// `FateMapJob::certified_state`). For a typed system: `{ shown, typed:
+    /// true, done: [rows, cols] | null, counts: [per code 0…7] | null,
+    /// computing: [rows, cols] | null, finished }` (its map on the level).
     #[must_use]
     pub fn fate_map_state(&self) -> serde_json::Value {
+        if self.run.sim().custom_system().is_some() {
+            let typed = &self.typed_fates;
+            return serde_json::json!({
+                "shown": self.options.fate_map,
+                "typed": true,
+                "done": typed.done.as_ref().map(|d| [d.size.0, d.size.1]),
+                "counts": typed.done.as_ref().map(|d| d.counts),
+                "computing": typed.progress().map(|((r, c), _)| [r, c]),
+                "finished": typed.finished(),
+            });
+        }
         let job = &self.fate_map;
         let (computing, progress) = match job.progress() {
             Some(((r, c), (done, total))) => {

@@ -435,6 +435,13 @@ async function asPeopleUseIt() {
     await waitFor(dpage, () => { const s = window.casimir.state().system; return s && Array.isArray(s.equilibria); }, null, 60000, "custom: equilibria found");
     const sys = await dpage.evaluate(() => window.casimir.state().system);
     check(sys && sys.H === "x*y*z" && sys.equilibria.length === 1 && sys.equilibria[0].stability === "asymptotically stable", `#system=lotka-volterra runs the custom system (${JSON.stringify(sys)})`);
+    // A typed system's fate map in the page: the level's first grid, the
+    // rigid body typed as formulas, both minor ends and nothing grey.
+    await dpage.goto(base + "#system=rigid-body&fates=on", { waitUntil: "load" });
+    await ready(dpage, "typed fate map: first frames");
+    await waitFor(dpage, () => { const f = window.casimir.state().fate_map; return f && f.typed && f.done; }, null, 120000, "typed fate map: a level is done");
+    const tf = await dpage.evaluate(() => window.casimir.state().fate_map);
+    check(tf.shown && tf.counts[0] === 0 && tf.counts[2] > 0 && tf.counts[3] > 0 && tf.counts[2] + tf.counts[3] === tf.done[0] * tf.done[1], `#system=rigid-body&fates=on maps the typed level (${JSON.stringify(tf)})`);
     // A system on R^6: the heavy top runs in the page, H and |Γ|² kept.
     await dpage.goto(base + "#rn=heavy-top", { waitUntil: "load" });
     await ready(dpage, "R^n: first frames");
