@@ -629,6 +629,46 @@ pub fn fate_label(code: usize) -> String {
 mod budget_tests {
     use super::*;
 
+    /// A typed cloud takes the GPU path where the adapter computes and its
+    /// formulas compile to WGSL, and says why where they do not (a constant
+    /// beyond f32), keeping the CPU path.
+    #[test]
+    fn a_typed_cloud_takes_the_gpu_unless_its_formulas_cannot() {
+        let p = casimir_core::custom::Preset::named("rigid-body").expect("preset");
+        let setting = Setting {
+            x0: p.x0,
+            ..Setting::paper()
+        };
+        let request = CloudRequest {
+            n: 64,
+            ..CloudRequest::default()
+        };
+        let cloud_of = |spec: casimir_core::custom::SystemSpec, gpu: bool| {
+            let system = Arc::new(spec.compile(1.0).expect("compiles"));
+            let targets = [[0.0, 0.0, -0.2445], [0.0, 0.0, 0.2445]];
+            Cloud::custom(&setting, &system, &targets, request, gpu, false).expect("a cloud")
+        };
+        let on = cloud_of(p.spec(), true);
+        assert_eq!(on.path, CloudPath::Gpu);
+        assert!(on.gpu_refused.is_none() && on.is_custom() && on.seed.kernel.is_some());
+        assert_eq!(on.len(), 64);
+        let off = cloud_of(p.spec(), false);
+        assert_eq!(off.path, CloudPath::Cpu);
+        assert!(off.gpu_refused.is_none() && off.seed.kernel.is_none());
+        let mut huge = p.spec();
+        huge.hamiltonian = format!("({}) + 1e39 - 1e39", huge.hamiltonian);
+        let refused = cloud_of(huge, true);
+        assert_eq!(refused.path, CloudPath::Cpu);
+        assert!(
+            refused
+                .gpu_refused
+                .as_deref()
+                .is_some_and(|why| why.contains("finite f32")),
+            "{:?}",
+            refused.gpu_refused
+        );
+    }
+
     #[test]
     fn a_slow_frame_lends_the_cloud_a_share_of_its_time() {
         let request = CloudRequest {

@@ -136,7 +136,11 @@ impl TypedFateMap {
     /// Works on the map of `system` from `x0`'s level for about `budget_s`
     /// seconds (restarting if either changed).
     pub fn step(&mut self, system: &Arc<CustomSystem>, x0: &[f64; 3], budget_s: f64) {
-        if self.key.as_ref() != Some(&(CustomSystem::clone(system), *x0)) {
+        if self
+            .key
+            .as_ref()
+            .is_none_or(|(s, x)| s != &**system || x != x0)
+        {
             let two_sided = self.two_sided.take();
             *self = Self::default();
             self.two_sided = two_sided;
