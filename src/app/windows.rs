@@ -70,7 +70,7 @@ impl CasimirApp {
                     cloud: self.cloud.as_ref(),
                     cloud_error: self.cloud_error.as_deref(),
                     fate_map: &self.fate_map,
-                    typed_fates: self.typed_fates.status(),
+                    typed_fates: &self.typed_fates,
                     equilibria: self.levels.equilibria.as_deref(),
                     certified: self
                         .levels

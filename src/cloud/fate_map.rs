@@ -50,13 +50,20 @@ pub const FATE_COLORS: [[f32; 3]; 8] = [
     [0.96, 0.70, 0.08],
 ];
 
-/// The brightness of a cell: 1 unsettled, else `1 − 0.35·√(t / t_longest)`.
+/// The brightness of a cell: 1 unsettled, else [`settle_shade`].
 fn brightness(fate: Fate, t_settle: f64, longest: f64) -> f32 {
     if fate == Fate::Unsettled {
         1.0
     } else {
-        1.0 - 0.35 * (t_settle / longest).sqrt() as f32
+        settle_shade(t_settle, longest)
     }
+}
+
+/// The brightness of a settled cell, `1 − 0.35·√(t / t_longest)`: darker
+/// the later it settled (the rigid body's map and a typed system's alike).
+#[must_use]
+pub fn settle_shade(t_settle: f64, longest: f64) -> f32 {
+    1.0 - 0.35 * (t_settle.max(0.0) / longest).sqrt() as f32
 }
 
 /// The grid as the renderer's texture.

@@ -189,7 +189,7 @@ impl Cloud {
         let mut capped_from = None;
         let mut seconds_per_step = 0.0;
         if interactive && n > 0 && !wants_gpu {
-            (seconds_per_step, capped_from, n) = cap_custom(&make(64), n);
+            (seconds_per_step, capped_from, n) = cap_custom(make(64), n);
         }
         let cloud = make(n);
         let h = system.energy(&setting.x0);
@@ -203,7 +203,7 @@ impl Cloud {
         };
         // Refused the GPU: the CPU path, capped as it always is.
         let cloud = if gpu_refused.is_some() && interactive && n > 0 {
-            (seconds_per_step, capped_from, n) = cap_custom(&make(64), n);
+            (seconds_per_step, capped_from, n) = cap_custom(make(64), n);
             make(n)
         } else {
             cloud
@@ -464,8 +464,7 @@ impl Cloud {
 /// The measured seconds per particle-step of a custom cloud (timed on
 /// `probe`, 64 particles), and `n` capped so that one sample fits in
 /// [`CPU_SAMPLE_BUDGET_S`] (with the N asked for where it was capped).
-fn cap_custom(probe: &CustomCloud, n: usize) -> (f64, Option<usize>, usize) {
-    let mut probe = probe.clone();
+fn cap_custom(mut probe: CustomCloud, n: usize) -> (f64, Option<usize>, usize) {
     let start = web_time::Instant::now();
     probe.advance(1);
     let seconds_per_step =

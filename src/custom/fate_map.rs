@@ -22,7 +22,9 @@
 use std::sync::Arc;
 
 use casimir_core::custom::CustomSystem;
-use casimir_core::custom_fate::{CustomFate, CustomSettler, classify, grid_start};
+use casimir_core::custom_fate::{
+    CustomFate, CustomSettler, classify, grid_start, meets_level_again,
+};
 
 use crate::custom::levels::LevelMesh;
 use crate::render::draw_data::LevelSurface;
@@ -56,8 +58,8 @@ pub type TwoSided = (u64, Arc<Vec<Vertex>>, Arc<Vec<u32>>);
 /// again further out).
 type Cell = Option<(CustomFate, f64)>;
 
-/// The texture of a grid of cells: each cell's code and its brightness,
-/// `1 − 0.35·√(t / t_longest)` (as the rigid body's map).
+/// The texture of a grid of cells: each cell's code and its brightness
+/// ([`crate::cloud::fate_map::settle_shade`], as the rigid body's map).
 #[must_use]
 pub fn texture(rows: usize, cols: usize, cells: &[Cell]) -> FateTexture {
     let longest = cells.iter().flatten().map(|c| c.1).fold(1e-9, f64::max);
@@ -68,37 +70,13 @@ pub fn texture(rows: usize, cols: usize, cells: &[Cell]) -> FateTexture {
             .iter()
             .map(|c| match c {
                 Some((fate, t)) if *fate != CustomFate::Unsettled => {
-                    let b = 1.0 - 0.35 * (t.max(0.0) / longest).sqrt();
+                    let b = crate::cloud::fate_map::settle_shade(*t, longest);
                     [code_of(*fate), (b * 255.0).round() as u8, 0, 0]
                 }
                 _ => [0, 255, 0, 0],
             })
             .collect(),
     }
-}
-
-/// Whether the ray through `x` (on the level `h`) meets the level again
-/// further out inside the cube `|xₖ| ≤ view` (64 samples of `H − h`).
-#[must_use]
-pub fn met_again(system: &CustomSystem, x: &[f64; 3], h: f64, view: f64) -> bool {
-    let r = casimir_core::vector::norm(x);
-    if r == 0.0 {
-        return false;
-    }
-    let u = x.map(|v| v / r);
-    let reach = view / u.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-    let miss = |s: f64| system.energy(&u.map(|v| s * v)) - h;
-    let start = r * (1.0 + 1e-6);
-    let mut before = miss(start);
-    for n in 1..=64 {
-        let s = start + (reach - start) * f64::from(n) / 64.0;
-        let now = miss(s);
-        if before.is_finite() && now.is_finite() && (before <= 0.0) != (now <= 0.0) {
-            return true;
-        }
-        before = now;
-    }
-    false
 }
 
 /// A finished level of the map.
@@ -170,7 +148,7 @@ impl TypedFateMap {
                 (rows, cols),
                 (n / cols, n % cols),
             )
-            .filter(|x| !met_again(system, x, self.h, self.view))
+            .filter(|x| !meets_level_again(system, x, self.h, self.view))
             .map(|x| {
                 let o = classify(system, settler, &x, T_MAX);
                 (o.fate, o.t_settle)
@@ -348,7 +326,7 @@ mod tests {
             let view = casimir_core::custom::view_radius(&p.x0);
             (0..16 * 32)
                 .filter_map(|n| grid_start(&system, h, view, (16, 32), (n / 32, n % 32)))
-                .filter(|x| met_again(&system, x, h, view))
+                .filter(|x| meets_level_again(&system, x, h, view))
                 .count()
         };
         let mb = twice("maxwell-bloch");

@@ -468,15 +468,10 @@ pub fn screenshot(
         .into());
     }
     let mut cloud = if options.cloud.n > 0 {
-        let gpu_ok =
-            options.cloud_gpu && crate::render::cloud::supports_compute(&gpu.adapter, &gpu.device);
-        if options.cloud_gpu && !gpu_ok {
-            return Err(UsageError(format!(
-                "--device gpu: {} runs no compute shaders; use --device cpu",
-                gpu.describe()
-            ))
-            .into());
+        if options.cloud_gpu {
+            require_compute(&gpu)?;
         }
+        let gpu_ok = options.cloud_gpu;
         let made = match run.sim().custom_system() {
             Some(system) => {
                 let targets: Vec<[f64; 3]> = levels
@@ -599,14 +594,8 @@ pub fn gpu_fates_timed(
     starts: &[casimir_core::Vector<3>],
     t_max: f64,
 ) -> anyhow::Result<(Vec<casimir_core::fate::Outcome>, f64)> {
-    use crate::render::cloud::{CloudSeed, GpuCloud, supports_compute};
-    if !supports_compute(&gpu.adapter, &gpu.device) {
-        return Err(UsageError(format!(
-            "--device gpu: {} runs no compute shaders; use --device cpu",
-            gpu.describe()
-        ))
-        .into());
-    }
+    use crate::render::cloud::{CloudSeed, GpuCloud};
+    require_compute(gpu)?;
     let seed = CloudSeed::new(0, body, starts, true);
     let m = casimir_core::cloud::steps_per_sample(body, seed.h);
     let cloud = GpuCloud::new(&gpu.device, &seed);
@@ -634,16 +623,10 @@ pub fn gpu_typed_fates(
     points: &[[f64; 3]],
     t_max: f64,
 ) -> anyhow::Result<(Vec<casimir_core::custom_fate::CustomOutcome>, f64)> {
-    use crate::render::cloud::{CloudSeed, GpuCloud, start_color, supports_compute};
+    use crate::render::cloud::{CloudSeed, GpuCloud, start_color};
     use crate::render::typed_kernel::{CYCLE_CODE, KernelLevel, TypedKernel};
     use casimir_core::custom_fate::{CustomFate, CustomOutcome, CustomSettler};
-    if !supports_compute(&gpu.adapter, &gpu.device) {
-        return Err(UsageError(format!(
-            "--device gpu: {} runs no compute shaders; use --device cpu",
-            gpu.describe()
-        ))
-        .into());
-    }
+    require_compute(gpu)?;
     let h = points.first().map_or(0.0, |x| system.energy(x));
     let view = settler.view();
     let targets: Vec<([f64; 3], f64)> = settler.targets().collect();
@@ -701,6 +684,22 @@ pub fn gpu_typed_fates(
         })
         .collect();
     Ok((outcomes, rate))
+}
+
+/// `--device gpu` needs an adapter that computes: a usage error naming it
+/// where it does not.
+///
+/// # Errors
+/// The adapter runs no compute shaders.
+pub fn require_compute(gpu: &Gpu) -> anyhow::Result<()> {
+    if crate::render::cloud::supports_compute(&gpu.adapter, &gpu.device) {
+        return Ok(());
+    }
+    Err(UsageError(format!(
+        "--device gpu: {} runs no compute shaders; use --device cpu",
+        gpu.describe()
+    ))
+    .into())
 }
 
 /// Advances `cloud` (`m` steps a sample) to `t_max` in dispatches of at most

@@ -49,8 +49,8 @@ pub struct PanelState<'a> {
     pub cloud_error: Option<&'a str>,
     /// The fate map's progress.
     pub fate_map: &'a crate::cloud::fate_map::FateMapJob,
-    /// A typed system's fate map's lines ([`crate::custom::fate_map::TypedFateMap::status`]).
-    pub typed_fates: Vec<String>,
+    /// A typed system's fate map (its lines: [`crate::custom::fate_map::TypedFateMap::status`]).
+    pub typed_fates: &'a crate::custom::fate_map::TypedFateMap,
     /// A custom system's equilibria on the current level, once found.
     pub equilibria: Option<&'a [casimir_core::custom::Equilibrium]>,
     /// Theorem 3.4's certified neighbourhoods of a custom system, one line each.
@@ -612,7 +612,7 @@ fn display_section(ui: &mut egui::Ui, state: &PanelState<'_>, actions: &mut Vec<
         ui.checkbox(&mut options.fate_map, "fate map on the level")
             .on_hover_text("the level surface coloured by where a start ends (darker: settles later; eq1 light red, eq2 dark red, eq3 light green, eq4 dark green, eq5 light blue, eq6 dark blue, cycle amber), DP5(4) to t = 3000, on the (θ, φ) grid of the level seen from the origin, 16×32 to 256×512, a slice per frame; grey where a ray from the origin meets the level twice (or misses it): casimir fate --grid");
         if options.fate_map {
-            for line in &state.typed_fates {
+            for line in state.typed_fates.status() {
                 ui.label(RichText::new(line).small());
             }
         }

@@ -200,6 +200,16 @@ pub(crate) fn fate(run: &TypedFate<'_>) -> Result<(), CliError> {
     }
 }
 
+/// Each grid cell's outcome, row by row: `outcomes` hold those of the cells
+/// on the level, in order; a cell off the level has none.
+fn cell_outcomes<'a>(
+    cells: &'a [Option<[f64; 3]>],
+    outcomes: &'a [CustomOutcome],
+) -> impl Iterator<Item = Option<&'a CustomOutcome>> + 'a {
+    let mut next = outcomes.iter();
+    cells.iter().map(move |c| c.and_then(|_| next.next()))
+}
+
 /// The grid's texture for the picture: each cell's fate, grey where its ray
 /// misses the level or meets it again further out
 /// ([`crate::custom::fate_map`]).
@@ -212,12 +222,10 @@ fn grid_texture(
     let system = &*run.system;
     let h = system.energy(&run.x0);
     let view = view_radius(&run.x0);
-    let mut next = outcomes.iter();
-    let cells: Vec<Option<(CustomFate, f64)>> = cells
-        .iter()
-        .map(|c| {
-            let o = c.and_then(|_| next.next())?;
-            (!crate::custom::fate_map::met_again(system, &o.start, h, view))
+    let cells: Vec<Option<(CustomFate, f64)>> = cell_outcomes(cells, outcomes)
+        .map(|o| {
+            let o = o?;
+            (!casimir_core::custom_fate::meets_level_again(system, &o.start, h, view))
                 .then_some((o.fate, o.t_settle))
         })
         .collect();
@@ -309,12 +317,10 @@ fn write_grid(
     written: &[[f64; 3]],
     outcomes: &[CustomOutcome],
 ) -> Result<(), CliError> {
-    let mut rows = Vec::with_capacity(cells.len());
-    let mut next = outcomes.iter();
-    for (n, cell) in cells.iter().enumerate() {
-        let o = cell.and_then(|_| next.next());
-        rows.push((n / cols, n % cols, o));
-    }
+    let rows: Vec<(usize, usize, Option<&CustomOutcome>)> = cell_outcomes(cells, outcomes)
+        .enumerate()
+        .map(|(n, o)| (n / cols, n % cols, o))
+        .collect();
     let reached = |o: &CustomOutcome| match o.fate {
         CustomFate::Equilibrium(k) => Some(written[k]),
         _ => None,
@@ -369,14 +375,13 @@ fn write_equirect(
 ) -> Result<(), CliError> {
     let mut image = image::RgbaImage::new(cols as u32, rows as u32);
     let longest = outcomes.iter().map(|o| o.t_settle).fold(1e-9, f64::max);
-    let mut next = outcomes.iter();
-    for (n, cell) in cells.iter().enumerate() {
-        let rgba = match cell.and_then(|_| next.next()) {
+    for (n, o) in cell_outcomes(cells, outcomes).enumerate() {
+        let rgba = match o {
             Some(o) => {
                 let k = if o.fate == CustomFate::Unsettled {
                     1.0
                 } else {
-                    1.0 - 0.35 * (o.t_settle.max(0.0) / longest).sqrt() as f32
+                    crate::cloud::fate_map::settle_shade(o.t_settle, longest)
                 };
                 let c = fate_rgba(o.fate);
                 let byte = |v: f32| (v.clamp(0.0, 1.0) * k * 255.0).round() as u8;

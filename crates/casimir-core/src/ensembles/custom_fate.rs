@@ -22,6 +22,7 @@
 use crate::base::vector::{Vector, norm, sub};
 use crate::ensembles::custom_cloud::{onto_custom_level, settle_tolerance};
 use crate::ensembles::fate::{SAMPLE_DT, follow, on_threads};
+use crate::ensembles::fate_grid::{cell_angles, unit};
 use crate::systems::custom::{CustomSystem, Equilibrium};
 
 /// How long `∇C ∥ ∇H` must hold, away from the equilibria, for a cycle.
@@ -113,39 +114,66 @@ pub fn grid_start(
     (rows, cols): (usize, usize),
     (i, j): (usize, usize),
 ) -> Option<Vector<3>> {
-    let theta = std::f64::consts::PI * (i as f64 + 0.5) / rows as f64;
-    let phi = std::f64::consts::TAU * (j as f64 + 0.5) / cols as f64;
-    let u = [
-        theta.sin() * phi.cos(),
-        theta.sin() * phi.sin(),
-        theta.cos(),
-    ];
-    let reach = view / u.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let (theta, phi) = cell_angles((rows, cols), (i, j));
+    let u = unit(theta, phi);
     let miss = |s: f64| system.energy(&u.map(|v| s * v)) - h;
-    let mut before = (0.0, miss(0.0));
-    for n in 1..=RAY_SAMPLES {
-        let s = reach * n as f64 / RAY_SAMPLES as f64;
+    let (mut lo, mut hi) = first_sign_change(&miss, 0.0, ray_reach(&u, view), RAY_SAMPLES)?;
+    for _ in 0..80 {
+        let mid = 0.5 * (lo.0 + hi.0);
+        if mid <= lo.0 || mid >= hi.0 {
+            break;
+        }
+        let m = (mid, miss(mid));
+        if (m.1 <= 0.0) == (lo.1 <= 0.0) {
+            lo = m;
+        } else {
+            hi = m;
+        }
+    }
+    let best = if lo.1.abs() <= hi.1.abs() { lo } else { hi };
+    Some(u.map(|v| best.0 * v))
+}
+
+/// How far the ray from 0 along the unit vector `u` runs inside the cube
+/// `|xₖ| ≤ view`.
+fn ray_reach(u: &Vector<3>, view: f64) -> f64 {
+    view / u.iter().fold(0.0f64, |m, v| m.max(v.abs()))
+}
+
+/// The first pair of `samples` samples `(s, miss(s))`, from `from` (itself
+/// sampled first) to `reach` in even steps, between which `miss` changes
+/// sign (both finite).
+fn first_sign_change(
+    miss: &impl Fn(f64) -> f64,
+    from: f64,
+    reach: f64,
+    samples: usize,
+) -> Option<((f64, f64), (f64, f64))> {
+    let mut before = (from, miss(from));
+    for n in 1..=samples {
+        let s = from + (reach - from) * n as f64 / samples as f64;
         let now = (s, miss(s));
         if before.1.is_finite() && now.1.is_finite() && (before.1 <= 0.0) != (now.1 <= 0.0) {
-            let (mut lo, mut hi) = (before, now);
-            for _ in 0..80 {
-                let mid = 0.5 * (lo.0 + hi.0);
-                if mid <= lo.0 || mid >= hi.0 {
-                    break;
-                }
-                let m = (mid, miss(mid));
-                if (m.1 <= 0.0) == (lo.1 <= 0.0) {
-                    lo = m;
-                } else {
-                    hi = m;
-                }
-            }
-            let best = if lo.1.abs() <= hi.1.abs() { lo } else { hi };
-            return Some(u.map(|v| best.0 * v));
+            return Some((before, now));
         }
         before = now;
     }
     None
+}
+
+/// Whether the ray from 0 through `x` (on the level `h`) meets the level
+/// again further out inside the cube `|xₖ| ≤ view` (64 samples of `H − h`
+/// from just beyond `x`): where it does, a grid cell's one start
+/// ([`grid_start`], the first crossing) cannot speak for both points.
+#[must_use]
+pub fn meets_level_again(system: &CustomSystem, x: &Vector<3>, h: f64, view: f64) -> bool {
+    let r = crate::base::vector::norm(x);
+    if r == 0.0 {
+        return false;
+    }
+    let u = x.map(|v| v / r);
+    let miss = |s: f64| system.energy(&u.map(|v| s * v)) - h;
+    first_sign_change(&miss, r * (1.0 + 1e-6), ray_reach(&u, view), 64).is_some()
 }
 
 /// Every start of a `rows × cols` grid ([`grid_start`]), row by row.

@@ -30,19 +30,34 @@ pub fn grid_start(
     i: usize,
     j: usize,
 ) -> Vector<3> {
-    let theta = std::f64::consts::PI * (i as f64 + 0.5) / rows as f64;
-    let phi = std::f64::consts::TAU * (j as f64 + 0.5) / cols as f64;
+    let (theta, phi) = cell_angles((rows, cols), (i, j));
     level_point(body, h, theta, phi)
+}
+
+/// The centre `(θᵢ, φⱼ)` of cell `(i, j)` of a `rows × cols` grid:
+/// `θᵢ = π(i + ½)/rows`, `φⱼ = 2π(j + ½)/cols` (module docs).
+#[must_use]
+pub fn cell_angles((rows, cols): (usize, usize), (i, j): (usize, usize)) -> (f64, f64) {
+    (
+        std::f64::consts::PI * (i as f64 + 0.5) / rows as f64,
+        std::f64::consts::TAU * (j as f64 + 0.5) / cols as f64,
+    )
+}
+
+/// The unit vector `u(θ, φ) = (sin θ cos φ, sin θ sin φ, cos θ)`.
+#[must_use]
+pub fn unit(theta: f64, phi: f64) -> Vector<3> {
+    [
+        theta.sin() * phi.cos(),
+        theta.sin() * phi.sin(),
+        theta.cos(),
+    ]
 }
 
 /// The point of the level `h` at `(θ, φ)`: `√(2Iₖh)·uₖ(θ, φ)` (module docs).
 #[must_use]
 pub fn level_point(body: &RigidBody, h: f64, theta: f64, phi: f64) -> Vector<3> {
-    let u = [
-        theta.sin() * phi.cos(),
-        theta.sin() * phi.sin(),
-        theta.cos(),
-    ];
+    let u = unit(theta, phi);
     let inertia = body.inertia();
     std::array::from_fn(|k| (2.0 * inertia[k] * h).sqrt() * u[k])
 }
