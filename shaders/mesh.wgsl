@@ -296,12 +296,33 @@ fn fate_map_rgb(p: vec3<f32>) -> vec3<f32> {
     return mixed;
 }
 
+// Where the fragment's camera ray meets the unit sphere (the ellipsoid in
+// its model space): the entry point on a front face, the exit on a back
+// face. The rasterised point `local` lies on a flat triangle inside the
+// sphere, and near the silhouette a grazing ray meets that chord far along
+// the surface from where it meets the level — by several pixels of a fine
+// map, the map then showing the fates of points the pixel does not see.
+// The eye in model space is inverse(model) · eye, inverse(model) being
+// the transpose of `draw.normal`. Written from the ray's point nearest the
+// origin, q = e − (e·d) d, so nothing large cancels in f32.
+fn on_sphere(local: vec3<f32>, front: bool) -> vec3<f32> {
+    let eye = (transpose(draw.normal) * vec4<f32>(view.eye.xyz, 1.0)).xyz;
+    let d = normalize(local - eye);
+    let q = eye - dot(eye, d) * d;
+    let half_chord = sqrt(max(1.0 - dot(q, q), 0.0));
+    return select(q + half_chord * d, q - half_chord * d, front);
+}
+
 @fragment
 fn fs_surface(in: SurfaceOut, @builtin(front_facing) front: bool) -> @location(0) vec4<f32> {
-    let rgb = fate_map_rgb(in.local);
+    // draw.params.w = 1: the mesh stands for the unit sphere (the energy
+    // ellipsoid), so the map is read where the ray meets it; 0: the mesh is
+    // the surface itself (a typed system's level).
+    let p = select(in.local, on_sphere(in.local, front), draw.params.w > 0.5);
+    let rgb = fate_map_rgb(p);
     let surface = shade(vec4<f32>(rgb, 1.0), in.world, in.normal, front);
     if draw.grid.x > 0.0 {
-        return with_grid(surface, in.local, in.world, front);
+        return with_grid(surface, p, in.world, front);
     }
     return surface;
 }

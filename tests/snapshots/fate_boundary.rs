@@ -1,5 +1,7 @@
 //! The fate map's basin boundaries, measured in the picture: how far the
-//! drawn boundary lies from the true one, in pixels, at 1280×720.
+//! drawn boundary lies from the true one, in pixels, at 1280×720, for
+//! Case I and for Case III at M₀ = 0.6 (its basins spiralling about an end
+//! of the minor axis near the silhouette).
 //!
 //! The map is drawn three times with the same camera and shade: as computed,
 //! with every cell `+3`, and with every cell `−3`. A pixel of the first is
@@ -250,32 +252,54 @@ pub(super) fn first_hit(a: Vec3, b: Vec3) -> Option<Vec3> {
     (disc >= 0.0).then(|| a + d * ((-qb - disc.sqrt()) / (2.0 * qa)))
 }
 
+/// The Remark's Case III at M₀ = 0.6 from the paper's x0: every start ends
+/// at an end of the major axis, the two basins spiralling about the minor
+/// axis, whose `+x₃` end lies near the silhouette in the default view.
+fn case_iii() -> Level {
+    let mut setting = casimir_core::Setting::paper();
+    setting.case = casimir_core::Case::III { m0: 0.6 };
+    Level {
+        setting,
+        plus: Fate::AxisEnd { axis: 0, sign: 1 },
+        minus: Fate::AxisEnd { axis: 0, sign: -1 },
+    }
+}
+
+/// Asserts that `level`'s refined 512×1024 map is drawn within 2 px of the
+/// true boundaries (p99 within 1 px), and that the measure sees the
+/// staircase of the first level (32×64) alone.
+fn assert_sharp(gpu: &Gpu, level: Level, name: &str) {
+    let body = level.setting.body().unwrap();
+    let h = body.energy(&level.setting.x0);
+    let threads = std::thread::available_parallelism().map_or(1, std::num::NonZero::get);
+    let fine = refined_grid(&body, h, casimir::fate_map::T_MAX, LEVELS.len(), threads);
+    assert_eq!((fine.rows, fine.cols), (512, 1024));
+    let sharp = measure(gpu, &fine, level);
+    eprintln!("{name} 512×1024: {sharp:?}");
+    assert!(sharp.sampled > 500, "{name}: {sharp:?}");
+    assert!(
+        sharp.max <= 2.0 && sharp.p99 <= 1.0,
+        "{name}: the boundary is off by more than 2 px: {sharp:?}"
+    );
+    let coarse = refined_grid(&body, h, casimir::fate_map::T_MAX, 1, threads);
+    let stairs = measure(gpu, &coarse, level);
+    eprintln!("{name} 32×64: {stairs:?}");
+    assert!(
+        stairs.max > 4.0 && stairs.wrong > sharp.wrong,
+        "{name}: {stairs:?} vs {sharp:?}"
+    );
+}
+
 #[test]
 #[ignore = "needs a GPU adapter (lavapipe); run by scripts/check.sh"]
 fn the_basin_boundaries_are_drawn_within_two_pixels() {
     let gpu = Gpu::new().expect("a GPU adapter (install mesa-vulkan-drivers for lavapipe)");
-    let body = casimir_core::RigidBody::paper();
-    let h = body.energy(&casimir_core::simulation::PAPER_X0);
-    let threads = std::thread::available_parallelism().map_or(1, std::num::NonZero::get);
-    let fine = refined_grid(&body, h, casimir::fate_map::T_MAX, LEVELS.len(), threads);
-    assert_eq!((fine.rows, fine.cols), (512, 1024));
-    let sharp = measure(&gpu, &fine, case_i());
-    eprintln!("512×1024: {sharp:?}");
-    assert!(sharp.sampled > 500, "{sharp:?}");
-    assert!(
-        sharp.max <= 2.0 && sharp.p99 <= 1.0,
-        "the boundary is off by more than 2 px: {sharp:?}"
-    );
-    // The measure sees a staircase: the first level alone (32×64) is off
-    // by many pixels.
-    let coarse = refined_grid(&body, h, casimir::fate_map::T_MAX, 1, threads);
-    let stairs = measure(&gpu, &coarse, case_i());
-    eprintln!("32×64: {stairs:?}");
-    assert!(
-        stairs.max > 4.0 && stairs.wrong > sharp.wrong,
-        "{stairs:?} vs {sharp:?}"
-    );
-    // Any other picture of that map, e.g. an older casimir's `fate --out`.
+    assert_sharp(&gpu, case_i(), "Case I");
+    // The spiral's centre near the silhouette: there the map must be read
+    // where the pixel's ray meets the ellipsoid, not on the mesh's chord
+    // (`on_sphere` in shaders/mesh.wgsl; read on the chord, max 2.24 px).
+    assert_sharp(&gpu, case_iii(), "Case III (M₀ = 0.6)");
+    // Any other picture of Case I's map, e.g. an older casimir's `fate --out`.
     if let Some(path) = std::env::var_os("FATE_BOUNDARY_IMAGE") {
         let other = image::open(&path).unwrap().to_rgba8();
         eprintln!(
@@ -283,28 +307,5 @@ fn the_basin_boundaries_are_drawn_within_two_pixels() {
             path.to_string_lossy(),
             measure_image(&gpu, &other, case_i())
         );
-    }
-    // FATE_BOUNDARY_CASE_III=1: the same measure on the Remark's Case III at
-    // M₀ = 0.6 from the paper's x0 (the major axis's ends, their basins
-    // spiralling about the minor axis), 512×1024 and 32×64; printed only.
-    if std::env::var_os("FATE_BOUNDARY_CASE_III").is_some() {
-        let mut setting = casimir_core::Setting::paper();
-        setting.case = casimir_core::Case::III { m0: 0.6 };
-        let level = Level {
-            setting,
-            plus: Fate::AxisEnd { axis: 0, sign: 1 },
-            minus: Fate::AxisEnd { axis: 0, sign: -1 },
-        };
-        let body = setting.body().unwrap();
-        let h = body.energy(&setting.x0);
-        for levels in [LEVELS.len(), 1] {
-            let g = refined_grid(&body, h, casimir::fate_map::T_MAX, levels, threads);
-            eprintln!(
-                "Case III {}×{}: {:?}",
-                g.rows,
-                g.cols,
-                measure(&gpu, &g, level)
-            );
-        }
     }
 }

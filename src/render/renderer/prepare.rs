@@ -52,7 +52,8 @@ pub(super) fn surface_uniform(s: &SurfaceDraw) -> DrawUniform {
         model: s.model.to_cols_array_2d(),
         normal: s.model.inverse().transpose().to_cols_array_2d(),
         color: [1.0; 4],
-        params: [0.2, 0.0, 0.0, 0.0],
+        // w: the mesh stands for the unit sphere (`on_sphere` in mesh.wgsl).
+        params: [0.2, 0.0, 0.0, if s.level.is_none() { 1.0 } else { 0.0 }],
         extra,
         grid,
     }
