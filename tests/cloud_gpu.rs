@@ -261,9 +261,11 @@ fn the_app_fate_map_on_the_gpu_is_the_cpu_map() {
             assert!(frames < 100_000, "the GPU path stalls at {level}");
         }
         assert!(on_gpu.gpu_error.is_none(), "{:?}", on_gpu.gpu_error);
+        assert_eq!(on_gpu.path(), "gpu");
         while on_cpu.done.as_ref().is_none_or(|d| d.grid.rows < level) {
             on_cpu.step(&setting, 1.0);
         }
+        assert_eq!(on_cpu.path(), "cpu");
         let (a, b) = (
             &on_gpu.done.as_ref().unwrap().grid,
             &on_cpu.done.as_ref().unwrap().grid,
@@ -280,5 +282,39 @@ fn the_app_fate_map_on_the_gpu_is_the_cpu_map() {
             "{level}: {same} of {} cells agree ({frames} frames)",
             a.cells.len()
         );
+    }
+}
+
+/// A fate batch stops advancing once its statistics say every start has
+/// settled, and its outcomes are then those of the advance to `t_max`
+/// (`gpu_fates`): the same fate for every start, the same settling time.
+#[test]
+#[ignore = "needs a GPU adapter that computes (lavapipe); run by scripts/check.sh"]
+fn a_fate_batch_ends_once_every_start_has_settled() {
+    use casimir::render::fate_batch::FateBatch;
+    let gpu = gpu();
+    let body = RigidBody::paper();
+    let h = body.energy(&casimir_core::simulation::PAPER_X0);
+    let starts = casimir_core::fate_grid::grid(&body, h, 64, 128);
+    let t_max = 3000.0;
+    let mut batch = FateBatch::new(&gpu.device, &body, &starts, t_max);
+    let mut frames = 0;
+    let outcomes = loop {
+        if let Some(r) = batch.step(&gpu.device, &gpu.queue, 0.1) {
+            break r.expect("the batch's read-back");
+        }
+        frames += 1;
+        assert!(frames < 10_000, "the batch stalls");
+    };
+    let (advanced, samples) = batch.progress();
+    assert!(batch.all_settled(), "{advanced} of {samples} samples");
+    assert!(
+        advanced * 3 < samples,
+        "advanced {advanced} of {samples} samples, in {frames} frames"
+    );
+    let full = gpu_fates(&gpu, &body, &starts, t_max).unwrap();
+    for (a, b) in outcomes.iter().zip(&full) {
+        assert_eq!(a.fate, b.fate, "{:?}", a.start);
+        assert!((a.t_settle - b.t_settle).abs() < 1e-3, "{a:?} vs {b:?}");
     }
 }

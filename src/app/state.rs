@@ -169,7 +169,8 @@ impl CasimirApp {
             "progress": progress,
             "finished": job.finished(),
             "stopped": job.stopped,
-            "path": if job.gpu_progress().is_some() { "gpu" } else { "cpu" },
+            "path": job.path(),
+            "gpu_error": job.gpu_error,
             "certified": job.certified_state(),
         })
     }

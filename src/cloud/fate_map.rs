@@ -178,6 +178,8 @@ pub struct FateMapJob {
     batch: Option<(crate::render::fate_batch::FateBatch, web_time::Instant)>,
     /// Why the GPU path failed, if it did (the CPU path then takes over).
     pub gpu_error: Option<String>,
+    /// Whether the last frame's work went to the GPU ([`FateMapJob::step_gpu`]).
+    on_gpu: bool,
     /// The share of each certified neighbourhood's basin on the last
     /// complete level, computed when the level is finished.
     basins: Vec<f64>,
@@ -200,6 +202,7 @@ impl FateMapJob {
             let (rows, cols) = LEVELS[0];
             self.first.0 = grid(&body, h, rows, cols);
         }
+        self.on_gpu = false;
         let Some(body) = self.body else { return };
         if self.finished() {
             return;
@@ -253,6 +256,7 @@ impl FateMapJob {
             self.step(setting, FRAME_BUDGET_S);
             return;
         }
+        self.on_gpu = true;
         let Some(body) = self.body else { return };
         if self.finished() {
             return;
@@ -291,6 +295,13 @@ impl FateMapJob {
             let (rows, cols) = LEVELS[0];
             self.finish(FateGrid::from_outcomes(rows, cols, &self.first.1));
         }
+    }
+
+    /// The path the last frame's work took: `"gpu"` (batches through the
+    /// cloud's compute shader) or `"cpu"` (a slice classified on the CPU).
+    #[must_use]
+    pub fn path(&self) -> &'static str {
+        if self.on_gpu { "gpu" } else { "cpu" }
     }
 
     /// The GPU batch's `(samples advanced, samples to t_max)`, while one runs.

@@ -6,6 +6,14 @@
 //! frame, once the map has resolved (a native poll, or the browser's event
 //! loop).
 //!
+//! Each advance also copies the cloud's statistics (counts per fate) out,
+//! read back a frame or more later without waiting; once they say every
+//! start has settled, the batch stops advancing and reads its fates back
+//! at once. A settled start's fate and settling time never change again, so
+//! that ends the batch with the outcomes of the advance to `t_max`, at the
+//! time the slowest start settles (in Case I the slowest of a 128 × 256
+//! grid settles at t ≈ 390, where the map follows starts to 3000).
+//!
 //! The slice is at least [`FLOOR_PARTICLE_STEPS`] RK4 particle-steps a
 //! frame (as much as the cloud's own GPU path records), so slow frames —
 //! a CPU adapter drawing the page at 2 fps — do not starve it; it grows by
@@ -34,6 +42,8 @@ pub struct FateBatch {
     done: u64,
     per_frame: u32,
     floor: u32,
+    /// Whether the statistics said every start has settled.
+    all_settled: bool,
     reading: Option<(wgpu::Buffer, wgpu::Buffer, Mapped)>,
 }
 
@@ -74,6 +84,7 @@ impl FateBatch {
             done: 0,
             per_frame: floor,
             floor,
+            all_settled: false,
             reading: None,
         }
     }
@@ -82,6 +93,23 @@ impl FateBatch {
     #[must_use]
     pub fn progress(&self) -> (u64, u64) {
         (self.done, self.samples)
+    }
+
+    /// Whether the batch stopped advancing because every start had settled
+    /// (before `t_max`, or at it).
+    #[must_use]
+    pub fn all_settled(&self) -> bool {
+        self.all_settled
+    }
+
+    /// Takes the statistics of an earlier advance if they have arrived, and
+    /// notes when every start has settled.
+    fn look_at_stats(&mut self, device: &wgpu::Device) {
+        let _ = device.poll(wgpu::PollType::Poll);
+        if let Some((_, stats)) = self.cloud.take_stats() {
+            let settled: u64 = stats.counts[1..].iter().map(|&c| u64::from(c)).sum();
+            self.all_settled = settled >= self.starts.len() as u64;
+        }
     }
 
     /// One frame's work, `frame_s` the last frame's wall time: an advance,
@@ -93,7 +121,10 @@ impl FateBatch {
         queue: &wgpu::Queue,
         frame_s: f64,
     ) -> Option<Result<Vec<Outcome>, String>> {
-        if self.done < self.samples {
+        if self.done < self.samples && !self.all_settled {
+            self.look_at_stats(device);
+        }
+        if self.done < self.samples && !self.all_settled {
             self.per_frame = if frame_s > 0.050 {
                 (self.per_frame / 2).max(self.floor)
             } else if frame_s < 0.020 {
@@ -109,8 +140,14 @@ impl FateBatch {
                 self.done as f64 * SAMPLE_DT,
                 now as u32,
             );
-            queue.submit(Some(encoder.finish()));
             self.done += now;
+            let copied = self
+                .cloud
+                .record_stats_copy(&mut encoder, self.done as f64 * SAMPLE_DT);
+            queue.submit(Some(encoder.finish()));
+            if copied {
+                self.cloud.map_stats();
+            }
             return None;
         }
         let Some((particles, settle, mapped)) = &self.reading else {

@@ -44,20 +44,32 @@ try {
   console.log(`path ${name} (backend ${backend}), ${hash}, limit ${limitS} s`);
   await page.evaluate((h) => window.casimir.setHash(h), hash);
   const t0 = Date.now();
-  const seen = new Set();
+  const f0 = await page.evaluate(() => window.casimir.state().frames);
+  // The paths seen while each level was being computed (the state says
+  // "gpu" while a batch is in flight), and the levels in the order done.
+  const paths = {};
+  const done = [];
   let last = null;
   while ((Date.now() - t0) / 1000 < limitS) {
     last = await page.evaluate(() => window.casimir.state().fate_map);
+    if (last.computing) {
+      const k = last.computing.join("×");
+      (paths[k] ||= new Set()).add(last.path);
+    }
     const key = last.done ? last.done.join("×") : null;
-    if (key && !seen.has(key)) {
-      seen.add(key);
-      console.log(`${key} done at ${((Date.now() - t0) / 1000).toFixed(1)} s (next: ${last.computing ? last.computing.join("×") : "none"}, ${last.progress ? last.progress[1] : 0} starts, on the ${last.path} path)`);
+    if (key && !done.includes(key)) {
+      done.push(key);
+      const frames = (await page.evaluate(() => window.casimir.state().frames)) - f0;
+      const s = (Date.now() - t0) / 1000;
+      const via = [...(paths[key] || [])].join("+") || "(none seen)";
+      console.log(`${key} done at ${s.toFixed(1)} s on the ${via} path (${(frames / s).toFixed(1)} frames/s so far)`);
     }
     if (last.finished) break;
     await sleep(1000);
   }
   const s = ((Date.now() - t0) / 1000).toFixed(1);
-  if (last && last.finished && seen.has(finest)) {
+  if (last && last.gpu_error) console.log(`the GPU path failed: ${last.gpu_error}`);
+  if (last && last.finished && done.includes(finest)) {
     console.log(`finished: ${finest} done, ${s} s in all`);
     code = 0;
   } else if (last && last.stopped) {

@@ -277,6 +277,8 @@ async function runPath(name) {
     console.log(`   fate map levels: ${levels.map((l) => `${l.key} at ${l.s.toFixed(1)} s`).join(", ")}`);
     check(levels.some((l) => l.key === wantLevel), `${name}: #fates=on shows the fate map, ${wantLevel} within ${waitS} s (${levels.map((l) => l.key).join(", ")})`);
     check(page.url().includes("fates=on"), `${name}: the URL keeps fates=on`);
+    const fm = await page.evaluate(() => window.casimir.state().fate_map);
+    check(fm.path === wantPath && !fm.gpu_error, `${name}: the fate map is computed on the ${wantPath} path (${fm.path}${fm.gpu_error ? ", " + fm.gpu_error : ""})`);
     // Theorem 3.4's certified caps about both minor ends, each bounded at a
     // middle-axis end and smaller than its measured basin.
     const certified = (await page.evaluate(() => window.casimir.state().fate_map)).certified || [];
