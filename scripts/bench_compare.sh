@@ -28,7 +28,7 @@ echo "==> the cloud's GPU path (casimir fate --device gpu, 20 000 starts to t = 
 cargo build -q --release --bin casimir
 if line=$(target/release/casimir fate --n 20000 --t-max 100 --device gpu 2>&1 >/dev/null | grep 'particle-steps/s'); then
   echo "$line"
-  echo "$line" | sed -E 's/.*\(([0-9.e+]+) particle-steps\/s\).*/cloud_gpu_particle_steps_per_s \1/' | tee target/bench/gpu.txt
+  echo "$line" | sed -E 's/.*\(([0-9.e+]+) particle-steps\/s[,)].*/cloud_gpu_particle_steps_per_s \1/' | tee target/bench/gpu.txt
 else
   echo "no adapter that computes: cloud_gpu_particle_steps_per_s not measured" | tee target/bench/gpu.txt
 fi

@@ -285,12 +285,31 @@ fn the_app_fate_map_on_the_gpu_is_the_cpu_map() {
     }
 }
 
-/// A fate batch stops advancing once its statistics say every start has
-/// settled, and its outcomes are then those of the advance to `t_max`
-/// (`gpu_fates`): the same fate for every start, the same settling time.
+/// Every start followed to `t_max` on the GPU with no early end (one
+/// submit, no statistics looked at): what the early ends are checked
+/// against.
+fn gpu_fates_to_t_max(
+    gpu: &Gpu,
+    body: &RigidBody,
+    starts: &[[f64; 3]],
+    t_max: f64,
+) -> Vec<casimir_core::fate::Outcome> {
+    let cloud = GpuCloud::new(&gpu.device, &CloudSeed::new(0, body, starts, true));
+    let samples = (t_max / fate::SAMPLE_DT).floor() as u32;
+    let mut encoder = gpu.device.create_command_encoder(&Default::default());
+    cloud.record_advance(&gpu.queue, &mut encoder, 0.0, samples);
+    gpu.queue.submit(Some(encoder.finish()));
+    let (particles, settle) = cloud.read_back(&gpu.device, &gpu.queue).unwrap();
+    casimir::render::fate_batch::outcomes_of(starts, &particles, &settle)
+}
+
+/// A fate batch (the app's map) and `gpu_fates` (`casimir fate --device
+/// gpu`) stop advancing once the statistics say every start has settled,
+/// and their outcomes are then those of the advance to `t_max`: the same
+/// fate for every start, the same settling time.
 #[test]
 #[ignore = "needs a GPU adapter that computes (lavapipe); run by scripts/check.sh"]
-fn a_fate_batch_ends_once_every_start_has_settled() {
+fn the_gpu_paths_end_once_every_start_has_settled() {
     use casimir::render::fate_batch::FateBatch;
     let gpu = gpu();
     let body = RigidBody::paper();
@@ -312,9 +331,17 @@ fn a_fate_batch_ends_once_every_start_has_settled() {
         advanced * 3 < samples,
         "advanced {advanced} of {samples} samples, in {frames} frames"
     );
-    let full = gpu_fates(&gpu, &body, &starts, t_max).unwrap();
-    for (a, b) in outcomes.iter().zip(&full) {
-        assert_eq!(a.fate, b.fate, "{:?}", a.start);
-        assert!((a.t_settle - b.t_settle).abs() < 1e-3, "{a:?} vs {b:?}");
+    let (early, reached) =
+        casimir::native::headless::gpu_fates_timed(&gpu, &body, &starts, t_max).unwrap();
+    assert!(reached.t < t_max / 3.0, "{reached:?}");
+    let full = gpu_fates_to_t_max(&gpu, &body, &starts, t_max);
+    for (name, outcomes) in [("the batch", &outcomes), ("gpu_fates", &early)] {
+        for (a, b) in outcomes.iter().zip(&full) {
+            assert_eq!(a.fate, b.fate, "{name}: {:?}", a.start);
+            assert!(
+                (a.t_settle - b.t_settle).abs() < 1e-3,
+                "{name}: {a:?} vs {b:?}"
+            );
+        }
     }
 }

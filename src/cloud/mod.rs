@@ -422,8 +422,7 @@ impl Cloud {
         for (c, &v) in counts.iter_mut().zip(&gpu.counts).skip(1) {
             *c = v as usize;
         }
-        let settled: usize = counts[1..].iter().sum();
-        counts[0] = self.len().saturating_sub(settled);
+        counts[0] = self.len().saturating_sub(gpu.settled() as usize);
         self.stats = CloudStats {
             n: self.len(),
             counts,

@@ -6,6 +6,7 @@ pub mod commands;
 pub mod custom_cli;
 pub mod flags;
 pub mod gpu;
+pub mod gpu_fates;
 pub mod headless;
 pub mod output;
 pub mod poisson_cli;

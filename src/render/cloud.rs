@@ -191,6 +191,12 @@ pub struct GpuStats {
 }
 
 impl GpuStats {
+    /// The particles settled so far (on any fate code).
+    #[must_use]
+    pub fn settled(&self) -> u64 {
+        self.counts[1..].iter().map(|&c| u64::from(c)).sum()
+    }
+
     /// The median settling time from the histogram (the geometric centre of
     /// the median's bin, so within about 2 %).
     #[must_use]

@@ -107,8 +107,7 @@ impl FateBatch {
     fn look_at_stats(&mut self, device: &wgpu::Device) {
         let _ = device.poll(wgpu::PollType::Poll);
         if let Some((_, stats)) = self.cloud.take_stats() {
-            let settled: u64 = stats.counts[1..].iter().map(|&c| u64::from(c)).sum();
-            self.all_settled = settled >= self.starts.len() as u64;
+            self.all_settled = stats.settled() >= self.starts.len() as u64;
         }
     }
 

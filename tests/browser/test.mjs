@@ -11,8 +11,8 @@
 // navigation, leave state() valid, the frames coming and no page error;
 // `#cloud=20000` runs the cloud on the GPU path under WebGPU and the CPU path
 // under WebGL2, and its settled fraction grows; #fates=on shows the fate map
-// (its levels timed; 64×128 within a minute on WebGL2, 32×64 within two on
-// WebGPU). Once, on the WebGL2 path, the
+// (its levels timed; 64×128 within a minute on WebGL2, the whole map to
+// 512×1024 within seven on WebGPU, computed on the GPU path). Once, on the WebGL2 path, the
 // page as people use it: on a 390×844 touch phone the panel is a drawer and the
 // 3D view covers ≥ 60 % of the screen, a one-finger drag changes camera.yaw and
 // a pinch lowers camera.distance, two fingers moved together pan
@@ -261,21 +261,24 @@ async function runPath(name) {
     await page.evaluate(() => window.casimir.setHash("#case=I&fates=on"));
     const fateStart = Date.now();
     const levels = [];
-    // On WebGPU the levels go to the GPU as batches; here that GPU is
-    // SwiftShader, compute emulated on the CPU, which took 41 s for the first
-    // level where the WebGL2 page's CPU slice took 8 s: the check there asks
-    // for the first level in two minutes.
-    const wantLevel = name === "webgpu" ? "32×64" : "64×128";
-    const waitS = Number(process.env.FATE_MAP_WAIT_S || (name === "webgpu" ? 120 : 60));
+    let stopped = null;
+    // On WebGPU the levels go to the GPU as batches (here SwiftShader,
+    // compute emulated on the CPU), each ending when all its starts have
+    // settled: the whole map, to 512×1024, took 62 s here (tests/browser/
+    // fate_map.mjs), and the check asks for it within 7 minutes. On WebGL2
+    // the CPU classifies a slice per frame: 64×128 within a minute.
+    const wantLevel = name === "webgpu" ? "512×1024" : "64×128";
+    const waitS = Number(process.env.FATE_MAP_WAIT_S || (name === "webgpu" ? 420 : 60));
     while ((Date.now() - fateStart) / 1000 < waitS) {
       const f = await page.evaluate(() => window.casimir.state().fate_map);
       const key = f.done ? f.done.join("×") : null;
       if (key && !levels.find((l) => l.key === key)) levels.push({ key, s: (Date.now() - fateStart) / 1000 });
-      if (f.finished || (!process.env.FATE_MAP_WAIT_S && levels.some((l) => l.key === wantLevel))) break;
+      stopped = f.stopped;
+      if (f.finished || f.stopped || (!process.env.FATE_MAP_WAIT_S && levels.some((l) => l.key === wantLevel))) break;
       await sleep(500);
     }
     console.log(`   fate map levels: ${levels.map((l) => `${l.key} at ${l.s.toFixed(1)} s`).join(", ")}`);
-    check(levels.some((l) => l.key === wantLevel), `${name}: #fates=on shows the fate map, ${wantLevel} within ${waitS} s (${levels.map((l) => l.key).join(", ")})`);
+    check(levels.some((l) => l.key === wantLevel), `${name}: #fates=on shows the fate map, ${wantLevel} within ${waitS} s (${levels.map((l) => l.key).join(", ")}${stopped ? "; " + stopped : ""})`);
     check(page.url().includes("fates=on"), `${name}: the URL keeps fates=on`);
     const fm = await page.evaluate(() => window.casimir.state().fate_map);
     check(fm.path === wantPath && !fm.gpu_error, `${name}: the fate map is computed on the ${wantPath} path (${fm.path}${fm.gpu_error ? ", " + fm.gpu_error : ""})`);

@@ -321,12 +321,9 @@ fn classify_all(
         }
         Device::Gpu => {
             let gpu = crate::native::headless::Gpu::on(args.backend)?;
-            let (outcomes, rate) =
+            let (outcomes, advanced) =
                 crate::native::headless::gpu_fates_timed(&gpu, body, starts, args.t_max)?;
-            (
-                outcomes,
-                format!("{} ({rate:.3e} particle-steps/s)", gpu.describe()),
-            )
+            (outcomes, advanced.describe(&gpu, args.t_max))
         }
     })
 }

@@ -118,13 +118,10 @@ pub(crate) fn fate(run: &TypedFate<'_>) -> Result<(), CliError> {
         }
         Device::Gpu => {
             let gpu = crate::native::gpu::Gpu::on(run.backend)?;
-            let (outcomes, rate) = crate::native::headless::gpu_typed_fates(
+            let (outcomes, advanced) = crate::native::headless::gpu_typed_fates(
                 &gpu, system, &settler, &points, run.t_max,
             )?;
-            (
-                outcomes,
-                format!("{} ({rate:.3e} particle-steps/s)", gpu.describe()),
-            )
+            (outcomes, advanced.describe(&gpu, run.t_max))
         }
     };
     let seconds = start.elapsed().as_secs_f64();
