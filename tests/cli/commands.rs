@@ -331,18 +331,19 @@ fn screenshot_frames_writes_a_numbered_sequence_of_distinct_frames() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
-/// `casimir fate --grid`: the rows are the documented (θ, φ) grid, row by
-/// row, and their fates are what an independent follow of the same start
-/// gives (DOP853 at rtol 1e-11 through `Simulation`, to t = 3000, ending
-/// near the +x₃ or −x₃ end); `--equirect` writes the grid one pixel a start;
-/// bad grids are refused.
+/// `casimir fate --grid 256x512`: the rows are the documented (θ, φ) grid,
+/// row by row, and their fates are what an independent follow of the same
+/// start gives (DOP853 at rtol 1e-11 through `Simulation`, to t = 3000,
+/// ending near the +x₃ or −x₃ end) for ≥ 99 % of a random subset of about
+/// 200; `--equirect` writes the grid one pixel a start; bad grids are
+/// refused.
 #[test]
 fn fate_grid_is_the_grid_and_agrees_with_an_independent_follow() {
     let eq = std::env::temp_dir().join(format!("casimir-equirect-{}.png", std::process::id()));
     let out = casimir(&[
         "fate",
         "--grid",
-        "16x32",
+        "256x512",
         "--equirect",
         eq.to_str().unwrap(),
     ]);
@@ -355,22 +356,24 @@ fn fate_grid_is_the_grid_and_agrees_with_an_independent_follow() {
     let mut lines = text.lines();
     assert_eq!(lines.next(), Some("i,j,x1,x2,x3,fate,t_settle"));
     let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
-    assert_eq!(rows.len(), 16 * 32);
+    const ROWS: usize = 256;
+    const COLS: usize = 512;
+    assert_eq!(rows.len(), ROWS * COLS);
     let paper = casimir_core::Setting::paper();
     let h = casimir_core::RigidBody::paper().energy(&paper.x0);
     let image = image::open(&eq).unwrap().to_rgba8();
-    assert_eq!(image.dimensions(), (32, 16));
+    assert_eq!(image.dimensions(), (COLS as u32, ROWS as u32));
     let mut seed = 7u64;
     let mut agree = 0;
     let mut followed = 0;
     for (n, r) in rows.iter().enumerate() {
-        let (i, j) = (n / 32, n % 32);
+        let (i, j) = (n / COLS, n % COLS);
         assert_eq!(
             (r[0], r[1]),
             (i.to_string().as_str(), j.to_string().as_str())
         );
-        let theta = std::f64::consts::PI * (i as f64 + 0.5) / 16.0;
-        let phi = std::f64::consts::TAU * (j as f64 + 0.5) / 32.0;
+        let theta = std::f64::consts::PI * (i as f64 + 0.5) / ROWS as f64;
+        let phi = std::f64::consts::TAU * (j as f64 + 0.5) / COLS as f64;
         let u = [
             theta.sin() * phi.cos(),
             theta.sin() * phi.sin(),
@@ -389,7 +392,7 @@ fn fate_grid_is_the_grid_and_agrees_with_an_independent_follow() {
         let p = image.get_pixel(j as u32, i as u32);
         assert_eq!(p[0] > 55, r[5] == "+3", "{r:?}: pixel {p:?}");
         seed = seed.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1);
-        if !(seed >> 33).is_multiple_of(5) {
+        if !(seed >> 33).is_multiple_of(640) {
             continue;
         }
         let mut setting = paper;
@@ -409,7 +412,8 @@ fn fate_grid_is_the_grid_and_agrees_with_an_independent_follow() {
         followed += 1;
         agree += usize::from(fate == r[5]);
     }
-    assert!(followed > 60, "{followed}");
+    eprintln!("fate --grid 256x512: {agree} of {followed} followed starts agree");
+    assert!(followed > 150, "{followed}");
     assert!(agree * 100 >= 99 * followed, "{agree} of {followed} agree");
     let _ = std::fs::remove_file(&eq);
     assert_usage_error(&["fate", "--grid", "0x5"], "--grid");
