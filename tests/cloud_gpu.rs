@@ -242,18 +242,26 @@ fn the_cloud_computes_only_where_four_storage_buffers_a_stage_are_allowed() {
     }
 }
 
-/// The app's fate map on the GPU path (`FateMapJob::step_gpu`, a batch per
-/// level advanced over frames and read back without blocking) gives the CPU
-/// path's grids: the first two levels of the paper's Case I map, ≥ 99 % of
+/// The app's fate map on the GPU path (`FateMapJob::step_gpu`, batches
+/// advanced over frames and read back without blocking, another batch
+/// where a level's list grew along the boundaries found) gives the CPU
+/// path's grids: the first two levels of the paper's Case I map and the
+/// first three of Case III at M₀ = 0.6 (where the lists grow), ≥ 99 % of
 /// cells the same fate at each.
 #[test]
 #[ignore = "needs a GPU adapter that computes (lavapipe); run by scripts/check.sh"]
 fn the_app_fate_map_on_the_gpu_is_the_cpu_map() {
-    use casimir::fate_map::FateMapJob;
     let gpu = gpu();
-    let setting = casimir_core::Setting::paper();
+    let mut case_iii = casimir_core::Setting::paper();
+    case_iii.case = Case::III { m0: 0.6 };
+    app_fate_map_on_both_paths(&gpu, casimir_core::Setting::paper(), &[32, 64]);
+    app_fate_map_on_both_paths(&gpu, case_iii, &[32, 64, 128]);
+}
+
+fn app_fate_map_on_both_paths(gpu: &Gpu, setting: casimir_core::Setting, levels: &[usize]) {
+    use casimir::fate_map::FateMapJob;
     let (mut on_gpu, mut on_cpu) = (FateMapJob::default(), FateMapJob::default());
-    for level in [32usize, 64] {
+    for &level in levels {
         let mut frames = 0;
         while on_gpu.done.as_ref().is_none_or(|d| d.grid.rows < level) {
             on_gpu.step_gpu(&setting, &gpu.device, &gpu.queue, 0.01);

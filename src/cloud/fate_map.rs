@@ -11,8 +11,9 @@
 //! single-threaded page too. The first level ([`LEVELS`]`[0]`, 32 × 64) is
 //! classified start by start; each next level doubles the resolution and
 //! classifies only the cells whose coarse cell or one of its neighbours has
-//! another fate ([`casimir_core::fate_grid::Refinement`]), so the work
-//! follows the boundaries rather than the area. Each level is shown as soon
+//! another fate, and then the cells next to classified ones of another
+//! fate until they agree ([`casimir_core::fate_grid::Refinement`]), so the
+//! work follows the boundaries rather than the area. Each level is shown as soon
 //! as it is complete. Before a level starts the job estimates its time from
 //! the speed it measured so far, and stops (saying so) when that is more
 //! than [`LEVEL_LIMIT_S`]. `casimir fate --out` computes the same levels at
@@ -135,9 +136,12 @@ pub fn refined_grid(
     let mut map = FateGrid::from_outcomes(rows, cols, &first);
     for _ in 1..levels.clamp(1, LEVELS.len()) {
         let mut refine = Refinement::of(&map);
-        let starts = refine.remaining(body, h);
-        for o in &fate::map(body, &starts, t_max, threads) {
-            refine.record(o);
+        // Rounds: the list grows along the boundaries each one finds.
+        while !refine.finished() {
+            let starts = refine.remaining(body, h);
+            for o in &fate::map(body, &starts, t_max, threads) {
+                refine.record(o);
+            }
         }
         map = refine.into_grid();
     }
@@ -289,7 +293,12 @@ impl FateMapJob {
             for o in &outcomes {
                 refine.record(o);
             }
-            self.finish(refine.into_grid());
+            if refine.finished() {
+                self.finish(refine.into_grid());
+            } else {
+                // The list grew along the boundaries found: another batch.
+                self.refine = Some(refine);
+            }
         } else {
             self.first.1.extend(outcomes);
             let (rows, cols) = LEVELS[0];
@@ -510,5 +519,33 @@ mod tests {
                 .iter()
                 .all(|o| ((body.energy(&o.start) - h) / h).abs() < 1e-12)
         );
+    }
+
+    /// Case III at M₀ = 0.6 (the basins spiral about the ends of the minor
+    /// axis, the grid's poles, in bands narrower than the coarse cells):
+    /// the refined 128 × 256 map is the uniform grid's, cell for cell, with
+    /// a third of the cells classified. (Without following the boundaries
+    /// the refinement finds, 612 cells near the poles kept a coarse fate.)
+    #[test]
+    fn the_refined_map_is_the_whole_grid_s_where_the_basins_spiral() {
+        let mut setting = Setting::paper();
+        setting.case = casimir_core::Case::III { m0: 0.6 };
+        let body = setting.body().unwrap();
+        let h = body.energy(&setting.x0);
+        let threads = std::thread::available_parallelism().map_or(1, std::num::NonZero::get);
+        let refined = refined_grid(&body, h, T_MAX, 3, threads);
+        assert_eq!((refined.rows, refined.cols), (128, 256));
+        let whole = fate::map(&body, &grid(&body, h, 128, 256), T_MAX, threads);
+        let differ: Vec<usize> = (0..whole.len())
+            .filter(|&n| whole[n].fate != refined.cells[n].fate)
+            .collect();
+        assert!(
+            differ.is_empty(),
+            "{} cells differ: {:?}…",
+            differ.len(),
+            &differ[..differ.len().min(8)]
+        );
+        let share = refined.classified_share();
+        assert!(share < 0.5, "{share}");
     }
 }

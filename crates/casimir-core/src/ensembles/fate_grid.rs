@@ -145,11 +145,24 @@ impl FateGrid {
 
 /// A grid twice as fine as `coarse`, being filled: the cells to classify
 /// (near a boundary of the coarse grid) and the rest taken from it.
+///
+/// The cells to classify grow as the boundaries are found: once every cell
+/// on the list is classified, each inherited cell next to a classified one
+/// of another fate is classified too (it may lie on a boundary the coarse
+/// grid did not see, a band narrower than its cells), and so on until every
+/// classified cell agrees with its inherited neighbours. Each cell is
+/// classified at most once, so this ends; at worst it classifies the whole
+/// grid.
 #[derive(Clone, Debug)]
 pub struct Refinement {
     grid: FateGrid,
     todo: Vec<usize>,
     next: usize,
+    /// Whether a cell is on `todo` (classified or still to be).
+    queued: Vec<bool>,
+    /// Where in `todo` the cells not yet looked at by [`Refinement::grow`]
+    /// begin.
+    grown: usize,
 }
 
 impl Refinement {
@@ -172,11 +185,47 @@ impl Refinement {
                 });
             }
         }
+        let mut queued = vec![false; rows * cols];
+        for &n in &todo {
+            queued[n] = true;
+        }
         Self {
             grid: FateGrid { rows, cols, cells },
             todo,
             next: 0,
+            queued,
+            grown: 0,
         }
+    }
+
+    /// Once every cell on the list is classified: puts on it each inherited
+    /// cell next to a classified cell (of those not looked at before) of
+    /// another fate.
+    fn grow(&mut self) {
+        if self.next < self.todo.len() {
+            return;
+        }
+        let (rows, cols) = (self.grid.rows as isize, self.grid.cols as isize);
+        let end = self.todo.len();
+        for k in self.grown..end {
+            let n = self.todo[k];
+            let fate = self.grid.cells[n].fate;
+            let (i, j) = ((n / self.grid.cols) as isize, (n % self.grid.cols) as isize);
+            for di in -1..=1 {
+                for dj in -1..=1 {
+                    let ni = i + di;
+                    if ni < 0 || ni >= rows {
+                        continue;
+                    }
+                    let m = (ni * cols + (j + dj).rem_euclid(cols)) as usize;
+                    if !self.queued[m] && self.grid.cells[m].fate != fate {
+                        self.queued[m] = true;
+                        self.todo.push(m);
+                    }
+                }
+            }
+        }
+        self.grown = end;
     }
 
     /// The fine grid's size.
@@ -199,11 +248,13 @@ impl Refinement {
         Some((n, grid_start(body, h, rows, cols, n / cols, n % cols)))
     }
 
-    /// Records the outcome of the cell [`Refinement::next_start`] gave.
+    /// Records the outcome of the cell [`Refinement::next_start`] gave; after
+    /// the last on the list, the list grows along the boundaries found.
     pub fn record(&mut self, outcome: &Outcome) {
         if let Some(&n) = self.todo.get(self.next) {
             self.grid.cells[n] = GridCell::of(outcome);
             self.next += 1;
+            self.grow();
         }
     }
 
@@ -337,5 +388,53 @@ mod tests {
         }
         let share = fine.classified_share();
         assert!(share > 0.0 && share < 1.0, "{share}");
+    }
+
+    #[test]
+    fn a_refinement_follows_a_band_the_coarse_grid_did_not_see() {
+        // The truth on a 16 × 32 grid: fate b on row 5 from column 2 to 27
+        // (a band one fine cell high), a elsewhere. The 8 × 16 coarse grid
+        // sees b in one cell only (its row 2 samples fine row 5 at coarse
+        // column 3): at first the refinement lists the fine cells about
+        // that one coarse cell, then it follows the band to both ends.
+        let (a, b) = (
+            Fate::AxisEnd { axis: 2, sign: 1 },
+            Fate::AxisEnd { axis: 2, sign: -1 },
+        );
+        let (rows, cols) = (16, 32);
+        let truth = |n: usize| {
+            let (i, j) = (n / cols, n % cols);
+            if i == 5 && (2..28).contains(&j) { b } else { a }
+        };
+        let cell = |fate| GridCell {
+            fate,
+            t_settle: 1.0,
+            inherited: false,
+        };
+        let mut coarse = FateGrid {
+            rows: 8,
+            cols: 16,
+            cells: vec![cell(a); 128],
+        };
+        coarse.cells[2 * 16 + 3] = cell(b);
+        let mut refine = Refinement::of(&coarse);
+        let (_, first) = refine.progress();
+        assert_eq!(first, 9 * 4, "the fine cells of 3 × 3 coarse cells");
+        let (body, h) = paper_level();
+        while let Some((n, x)) = refine.next_start(&body, h) {
+            refine.record(&Outcome {
+                start: x,
+                fate: truth(n),
+                t_settle: 1.0,
+            });
+        }
+        assert!(refine.finished());
+        let (classified, listed) = refine.progress();
+        assert_eq!(classified, listed);
+        assert!(listed > first && listed < rows * cols, "{listed}");
+        let fine = refine.into_grid();
+        for (n, c) in fine.cells.iter().enumerate() {
+            assert_eq!(c.fate, truth(n), "cell ({}, {})", n / cols, n % cols);
+        }
     }
 }
