@@ -255,21 +255,36 @@ fn the_app_fate_map_on_the_gpu_is_the_cpu_map() {
     let mut case_iii = casimir_core::Setting::paper();
     case_iii.case = Case::III { m0: 0.6 };
     app_fate_map_on_both_paths(&gpu, casimir_core::Setting::paper(), &[32, 64]);
-    app_fate_map_on_both_paths(&gpu, case_iii, &[32, 64, 128]);
+    // Case III's short rounds (under `GPU_MIN_BATCH` starts) take the CPU.
+    let cpu_frames = app_fate_map_on_both_paths(&gpu, case_iii, &[32, 64, 128]);
+    assert!(cpu_frames > 0);
 }
 
-fn app_fate_map_on_both_paths(gpu: &Gpu, setting: casimir_core::Setting, levels: &[usize]) {
+/// Runs the GPU job and the CPU job through `levels`, checking each level;
+/// the GPU job's frames that took the CPU's slice after its first level.
+fn app_fate_map_on_both_paths(
+    gpu: &Gpu,
+    setting: casimir_core::Setting,
+    levels: &[usize],
+) -> usize {
     use casimir::fate_map::FateMapJob;
     let (mut on_gpu, mut on_cpu) = (FateMapJob::default(), FateMapJob::default());
+    let mut cpu_frames = 0;
     for &level in levels {
-        let mut frames = 0;
+        let (mut frames, mut gpu_frames) = (0, 0);
         while on_gpu.done.as_ref().is_none_or(|d| d.grid.rows < level) {
             on_gpu.step_gpu(&setting, &gpu.device, &gpu.queue, 0.01);
             frames += 1;
+            // (A job's first frame takes the CPU: it sets the level up.)
+            if on_gpu.path() == "gpu" {
+                gpu_frames += 1;
+            } else if on_gpu.done.is_some() {
+                cpu_frames += 1;
+            }
             assert!(frames < 100_000, "the GPU path stalls at {level}");
         }
         assert!(on_gpu.gpu_error.is_none(), "{:?}", on_gpu.gpu_error);
-        assert_eq!(on_gpu.path(), "gpu");
+        assert!(gpu_frames > 0, "{level}: no frame on the GPU");
         while on_cpu.done.as_ref().is_none_or(|d| d.grid.rows < level) {
             on_cpu.step(&setting, 1.0);
         }
@@ -291,6 +306,7 @@ fn app_fate_map_on_both_paths(gpu: &Gpu, setting: casimir_core::Setting, levels:
             a.cells.len()
         );
     }
+    cpu_frames
 }
 
 /// Every start followed to `t_max` on the GPU with no early end (one

@@ -631,9 +631,8 @@ impl CasimirApp {
             && self.run.spec().is_none()
             && !self.fate_map.finished()
         {
-            // Where the device computes, the GPU path; else the CPU's slice,
-            // which takes the cloud's share of a slow frame (a CPU WebGL2
-            // draws one in ~0.5 s) so that it does not crawl there.
+            // Where the device computes, the GPU path; else the CPU's slice
+            // (`fate_map::cpu_budget`).
             let gpu = render_state
                 .filter(|rs| crate::render::cloud::supports_compute(&rs.adapter, &rs.device));
             let frame_s = f64::from(ui.input(|i| i.unstable_dt));
@@ -643,8 +642,7 @@ impl CasimirApp {
                         .step_gpu(self.run.setting(), &rs.device, &rs.queue, frame_s);
                 }
                 None => {
-                    let budget = crate::cloud::fate_map::FRAME_BUDGET_S
-                        .max(crate::cloud::CPU_FRAME_SHARE * frame_s.min(1.0));
+                    let budget = crate::cloud::fate_map::cpu_budget(frame_s);
                     self.fate_map.step(self.run.setting(), budget);
                 }
             }

@@ -38,6 +38,21 @@ pub const FRAME_BUDGET_S: f64 = 0.006;
 /// the speed measured so far, within the frame budget).
 pub const LEVEL_LIMIT_S: f64 = 600.0;
 
+/// A list of fewer starts than this is classified on the CPU, a slice a
+/// frame, even where the GPU path runs: a GPU batch waits for its slowest
+/// start and then its read-back, some frames whatever its size, and the
+/// rounds that follow the boundaries a level finds are often tens of cells
+/// (Case III at M₀ = 0.6: hundreds of rounds at 512 × 1024).
+pub const GPU_MIN_BATCH: usize = 64;
+
+/// The CPU's slice of a frame that took `frame_s`: [`FRAME_BUDGET_S`], or
+/// the cloud's share of a slow frame (a CPU WebGL2 draws one in ~0.5 s), so
+/// that the map does not crawl there.
+#[must_use]
+pub fn cpu_budget(frame_s: f64) -> f64 {
+    FRAME_BUDGET_S.max(crate::cloud::CPU_FRAME_SHARE * frame_s.min(1.0))
+}
+
 /// sRGB colours of the fates, by [`Fate::code`]; the same as the cloud's
 /// (`PALETTE` in `shaders/common.wgsl`), so the cloud and the map agree.
 pub const FATE_COLORS: [[f32; 3]; 8] = [
@@ -247,7 +262,8 @@ impl FateMapJob {
     /// ([`crate::render::fate_batch::FateBatch`]) advanced a slice per frame
     /// (`frame_s` the last frame's wall time), their outcomes recorded when
     /// they arrive. A failure is kept in [`FateMapJob::gpu_error`] and the
-    /// CPU path ([`FateMapJob::step`]) goes on from where it stood.
+    /// CPU path ([`FateMapJob::step`]) goes on from where it stood. Fewer
+    /// than [`GPU_MIN_BATCH`] starts left take the CPU's slice instead.
     pub fn step_gpu(
         &mut self,
         setting: &Setting,
@@ -263,6 +279,10 @@ impl FateMapJob {
         self.on_gpu = true;
         let Some(body) = self.body else { return };
         if self.finished() {
+            return;
+        }
+        if self.batch.is_none() && self.left() < GPU_MIN_BATCH {
+            self.step(setting, cpu_budget(frame_s));
             return;
         }
         let (batch, started) = self.batch.get_or_insert_with(|| {
@@ -311,6 +331,17 @@ impl FateMapJob {
     #[must_use]
     pub fn path(&self) -> &'static str {
         if self.on_gpu { "gpu" } else { "cpu" }
+    }
+
+    /// The starts of the level being computed still to classify.
+    fn left(&self) -> usize {
+        match &self.refine {
+            Some(r) => {
+                let (classified, listed) = r.progress();
+                listed - classified
+            }
+            None => self.first.0.len() - self.first.1.len(),
+        }
     }
 
     /// The GPU batch's `(samples advanced, samples to t_max)`, while one runs.
