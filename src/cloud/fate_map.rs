@@ -42,7 +42,7 @@ pub const LEVEL_LIMIT_S: f64 = 600.0;
 /// frame, even where the GPU path runs: a GPU batch waits for its slowest
 /// start and then its read-back, some frames whatever its size, and the
 /// rounds that follow the boundaries a level finds are often tens of cells
-/// (Case III at M₀ = 0.6: hundreds of rounds at 512 × 1024).
+/// (Case III at M₀ = 0.6: 8 to 96 a round on its first three levels).
 pub const GPU_MIN_BATCH: usize = 64;
 
 /// The CPU's slice of a frame that took `frame_s`: [`FRAME_BUDGET_S`], or
