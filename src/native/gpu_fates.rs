@@ -208,17 +208,13 @@ pub fn advance_until(
             now as u32,
         );
         done += now;
-        let copied = cloud.record_stats_copy(&mut encoder, done as f64 * SAMPLE_DT);
+        cloud.record_stats_copy(&mut encoder, done as f64 * SAMPLE_DT);
         gpu.queue.submit(Some(encoder.finish()));
-        if copied {
-            cloud.map_stats();
-        }
+        cloud.map_stats();
         gpu.device
             .poll(wgpu::PollType::wait_indefinitely())
             .map_err(|e| anyhow!("waiting for the GPU: {e}"))?;
-        if let Some((_, stats)) = cloud.take_stats()
-            && stats.settled() >= u64::from(cloud.len())
-        {
+        if cloud.all_settled() == Some(true) {
             break;
         }
     }

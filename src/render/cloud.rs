@@ -471,6 +471,14 @@ impl GpuCloud {
         ))
     }
 
+    /// Whether every particle had settled, by the statistics of a
+    /// read-back that resolved since the last look ([`GpuCloud::take_stats`]);
+    /// `None` while none has.
+    pub fn all_settled(&self) -> Option<bool> {
+        self.take_stats()
+            .map(|(_, stats)| stats.settled() >= u64::from(self.len()))
+    }
+
     /// Records copies of the particles and the settling times into `particles`
     /// and `settle` (16 and 4 bytes a particle).
     pub fn record_copies(

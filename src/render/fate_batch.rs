@@ -106,8 +106,8 @@ impl FateBatch {
     /// notes when every start has settled.
     fn look_at_stats(&mut self, device: &wgpu::Device) {
         let _ = device.poll(wgpu::PollType::Poll);
-        if let Some((_, stats)) = self.cloud.take_stats() {
-            self.all_settled = stats.settled() >= self.starts.len() as u64;
+        if let Some(all) = self.cloud.all_settled() {
+            self.all_settled = all;
         }
     }
 
@@ -140,13 +140,10 @@ impl FateBatch {
                 now as u32,
             );
             self.done += now;
-            let copied = self
-                .cloud
+            self.cloud
                 .record_stats_copy(&mut encoder, self.done as f64 * SAMPLE_DT);
             queue.submit(Some(encoder.finish()));
-            if copied {
-                self.cloud.map_stats();
-            }
+            self.cloud.map_stats();
             return None;
         }
         let Some((particles, settle, mapped)) = &self.reading else {
