@@ -392,9 +392,10 @@ impl RawSetting {
     #[must_use]
     pub fn from_setting(setting: &Setting) -> Self {
         let (dt, rtol, atol) = match setting.method {
-            Method::Rk4 { dt } | Method::Midpoint { dt } | Method::Gauss4 { dt } => {
-                (dt, DEFAULT_RTOL, DEFAULT_ATOL)
-            }
+            Method::Rk4 { dt }
+            | Method::Midpoint { dt }
+            | Method::Gauss4 { dt }
+            | Method::DiscreteGradient { dt } => (dt, DEFAULT_RTOL, DEFAULT_ATOL),
             Method::Dp54 { rtol, atol } | Method::Dop853 { rtol, atol } => (DEFAULT_DT, rtol, atol),
             Method::Exact => (DEFAULT_DT, DEFAULT_RTOL, DEFAULT_ATOL),
         };

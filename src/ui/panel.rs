@@ -654,6 +654,7 @@ fn integrator_label(kind: MethodKind) -> &'static str {
         MethodKind::Dop853 => "DOP853 (Dormand–Prince 8), adaptive",
         MethodKind::Midpoint => "implicit midpoint (conserves H)",
         MethodKind::Gauss4 => "Gauss–Legendre 4 (conserves H)",
+        MethodKind::DiscreteGradient => "discrete gradient (H kept, C never rises)",
         MethodKind::Exact => "exact (Jacobi elliptic; free body only)",
     }
 }

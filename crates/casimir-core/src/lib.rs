@@ -9,7 +9,8 @@
 //! - [`rigid_body`] and [`case`]: the free rigid body with the paper's Casimir
 //!   cases, Lyapunov functions and predicted limits (§4);
 //! - [`attitude`]: the body's orientation integrated with the momentum;
-//! - [`integrators`]: RK4, Dormand–Prince 5(4), DOP853, implicit midpoint and Gauss-4;
+//! - [`integrators`]: RK4, Dormand–Prince 5(4), DOP853, implicit midpoint, Gauss-4
+//!   and the discrete-gradient method;
 //! - [`trajectory`] and [`simulation`]: driving a run;
 //! - [`analysis`], [`period`], [`checks`]: numerical derivatives, the free-body
 //!   period and the paper's claims checked one by one;
@@ -52,9 +53,10 @@ pub use attitude::WithAttitude;
 pub use case::{AxisKind, Case, CaseKind};
 pub use error::{ParameterError, StepError};
 pub use integrators::{
-    AnyIntegrator, Dop853, Dp54, Gauss, Integrator, Method, MethodKind, Rk4, Step, Work,
+    AnyIntegrator, DiscreteGradient, Dop853, Dp54, Gauss, Integrator, Method, MethodKind, Rk4,
+    Step, Work,
 };
 pub use rigid_body::{InertiaOrder, Prediction, RigidBody};
 pub use simulation::{Sample, Setting, Simulation};
-pub use system::{Dissipated, HamiltonPoisson, VectorField, dissipation_matrix_apply};
+pub use system::{Dissipated, HamiltonPoisson, PaperParts, VectorField, dissipation_matrix_apply};
 pub use vector::Vector;

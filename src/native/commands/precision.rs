@@ -184,7 +184,8 @@ fn method_parameters(method: &casimir_core::Method) -> (Option<f64>, Option<f64>
     match *method {
         casimir_core::Method::Rk4 { dt }
         | casimir_core::Method::Midpoint { dt }
-        | casimir_core::Method::Gauss4 { dt } => (Some(dt), None),
+        | casimir_core::Method::Gauss4 { dt }
+        | casimir_core::Method::DiscreteGradient { dt } => (Some(dt), None),
         casimir_core::Method::Dp54 { rtol, .. } | casimir_core::Method::Dop853 { rtol, .. } => {
             (None, Some(rtol))
         }

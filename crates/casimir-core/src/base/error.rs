@@ -180,6 +180,13 @@ pub enum StepError {
         /// Time of the step.
         t: f64,
     },
+    /// The discrete-gradient method was given a field without the paper's
+    /// pieces (`H`, `C`, `Π`).
+    #[error("the discrete-gradient integrator needs the system's H, C and Π, and this field (t = {}) has none: choose another integrator", time(*t))]
+    NoPaperParts {
+        /// Time of the step.
+        t: f64,
+    },
     /// The implicit stage equations did not converge.
     #[error("the implicit stage equations did not converge at t = {} with h = {h:.1e}; reduce dt", time(*t))]
     NoConvergence {

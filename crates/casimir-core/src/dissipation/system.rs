@@ -38,6 +38,73 @@ pub trait VectorField<const N: usize> {
     ) -> Option<Vector<N>> {
         None
     }
+
+    /// The paper's pieces of this field (`H`, `C`, the kept `Kⱼ`, `Π`, the
+    /// gain), for the integrators that keep them step by step (the
+    /// discrete-gradient method); `None` for a field that is not a dissipated
+    /// Hamilton–Poisson system.
+    fn paper_parts(&self) -> Option<&dyn PaperParts<N>> {
+        None
+    }
+}
+
+/// A dissipated Hamilton–Poisson system `ẋ = Π∇H − k‖∇H‖²P∇C` on the first
+/// [`PaperParts::variables`] components of a state of ℝᴺ, `P` the projector
+/// off `span{∇H, ∇Kⱼ}` (for no kept Casimir, `−‖∇H‖²P∇C = G∇C`). The other
+/// components (an attitude, the zeros that pad ℝⁿ into ℝ⁹) are carried: they
+/// move by the field's own velocity, which may depend on the variables.
+///
+/// Gradients are vectors of ℝᴺ with zeros past the variables.
+pub trait PaperParts<const N: usize> {
+    /// How many leading components are the system's variables.
+    fn variables(&self) -> usize;
+    /// How many components after the variables move (by the field's own
+    /// velocity, an attitude's four); the rest stay as they are.
+    fn carried(&self) -> usize {
+        0
+    }
+    /// The dissipation gain `k` (0 for a system without dissipation).
+    fn dissipation_gain(&self) -> f64;
+    /// `H(x)`.
+    fn h_value(&self, x: &Vector<N>) -> f64;
+    /// `∇H(x)`.
+    fn h_gradient(&self, x: &Vector<N>) -> Vector<N>;
+    /// The dissipated Casimir `C(x)`.
+    fn c_value(&self, x: &Vector<N>) -> f64;
+    /// `∇C(x)`.
+    fn c_gradient(&self, x: &Vector<N>) -> Vector<N>;
+    /// `K₀(x)` where the dissipated Casimir is `C = φ(K₀)` for a Casimir `K₀`
+    /// of `Π` (the rigid body's `C₀`, a typed system's `K`); `None` where `C`
+    /// is given as it is (a system on ℝⁿ).
+    fn k0_value(&self, _x: &Vector<N>) -> Option<f64> {
+        None
+    }
+    /// `∇K₀(x)`.
+    fn k0_gradient(&self, _x: &Vector<N>) -> Vector<N> {
+        [0.0; N]
+    }
+    /// `φ(k)`.
+    fn phi_value(&self, k: f64) -> f64 {
+        k
+    }
+    /// `φ′(k)`.
+    fn phi_derivative(&self, _k: f64) -> f64 {
+        1.0
+    }
+    /// How many Casimirs are kept (constant under the dissipation too).
+    fn kept(&self) -> usize {
+        0
+    }
+    /// The kept Casimir `Kⱼ(x)`, `j < kept()`.
+    fn k_value(&self, _j: usize, _x: &Vector<N>) -> f64 {
+        0.0
+    }
+    /// `∇Kⱼ(x)`.
+    fn k_gradient(&self, _j: usize, _x: &Vector<N>) -> Vector<N> {
+        [0.0; N]
+    }
+    /// `Π(x)·v` on the variables (zeros past them).
+    fn poisson_apply(&self, x: &Vector<N>, v: &Vector<N>) -> Vector<N>;
 }
 
 /// A Hamilton–Poisson system `(ℝⁿ, Π, H)` together with one chosen Casimir `C`.

@@ -8,6 +8,9 @@
 //!   equations are solved to round-off, so they conserve every quadratic first
 //!   integral exactly: `H`, which the paper's dissipation conserves (Lemma 2.2),
 //!   stays constant to ~1e-15 for any step size.
+//! - [`DiscreteGradient`]: Gonzalez's discrete gradients on the paper's
+//!   structure (order 2): `H` and every kept Casimir constant to round-off
+//!   and `C` non-increasing at every step, for any `H` and any step size.
 //!
 //! A step is computed into a new state and checked before it is returned: a
 //! non-finite result is an error and the caller's state is left unchanged.
@@ -15,6 +18,7 @@
 //! dispatches to the chosen one at run time. [`trajectory`] drives one
 //! integrator over a run, behind the run guards.
 
+mod discrete_gradient;
 mod dop853;
 mod dopri;
 mod exact_flow;
@@ -22,6 +26,7 @@ mod gauss;
 mod rk4;
 pub mod trajectory;
 
+pub use discrete_gradient::{DiscreteGradient, Faults, MAX_HALVINGS};
 pub use dop853::Dop853;
 pub use dopri::Dp54;
 pub use exact_flow::ExactFlow;
@@ -149,16 +154,37 @@ pub enum Method {
         /// Step size.
         dt: f64,
     },
+    /// The discrete-gradient method (order 2) with fixed step `dt`, see
+    /// [`DiscreteGradient`].
+    DiscreteGradient {
+        /// Step size.
+        dt: f64,
+    },
     /// The closed-form solution (the free body only), see [`ExactFlow`].
     Exact,
 }
 
 impl Method {
     /// The names accepted by [`Method::parse`].
-    pub const NAMES: [&'static str; 6] = ["rk4", "dp54", "dop853", "midpoint", "gauss4", "exact"];
+    pub const NAMES: [&'static str; 7] = [
+        "rk4",
+        "dp54",
+        "dop853",
+        "midpoint",
+        "gauss4",
+        "discrete-gradient",
+        "exact",
+    ];
 
     /// The names of the methods that integrate (every name but `exact`).
-    pub const INTEGRATORS: [&'static str; 5] = ["rk4", "dp54", "dop853", "midpoint", "gauss4"];
+    pub const INTEGRATORS: [&'static str; 6] = [
+        "rk4",
+        "dp54",
+        "dop853",
+        "midpoint",
+        "gauss4",
+        "discrete-gradient",
+    ];
 
     /// Builds a method from its name and settings.
     ///
@@ -179,6 +205,7 @@ impl Method {
             Self::Dop853 { .. } => MethodKind::Dop853,
             Self::Midpoint { .. } => MethodKind::Midpoint,
             Self::Gauss4 { .. } => MethodKind::Gauss4,
+            Self::DiscreteGradient { .. } => MethodKind::DiscreteGradient,
             Self::Exact => MethodKind::Exact,
         }
     }
@@ -216,7 +243,10 @@ impl Method {
             }
         };
         match *self {
-            Self::Rk4 { dt } | Self::Midpoint { dt } | Self::Gauss4 { dt } => check("dt", dt),
+            Self::Rk4 { dt }
+            | Self::Midpoint { dt }
+            | Self::Gauss4 { dt }
+            | Self::DiscreteGradient { dt } => check("dt", dt),
             Self::Dp54 { rtol, atol } | Self::Dop853 { rtol, atol } => {
                 range("rtol", rtol, Self::RTOL_RANGE)
                     .and_then(|()| range("atol", atol, Self::ATOL_RANGE))
@@ -241,6 +271,7 @@ impl Method {
             Self::Dop853 { .. } => "dop853",
             Self::Midpoint { .. } => "midpoint",
             Self::Gauss4 { .. } => "gauss4",
+            Self::DiscreteGradient { .. } => "discrete-gradient",
             Self::Exact => "exact",
         }
     }
@@ -249,7 +280,10 @@ impl Method {
     #[must_use]
     pub fn fixed_step(&self) -> Option<f64> {
         match *self {
-            Self::Rk4 { dt } | Self::Midpoint { dt } | Self::Gauss4 { dt } => Some(dt),
+            Self::Rk4 { dt }
+            | Self::Midpoint { dt }
+            | Self::Gauss4 { dt }
+            | Self::DiscreteGradient { dt } => Some(dt),
             Self::Dp54 { .. } | Self::Dop853 { .. } | Self::Exact => None,
         }
     }
@@ -259,7 +293,10 @@ impl Method {
     pub fn conserves_quadratics(&self) -> bool {
         matches!(
             self,
-            Self::Midpoint { .. } | Self::Gauss4 { .. } | Self::Exact
+            Self::Midpoint { .. }
+                | Self::Gauss4 { .. }
+                | Self::DiscreteGradient { .. }
+                | Self::Exact
         )
     }
 
@@ -272,6 +309,9 @@ impl Method {
             Self::Dop853 { rtol, atol } => AnyIntegrator::Dop853(Dop853::new(rtol, atol)),
             Self::Midpoint { dt } => AnyIntegrator::Gauss(Gauss::midpoint(dt)),
             Self::Gauss4 { dt } => AnyIntegrator::Gauss(Gauss::gauss4(dt)),
+            Self::DiscreteGradient { dt } => {
+                AnyIntegrator::DiscreteGradient(DiscreteGradient::new(dt))
+            }
             Self::Exact => AnyIntegrator::Exact(ExactFlow::new()),
         }
     }
@@ -300,26 +340,32 @@ pub enum MethodKind {
     Midpoint,
     /// See [`Method::Gauss4`].
     Gauss4,
+    /// See [`Method::DiscreteGradient`].
+    DiscreteGradient,
     /// See [`Method::Exact`].
     Exact,
 }
 
 impl MethodKind {
     /// Every kind, in the order of [`Method::NAMES`].
-    pub const ALL: [Self; 6] = [
+    pub const ALL: [Self; 7] = [
         Self::Rk4,
         Self::Dp54,
         Self::Dop853,
         Self::Midpoint,
         Self::Gauss4,
+        Self::DiscreteGradient,
         Self::Exact,
     ];
 
-    /// Parses an integrator name.
+    /// Parses an integrator name (`dg` is `discrete-gradient`).
     ///
     /// # Errors
     /// An unknown name.
     pub fn parse(name: &str) -> Result<Self, ParameterError> {
+        if name == "dg" {
+            return Ok(Self::DiscreteGradient);
+        }
         Self::ALL
             .into_iter()
             .find(|k| k.name() == name)
@@ -341,6 +387,7 @@ impl MethodKind {
             Self::Dop853 => Method::Dop853 { rtol, atol },
             Self::Midpoint => Method::Midpoint { dt },
             Self::Gauss4 => Method::Gauss4 { dt },
+            Self::DiscreteGradient => Method::DiscreteGradient { dt },
             Self::Exact => Method::Exact,
         }
     }
@@ -354,7 +401,10 @@ impl MethodKind {
     /// Whether the method takes a fixed step `dt`.
     #[must_use]
     pub fn has_fixed_step(self) -> bool {
-        matches!(self, Self::Rk4 | Self::Midpoint | Self::Gauss4)
+        matches!(
+            self,
+            Self::Rk4 | Self::Midpoint | Self::Gauss4 | Self::DiscreteGradient
+        )
     }
 }
 
@@ -369,6 +419,8 @@ pub enum AnyIntegrator<const N: usize> {
     Dop853(Dop853<N>),
     /// See [`Gauss`].
     Gauss(Gauss),
+    /// See [`DiscreteGradient`].
+    DiscreteGradient(DiscreteGradient),
     /// See [`ExactFlow`].
     Exact(ExactFlow),
 }
@@ -386,6 +438,7 @@ impl<const N: usize> Integrator<N> for AnyIntegrator<N> {
             Self::Dp54(i) => i.step(f, t, x, h_max),
             Self::Dop853(i) => i.step(f, t, x, h_max),
             Self::Gauss(i) => Integrator::<N>::step(i, f, t, x, h_max),
+            Self::DiscreteGradient(i) => Integrator::<N>::step(i, f, t, x, h_max),
             Self::Exact(i) => Integrator::<N>::step(i, f, t, x, h_max),
         }
     }
@@ -415,6 +468,7 @@ impl<const N: usize> Integrator<N> for AnyIntegrator<N> {
             Self::Dp54(i) => i.work(),
             Self::Dop853(i) => i.work(),
             Self::Gauss(i) => Integrator::<N>::work(i),
+            Self::DiscreteGradient(i) => Integrator::<N>::work(i),
             Self::Exact(i) => Integrator::<N>::work(i),
         }
     }

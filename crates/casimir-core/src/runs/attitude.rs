@@ -18,7 +18,7 @@
 use glam::{DQuat, DVec3};
 
 use crate::base::vector::{Vector, cross, dot};
-use crate::dissipation::system::VectorField;
+use crate::dissipation::system::{PaperParts, VectorField};
 use crate::systems::rigid_body::RigidBody;
 
 /// The rigid body's momentum and attitude as one vector field on ℝ⁷.
@@ -105,6 +105,10 @@ impl VectorField<7> for WithAttitude<'_> {
         Some(out)
     }
 
+    fn paper_parts(&self) -> Option<&dyn PaperParts<7>> {
+        Some(self)
+    }
+
     fn project(&self, state: &mut Vector<7>) {
         let n =
             (state[3] * state[3] + state[4] * state[4] + state[5] * state[5] + state[6] * state[6])
@@ -114,6 +118,68 @@ impl VectorField<7> for WithAttitude<'_> {
                 *s /= n;
             }
         }
+    }
+}
+
+/// A system on ℝ³ in the 7-state of a run: its pieces on the momentum block,
+/// `carried` of the four attitude components moving (4 for the rigid body's
+/// attitude, 0 for a typed system's frozen one).
+pub trait InSevenState {
+    /// The system on ℝ³.
+    fn inner(&self) -> &dyn PaperParts<3>;
+    /// How many attitude components move.
+    fn carried_attitude(&self) -> usize;
+}
+
+impl InSevenState for WithAttitude<'_> {
+    fn inner(&self) -> &dyn PaperParts<3> {
+        self.0
+    }
+    fn carried_attitude(&self) -> usize {
+        4
+    }
+}
+
+fn lift(v: Vector<3>) -> Vector<7> {
+    join(&v, &[0.0; 4])
+}
+
+impl<T: InSevenState> PaperParts<7> for T {
+    fn variables(&self) -> usize {
+        3
+    }
+    fn carried(&self) -> usize {
+        self.carried_attitude()
+    }
+    fn dissipation_gain(&self) -> f64 {
+        self.inner().dissipation_gain()
+    }
+    fn h_value(&self, x: &Vector<7>) -> f64 {
+        self.inner().h_value(&split(x).0)
+    }
+    fn h_gradient(&self, x: &Vector<7>) -> Vector<7> {
+        lift(self.inner().h_gradient(&split(x).0))
+    }
+    fn c_value(&self, x: &Vector<7>) -> f64 {
+        self.inner().c_value(&split(x).0)
+    }
+    fn c_gradient(&self, x: &Vector<7>) -> Vector<7> {
+        lift(self.inner().c_gradient(&split(x).0))
+    }
+    fn k0_value(&self, x: &Vector<7>) -> Option<f64> {
+        self.inner().k0_value(&split(x).0)
+    }
+    fn k0_gradient(&self, x: &Vector<7>) -> Vector<7> {
+        lift(self.inner().k0_gradient(&split(x).0))
+    }
+    fn phi_value(&self, k: f64) -> f64 {
+        self.inner().phi_value(k)
+    }
+    fn phi_derivative(&self, k: f64) -> f64 {
+        self.inner().phi_derivative(k)
+    }
+    fn poisson_apply(&self, x: &Vector<7>, v: &Vector<7>) -> Vector<7> {
+        lift(self.inner().poisson_apply(&split(x).0, &split(v).0))
     }
 }
 

@@ -15,7 +15,7 @@
 
 use crate::base::error::StepError;
 use crate::base::vector::Vector;
-use crate::dissipation::system::VectorField;
+use crate::dissipation::system::{PaperParts, VectorField};
 use crate::integrators::trajectory::{ENERGY_DRIFT_BOUND, EnergyWatch, Guard, sample_guarded};
 use crate::integrators::{Integrator, Method, Work};
 use crate::systems::poisson::{MAX_VARS, PoissonSystem};
@@ -91,16 +91,70 @@ pub fn sample_poisson(
 }
 
 /// A system of `n ≤ 9` variables as a field on ℝ⁹: its field in the first
-/// `n` components, 0 in the rest.
-struct Padded<'a> {
+/// `n` components, 0 in the rest (what every integrator advances).
+#[derive(Clone, Copy, Debug)]
+pub struct Padded<'a> {
     system: &'a PoissonSystem,
     n: usize,
+}
+
+impl<'a> Padded<'a> {
+    /// `system` in ℝ⁹.
+    #[must_use]
+    pub fn new(system: &'a PoissonSystem) -> Self {
+        Self {
+            system,
+            n: system.dim(),
+        }
+    }
 }
 
 impl VectorField<MAX_VARS> for Padded<'_> {
     fn eval(&self, x: &Vector<MAX_VARS>) -> Vector<MAX_VARS> {
         let f = self.system.field(&x[..self.n]);
         std::array::from_fn(|i| if i < self.n { f[i] } else { 0.0 })
+    }
+
+    fn paper_parts(&self) -> Option<&dyn PaperParts<MAX_VARS>> {
+        Some(self)
+    }
+}
+
+/// A gradient of ℝⁿ padded with zeros into ℝ⁹.
+fn pad(v: &[f64]) -> Vector<MAX_VARS> {
+    std::array::from_fn(|i| v.get(i).copied().unwrap_or(0.0))
+}
+
+impl PaperParts<MAX_VARS> for Padded<'_> {
+    fn variables(&self) -> usize {
+        self.n
+    }
+    fn dissipation_gain(&self) -> f64 {
+        self.system.gain
+    }
+    fn h_value(&self, x: &Vector<MAX_VARS>) -> f64 {
+        self.system.energy(&x[..self.n])
+    }
+    fn h_gradient(&self, x: &Vector<MAX_VARS>) -> Vector<MAX_VARS> {
+        pad(&self.system.grad_energy(&x[..self.n]))
+    }
+    fn c_value(&self, x: &Vector<MAX_VARS>) -> f64 {
+        self.system.casimir(&x[..self.n])
+    }
+    fn c_gradient(&self, x: &Vector<MAX_VARS>) -> Vector<MAX_VARS> {
+        pad(&self.system.grad_casimir(&x[..self.n]))
+    }
+    fn kept(&self) -> usize {
+        self.system.kept()
+    }
+    fn k_value(&self, j: usize, x: &Vector<MAX_VARS>) -> f64 {
+        self.system.kept_value(j, &x[..self.n])
+    }
+    fn k_gradient(&self, j: usize, x: &Vector<MAX_VARS>) -> Vector<MAX_VARS> {
+        pad(&self.system.grad_kept(j, &x[..self.n]))
+    }
+    fn poisson_apply(&self, x: &Vector<MAX_VARS>, v: &Vector<MAX_VARS>) -> Vector<MAX_VARS> {
+        pad(&self.system.poisson(&x[..self.n], &v[..self.n]))
     }
 }
 
@@ -130,7 +184,7 @@ fn run(
 ) -> PoissonRun {
     let n = x0.len();
     let start: Vector<MAX_VARS> = std::array::from_fn(|i| x0.get(i).copied().unwrap_or(0.0));
-    let field = Padded { system, n };
+    let field = Padded::new(system);
     let mut integrator = method.build::<MAX_VARS>();
     let energy = |x: &Vector<MAX_VARS>| system.energy(&x[..n]);
     let h0 = system.energy(x0);

@@ -8,10 +8,10 @@
 
 use crate::base::error::{ParameterError, StepError};
 use crate::base::vector::{Vector, is_finite};
-use crate::dissipation::system::VectorField;
+use crate::dissipation::system::{PaperParts, VectorField};
 use crate::integrators::trajectory::{ENERGY_DRIFT_BOUND, EnergyWatch, Guard, advance_guarded};
 use crate::integrators::{AnyIntegrator, Integrator, Method, Work};
-use crate::runs::attitude::{WithAttitude, join, split};
+use crate::runs::attitude::{InSevenState, WithAttitude, join, split};
 use crate::systems::case::Case;
 use crate::systems::custom::CustomSystem;
 use crate::systems::rigid_body::{Prediction, RigidBody};
@@ -119,6 +119,19 @@ impl VectorField<7> for Frozen<'_> {
     fn eval(&self, state: &Vector<7>) -> Vector<7> {
         let dx = self.0.eval(&split(state).0);
         [dx[0], dx[1], dx[2], 0.0, 0.0, 0.0, 0.0]
+    }
+
+    fn paper_parts(&self) -> Option<&dyn PaperParts<7>> {
+        Some(self)
+    }
+}
+
+impl InSevenState for Frozen<'_> {
+    fn inner(&self) -> &dyn PaperParts<3> {
+        self.0
+    }
+    fn carried_attitude(&self) -> usize {
+        0
     }
 }
 

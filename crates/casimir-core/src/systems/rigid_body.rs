@@ -19,7 +19,9 @@
 use crate::base::error::ParameterError;
 use crate::base::vector::{Vector, cross, dot, norm_squared};
 use crate::dissipation::subject::Subject;
-use crate::dissipation::system::{HamiltonPoisson, VectorField, dissipation_matrix_apply};
+use crate::dissipation::system::{
+    HamiltonPoisson, PaperParts, VectorField, dissipation_matrix_apply,
+};
 use crate::systems::case::{AxisKind, Case};
 
 /// How the moments of inertia compare with the paper's assumption `I₁ > I₂ > I₃`.
@@ -487,6 +489,46 @@ impl VectorField<3> for RigidBody {
         crate::systems::exact::FreeBody::new(self.inertia, anchor)
             .ok()
             .map(|f| f.at(elapsed + h))
+    }
+
+    fn paper_parts(&self) -> Option<&dyn PaperParts<3>> {
+        Some(self)
+    }
+}
+
+impl PaperParts<3> for RigidBody {
+    fn variables(&self) -> usize {
+        3
+    }
+    fn dissipation_gain(&self) -> f64 {
+        self.effective_gain()
+    }
+    fn h_value(&self, x: &Vector<3>) -> f64 {
+        self.energy(x)
+    }
+    fn h_gradient(&self, x: &Vector<3>) -> Vector<3> {
+        self.angular_velocity(x)
+    }
+    fn c_value(&self, x: &Vector<3>) -> f64 {
+        self.case_casimir(x)
+    }
+    fn c_gradient(&self, x: &Vector<3>) -> Vector<3> {
+        HamiltonPoisson::casimir_gradient(self, x)
+    }
+    fn k0_value(&self, x: &Vector<3>) -> Option<f64> {
+        Some(Self::standard_casimir(x))
+    }
+    fn k0_gradient(&self, x: &Vector<3>) -> Vector<3> {
+        *x
+    }
+    fn phi_value(&self, k: f64) -> f64 {
+        self.case.phi(k, self.major_moment())
+    }
+    fn phi_derivative(&self, k: f64) -> f64 {
+        self.case.phi_prime(k, self.major_moment())
+    }
+    fn poisson_apply(&self, x: &Vector<3>, v: &Vector<3>) -> Vector<3> {
+        cross(x, v)
     }
 }
 

@@ -20,7 +20,7 @@ use crate::systems::case::Case;
 use crate::systems::exact::FreeBody;
 use crate::systems::rigid_body::RigidBody;
 
-/// The fixed steps tried for rk4, midpoint and gauss4.
+/// The fixed steps tried for rk4, midpoint, gauss4 and discrete-gradient.
 pub const STEPS: [f64; 7] = [0.4, 0.2, 0.1, 0.05, 0.025, 0.0125, 0.00625];
 /// The relative tolerances tried for dp54 and dop853 (`atol = rtol/100`).
 pub const TOLERANCES: [f64; 10] = [
@@ -36,6 +36,7 @@ pub fn methods() -> Vec<Method> {
         |dt| Method::Rk4 { dt },
         |dt| Method::Midpoint { dt },
         |dt| Method::Gauss4 { dt },
+        |dt| Method::DiscreteGradient { dt },
     ] {
         all.extend(STEPS.iter().map(|&dt| make(dt)));
     }

@@ -23,7 +23,9 @@
 use crate::base::expr::{Dual, Formula, FormulaError, Hyper, Names, gradient_pair};
 use crate::base::vector::{Vector, cross, dot, norm, norm_squared};
 use crate::dissipation::subject::Subject;
-use crate::dissipation::system::{HamiltonPoisson, VectorField, dissipation_matrix_apply};
+use crate::dissipation::system::{
+    HamiltonPoisson, PaperParts, VectorField, dissipation_matrix_apply,
+};
 
 /// Which of the three formulas a problem is in.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -503,6 +505,46 @@ impl VectorField<3> for CustomSystem {
             return std::array::from_fn(|i| free[i] + d * torque[i]);
         }
         self.eval_general(x)
+    }
+
+    fn paper_parts(&self) -> Option<&dyn PaperParts<3>> {
+        Some(self)
+    }
+}
+
+impl PaperParts<3> for CustomSystem {
+    fn variables(&self) -> usize {
+        3
+    }
+    fn dissipation_gain(&self) -> f64 {
+        self.gain
+    }
+    fn h_value(&self, x: &Vector<3>) -> f64 {
+        self.energy(x)
+    }
+    fn h_gradient(&self, x: &Vector<3>) -> Vector<3> {
+        self.h.gradient(x).g
+    }
+    fn c_value(&self, x: &Vector<3>) -> f64 {
+        self.dissipated_casimir(x)
+    }
+    fn c_gradient(&self, x: &Vector<3>) -> Vector<3> {
+        HamiltonPoisson::casimir_gradient(self, x)
+    }
+    fn k0_value(&self, x: &Vector<3>) -> Option<f64> {
+        Some(self.k.value(x))
+    }
+    fn k0_gradient(&self, x: &Vector<3>) -> Vector<3> {
+        self.k.gradient(x).g
+    }
+    fn phi_value(&self, k: f64) -> f64 {
+        self.phi.as_ref().map_or(k, |phi| phi.value(&[k, 0.0, 0.0]))
+    }
+    fn phi_derivative(&self, k: f64) -> f64 {
+        self.phi_slope(k)
+    }
+    fn poisson_apply(&self, x: &Vector<3>, v: &Vector<3>) -> Vector<3> {
+        cross(&self.k.gradient(x).g, v)
     }
 }
 

@@ -375,6 +375,24 @@ impl PoissonSystem {
         Self::gradient(&self.h, x, self.dim())
     }
 
+    /// `∇C(x)`.
+    #[must_use]
+    pub fn grad_casimir(&self, x: &[f64]) -> Vec<f64> {
+        Self::gradient(&self.c, x, self.dim())
+    }
+
+    /// `Kⱼ(x)`.
+    #[must_use]
+    pub fn kept_value(&self, j: usize, x: &[f64]) -> f64 {
+        self.keep[j].eval::<f64>(x)
+    }
+
+    /// `∇Kⱼ(x)`.
+    #[must_use]
+    pub fn grad_kept(&self, j: usize, x: &[f64]) -> Vec<f64> {
+        Self::gradient(&self.keep[j], x, self.dim())
+    }
+
     fn gradient(f: &Formula, x: &[f64], n: usize) -> Vec<f64> {
         f.eval::<Grad>(x).g[..n].to_vec()
     }
