@@ -6,8 +6,9 @@
 //! integrates the run again from `t = 0` to its current time with the same
 //! setting and integrator, sampled as the user asked ([`Sampling`]: N rows
 //! per time unit, or every accepted step) — the rows `casimir simulate
-//! --t-end T --rate N|steps` prints for that setting. The CSV's first line
-//! (a `#` comment) and the JSON's `sampling` say how it was sampled.
+//! --t-end T --rate N|steps` prints for that setting. Every CSV starts with
+//! its header, as every reader's defaults expect; the file name
+//! (`…-20-per-unit.csv`) and the JSON's `sampling` say how it was sampled.
 //! A run on ℝⁿ keeps its samples, so its export ([`rn_trajectory`]) writes
 //! those up to the time shown, in the columns of `casimir simulate` on ℝⁿ.
 
@@ -362,6 +363,16 @@ pub fn rows(
     let failed = |sim: &Simulation, e: &dyn std::fmt::Display| {
         Some(format!("the export stopped at t = {:.3}: {e}", sim.time()))
     };
+    if let Some(count) = sampling.rows(t_end)
+        && count > EXPORT_MAX_ROWS as f64
+    {
+        let e = format!(
+            "{} rows up to t = {} is more than the {EXPORT_MAX_ROWS} an export holds; choose fewer rows per time unit",
+            casimir_core::error::number(count),
+            casimir_core::error::number(t_end)
+        );
+        return (rows, Some(e));
+    }
     let Some(times) = sampling.times(t_end) else {
         // Every accepted step: one step per call.
         rows.push(sim.sample());
@@ -397,16 +408,24 @@ pub fn rows(
     (rows, None)
 }
 
-/// The CSV's first line: how the rows were sampled, as a `#` comment
-/// (`numpy.loadtxt` skips it; pandas with `comment="#"`).
+/// The file name of a trajectory export sampled as `sampling`: the CSV's
+/// header is its first line (what every reader's defaults expect), so how it
+/// was sampled goes into the name, `casimir-case-I-t12-20-per-unit.csv`
+/// (and into the JSON's `sampling`).
 #[must_use]
-pub fn sampling_line(sampling: Sampling, rows: &[Sample], method: &str) -> String {
-    let t_end = rows.last().map_or(0.0, |s| s.t);
-    format!(
-        "# casimir: sampled at {}, t = 0 to {t_end}, {} rows, integrator {method}",
-        sampling.describe(),
-        rows.len()
-    )
+pub fn sampled_file_name(run: &Run, kind: Kind, sampling: Sampling) -> String {
+    let name = file_name(run, kind);
+    match kind {
+        Kind::Csv | Kind::Json => {
+            let tag = match sampling {
+                Sampling::PerUnit(n) => format!("{n}-per-unit"),
+                Sampling::Steps => "every-step".to_owned(),
+            };
+            let ext = format!(".{}", kind.extension());
+            format!("{}-{tag}{ext}", name.trim_end_matches(&ext))
+        }
+        _ => name,
+    }
 }
 
 /// The JSON's `sampling`: `{ rule: "per time unit" | "steps", rate, rows,
@@ -447,8 +466,6 @@ pub fn trajectory(run: &Run, kind: Kind, sampling: Sampling) -> Result<Vec<u8>, 
             if let Some(e) = error {
                 return Err(e);
             }
-            let first = sampling_line(sampling, &rows, setting.method.name());
-            writeln!(out, "{first}").map_err(|e| e.to_string())?;
             write_csv(&mut out, &rows, system.is_some()).map_err(|e| e.to_string())?;
         }
         Kind::Json => {
@@ -520,13 +537,17 @@ mod tests {
         run.advance_to(12.5, 1_000_000).expect("runs");
         let csv = String::from_utf8(trajectory(&run, Kind::Csv, ONE).expect("csv")).expect("utf8");
         let lines: Vec<&str> = csv.lines().collect();
+        assert_eq!(lines[0], CSV_HEADER, "the header is the first line");
+        assert_eq!(lines.len(), 1 + 13 + 1, "t = 0…12 and 12.5");
         assert_eq!(
-            lines[0],
-            "# casimir: sampled at 1 row per time unit, t = 0 to 12.5, 14 rows, integrator dp54"
+            sampled_file_name(&run, Kind::Csv, ONE),
+            "casimir-case-I-t12-1-per-unit.csv"
         );
-        assert_eq!(lines[1], CSV_HEADER);
-        assert_eq!(lines.len(), 2 + 13 + 1, "t = 0…12 and 12.5");
-        let last: Vec<f64> = lines[15]
+        assert_eq!(
+            sampled_file_name(&run, Kind::Json, Sampling::Steps),
+            "casimir-case-I-t12-every-step.json"
+        );
+        let last: Vec<f64> = lines[14]
             .split(',')
             .map(|v| v.parse().expect("number"))
             .collect();

@@ -58,10 +58,13 @@ impl CasimirApp {
                 }
             }
             Kind::Csv | Kind::Json => {
-                match crate::export::trajectory(&self.run, kind, self.edit.raw.sampling) {
-                    Ok(bytes) => {
-                        self.deliver(crate::export::file_name(&self.run, kind), kind, bytes)
-                    }
+                let sampling = self.edit.raw.sampling;
+                match crate::export::trajectory(&self.run, kind, sampling) {
+                    Ok(bytes) => self.deliver(
+                        crate::export::sampled_file_name(&self.run, kind, sampling),
+                        kind,
+                        bytes,
+                    ),
                     Err(e) => self.export_message = Some(format!("export failed: {e}")),
                 }
             }

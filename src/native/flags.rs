@@ -43,6 +43,7 @@ pub fn step_failure(e: &StepError, setting: &Setting) -> String {
         StepError::StepUnderflow { .. } => "loosen --rtol / --atol, or reduce --gain",
         StepError::NoConvergence { .. } => "reduce --dt",
         StepError::NoExactSolution { .. } => "use --case free, or another --integrator",
+        StepError::NoPaperParts { .. } => "choose another --integrator",
     };
     format!("integration stopped: {e}; {flag}")
 }

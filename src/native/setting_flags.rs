@@ -30,7 +30,7 @@ pub struct SettingFlags {
     /// Dissipation gain k > 0 (k = 1 is the paper).
     #[arg(long, default_value_t = 1.0, value_parser = params::positive, allow_hyphen_values = true)]
     gain: f64,
-    /// Integrator: rk4, dp54, dop853, midpoint, gauss4, or exact (the free body's closed form).
+    /// Integrator: rk4, dp54, dop853, midpoint, gauss4, discrete-gradient (dg: H kept, C never rises), or exact (the free body's closed form).
     #[arg(long, default_value = "dp54", value_parser = params::integrator_name)]
     integrator: casimir_core::MethodKind,
     /// Fixed step of rk4, midpoint and gauss4.

@@ -14,7 +14,7 @@ pub struct Entry {
 }
 
 /// The gallery, in the order the panel lists it.
-pub const GALLERY: [Entry; 16] = [
+pub const GALLERY: [Entry; 17] = [
     Entry {
         name: "Paper, Figure 1",
         hash: "#case=I&inertia=4,1.5,1&x0=-0.1,0.2,0.175&integrator=dp54",
@@ -49,6 +49,11 @@ pub const GALLERY: [Entry; 16] = [
         name: "Case III limit cycle",
         hash: "#case=III&m0=0.25&inertia=4,1.5,1&x0=0.1,0.2,0.5&integrator=dp54",
         line: "M₀ = 0.25: the critical sphere φ′(C₀) = 0 cuts the level, and the motion settles on a free-body orbit at C₀ = 0.15625, not on an axis.",
+    },
+    Entry {
+        name: "Discrete gradient at dt = 5",
+        hash: "#case=I&inertia=4,1.5,1&x0=-0.1,0.2,0.175&integrator=discrete-gradient&dt=5",
+        line: "Case I with steps of 5 time units: the discrete-gradient method keeps H to round-off and lowers C at every step, so it still ends on the minor axis of the same level (RK4 at this step ends on the axis of another energy, |ΔH|/H = 8e-4).",
     },
     Entry {
         name: "Tennis-racket flip (free body)",

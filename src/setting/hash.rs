@@ -444,6 +444,21 @@ mod tests {
     }
 
     #[test]
+    fn the_discrete_gradient_method_loads_as_dg_and_by_its_name() {
+        for name in ["dg", "discrete-gradient"] {
+            let (raw, messages) = parse(&format!("#case=I&integrator={name}&dt=5"));
+            assert!(messages.is_empty(), "{messages:?}");
+            assert_eq!(raw.integrator, casimir_core::MethodKind::DiscreteGradient);
+            assert_eq!(
+                raw.build().map(|s| s.method),
+                Ok(casimir_core::Method::DiscreteGradient { dt: 5.0 })
+            );
+            let (again, _) = parse(&format(&raw));
+            assert_eq!(again.build(), raw.build());
+        }
+    }
+
+    #[test]
     fn round_trip() {
         let (raw, messages) = parse(
             "#case=II&inertia=4,1.5,1&x0=0.2,-0.1,0.15&m0=0.25&gain=1&integrator=gauss4&dt=0.05",

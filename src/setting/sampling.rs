@@ -63,8 +63,21 @@ impl Sampling {
         }
     }
 
+    /// How many rows [`Sampling::times`] would give up to `t_end`, counted
+    /// without building them (`None` for [`Sampling::Steps`]), so that a
+    /// limit is checked before any memory is taken.
+    #[must_use]
+    pub fn rows(self, t_end: f64) -> Option<f64> {
+        let Self::PerUnit(n) = self else { return None };
+        let rate = f64::from(n);
+        let count = (t_end.max(0.0) * rate + 1e-9).floor();
+        let end_extra = if count / rate < t_end { 1.0 } else { 0.0 };
+        Some(count + 1.0 + end_extra)
+    }
+
     /// The sample times from 0 to `t_end` (with `t_end` itself last), or
     /// `None` for [`Sampling::Steps`], whose times are the integrator's.
+    /// Callers check [`Sampling::rows`] against their limit first.
     #[must_use]
     pub fn times(self, t_end: f64) -> Option<Vec<f64>> {
         let Self::PerUnit(n) = self else { return None };
@@ -108,5 +121,14 @@ mod tests {
         assert_eq!(Sampling::PerUnit(10).times(0.3).expect("times").len(), 4);
         assert_eq!(Sampling::PerUnit(4).times(0.0), Some(vec![0.0]));
         assert_eq!(Sampling::Steps.times(3.0), None);
+        for (n, t) in [(1, 3.0), (10, 3.05), (10, 0.3), (4, 0.0), (7, 1.0 / 3.0)] {
+            let s = Sampling::PerUnit(n);
+            assert_eq!(
+                s.rows(t),
+                s.times(t).map(|v| v.len() as f64),
+                "{n} per unit to {t}"
+            );
+        }
+        assert_eq!(Sampling::PerUnit(1000).rows(1e6), Some(1e9 + 1.0));
     }
 }

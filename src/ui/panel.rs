@@ -456,6 +456,10 @@ fn integrator_section(
                 5,
             );
         });
+        if raw.integrator == MethodKind::DiscreteGradient {
+            ui.weak("H kept to round-off, C non-increasing at every step, at any dt")
+                .on_hover_text("a discrete-gradient step keeps ΔH = 0 and every kept Casimir exactly, and ΔC = −h·k·|∇̄H|²·|P∇̄C|² ≤ 0 (docs/integrators.md)");
+        }
     }
     field_error(
         ui,

@@ -389,17 +389,18 @@ async function asPeopleUseIt() {
       let ok = false;
       if (kind === "csv") {
         const lines = bytes.toString().trim().split("\n");
-        ok = lines[0].startsWith("# casimir: sampled at 1 row per time unit") && lines[1] === "t,x1,x2,x3,H,C0,C,L,q0,q1,q2,q3" && lines.length > 4 && lines[2].split(",").length === 12;
+        ok = lines[0] === "t,x1,x2,x3,H,C0,C,L,q0,q1,q2,q3" && lines.length > 4 && lines[1].split(",").length === 12 && /-1-per-unit\.csv$/.test(download.suggestedFilename());
       } else if (kind === "json") {
         const doc = JSON.parse(bytes.toString());
         ok = doc.case === "I" && Array.isArray(doc.samples) && doc.samples.length > 3;
       } else {
         ok = bytes.subarray(0, 8).toString("hex") === "89504e470d0a1a0a" && uniqueColours(file) > 200;
       }
-      check(ok && /^casimir-case-I-t\d+\.(csv|json|png)$/.test(download.suggestedFilename()), `exportFile("${kind}") downloads ${download.suggestedFilename()} (${bytes.length} bytes) that parses`);
+      check(ok && /^casimir-case-I-t\d+(-1-per-unit)?\.(csv|json|png)$/.test(download.suggestedFilename()), `exportFile("${kind}") downloads ${download.suggestedFilename()} (${bytes.length} bytes) that parses`);
     }
     // The export's sampling: 20 rows per time unit, then every step, each
-    // remembered in the link and said in the file's first line.
+    // remembered in the link and said in the file's name (the header is
+    // the first line, as every CSV reader's defaults expect).
     for (const [option, min] of [[20, 60], ["steps", 4]]) {
       const [download] = await Promise.all([
         dpage.waitForEvent("download", { timeout: 30000 }),
@@ -408,10 +409,10 @@ async function asPeopleUseIt() {
       const file = path.join(outDir, `sampled-${option}.csv`);
       await download.saveAs(file);
       const lines = (await import("node:fs")).readFileSync(file).toString().trim().split("\n");
-      const said = option === "steps" ? "every accepted step" : "20 rows per time unit";
-      const rows = lines.length - 2;
-      check(lines[0].includes(said) && rows >= min && dpage.url().includes(`samples=${option}`),
-        `exportFile("csv", ${JSON.stringify(option)}): ${rows} rows, "${lines[0]}", the link keeps samples=${option}`);
+      const said = option === "steps" ? "-every-step.csv" : "-20-per-unit.csv";
+      const rows = lines.length - 1;
+      check(lines[0].startsWith("t,x1,") && download.suggestedFilename().endsWith(said) && rows >= min && dpage.url().includes(`samples=${option}`),
+        `exportFile("csv", ${JSON.stringify(option)}): ${rows} rows in ${download.suggestedFilename()}, header "${lines[0]}", the link keeps samples=${option}`);
     }
     const refused = await dpage.evaluate(() => { try { window.casimir.exportFile("csv", 0); return ""; } catch (e) { return String(e); } });
     check(/rows per time unit/.test(refused), `exportFile("csv", 0) is refused: ${refused}`);

@@ -6,6 +6,7 @@
 )]
 
 mod commands;
+mod discrete_gradient;
 mod errors;
 mod poisson;
 mod simulate;

@@ -199,15 +199,17 @@ fn rate_samples_as_the_viewer_exports_and_says_so() {
     );
     let csv = text(&out);
     let lines: Vec<&str> = csv.lines().collect();
+    // The header first (every reader's defaults take it so); how it was
+    // sampled is said on stderr.
+    assert_eq!(lines[0], "t,x1,x2,x3,H,C0,C,L,q0,q1,q2,q3");
+    assert_eq!(lines.len(), 1 + 61);
     assert!(
-        lines[0].starts_with("# casimir: sampled at 20 rows per time unit, t = 0 to 3, 61 rows"),
+        String::from_utf8_lossy(&out.stderr).contains("61 rows, sampled at 20 rows per time unit"),
         "{}",
-        lines[0]
+        String::from_utf8_lossy(&out.stderr)
     );
-    assert_eq!(lines[1], "t,x1,x2,x3,H,C0,C,L,q0,q1,q2,q3");
-    assert_eq!(lines.len(), 2 + 61);
     // The rows at whole times are those of the default sampling.
-    let fine: Vec<Vec<f64>> = lines[2..]
+    let fine: Vec<Vec<f64>> = lines[1..]
         .iter()
         .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
         .collect();

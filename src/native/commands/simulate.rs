@@ -30,7 +30,7 @@ pub struct SimulateArgs {
     every: Option<f64>,
     /// Rows per time unit (1 to 1000: t = 0, 1/N, 2/N, … and t-end), or
     /// `steps` for every step the integrator kept, as the viewer's exports
-    /// sample; the CSV's first line (a # comment) and the JSON's `sampling`
+    /// sample; the JSON's `sampling` and the closing line on stderr
     /// then say how it was sampled.
     #[arg(long, value_parser = Sampling::parse, conflicts_with_all = ["samples", "every"])]
     rate: Option<Sampling>,
@@ -62,14 +62,21 @@ fn sample_times(args: &SimulateArgs) -> Result<Vec<f64>, CliError> {
             sorted.sort_by(f64::total_cmp);
             Ok(sorted)
         }
-        (None, every) => {
-            let every = every.unwrap_or(1.0);
+        (None, given) => {
+            let every = given.unwrap_or(1.0);
             let n = (args.t_end / every).floor();
             if n >= MAX_SAMPLES as f64 {
-                return Err(CliError::Usage(format!(
-                    "--every: {every} gives {n:.0} samples up to t-end = {}, more than the limit of {MAX_SAMPLES}",
-                    args.t_end
-                )));
+                let n = casimir_core::error::number(n + 1.0);
+                let t_end = casimir_core::error::number(args.t_end);
+                return Err(CliError::Usage(match given {
+                    Some(_) => format!(
+                        "--every {}: {n} samples up to --t-end {t_end} is more than the limit of {MAX_SAMPLES}; choose a larger --every",
+                        casimir_core::error::number(every)
+                    ),
+                    None => format!(
+                        "--t-end {t_end}: {n} samples at one per time unit is more than the limit of {MAX_SAMPLES}; give --every or --samples"
+                    ),
+                }));
             }
             Ok((0..=n as usize).map(|i| i as f64 * every).collect())
         }
@@ -170,7 +177,8 @@ pub(crate) fn simulate(args: &SimulateArgs) -> Result<(), CliError> {
 }
 
 /// `simulate --rate`: the viewer's export of the run to `t-end`, sampled as
-/// asked, with its first line (CSV) or `sampling` (JSON) saying how.
+/// asked: the CSV's header first, the JSON's `sampling` and the line on
+/// stderr saying how.
 fn simulate_at_rate(
     args: &SimulateArgs,
     setting: Setting,
@@ -182,17 +190,17 @@ fn simulate_at_rate(
             args.t_end
         )));
     }
-    if let Some(times) = sampling.times(args.t_end) {
-        if times.len() > crate::export::EXPORT_MAX_ROWS {
+    if let Some(count) = sampling.rows(args.t_end) {
+        if count > crate::export::EXPORT_MAX_ROWS as f64 {
             return Err(CliError::Usage(format!(
-                "--rate {}: {} rows up to t-end = {} is more than the limit of {}; choose fewer rows per time unit",
+                "--rate {}: {} rows up to --t-end {} is more than the limit of {}; choose fewer rows per time unit",
                 sampling.name(),
-                times.len(),
-                args.t_end,
+                casimir_core::error::number(count),
+                casimir_core::error::number(args.t_end),
                 crate::export::EXPORT_MAX_ROWS
             )));
         }
-        fixed_step_budget(&setting, args.t_end, times.len(), args.max_steps)
+        fixed_step_budget(&setting, args.t_end, count as usize, args.max_steps)
             .map_err(CliError::Usage)?;
     }
     let system = args.setting.custom_system()?;
@@ -200,11 +208,7 @@ fn simulate_at_rate(
     let (rows, failure) =
         crate::export::rows(setting, spec.as_ref(), args.t_end, sampling, args.max_steps);
     write_stdout(|out| match args.format {
-        Format::Csv => {
-            let first = crate::export::sampling_line(sampling, &rows, setting.method.name());
-            writeln!(out, "{first}")?;
-            crate::export::write_csv(out, &rows, system.is_some())
-        }
+        Format::Csv => crate::export::write_csv(out, &rows, system.is_some()),
         Format::Json => {
             let mut doc =
                 crate::export::json(&setting, system.as_deref(), &rows, failure.as_deref());

@@ -25,8 +25,10 @@ pub enum ParameterError {
     /// A case name that is not one of `free`, `I`, `I-C1`, `II`, `III`.
     #[error("unknown case '{0}': expected one of free, I, I-C1, II, III")]
     Case(String),
-    /// An integrator name that is not one of `rk4`, `dp54`, `midpoint`, `gauss4`.
-    #[error("unknown integrator '{0}': expected one of rk4, dp54, dop853, midpoint, gauss4, exact")]
+    /// An integrator name that is not one of [`crate::Method::NAMES`] (or `dg`).
+    #[error(
+        "unknown integrator '{0}': expected one of rk4, dp54, dop853, midpoint, gauss4, discrete-gradient (dg), exact"
+    )]
     Integrator(String),
     /// An integrator setting (step or tolerance) that cannot be used.
     #[error("{name} = {value} must be a positive finite number")]
@@ -195,6 +197,21 @@ pub enum StepError {
         /// The step size tried.
         h: f64,
     },
+}
+
+/// A number for a message, in the one format every message uses: plain where
+/// it reads plainly (`0.25`, `120000`), `1.1e26` style past 10⁶ or under
+/// 10⁻⁴, the shortest digits that give the number back (never more than 17).
+#[must_use]
+pub fn number(v: f64) -> String {
+    if !v.is_finite() {
+        return format!("{v}");
+    }
+    if v != 0.0 && !(1e-4..1e6).contains(&v.abs()) {
+        format!("{v:e}")
+    } else {
+        format!("{v}")
+    }
 }
 
 /// A time for a message: plain decimals in the everyday range, scientific

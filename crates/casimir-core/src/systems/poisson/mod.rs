@@ -204,10 +204,10 @@ impl PoissonSpec {
             return Err(PoissonError::new(
                 Where::Poisson,
                 format!(
-                    "row {} has {} entries and row 1 has {}; every row of Π needs {n}",
+                    "row {} of Π has {} entries; every row needs {n}, one per variable ({})",
                     i + 1,
                     row.len(),
-                    self.rows[0].len()
+                    self.variables.join(", ")
                 ),
             ));
         }

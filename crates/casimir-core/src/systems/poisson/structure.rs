@@ -12,6 +12,7 @@
 //! entry or index and the point.
 
 use super::{MAX_VARS, PoissonError, PoissonSystem, Where};
+use crate::base::error::number;
 
 /// The Lie–Poisson structures casimir knows by name (`â v = a × v`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -163,11 +164,13 @@ fn antisymmetry(pi: &[Vec<super::Grad>], x: &[f64]) -> Result<(), PoissonError> 
                 return Err(PoissonError::new(
                     Where::Poisson,
                     format!(
-                        "Π is not antisymmetric: Π[{}][{}] = {a:.6} and Π[{}][{}] = {b:.6} at x = {}",
+                        "Π is not antisymmetric: Π[{}][{}] = {} and Π[{}][{}] = {} at x = {}",
                         i + 1,
                         j + 1,
+                        number(a),
                         j + 1,
                         i + 1,
+                        number(b),
                         point(x)
                     ),
                 ));
@@ -198,10 +201,11 @@ fn jacobi(pi: &[Vec<super::Grad>], x: &[f64], n: usize) -> Result<(), PoissonErr
                     return Err(PoissonError::new(
                         Where::Poisson,
                         format!(
-                            "Π fails the Jacobi identity: the cyclic sum for (i, j, k) = ({}, {}, {}) is {sum:.6}, not 0, at x = {}",
+                            "Π fails the Jacobi identity: the cyclic sum for (i, j, k) = ({}, {}, {}) is {}, not 0, at x = {}",
                             i + 1,
                             j + 1,
                             k + 1,
+                            number(sum),
                             point(x)
                         ),
                     ));
@@ -238,9 +242,10 @@ fn casimirs(
                 return Err(PoissonError::new(
                     part,
                     format!(
-                        "{label} = {:?} is not a Casimir of Π: (Π∇{label})_{} = {sum:.6}, not 0, at x = {}",
+                        "{label} = {:?} is not a Casimir of Π: (Π∇{label})_{} = {}, not 0, at x = {}",
                         formula.source(),
                         i + 1,
+                        number(sum),
                         point(x)
                     ),
                 ));
