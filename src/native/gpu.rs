@@ -132,6 +132,25 @@ pub fn available_adapters() -> Vec<String> {
         .collect()
 }
 
+/// `WGPU_BACKEND`, where it is set, names at least one graphics API (wgpu
+/// would otherwise quietly enable none and report no adapter).
+///
+/// # Errors
+/// A [`UsageError`] naming the variable and the values it takes.
+fn check_backend_variable() -> Result<(), UsageError> {
+    match std::env::var("WGPU_BACKEND") {
+        Ok(value)
+            if !value.trim().is_empty() && wgpu::Backends::from_comma_list(&value).is_empty() =>
+        {
+            Err(UsageError(format!(
+                "WGPU_BACKEND={}: names no graphics API; use vulkan, gl, metal, dx12 or webgpu (comma-separated), or leave it unset and choose with --backend",
+                crate::setting::params::shown(&value)
+            )))
+        }
+        _ => Ok(()),
+    }
+}
+
 impl Gpu {
     /// Any adapter wgpu finds (respecting `WGPU_BACKEND` and `WGPU_ADAPTER_NAME`),
     /// CPU adapters included.
@@ -165,6 +184,7 @@ impl Gpu {
     /// # Errors
     /// As [`Gpu::on`].
     pub fn open(backend: Backend, edit: impl FnOnce(&mut wgpu::Limits)) -> anyhow::Result<Self> {
+        check_backend_variable()?;
         let mut descriptor = wgpu::InstanceDescriptor::new_without_display_handle_from_env();
         if let Some(backends) = backend.backends() {
             descriptor.backends = backends;

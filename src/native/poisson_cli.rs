@@ -199,7 +199,12 @@ impl PoissonFlags {
         if !self.keep.is_empty() {
             spec.keep.clone_from(&self.keep);
         }
-        for (name, value) in typed.params {
+        for (i, (name, value)) in typed.params.iter().enumerate() {
+            if typed.params[..i].iter().any(|(n, _)| n == name) {
+                return Err(usage(format!(
+                    "--param: '{name}' is given twice; give each parameter once"
+                )));
+            }
             match spec.parameters.iter_mut().find(|(n, _)| n == name) {
                 Some(slot) => slot.1 = *value,
                 None => spec.parameters.push((name.clone(), *value)),

@@ -72,6 +72,27 @@ impl fmt::Display for FormulaError {
 
 impl std::error::Error for FormulaError {}
 
+/// Whether the formula text `source` names `name` (as a whole identifier, not
+/// inside a longer one): how a parameter the formulas never use is found.
+#[must_use]
+pub fn mentions(source: &str, name: &str) -> bool {
+    source
+        .split(|c: char| !(c.is_alphanumeric() || c == '_'))
+        .any(|word| word == name)
+}
+
+/// The parameters of `given` that none of `sources` uses, and those it uses.
+#[must_use]
+pub fn unused_parameters<'a>(
+    given: &'a [(String, f64)],
+    sources: &[&str],
+) -> (Vec<&'a str>, Vec<&'a str>) {
+    given
+        .iter()
+        .map(|(n, _)| n.as_str())
+        .partition(|n| !sources.iter().any(|s| mentions(s, n)))
+}
+
 /// The names a formula may use: variables (by index) and parameters (by value).
 #[derive(Clone, Debug, Default)]
 pub struct Names {

@@ -160,7 +160,36 @@ impl SystemSpec {
                 });
             }
         }
+        let sources = [self.hamiltonian.as_str(), &self.casimir, &self.phi];
+        let (unused, used) = crate::base::expr::unused_parameters(&self.parameters, &sources);
+        if let Some(name) = unused.first() {
+            let value = self
+                .parameters
+                .iter()
+                .find(|(n, _)| n == name)
+                .map_or(0.0, |p| p.1);
+            return Err(SystemError {
+                part: Part::Parameter,
+                source_text: format!("{name}={value}"),
+                error: FormulaError {
+                    column: 0,
+                    message: format!(
+                        "'{name}' is not in the formulas H, K or φ ({})",
+                        uses(&used)
+                    ),
+                },
+            });
+        }
         Ok(())
+    }
+}
+
+/// "they use a, b" or "they use no parameter", for the unused-parameter refusal.
+pub(crate) fn uses(used: &[&str]) -> String {
+    if used.is_empty() {
+        "they use no parameter".to_owned()
+    } else {
+        format!("they use {}", used.join(", "))
     }
 }
 

@@ -179,6 +179,19 @@ impl PoissonSpec {
                 return Err(PoissonError::new(Where::Parameter, message));
             }
         }
+        let mut sources: Vec<&str> = vec![&self.hamiltonian, &self.casimir];
+        sources.extend(self.keep.iter().map(String::as_str));
+        sources.extend(self.rows.iter().flatten().map(String::as_str));
+        let (unused, used) = crate::base::expr::unused_parameters(&self.parameters, &sources);
+        if let Some(name) = unused.first() {
+            return Err(PoissonError::new(
+                Where::Parameter,
+                format!(
+                    "'{name}' is not in the formulas (Π, H, C or a kept Casimir; {})",
+                    crate::systems::custom::uses(&used)
+                ),
+            ));
+        }
         Ok(())
     }
 
@@ -393,7 +406,7 @@ impl PoissonSystem {
         Self::gradient(&self.keep[j], x, self.dim())
     }
 
-    fn gradient(f: &Formula, x: &[f64], n: usize) -> Vec<f64> {
+    pub(crate) fn gradient(f: &Formula, x: &[f64], n: usize) -> Vec<f64> {
         f.eval::<Grad>(x).g[..n].to_vec()
     }
 

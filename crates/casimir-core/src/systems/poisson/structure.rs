@@ -9,7 +9,10 @@
 //! entries' exact gradients; and `Π∇C = 0`, `Π∇Kⱼ = 0`. Each is compared
 //! with the size of its own terms (relative tolerance `1e-9`), so a unit
 //! change of the variables does not change the verdict. A failure names the
-//! entry or index and the point.
+//! entry or index and the point. A kept Casimir whose gradient is parallel
+//! to `∇C` (or to an earlier kept one's) at every sample point where both are
+//! non-zero is refused: it is `C` (or that one) again up to a function of it,
+//! and keeping it would stop the dissipation (or keep nothing new).
 
 use super::{MAX_VARS, PoissonError, PoissonSystem, Where};
 use crate::base::error::number;
@@ -116,6 +119,16 @@ pub fn points_in_cube(n: usize, count: usize, seed: u64) -> Vec<Vec<f64>> {
 /// Relative tolerance of every structure test.
 const TOLERANCE: f64 = 1e-9;
 
+/// Whether `a` and `b` are both non-zero, finite and not parallel (to 1e-9).
+fn independent(a: &[f64], b: &[f64]) -> bool {
+    let dot = |u: &[f64], v: &[f64]| u.iter().zip(v).map(|(p, q)| p * q).sum::<f64>();
+    let (aa, bb, ab) = (dot(a, a), dot(b, b), dot(a, b));
+    if !(aa.is_finite() && bb.is_finite() && aa > 0.0 && bb > 0.0) {
+        return false;
+    }
+    (aa * bb - ab * ab) > 1e-9 * aa * bb
+}
+
 fn point(x: &[f64]) -> String {
     let parts: Vec<String> = x.iter().map(|v| format!("{v:.3}")).collect();
     format!("({})", parts.join(", "))
@@ -128,7 +141,22 @@ fn point(x: &[f64]) -> String {
 pub fn check(system: &PoissonSystem) -> Result<(), PoissonError> {
     let n = system.dim();
     let mut tested = 0;
+    // For each kept Kⱼ: whether some sample point shows it independent of C,
+    // and of each earlier kept one.
+    let kept = system.keep.len();
+    let mut apart_from_c = vec![false; kept];
+    let mut apart_from_kept = vec![vec![false; kept]; kept];
     for x in sample_points(n) {
+        let grads: Vec<Vec<f64>> = std::iter::once(&system.c)
+            .chain(&system.keep)
+            .map(|f| PoissonSystem::gradient(f, &x, n))
+            .collect();
+        for j in 0..kept {
+            apart_from_c[j] |= independent(&grads[j + 1], &grads[0]);
+            for i in 0..j {
+                apart_from_kept[j][i] |= independent(&grads[j + 1], &grads[i + 1]);
+            }
+        }
         let pi: Vec<Vec<super::Grad>> = (0..n)
             .map(|i| (0..n).map(|j| system.entry_gradient(&x, i, j)).collect())
             .collect();
@@ -143,6 +171,28 @@ pub fn check(system: &PoissonSystem) -> Result<(), PoissonError> {
         antisymmetry(&pi, &x)?;
         jacobi(&pi, &x, n)?;
         casimirs(system, &pi, &x)?;
+    }
+    for j in 0..kept {
+        let label = format!("K{} = {:?}", j + 1, system.keep[j].source());
+        if !apart_from_c[j] {
+            return Err(PoissonError::new(
+                Where::Keep(j),
+                format!(
+                    "{label} is the dissipated C = {:?} again (their gradients are parallel at every sample point): keeping it would stop the dissipation; keep another Casimir or none",
+                    system.c.source()
+                ),
+            ));
+        }
+        if let Some(i) = (0..j).find(|&i| !apart_from_kept[j][i]) {
+            return Err(PoissonError::new(
+                Where::Keep(j),
+                format!(
+                    "{label} repeats K{} = {:?} (their gradients are parallel at every sample point); keep each Casimir once",
+                    i + 1,
+                    system.keep[i].source()
+                ),
+            ));
+        }
     }
     if tested == 0 {
         return Err(PoissonError::new(
