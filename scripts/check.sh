@@ -37,6 +37,12 @@ cargo clippy --workspace --all-targets -- -D warnings
 step "cargo test (all tests, GPU snapshots on lavapipe, the viewer under Xvfb)"
 WGPU_ADAPTER_NAME="${WGPU_ADAPTER_NAME:-llvmpipe}" cargo test --workspace -- --include-ignored
 
+# Every CSV the CLI writes opens with pandas' and polars' defaults (the
+# header first; the exports once put a '# ' line above it).
+step "CSV readers' defaults (pandas, polars)"
+pip_ensure pandas polars
+python3 tests/readers/csv_readers.py target/debug/casimir
+
 # Every picture again on the other Mesa adapter: llvmpipe through EGL/GL
 # (what WebGL2, VMs and remote desktops are like), against the same
 # references. tests/backends.rs (in the run above) draws both in one process.

@@ -94,3 +94,13 @@ make_module() {
   mkdir -p target/web-modules
   cp "$wasm" "$keep"
 }
+
+# pip_ensure MODULE... : install the Python modules that do not import
+# (pandas and polars for the CSV readers' test), for this user.
+pip_ensure() {
+  local missing=()
+  for m in "$@"; do python3 -c "import $m" 2>/dev/null || missing+=("$m"); done
+  [ ${#missing[@]} -eq 0 ] && return 0
+  echo "==> installing Python modules: ${missing[*]}"
+  python3 -m pip install --quiet --disable-pip-version-check "${missing[@]}"
+}

@@ -572,7 +572,7 @@ mod tests {
         run.advance_to(3.0, 1_000_000).expect("runs");
         let count = |sampling| {
             let csv = trajectory(&run, Kind::Csv, sampling).expect("csv");
-            String::from_utf8(csv).expect("utf8").lines().count() - 2
+            String::from_utf8(csv).expect("utf8").lines().count() - 1
         };
         assert_eq!(count(ONE), 4, "t = 0, 1, 2, 3");
         assert_eq!(count(Sampling::PerUnit(100)), 301);
@@ -614,12 +614,12 @@ mod tests {
         let mut run = Run::with_system(setting, Some(&p.spec()), 100).expect("valid");
         run.advance_to(3.0, 1_000_000).expect("runs");
         let csv = String::from_utf8(trajectory(&run, Kind::Csv, ONE).expect("csv")).expect("utf8");
-        assert_eq!(csv.lines().nth(1), Some(CUSTOM_CSV_HEADER));
-        assert_eq!(csv.lines().count(), 2 + 4);
+        assert_eq!(csv.lines().next(), Some(CUSTOM_CSV_HEADER));
+        assert_eq!(csv.lines().count(), 1 + 4);
         let fine = trajectory(&run, Kind::Csv, Sampling::PerUnit(20)).expect("csv");
         assert_eq!(
             String::from_utf8(fine).expect("utf8").lines().count(),
-            2 + 61
+            1 + 61
         );
         assert_eq!(file_name(&run, Kind::Json), "casimir-custom-t3.json");
         assert!(Kind::parse("svg").is_err());

@@ -567,6 +567,7 @@ mod tests {
         typed.structure = TYPED.to_owned();
         typed.preset = None;
         typed.spec.parameters.push(("q".to_owned(), 0.5));
+        typed.spec.hamiltonian.push_str(" + q*x*y");
         for rn in [RnSetting::preset(&POISSON_PRESETS[1]), edited, typed] {
             let raw = RawSetting {
                 rn: Some(rn.clone()),
@@ -622,7 +623,7 @@ mod tests {
         assert!(notices[0].contains("H"), "{notices:?}");
         let valid = RawSetting {
             system: Some(casimir_core::custom::SystemSpec {
-                hamiltonian: "x^2/(2*a) + y*z - 3e-2".to_owned(),
+                hamiltonian: "x^2/(2*a) + b_2*y*z - 3e-2".to_owned(),
                 ..spec
             }),
             ..raw

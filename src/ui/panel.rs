@@ -458,7 +458,7 @@ fn integrator_section(
         });
         if raw.integrator == MethodKind::DiscreteGradient {
             ui.weak("H kept to round-off, C non-increasing at every step, at any dt")
-                .on_hover_text("a discrete-gradient step keeps ΔH = 0 and every kept Casimir exactly, and ΔC = −h·k·|∇̄H|²·|P∇̄C|² ≤ 0 (docs/integrators.md)");
+                .on_hover_text("each step is built from discrete gradients: ΔH = 0 and every kept Casimir unchanged to round-off, and ΔC = −h·k·|∇H|²·|P∇C|² ≤ 0 with those gradients (docs/integrators.md)");
         }
     }
     field_error(

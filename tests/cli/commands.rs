@@ -76,8 +76,15 @@ fn precision_prints_every_method() {
         Some("method,dt,rtol,rhs_evals,steps,wall_ms,error,max_energy_drift")
     );
     let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
-    assert_eq!(rows.len(), 41);
-    for name in ["rk4", "midpoint", "gauss4", "dp54", "dop853"] {
+    assert_eq!(rows.len(), 48);
+    for name in [
+        "rk4",
+        "midpoint",
+        "gauss4",
+        "discrete-gradient",
+        "dp54",
+        "dop853",
+    ] {
         assert!(rows.iter().any(|r| r[0] == name), "{name}");
     }
     for r in &rows {

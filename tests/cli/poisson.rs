@@ -222,7 +222,7 @@ fn bad_structures_are_refused_naming_the_flag() {
     refuse(
         &with("0,-z,y; z,0; -y,x,0", c0, "--x0=1,2,3"),
         "--poisson",
-        "row 2 has 2 entries",
+        "row 2 of Π has 2 entries",
     );
     refuse(
         &with("0,-z,y; z,0,-x; -y,x,0", "x^2", "--x0=1,2,3"),

@@ -241,12 +241,13 @@ fn rate_samples_as_the_viewer_exports_and_says_so() {
     ]);
     let csv = text(&out);
     assert!(
-        csv.lines().next().unwrap().contains("every accepted step"),
-        "{csv}"
+        String::from_utf8_lossy(&out.stderr).contains("every accepted step"),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
     );
     let t: Vec<f64> = csv
         .lines()
-        .skip(2)
+        .skip(1)
         .map(|l| l.split(',').next().unwrap().parse().unwrap())
         .collect();
     assert_eq!(t.len(), 13, "{t:?}");

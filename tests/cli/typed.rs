@@ -382,10 +382,17 @@ fn fate_column(out: &std::process::Output) -> Vec<String> {
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
-    String::from_utf8_lossy(&out.stdout)
-        .lines()
-        .skip(1)
-        .map(|l| l.split(',').nth(4).unwrap_or_default().to_owned())
+    // Found by its name: `--n` and `--grid` put it in different columns
+    // (reading column 4 of `--grid` once compared x3, not the fates).
+    let text = String::from_utf8_lossy(&out.stdout);
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap_or_default().split(',').collect();
+    let column = header
+        .iter()
+        .position(|h| *h == "fate")
+        .unwrap_or_else(|| panic!("no fate column in {header:?}"));
+    lines
+        .map(|l| l.split(',').nth(column).unwrap_or_default().to_owned())
         .collect()
 }
 

@@ -173,3 +173,71 @@ proptest! {
         prop_assert!(dot(&gc, &f) <= 1e-13 * norm(&gc) * terms + 1e-300, "dC/dt = {}", dot(&gc, &f));
     }
 }
+
+/// A generated set of typed systems whose flows end where `∇C = 0`:
+/// `H = a x²/2 + b z + c y²/2`, `K = (y² + d z²)/2` (so `∇K = 0` on the
+/// x-axis, where `C = K` takes its minimum 0 on the level). From random starts
+/// an independent run (DOP853, rtol 1e-12) ends at `(±√(2h/a), 0, 0)`, and
+/// `equilibria` lists that point as asymptotically stable.
+#[test]
+fn generated_systems_end_where_grad_c_vanishes_and_the_point_is_listed() {
+    let mut seed = 0x9e37_79b9_u64;
+    let mut uniform = |lo: f64, hi: f64| {
+        seed = seed
+            .wrapping_mul(6_364_136_223_846_793_005)
+            .wrapping_add(1_442_695_040_888_963_407);
+        lo + (hi - lo) * ((seed >> 11) as f64 / (1u64 << 53) as f64)
+    };
+    let mut checked = 0;
+    for _ in 0..6 {
+        let (a, b, c, d) = (
+            uniform(0.5, 2.0),
+            uniform(0.3, 1.5),
+            uniform(0.2, 1.0),
+            uniform(0.5, 2.0),
+        );
+        let system = spec(
+            &format!("{a}*x^2/2 + {b}*z + {c}*y^2/2"),
+            &format!("(y^2 + {d}*z^2)/2"),
+            "c",
+        )
+        .compile(1.0)
+        .unwrap();
+        let x0 = [uniform(0.4, 0.9), uniform(-0.4, 0.4), uniform(0.05, 0.3)];
+        let h = system.energy(&x0);
+        if h <= 0.0 {
+            continue;
+        }
+        let mut end = x0;
+        casimir_core::trajectory::sample(
+            &system,
+            &mut casimir_core::Dop853::new(1e-12, 1e-14),
+            &x0,
+            &[3000.0],
+            |_, x| end = *x,
+        )
+        .unwrap();
+        let axis = (2.0 * h / a).sqrt();
+        let listed = system.equilibria(h, casimir_core::custom::view_radius(&x0));
+        let target = listed
+            .iter()
+            .find(|e| norm(&casimir_core::vector::sub(&e.x, &end)) < 1e-4)
+            .unwrap_or_else(|| panic!("a={a} b={b} c={c} d={d}: the run ends at {end:?}, not at a listed equilibrium {listed:?}"));
+        assert!(
+            (target.x[0].abs() - axis).abs() < 1e-9
+                && target.x[1].abs() < 1e-9
+                && target.x[2].abs() < 1e-9,
+            "{target:?}"
+        );
+        assert_eq!(
+            target.stability,
+            casimir_core::custom::Stability::Asymptotic,
+            "{target:?}"
+        );
+        checked += 1;
+    }
+    assert!(
+        checked >= 5,
+        "only {checked} of the generated systems had a level to test"
+    );
+}

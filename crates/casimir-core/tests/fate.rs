@@ -180,14 +180,12 @@ fn the_summary_counts_and_takes_the_median() {
 /// c* below the middle level (circling the minor axis) and above it.
 #[test]
 fn the_critical_curves_lie_on_the_level_and_the_sphere() {
-    for (m0, x0) in [(0.25, [0.1, 0.2, 0.5]), (0.6, [0.5, 0.1, -0.08])] {
+    // Both levels cut the critical sphere C₀ = c* (M₀ = 0.6: c* = 0.305,
+    // between I₃h = 0.141 and I₁h = 0.565 for x₀ = (0.5, 0.3, 0.4)).
+    for (m0, x0) in [(0.25, [0.1, 0.2, 0.5]), (0.6, [0.5, 0.3, 0.4])] {
         let rb = body(Case::III { m0 });
         let h = rb.energy(&x0);
-        let Some(c) = critical_casimir(&rb, h) else {
-            // This level does not reach the sphere: no curves either.
-            assert!(critical_curves(&rb, h, 64).is_empty());
-            continue;
-        };
+        let c = critical_casimir(&rb, h).unwrap_or_else(|| panic!("m0 {m0}: no critical sphere"));
         let curves = critical_curves(&rb, h, 64);
         assert_eq!(curves.len(), 2, "m0 {m0}");
         for curve in &curves {
@@ -202,4 +200,9 @@ fn the_critical_curves_lie_on_the_level_and_the_sphere() {
         }
     }
     assert!(critical_curves(&body(Case::I), 0.03, 64).is_empty());
+    // A level that does not reach the sphere (c* = 0.305 > I₁h): none.
+    let rb = body(Case::III { m0: 0.6 });
+    let h = rb.energy(&[0.5, 0.1, -0.08]);
+    assert!(critical_casimir(&rb, h).is_none());
+    assert!(critical_curves(&rb, h, 64).is_empty());
 }

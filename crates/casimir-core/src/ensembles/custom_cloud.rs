@@ -263,8 +263,24 @@ mod tests {
         cloud.advance(2000);
         let s = cloud.stats();
         assert!(s.settled() > 0.95, "{s:?}");
-        // A ball around x₀ = (−0.1, 0.2, 0.175): most go to +x₃, as x₀ does.
-        assert!(s.counts[1] + s.counts[2] == s.n - s.counts[0]);
+        // A ball around x₀ = (−0.1, 0.2, 0.175): most go to +x₃, as x₀ does,
+        // and the part of the ball across the separatrix to −x₃.
+        let plus = cloud
+            .targets()
+            .iter()
+            .position(|t| t[2] > 0.0)
+            .expect("+x3");
+        let minus = 1 - plus;
+        eprintln!("counts {:?}, +x3 is target {plus}", s.counts);
+        assert!(s.counts[plus + 1] > s.counts[minus + 1], "{s:?}");
+        assert!(s.counts[minus + 1] > 0, "nothing goes to −x₃: {s:?}");
+        // Each settled particle is where its fate says.
+        for (x, &f) in cloud.x.iter().zip(&cloud.fate) {
+            if f > 0 {
+                let target = cloud.targets()[f as usize - 1];
+                assert!(norm(&sub(x, &target)) < 2e-3, "{x:?} is not at {target:?}");
+            }
+        }
     }
 
     #[test]

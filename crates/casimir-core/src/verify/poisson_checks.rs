@@ -23,6 +23,16 @@ fn norm(v: &[f64]) -> f64 {
 /// The four §2 checks of a system on ℝⁿ, Prop. 2.3 at `equilibria`.
 #[must_use]
 pub fn poisson_checks(system: &PoissonSystem, equilibria: &[Vec<f64>]) -> Vec<Check> {
+    checks_with_g(system, equilibria, |gh, gk, v| system.apply_g(gh, gk, v))
+}
+
+/// [`poisson_checks`] of Lemma 2.1 with the dissipation matrix `apply_g`
+/// (the system's own; the tests give it a faulty one to see the lines fail).
+fn checks_with_g(
+    system: &PoissonSystem,
+    equilibria: &[Vec<f64>],
+    apply_g: impl Fn(&[f64], &[Vec<f64>], &[f64]) -> Vec<f64>,
+) -> Vec<Check> {
     let n = system.dim();
     let states: Vec<Vec<f64>> = points_in_cube(n, STATES, 0x5eed_0f02)
         .into_iter()
@@ -44,13 +54,13 @@ pub fn poisson_checks(system: &PoissonSystem, equilibria: &[Vec<f64>]) -> Vec<Ch
         let nh = norm(&p.grad_h);
         let nc = norm(&p.grad_c);
         let scale_h = (nh * nh * nh).max(1e-300);
-        g_h = g_h.max(norm(&system.apply_g(&p.grad_h, &p.grad_k, &p.grad_h)) / scale_h);
+        g_h = g_h.max(norm(&apply_g(&p.grad_h, &p.grad_k, &p.grad_h)) / scale_h);
         for gk in &p.grad_k {
             let s = (nh * nh * norm(gk)).max(1e-300);
-            g_k = g_k.max(norm(&system.apply_g(&p.grad_h, &p.grad_k, gk)) / s);
+            g_k = g_k.max(norm(&apply_g(&p.grad_h, &p.grad_k, gk)) / s);
         }
         let scale = (nh * nh * nc * nc).max(1e-300);
-        let q = dot(&p.grad_c, &p.dissipation);
+        let q = dot(&p.grad_c, &apply_g(&p.grad_h, &p.grad_k, &p.grad_c));
         let projected = crate::base::linalg::project_out(
             &crate::base::linalg::orthonormal(
                 &std::iter::once(p.grad_h.clone())
@@ -154,5 +164,18 @@ mod tests {
         assert!(norm(&paper_g) > 1e-3, "the paper's G does not keep |Γ|²");
         let kept_g = s.apply_g(&p.grad_h, &p.grad_k, &p.grad_k[0]);
         assert!(norm(&kept_g) < 1e-13);
+        // The check itself: with the system's G every line passes, with the
+        // paper's G (which forgets the kept |Γ|²) Lemma 2.1 (i) fails.
+        let eq: Vec<Vec<f64>> = s
+            .critical_points(heavy.x0, &[])
+            .into_iter()
+            .filter(|c| c.at_rest())
+            .map(|c| c.x)
+            .collect();
+        let own = checks_with_g(&s, &eq, |gh, gk, v| s.apply_g(gh, gk, v));
+        assert_eq!(own[0].status, Status::Pass, "{:?}", own[0]);
+        let forgetful = checks_with_g(&s, &eq, |gh, _, v| s.apply_g(gh, &[], v));
+        assert_eq!(forgetful[0].status, Status::Fail, "{:?}", forgetful[0]);
+        assert!(forgetful[0].claim.contains("Lemma 2.1 (i)"));
     }
 }

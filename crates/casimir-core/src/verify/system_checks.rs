@@ -33,6 +33,22 @@ fn sine(a: &Vector<3>, b: &Vector<3>) -> f64 {
     (wedge_norm_squared(a, b) / (norm_squared(a) * norm_squared(b)).max(1e-300)).sqrt()
 }
 
+/// Whether `∇C` vanishes at `x` (Prop. 2.3's other kind of equilibrium,
+/// Maxwell–Bloch's `(±√(2h), 0, 0)`): `|∇C(x)|` below `1e-9` of what it is a
+/// short way off, divided by that way (`|∇²C|·|x|` at a critical point).
+fn gradient_of_c_vanishes(s: &dyn Subject, x: &Vector<3>) -> bool {
+    let reach = norm(x).max(1e-3);
+    let r = 1e-3 * reach;
+    let nearby = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]
+        .iter()
+        .map(|u: &Vector<3>| {
+            let y: Vector<3> = std::array::from_fn(|i| x[i] + r * u[i]);
+            norm(&s.grad_c(&y)) / 1e-3
+        })
+        .fold(0.0_f64, f64::max);
+    norm(&s.grad_c(x)) <= 1e-9 * nearby
+}
+
 /// Lemma 2.1 (ii) on random states, and at the given equilibria.
 #[must_use]
 pub fn lemma_2_1_ii_at(s: &dyn Subject, equilibria: &[Vector<3>]) -> Check {
@@ -48,7 +64,13 @@ pub fn lemma_2_1_ii_at(s: &dyn Subject, equilibria: &[Vector<3>]) -> Check {
         worst_positive = worst_positive.max(q / scale);
     }
     let mut at_equilibria = 0.0_f64;
+    let mut critical = 0;
     for x in equilibria {
+        if gradient_of_c_vanishes(s, x) {
+            // ∇C = 0: ∇C·G∇C = 0 with both factors; the ratio means nothing.
+            critical += 1;
+            continue;
+        }
         let (gh, gc) = (s.grad_h(x), s.grad_c(x));
         let scale = (norm_squared(&gc) * norm_squared(&gh)).max(1e-300);
         at_equilibria = at_equilibria.max(dot(&gc, &s.apply_g(&gh, &gc)).abs() / scale);
@@ -60,8 +82,9 @@ pub fn lemma_2_1_ii_at(s: &dyn Subject, equilibria: &[Vector<3>]) -> Check {
             && !equilibria.is_empty()
             && at_equilibria <= 1e-12,
         format!(
-            "max |∇C·G∇C − closed form|/(|∇C|²|∇H|²) = {worst_closed:.1e}, max ∇C·G∇C/(|∇C|²|∇H|²) = {worst_positive:.1e} on 2000 random states; at the {} equilibria found: max |∇C·G∇C|/(|∇C|²|∇H|²) = {at_equilibria:.1e}",
-            equilibria.len()
+            "max |∇C·G∇C − closed form|/(|∇C|²|∇H|²) = {worst_closed:.1e}, max ∇C·G∇C/(|∇C|²|∇H|²) = {worst_positive:.1e} on 2000 random states; at the {} equilibria found: max |∇C·G∇C|/(|∇C|²|∇H|²) = {at_equilibria:.1e}{}",
+            equilibria.len(),
+            where_c_is_critical(critical)
         ),
     )
 }
@@ -73,10 +96,16 @@ pub fn proposition_2_3_at(s: &dyn Subject, equilibria: &[Vector<3>]) -> Check {
     let (mut worst_speed, mut worst_sine) = (0.0_f64, 0.0_f64);
     let mut near_ok = true;
     let (mut ratio_min, mut ratio_max) = (f64::INFINITY, 0.0_f64);
+    let mut critical = 0;
     for x in equilibria {
         let (gh, gc) = (s.grad_h(x), s.grad_c(x));
         let size = norm(&gh) * (norm(&gc) * s.gain().abs() + norm(&s.poisson(x, &gh)) + norm(&gh));
         worst_speed = worst_speed.max(norm(&s.field(x)) / size.max(1e-300));
+        if gradient_of_c_vanishes(s, x) {
+            // An equilibrium because ∇C = 0, where ∇H ∥ ∇C says nothing.
+            critical += 1;
+            continue;
+        }
         worst_sine = worst_sine.max(sine(&gh, &gc));
         let n = gh.map(|v| v / norm(&gh).max(1e-300));
         let reach = norm(x).max(1e-3);
@@ -101,10 +130,20 @@ pub fn proposition_2_3_at(s: &dyn Subject, equilibria: &[Vector<3>]) -> Check {
         "Prop. 2.3: x ∈ E_ξ ⇔ ∇H ∥ ∇C (where ∇C ≠ 0), at the equilibria found and just off them",
         !equilibria.is_empty() && worst_speed <= 1e-12 && worst_sine <= 1e-9 && near_ok && ratio_ok,
         format!(
-            "{} equilibria: max |ẋ| (relative) = {worst_speed:.1e}, max sin∠(∇H, ∇C) = {worst_sine:.1e}; 10⁻⁹…10⁻³ off them: neither vanishes = {near_ok}, |ẋ|/(|x||∇H| sin∠) ∈ [{ratio_min:.2e}, {ratio_max:.2e}]",
-            equilibria.len()
+            "{} equilibria{}: max |ẋ| (relative) = {worst_speed:.1e}, max sin∠(∇H, ∇C) = {worst_sine:.1e}; 10⁻⁹…10⁻³ off them: neither vanishes = {near_ok}, |ẋ|/(|x||∇H| sin∠) ∈ [{ratio_min:.2e}, {ratio_max:.2e}]",
+            equilibria.len(),
+            where_c_is_critical(critical)
         ),
     )
+}
+
+/// ", 2 of them where ∇C = 0", or nothing.
+fn where_c_is_critical(count: usize) -> String {
+    match count {
+        0 => String::new(),
+        1 => " (1 of them where ∇C = 0)".to_owned(),
+        n => format!(" ({n} of them where ∇C = 0)"),
+    }
 }
 
 #[cfg(test)]
@@ -127,6 +166,45 @@ mod tests {
                 assert_eq!(check.status, Status::Pass, "{}: {check:?}", p.key);
             }
         }
+    }
+
+    #[test]
+    fn maxwell_bloch_from_the_issue_s_start_has_its_grad_c_zero_attractor_listed() {
+        // From x₀ = (0.6, 0.3, 0.1) SciPy's DOP853 (rtol 1e-10) ends at
+        // (0.7483, 0, 0): where ∇K = 0 on the level H = 0.28, a strict minimum
+        // of C there. It is listed, asymptotically stable, and passes the checks.
+        let system = Preset::named("maxwell-bloch")
+            .expect("preset")
+            .spec()
+            .compile(1.0)
+            .expect("ok");
+        let x0 = [0.6, 0.3, 0.1];
+        let h = system.energy(&x0);
+        let found = system.equilibria(h, crate::systems::custom::view_radius(&x0));
+        let end = (2.0 * h).sqrt();
+        let at = found
+            .iter()
+            .find(|e| (e.x[0] - end).abs() < 1e-9 && e.x[1].abs() < 1e-9 && e.x[2].abs() < 1e-9)
+            .unwrap_or_else(|| panic!("(√(2h), 0, 0) not found in {found:?}"));
+        assert_eq!(at.stability, crate::systems::custom::Stability::Asymptotic);
+        let eq: Vec<_> = found.iter().map(|e| e.x).collect();
+        for check in system_checks(&system, &eq) {
+            assert_eq!(check.status, Status::Pass, "{check:?}");
+        }
+        // And the flow goes there: an independent run (DOP853, rtol 1e-12).
+        let mut x = x0;
+        crate::integrators::trajectory::sample(
+            &system,
+            &mut crate::integrators::Dop853::new(1e-12, 1e-14),
+            &x0,
+            &[600.0],
+            |_, y| x = *y,
+        )
+        .expect("runs");
+        assert!(
+            crate::base::vector::norm(&crate::base::vector::sub(&x, &at.x)) < 1e-4,
+            "{x:?}"
+        );
     }
 
     #[test]

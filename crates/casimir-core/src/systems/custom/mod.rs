@@ -114,6 +114,7 @@ impl SystemSpec {
             phi_text,
             Formula::parse(phi_text, &Names::casimir_argument(&self.parameters)),
         )?;
+        self.check_parameters_used()?;
         let identity = phi_text.trim() == "c";
         Ok(CustomSystem {
             h,
@@ -131,6 +132,32 @@ pub const RESERVED: [&str; 19] = [
 ];
 
 impl SystemSpec {
+    /// Refuses a parameter none of the formulas uses (checked once they
+    /// compile, so that a formula's own error is said first).
+    fn check_parameters_used(&self) -> Result<(), SystemError> {
+        let sources = [self.hamiltonian.as_str(), &self.casimir, &self.phi];
+        let (unused, used) = crate::base::expr::unused_parameters(&self.parameters, &sources);
+        if let Some(name) = unused.first() {
+            let value = self
+                .parameters
+                .iter()
+                .find(|(n, _)| n == name)
+                .map_or(0.0, |p| p.1);
+            return Err(SystemError {
+                part: Part::Parameter,
+                source_text: format!("{name}={value}"),
+                error: FormulaError {
+                    column: 0,
+                    message: format!(
+                        "'{name}' is not in the formulas H, K or φ ({})",
+                        uses(&used)
+                    ),
+                },
+            });
+        }
+        Ok(())
+    }
+
     fn check_parameters(&self) -> Result<(), SystemError> {
         for (i, (name, value)) in self.parameters.iter().enumerate() {
             let problem = if name.is_empty()
@@ -159,26 +186,6 @@ impl SystemSpec {
                     error: FormulaError { column: 0, message },
                 });
             }
-        }
-        let sources = [self.hamiltonian.as_str(), &self.casimir, &self.phi];
-        let (unused, used) = crate::base::expr::unused_parameters(&self.parameters, &sources);
-        if let Some(name) = unused.first() {
-            let value = self
-                .parameters
-                .iter()
-                .find(|(n, _)| n == name)
-                .map_or(0.0, |p| p.1);
-            return Err(SystemError {
-                part: Part::Parameter,
-                source_text: format!("{name}={value}"),
-                error: FormulaError {
-                    column: 0,
-                    message: format!(
-                        "'{name}' is not in the formulas H, K or φ ({})",
-                        uses(&used)
-                    ),
-                },
-            });
         }
         Ok(())
     }
@@ -330,7 +337,10 @@ impl CustomSystem {
 
     /// The equilibria on the level `H = h` inside the cube `|xᵢ| ≤ radius`:
     /// Newton (Gauss–Newton with a small damping) on `(∇K × ∇H, H − h) = 0`
-    /// from each of [`seeds`], duplicates merged, each classified.
+    /// from each of [`seeds`], duplicates merged, each classified. They
+    /// include the points of the level where `∇K = 0` (so `∇C = 0`), which
+    /// are equilibria of the dissipated flow as much as those where
+    /// `∇C ∥ ∇H ≠ 0`.
     #[must_use]
     pub fn equilibria(&self, h: f64, radius: f64) -> Vec<Equilibrium> {
         let mut found: Vec<Equilibrium> = Vec::new();
@@ -381,9 +391,14 @@ impl CustomSystem {
     }
 
     fn newton(&self, mut x: Vector<3>, h: f64, radius: f64) -> Option<Vector<3>> {
+        // The size of ∇K × ∇H's terms: |∇H| times that of ∇K near x, which
+        // is |∇K| where it is not zero and |∇²K|·(1 + |x|) where it is (the
+        // points where ∇K = 0 are equilibria too: Prop. 2.3 with ∇C = 0,
+        // Maxwell–Bloch's (±√(2h), 0, 0)).
         let scale = |x: &Vector<3>| {
-            let (gh, gk) = (self.h.gradient(x).g, self.k.gradient(x).g);
-            (norm(&gh) * norm(&gk)).max(1e-300)
+            let (gh, kj) = (self.h.gradient(x).g, self.k.hessian(x));
+            let curvature = kj.h.iter().flatten().map(|v| v.abs()).fold(0.0, f64::max);
+            (norm(&gh) * (norm(&kj.g) + curvature * (1.0 + norm(x)))).max(1e-300)
         };
         for _ in 0..60 {
             let (f, jac) = self.residual(&x, h);

@@ -179,20 +179,26 @@ impl PoissonSpec {
                 return Err(PoissonError::new(Where::Parameter, message));
             }
         }
+        Ok(())
+    }
+
+    /// Refuses a parameter none of the formulas uses (checked once they
+    /// compile, so that a formula's own error is said first).
+    fn check_parameters_used(&self) -> Result<(), PoissonError> {
         let mut sources: Vec<&str> = vec![&self.hamiltonian, &self.casimir];
         sources.extend(self.keep.iter().map(String::as_str));
         sources.extend(self.rows.iter().flatten().map(String::as_str));
         let (unused, used) = crate::base::expr::unused_parameters(&self.parameters, &sources);
-        if let Some(name) = unused.first() {
-            return Err(PoissonError::new(
+        match unused.first() {
+            Some(name) => Err(PoissonError::new(
                 Where::Parameter,
                 format!(
                     "'{name}' is not in the formulas (Π, H, C or a kept Casimir; {})",
                     crate::systems::custom::uses(&used)
                 ),
-            ));
+            )),
+            None => Ok(()),
         }
-        Ok(())
     }
 
     /// Compiles the formulas and tests the structure (see the module docs).
@@ -250,6 +256,7 @@ impl PoissonSpec {
                 .collect::<Result<_, _>>()?,
             gain,
         };
+        self.check_parameters_used()?;
         structure::check(&system)?;
         Ok(system)
     }
