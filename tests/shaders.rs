@@ -498,30 +498,49 @@ fn formula(vars: &'static [&'static str]) -> impl proptest::strategy::Strategy<V
     })
 }
 
-proptest::proptest! {
-    #![proptest_config(proptest::prelude::ProptestConfig::with_cases(48))]
-
-    /// Any system of the grammar compiles to a shader naga accepts, or is
-    /// refused with a reason (a constant out of f32's range, a tape too long).
-    #[test]
-    fn random_typed_systems_compile_to_valid_wgsl_or_say_why_not(
-        h in formula(&["x", "y", "z", "x1"]),
-        k in formula(&["x", "y", "z"]),
-        phi in formula(&["c"]),
-    ) {
+/// Any system of the grammar compiles to a shader naga accepts, or is
+/// refused with a reason (a constant out of f32's range, a tape too long);
+/// of 64 drawn (a fixed seed), those that compile are counted, and most of
+/// them must give a shader (a generator that only made refused systems, or a
+/// compiler that refused everything, would pass the per-system test alone).
+#[test]
+fn random_typed_systems_compile_to_valid_wgsl_or_say_why_not() {
+    use proptest::strategy::{Strategy, ValueTree};
+    let mut runner = proptest::test_runner::TestRunner::deterministic();
+    let (mut compiled, mut shaders) = (0, 0);
+    for _ in 0..64 {
+        let draw = |vars: &'static [&'static str],
+                    runner: &mut proptest::test_runner::TestRunner| {
+            formula(vars).new_tree(runner).expect("a formula").current()
+        };
         let spec = casimir_core::custom::SystemSpec {
-            hamiltonian: h,
-            casimir: k,
-            phi,
+            hamiltonian: draw(&["x", "y", "z", "x1"], &mut runner),
+            casimir: draw(&["x", "y", "z"], &mut runner),
+            phi: draw(&["c"], &mut runner),
             parameters: Vec::new(),
         };
-        let Ok(system) = spec.compile(1.0) else { return Ok(()) };
-        if let Err(e) = validate_typed(&system) {
-            proptest::prop_assert!(
-                !e.starts_with("parse") && !e.starts_with("validate"),
-                "{spec:?}: {e}"
-            );
-            proptest::prop_assert!(e.contains("finite f32") || e.contains("at most"), "{e}");
+        let Ok(system) = spec.compile(1.0) else {
+            continue;
+        };
+        compiled += 1;
+        match validate_typed(&system) {
+            Ok(()) => shaders += 1,
+            Err(e) => {
+                assert!(
+                    !e.starts_with("parse") && !e.starts_with("validate"),
+                    "{spec:?}: {e}"
+                );
+                assert!(e.contains("finite f32") || e.contains("at most"), "{e}");
+            }
         }
     }
+    eprintln!("{compiled} of 64 random systems compile; {shaders} of them give a valid shader");
+    assert!(
+        compiled >= 32,
+        "only {compiled} of 64 random systems compile"
+    );
+    assert!(
+        shaders * 4 >= compiled * 3,
+        "only {shaders} of {compiled} give a shader"
+    );
 }

@@ -72,6 +72,16 @@ function uniqueColours(file) {
   return Number(execFileSync("convert", [file, "-format", "%k", "info:"]).toString().trim());
 }
 
+// The momentum view's part of a 1280 × 800 page (the panel is to its left,
+// the body view to its right, the plots below).
+const VIEW_3D = "560x460+350+40";
+
+function crop(file, geometry, name) {
+  const out = path.join(outDir, name);
+  execFileSync("convert", [file, "-crop", geometry, "+repage", out]);
+  return out;
+}
+
 function rmse(a, b) {
   try {
     execFileSync("compare", ["-metric", "RMSE", a, b, "null:"], { stdio: ["ignore", "ignore", "pipe"] });
@@ -192,6 +202,14 @@ async function runPath(name) {
     } else {
       const e = rmse(reference, shot);
       check(e <= RMSE_LIMIT, `${name}: screenshot matches the reference loosely (RMSE ${e.toFixed(3)} ≤ ${RMSE_LIMIT})`);
+      // The whole page's RMSE and colours would pass a blank 3D view beside a
+      // drawn panel: the momentum view alone (the ellipsoid, the sphere, the
+      // trail) must be drawn and match the reference's.
+      const view = crop(shot, VIEW_3D, `${name}-view.png`);
+      const viewColours = uniqueColours(view);
+      const ev = rmse(crop(reference, VIEW_3D, `${name}-view-reference.png`), view);
+      check(viewColours > 1000 && ev <= RMSE_LIMIT,
+        `${name}: the momentum view is drawn (${viewColours} colours) and matches the reference's (RMSE ${ev.toFixed(3)} ≤ ${RMSE_LIMIT})`);
     }
 
     // The issue's Case II link: towards the major axis, H constant.

@@ -103,7 +103,7 @@ fn precision_prints_every_method() {
     assert!(out.status.success());
     let doc: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(doc["reference"], "the exact solution");
-    assert_eq!(doc["runs"].as_array().unwrap().len(), 41);
+    assert_eq!(doc["runs"].as_array().unwrap().len(), 48);
 }
 
 #[test]

@@ -315,6 +315,20 @@ fn a_cloud_too_large_to_splat_is_drawn_as_sprites() {
         asked_to_splat == instanced,
         "the fallback differs from the instanced sprites"
     );
+    // And the cloud is drawn at all: the same view without it differs in
+    // many pixels (equal pictures would also pass if neither path drew it).
+    let bare = render_cloud(&gpu, &mut scene, &run, ((640, 360), false), |momentum| {
+        momentum.cloud = None;
+    });
+    let differing = instanced
+        .pixels()
+        .zip(bare.pixels())
+        .filter(|(a, b)| a != b)
+        .count();
+    assert!(
+        differing > 2000,
+        "only {differing} pixels show the 3000 particles"
+    );
 }
 
 /// The splat's buffers grow with the view and the cloud: a renderer that drew

@@ -95,7 +95,7 @@ fn bad_structures_are_refused_with_where_they_fail() {
     refuse(
         spec_with_rows("0,-z,y; z,0; -y,x,0", c0, &[]),
         Where::Poisson,
-        "row 2 has 2 entries",
+        "row 2 of Π has 2 entries",
     );
     refuse(
         spec_with_rows("0,-z,y; z,0,-x", c0, &[]),
