@@ -9,6 +9,7 @@ mod commands;
 mod discrete_gradient;
 mod errors;
 mod poisson;
+mod rn_generated;
 mod simulate;
 mod typed;
 
