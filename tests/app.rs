@@ -238,3 +238,34 @@ fn a_typed_system_s_fate_map_is_drawn_on_its_level() {
     assert_eq!(state["done"], serde_json::json!([16, 32]));
     assert_eq!(state["counts"][2], done.counts[2]);
 }
+
+/// Maxwell–Bloch from the start where its attractor is a point with `∇C = 0`
+/// (`(√(2h), 0, 0)`, h = 0.28, which SciPy's DOP853 reaches from
+/// (0.6, 0.3, 0.1)): the page's `state().system.equilibria` lists it as
+/// asymptotically stable, and the run goes there.
+#[test]
+fn the_page_lists_the_equilibrium_where_grad_c_vanishes() {
+    let mut app = CasimirApp::paper();
+    app.clock = Clock::Fixed(0.05);
+    let (raw, notices) = casimir::hash::parse("#system=maxwell-bloch&x0=0.6,0.3,0.1");
+    assert!(notices.is_empty(), "{notices:?}");
+    app.edit.raw = raw;
+    app.apply_edit();
+    frames(&mut app, 40);
+    let state = app.system_state();
+    let equilibria = state["equilibria"]
+        .as_array()
+        .expect("found within 40 frames");
+    let end = (2.0_f64 * 0.28).sqrt();
+    let listed = equilibria.iter().find(|e| {
+        let x: Vec<f64> = e["x"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|v| v.as_f64().unwrap())
+            .collect();
+        (x[0] - end).abs() < 1e-6 && x[1].abs() < 1e-6 && x[2].abs() < 1e-6
+    });
+    let listed = listed.unwrap_or_else(|| panic!("(√(2h), 0, 0) not in {state}"));
+    assert_eq!(listed["stability"], "asymptotically stable", "{state}");
+}

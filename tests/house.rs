@@ -28,6 +28,7 @@ const CORE_LAYERS: &[&str] = &[
     "runs",
     "ensembles",
     "verify",
+    "studies",
 ];
 
 /// The app's feature folders (and top-level files), bottom first.

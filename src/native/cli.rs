@@ -31,7 +31,8 @@ pub struct Cli {
 
 #[derive(Subcommand, Debug)]
 enum Command {
-    /// Integrate one rigid-body run and print samples (CSV or JSON).
+    /// Integrate one run (the rigid body, a typed system or a system on ℝⁿ)
+    /// and print samples (CSV or JSON).
     Simulate(SimulateArgs),
     /// Check the paper's lemmas, Hessians and limits numerically (or, with
     /// --hamiltonian and --casimir, the §2 lemmas on that system).
@@ -43,6 +44,14 @@ enum Command {
     /// The fate map: where each of N starts on the energy level H = H(x0)
     /// ends (an axis end, the critical sphere, or none by --t-max), and when.
     Fate(FateArgs),
+    /// Basin stability across a parameter: the fate fractions of the starts
+    /// on the level of x0 for each value of m0, an inertia or the gain, with
+    /// the certified share and the median settle time; --shard I/N for a
+    /// cluster's job array, --out for the stacked curves.
+    Sweep(super::commands::sweep::SweepArgs),
+    /// Join the CSV of a sweep's shards into the one-process result
+    /// (refusing parts of other sweeps, missing and doubled shards).
+    Merge(super::commands::sweep::MergeArgs),
     /// Render the scene (and with --ui the whole window) to a PNG without a window.
     Screenshot(ScreenshotArgs),
     /// Open the desktop viewer (the default).
@@ -128,6 +137,8 @@ pub fn run() -> ExitCode {
         Some(Command::Precision(args)) => commands::precision::precision(&args),
         Some(Command::Fate(args)) => commands::fate::fate(&args),
         Some(Command::Screenshot(args)) => commands::screenshot::screenshot(&args),
+        Some(Command::Sweep(args)) => commands::sweep::sweep(&args),
+        Some(Command::Merge(args)) => commands::sweep::merge(&args),
         Some(Command::View(flags)) => flags
             .refuse_poisson("view")
             .and_then(|()| flags.custom_system())

@@ -338,6 +338,9 @@ pub fn render_ui(
     };
     let ctx = egui::Context::default();
     ctx.set_theme(egui::Theme::Light);
+    // The app's fonts (egui is built without its own): without them a
+    // diagram drawn here (precision --out, sweep --out) showed boxes.
+    crate::fonts::ensure(&ctx);
     let ppp = 1.0;
     let screen = egui::Rect::from_min_size(
         egui::Pos2::ZERO,

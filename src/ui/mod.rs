@@ -5,3 +5,4 @@ pub mod hessian;
 pub mod panel;
 pub mod plots;
 pub mod precision;
+pub mod sweep;

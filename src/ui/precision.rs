@@ -14,6 +14,7 @@ fn color(name: &str) -> egui::Color32 {
         "midpoint" => egui::Color32::from_rgb(150, 120, 30),
         "gauss4" => egui::Color32::from_rgb(60, 150, 75),
         "dp54" => egui::Color32::from_rgb(50, 90, 200),
+        "discrete-gradient" => egui::Color32::from_rgb(20, 160, 170),
         _ => egui::Color32::from_rgb(140, 50, 160),
     }
 }

@@ -11,6 +11,7 @@ mod errors;
 mod poisson;
 mod rn_generated;
 mod simulate;
+mod sweep;
 mod typed;
 
 use std::process::Command;

@@ -71,7 +71,7 @@ fn generate(rng: &mut Lcg) -> Vec<String> {
                     .into(),
             );
         }
-        1 => {
+        2 => {
             args.push("--algebra".into());
             args.push(rng.pick(&["so3", "se3", "so4", "sl2"]).into());
             args.push("--hamiltonian".into());
@@ -91,7 +91,7 @@ fn generate(rng: &mut Lcg) -> Vec<String> {
         }
     }
     for _ in 0..rng.next() % 3 {
-        if rng.next() % 3 == 0 {
+        if rng.next().is_multiple_of(3) {
             continue;
         }
         match rng.next() % 4 {
@@ -128,7 +128,7 @@ fn generate(rng: &mut Lcg) -> Vec<String> {
 fn generated_rn_inputs_exit_0_1_or_2_with_one_line_and_no_nan_row() {
     let mut rng = Lcg(0xcafe_f00d);
     let (mut ok, mut usage, mut stopped) = (0, 0, 0);
-    for _ in 0..60 {
+    for _ in 0..80 {
         let args = generate(&mut rng);
         let mut child = Command::new(env!("CARGO_BIN_EXE_casimir"))
             .args(&args)
@@ -185,7 +185,7 @@ fn generated_rn_inputs_exit_0_1_or_2_with_one_line_and_no_nan_row() {
             other => panic!("{args:?}: exit {other:?}: {err}"),
         }
     }
-    eprintln!("60 generated runs: {ok} ran, {usage} refused, {stopped} stopped");
+    eprintln!("80 generated runs: {ok} ran, {usage} refused, {stopped} stopped");
     assert!(
         ok >= 10 && usage >= 10,
         "{ok} ran, {usage} refused: the generator is one-sided"

@@ -18,7 +18,8 @@
 //! - [`exact`]: the free rigid body solved with Jacobi elliptic functions;
 //! - [`cloud`]: many particles on one energy level, their fates as they settle;
 //! - [`fate`]: where every start on an energy level ends (the fate map);
-//! - [`precision`]: the work–precision diagram of every integrator.
+//! - [`precision`]: the work–precision diagram of every integrator;
+//! - [`sweep`]: basin fractions across a parameter, sharded for a cluster.
 //!
 //! The crate depends on no GPU, window, web crate or clock, and builds for
 //! `wasm32-unknown-unknown`.
@@ -35,6 +36,7 @@ pub mod dissipation;
 pub mod ensembles;
 pub mod integrators;
 pub mod runs;
+pub mod studies;
 pub mod systems;
 pub mod verify;
 
@@ -44,6 +46,7 @@ pub use dissipation::system;
 pub use ensembles::{cloud, custom_cloud, custom_fate, ensemble, fate, fate_grid, poisson_fate};
 pub use integrators::trajectory;
 pub use runs::{attitude, poisson_run, simulation, top_attitude};
+pub use studies::sweep;
 pub use systems::{case, custom, exact, period, poisson, rigid_body};
 pub use verify::{
     analysis, checks, neighbourhood, poisson_checks, precision, system_checks, typed_neighbourhood,

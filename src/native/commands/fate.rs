@@ -113,7 +113,7 @@ pub const MAX_FATE_POINTS: u64 = 2_000_000;
 
 /// Parses `--grid ROWSxCOLS`: each side at least 1, at most 8192 (a GPU
 /// texture's side), and no more than [`MAX_FATE_POINTS`] starts in all.
-fn parse_grid(text: &str) -> Result<(usize, usize), String> {
+pub(crate) fn parse_grid(text: &str) -> Result<(usize, usize), String> {
     let (r, c) = text.split_once(['x', 'X']).ok_or_else(|| {
         format!(
             "expected ROWSxCOLS, e.g. 256x512, got '{}'",

@@ -6,3 +6,4 @@ pub mod fate_typed;
 pub mod precision;
 pub mod screenshot;
 pub mod simulate;
+pub mod sweep;

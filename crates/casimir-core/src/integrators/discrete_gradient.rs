@@ -417,7 +417,7 @@ impl<const N: usize> Integrator<N> for DiscreteGradient {
             let predicted: Vector<N> = std::array::from_fn(|i| x[i] + h * vh[i]);
             let solved = [predicted, *x]
                 .into_iter()
-                .filter(|s| is_finite(s))
+                .filter(is_finite)
                 .find_map(|s| equation.solve(s, &mut self.work));
             if let Some(next) = solved.filter(is_finite) {
                 self.work.steps += 1;

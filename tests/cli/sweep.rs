@@ -1,0 +1,186 @@
+//! `casimir sweep` and `casimir merge`: the fractions of each value add up to
+//! 1, four shards merged are the one-process run byte for byte, `--shard
+//! auto` reads Slurm's and Kubernetes' variables, and bad input (a range of
+//! one value, a parameter the body does not have, `--shard 3/2`, parts of
+//! other sweeps, a missing or doubled shard) exits 2 with one line.
+
+use super::*;
+use std::process::Command;
+
+const SWEEP: [&str; 10] = [
+    "sweep",
+    "--case",
+    "III",
+    "--param",
+    "m0=0.1:0.9:5",
+    "--grid",
+    "8x16",
+    "--t-max",
+    "1500",
+    "--x0=0.5,0.1,-0.08",
+];
+
+fn run(extra: &[&str], env: &[(&str, &str)]) -> std::process::Output {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_casimir"));
+    c.args(SWEEP)
+        .args(extra)
+        .env_remove("SLURM_ARRAY_TASK_ID")
+        .env_remove("SLURM_ARRAY_TASK_COUNT")
+        .env_remove("JOB_COMPLETION_INDEX");
+    for (k, v) in env {
+        c.env(k, v);
+    }
+    c.output().unwrap()
+}
+
+fn text(out: &std::process::Output) -> String {
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8(out.stdout.clone()).unwrap()
+}
+
+#[test]
+fn the_fractions_of_each_value_add_up_to_one() {
+    let csv = text(&run(&[], &[]));
+    let mut lines = csv.lines();
+    assert_eq!(
+        lines.next(),
+        Some("m0,fate,count,fraction,certified,median_t_settle,error,index,shard,sweep")
+    );
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    for index in 0..5 {
+        let of: Vec<&Vec<&str>> = rows.iter().filter(|r| r[7] == index.to_string()).collect();
+        assert!(!of.is_empty(), "value {index} has no row");
+        let total: f64 = of.iter().map(|r| r[3].parse::<f64>().unwrap()).sum();
+        let count: usize = of.iter().map(|r| r[2].parse::<usize>().unwrap()).sum();
+        assert!((total - 1.0).abs() < 1e-12, "value {index}: {total}");
+        assert_eq!(count, 8 * 16);
+    }
+    // Case III at M₀ ≥ 0.3 ends on the two major ends, half each.
+    let last: Vec<&Vec<&str>> = rows.iter().filter(|r| r[7] == "4").collect();
+    let fates: Vec<&str> = last.iter().map(|r| r[1]).collect();
+    assert_eq!(fates, ["+1", "-1"], "{csv}");
+}
+
+#[test]
+fn four_shards_merged_are_the_one_process_run_byte_for_byte() {
+    let whole = text(&run(&[], &[]));
+    let dir = std::env::temp_dir().join(format!("casimir-sweep-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let mut parts = Vec::new();
+    for i in [2, 0, 3, 1] {
+        let part = text(&run(&["--shard", &format!("{i}/4")], &[]));
+        let path = dir.join(format!("part-{i}.csv"));
+        std::fs::write(&path, part).unwrap();
+        parts.push(path.to_string_lossy().into_owned());
+    }
+    let mut args = vec!["merge"];
+    args.extend(parts.iter().map(String::as_str));
+    let merged = casimir(&args);
+    assert_eq!(
+        text(&merged),
+        whole,
+        "the merge differs from the one-process run"
+    );
+    // A missing shard, a doubled one, a part of another sweep: refused.
+    let missing: Vec<&str> = std::iter::once("merge")
+        .chain(parts[..3].iter().map(String::as_str))
+        .collect();
+    assert_usage_error(&missing, "1/4 missing");
+    let doubled: Vec<&str> = std::iter::once("merge")
+        .chain(parts.iter().map(String::as_str))
+        .chain(std::iter::once(parts[0].as_str()))
+        .collect();
+    assert_usage_error(&doubled, "given twice");
+    let other = text(&run(&["--shard", "1/4", "--gain", "0.5"], &[]));
+    let other_path = dir.join("other.csv");
+    std::fs::write(&other_path, other).unwrap();
+    let foreign = [
+        "merge",
+        parts[0].as_str(),
+        other_path.to_str().unwrap(),
+        parts[2].as_str(),
+        parts[3].as_str(),
+    ];
+    assert_usage_error(&foreign, "another sweep");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn shard_auto_reads_slurm_and_kubernetes() {
+    let by_flag = text(&run(&["--shard", "2/4"], &[]));
+    let slurm = text(&run(
+        &["--shard", "auto"],
+        &[
+            ("SLURM_ARRAY_TASK_ID", "2"),
+            ("SLURM_ARRAY_TASK_COUNT", "4"),
+        ],
+    ));
+    let k8s = text(&run(
+        &["--shard", "auto", "--shards", "4"],
+        &[("JOB_COMPLETION_INDEX", "2")],
+    ));
+    assert_eq!(slurm, by_flag);
+    assert_eq!(k8s, by_flag);
+    let out = run(&["--shard", "auto"], &[]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("SLURM_ARRAY_TASK_ID"));
+}
+
+#[test]
+fn bad_sweeps_exit_2_naming_the_flag() {
+    assert_usage_error(
+        &["sweep", "--case", "III", "--param", "m0=0.1:0.9:1"],
+        "--param",
+    );
+    assert_usage_error(&["sweep", "--param", "zz=0:1:3"], "--param");
+    assert_usage_error(
+        &[
+            "sweep",
+            "--case",
+            "III",
+            "--param",
+            "m0=0.1:0.9:5",
+            "--shard",
+            "3/2",
+        ],
+        "--shard",
+    );
+    assert_usage_error(
+        &[
+            "sweep",
+            "--case",
+            "III",
+            "--param",
+            "m0=0.1:0.9:3",
+            "--shard",
+            "0/4",
+        ],
+        "--shard",
+    );
+    assert_usage_error(
+        &["sweep", "--param", "I2=1:2:4000", "--grid", "1024x1024"],
+        "--param",
+    );
+    assert_usage_error(&["merge", "/nonexistent/part.csv"], "cannot be read");
+    // A value whose setting is refused is a row that says why; the rest run.
+    let out = casimir(&[
+        "sweep",
+        "--param",
+        "I2=-1:2:2",
+        "--n",
+        "50",
+        "--t-max",
+        "200",
+    ]);
+    let csv = text(&out);
+    assert!(csv.lines().any(|l| l.starts_with("-1,error,")), "{csv}");
+    assert!(
+        csv.lines()
+            .any(|l| l.starts_with("2,") && !l.contains(",error,")),
+        "{csv}"
+    );
+}
