@@ -8,7 +8,8 @@
 #   headless Chromium on both the WebGL2 and the WebGPU path.
 #
 # Installs what a fresh Debian machine lacks (lavapipe, Xvfb, ImageMagick,
-# Chromium, the wasm toolchain, wasm-bindgen-cli, node packages).
+# Chromium, Slurm and munge, pandas and polars, the wasm toolchain,
+# wasm-bindgen-cli, node packages).
 # CASIMIR_SKIP_BROWSER=1 leaves out the web build and browser test.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -42,6 +43,13 @@ WGPU_ADAPTER_NAME="${WGPU_ADAPTER_NAME:-llvmpipe}" cargo test --workspace -- --i
 step "CSV readers' defaults (pandas, polars)"
 pip_ensure pandas polars
 python3 tests/readers/csv_readers.py target/debug/casimir
+
+# A sweep on a real cluster engine: a single-node Slurm started for the
+# test, sbatch --array=0-3 --wait, the parts merged and compared with the
+# one-process run (about 15 s once slurm-wlm and munge are installed).
+step "a sweep as a Slurm job array (single node)"
+apt_ensure slurm-wlm munge
+tests/slurm/run.sh target/debug/casimir
 
 # Every picture again on the other Mesa adapter: llvmpipe through EGL/GL
 # (what WebGL2, VMs and remote desktops are like), against the same
