@@ -133,6 +133,7 @@ fn precision_draws_the_diagram() {
         [60, 150, 75],
         [50, 90, 200],
         [140, 50, 160],
+        [20, 160, 170],
     ] {
         assert!(
             image

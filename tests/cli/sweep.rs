@@ -184,3 +184,41 @@ fn bad_sweeps_exit_2_naming_the_flag() {
         "{csv}"
     );
 }
+
+#[test]
+#[ignore = "needs a GPU adapter (lavapipe); run by scripts/check.sh"]
+fn the_curves_are_drawn_in_the_fates_colours_with_a_title() {
+    let path = std::env::temp_dir().join(format!("casimir-sweep-{}.png", std::process::id()));
+    let out = run(&["--out", path.to_str().unwrap(), "--size", "640x400"], &[]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let image = image::open(&path).unwrap().to_rgba8();
+    assert_eq!(image.dimensions(), (640, 400));
+    // The two major ends' bands (the +1 and −1 colours at 0.8 of their
+    // strength over the light background) fill much of the plot.
+    let near = |rgb: [u8; 3]| {
+        image
+            .pixels()
+            .filter(|p| (0..3).all(|c| p[c].abs_diff(rgb[c]) < 40))
+            .count()
+    };
+    let (plus, minus) = (near([230, 110, 80]), near([170, 50, 30]));
+    assert!(
+        plus > 5000 && minus > 2000,
+        "+1: {plus} pixels, -1: {minus}"
+    );
+    // The title is drawn (dark pixels in its row; this does not tell glyphs
+    // from the boxes of a missing font, which were checked by eye).
+    let dark_in_title = (0..640)
+        .flat_map(|x| (0..20).map(move |y| (x, y)))
+        .filter(|&(x, y)| image.get_pixel(x, y)[0] < 90)
+        .count();
+    assert!(
+        dark_in_title > 100,
+        "no title drawn: {dark_in_title} dark pixels"
+    );
+    let _ = std::fs::remove_file(&path);
+}

@@ -208,16 +208,7 @@ fn draw_diagram(
     points: &[casimir_core::precision::Point],
     title: &str,
 ) -> Result<(), CliError> {
-    let gpu = crate::native::headless::Gpu::on(args.backend)?;
-    let size = egui::vec2(args.size.0 as f32 - 16.0, args.size.1 as f32 - 16.0);
-    let image = crate::native::headless::render_ui(&gpu, args.size, 3, |ui, _| {
-        egui::CentralPanel::default().show(ui, |ui| {
-            crate::ui::precision::show(ui, points, size, title);
-        });
-    })?;
-    image
-        .save(path)
-        .map_err(|e| CliError::Failed(anyhow::anyhow!("writing {}: {e}", path.display())))?;
-    eprintln!("casimir: wrote {} on {}", path.display(), gpu.describe());
-    Ok(())
+    super::draw_png(args.backend, args.size, path, |ui, size| {
+        crate::ui::precision::show(ui, points, size, title);
+    })
 }

@@ -292,21 +292,12 @@ fn draw_curves(
     rows: &[Row],
     name: &str,
 ) -> Result<(), CliError> {
-    let gpu = crate::native::headless::Gpu::on(args.backend)?;
-    let size = egui::vec2(args.size.0 as f32 - 16.0, args.size.1 as f32 - 16.0);
     let title = format!(
         "fate fractions across {name} (darker, hatched: Theorem 3.4's certified share of the level)"
     );
-    let image = crate::native::headless::render_ui(&gpu, args.size, 3, |ui, _| {
-        egui::CentralPanel::default().show(ui, |ui| {
-            crate::ui::sweep::show(ui, rows, name, size, &title);
-        });
-    })?;
-    image
-        .save(path)
-        .map_err(|e| CliError::Failed(anyhow::anyhow!("writing {}: {e}", path.display())))?;
-    eprintln!("casimir: wrote {} on {}", path.display(), gpu.describe());
-    Ok(())
+    super::draw_png(args.backend, args.size, path, |ui, size| {
+        crate::ui::sweep::show(ui, rows, name, size, &title);
+    })
 }
 
 /// A CSV line split at the commas outside quotes.
