@@ -269,3 +269,36 @@ fn the_page_lists_the_equilibrium_where_grad_c_vanishes() {
     let listed = listed.unwrap_or_else(|| panic!("(√(2h), 0, 0) not in {state}"));
     assert_eq!(listed["stability"], "asymptotically stable", "{state}");
 }
+
+/// The "Across a parameter" window fills in Case III's curve over the frames
+/// and a value of it loads that setting with its fate map.
+#[test]
+fn the_sweep_window_fills_in_and_loads_a_value() {
+    let (raw, notices) = casimir::hash::parse("#case=III&m0=0.6&inertia=4,1.5,1&x0=0.5,0.1,-0.08");
+    assert!(notices.is_empty(), "{notices:?}");
+    let mut app = app_with(raw, 1.0);
+    app.sweep.open = true;
+    app.sweep.start = 0.3;
+    app.sweep.end = 0.9;
+    app.sweep.count = 3;
+    app.sweep.begin(app.run.setting());
+    let mut n = 0;
+    while !app.sweep.finished() {
+        frames(&mut app, 1);
+        n += 1;
+        assert!(n < 20_000, "the window's sweep does not finish");
+    }
+    assert!(n > 3, "finished in {n} frames: not spread over frames");
+    let fates: Vec<&str> = app
+        .sweep
+        .rows
+        .iter()
+        .filter(|r| r.index == 2)
+        .map(|r| r.fate.as_str())
+        .collect();
+    assert_eq!(fates, ["+1", "-1"], "{:?}", app.sweep.rows);
+    assert!(app.load_sweep_value(0));
+    assert_eq!(app.run.setting().case, casimir_core::Case::III { m0: 0.3 });
+    assert!(app.edit.raw.fate_map, "the loaded value shows its fate map");
+    assert!(!app.load_sweep_value(7));
+}

@@ -180,6 +180,8 @@ pub struct CasimirApp {
     pub ctx: Option<egui::Context>,
     /// The work–precision view ("Integrators").
     pub precision: crate::live::precision_job::PrecisionJob,
+    /// The "Across a parameter" window's sweep.
+    pub sweep: crate::live::sweep_job::SweepJob,
     /// The particle cloud, when `edit.raw.cloud.n > 0` (made on the first
     /// frame that knows the adapter, remade when the setting or the request
     /// changes).
@@ -291,6 +293,7 @@ impl CasimirApp {
             on_setting_change: None,
             ctx: None,
             precision: crate::live::precision_job::PrecisionJob::default(),
+            sweep: crate::live::sweep_job::SweepJob::default(),
             cloud: None,
             cloud_error: None,
             fate_map: crate::cloud::fate_map::FateMapJob::default(),
@@ -519,6 +522,7 @@ impl CasimirApp {
                 }
             }
             Action::Precision(open) => self.precision.open = open,
+            Action::Sweep(open) => self.sweep.open = open,
             Action::Hash(text) => self.load_hash(&text),
             Action::Help => self.help_open = !self.help_open,
             Action::Export(kind) => self.export(ctx, kind),
@@ -694,6 +698,7 @@ impl CasimirApp {
         }
         egui::CentralPanel::no_frame().show(ui, |ui| self.show_3d(ui, render_state));
         self.show_precision(ui);
+        self.show_sweep(ui);
         self.show_hessian(ui);
         self.show_help(ui);
         self.frames += 1;

@@ -63,6 +63,7 @@ impl CasimirApp {
                     time_scale: self.time_scale,
                     options: &self.options,
                     precision_open: self.precision.open,
+                    sweep_open: self.sweep.open,
                     hessian_open: self.hessian_open,
                     run: &self.run,
                     rn: self.rn.as_ref(),
@@ -184,5 +185,82 @@ impl CasimirApp {
         if done < total {
             ui.ctx().request_repaint();
         }
+    }
+
+    /// The "Across a parameter" window: the sweep's range, its curves filling
+    /// in a few starts per frame ([`crate::live::sweep_job`]), and a click on
+    /// a value loading that setting with its fate map.
+    pub(super) fn show_sweep(&mut self, ui: &egui::Ui) {
+        use casimir_core::sweep::Parameter;
+        if !self.sweep.open {
+            return;
+        }
+        self.sweep.step(None);
+        let (done, total) = self.sweep.progress();
+        let mut open = true;
+        let mut run = false;
+        let mut load = None;
+        let job = &mut self.sweep;
+        egui::Window::new("Across a parameter: basin fractions")
+            .open(&mut open)
+            .default_size([600.0, 440.0])
+            .show(ui.ctx(), |ui| {
+                ui.horizontal(|ui| {
+                    egui::ComboBox::from_id_salt("sweep-parameter")
+                        .selected_text(job.parameter.name())
+                        .show_ui(ui, |ui| {
+                            for p in [Parameter::M0, Parameter::Inertia(0), Parameter::Inertia(1), Parameter::Inertia(2), Parameter::Gain] {
+                                ui.selectable_value(&mut job.parameter, p, p.name());
+                            }
+                        })
+                        .response
+                        .on_hover_text("the parameter that moves (m0 puts Case I or II into Case III)");
+                    ui.label("from");
+                    ui.add(egui::DragValue::new(&mut job.start).speed(0.01));
+                    ui.label("to");
+                    ui.add(egui::DragValue::new(&mut job.end).speed(0.01));
+                    ui.label("values");
+                    ui.add(egui::DragValue::new(&mut job.count).range(2..=65));
+                    run = ui
+                        .button("Run")
+                        .on_hover_text("classify every start of a 16×32 grid of this level for each value (DP5(4) to t = 3000)")
+                        .clicked();
+                });
+                if let Some(e) = &job.error {
+                    ui.label(egui::RichText::new(e).color(egui::Color32::from_rgb(190, 30, 30)));
+                }
+                let title = format!("{done}/{total} values; click one to load it");
+                if let Some(x) = crate::ui::sweep::show(ui, &job.rows, job.parameter.name(), egui::vec2(580.0, 360.0), &title) {
+                    // The nearest value computed.
+                    load = job
+                        .rows
+                        .iter()
+                        .min_by(|a, b| (a.value - x).abs().total_cmp(&(b.value - x).abs()))
+                        .map(|r| r.index);
+                }
+            });
+        self.sweep.open = open;
+        if run {
+            self.sweep.begin(self.run.setting());
+        }
+        if let Some(index) = load {
+            self.load_sweep_value(index);
+        }
+        if done < total {
+            ui.ctx().request_repaint();
+        }
+    }
+
+    /// Loads the sweep's value `index` (a click on the curves): its setting,
+    /// with the fate map on the ellipsoid. Returns whether there was one.
+    pub fn load_sweep_value(&mut self, index: usize) -> bool {
+        let Some(setting) = self.sweep.setting_at(index) else {
+            return false;
+        };
+        let mut raw = crate::setting::params::RawSetting::from_setting(&setting);
+        raw.fate_map = true;
+        self.edit.raw = raw;
+        self.apply_edit();
+        true
     }
 }

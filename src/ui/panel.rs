@@ -35,6 +35,8 @@ pub struct PanelState<'a> {
     pub options: &'a SceneOptions,
     /// Whether the work–precision window is open.
     pub precision_open: bool,
+    /// Whether the "Across a parameter" window is open.
+    pub sweep_open: bool,
     /// Whether the Case III Hessian window is open.
     pub hessian_open: bool,
     /// The current run (readouts, its error).
@@ -88,6 +90,8 @@ pub enum Action {
     Options(SceneOptions),
     /// Open or close the work–precision window.
     Precision(bool),
+    /// Open or close the "Across a parameter" window.
+    Sweep(bool),
     /// Load a URL hash (a gallery entry).
     Hash(String),
     /// Show or hide the help overlay.
@@ -604,6 +608,14 @@ fn display_section(ui: &mut egui::Ui, state: &PanelState<'_>, actions: &mut Vec<
     let mut precision = state.precision_open;
     ui.checkbox(&mut precision, "Integrators: work–precision diagram")
         .on_hover_text("every integrator over a range of steps and tolerances: error at t = 50 against RHS evaluations, computed one run per frame");
+    if state.run.sim().custom_system().is_none() {
+        let mut sweep = state.sweep_open;
+        ui.checkbox(&mut sweep, "Across a parameter: basin fractions")
+            .on_hover_text("the fate of every start on this level for each value of M₀, an inertia or the gain, on a 16×32 grid, stacked; click a value to load it with its fate map (casimir sweep)");
+        if sweep != state.sweep_open {
+            actions.push(Action::Sweep(sweep));
+        }
+    }
     let mut hessian = state.hessian_open;
     ui.checkbox(&mut hessian, "Case III Hessian: as printed vs measured")
         .on_hover_text("the paper's δ²L₃(x_e) = diag(8M₀², …) beside the numerical Hessian and the corrected diag(2M₀², …), for this run's inertias and M₀ in Case III");

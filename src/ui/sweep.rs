@@ -34,8 +34,15 @@ fn fates(rows: &[Row]) -> Vec<String> {
 }
 
 /// Draws the stacked curves of `rows` (one sweep, `name` its parameter)
-/// filling `size` (in points).
-pub fn show(ui: &mut egui::Ui, rows: &[Row], name: &str, size: egui::Vec2, title: &str) {
+/// filling `size` (in points); returns the parameter's value where the plot
+/// was clicked, if it was.
+pub fn show(
+    ui: &mut egui::Ui,
+    rows: &[Row],
+    name: &str,
+    size: egui::Vec2,
+    title: &str,
+) -> Option<f64> {
     let mut values: Vec<(usize, f64)> = rows.iter().map(|r| (r.index, r.value)).collect();
     values.sort_by_key(|v| v.0);
     values.dedup_by_key(|v| v.0);
@@ -53,7 +60,7 @@ pub fn show(ui: &mut egui::Ui, rows: &[Row], name: &str, size: egui::Vec2, title
     };
     ui.vertical(|ui| {
         ui.strong(title);
-        Plot::new("sweep-curves")
+        let shown = Plot::new("sweep-curves")
             .width(size.x)
             .height(size.y - 20.0)
             .allow_scroll(false)
@@ -125,5 +132,10 @@ pub fn show(ui: &mut egui::Ui, rows: &[Row], name: &str, size: egui::Vec2, title
                     base = top;
                 }
             });
-    });
+        let clicked = shown.response.clicked();
+        let at = shown.response.interact_pointer_pos();
+        at.filter(|_| clicked)
+            .map(|pos| shown.transform.value_from_position(pos).x)
+    })
+    .inner
 }

@@ -229,6 +229,32 @@ pub struct Row {
     pub error: Option<String>,
 }
 
+/// One value of a sweep, ready to classify ([`Sweep::value_at`]): the app
+/// classifies its starts a few per frame, the command line all at once.
+#[derive(Clone, Debug)]
+pub struct Value {
+    /// Its index in the range.
+    pub index: usize,
+    /// The parameter's value.
+    pub value: f64,
+    /// The setting with the value in place.
+    pub setting: Setting,
+    /// Its rigid body.
+    pub body: RigidBody,
+    /// The level `H(x₀)`.
+    pub h: f64,
+    /// The starts on it.
+    pub starts: Vec<crate::base::vector::Vector<3>>,
+}
+
+impl Value {
+    /// The rows of its `outcomes` (one per start, in order).
+    #[must_use]
+    pub fn rows(&self, outcomes: &[Outcome]) -> Vec<Row> {
+        rows_of(self.index, self.value, &self.body, self.h, outcomes)
+    }
+}
+
 /// How many grid cells the certified neighbourhoods are computed on.
 const CERTIFIED_GRID: (usize, usize) = (64, 128);
 
@@ -268,9 +294,12 @@ impl Sweep {
         Ok((i..self.range.count).step_by(n).collect())
     }
 
-    /// The rows of the value with index `index`, classified on `threads`.
-    #[must_use]
-    pub fn rows_at(&self, index: usize, threads: usize) -> Vec<Row> {
+    /// The value with index `index`, ready to classify: its body, level and
+    /// starts, or the `error` row of a value whose setting is refused.
+    ///
+    /// # Errors
+    /// The row that says why the value cannot run.
+    pub fn value_at(&self, index: usize) -> Result<Value, Row> {
         let value = self.range.value(index);
         let setting = self.parameter.apply(&self.base, value);
         let error_row = |message: String| Row {
@@ -283,29 +312,44 @@ impl Sweep {
             median_t_settle: None,
             error: Some(message),
         };
-        let body = match setting.body() {
-            Ok(b) => b,
-            Err(e) => {
-                return vec![error_row(format!(
-                    "{} = {}: {e}",
-                    self.parameter.name(),
-                    number(value)
-                ))];
-            }
-        };
+        let body = setting.body().map_err(|e| {
+            error_row(format!(
+                "{} = {}: {e}",
+                self.parameter.name(),
+                number(value)
+            ))
+        })?;
         let h = body.energy(&setting.x0);
         if !(h > 0.0 && h.is_finite()) {
-            return vec![error_row(format!(
+            return Err(error_row(format!(
                 "H(x0) = {} has no level to map",
                 number(h)
-            ))];
+            )));
         }
         let starts = match self.starts {
             Starts::Grid(rows, cols) => fate_grid::grid(&body, h, rows, cols),
             Starts::Lattice(n) => fate::lattice(&body, h, n),
         };
-        let outcomes = fate::map(&body, &starts, self.t_max, threads);
-        rows_of(index, value, &body, h, &outcomes)
+        Ok(Value {
+            index,
+            value,
+            setting,
+            body,
+            h,
+            starts,
+        })
+    }
+
+    /// The rows of the value with index `index`, classified on `threads`.
+    #[must_use]
+    pub fn rows_at(&self, index: usize, threads: usize) -> Vec<Row> {
+        match self.value_at(index) {
+            Ok(v) => {
+                let outcomes = fate::map(&v.body, &v.starts, self.t_max, threads);
+                v.rows(&outcomes)
+            }
+            Err(row) => vec![row],
+        }
     }
 
     /// Every row of the indices, in order.
