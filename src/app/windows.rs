@@ -216,11 +216,14 @@ impl CasimirApp {
                         .response
                         .on_hover_text("the parameter that moves (m0 puts Case I or II into Case III)");
                     ui.label("from");
-                    ui.add(egui::DragValue::new(&mut job.start).speed(0.01));
+                    ui.add(egui::DragValue::new(&mut job.start).speed(0.01))
+                        .on_hover_text("the first value");
                     ui.label("to");
-                    ui.add(egui::DragValue::new(&mut job.end).speed(0.01));
+                    ui.add(egui::DragValue::new(&mut job.end).speed(0.01))
+                        .on_hover_text("the last value");
                     ui.label("values");
-                    ui.add(egui::DragValue::new(&mut job.count).range(2..=65));
+                    ui.add(egui::DragValue::new(&mut job.count).range(2..=65))
+                        .on_hover_text("how many values, evenly spaced from the first to the last");
                     run = ui
                         .button("Run")
                         .on_hover_text("classify every start of a 16×32 grid of this level for each value (DP5(4) to t = 3000)")
