@@ -2,6 +2,7 @@
 
 pub mod cloud;
 pub mod hessian;
+pub mod labels;
 pub mod panel;
 pub mod plots;
 pub mod precision;

@@ -12,6 +12,7 @@ use casimir_core::vector::norm;
 use casimir_core::{Case, CaseKind, InertiaOrder, MethodKind, RigidBody};
 use egui::{Color32, RichText};
 
+use super::labels::{case_label, integrator_label};
 use crate::live::run::Run;
 use crate::scene::{SceneOptions, TrailColoring};
 use crate::setting::params::{Field, RawSetting, SettingError};
@@ -650,28 +651,6 @@ fn display_section(ui: &mut egui::Ui, state: &PanelState<'_>, actions: &mut Vec<
     }
     if precision != state.precision_open {
         actions.push(Action::Precision(precision));
-    }
-}
-
-fn case_label(kind: CaseKind) -> &'static str {
-    match kind {
-        CaseKind::Free => "Free body (no torque)",
-        CaseKind::I => "Case I: C = C₀, to the minor axis",
-        CaseKind::IC1 => "Remark: C = C₁, to the minor axis",
-        CaseKind::II => "Case II: C = −C₀, to the major axis",
-        CaseKind::III => "Case III: C = C₃, to the major axis",
-    }
-}
-
-fn integrator_label(kind: MethodKind) -> &'static str {
-    match kind {
-        MethodKind::Rk4 => "RK4 (fixed step)",
-        MethodKind::Dp54 => "Dormand–Prince 5(4), adaptive",
-        MethodKind::Dop853 => "DOP853 (Dormand–Prince 8), adaptive",
-        MethodKind::Midpoint => "implicit midpoint (conserves H)",
-        MethodKind::Gauss4 => "Gauss–Legendre 4 (conserves H)",
-        MethodKind::DiscreteGradient => "discrete gradient (H kept, C never rises)",
-        MethodKind::Exact => "exact (Jacobi elliptic; free body only)",
     }
 }
 
