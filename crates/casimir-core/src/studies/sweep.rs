@@ -35,8 +35,6 @@ use crate::verify::neighbourhood::rigid_body_neighbourhoods;
 
 /// The most values a sweep takes.
 pub const MAX_VALUES: usize = 4096;
-/// The most starts a value takes (grid cells or lattice points).
-pub const MAX_STARTS: usize = 1 << 20;
 
 /// The parameter a sweep moves.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -237,8 +235,6 @@ pub struct Value {
     pub index: usize,
     /// The parameter's value.
     pub value: f64,
-    /// The setting with the value in place.
-    pub setting: Setting,
     /// Its rigid body.
     pub body: RigidBody,
     /// The level `H(x₀)`.
@@ -333,7 +329,6 @@ impl Sweep {
         Ok(Value {
             index,
             value,
-            setting,
             body,
             h,
             starts,
