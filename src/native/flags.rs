@@ -30,21 +30,7 @@ impl std::error::Error for UsageError {}
 /// The message of a failed integration, naming the flag to change.
 #[must_use]
 pub fn step_failure(e: &StepError, setting: &Setting) -> String {
-    let adaptive = setting.method.fixed_step().is_none();
-    let flag = match e {
-        StepError::Budget { .. } | StepError::Collapsed { .. } => {
-            "raise --max-steps or shorten the run (--t-end / --t); where the step is tiny the problem is stiff, and a smaller --gain or |--x0| helps"
-        }
-        StepError::Stalled { .. } => "increase --dt",
-        StepError::EnergyDrift { .. } | StepError::NonFinite { .. } if adaptive => {
-            "tighten --rtol / --atol"
-        }
-        StepError::EnergyDrift { .. } | StepError::NonFinite { .. } => "reduce --dt",
-        StepError::StepUnderflow { .. } => "loosen --rtol / --atol, or reduce --gain",
-        StepError::NoConvergence { .. } => "reduce --dt",
-        StepError::NoExactSolution { .. } => "use --case free, or another --integrator",
-        StepError::NoPaperParts { .. } => "choose another --integrator",
-    };
+    let flag = casimir_core::unified::run::advice(e, &setting.method);
     format!("integration stopped: {e}; {flag}")
 }
 

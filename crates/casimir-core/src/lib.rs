@@ -19,6 +19,8 @@
 //! - [`cloud`]: many particles on one energy level, their fates as they settle;
 //! - [`fate`]: where every start on an energy level ends (the fate map);
 //! - [`precision`]: the work–precision diagram of every integrator;
+//! - [`unified`]: one system type over the three kinds ([`unified::System`]),
+//!   its run and its fates written once;
 //! - [`sweep`]: basin fractions across a parameter, sharded for a cluster.
 //!
 //! The crate depends on no GPU, window, web crate or clock, and builds for
@@ -38,6 +40,7 @@ pub mod integrators;
 pub mod runs;
 pub mod studies;
 pub mod systems;
+pub mod unified;
 pub mod verify;
 
 // Every module under its short name too, as the app and the tests use them.

@@ -1,0 +1,219 @@
+//! The fates of many starts of any [`System`] in one table: every start, the
+//! label of where it ends (`+3`/`-1` an axis end of the rigid body, `eq<k>`
+//! a listed critical point, `cycle`, `none` unsettled by `t_max`, `off` a
+//! grid cell whose ray misses the level), the time it settled, and the
+//! critical points the labels number.
+//!
+//! The starts and the settle loops are each kind's own (the rigid body's
+//! Fibonacci lattice or (θ, φ) grid on its ellipsoid, a typed level's starts
+//! around `x0` or its grid seen from the origin, starts around `x0` moved
+//! onto the level on ℝⁿ), as `casimir fate` takes them, so the table is the
+//! CLI's.
+
+use crate::ensembles::{custom_fate, fate, fate_grid, poisson_fate};
+use crate::ensembles::custom_fate::CustomSettler;
+use crate::systems::custom::view_radius;
+use crate::unified::system::{Critical, System, three};
+
+/// Which starts: `n` of them, or a `rows × cols` grid on the level's chart.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Starts {
+    /// `n` starts (the rigid body's lattice on its level, or around `x0`).
+    Count(usize),
+    /// A grid of cells, row by row.
+    Grid(usize, usize),
+}
+
+/// Where every start ends.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct FateTable {
+    /// The variables' names.
+    pub names: Vec<String>,
+    /// The starts, `len × names.len()`, row-major (NaN for an `off` cell).
+    pub starts: Vec<f64>,
+    /// Where each ends, as a label.
+    pub labels: Vec<String>,
+    /// The first time each was within the tolerance of its end (NaN where
+    /// it did not settle).
+    pub t_settle: Vec<f64>,
+    /// The grid's size, for grid starts.
+    pub grid: Option<(usize, usize)>,
+    /// The critical points `eq<k>` names (1-based), or the rigid body's six
+    /// axis ends.
+    pub criticals: Vec<Critical>,
+    /// Starts that could not be brought onto the level and were left out
+    /// (grid cells off the level are in the table as `off`).
+    pub missed: usize,
+}
+
+impl FateTable {
+    /// The number of starts.
+    #[must_use]
+    pub fn len(&self) -> usize {
+        self.labels.len()
+    }
+
+    /// Whether there are none.
+    #[must_use]
+    pub fn is_empty(&self) -> bool {
+        self.labels.is_empty()
+    }
+
+    /// Each label and its share of the starts, in label order (the shares
+    /// add up to 1, `off` and `none` included).
+    #[must_use]
+    pub fn fractions(&self) -> Vec<(String, f64)> {
+        let mut counts: Vec<(String, usize)> = Vec::new();
+        for l in &self.labels {
+            match counts.iter_mut().find(|c| &c.0 == l) {
+                Some(c) => c.1 += 1,
+                None => counts.push((l.clone(), 1)),
+            }
+        }
+        counts.sort();
+        let total = self.len().max(1) as f64;
+        counts
+            .into_iter()
+            .map(|(l, c)| (l, c as f64 / total))
+            .collect()
+    }
+
+    fn push(&mut self, x: &[f64], label: String, t_settle: f64) {
+        self.starts.extend_from_slice(x);
+        self.labels.push(label);
+        self.t_settle.push(t_settle);
+    }
+}
+
+/// The most starts one call follows.
+pub const MAX_STARTS: usize = 4_000_000;
+
+/// Follows the starts of `system` on the level of `x0` up to `t_max` on
+/// `threads` threads; `radius` (relative to `|x0|`) places the starts around
+/// `x0` of a typed system and on ℝⁿ.
+///
+/// # Errors
+/// Too many starts, a level with nothing to map, no start on it, or a grid
+/// on ℝⁿ (whose level has no chart yet), each naming the argument.
+pub fn fates(
+    system: &System,
+    x0: &[f64],
+    starts: Starts,
+    radius: f64,
+    t_max: f64,
+    threads: usize,
+) -> Result<FateTable, String> {
+    let x0 = system.point(x0).map_err(|e| format!("x0: {e}"))?;
+    let count = match starts {
+        Starts::Count(n) => n,
+        Starts::Grid(rows, cols) => rows.saturating_mul(cols),
+    };
+    if count == 0 || count > MAX_STARTS {
+        return Err(format!(
+            "{}: {count} starts; give 1 to {MAX_STARTS}",
+            if matches!(starts, Starts::Count(_)) {
+                "n"
+            } else {
+                "grid"
+            }
+        ));
+    }
+    if !(t_max > 0.0 && t_max.is_finite()) {
+        return Err(format!("t_max: {t_max} must be a positive number"));
+    }
+    let mut table = FateTable {
+        names: system.names(),
+        grid: match starts {
+            Starts::Grid(r, c) => Some((r, c)),
+            Starts::Count(_) => None,
+        },
+        ..FateTable::default()
+    };
+    let threads = threads.max(1);
+    match system {
+        System::RigidBody(body) => {
+            let h = body.energy(&three(&x0));
+            if h <= 0.0 {
+                return Err(
+                    "x0: the energy level H(x0) is 0 (x0 = 0): there is no ellipsoid to map"
+                        .to_owned(),
+                );
+            }
+            let points = match starts {
+                Starts::Count(n) => fate::lattice(body, h, n),
+                Starts::Grid(rows, cols) => fate_grid::grid(body, h, rows, cols),
+            };
+            table.criticals = system.criticals(&x0);
+            for o in fate::map(body, &points, t_max, threads) {
+                table.push(&o.start, o.fate.label(), settled(o.t_settle));
+            }
+        }
+        System::Typed(s, _) => {
+            let x0 = three(&x0);
+            let h = s.energy(&x0);
+            if !h.is_finite() {
+                return Err(format!("x0: H(x0) = {h} is not finite"));
+            }
+            let view = view_radius(&x0);
+            let equilibria = s.equilibria(h, view);
+            let settler = CustomSettler::new(&equilibria, view);
+            let cells: Vec<Option<[f64; 3]>> = match starts {
+                Starts::Grid(rows, cols) => custom_fate::grid_starts(s, h, view, rows, cols),
+                Starts::Count(n) => {
+                    let (points, missed) = custom_fate::starts(s, &x0, radius, n);
+                    table.missed = missed;
+                    points.into_iter().map(Some).collect()
+                }
+            };
+            let points: Vec<[f64; 3]> = cells.iter().flatten().copied().collect();
+            if points.is_empty() {
+                return Err(format!(
+                    "x0: no start could be brought onto the level H = {h}; try a smaller radius"
+                ));
+            }
+            let mut outcomes = custom_fate::map(s, &settler, &points, t_max, threads).into_iter();
+            for cell in &cells {
+                match cell.and_then(|_| outcomes.next()) {
+                    Some(o) => table.push(&o.start, o.fate.label(), settled(o.t_settle)),
+                    None => table.push(&[f64::NAN; 3], "off".to_owned(), f64::NAN),
+                }
+            }
+            table.criticals = system.criticals(&x0);
+        }
+        System::Poisson(s, _) => {
+            if let Starts::Grid(..) = starts {
+                return Err(
+                    "grid: a system on R^n has no chart of its level yet; give n (starts around x0)"
+                        .to_owned(),
+                );
+            }
+            let mut critical = crate::unified::system::poisson_level(s, &x0);
+            let points = poisson_fate::poisson_starts(s, &x0, count, radius);
+            if points.is_empty() {
+                return Err(format!(
+                    "radius: no start within {radius} of x0 could be moved onto its level; try a smaller radius"
+                ));
+            }
+            table.missed = count - points.len();
+            let fates = poisson_fate::poisson_fates(s, &x0, &points, &mut critical, t_max, threads);
+            for f in &fates {
+                let label = f.fate.map_or("none".to_owned(), |k| format!("eq{}", k + 1));
+                table.push(&f.start, label, f.t_settle.unwrap_or(f64::NAN));
+            }
+            table.criticals = critical
+                .iter()
+                .map(|c| Critical {
+                    x: c.x.clone(),
+                    casimir: c.casimir,
+                    stability: c.stability.label().to_owned(),
+                    eigenvalues: c.eigenvalues.clone(),
+                })
+                .collect();
+        }
+    }
+    Ok(table)
+}
+
+fn settled(t: f64) -> f64 {
+    if t < 0.0 { f64::NAN } else { t }
+}
