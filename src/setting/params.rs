@@ -17,9 +17,7 @@ pub use super::values::{Coordinates, coordinates, count, cut, number, positive, 
 /// Malformed, or a moment that is not positive.
 pub fn inertia(text: &str) -> Result<[f64; 3], String> {
     let values = vec3(text)?;
-    if let Some(i) = values.iter().position(|&v| v <= 0.0) {
-        return Err(format!("I{} = {} must be positive", i + 1, values[i]));
-    }
+    casimir_core::rigid_body::check_positive_inertia(&values)?;
     Ok(values)
 }
 

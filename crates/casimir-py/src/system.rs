@@ -118,6 +118,8 @@ impl System {
         m0: Option<f64>,
         gain: f64,
     ) -> PyResult<Self> {
+        let inertia = [inertia.0, inertia.1, inertia.2];
+        casimir_core::rigid_body::check_positive_inertia(&inertia).map_err(|e| bad("inertia", e))?;
         let kind = casimir_core::CaseKind::parse(case).map_err(|e| bad("case", e))?;
         let case: Case = match (kind.needs_m0(), m0) {
             (true, None) => {
@@ -126,7 +128,7 @@ impl System {
             (true, Some(m0)) => Case::parse(kind.name(), m0).map_err(|e| bad("m0", e))?,
             (false, _) => kind.with_m0(0.0),
         };
-        let core = Core::rigid_body([inertia.0, inertia.1, inertia.2], case, gain)
+        let core = Core::rigid_body(inertia, case, gain)
             .map_err(|e| bad(e.key(), e))?;
         let start = core.default_start();
         Ok(Self {
@@ -137,7 +139,7 @@ impl System {
                 py,
                 "rigid_body",
                 &[
-                    ("inertia", any(py, inertia)?),
+                    ("inertia", any(py, (inertia[0], inertia[1], inertia[2]))?),
                     ("case", any(py, case.name())?),
                     ("m0", any(py, m0)?),
                     ("gain", any(py, gain)?),

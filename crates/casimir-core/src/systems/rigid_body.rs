@@ -53,6 +53,18 @@ impl InertiaOrder {
     }
 }
 
+/// The first inertia that is not positive, in the words every front door
+/// uses (`I2 = -1 must be positive`); NaN is not positive either.
+///
+/// # Errors
+/// That message.
+pub fn check_positive_inertia(inertia: &[f64; 3]) -> Result<(), String> {
+    match inertia.iter().position(|&v| v.is_nan() || v <= 0.0) {
+        Some(i) => Err(format!("I{} = {} must be positive", i + 1, inertia[i])),
+        None => Ok(()),
+    }
+}
+
 /// Whether a solid body (a box of positive extent) has these principal
 /// moments: each is less than the sum of the other two (the triangle
 /// inequality of a mass distribution, strict for a body with volume). Other
