@@ -44,6 +44,13 @@ step "CSV readers' defaults (pandas, polars)"
 pip_ensure pandas polars
 python3 tests/readers/csv_readers.py target/debug/casimir
 
+# The Python package: installed with the README's pip line into
+# target/pyvenv, its tests against the CLI, the GIL, no-copy arrays, a Dask
+# LocalCluster sweep and docs/python.md's session (about 2 min with the
+# release build of the wheel, plus the pip downloads on a fresh machine).
+step "the Python package (pip install ./crates/casimir-py, pytest)"
+scripts/python.sh
+
 # A sweep on a real cluster engine: a single-node Slurm started for the
 # test, sbatch --array=0-3 --wait, the parts merged and compared with the
 # one-process run (about 15 s once slurm-wlm and munge are installed).

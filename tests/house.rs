@@ -28,6 +28,7 @@ const CORE_LAYERS: &[&str] = &[
     "runs",
     "ensembles",
     "verify",
+    "unified",
     "studies",
 ];
 
@@ -364,6 +365,7 @@ fn no_file_is_too_long_and_no_folder_too_full() {
         "crates/casimir-core/src",
         "tests",
         "crates/casimir-core/tests",
+        "crates/casimir-py/src",
         "benches",
     ] {
         for line in oversized(&sources(&root().join(dir))) {

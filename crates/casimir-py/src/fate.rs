@@ -4,8 +4,8 @@
 //! as the CLI's `--shard I/N`.
 
 use casimir_core::sweep::{self as core_sweep, Sweep};
-use casimir_core::unified::fates::{FateTable, Starts, fates};
 use casimir_core::unified::System as Core;
+use casimir_core::unified::fates::{FateTable, Starts, fates};
 use casimir_core::{Method, Setting};
 use numpy::ndarray::Array2;
 use numpy::{IntoPyArray, PyArray1, PyArray2};
@@ -98,7 +98,11 @@ impl Fates {
             .iter()
             .map(|(k, v)| format!("{k} {:.3}", v.extract::<f64>().unwrap_or(f64::NAN)))
             .collect();
-        format!("<casimir.Fates: {} starts: {}>", self.labels.len(), shares.join(", "))
+        format!(
+            "<casimir.Fates: {} starts: {}>",
+            self.labels.len(),
+            shares.join(", ")
+        )
     }
 }
 
@@ -131,7 +135,10 @@ fn cpu_only(device: &str) -> PyResult<()> {
 /// `casimir fate`; returns a `Fates`. The GIL is released meanwhile.
 #[pyfunction]
 #[pyo3(signature = (system, x0 = None, n = None, grid = None, radius = 0.3, t_max = 3000.0, device = "cpu", threads = None))]
-#[allow(clippy::too_many_arguments, reason = "Python keyword arguments, one per CLI flag")]
+#[allow(
+    clippy::too_many_arguments,
+    reason = "Python keyword arguments, one per CLI flag"
+)]
 pub fn fate(
     py: Python<'_>,
     system: &System,
@@ -218,14 +225,17 @@ pub fn sweep_values(param: &str) -> PyResult<usize> {
 ///
 /// Returns a list of dicts, one per value and fate: `index`, the
 /// parameter's name and value, `fate`, `count`, `fraction`, `certified`
-/// (the share inside Theorem 3.4's certified neighbourhood), 
+/// (the share inside Theorem 3.4's certified neighbourhood),
 /// `median_t_settle`, `error`, and `key` (the sweep's key: shards of one
 /// sweep share it). `shard=(i, n)` computes only values `i, i+n, …`, as
 /// `casimir sweep --shard I/N`; the shards' rows together are the whole
 /// sweep's.
 #[pyfunction]
 #[pyo3(signature = (system, param, x0 = None, n = None, grid = None, t_max = 3000.0, shard = None, device = "cpu", threads = None))]
-#[allow(clippy::too_many_arguments, reason = "Python keyword arguments, one per CLI flag")]
+#[allow(
+    clippy::too_many_arguments,
+    reason = "Python keyword arguments, one per CLI flag"
+)]
 pub fn sweep<'py>(
     py: Python<'py>,
     system: &System,

@@ -62,7 +62,8 @@ pub struct Trajectory {
 
 fn matrix<'py>(py: Python<'py>, data: Vec<f64>, cols: usize) -> Py<PyArray2<f64>> {
     let rows = data.len().checked_div(cols).unwrap_or(0);
-    let array = Array2::from_shape_vec((rows, cols), data).unwrap_or_else(|_| Array2::zeros((0, cols)));
+    let array =
+        Array2::from_shape_vec((rows, cols), data).unwrap_or_else(|_| Array2::zeros((0, cols)));
     array.into_pyarray(py).unbind()
 }
 
@@ -141,9 +142,7 @@ impl Trajectory {
     /// The samples as a `pandas.DataFrame` (needs pandas), one column each.
     fn to_pandas<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         let pandas = py.import("pandas").map_err(|_| {
-            pyo3::exceptions::PyImportError::new_err(
-                "to_pandas needs pandas: pip install pandas",
-            )
+            pyo3::exceptions::PyImportError::new_err("to_pandas needs pandas: pip install pandas")
         })?;
         pandas.call_method1("DataFrame", (self.columns(py)?,))
     }
@@ -169,26 +168,38 @@ fn sample_times(
     if !(t_end >= 0.0 && t_end.is_finite()) {
         return Err(bad("t_end", format!("{t_end} must be ≥ 0")));
     }
-    let given = usize::from(samples.is_some()) + usize::from(every.is_some()) + usize::from(rate.is_some());
+    let given =
+        usize::from(samples.is_some()) + usize::from(every.is_some()) + usize::from(rate.is_some());
     if given > 1 {
         return Err(bad("samples", "give one of samples, every and rate"));
     }
     if let Some(mut list) = samples {
         if let Some(bad_t) = list.iter().find(|&&t| !(0.0..=t_end).contains(&t)) {
-            return Err(bad("samples", format!("{bad_t} is outside [0, t_end = {t_end}]")));
+            return Err(bad(
+                "samples",
+                format!("{bad_t} is outside [0, t_end = {t_end}]"),
+            ));
         }
         list.sort_by(f64::total_cmp);
         return Ok(list);
     }
     if let Some(rate) = rate {
         if rate == 0 || rate > 1000 {
-            return Err(bad("rate", format!("{rate} rows per time unit; give 1 to 1000")));
+            return Err(bad(
+                "rate",
+                format!("{rate} rows per time unit; give 1 to 1000"),
+            ));
         }
         let n = (t_end * f64::from(rate)).floor();
         if n >= MAX_SAMPLES as f64 {
-            return Err(bad("rate", format!("{n} samples is more than the limit of {MAX_SAMPLES}")));
+            return Err(bad(
+                "rate",
+                format!("{n} samples is more than the limit of {MAX_SAMPLES}"),
+            ));
         }
-        let mut times: Vec<f64> = (0..=n as usize).map(|i| i as f64 / f64::from(rate)).collect();
+        let mut times: Vec<f64> = (0..=n as usize)
+            .map(|i| i as f64 / f64::from(rate))
+            .collect();
         if times.last().is_some_and(|&t| t < t_end) {
             times.push(t_end);
         }
@@ -202,7 +213,10 @@ fn sample_times(
     if n >= MAX_SAMPLES as f64 {
         return Err(bad(
             "t_end",
-            format!("{} samples is more than the limit of {MAX_SAMPLES}; choose a larger every", n + 1.0),
+            format!(
+                "{} samples is more than the limit of {MAX_SAMPLES}; choose a larger every",
+                n + 1.0
+            ),
         ));
     }
     Ok((0..=n as usize).map(|i| i as f64 * step).collect())
@@ -223,7 +237,10 @@ fn sample_times(
 /// the core integrates.
 #[pyfunction]
 #[pyo3(signature = (system, x0 = None, t_end = 200.0, integrator = "dp54", rtol = 1e-12, atol = 1e-14, dt = 0.01, samples = None, every = None, rate = None, max_steps = 5_000_000))]
-#[allow(clippy::too_many_arguments, reason = "Python keyword arguments, one per CLI flag")]
+#[allow(
+    clippy::too_many_arguments,
+    reason = "Python keyword arguments, one per CLI flag"
+)]
 pub fn simulate(
     py: Python<'_>,
     system: &System,

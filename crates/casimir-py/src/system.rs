@@ -7,8 +7,8 @@ use casimir_core::systems::custom::SystemSpec;
 use casimir_core::unified::{Critical, System as Core};
 use casimir_core::{Case, checks::Check};
 use numpy::{IntoPyArray, PyArray1};
-use pyo3::prelude::*;
 use pyo3::BoundObject;
+use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 use crate::bad;
@@ -25,15 +25,18 @@ pub struct System {
     label: String,
     /// The constructor and its arguments, for pickling (Dask ships systems
     /// to its workers).
-    recipe: (&'static str, Py<PyDict>),
+    recipe: Recipe,
 }
+
+/// A constructor's name and its keyword arguments.
+type Recipe = (&'static str, Py<PyDict>);
 
 /// The keyword arguments a constructor was called with.
 fn recipe<'py>(
     py: Python<'py>,
     name: &'static str,
     items: &[(&str, Bound<'py, PyAny>)],
-) -> PyResult<(&'static str, Py<PyDict>)> {
+) -> PyResult<Recipe> {
     let d = PyDict::new(py);
     for (k, v) in items {
         d.set_item(k, v)?;
@@ -119,7 +122,8 @@ impl System {
         gain: f64,
     ) -> PyResult<Self> {
         let inertia = [inertia.0, inertia.1, inertia.2];
-        casimir_core::rigid_body::check_positive_inertia(&inertia).map_err(|e| bad("inertia", e))?;
+        casimir_core::rigid_body::check_positive_inertia(&inertia)
+            .map_err(|e| bad("inertia", e))?;
         let kind = casimir_core::CaseKind::parse(case).map_err(|e| bad("case", e))?;
         let case: Case = match (kind.needs_m0(), m0) {
             (true, None) => {
@@ -128,8 +132,7 @@ impl System {
             (true, Some(m0)) => Case::parse(kind.name(), m0).map_err(|e| bad("m0", e))?,
             (false, _) => kind.with_m0(0.0),
         };
-        let core = Core::rigid_body(inertia, case, gain)
-            .map_err(|e| bad(e.key(), e))?;
+        let core = Core::rigid_body(inertia, case, gain).map_err(|e| bad(e.key(), e))?;
         let start = core.default_start();
         Ok(Self {
             core,
@@ -196,6 +199,10 @@ impl System {
     /// Casimirs the dissipation keeps, `params` named parameters.
     #[staticmethod]
     #[pyo3(signature = (vars, poisson, hamiltonian, casimir, keep = Vec::new(), params = None, gain = 1.0))]
+    #[allow(
+        clippy::too_many_arguments,
+        reason = "Python keyword arguments, one per CLI flag"
+    )]
     fn poisson(
         py: Python<'_>,
         vars: Vec<String>,
@@ -368,7 +375,11 @@ impl System {
     /// of the level of `x0`: dicts with `claim`, `status` (`PASS`, `FAIL`,
     /// `ERRATUM`), `measured` and `passed`, as `casimir check` prints them.
     #[pyo3(signature = (x0 = None))]
-    fn check<'py>(&self, py: Python<'py>, x0: Option<Vec<f64>>) -> PyResult<Vec<Bound<'py, PyDict>>> {
+    fn check<'py>(
+        &self,
+        py: Python<'py>,
+        x0: Option<Vec<f64>>,
+    ) -> PyResult<Vec<Bound<'py, PyDict>>> {
         let x0 = self.start_or(x0)?;
         let core = &self.core;
         let checks = py.detach(|| core.checks(&x0));
@@ -391,7 +402,7 @@ impl System {
     }
 
     /// Pickles as its constructor and arguments.
-    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<(Bound<'py, PyAny>, (&'static str, Py<PyDict>))> {
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<(Bound<'py, PyAny>, Recipe)> {
         let rebuild = py.get_type::<Self>().getattr("_rebuild")?;
         Ok((rebuild, (self.recipe.0, self.recipe.1.clone_ref(py))))
     }

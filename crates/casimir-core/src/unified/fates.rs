@@ -10,9 +10,11 @@
 //! onto the level on ℝⁿ), as `casimir fate` takes them, so the table is the
 //! CLI's.
 
-use crate::ensembles::{custom_fate, fate, fate_grid, poisson_fate};
+use crate::base::vector::Vector;
 use crate::ensembles::custom_fate::CustomSettler;
-use crate::systems::custom::view_radius;
+use crate::ensembles::{custom_fate, fate, fate_grid, poisson_fate};
+use crate::systems::custom::{CustomSystem, view_radius};
+use crate::systems::poisson::PoissonSystem;
 use crate::unified::system::{Critical, System, three};
 
 /// Which starts: `n` of them, or a `rows × cols` grid on the level's chart.
@@ -149,69 +151,95 @@ pub fn fates(
             }
         }
         System::Typed(s, _) => {
-            let x0 = three(&x0);
-            let h = s.energy(&x0);
-            if !h.is_finite() {
-                return Err(format!("x0: H(x0) = {h} is not finite"));
-            }
-            let view = view_radius(&x0);
-            let equilibria = s.equilibria(h, view);
-            let settler = CustomSettler::new(&equilibria, view);
-            let cells: Vec<Option<[f64; 3]>> = match starts {
-                Starts::Grid(rows, cols) => custom_fate::grid_starts(s, h, view, rows, cols),
-                Starts::Count(n) => {
-                    let (points, missed) = custom_fate::starts(s, &x0, radius, n);
-                    table.missed = missed;
-                    points.into_iter().map(Some).collect()
-                }
-            };
-            let points: Vec<[f64; 3]> = cells.iter().flatten().copied().collect();
-            if points.is_empty() {
-                return Err(format!(
-                    "x0: no start could be brought onto the level H = {h}; try a smaller radius"
-                ));
-            }
-            let mut outcomes = custom_fate::map(s, &settler, &points, t_max, threads).into_iter();
-            for cell in &cells {
-                match cell.and_then(|_| outcomes.next()) {
-                    Some(o) => table.push(&o.start, o.fate.label(), settled(o.t_settle)),
-                    None => table.push(&[f64::NAN; 3], "off".to_owned(), f64::NAN),
-                }
-            }
+            typed(s, &three(&x0), starts, radius, t_max, threads, &mut table)?;
             table.criticals = system.criticals(&x0);
         }
-        System::Poisson(s, _) => {
-            if let Starts::Grid(..) = starts {
-                return Err(
-                    "grid: a system on R^n has no chart of its level yet; give n (starts around x0)"
-                        .to_owned(),
-                );
-            }
-            let mut critical = crate::unified::system::poisson_level(s, &x0);
-            let points = poisson_fate::poisson_starts(s, &x0, count, radius);
-            if points.is_empty() {
-                return Err(format!(
-                    "radius: no start within {radius} of x0 could be moved onto its level; try a smaller radius"
-                ));
-            }
-            table.missed = count - points.len();
-            let fates = poisson_fate::poisson_fates(s, &x0, &points, &mut critical, t_max, threads);
-            for f in &fates {
-                let label = f.fate.map_or("none".to_owned(), |k| format!("eq{}", k + 1));
-                table.push(&f.start, label, f.t_settle.unwrap_or(f64::NAN));
-            }
-            table.criticals = critical
-                .iter()
-                .map(|c| Critical {
-                    x: c.x.clone(),
-                    casimir: c.casimir,
-                    stability: c.stability.label().to_owned(),
-                    eigenvalues: c.eigenvalues.clone(),
-                })
-                .collect();
-        }
+        System::Poisson(s, _) => poisson(s, &x0, starts, radius, t_max, threads, &mut table)?,
     }
     Ok(table)
+}
+
+/// A typed system's starts (around `x0`, or its grid seen from the origin)
+/// and their fates.
+fn typed(
+    s: &CustomSystem,
+    x0: &Vector<3>,
+    starts: Starts,
+    radius: f64,
+    t_max: f64,
+    threads: usize,
+    table: &mut FateTable,
+) -> Result<(), String> {
+    let h = s.energy(x0);
+    if !h.is_finite() {
+        return Err(format!("x0: H(x0) = {h} is not finite"));
+    }
+    let view = view_radius(x0);
+    let equilibria = s.equilibria(h, view);
+    let settler = CustomSettler::new(&equilibria, view);
+    let cells: Vec<Option<[f64; 3]>> = match starts {
+        Starts::Grid(rows, cols) => custom_fate::grid_starts(s, h, view, rows, cols),
+        Starts::Count(n) => {
+            let (points, missed) = custom_fate::starts(s, x0, radius, n);
+            table.missed = missed;
+            points.into_iter().map(Some).collect()
+        }
+    };
+    let points: Vec<[f64; 3]> = cells.iter().flatten().copied().collect();
+    if points.is_empty() {
+        return Err(format!(
+            "x0: no start could be brought onto the level H = {h}; try a smaller radius"
+        ));
+    }
+    let mut outcomes = custom_fate::map(s, &settler, &points, t_max, threads).into_iter();
+    for cell in &cells {
+        match cell.and_then(|_| outcomes.next()) {
+            Some(o) => table.push(&o.start, o.fate.label(), settled(o.t_settle)),
+            None => table.push(&[f64::NAN; 3], "off".to_owned(), f64::NAN),
+        }
+    }
+    Ok(())
+}
+
+/// Starts around `x0` on ℝⁿ and the critical points they come to rest at.
+fn poisson(
+    s: &PoissonSystem,
+    x0: &[f64],
+    starts: Starts,
+    radius: f64,
+    t_max: f64,
+    threads: usize,
+    table: &mut FateTable,
+) -> Result<(), String> {
+    let Starts::Count(count) = starts else {
+        return Err(
+            "grid: a system on R^n has no chart of its level yet; give n (starts around x0)"
+                .to_owned(),
+        );
+    };
+    let mut critical = crate::unified::system::poisson_level(s, x0);
+    let points = poisson_fate::poisson_starts(s, x0, count, radius);
+    if points.is_empty() {
+        return Err(format!(
+            "radius: no start within {radius} of x0 could be moved onto its level; try a smaller radius"
+        ));
+    }
+    table.missed = count - points.len();
+    let fates = poisson_fate::poisson_fates(s, x0, &points, &mut critical, t_max, threads);
+    for f in &fates {
+        let label = f.fate.map_or("none".to_owned(), |k| format!("eq{}", k + 1));
+        table.push(&f.start, label, f.t_settle.unwrap_or(f64::NAN));
+    }
+    table.criticals = critical
+        .iter()
+        .map(|c| Critical {
+            x: c.x.clone(),
+            casimir: c.casimir,
+            stability: c.stability.label().to_owned(),
+            eigenvalues: c.eigenvalues.clone(),
+        })
+        .collect();
+    Ok(())
 }
 
 fn settled(t: f64) -> f64 {

@@ -139,7 +139,9 @@ pub fn simulate(
     times: &[f64],
     max_steps: u64,
 ) -> Result<Trajectory, ParameterError> {
-    let start = system.point(x0).map_err(|_| ParameterError::State(x0.to_vec()))?;
+    let start = system
+        .point(x0)
+        .map_err(|_| ParameterError::State(x0.to_vec()))?;
     let mut out = Trajectory {
         names: system.names(),
         kept_names: system.kept_names(),

@@ -114,10 +114,7 @@ impl System {
             .iter()
             .map(|p| p.key)
             .collect();
-        let rn: Vec<&str> = POISSON_PRESETS
-            .iter()
-            .map(|p| p.key)
-            .collect();
+        let rn: Vec<&str> = POISSON_PRESETS.iter().map(|p| p.key).collect();
         Err(format!(
             "no preset {key:?}: typed presets are {}; presets on R^n are {}",
             typed.join(", "),
@@ -300,8 +297,7 @@ impl System {
                 system_checks::system_checks(&**s, &points)
             }
             Self::Poisson(s, _) => {
-                let points: Vec<Vec<f64>> =
-                    poisson_level(s, x0).into_iter().map(|c| c.x).collect();
+                let points: Vec<Vec<f64>> = poisson_level(s, x0).into_iter().map(|c| c.x).collect();
                 poisson_checks::poisson_checks(s, &points)
             }
         }
@@ -342,9 +338,7 @@ fn axis_verdict(b: &RigidBody, axis: AxisKind, h: f64) -> &'static str {
         return Stability::Undecided.label();
     }
     let index = b.axis_index(axis);
-    let slope = b
-        .case()
-        .phi_prime(b.inertia()[index] * h, b.major_moment());
+    let slope = b.case().phi_prime(b.inertia()[index] * h, b.major_moment());
     let towards = match axis {
         AxisKind::Minor => slope > 0.0,
         _ => slope < 0.0,
