@@ -1,6 +1,6 @@
 //! One system type for every kind casimir takes, and the doors written once
 //! over it: a run sampled at given times ([`run`]) and the fates of many
-//! starts ([`fates`]).
+//! starts ([`mod@fates`]).
 //!
 //! The rigid body (so(3) with a quadratic `H`), a typed system on ℝ³
 //! (`Π = [∇K]×`) and a Poisson system on ℝⁿ nest; [`System`] is an enum over
