@@ -24,7 +24,7 @@ use casimir_core::neighbourhood::{
 use crate::render::FateTexture;
 
 /// The grid the numbers (bound, share of the level) are computed on.
-pub const NUMBERS_GRID: (usize, usize) = (256, 512);
+pub const NUMBERS_GRID: (usize, usize) = casimir_core::unified::fates::CERTIFIED_GRID;
 
 /// The neighbourhoods of the level `h`, on [`NUMBERS_GRID`], with the grid.
 #[must_use]

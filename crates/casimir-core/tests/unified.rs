@@ -26,10 +26,18 @@ fn every_kind_runs_in_one_shape_and_keeps_h() {
         assert_eq!(run.l.is_some(), system.kind() == Kind::RigidBody);
         let h0 = run.h[0];
         let drift = run.h.iter().map(|h| (h - h0).abs()).fold(0.0, f64::max);
-        assert!(drift <= 1e-9 * h0.abs().max(1.0), "{:?}: H drifts {drift}", system.kind());
+        assert!(
+            drift <= 1e-9 * h0.abs().max(1.0),
+            "{:?}: H drifts {drift}",
+            system.kind()
+        );
         let rises = run.c.windows(2).filter(|w| w[1] > w[0] + 1e-12).count();
         assert_eq!(rises, 0, "{:?}: C rises", system.kind());
-        assert_eq!(&run.x[..system.dim()], &x0[..], "the first row is the start");
+        assert_eq!(
+            &run.x[..system.dim()],
+            &x0[..],
+            "the first row is the start"
+        );
         assert_eq!(run.failure(&Method::default()), None);
     }
 }
@@ -45,7 +53,10 @@ fn every_kind_has_fates_whose_shares_add_up_to_one() {
         for label in &table.labels {
             if let Some(k) = label.strip_prefix("eq") {
                 let k: usize = k.parse().expect("a number");
-                assert!(k >= 1 && k <= table.criticals.len(), "{label} names a listed point");
+                assert!(
+                    k >= 1 && k <= table.criticals.len(),
+                    "{label} names a listed point"
+                );
             }
         }
     }
@@ -63,6 +74,20 @@ fn case_i_sends_the_lattice_to_the_minor_axis() {
         .map(|s| s.1)
         .sum();
     assert!(minor > 0.99, "{shares:?}");
+    let certified: Vec<&str> = table.certified.iter().map(|c| c.label.as_str()).collect();
+    assert_eq!(
+        certified,
+        ["+3", "-3"],
+        "Theorem 3.4 certifies the minor ends"
+    );
+    for c in &table.certified {
+        assert!(c.inside.iter().any(|&i| i) && c.share > 0.0 && c.share < 0.5);
+        assert_eq!(
+            c.ending_elsewhere(&table),
+            0,
+            "every start inside ends there"
+        );
+    }
     let stable: Vec<_> = body
         .criticals(&x0)
         .into_iter()
@@ -80,7 +105,10 @@ fn refusals_name_the_argument() {
     let short = fates(&top, &x0[..3], Starts::Count(4), 0.3, 10.0, 1).expect_err("short x0");
     assert!(short.starts_with("x0: "), "{short}");
     let none = System::preset("no-such", 1.0).expect_err("unknown");
-    assert!(none.contains("heavy-top") && none.contains("maxwell-bloch"), "{none}");
+    assert!(
+        none.contains("heavy-top") && none.contains("maxwell-bloch"),
+        "{none}"
+    );
     let body = System::rigid_body([4.0, 1.5, 1.0], Case::I, 1.0).expect("body");
     let zero = fates(&body, &[0.0; 3], Starts::Count(4), 0.3, 10.0, 1).expect_err("x0 = 0");
     assert!(zero.starts_with("x0: "), "{zero}");

@@ -49,6 +49,12 @@ pub struct Fates {
     /// Starts left out because they could not be brought onto the level.
     #[pyo3(get)]
     missed: usize,
+    /// Theorem 3.4's certified neighbourhoods: dicts with `fate`,
+    /// `casimir_bound`, `lyapunov_bound`, `share` (of the level), `through`,
+    /// `inside` (a bool array over the starts) and `ending_elsewhere` (how
+    /// many starts inside end at another fate: 0 where the theorem holds).
+    #[pyo3(get)]
+    certified: Py<PyAny>,
 }
 
 impl Fates {
@@ -64,6 +70,21 @@ impl Fates {
             .iter()
             .map(|l| legend.iter().position(|g| g == l).map_or(-1, |i| i as i32))
             .collect();
+        let certified = table
+            .certified
+            .iter()
+            .map(|c| {
+                let d = PyDict::new(py);
+                d.set_item("fate", &c.label)?;
+                d.set_item("casimir_bound", c.casimir_bound)?;
+                d.set_item("lyapunov_bound", c.lyapunov_bound)?;
+                d.set_item("share", c.share)?;
+                d.set_item("through", c.through.as_deref())?;
+                d.set_item("inside", c.inside.clone().into_pyarray(py))?;
+                d.set_item("ending_elsewhere", c.ending_elsewhere(&table))?;
+                Ok(d)
+            })
+            .collect::<PyResult<Vec<_>>>()?;
         let n = table.names.len();
         let rows = table.len();
         let starts = Array2::from_shape_vec((rows, n), table.starts)
@@ -81,6 +102,7 @@ impl Fates {
             legend,
             grid: table.grid,
             missed: table.missed,
+            certified: certified.into_pyobject(py)?.into_any().unbind(),
         })
     }
 }

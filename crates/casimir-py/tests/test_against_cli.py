@@ -150,3 +150,32 @@ def test_criticals_of_the_rigid_body_are_exact():
     assert {tuple(np.abs(c["x"]).round(12)) for c in major if c["stability"] == "asymptotically stable"} == {
         (round(np.sqrt(2 * 4.0 * h), 12), 0.0, 0.0)
     }
+
+
+def test_certified_neighbourhoods_are_the_clis():
+    import re
+
+    system = casimir.System.rigid_body(case="I")
+    _, _, err = run_cli("fate", "--n", "400", "--t-max", "3000")
+    fates = casimir.fate(system, n=400, t_max=3000)
+    hoods = {c["fate"]: c for c in fates.certified}
+    assert sorted(hoods) == ["+3", "-3"], "case I certifies the minor axis ends"
+    for label, c in hoods.items():
+        line = next(l for l in err.splitlines() if f"Theorem 3.4 {label}:" in l)
+        bound = float(re.search(r"certified L < ([0-9.e-]+)", line).group(1))
+        share = float(re.search(r"([0-9.]+) % of the level", line).group(1))
+        assert f"{c['lyapunov_bound']:.6}"[:6] == f"{bound:.6}"[:6], (c, line)
+        assert abs(100 * c["share"] - share) <= 0.05, (c, line)
+        inside = int(c["inside"].sum())
+        assert inside > 0 and f"{inside} starts inside, all end there" in line, line
+        assert c["ending_elsewhere"] == 0
+        assert all(fates.labels[i] == label for i in np.flatnonzero(c["inside"]))
+
+
+def test_a_typed_level_is_certified_too():
+    system = casimir.System.typed(hamiltonian="x^2/2 + y^2/3 + z^2/4", casimir="(x^2 + y^2 + z^2)/2")
+    fates = casimir.fate(system, grid=(16, 32), t_max=400)
+    assert fates.certified, "the attracting equilibria of a typed level have neighbourhoods"
+    for c in fates.certified:
+        assert c["fate"].startswith("eq") and 0 < c["share"] < 1
+        assert c["ending_elsewhere"] == 0, c

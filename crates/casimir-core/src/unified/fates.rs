@@ -15,7 +15,9 @@ use crate::ensembles::custom_fate::CustomSettler;
 use crate::ensembles::{custom_fate, fate, fate_grid, poisson_fate};
 use crate::systems::custom::{CustomSystem, view_radius};
 use crate::systems::poisson::PoissonSystem;
+use crate::systems::rigid_body::RigidBody;
 use crate::unified::system::{Critical, System, three};
+use crate::verify::{neighbourhood, typed_neighbourhood};
 
 /// Which starts: `n` of them, or a `rows × cols` grid on the level's chart.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -46,6 +48,43 @@ pub struct FateTable {
     /// Starts that could not be brought onto the level and were left out
     /// (grid cells off the level are in the table as `off`).
     pub missed: usize,
+    /// Theorem 3.4's certified neighbourhood of each attracting critical
+    /// point (the rigid body's on its 256 × 512 grid, a typed level's on
+    /// its Surface Nets mesh, as `casimir fate` reports them; none yet on
+    /// ℝⁿ).
+    pub certified: Vec<Certified>,
+}
+
+/// One certified neighbourhood: the component about an attracting critical
+/// point of `{C < casimir_bound}` on the level, every start in which ends
+/// there (Theorem 3.4).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Certified {
+    /// The fate label of its critical point (`+3`, `eq2`).
+    pub label: String,
+    /// The bound on `C`.
+    pub casimir_bound: f64,
+    /// The same bound for the Lyapunov function `L` (the rigid body's).
+    pub lyapunov_bound: f64,
+    /// Its share of the level's area.
+    pub share: f64,
+    /// The critical point or curve on its boundary that fixed the bound.
+    pub through: Option<String>,
+    /// Whether each start lies inside it (in the table's order).
+    pub inside: Vec<bool>,
+}
+
+impl Certified {
+    /// How many of the starts inside end elsewhere (0 unless the theorem,
+    /// or the numbers, fail).
+    #[must_use]
+    pub fn ending_elsewhere(&self, table: &FateTable) -> usize {
+        self.inside
+            .iter()
+            .zip(&table.labels)
+            .filter(|(inside, label)| **inside && **label != self.label)
+            .count()
+    }
 }
 
 impl FateTable {
@@ -146,9 +185,11 @@ pub fn fates(
                 Starts::Grid(rows, cols) => fate_grid::grid(body, h, rows, cols),
             };
             table.criticals = system.criticals(&x0);
-            for o in fate::map(body, &points, t_max, threads) {
+            let outcomes = fate::map(body, &points, t_max, threads);
+            for o in &outcomes {
                 table.push(&o.start, o.fate.label(), settled(o.t_settle));
             }
+            table.certified = rigid_body_certified(body, h, &points);
         }
         System::Typed(s, _) => {
             typed(s, &three(&x0), starts, radius, t_max, threads, &mut table)?;
@@ -192,13 +233,65 @@ fn typed(
         ));
     }
     let mut outcomes = custom_fate::map(s, &settler, &points, t_max, threads).into_iter();
+    let mut placed = Vec::with_capacity(cells.len());
     for cell in &cells {
         match cell.and_then(|_| outcomes.next()) {
-            Some(o) => table.push(&o.start, o.fate.label(), settled(o.t_settle)),
-            None => table.push(&[f64::NAN; 3], "off".to_owned(), f64::NAN),
+            Some(o) => {
+                table.push(&o.start, o.fate.label(), settled(o.t_settle));
+                placed.push(Some(o.start));
+            }
+            None => {
+                table.push(&[f64::NAN; 3], "off".to_owned(), f64::NAN);
+                placed.push(None);
+            }
         }
     }
+    if let Some((level, hoods)) = typed_neighbourhood::typed_neighbourhoods(s, h, view, &equilibria)
+    {
+        table.certified = hoods
+            .iter()
+            .map(|(k, n)| Certified {
+                label: format!("eq{}", k + 1),
+                casimir_bound: n.casimir_bound,
+                lyapunov_bound: n.lyapunov_bound,
+                share: n.fraction,
+                through: n.through.clone(),
+                inside: placed
+                    .iter()
+                    .map(|x| x.is_some_and(|x| level.contains(n, s, &x)))
+                    .collect(),
+            })
+            .collect();
+    }
     Ok(())
+}
+
+/// The grid the rigid body's certified neighbourhoods are computed on (the
+/// CLI's and the app's numbers grid).
+pub const CERTIFIED_GRID: (usize, usize) = (256, 512);
+
+/// The rigid body's certified neighbourhoods on the level `h`, and which of
+/// `points` each holds.
+fn rigid_body_certified(body: &RigidBody, h: f64, points: &[Vector<3>]) -> Vec<Certified> {
+    let (rows, cols) = CERTIFIED_GRID;
+    let level = neighbourhood::rigid_body_grid(body, h, rows, cols);
+    neighbourhood::rigid_body_neighbourhoods(body, h, rows, cols)
+        .into_iter()
+        .map(|n| Certified {
+            inside: points
+                .iter()
+                .map(|x| {
+                    let cell = neighbourhood::rigid_body_cell(body, &level, x);
+                    n.contains(&level, cell, body.case_casimir(x))
+                })
+                .collect(),
+            label: n.label,
+            casimir_bound: n.casimir_bound,
+            lyapunov_bound: n.lyapunov_bound,
+            share: n.fraction,
+            through: n.through,
+        })
+        .collect()
 }
 
 /// Starts around `x0` on ℝⁿ and the critical points they come to rest at.

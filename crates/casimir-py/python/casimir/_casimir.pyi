@@ -93,6 +93,7 @@ class Fates:
     fractions: dict[str, float]
     grid: Optional[tuple[int, int]]
     missed: int
+    certified: list[dict[str, Any]]
     def __len__(self) -> int: ...
 
 def simulate(
