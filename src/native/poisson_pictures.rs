@@ -4,7 +4,6 @@
 //! through [`crate::native::headless`] and its blank-view guard.
 
 use casimir_core::Method;
-use casimir_core::poisson::equilibria::Critical;
 use casimir_core::poisson_run::sample_poisson;
 
 use super::output::CliError;
@@ -27,7 +26,7 @@ pub struct FatePicture<'a> {
 pub(crate) fn draw_fates(
     chosen: &Chosen,
     starts: &[(Vec<f64>, Option<usize>)],
-    critical: &[Critical],
+    critical: &[Vec<f64>],
     picture: &FatePicture<'_>,
 ) -> Result<(), CliError> {
     use crate::render::{View3d, ViewRect};

@@ -203,7 +203,7 @@ pub fn fate_color(fate: Option<usize>) -> [f32; 4] {
 pub fn fates_view(
     view: &mut View3d,
     starts: &[(Vec<f64>, Option<usize>)],
-    critical: &[Critical],
+    critical: &[Vec<f64>],
     triple: &Triple,
     camera: &OrbitCamera,
     viewport: ViewRect,
@@ -218,7 +218,7 @@ pub fn fates_view(
         .iter()
         .enumerate()
         .filter(|(k, _)| starts.iter().any(|(_, f)| *f == Some(*k)))
-        .map(|(k, c)| (pick(&c.x, &triple.coords), k))
+        .map(|(k, c)| (pick(c, &triple.coords), k))
         .collect();
     let reach = points
         .iter()

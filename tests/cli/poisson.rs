@@ -319,14 +319,28 @@ fn bad_starts_sizes_and_commands_are_refused_naming_the_flag() {
 #[test]
 fn commands_that_take_no_system_on_rn_yet_say_so() {
     refuse(
-        &["fate", "--preset", "so4", "--grid", "8x8"],
-        "--grid",
-        "R^3 only",
-    );
-    refuse(
         &["fate", "--preset", "so4", "--device", "gpu"],
         "--device",
-        "R^3 only",
+        "CPU for now",
+    );
+    refuse(
+        &["fate", "--preset", "so4", "--slice", "a1,b1"],
+        "--slice",
+        "--grid",
+    );
+    refuse(
+        &[
+            "fate", "--preset", "so4", "--grid", "4x4", "--slice", "a1,q",
+        ],
+        "--slice",
+        "not a variable",
+    );
+    refuse(
+        &[
+            "fate", "--preset", "so4", "--grid", "4x4", "--slice", "a1,a1",
+        ],
+        "--slice",
+        "two different",
     );
     refuse(
         &["precision", "--preset", "so4"],
@@ -599,4 +613,61 @@ fn screenshot_coords_are_checked_before_any_gpu_work() {
         "--cloud",
         "one picture of its run",
     );
+}
+
+/// `fate --grid` on ℝⁿ lays the grid on a slice of the level through x0:
+/// the heavy top's two Staude rotations show as two basins, every cell on
+/// the level (H and the kept Casimir as at x0), each cell's end the
+/// critical point its label numbers, and `--equirect` a pixel a cell.
+#[test]
+fn the_heavy_top_s_slice_shows_both_staude_basins() {
+    let dir = std::env::temp_dir().join(format!("casimir-slice-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("temp dir");
+    let png = dir.join("slice.png");
+    let out = ok(&[
+        "fate",
+        "--preset",
+        "heavy-top",
+        "--grid",
+        "12x12",
+        "--t-max",
+        "600",
+        "--equirect",
+        png.to_str().expect("path"),
+    ]);
+    let text = String::from_utf8_lossy(&out.stdout);
+    let mut lines = text.lines();
+    assert_eq!(
+        lines.next(),
+        Some("i,j,m1,m2,m3,g1,g2,g3,fate,t_settle,e_m1,e_m2,e_m3,e_g1,e_g2,e_g3")
+    );
+    let (p, _) = casimir_core::unified::System::preset("heavy-top", 1.0).expect("preset");
+    let x0 = [0.3, -0.2, 0.9, 0.6, 0.0, 0.8];
+    let (h, k) = (p.energy(&x0), p.kept(&x0));
+    let mut counts = std::collections::BTreeMap::new();
+    for line in lines {
+        let f: Vec<&str> = line.split(',').collect();
+        *counts.entry(f[8].to_owned()).or_insert(0) += 1;
+        let x: Vec<f64> = f[2..8].iter().map(|v| v.parse().expect("x")).collect();
+        assert!(
+            (p.energy(&x) - h).abs() < 1e-12,
+            "{line}: on the level of H"
+        );
+        assert!((p.kept(&x)[0] - k[0]).abs() < 1e-12, "{line}: and of |Γ|²");
+        let e: Vec<f64> = f[10..16].iter().map(|v| v.parse().expect("e")).collect();
+        assert!(
+            p.field(&e).iter().all(|v| v.abs() < 1e-8),
+            "{line}: ends at rest"
+        );
+    }
+    assert_eq!(counts.values().sum::<usize>(), 144);
+    let eq1 = counts.get("eq1").copied().unwrap_or(0);
+    let eq2 = counts.get("eq2").copied().unwrap_or(0);
+    assert!(eq1 > 20 && eq2 > 20 && eq1 + eq2 == 144, "{counts:?}");
+    let image = image::open(&png).expect("a PNG").to_rgba8();
+    assert_eq!(image.dimensions(), (12, 12));
+    let colours: std::collections::BTreeSet<[u8; 3]> =
+        image.pixels().map(|p| [p[0], p[1], p[2]]).collect();
+    assert!(colours.len() >= 2, "two basins, two colours");
+    std::fs::remove_dir_all(&dir).ok();
 }

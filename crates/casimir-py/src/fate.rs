@@ -5,7 +5,7 @@
 
 use casimir_core::sweep::{self as core_sweep, Sweep};
 use casimir_core::unified::System as Core;
-use casimir_core::unified::fates::{FateTable, Starts, fates};
+use casimir_core::unified::fates::{FateTable, Starts, fates_sliced};
 use casimir_core::{Method, Setting};
 use numpy::ndarray::Array2;
 use numpy::{IntoPyArray, PyArray1, PyArray2};
@@ -153,10 +153,12 @@ fn cpu_only(device: &str) -> PyResult<()> {
 /// `n` starts (default 20000 for the rigid body, a Fibonacci lattice on
 /// its ellipsoid; 200 around `x0` for the other kinds, within
 /// `radius·|x0|`), or `grid=(rows, cols)` cells of the level's chart (the
-/// rigid body's (θ, φ) grid; a typed level seen from the origin). As
+/// rigid body's (θ, φ) grid; a typed level seen from the origin; on ℝⁿ a
+/// slice of the level through `x0` along the variables `slice=(a, b)`
+/// (default the first two), of half-width `half_width·|x0|`). As
 /// `casimir fate`; returns a `Fates`. The GIL is released meanwhile.
 #[pyfunction]
-#[pyo3(signature = (system, x0 = None, n = None, grid = None, radius = 0.3, t_max = 3000.0, device = "cpu", threads = None))]
+#[pyo3(signature = (system, x0 = None, n = None, grid = None, radius = 0.3, t_max = 3000.0, device = "cpu", threads = None, slice = None, half_width = 1.0))]
 #[allow(
     clippy::too_many_arguments,
     reason = "Python keyword arguments, one per CLI flag"
@@ -171,6 +173,8 @@ pub fn fate(
     t_max: f64,
     device: &str,
     threads: Option<usize>,
+    slice: Option<(String, String)>,
+    half_width: f64,
 ) -> PyResult<Fates> {
     cpu_only(device)?;
     let x0 = system.start_or(x0)?;
@@ -184,9 +188,38 @@ pub fn fate(
         return Err(bad("radius", format!("{radius} must be a positive number")));
     }
     let threads = self::threads(threads)?;
+    let names = system.core.names();
+    let axes = match &slice {
+        None => (0, 1),
+        Some((a, b)) => {
+            let index = |v: &String| {
+                names.iter().position(|n| n == v).ok_or_else(|| {
+                    bad(
+                        "slice",
+                        format!("{v:?} is not a variable ({})", names.join(", ")),
+                    )
+                })
+            };
+            (index(a)?, index(b)?)
+        }
+    };
+    // On R^n a grid lies on a slice of the level: its half-width is the
+    // reach (`half_width`·|x0|), as `casimir fate --grid --half-width`.
+    let reach = match (&system.core, starts) {
+        (Core::Poisson(..), Starts::Grid(..)) => {
+            if !(half_width > 0.0 && half_width.is_finite()) {
+                return Err(bad(
+                    "half_width",
+                    format!("{half_width} must be a positive number"),
+                ));
+            }
+            half_width
+        }
+        _ => radius,
+    };
     let core = &system.core;
     let table = py
-        .detach(|| fates(core, &x0, starts, radius, t_max, threads))
+        .detach(|| fates_sliced(core, &x0, starts, reach, axes, t_max, threads))
         .map_err(|e| match e.split_once(": ") {
             Some((arg, rest)) => bad(arg, rest),
             None => bad("system", e),

@@ -179,3 +179,16 @@ def test_a_typed_level_is_certified_too():
     for c in fates.certified:
         assert c["fate"].startswith("eq") and 0 < c["share"] < 1
         assert c["ending_elsewhere"] == 0, c
+
+
+def test_a_slice_of_the_heavy_top_is_the_clis():
+    system = casimir.System.preset("heavy-top")
+    header, rows = cli_csv(
+        "fate", "--preset", "heavy-top", "--grid", "8x8", "--slice", "m1,g3", "--t-max", "400"
+    )
+    fates = casimir.fate(system, grid=(8, 8), slice=("m1", "g3"), t_max=400)
+    f = header.index("fate")
+    assert fates.labels == [r[f] for r in rows]
+    assert {"eq1", "eq2"} <= set(fates.labels), "both Staude rotations' basins"
+    x = [header.index(v) for v in system.names]
+    assert np.array_equal(fates.starts, np.array([[float(r[j]) for j in x] for r in rows]))

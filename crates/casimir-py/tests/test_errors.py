@@ -77,8 +77,8 @@ def test_bad_formulas_and_presets():
         )
     with pytest.raises(ValueError, match="^device: "):
         casimir.fate(casimir.System.rigid_body(), n=10, device="gpu")
-    with pytest.raises(ValueError, match="^grid: .*R\\^n"):
-        casimir.fate(casimir.System.preset("heavy-top"), grid=(4, 4))
+    with pytest.raises(ValueError, match="^slice: "):
+        casimir.fate(casimir.System.preset("heavy-top"), grid=(4, 4), slice=("m1", "q"))
     with pytest.raises(ValueError, match="^shard: "):
         casimir.sweep(casimir.System.rigid_body(case="III", m0=0.5), "m0=0.3:0.7:3", n=10, shard=(3, 2))
     with pytest.raises(ValueError, match="^param: "):

@@ -43,6 +43,14 @@ pub struct FateArgs {
     /// pseudo-random directions, moved onto the level of H and every kept K).
     #[arg(long, default_value_t = 0.3, value_parser = params::positive, allow_hyphen_values = true)]
     radius: f64,
+    /// On ℝⁿ with --grid: the two variables whose directions, projected
+    /// onto the level's tangent space at x0, span the slice the grid is laid
+    /// on (VAR,VAR; default the first two variables).
+    #[arg(long)]
+    slice: Option<String>,
+    /// On ℝⁿ with --grid: the slice's half-width, relative to |x0|.
+    #[arg(long, default_value_t = 1.0, value_parser = params::positive, allow_hyphen_values = true)]
+    half_width: f64,
     /// The longest time a start is followed.
     #[arg(long, default_value_t = 3000.0, value_parser = params::positive, allow_hyphen_values = true)]
     t_max: f64,
@@ -73,15 +81,30 @@ pub struct FateArgs {
 /// `casimir fate` on ℝⁿ: the flags it refuses there, then the starts
 /// around x0 and, with `--out`, their picture.
 fn fate_rn(args: &FateArgs, chosen: &crate::native::poisson_cli::Chosen) -> Result<(), CliError> {
-    let given = [
-        ("--grid", args.grid.is_some()),
-        ("--equirect", args.equirect.is_some()),
-        ("--device", args.device == Device::Gpu),
-    ];
-    if let Some((flag, _)) = given.iter().find(|g| g.1) {
-        return Err(CliError::Usage(format!(
-            "{flag}: a system on R^n's fate map is a set of starts around x0 on the CPU (--n, --radius; --out draws them); {flag} takes systems on R^3 only for now"
-        )));
+    if args.device == Device::Gpu {
+        return Err(CliError::Usage(
+            "--device: a system on R^n's fates are computed on the CPU for now (its formulas are not compiled to WGSL yet)".to_owned(),
+        ));
+    }
+    if let Some(grid) = args.grid {
+        return super::fate_slice::fate_slice(&super::fate_slice::SliceRun {
+            chosen,
+            grid,
+            slice: args.slice.as_deref(),
+            half_width: args.half_width,
+            t_max: args.t_max,
+            json: args.format == Format::Json,
+            equirect: args.equirect.as_deref(),
+            out: args.out.as_deref(),
+            size: args.size,
+            backend: args.backend,
+        });
+    }
+    if args.slice.is_some() {
+        return Err(CliError::Usage(
+            "--slice: the slice is the plane a --grid on R^n is laid on; give --grid ROWSxCOLS"
+                .to_owned(),
+        ));
     }
     if let Some(out) = &args.out {
         crate::native::flags::image_path("--out", out).map_err(CliError::Usage)?;
@@ -97,7 +120,7 @@ fn fate_rn(args: &FateArgs, chosen: &crate::native::poisson_cli::Chosen) -> Resu
         Some(out) => crate::native::poisson_pictures::draw_fates(
             chosen,
             &map.starts,
-            &map.critical,
+            &map.critical.iter().map(|c| c.x.clone()).collect::<Vec<_>>(),
             &crate::native::poisson_pictures::FatePicture {
                 out,
                 size: args.size,

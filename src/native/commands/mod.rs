@@ -2,6 +2,7 @@
 
 pub mod check;
 pub mod fate;
+pub mod fate_slice;
 pub mod fate_typed;
 pub mod precision;
 pub mod screenshot;

@@ -110,6 +110,96 @@ fn settled_at(critical: &[Critical], x: &[f64], c: f64) -> Option<usize> {
     })
 }
 
+/// A chart of the level of `x0` on ℝⁿ: the plane through `x0` spanned by
+/// two orthonormal directions of the level's tangent space there, over a
+/// square of half-width `half_width`; each grid point is taken onto the
+/// level `{H = h, Kⱼ = kⱼ}` along the gradients ([`onto_level`]).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Slice {
+    /// The point the plane goes through.
+    pub origin: Vec<f64>,
+    /// The first direction (the grid's columns, left to right).
+    pub a: Vec<f64>,
+    /// The second direction (the grid's rows, bottom to top).
+    pub b: Vec<f64>,
+    /// Half the side of the square.
+    pub half_width: f64,
+}
+
+impl Slice {
+    /// The slice through `x0` along the coordinates `axes` (0-based)
+    /// projected onto the tangent space of the level at `x0` (off `∇H` and
+    /// every `∇Kⱼ`), orthonormalised; `None` where the two projections are
+    /// not independent (a coordinate normal to the level, say).
+    #[must_use]
+    pub fn along(
+        system: &PoissonSystem,
+        x0: &[f64],
+        axes: (usize, usize),
+        half_width: f64,
+    ) -> Option<Self> {
+        let n = x0.len();
+        if axes.0 >= n || axes.1 >= n || axes.0 == axes.1 {
+            return None;
+        }
+        let p = system.pieces(x0);
+        let normals = linalg::orthonormal(
+            &std::iter::once(p.grad_h)
+                .chain(p.grad_k)
+                .collect::<Vec<_>>(),
+        );
+        let unit = |k: usize| -> Vec<f64> { (0..n).map(|i| f64::from(u8::from(i == k))).collect() };
+        let a = linalg::project_out(&normals, &unit(axes.0));
+        let b = linalg::project_out(&normals, &unit(axes.1));
+        let plane = linalg::orthonormal(&[a, b]);
+        if plane.len() < 2 || plane.iter().any(|v| v.iter().any(|c| !c.is_finite())) {
+            return None;
+        }
+        Some(Self {
+            origin: x0.to_vec(),
+            a: plane[0].clone(),
+            b: plane[1].clone(),
+            half_width,
+        })
+    }
+
+    /// The plane's point at the centre of cell `(i, j)` of a `rows × cols`
+    /// grid (row 0 at the top, `+b`; column 0 at the left, `−a`).
+    #[must_use]
+    pub fn point(&self, (rows, cols): (usize, usize), (i, j): (usize, usize)) -> Vec<f64> {
+        let u = self.half_width * (-1.0 + (2 * j + 1) as f64 / cols as f64);
+        let v = self.half_width * (1.0 - (2 * i + 1) as f64 / rows as f64);
+        self.origin
+            .iter()
+            .zip(self.a.iter().zip(&self.b))
+            .map(|(o, (a, b))| o + u * a + v * b)
+            .collect()
+    }
+
+    /// Every cell's start on the level, row by row (`None`: the cell's point
+    /// does not reach the level).
+    #[must_use]
+    pub fn starts(
+        &self,
+        system: &PoissonSystem,
+        rows: usize,
+        cols: usize,
+    ) -> Vec<Option<Vec<f64>>> {
+        let h = system.energy(&self.origin);
+        let k = system.kept_values(&self.origin);
+        (0..rows * cols)
+            .map(|c| {
+                onto_level(
+                    system,
+                    &self.point((rows, cols), (c / cols, c % cols)),
+                    h,
+                    &k,
+                )
+            })
+            .collect()
+    }
+}
+
 /// Follows every start (on `threads` threads) up to `t_max` and names the
 /// critical point each comes to rest at. A start at rest at a point `critical`
 /// lacks (a symmetric copy of a listed one, say) adds it, found by Newton's

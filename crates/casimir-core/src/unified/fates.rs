@@ -7,9 +7,10 @@
 //! The starts and the settle loops are each kind's own (the rigid body's
 //! Fibonacci lattice or (θ, φ) grid on its ellipsoid, a typed level's starts
 //! around `x0` or its grid seen from the origin, starts around `x0` moved
-//! onto the level on ℝⁿ), as `casimir fate` takes them, so the table is the
-//! CLI's.
+//! onto the level on ℝⁿ, or the cells of a 2-D slice of that level through
+//! `x0`), as `casimir fate` takes them, so the table is the CLI's.
 
+use crate::base::linalg;
 use crate::base::vector::Vector;
 use crate::ensembles::custom_fate::CustomSettler;
 use crate::ensembles::{custom_fate, fate, fate_grid, poisson_fate};
@@ -53,6 +54,8 @@ pub struct FateTable {
     /// its Surface Nets mesh, as `casimir fate` reports them; none yet on
     /// ℝⁿ).
     pub certified: Vec<Certified>,
+    /// The slice of the level a grid on ℝⁿ was laid on.
+    pub slice: Option<poisson_fate::Slice>,
 }
 
 /// One certified neighbourhood: the component about an attracting critical
@@ -144,6 +147,24 @@ pub fn fates(
     t_max: f64,
     threads: usize,
 ) -> Result<FateTable, String> {
+    fates_sliced(system, x0, starts, radius, (0, 1), t_max, threads)
+}
+
+/// [`fates`], with the coordinates `axes` (0-based) that span the slice of a
+/// level on ℝⁿ for grid starts (the other kinds have their own charts and
+/// ignore it).
+///
+/// # Errors
+/// As [`fates`], and two coordinates that do not span a plane of the level.
+pub fn fates_sliced(
+    system: &System,
+    x0: &[f64],
+    starts: Starts,
+    radius: f64,
+    axes: (usize, usize),
+    t_max: f64,
+    threads: usize,
+) -> Result<FateTable, String> {
     let x0 = system.point(x0).map_err(|e| format!("x0: {e}"))?;
     let count = match starts {
         Starts::Count(n) => n,
@@ -195,7 +216,9 @@ pub fn fates(
             typed(s, &three(&x0), starts, radius, t_max, threads, &mut table)?;
             table.criticals = system.criticals(&x0);
         }
-        System::Poisson(s, _) => poisson(s, &x0, starts, radius, t_max, threads, &mut table)?,
+        System::Poisson(s, _) => {
+            poisson(s, &x0, starts, radius, axes, t_max, threads, &mut table)?;
+        }
     }
     Ok(table)
 }
@@ -294,34 +317,59 @@ fn rigid_body_certified(body: &RigidBody, h: f64, points: &[Vector<3>]) -> Vec<C
         .collect()
 }
 
-/// Starts around `x0` on ℝⁿ and the critical points they come to rest at.
+/// Starts around `x0` on ℝⁿ, or the cells of a slice of its level
+/// ([`poisson_fate::Slice`]: through `x0` along the coordinates `axes`, of
+/// half-width `radius·|x0|`), and the critical points they come to rest at.
+#[allow(clippy::too_many_arguments, reason = "the door's arguments, passed on")]
 fn poisson(
     s: &PoissonSystem,
     x0: &[f64],
     starts: Starts,
     radius: f64,
+    axes: (usize, usize),
     t_max: f64,
     threads: usize,
     table: &mut FateTable,
 ) -> Result<(), String> {
-    let Starts::Count(count) = starts else {
-        return Err(
-            "grid: a system on R^n has no chart of its level yet; give n (starts around x0)"
-                .to_owned(),
-        );
-    };
     let mut critical = crate::unified::system::poisson_level(s, x0);
-    let points = poisson_fate::poisson_starts(s, x0, count, radius);
+    let cells: Vec<Option<Vec<f64>>> = match starts {
+        Starts::Count(count) => {
+            let points = poisson_fate::poisson_starts(s, x0, count, radius);
+            table.missed = count - points.len();
+            points.into_iter().map(Some).collect()
+        }
+        Starts::Grid(rows, cols) => {
+            let reach = radius * linalg::dot(x0, x0).sqrt().max(1e-3);
+            let names = s.names();
+            let slice = poisson_fate::Slice::along(s, x0, axes, reach).ok_or_else(|| {
+                format!(
+                    "slice: {} and {} do not span a plane of the level's tangent space at x0; choose two other variables",
+                    names.get(axes.0).map_or("?", String::as_str),
+                    names.get(axes.1).map_or("?", String::as_str)
+                )
+            })?;
+            let cells = slice.starts(s, rows, cols);
+            table.slice = Some(slice);
+            cells
+        }
+    };
+    let points: Vec<Vec<f64>> = cells.iter().flatten().cloned().collect();
     if points.is_empty() {
         return Err(format!(
-            "radius: no start within {radius} of x0 could be moved onto its level; try a smaller radius"
+            "radius: no start within {radius}·|x0| of x0 could be moved onto its level; try a smaller radius"
         ));
     }
-    table.missed = count - points.len();
     let fates = poisson_fate::poisson_fates(s, x0, &points, &mut critical, t_max, threads);
-    for f in &fates {
-        let label = f.fate.map_or("none".to_owned(), |k| format!("eq{}", k + 1));
-        table.push(&f.start, label, f.t_settle.unwrap_or(f64::NAN));
+    let mut fates = fates.iter();
+    let n = x0.len();
+    for cell in &cells {
+        match cell.as_ref().and_then(|_| fates.next()) {
+            Some(f) => {
+                let label = f.fate.map_or("none".to_owned(), |k| format!("eq{}", k + 1));
+                table.push(&f.start, label, f.t_settle.unwrap_or(f64::NAN));
+            }
+            None => table.push(&vec![f64::NAN; n], "off".to_owned(), f64::NAN),
+        }
     }
     table.criticals = critical
         .iter()

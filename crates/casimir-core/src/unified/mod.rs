@@ -13,6 +13,6 @@ pub mod fates;
 pub mod run;
 pub mod system;
 
-pub use fates::{FateTable, fates};
+pub use fates::{FateTable, fates, fates_sliced};
 pub use run::{Trajectory, simulate};
 pub use system::{Critical, Kind, System};

@@ -118,6 +118,8 @@ def fate(
     t_max: float = 3000.0,
     device: str = "cpu",
     threads: Optional[int] = None,
+    slice: Optional[tuple[str, str]] = None,
+    half_width: float = 1.0,
 ) -> Fates: ...
 def sweep(
     system: System,

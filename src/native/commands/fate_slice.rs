@@ -1,0 +1,266 @@
+//! `casimir fate --grid` on ℝⁿ: the basins on a 2-D slice of the level
+//! through x0 ([`casimir_core::poisson_fate::Slice`]): the plane spanned by
+//! two variables' directions projected onto the level's tangent space at
+//! x0, a `rows × cols` grid of cells over a square of half-width
+//! `--half-width·|x0|`, each cell's point taken onto the level `{H = h,
+//! Kⱼ = kⱼ}` along the gradients and followed to rest
+//! ([`casimir_core::unified::fates_sliced`]). The grid as CSV or JSON on
+//! stdout, `--equirect` the grid as an image (a pixel a cell), `--out` the
+//! starts as dots in the structure's views.
+
+use std::io::Write;
+
+use casimir_core::unified::fates::{FateTable, Starts};
+use casimir_core::unified::fates_sliced;
+
+use crate::native::output::{CliError, write_stdout};
+use crate::native::poisson_cli::Chosen;
+
+/// One `fate --grid` on ℝⁿ, its flags read.
+pub(crate) struct SliceRun<'a> {
+    pub chosen: &'a Chosen,
+    pub grid: (usize, usize),
+    pub slice: Option<&'a str>,
+    pub half_width: f64,
+    pub t_max: f64,
+    pub json: bool,
+    pub equirect: Option<&'a std::path::Path>,
+    pub out: Option<&'a std::path::Path>,
+    pub size: (u32, u32),
+    pub backend: crate::native::headless::Backend,
+}
+
+/// The variables `--slice VAR,VAR` names, as 0-based indices.
+fn axes(names: &[String], text: Option<&str>) -> Result<(usize, usize), CliError> {
+    let Some(text) = text else {
+        return Ok((0, 1));
+    };
+    let index = |name: &str| {
+        names.iter().position(|v| v == name.trim()).ok_or_else(|| {
+            CliError::Usage(format!(
+                "--slice: {name:?} is not a variable ({})",
+                names.join(", ")
+            ))
+        })
+    };
+    match text.split(',').collect::<Vec<_>>()[..] {
+        [a, b] => {
+            let (a, b) = (index(a)?, index(b)?);
+            if a == b {
+                return Err(CliError::Usage(format!(
+                    "--slice {text}: give two different variables"
+                )));
+            }
+            Ok((a, b))
+        }
+        _ => Err(CliError::Usage(format!(
+            "--slice {text}: give two variables, VAR,VAR"
+        ))),
+    }
+}
+
+pub(crate) fn fate_slice(run: &SliceRun<'_>) -> Result<(), CliError> {
+    for (flag, path) in [("--equirect", run.equirect), ("--out", run.out)] {
+        if let Some(path) = path {
+            crate::native::flags::image_path(flag, path).map_err(CliError::Usage)?;
+        }
+    }
+    let s = &run.chosen.system;
+    let axes = axes(s.names(), run.slice)?;
+    let (rows, cols) = run.grid;
+    let system = casimir_core::unified::System::Poisson(
+        std::sync::Arc::new(s.clone()),
+        run.chosen.spec.clone(),
+    );
+    let threads = std::thread::available_parallelism().map_or(1, std::num::NonZero::get);
+    let start = std::time::Instant::now();
+    let table = fates_sliced(
+        &system,
+        &run.chosen.x0,
+        Starts::Grid(rows, cols),
+        run.half_width,
+        axes,
+        run.t_max,
+        threads,
+    )
+    .map_err(|e| {
+        let (flag, rest) = e.split_once(": ").unwrap_or(("grid", &e));
+        let flag = if flag == "radius" { "half-width" } else { flag };
+        CliError::Usage(format!("--{flag}: {rest}"))
+    })?;
+    let seconds = start.elapsed().as_secs_f64();
+    write_stdout(|out| {
+        if run.json {
+            write_json(out, &table, axes)
+        } else {
+            write_csv(out, &table, cols)
+        }
+    })?;
+    let names = s.names();
+    for (k, c) in table.criticals.iter().enumerate() {
+        let x: Vec<String> = c.x.iter().map(|v| format!("{v:.6}")).collect();
+        eprintln!("casimir: eq{} = ({}), {}", k + 1, x.join(", "), c.stability);
+    }
+    let shares: Vec<String> = table
+        .fractions()
+        .iter()
+        .map(|(l, f)| format!("{l} {:.1} %", 100.0 * f))
+        .collect();
+    eprintln!(
+        "casimir: {rows}x{cols} cells of the slice through x0 along {} and {} (half-width {}·|x0|): {}; {seconds:.2} s on {threads} CPU threads",
+        names[axes.0],
+        names[axes.1],
+        run.half_width,
+        shares.join(", ")
+    );
+    if let Some(path) = run.equirect {
+        write_equirect(path, run.grid, &table)?;
+    }
+    if let Some(out) = run.out {
+        let n = names.len();
+        let starts: Vec<(Vec<f64>, Option<usize>)> = table
+            .labels
+            .iter()
+            .enumerate()
+            .filter(|(_, l)| *l != "off")
+            .map(|(i, l)| {
+                let fate = l
+                    .strip_prefix("eq")
+                    .and_then(|k| k.parse::<usize>().ok())
+                    .map(|k| k - 1);
+                (table.starts[i * n..(i + 1) * n].to_vec(), fate)
+            })
+            .collect();
+        let critical: Vec<Vec<f64>> = table.criticals.iter().map(|c| c.x.clone()).collect();
+        crate::native::poisson_pictures::draw_fates(
+            run.chosen,
+            &starts,
+            &critical,
+            &crate::native::poisson_pictures::FatePicture {
+                out,
+                size: run.size,
+                backend: run.backend,
+            },
+        )?;
+    }
+    Ok(())
+}
+
+/// The label's number `k` of `eq<k>` (1-based), if it is one.
+fn eq_number(label: &str) -> Option<usize> {
+    label.strip_prefix("eq").and_then(|k| k.parse().ok())
+}
+
+/// CSV `i,j,<vars>,fate,t_settle,<e_vars>`, row by row (a cell off the
+/// level: `off`, no coordinates).
+fn write_csv(out: &mut dyn Write, table: &FateTable, cols: usize) -> std::io::Result<()> {
+    let names = &table.names;
+    let ends: Vec<String> = names.iter().map(|v| format!("e_{v}")).collect();
+    writeln!(
+        out,
+        "i,j,{},fate,t_settle,{}",
+        names.join(","),
+        ends.join(",")
+    )?;
+    let n = names.len();
+    let blank = vec![String::new(); n];
+    for (c, label) in table.labels.iter().enumerate() {
+        let x: Vec<String> = if label == "off" {
+            blank.clone()
+        } else {
+            table.starts[c * n..(c + 1) * n]
+                .iter()
+                .map(f64::to_string)
+                .collect()
+        };
+        let e: Vec<String> = match eq_number(label) {
+            Some(k) => table.criticals[k - 1]
+                .x
+                .iter()
+                .map(f64::to_string)
+                .collect(),
+            None => blank.clone(),
+        };
+        let t = table.t_settle[c];
+        let t = if t.is_nan() {
+            String::new()
+        } else {
+            t.to_string()
+        };
+        writeln!(
+            out,
+            "{},{},{},{label},{t},{}",
+            c / cols,
+            c % cols,
+            x.join(","),
+            e.join(",")
+        )?;
+    }
+    Ok(())
+}
+
+fn write_json(out: &mut dyn Write, table: &FateTable, axes: (usize, usize)) -> std::io::Result<()> {
+    let n = table.names.len();
+    let (rows, cols) = table.grid.unwrap_or_default();
+    let doc = serde_json::json!({
+        "variables": table.names,
+        "grid": [rows, cols],
+        "slice": table.slice.as_ref().map(|s| serde_json::json!({
+            "along": [table.names[axes.0], table.names[axes.1]],
+            "origin": s.origin, "a": s.a, "b": s.b, "half_width": s.half_width,
+        })),
+        "critical": table.criticals.iter().map(|c| serde_json::json!({
+            "x": c.x, "C": c.casimir, "stability": c.stability, "eigenvalues": c.eigenvalues,
+        })).collect::<Vec<_>>(),
+        "cells": table.labels.iter().enumerate().map(|(c, label)| serde_json::json!({
+            "i": c / cols.max(1), "j": c % cols.max(1),
+            "x": (label != "off").then(|| table.starts[c * n..(c + 1) * n].to_vec()),
+            "fate": label,
+            "t_settle": (!table.t_settle[c].is_nan()).then_some(table.t_settle[c]),
+        })).collect::<Vec<_>>(),
+    });
+    serde_json::to_writer(&mut *out, &doc).map_err(std::io::Error::other)?;
+    writeln!(out)
+}
+
+/// `--equirect`: the grid as an image, row 0 at the top (`+b`), a pixel a
+/// cell in its fate's colour (eq1…eq6 as on a typed level, `none` grey),
+/// darker the later it settled, a cell off the level transparent.
+fn write_equirect(
+    path: &std::path::Path,
+    (rows, cols): (usize, usize),
+    table: &FateTable,
+) -> Result<(), CliError> {
+    let mut image = image::RgbaImage::new(cols as u32, rows as u32);
+    let longest = table
+        .t_settle
+        .iter()
+        .copied()
+        .filter(|t| t.is_finite())
+        .fold(1e-9, f64::max);
+    for (c, label) in table.labels.iter().enumerate() {
+        let rgba = if label == "off" {
+            [0; 4]
+        } else {
+            let code = eq_number(label).filter(|&k| k <= 6).unwrap_or(0);
+            let [r, g, b] = crate::cloud::fate_map::FATE_COLORS[code];
+            let t = table.t_settle[c];
+            let k = if t.is_finite() {
+                crate::cloud::fate_map::settle_shade(t, longest)
+            } else {
+                1.0
+            };
+            let byte = |v: f32| (v.clamp(0.0, 1.0) * k * 255.0).round() as u8;
+            [byte(r), byte(g), byte(b), 255]
+        };
+        image.put_pixel((c % cols) as u32, (c / cols) as u32, image::Rgba(rgba));
+    }
+    image
+        .save(path)
+        .map_err(|e| CliError::Failed(anyhow::anyhow!("writing {}: {e}", path.display())))?;
+    eprintln!(
+        "casimir: wrote {} ({cols}x{rows}, a pixel a cell of the slice; off the level transparent)",
+        path.display()
+    );
+    Ok(())
+}
