@@ -222,3 +222,64 @@ fn the_curves_are_drawn_in_the_fates_colours_with_a_title() {
     );
     let _ = std::fs::remove_file(&path);
 }
+
+/// A preset's formula parameter: the rotor's `k`. Its attractor changes as
+/// `k` passes 1/3 and the rows say so by name; two shards merged equal the
+/// one-process run byte for byte.
+#[test]
+fn a_preset_s_parameter_sweeps_with_its_attractors_matched() {
+    let dir = std::env::temp_dir().join(format!("casimir-rotor-sweep-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let base = [
+        "sweep",
+        "--preset",
+        "rotor",
+        "--param",
+        "k=0.1:0.9:5",
+        "--n",
+        "24",
+        "--t-max",
+        "400",
+    ];
+    let whole = casimir(&base);
+    let csv = String::from_utf8(whole.stdout.clone()).unwrap();
+    assert!(
+        whole.status.success(),
+        "{}",
+        String::from_utf8_lossy(&whole.stderr)
+    );
+    let fates: Vec<(String, String)> = csv
+        .lines()
+        .skip(1)
+        .map(|l| {
+            let f: Vec<&str> = l.split(',').collect();
+            (f[0].to_owned(), f[1].to_owned())
+        })
+        .collect();
+    assert_eq!(fates[0], ("0.1".to_owned(), "A1".to_owned()));
+    assert_eq!(fates[2], ("0.5".to_owned(), "A2".to_owned()));
+    let stderr = String::from_utf8_lossy(&whole.stderr);
+    assert!(stderr.contains("A2 appears at k = 0.5"), "{stderr}");
+    let mut parts = Vec::new();
+    for i in 0..2 {
+        let shard = format!("{i}/2");
+        let mut args = base.to_vec();
+        args.extend(["--shard", shard.as_str()]);
+        let out = casimir(&args);
+        assert!(out.status.success());
+        let path = dir.join(format!("part-{i}.csv"));
+        std::fs::write(&path, &out.stdout).unwrap();
+        parts.push(path.to_str().unwrap().to_owned());
+    }
+    let merged = casimir(&["merge", &parts[0], &parts[1]]);
+    assert!(
+        merged.status.success(),
+        "{}",
+        String::from_utf8_lossy(&merged.stderr)
+    );
+    assert_eq!(String::from_utf8(merged.stdout).unwrap(), csv);
+    let bad = casimir(&["sweep", "--preset", "rotor", "--param", "q=0.1:0.9:3"]);
+    assert_eq!(bad.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("--param: \"q\" is not a parameter"));
+    std::fs::remove_dir_all(&dir).ok();
+}

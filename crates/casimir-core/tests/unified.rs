@@ -115,25 +115,3 @@ fn refusals_name_the_argument() {
     let exact = simulate(&top, &x0, Method::Exact, &[0.0, 1.0], 100).expect_err("exact on R^n");
     assert_eq!(exact.key(), "integrator");
 }
-
-#[test]
-#[ignore = "exploration: prints the heavy top's slice fractions"]
-fn heavy_top_slice_explore() {
-    let (top, x0) = System::preset("heavy-top", 1.0).expect("preset");
-    println!("x0 {x0:?}");
-    for axes in [(0, 1), (0, 2), (1, 2), (0, 3)] {
-        for r in [0.3, 0.6, 1.0] {
-            let t = casimir_core::unified::fates_sliced(
-                &top,
-                &x0,
-                Starts::Grid(12, 12),
-                r,
-                axes,
-                600.0,
-                2,
-            )
-            .expect("slice");
-            println!("{axes:?} r {r}: {:?}", t.fractions());
-        }
-    }
-}

@@ -3,6 +3,7 @@
 //! fractions along one parameter ([`casimir_core::sweep::Sweep`]), sharded
 //! as the CLI's `--shard I/N`.
 
+use casimir_core::studies::formula_sweep::{AnySweep, FormulaSweep, Text};
 use casimir_core::sweep::{self as core_sweep, Sweep};
 use casimir_core::unified::System as Core;
 use casimir_core::unified::fates::{FateTable, Starts, fates_sliced};
@@ -227,44 +228,64 @@ pub fn fate(
     Fates::of(py, table)
 }
 
-/// The sweep of a rigid body's `param` (`"m0=0.1:0.9:17"`, `"I2=…"`,
-/// `"k=…"`), as `casimir sweep` builds it.
+/// The sweep of `param` (`"m0=0.1:0.9:17"`, `"I2=…"`, `"k=…"` for the
+/// rigid body; a formula parameter or `gain` otherwise), as `casimir sweep`
+/// builds it.
+#[allow(
+    clippy::too_many_arguments,
+    reason = "the sweep's arguments, passed on"
+)]
 fn sweep_of(
     system: &System,
     param: &str,
     x0: Option<Vec<f64>>,
     n: Option<usize>,
     grid: Option<(usize, usize)>,
+    radius: f64,
     t_max: f64,
-) -> PyResult<Sweep> {
-    let Core::RigidBody(body) = &system.core else {
-        return Err(bad(
-            "system",
-            "a sweep moves a rigid body's parameter (m0, I1, I2, I3, k); a typed system or one on R^n is not swept yet",
-        ));
-    };
+) -> PyResult<AnySweep> {
     let x0 = system.start_or(x0)?;
-    let (parameter, range) = core_sweep::parse_param(param).map_err(|e| bad("param", e))?;
-    let starts = match starts_of(n, grid, 2000)? {
-        Starts::Grid(r, c) => core_sweep::Starts::Grid(r, c),
-        Starts::Count(n) => core_sweep::Starts::Lattice(n),
-    };
     if !(t_max > 0.0 && t_max.is_finite()) {
         return Err(bad("t_max", format!("{t_max} must be a positive number")));
     }
-    Ok(Sweep {
-        base: Setting {
-            inertia: body.inertia(),
-            case: body.case(),
-            gain: body.gain(),
-            x0: [x0[0], x0[1], x0[2]],
-            method: Method::default(),
-        },
+    let (text, gain) = match &system.core {
+        Core::RigidBody(body) => {
+            let (parameter, range) = core_sweep::parse_param(param).map_err(|e| bad("param", e))?;
+            let starts = match starts_of(n, grid, 2000)? {
+                Starts::Grid(r, c) => core_sweep::Starts::Grid(r, c),
+                Starts::Count(n) => core_sweep::Starts::Lattice(n),
+            };
+            return Ok(AnySweep::RigidBody(Sweep {
+                base: Setting {
+                    inertia: body.inertia(),
+                    case: body.case(),
+                    gain: body.gain(),
+                    x0: [x0[0], x0[1], x0[2]],
+                    method: Method::default(),
+                },
+                parameter,
+                range,
+                starts,
+                t_max,
+            }));
+        }
+        Core::Typed(_, spec) => (Text::Typed(spec.clone()), system.core.gain()),
+        Core::Poisson(_, spec) => (Text::Poisson(spec.clone()), system.core.gain()),
+    };
+    let (parameter, range) = core_sweep::parse_named(param).map_err(|e| bad("param", e))?;
+    let sweep = FormulaSweep {
+        text,
+        gain,
+        x0,
         parameter,
         range,
-        starts,
+        starts: starts_of(n, grid, 200)?,
+        radius,
+        axes: (0, 1),
         t_max,
-    })
+    };
+    sweep.check().map_err(|e| bad("param", e))?;
+    Ok(AnySweep::Formula(sweep))
 }
 
 /// How many values the sweep of `param` has (for mapping its shards).
@@ -274,9 +295,14 @@ pub fn sweep_values(param: &str) -> PyResult<usize> {
     Ok(range.count)
 }
 
-/// Basin fractions across one parameter of a rigid body: for each value of
-/// `param` (`"m0=0.1:0.9:17"`: from, to, count; also `I1`, `I2`, `I3`,
-/// `k`) the fates of `n` lattice starts or a `grid` on the level of `x0`.
+/// Basin fractions across one parameter: for each value of `param`
+/// (`"m0=0.1:0.9:17"`: from, to, count) the fates of `n` starts or a `grid`
+/// on the level of `x0`. The rigid body sweeps `m0`, `I1`, `I2`, `I3` and
+/// `k` (its lattice or (θ, φ) grid); a typed system or one on ℝⁿ sweeps a
+/// formula parameter (the rotor's `k`) or `gain`, its starts within
+/// `radius·|x0|` of `x0` (or a grid on its chart), and its attractors are
+/// matched from value to value by distance and named `A1`, `A2`, … (a new
+/// one gets a new name; one that vanishes is absent after).
 ///
 /// Returns a list of dicts, one per value and fate: `index`, the
 /// parameter's name and value, `fate`, `count`, `fraction`, `certified`
@@ -286,7 +312,7 @@ pub fn sweep_values(param: &str) -> PyResult<usize> {
 /// `casimir sweep --shard I/N`; the shards' rows together are the whole
 /// sweep's.
 #[pyfunction]
-#[pyo3(signature = (system, param, x0 = None, n = None, grid = None, t_max = 3000.0, shard = None, device = "cpu", threads = None))]
+#[pyo3(signature = (system, param, x0 = None, n = None, grid = None, t_max = 3000.0, shard = None, device = "cpu", threads = None, radius = 0.3))]
 #[allow(
     clippy::too_many_arguments,
     reason = "Python keyword arguments, one per CLI flag"
@@ -302,17 +328,16 @@ pub fn sweep<'py>(
     shard: Option<(usize, usize)>,
     device: &str,
     threads: Option<usize>,
+    radius: f64,
 ) -> PyResult<Vec<Bound<'py, PyDict>>> {
     cpu_only(device)?;
-    let sweep = sweep_of(system, param, x0, n, grid, t_max)?;
-    let indices = match shard {
-        Some(s) => sweep.shard_indices(s).map_err(|e| bad("shard", e))?,
-        None => (0..sweep.range.count).collect(),
-    };
+    let sweep = sweep_of(system, param, x0, n, grid, radius, t_max)?;
+    let indices = sweep.indices(shard).map_err(|e| bad("shard", e))?;
     let threads = self::threads(threads)?;
     let rows = py.detach(|| sweep.rows(&indices, threads));
     let key = sweep.key();
-    let name = sweep.parameter.name();
+    let name = sweep.name();
+    let name = name.as_str();
     rows.iter()
         .map(|r| {
             let d = PyDict::new(py);

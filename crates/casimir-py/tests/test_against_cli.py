@@ -192,3 +192,16 @@ def test_a_slice_of_the_heavy_top_is_the_clis():
     assert {"eq1", "eq2"} <= set(fates.labels), "both Staude rotations' basins"
     x = [header.index(v) for v in system.names]
     assert np.array_equal(fates.starts, np.array([[float(r[j]) for j in x] for r in rows]))
+
+
+def test_a_preset_parameter_sweep_is_the_clis():
+    rotor = casimir.System.preset("rotor")
+    header, rows = cli_csv(
+        "sweep", "--preset", "rotor", "--param", "k=0.1:0.9:5", "--n", "24", "--t-max", "400"
+    )
+    ours = casimir.sweep(rotor, "k=0.1:0.9:5", n=24, t_max=400)
+    assert [(r["k"], r["fate"], r["count"]) for r in ours] == [
+        (float(row[0]), row[1], int(row[2])) for row in rows
+    ]
+    assert {r["key"] for r in ours} == {rows[0][header.index("sweep")]}
+    assert [r["fate"] for r in ours][:3] == ["A1", "A1", "A2"], "matched across k = 1/3"

@@ -83,6 +83,8 @@ def test_bad_formulas_and_presets():
         casimir.sweep(casimir.System.rigid_body(case="III", m0=0.5), "m0=0.3:0.7:3", n=10, shard=(3, 2))
     with pytest.raises(ValueError, match="^param: "):
         casimir.sweep(casimir.System.rigid_body(), "m0=0.3:0.7:1", n=10)
+    with pytest.raises(ValueError, match="^param: .*not a parameter"):
+        casimir.sweep(casimir.System.preset("rotor"), "q=0.1:0.9:3", n=10)
 
 
 def test_a_blown_up_step_raises_step_error_with_the_samples_before_it():

@@ -12,7 +12,8 @@
 use std::fmt::Write as _;
 use std::path::PathBuf;
 
-use casimir_core::sweep::{Parameter, Range, Row, Starts, Sweep, parse_param};
+use casimir_core::studies::formula_sweep::{AnySweep, FormulaSweep};
+use casimir_core::sweep::{Parameter, Range, Row, Starts, Sweep, parse_named};
 use clap::Args;
 
 use crate::native::flags::image_path;
@@ -26,8 +27,8 @@ pub struct SweepArgs {
     /// The parameter and its values, NAME=START:END:COUNT (COUNT ≥ 2): m0,
     /// an inertia I1, I2, I3, or the gain k. `m0` puts a case without one
     /// into Case III.
-    #[arg(long, value_parser = parse_param, allow_hyphen_values = true)]
-    param: (Parameter, Range),
+    #[arg(long, value_parser = parse_named, allow_hyphen_values = true)]
+    param: (String, Range),
     /// The Casimir case: free, I, I-C1, II, III.
     #[arg(long, default_value = "I", value_parser = params::case_name)]
     case: casimir_core::CaseKind,
@@ -43,6 +44,17 @@ pub struct SweepArgs {
     /// Dissipation gain k.
     #[arg(long, default_value_t = 1.0, value_parser = params::positive, allow_hyphen_values = true)]
     gain: f64,
+    /// Sweep a typed or ℝⁿ preset instead of the rigid body (heavy-top,
+    /// lagrange-top, so4, rotor; maxwell-bloch, rikitake, …): --param then
+    /// names one of its formula parameters (the rotor's k) or `gain`, and
+    /// its attractors are matched from value to value by distance (A1,
+    /// A2, …).
+    #[arg(long)]
+    preset: Option<String>,
+    /// A preset's starts: within this radius (relative to |x0|) of x0, as
+    /// `fate --radius`.
+    #[arg(long, default_value_t = 0.3, value_parser = params::positive, allow_hyphen_values = true)]
+    radius: f64,
     /// The starts of each value: the ROWSxCOLS (θ, φ) grid of the energy
     /// ellipsoid (the chart `fate --grid` uses).
     #[arg(long, value_parser = super::fate::parse_grid, conflicts_with = "n", allow_hyphen_values = true)]
@@ -142,8 +154,13 @@ fn shard_of(args: &SweepArgs) -> Result<(usize, usize), CliError> {
     Ok((i, n))
 }
 
-fn sweep_of(args: &SweepArgs) -> Result<Sweep, CliError> {
-    let (parameter, range) = args.param;
+fn sweep_of(args: &SweepArgs) -> Result<AnySweep, CliError> {
+    if let Some(key) = &args.preset {
+        return preset_sweep(args, key);
+    }
+    let (name, range) = args.param.clone();
+    let parameter =
+        Parameter::parse(&name).map_err(|e| CliError::Usage(format!("--param: {e}")))?;
     let x0 = match &args.x0 {
         Some(c) => c
             .triple()
@@ -179,13 +196,48 @@ fn sweep_of(args: &SweepArgs) -> Result<Sweep, CliError> {
             casimir_core::error::number(cells)
         )));
     }
-    Ok(Sweep {
+    Ok(AnySweep::RigidBody(Sweep {
         base,
         parameter,
         range,
         starts,
         t_max: args.t_max,
-    })
+    }))
+}
+
+/// The sweep of a preset's formula parameter (or `gain`).
+fn preset_sweep(args: &SweepArgs, key: &str) -> Result<AnySweep, CliError> {
+    use casimir_core::studies::formula_sweep::Text;
+    use casimir_core::unified::System;
+    let usage = |flag: &str, e: String| CliError::Usage(format!("--{flag}: {e}"));
+    let (system, start) = System::preset(key, args.gain).map_err(|e| usage("preset", e))?;
+    let x0 = match &args.x0 {
+        Some(c) => system.point(&c.0).map_err(|e| usage("x0", e))?,
+        None => start,
+    };
+    let text = match &system {
+        System::Typed(_, spec) => Text::Typed(spec.clone()),
+        System::Poisson(_, spec) => Text::Poisson(spec.clone()),
+        System::RigidBody(_) => unreachable!("presets are typed or on R^n"),
+    };
+    let starts = match (args.grid, args.n) {
+        (Some((r, c)), _) => casimir_core::unified::fates::Starts::Grid(r, c),
+        (None, n) => casimir_core::unified::fates::Starts::Count(n.unwrap_or(200) as usize),
+    };
+    let (parameter, range) = args.param.clone();
+    let sweep = FormulaSweep {
+        text,
+        gain: args.gain,
+        x0,
+        parameter,
+        range,
+        starts,
+        radius: args.radius,
+        axes: (0, 1),
+        t_max: args.t_max,
+    };
+    sweep.check().map_err(|e| usage("param", e))?;
+    Ok(AnySweep::Formula(sweep))
 }
 
 /// The CSV header of a sweep of `name`.
@@ -224,21 +276,23 @@ pub(crate) fn sweep(args: &SweepArgs) -> Result<(), CliError> {
     if let Some(out) = &args.out {
         image_path("--out", out).map_err(CliError::Usage)?;
     }
-    if shard.1 > sweep.range.count {
+    if shard.1 > sweep.count() {
         return Err(CliError::Usage(format!(
             "--shard: {} shards for {} values; give at most one shard a value",
-            shard.1, sweep.range.count
+            shard.1,
+            sweep.count()
         )));
     }
     let indices = sweep
-        .shard_indices(shard)
+        .indices(Some(shard))
         .map_err(|e| CliError::Usage(format!("--shard: {e}")))?;
     let threads = std::thread::available_parallelism().map_or(1, std::num::NonZeroUsize::get);
     let start = std::time::Instant::now();
     let rows = sweep.rows(&indices, threads);
     let seconds = start.elapsed().as_secs_f64();
     let key = sweep.key();
-    let name = sweep.parameter.name();
+    let name = sweep.name();
+    let name = name.as_str();
     write_stdout(|out| match args.format {
         Format::Csv => {
             writeln!(out, "{}", header(name))?;
@@ -251,9 +305,9 @@ pub(crate) fn sweep(args: &SweepArgs) -> Result<(), CliError> {
             let doc = serde_json::json!({
                 "sweep": key,
                 "parameter": name,
-                "values": sweep.range.count,
+                "values": sweep.count(),
                 "shard": format!("{}/{}", shard.0, shard.1),
-                "starts": sweep.starts.count(),
+                "starts": sweep.starts(),
                 "rows": rows.iter().map(|r| serde_json::json!({
                     name: r.value,
                     "index": r.index,
@@ -278,10 +332,10 @@ pub(crate) fn sweep(args: &SweepArgs) -> Result<(), CliError> {
     eprintln!(
         "casimir: sweep of {name} over {} of {} values (shard {}/{}), {} starts each: {seconds:.1} s on {threads} CPU threads",
         indices.len(),
-        sweep.range.count,
+        sweep.count(),
         shard.0,
         shard.1,
-        sweep.starts.count()
+        sweep.starts()
     );
     Ok(())
 }

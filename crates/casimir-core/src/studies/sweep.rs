@@ -125,10 +125,20 @@ impl Range {
 /// A malformed text, a parameter the rigid body does not have, a range that
 /// is not finite, or fewer than 2 or more than [`MAX_VALUES`] values.
 pub fn parse_param(text: &str) -> Result<(Parameter, Range), String> {
+    let (name, range) = parse_named(text)?;
+    Ok((Parameter::parse(&name)?, range))
+}
+
+/// `NAME=START:END:COUNT` for a parameter of any name (a formula's, say):
+/// the name as written and the range.
+///
+/// # Errors
+/// A malformed text, a range that is not finite, or fewer than 2 or more
+/// than [`MAX_VALUES`] values.
+pub fn parse_named(text: &str) -> Result<(String, Range), String> {
     let (name, range) = text
         .split_once('=')
         .ok_or_else(|| format!("expected NAME=START:END:COUNT (m0=0.1:0.9:17), got '{text}'"))?;
-    let parameter = Parameter::parse(name)?;
     let parts: Vec<&str> = range.split(':').collect();
     let [start, end, count] = parts[..] else {
         return Err(format!(
@@ -158,7 +168,7 @@ pub fn parse_param(text: &str) -> Result<(Parameter, Range), String> {
             "{count} values is more than the limit of {MAX_VALUES}"
         ));
     }
-    Ok((parameter, Range { start, end, count }))
+    Ok((name.trim().to_owned(), Range { start, end, count }))
 }
 
 /// The starts of each value.

@@ -132,6 +132,16 @@ impl System {
         }
     }
 
+    /// The dissipation gain `k`.
+    #[must_use]
+    pub fn gain(&self) -> f64 {
+        match self {
+            Self::RigidBody(b) => b.gain(),
+            Self::Typed(s, _) => s.gain,
+            Self::Poisson(s, _) => s.gain,
+        }
+    }
+
     /// The number of variables.
     #[must_use]
     pub fn dim(&self) -> usize {

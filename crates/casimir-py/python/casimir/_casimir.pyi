@@ -131,5 +131,6 @@ def sweep(
     shard: Optional[tuple[int, int]] = None,
     device: str = "cpu",
     threads: Optional[int] = None,
+    radius: float = 0.3,
 ) -> list[dict[str, Any]]: ...
 def sweep_values(param: str) -> int: ...
