@@ -283,3 +283,44 @@ fn a_preset_s_parameter_sweeps_with_its_attractors_matched() {
     assert!(String::from_utf8_lossy(&bad.stderr).contains("--param: \"q\" is not a parameter"));
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// `--device gpu` classifies each value's starts with the fate map's f32
+/// compute shader: the rows name the same fates as the CPU's, each count
+/// within 1 % of the value's starts.
+#[test]
+#[ignore = "needs a GPU adapter (lavapipe); run by scripts/check.sh"]
+fn a_sweep_on_the_gpu_agrees_with_the_cpu() {
+    let rows = |device: &str| -> Vec<(String, String, f64)> {
+        let out = run(&["--device", device], &[]);
+        text(&out)
+            .lines()
+            .skip(1)
+            .map(|l| {
+                let f: Vec<&str> = l.split(',').collect();
+                (f[0].to_owned(), f[1].to_owned(), f[3].parse().unwrap())
+            })
+            .collect()
+    };
+    let (cpu, gpu) = (rows("cpu"), rows("gpu"));
+    assert!(!cpu.is_empty());
+    let names = |r: &[(String, String, f64)]| -> Vec<(String, String)> {
+        r.iter().map(|(v, f, _)| (v.clone(), f.clone())).collect()
+    };
+    assert_eq!(names(&cpu), names(&gpu));
+    for (c, g) in cpu.iter().zip(&gpu) {
+        assert!(
+            (c.2 - g.2).abs() <= 0.01,
+            "{c:?} on the CPU, {g:?} on the GPU"
+        );
+    }
+    let refused = casimir(&[
+        "sweep",
+        "--preset",
+        "rotor",
+        "--param",
+        "k=0.1:0.9:3",
+        "--device",
+        "gpu",
+    ]);
+    assert_eq!(refused.status.code(), Some(2));
+}

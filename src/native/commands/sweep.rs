@@ -18,7 +18,7 @@ use clap::Args;
 
 use crate::native::flags::image_path;
 use crate::native::output::{CliError, write_stdout};
-use crate::native::setting_flags::{Format, parse_size};
+use crate::native::setting_flags::{Device, Format, parse_size};
 use crate::setting::params::{self, RawSetting};
 
 /// Arguments of `casimir sweep`.
@@ -76,6 +76,11 @@ pub struct SweepArgs {
     /// Output format.
     #[arg(long, value_enum, default_value_t = Format::Csv)]
     format: Format,
+    /// Classify each value's starts on the `cpu` (f64 DP5(4), rtol 1e-9) or
+    /// the `gpu` (the fate map's f32 RK4 compute shader, as `fate --device
+    /// gpu`; the rigid body's sweeps).
+    #[arg(long, value_enum, default_value_t = Device::Cpu)]
+    device: Device,
     /// Also draw the stacked curves to this PNG.
     #[arg(long)]
     out: Option<PathBuf>,
@@ -288,7 +293,18 @@ pub(crate) fn sweep(args: &SweepArgs) -> Result<(), CliError> {
         .map_err(|e| CliError::Usage(format!("--shard: {e}")))?;
     let threads = std::thread::available_parallelism().map_or(1, std::num::NonZeroUsize::get);
     let start = std::time::Instant::now();
-    let rows = sweep.rows(&indices, threads);
+    let (rows, device) = match (args.device, &sweep) {
+        (Device::Cpu, _) => (
+            sweep.rows(&indices, threads),
+            format!("{threads} CPU threads"),
+        ),
+        (Device::Gpu, AnySweep::RigidBody(s)) => gpu_rows(s, &indices, args.backend)?,
+        (Device::Gpu, AnySweep::Formula(_)) => {
+            return Err(CliError::Usage(
+                "--device: a preset's sweep is computed on the CPU for now".to_owned(),
+            ));
+        }
+    };
     let seconds = start.elapsed().as_secs_f64();
     let key = sweep.key();
     let name = sweep.name();
@@ -330,7 +346,7 @@ pub(crate) fn sweep(args: &SweepArgs) -> Result<(), CliError> {
         eprintln!("casimir: {line}");
     }
     eprintln!(
-        "casimir: sweep of {name} over {} of {} values (shard {}/{}), {} starts each: {seconds:.1} s on {threads} CPU threads",
+        "casimir: sweep of {name} over {} of {} values (shard {}/{}), {} starts each: {seconds:.1} s on {device}",
         indices.len(),
         sweep.count(),
         shard.0,
@@ -338,6 +354,33 @@ pub(crate) fn sweep(args: &SweepArgs) -> Result<(), CliError> {
         sweep.starts()
     );
     Ok(())
+}
+
+/// The rows of the values `indices`, each value's starts classified on the
+/// GPU (one dispatch chain a value), and the device in words.
+fn gpu_rows(
+    sweep: &Sweep,
+    indices: &[usize],
+    backend: crate::native::headless::Backend,
+) -> Result<(Vec<Row>, String), CliError> {
+    let gpu = crate::native::headless::Gpu::on(backend)?;
+    let mut rows = Vec::new();
+    for &i in indices {
+        match sweep.value_at(i) {
+            Ok(value) => {
+                let (outcomes, _) = crate::native::gpu_fates::gpu_fates_timed(
+                    &gpu,
+                    &value.body,
+                    &value.starts,
+                    sweep.t_max,
+                )
+                .map_err(CliError::Failed)?;
+                rows.extend(value.rows(&outcomes));
+            }
+            Err(row) => rows.push(row),
+        }
+    }
+    Ok((rows, gpu.describe()))
 }
 
 fn draw_curves(
