@@ -40,9 +40,12 @@ WGPU_ADAPTER_NAME="${WGPU_ADAPTER_NAME:-llvmpipe}" cargo test --workspace -- --i
 
 # Every CSV the CLI writes opens with pandas' and polars' defaults (the
 # header first; the exports once put a '# ' line above it).
-step "CSV readers' defaults (pandas, polars)"
-pip_ensure pandas polars
+step "CSV and Parquet readers (pandas, polars, pyarrow)"
+pip_ensure pandas polars pyarrow
 python3 tests/readers/csv_readers.py target/debug/casimir
+# A sweep's Parquet (--format parquet, merge --out x.parquet) read by
+# pyarrow and polars as typed columns, the shards merged equal (2 s).
+python3 tests/readers/parquet_readers.py target/debug/casimir
 
 # The Python package: installed with the README's pip line into
 # target/pyvenv, its tests against the CLI, the GIL, no-copy arrays, a Dask

@@ -324,3 +324,41 @@ fn a_sweep_on_the_gpu_agrees_with_the_cpu() {
     ]);
     assert_eq!(refused.status.code(), Some(2));
 }
+
+/// `--format parquet` parts merge to the same rows as the CSV run, to CSV
+/// or to Parquet, and a Parquet file that is not a sweep's is refused.
+#[test]
+fn parquet_parts_merge_to_the_one_process_rows() {
+    let dir = std::env::temp_dir().join(format!("casimir-parquet-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let whole_csv = text(&run(&[], &[]));
+    let mut parts = Vec::new();
+    for i in 0..2 {
+        let shard = format!("{i}/2");
+        let out = run(&["--shard", &shard, "--format", "parquet"], &[]);
+        assert!(out.status.success());
+        assert_eq!(&out.stdout[..4], b"PAR1", "a Parquet file");
+        let path = dir.join(format!("part-{i}.parquet"));
+        std::fs::write(&path, &out.stdout).unwrap();
+        parts.push(path.to_str().unwrap().to_owned());
+    }
+    let merged = casimir(&["merge", &parts[0], &parts[1]]);
+    assert_eq!(String::from_utf8(merged.stdout).unwrap(), whole_csv);
+    let out = dir.join("merged.parquet");
+    let to_parquet = casimir(&[
+        "merge",
+        &parts[1],
+        &parts[0],
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(to_parquet.status.success());
+    let again = casimir(&["merge", out.to_str().unwrap()]);
+    assert_eq!(String::from_utf8(again.stdout).unwrap(), whole_csv);
+    let bogus = dir.join("bogus.parquet");
+    std::fs::write(&bogus, b"PAR1 not really").unwrap();
+    let refused = casimir(&["merge", bogus.to_str().unwrap()]);
+    assert_eq!(refused.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&refused.stderr).contains("bogus.parquet"));
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -8,6 +8,7 @@ pub mod precision;
 pub mod screenshot;
 pub mod simulate;
 pub mod sweep;
+pub mod sweep_parquet;
 
 use crate::native::output::CliError;
 

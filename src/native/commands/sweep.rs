@@ -18,7 +18,7 @@ use clap::Args;
 
 use crate::native::flags::image_path;
 use crate::native::output::{CliError, write_stdout};
-use crate::native::setting_flags::{Device, Format, parse_size};
+use crate::native::setting_flags::{Device, parse_size};
 use crate::setting::params::{self, RawSetting};
 
 /// Arguments of `casimir sweep`.
@@ -74,8 +74,8 @@ pub struct SweepArgs {
     #[arg(long)]
     shards: Option<usize>,
     /// Output format.
-    #[arg(long, value_enum, default_value_t = Format::Csv)]
-    format: Format,
+    #[arg(long, value_enum, default_value_t = SweepFormat::Csv)]
+    format: SweepFormat,
     /// Classify each value's starts on the `cpu` (f64 DP5(4), rtol 1e-9) or
     /// the `gpu` (the fate map's f32 RK4 compute shader, as `fate --device
     /// gpu`; the rigid body's sweeps).
@@ -93,12 +93,26 @@ pub struct SweepArgs {
 }
 
 /// Arguments of `casimir merge`.
+/// How `sweep` writes its rows.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum SweepFormat {
+    /// Comma-separated, a header first.
+    Csv,
+    /// One JSON document.
+    Json,
+    /// Apache Parquet (typed columns, one row group per shard), binary on
+    /// standard output: redirect it to a file.
+    Parquet,
+}
+
 #[derive(Args, Debug)]
 pub struct MergeArgs {
-    /// The shards' CSV files (`casimir sweep --shard I/N` each), any order.
+    /// The shards' files (`casimir sweep --shard I/N` each, CSV or
+    /// `.parquet`), any order.
     #[arg(required = true)]
     parts: Vec<PathBuf>,
-    /// Write the merged CSV here instead of standard output.
+    /// Write the merged rows here instead of standard output (Parquet
+    /// where the name ends in `.parquet`, else CSV).
     #[arg(long)]
     out: Option<PathBuf>,
 }
@@ -310,14 +324,23 @@ pub(crate) fn sweep(args: &SweepArgs) -> Result<(), CliError> {
     let name = sweep.name();
     let name = name.as_str();
     write_stdout(|out| match args.format {
-        Format::Csv => {
+        SweepFormat::Csv => {
             writeln!(out, "{}", header(name))?;
             for row in &rows {
                 writeln!(out, "{}", csv_line(row, shard, &key))?;
             }
             Ok(())
         }
-        Format::Json => {
+        SweepFormat::Parquet => {
+            let fields: Vec<Vec<String>> = rows
+                .iter()
+                .map(|r| split_csv(&csv_line(r, shard, &key)))
+                .collect();
+            let bytes =
+                super::sweep_parquet::write(name, &[fields]).map_err(std::io::Error::other)?;
+            out.write_all(&bytes)
+        }
+        SweepFormat::Json => {
             let doc = serde_json::json!({
                 "sweep": key,
                 "parameter": name,
@@ -439,9 +462,26 @@ const COLUMNS: [&str; 9] = [
     "sweep",
 ];
 
+/// Whether `path` names a Parquet file (by its extension).
+fn is_parquet(path: &std::path::Path) -> bool {
+    path.extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("parquet"))
+}
+
 fn read_part(path: &std::path::Path) -> Result<Part, CliError> {
     let usage = |m: String| CliError::Usage(format!("{}: {m}", path.display()));
-    let text = std::fs::read_to_string(path).map_err(|e| usage(format!("cannot be read ({e})")))?;
+    let text = if is_parquet(path) {
+        // The Parquet part as the CSV it stands for: the same checks follow.
+        let (parameter, rows) = super::sweep_parquet::read(path).map_err(usage)?;
+        let mut text = header(&parameter);
+        for r in rows {
+            text.push('\n');
+            text.push_str(&r.iter().map(|f| field(f)).collect::<Vec<_>>().join(","));
+        }
+        text
+    } else {
+        std::fs::read_to_string(path).map_err(|e| usage(format!("cannot be read ({e})")))?
+    };
     let mut lines = text.lines();
     let header = lines.next().unwrap_or_default().to_owned();
     let columns = split_csv(&header);
@@ -553,9 +593,18 @@ pub(crate) fn merge(args: &MergeArgs) -> Result<(), CliError> {
     for (_, line) in &rows {
         let _ = writeln!(text, "{line}");
     }
+    let write_failed = |path: &std::path::Path, e: String| {
+        CliError::Failed(anyhow::anyhow!("writing {}: {e}", path.display()))
+    };
     match &args.out {
-        Some(path) => std::fs::write(path, text)
-            .map_err(|e| CliError::Failed(anyhow::anyhow!("writing {}: {e}", path.display())))?,
+        Some(path) if is_parquet(path) => {
+            let fields: Vec<Vec<String>> = rows.iter().map(|(_, line)| split_csv(line)).collect();
+            let name = split_csv(&first.header).remove(0);
+            let bytes =
+                super::sweep_parquet::write(&name, &[fields]).map_err(|e| write_failed(path, e))?;
+            std::fs::write(path, bytes).map_err(|e| write_failed(path, e.to_string()))?;
+        }
+        Some(path) => std::fs::write(path, text).map_err(|e| write_failed(path, e.to_string()))?,
         None => write_stdout(|out| out.write_all(text.as_bytes()))?,
     }
     eprintln!("casimir: merged {n} shards, {} rows", rows.len());
