@@ -16,10 +16,9 @@ use std::sync::Arc;
 
 use casimir_core::custom::{CustomSystem, Part, SystemSpec};
 use casimir_core::system_checks::system_checks;
-use casimir_core::{Sample, Setting, Simulation};
+use casimir_core::{Sample, Setting};
 use clap::Args;
 
-use super::flags::step_failure;
 use super::output::{CliError, write_stdout};
 use crate::setting::params;
 
@@ -204,29 +203,24 @@ pub fn simulate(
     max_steps: u64,
     json: bool,
 ) -> Result<(), CliError> {
-    let mut sim = Simulation::custom(setting, system.clone())
-        .map_err(|e| CliError::Usage(format!("--{}: {e}", e.key())))?;
-    let mut rows: Vec<Sample> = Vec::with_capacity(times.len());
-    let mut failure = None;
-    for &t in times {
-        let budget = max_steps.saturating_sub(sim.work().steps);
-        if let Err(e) = sim.advance_with(t, u64::MAX, budget, |_, _| {}) {
-            failure = Some(step_failure(&e, &setting));
-            break;
-        }
-        let row = sim.sample();
-        if ![row.h, row.c0, row.c]
-            .iter()
-            .chain(&row.x)
-            .all(|v| v.is_finite())
-        {
-            failure = Some(format!(
-                "integration stopped: an observable (H, K or C) is not finite at t = {t}; the state overflows double precision"
-            ));
-            break;
-        }
-        rows.push(row);
-    }
+    // The core's one door (casimir_core::unified::simulate); the text only
+    // names the system there.
+    let spec = casimir_core::systems::custom::SystemSpec {
+        hamiltonian: String::new(),
+        casimir: String::new(),
+        phi: String::new(),
+        parameters: Vec::new(),
+    };
+    let run = casimir_core::unified::simulate(
+        &casimir_core::unified::System::Typed(system.clone(), spec),
+        &setting.x0,
+        setting.method,
+        times,
+        max_steps,
+    )
+    .map_err(|e| CliError::Usage(format!("--{}: {e}", e.key())))?;
+    let failure = run.failure(&setting.method);
+    let rows = run.samples();
     write_stdout(|out| {
         if json {
             write_json(out, &setting, &system, &rows, failure.as_deref())
@@ -237,7 +231,7 @@ pub fn simulate(
     if let Some(message) = failure {
         return Err(CliError::Failed(anyhow::anyhow!(message)));
     }
-    super::output::print_work(rows.len(), sim.work());
+    super::output::print_work(rows.len(), run.work);
     Ok(())
 }
 

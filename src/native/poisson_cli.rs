@@ -249,20 +249,15 @@ pub fn simulate(
     max_steps: u64,
     json: bool,
 ) -> Result<(), CliError> {
-    let run = sample_poisson(&chosen.system, &chosen.x0, method, times, max_steps);
-    let mut rows = run.rows;
-    let overflow = rows.iter().position(|r| !r.is_finite());
-    if let Some(i) = overflow {
-        rows.truncate(i);
-    }
-    let failure = match (&run.error, overflow) {
-        (Some(e), _) => Some(format!("integration stopped: {e}")),
-        (None, Some(_)) => Some(
-            "integration stopped: H, C or a kept Casimir is no longer finite; the state overflows double precision"
-                .to_owned(),
-        ),
-        (None, None) => None,
-    };
+    // The core's one door (casimir_core::unified::simulate).
+    let system = casimir_core::unified::System::Poisson(
+        std::sync::Arc::new(chosen.system.clone()),
+        chosen.spec.clone(),
+    );
+    let run = casimir_core::unified::simulate(&system, &chosen.x0, method, times, max_steps)
+        .map_err(|e| usage(format!("--{}: {e}", e.key())))?;
+    let failure = run.failure(&method);
+    let rows = run.poisson_samples();
     write_stdout(|out| {
         if json {
             write_json(out, chosen, method, &rows, failure.as_deref())

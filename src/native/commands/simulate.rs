@@ -3,13 +3,11 @@
 
 use std::io::Write;
 
+use casimir_core::Sample;
 use casimir_core::Setting;
-use casimir_core::simulation::observe;
-use casimir_core::trajectory::{ENERGY_DRIFT_BOUND, EnergyWatch, Guard, sample_guarded};
-use casimir_core::{Sample, WithAttitude};
 use clap::Args;
 
-use crate::native::flags::{DEFAULT_MAX_STEPS, fixed_step_budget, step_failure};
+use crate::native::flags::{DEFAULT_MAX_STEPS, fixed_step_budget};
 use crate::native::output::{CliError, print_work, write_stdout};
 use crate::native::setting_flags::{Format, SettingFlags, setting_with_warnings};
 use crate::setting::params;
@@ -130,41 +128,18 @@ pub(crate) fn simulate(args: &SimulateArgs) -> Result<(), CliError> {
     let t_last = times.last().copied().unwrap_or(0.0);
     fixed_step_budget(&setting, t_last, times.len(), args.max_steps).map_err(CliError::Usage)?;
     let body = setting.body().map_err(|e| CliError::Usage(e.to_string()))?;
-    let h0 = body.energy(&setting.x0);
-    let field = WithAttitude(&body);
-    let mut integrator = setting.method.build::<7>();
-    let x0 = casimir_core::attitude::join(&setting.x0, &[1.0, 0.0, 0.0, 0.0]);
-    let energy = |s: &casimir_core::Vector<7>| body.energy(&[s[0], s[1], s[2]]);
-    let mut guard = Guard::new(args.max_steps).with_energy(EnergyWatch {
-        energy: &energy,
-        h0,
-        bound: ENERGY_DRIFT_BOUND,
-    });
-    let mut rows: Vec<Sample> = Vec::with_capacity(times.len());
-    let mut overflow = None;
-    let outcome = sample_guarded(
-        &field,
-        &mut integrator,
-        &x0,
+    // The run is the core's one door (casimir_core::unified::simulate), as
+    // the Python package's.
+    let run = casimir_core::unified::simulate(
+        &casimir_core::unified::System::RigidBody(body),
+        &setting.x0,
+        setting.method,
         &times,
-        &mut guard,
-        |t, state| {
-            let row = observe(&body, h0, t, state);
-            if overflow.is_none() && !sample_is_finite(&row) {
-                overflow = Some(t);
-            }
-            if overflow.is_none() {
-                rows.push(row);
-            }
-        },
-    );
-    let failure = match (outcome, overflow) {
-        (Err(e), _) => Some(step_failure(&e, &setting)),
-        (Ok(()), Some(t)) => Some(format!(
-            "integration stopped: an observable (H, C0, C or L) is not finite at t = {t}; the state overflows double precision"
-        )),
-        (Ok(()), None) => None,
-    };
+        args.max_steps,
+    )
+    .map_err(|e| CliError::Usage(e.to_string()))?;
+    let failure = run.failure(&setting.method);
+    let rows = run.samples();
     write_stdout(|out| match args.format {
         Format::Csv => write_csv(out, &rows),
         Format::Json => write_json(out, &setting, &rows, failure.as_deref()),
@@ -172,7 +147,7 @@ pub(crate) fn simulate(args: &SimulateArgs) -> Result<(), CliError> {
     if let Some(message) = failure {
         return Err(CliError::Failed(anyhow::anyhow!(message)));
     }
-    print_work(rows.len(), integrator_work(&integrator));
+    print_work(rows.len(), run.work);
     Ok(())
 }
 
@@ -224,13 +199,6 @@ fn simulate_at_rate(
     Ok(())
 }
 
-fn sample_is_finite(s: &Sample) -> bool {
-    s.x.iter()
-        .chain(&s.q)
-        .chain(&[s.t, s.h, s.c0, s.c, s.l])
-        .all(|v| v.is_finite())
-}
-
 /// The CSV header of `casimir simulate`.
 pub const CSV_HEADER: &str = crate::export::CSV_HEADER;
 
@@ -247,8 +215,4 @@ fn write_json(
     let doc = crate::export::json(setting, None, rows, error);
     serde_json::to_writer(&mut *out, &doc).map_err(std::io::Error::other)?;
     writeln!(out)
-}
-
-fn integrator_work(integrator: &casimir_core::AnyIntegrator<7>) -> casimir_core::Work {
-    casimir_core::Integrator::work(integrator)
 }

@@ -14,14 +14,16 @@ use crate::base::error::{ParameterError, StepError};
 use crate::integrators::trajectory::{ENERGY_DRIFT_BOUND, EnergyWatch, Guard, sample_guarded};
 use crate::integrators::{Integrator, Method, Work};
 use crate::runs::attitude::{WithAttitude, join};
-use crate::runs::poisson_run::sample_poisson;
+use crate::runs::poisson_run::{PoissonSample, sample_poisson};
 use crate::runs::simulation::{Sample, Setting, Simulation, observe};
-use crate::unified::system::{System, three};
+use crate::unified::system::{Kind, System, three};
 
 /// A run's samples, column by column (rows × columns, row-major where a
 /// column has several numbers a row).
-#[derive(Clone, Debug, Default, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct Trajectory {
+    /// The kind of system that ran.
+    pub kind: Kind,
     /// The variables' names.
     pub names: Vec<String>,
     /// The kept Casimirs' names.
@@ -70,21 +72,55 @@ impl Trajectory {
         if let Some(e) = &self.error {
             return Some(format!("integration stopped: {e}; {}", advice(e, method)));
         }
+        let observables = match self.kind {
+            Kind::RigidBody => "H, C0, C or L",
+            Kind::Typed => "H, K or C",
+            Kind::Poisson => {
+                return self.overflow.map(|_| {
+                    "integration stopped: H, C or a kept Casimir is no longer finite; the state overflows double precision".to_owned()
+                });
+            }
+        };
         self.overflow.map(|t| {
             format!(
-                "integration stopped: an observable ({}) is not finite at t = {t}; the state overflows double precision",
-                self.observables()
+                "integration stopped: an observable ({observables}) is not finite at t = {t}; the state overflows double precision"
             )
         })
     }
 
-    fn observables(&self) -> String {
-        let mut names = vec!["H".to_owned(), "C".to_owned()];
-        names.extend(self.kept_names.iter().cloned());
-        if self.l.is_some() {
-            names.push("L".to_owned());
-        }
-        names.join(", ")
+    /// The samples of a run in ℝ³ (the rigid body's or a typed system's) as
+    /// the CLI's rows: `c0` holds the kept Casimir (`C₀`, or `K`), `l` and
+    /// `q` are the rigid body's (0 and the identity otherwise).
+    #[must_use]
+    pub fn samples(&self) -> Vec<Sample> {
+        (0..self.len())
+            .map(|i| Sample {
+                t: self.t[i],
+                x: [self.x[3 * i], self.x[3 * i + 1], self.x[3 * i + 2]],
+                h: self.h[i],
+                c0: self.k.get(i).copied().unwrap_or(f64::NAN),
+                c: self.c[i],
+                l: self.l.as_ref().map_or(0.0, |l| l[i]),
+                q: self.q.as_ref().map_or([1.0, 0.0, 0.0, 0.0], |q| {
+                    [q[4 * i], q[4 * i + 1], q[4 * i + 2], q[4 * i + 3]]
+                }),
+            })
+            .collect()
+    }
+
+    /// The samples of a run on ℝⁿ as the CLI's rows.
+    #[must_use]
+    pub fn poisson_samples(&self) -> Vec<PoissonSample> {
+        let (n, m) = (self.names.len(), self.kept_names.len());
+        (0..self.len())
+            .map(|i| PoissonSample {
+                t: self.t[i],
+                x: self.x[n * i..n * (i + 1)].to_vec(),
+                h: self.h[i],
+                c: self.c[i],
+                k: self.k[m * i..m * (i + 1)].to_vec(),
+            })
+            .collect()
     }
 
     fn push(&mut self, t: f64, x: &[f64], h: f64, c: f64, k: &[f64]) {
@@ -143,9 +179,19 @@ pub fn simulate(
         .point(x0)
         .map_err(|_| ParameterError::State(x0.to_vec()))?;
     let mut out = Trajectory {
+        kind: system.kind(),
         names: system.names(),
         kept_names: system.kept_names(),
-        ..Trajectory::default()
+        t: Vec::new(),
+        x: Vec::new(),
+        h: Vec::new(),
+        c: Vec::new(),
+        k: Vec::new(),
+        l: None,
+        q: None,
+        work: Work::default(),
+        error: None,
+        overflow: None,
     };
     match system {
         System::RigidBody(b) => {
