@@ -8,9 +8,24 @@ use casimir_core::sweep::Row;
 use egui_plot::{Legend, Line, Plot, PlotPoints, Polygon};
 
 /// The colour of a fate: the three axes in red, green and blue (the `+` end
-/// light, the `−` end dark), the cycle violet, `none` grey, `error` black.
+/// light, the `−` end dark), the cycle violet, `none` grey, `error` black;
+/// a matched attractor `A<k>` of a preset's sweep the axes' six colours in
+/// turn (A1 light red, A2 light green, A3 light blue, A4 dark red, …),
+/// `other` amber, `off` light grey.
 #[must_use]
 pub fn fate_colour(label: &str) -> egui::Color32 {
+    if let Some(k) = label
+        .strip_prefix('A')
+        .and_then(|k| k.parse::<usize>().ok())
+    {
+        const TURN: [&str; 6] = ["+1", "+2", "+3", "-1", "-2", "-3"];
+        return fate_colour(TURN[k.saturating_sub(1) % 6]);
+    }
+    match label {
+        "other" => return egui::Color32::from_rgb(220, 160, 40),
+        "off" => return egui::Color32::from_gray(215),
+        _ => {}
+    }
     let dark = label.starts_with('-');
     match (label.trim_start_matches(['+', '-']), dark) {
         ("1", false) => egui::Color32::from_rgb(230, 110, 80),
@@ -138,4 +153,19 @@ pub fn show(
             .map(|pos| shown.transform.value_from_position(pos).x)
     })
     .inner
+}
+
+#[cfg(test)]
+mod tests {
+    use super::fate_colour;
+
+    #[test]
+    fn matched_attractors_get_distinct_colours() {
+        let names = ["A1", "A2", "A3", "A4", "A5", "A6", "other", "off", "none"];
+        let colours: std::collections::BTreeSet<[u8; 4]> =
+            names.iter().map(|n| fate_colour(n).to_array()).collect();
+        assert_eq!(colours.len(), names.len(), "each its own colour");
+        assert_eq!(fate_colour("A1"), fate_colour("+1"));
+        assert_eq!(fate_colour("A7"), fate_colour("A1"), "in turn after six");
+    }
 }
