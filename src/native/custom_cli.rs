@@ -3,7 +3,7 @@
 //!
 //! The formulas are compiled by the core ([`casimir_core::custom`]); a formula
 //! that does not compile is a usage error (status 2) naming its flag, the column
-//! and the problem. `simulate` runs [`Simulation::custom`] from sample time to
+//! and the problem. `simulate` runs [`casimir_core::unified::simulate`] from sample time to
 //! sample time and prints `t,x1,x2,x3,H,K,C` (the rigid body's columns, with
 //! `C0` become `K`; no `L`, which needs a chosen equilibrium, and no attitude,
 //! which belongs to the rigid body). The rows computed before a failed step are

@@ -1,7 +1,7 @@
 //! The sweep of one parameter of a typed system or a system on ℝⁿ (a
 //! formula's parameter such as the rotor's `k`, or the gain `gain`): each
 //! value's system compiled from the text with the parameter set, its starts
-//! classified by [`crate::unified::fates`], one [`Row`] per fate as the rigid
+//! classified by [`crate::unified::fates()`], one [`Row`] per fate as the rigid
 //! body's sweep writes them.
 //!
 //! **Matching.** A typed or ℝⁿ fate is "the `k`-th critical point of this
