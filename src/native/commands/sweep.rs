@@ -450,17 +450,7 @@ struct Part {
     rows: Vec<(usize, String)>,
 }
 
-const COLUMNS: [&str; 9] = [
-    "fate",
-    "count",
-    "fraction",
-    "certified",
-    "median_t_settle",
-    "error",
-    "index",
-    "shard",
-    "sweep",
-];
+use super::sweep_parquet::COLUMNS;
 
 /// Whether `path` names a Parquet file (by its extension).
 fn is_parquet(path: &std::path::Path) -> bool {

@@ -19,8 +19,8 @@ use parquet::file::writer::SerializedFileWriter;
 use parquet::record::Field;
 use parquet::schema::types::Type;
 
-/// The columns after the parameter's, in order.
-const NAMES: [&str; 9] = [
+/// The columns after the parameter's, in order (the CSV's too).
+pub(crate) const COLUMNS: [&str; 9] = [
     "fate",
     "count",
     "fraction",
@@ -153,7 +153,7 @@ pub fn read(path: &std::path::Path) -> Result<(String, Vec<Vec<String>>), String
         SerializedFileReader::try_from(path).map_err(|e| format!("not a Parquet file ({e})"))?;
     let fields = reader.metadata().file_metadata().schema().get_fields();
     let names: Vec<&str> = fields.iter().map(|f| f.name()).collect();
-    if names.len() != 10 || names[1..] != NAMES {
+    if names.len() != 10 || names[1..] != COLUMNS {
         return Err(format!(
             "not the Parquet of casimir sweep (its columns are {})",
             names.join(", ")

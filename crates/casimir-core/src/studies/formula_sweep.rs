@@ -18,7 +18,7 @@
 //! sweep does. A start that comes to rest at a critical point the chain
 //! lacks is `other`; `none` and `off` are as in `fate`.
 
-use crate::studies::sweep::{Range, Row, Sweep};
+use crate::studies::sweep::{Range, Row, Sweep, key_of, shard_indices};
 use crate::systems::custom::SystemSpec;
 use crate::systems::poisson::PoissonSpec;
 use crate::unified::fates::{FateTable, Starts, fates_sliced};
@@ -107,10 +107,7 @@ impl FormulaSweep {
             self.axes,
             self.t_max
         );
-        let hash = text.bytes().fold(0xcbf2_9ce4_8422_2325_u64, |h, b| {
-            (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3)
-        });
-        format!("{hash:016x}")
+        key_of(&text)
     }
 
     /// The system at value `index`.
@@ -197,6 +194,13 @@ impl FormulaSweep {
     /// the chain; a value that fails is one `error` row saying why.
     #[must_use]
     pub fn rows_at(&self, index: usize, threads: usize) -> Vec<Row> {
+        let chain = self.chain(index);
+        self.rows_named(index, chain.last().map_or(&[][..], Vec::as_slice), threads)
+    }
+
+    /// The rows of the value `index`, its attractors named by `here` (its
+    /// entry of the chain).
+    fn rows_named(&self, index: usize, here: &[(String, Vec<f64>)], threads: usize) -> Vec<Row> {
         let value = self.range.value(index);
         let table = match self.table_at(index, threads) {
             Ok(t) => t,
@@ -213,8 +217,6 @@ impl FormulaSweep {
                 }];
             }
         };
-        let chain = self.chain(index);
-        let here = chain.last().cloned().unwrap_or_default();
         let reach = MATCH_DISTANCE
             * crate::base::linalg::dot(&self.x0, &self.x0)
                 .sqrt()
@@ -275,9 +277,11 @@ impl FormulaSweep {
     /// Every row of the indices, in order.
     #[must_use]
     pub fn rows(&self, indices: &[usize], threads: usize) -> Vec<Row> {
+        // One chain up to the last index names every value's attractors.
+        let chain = self.chain(indices.iter().copied().max().unwrap_or(0));
         indices
             .iter()
-            .flat_map(|&i| self.rows_at(i, threads))
+            .flat_map(|&i| self.rows_named(i, chain.get(i).map_or(&[][..], Vec::as_slice), threads))
             .collect()
     }
 
@@ -285,13 +289,8 @@ impl FormulaSweep {
     ///
     /// # Errors
     /// `n = 0` or `i ≥ n`.
-    pub fn shard_indices(&self, (i, n): (usize, usize)) -> Result<Vec<usize>, String> {
-        if n == 0 || i >= n {
-            return Err(format!(
-                "shard {i}/{n}: the shard is I/N with 0 ≤ I < N (0-based, as Slurm's SLURM_ARRAY_TASK_ID)"
-            ));
-        }
-        Ok((i..self.range.count).step_by(n).collect())
+    pub fn shard_indices(&self, shard: (usize, usize)) -> Result<Vec<usize>, String> {
+        shard_indices(self.range.count, shard)
     }
 }
 

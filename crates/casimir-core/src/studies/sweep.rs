@@ -280,24 +280,15 @@ impl Sweep {
             self.starts.describe(),
             self.t_max
         );
-        // FNV-1a, 64 bits: deterministic on every machine.
-        let hash = text.bytes().fold(0xcbf2_9ce4_8422_2325_u64, |h, b| {
-            (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3)
-        });
-        format!("{hash:016x}")
+        key_of(&text)
     }
 
     /// The indices of shard `i` of `n`: `i, i + n, …` below the count.
     ///
     /// # Errors
     /// `n = 0` or `i ≥ n`.
-    pub fn shard_indices(&self, (i, n): (usize, usize)) -> Result<Vec<usize>, String> {
-        if n == 0 || i >= n {
-            return Err(format!(
-                "shard {i}/{n}: the shard is I/N with 0 ≤ I < N (0-based, as Slurm's SLURM_ARRAY_TASK_ID)"
-            ));
-        }
-        Ok((i..self.range.count).step_by(n).collect())
+    pub fn shard_indices(&self, shard: (usize, usize)) -> Result<Vec<usize>, String> {
+        shard_indices(self.range.count, shard)
     }
 
     /// The value with index `index`, ready to classify: its body, level and
@@ -365,6 +356,29 @@ impl Sweep {
             .flat_map(|&i| self.rows_at(i, threads))
             .collect()
     }
+}
+
+/// A sweep's key from the text of everything that decides its rows: FNV-1a,
+/// 64 bits, deterministic on every machine.
+#[must_use]
+pub fn key_of(text: &str) -> String {
+    let hash = text.bytes().fold(0xcbf2_9ce4_8422_2325_u64, |h, b| {
+        (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3)
+    });
+    format!("{hash:016x}")
+}
+
+/// The indices of shard `i` of `n` of `count` values: `i, i + n, …`.
+///
+/// # Errors
+/// `n = 0` or `i ≥ n`.
+pub fn shard_indices(count: usize, (i, n): (usize, usize)) -> Result<Vec<usize>, String> {
+    if n == 0 || i >= n {
+        return Err(format!(
+            "shard {i}/{n}: the shard is I/N with 0 ≤ I < N (0-based, as Slurm's SLURM_ARRAY_TASK_ID)"
+        ));
+    }
+    Ok((i..count).step_by(n).collect())
 }
 
 /// The rows of one value's outcomes: one per fate seen, in label order.

@@ -371,15 +371,7 @@ fn poisson(
             None => table.push(&vec![f64::NAN; n], "off".to_owned(), f64::NAN),
         }
     }
-    table.criticals = critical
-        .iter()
-        .map(|c| Critical {
-            x: c.x.clone(),
-            casimir: c.casimir,
-            stability: c.stability.label().to_owned(),
-            eigenvalues: c.eigenvalues.clone(),
-        })
-        .collect();
+    table.criticals = critical.iter().map(Critical::from).collect();
     Ok(())
 }
 

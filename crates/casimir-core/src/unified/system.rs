@@ -70,6 +70,17 @@ pub struct Critical {
     pub eigenvalues: Vec<f64>,
 }
 
+impl From<&crate::systems::poisson::equilibria::Critical> for Critical {
+    fn from(c: &crate::systems::poisson::equilibria::Critical) -> Self {
+        Self {
+            x: c.x.clone(),
+            casimir: c.casimir,
+            stability: c.stability.label().to_owned(),
+            eigenvalues: c.eigenvalues.clone(),
+        }
+    }
+}
+
 impl System {
     /// The rigid body with inertias `inertia`, `case` and gain `k`.
     ///
@@ -274,15 +285,7 @@ impl System {
                     })
                     .collect()
             }
-            Self::Poisson(s, _) => poisson_level(s, x0)
-                .iter()
-                .map(|c| Critical {
-                    x: c.x.clone(),
-                    casimir: c.casimir,
-                    stability: c.stability.label().to_owned(),
-                    eigenvalues: c.eigenvalues.clone(),
-                })
-                .collect(),
+            Self::Poisson(s, _) => poisson_level(s, x0).iter().map(Critical::from).collect(),
         }
     }
 
