@@ -13,6 +13,7 @@ use clap::{Parser, Subcommand};
 use crate::setting::params::{self};
 
 use super::commands;
+use super::viewer::Opened;
 pub use super::commands::fate::{FateArgs, MAX_FATE_POINTS};
 pub use super::commands::precision::PrecisionArgs;
 pub use super::commands::screenshot::{MAX_FRAMES, ScreenshotArgs};
@@ -139,12 +140,9 @@ pub fn run() -> ExitCode {
         Some(Command::Screenshot(args)) => commands::screenshot::screenshot(&args),
         Some(Command::Sweep(args)) => commands::sweep::sweep(&args),
         Some(Command::Merge(args)) => commands::sweep::merge(&args),
-        Some(Command::View(flags)) => flags
-            .refuse_poisson("view")
-            .and_then(|()| flags.custom_system())
-            .and_then(|_| setting_with_warnings(&flags))
-            .and_then(|s| super::viewer::run(s, flags.raw().system).map_err(CliError::from)),
-        None => super::viewer::run(casimir_core::Setting::paper(), None).map_err(CliError::from),
+        Some(Command::View(flags)) => view(&flags),
+        None => super::viewer::run(casimir_core::Setting::paper(), Opened::RigidBody)
+            .map_err(CliError::from),
     };
     match result {
         Ok(()) | Err(CliError::ClosedPipe) => ExitCode::SUCCESS,
@@ -158,4 +156,25 @@ pub fn run() -> ExitCode {
             ExitCode::FAILURE
         }
     }
+}
+
+/// `casimir view`: the viewer on the rigid body, a typed system or a
+/// system on ℝⁿ, each as its link would load it.
+fn view(flags: &SettingFlags) -> Result<(), CliError> {
+    let opened = match flags.poisson_system()? {
+        Some(c) => Opened::Rn(crate::setting::rn::RnSetting {
+            spec: c.spec,
+            structure: c.structure,
+            x0: c.x0,
+            coords: None,
+            preset: c.preset.map(|p| p.key),
+        }),
+        None => {
+            // Compiles the formulas (or names the flag that does not).
+            flags.custom_system()?;
+            flags.raw().system.map_or(Opened::RigidBody, Opened::Typed)
+        }
+    };
+    let setting = setting_with_warnings(flags)?;
+    super::viewer::run(setting, opened).map_err(CliError::from)
 }

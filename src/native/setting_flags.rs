@@ -108,6 +108,31 @@ impl SettingFlags {
         })
     }
 
+    /// The system these flags choose, as the core's one type, and its start
+    /// (the rigid body's validated inertias and case, a typed system's
+    /// formulas with their text, or the system on ℝⁿ).
+    ///
+    /// # Errors
+    /// The flag at fault, as one line.
+    pub fn system(&self) -> Result<(casimir_core::unified::System, Vec<f64>), CliError> {
+        use casimir_core::unified::System;
+        if let Some(c) = self.poisson_system()? {
+            return Ok((System::Poisson(std::sync::Arc::new(c.system), c.spec), c.x0));
+        }
+        let setting = self.setting().map_err(CliError::Usage)?;
+        let x0 = setting.x0.to_vec();
+        if let Some(system) = self.custom_system()? {
+            let Some(spec) = self.raw().system else {
+                return Err(CliError::Usage(
+                    "--hamiltonian: a typed system needs its formulas".to_owned(),
+                ));
+            };
+            return Ok((System::Typed(system, spec), x0));
+        }
+        let body = setting.body().map_err(|e| CliError::Usage(e.to_string()))?;
+        Ok((System::RigidBody(body), x0))
+    }
+
     /// Refuses a system on ℝⁿ where `command` does not take one yet.
     ///
     /// # Errors
@@ -115,7 +140,7 @@ impl SettingFlags {
     pub fn refuse_poisson(&self, command: &str) -> Result<(), CliError> {
         if self.poisson.is_set() {
             return Err(CliError::Usage(format!(
-                "--vars/--algebra/--preset: `casimir {command}` does not take systems on R^n yet; `simulate` and `check` do"
+                "--vars/--algebra/--preset: `casimir {command}` does not take systems on R^n yet; `simulate`, `check`, `fate`, `precision`, `screenshot` and `sweep --preset` do"
             )));
         }
         Ok(())

@@ -19,36 +19,44 @@ fn display_available() -> bool {
     }
 }
 
-/// The app the viewer opens: `setting`, and the typed system `system` if
-/// one is given (as the panel's System → Custom would load it).
+/// What the viewer opens besides the setting's rigid body.
+#[derive(Clone, Debug, Default)]
+pub enum Opened {
+    /// The rigid body of the setting.
+    #[default]
+    RigidBody,
+    /// A typed system on ℝ³ (as the panel's System → Custom would load it).
+    Typed(casimir_core::custom::SystemSpec),
+    /// A system on ℝⁿ (as a `#rn=` link loads it).
+    Rn(crate::setting::rn::RnSetting),
+}
+
+/// The app the viewer opens: `setting` (its gain and integrator), and the
+/// system `opened` names.
 ///
 /// # Errors
-/// An invalid setting, or a typed system that does not run from its `x0`.
-pub fn app_for(
-    setting: casimir_core::Setting,
-    system: Option<casimir_core::custom::SystemSpec>,
-) -> anyhow::Result<CasimirApp> {
+/// An invalid setting, or a system that does not run from its start.
+pub fn app_for(setting: casimir_core::Setting, opened: Opened) -> anyhow::Result<CasimirApp> {
     let mut app = CasimirApp::new(setting).map_err(|e| anyhow!(e))?;
-    if let Some(spec) = system {
-        app.edit.raw.system = Some(spec);
-        app.apply_edit();
-        if let Some(e) = &app.edit.error {
-            return Err(anyhow!("{e}"));
-        }
+    match opened {
+        Opened::RigidBody => return Ok(app),
+        Opened::Typed(spec) => app.edit.raw.system = Some(spec),
+        Opened::Rn(rn) => app.edit.raw.rn = Some(rn),
+    }
+    app.apply_edit();
+    if let Some(e) = &app.edit.error {
+        return Err(anyhow!("{e}"));
     }
     Ok(app)
 }
 
-/// Opens the viewer on `setting` and, if given, the typed `system`
-/// (validated by the caller).
+/// Opens the viewer on `setting` and the system `opened` names (validated
+/// by the caller).
 ///
 /// # Errors
 /// No display, an invalid setting, or a window/GPU failure.
-pub fn run(
-    setting: casimir_core::Setting,
-    system: Option<casimir_core::custom::SystemSpec>,
-) -> anyhow::Result<()> {
-    let mut app = app_for(setting, system)?;
+pub fn run(setting: casimir_core::Setting, opened: Opened) -> anyhow::Result<()> {
+    let mut app = app_for(setting, opened)?;
     if !display_available() {
         return Err(anyhow!(
             "no display found (DISPLAY and WAYLAND_DISPLAY are unset): use `casimir screenshot --out shot.png [--ui]` to render without a window, or `scripts/web.sh` for the browser page"

@@ -342,13 +342,54 @@ fn commands_that_take_no_system_on_rn_yet_say_so() {
         "--slice",
         "two different",
     );
-    refuse(
-        &["precision", "--preset", "so4"],
-        "--vars/--algebra/--preset",
-        "simulate",
-    );
     refuse(&["simulate", "--keep", "x"], "--keep", "R^n");
     refuse(&["simulate", "--x0=1,2"], "--x0", "three");
+}
+
+/// `precision` measures a system on ℝⁿ against DOP853: every method runs,
+/// RK4's error falls by about 2⁴ per halving of its step, and the JSON
+/// names the variables instead of a case and inertias.
+#[test]
+fn precision_measures_the_heavy_top() {
+    let out = ok(&["precision", "--preset", "heavy-top", "--t-end", "5"]);
+    let text = String::from_utf8_lossy(&out.stdout);
+    let rows: Vec<Vec<&str>> = text
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').collect())
+        .collect();
+    assert_eq!(rows.len(), 48, "{text}");
+    let rk4: Vec<f64> = rows
+        .iter()
+        .filter(|r| r[0] == "rk4")
+        .map(|r| r[6].parse().expect("error"))
+        .collect();
+    // dt = 0.05 → 0.025 → 0.0125: RK4's error divides by about 16 each time.
+    for w in rk4[3..6].windows(2) {
+        let ratio = w[0] / w[1];
+        assert!((10.0..22.0).contains(&ratio), "{rk4:?}");
+    }
+    let dg: Vec<f64> = rows
+        .iter()
+        .filter(|r| r[0] == "discrete-gradient")
+        .map(|r| r[7].parse().expect("drift"))
+        .collect();
+    assert!(dg.iter().all(|d| *d < 1e-12), "dg keeps H: {dg:?}");
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("against DOP853 at rtol 1e-14"), "{err}");
+    let json = ok(&[
+        "precision",
+        "--preset",
+        "heavy-top",
+        "--t-end",
+        "2",
+        "--format",
+        "json",
+    ]);
+    let doc: serde_json::Value = serde_json::from_slice(&json.stdout).expect("json");
+    assert_eq!(doc["system"]["variables"][3], "g1", "{doc}");
+    assert!(doc["case"].is_null() && doc["inertia"].is_null());
+    assert_eq!(doc["x0"].as_array().map(Vec::len), Some(6));
 }
 
 /// `fate --out` on ℝⁿ draws each start in its fate's colour in the

@@ -7,6 +7,7 @@ use crate::native::flags::{DEFAULT_MAX_STEPS, image_path};
 use crate::native::output::{CliError, write_stdout};
 use crate::native::setting_flags::{Format, SettingFlags, parse_size, setting_with_warnings};
 use crate::setting::params;
+use casimir_core::unified::System;
 
 /// Arguments of `casimir precision`.
 #[derive(Args, Debug)]
@@ -39,44 +40,23 @@ struct TimedPoint {
 }
 
 pub(crate) fn precision(args: &PrecisionArgs) -> Result<(), CliError> {
-    args.setting.refuse_poisson("precision")?;
-    use casimir_core::precision::{measure, reference, reference_is_exact};
+    use casimir_core::unified::precision::{STEPS, measure, reference};
     let setting = setting_with_warnings(&args.setting)?;
-    let body = setting.body().map_err(|e| CliError::Usage(e.to_string()))?;
+    let (system, x0) = args.setting.system()?;
     if let Some(path) = &args.out {
         image_path("--out", path).map_err(CliError::Usage)?;
     }
-    let budget =
-        args.t_end / casimir_core::precision::STEPS[casimir_core::precision::STEPS.len() - 1];
+    let budget = args.t_end / STEPS[STEPS.len() - 1];
     if budget > DEFAULT_MAX_STEPS as f64 {
         return Err(CliError::Usage(format!(
             "--t-end: {} needs {budget:.2e} steps at the smallest dt, over the budget of {DEFAULT_MAX_STEPS}",
             args.t_end
         )));
     }
-    let system = args.setting.custom_system()?;
-    let x_ref = match &system {
-        Some(f) => casimir_core::precision::reference_of(&**f, &setting.x0, args.t_end),
-        None => reference(&body, &setting.x0, args.t_end),
-    }
-    .map_err(|e| CliError::Failed(anyhow::anyhow!("the reference run failed: {e}")))?;
-    let run = |method| match &system {
-        Some(f) => casimir_core::precision::measure_of(
-            &**f,
-            |x| f.energy(x),
-            &setting.x0,
-            args.t_end,
-            method,
-            &x_ref,
-        ),
-        None => measure(&body, &setting.x0, args.t_end, method, &x_ref),
-    };
-    let rows = timed_rows(run);
-    let against = if system.is_none() && reference_is_exact(&body) {
-        "the exact solution"
-    } else {
-        "DOP853 at rtol 1e-14"
-    };
+    let x_ref = reference(&system, &x0, args.t_end)
+        .map_err(|e| CliError::Failed(anyhow::anyhow!("the reference run failed: {e}")))?;
+    let rows = timed_rows(|method| measure(&system, &x0, args.t_end, method, &x_ref));
+    let against = x_ref.against();
     write_stdout(|out| match args.format {
         Format::Csv => {
             writeln!(
@@ -114,13 +94,11 @@ pub(crate) fn precision(args: &PrecisionArgs) -> Result<(), CliError> {
                 })
                 .collect();
             let mut doc = serde_json::json!({
-                "case": setting.case.name(), "inertia": setting.inertia, "x0": setting.x0,
+                "case": setting.case.name(), "inertia": setting.inertia, "x0": x0,
                 "m0": setting.case.m0(), "gain": setting.gain, "t_end": args.t_end,
                 "reference": against, "runs": runs,
             });
-            if let Some(f) = &system {
-                typed_fields(&mut doc, f);
-            }
+            system_fields(&mut doc, &system);
             serde_json::to_writer(&mut *out, &doc).map_err(std::io::Error::other)?;
             writeln!(out)
         }
@@ -128,8 +106,9 @@ pub(crate) fn precision(args: &PrecisionArgs) -> Result<(), CliError> {
     if let Some(path) = &args.out {
         let points: Vec<_> = rows.iter().map(|r| r.point).collect();
         let what = match &system {
-            Some(f) => format!("H = {}, K = {}", f.sources()[0], f.sources()[1]),
-            None => format!("case {}", setting.case),
+            System::Typed(f, _) => format!("H = {}, K = {}", f.sources()[0], f.sources()[1]),
+            System::Poisson(s, _) => format!("H = {} on {}", s.sources()[0], s.names().join(", ")),
+            System::RigidBody(_) => format!("case {}", setting.case),
         };
         let title = format!(
             "work–precision, {what} to t = {}: error against {against}",
@@ -172,12 +151,26 @@ fn timed_rows(
     rows
 }
 
-/// A typed system's JSON names its formulas instead of a case and inertias.
-fn typed_fields(doc: &mut serde_json::Value, system: &casimir_core::custom::CustomSystem) {
-    let [h, k, phi] = system.sources();
-    doc["system"] = serde_json::json!({ "hamiltonian": h, "casimir": k, "phi": phi });
+/// A typed system's JSON names its formulas instead of a case and inertias;
+/// a system on ℝⁿ its variables, `H`, `C` and kept Casimirs.
+fn system_fields(doc: &mut serde_json::Value, system: &System) {
+    doc["system"] = match system {
+        System::RigidBody(_) => return,
+        System::Typed(f, _) => {
+            let [h, k, phi] = f.sources();
+            serde_json::json!({ "hamiltonian": h, "casimir": k, "phi": phi })
+        }
+        System::Poisson(s, _) => {
+            let sources = s.sources();
+            serde_json::json!({
+                "variables": s.names(), "hamiltonian": sources[0],
+                "casimir": sources[1], "keep": sources[2..],
+            })
+        }
+    };
     doc["case"] = serde_json::Value::Null;
     doc["inertia"] = serde_json::Value::Null;
+    doc["m0"] = serde_json::Value::Null;
 }
 
 fn method_parameters(method: &casimir_core::Method) -> (Option<f64>, Option<f64>) {

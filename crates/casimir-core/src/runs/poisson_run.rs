@@ -160,7 +160,7 @@ impl PaperParts<MAX_VARS> for Padded<'_> {
 
 /// `method` with its tolerances scaled for a run of `n` variables in ℝ⁹
 /// (module docs).
-fn padded(method: Method, n: usize) -> Method {
+pub fn padded(method: Method, n: usize) -> Method {
     let c = (n as f64 / MAX_VARS as f64).sqrt();
     match method {
         Method::Dp54 { rtol, atol } => Method::Dp54 {

@@ -1,6 +1,6 @@
 //! One system type for every kind casimir takes, and the doors written once
-//! over it: a run sampled at given times ([`run`]) and the fates of many
-//! starts ([`mod@fates`]).
+//! over it: a run sampled at given times ([`run`]), the fates of many
+//! starts ([`mod@fates`]) and the work–precision diagram ([`precision`]).
 //!
 //! The rigid body (so(3) with a quadratic `H`), a typed system on ℝ³
 //! (`Π = [∇K]×`) and a Poisson system on ℝⁿ nest; [`System`] is an enum over
@@ -10,6 +10,7 @@
 //! interface. docs/design.md argues the choice.
 
 pub mod fates;
+pub mod precision;
 pub mod run;
 pub mod system;
 

@@ -83,15 +83,15 @@ pub fn reference(body: &RigidBody, x0: &Vector<3>, t_end: f64) -> Result<Vector<
     reference_of(body, x0, t_end)
 }
 
-/// The reference end state of any field: DOP853 at rtol 1e-14.
+/// The reference end state of any field on ℝᴺ: DOP853 at rtol 1e-14.
 ///
 /// # Errors
 /// A failed reference run.
-pub fn reference_of<F: VectorField<3>>(
+pub fn reference_of<F: VectorField<N>, const N: usize>(
     field: &F,
-    x0: &Vector<3>,
+    x0: &Vector<N>,
     t_end: f64,
-) -> Result<Vector<3>, String> {
+) -> Result<Vector<N>, String> {
     let mut end = *x0;
     sample(
         field,
@@ -124,22 +124,24 @@ pub fn measure(
     measure_of(body, |x| body.energy(x), x0, t_end, method, reference)
 }
 
-/// [`measure`] for any field with the energy `energy` (a typed system's `H`).
+/// [`measure`] for any field with the energy `energy` (a typed system's `H`;
+/// a system on ℝⁿ padded into ℝ⁹, whose padding stays 0 and adds nothing to
+/// the error).
 ///
 /// # Errors
 /// The integration failed.
-pub fn measure_of<F: VectorField<3>>(
+pub fn measure_of<F: VectorField<N>, const N: usize>(
     field: &F,
-    energy: impl Fn(&Vector<3>) -> f64,
-    x0: &Vector<3>,
+    energy: impl Fn(&Vector<N>) -> f64,
+    x0: &Vector<N>,
     t_end: f64,
     method: Method,
-    reference: &Vector<3>,
+    reference: &Vector<N>,
 ) -> Result<Point, StepError> {
     let h0 = energy(x0);
     let scale = h0.abs().max(f64::MIN_POSITIVE);
     let times: Vec<f64> = (0..=50).map(|i| t_end * f64::from(i) / 50.0).collect();
-    let mut integrator = method.build::<3>();
+    let mut integrator = method.build::<N>();
     let mut end = *x0;
     let mut max_drift = 0.0_f64;
     sample(field, &mut integrator, x0, &times, |_, x| {
