@@ -9,8 +9,10 @@
 //! --t-end T --rate N|steps` prints for that setting. Every CSV starts with
 //! its header, as every reader's defaults expect; the file name
 //! (`…-20-per-unit.csv`) and the JSON's `sampling` say how it was sampled.
-//! A run on ℝⁿ keeps its samples, so its export ([`rn_trajectory`]) writes
-//! those up to the time shown, in the columns of `casimir simulate` on ℝⁿ.
+//! A run on ℝⁿ is exported the same way ([`rn_trajectory`]): integrated
+//! again to the time shown with its integrator, at the rate asked, in the
+//! columns of `casimir simulate` on ℝⁿ (every accepted step is refused there:
+//! its driver samples at given times only).
 
 use std::io::Write;
 
@@ -295,43 +297,83 @@ pub fn rn_json(
     })
 }
 
-/// The run on ℝⁿ so far (every sample it holds up to the time shown) as
-/// CSV or JSON, and its file name (`casimir-heavy-top-t40.csv`).
+/// The sample times of a run on ℝⁿ to `t_end` at `sampling`'s rate (and
+/// at `t_end`).
 ///
 /// # Errors
-/// A kind that is not a trajectory.
-pub fn rn_trajectory(run: &RnRun, kind: Kind) -> Result<(String, Vec<u8>), String> {
-    let rows = run.shown();
-    let bytes = match kind {
-        Kind::Csv => {
-            let mut text = rn_csv_header(&run.system);
+/// Every accepted step (a run on ℝⁿ is sampled at a rate), or more rows
+/// than an export holds.
+pub fn rn_times(t_end: f64, sampling: Sampling) -> Result<Vec<f64>, String> {
+    match sampling.times(t_end) {
+        None => Err(
+            "every accepted step: a run on R^n is sampled at a rate of rows per time unit (1 to 1000); choose one"
+                .to_owned(),
+        ),
+        Some(times) if times.len() > EXPORT_MAX_ROWS => Err(format!(
+            "{} rows up to t = {} is more than the {EXPORT_MAX_ROWS} an export holds; choose fewer rows per time unit",
+            times.len(),
+            casimir_core::error::number(t_end)
+        )),
+        Some(times) => Ok(times),
+    }
+}
+
+/// The run on ℝⁿ from `t = 0` to the time shown, integrated again with its
+/// integrator and sampled at `sampling`'s rate (the rows `casimir simulate
+/// --rate N --t-end T` prints for it), as CSV or JSON, and its file name
+/// (`casimir-heavy-top-t40-20-per-unit.csv`).
+///
+/// # Errors
+/// A kind that is not a trajectory, or a sampling [`rn_times`] refuses.
+pub fn rn_trajectory(
+    run: &RnRun,
+    kind: Kind,
+    sampling: Sampling,
+) -> Result<(String, Vec<u8>), String> {
+    if !matches!(kind, Kind::Csv | Kind::Json) {
+        return Err(format!("{} is not a trajectory export", kind.extension()));
+    }
+    let t_end = run.current().t;
+    let times = rn_times(t_end, sampling)?;
+    let system =
+        casimir_core::unified::System::Poisson(run.system.clone(), run.setting.spec.clone());
+    let done = casimir_core::unified::simulate(
+        &system,
+        &run.setting.x0,
+        run.method,
+        &times,
+        EXPORT_MAX_STEPS,
+    )
+    .map_err(|e| e.to_string())?;
+    let failure = done.failure(&run.method);
+    let rows = done.poisson_samples();
+    let bytes = if kind == Kind::Csv {
+        let mut text = rn_csv_header(&run.system);
+        text.push('\n');
+        for r in &rows {
+            text.push_str(&rn_csv_row(r));
             text.push('\n');
-            for r in rows {
-                text.push_str(&rn_csv_row(r));
-                text.push('\n');
-            }
-            text.into_bytes()
         }
-        Kind::Json => {
-            let doc = rn_json(
-                &run.system,
-                &run.setting.structure,
-                &run.setting.x0,
-                run.method.name(),
-                rows,
-                run.error.as_deref(),
-            );
-            let mut text = doc.to_string();
-            text.push('\n');
-            text.into_bytes()
-        }
-        other => return Err(format!("{} is not a trajectory export", other.extension())),
+        text.into_bytes()
+    } else {
+        let mut doc = rn_json(
+            &run.system,
+            &run.setting.structure,
+            &run.setting.x0,
+            run.method.name(),
+            &rows,
+            failure.as_deref(),
+        );
+        doc["sampling"] = sampling_json(sampling, rows.len());
+        let mut text = doc.to_string();
+        text.push('\n');
+        text.into_bytes()
     };
     let what = run.setting.preset.unwrap_or(run.setting.structure.as_str());
-    let name = format!(
-        "casimir-{what}-t{:.0}.{}",
-        run.current().t.floor(),
-        kind.extension()
+    let name = tagged(
+        format!("casimir-{what}-t{:.0}.{}", t_end.floor(), kind.extension()),
+        kind,
+        sampling,
     );
     Ok((name, bytes))
 }
@@ -414,7 +456,11 @@ pub fn rows(
 /// (and into the JSON's `sampling`).
 #[must_use]
 pub fn sampled_file_name(run: &Run, kind: Kind, sampling: Sampling) -> String {
-    let name = file_name(run, kind);
+    tagged(file_name(run, kind), kind, sampling)
+}
+
+/// A trajectory's file name with how it was sampled before its extension.
+fn tagged(name: String, kind: Kind, sampling: Sampling) -> String {
     match kind {
         Kind::Csv | Kind::Json => {
             let tag = match sampling {

@@ -50,7 +50,7 @@ impl CasimirApp {
                 let done = self
                     .rn
                     .as_ref()
-                    .map(|rn| crate::export::rn_trajectory(rn, kind));
+                    .map(|rn| crate::export::rn_trajectory(rn, kind, self.edit.raw.sampling));
                 match done {
                     Some(Ok((name, bytes))) => self.deliver(name, kind, bytes),
                     Some(Err(e)) => self.export_message = Some(format!("export failed: {e}")),

@@ -9,6 +9,7 @@
 
 mod area3d;
 mod exports;
+mod shown;
 mod state;
 mod windows;
 

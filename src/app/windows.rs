@@ -158,11 +158,14 @@ impl CasimirApp {
         if !self.precision.open {
             return;
         }
-        self.precision
-            .step(self.run.setting(), self.run.sim().custom_system());
+        match self.shown_system() {
+            Ok((system, x0)) => self.precision.step(&system, &x0),
+            Err(e) => self.precision.error = Some(e),
+        }
         let (done, total) = self.precision.progress();
         let title = format!(
-            "error at t = {} against {} ({done}/{total} runs)",
+            "{}: error at t = {} against {} ({done}/{total} runs)",
+            self.shown_name(),
             crate::live::precision_job::APP_T_END,
             self.precision.reference_name()
         );

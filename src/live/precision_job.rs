@@ -3,29 +3,27 @@
 //! the app's `t_end`), so the view fills in while the simulation keeps running,
 //! natively and in the single-threaded page alike. A change of setting (or
 //! of the typed system, whose field is then measured against DOP853 at rtol
-//! 1e-14) starts the diagram over.
+//! 1e-14) starts the diagram over. It measures the system shown, of any
+//! kind ([`casimir_core::unified::precision`]): with a system on ℝⁿ loaded,
+//! that system.
 
-use std::sync::Arc;
-
-use casimir_core::custom::CustomSystem;
-use casimir_core::precision::{
-    Point, measure, measure_of, methods, reference, reference_is_exact, reference_of,
-};
-use casimir_core::{Method, Setting, Vector};
+use casimir_core::Method;
+use casimir_core::precision::Point;
+use casimir_core::unified::System;
+use casimir_core::unified::precision::{Reference, measure, methods, reference};
 
 /// The end time of the app's diagram (the CLI's default is 200; 50 keeps each
 /// run inside a frame's budget in the browser too).
 pub const APP_T_END: f64 = 50.0;
 
-/// The diagram being computed for one setting.
+/// The diagram being computed for one system and start.
 #[derive(Clone, Debug, Default)]
 pub struct PrecisionJob {
     /// Whether the view is open (and so computing).
     pub open: bool,
-    setting: Option<Setting>,
-    /// The typed system measured, if it is one.
-    system: Option<Arc<CustomSystem>>,
-    reference: Option<Vector<3>>,
+    /// The system measured and its start.
+    key: Option<(System, Vec<f64>)>,
+    reference: Option<Reference>,
     pending: Vec<Method>,
     /// The points computed so far.
     pub points: Vec<Point>,
@@ -35,42 +33,31 @@ pub struct PrecisionJob {
 }
 
 impl PrecisionJob {
-    /// Advances the job by one run for `setting` and, if the run is one,
-    /// the typed `system` (restarting it if either changed). Does nothing
-    /// while the view is closed.
-    pub fn step(&mut self, setting: &Setting, system: Option<&Arc<CustomSystem>>) {
+    /// Advances the job by one run of `system` from `x0` (restarting it if
+    /// either changed). Does nothing while the view is closed.
+    pub fn step(&mut self, system: &System, x0: &[f64]) {
         if !self.open {
             return;
         }
-        let same_system = match (&self.system, system) {
-            (None, None) => true,
-            (Some(a), Some(b)) => Arc::ptr_eq(a, b),
-            _ => false,
-        };
-        if self.setting != Some(*setting) || !same_system {
+        if self
+            .key
+            .as_ref()
+            .is_none_or(|(s, x)| s != system || x != x0)
+        {
             let mut pending = methods();
             pending.reverse();
             *self = Self {
                 open: true,
-                setting: Some(*setting),
-                system: system.cloned(),
+                key: Some((system.clone(), x0.to_vec())),
                 total: pending.len(),
                 pending,
                 ..Self::default()
             };
         }
-        let Ok(body) = setting.body() else {
-            self.error = Some("the setting is not valid".to_owned());
-            return;
-        };
-        let typed = self.system.clone();
-        let reference = match self.reference {
-            Some(r) => r,
-            None => match match &typed {
-                Some(f) => reference_of(&**f, &setting.x0, APP_T_END),
-                None => reference(&body, &setting.x0, APP_T_END),
-            } {
-                Ok(r) => *self.reference.insert(r),
+        let reference = match &self.reference {
+            Some(r) => r.clone(),
+            None => match reference(system, x0, APP_T_END) {
+                Ok(r) => self.reference.insert(r).clone(),
                 Err(e) => {
                     self.error = Some(format!("reference: {e}"));
                     self.pending.clear();
@@ -79,18 +66,7 @@ impl PrecisionJob {
             },
         };
         if let Some(method) = self.pending.pop() {
-            let point = match &typed {
-                Some(f) => measure_of(
-                    &**f,
-                    |x| f.energy(x),
-                    &setting.x0,
-                    APP_T_END,
-                    method,
-                    &reference,
-                ),
-                None => measure(&body, &setting.x0, APP_T_END, method, &reference),
-            };
-            match point {
+            match measure(system, x0, APP_T_END, method, &reference) {
                 Ok(p) => self.points.push(p),
                 Err(e) => self.error = Some(format!("{}: {e}", method.name())),
             }
@@ -103,13 +79,18 @@ impl PrecisionJob {
         (self.total - self.pending.len(), self.total)
     }
 
+    /// The system the diagram measures, once it has started.
+    #[must_use]
+    pub fn measured(&self) -> Option<&System> {
+        self.key.as_ref().map(|(s, _)| s)
+    }
+
     /// What the error is measured against, for the title.
     #[must_use]
     pub fn reference_name(&self) -> &'static str {
-        match self.setting.as_ref().and_then(|s| s.body().ok()) {
-            Some(b) if self.system.is_none() && reference_is_exact(&b) => "the exact solution",
-            _ => "DOP853 at rtol 1e-14",
-        }
+        self.reference
+            .as_ref()
+            .map_or("DOP853 at rtol 1e-14", Reference::against)
     }
 }
 
@@ -117,21 +98,68 @@ impl PrecisionJob {
 mod tests {
     use super::*;
 
+    use casimir_core::Setting;
+    use std::sync::Arc;
+
+    fn body(setting: &Setting) -> System {
+        System::RigidBody(setting.body().expect("body"))
+    }
+
     #[test]
     fn fills_in_one_run_per_step_and_restarts_on_a_new_setting() {
+        let paper = Setting::paper();
         let mut job = PrecisionJob::default();
-        job.step(&Setting::paper(), None);
+        job.step(&body(&paper), &paper.x0);
         assert!(job.points.is_empty(), "closed: no work");
         job.open = true;
         for _ in 0..3 {
-            job.step(&Setting::paper(), None);
+            job.step(&body(&paper), &paper.x0);
         }
         assert_eq!(job.points.len(), 3);
         assert_eq!(job.progress(), (3, methods().len()));
         let mut other = Setting::paper();
         other.gain = 2.0;
-        job.step(&other, None);
+        job.step(&body(&other), &other.x0);
         assert_eq!(job.points.len(), 1, "started over");
+        job.step(&body(&other), &[0.1, 0.2, 0.3]);
+        assert_eq!(job.points.len(), 1, "a new start starts over");
+    }
+
+    #[test]
+    fn a_system_on_rn_is_measured_on_its_own_field() {
+        // The heavy top's diagram: its points are its own (RK4 at a coarse
+        // step errs more than DOP853), against DOP853, and unlike the
+        // rigid body's at the same methods.
+        let (top, x0) = System::preset("heavy-top", 1.0).expect("preset");
+        let mut job = PrecisionJob {
+            open: true,
+            ..PrecisionJob::default()
+        };
+        // RK4 at dt = 0.4 blows up on the top by t = 50: that point is
+        // missing, named in the error, and the rest go on.
+        for _ in 0..4 {
+            job.step(&top, &x0);
+        }
+        assert_eq!(job.points.len(), 3, "{:?}", job.error);
+        assert!(job.error.as_deref().is_some_and(|e| e.starts_with("rk4")));
+        assert_eq!(job.measured(), Some(&top));
+        assert_eq!(job.reference_name(), "DOP853 at rtol 1e-14");
+        let paper = Setting::paper();
+        let mut rigid = PrecisionJob {
+            open: true,
+            ..PrecisionJob::default()
+        };
+        for _ in 0..4 {
+            rigid.step(&body(&paper), &paper.x0);
+        }
+        for a in &job.points {
+            let b = rigid
+                .points
+                .iter()
+                .find(|b| b.method == a.method)
+                .expect("same method");
+            assert!((a.error - b.error).abs() > 1e-3 * a.error, "{a:?} {b:?}");
+        }
     }
 
     #[test]
@@ -145,22 +173,27 @@ mod tests {
                 phi: "c".to_owned(),
                 parameters: vec![],
             };
-            Arc::new(spec.compile(1.0).unwrap())
+            Some((spec, 1.0))
         };
-        let points = |system: Option<&Arc<CustomSystem>>| {
+        let points = |system: Option<(casimir_core::custom::SystemSpec, f64)>| {
+            let paper = Setting::paper();
+            let system = match system {
+                None => body(&paper),
+                Some((spec, gain)) => System::Typed(Arc::new(spec.compile(gain).unwrap()), spec),
+            };
             let mut job = PrecisionJob {
                 open: true,
                 ..PrecisionJob::default()
             };
             for _ in 0..3 {
-                job.step(&Setting::paper(), system);
+                job.step(&system, &paper.x0);
             }
             assert_eq!(job.points.len(), 3, "{:?}", job.error);
             job.points
         };
         let built = points(None);
-        let same = points(Some(&typed("x^2/8 + y^2/3 + z^2/2")));
-        let other = points(Some(&typed("x^2/8 + y^2/3 + z^2/3")));
+        let same = points(typed("x^2/8 + y^2/3 + z^2/2"));
+        let other = points(typed("x^2/8 + y^2/3 + z^2/3"));
         for ((a, b), c) in built.iter().zip(&same).zip(&other) {
             assert!((a.error - b.error).abs() <= 1e-6 * a.error, "{a:?} {b:?}");
             assert!((a.error - c.error).abs() > 1e-3 * a.error, "{a:?} {c:?}");

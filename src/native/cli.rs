@@ -13,7 +13,6 @@ use clap::{Parser, Subcommand};
 use crate::setting::params::{self};
 
 use super::commands;
-use super::viewer::Opened;
 pub use super::commands::fate::{FateArgs, MAX_FATE_POINTS};
 pub use super::commands::precision::PrecisionArgs;
 pub use super::commands::screenshot::{MAX_FRAMES, ScreenshotArgs};
@@ -21,6 +20,7 @@ use super::commands::simulate::SimulateArgs;
 pub use super::commands::simulate::{CSV_HEADER, MAX_SAMPLES};
 pub use super::output::CliError;
 pub use super::setting_flags::{Device, SettingFlags, setting_with_warnings};
+use super::viewer::Opened;
 
 /// casimir — dissipated Hamilton–Poisson systems made visible (Birtea & Comănescu).
 #[derive(Parser, Debug)]

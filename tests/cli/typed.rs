@@ -538,7 +538,11 @@ fn view_takes_a_typed_system_and_refuses_a_bad_formula_first() {
     };
     let mut setting = casimir_core::Setting::paper();
     setting.x0 = [0.5, 0.6, -0.4];
-    let app = casimir::native::viewer::app_for(setting, casimir::native::viewer::Opened::Typed(spec.clone())).unwrap();
+    let app = casimir::native::viewer::app_for(
+        setting,
+        casimir::native::viewer::Opened::Typed(spec.clone()),
+    )
+    .unwrap();
     assert_eq!(app.run.spec(), Some(&spec));
 }
 

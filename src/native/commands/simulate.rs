@@ -87,13 +87,12 @@ pub const MAX_SAMPLES: usize = 10_000_000;
 pub(crate) fn simulate(args: &SimulateArgs) -> Result<(), CliError> {
     let setting = setting_with_warnings(&args.setting)?;
     if let Some(chosen) = args.setting.poisson_system()? {
-        if let Some(sampling) = args.rate {
-            return Err(CliError::Usage(format!(
-                "--rate {}: a run on R^n is sampled with --samples or --every",
-                sampling.name()
-            )));
-        }
-        let times = sample_times(args)?;
+        // --rate: the viewer's export of the run (crate::export::rn_times).
+        let times = match args.rate {
+            Some(sampling) => crate::export::rn_times(args.t_end.max(0.0), sampling)
+                .map_err(|e| CliError::Usage(format!("--rate {}: {e}", sampling.name())))?,
+            None => sample_times(args)?,
+        };
         let t_last = times.last().copied().unwrap_or(0.0);
         fixed_step_budget(&setting, t_last, times.len(), args.max_steps)
             .map_err(CliError::Usage)?;

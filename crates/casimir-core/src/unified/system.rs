@@ -46,7 +46,7 @@ impl Kind {
 
 /// A system of any kind, with the start it comes with (a preset's, or the
 /// paper's for the rigid body).
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, PartialEq)]
 pub enum System {
     /// The rigid body.
     RigidBody(RigidBody),
