@@ -29,6 +29,10 @@ impl CasimirApp {
                 self.png_slot = Some(slot);
                 ctx.request_repaint();
             }
+            Kind::Fates if self.rn.is_some() => match self.rn_fates_csv() {
+                Ok((name, bytes)) => self.deliver(name, kind, bytes),
+                Err(e) => self.export_message = Some(format!("export failed: {e}")),
+            },
             Kind::Fates => match self.fate_map.outcomes_done() {
                 Some((_, cols, outcomes)) if self.run.spec().is_none() => {
                     let mut bytes = Vec::new();

@@ -9,6 +9,7 @@
 
 mod area3d;
 mod exports;
+mod fate_maps;
 mod shown;
 mod state;
 mod windows;
@@ -193,6 +194,10 @@ pub struct CasimirApp {
     pub fate_map: crate::cloud::fate_map::FateMapJob,
     /// A typed system's fate map on its level surface, likewise.
     pub typed_fates: crate::custom::fate_map::TypedFateMap,
+    /// A system on ℝⁿ's fate map on a slice of its level, likewise.
+    pub rn_fates: crate::rn::fate_map::RnFateMap,
+    /// Its window's image and chosen slice.
+    pub rn_slice: crate::rn::fate_window::SliceView,
     /// A custom system's equilibria and level surfaces, computed a slice per frame.
     pub levels: crate::custom::levels::LevelJob,
     /// Where exports go (a file dialog natively, a download in the page);
@@ -299,6 +304,8 @@ impl CasimirApp {
             cloud_error: None,
             fate_map: crate::cloud::fate_map::FateMapJob::default(),
             typed_fates: crate::custom::fate_map::TypedFateMap::default(),
+            rn_fates: crate::rn::fate_map::RnFateMap::default(),
+            rn_slice: crate::rn::fate_window::SliceView::default(),
             levels: crate::custom::levels::LevelJob::default(),
             on_export: None,
             on_record: None,
@@ -444,12 +451,6 @@ impl CasimirApp {
             None => {}
         }
         self.options.fate_map = raw.fate_map;
-        if raw.fate_map && raw.rn.is_some() {
-            self.notices.push(
-                "fates=on: the fate map is drawn on ℝ³ only (the rigid body and typed systems), not for a system on ℝⁿ"
-                    .to_owned(),
-            );
-        }
         self.edit.raw = raw;
         self.playing = true;
         if let Some(ctx) = &self.ctx {
@@ -619,40 +620,7 @@ impl CasimirApp {
         if !self.levels.idle() {
             ui.ctx().request_repaint();
         }
-        if self.options.fate_map
-            && self.rn.is_none()
-            && let Some(system) = self.run.sim().custom_system()
-            && self.typed_fates.needs_work(system, &self.run.setting().x0)
-        {
-            let frame_s = f64::from(ui.input(|i| i.unstable_dt));
-            let budget = crate::custom::fate_map::FRAME_BUDGET_S
-                .max(crate::cloud::CPU_FRAME_SHARE * frame_s.min(1.0));
-            self.typed_fates
-                .step(system, &self.run.setting().x0, budget);
-            ui.ctx().request_repaint();
-        }
-        if self.options.fate_map
-            && self.rn.is_none()
-            && self.run.spec().is_none()
-            && !self.fate_map.finished()
-        {
-            // Where the device computes, the GPU path; else the CPU's slice
-            // (`fate_map::cpu_budget`).
-            let gpu = render_state
-                .filter(|rs| crate::render::cloud::supports_compute(&rs.adapter, &rs.device));
-            let frame_s = f64::from(ui.input(|i| i.unstable_dt));
-            match gpu {
-                Some(rs) => {
-                    self.fate_map
-                        .step_gpu(self.run.setting(), &rs.device, &rs.queue, frame_s);
-                }
-                None => {
-                    let budget = crate::cloud::fate_map::cpu_budget(frame_s);
-                    self.fate_map.step(self.run.setting(), budget);
-                }
-            }
-            ui.ctx().request_repaint();
-        }
+        self.step_fate_maps(ui, render_state);
         // A phone or a tablet in portrait gets the views on most of the
         // screen, the panel as a drawer and the plots as a strip, each
         // opened from the top bar (see [`Layout`]).
@@ -699,6 +667,7 @@ impl CasimirApp {
         }
         egui::CentralPanel::no_frame().show(ui, |ui| self.show_3d(ui, render_state));
         self.show_precision(ui);
+        self.show_rn_fates(ui);
         self.show_sweep(ui);
         self.show_hessian(ui);
         self.show_help(ui);

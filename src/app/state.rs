@@ -142,8 +142,17 @@ impl CasimirApp {
     /// `FateMapJob::certified_state`). For a typed system: `{ shown, typed:
     /// true, done: [rows, cols] | null, counts: [per code 0…7] | null,
     /// computing: [rows, cols] | null, finished }` (its map on the level).
+    /// On ℝⁿ: `{ kind: "slice", axes, shown, done, followed, fractions,
+    /// computing, error, finished }`
+    /// ([`crate::rn::fate_map::RnFateMap::state`]).
     #[must_use]
     pub fn fate_map_state(&self) -> serde_json::Value {
+        if self.rn.is_some() {
+            let mut state = self.rn_fates.state();
+            state["shown"] = serde_json::json!(self.options.fate_map);
+            state["finished"] = serde_json::json!(self.rn_fates.finished());
+            return state;
+        }
         if self.run.sim().custom_system().is_some() {
             let typed = &self.typed_fates;
             return serde_json::json!({

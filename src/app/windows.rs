@@ -72,6 +72,7 @@ impl CasimirApp {
                     cloud_error: self.cloud_error.as_deref(),
                     fate_map: &self.fate_map,
                     typed_fates: &self.typed_fates,
+                    rn_fates: &self.rn_fates,
                     equilibria: self.levels.equilibria.as_deref(),
                     certified: self
                         .levels

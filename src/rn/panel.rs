@@ -462,3 +462,19 @@ pub fn readouts(ui: &mut egui::Ui, run: &RnRun) {
         ui.label(RichText::new(format!("! {e}")).color(ERROR));
     }
 }
+
+/// The display section's part for a system on ℝⁿ: the fate map on a slice
+/// of the level (its window, [`crate::rn::fate_window`]) and its progress.
+pub fn display(
+    ui: &mut egui::Ui,
+    options: &mut crate::scene::SceneOptions,
+    map: &crate::rn::fate_map::RnFateMap,
+) {
+    ui.checkbox(&mut options.fate_map, "fate map on a slice")
+        .on_hover_text("the basins on a 2-D slice of the level through x0: a plane spanned by two variables' directions (projected onto the level's tangent space), each point taken onto the level and followed to rest with DOP853 to t = 3000; 16×16 to 128×128, each finer grid following only the cells near a boundary, a slice per frame, in its own window (casimir fate --grid --equirect)");
+    if options.fate_map {
+        for line in map.status() {
+            ui.label(RichText::new(line).small());
+        }
+    }
+}

@@ -54,6 +54,8 @@ pub struct PanelState<'a> {
     pub fate_map: &'a crate::cloud::fate_map::FateMapJob,
     /// A typed system's fate map (its lines: [`crate::custom::fate_map::TypedFateMap::status`]).
     pub typed_fates: &'a crate::custom::fate_map::TypedFateMap,
+    /// A system on ℝⁿ's fate map on a slice.
+    pub rn_fates: &'a crate::rn::fate_map::RnFateMap,
     /// A custom system's equilibria on the current level, once found.
     pub equilibria: Option<&'a [casimir_core::custom::Equilibrium]>,
     /// Theorem 3.4's certified neighbourhoods of a custom system, one line each.
@@ -609,6 +611,11 @@ fn display_section(ui: &mut egui::Ui, state: &PanelState<'_>, actions: &mut Vec<
     let mut precision = state.precision_open;
     ui.checkbox(&mut precision, "Integrators: work–precision diagram")
         .on_hover_text("every integrator over a range of steps and tolerances: error at t = 50 against RHS evaluations, computed one run per frame");
+    if state.rn.is_some() {
+        crate::rn::panel::display(ui, &mut options, state.rn_fates);
+        display_tail(ui, state, actions, options, precision);
+        return;
+    }
     if state.run.sim().custom_system().is_none() {
         let mut sweep = state.sweep_open;
         ui.checkbox(&mut sweep, "Across a parameter: basin fractions")
@@ -640,6 +647,17 @@ fn display_section(ui: &mut egui::Ui, state: &PanelState<'_>, actions: &mut Vec<
             actions.push(Action::Export(crate::export::Kind::Fates));
         }
     }
+    display_tail(ui, state, actions, options, precision);
+}
+
+/// The display section's last lines and the actions its choices make.
+fn display_tail(
+    ui: &mut egui::Ui,
+    state: &PanelState<'_>,
+    actions: &mut Vec<Action>,
+    options: SceneOptions,
+    precision: bool,
+) {
     ui.label(
         RichText::new("Drag to rotate, right-drag or shift-drag to pan, wheel to zoom, double-click to reset the views.").small(),
     );

@@ -93,7 +93,7 @@ pub(crate) fn fate_slice(run: &SliceRun<'_>) -> Result<(), CliError> {
         if run.json {
             write_json(out, &table, axes)
         } else {
-            write_csv(out, &table, cols)
+            crate::rn::fate_map::write_csv(out, &table)
         }
     })?;
     let names = s.names();
@@ -146,59 +146,6 @@ pub(crate) fn fate_slice(run: &SliceRun<'_>) -> Result<(), CliError> {
     Ok(())
 }
 
-/// The label's number `k` of `eq<k>` (1-based), if it is one.
-fn eq_number(label: &str) -> Option<usize> {
-    label.strip_prefix("eq").and_then(|k| k.parse().ok())
-}
-
-/// CSV `i,j,<vars>,fate,t_settle,<e_vars>`, row by row (a cell off the
-/// level: `off`, no coordinates).
-fn write_csv(out: &mut dyn Write, table: &FateTable, cols: usize) -> std::io::Result<()> {
-    let names = &table.names;
-    let ends: Vec<String> = names.iter().map(|v| format!("e_{v}")).collect();
-    writeln!(
-        out,
-        "i,j,{},fate,t_settle,{}",
-        names.join(","),
-        ends.join(",")
-    )?;
-    let n = names.len();
-    let blank = vec![String::new(); n];
-    for (c, label) in table.labels.iter().enumerate() {
-        let x: Vec<String> = if label == "off" {
-            blank.clone()
-        } else {
-            table.starts[c * n..(c + 1) * n]
-                .iter()
-                .map(f64::to_string)
-                .collect()
-        };
-        let e: Vec<String> = match eq_number(label) {
-            Some(k) => table.criticals[k - 1]
-                .x
-                .iter()
-                .map(f64::to_string)
-                .collect(),
-            None => blank.clone(),
-        };
-        let t = table.t_settle[c];
-        let t = if t.is_nan() {
-            String::new()
-        } else {
-            t.to_string()
-        };
-        writeln!(
-            out,
-            "{},{},{},{label},{t},{}",
-            c / cols,
-            c % cols,
-            x.join(","),
-            e.join(",")
-        )?;
-    }
-    Ok(())
-}
-
 fn write_json(out: &mut dyn Write, table: &FateTable, axes: (usize, usize)) -> std::io::Result<()> {
     let n = table.names.len();
     let (rows, cols) = table.grid.unwrap_or_default();
@@ -232,27 +179,7 @@ fn write_equirect(
     table: &FateTable,
 ) -> Result<(), CliError> {
     let mut image = image::RgbaImage::new(cols as u32, rows as u32);
-    let longest = table
-        .t_settle
-        .iter()
-        .copied()
-        .filter(|t| t.is_finite())
-        .fold(1e-9, f64::max);
-    for (c, label) in table.labels.iter().enumerate() {
-        let rgba = if label == "off" {
-            [0; 4]
-        } else {
-            let code = eq_number(label).filter(|&k| k <= 6).unwrap_or(0);
-            let [r, g, b] = crate::cloud::fate_map::FATE_COLORS[code];
-            let t = table.t_settle[c];
-            let k = if t.is_finite() {
-                crate::cloud::fate_map::settle_shade(t, longest)
-            } else {
-                1.0
-            };
-            let byte = |v: f32| (v.clamp(0.0, 1.0) * k * 255.0).round() as u8;
-            [byte(r), byte(g), byte(b), 255]
-        };
+    for (c, rgba) in crate::rn::fate_map::pixels(table).into_iter().enumerate() {
         image.put_pixel((c % cols) as u32, (c / cols) as u32, image::Rgba(rgba));
     }
     image

@@ -1,0 +1,177 @@
+//! The app with a system on ℝⁿ loaded (`#rn=heavy-top`), without a GPU:
+//! every door reads the system shown, never the ℝ³ run kept behind it: the
+//! page's `state()` top level, the Integrators window, the fate map on a
+//! slice of the level (its refinement against the whole grid), and the
+//! fates CSV named after the heavy top.
+
+#![allow(
+    clippy::unwrap_used,
+    reason = "test helpers outside #[test] functions unwrap too"
+)]
+
+use casimir::app::{CasimirApp, Clock};
+
+fn frames(app: &mut CasimirApp, ctx: &egui::Context, n: usize) {
+    for frame in 0..n {
+        let input = egui::RawInput {
+            screen_rect: Some(egui::Rect::from_min_size(
+                egui::Pos2::ZERO,
+                egui::vec2(1280.0, 800.0),
+            )),
+            time: Some(frame as f64 / 60.0),
+            predicted_dt: 1.0 / 60.0,
+            ..Default::default()
+        };
+        let mut output = ctx.run_ui(input, |ui| app.show(ui, None));
+        output.textures_delta.clear();
+    }
+}
+
+fn heavy_top(hash: &str) -> CasimirApp {
+    let mut app = CasimirApp::paper();
+    app.load_hash(hash);
+    app.clock = Clock::Fixed(0.05);
+    assert!(app.rn.is_some(), "{:?}", app.notices);
+    app
+}
+
+/// Steps the ℝⁿ fate map (as the frames do, a short budget at a time) until
+/// it has finished `levels` levels.
+fn finish_levels(app: &mut CasimirApp, levels: usize) {
+    let rn = app.rn.as_ref().unwrap();
+    let (system, x0) = (rn.system.clone(), rn.setting.x0.clone());
+    let axes = app.rn_slice.axes();
+    let side = casimir::rn::fate_map::LEVELS[levels - 1];
+    while app
+        .rn_fates
+        .done
+        .as_ref()
+        .is_none_or(|(t, _)| t.grid.is_none_or(|(r, _)| r < side))
+    {
+        app.rn_fates.step(&system, &x0, axes, 0.02);
+    }
+    let done = app.rn_fates.done.as_ref().unwrap();
+    assert_eq!(done.0.grid, Some((side, side)), "one level at a time");
+}
+
+/// The page's `state()` top level is the heavy top's: six variables, its
+/// `H`, `K`, `L` against the Staude rotation it nears, no rigid-body case.
+#[test]
+fn the_state_describes_the_heavy_top_not_the_hidden_body() {
+    let ctx = egui::Context::default();
+    let mut app = heavy_top("#rn=heavy-top");
+    frames(&mut app, &ctx, 20);
+    let s = app.shown_state();
+    assert_eq!(s["kind"], "poisson");
+    assert_eq!(s["name"], "heavy-top on R^6");
+    assert_eq!(s["variables"].as_array().unwrap().len(), 6);
+    assert_eq!(s["x"].as_array().unwrap().len(), 6);
+    assert!(s["case"].is_null() && s["inertia"].is_null(), "{s}");
+    assert!(s["t"].as_f64().unwrap() > 0.5, "{s}");
+    // The heavy top dissipates |Γ|²'s function C and keeps m·Γ.
+    assert_eq!(s["K"].as_array().unwrap().len(), 1, "{s}");
+    assert!(s["L"].as_f64().is_some(), "{s}");
+    assert_eq!(s["equilibrium"].as_array().unwrap().len(), 6, "{s}");
+    let drift = (s["H"].as_f64().unwrap() - s["H0"].as_f64().unwrap()).abs();
+    assert!(drift < 1e-8, "{s}");
+}
+
+/// The Integrators window measures the heavy top, on its own field,
+/// against DOP853, and says so in its title.
+#[test]
+fn the_integrators_window_measures_the_heavy_top() {
+    let ctx = egui::Context::default();
+    let mut app = heavy_top("#rn=heavy-top&window=precision");
+    assert!(app.precision.open);
+    frames(&mut app, &ctx, 6);
+    let measured = app.precision.measured().expect("measuring");
+    assert_eq!(measured.dim(), 6);
+    assert_eq!(measured.kind(), casimir_core::unified::Kind::Poisson);
+    assert!(!app.precision.points.is_empty());
+    assert!(app.precision.reference_name().contains("DOP853"));
+}
+
+/// `fates=on` with the heavy top: its fate map on the slice through x0 is
+/// computed over the frames and shown in its window; the fates CSV is the
+/// CLI's, named after the heavy top, and holds both Staude rotations'
+/// basins.
+#[test]
+fn the_fates_csv_holds_the_heavy_top_s_two_basins() {
+    use casimir::export::Kind;
+    let ctx = egui::Context::default();
+    let mut app = heavy_top("#rn=heavy-top&fates=on");
+    assert!(
+        app.notices.iter().all(|n| !n.contains("fates=on")),
+        "{:?}",
+        app.notices
+    );
+    app.export(&ctx, Kind::Fates);
+    assert!(
+        app.export_message
+            .as_deref()
+            .is_some_and(|m| m.contains("no fate map yet")),
+        "{:?}",
+        app.export_message
+    );
+    frames(&mut app, &ctx, 3);
+    assert!(app.rn_fates.progress().is_some(), "the frames work on it");
+    assert_eq!(app.fate_map_state()["kind"], "slice");
+    finish_levels(&mut app, 1);
+    frames(&mut app, &ctx, 2);
+    app.export(&ctx, Kind::Fates);
+    let (name, bytes) = app.last_export.clone().expect("exported");
+    assert_eq!(name, "casimir-heavy-top-fates.csv");
+    let text = String::from_utf8(bytes).unwrap();
+    let head = "i,j,m1,m2,m3,g1,g2,g3,fate,t_settle,e_m1,e_m2,e_m3,e_g1,e_g2,e_g3";
+    assert_eq!(text.lines().next(), Some(head));
+    assert_eq!(text.lines().count(), 16 * 16 + 1);
+    let fates: Vec<&str> = text
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').nth(8).unwrap())
+        .collect();
+    let eq1 = fates.iter().filter(|f| **f == "eq1").count();
+    let eq2 = fates.iter().filter(|f| **f == "eq2").count();
+    assert!(eq1 > 40 && eq2 > 40 && eq1 + eq2 == 256, "{eq1} {eq2}");
+    let state = app.fate_map_state();
+    assert_eq!(state["shown"], true);
+    assert_eq!(state["done"], serde_json::json!([16, 16]));
+    assert!(
+        state["fractions"]["eq1"].as_f64().unwrap() > 0.15,
+        "{state}"
+    );
+}
+
+/// The refined levels are the whole grid's fates: 32×32 and 64×64 from the
+/// 16×16 one, following only the cells near a boundary, agree with every
+/// cell followed (`casimir fate --grid`'s table) on ≥ 99.5 % of the cells.
+#[test]
+fn the_refined_slice_is_the_whole_grid_s() {
+    let mut app = heavy_top("#rn=heavy-top&fates=on");
+    finish_levels(&mut app, 3);
+    let (refined, followed) = app.rn_fates.done.clone().unwrap();
+    let rn = app.rn.as_ref().unwrap();
+    let system = casimir_core::unified::System::Poisson(rn.system.clone(), rn.setting.spec.clone());
+    let whole = casimir_core::unified::fates_sliced(
+        &system,
+        &rn.setting.x0,
+        casimir_core::unified::fates::Starts::Grid(64, 64),
+        casimir::rn::fate_map::HALF_WIDTH,
+        (0, 1),
+        casimir::rn::fate_map::T_MAX,
+        2,
+    )
+    .unwrap();
+    let agree = refined
+        .labels
+        .iter()
+        .zip(&whole.labels)
+        .filter(|(a, b)| a == b)
+        .count();
+    eprintln!("64×64: {followed} of 4096 cells followed, {agree} agree with the whole grid");
+    assert!(agree * 1000 >= 995 * 4096, "{agree} of 4096 agree");
+    assert!(
+        followed < 4096 / 2,
+        "{followed} followed: the refinement saves nothing"
+    );
+}
