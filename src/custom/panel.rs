@@ -353,6 +353,22 @@ pub fn stability_color(s: Stability) -> Color32 {
     }
 }
 
+/// The display section's part for a typed system: its fate map on the
+/// level ([`crate::custom::fate_map`]) and its progress.
+pub fn fate_map_display(
+    ui: &mut egui::Ui,
+    options: &mut crate::scene::SceneOptions,
+    map: &crate::custom::fate_map::TypedFateMap,
+) {
+    ui.checkbox(&mut options.fate_map, "fate map on the level")
+        .on_hover_text("the level surface coloured by where a start ends (darker: settles later; eq1 light red, eq2 dark red, eq3 light green, eq4 dark green, eq5 light blue, eq6 dark blue, cycle amber), DP5(4) to t = 3000, on the (θ, φ) grid of the level seen from the origin, 16×32 to 256×512, a slice per frame; grey where a ray from the origin meets the level twice (or misses it): casimir fate --grid");
+    if options.fate_map {
+        for line in map.status() {
+            ui.label(egui::RichText::new(line).small());
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -633,13 +633,7 @@ fn display_section(ui: &mut egui::Ui, state: &PanelState<'_>, actions: &mut Vec<
     ui.checkbox(&mut options.separatrices, "free-body separatrices")
         .on_hover_text("the free body's separatrices on this energy level: the two curves through the middle axis's ends, where the level meets the sphere |x|² = 2I₂h");
     if state.run.sim().custom_system().is_some() {
-        ui.checkbox(&mut options.fate_map, "fate map on the level")
-            .on_hover_text("the level surface coloured by where a start ends (darker: settles later; eq1 light red, eq2 dark red, eq3 light green, eq4 dark green, eq5 light blue, eq6 dark blue, cycle amber), DP5(4) to t = 3000, on the (θ, φ) grid of the level seen from the origin, 16×32 to 256×512, a slice per frame; grey where a ray from the origin meets the level twice (or misses it): casimir fate --grid");
-        if options.fate_map {
-            for line in state.typed_fates.status() {
-                ui.label(RichText::new(line).small());
-            }
-        }
+        crate::custom::panel::fate_map_display(ui, &mut options, state.typed_fates);
     } else {
         ui.checkbox(&mut options.fate_map, "fate map on the ellipsoid")
             .on_hover_text("the energy level coloured by where a start at each point ends (darker: settles later), DP5(4) to t = 3000, on a (θ, φ) grid from 32×64 to 512×1024: each finer level classifies only the cells next to a boundary, a slice per frame");

@@ -8,6 +8,7 @@
 mod commands;
 mod discrete_gradient;
 mod errors;
+mod matrix;
 mod poisson;
 mod rn_generated;
 mod simulate;
