@@ -145,13 +145,7 @@ impl WebHandle {
             .await
     }
 
-    /// The current state as a plain object: the system shown's `{ kind,
-    /// name, variables, t, x, H, H0, C, C0, K, L, equilibrium, case,
-    /// inertia, integrator, error }` ([`CasimirApp::shown_state`]), then
-    /// `backend, frames, notices, cloud, system, rn, theme, layout, camera,
-    /// fate_map`: `rn` as [`CasimirApp::rn_state`] writes it (null without a
-    /// system on ℝⁿ), `cloud` and `system` as [`CasimirApp::cloud_state`] and
-    /// [`CasimirApp::system_state`] write them.
+    /// The current state as a plain object: [`CasimirApp::page_state`].
     pub fn state(&self) -> JsValue {
         let Some(app) = self.runner.app_mut::<CasimirApp>() else {
             return JsValue::NULL;
@@ -160,21 +154,7 @@ impl WebHandle {
         // serde_json writes every string escaped and every number valid (a
         // non-finite one, which the run's guards should never let through,
         // becomes null rather than breaking the whole object).
-        let mut state = app.shown_state();
-        for (key, value) in [
-            ("backend", serde_json::json!(app.backend)),
-            ("frames", serde_json::json!(app.frames)),
-            ("notices", serde_json::json!(app.notices)),
-            ("cloud", app.cloud_state()),
-            ("system", app.system_state()),
-            ("rn", app.rn_state()),
-            ("theme", serde_json::json!(app.theme_name())),
-            ("layout", app.layout_state()),
-            ("camera", app.camera_state()),
-            ("fate_map", app.fate_map_state()),
-        ] {
-            state[key] = value;
-        }
+        let state = app.page_state();
         js_sys::JSON::parse(&state.to_string()).unwrap_or(JsValue::NULL)
     }
 

@@ -74,6 +74,11 @@ fn the_state_describes_the_heavy_top_not_the_hidden_body() {
     assert_eq!(s["equilibrium"].as_array().unwrap().len(), 6, "{s}");
     let drift = (s["H"].as_f64().unwrap() - s["H0"].as_f64().unwrap()).abs();
     assert!(drift < 1e-8, "{s}");
+    // The page's state() is that top level and the rest beside it.
+    let page = app.page_state();
+    assert_eq!(page["name"], "heavy-top on R^6");
+    assert!(page["case"].is_null() && page["rn"].is_object(), "{page}");
+    assert_eq!(page["fate_map"]["kind"], "slice");
 }
 
 /// The Integrators window measures the heavy top, on its own field,

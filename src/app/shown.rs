@@ -139,4 +139,31 @@ impl CasimirApp {
             "error": self.run.error,
         })
     }
+
+    /// The page's `state()`: the system shown's `{ kind, name, variables,
+    /// t, x, H, H0, C, C0, K, L, equilibrium, case, inertia, integrator,
+    /// error }` ([`CasimirApp::shown_state`]), then `backend, frames,
+    /// notices, cloud, system, rn, theme, layout, camera, fate_map`: `rn` as
+    /// [`CasimirApp::rn_state`] writes it (null without a system on ℝⁿ),
+    /// `cloud` and `system` as [`CasimirApp::cloud_state`] and
+    /// [`CasimirApp::system_state`] write them.
+    #[must_use]
+    pub fn page_state(&self) -> serde_json::Value {
+        let mut state = self.shown_state();
+        for (key, value) in [
+            ("backend", serde_json::json!(self.backend)),
+            ("frames", serde_json::json!(self.frames)),
+            ("notices", serde_json::json!(self.notices)),
+            ("cloud", self.cloud_state()),
+            ("system", self.system_state()),
+            ("rn", self.rn_state()),
+            ("theme", serde_json::json!(self.theme_name())),
+            ("layout", self.layout_state()),
+            ("camera", self.camera_state()),
+            ("fate_map", self.fate_map_state()),
+        ] {
+            state[key] = value;
+        }
+        state
+    }
 }

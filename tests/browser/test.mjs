@@ -472,6 +472,8 @@ async function asPeopleUseIt() {
     await waitFor(dpage, () => { const s = window.casimir.state().rn; return s && s.t > 1; }, null, 60000, "R^n: time advances");
     const rn = await dpage.evaluate(() => window.casimir.state().rn);
     check(rn && rn.preset === "heavy-top" && rn.variables.length === 6 && rn.H_drift < 1e-8 && Math.abs(rn.K[0] - 1) < 1e-8 && rn.critical.some((c) => c.stability === "asymptotically stable") && !rn.error, `#rn=heavy-top runs the heavy top on R^6 (t = ${rn && rn.t}, H drift ${rn && rn.H_drift})`);
+    const top = await dpage.evaluate(() => window.casimir.state());
+    check(top.kind === "poisson" && top.name === "heavy-top on R^6" && top.x.length === 6 && top.case === null && top.inertia === null && top.fate_map.kind === "slice", `#rn=heavy-top: state()'s top level is the heavy top's, not the hidden rigid body's (kind ${top.kind}, case ${top.case})`);
     await desk.close();
 
     // The dark theme follows the system's preference, and theme= overrides it.
