@@ -44,7 +44,7 @@ pub fn show(
             let (mut a, mut b) = view.axes();
             ui.horizontal(|ui| {
                 ui.label("slice along")
-                    .on_hover_text("the plane through x0 spanned by these two variables' directions, projected onto the level's tangent space there; each point of it taken onto the level {H = h, Kⱼ = kⱼ} (casimir fate --grid --slice A,B)");
+                    .on_hover_text("the plane through x0 spanned by these two variables' directions, projected onto the level's tangent space there; each point of it taken onto the level {H = h, K_j = k_j} (casimir fate --grid --slice A,B)");
                 pick(ui, "rn-slice-a", names, &mut a);
                 pick(ui, "rn-slice-b", names, &mut b);
             });
