@@ -237,6 +237,47 @@ fn a_typed_system_s_fate_map_is_drawn_on_its_level() {
     assert_eq!(state["typed"], true);
     assert_eq!(state["done"], serde_json::json!([16, 32]));
     assert_eq!(state["counts"][2], done.counts[2]);
+    // Its fates CSV is `casimir fate --grid 16x32`'s, byte for byte.
+    let ctx = egui::Context::default();
+    app.export(&ctx, casimir::export::Kind::Fates);
+    let (name, bytes) = app.last_export.clone().expect("exported");
+    assert_eq!(name, "casimir-custom-fates.csv");
+    let preset = casimir_core::custom::Preset::named("rigid-body").unwrap();
+    let x0 = preset.x0.map(|v| v.to_string()).join(",");
+    let mut args = vec![
+        "fate",
+        "--grid",
+        "16x32",
+        "--hamiltonian",
+        preset.hamiltonian,
+    ];
+    args.extend(["--casimir", preset.casimir]);
+    let x0 = format!("--x0={x0}");
+    args.push(&x0);
+    let params: Vec<String> = preset
+        .parameters
+        .iter()
+        .map(|(name, value)| format!("{name}={value}"))
+        .collect();
+    for p in &params {
+        args.extend(["--param", p]);
+    }
+    args.extend(["--phi", preset.phi]);
+    let cli = std::process::Command::new(env!("CARGO_BIN_EXE_casimir"))
+        .args(&args)
+        .output()
+        .unwrap();
+    assert!(
+        cli.status.success(),
+        "{}",
+        String::from_utf8_lossy(&cli.stderr)
+    );
+    let (app_csv, cli_csv) = (
+        String::from_utf8(bytes).unwrap(),
+        String::from_utf8(cli.stdout).unwrap(),
+    );
+    assert_eq!(app_csv.lines().count(), 16 * 32 + 1);
+    assert_eq!(app_csv, cli_csv);
 }
 
 /// Maxwell–Bloch from the start where its attractor is a point with `∇C = 0`

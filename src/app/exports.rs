@@ -29,26 +29,9 @@ impl CasimirApp {
                 self.png_slot = Some(slot);
                 ctx.request_repaint();
             }
-            Kind::Fates if self.rn.is_some() => match self.rn_fates_csv() {
+            Kind::Fates => match self.fates_csv() {
                 Ok((name, bytes)) => self.deliver(name, kind, bytes),
                 Err(e) => self.export_message = Some(format!("export failed: {e}")),
-            },
-            Kind::Fates => match self.fate_map.outcomes_done() {
-                Some((_, cols, outcomes)) if self.run.spec().is_none() => {
-                    let mut bytes = Vec::new();
-                    match crate::export::write_grid_csv(&mut bytes, cols, &outcomes) {
-                        Ok(()) => {
-                            self.deliver(crate::export::file_name(&self.run, kind), kind, bytes);
-                        }
-                        Err(e) => self.export_message = Some(format!("export failed: {e}")),
-                    }
-                }
-                _ => {
-                    self.export_message = Some(
-                        "export failed: no fate map yet (tick \"fate map on the ellipsoid\" and let it finish a level)"
-                            .to_owned(),
-                    );
-                }
             },
             Kind::Csv | Kind::Json if self.rn.is_some() => {
                 let done = self

@@ -91,17 +91,44 @@ impl CasimirApp {
         }
     }
 
-    /// The ℝⁿ fate map's finished level as the fates CSV, named after the
-    /// system shown.
-    pub(super) fn rn_fates_csv(&self) -> Result<(String, Vec<u8>), String> {
-        let Some((table, _)) = &self.rn_fates.done else {
-            return Err(
-                "no fate map yet (tick \"fate map on a slice\" and let it finish a level)"
-                    .to_owned(),
-            );
-        };
+    /// The fate map's finished level as the fates CSV, as `casimir fate
+    /// --grid` writes it for the kind shown, named after the system shown.
+    pub(super) fn fates_csv(&self) -> Result<(String, Vec<u8>), String> {
+        use casimir_core::unified::Kind;
+        let none =
+            |tick: &str| format!("no fate map yet (tick \"{tick}\" and let it finish a level)");
         let mut bytes = Vec::new();
-        crate::rn::fate_map::write_csv(&mut bytes, table).map_err(|e| e.to_string())?;
+        let written = match self.shown_kind() {
+            Kind::Poisson => {
+                let (table, _) = self
+                    .rn_fates
+                    .done
+                    .as_ref()
+                    .ok_or_else(|| none("fate map on a slice"))?;
+                crate::rn::fate_map::write_csv(&mut bytes, table)
+            }
+            Kind::Typed => {
+                let level = self
+                    .typed_fates
+                    .done
+                    .as_ref()
+                    .ok_or_else(|| none("fate map on the level"))?;
+                crate::custom::fate_map::write_grid_csv(
+                    &mut bytes,
+                    level.size.1,
+                    &level.cells,
+                    &level.equilibria,
+                )
+            }
+            Kind::RigidBody => {
+                let (_, cols, outcomes) = self
+                    .fate_map
+                    .outcomes_done()
+                    .ok_or_else(|| none("fate map on the ellipsoid"))?;
+                crate::export::write_grid_csv(&mut bytes, cols, &outcomes)
+            }
+        };
+        written.map_err(|e| e.to_string())?;
         Ok((
             format!("casimir-{}-fates.csv", self.shown_file_part()),
             bytes,

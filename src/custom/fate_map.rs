@@ -54,6 +54,10 @@ pub fn code_of(fate: CustomFate) -> u8 {
 /// was made from.
 pub type TwoSided = (u64, Arc<Vec<Vertex>>, Arc<Vec<u32>>);
 
+/// A cell of a finished level for the fates CSV: its start, fate and
+/// settling time (`None`: off the level, or met again further out).
+pub type CsvCell = Option<([f64; 3], CustomFate, f64)>;
+
 /// One cell: its code and settling time (`None`: off the level, or met
 /// again further out).
 type Cell = Option<(CustomFate, f64)>;
@@ -90,6 +94,11 @@ pub struct TypedMapLevel {
     pub fates: Arc<FateTexture>,
     /// Cells per code (0: grey).
     pub counts: [usize; 8],
+    /// Each cell's start and where it ends, row by row (`None`: off the
+    /// level, or met again further out), for the fates CSV.
+    pub cells: Arc<Vec<CsvCell>>,
+    /// The level's equilibria `eq<k>` names, as written.
+    pub equilibria: Arc<Vec<[f64; 3]>>,
 }
 
 /// The job computing a typed system's fate map over frames.
@@ -102,6 +111,8 @@ pub struct TypedFateMap {
     view: f64,
     level: usize,
     cells: Vec<Cell>,
+    starts: Vec<Option<[f64; 3]>>,
+    equilibria: Arc<Vec<[f64; 3]>>,
     /// The last complete level.
     pub done: Option<TypedMapLevel>,
     /// The map's two-sided copy of the level mesh, with the id it was made from.
@@ -125,10 +136,9 @@ impl TypedFateMap {
             self.key = Some((CustomSystem::clone(system), *x0));
             self.h = system.energy(x0);
             self.view = casimir_core::custom::view_radius(x0);
-            self.settler = Some(CustomSettler::new(
-                &system.equilibria(self.h, self.view),
-                self.view,
-            ));
+            let equilibria = system.equilibria(self.h, self.view);
+            self.settler = Some(CustomSettler::new(&equilibria, self.view));
+            self.equilibria = Arc::new(written(&equilibria));
             self.system = Some(Arc::clone(system));
         }
         let (Some(system), Some(settler)) = (&self.system, &self.settler) else {
@@ -141,19 +151,20 @@ impl TypedFateMap {
                 return;
             }
             let n = self.cells.len();
-            let cell = grid_start(
+            let start = grid_start(
                 system,
                 self.h,
                 self.view,
                 (rows, cols),
                 (n / cols, n % cols),
             )
-            .filter(|x| !meets_level_again(system, x, self.h, self.view))
-            .map(|x| {
+            .filter(|x| !meets_level_again(system, x, self.h, self.view));
+            let cell = start.map(|x| {
                 let o = classify(system, settler, &x, T_MAX);
                 (o.fate, o.t_settle)
             });
             self.cells.push(cell);
+            self.starts.push(start);
             if self.cells.len() == rows * cols {
                 let mut counts = [0; 8];
                 for c in &self.cells {
@@ -164,8 +175,17 @@ impl TypedFateMap {
                     size: (rows, cols),
                     fates: Arc::new(texture(rows, cols, &self.cells)),
                     counts,
+                    cells: Arc::new(
+                        self.starts
+                            .iter()
+                            .zip(&self.cells)
+                            .map(|(x, c)| x.zip(*c).map(|(x, (f, t))| (x, f, t)))
+                            .collect(),
+                    ),
+                    equilibria: Arc::clone(&self.equilibria),
                 });
                 self.cells.clear();
+                self.starts.clear();
                 self.level += 1;
             }
             if clock.elapsed().as_secs_f64() > budget_s {
@@ -286,6 +306,52 @@ pub fn both_sides(vertices: &[Vertex], indices: &[u32]) -> (Vec<Vertex>, Vec<u32
         tris.extend_from_slice(&[t[0] + n, t[2] + n, t[1] + n]);
     }
     (all, tris)
+}
+
+/// The equilibria as `casimir fate` writes them: Newton's round-off below
+/// 1e-14 |x| is 0.
+#[must_use]
+pub fn written(equilibria: &[casimir_core::custom::Equilibrium]) -> Vec<[f64; 3]> {
+    equilibria
+        .iter()
+        .map(|e| {
+            let size = casimir_core::vector::norm(&e.x);
+            e.x.map(|v| if v.abs() < 1e-14 * size { 0.0 } else { v })
+        })
+        .collect()
+}
+
+/// A typed grid's fates as `casimir fate --grid` writes them: CSV
+/// `i,j,x1,x2,x3,fate,t_settle,e1,e2,e3` row by row, a cell off the level
+/// `off` with no coordinates; `e` the equilibrium an `eq<k>` names.
+///
+/// # Errors
+/// The writer's.
+pub fn write_grid_csv(
+    out: &mut dyn std::io::Write,
+    cols: usize,
+    cells: &[CsvCell],
+    equilibria: &[[f64; 3]],
+) -> std::io::Result<()> {
+    writeln!(out, "i,j,x1,x2,x3,fate,t_settle,e1,e2,e3")?;
+    let cols = cols.max(1);
+    for (n, cell) in cells.iter().enumerate() {
+        let (i, j) = (n / cols, n % cols);
+        match cell {
+            Some((x, fate, t)) => {
+                let e = match fate {
+                    CustomFate::Equilibrium(k) => equilibria
+                        .get(*k)
+                        .map_or(",,".to_owned(), |e| format!("{},{},{}", e[0], e[1], e[2])),
+                    _ => ",,".to_owned(),
+                };
+                let f = fate.label();
+                writeln!(out, "{i},{j},{},{},{},{f},{t},{e}", x[0], x[1], x[2])?;
+            }
+            None => writeln!(out, "{i},{j},,,,off,,,,")?,
+        }
+    }
+    Ok(())
 }
 
 #[cfg(test)]

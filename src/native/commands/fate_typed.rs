@@ -125,14 +125,7 @@ pub(crate) fn fate(run: &TypedFate<'_>) -> Result<(), CliError> {
         }
     };
     let seconds = start.elapsed().as_secs_f64();
-    // The equilibria as written: Newton's round-off below 1e-14 |x| is 0.
-    let written: Vec<[f64; 3]> = equilibria
-        .iter()
-        .map(|e| {
-            let size = casimir_core::vector::norm(&e.x);
-            e.x.map(|v| if v.abs() < 1e-14 * size { 0.0 } else { v })
-        })
-        .collect();
+    let written = crate::custom::fate_map::written(&equilibria);
     let (certified, lines) = certify(run, h, view, &equilibria, &outcomes);
     match (&cells, run.grid) {
         (Some(cells), Some((_, cols))) => {
@@ -324,20 +317,11 @@ fn write_grid(
     };
     write_stdout(|out| match run.format {
         Format::Csv => {
-            writeln!(out, "i,j,x1,x2,x3,fate,t_settle,e1,e2,e3")?;
-            for (i, j, o) in &rows {
-                match o {
-                    Some(o) => {
-                        let e = reached(o)
-                            .map_or(",,".to_owned(), |e| format!("{},{},{}", e[0], e[1], e[2]));
-                        let x = o.start;
-                        let (f, t) = (o.fate.label(), o.t_settle);
-                        writeln!(out, "{i},{j},{},{},{},{f},{t},{e}", x[0], x[1], x[2])?;
-                    }
-                    None => writeln!(out, "{i},{j},,,,off,,,,")?,
-                }
-            }
-            Ok(())
+            let cells: Vec<_> = rows
+                .iter()
+                .map(|(_, _, o)| o.map(|o| (o.start, o.fate, o.t_settle)))
+                .collect();
+            crate::custom::fate_map::write_grid_csv(out, cols, &cells, written)
         }
         Format::Json => {
             let cells: Vec<serde_json::Value> = rows
