@@ -15,11 +15,12 @@
 
 use std::sync::Arc;
 
+use crate::base::expr::BlockScratch;
 use crate::base::vector::{Vector, norm, sub};
 use crate::dissipation::system::VectorField;
 use crate::ensembles::cloud::{CloudStats, ball};
 use crate::ensembles::fate::SAMPLE_DT;
-use crate::systems::custom::CustomSystem;
+use crate::systems::custom::{CustomSystem, FIELD_LANES as LANES, FieldLanes as Lanes};
 
 /// The most distinct targets a cloud tells apart (fate codes 1…7).
 pub const MAX_TARGETS: usize = 7;
@@ -182,26 +183,17 @@ impl CustomCloud {
         &self.targets
     }
 
-    /// Advances by `samples` samples of [`SAMPLE_DT`].
+    /// Advances by `samples` samples of [`SAMPLE_DT`]: the particles in
+    /// blocks of [`LANES`], each block's field on the block machine
+    /// ([`CustomSystem::eval_block`]), every particle bit for bit what its
+    /// own RK4 steps would give.
     pub fn advance(&mut self, samples: u64) {
         let dt = SAMPLE_DT / f64::from(self.steps_per_sample);
         let system = Arc::clone(&self.system);
-        let f = |x: &Vector<3>| system.eval(x);
+        let mut scratch = BlockScratch::default();
         for _ in 0..samples {
-            for x in &mut self.x {
-                for _ in 0..self.steps_per_sample {
-                    let k1 = f(x);
-                    let k2 = f(&std::array::from_fn(|i| x[i] + 0.5 * dt * k1[i]));
-                    let k3 = f(&std::array::from_fn(|i| x[i] + 0.5 * dt * k2[i]));
-                    let k4 = f(&std::array::from_fn(|i| x[i] + dt * k3[i]));
-                    let next: Vector<3> = std::array::from_fn(|i| {
-                        x[i] + dt / 6.0 * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i])
-                    });
-                    if !next.iter().all(|v| v.is_finite()) {
-                        break;
-                    }
-                    *x = next;
-                }
+            for block in self.x.chunks_mut(LANES) {
+                rk4_block(&system, block, dt, self.steps_per_sample, &mut scratch);
             }
             self.samples += 1;
             let t = self.t();
@@ -215,6 +207,130 @@ impl CustomCloud {
     #[must_use]
     pub fn stats(&self) -> CloudStats {
         CloudStats::of(self.fate.iter().copied(), &self.t_settle)
+    }
+}
+
+/// `steps` RK4 steps of `dt` for the particles of `block` (at most
+/// [`LANES`]; a short block's spare lanes repeat its last particle and are
+/// dropped). A particle whose next state is not finite stays where it was
+/// for the rest of the call, as [`CustomCloud::advance`] documents.
+///
+/// On x86-64 the loops are compiled a second and third time for AVX2 and
+/// AVX-512 and the widest the CPU has is taken (checked at run time, as the
+/// rigid body's ensemble kernel does). Neither contracts a multiply and an
+/// add into one rounding, so every path rounds as the scalar field does.
+pub fn rk4_block(
+    system: &CustomSystem,
+    block: &mut [Vector<3>],
+    dt: f64,
+    steps: u32,
+    scratch: &mut BlockScratch,
+) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::is_x86_feature_detected!("avx512f") {
+            // SAFETY: the CPU was just checked to have AVX-512F.
+            #[allow(unsafe_code, reason = "a target-feature call, checked at run time")]
+            unsafe {
+                rk4_block_avx512(system, block, dt, steps, scratch);
+            }
+            return;
+        }
+        if std::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU was just checked to have AVX2.
+            #[allow(unsafe_code, reason = "a target-feature call, checked at run time")]
+            unsafe {
+                rk4_block_avx2(system, block, dt, steps, scratch);
+            }
+            return;
+        }
+    }
+    rk4_block_body(system, block, dt, steps, scratch);
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f,avx2")]
+fn rk4_block_avx512(
+    system: &CustomSystem,
+    block: &mut [Vector<3>],
+    dt: f64,
+    steps: u32,
+    scratch: &mut BlockScratch,
+) {
+    rk4_block_body(system, block, dt, steps, scratch);
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn rk4_block_avx2(
+    system: &CustomSystem,
+    block: &mut [Vector<3>],
+    dt: f64,
+    steps: u32,
+    scratch: &mut BlockScratch,
+) {
+    rk4_block_body(system, block, dt, steps, scratch);
+}
+
+#[inline(always)]
+fn rk4_block_body(
+    system: &CustomSystem,
+    block: &mut [Vector<3>],
+    dt: f64,
+    steps: u32,
+    scratch: &mut BlockScratch,
+) {
+    let m = block.len();
+    if m == 0 {
+        return;
+    }
+    let mut x: [Lanes; 3] =
+        std::array::from_fn(|i| std::array::from_fn(|l| block[l.min(m - 1)][i]));
+    let mut moving: [bool; LANES] = std::array::from_fn(|l| l < m);
+    let zero = [[0.0; LANES]; 3];
+    let (mut k1, mut k2, mut k3, mut k4, mut y) = (zero, zero, zero, zero, zero);
+    let half = 0.5 * dt;
+    for _ in 0..steps {
+        if !moving.contains(&true) {
+            break;
+        }
+        system.eval_block(&x, scratch, &mut k1);
+        for i in 0..3 {
+            for l in 0..LANES {
+                y[i][l] = x[i][l] + half * k1[i][l];
+            }
+        }
+        system.eval_block(&y, scratch, &mut k2);
+        for i in 0..3 {
+            for l in 0..LANES {
+                y[i][l] = x[i][l] + half * k2[i][l];
+            }
+        }
+        system.eval_block(&y, scratch, &mut k3);
+        for i in 0..3 {
+            for l in 0..LANES {
+                y[i][l] = x[i][l] + dt * k3[i][l];
+            }
+        }
+        system.eval_block(&y, scratch, &mut k4);
+        let sixth = dt / 6.0;
+        for i in 0..3 {
+            for l in 0..LANES {
+                y[i][l] = x[i][l] + sixth * (k1[i][l] + 2.0 * (k2[i][l] + k3[i][l]) + k4[i][l]);
+            }
+        }
+        // Branch-free, so that it vectorises: a lane moves on while its
+        // next state is finite.
+        for l in 0..LANES {
+            let ok = moving[l] & y[0][l].is_finite() & y[1][l].is_finite() & y[2][l].is_finite();
+            moving[l] = ok;
+            for i in 0..3 {
+                x[i][l] = if ok { y[i][l] } else { x[i][l] };
+            }
+        }
+    }
+    for (l, p) in block.iter_mut().enumerate() {
+        *p = [x[0][l], x[1][l], x[2][l]];
     }
 }
 
@@ -281,6 +397,79 @@ mod tests {
                 assert!(norm(&sub(x, &target)) < 2e-3, "{x:?} is not at {target:?}");
             }
         }
+    }
+
+    /// One particle's RK4 steps as the cloud took them before blocks: the
+    /// reference the blocked cloud must equal bit for bit.
+    fn scalar_rk4(system: &CustomSystem, x: &mut Vector<3>, dt: f64, steps: u32) {
+        let f = |x: &Vector<3>| system.eval(x);
+        for _ in 0..steps {
+            let k1 = f(x);
+            let k2 = f(&std::array::from_fn(|i| x[i] + 0.5 * dt * k1[i]));
+            let k3 = f(&std::array::from_fn(|i| x[i] + 0.5 * dt * k2[i]));
+            let k4 = f(&std::array::from_fn(|i| x[i] + dt * k3[i]));
+            let next: Vector<3> =
+                std::array::from_fn(|i| x[i] + dt / 6.0 * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]));
+            if !next.iter().all(|v| v.is_finite()) {
+                break;
+            }
+            *x = next;
+        }
+    }
+
+    #[test]
+    fn the_blocked_cloud_is_every_particle_s_own_rk4_bit_for_bit() {
+        use crate::systems::custom::{PRESETS, SystemSpec};
+        let functions = SystemSpec {
+            hamiltonian: "x^2/8 + sin(y)^2/3 + abs(z)^3/2".into(),
+            casimir: "(x^2 + y^2 + z^2)/2".into(),
+            phi: "c + c^2/4".into(),
+            parameters: vec![],
+        };
+        let mut systems: Vec<(String, SystemSpec, Vector<3>)> = PRESETS
+            .iter()
+            .map(|p| (p.key.to_owned(), p.spec(), p.x0))
+            .collect();
+        systems.push(("functions".into(), functions, [0.4, -0.3, 0.6]));
+        // 37 particles: two whole blocks and a short one.
+        for (name, spec, x0) in systems {
+            let system = Arc::new(spec.compile(1.0).expect("compiles"));
+            let mut cloud =
+                CustomCloud::new(Arc::clone(&system), &x0, 0.3, 37, &[], view_radius(&x0));
+            let dt = SAMPLE_DT / f64::from(cloud.steps_per_sample());
+            let mut want = cloud.x.clone();
+            cloud.advance(3);
+            for x in &mut want {
+                for _ in 0..3 {
+                    scalar_rk4(&system, x, dt, cloud.steps_per_sample());
+                }
+            }
+            for (got, want) in cloud.x.iter().zip(&want) {
+                assert!(
+                    got.iter()
+                        .zip(want)
+                        .all(|(a, b)| a.to_bits() == b.to_bits()),
+                    "{name}: blocked {got:?}, scalar {want:?}"
+                );
+            }
+        }
+        // A state that blows up stops where it was, in a block as alone.
+        let blow = SystemSpec {
+            hamiltonian: "exp(exp(x^2))".into(),
+            casimir: "y".into(),
+            phi: "c".into(),
+            parameters: vec![],
+        }
+        .compile(1.0)
+        .expect("compiles");
+        let mut block = vec![[2.5, 0.1, 0.2], [0.1, 0.2, 0.3]];
+        let mut want = block.clone();
+        rk4_block(&blow, &mut block, 0.1, 5, &mut BlockScratch::default());
+        for x in &mut want {
+            scalar_rk4(&blow, x, 0.1, 5);
+        }
+        assert_eq!(block, want);
+        assert!(block.iter().flatten().all(|v| v.is_finite()));
     }
 
     #[test]

@@ -32,6 +32,7 @@
 
 use std::fmt;
 
+mod block;
 mod compile;
 mod jet;
 mod parse;
@@ -39,6 +40,7 @@ mod poly;
 #[cfg(test)]
 mod tests;
 
+pub use block::{BlockScratch, LANES, Lanes};
 use compile::*;
 pub use jet::{Dual, DualOf, Hyper, HyperOf, Jet};
 pub use parse::Op;
@@ -598,6 +600,13 @@ impl Formula {
             }
         }
         Dual { v, g: [g0, g1, g2] }
+    }
+
+    /// Whether [`Formula::gradient`] takes a fast path (the formula is a
+    /// polynomial of modest size in `x y z`) rather than the stack machine.
+    #[must_use]
+    pub fn has_fast_gradient(&self) -> bool {
+        self.quadratic.is_some() || self.polynomial.is_some()
     }
 
     /// The value, gradient and Hessian at `x`.

@@ -755,5 +755,7 @@ pub const PRESETS: [Preset; 5] = [
     },
 ];
 
+mod block;
+pub use block::{FIELD_LANES, FieldLanes};
 #[cfg(test)]
 mod tests;

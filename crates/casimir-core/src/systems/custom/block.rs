@@ -1,0 +1,200 @@
+//! A typed system's field over a block of [`FIELD_LANES`] points at once, for the
+//! paths that integrate many starts together (the typed cloud's RK4
+//! ensemble, [`crate::ensembles::custom_cloud`]).
+//!
+//! Where `H` and `K` both have a polynomial fast path the block is the
+//! scalar field point by point (those paths cost a few multiply-adds and
+//! gain nothing from blocking). Otherwise each formula without a fast path
+//! runs on the block stack machine ([`Formula::gradient_block`]: its
+//! instructions decoded once per block), the other point by point, and the
+//! field `∇K × ∇H + k·φ′(K)·(∇H·∇K ∇H − ‖∇H‖² ∇K)` is put together lane by
+//! lane with the scalar field's operations in the scalar field's order: a
+//! lane is bit for bit what [`VectorField::eval`] returns at its point.
+
+use super::CustomSystem;
+use crate::base::expr::{BlockScratch, Formula, LANES, Lanes};
+use crate::base::vector::cross;
+use crate::dissipation::system::{VectorField, dissipation_matrix_apply};
+
+const ZERO: Lanes = [0.0; LANES];
+
+/// The value and gradient of `f` at the block's points: the block machine
+/// where `f` has no fast path, the fast path point by point where it has.
+#[inline(always)]
+fn gradient_lanes(
+    f: &Formula,
+    x: &[Lanes; 3],
+    scratch: &mut BlockScratch,
+    value: &mut Lanes,
+    gradient: &mut [Lanes; 3],
+) {
+    if f.quadratic_gradient_block(x, value, gradient) {
+        return;
+    }
+    if f.has_fast_gradient() {
+        for l in 0..LANES {
+            let d = f.gradient(&[x[0][l], x[1][l], x[2][l]]);
+            value[l] = d.v;
+            for i in 0..3 {
+                gradient[i][l] = d.g[i];
+            }
+        }
+    } else {
+        f.gradient_block(x, scratch, value, gradient);
+    }
+}
+
+/// Points in a block of the field: two blocks of the stack machine, so that
+/// the polynomial paths have eight independent vectors in flight (the
+/// dependent chain of one RK4 stage is long; sixteen lanes left the cores
+/// waiting on it: 0.48× the built-in body, 0.52× with 32).
+pub const FIELD_LANES: usize = 2 * LANES;
+
+/// One number for each point of a field block.
+pub type FieldLanes = [f64; FIELD_LANES];
+
+impl CustomSystem {
+    /// `ẋ` at the [`FIELD_LANES`] points of `x` (coordinate `i` of point
+    /// `l` is `x[i][l]`) into `out`, each lane exactly [`VectorField::eval`]
+    /// at its point (module docs).
+    #[inline(always)]
+    pub fn eval_block(
+        &self,
+        x: &[FieldLanes; 3],
+        scratch: &mut BlockScratch,
+        out: &mut [FieldLanes; 3],
+    ) {
+        if self.phi.is_none()
+            && self.gain != 0.0
+            && let (Some(slope_h), Some(slope_k)) =
+                (self.h.quadratic_slope_fn(), self.k.quadratic_slope_fn())
+        {
+            // The scalar field's fast path, point by point in one loop the
+            // compiler vectorises across the lanes.
+            let d = self.gain;
+            for l in 0..FIELD_LANES {
+                let p = [x[0][l], x[1][l], x[2][l]];
+                let (gh, gk) = (slope_h(&p), slope_k(&p));
+                let free = cross(&gk, &gh);
+                let torque = dissipation_matrix_apply(&gh, &gk);
+                for i in 0..3 {
+                    out[i][l] = free[i] + d * torque[i];
+                }
+            }
+            return;
+        }
+        if self.h.has_fast_gradient() && self.k.has_fast_gradient() {
+            for l in 0..FIELD_LANES {
+                let f = self.eval(&[x[0][l], x[1][l], x[2][l]]);
+                for i in 0..3 {
+                    out[i][l] = f[i];
+                }
+            }
+            return;
+        }
+        for half in 0..2 {
+            let lanes = half * LANES..(half + 1) * LANES;
+            let xh: [Lanes; 3] =
+                std::array::from_fn(|i| std::array::from_fn(|l| x[i][lanes.start + l]));
+            let mut oh = [ZERO; 3];
+            self.eval_machine_block(&xh, scratch, &mut oh);
+            for i in 0..3 {
+                out[i][lanes.clone()].copy_from_slice(&oh[i]);
+            }
+        }
+    }
+
+    /// [`CustomSystem::eval_block`] on one block of the stack machine, where
+    /// `H` or `K` has no polynomial fast path.
+    #[inline(always)]
+    fn eval_machine_block(&self, x: &[Lanes; 3], scratch: &mut BlockScratch, out: &mut [Lanes; 3]) {
+        let (mut gh, mut gk) = ([ZERO; 3], [ZERO; 3]);
+        let (mut hv, mut kv) = (ZERO, ZERO);
+        gradient_lanes(&self.h, x, scratch, &mut hv, &mut gh);
+        gradient_lanes(&self.k, x, scratch, &mut kv, &mut gk);
+        if self.gain == 0.0 {
+            self.combine(&gh, &gk, &ZERO, out);
+            return;
+        }
+        // k·φ′(K): φ′ = 1 where C = K.
+        let mut d = [self.gain; LANES];
+        if let Some(phi) = &self.phi {
+            let mut slope = [ZERO];
+            let mut value = ZERO;
+            phi.gradient_block(&[kv], scratch, &mut value, &mut slope);
+            for l in 0..LANES {
+                d[l] = self.gain * slope[0][l];
+            }
+        }
+        self.combine(&gh, &gk, &d, out);
+    }
+
+    /// `∇K × ∇H + d·(∇H·∇K ∇H − ‖∇H‖² ∇K)` lane by lane (no torque where
+    /// the gain is 0, as the scalar field skips it).
+    #[inline(always)]
+    fn combine(&self, gh: &[Lanes; 3], gk: &[Lanes; 3], d: &Lanes, out: &mut [Lanes; 3]) {
+        for l in 0..LANES {
+            out[0][l] = gk[1][l] * gh[2][l] - gk[2][l] * gh[1][l];
+            out[1][l] = gk[2][l] * gh[0][l] - gk[0][l] * gh[2][l];
+            out[2][l] = gk[0][l] * gh[1][l] - gk[1][l] * gh[0][l];
+        }
+        if self.gain == 0.0 {
+            return;
+        }
+        for l in 0..LANES {
+            let along = gh[0][l] * gk[0][l] + gh[1][l] * gk[1][l] + gh[2][l] * gk[2][l];
+            let norm2 = gh[0][l] * gh[0][l] + gh[1][l] * gh[1][l] + gh[2][l] * gh[2][l];
+            for i in 0..3 {
+                let torque = gh[i][l] * along - norm2 * gk[i][l];
+                out[i][l] += d[l] * torque;
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::systems::custom::{PRESETS, SystemSpec};
+
+    fn check(system: &CustomSystem, name: &str) {
+        let mut scratch = BlockScratch::default();
+        let x: [FieldLanes; 3] = std::array::from_fn(|i| {
+            std::array::from_fn(|l| {
+                let t = l as f64;
+                0.2 + 0.3 * i as f64 + 0.07 * t - 0.5 * (1.7 * t + i as f64).sin()
+            })
+        });
+        let mut out = [[0.0; FIELD_LANES]; 3];
+        system.eval_block(&x, &mut scratch, &mut out);
+        for l in 0..FIELD_LANES {
+            let want = system.eval(&[x[0][l], x[1][l], x[2][l]]);
+            for i in 0..3 {
+                assert!(
+                    out[i][l].to_bits() == want[i].to_bits()
+                        || (out[i][l].is_nan() && want[i].is_nan()),
+                    "{name}: lane {l}, component {i}: block {}, scalar {}",
+                    out[i][l],
+                    want[i]
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn every_preset_s_block_field_is_its_scalar_field_bit_for_bit() {
+        for p in PRESETS {
+            for gain in [0.0, 1.0] {
+                check(&p.spec().compile(gain).expect("compiles"), p.key);
+            }
+        }
+        // Functions in H, K and φ: the block machine on all three.
+        let spec = SystemSpec {
+            hamiltonian: "x^2/8 + sin(y)^2/3 + abs(z)^3/2 + exp(-x*z)".into(),
+            casimir: "sqrt(1 + x^2 + y^2 + z^2) + tanh(x*y)".into(),
+            phi: "c^2/2 + ln(1 + c^2)".into(),
+            parameters: vec![],
+        };
+        check(&spec.compile(0.7).expect("compiles"), "functions");
+    }
+}
