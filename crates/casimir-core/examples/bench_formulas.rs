@@ -6,7 +6,10 @@
 //! - (b) the same rigid body typed as formulas, through the typed cloud's
 //!   blocked RK4 ([`casimir_core::custom_cloud::rk4_block`]);
 //! - (c) a typed field with `sin`, `exp` and `abs` in its `H`, against the
-//!   same field written by hand in Rust, stepped by the same blocked RK4.
+//!   same field written by hand in Rust, stepped by the same blocked RK4;
+//! - (d) the heavy top typed (the `heavy-top` preset on ℝ⁶, through the
+//!   ℝⁿ block kernel [`casimir_core::rn_ensemble::rk4_block_rn`]) against
+//!   the heavy top written by hand.
 //!
 //! Beside them, (b) and (c) as they ran before blocks: the scalar field
 //! point by point in the same loop (`_scalar`).
@@ -22,6 +25,9 @@ use casimir_core::custom::{CustomSystem, FIELD_LANES as LANES, FieldLanes as Lan
 use casimir_core::custom_cloud::rk4_block;
 use casimir_core::ensemble::Ensemble;
 use casimir_core::expr::BlockScratch;
+use casimir_core::poisson::PoissonSystem;
+use casimir_core::poisson::presets::PoissonPreset;
+use casimir_core::rn_ensemble::{RnScratch, rk4_block_rn};
 use casimir_core::{Case, RigidBody, Vector, VectorField};
 
 const N: usize = 1 << 16;
@@ -51,51 +57,101 @@ fn typed_ensemble(system: &CustomSystem, xs: &mut [Vector<3>]) {
     }
 }
 
-/// The same blocked RK4 over a hand-written field (lane by lane).
-fn hand_ensemble(field: impl Fn(&Vector<3>) -> Vector<3>, xs: &mut [Vector<3>]) {
+/// The same blocked RK4 over a hand-written field (lane by lane), on ℝᴺ.
+fn hand_ensemble<const D: usize>(field: impl Fn(&[f64; D]) -> [f64; D], xs: &mut [[f64; D]]) {
     for block in xs.chunks_mut(LANES) {
         let m = block.len();
-        let mut x: [Lanes; 3] =
+        let mut x: [Lanes; D] =
             std::array::from_fn(|i| std::array::from_fn(|l| block[l.min(m - 1)][i]));
-        let zero = [[0.0; LANES]; 3];
+        let zero = [[0.0; LANES]; D];
         let (mut k1, mut k2, mut k3, mut k4, mut y) = (zero, zero, zero, zero, zero);
-        let eval = |y: &[Lanes; 3], k: &mut [Lanes; 3]| {
+        let eval = |y: &[Lanes; D], k: &mut [Lanes; D]| {
             for l in 0..LANES {
-                let f = field(&[y[0][l], y[1][l], y[2][l]]);
-                for i in 0..3 {
+                let f = field(&std::array::from_fn(|i| y[i][l]));
+                for i in 0..D {
                     k[i][l] = f[i];
                 }
             }
         };
         for _ in 0..STEPS {
             eval(&x, &mut k1);
-            for i in 0..3 {
+            for i in 0..D {
                 for l in 0..LANES {
                     y[i][l] = x[i][l] + 0.5 * DT * k1[i][l];
                 }
             }
             eval(&y, &mut k2);
-            for i in 0..3 {
+            for i in 0..D {
                 for l in 0..LANES {
                     y[i][l] = x[i][l] + 0.5 * DT * k2[i][l];
                 }
             }
             eval(&y, &mut k3);
-            for i in 0..3 {
+            for i in 0..D {
                 for l in 0..LANES {
                     y[i][l] = x[i][l] + DT * k3[i][l];
                 }
             }
             eval(&y, &mut k4);
-            for i in 0..3 {
+            for i in 0..D {
                 for l in 0..LANES {
                     x[i][l] += DT / 6.0 * (k1[i][l] + 2.0 * (k2[i][l] + k3[i][l]) + k4[i][l]);
                 }
             }
         }
         for (l, p) in block.iter_mut().enumerate() {
-            *p = [x[0][l], x[1][l], x[2][l]];
+            *p = std::array::from_fn(|i| x[i][l]);
         }
+    }
+}
+
+/// The heavy top (preset `heavy-top`: `I = (2, 1.6, 1)`, `Mgl = 1`, gain 1)
+/// written by hand: `ṁ = m × Ω + Γ × (0, 0, Mgl)`, `Γ̇ = Γ × Ω`, plus
+/// `−‖∇H‖² P∇C` with `∇C = −(Γ, m)` and `P` the projector off `∇H` and
+/// `∇|Γ|² = (0, 2Γ)`, by Gram–Schmidt on the two.
+fn hand_heavy_top(x: &[f64; 6]) -> [f64; 6] {
+    const I: [f64; 3] = [2.0, 1.6, 1.0];
+    const MGL: f64 = 1.0;
+    let (m, g) = ([x[0], x[1], x[2]], [x[3], x[4], x[5]]);
+    let w = [m[0] / I[0], m[1] / I[1], m[2] / I[2]];
+    let cross = |a: [f64; 3], b: [f64; 3]| {
+        [
+            a[1] * b[2] - a[2] * b[1],
+            a[2] * b[0] - a[0] * b[2],
+            a[0] * b[1] - a[1] * b[0],
+        ]
+    };
+    let mw = cross(m, w);
+    let gz = cross(g, [0.0, 0.0, MGL]);
+    let gw = cross(g, w);
+    let dot = |a: &[f64; 6], b: &[f64; 6]| -> f64 { (0..6).map(|i| a[i] * b[i]).sum() };
+    let gh = [w[0], w[1], w[2], 0.0, 0.0, MGL];
+    let gk = [0.0, 0.0, 0.0, 2.0 * g[0], 2.0 * g[1], 2.0 * g[2]];
+    let gc = [-g[0], -g[1], -g[2], -m[0], -m[1], -m[2]];
+    let nh = dot(&gh, &gh);
+    let q1: [f64; 6] = std::array::from_fn(|i| gh[i] / nh.sqrt());
+    let a = dot(&q1, &gk);
+    let r: [f64; 6] = std::array::from_fn(|i| gk[i] - a * q1[i]);
+    let nr = dot(&r, &r).sqrt();
+    let q2: [f64; 6] = std::array::from_fn(|i| r[i] / nr);
+    let (c1, c2) = (dot(&q1, &gc), dot(&q2, &gc));
+    let p: [f64; 6] = std::array::from_fn(|i| gc[i] - c1 * q1[i] - c2 * q2[i]);
+    let free = [
+        mw[0] + gz[0],
+        mw[1] + gz[1],
+        mw[2] + gz[2],
+        gw[0],
+        gw[1],
+        gw[2],
+    ];
+    std::array::from_fn(|i| free[i] - nh * p[i])
+}
+
+/// The heavy top typed (the preset), stepped by the ℝⁿ block kernel.
+fn typed_rn_ensemble(system: &PoissonSystem, xs: &mut [f64]) {
+    let mut scratch = RnScratch::default();
+    for block in xs.chunks_mut(casimir_core::expr::LANES * 6) {
+        rk4_block_rn(system, block, DT, STEPS, &mut scratch);
     }
 }
 
@@ -143,8 +199,24 @@ fn main() {
             );
         }
     }
+    let top = PoissonPreset::named("heavy-top").expect("preset");
+    let top_typed = top.spec().compile(1.0).expect("compiles");
+    let top_starts: Vec<[f64; 6]> = (0..N)
+        .map(|i| {
+            std::array::from_fn(|k| top.x0[k] + 0.1 * (i as f64 / N as f64) * (k as f64 - 2.5))
+        })
+        .collect();
+    for x in top_starts.iter().step_by(997) {
+        let (a, b) = (top_typed.field(x), hand_heavy_top(x));
+        for i in 0..6 {
+            assert!(
+                (a[i] - b[i]).abs() <= 1e-12 * b[i].abs().max(1.0),
+                "the twin is not the heavy top at {x:?}: {a:?} vs {b:?}"
+            );
+        }
+    }
     let work = (N as f64) * f64::from(STEPS);
-    let mut best = [f64::INFINITY; 6];
+    let mut best = [f64::INFINITY; 9];
     for _ in 0..5 {
         let mut ens = Ensemble::benchmark(N);
         best[0] = best[0].min(seconds(|| ens.rk4(&body, DT, STEPS as usize, 1)));
@@ -165,8 +237,25 @@ fn main() {
         let mut xs = starts();
         best[5] = best[5].min(seconds(|| hand_ensemble(|x| functions.eval(x), &mut xs)));
         black_box(&xs);
+        let mut flat: Vec<f64> = top_starts.iter().flatten().copied().collect();
+        best[6] = best[6].min(seconds(|| typed_rn_ensemble(&top_typed, &mut flat)));
+        black_box(&flat);
+        let mut xs = top_starts.clone();
+        best[7] = best[7].min(seconds(|| hand_ensemble(hand_heavy_top, &mut xs)));
+        black_box(&xs);
+        // Today's scalar field allocates at every call: 1/64 of the starts.
+        let mut xs = top_starts[..N / 64].to_vec();
+        best[8] = best[8].min(
+            64.0 * seconds(|| {
+                hand_ensemble(
+                    |x: &[f64; 6]| std::array::from_fn(|i| top_typed.field(x)[i]),
+                    &mut xs,
+                );
+            }),
+        );
+        black_box(&xs);
     }
-    let [a, b, c, c_hand, b_scalar, c_scalar] = best.map(|t| work / t);
+    let [a, b, c, c_hand, b_scalar, c_scalar, d, d_hand, d_scalar] = best.map(|t| work / t);
     println!("formula_ensemble_a_rigid_builtin_particle_steps_per_s {a:.4e}");
     println!("formula_ensemble_b_rigid_typed_particle_steps_per_s {b:.4e}");
     println!("formula_ensemble_c_functions_typed_particle_steps_per_s {c:.4e}");
@@ -180,4 +269,12 @@ fn main() {
         c_scalar / c_hand
     );
     println!("formula_ensemble_c_over_hand {:.3}", c / c_hand);
+    println!("formula_ensemble_d_heavy_top_typed_particle_steps_per_s {d:.4e}");
+    println!("formula_ensemble_d_heavy_top_hand_particle_steps_per_s {d_hand:.4e}");
+    println!("formula_ensemble_d_scalar_particle_steps_per_s {d_scalar:.4e}");
+    println!("formula_ensemble_d_over_hand {:.3}", d / d_hand);
+    println!(
+        "formula_ensemble_d_scalar_over_hand {:.3}",
+        d_scalar / d_hand
+    );
 }

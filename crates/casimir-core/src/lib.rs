@@ -46,7 +46,9 @@ pub mod verify;
 // Every module under its short name too, as the app and the tests use them.
 pub use base::{error, expr, vector};
 pub use dissipation::system;
-pub use ensembles::{cloud, custom_cloud, custom_fate, ensemble, fate, fate_grid, poisson_fate};
+pub use ensembles::{
+    cloud, custom_cloud, custom_fate, ensemble, fate, fate_grid, poisson_fate, rn_ensemble,
+};
 pub use integrators::trajectory;
 pub use runs::{attitude, poisson_run, simulation, top_attitude};
 pub use studies::sweep;

@@ -20,6 +20,7 @@ use crate::base::vector::{Vector, norm, sub};
 use crate::dissipation::system::VectorField;
 use crate::ensembles::cloud::{CloudStats, ball};
 use crate::ensembles::fate::SAMPLE_DT;
+use crate::ensembles::wide::wide_fn;
 use crate::systems::custom::{CustomSystem, FIELD_LANES as LANES, FieldLanes as Lanes};
 
 /// The most distinct targets a cloud tells apart (fate codes 1…7).
@@ -210,67 +211,21 @@ impl CustomCloud {
     }
 }
 
-/// `steps` RK4 steps of `dt` for the particles of `block` (at most
-/// [`LANES`]; a short block's spare lanes repeat its last particle and are
-/// dropped). A particle whose next state is not finite stays where it was
-/// for the rest of the call, as [`CustomCloud::advance`] documents.
-///
-/// On x86-64 the loops are compiled a second and third time for AVX2 and
-/// AVX-512 and the widest the CPU has is taken (checked at run time, as the
-/// rigid body's ensemble kernel does). Neither contracts a multiply and an
-/// add into one rounding, so every path rounds as the scalar field does.
-pub fn rk4_block(
-    system: &CustomSystem,
-    block: &mut [Vector<3>],
-    dt: f64,
-    steps: u32,
-    scratch: &mut BlockScratch,
-) {
-    #[cfg(target_arch = "x86_64")]
-    {
-        if std::is_x86_feature_detected!("avx512f") {
-            // SAFETY: the CPU was just checked to have AVX-512F.
-            #[allow(unsafe_code, reason = "a target-feature call, checked at run time")]
-            unsafe {
-                rk4_block_avx512(system, block, dt, steps, scratch);
-            }
-            return;
-        }
-        if std::is_x86_feature_detected!("avx2") {
-            // SAFETY: the CPU was just checked to have AVX2.
-            #[allow(unsafe_code, reason = "a target-feature call, checked at run time")]
-            unsafe {
-                rk4_block_avx2(system, block, dt, steps, scratch);
-            }
-            return;
-        }
-    }
-    rk4_block_body(system, block, dt, steps, scratch);
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f,avx2")]
-fn rk4_block_avx512(
-    system: &CustomSystem,
-    block: &mut [Vector<3>],
-    dt: f64,
-    steps: u32,
-    scratch: &mut BlockScratch,
-) {
-    rk4_block_body(system, block, dt, steps, scratch);
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-fn rk4_block_avx2(
-    system: &CustomSystem,
-    block: &mut [Vector<3>],
-    dt: f64,
-    steps: u32,
-    scratch: &mut BlockScratch,
-) {
-    rk4_block_body(system, block, dt, steps, scratch);
-}
+wide_fn!(
+    /// `steps` RK4 steps of `dt` for the particles of `block` (at most
+    /// [`LANES`]; a short block's spare lanes repeat its last particle and
+    /// are dropped). A particle whose next state is not finite stays where
+    /// it was for the rest of the call, as [`CustomCloud::advance`]
+    /// documents. The loops run with the widest vectors the CPU has
+    /// ([`crate::ensembles::wide`]), which round as the scalar field does.
+    pub fn rk4_block(
+        system: &CustomSystem,
+        block: &mut [Vector<3>],
+        dt: f64,
+        steps: u32,
+        scratch: &mut BlockScratch,
+    ) => rk4_block_body
+);
 
 #[inline(always)]
 fn rk4_block_body(

@@ -9,3 +9,5 @@ pub mod ensemble;
 pub mod fate;
 pub mod fate_grid;
 pub mod poisson_fate;
+pub mod rn_ensemble;
+mod wide;

@@ -23,12 +23,14 @@
 //! state as a slice of its `n` numbers ([`crate::poisson_run`] lends it to
 //! the integrators in ℝ⁹).
 
+mod block;
 pub mod equilibria;
 pub mod presets;
 pub mod structure;
 #[cfg(test)]
 mod tests;
 
+pub use block::FieldScratch;
 pub use structure::Algebra;
 
 use crate::base::expr::{DualOf, Formula, FormulaError, Names};

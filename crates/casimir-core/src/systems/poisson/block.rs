@@ -1,0 +1,178 @@
+//! A system on ℝⁿ's field over a block of [`LANES`] points at once, for the
+//! paths that integrate many starts together
+//! ([`crate::ensembles::rn_ensemble`]).
+//!
+//! The scalar field ([`PoissonSystem::field`]) runs every formula on
+//! nine-component dual numbers and builds the projector `P` from vectors on
+//! the heap at each point. Here `∇H`, `∇C` and every kept `∇Kⱼ` come from the
+//! block stack machine ([`Formula::gradient_block`], `n` gradient rows), the
+//! formulas of `Π` from the same machine with no gradient rows (constant
+//! entries cost nothing), and `Π∇H − k‖∇H‖²P∇C` is put together lane by lane
+//! with the scalar field's modified Gram–Schmidt, in its order. A vector the
+//! scalar code leaves out of the basis (zero, not finite, or in the span
+//! already) is a zero row in that lane, which subtracts nothing. The result
+//! is the scalar field to rounding (the powers `xᵏ`, `k ≥ 3`, round once
+//! differently: a test holds every preset to 1e-14).
+
+use super::{Entry, PoissonSystem};
+use crate::base::expr::{BlockScratch, LANES, Lanes};
+
+const ZERO: Lanes = [0.0; LANES];
+
+/// The buffers a block of the field is computed in, kept between calls.
+#[derive(Clone, Debug, Default)]
+pub struct FieldScratch {
+    stack: BlockScratch,
+    /// `∇H`, `∇C`, then each `∇Kⱼ`: `(2 + m)·n` rows.
+    gradients: Vec<Lanes>,
+    /// The orthonormal basis, `(1 + m)·n` rows (zero rows where a lane has
+    /// fewer vectors).
+    basis: Vec<Lanes>,
+    remainder: Vec<Lanes>,
+}
+
+/// `Σᵢ a[i]·b[i]` lane by lane, summed in order (as `linalg::dot`).
+#[inline(always)]
+fn dot(a: &[Lanes], b: &[Lanes]) -> Lanes {
+    let mut s = [-0.0; LANES];
+    for (p, q) in a.iter().zip(b) {
+        for l in 0..LANES {
+            s[l] += p[l] * q[l];
+        }
+    }
+    s
+}
+
+/// `r −= (q·r) q` lane by lane.
+#[inline(always)]
+fn subtract_along(q: &[Lanes], r: &mut [Lanes]) {
+    let along = dot(q, r);
+    for (ri, qi) in r.iter_mut().zip(q) {
+        for l in 0..LANES {
+            ri[l] -= along[l] * qi[l];
+        }
+    }
+}
+
+impl PoissonSystem {
+    /// `ẋ` at the [`LANES`] points of `x` (`x[i][l]` is coordinate `i` of
+    /// point `l`, `n` rows) into `out` (`n` rows), each lane the scalar
+    /// field at its point to rounding (module docs).
+    #[inline(always)]
+    pub fn field_block(&self, x: &[Lanes], scratch: &mut FieldScratch, out: &mut [Lanes]) {
+        let n = self.dim();
+        let m = self.keep.len();
+        let FieldScratch {
+            stack,
+            gradients,
+            basis,
+            remainder,
+        } = scratch;
+        gradients.resize((2 + m) * n, ZERO);
+        basis.resize((1 + m) * n, ZERO);
+        remainder.resize(n, ZERO);
+        let mut value = ZERO;
+        let (gh, rest) = gradients.split_at_mut(n);
+        let (gc, gk) = rest.split_at_mut(n);
+        self.h.gradient_block(x, stack, &mut value, gh);
+        self.c.gradient_block(x, stack, &mut value, gc);
+        for (j, k) in self.keep.iter().enumerate() {
+            k.gradient_block(x, stack, &mut value, &mut gk[j * n..(j + 1) * n]);
+        }
+        // Π∇H, row by row; a zero entry adds nothing.
+        for (i, row) in out.iter_mut().enumerate().take(n) {
+            *row = [-0.0; LANES];
+            for j in 0..n {
+                match &self.entries[i * n + j] {
+                    Entry::Constant(c) if *c == 0.0 => {}
+                    Entry::Constant(c) => {
+                        for l in 0..LANES {
+                            row[l] += c * gh[j][l];
+                        }
+                    }
+                    Entry::Formula(f) => {
+                        f.gradient_block(x, stack, &mut value, &mut []);
+                        for l in 0..LANES {
+                            row[l] += value[l] * gh[j][l];
+                        }
+                    }
+                }
+            }
+        }
+        if self.gain == 0.0 {
+            return;
+        }
+        // The basis of span{∇H, ∇Kⱼ} (modified Gram–Schmidt, twice).
+        let mut count = 0;
+        for v in std::iter::once(&*gh).chain(gk.chunks(n)) {
+            let length = dot(v, v).map(f64::sqrt);
+            let r = &mut remainder[..];
+            r.copy_from_slice(v);
+            for _ in 0..2 {
+                for b in 0..count {
+                    subtract_along(&basis[b * n..(b + 1) * n], r);
+                }
+            }
+            let rest = dot(r, r).map(f64::sqrt);
+            let q = &mut basis[count * n..(count + 1) * n];
+            for l in 0..LANES {
+                let kept = length[l].is_finite() && length[l] > 0.0 && rest[l] > 1e-10 * length[l];
+                for (qi, ri) in q.iter_mut().zip(r.iter()) {
+                    qi[l] = if kept { ri[l] / rest[l] } else { 0.0 };
+                }
+            }
+            count += 1;
+        }
+        // −‖∇H‖²·P∇C.
+        remainder.copy_from_slice(gc);
+        for b in 0..count {
+            subtract_along(&basis[b * n..(b + 1) * n], remainder);
+        }
+        let norm2 = dot(gh, gh);
+        for (row, p) in out.iter_mut().zip(remainder.iter()) {
+            for l in 0..LANES {
+                row[l] += self.gain * (-norm2[l] * p[l]);
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::systems::poisson::presets::POISSON_PRESETS;
+
+    #[test]
+    fn every_preset_s_block_field_is_its_scalar_field() {
+        for p in &POISSON_PRESETS {
+            for gain in [0.0, 1.0] {
+                let system = p.spec().compile(gain).expect("compiles");
+                let n = system.dim();
+                let x: Vec<Lanes> = (0..n)
+                    .map(|i| {
+                        std::array::from_fn(|l| {
+                            p.x0[i] + 0.3 * ((1.3 * l as f64 + 0.7 * i as f64).sin())
+                        })
+                    })
+                    .collect();
+                let mut out = vec![ZERO; n];
+                let mut scratch = FieldScratch::default();
+                system.field_block(&x, &mut scratch, &mut out);
+                for l in 0..LANES {
+                    let point: Vec<f64> = x.iter().map(|r| r[l]).collect();
+                    let want = system.field(&point);
+                    let scale = want.iter().fold(1.0_f64, |a, w| a.max(w.abs()));
+                    for i in 0..n {
+                        assert!(
+                            (out[i][l] - want[i]).abs() <= 1e-14 * scale,
+                            "{} (gain {gain}), lane {l}, component {i}: block {}, scalar {}",
+                            p.key,
+                            out[i][l],
+                            want[i]
+                        );
+                    }
+                }
+            }
+        }
+    }
+}
