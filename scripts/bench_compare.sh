@@ -8,13 +8,18 @@
 #     machine without a GPU, Mesa's lavapipe: a CPU, not a GPU figure),
 #   - the 512x1024 fate grid on that GPU path against the CPU path (the same
 #     starts, and the share of fates they agree on),
-#   - SciPy's DOP853 on the paper's Case I trajectory (rtol 1e-10).
+#   - SciPy's DOP853 on the paper's Case I trajectory (rtol 1e-10),
+#   - the RK4 ensemble of systems typed as formulas (blocks of the formula
+#     tape) against the built-in rigid body and hand-written twins
+#     (examples/bench_formulas.rs: (a)-(d), the goal 0.5x each).
 # Prints every figure and the ratios. Installs SciPy into target/bench-venv.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 mkdir -p target/bench
 echo "==> casimir-core (release)"
 cargo run -q --release -p casimir-core --example bench_figures | tee target/bench/rust.txt
+echo "==> formulas over blocks (release): the RK4 ensemble, typed against built-in and hand-written"
+cargo run -q --release -p casimir-core --example bench_formulas | tee target/bench/formulas.txt
 echo "==> C baseline (gcc -O3 -march=native)"
 gcc -O3 -march=native -o target/bench/rk4_ensemble benches/compare/rk4_ensemble.c
 target/bench/rk4_ensemble | tee target/bench/c.txt
@@ -62,12 +67,18 @@ awk -v r1="$(val ensemble_particle_steps_per_s_1_threads)" -v rn="$(val "ensembl
     -v x512="$(val c_blocked_cross_512_particle_steps_per_s)" \
     -v re="$(val dp54_rhs_evals)" -v se="$(val scipy_dop853_rhs_evals)" \
     -v rt="$(val dp54_wall_ms)" -v st="$(val scipy_dop853_wall_ms)" \
-    -v fs="$(val formula_rhs_slowdown)" -v fi="$(val formula_interpreted_rhs_slowdown)" 'BEGIN {
+    -v fs="$(val formula_rhs_slowdown)" -v fi="$(val formula_interpreted_rhs_slowdown)" \
+    -v fb="$(val formula_ensemble_b_over_a)" -v fbs="$(val formula_ensemble_b_scalar_over_a)" \
+    -v fc="$(val formula_ensemble_c_over_hand)" -v fcs="$(val formula_ensemble_c_scalar_over_hand)" \
+    -v fd="$(val formula_ensemble_d_over_hand)" -v fds="$(val formula_ensemble_d_scalar_over_hand)" 'BEGIN {
   printf "RK4 ensemble, 1 thread:  %.2fx the C loop\n", r1 / c
   printf "RK4 ensemble, 1 thread:  %.2fx the blocked C loop (256-bit), %.2fx (512-bit)\n", r1 / b256, r1 / b512
   printf "RK4 ensemble, 1 thread:  %.2fx the blocked 512-bit C loop with the same cross-product field\n", r1 / x512
   printf "RK4 ensemble, %d threads: %.2fx the C loop\n", n, rn / c
   printf "rigid body as formulas: %.2fx the built-in field time (quadratic path; the issue asks for at most 2x), %.2fx (stack machine, with abs)\n", fs, fi
+  printf "formula ensemble (b) rigid body typed: %.2fx the built-in kernel (goal 0.5x; %.2fx point by point)\n", fb, fbs
+  printf "formula ensemble (c) sin/exp/abs typed: %.2fx its hand-written twin (goal 0.5x; %.2fx point by point)\n", fc, fcs
+  printf "formula ensemble (d) heavy top typed: %.2fx its hand-written twin (goal 0.5x; %.3fx point by point)\n", fd, fds
   printf "single trajectory: %d RHS evaluations vs DOP853 %d (%.2fx), %.3f ms vs %.3f ms (%.0fx faster)\n", re, se, re / se, rt, st, st / rt
 }'
 awk -v ce="$(val casimir_dop853_rhs_evals)" -v pe="$(val ode_solvers_dop853_rhs_evals)" -v se="$(val scipy_dop853_rhs_evals)" \

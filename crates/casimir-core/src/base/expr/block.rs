@@ -15,10 +15,14 @@
 //! Functions (`sin`, `exp`, …) are called lane by lane, as hand-written code
 //! would call them.
 //!
-//! Each lane computes exactly what [`Formula::interpreted_gradient`]
-//! computes for that point, operation for operation and in the same order,
-//! so a block's values are bit-for-bit the scalar interpreter's (a test
-//! holds it to that on every function of the grammar).
+//! A slot keeps gradient rows only for the variables its value depends on
+//! (a bit mask a slot, from the tape: `x·sin(y)` carries two rows, not
+//! `n`); the others are zero and cost nothing. Each lane computes what
+//! [`Formula::interpreted_gradient`] computes for that point, operation for
+//! operation and in the same order with those zeros put in, so a block's
+//! values are the scalar interpreter's bit for bit, up to the sign of a
+//! zero derivative (a test holds it to that on every function of the
+//! grammar).
 
 use super::{Formula, Func, Op};
 
@@ -36,6 +40,8 @@ pub type Lanes = [f64; LANES];
 pub struct BlockScratch {
     values: Vec<Lanes>,
     slopes: Vec<Lanes>,
+    /// Which gradient rows each slot keeps (bit `i`: variable `i`).
+    masks: Vec<u64>,
 }
 
 const ZERO: Lanes = [0.0; LANES];
@@ -57,11 +63,18 @@ impl Formula {
         let depth = self.max_stack + 1;
         if scratch.values.len() < depth {
             scratch.values.resize(depth, ZERO);
+            scratch.masks.resize(depth, 0);
         }
         if scratch.slopes.len() < depth * n {
             scratch.slopes.resize(depth * n, ZERO);
         }
-        let (sv, sg) = (&mut scratch.values[..], &mut scratch.slopes[..]);
+        let (sv, sg, sm) = (
+            &mut scratch.values[..],
+            &mut scratch.slopes[..],
+            &mut scratch.masks[..],
+        );
+        let all: u64 = if n >= 64 { !0 } else { (1 << n) - 1 };
+        let bit = |i: u8| if i < 64 { (1u64 << i) & all } else { 0 };
         let variable =
             |i: u8| -> Lanes { x.get(usize::from(i)).copied().unwrap_or([f64::NAN; LANES]) };
         let mut top = 0usize;
@@ -69,15 +82,14 @@ impl Formula {
             match *op {
                 Op::Const(c) => {
                     sv[top] = [c; LANES];
-                    sg[top * n..(top + 1) * n].fill(ZERO);
+                    sm[top] = 0;
                     top += 1;
                 }
                 Op::Var(i) => {
                     sv[top] = variable(i);
-                    let g = &mut sg[top * n..(top + 1) * n];
-                    g.fill(ZERO);
-                    if let Some(row) = g.get_mut(usize::from(i)) {
-                        *row = [1.0; LANES];
+                    sm[top] = bit(i);
+                    if sm[top] != 0 {
+                        sg[top * n + usize::from(i)] = [1.0; LANES];
                     }
                     top += 1;
                 }
@@ -85,10 +97,9 @@ impl Formula {
                     let xi = variable(i);
                     let (v, s) = powi_lanes(&xi, p);
                     sv[top] = v;
-                    let g = &mut sg[top * n..(top + 1) * n];
-                    g.fill(ZERO);
-                    if let Some(row) = g.get_mut(usize::from(i)) {
-                        *row = s;
+                    sm[top] = bit(i);
+                    if sm[top] != 0 {
+                        sg[top * n + usize::from(i)] = s;
                     }
                     top += 1;
                 }
@@ -97,23 +108,40 @@ impl Formula {
                     let (lo, hi) = sv.split_at_mut(top);
                     let (a, b) = (&mut lo[top - 1], &hi[0]);
                     let (glo, ghi) = sg.split_at_mut(top * n);
-                    let (ga, gb) = (&mut glo[(top - 1) * n..], &ghi[..n]);
-                    binary(*op, a, b, ga, gb);
+                    let (ga, gb) = (&mut glo[(top - 1) * n..], &mut ghi[..n]);
+                    let masks = (sm[top - 1], sm[top]);
+                    binary(*op, a, b, ga, gb, masks);
+                    sm[top - 1] = masks.0 | masks.1;
                 }
                 _ => {
                     let v = &mut sv[top - 1];
                     let slope = unary(*op, v);
-                    for row in &mut sg[(top - 1) * n..top * n] {
+                    let g = &mut sg[(top - 1) * n..top * n];
+                    for d in rows(sm[top - 1]) {
                         for l in 0..LANES {
-                            row[l] *= slope[l];
+                            g[d][l] *= slope[l];
                         }
                     }
                 }
             }
         }
         *value = sv[0];
-        gradient.copy_from_slice(&sg[..n]);
+        for (d, row) in gradient.iter_mut().enumerate() {
+            *row = if sm[0] >> d & 1 == 1 { sg[d] } else { ZERO };
+        }
     }
+}
+
+/// The rows (variables) set in `mask`, lowest first.
+#[inline(always)]
+fn rows(mut mask: u64) -> impl Iterator<Item = usize> {
+    std::iter::from_fn(move || {
+        (mask != 0).then(|| {
+            let d = mask.trailing_zeros() as usize;
+            mask &= mask - 1;
+            d
+        })
+    })
 }
 
 impl Formula {
@@ -205,34 +233,59 @@ fn powi_lanes(a: &Lanes, n: i32) -> (Lanes, Lanes) {
     (v, s)
 }
 
-/// `a ∘ b` into `a` (value and gradient rows), lane by lane.
+/// `a ∘ b` into `a` (value and gradient rows), lane by lane. A slot's
+/// gradient rows are kept only for the variables its value depends on
+/// (`masks`: `a`'s and `b`'s, known from the tape); a row one side lacks is
+/// zero there, and each formula below is the dense one with that zero put
+/// in (`ra·b + a·0` is `ra·b`, `0 − q·rb` stays as written), so a lane
+/// rounds as the scalar interpreter does (up to the sign of a zero).
 #[inline(always)]
-fn binary(op: Op, a: &mut Lanes, b: &Lanes, ga: &mut [Lanes], gb: &[Lanes]) {
+fn binary(op: Op, a: &mut Lanes, b: &Lanes, ga: &mut [Lanes], gb: &mut [Lanes], masks: (u64, u64)) {
+    let (ma, mb) = masks;
+    let (both, only_a, only_b) = (ma & mb, ma & !mb, mb & !ma);
     match op {
         Op::Add => {
             for l in 0..LANES {
                 a[l] += b[l];
             }
-            for (ra, rb) in ga.iter_mut().zip(gb) {
+            for d in rows(both) {
                 for l in 0..LANES {
-                    ra[l] += rb[l];
+                    ga[d][l] += gb[d][l];
                 }
+            }
+            for d in rows(only_b) {
+                ga[d] = gb[d];
             }
         }
         Op::Sub => {
             for l in 0..LANES {
                 a[l] -= b[l];
             }
-            for (ra, rb) in ga.iter_mut().zip(gb) {
+            for d in rows(both) {
                 for l in 0..LANES {
-                    ra[l] -= rb[l];
+                    ga[d][l] -= gb[d][l];
+                }
+            }
+            for d in rows(only_b) {
+                for l in 0..LANES {
+                    ga[d][l] = 0.0 - gb[d][l];
                 }
             }
         }
         Op::Mul => {
-            for (ra, rb) in ga.iter_mut().zip(gb) {
+            for d in rows(both) {
                 for l in 0..LANES {
-                    ra[l] = ra[l] * b[l] + a[l] * rb[l];
+                    ga[d][l] = ga[d][l] * b[l] + a[l] * gb[d][l];
+                }
+            }
+            for d in rows(only_a) {
+                for l in 0..LANES {
+                    ga[d][l] *= b[l];
+                }
+            }
+            for d in rows(only_b) {
+                for l in 0..LANES {
+                    ga[d][l] = a[l] * gb[d][l];
                 }
             }
             for l in 0..LANES {
@@ -246,9 +299,19 @@ fn binary(op: Op, a: &mut Lanes, b: &Lanes, ga: &mut [Lanes], gb: &[Lanes]) {
                 q[l] = a[l] / b[l];
                 inv[l] = 1.0 / b[l];
             }
-            for (ra, rb) in ga.iter_mut().zip(gb) {
+            for d in rows(both) {
                 for l in 0..LANES {
-                    ra[l] = (ra[l] - q[l] * rb[l]) * inv[l];
+                    ga[d][l] = (ga[d][l] - q[l] * gb[d][l]) * inv[l];
+                }
+            }
+            for d in rows(only_a) {
+                for l in 0..LANES {
+                    ga[d][l] *= inv[l];
+                }
+            }
+            for d in rows(only_b) {
+                for l in 0..LANES {
+                    ga[d][l] = (0.0 - q[l] * gb[d][l]) * inv[l];
                 }
             }
             *a = q;
@@ -256,14 +319,20 @@ fn binary(op: Op, a: &mut Lanes, b: &Lanes, ga: &mut [Lanes], gb: &[Lanes]) {
         _ => {
             // a^b = exp(b·ln a), as `Jet::pow` on `Dual`: ln a carries the
             // slope 1/a, b·ln a the product rule, and the result the
-            // slope a^b.
+            // slope a^b. The rows made whole first (it is rare).
+            for d in rows(only_b) {
+                ga[d] = ZERO;
+            }
+            for d in rows(only_a) {
+                gb[d] = ZERO;
+            }
             for l in 0..LANES {
                 let (ln_a, inv_a, _) = Func::Ln.with_derivatives(a[l]);
                 let v = a[l].powf(b[l]);
-                for (ra, rb) in ga.iter_mut().zip(gb) {
-                    let slope_ln = ra[l] * inv_a;
-                    let m = rb[l] * ln_a + b[l] * slope_ln;
-                    ra[l] = m * v;
+                for d in rows(ma | mb) {
+                    let slope_ln = ga[d][l] * inv_a;
+                    let m = gb[d][l] * ln_a + b[l] * slope_ln;
+                    ga[d][l] = m * v;
                 }
                 a[l] = v;
             }
@@ -359,7 +428,7 @@ mod tests {
     }
 
     #[test]
-    fn a_block_is_bit_for_bit_the_scalar_interpreter() {
+    fn a_block_rounds_as_the_scalar_interpreter() {
         let names = Names::space(&[]);
         let pts = points();
         let x: [Lanes; 3] = std::array::from_fn(|i| std::array::from_fn(|l| pts[l][i]));
@@ -373,11 +442,19 @@ mod tests {
                 let want: Dual = f.interpreted_gradient(p);
                 let got = [value[l], gradient[0][l], gradient[1][l], gradient[2][l]];
                 let want = [want.v, want.g[0], want.g[1], want.g[2]];
-                for (g, w) in got.iter().zip(want) {
+                if want.iter().any(|w| w.is_nan()) {
+                    // A NaN slope spreads to every row of the scalar
+                    // machine (0·NaN); a row the value does not depend on
+                    // stays 0 here. Either way the point is not finite.
                     assert!(
-                        g.to_bits() == w.to_bits() || (g.is_nan() && w.is_nan()),
+                        got.iter().any(|g| g.is_nan()),
                         "{source} at {p:?}: block {got:?}, scalar {want:?}"
                     );
+                    continue;
+                }
+                for (g, w) in got.iter().zip(want) {
+                    // Equal, a zero's sign aside.
+                    assert!(g == &w, "{source} at {p:?}: block {got:?}, scalar {want:?}");
                 }
             }
         }

@@ -9,7 +9,8 @@
 //! instructions decoded once per block), the other point by point, and the
 //! field `∇K × ∇H + k·φ′(K)·(∇H·∇K ∇H − ‖∇H‖² ∇K)` is put together lane by
 //! lane with the scalar field's operations in the scalar field's order: a
-//! lane is bit for bit what [`VectorField::eval`] returns at its point.
+//! lane is what [`VectorField::eval`] returns at its point, bit for bit up
+//! to the sign of a zero.
 
 use super::CustomSystem;
 use crate::base::expr::{BlockScratch, Formula, LANES, Lanes};
@@ -182,7 +183,7 @@ mod tests {
     }
 
     #[test]
-    fn every_preset_s_block_field_is_its_scalar_field_bit_for_bit() {
+    fn every_preset_s_block_field_is_its_scalar_field() {
         for p in PRESETS {
             for gain in [0.0, 1.0] {
                 check(&p.spec().compile(gain).expect("compiles"), p.key);

@@ -7,7 +7,7 @@
 //! the heap at each point. Here `∇H`, `∇C` and every kept `∇Kⱼ` come from the
 //! block stack machine ([`Formula::gradient_block`], `n` gradient rows), the
 //! formulas of `Π` from the same machine with no gradient rows (constant
-//! entries cost nothing), and `Π∇H − k‖∇H‖²P∇C` is put together lane by lane
+//! entries cost nothing, `±xᵥ` entries a product), and `Π∇H − k‖∇H‖²P∇C` is put together lane by lane
 //! with the scalar field's modified Gram–Schmidt, in its order. A vector the
 //! scalar code leaves out of the basis (zero, not finite, or in the span
 //! already) is a zero row in that lane, which subtracts nothing. The result
@@ -15,7 +15,7 @@
 //! differently: a test holds every preset to 1e-14).
 
 use super::{Entry, PoissonSystem};
-use crate::base::expr::{BlockScratch, LANES, Lanes};
+use crate::base::expr::{BlockScratch, Formula, LANES, Lanes, Op};
 
 const ZERO: Lanes = [0.0; LANES];
 
@@ -51,6 +51,19 @@ fn subtract_along(q: &[Lanes], r: &mut [Lanes]) {
         for l in 0..LANES {
             ri[l] -= along[l] * qi[l];
         }
+    }
+}
+
+/// `(v, c)` where the formula is the variable `v` times `c` (`xᵥ`, `−xᵥ`,
+/// `c·xᵥ` as compiled), whose value `xᵥ·c` rounds as the machine's (a
+/// negation and a product by ±1 are exact).
+#[inline(always)]
+fn scaled_variable(f: &Formula) -> Option<(usize, f64)> {
+    match *f.tape() {
+        [Op::Var(v)] => Some((usize::from(v), 1.0)),
+        [Op::Var(v), Op::Neg] => Some((usize::from(v), -1.0)),
+        [Op::Var(v), Op::Scale(c)] => Some((usize::from(v), c)),
+        _ => None,
     }
 }
 
@@ -91,6 +104,16 @@ impl PoissonSystem {
                         }
                     }
                     Entry::Formula(f) => {
+                        if let Some((v, c)) = scaled_variable(f)
+                            && let Some(xv) = x.get(v)
+                        {
+                            // `±xᵥ` or `c·xᵥ` (most of a Lie–Poisson Π):
+                            // the value without the machine, rounded alike.
+                            for l in 0..LANES {
+                                row[l] += (xv[l] * c) * gh[j][l];
+                            }
+                            continue;
+                        }
                         f.gradient_block(x, stack, &mut value, &mut []);
                         for l in 0..LANES {
                             row[l] += value[l] * gh[j][l];
