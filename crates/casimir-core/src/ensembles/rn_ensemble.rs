@@ -2,7 +2,7 @@
 //! blocks of [`LANES`] particles, the field of each block on the block
 //! machine ([`PoissonSystem::field_block`]), the loops with the widest
 //! vectors the CPU has ([`crate::ensembles::wide`]). What the formula benchmark's (d)
-//! measures, and the kernel a cloud on ℝⁿ steps with.
+//! measures, and the kernel for a cloud on ℝⁿ (the app has none yet).
 
 use crate::base::expr::{LANES, Lanes};
 use crate::ensembles::wide::wide_fn;
