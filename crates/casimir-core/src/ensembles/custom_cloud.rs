@@ -217,7 +217,7 @@ wide_fn!(
     /// are dropped). A particle whose next state is not finite stays where
     /// it was for the rest of the call, as [`CustomCloud::advance`]
     /// documents. The loops run with the widest vectors the CPU has
-    /// ([`crate::ensembles::wide`]), which round as the scalar field does.
+    /// (`ensembles/wide.rs`), which round as the scalar field does.
     pub fn rk4_block(
         system: &CustomSystem,
         block: &mut [Vector<3>],

@@ -1,7 +1,7 @@
 //! Many starts of a system on ℝⁿ stepped together: fixed-step RK4 over
 //! blocks of [`LANES`] particles, the field of each block on the block
 //! machine ([`PoissonSystem::field_block`]), the loops with the widest
-//! vectors the CPU has ([`crate::ensembles::wide`]). What the formula benchmark's (d)
+//! vectors the CPU has (`ensembles/wide.rs`). What the formula benchmark's (d)
 //! measures, and the kernel for a cloud on ℝⁿ (the app has none yet).
 
 use crate::base::expr::{LANES, Lanes};
