@@ -65,8 +65,11 @@ tests/slurm/run.sh target/debug/casimir
 # (what WebGL2, VMs and remote desktops are like), against the same
 # references. tests/backends.rs (in the run above) draws both in one process.
 step "picture tests on GL (WGPU_BACKEND=gl: Mesa's llvmpipe through EGL)"
-WGPU_BACKEND=gl WGPU_ADAPTER_NAME=llvmpipe cargo test --test snapshots --test cloud_gpu --test typed_gpu -- --include-ignored
-WGPU_BACKEND=gl WGPU_ADAPTER_NAME=llvmpipe cargo test --test cli -- --ignored
+# --workspace: the features the first `cargo test --workspace` resolved, so
+# its build is reused (without it wgpu, winit and egui were compiled a second
+# time, for another feature set: most of this step's 17 minutes).
+WGPU_BACKEND=gl WGPU_ADAPTER_NAME=llvmpipe cargo test --workspace --test snapshots --test cloud_gpu --test typed_gpu -- --include-ignored
+WGPU_BACKEND=gl WGPU_ADAPTER_NAME=llvmpipe cargo test --workspace --test cli -- --ignored
 
 step "casimir-core with the serde feature"
 cargo check -p casimir-core --features serde --quiet
