@@ -77,12 +77,14 @@ cargo check -p casimir-core --features serde --quiet
 step "cargo doc -D warnings"
 RUSTDOCFLAGS="-D warnings" cargo doc --workspace --no-deps --quiet
 
-step "wasm32 build of casimir-core"
-build_wasm -p casimir-core
-echo "casimir-core builds for wasm32-unknown-unknown ($WASM_TARGET_DIR)"
-
-if [ "${CASIMIR_SKIP_BROWSER:-0}" != 1 ]; then
-  step "web build (scripts/web.sh --build-only)"
+if [ "${CASIMIR_SKIP_BROWSER:-0}" = 1 ]; then
+  # The web build below compiles casimir-core for wasm32 as part of each
+  # module; without it, the core alone.
+  step "wasm32 build of casimir-core"
+  build_wasm -p casimir-core
+  echo "casimir-core builds for wasm32-unknown-unknown ($WASM_TARGET_DIR)"
+else
+  step "web build (scripts/web.sh --build-only; casimir-core for wasm32 within it)"
   scripts/web.sh --build-only
   step "browser test (headless Chromium: WebGL2 and WebGPU)"
   ensure_node_modules

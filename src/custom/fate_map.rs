@@ -2,7 +2,9 @@
 //! grid of the level seen from the origin
 //! ([`casimir_core::custom_fate::grid_start`]: a cell's start is where the
 //! ray in its direction first meets `H = h` in the view cube), each start
-//! classified by the core's [`casimir_core::custom_fate::classify`], and the
+//! classified as the core's [`casimir_core::custom_fate::classify`] does,
+//! 32 cells at a time in lock step ([`casimir_core::lockstep::Flock`], kept
+//! between frames, so a cell's fate is bit for bit `classify`'s), and the
 //! grid handed to the renderer as the same per-fragment texture as the rigid
 //! body's map ([`crate::render::FateTexture`]). The surface shader reads a
 //! fragment's cell from the direction of its point from the origin, so on
@@ -23,8 +25,10 @@ use std::sync::Arc;
 
 use casimir_core::custom::CustomSystem;
 use casimir_core::custom_fate::{
-    CustomFate, CustomSettler, classify, grid_start, meets_level_again,
+    CustomFate, CustomSettler, CycleWatch, RTOL, at_once, grid_start, meets_level_again, outcome,
+    settle_test,
 };
+use casimir_core::lockstep::Flock;
 
 use crate::custom::levels::LevelMesh;
 use crate::render::draw_data::LevelSurface;
@@ -110,8 +114,14 @@ pub struct TypedFateMap {
     h: f64,
     view: f64,
     level: usize,
-    cells: Vec<Cell>,
+    /// The level's cells, row by row (`None`: not known yet).
+    cells: Vec<Option<Cell>>,
     starts: Vec<Option<[f64; 3]>>,
+    /// Cells known, and cells handed to the flock or known at once.
+    known: usize,
+    opened: usize,
+    /// The level's runs under way, in lock step (kept between frames).
+    flock: Option<Flock<CycleWatch>>,
     equilibria: Arc<Vec<[f64; 3]>>,
     /// The last complete level.
     pub done: Option<TypedMapLevel>,
@@ -141,57 +151,92 @@ impl TypedFateMap {
             self.equilibria = Arc::new(written(&equilibria));
             self.system = Some(Arc::clone(system));
         }
-        let (Some(system), Some(settler)) = (&self.system, &self.settler) else {
+        let (Some(system), Some(settler)) = (self.system.clone(), self.settler.clone()) else {
             return;
         };
+        let (system, settler) = (&*system, &settler);
         let clock = web_time::Instant::now();
-        // At least one cell a call, then as many as the budget allows.
+        let mut flock = self.flock.take().unwrap_or_else(|| Flock::new(RTOL, T_MAX));
+        let mut look = settle_test(system, settler);
+        // At least one round a call, then as many as the budget allows.
+        let mut rounds = 0u32;
         while let Some(&(rows, cols)) = LEVELS.get(self.level) {
             if !self.h.is_finite() {
                 return;
             }
-            let n = self.cells.len();
-            let start = grid_start(
-                system,
-                self.h,
-                self.view,
-                (rows, cols),
-                (n / cols, n % cols),
-            )
-            .filter(|x| !meets_level_again(system, x, self.h, self.view));
-            let cell = start.map(|x| {
-                let o = classify(system, settler, &x, T_MAX);
-                (o.fate, o.t_settle)
-            });
-            self.cells.push(cell);
-            self.starts.push(start);
-            if self.cells.len() == rows * cols {
-                let mut counts = [0; 8];
-                for c in &self.cells {
-                    counts[usize::from(c.map_or(0, |c| code_of(c.0)))] += 1;
-                }
-                self.done = Some(TypedMapLevel {
-                    id: NEXT_ID.fetch_add(1, std::sync::atomic::Ordering::Relaxed),
-                    size: (rows, cols),
-                    fates: Arc::new(texture(rows, cols, &self.cells)),
-                    counts,
-                    cells: Arc::new(
-                        self.starts
-                            .iter()
-                            .zip(&self.cells)
-                            .map(|(x, c)| x.zip(*c).map(|(x, (f, t))| (x, f, t)))
-                            .collect(),
-                    ),
-                    equilibria: Arc::clone(&self.equilibria),
-                });
-                self.cells.clear();
-                self.starts.clear();
-                self.level += 1;
+            if self.cells.is_empty() {
+                self.cells = vec![None; rows * cols];
+                self.starts = vec![None; rows * cols];
+                (self.known, self.opened) = (0, 0);
             }
-            if clock.elapsed().as_secs_f64() > budget_s {
-                return;
+            while flock.has_room() && self.opened < rows * cols {
+                let n = self.opened;
+                self.opened += 1;
+                let start = grid_start(
+                    system,
+                    self.h,
+                    self.view,
+                    (rows, cols),
+                    (n / cols, n % cols),
+                )
+                .filter(|x| !meets_level_again(system, x, self.h, self.view));
+                self.starts[n] = start;
+                let known = match start {
+                    None => Some(None),
+                    Some(x) => match at_once(system, settler, &x) {
+                        Some(o) => Some(Some((o.fate, o.t_settle))),
+                        None => flock.add(n, x, CycleWatch::default()).err().map(|_| None),
+                    },
+                };
+                if let Some(cell) = known {
+                    self.cells[n] = Some(cell);
+                    self.known += 1;
+                }
+            }
+            if !flock.is_empty() {
+                let (cells, known, starts) = (&mut self.cells, &mut self.known, &self.starts);
+                flock.round(system, &mut look, &mut |n, verdict| {
+                    let o = outcome(&starts[n].unwrap_or([f64::NAN; 3]), verdict);
+                    cells[n] = Some(Some((o.fate, o.t_settle)));
+                    *known += 1;
+                });
+                rounds += 1;
+            }
+            if self.known == rows * cols {
+                self.finish_level(rows, cols);
+            }
+            if rounds.is_multiple_of(32) && clock.elapsed().as_secs_f64() > budget_s {
+                break;
             }
         }
+        self.flock = Some(flock);
+    }
+
+    /// Hands the complete level over ([`TypedFateMap::done`]) and moves to
+    /// the next.
+    fn finish_level(&mut self, rows: usize, cols: usize) {
+        let cells: Vec<Cell> = self.cells.iter().map(|c| c.flatten()).collect();
+        let mut counts = [0; 8];
+        for c in &cells {
+            counts[usize::from(c.map_or(0, |c| code_of(c.0)))] += 1;
+        }
+        self.done = Some(TypedMapLevel {
+            id: NEXT_ID.fetch_add(1, std::sync::atomic::Ordering::Relaxed),
+            size: (rows, cols),
+            fates: Arc::new(texture(rows, cols, &cells)),
+            counts,
+            cells: Arc::new(
+                self.starts
+                    .iter()
+                    .zip(&cells)
+                    .map(|(x, c)| x.zip(*c).map(|(x, (f, t))| (x, f, t)))
+                    .collect(),
+            ),
+            equilibria: Arc::clone(&self.equilibria),
+        });
+        self.cells.clear();
+        self.starts.clear();
+        self.level += 1;
     }
 
     /// Whether every level is done.
@@ -239,7 +284,7 @@ impl TypedFateMap {
     pub fn progress(&self) -> Option<((usize, usize), f64)> {
         LEVELS
             .get(self.level)
-            .map(|&(r, c)| ((r, c), self.cells.len() as f64 / (r * c) as f64))
+            .map(|&(r, c)| ((r, c), self.known as f64 / (r * c) as f64))
     }
 
     /// Draws the last complete level on `energy`, the level surface, in

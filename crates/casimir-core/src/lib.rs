@@ -47,7 +47,8 @@ pub mod verify;
 pub use base::{error, expr, vector};
 pub use dissipation::system;
 pub use ensembles::{
-    cloud, custom_cloud, custom_fate, ensemble, fate, fate_grid, poisson_fate, rn_ensemble,
+    cloud, custom_cloud, custom_fate, ensemble, fate, fate_grid, lockstep, poisson_fate,
+    rn_ensemble,
 };
 pub use integrators::trajectory;
 pub use runs::{attitude, poisson_run, simulation, top_attitude};

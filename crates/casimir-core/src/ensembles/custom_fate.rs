@@ -23,6 +23,7 @@ use crate::base::vector::{Vector, norm, sub};
 use crate::ensembles::custom_cloud::{onto_custom_level, settle_tolerance};
 use crate::ensembles::fate::{SAMPLE_DT, follow, on_threads};
 use crate::ensembles::fate_grid::{cell_angles, unit};
+use crate::ensembles::lockstep;
 use crate::systems::custom::{CustomSystem, Equilibrium};
 
 /// How long `∇C ∥ ∇H` must hold, away from the equilibria, for a cycle.
@@ -267,58 +268,98 @@ pub fn classify(
     x0: &Vector<3>,
     t_max: f64,
 ) -> CustomOutcome {
-    let unsettled = CustomOutcome {
-        start: *x0,
-        fate: CustomFate::Unsettled,
-        t_settle: -1.0,
+    if let Some(known) = at_once(system, settler, x0) {
+        return known;
+    }
+    let mut look = settle_test(system, settler);
+    let mut watch = CycleWatch::default();
+    let verdict = follow(system, x0, t_max, RTOL, |x| look(&mut watch, x));
+    outcome(x0, verdict)
+}
+
+/// The relative tolerance every start is followed at.
+pub const RTOL: f64 = 1e-9;
+
+/// The outcome of a start that needs no run: at an equilibrium already, or
+/// a system without dissipation (where nothing settles).
+pub fn at_once(
+    system: &CustomSystem,
+    settler: &CustomSettler,
+    x0: &Vector<3>,
+) -> Option<CustomOutcome> {
+    let fate = match settler.equilibrium_at(x0) {
+        Some(k) => CustomFate::Equilibrium(k),
+        None if system.gain == 0.0 => CustomFate::Unsettled,
+        None => return None,
     };
-    if let Some(k) = settler.equilibrium_at(x0) {
-        return CustomOutcome {
-            start: *x0,
-            fate: CustomFate::Equilibrium(k),
-            t_settle: 0.0,
-        };
-    }
-    if system.gain == 0.0 {
-        return unsettled;
-    }
+    let t_settle = if fate == CustomFate::Unsettled {
+        -1.0
+    } else {
+        0.0
+    };
+    Some(CustomOutcome {
+        start: *x0,
+        fate,
+        t_settle,
+    })
+}
+
+/// What the settle test remembers between samples: the time so far and
+/// the run of samples that looked like a cycle.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct CycleWatch {
+    t: f64,
+    aligned: u32,
+    since: f64,
+}
+
+/// The look at every sample (module docs): a verdict with the time it
+/// holds from, or `None` to go on.
+pub fn settle_test<'a>(
+    system: &'a CustomSystem,
+    settler: &'a CustomSettler,
+) -> impl FnMut(&mut CycleWatch, &Vector<3>) -> Option<(CustomFate, f64)> + 'a {
     let needed = CustomSettler::cycle_samples();
-    let mut aligned = 0u32;
-    let mut since = 0.0;
-    let mut t = 0.0;
     let bound = settler.bound();
-    let verdict = follow(system, x0, t_max, 1e-9, |x| {
-        t += SAMPLE_DT;
+    move |w, x| {
+        w.t += SAMPLE_DT;
         if x.iter().any(|v| !v.is_finite() || v.abs() > bound) {
             return Some((CustomFate::Unsettled, -1.0));
         }
         if let Some(k) = settler.equilibrium_at(x) {
-            return Some((CustomFate::Equilibrium(k), t));
+            return Some((CustomFate::Equilibrium(k), w.t));
         }
         if settler.far(x) && on_a_critical_level(system, x) {
-            if aligned == 0 {
-                since = t;
+            if w.aligned == 0 {
+                w.since = w.t;
             }
-            aligned += 1;
-            if aligned >= needed {
-                return Some((CustomFate::Cycle, since));
+            w.aligned += 1;
+            if w.aligned >= needed {
+                return Some((CustomFate::Cycle, w.since));
             }
         } else {
-            aligned = 0;
+            w.aligned = 0;
         }
         None
-    });
-    match verdict {
-        Some(((fate, t_settle), _)) => CustomOutcome {
-            start: *x0,
-            fate,
-            t_settle,
-        },
-        None => unsettled,
     }
 }
 
-/// The fate of every start, on `threads` threads (1 in wasm).
+/// A run's verdict as an outcome.
+pub fn outcome(x0: &Vector<3>, verdict: Option<((CustomFate, f64), f64)>) -> CustomOutcome {
+    let (fate, t_settle) = verdict.map_or((CustomFate::Unsettled, -1.0), |(v, _)| v);
+    CustomOutcome {
+        start: *x0,
+        fate,
+        t_settle,
+    }
+}
+
+/// The fate of every start, on `threads` threads (1 in wasm): each thread
+/// follows its share of the starts in lock step over blocks (the field a
+/// block of starts at a time, [`crate::lockstep`]) where blocks pay
+/// ([`CustomSystem::blocks_pay`]: `H` or `K` on the stack machine), else
+/// one by one; either way each start's run and fate are exactly
+/// [`classify`]'s.
 #[must_use]
 pub fn map(
     system: &CustomSystem,
@@ -327,7 +368,50 @@ pub fn map(
     t_max: f64,
     threads: usize,
 ) -> Vec<CustomOutcome> {
-    on_threads(starts, threads, |x| classify(system, settler, x, t_max))
+    let threads = threads.clamp(1, starts.len().max(1));
+    let chunk = starts.len().div_ceil(threads).max(1);
+    if !system.blocks_pay() {
+        return on_threads(starts, threads, |x| classify(system, settler, x, t_max));
+    }
+    let parts: Vec<&[Vector<3>]> = starts.chunks(chunk).collect();
+    on_threads(&parts, threads, |part| {
+        in_blocks(system, settler, part, t_max)
+    })
+    .into_iter()
+    .flatten()
+    .collect()
+}
+
+/// [`classify`] of every start, in lock step over blocks.
+fn in_blocks(
+    system: &CustomSystem,
+    settler: &CustomSettler,
+    starts: &[Vector<3>],
+    t_max: f64,
+) -> Vec<CustomOutcome> {
+    let known: Vec<Option<CustomOutcome>> =
+        starts.iter().map(|x| at_once(system, settler, x)).collect();
+    let runs: Vec<Vector<3>> = starts
+        .iter()
+        .zip(&known)
+        .filter(|(_, k)| k.is_none())
+        .map(|(x, _)| *x)
+        .collect();
+    let mut look = settle_test(system, settler);
+    let mut verdicts = lockstep::follow_all(
+        system,
+        &runs,
+        t_max,
+        RTOL,
+        |_| CycleWatch::default(),
+        &mut look,
+    )
+    .into_iter();
+    starts
+        .iter()
+        .zip(known)
+        .map(|(x, k)| k.unwrap_or_else(|| outcome(x, verdicts.next().flatten())))
+        .collect()
 }
 
 #[cfg(test)]
@@ -448,6 +532,81 @@ mod tests {
             let typed = classify(&system, &settler, x, 3000.0);
             assert_eq!(typed.fate, CustomFate::Cycle, "{x:?}");
             assert!(typed.t_settle > 0.0);
+        }
+    }
+
+    /// Every preset, a system with functions in `H`, and one whose starts
+    /// blow up: the outcomes in blocks (whether or not `map` takes blocks
+    /// for the system) are the scalar `classify`'s, to the bit, and so are
+    /// `map`'s on one thread and on three.
+    #[test]
+    fn the_block_map_is_every_start_s_own_classify() {
+        use crate::systems::custom::{PRESETS, SystemSpec};
+        let mut systems: Vec<(String, SystemSpec, Vector<3>)> = PRESETS
+            .iter()
+            .map(|p| (p.key.to_owned(), p.spec(), p.x0))
+            .collect();
+        let functions = SystemSpec {
+            hamiltonian: "x^2/8 + sin(y)^2/3 + abs(z)^3/2 + exp(-x^2)/10".into(),
+            casimir: "(x^2 + y^2 + z^2)/2".into(),
+            phi: "c + c^2/4".into(),
+            parameters: vec![],
+        };
+        systems.push(("functions".into(), functions, [0.4, -0.3, 0.6]));
+        for (name, spec, x0) in systems {
+            let system = spec.compile(1.0).expect("compiles");
+            let h = system.energy(&x0);
+            let view = view_radius(&x0);
+            let settler = CustomSettler::new(&system.equilibria(h, view), view);
+            // 70 starts: two full blocks, a short one, and a tail run
+            // point by point.
+            let (s, _) = starts(&system, &x0, 0.4, 70);
+            let want: Vec<CustomOutcome> = s
+                .iter()
+                .map(|x| classify(&system, &settler, x, 400.0))
+                .collect();
+            let blocks = in_blocks(&system, &settler, &s, 400.0);
+            for got in [
+                blocks,
+                map(&system, &settler, &s, 400.0, 1),
+                map(&system, &settler, &s, 400.0, 3),
+            ] {
+                assert_eq!(got.len(), want.len());
+                for (g, w) in got.iter().zip(&want) {
+                    assert_eq!(g.fate, w.fate, "{name}: {g:?} vs {w:?}");
+                    assert_eq!(
+                        g.t_settle.to_bits(),
+                        w.t_settle.to_bits(),
+                        "{name}: {g:?} vs {w:?}"
+                    );
+                }
+            }
+        }
+    }
+
+    /// Every sample a lane looks at is the one the scalar `follow` looks
+    /// at, to the bit, over a run that never settles (so all 2 000 samples
+    /// of each of 40 starts are compared).
+    #[test]
+    fn a_lane_samples_the_scalar_run_bit_for_bit() {
+        let (system, x0) = preset("maxwell-bloch");
+        let (s, _) = starts(&system, &x0, 0.4, 40);
+        let mut record = |seen: &mut Vec<Vector<3>>, x: &Vector<3>| {
+            seen.push(*x);
+            (seen.len() == 2000).then(|| seen.clone())
+        };
+        let got = lockstep::follow_all(&system, &s, 1000.0, RTOL, |_| Vec::new(), &mut record);
+        for (x, g) in s.iter().zip(got) {
+            let mut seen = Vec::new();
+            let want = follow(&system, x, 1000.0, RTOL, |x| record(&mut seen, x));
+            let (g, w) = (g.expect("2000 samples"), want.expect("2000 samples"));
+            assert_eq!(g.1.to_bits(), w.1.to_bits());
+            for (a, b) in g.0.iter().zip(&w.0) {
+                assert!(
+                    a.iter().zip(b).all(|(p, q)| p.to_bits() == q.to_bits()),
+                    "{a:?} vs {b:?}"
+                );
+            }
         }
     }
 }

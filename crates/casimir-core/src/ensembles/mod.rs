@@ -8,6 +8,7 @@ pub mod custom_fate;
 pub mod ensemble;
 pub mod fate;
 pub mod fate_grid;
+pub mod lockstep;
 pub mod poisson_fate;
 pub mod rn_ensemble;
 mod wide;

@@ -101,17 +101,35 @@ impl<const N: usize> Dp54<N> {
 
     /// Hairer's initial step heuristic (DOPRI5 `hinit`, order 5).
     fn initial_step<F: VectorField<N>>(&mut self, f: &F, x: &Vector<N>, k1: &Vector<N>) -> f64 {
+        let (h, x1) = self.initial_probe(x, k1);
+        let k2 = f.eval(&x1);
+        self.initial_finish(x, k1, h, &k2)
+    }
+
+    /// The first half of [`Self::initial_step`]: the trial step `h` and the
+    /// point `x + h·k1` whose field it needs.
+    pub(crate) fn initial_probe(&self, x: &Vector<N>, k1: &Vector<N>) -> (f64, Vector<N>) {
         // Norms scaled by atol + rtol·|x|, as in the error test.
         let dnf = self.scaled_norm(k1, x, x);
         let dny = self.scaled_norm(x, x, x);
-        let mut h = if dnf <= 1e-10 || dny <= 1e-10 {
+        let h = if dnf <= 1e-10 || dny <= 1e-10 {
             1e-6
         } else {
             0.01 * dny / dnf
         };
-        let x1: Vector<N> = std::array::from_fn(|i| x[i] + h * k1[i]);
-        let k2 = f.eval(&x1);
+        (h, std::array::from_fn(|i| x[i] + h * k1[i]))
+    }
+
+    /// The second half of [`Self::initial_step`], given `k2 = f(x + h·k1)`.
+    pub(crate) fn initial_finish(
+        &mut self,
+        x: &Vector<N>,
+        k1: &Vector<N>,
+        h: f64,
+        k2: &Vector<N>,
+    ) -> f64 {
         self.work.rhs_evals += 1;
+        let dnf = self.scaled_norm(k1, x, x);
         let diff: Vector<N> = std::array::from_fn(|i| k2[i] - k1[i]);
         let der2 = self.scaled_norm(&diff, x, x) / h;
         let der12 = der2.max(dnf);
@@ -120,8 +138,158 @@ impl<const N: usize> Dp54<N> {
         } else {
             (0.01 / der12).powf(1.0 / 5.0)
         };
-        h = (100.0 * h).min(h1);
+        let h = (100.0 * h).min(h1);
         if h.is_finite() && h > 0.0 { h } else { 1e-6 }
+    }
+
+    /// `k1` at `x` from the last step's FSAL stage, if that step ended at `x`.
+    pub(crate) fn cached_first_stage(&self, x: &Vector<N>) -> Option<Vector<N>> {
+        match &self.fsal {
+            Some((xs, ks)) if xs == x => Some(*ks),
+            _ => None,
+        }
+    }
+
+    /// Whether the controller has no step size yet (the first step).
+    pub(crate) fn needs_initial_step(&self) -> bool {
+        self.h <= 0.0
+    }
+
+    /// Sets the controller's first step size (from [`Self::initial_finish`]).
+    pub(crate) fn set_initial_step(&mut self, h: f64) {
+        self.h = h;
+    }
+
+    /// The controller's size for the next attempt from `t` (the caller
+    /// clips it to its `h_max`).
+    pub(crate) fn attempt(&self, t: f64) -> Result<f64, StepError> {
+        // Only the controller's own step can underflow: a tiny `h_max` (a
+        // sample time just after `t`) is a valid request and is taken as is.
+        if self.h <= f64::EPSILON * t.abs().max(1.0) * 4.0 {
+            return Err(StepError::StepUnderflow { t, h: self.h });
+        }
+        Ok(self.h)
+    }
+
+    /// The verdict on an attempt of size `h` from `(t, x)` whose seven
+    /// stages are `k` (`k[6]` the field at the new point `y`): accepted
+    /// (the controller, the dense output and FSAL updated), to be retried
+    /// with the controller's smaller step, or failed.
+    pub(crate) fn conclude(
+        &mut self,
+        t: f64,
+        x: &Vector<N>,
+        y: &Vector<N>,
+        k: &[Vector<N>; 7],
+        h: f64,
+        tries: &mut Tries,
+    ) -> Attempt<N> {
+        let [k1, _, k3, k4, k5, k6, k7] = k;
+        self.work.rhs_evals += 6;
+        let err_vec: Vector<N> = std::array::from_fn(|i| {
+            h * (E1 * k1[i] + E3 * k3[i] + E4 * k4[i] + E5 * k5[i] + E6 * k6[i] + E7 * k7[i])
+        });
+        let err = self.scaled_norm(&err_vec, x, y);
+        if !err.is_finite() || !is_finite(y) {
+            // Treat as a failed step: shrink hard and retry a few times.
+            tries.rejects += 1;
+            self.work.rejected += 1;
+            self.h = h * FAC_MIN;
+            if tries.rejects > MAX_REJECTS {
+                return Attempt::Failed(StepError::NonFinite { t });
+            }
+            tries.last_rejected = true;
+            return Attempt::Retry;
+        }
+        let fac11 = err.powf(0.2 - BETA * 0.75);
+        let fac = (fac11 / self.facold.powf(BETA) / SAFETY).clamp(1.0 / FAC_MAX, 1.0 / FAC_MIN);
+        let h_new = h / fac;
+        if err <= 1.0 {
+            self.facold = err.max(1e-4);
+            self.work.steps += 1;
+            // Continuous extension (DOPRI5 contd5).
+            let r1 = *x;
+            let r2: Vector<N> = std::array::from_fn(|i| y[i] - x[i]);
+            let r3: Vector<N> = std::array::from_fn(|i| h * k1[i] - r2[i]);
+            let r4: Vector<N> = std::array::from_fn(|i| r2[i] - h * k7[i] - r3[i]);
+            let r5: Vector<N> = std::array::from_fn(|i| {
+                h * (D1 * k1[i] + D3 * k3[i] + D4 * k4[i] + D5 * k5[i] + D6 * k6[i] + D7 * k7[i])
+            });
+            self.cont = Some([r1, r2, r3, r4, r5]);
+            self.fsal = Some((*y, *k7));
+            // A step clipped to `h_max` says nothing against the controller's
+            // own proposal, which is kept (so a tiny sample interval never
+            // drags the step size down with it).
+            let clipped = h < self.h;
+            if !clipped {
+                self.h = if tries.last_rejected {
+                    h_new.min(h)
+                } else {
+                    h_new
+                };
+            }
+            return Attempt::Accepted(Step { h, x: *y });
+        }
+        tries.rejects += 1;
+        self.work.rejected += 1;
+        if tries.rejects > MAX_REJECTS {
+            return Attempt::Failed(StepError::StepUnderflow { t, h });
+        }
+        self.h = h / (fac11 / SAFETY).min(1.0 / FAC_MIN);
+        tries.last_rejected = true;
+        Attempt::Retry
+    }
+}
+
+/// Rejections so far within one step.
+#[derive(Clone, Copy, Debug, Default)]
+pub(crate) struct Tries {
+    rejects: u32,
+    last_rejected: bool,
+}
+
+/// What [`Dp54::conclude`] decided.
+#[derive(Clone, Debug)]
+pub(crate) enum Attempt<const N: usize> {
+    /// The step is taken.
+    Accepted(Step<N>),
+    /// Try again with the controller's new, smaller step.
+    Retry,
+    /// Give up.
+    Failed(StepError),
+}
+
+/// The point of stage `s` (1 ≤ s ≤ 6: the inputs of `k2 … k6`, then the
+/// new point `y`) of a step of size `h` from `x` with stages `k[..s]`.
+#[inline]
+pub(crate) fn stage_point<const N: usize>(
+    s: usize,
+    x: &Vector<N>,
+    h: f64,
+    k: &[Vector<N>; 7],
+) -> Vector<N> {
+    let stage = |coef: &[(f64, &Vector<N>)]| -> Vector<N> {
+        std::array::from_fn(|i| x[i] + h * coef.iter().map(|(a, k)| a * k[i]).sum::<f64>())
+    };
+    match s {
+        1 => stage(&[(A21, &k[0])]),
+        2 => stage(&[(A31, &k[0]), (A32, &k[1])]),
+        3 => stage(&[(A41, &k[0]), (A42, &k[1]), (A43, &k[2])]),
+        4 => stage(&[(A51, &k[0]), (A52, &k[1]), (A53, &k[2]), (A54, &k[3])]),
+        5 => stage(&[
+            (A61, &k[0]),
+            (A62, &k[1]),
+            (A63, &k[2]),
+            (A64, &k[3]),
+            (A65, &k[4]),
+        ]),
+        _ => stage(&[
+            (A71, &k[0]),
+            (A73, &k[2]),
+            (A74, &k[3]),
+            (A75, &k[4]),
+            (A76, &k[5]),
+        ]),
     }
 }
 
@@ -134,87 +302,23 @@ impl<const N: usize> Integrator<N> for Dp54<N> {
         h_max: f64,
     ) -> Result<Step<N>, StepError> {
         let k1 = super::first_stage(&self.fsal, f, t, x, &mut self.work)?;
-        if self.h <= 0.0 {
+        if self.needs_initial_step() {
             self.h = self.initial_step(f, x, &k1);
         }
-        let mut rejects = 0;
-        let mut last_rejected = false;
+        let mut tries = Tries::default();
         loop {
-            // Only the controller's own step can underflow: a tiny `h_max` (a
-            // sample time just after `t`) is a valid request and is taken as is.
-            if self.h <= f64::EPSILON * t.abs().max(1.0) * 4.0 {
-                return Err(StepError::StepUnderflow { t, h: self.h });
+            let h = self.attempt(t)?.min(h_max);
+            let mut k = [k1; 7];
+            for s in 1..6 {
+                k[s] = f.eval(&stage_point(s, x, h, &k));
             }
-            let h = self.h.min(h_max);
-            let stage = |coef: &[(f64, &Vector<N>)]| -> Vector<N> {
-                std::array::from_fn(|i| x[i] + h * coef.iter().map(|(a, k)| a * k[i]).sum::<f64>())
-            };
-            let k2 = f.eval(&stage(&[(A21, &k1)]));
-            let k3 = f.eval(&stage(&[(A31, &k1), (A32, &k2)]));
-            let k4 = f.eval(&stage(&[(A41, &k1), (A42, &k2), (A43, &k3)]));
-            let k5 = f.eval(&stage(&[(A51, &k1), (A52, &k2), (A53, &k3), (A54, &k4)]));
-            let k6 = f.eval(&stage(&[
-                (A61, &k1),
-                (A62, &k2),
-                (A63, &k3),
-                (A64, &k4),
-                (A65, &k5),
-            ]));
-            let y = stage(&[(A71, &k1), (A73, &k3), (A74, &k4), (A75, &k5), (A76, &k6)]);
-            let k7 = f.eval(&y);
-            self.work.rhs_evals += 6;
-            let err_vec: Vector<N> = std::array::from_fn(|i| {
-                h * (E1 * k1[i] + E3 * k3[i] + E4 * k4[i] + E5 * k5[i] + E6 * k6[i] + E7 * k7[i])
-            });
-            let err = self.scaled_norm(&err_vec, x, &y);
-            if !err.is_finite() || !is_finite(&y) {
-                // Treat as a failed step: shrink hard and retry a few times.
-                rejects += 1;
-                self.work.rejected += 1;
-                self.h = h * FAC_MIN;
-                if rejects > MAX_REJECTS {
-                    return Err(StepError::NonFinite { t });
-                }
-                last_rejected = true;
-                continue;
+            let y = stage_point(6, x, h, &k);
+            k[6] = f.eval(&y);
+            match self.conclude(t, x, &y, &k, h, &mut tries) {
+                Attempt::Accepted(step) => return Ok(step),
+                Attempt::Retry => {}
+                Attempt::Failed(e) => return Err(e),
             }
-            let fac11 = err.powf(0.2 - BETA * 0.75);
-            let fac = (fac11 / self.facold.powf(BETA) / SAFETY).clamp(1.0 / FAC_MAX, 1.0 / FAC_MIN);
-            let h_new = h / fac;
-            if err <= 1.0 {
-                self.facold = err.max(1e-4);
-                self.work.steps += 1;
-                // Continuous extension (DOPRI5 contd5).
-                let r1 = *x;
-                let r2: Vector<N> = std::array::from_fn(|i| y[i] - x[i]);
-                let r3: Vector<N> = std::array::from_fn(|i| h * k1[i] - r2[i]);
-                let r4: Vector<N> = std::array::from_fn(|i| r2[i] - h * k7[i] - r3[i]);
-                let r5: Vector<N> = std::array::from_fn(|i| {
-                    h * (D1 * k1[i]
-                        + D3 * k3[i]
-                        + D4 * k4[i]
-                        + D5 * k5[i]
-                        + D6 * k6[i]
-                        + D7 * k7[i])
-                });
-                self.cont = Some([r1, r2, r3, r4, r5]);
-                self.fsal = Some((y, k7));
-                // A step clipped to `h_max` says nothing against the controller's
-                // own proposal, which is kept (so a tiny sample interval never
-                // drags the step size down with it).
-                let clipped = h < self.h;
-                if !clipped {
-                    self.h = if last_rejected { h_new.min(h) } else { h_new };
-                }
-                return Ok(Step { h, x: y });
-            }
-            rejects += 1;
-            self.work.rejected += 1;
-            if rejects > MAX_REJECTS {
-                return Err(StepError::StepUnderflow { t, h });
-            }
-            self.h = h / (fac11 / SAFETY).min(1.0 / FAC_MIN);
-            last_rejected = true;
         }
     }
 

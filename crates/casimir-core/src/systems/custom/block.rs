@@ -55,6 +55,15 @@ pub const FIELD_LANES: usize = 2 * LANES;
 pub type FieldLanes = [f64; FIELD_LANES];
 
 impl CustomSystem {
+    /// Whether a block of points costs less than as many single points:
+    /// where `H` or `K` runs on the stack machine. A polynomial `H` and `K`
+    /// already take a fast path at one point, and [`CustomSystem::eval_block`]
+    /// goes point by point for them.
+    #[must_use]
+    pub fn blocks_pay(&self) -> bool {
+        !(self.h.has_fast_gradient() && self.k.has_fast_gradient())
+    }
+
     /// `ẋ` at the [`FIELD_LANES`] points of `x` (coordinate `i` of point
     /// `l` is `x[i][l]`) into `out`, each lane exactly [`VectorField::eval`]
     /// at its point (module docs).
