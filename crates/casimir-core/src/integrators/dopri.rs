@@ -175,6 +175,7 @@ impl<const N: usize> Dp54<N> {
     /// stages are `k` (`k[6]` the field at the new point `y`): accepted
     /// (the controller, the dense output and FSAL updated), to be retried
     /// with the controller's smaller step, or failed.
+    #[inline(always)]
     pub(crate) fn conclude(
         &mut self,
         t: f64,
@@ -261,7 +262,7 @@ pub(crate) enum Attempt<const N: usize> {
 
 /// The point of stage `s` (1 ≤ s ≤ 6: the inputs of `k2 … k6`, then the
 /// new point `y`) of a step of size `h` from `x` with stages `k[..s]`.
-#[inline]
+#[inline(always)]
 pub(crate) fn stage_point<const N: usize>(
     s: usize,
     x: &Vector<N>,
@@ -308,10 +309,13 @@ impl<const N: usize> Integrator<N> for Dp54<N> {
         let mut tries = Tries::default();
         loop {
             let h = self.attempt(t)?.min(h_max);
+            // Unrolled, so that each stage's coefficients are constants.
             let mut k = [k1; 7];
-            for s in 1..6 {
-                k[s] = f.eval(&stage_point(s, x, h, &k));
-            }
+            k[1] = f.eval(&stage_point(1, x, h, &k));
+            k[2] = f.eval(&stage_point(2, x, h, &k));
+            k[3] = f.eval(&stage_point(3, x, h, &k));
+            k[4] = f.eval(&stage_point(4, x, h, &k));
+            k[5] = f.eval(&stage_point(5, x, h, &k));
             let y = stage_point(6, x, h, &k);
             k[6] = f.eval(&y);
             match self.conclude(t, x, &y, &k, h, &mut tries) {
