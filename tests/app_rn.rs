@@ -180,3 +180,75 @@ fn the_refined_slice_is_the_whole_grid_s() {
         "{followed} followed: the refinement saves nothing"
     );
 }
+
+/// Runs the "Across a parameter" window's sweep of the system shown over
+/// `name` from `a` to `b` (3 values) to the end, and checks its rows are
+/// `casimir sweep --preset`'s: the core's sweep with the CLI's defaults.
+fn sweep_window(app: &mut CasimirApp, name: &str, a: f64, b: f64) {
+    use casimir::live::sweep_job::{FORMULA_RADIUS, FORMULA_STARTS, SweepJob};
+    use casimir_core::studies::formula_sweep::{FormulaSweep, Text};
+    use casimir_core::sweep::Range;
+    use casimir_core::unified::fates::Starts;
+    let (system, x0) = app.shown_system().unwrap();
+    assert!(SweepJob::formula_parameters(&system).contains(&name.to_owned()));
+    app.sweep.formula_parameter = name.to_owned();
+    (app.sweep.start, app.sweep.end, app.sweep.count) = (a, b, 3);
+    app.sweep.begin_formula(&system, &x0, app.run.setting());
+    assert!(app.sweep.error.is_none(), "{:?}", app.sweep.error);
+    let clock = std::time::Instant::now();
+    while !app.sweep.finished() {
+        assert!(clock.elapsed().as_secs() < 600, "the sweep does not finish");
+        std::thread::sleep(std::time::Duration::from_millis(20));
+        app.sweep.step(None);
+    }
+    let range = Range {
+        start: a,
+        end: b,
+        count: 3,
+    };
+    let cli = FormulaSweep {
+        text: Text::of(&system).unwrap(),
+        gain: system.gain(),
+        x0,
+        parameter: name.to_owned(),
+        range,
+        starts: Starts::Count(FORMULA_STARTS),
+        radius: FORMULA_RADIUS,
+        axes: (0, 1),
+        t_max: casimir::live::sweep_job::APP_T_MAX,
+    };
+    assert_eq!(app.sweep.rows, cli.rows(&[0, 1, 2], 1));
+    assert!(app.sweep.rows.iter().all(|r| r.error.is_none()));
+}
+
+/// The sweep window on ℝⁿ (the rotor's `k`) and on a typed system (the
+/// rigid body typed, its `I2`): computed on a thread, the CLI's rows, and
+/// a click on the last value loads the system at that value.
+#[test]
+fn the_sweep_window_sweeps_the_system_shown() {
+    use casimir_core::unified::System;
+    let mut app = CasimirApp::paper();
+    app.load_hash("#rn=rotor");
+    sweep_window(&mut app, "k", 0.2, 0.8);
+    assert!(app.load_sweep_value(2));
+    let Ok((System::Poisson(_, spec), _)) = app.shown_system() else {
+        panic!("the rotor is still shown")
+    };
+    assert!(spec.parameters.contains(&("k".to_owned(), 0.8)), "{spec:?}");
+
+    let mut app = CasimirApp::paper();
+    app.load_hash("#system=rigid-body");
+    sweep_window(&mut app, "I2", 1.2, 3.0);
+    assert!(app.load_sweep_value(2));
+    let Ok((System::Typed(_, spec), _)) = app.shown_system() else {
+        panic!("a typed system is still shown")
+    };
+    assert!(
+        spec.parameters.contains(&("I2".to_owned(), 3.0)),
+        "{spec:?}"
+    );
+    // The rigid body built in keeps its own parameters (no formulas).
+    let app = CasimirApp::paper();
+    let (system, _) = app.shown_system().unwrap();
+    assert!(casimir::live::sweep_job::SweepJob::formula_parameters(&system).is_empty());
+}

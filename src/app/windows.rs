@@ -195,12 +195,21 @@ impl CasimirApp {
     /// in a few starts per frame ([`crate::live::sweep_job`]), and a click on
     /// a value loading that setting with its fate map.
     pub(super) fn show_sweep(&mut self, ui: &egui::Ui) {
-        use casimir_core::sweep::Parameter;
         if !self.sweep.open {
             return;
         }
         self.sweep.step(None);
         let (done, total) = self.sweep.progress();
+        let shown = self.shown_system();
+        let formula_names = shown
+            .as_ref()
+            .map(|(s, _)| crate::live::sweep_job::SweepJob::formula_parameters(s))
+            .unwrap_or_default();
+        let run_hint = if formula_names.is_empty() {
+            "classify every start of a 16×32 grid of this level for each value (DP5(4) to t = 3000)"
+        } else {
+            "classify 200 starts within 0.3·|x0| of x0 on this level for each value (to t = 3000), as casimir sweep --preset does"
+        };
         let mut open = true;
         let mut run = false;
         let mut load = None;
@@ -210,15 +219,7 @@ impl CasimirApp {
             .default_size([600.0, 440.0])
             .show(ui.ctx(), |ui| {
                 ui.horizontal(|ui| {
-                    egui::ComboBox::from_id_salt("sweep-parameter")
-                        .selected_text(job.parameter.name())
-                        .show_ui(ui, |ui| {
-                            for p in [Parameter::M0, Parameter::Inertia(0), Parameter::Inertia(1), Parameter::Inertia(2), Parameter::Gain] {
-                                ui.selectable_value(&mut job.parameter, p, p.name());
-                            }
-                        })
-                        .response
-                        .on_hover_text("the parameter that moves (m0 puts Case I or II into Case III)");
+                    parameter_picker(ui, job, &formula_names);
                     ui.label("from");
                     ui.add(egui::DragValue::new(&mut job.start).speed(0.01))
                         .on_hover_text("the first value");
@@ -228,16 +229,20 @@ impl CasimirApp {
                     ui.label("values");
                     ui.add(egui::DragValue::new(&mut job.count).range(2..=65))
                         .on_hover_text("how many values, evenly spaced from the first to the last");
-                    run = ui
-                        .button("Run")
-                        .on_hover_text("classify every start of a 16×32 grid of this level for each value (DP5(4) to t = 3000)")
-                        .clicked();
+                    run = ui.button("Run").on_hover_text(run_hint).clicked();
                 });
                 if let Some(e) = &job.error {
                     ui.label(egui::RichText::new(e).color(egui::Color32::from_rgb(190, 30, 30)));
                 }
                 let title = format!("{done}/{total} values; click one to load it");
-                if let Some(x) = crate::ui::sweep::show(ui, &job.rows, job.parameter.name(), egui::vec2(580.0, 360.0), &title) {
+                let name = if job.is_formula() {
+                    job.formula_parameter.as_str()
+                } else {
+                    job.parameter.name()
+                };
+                if let Some(x) =
+                    crate::ui::sweep::show(ui, &job.rows, name, egui::vec2(580.0, 360.0), &title)
+                {
                     // The nearest value computed.
                     load = job
                         .rows
@@ -248,7 +253,10 @@ impl CasimirApp {
             });
         self.sweep.open = open;
         if run {
-            self.sweep.begin(self.run.setting());
+            match &shown {
+                Ok((system, x0)) => self.sweep.begin_formula(system, x0, self.run.setting()),
+                Err(e) => self.sweep.error = Some(e.clone()),
+            }
         }
         if let Some(index) = load {
             self.load_sweep_value(index);
@@ -261,6 +269,14 @@ impl CasimirApp {
     /// Loads the sweep's value `index` (a click on the curves): its setting,
     /// with the fate map on the ellipsoid. Returns whether there was one.
     pub fn load_sweep_value(&mut self, index: usize) -> bool {
+        if self.sweep.is_formula() {
+            let Some(raw) = self.sweep.formula_setting_at(index, &self.edit.raw) else {
+                return false;
+            };
+            self.edit.raw = raw;
+            self.apply_edit();
+            return true;
+        }
         let Some(setting) = self.sweep.setting_at(index) else {
             return false;
         };
@@ -269,5 +285,45 @@ impl CasimirApp {
         self.edit.raw = raw;
         self.apply_edit();
         true
+    }
+}
+
+/// The sweep window's parameter: the rigid body's own, or for a typed or
+/// ℝⁿ system one of `formula_names` (its formula parameters and `gain`).
+fn parameter_picker(
+    ui: &mut egui::Ui,
+    job: &mut crate::live::sweep_job::SweepJob,
+    formula_names: &[String],
+) {
+    use casimir_core::sweep::Parameter;
+    if formula_names.is_empty() {
+        egui::ComboBox::from_id_salt("sweep-parameter")
+            .selected_text(job.parameter.name())
+            .show_ui(ui, |ui| {
+                for p in [
+                    Parameter::M0,
+                    Parameter::Inertia(0),
+                    Parameter::Inertia(1),
+                    Parameter::Inertia(2),
+                    Parameter::Gain,
+                ] {
+                    ui.selectable_value(&mut job.parameter, p, p.name());
+                }
+            })
+            .response
+            .on_hover_text("the parameter that moves (m0 puts Case I or II into Case III)");
+    } else {
+        if !formula_names.contains(&job.formula_parameter) {
+            job.formula_parameter = formula_names[0].clone();
+        }
+        egui::ComboBox::from_id_salt("sweep-formula-parameter")
+            .selected_text(job.formula_parameter.as_str())
+            .show_ui(ui, |ui| {
+                for name in formula_names {
+                    ui.selectable_value(&mut job.formula_parameter, name.clone(), name.as_str());
+                }
+            })
+            .response
+            .on_hover_text("a parameter of the formulas, or the gain k of the torque");
     }
 }

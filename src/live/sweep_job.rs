@@ -4,10 +4,21 @@
 //! each value's rows added when its last start is classified), so the curves
 //! fill in while the simulation runs, natively and in the single-threaded
 //! page alike. The same rows as `casimir sweep` for the same arguments.
+//!
+//! A typed system or one on ℝⁿ is swept over one of its formula parameters
+//! (or the gain) by [`casimir_core::studies::formula_sweep`]: the chain of
+//! attractors once, then each value's table of fates, on a thread of its
+//! own (a value's table is one call, too long for a frame), its rows sent to
+//! the window as each value is done. They are `casimir sweep --preset`'s
+//! rows for the same arguments (200 starts within 0.3·|x0| of x0). The page
+//! has one thread, so there the window says so and points to the CLI.
 
 use casimir_core::Setting;
 use casimir_core::fate::Outcome;
-use casimir_core::sweep::{Parameter, Row, Starts, Sweep, Value};
+use casimir_core::studies::formula_sweep::{FormulaSweep, Text};
+use casimir_core::sweep::{Parameter, Row, Starts, Sweep, Value, parse_named};
+use casimir_core::unified::System;
+use casimir_core::unified::fates::Starts as FormulaStarts;
 
 /// The grid of each value in the app (the CLI's `--grid` is the user's).
 pub const APP_GRID: (usize, usize) = (16, 32);
@@ -15,6 +26,20 @@ pub const APP_GRID: (usize, usize) = (16, 32);
 pub const APP_T_MAX: f64 = 3000.0;
 /// The time a frame gives the sweep.
 const FRAME_BUDGET_S: f64 = 0.012;
+/// The starts of each value of a typed or ℝⁿ sweep, and their radius
+/// (relative to |x0|): `casimir sweep --preset`'s defaults.
+pub const FORMULA_STARTS: usize = 200;
+/// See [`FORMULA_STARTS`].
+pub const FORMULA_RADIUS: f64 = 0.3;
+
+/// A typed or ℝⁿ sweep under way (module docs).
+#[derive(Debug)]
+struct FormulaJob {
+    sweep: FormulaSweep,
+    /// Each value's rows, as its thread finishes them.
+    #[cfg(not(target_arch = "wasm32"))]
+    rows: std::sync::Mutex<std::sync::mpsc::Receiver<Vec<Row>>>,
+}
 
 /// A sweep being computed.
 #[derive(Clone, Debug)]
@@ -23,6 +48,8 @@ pub struct SweepJob {
     pub open: bool,
     /// The parameter the window moves.
     pub parameter: Parameter,
+    /// The formula parameter (or `gain`) it moves for a typed or ℝⁿ system.
+    pub formula_parameter: String,
     /// Its first value.
     pub start: f64,
     /// Its last value.
@@ -37,6 +64,7 @@ pub struct SweepJob {
     /// The value being classified and its outcomes so far.
     current: Option<(Value, Vec<Outcome>)>,
     next_index: usize,
+    formula: Option<std::sync::Arc<FormulaJob>>,
 }
 
 impl Default for SweepJob {
@@ -52,6 +80,8 @@ impl Default for SweepJob {
             sweep: None,
             current: None,
             next_index: 0,
+            formula_parameter: "gain".to_owned(),
+            formula: None,
         }
     }
 }
@@ -60,10 +90,7 @@ impl SweepJob {
     /// Starts the sweep of the window's range from `base` (its x₀ fixes the
     /// level), dropping what was computed.
     pub fn begin(&mut self, base: &Setting) {
-        self.rows.clear();
-        self.current = None;
-        self.next_index = 0;
-        self.sweep = None;
+        self.clear();
         let text = format!(
             "{}={}:{}:{}",
             self.parameter.name(),
@@ -86,10 +113,112 @@ impl SweepJob {
         }
     }
 
+    /// Drops what was computed (a formula sweep's thread stops after its
+    /// value, when it finds no one listening).
+    fn clear(&mut self) {
+        self.rows.clear();
+        self.current = None;
+        self.next_index = 0;
+        self.sweep = None;
+        self.formula = None;
+    }
+
+    /// Starts the sweep of `system` (typed or on ℝⁿ) from `x0` over the
+    /// window's formula parameter and range (module docs); the rigid body
+    /// goes to [`SweepJob::begin`].
+    pub fn begin_formula(&mut self, system: &System, x0: &[f64], base: &Setting) {
+        let Some(text) = Text::of(system) else {
+            self.begin(base);
+            return;
+        };
+        self.clear();
+        let range = format!(
+            "{}={}:{}:{}",
+            self.formula_parameter, self.start, self.end, self.count
+        );
+        let sweep = parse_named(&range).and_then(|(parameter, range)| {
+            let sweep = FormulaSweep {
+                text,
+                gain: system.gain(),
+                x0: x0.to_vec(),
+                parameter,
+                range,
+                starts: FormulaStarts::Count(FORMULA_STARTS),
+                radius: FORMULA_RADIUS,
+                axes: (0, 1),
+                t_max: APP_T_MAX,
+            };
+            sweep.check().map(|()| sweep)
+        });
+        match sweep {
+            Ok(sweep) => {
+                self.error = None;
+                self.formula = spawn(sweep).map_err(|e| self.error = Some(e)).ok();
+            }
+            Err(e) => self.error = Some(e),
+        }
+    }
+
+    /// The formula parameters the window offers for `system` (its formula
+    /// parameters, then `gain`); empty for the rigid body.
+    #[must_use]
+    pub fn formula_parameters(system: &System) -> Vec<String> {
+        let names = match system {
+            System::Typed(_, spec) => &spec.parameters,
+            System::Poisson(_, spec) => &spec.parameters,
+            System::RigidBody(_) => return Vec::new(),
+        };
+        names
+            .iter()
+            .map(|p| p.0.clone())
+            .chain(["gain".to_owned()])
+            .collect()
+    }
+
+    /// The setting to load for the value `index` of a formula sweep: `raw`
+    /// (the shown system's) with the parameter at that value and the fate
+    /// map on.
+    #[must_use]
+    pub fn formula_setting_at(
+        &self,
+        index: usize,
+        raw: &crate::setting::params::RawSetting,
+    ) -> Option<crate::setting::params::RawSetting> {
+        let sweep = &self.formula.as_ref()?.sweep;
+        (index < sweep.range.count).then_some(())?;
+        let value = sweep.range.value(index);
+        let mut raw = raw.clone();
+        raw.fate_map = true;
+        if sweep.parameter == "gain" {
+            raw.gain = value;
+            return Some(raw);
+        }
+        let set = |params: &mut Vec<(String, f64)>| {
+            for p in params.iter_mut().filter(|p| p.0 == sweep.parameter) {
+                p.1 = value;
+            }
+        };
+        match (&mut raw.rn, &mut raw.system) {
+            (Some(rn), _) => set(&mut rn.spec.parameters),
+            (None, Some(spec)) => set(&mut spec.parameters),
+            (None, None) => return None,
+        }
+        Some(raw)
+    }
+
+    /// Whether the job sweeps a typed or ℝⁿ system.
+    #[must_use]
+    pub fn is_formula(&self) -> bool {
+        self.formula.is_some()
+    }
+
     /// `(values done, values in all)`.
     #[must_use]
     pub fn progress(&self) -> (usize, usize) {
-        let total = self.sweep.as_ref().map_or(0, |s| s.range.count);
+        let total = match &self.formula {
+            Some(job) => job.sweep.range.count,
+            None => self.sweep.as_ref().map_or(0, |s| s.range.count),
+        };
         let mut done: Vec<usize> = self.rows.iter().map(|r| r.index).collect();
         done.dedup();
         (done.len(), total)
@@ -102,8 +231,18 @@ impl SweepJob {
         (index < s.range.count).then(|| s.parameter.apply(&s.base, s.range.value(index)))
     }
 
-    /// Classifies starts for about `budget_s` seconds (a frame's share).
+    /// Classifies starts for about `budget_s` seconds (a frame's share); a
+    /// formula sweep takes the rows its thread has finished.
     pub fn step(&mut self, budget_s: Option<f64>) {
+        #[cfg(not(target_arch = "wasm32"))]
+        if let Some(job) = &self.formula {
+            if let Ok(receiver) = job.rows.lock() {
+                while let Ok(rows) = receiver.try_recv() {
+                    self.rows.extend(rows);
+                }
+            }
+            return;
+        }
         let Some(sweep) = self.sweep.clone() else {
             return;
         };
@@ -142,6 +281,41 @@ impl SweepJob {
         let (done, total) = self.progress();
         total > 0 && done == total
     }
+}
+
+/// Runs `sweep` value by value on a thread of its own (module docs).
+#[cfg(not(target_arch = "wasm32"))]
+fn spawn(sweep: FormulaSweep) -> Result<std::sync::Arc<FormulaJob>, String> {
+    let (tx, rx) = std::sync::mpsc::channel();
+    let worker = sweep.clone();
+    std::thread::Builder::new()
+        .name("casimir-sweep".to_owned())
+        .spawn(move || {
+            let last = worker.range.count.saturating_sub(1);
+            let chain = worker.chain(last);
+            for index in 0..=last {
+                let here = chain.get(index).map_or(&[][..], Vec::as_slice);
+                // The window was closed or restarted: nobody listens.
+                if tx.send(worker.rows_named(index, here, 1)).is_err() {
+                    return;
+                }
+            }
+        })
+        .map_err(|e| format!("the sweep could not start a thread: {e}"))?;
+    Ok(std::sync::Arc::new(FormulaJob {
+        sweep,
+        rows: std::sync::Mutex::new(rx),
+    }))
+}
+
+/// The page has one thread (module docs).
+#[cfg(target_arch = "wasm32")]
+fn spawn(_: FormulaSweep) -> Result<std::sync::Arc<FormulaJob>, String> {
+    Err(
+        "on the page a typed or R^n sweep would stop the frames (one thread): \
+         run it in the desktop viewer, or with `casimir sweep --preset KEY --param NAME=A:B:N`"
+            .to_owned(),
+    )
 }
 
 #[cfg(test)]

@@ -234,11 +234,12 @@ fn preset_sweep(args: &SweepArgs, key: &str) -> Result<AnySweep, CliError> {
         Some(c) => system.point(&c.0).map_err(|e| usage("x0", e))?,
         None => start,
     };
-    let text = match &system {
-        System::Typed(_, spec) => Text::Typed(spec.clone()),
-        System::Poisson(_, spec) => Text::Poisson(spec.clone()),
-        System::RigidBody(_) => unreachable!("presets are typed or on R^n"),
-    };
+    let text = Text::of(&system).ok_or_else(|| {
+        usage(
+            "preset",
+            format!("{key} is the rigid body: sweep it with --case"),
+        )
+    })?;
     let starts = match (args.grid, args.n) {
         (Some((r, c)), _) => casimir_core::unified::fates::Starts::Grid(r, c),
         (None, n) => casimir_core::unified::fates::Starts::Count(n.unwrap_or(200) as usize),

@@ -37,6 +37,19 @@ pub enum Text {
     Poisson(PoissonSpec),
 }
 
+impl Text {
+    /// The text of a typed or ℝⁿ system (`None` for the rigid body, whose
+    /// sweep is [`Sweep`]).
+    #[must_use]
+    pub fn of(system: &System) -> Option<Self> {
+        match system {
+            System::Typed(_, spec) => Some(Self::Typed(spec.clone())),
+            System::Poisson(_, spec) => Some(Self::Poisson(spec.clone())),
+            System::RigidBody(_) => None,
+        }
+    }
+}
+
 /// A sweep of a formula parameter or the gain (module docs).
 #[derive(Clone, Debug, PartialEq)]
 pub struct FormulaSweep {
@@ -83,7 +96,9 @@ impl FormulaSweep {
         ))
     }
 
-    fn parameters(&self) -> &[(String, f64)] {
+    /// The formula parameters and their base values (`gain` aside).
+    #[must_use]
+    pub fn parameters(&self) -> &[(String, f64)] {
         match &self.text {
             Text::Typed(s) => &s.parameters,
             Text::Poisson(s) => &s.parameters,
@@ -199,8 +214,16 @@ impl FormulaSweep {
     }
 
     /// The rows of the value `index`, its attractors named by `here` (its
-    /// entry of the chain).
-    fn rows_named(&self, index: usize, here: &[(String, Vec<f64>)], threads: usize) -> Vec<Row> {
+    /// entry of [`FormulaSweep::chain`]): [`FormulaSweep::rows`] of one
+    /// index, for a caller that computes the chain once and the values one
+    /// at a time (the viewer's window).
+    #[must_use]
+    pub fn rows_named(
+        &self,
+        index: usize,
+        here: &[(String, Vec<f64>)],
+        threads: usize,
+    ) -> Vec<Row> {
         let value = self.range.value(index);
         let table = match self.table_at(index, threads) {
             Ok(t) => t,
