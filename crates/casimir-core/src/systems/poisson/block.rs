@@ -126,9 +126,14 @@ impl PoissonSystem {
             return;
         }
         // The basis of span{∇H, ∇Kⱼ} (modified Gram–Schmidt, twice).
+        // `‖∇H‖²` is the first vector's `v·v`, summed in the same order as
+        // the scalar code's second `dot(∇H, ∇H)`: computed once. So is the
+        // first vector's remainder, which is the vector itself.
+        let norm2 = dot(gh, gh);
         let mut count = 0;
         for v in std::iter::once(&*gh).chain(gk.chunks(n)) {
-            let length = dot(v, v).map(f64::sqrt);
+            let vv = if count == 0 { norm2 } else { dot(v, v) };
+            let length = vv.map(f64::sqrt);
             let r = &mut remainder[..];
             r.copy_from_slice(v);
             for _ in 0..2 {
@@ -136,12 +141,21 @@ impl PoissonSystem {
                     subtract_along(&basis[b * n..(b + 1) * n], r);
                 }
             }
-            let rest = dot(r, r).map(f64::sqrt);
-            let q = &mut basis[count * n..(count + 1) * n];
-            for l in 0..LANES {
+            let rest = if count == 0 {
+                length
+            } else {
+                dot(r, r).map(f64::sqrt)
+            };
+            // One division a lane, then products the compiler vectorises
+            // (not n divisions a lane); a vector left out is a zero row.
+            let scale: Lanes = std::array::from_fn(|l| {
                 let kept = length[l].is_finite() && length[l] > 0.0 && rest[l] > 1e-10 * length[l];
-                for (qi, ri) in q.iter_mut().zip(r.iter()) {
-                    qi[l] = if kept { ri[l] / rest[l] } else { 0.0 };
+                if kept { 1.0 / rest[l] } else { 0.0 }
+            });
+            let q = &mut basis[count * n..(count + 1) * n];
+            for (qi, ri) in q.iter_mut().zip(r.iter()) {
+                for l in 0..LANES {
+                    qi[l] = ri[l] * scale[l];
                 }
             }
             count += 1;
@@ -151,7 +165,6 @@ impl PoissonSystem {
         for b in 0..count {
             subtract_along(&basis[b * n..(b + 1) * n], remainder);
         }
-        let norm2 = dot(gh, gh);
         for (row, p) in out.iter_mut().zip(remainder.iter()) {
             for l in 0..LANES {
                 row[l] += self.gain * (-norm2[l] * p[l]);
