@@ -263,19 +263,7 @@ fn a_typed_system_s_fate_map_is_drawn_on_its_level() {
         args.extend(["--param", p]);
     }
     args.extend(["--phi", preset.phi]);
-    let cli = std::process::Command::new(env!("CARGO_BIN_EXE_casimir"))
-        .args(&args)
-        .output()
-        .unwrap();
-    assert!(
-        cli.status.success(),
-        "{}",
-        String::from_utf8_lossy(&cli.stderr)
-    );
-    let (app_csv, cli_csv) = (
-        String::from_utf8(bytes).unwrap(),
-        String::from_utf8(cli.stdout).unwrap(),
-    );
+    let (app_csv, cli_csv) = (String::from_utf8(bytes).unwrap(), cli_stdout(&args));
     assert_eq!(app_csv.lines().count(), 16 * 32 + 1);
     assert_eq!(app_csv, cli_csv);
 }
@@ -342,4 +330,70 @@ fn the_sweep_window_fills_in_and_loads_a_value() {
     assert_eq!(app.run.setting().case, casimir_core::Case::III { m0: 0.3 });
     assert!(app.edit.raw.fate_map, "the loaded value shows its fate map");
     assert!(!app.load_sweep_value(7));
+}
+
+/// A typed system whose `H` holds functions (so the viewer's map runs in
+/// lock step over blocks): its first level's fates CSV is `casimir fate
+/// --grid 16x32`'s, byte for byte (the CLI takes blocks too; a cell of
+/// either is `classify`'s to the bit).
+#[test]
+fn a_typed_map_in_lock_step_is_the_command_line_s() {
+    let h = "x^2/8+y^2/3+z^2/2+sin(x)*exp(-y^2)/10+abs(z)/20";
+    let k = "(x^2+y^2+z^2)/2";
+    let x0 = "0.4,-0.3,0.6";
+    let enc = |s: &str| -> String {
+        s.bytes()
+            .map(|b| {
+                if b.is_ascii_alphanumeric() || b == b'.' {
+                    char::from(b).to_string()
+                } else {
+                    format!("%{b:02X}")
+                }
+            })
+            .collect()
+    };
+    let mut app = CasimirApp::paper();
+    app.load_hash(&format!("#H={}&K={}&x0={x0}&fates=on", enc(h), enc(k)));
+    app.clock = Clock::Fixed(0.0);
+    for _ in 0..2000 {
+        frames(&mut app, 1);
+        if app.typed_fates.done.is_some() {
+            break;
+        }
+    }
+    assert!(app.notices.is_empty(), "{:?}", app.notices);
+    let done = app.typed_fates.done.as_ref().expect("a level of the map");
+    assert_eq!(done.size, casimir::custom::fate_map::LEVELS[0]);
+    let ctx = egui::Context::default();
+    app.export(&ctx, casimir::export::Kind::Fates);
+    let (_, bytes) = app.last_export.clone().expect("exported");
+    let x0 = format!("--x0={x0}");
+    let cli_csv = cli_stdout(&[
+        "fate",
+        "--grid",
+        "16x32",
+        "--hamiltonian",
+        h,
+        "--casimir",
+        k,
+        &x0,
+    ]);
+    let app_csv = String::from_utf8(bytes).unwrap();
+    assert_eq!(app_csv.lines().count(), 16 * 32 + 1);
+    assert!(app_csv.contains(",eq"), "some cells settle");
+    assert_eq!(app_csv, cli_csv);
+}
+
+/// What `casimir ARGS` prints, once it succeeded.
+fn cli_stdout(args: &[&str]) -> String {
+    let cli = std::process::Command::new(env!("CARGO_BIN_EXE_casimir"))
+        .args(args)
+        .output()
+        .unwrap();
+    assert!(
+        cli.status.success(),
+        "{}",
+        String::from_utf8_lossy(&cli.stderr)
+    );
+    String::from_utf8(cli.stdout).unwrap()
 }

@@ -2,9 +2,10 @@
 //! grid of the level seen from the origin
 //! ([`casimir_core::custom_fate::grid_start`]: a cell's start is where the
 //! ray in its direction first meets `H = h` in the view cube), each start
-//! classified as the core's [`casimir_core::custom_fate::classify`] does,
-//! 32 cells at a time in lock step ([`casimir_core::lockstep::Flock`], kept
-//! between frames, so a cell's fate is bit for bit `classify`'s), and the
+//! classified by the core's [`casimir_core::custom_fate::classify`] (where
+//! blocks pay, 32 cells at a time in lock step,
+//! [`casimir_core::lockstep::Flock`], kept between frames: a cell's fate is
+//! bit for bit `classify`'s either way), and the
 //! grid handed to the renderer as the same per-fragment texture as the rigid
 //! body's map ([`crate::render::FateTexture`]). The surface shader reads a
 //! fragment's cell from the direction of its point from the origin, so on
@@ -25,8 +26,8 @@ use std::sync::Arc;
 
 use casimir_core::custom::CustomSystem;
 use casimir_core::custom_fate::{
-    CustomFate, CustomSettler, CycleWatch, RTOL, at_once, grid_start, meets_level_again, outcome,
-    settle_test,
+    CustomFate, CustomSettler, CycleWatch, RTOL, at_once, classify, grid_start, meets_level_again,
+    outcome, settle_test,
 };
 use casimir_core::lockstep::Flock;
 
@@ -158,8 +159,11 @@ impl TypedFateMap {
         let clock = web_time::Instant::now();
         let mut flock = self.flock.take().unwrap_or_else(|| Flock::new(RTOL, T_MAX));
         let mut look = settle_test(system, settler);
+        // Lock step where blocks pay, as `custom_fate::map` (the same cells
+        // either way).
+        let blocks = system.blocks_pay();
         // At least one round a call, then as many as the budget allows.
-        let mut rounds = 0u32;
+        let (mut rounds, mut opened_now) = (0u32, 0usize);
         while let Some(&(rows, cols)) = LEVELS.get(self.level) {
             if !self.h.is_finite() {
                 return;
@@ -170,6 +174,12 @@ impl TypedFateMap {
                 (self.known, self.opened) = (0, 0);
             }
             while flock.has_room() && self.opened < rows * cols {
+                // One by one (below) spends the frame's time here, at
+                // least one cell a call.
+                if !blocks && opened_now > 0 && clock.elapsed().as_secs_f64() > budget_s {
+                    break;
+                }
+                opened_now += 1;
                 let n = self.opened;
                 self.opened += 1;
                 let start = grid_start(
@@ -185,6 +195,10 @@ impl TypedFateMap {
                     None => Some(None),
                     Some(x) => match at_once(system, settler, &x) {
                         Some(o) => Some(Some((o.fate, o.t_settle))),
+                        None if !blocks => {
+                            let o = classify(system, settler, &x, T_MAX);
+                            Some(Some((o.fate, o.t_settle)))
+                        }
                         None => flock.add(n, x, CycleWatch::default()).err().map(|_| None),
                     },
                 };
