@@ -193,7 +193,9 @@ fn sweep_window(app: &mut CasimirApp, name: &str, a: f64, b: f64) {
     assert!(SweepJob::formula_parameters(&system).contains(&name.to_owned()));
     app.sweep.formula_parameter = name.to_owned();
     (app.sweep.start, app.sweep.end, app.sweep.count) = (a, b, 3);
-    app.sweep.begin_formula(&system, &x0, app.run.setting());
+    let raw = app.edit.raw.clone();
+    app.sweep
+        .begin_formula(&system, &x0, &raw, app.run.setting());
     assert!(app.sweep.error.is_none(), "{:?}", app.sweep.error);
     let clock = std::time::Instant::now();
     while !app.sweep.finished() {

@@ -235,11 +235,8 @@ impl CasimirApp {
                     ui.label(egui::RichText::new(e).color(egui::Color32::from_rgb(190, 30, 30)));
                 }
                 let title = format!("{done}/{total} values; click one to load it");
-                let name = if job.is_formula() {
-                    job.formula_parameter.as_str()
-                } else {
-                    job.parameter.name()
-                };
+                // The swept parameter's name (the picker may have moved on).
+                let name = job.formula_swept().unwrap_or_else(|| job.parameter.name());
                 if let Some(x) =
                     crate::ui::sweep::show(ui, &job.rows, name, egui::vec2(580.0, 360.0), &title)
                 {
@@ -254,14 +251,17 @@ impl CasimirApp {
         self.sweep.open = open;
         if run {
             match &shown {
-                Ok((system, x0)) => self.sweep.begin_formula(system, x0, self.run.setting()),
+                Ok((system, x0)) => {
+                    self.sweep
+                        .begin_formula(system, x0, &self.edit.raw, self.run.setting());
+                }
                 Err(e) => self.sweep.error = Some(e.clone()),
             }
         }
         if let Some(index) = load {
             self.load_sweep_value(index);
         }
-        if done < total {
+        if done < total && self.sweep.error.is_none() {
             ui.ctx().request_repaint();
         }
     }
@@ -269,8 +269,8 @@ impl CasimirApp {
     /// Loads the sweep's value `index` (a click on the curves): its setting,
     /// with the fate map on the ellipsoid. Returns whether there was one.
     pub fn load_sweep_value(&mut self, index: usize) -> bool {
-        if self.sweep.is_formula() {
-            let Some(raw) = self.sweep.formula_setting_at(index, &self.edit.raw) else {
+        if self.sweep.formula_swept().is_some() {
+            let Some(raw) = self.sweep.formula_setting_at(index) else {
                 return false;
             };
             self.edit.raw = raw;

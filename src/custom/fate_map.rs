@@ -174,9 +174,10 @@ impl TypedFateMap {
                 (self.known, self.opened) = (0, 0);
             }
             while flock.has_room() && self.opened < rows * cols {
-                // One by one (below) spends the frame's time here, at
-                // least one cell a call.
-                if !blocks && opened_now > 0 && clock.elapsed().as_secs_f64() > budget_s {
+                // One by one (below) spends the frame's time here, and a
+                // level's cells off the level or settled at once cost time
+                // too: at least one cell a call, then within the budget.
+                if opened_now > 0 && clock.elapsed().as_secs_f64() > budget_s {
                     break;
                 }
                 opened_now += 1;

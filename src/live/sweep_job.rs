@@ -9,7 +9,9 @@
 //! (or the gain) by [`casimir_core::studies::formula_sweep`]: the chain of
 //! attractors once, then each value's table of fates, on a thread of its
 //! own (a value's table is one call, too long for a frame), its rows sent to
-//! the window as each value is done. They are `casimir sweep --preset`'s
+//! the window as each value is done. The thread goes on while the window is
+//! closed; Run again (or a sweep of another system) stops it before its next
+//! value. They are `casimir sweep --preset`'s
 //! rows for the same arguments (200 starts within 0.3·|x0| of x0). The page
 //! has one thread, so there the window says so and points to the CLI.
 
@@ -19,6 +21,8 @@ use casimir_core::studies::formula_sweep::{FormulaSweep, Text};
 use casimir_core::sweep::{Parameter, Row, Starts, Sweep, Value, parse_named};
 use casimir_core::unified::System;
 use casimir_core::unified::fates::Starts as FormulaStarts;
+
+use crate::setting::params::RawSetting;
 
 /// The grid of each value in the app (the CLI's `--grid` is the user's).
 pub const APP_GRID: (usize, usize) = (16, 32);
@@ -32,13 +36,26 @@ pub const FORMULA_STARTS: usize = 200;
 /// See [`FORMULA_STARTS`].
 pub const FORMULA_RADIUS: f64 = 0.3;
 
-/// A typed or ℝⁿ sweep under way (module docs).
+/// A typed or ℝⁿ sweep under way (module docs). Dropping it (Run again,
+/// or another system's sweep) tells its thread to stop before its next
+/// value; closing the window does not (the rows are there when it opens).
 #[derive(Debug)]
 struct FormulaJob {
     sweep: FormulaSweep,
+    /// The shown system's setting at Run: a clicked value is loaded from it.
+    base: RawSetting,
+    /// Set when the job is dropped; the thread looks before each value.
+    cancel: std::sync::Arc<std::sync::atomic::AtomicBool>,
     /// Each value's rows, as its thread finishes them.
     #[cfg(not(target_arch = "wasm32"))]
     rows: std::sync::Mutex<std::sync::mpsc::Receiver<Vec<Row>>>,
+}
+
+impl Drop for FormulaJob {
+    fn drop(&mut self) {
+        self.cancel
+            .store(true, std::sync::atomic::Ordering::Relaxed);
+    }
 }
 
 /// A sweep being computed.
@@ -123,10 +140,10 @@ impl SweepJob {
         self.formula = None;
     }
 
-    /// Starts the sweep of `system` (typed or on ℝⁿ) from `x0` over the
-    /// window's formula parameter and range (module docs); the rigid body
-    /// goes to [`SweepJob::begin`].
-    pub fn begin_formula(&mut self, system: &System, x0: &[f64], base: &Setting) {
+    /// Starts the sweep of `system` (typed or on ℝⁿ, shown with setting
+    /// `raw`) from `x0` over the window's formula parameter and range
+    /// (module docs); the rigid body goes to [`SweepJob::begin`].
+    pub fn begin_formula(&mut self, system: &System, x0: &[f64], raw: &RawSetting, base: &Setting) {
         let Some(text) = Text::of(system) else {
             self.begin(base);
             return;
@@ -153,7 +170,9 @@ impl SweepJob {
         match sweep {
             Ok(sweep) => {
                 self.error = None;
-                self.formula = spawn(sweep).map_err(|e| self.error = Some(e)).ok();
+                self.formula = spawn(sweep, raw.clone())
+                    .map_err(|e| self.error = Some(e))
+                    .ok();
             }
             Err(e) => self.error = Some(e),
         }
@@ -175,19 +194,16 @@ impl SweepJob {
             .collect()
     }
 
-    /// The setting to load for the value `index` of a formula sweep: `raw`
-    /// (the shown system's) with the parameter at that value and the fate
-    /// map on.
+    /// The setting to load for the value `index` of a formula sweep: the
+    /// swept system's (as it was at Run) with the parameter at that value
+    /// and the fate map on.
     #[must_use]
-    pub fn formula_setting_at(
-        &self,
-        index: usize,
-        raw: &crate::setting::params::RawSetting,
-    ) -> Option<crate::setting::params::RawSetting> {
-        let sweep = &self.formula.as_ref()?.sweep;
+    pub fn formula_setting_at(&self, index: usize) -> Option<RawSetting> {
+        let job = self.formula.as_ref()?;
+        let sweep = &job.sweep;
         (index < sweep.range.count).then_some(())?;
         let value = sweep.range.value(index);
-        let mut raw = raw.clone();
+        let mut raw = job.base.clone();
         raw.fate_map = true;
         if sweep.parameter == "gain" {
             raw.gain = value;
@@ -206,10 +222,10 @@ impl SweepJob {
         Some(raw)
     }
 
-    /// Whether the job sweeps a typed or ℝⁿ system.
+    /// The formula parameter being swept, for a typed or ℝⁿ system.
     #[must_use]
-    pub fn is_formula(&self) -> bool {
-        self.formula.is_some()
+    pub fn formula_swept(&self) -> Option<&str> {
+        self.formula.as_ref().map(|j| j.sweep.parameter.as_str())
     }
 
     /// `(values done, values in all)`.
@@ -236,10 +252,21 @@ impl SweepJob {
     pub fn step(&mut self, budget_s: Option<f64>) {
         #[cfg(not(target_arch = "wasm32"))]
         if let Some(job) = &self.formula {
+            let mut stopped = false;
             if let Ok(receiver) = job.rows.lock() {
-                while let Ok(rows) = receiver.try_recv() {
-                    self.rows.extend(rows);
+                loop {
+                    match receiver.try_recv() {
+                        Ok(rows) => self.rows.extend(rows),
+                        Err(std::sync::mpsc::TryRecvError::Empty) => break,
+                        Err(std::sync::mpsc::TryRecvError::Disconnected) => {
+                            stopped = true;
+                            break;
+                        }
+                    }
                 }
+            }
+            if stopped && !self.finished() && self.error.is_none() {
+                self.error = Some("the sweep's thread stopped before the last value".to_owned());
             }
             return;
         }
@@ -285,17 +312,23 @@ impl SweepJob {
 
 /// Runs `sweep` value by value on a thread of its own (module docs).
 #[cfg(not(target_arch = "wasm32"))]
-fn spawn(sweep: FormulaSweep) -> Result<std::sync::Arc<FormulaJob>, String> {
+fn spawn(sweep: FormulaSweep, base: RawSetting) -> Result<std::sync::Arc<FormulaJob>, String> {
     let (tx, rx) = std::sync::mpsc::channel();
     let worker = sweep.clone();
+    let cancel = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
+    let cancelled = std::sync::Arc::clone(&cancel);
+    let stop = move || cancelled.load(std::sync::atomic::Ordering::Relaxed);
     std::thread::Builder::new()
         .name("casimir-sweep".to_owned())
         .spawn(move || {
             let last = worker.range.count.saturating_sub(1);
             let chain = worker.chain(last);
             for index in 0..=last {
+                // The job was dropped: nobody listens.
+                if stop() {
+                    return;
+                }
                 let here = chain.get(index).map_or(&[][..], Vec::as_slice);
-                // The window was closed or restarted: nobody listens.
                 if tx.send(worker.rows_named(index, here, 1)).is_err() {
                     return;
                 }
@@ -304,13 +337,15 @@ fn spawn(sweep: FormulaSweep) -> Result<std::sync::Arc<FormulaJob>, String> {
         .map_err(|e| format!("the sweep could not start a thread: {e}"))?;
     Ok(std::sync::Arc::new(FormulaJob {
         sweep,
+        base,
+        cancel,
         rows: std::sync::Mutex::new(rx),
     }))
 }
 
 /// The page has one thread (module docs).
 #[cfg(target_arch = "wasm32")]
-fn spawn(_: FormulaSweep) -> Result<std::sync::Arc<FormulaJob>, String> {
+fn spawn(_: FormulaSweep, _: RawSetting) -> Result<std::sync::Arc<FormulaJob>, String> {
     Err(
         "on the page a typed or R^n sweep would stop the frames (one thread): \
          run it in the desktop viewer, or with `casimir sweep --preset KEY --param NAME=A:B:N`"

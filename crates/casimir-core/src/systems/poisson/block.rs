@@ -67,6 +67,42 @@ fn scaled_variable(f: &Formula) -> Option<(usize, f64)> {
     }
 }
 
+/// One nonzero entry `Π[i][j]` of the block field's plan.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(super) enum Term {
+    /// A constant `c`.
+    Constant { i: usize, j: usize, c: f64 },
+    /// `c·x_v` (a negation or a product by 1 exact).
+    Scaled {
+        i: usize,
+        j: usize,
+        v: usize,
+        c: f64,
+    },
+    /// Any other formula, on the block machine.
+    Formula { i: usize, j: usize },
+}
+
+/// The plan of `Π` (`n × n` entries, row-major): its nonzero entries in
+/// order, each with the cheapest way the block field can take it.
+pub(super) fn plan(entries: &[Entry], n: usize) -> Vec<Term> {
+    entries
+        .iter()
+        .enumerate()
+        .filter_map(|(e, entry)| {
+            let (i, j) = (e / n, e % n);
+            match entry {
+                Entry::Constant(c) if *c == 0.0 => None,
+                Entry::Constant(c) => Some(Term::Constant { i, j, c: *c }),
+                Entry::Formula(f) => Some(match scaled_variable(f) {
+                    Some((v, c)) if v < n => Term::Scaled { i, j, v, c },
+                    _ => Term::Formula { i, j },
+                }),
+            }
+        })
+        .collect()
+}
+
 impl PoissonSystem {
     /// `ẋ` at the [`LANES`] points of `x` (`x[i][l]` is coordinate `i` of
     /// point `l`, `n` rows) into `out` (`n` rows), each lane the scalar
@@ -92,32 +128,33 @@ impl PoissonSystem {
         for (j, k) in self.keep.iter().enumerate() {
             k.gradient_block(x, stack, &mut value, &mut gk[j * n..(j + 1) * n]);
         }
-        // Π∇H, row by row; a zero entry adds nothing.
-        for (i, row) in out.iter_mut().enumerate().take(n) {
+        // Π∇H, row by row in the order of j; a zero entry adds nothing.
+        for row in out.iter_mut().take(n) {
             *row = [-0.0; LANES];
-            for j in 0..n {
-                match &self.entries[i * n + j] {
-                    Entry::Constant(c) if *c == 0.0 => {}
-                    Entry::Constant(c) => {
-                        for l in 0..LANES {
-                            row[l] += c * gh[j][l];
-                        }
+        }
+        for term in &self.plan {
+            match *term {
+                Term::Constant { i, j, c } => {
+                    let (row, g) = (&mut out[i], &gh[j]);
+                    for l in 0..LANES {
+                        row[l] += c * g[l];
                     }
-                    Entry::Formula(f) => {
-                        if let Some((v, c)) = scaled_variable(f)
-                            && let Some(xv) = x.get(v)
-                        {
-                            // `±xᵥ` or `c·xᵥ` (most of a Lie–Poisson Π):
-                            // the value without the machine, rounded alike.
-                            for l in 0..LANES {
-                                row[l] += (xv[l] * c) * gh[j][l];
-                            }
-                            continue;
-                        }
+                }
+                Term::Scaled { i, j, v, c } => {
+                    // `±xᵥ` or `c·xᵥ` (most of a Lie–Poisson Π): the value
+                    // without the machine, rounded alike.
+                    let (row, g, xv) = (&mut out[i], &gh[j], &x[v]);
+                    for l in 0..LANES {
+                        row[l] += (xv[l] * c) * g[l];
+                    }
+                }
+                Term::Formula { i, j } => {
+                    if let Entry::Formula(f) = &self.entries[i * n + j] {
                         f.gradient_block(x, stack, &mut value, &mut []);
-                        for l in 0..LANES {
-                            row[l] += value[l] * gh[j][l];
-                        }
+                    }
+                    let (row, g) = (&mut out[i], &gh[j]);
+                    for l in 0..LANES {
+                        row[l] += value[l] * g[l];
                     }
                 }
             }

@@ -245,9 +245,11 @@ impl PoissonSpec {
                 entries.push(Entry::of(f));
             }
         }
+        let plan = block::plan(&entries, n);
         let system = PoissonSystem {
             names: self.variables.clone(),
             entries,
+            plan,
             h: parse(Where::Hamiltonian, "H", &self.hamiltonian)?,
             c: parse(Where::Casimir, "C", &self.casimir)?,
             keep: self
@@ -304,6 +306,9 @@ pub struct PoissonSystem {
     names: Vec<String>,
     /// `Π`, row-major.
     entries: Vec<Entry>,
+    /// `Π`'s nonzero entries as the block field takes them, row-major
+    /// (made once, from `entries`).
+    plan: Vec<block::Term>,
     h: Formula,
     c: Formula,
     keep: Vec<Formula>,
