@@ -228,27 +228,27 @@ fn sweep_window(app: &mut CasimirApp, name: &str, a: f64, b: f64) {
 /// a click on the last value loads the system at that value.
 #[test]
 fn the_sweep_window_sweeps_the_system_shown() {
-    use casimir_core::unified::System;
-    let mut app = CasimirApp::paper();
-    app.load_hash("#rn=rotor");
-    sweep_window(&mut app, "k", 0.2, 0.8);
-    assert!(app.load_sweep_value(2));
-    let Ok((System::Poisson(_, spec), _)) = app.shown_system() else {
-        panic!("the rotor is still shown")
-    };
-    assert!(spec.parameters.contains(&("k".to_owned(), 0.8)), "{spec:?}");
-
-    let mut app = CasimirApp::paper();
-    app.load_hash("#system=rigid-body");
-    sweep_window(&mut app, "I2", 1.2, 3.0);
-    assert!(app.load_sweep_value(2));
-    let Ok((System::Typed(_, spec), _)) = app.shown_system() else {
-        panic!("a typed system is still shown")
-    };
-    assert!(
-        spec.parameters.contains(&("I2".to_owned(), 3.0)),
-        "{spec:?}"
-    );
+    // The rotor on ℝⁿ, then the rigid body typed.
+    for (hash, name, a, b) in [
+        ("#rn=rotor", "k", 0.2, 0.8),
+        ("#system=rigid-body", "I2", 1.2, 3.0),
+    ] {
+        let mut app = CasimirApp::paper();
+        app.load_hash(hash);
+        sweep_window(&mut app, name, a, b);
+        assert!(app.load_sweep_value(2));
+        let (system, _) = app.shown_system().unwrap();
+        assert_ne!(
+            system.kind(),
+            casimir_core::unified::Kind::RigidBody,
+            "{hash}"
+        );
+        let parameters = system.parameters();
+        assert!(
+            parameters.contains(&(name.to_owned(), b)),
+            "{hash}: {parameters:?}"
+        );
+    }
     // The rigid body built in keeps its own parameters (no formulas).
     let app = CasimirApp::paper();
     let (system, _) = app.shown_system().unwrap();

@@ -182,16 +182,11 @@ impl SweepJob {
     /// parameters, then `gain`); empty for the rigid body.
     #[must_use]
     pub fn formula_parameters(system: &System) -> Vec<String> {
-        let names = match system {
-            System::Typed(_, spec) => &spec.parameters,
-            System::Poisson(_, spec) => &spec.parameters,
-            System::RigidBody(_) => return Vec::new(),
-        };
-        names
-            .iter()
-            .map(|p| p.0.clone())
-            .chain(["gain".to_owned()])
-            .collect()
+        if Text::of(system).is_none() {
+            return Vec::new();
+        }
+        let names = system.parameters().iter().map(|p| p.0.clone());
+        names.chain(["gain".to_owned()]).collect()
     }
 
     /// The setting to load for the value `index` of a formula sweep: the

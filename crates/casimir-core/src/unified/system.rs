@@ -182,6 +182,17 @@ impl System {
         }
     }
 
+    /// The formulas' parameters and their values (none for the rigid body
+    /// built in: its inertias and case are not formulas).
+    #[must_use]
+    pub fn parameters(&self) -> &[(String, f64)] {
+        match self {
+            Self::RigidBody(_) => &[],
+            Self::Typed(_, spec) => &spec.parameters,
+            Self::Poisson(_, spec) => &spec.parameters,
+        }
+    }
+
     /// The start it comes with where the caller gives none: the paper's
     /// for the rigid body and a typed system (the CLI's default `--x0`).
     #[must_use]

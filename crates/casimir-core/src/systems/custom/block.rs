@@ -93,7 +93,7 @@ impl CustomSystem {
             }
             return;
         }
-        if self.h.has_fast_gradient() && self.k.has_fast_gradient() {
+        if !self.blocks_pay() {
             for l in 0..FIELD_LANES {
                 let f = self.eval(&[x[0][l], x[1][l], x[2][l]]);
                 for i in 0..3 {
