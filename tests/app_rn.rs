@@ -254,3 +254,40 @@ fn the_sweep_window_sweeps_the_system_shown() {
     let (system, _) = app.shown_system().unwrap();
     assert!(casimir::live::sweep_job::SweepJob::formula_parameters(&system).is_empty());
 }
+
+/// The cloud on ℝⁿ (`#rn=heavy-top&cloud=…`): made on the CPU, it follows
+/// the heavy top's clock (not the hidden ℝ³ run's), its particles settle
+/// on the Staude rotations, labelled `eq<k>` as `casimir fate` numbers the
+/// critical points.
+#[test]
+fn the_cloud_runs_on_the_heavy_top_s_clock() {
+    let ctx = egui::Context::default();
+    let mut app = heavy_top("#rn=heavy-top&cloud=300&seed=ball:0.3");
+    app.clock = Clock::Fixed(2.0);
+    frames(&mut app, &ctx, 60);
+    let cloud = app.cloud_state();
+    assert_eq!(cloud["path"], "cpu", "{cloud}");
+    assert_eq!(cloud["n"], 300, "{cloud}");
+    let rn_time = app.rn.as_ref().unwrap().time;
+    let t = cloud["t"].as_f64().unwrap();
+    assert!(rn_time > 50.0, "the run moved: t = {rn_time}");
+    assert!(
+        (t - rn_time).abs() <= casimir_core::fate::SAMPLE_DT,
+        "the cloud at {t}, the heavy top at {rn_time}"
+    );
+    assert!(
+        (app.run.sim().time() - t).abs() > 1.0,
+        "not the ℝ³ run's clock"
+    );
+    let fractions = cloud["fractions"].as_object().unwrap();
+    assert!(!fractions.is_empty(), "{cloud}");
+    let critical = &app.rn.as_ref().unwrap().critical;
+    for (label, share) in fractions {
+        let k: usize = label.strip_prefix("eq").unwrap().parse().unwrap();
+        assert!(k >= 1 && share.as_f64().unwrap() > 0.0, "{cloud}");
+        if let Some(point) = critical.get(k - 1) {
+            assert_eq!(point.stability, casimir_core::custom::Stability::Asymptotic);
+        }
+    }
+    assert!(cloud["settled"].as_f64().unwrap() > 0.5, "{cloud}");
+}

@@ -36,16 +36,24 @@ impl CasimirApp {
         if request.n == 0 || self.cloud.is_some() || self.cloud_error.is_some() {
             return;
         }
-        if self.rn.is_some() {
-            self.cloud_error = Some(
-                "the cloud runs on the rigid body and on systems on ℝ³; on ℝⁿ use casimir fate --preset …"
-                    .to_owned(),
-            );
-            return;
-        }
         let interactive = self.clock == Clock::Wall;
         let gpu = render_state
             .is_some_and(|rs| crate::render::cloud::supports_compute(&rs.adapter, &rs.device));
+        if let Some(rn) = &self.rn {
+            let made = crate::cloud::Cloud::rn(
+                &rn.system,
+                &rn.setting.x0,
+                &rn.critical,
+                request,
+                gpu,
+                interactive,
+            );
+            match made {
+                Ok(cloud) => self.cloud = Some(cloud),
+                Err(e) => self.cloud_error = Some(e),
+            }
+            return;
+        }
         if let Some(system) = self.run.sim().custom_system() {
             // Its targets are the level's stable equilibria: wait for them.
             let Some(equilibria) = &self.levels.equilibria else {
@@ -176,7 +184,7 @@ impl CasimirApp {
             Split::Rows(_) => scene::stacked(ViewRect::full(size)),
         };
         if self.rn.is_some() {
-            return self.build_rn_views(left, right, split);
+            return self.build_rn_views(left, right, split, ppp);
         }
         if custom {
             crate::custom::scene::custom_view(
@@ -215,7 +223,13 @@ impl CasimirApp {
     /// The views of the run on ℝⁿ: a top on its pivot beside its Π and Γ
     /// (the top in the first view, the other two sharing the body's camera
     /// in the second area); else the structure's one or two triples.
-    fn build_rn_views(&mut self, left: ViewRect, right: ViewRect, split: Split) -> Vec<ViewRect> {
+    fn build_rn_views(
+        &mut self,
+        left: ViewRect,
+        right: ViewRect,
+        split: Split,
+        ppp: f32,
+    ) -> Vec<ViewRect> {
         let Some(rn) = &self.rn else {
             return Vec::new();
         };
@@ -232,23 +246,28 @@ impl CasimirApp {
                 left,
                 &self.options,
             );
-            for (view, triple, rect) in [
+            let (camera, options) = (&self.body_camera, &self.options);
+            let [first_scale, _] = [
                 (&mut self.body, &triples[0], upper),
                 (&mut self.third, &triples[1], lower),
-            ] {
+            ]
+            .map(|(view, triple, rect)| {
                 scene::poisson::poisson_view(
                     view,
                     shown,
                     &rn.critical,
                     triple,
-                    &self.body_camera,
+                    camera,
                     rect,
-                    &self.options,
-                );
+                    options,
+                )
+            });
+            if let Some(cloud) = &mut self.cloud {
+                cloud.draw_rn_into(&mut self.body, triples[0].coords, first_scale, ppp);
             }
             return vec![left, upper, lower];
         }
-        scene::poisson::poisson_view(
+        let scale = scene::poisson::poisson_view(
             &mut self.momentum,
             shown,
             &rn.critical,
@@ -257,6 +276,9 @@ impl CasimirApp {
             left,
             &self.options,
         );
+        if let Some(cloud) = &mut self.cloud {
+            cloud.draw_rn_into(&mut self.momentum, triples[0].coords, scale, ppp);
+        }
         match triples.get(1) {
             Some(second) if !full => {
                 scene::poisson::poisson_view(

@@ -611,9 +611,10 @@ impl CasimirApp {
         self.apply_theme(ui.ctx());
         self.ensure_cloud(render_state);
         self.advance_run(ui);
+        let t = self.shown_time();
         if let Some(cloud) = &mut self.cloud {
             cloud.set_last_frame(f64::from(ui.input(|i| i.unstable_dt)));
-            cloud.advance_to(self.run.sim().time());
+            cloud.advance_to(t);
         }
         self.levels
             .step(&self.run, crate::custom::levels::FRAME_BUDGET_S);

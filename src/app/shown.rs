@@ -37,6 +37,14 @@ impl CasimirApp {
         Ok((System::RigidBody(body), x0))
     }
 
+    /// The time shown of the system shown (the clock the cloud follows).
+    #[must_use]
+    pub fn shown_time(&self) -> f64 {
+        self.rn
+            .as_ref()
+            .map_or_else(|| self.run.sim().time(), |rn| rn.time)
+    }
+
     /// The kind of system shown.
     #[must_use]
     pub fn shown_kind(&self) -> Kind {

@@ -17,6 +17,7 @@
 
 pub mod certified;
 pub mod fate_map;
+mod rn;
 
 use std::sync::Arc;
 
@@ -33,6 +34,8 @@ pub use crate::setting::cloud_request::{
 
 use crate::render::cloud::{CloudSeed, GpuStats};
 use crate::render::{CloudDraw, CloudSource};
+use rn::FormulaCloud;
+pub use rn::RN_GPU_REFUSED;
 
 /// CPU path, interactive: the most wall time one sample of the whole cloud
 /// may take, and the most cloud work per frame (with the rest of a 33 ms frame
@@ -70,6 +73,10 @@ pub struct Cloud {
     /// A custom system's cloud on the CPU path (on the GPU path its seed
     /// only).
     custom: Option<CustomCloud>,
+    /// A system on ℝⁿ's cloud (CPU only), and the three coordinates its
+    /// particles are drawn in (the view's: [`Cloud::draw_rn_into`]).
+    rn: Option<casimir_core::rn_ensemble::RnCloud>,
+    rn_coords: [Option<usize>; 3],
     /// A custom system's targets, labelled (both paths).
     labels: Option<Vec<String>>,
     /// Why a custom system's cloud is on the CPU although the GPU computes
@@ -147,6 +154,8 @@ impl Cloud {
             seed: Arc::new(seed),
             cpu: (path == CloudPath::Cpu).then(|| CpuCloud::new(&body, starts)),
             custom: None,
+            rn: None,
+            rn_coords: [Some(0), Some(1), Some(2)],
             labels: None,
             gpu_refused: None,
             threads,
@@ -238,6 +247,8 @@ impl Cloud {
             seed: Arc::new(seed),
             cpu: None,
             custom: (path == CloudPath::Cpu).then_some(cloud),
+            rn: None,
+            rn_coords: [Some(0), Some(1), Some(2)],
             labels: Some(labels),
             gpu_refused,
             threads: 1,
@@ -305,21 +316,19 @@ impl Cloud {
                     due
                 };
             }
-            CloudPath::Cpu if self.custom.is_some() => {
-                let Some(cloud) = self.custom.as_mut() else {
-                    return;
+            CloudPath::Cpu if self.custom.is_some() || self.rn.is_some() => {
+                let (interactive, per_step, budget) =
+                    (self.interactive, self.seconds_per_step, self.frame_budget_s);
+                let cloud: &mut dyn FormulaCloud = match (&mut self.custom, &mut self.rn) {
+                    (Some(c), _) => c,
+                    (None, Some(c)) => c,
+                    (None, None) => return,
                 };
-                let samples = cpu_samples(
-                    due,
-                    self.interactive,
-                    self.seconds_per_step,
-                    cloud.cost_per_sample(),
-                    self.frame_budget_s,
-                );
+                let samples =
+                    cpu_samples(due, interactive, per_step, cloud.cost_per_sample(), budget);
                 cloud.advance(samples);
+                (self.stats, self.stats_t) = (cloud.stats(), cloud.t());
                 self.samples += samples;
-                self.stats = cloud.stats();
-                self.stats_t = cloud.t();
                 self.push_history();
             }
             CloudPath::Cpu => {
@@ -351,6 +360,11 @@ impl Cloud {
     /// every few frames asks for the statistics).
     pub fn draw(&mut self, scale: f32, size: f32) -> CloudDraw {
         let source = match (&self.cpu, self.path) {
+            _ if self.rn.is_some() => CloudSource::Cpu {
+                particles: self.rn_particles(),
+                colors: Arc::clone(&self.seed.colors),
+                colors_id: self.seed.id,
+            },
             _ if self.custom.is_some() => {
                 let particles = self.custom.as_ref().map_or_else(Vec::new, |c| {
                     c.x.iter()
@@ -443,7 +457,12 @@ impl Cloud {
     /// The fraction per fate label (`"+3"`, `"-3"`, `"cycle"`, …).
     #[must_use]
     pub fn fractions(&self) -> Vec<(String, f64)> {
-        let Some(labels) = &self.labels else {
+        // A cloud on ℝⁿ may find targets as it runs: its labels now.
+        let found = self
+            .rn
+            .as_ref()
+            .map(casimir_core::rn_ensemble::RnCloud::target_labels);
+        let Some(labels) = found.as_ref().or(self.labels.as_ref()) else {
             return self.stats.fractions();
         };
         labels

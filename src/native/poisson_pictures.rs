@@ -4,6 +4,7 @@
 //! through [`crate::native::headless`] and its blank-view guard.
 
 use casimir_core::Method;
+use casimir_core::poisson::PoissonSystem;
 use casimir_core::poisson_run::sample_poisson;
 
 use super::output::CliError;
@@ -91,6 +92,9 @@ pub struct Shot<'a> {
     /// `--ui`: the whole app, with these fields (the integrator's and the
     /// gain) beside the system.
     pub ui: Option<crate::setting::params::RawSetting>,
+    /// `--cloud` (N 0: none), on the CPU, advanced to `t`; drawn in the
+    /// first triple's view.
+    pub cloud: crate::cloud::CloudRequest,
 }
 
 /// Samples a screenshot's trajectory is drawn from.
@@ -112,6 +116,7 @@ fn screenshot_ui(
             coords: asked,
             preset: chosen.preset.map(|p| p.key),
         }),
+        cloud: shot.cloud,
         ..raw.clone()
     };
     let gpu = crate::native::gpu::Gpu::open(shot.backend, |_| {})?;
@@ -130,15 +135,9 @@ fn screenshot_ui(
     Ok(())
 }
 
-/// `casimir screenshot` on ℝⁿ: the run to `t` in the structure's views
-/// ([`crate::scene::poisson`]), side by side, written to `--out`.
-///
-/// # Errors
-/// A bad `--coords`, a failed step, no GPU, or a blank view.
-pub fn screenshot(chosen: &Chosen, shot: &Shot<'_>) -> Result<(), CliError> {
-    use crate::render::{View3d, ViewRect};
-    let s = &chosen.system;
-    let asked = match shot.coords {
+/// `--coords NAME,NAME,NAME` as three variables of `s` (`None`: not given).
+fn asked_coords(s: &PoissonSystem, coords: Option<&str>) -> Result<Option<[usize; 3]>, CliError> {
+    Ok(match coords {
         None => None,
         Some(text) => {
             let index = |name: &str| {
@@ -162,7 +161,38 @@ pub fn screenshot(chosen: &Chosen, shot: &Shot<'_>) -> Result<(), CliError> {
             };
             Some([index(a)?, index(b)?, index(c)?])
         }
-    };
+    })
+}
+
+/// The cloud's shares at its time, on stderr.
+fn report_cloud(cloud: &crate::cloud::Cloud) {
+    let shares: Vec<String> = cloud
+        .fractions()
+        .iter()
+        .map(|(label, f)| format!("{label} {:.1}%", 100.0 * f))
+        .collect();
+    eprintln!(
+        "casimir: the cloud, {} particles at t = {}: {}; not yet {:.1}%",
+        cloud.len(),
+        cloud.t(),
+        if shares.is_empty() {
+            "none settled".to_owned()
+        } else {
+            shares.join(", ")
+        },
+        100.0 * (1.0 - cloud.stats.settled())
+    );
+}
+
+/// `casimir screenshot` on ℝⁿ: the run to `t` in the structure's views
+/// ([`crate::scene::poisson`]), side by side, written to `--out`.
+///
+/// # Errors
+/// A bad `--coords`, a failed step, no GPU, or a blank view.
+pub fn screenshot(chosen: &Chosen, shot: &Shot<'_>) -> Result<(), CliError> {
+    use crate::render::{View3d, ViewRect};
+    let s = &chosen.system;
+    let asked = asked_coords(s, shot.coords)?;
     if let Some(raw) = &shot.ui {
         return screenshot_ui(chosen, shot, raw, asked);
     }
@@ -198,11 +228,22 @@ pub fn screenshot(chosen: &Chosen, shot: &Shot<'_>) -> Result<(), CliError> {
     } else {
         vec![full]
     };
-    for (triple, rect) in triples.iter().zip(&rects[views.len()..]) {
+    let mut cloud = (shot.cloud.n > 0)
+        .then(|| {
+            let system = std::sync::Arc::new(s.clone());
+            crate::cloud::Cloud::rn(&system, &chosen.x0, &critical, shot.cloud, false, false)
+        })
+        .transpose()
+        .map_err(usage)?;
+    for (i, (triple, rect)) in triples.iter().zip(&rects[views.len()..]).enumerate() {
         let mut view = View3d::default();
-        crate::scene::poisson::poisson_view(
+        let scale = crate::scene::poisson::poisson_view(
             &mut view, &run.rows, &critical, triple, &camera, *rect, &options,
         );
+        if let (0, Some(cloud)) = (i, &mut cloud) {
+            cloud.advance_to(shot.t);
+            cloud.draw_rn_into(&mut view, triple.coords, scale, 1.0);
+        }
         views.push(view);
     }
     let pairs: Vec<(ViewRect, &View3d)> = rects.iter().copied().zip(&views).collect();
@@ -210,6 +251,9 @@ pub fn screenshot(chosen: &Chosen, shot: &Shot<'_>) -> Result<(), CliError> {
     image
         .save(shot.out)
         .map_err(|e| CliError::Failed(anyhow::anyhow!("writing {}: {e}", shot.out.display())))?;
+    if let Some(cloud) = &cloud {
+        report_cloud(cloud);
+    }
     let mut titles: Vec<&str> = triples.iter().map(|t| t.title.as_str()).collect();
     if top {
         titles.insert(0, "the top on its pivot");

@@ -96,7 +96,9 @@ fn pick(x: &[f64], coords: &[Option<usize>; 3]) -> Vec3 {
     Vec3::new(at(coords[0]), at(coords[1]), at(coords[2]))
 }
 
-/// Fills `view` with one triple of the run `samples` (in time order).
+/// Fills `view` with one triple of the run `samples` (in time order);
+/// returns its scale, view units per unit of the coordinates (1 for no
+/// samples).
 pub fn poisson_view(
     view: &mut View3d,
     samples: &[PoissonSample],
@@ -105,10 +107,10 @@ pub fn poisson_view(
     camera: &OrbitCamera,
     viewport: ViewRect,
     options: &SceneOptions,
-) {
+) -> f32 {
     begin_view(view, camera, viewport);
     let Some(last) = samples.last() else {
-        return;
+        return 1.0;
     };
     let points: Vec<Vec3> = samples.iter().map(|s| pick(&s.x, &triple.coords)).collect();
     let stable: Vec<(Vec3, Stability)> = critical
@@ -149,6 +151,7 @@ pub fn poisson_view(
         0.035,
         ink(options.dark),
     ));
+    scale
 }
 
 /// `area` halved: into two columns when `side_by_side`, else two rows (a

@@ -148,10 +148,7 @@ pub fn show(ui: &mut egui::Ui, state: &PanelState<'_>) -> Vec<Action> {
         changed |= initial_state_section(ui, &mut raw, state.error, &mut actions);
     }
     changed |= integrator_section(ui, &mut raw, state.error);
-    if !rn
-        && let Some(request) =
-            crate::ui::cloud::show(ui, &raw.cloud, state.cloud, state.cloud_error)
-    {
+    if let Some(request) = crate::ui::cloud::show(ui, &raw.cloud, state.cloud, state.cloud_error) {
         raw.cloud = request;
         changed = true;
     }

@@ -648,12 +648,76 @@ fn screenshot_coords_are_checked_before_any_gpu_work() {
             "so4",
             "--cloud",
             "100",
+            "--device",
+            "gpu",
             "--out",
             "/tmp/never.png",
         ],
-        "--cloud",
-        "one picture of its run",
+        "--device",
+        "not compiled for the GPU",
     );
+}
+
+/// `screenshot --cloud` on ℝⁿ: the heavy top's cloud is drawn in its Π view
+/// (and only there), advanced to `--t` on the CPU, and its shares printed.
+#[test]
+#[ignore = "needs a GPU adapter (lavapipe); run by scripts/check.sh"]
+fn screenshot_on_rn_draws_the_cloud_in_the_first_view() {
+    let dir = std::env::temp_dir();
+    let shot = |cloud: &str| {
+        let path = dir.join(format!(
+            "casimir-rn-cloud{cloud}-{}.png",
+            std::process::id()
+        ));
+        let out = casimir(&[
+            "screenshot",
+            "--preset",
+            "heavy-top",
+            "--t",
+            "20",
+            "--cloud",
+            cloud,
+            "--seed",
+            "ball:0.3",
+            "--size",
+            "480x270",
+            "--out",
+            path.to_str().unwrap(),
+        ]);
+        let err = String::from_utf8_lossy(&out.stderr).into_owned();
+        assert!(out.status.success(), "{err}");
+        let image = image::open(&path).unwrap().to_rgba8();
+        let _ = std::fs::remove_file(&path);
+        (image, err)
+    };
+    let ((with, err), (without, plain)) = (shot("600"), shot("0"));
+    assert!(err.contains("the cloud, 600 particles at t = 20:"), "{err}");
+    assert!(!plain.contains("the cloud"), "{plain}");
+    // The shares printed are of the 600 and add up to 100 %.
+    let line = err.lines().find(|l| l.contains("the cloud")).unwrap();
+    let total: f64 = line
+        .split_once("t = 20:")
+        .unwrap()
+        .1
+        .split_whitespace()
+        .filter(|w| w.trim_end_matches([',', ';']).ends_with('%'))
+        .map(|w| w.trim_end_matches([',', ';', '%']).parse::<f64>().unwrap())
+        .sum();
+    assert!((total - 100.0).abs() < 0.3, "{line}: {total}");
+    let left = 298;
+    let differ = |xs: std::ops::Range<u32>, ys: std::ops::Range<u32>| {
+        with.enumerate_pixels()
+            .filter(|(x, y, p)| xs.contains(x) && ys.contains(y) && without.get_pixel(*x, *y) != *p)
+            .count()
+    };
+    let (pi, gamma, top) = (
+        differ(left..480, 0..135),
+        differ(left..480, 135..270),
+        differ(0..left, 0..270),
+    );
+    eprintln!("pixels the cloud changes: Π {pi}, Γ {gamma}, the top {top}");
+    assert!(pi > 150, "the cloud in Π's view: {pi} pixels");
+    assert_eq!((gamma, top), (0, 0), "the cloud is drawn in one view");
 }
 
 /// `fate --grid` on ℝⁿ lays the grid on a slice of the level through x0:

@@ -76,13 +76,12 @@ pub(crate) fn screenshot(args: &ScreenshotArgs) -> Result<(), CliError> {
     }
     if let Some(chosen) = args.setting.poisson_system()? {
         let given = [
-            ("--cloud", args.cloud > 0),
             ("--frames", args.frames > 1),
             ("--device", args.device == Device::Gpu),
         ];
         if let Some((flag, _)) = given.iter().find(|g| g.1) {
             return Err(CliError::Usage(format!(
-                "{flag}: a system on R^n's screenshot is one picture of its run (the 3D views, or the app with --ui), on the CPU's integration"
+                "{flag}: a system on R^n's screenshot is one picture of its run (the 3D views, or the app with --ui), on the CPU's integration (its cloud too: the formulas on R^n are not compiled for the GPU yet)"
             )));
         }
         image_path("--out", &args.out).map_err(CliError::Usage)?;
@@ -97,6 +96,12 @@ pub(crate) fn screenshot(args: &ScreenshotArgs) -> Result<(), CliError> {
                 out: &args.out,
                 backend: args.backend,
                 ui: args.ui.then(|| args.setting.raw()),
+                cloud: crate::cloud::CloudRequest {
+                    n: args.cloud,
+                    seeding: args.seed,
+                    coloring: args.color,
+                    device: crate::cloud::DeviceChoice::Cpu,
+                },
             },
         );
     }

@@ -2,10 +2,37 @@
 //! blocks of [`LANES`] particles, the field of each block on the block
 //! machine ([`PoissonSystem::field_block`]), the loops with the widest
 //! vectors the CPU has (`ensembles/wide.rs`). What the formula benchmark's (d)
-//! measures, and the kernel for a cloud on ℝⁿ (the app has none yet).
+//! measures, and the kernel of the cloud on ℝⁿ ([`RnCloud`]).
+//!
+//! [`RnCloud`] is the typed cloud's rule on ℝⁿ: starts in the ball of radius
+//! `r·|x₀|` around `x₀` (uniform in the radius's `n`-th power, directions
+//! from a fixed pseudo-random sequence), each moved onto the level
+//! `{H = h, Kⱼ = kⱼ}` by Newton's minimum-norm step
+//! ([`crate::poisson_fate::onto_level`]; a start that does not get there is
+//! dropped); [`SAMPLE_DT`] a sample in `m` RK4 steps, `m` making a step at
+//! most 1/8 of the fastest rate `|ẋ|/|x − x*|` at the starts; after each
+//! sample a particle within `10⁻³·max(|x_j|, |x₀|/10)` of the `j`-th target
+//! (the level's asymptotically stable equilibria at rest) has settled there
+//! (fate code `j + 1`, at most [`MAX_TARGETS`]). The list of critical points
+//! a run starts with need not hold every copy of a stable point (the other
+//! end of an axis, on another piece of the level): a particle that comes to
+//! rest away from every target (it moved less than `10⁻⁷·(1 + |x|)` in a
+//! sample) is handed once to Newton's method
+//! ([`PoissonSystem::extend_critical`]), and where that finds a new
+//! asymptotically stable point at rest it becomes the next target.
+
+use std::sync::Arc;
 
 use crate::base::expr::{LANES, Lanes};
+use crate::base::linalg;
+use crate::ensembles::cloud::CloudStats;
+use crate::ensembles::custom_cloud::MAX_TARGETS;
+use crate::ensembles::fate::SAMPLE_DT;
+use crate::ensembles::poisson_fate::onto_level;
 use crate::ensembles::wide::wide_fn;
+use crate::systems::custom::Stability;
+use crate::systems::poisson::equilibria::Critical;
+use crate::systems::poisson::structure::points_in_cube;
 use crate::systems::poisson::{FieldScratch, PoissonSystem};
 
 const ZERO: Lanes = [0.0; LANES];
@@ -112,10 +139,321 @@ fn rk4_body(
     }
 }
 
+/// Whether a critical point is a cloud's target: asymptotically stable and
+/// at rest.
+fn is_target(c: &Critical) -> bool {
+    c.stability == Stability::Asymptotic && c.at_rest()
+}
+
+fn norm(v: &[f64]) -> f64 {
+    linalg::dot(v, v).sqrt()
+}
+
+fn distance(a: &[f64], b: &[f64]) -> f64 {
+    a.iter()
+        .zip(b)
+        .map(|(p, q)| (p - q) * (p - q))
+        .sum::<f64>()
+        .sqrt()
+}
+
+/// The particles of a cloud on ℝⁿ (module docs).
+#[derive(Clone, Debug)]
+pub struct RnCloud {
+    system: Arc<PoissonSystem>,
+    x0: Vec<f64>,
+    /// The critical points known, the run's list first (targets are
+    /// numbered by their place here).
+    critical: Vec<Critical>,
+    /// Each target's place in `critical`.
+    target_at: Vec<usize>,
+    targets: Vec<Vec<f64>>,
+    tolerance: Vec<f64>,
+    view: f64,
+    /// Each particle's state at the last sample, and whether it was handed
+    /// to Newton's method at rest.
+    previous: Vec<f64>,
+    tried: Vec<bool>,
+    steps_per_sample: u32,
+    /// The start points, `dim` numbers each.
+    pub starts: Vec<f64>,
+    /// The particles now, `dim` numbers each.
+    pub x: Vec<f64>,
+    /// Each particle's fate code: 0 unsettled, `j + 1` settled on target `j`.
+    pub fate: Vec<u32>,
+    /// Each particle's settling time (−1 while unsettled).
+    pub t_settle: Vec<f64>,
+    samples: u64,
+    scratch: RnScratch,
+}
+
+impl RnCloud {
+    /// Up to `n` particles in the ball of radius `radius·|x₀|` around `x0` on
+    /// its level, heading for the asymptotically stable points at rest of
+    /// `critical` (the run's list; module docs).
+    #[must_use]
+    pub fn new(
+        system: Arc<PoissonSystem>,
+        x0: &[f64],
+        radius: f64,
+        n: usize,
+        critical: &[Critical],
+    ) -> Self {
+        let dim = system.dim();
+        let h = system.energy(x0);
+        let k = system.kept_values(x0);
+        let reach = radius * norm(x0).max(1e-3);
+        let starts: Vec<f64> = points_in_cube(dim, n, 0x0c10_0d5e_ed00)
+            .iter()
+            .enumerate()
+            .filter_map(|(i, u)| {
+                let length = norm(u);
+                if length == 0.0 || x0.len() != dim {
+                    return None;
+                }
+                let rho = reach * ((i as f64 + 0.5) / n as f64).powf(1.0 / dim as f64);
+                let x: Vec<f64> = x0
+                    .iter()
+                    .zip(u)
+                    .map(|(c, ui)| c + rho * ui / length)
+                    .collect();
+                onto_level(&system, &x, h, &k)
+            })
+            .flatten()
+            .collect();
+        let target_at: Vec<usize> = (0..critical.len())
+            .filter(|&i| is_target(&critical[i]))
+            .take(MAX_TARGETS)
+            .collect();
+        let targets: Vec<Vec<f64>> = target_at.iter().map(|&i| critical[i].x.clone()).collect();
+        let view = norm(x0).max(1e-3);
+        let tolerance = targets
+            .iter()
+            .map(|t| 1e-3 * norm(t).max(0.1 * view))
+            .collect();
+        let rate = starts
+            .chunks(dim.max(1))
+            .step_by((starts.len() / dim.max(1) / 64).max(1))
+            .map(|x| {
+                let near = targets
+                    .iter()
+                    .map(|t| distance(x, t))
+                    .fold(norm(x), f64::min)
+                    .max(1e-3 * view);
+                norm(&system.field(x)) / near
+            })
+            .filter(|r| r.is_finite())
+            .fold(0.0, f64::max);
+        let count = starts.len() / dim.max(1);
+        let mut cloud = Self {
+            steps_per_sample: ((8.0 * SAMPLE_DT * rate).ceil() as u32).clamp(1, 4096),
+            system,
+            x0: x0.to_vec(),
+            critical: critical.to_vec(),
+            target_at,
+            targets,
+            tolerance,
+            view,
+            previous: starts.clone(),
+            tried: vec![false; count],
+            x: starts.clone(),
+            fate: vec![0; count],
+            t_settle: vec![-1.0; count],
+            starts,
+            samples: 0,
+            scratch: RnScratch::default(),
+        };
+        cloud.settle(0.0);
+        cloud
+    }
+
+    /// The coordinates per particle.
+    #[must_use]
+    pub fn dim(&self) -> usize {
+        self.system.dim()
+    }
+
+    /// Particles.
+    #[must_use]
+    pub fn len(&self) -> usize {
+        self.fate.len()
+    }
+
+    /// Whether there are none (no start reached the level).
+    #[must_use]
+    pub fn is_empty(&self) -> bool {
+        self.fate.is_empty()
+    }
+
+    /// Particle `i` now.
+    #[must_use]
+    pub fn particle(&self, i: usize) -> &[f64] {
+        let n = self.dim();
+        &self.x[i * n..(i + 1) * n]
+    }
+
+    /// The targets, in fate-code order (code `j + 1` is `targets()[j]`).
+    #[must_use]
+    pub fn targets(&self) -> &[Vec<f64>] {
+        &self.targets
+    }
+
+    /// Each target's label, `eq<k>` with `k` its 1-based place in the list
+    /// of critical points (the run's, then those found at rest), as
+    /// `casimir fate` numbers them.
+    #[must_use]
+    pub fn target_labels(&self) -> Vec<String> {
+        self.target_at
+            .iter()
+            .map(|i| format!("eq{}", i + 1))
+            .collect()
+    }
+
+    /// RK4 steps per sample.
+    #[must_use]
+    pub fn steps_per_sample(&self) -> u32 {
+        self.steps_per_sample
+    }
+
+    /// Particle-steps one sample costs.
+    #[must_use]
+    pub fn cost_per_sample(&self) -> u64 {
+        self.len() as u64 * u64::from(self.steps_per_sample)
+    }
+
+    /// The cloud's time.
+    #[must_use]
+    pub fn t(&self) -> f64 {
+        self.samples as f64 * SAMPLE_DT
+    }
+
+    fn settle(&mut self, t: f64) {
+        if self.system.gain == 0.0 {
+            return;
+        }
+        let n = self.dim();
+        for i in 0..self.fate.len() {
+            if self.fate[i] != 0 {
+                continue;
+            }
+            let x = &self.x[i * n..(i + 1) * n];
+            let near = |targets: &[Vec<f64>], tolerance: &[f64]| {
+                (0..targets.len()).find(|&j| distance(x, &targets[j]) <= tolerance[j])
+            };
+            let mut found = near(&self.targets, &self.tolerance);
+            let at_rest = t > 0.0
+                && distance(x, &self.previous[i * n..(i + 1) * n]) <= 1e-7 * (1.0 + norm(x));
+            if found.is_none() && at_rest && !self.tried[i] && self.targets.len() < MAX_TARGETS {
+                self.tried[i] = true;
+                let listed = self.critical.len();
+                self.system
+                    .extend_critical(&mut self.critical, &self.x0, &[x.to_vec()]);
+                for k in listed..self.critical.len() {
+                    if is_target(&self.critical[k]) && self.targets.len() < MAX_TARGETS {
+                        let p = self.critical[k].x.clone();
+                        self.tolerance.push(1e-3 * norm(&p).max(0.1 * self.view));
+                        self.targets.push(p);
+                        self.target_at.push(k);
+                    }
+                }
+                found = near(&self.targets, &self.tolerance);
+            }
+            if let Some(j) = found {
+                self.fate[i] = j as u32 + 1;
+                self.t_settle[i] = t;
+            }
+        }
+        self.previous.clone_from(&self.x);
+    }
+
+    /// Advances by `samples` samples of [`SAMPLE_DT`], the particles in
+    /// blocks of [`LANES`] ([`rk4_block_rn`]).
+    pub fn advance(&mut self, samples: u64) {
+        let n = self.dim();
+        let dt = SAMPLE_DT / f64::from(self.steps_per_sample);
+        for _ in 0..samples {
+            for block in self.x.chunks_mut(LANES * n) {
+                rk4_block_rn(
+                    &self.system,
+                    block,
+                    dt,
+                    self.steps_per_sample,
+                    &mut self.scratch,
+                );
+            }
+            self.samples += 1;
+            self.settle(self.t());
+        }
+    }
+
+    /// Counts per fate code and the median settling time.
+    #[must_use]
+    pub fn stats(&self) -> CloudStats {
+        CloudStats::of(self.fate.iter().copied(), &self.t_settle)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::ensembles::poisson_fate::poisson_fates;
     use crate::systems::poisson::presets::PoissonPreset;
+
+    /// The rotor's cloud: every start on its level (`H` and any kept
+    /// Casimir as at x0), and each particle settles on the end of the middle axis that
+    /// DOP853 takes the same start to (`poisson_fates`), within its
+    /// tolerance of it.
+    #[test]
+    fn the_rotor_s_cloud_settles_where_each_start_s_own_run_does() {
+        let p = PoissonPreset::named("rotor").expect("preset");
+        let system = Arc::new(p.spec().compile(1.0).expect("compiles"));
+        let mut critical = system.critical_points(p.x0, &[]);
+        let mut cloud = RnCloud::new(Arc::clone(&system), p.x0, 1.0, 40, &critical);
+        assert_eq!(
+            cloud.targets().len(),
+            1,
+            "the run's list: the middle axis's end near x0"
+        );
+        assert_eq!(cloud.len(), 40);
+        let (h, k) = (system.energy(p.x0), system.kept_values(p.x0));
+        for i in 0..cloud.len() {
+            let x = cloud.particle(i);
+            assert!((system.energy(x) - h).abs() <= 1e-12 * (1.0 + h.abs()));
+            for (a, b) in system.kept_values(x).iter().zip(&k) {
+                assert!((a - b).abs() <= 1e-12 * (1.0 + b.abs()));
+            }
+        }
+        cloud.advance(800);
+        let stats = cloud.stats();
+        assert_eq!(stats.counts[0], 0, "all settled by t = 200: {stats:?}");
+        assert!(
+            stats.counts[1] > 0 && stats.counts[2] > 0,
+            "a ball of radius |x0| reaches both ends: {stats:?}"
+        );
+        let targets = cloud.targets().to_vec();
+        assert!(
+            distance(
+                &targets[0],
+                &targets[1].iter().map(|v| -v).collect::<Vec<_>>()
+            ) < 1e-9
+        );
+        assert_eq!(
+            cloud.target_labels()[1],
+            format!("eq{}", critical.len() + 1)
+        );
+        let starts: Vec<Vec<f64>> = cloud.starts.chunks(3).map(<[f64]>::to_vec).collect();
+        let runs = poisson_fates(&system, p.x0, &starts, &mut critical, 400.0, 1);
+        for (i, run) in runs.iter().enumerate() {
+            let j = cloud.fate[i] as usize - 1;
+            let at = &critical[run.fate.expect("settles")].x;
+            assert!(
+                distance(at, &targets[j]) < 1e-6,
+                "start {i}: {at:?} vs {:?}",
+                targets[j]
+            );
+            assert!(distance(cloud.particle(i), &targets[j]) <= cloud.tolerance[j]);
+        }
+    }
 
     #[test]
     fn the_heavy_top_s_block_follows_each_start_s_own_rk4() {

@@ -1,0 +1,197 @@
+//! The cloud of a system on ℝⁿ in the app: the core's [`RnCloud`] (RK4 over
+//! blocks of the formulas, in f64 on the CPU), drawn in three of its
+//! coordinates.
+//!
+//! Its particles have `n` coordinates; a view of a run on ℝⁿ shows three
+//! ([`crate::scene::poisson::Triple`]), so [`Cloud::draw_rn_into`] names
+//! them before each draw and the sprites are the particles' coordinates
+//! there, in the view's scale. The renderer draws one cloud a frame: it goes
+//! into the view of the structure's first triple. There is no GPU kernel of
+//! the ℝⁿ formulas yet, so a request for the GPU runs on the CPU and
+//! [`Cloud::gpu_refused`] says why; the CPU path is capped to this
+//! machine's speed as the typed cloud is (a probe of 64 particles timed).
+//! The targets are the level's asymptotically stable critical points at
+//! rest, the run's list first, then any the cloud finds at rest
+//! ([`RnCloud`]); labels `eq<k>` number them as `casimir fate` does.
+
+use std::sync::Arc;
+
+use casimir_core::cloud::{CloudStats, Seeding};
+use casimir_core::custom_cloud::CustomCloud;
+use casimir_core::poisson::PoissonSystem;
+use casimir_core::poisson::equilibria::Critical;
+use casimir_core::rn_ensemble::RnCloud;
+
+use super::{
+    CPU_SAMPLE_BUDGET_S, Cloud, CloudPath, CloudRequest, DeviceChoice, MAX_CLOUD, NEXT_ID,
+    check_size,
+};
+use crate::render::cloud::{CloudSeed, start_color};
+
+/// What the frame loop asks of a cloud of formulas on the CPU (typed on
+/// ℝ³ or on ℝⁿ), so that both advance on one path.
+pub(super) trait FormulaCloud {
+    fn cost_per_sample(&self) -> u64;
+    fn advance(&mut self, samples: u64);
+    fn stats(&self) -> CloudStats;
+    fn t(&self) -> f64;
+}
+
+macro_rules! formula_cloud {
+    ($t:ty) => {
+        impl FormulaCloud for $t {
+            fn cost_per_sample(&self) -> u64 {
+                <$t>::cost_per_sample(self)
+            }
+            fn advance(&mut self, samples: u64) {
+                <$t>::advance(self, samples);
+            }
+            fn stats(&self) -> CloudStats {
+                <$t>::stats(self)
+            }
+            fn t(&self) -> f64 {
+                <$t>::t(self)
+            }
+        }
+    };
+}
+formula_cloud!(CustomCloud);
+formula_cloud!(RnCloud);
+
+/// Why a cloud on ℝⁿ never takes the GPU path.
+pub const RN_GPU_REFUSED: &str =
+    "the formulas on ℝⁿ are not compiled for the GPU yet: the cloud runs on the CPU";
+
+impl Cloud {
+    /// A cloud of the system on ℝⁿ `system` around `x0`, heading for the
+    /// stable critical points of `critical` (module docs); on the CPU,
+    /// where `interactive` caps N to this machine's speed.
+    ///
+    /// # Errors
+    /// `n` above [`MAX_CLOUD`].
+    pub fn rn(
+        system: &Arc<PoissonSystem>,
+        x0: &[f64],
+        critical: &[Critical],
+        request: CloudRequest,
+        gpu: bool,
+        interactive: bool,
+    ) -> Result<Self, String> {
+        check_size(request.n)?;
+        let radius = match request.seeding {
+            Seeding::Level => 0.5,
+            Seeding::Ball { radius } => radius,
+        };
+        let make = |n: usize| RnCloud::new(Arc::clone(system), x0, radius, n, critical);
+        let mut n = request.n;
+        let (mut seconds_per_step, mut capped_from) = (0.0, None);
+        if interactive && n > 0 {
+            let mut probe = make(64);
+            let start = web_time::Instant::now();
+            probe.advance(1);
+            let steps = probe.cost_per_sample().max(1) as f64;
+            seconds_per_step = (start.elapsed().as_secs_f64() / steps).max(1e-12);
+            let per_particle = seconds_per_step * f64::from(probe.steps_per_sample());
+            let cap = ((CPU_SAMPLE_BUDGET_S / per_particle) as usize).clamp(64, MAX_CLOUD);
+            if n > cap {
+                capped_from = Some(n);
+                n = cap;
+            }
+        }
+        let cloud = make(n);
+        let project =
+            |x: &[f64]| -> [f64; 3] { std::array::from_fn(|i| x.get(i).map_or(0.0, |v| *v)) };
+        let starts: Vec<[f64; 3]> = cloud
+            .starts
+            .chunks(cloud.dim().max(1))
+            .map(project)
+            .collect();
+        let seed = CloudSeed {
+            id: NEXT_ID.fetch_add(1, std::sync::atomic::Ordering::Relaxed),
+            particles: starts
+                .iter()
+                .zip(&cloud.fate)
+                .map(|(x, &f)| [x[0] as f32, x[1] as f32, x[2] as f32, f as f32])
+                .collect(),
+            colors: Arc::new(starts.iter().map(start_color).collect()),
+            // Not integrated by the GPU: the CPU runs the system on ℝⁿ.
+            body: casimir_core::RigidBody::paper(),
+            h: system.energy(x0),
+            rescale: false,
+            kernel: None,
+        };
+        let stats = cloud.stats();
+        let labels = cloud.target_labels();
+        let (lo, hi) = starts
+            .iter()
+            .map(|x| 0.5 * casimir_core::vector::norm_squared(x))
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+                (a.min(v), b.max(v))
+            });
+        let wants_gpu = gpu && request.device == DeviceChoice::Auto;
+        Ok(Self {
+            request,
+            path: CloudPath::Cpu,
+            capped_from,
+            history: vec![[0.0, stats.settled()]],
+            stats,
+            stats_t: 0.0,
+            seed: Arc::new(seed),
+            cpu: None,
+            custom: None,
+            rn: Some(cloud),
+            rn_coords: [Some(0), Some(1), Some(2)],
+            labels: Some(labels),
+            gpu_refused: wants_gpu.then(|| RN_GPU_REFUSED.to_owned()),
+            threads: 1,
+            samples: 0,
+            pending: 0,
+            frames_since_read: 0,
+            seconds_per_step,
+            frame_budget_s: CPU_SAMPLE_BUDGET_S,
+            interactive,
+            c_range: [lo as f32, hi.max(lo + 1e-12) as f32],
+        })
+    }
+
+    /// Puts a cloud on ℝⁿ into `view`, drawn in the coordinates `coords`
+    /// (the view's triple; `None`: the axis is 0) at `scale` view units a
+    /// unit, at `ppp` pixels a point. No effect for other clouds (they go
+    /// into the momentum view).
+    pub fn draw_rn_into(
+        &mut self,
+        view: &mut crate::render::View3d,
+        coords: [Option<usize>; 3],
+        scale: f32,
+        ppp: f32,
+    ) {
+        if self.rn.is_none() {
+            return;
+        }
+        self.rn_coords = coords;
+        let size_px = super::sprite_size(self.len()) * ppp;
+        view.cloud = Some(self.draw(scale, size_px));
+    }
+
+    /// Whether this is a cloud on ℝⁿ.
+    #[must_use]
+    pub fn is_rn(&self) -> bool {
+        self.rn.is_some()
+    }
+
+    /// A cloud on ℝⁿ's particles in its view's coordinates, with their fate
+    /// codes.
+    pub(super) fn rn_particles(&self) -> Vec<[f32; 4]> {
+        let Some(cloud) = &self.rn else {
+            return Vec::new();
+        };
+        let at = |x: &[f64], c: Option<usize>| c.and_then(|i| x.get(i)).map_or(0.0, |v| *v as f32);
+        (0..cloud.len())
+            .map(|i| {
+                let x = cloud.particle(i);
+                let c = self.rn_coords;
+                [at(x, c[0]), at(x, c[1]), at(x, c[2]), cloud.fate[i] as f32]
+            })
+            .collect()
+    }
+}
