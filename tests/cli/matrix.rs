@@ -3,7 +3,7 @@
 //! body, each through every door that runs without a GPU: `simulate
 //! --rate`, `check`, `fate --n`, `fate --grid`, `precision`, `sweep`,
 //! `view`, and the app (the page's `state()` top level, the Integrators
-//! window, the fate map, the trajectory export). Each cell runs the door
+//! window, the fate map, the trajectory export, the cloud on the CPU). Each cell runs the door
 //! and asserts a real result (rows at the asked times with `H` kept, fates
 //! that name a point the system has, a work–precision table whose RK4 error
 //! falls with its step, fractions that add up to one, a window that names
@@ -330,6 +330,37 @@ fn the_app_shows_every_kind_through_one_description() {
                 kind.name
             );
         }
+    }
+}
+
+/// The app's cloud on every kind (on the CPU: no GPU here): made, moving
+/// on the shown system's clock, its shares and the unsettled adding up to
+/// one.
+#[test]
+fn the_app_s_cloud_runs_on_every_kind() {
+    for kind in &KINDS {
+        let ctx = egui::Context::default();
+        let mut app = casimir::app::CasimirApp::paper();
+        app.load_hash(&format!("{}&cloud=100&seed=ball:0.3", kind.hash));
+        app.clock = casimir::app::Clock::Fixed(0.5);
+        frames(&mut app, &ctx, 40);
+        let cloud = app.cloud_state();
+        assert_eq!(cloud["path"], "cpu", "{}: {cloud}", kind.name);
+        let n = cloud["n"].as_u64().unwrap_or(0);
+        assert!((90..=100).contains(&n), "{}: {cloud}", kind.name);
+        assert!(
+            cloud["t"].as_f64().is_some_and(|t| t > 1.0),
+            "{}: {cloud}",
+            kind.name
+        );
+        let shares: f64 = cloud["fractions"]
+            .as_object()
+            .unwrap()
+            .values()
+            .map(|v| v.as_f64().unwrap())
+            .sum();
+        let settled = cloud["settled"].as_f64().unwrap();
+        assert!((shares - settled).abs() < 1e-9, "{}: {cloud}", kind.name);
     }
 }
 

@@ -674,13 +674,13 @@ fn screenshot_on_rn_draws_the_cloud_in_the_first_view() {
             "--preset",
             "heavy-top",
             "--t",
-            "20",
+            "4",
             "--cloud",
             cloud,
             "--seed",
             "ball:0.3",
             "--size",
-            "480x270",
+            "960x540",
             "--out",
             path.to_str().unwrap(),
         ]);
@@ -691,12 +691,12 @@ fn screenshot_on_rn_draws_the_cloud_in_the_first_view() {
         (image, err)
     };
     let ((with, err), (without, plain)) = (shot("600"), shot("0"));
-    assert!(err.contains("the cloud, 600 particles at t = 20:"), "{err}");
+    assert!(err.contains("the cloud, 600 particles at t = 4:"), "{err}");
     assert!(!plain.contains("the cloud"), "{plain}");
     // The shares printed are of the 600 and add up to 100 %.
     let line = err.lines().find(|l| l.contains("the cloud")).unwrap();
     let total: f64 = line
-        .split_once("t = 20:")
+        .split_once("t = 4:")
         .unwrap()
         .1
         .split_whitespace()
@@ -704,16 +704,16 @@ fn screenshot_on_rn_draws_the_cloud_in_the_first_view() {
         .map(|w| w.trim_end_matches([',', ';', '%']).parse::<f64>().unwrap())
         .sum();
     assert!((total - 100.0).abs() < 0.3, "{line}: {total}");
-    let left = 298;
+    let (left, middle) = (596, 270);
     let differ = |xs: std::ops::Range<u32>, ys: std::ops::Range<u32>| {
         with.enumerate_pixels()
             .filter(|(x, y, p)| xs.contains(x) && ys.contains(y) && without.get_pixel(*x, *y) != *p)
             .count()
     };
     let (pi, gamma, top) = (
-        differ(left..480, 0..135),
-        differ(left..480, 135..270),
-        differ(0..left, 0..270),
+        differ(left..960, 0..middle),
+        differ(left..960, middle..540),
+        differ(0..left, 0..540),
     );
     eprintln!("pixels the cloud changes: Π {pi}, Γ {gamma}, the top {top}");
     assert!(pi > 150, "the cloud in Π's view: {pi} pixels");
