@@ -776,3 +776,48 @@ fn the_heavy_top_s_slice_shows_both_staude_basins() {
     assert!(colours.len() >= 2, "two basins, two colours");
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// `fate --grid` on ℝⁿ certifies each Staude rotation's neighbourhood
+/// (Theorem 3.4) on the slice through it: bounded by the saddles' `C`,
+/// a part of the slice's cells, and every certified cell's start followed
+/// ends at its rotation.
+#[test]
+fn the_heavy_top_s_staude_rotations_get_certified_neighbourhoods() {
+    let out = ok(&[
+        "fate",
+        "--preset",
+        "heavy-top",
+        "--grid",
+        "16x16",
+        "--t-max",
+        "600",
+    ]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    let lines: Vec<&str> = err.lines().filter(|l| l.contains("Theorem 3.4")).collect();
+    assert_eq!(lines.len(), 2, "{err}");
+    for (k, line) in lines.iter().enumerate() {
+        assert!(
+            line.contains(&format!("Theorem 3.4 eq{}:", k + 1)),
+            "{line}"
+        );
+        assert!(
+            line.contains("certified C < -2.257006, the value at eq3"),
+            "{line}"
+        );
+        let cells: Vec<usize> = line
+            .split(" of 256 cells on the level")
+            .next()
+            .and_then(|head| head.rsplit(' ').next())
+            .and_then(|n| n.parse().ok())
+            .into_iter()
+            .collect();
+        assert!(
+            cells.first().is_some_and(|n| (4..256).contains(n)),
+            "{line}"
+        );
+        assert!(
+            line.ends_with(&format!("the {} followed all end there", cells[0])),
+            "{line}"
+        );
+    }
+}

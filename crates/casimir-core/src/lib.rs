@@ -55,7 +55,8 @@ pub use runs::{attitude, poisson_run, simulation, top_attitude};
 pub use studies::sweep;
 pub use systems::{case, custom, exact, period, poisson, rigid_body};
 pub use verify::{
-    analysis, checks, neighbourhood, poisson_checks, precision, system_checks, typed_neighbourhood,
+    analysis, checks, neighbourhood, poisson_checks, precision, rn_neighbourhood, system_checks,
+    typed_neighbourhood,
 };
 
 pub use attitude::WithAttitude;

@@ -113,6 +113,9 @@ pub(crate) fn fate_slice(run: &SliceRun<'_>) -> Result<(), CliError> {
         run.half_width,
         shares.join(", ")
     );
+    for line in certify(run, &table, axes) {
+        eprintln!("{line}");
+    }
     if let Some(path) = run.equirect {
         write_equirect(path, run.grid, &table)?;
     }
@@ -144,6 +147,76 @@ pub(crate) fn fate_slice(run: &SliceRun<'_>) -> Result<(), CliError> {
         )?;
     }
     Ok(())
+}
+
+/// The most certified cells whose starts are followed to check the claim.
+const CHECKED_CELLS: usize = 200;
+
+/// Theorem 3.4's certified neighbourhood of each asymptotically stable
+/// point of the table's list ([`casimir_core::rn_neighbourhood`]), on the
+/// slice through it along the same variables, grid and half-width, one
+/// line each: its bound, its cells, and the check that the starts of (up to
+/// [`CHECKED_CELLS`] of) those cells end there.
+fn certify(run: &SliceRun<'_>, table: &FateTable, axes: (usize, usize)) -> Vec<String> {
+    let s = &run.chosen.system;
+    let x0 = &run.chosen.x0;
+    let reach = run.half_width * x0.iter().map(|v| v * v).sum::<f64>().sqrt().max(1e-3);
+    let names = s.names();
+    // The table's list as the core's points (its verdicts and multipliers),
+    // each found again by Newton's method from where the table has it.
+    let seeds: Vec<Vec<f64>> = table.criticals.iter().map(|c| c.x.clone()).collect();
+    let mut critical = Vec::new();
+    s.extend_critical(&mut critical, x0, &seeds);
+    let same = critical.len() == seeds.len()
+        && critical.iter().zip(&seeds).all(|(c, x)| {
+            c.x.iter()
+                .zip(x)
+                .all(|(a, b)| (a - b).abs() <= 1e-8 * (1.0 + b.abs()))
+        });
+    if !same {
+        return vec![
+            "casimir: Theorem 3.4: not certified here (the critical points could not be found again by Newton's method)".to_owned(),
+        ];
+    }
+    let hoods =
+        casimir_core::rn_neighbourhood::rn_neighbourhoods(s, &critical, axes, reach, run.grid);
+    let threads = std::thread::available_parallelism().map_or(1, std::num::NonZero::get);
+    hoods
+        .iter()
+        .map(|n| {
+            let points = n.certified_points();
+            let step = points.len().div_ceil(CHECKED_CELLS).max(1);
+            let checked: Vec<Vec<f64>> = points.iter().step_by(step).cloned().collect();
+            let fates = casimir_core::poisson_fate::poisson_fates(
+                s,
+                x0,
+                &checked,
+                &mut critical,
+                run.t_max,
+                threads,
+            );
+            let elsewhere = fates.iter().filter(|f| f.fate != Some(n.index)).count();
+            let verdict = if elsewhere == 0 {
+                format!("the {} followed all end there", checked.len())
+            } else {
+                format!("warning: {elsewhere} of the {} followed end elsewhere", checked.len())
+            };
+            let bound = match &n.through {
+                Some(t) => format!("C < {:.6}, the value at {t}", n.casimir_bound),
+                None => "no critical value above: bounded by the slice".to_owned(),
+            };
+            let cut = if n.cut { "; cut off by the slice's square" } else { "" };
+            format!(
+                "casimir: Theorem 3.4 {}: certified {bound} (C = {:.6} there); on the slice through it along {} and {}: {} of {} cells on the level{cut}; {verdict}",
+                n.label,
+                n.casimir_at,
+                names[axes.0],
+                names[axes.1],
+                n.count(),
+                n.on_level(),
+            )
+        })
+        .collect()
 }
 
 fn write_json(out: &mut dyn Write, table: &FateTable, axes: (usize, usize)) -> std::io::Result<()> {

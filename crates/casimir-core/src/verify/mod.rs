@@ -7,5 +7,6 @@ pub mod checks;
 pub mod neighbourhood;
 pub mod poisson_checks;
 pub mod precision;
+pub mod rn_neighbourhood;
 pub mod system_checks;
 pub mod typed_neighbourhood;
