@@ -291,3 +291,41 @@ fn the_cloud_runs_on_the_heavy_top_s_clock() {
     }
     assert!(cloud["settled"].as_f64().unwrap() > 0.5, "{cloud}");
 }
+
+/// The slice window shows Theorem 3.4's certified neighbourhood of each
+/// Staude rotation: bounded by the saddles' `C`, as `casimir fate --grid`
+/// prints it, its certified cells drawn in the rotation's colour.
+#[test]
+fn the_slice_window_shows_each_rotation_s_certified_neighbourhood() {
+    let ctx = egui::Context::default();
+    let mut app = heavy_top("#rn=heavy-top&fates=on");
+    frames(&mut app, &ctx, 3);
+    let hoods = app.rn_slice.certified.hoods();
+    assert_eq!(hoods.len(), 2, "both rotations");
+    for hood in hoods {
+        assert!(
+            (hood.casimir_bound + 2.257_006).abs() < 1e-6,
+            "{}",
+            casimir::rn::certified::describe(hood)
+        );
+        let n = hood.count();
+        assert!(
+            n >= 4 && n < hood.on_level(),
+            "{}",
+            casimir::rn::certified::describe(hood)
+        );
+        let code = hood.index + 1;
+        let [r, g, b] = casimir::cloud::fate_map::FATE_COLORS[code].map(|c| (c * 255.0) as u8);
+        let coloured = casimir::rn::certified::pixels(hood)
+            .iter()
+            .filter(|p| **p == [r, g, b, 255])
+            .count();
+        // Every certified cell but the rotation's own (drawn dark).
+        assert_eq!(
+            coloured + 1,
+            n,
+            "{}",
+            casimir::rn::certified::describe(hood)
+        );
+    }
+}

@@ -69,17 +69,21 @@ impl CasimirApp {
         if self.rn.is_none() || !self.options.fate_map {
             return;
         }
-        let (title, names) = match &self.rn {
-            Some(rn) => (self.shown_name(), rn.system.names().to_vec()),
-            None => return,
+        let title = self.shown_name();
+        let Some(rn) = &self.rn else {
+            return;
         };
         let mut open = true;
         let export = crate::rn::fate_window::show(
             ui.ctx(),
             &mut open,
-            &title,
+            &crate::rn::fate_window::Shown {
+                title: &title,
+                system: &rn.system,
+                x0: &rn.setting.x0,
+                critical: &rn.critical,
+            },
             &self.rn_fates,
-            &names,
             &mut self.rn_slice,
         );
         if !open {

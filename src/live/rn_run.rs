@@ -99,7 +99,8 @@ impl RnRun {
                 message: "the field is not finite at the start".to_owned(),
             });
         };
-        let critical = system.critical_points(&setting.x0, &[]);
+        // The list `casimir check` prints, numbered alike.
+        let critical = casimir_core::poisson_run::scan_level(&system, &setting.x0).critical;
         let at_rest: Vec<Vec<f64>> = critical
             .iter()
             .filter(|c| c.at_rest())

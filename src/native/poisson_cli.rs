@@ -20,7 +20,7 @@ use casimir_core::poisson::equilibria::Critical;
 use casimir_core::poisson::presets::{POISSON_PRESETS, PoissonPreset};
 use casimir_core::poisson::{Algebra, PoissonError, PoissonSpec, PoissonSystem, Where};
 use casimir_core::poisson_checks::poisson_checks;
-use casimir_core::poisson_run::{PoissonSample, sample_poisson};
+use casimir_core::poisson_run::PoissonSample;
 use clap::Args;
 
 use super::output::{CliError, write_stdout};
@@ -296,42 +296,20 @@ fn write_json(
 }
 
 /// How long `check` follows the start to see where it settles.
-const CHECK_T_END: f64 = 400.0;
+const CHECK_T_END: f64 = casimir_core::poisson_run::LEVEL_SCAN_T;
 
 fn vector(x: &[f64]) -> String {
     let parts: Vec<String> = x.iter().map(|v| format!("{v:.6}")).collect();
     format!("({})", parts.join(", "))
 }
 
-/// The critical points of `C` on the level of the start, found from the
-/// start, from where the run from it ends (DOP853 at rtol 1e-11 to
-/// [`CHECK_T_END`]) and from a cube around it: `check` lists them, `fate`
-/// names its starts' ends by their numbers.
-pub(crate) struct Level {
-    pub(crate) critical: Vec<Critical>,
-    end: Option<PoissonSample>,
-    error: Option<casimir_core::StepError>,
-}
+/// The critical points of `C` on the level of the start
+/// ([`casimir_core::poisson_run::scan_level`], the app's list too): `check`
+/// lists them, `fate` names its starts' ends by their numbers.
+pub(crate) use casimir_core::poisson_run::LevelScan as Level;
 
 pub(crate) fn level(chosen: &Chosen) -> Level {
-    let method = Method::Dop853 {
-        rtol: 1e-11,
-        atol: 1e-13,
-    };
-    let run = sample_poisson(
-        &chosen.system,
-        &chosen.x0,
-        method,
-        &[0.0, CHECK_T_END],
-        50_000_000,
-    );
-    let end = run.rows.last().filter(|_| run.error.is_none()).cloned();
-    let seeds: Vec<Vec<f64>> = end.iter().map(|r| r.x.clone()).collect();
-    Level {
-        critical: chosen.system.critical_points(&chosen.x0, &seeds),
-        end,
-        error: run.error,
-    }
+    casimir_core::poisson_run::scan_level(&chosen.system, &chosen.x0)
 }
 
 /// The most starts `fate` follows on ℝⁿ.

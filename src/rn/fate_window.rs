@@ -2,7 +2,9 @@
 //! ([`super::fate_map::RnFateMap`]): the slice's grid as an image (a texel
 //! a cell, nearest-filtered so the cells stay sharp), the two variables the
 //! slice runs along as two choices, a legend of the critical points the
-//! fates name with their verdicts and shares, and the map's progress.
+//! fates name with their verdicts and shares, the map's progress, and
+//! Theorem 3.4's certified neighbourhoods on slices along the same two
+//! variables ([`super::certified`]).
 //!
 //! The image is uploaded again only when the map shows a new level (its
 //! `generation` changed).
@@ -15,6 +17,8 @@ pub struct SliceView {
     texture: Option<(u64, egui::TextureHandle)>,
     /// The two variables the slice runs along.
     pub axes: Option<(usize, usize)>,
+    /// The certified neighbourhoods along them.
+    pub certified: super::certified::CertifiedView,
 }
 
 impl SliceView {
@@ -25,16 +29,30 @@ impl SliceView {
     }
 }
 
+/// What the window shows the fate map of: the system, its start and the
+/// critical points of its level (the run's list).
+pub struct Shown<'a> {
+    /// The window's title: the system in a few words.
+    pub title: &'a str,
+    /// The system.
+    pub system: &'a std::sync::Arc<casimir_core::poisson::PoissonSystem>,
+    /// Its start.
+    pub x0: &'a [f64],
+    /// The critical points of its level.
+    pub critical: &'a [casimir_core::poisson::equilibria::Critical],
+}
+
 /// Draws the window while `open`; returns whether the user asked for the
 /// fates CSV.
 pub fn show(
     ctx: &egui::Context,
     open: &mut bool,
-    title: &str,
+    shown: &Shown<'_>,
     map: &RnFateMap,
-    names: &[String],
     view: &mut SliceView,
 ) -> bool {
+    let title = shown.title;
+    let names = shown.system.names();
     let mut export = false;
     egui::Window::new(format!("Fate map on a slice: {title}"))
         .id(egui::Id::unique("rn-fate-map"))
@@ -80,6 +98,10 @@ pub fn show(
             for line in map.status() {
                 ui.label(egui::RichText::new(line).small());
             }
+            let axes = view.axes();
+            view.certified
+                .ensure(shown.system, shown.x0, shown.critical, axes);
+            view.certified.show(ui, names, axes);
         });
     export
 }

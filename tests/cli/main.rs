@@ -10,6 +10,7 @@ mod discrete_gradient;
 mod errors;
 mod matrix;
 mod poisson;
+mod rn_doors;
 mod rn_generated;
 mod simulate;
 mod sweep;

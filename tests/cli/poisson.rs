@@ -658,68 +658,6 @@ fn screenshot_coords_are_checked_before_any_gpu_work() {
     );
 }
 
-/// `screenshot --cloud` on ℝⁿ: the heavy top's cloud is drawn in its Π view
-/// (and only there), advanced to `--t` on the CPU, and its shares printed.
-#[test]
-#[ignore = "needs a GPU adapter (lavapipe); run by scripts/check.sh"]
-fn screenshot_on_rn_draws_the_cloud_in_the_first_view() {
-    let dir = std::env::temp_dir();
-    let shot = |cloud: &str| {
-        let path = dir.join(format!(
-            "casimir-rn-cloud{cloud}-{}.png",
-            std::process::id()
-        ));
-        let out = casimir(&[
-            "screenshot",
-            "--preset",
-            "heavy-top",
-            "--t",
-            "4",
-            "--cloud",
-            cloud,
-            "--seed",
-            "ball:0.3",
-            "--size",
-            "960x540",
-            "--out",
-            path.to_str().unwrap(),
-        ]);
-        let err = String::from_utf8_lossy(&out.stderr).into_owned();
-        assert!(out.status.success(), "{err}");
-        let image = image::open(&path).unwrap().to_rgba8();
-        let _ = std::fs::remove_file(&path);
-        (image, err)
-    };
-    let ((with, err), (without, plain)) = (shot("600"), shot("0"));
-    assert!(err.contains("the cloud, 600 particles at t = 4:"), "{err}");
-    assert!(!plain.contains("the cloud"), "{plain}");
-    // The shares printed are of the 600 and add up to 100 %.
-    let line = err.lines().find(|l| l.contains("the cloud")).unwrap();
-    let total: f64 = line
-        .split_once("t = 4:")
-        .unwrap()
-        .1
-        .split_whitespace()
-        .filter(|w| w.trim_end_matches([',', ';']).ends_with('%'))
-        .map(|w| w.trim_end_matches([',', ';', '%']).parse::<f64>().unwrap())
-        .sum();
-    assert!((total - 100.0).abs() < 0.3, "{line}: {total}");
-    let (left, middle) = (596, 270);
-    let differ = |xs: std::ops::Range<u32>, ys: std::ops::Range<u32>| {
-        with.enumerate_pixels()
-            .filter(|(x, y, p)| xs.contains(x) && ys.contains(y) && without.get_pixel(*x, *y) != *p)
-            .count()
-    };
-    let (pi, gamma, top) = (
-        differ(left..960, 0..middle),
-        differ(left..960, middle..540),
-        differ(0..left, 0..540),
-    );
-    eprintln!("pixels the cloud changes: Π {pi}, Γ {gamma}, the top {top}");
-    assert!(pi > 150, "the cloud in Π's view: {pi} pixels");
-    assert_eq!((gamma, top), (0, 0), "the cloud is drawn in one view");
-}
-
 /// `fate --grid` on ℝⁿ lays the grid on a slice of the level through x0:
 /// the heavy top's two Staude rotations show as two basins, every cell on
 /// the level (H and the kept Casimir as at x0), each cell's end the
@@ -775,49 +713,4 @@ fn the_heavy_top_s_slice_shows_both_staude_basins() {
         image.pixels().map(|p| [p[0], p[1], p[2]]).collect();
     assert!(colours.len() >= 2, "two basins, two colours");
     std::fs::remove_dir_all(&dir).ok();
-}
-
-/// `fate --grid` on ℝⁿ certifies each Staude rotation's neighbourhood
-/// (Theorem 3.4) on the slice through it: bounded by the saddles' `C`,
-/// a part of the slice's cells, and every certified cell's start followed
-/// ends at its rotation.
-#[test]
-fn the_heavy_top_s_staude_rotations_get_certified_neighbourhoods() {
-    let out = ok(&[
-        "fate",
-        "--preset",
-        "heavy-top",
-        "--grid",
-        "16x16",
-        "--t-max",
-        "600",
-    ]);
-    let err = String::from_utf8_lossy(&out.stderr);
-    let lines: Vec<&str> = err.lines().filter(|l| l.contains("Theorem 3.4")).collect();
-    assert_eq!(lines.len(), 2, "{err}");
-    for (k, line) in lines.iter().enumerate() {
-        assert!(
-            line.contains(&format!("Theorem 3.4 eq{}:", k + 1)),
-            "{line}"
-        );
-        assert!(
-            line.contains("certified C < -2.257006, the value at eq3"),
-            "{line}"
-        );
-        let cells: Vec<usize> = line
-            .split(" of 256 cells on the level")
-            .next()
-            .and_then(|head| head.rsplit(' ').next())
-            .and_then(|n| n.parse().ok())
-            .into_iter()
-            .collect();
-        assert!(
-            cells.first().is_some_and(|n| (4..256).contains(n)),
-            "{line}"
-        );
-        assert!(
-            line.ends_with(&format!("the {} followed all end there", cells[0])),
-            "{line}"
-        );
-    }
 }

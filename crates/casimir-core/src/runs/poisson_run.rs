@@ -90,6 +90,46 @@ pub fn sample_poisson(
     run(system, x0, padded(method, x0.len()), times, max_steps)
 }
 
+/// How long [`scan_level`] follows the start before seeding Newton's method
+/// from where it ends.
+pub const LEVEL_SCAN_T: f64 = 400.0;
+
+/// The critical points of `C` on a start's level, and the run that seeded
+/// them.
+#[derive(Clone, Debug)]
+pub struct LevelScan {
+    /// The critical points, sorted by `C` (the list `casimir check` prints
+    /// and numbers, the app's).
+    pub critical: Vec<crate::systems::poisson::equilibria::Critical>,
+    /// Where the run from the start is at [`LEVEL_SCAN_T`] (none if it
+    /// failed).
+    pub end: Option<PoissonSample>,
+    /// Why the run stopped early, if it did.
+    pub error: Option<StepError>,
+}
+
+/// The critical points of `C` on the level of `x0`, found from `x0`, from a
+/// cube around it and from where the run from it ends (DOP853 at rtol 1e-11
+/// to [`LEVEL_SCAN_T`]): the point a start comes to rest at is listed even
+/// where the cube's seeds miss it (the heavy top's second Staude rotation).
+/// The command line and the app both take this list, so an `eq<k>` names
+/// the same point in both.
+#[must_use]
+pub fn scan_level(system: &PoissonSystem, x0: &[f64]) -> LevelScan {
+    let method = Method::Dop853 {
+        rtol: 1e-11,
+        atol: 1e-13,
+    };
+    let run = sample_poisson(system, x0, method, &[0.0, LEVEL_SCAN_T], 50_000_000);
+    let end = run.rows.last().filter(|_| run.error.is_none()).cloned();
+    let seeds: Vec<Vec<f64>> = end.iter().map(|r| r.x.clone()).collect();
+    LevelScan {
+        critical: system.critical_points(x0, &seeds),
+        end,
+        error: run.error,
+    }
+}
+
 /// A system of `n ≤ 9` variables as a field on ℝ⁹: its field in the first
 /// `n` components, 0 in the rest (what every integrator advances).
 #[derive(Clone, Copy, Debug)]
