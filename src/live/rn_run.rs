@@ -298,8 +298,11 @@ mod tests {
             run.advance(4.0);
         }
         assert!(run.samples.len() <= MAX_SAMPLES + (CHUNK_T / SAMPLE_DT) as usize * 2);
+        // L ≥ 0 on the level, to rounding: since the list holds the very
+        // rotation the run reaches (`scan_level`), the run ends at it and L
+        // is a rounding error of either sign (−3.2e-13 seen).
         let l = run.lyapunov(run.current()).unwrap();
-        assert!((0.0..1e-3).contains(&l), "L = {l}");
+        assert!((-1e-9..1e-3).contains(&l), "L = {l}");
         assert_eq!(
             run.attitudes.len(),
             run.samples.len(),
