@@ -70,13 +70,12 @@ pub struct Cloud {
     pub stats_t: f64,
     seed: Arc<CloudSeed>,
     cpu: Option<CpuCloud>,
-    /// A custom system's cloud on the CPU path (on the GPU path its seed
-    /// only).
-    custom: Option<CustomCloud>,
-    /// A system on ℝⁿ's cloud (CPU only), and the three coordinates its
-    /// particles are drawn in (the view's: [`Cloud::draw_rn_into`]).
-    rn: Option<casimir_core::rn_ensemble::RnCloud>,
-    rn_coords: [Option<usize>; 3],
+    /// A cloud of formulas on the CPU path: a typed system's (on the GPU
+    /// path its seed only) or a system on ℝⁿ's (CPU only).
+    formula: Option<Box<dyn FormulaCloud>>,
+    /// The three coordinates a cloud on ℝⁿ is drawn in (the view's:
+    /// [`Cloud::draw_rn_into`]).
+    coords: [Option<usize>; 3],
     /// A custom system's targets, labelled (both paths).
     labels: Option<Vec<String>>,
     /// Why a custom system's cloud is on the CPU although the GPU computes
@@ -153,9 +152,8 @@ impl Cloud {
             stats_t: 0.0,
             seed: Arc::new(seed),
             cpu: (path == CloudPath::Cpu).then(|| CpuCloud::new(&body, starts)),
-            custom: None,
-            rn: None,
-            rn_coords: [Some(0), Some(1), Some(2)],
+            formula: None,
+            coords: [Some(0), Some(1), Some(2)],
             labels: None,
             gpu_refused: None,
             threads,
@@ -246,9 +244,8 @@ impl Cloud {
             stats_t: 0.0,
             seed: Arc::new(seed),
             cpu: None,
-            custom: (path == CloudPath::Cpu).then_some(cloud),
-            rn: None,
-            rn_coords: [Some(0), Some(1), Some(2)],
+            formula: (path == CloudPath::Cpu).then(|| Box::new(cloud) as Box<dyn FormulaCloud>),
+            coords: [Some(0), Some(1), Some(2)],
             labels: Some(labels),
             gpu_refused,
             threads: 1,
@@ -316,13 +313,11 @@ impl Cloud {
                     due
                 };
             }
-            CloudPath::Cpu if self.custom.is_some() || self.rn.is_some() => {
+            CloudPath::Cpu if self.formula.is_some() => {
                 let (interactive, per_step, budget) =
                     (self.interactive, self.seconds_per_step, self.frame_budget_s);
-                let cloud: &mut dyn FormulaCloud = match (&mut self.custom, &mut self.rn) {
-                    (Some(c), _) => c,
-                    (None, Some(c)) => c,
-                    (None, None) => return,
+                let Some(cloud) = self.formula.as_mut() else {
+                    return;
                 };
                 let samples =
                     cpu_samples(due, interactive, per_step, cloud.cost_per_sample(), budget);
@@ -360,24 +355,14 @@ impl Cloud {
     /// every few frames asks for the statistics).
     pub fn draw(&mut self, scale: f32, size: f32) -> CloudDraw {
         let source = match (&self.cpu, self.path) {
-            _ if self.rn.is_some() => CloudSource::Cpu {
-                particles: self.rn_particles(),
+            _ if self.formula.is_some() => CloudSource::Cpu {
+                particles: self
+                    .formula
+                    .as_ref()
+                    .map_or_else(Vec::new, |c| c.particles(self.coords)),
                 colors: Arc::clone(&self.seed.colors),
                 colors_id: self.seed.id,
             },
-            _ if self.custom.is_some() => {
-                let particles = self.custom.as_ref().map_or_else(Vec::new, |c| {
-                    c.x.iter()
-                        .zip(&c.fate)
-                        .map(|(x, &f)| [x[0] as f32, x[1] as f32, x[2] as f32, f as f32])
-                        .collect()
-                });
-                CloudSource::Cpu {
-                    particles,
-                    colors: Arc::clone(&self.seed.colors),
-                    colors_id: self.seed.id,
-                }
-            }
             (Some(cpu), CloudPath::Cpu) => CloudSource::Cpu {
                 particles: (0..cpu.ensemble.len())
                     .map(|i| {
@@ -458,10 +443,7 @@ impl Cloud {
     #[must_use]
     pub fn fractions(&self) -> Vec<(String, f64)> {
         // A cloud on ℝⁿ may find targets as it runs: its labels now.
-        let found = self
-            .rn
-            .as_ref()
-            .map(casimir_core::rn_ensemble::RnCloud::target_labels);
+        let found = self.formula.as_ref().and_then(|c| c.labels());
         let Some(labels) = found.as_ref().or(self.labels.as_ref()) else {
             return self.stats.fractions();
         };

@@ -29,34 +29,74 @@ use super::{
 use crate::render::cloud::{CloudSeed, start_color};
 
 /// What the frame loop asks of a cloud of formulas on the CPU (typed on
-/// ℝ³ or on ℝⁿ), so that both advance on one path.
+/// ℝ³ or on ℝⁿ), so that both advance and draw on one path.
 pub(super) trait FormulaCloud {
     fn cost_per_sample(&self) -> u64;
     fn advance(&mut self, samples: u64);
     fn stats(&self) -> CloudStats;
     fn t(&self) -> f64;
+    /// The particles as sprites: three coordinates (`coords` on ℝⁿ) and the
+    /// fate code.
+    fn particles(&self, coords: [Option<usize>; 3]) -> Vec<[f32; 4]>;
+    /// Labels that change as the cloud runs (the targets it found), if any.
+    fn labels(&self) -> Option<Vec<String>>;
+    /// Whether its particles have more coordinates than a view shows.
+    fn on_rn(&self) -> bool;
 }
 
-macro_rules! formula_cloud {
+macro_rules! forward {
     ($t:ty) => {
-        impl FormulaCloud for $t {
-            fn cost_per_sample(&self) -> u64 {
-                <$t>::cost_per_sample(self)
-            }
-            fn advance(&mut self, samples: u64) {
-                <$t>::advance(self, samples);
-            }
-            fn stats(&self) -> CloudStats {
-                <$t>::stats(self)
-            }
-            fn t(&self) -> f64 {
-                <$t>::t(self)
-            }
+        fn cost_per_sample(&self) -> u64 {
+            <$t>::cost_per_sample(self)
+        }
+        fn advance(&mut self, samples: u64) {
+            <$t>::advance(self, samples);
+        }
+        fn stats(&self) -> CloudStats {
+            <$t>::stats(self)
+        }
+        fn t(&self) -> f64 {
+            <$t>::t(self)
         }
     };
 }
-formula_cloud!(CustomCloud);
-formula_cloud!(RnCloud);
+
+impl FormulaCloud for CustomCloud {
+    forward!(CustomCloud);
+    fn particles(&self, _: [Option<usize>; 3]) -> Vec<[f32; 4]> {
+        self.x
+            .iter()
+            .zip(&self.fate)
+            .map(|(x, &f)| [x[0] as f32, x[1] as f32, x[2] as f32, f as f32])
+            .collect()
+    }
+    fn labels(&self) -> Option<Vec<String>> {
+        None
+    }
+    fn on_rn(&self) -> bool {
+        false
+    }
+}
+
+impl FormulaCloud for RnCloud {
+    forward!(RnCloud);
+    fn particles(&self, coords: [Option<usize>; 3]) -> Vec<[f32; 4]> {
+        let at = |x: &[f64], c: Option<usize>| c.and_then(|i| x.get(i)).map_or(0.0, |v| *v as f32);
+        (0..self.len())
+            .map(|i| {
+                let x = self.particle(i);
+                let c = coords;
+                [at(x, c[0]), at(x, c[1]), at(x, c[2]), self.fate[i] as f32]
+            })
+            .collect()
+    }
+    fn labels(&self) -> Option<Vec<String>> {
+        Some(self.target_labels())
+    }
+    fn on_rn(&self) -> bool {
+        true
+    }
+}
 
 /// Why a cloud on ℝⁿ never takes the GPU path.
 pub const RN_GPU_REFUSED: &str =
@@ -138,9 +178,8 @@ impl Cloud {
             stats_t: 0.0,
             seed: Arc::new(seed),
             cpu: None,
-            custom: None,
-            rn: Some(cloud),
-            rn_coords: [Some(0), Some(1), Some(2)],
+            formula: Some(Box::new(cloud)),
+            coords: [Some(0), Some(1), Some(2)],
             labels: Some(labels),
             gpu_refused: wants_gpu.then(|| RN_GPU_REFUSED.to_owned()),
             threads: 1,
@@ -165,10 +204,10 @@ impl Cloud {
         scale: f32,
         ppp: f32,
     ) {
-        if self.rn.is_none() {
+        if !self.is_rn() {
             return;
         }
-        self.rn_coords = coords;
+        self.coords = coords;
         let size_px = super::sprite_size(self.len()) * ppp;
         view.cloud = Some(self.draw(scale, size_px));
     }
@@ -176,22 +215,6 @@ impl Cloud {
     /// Whether this is a cloud on ℝⁿ.
     #[must_use]
     pub fn is_rn(&self) -> bool {
-        self.rn.is_some()
-    }
-
-    /// A cloud on ℝⁿ's particles in its view's coordinates, with their fate
-    /// codes.
-    pub(super) fn rn_particles(&self) -> Vec<[f32; 4]> {
-        let Some(cloud) = &self.rn else {
-            return Vec::new();
-        };
-        let at = |x: &[f64], c: Option<usize>| c.and_then(|i| x.get(i)).map_or(0.0, |v| *v as f32);
-        (0..cloud.len())
-            .map(|i| {
-                let x = cloud.particle(i);
-                let c = self.rn_coords;
-                [at(x, c[0]), at(x, c[1]), at(x, c[2]), cloud.fate[i] as f32]
-            })
-            .collect()
+        self.formula.as_ref().is_some_and(|c| c.on_rn())
     }
 }
