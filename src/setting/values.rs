@@ -15,10 +15,22 @@ pub fn cut(text: &str, max: usize) -> String {
     }
 }
 
-/// A value as quoted in a message: at most 40 characters.
+/// A value as quoted in a message: control characters escaped (a `%0a` in
+/// a URL key decodes to a line break, which must not break the message's
+/// line), then at most 40 characters.
 #[must_use]
 pub fn shown(text: &str) -> String {
-    cut(text, 40)
+    let escaped: String = text
+        .chars()
+        .map(|c| {
+            if c.is_control() {
+                c.escape_default().to_string()
+            } else {
+                c.to_string()
+            }
+        })
+        .collect();
+    cut(&escaped, 40)
 }
 
 /// Parses a count of steps: a whole number from 1 to 10¹², written as an
