@@ -119,4 +119,32 @@ fn the_heavy_top_s_staude_rotations_get_certified_neighbourhoods() {
             "{line}"
         );
     }
+    // The same in `--format json`: each neighbourhood's bound, its cells
+    // listed (as many as counted) and none of those followed elsewhere.
+    let out = ok(&[
+        "fate",
+        "--preset",
+        "heavy-top",
+        "--grid",
+        "8x8",
+        "--t-max",
+        "600",
+        "--format",
+        "json",
+    ]);
+    let doc: serde_json::Value = serde_json::from_slice(&out.stdout).expect("JSON");
+    let hoods = doc["certified"].as_array().expect("certified");
+    assert_eq!(hoods.len(), 2, "{doc}");
+    for h in hoods {
+        assert!(
+            (h["casimir_bound"].as_f64().unwrap() + 2.257_006).abs() < 1e-6,
+            "{h}"
+        );
+        let listed = h["certified"].as_array().unwrap().len();
+        assert!(
+            listed >= 1 && listed as u64 == h["cells"].as_u64().unwrap(),
+            "{h}"
+        );
+        assert_eq!(h["ending_elsewhere"], 0, "{h}");
+    }
 }

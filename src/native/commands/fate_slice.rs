@@ -89,9 +89,11 @@ pub(crate) fn fate_slice(run: &SliceRun<'_>) -> Result<(), CliError> {
         CliError::Usage(format!("--{flag}: {rest}"))
     })?;
     let seconds = start.elapsed().as_secs_f64();
+    let (lines, certified): (Vec<String>, Vec<serde_json::Value>) =
+        certify(run, &table, axes).into_iter().unzip();
     write_stdout(|out| {
         if run.json {
-            write_json(out, &table, axes)
+            write_json(out, &table, axes, &certified)
         } else {
             crate::rn::fate_map::write_csv(out, &table)
         }
@@ -113,7 +115,7 @@ pub(crate) fn fate_slice(run: &SliceRun<'_>) -> Result<(), CliError> {
         run.half_width,
         shares.join(", ")
     );
-    for line in certify(run, &table, axes) {
+    for line in lines {
         eprintln!("{line}");
     }
     if let Some(path) = run.equirect {
@@ -155,9 +157,13 @@ const CHECKED_CELLS: usize = 200;
 /// Theorem 3.4's certified neighbourhood of each asymptotically stable
 /// point of the table's list ([`casimir_core::rn_neighbourhood`]), on the
 /// slice through it along the same variables, grid and half-width, one
-/// line each: its bound, its cells, and the check that the starts of (up to
-/// [`CHECKED_CELLS`] of) those cells end there.
-fn certify(run: &SliceRun<'_>, table: &FateTable, axes: (usize, usize)) -> Vec<String> {
+/// line each (and its JSON): its bound, its cells, and the check that the
+/// starts of (up to [`CHECKED_CELLS`] of) those cells end there.
+fn certify(
+    run: &SliceRun<'_>,
+    table: &FateTable,
+    axes: (usize, usize),
+) -> Vec<(String, serde_json::Value)> {
     let s = &run.chosen.system;
     let x0 = &run.chosen.x0;
     let reach = run.half_width * x0.iter().map(|v| v * v).sum::<f64>().sqrt().max(1e-3);
@@ -174,9 +180,10 @@ fn certify(run: &SliceRun<'_>, table: &FateTable, axes: (usize, usize)) -> Vec<S
                 .all(|(a, b)| (a - b).abs() <= 1e-8 * (1.0 + b.abs()))
         });
     if !same {
-        return vec![
+        return vec![(
             "casimir: Theorem 3.4: not certified here (the critical points could not be found again by Newton's method)".to_owned(),
-        ];
+            serde_json::Value::Null,
+        )];
     }
     let hoods =
         casimir_core::rn_neighbourhood::rn_neighbourhoods(s, &critical, axes, reach, run.grid);
@@ -206,7 +213,16 @@ fn certify(run: &SliceRun<'_>, table: &FateTable, axes: (usize, usize)) -> Vec<S
                 None => "no critical value above: bounded by the slice".to_owned(),
             };
             let cut = if n.cut { "; cut off by the slice's square" } else { "" };
-            format!(
+            let json = serde_json::json!({
+                "fate": n.label, "equilibrium": critical[n.index].x,
+                "casimir_at": n.casimir_at,
+                "casimir_bound": n.casimir_bound.is_finite().then_some(n.casimir_bound),
+                "through": n.through, "cells": n.count(), "cells_on_level": n.on_level(),
+                "cut_by_slice": n.cut, "followed": checked.len(), "ending_elsewhere": elsewhere,
+                "slice": { "origin": n.slice.origin, "a": n.slice.a, "b": n.slice.b, "half_width": n.slice.half_width },
+                "certified": n.cells.iter().enumerate().filter(|(_, c)| **c).map(|(c, _)| [c / n.grid.1, c % n.grid.1]).collect::<Vec<_>>(),
+            });
+            let line = format!(
                 "casimir: Theorem 3.4 {}: certified {bound} (C = {:.6} there); on the slice through it along {} and {}: {} of {} cells on the level{cut}; {verdict}",
                 n.label,
                 n.casimir_at,
@@ -214,12 +230,18 @@ fn certify(run: &SliceRun<'_>, table: &FateTable, axes: (usize, usize)) -> Vec<S
                 names[axes.1],
                 n.count(),
                 n.on_level(),
-            )
+            );
+            (line, json)
         })
         .collect()
 }
 
-fn write_json(out: &mut dyn Write, table: &FateTable, axes: (usize, usize)) -> std::io::Result<()> {
+fn write_json(
+    out: &mut dyn Write,
+    table: &FateTable,
+    axes: (usize, usize),
+    certified: &[serde_json::Value],
+) -> std::io::Result<()> {
     let n = table.names.len();
     let (rows, cols) = table.grid.unwrap_or_default();
     let doc = serde_json::json!({
@@ -238,6 +260,7 @@ fn write_json(out: &mut dyn Write, table: &FateTable, axes: (usize, usize)) -> s
             "fate": label,
             "t_settle": (!table.t_settle[c].is_nan()).then_some(table.t_settle[c]),
         })).collect::<Vec<_>>(),
+        "certified": certified,
     });
     serde_json::to_writer(&mut *out, &doc).map_err(std::io::Error::other)?;
     writeln!(out)
