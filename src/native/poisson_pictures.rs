@@ -5,6 +5,7 @@
 
 use casimir_core::Method;
 use casimir_core::poisson::PoissonSystem;
+use casimir_core::poisson::equilibria::Critical;
 use casimir_core::poisson_run::sample_poisson;
 
 use super::output::CliError;
@@ -95,6 +96,9 @@ pub struct Shot<'a> {
     /// `--cloud` (N 0: none), on the CPU, advanced to `t`; drawn in the
     /// first triple's view.
     pub cloud: crate::cloud::CloudRequest,
+    /// `--frames N --every DT`: N pictures at `t, t + DT, …` from one run,
+    /// written into the directory `out` as `frame-0000.png`, …
+    pub frames: Option<(u64, f64)>,
 }
 
 /// Samples a screenshot's trajectory is drawn from.
@@ -190,15 +194,21 @@ fn report_cloud(cloud: &crate::cloud::Cloud) {
 /// # Errors
 /// A bad `--coords`, a failed step, no GPU, or a blank view.
 pub fn screenshot(chosen: &Chosen, shot: &Shot<'_>) -> Result<(), CliError> {
-    use crate::render::{View3d, ViewRect};
     let s = &chosen.system;
     let asked = asked_coords(s, shot.coords)?;
     if let Some(raw) = &shot.ui {
         return screenshot_ui(chosen, shot, raw, asked);
     }
-    let times: Vec<f64> = (0..=SHOT_SAMPLES)
-        .map(|i| shot.t * i as f64 / SHOT_SAMPLES as f64)
+    let (count, every) = shot.frames.unwrap_or((1, 0.0));
+    let frame_t = |i: u64| shot.t + every * i as f64;
+    let t_last = frame_t(count.saturating_sub(1));
+    // A fine grid to the last frame, and every frame's time exactly.
+    let mut times: Vec<f64> = (0..=SHOT_SAMPLES)
+        .map(|i| t_last * i as f64 / SHOT_SAMPLES as f64)
+        .chain((0..count).map(frame_t))
         .collect();
+    times.sort_by(f64::total_cmp);
+    times.dedup();
     let run = sample_poisson(s, &chosen.x0, shot.method, &times, shot.max_steps);
     if let Some(e) = run.error {
         return Err(CliError::Failed(anyhow::anyhow!(
@@ -208,25 +218,11 @@ pub fn screenshot(chosen: &Chosen, shot: &Shot<'_>) -> Result<(), CliError> {
     let Level { critical, .. } = level(chosen);
     let triples = crate::scene::poisson::triples(&chosen.structure, s.names(), asked);
     let gpu = crate::native::gpu::Gpu::open(shot.backend, |_| {})?;
-    let full = ViewRect::full(shot.size);
-    let options = crate::scene::SceneOptions::default();
-    let camera = crate::app::default_momentum_camera();
     let top = chosen.structure == "se3" && asked.is_none() && triples.len() == 2;
-    let mut views: Vec<View3d> = Vec::new();
-    let rects: Vec<ViewRect> = if top {
-        // The top on its pivot, its Π above its Γ beside it: as the app.
-        let (left, right) = crate::scene::layout(full);
-        let (upper, lower) = crate::scene::poisson::halves(right, false);
-        let attitudes = casimir_core::top_attitude::of_samples(s, &run.rows, None).rotations;
-        let mut view = View3d::default();
-        crate::scene::poisson::top_view(&mut view, &run.rows, &attitudes, &camera, left, &options);
-        views.push(view);
-        vec![left, upper, lower]
-    } else if triples.len() == 2 {
-        let (l, r) = crate::scene::layout(full);
-        vec![l, r]
+    let attitudes = if top {
+        casimir_core::top_attitude::of_samples(s, &run.rows, None).rotations
     } else {
-        vec![full]
+        Vec::new()
     };
     let mut cloud = (shot.cloud.n > 0)
         .then(|| {
@@ -235,22 +231,34 @@ pub fn screenshot(chosen: &Chosen, shot: &Shot<'_>) -> Result<(), CliError> {
         })
         .transpose()
         .map_err(usage)?;
-    for (i, (triple, rect)) in triples.iter().zip(&rects[views.len()..]).enumerate() {
-        let mut view = View3d::default();
-        let scale = crate::scene::poisson::poisson_view(
-            &mut view, &run.rows, &critical, triple, &camera, *rect, &options,
-        );
-        if let (0, Some(cloud)) = (i, &mut cloud) {
-            cloud.advance_to(shot.t);
-            cloud.draw_rn_into(&mut view, triple.coords, scale, 1.0);
+    for i in 0..count {
+        let t = frame_t(i);
+        let shown = run
+            .rows
+            .iter()
+            .take_while(|r| r.t <= t + 1e-9)
+            .count()
+            .max(1);
+        let frame = Frame {
+            rows: &run.rows[..shown],
+            attitudes: attitudes.get(..shown).unwrap_or(&[]),
+            critical: &critical,
+            triples: &triples,
+            top,
+            size: shot.size,
+        };
+        if let Some(cloud) = &mut cloud {
+            cloud.advance_to(t);
         }
-        views.push(view);
+        let image = frame.render(&gpu, cloud.as_mut())?;
+        let path = match shot.frames {
+            Some(_) => shot.out.join(format!("frame-{i:04}.png")),
+            None => shot.out.to_path_buf(),
+        };
+        image
+            .save(&path)
+            .map_err(|e| CliError::Failed(anyhow::anyhow!("writing {}: {e}", path.display())))?;
     }
-    let pairs: Vec<(ViewRect, &View3d)> = rects.iter().copied().zip(&views).collect();
-    let image = crate::native::headless::render_built(&gpu, &pairs, shot.size)?;
-    image
-        .save(shot.out)
-        .map_err(|e| CliError::Failed(anyhow::anyhow!("writing {}: {e}", shot.out.display())))?;
     if let Some(cloud) = &cloud {
         report_cloud(cloud);
     }
@@ -258,8 +266,12 @@ pub fn screenshot(chosen: &Chosen, shot: &Shot<'_>) -> Result<(), CliError> {
     if top {
         titles.insert(0, "the top on its pivot");
     }
+    let what = match shot.frames {
+        Some((n, _)) => format!("{n} frames into"),
+        None => "the picture".to_owned(),
+    };
     eprintln!(
-        "casimir: wrote {} ({}x{}, {}) on {}",
+        "casimir: wrote {what} {} ({}x{}, {}) on {}",
         shot.out.display(),
         shot.size.0,
         shot.size.1,
@@ -267,4 +279,70 @@ pub fn screenshot(chosen: &Chosen, shot: &Shot<'_>) -> Result<(), CliError> {
         gpu.describe()
     );
     Ok(())
+}
+
+/// One picture of a run on ℝⁿ: its samples and attitudes up to the frame's
+/// time, in the structure's views (the top on its pivot beside its Π and
+/// Γ, as the app lays them out).
+struct Frame<'a> {
+    rows: &'a [casimir_core::poisson_run::PoissonSample],
+    attitudes: &'a [glam::DQuat],
+    critical: &'a [Critical],
+    triples: &'a [crate::scene::poisson::Triple],
+    top: bool,
+    size: (u32, u32),
+}
+
+impl Frame<'_> {
+    fn render(
+        &self,
+        gpu: &crate::native::gpu::Gpu,
+        mut cloud: Option<&mut crate::cloud::Cloud>,
+    ) -> Result<image::RgbaImage, CliError> {
+        use crate::render::{View3d, ViewRect};
+        let full = ViewRect::full(self.size);
+        let options = crate::scene::SceneOptions::default();
+        let camera = crate::app::default_momentum_camera();
+        let mut views: Vec<View3d> = Vec::new();
+        let rects: Vec<ViewRect> = if self.top {
+            let (left, right) = crate::scene::layout(full);
+            let (upper, lower) = crate::scene::poisson::halves(right, false);
+            let mut view = View3d::default();
+            crate::scene::poisson::top_view(
+                &mut view,
+                self.rows,
+                self.attitudes,
+                &camera,
+                left,
+                &options,
+            );
+            views.push(view);
+            vec![left, upper, lower]
+        } else if self.triples.len() == 2 {
+            let (l, r) = crate::scene::layout(full);
+            vec![l, r]
+        } else {
+            vec![full]
+        };
+        for (i, (triple, rect)) in self.triples.iter().zip(&rects[views.len()..]).enumerate() {
+            let mut view = View3d::default();
+            let scale = crate::scene::poisson::poisson_view(
+                &mut view,
+                self.rows,
+                self.critical,
+                triple,
+                &camera,
+                *rect,
+                &options,
+            );
+            if let (0, Some(cloud)) = (i, cloud.as_deref_mut()) {
+                cloud.draw_rn_into(&mut view, triple.coords, scale, 1.0);
+            }
+            views.push(view);
+        }
+        let pairs: Vec<(ViewRect, &View3d)> = rects.iter().copied().zip(&views).collect();
+        Ok(crate::native::headless::render_built(
+            gpu, &pairs, self.size,
+        )?)
+    }
 }

@@ -148,3 +148,68 @@ fn the_heavy_top_s_staude_rotations_get_certified_neighbourhoods() {
         assert_eq!(h["ending_elsewhere"], 0, "{h}");
     }
 }
+
+/// `screenshot --frames` on ℝⁿ: one run, a picture a frame in the
+/// directory, the run (and the cloud) moving from frame to frame; an image
+/// name for the directory and `--ui` are refused.
+#[test]
+#[ignore = "needs a GPU adapter (lavapipe); run by scripts/check.sh"]
+fn screenshot_frames_on_rn_write_a_moving_sequence() {
+    let dir = std::env::temp_dir().join(format!("casimir-rn-frames-{}", std::process::id()));
+    let out = casimir(&[
+        "screenshot",
+        "--preset",
+        "so4",
+        "--t",
+        "1",
+        "--frames",
+        "3",
+        "--every",
+        "5",
+        "--cloud",
+        "200",
+        "--seed",
+        "ball:0.3",
+        "--size",
+        "320x180",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    let err = String::from_utf8_lossy(&out.stderr).into_owned();
+    assert!(out.status.success(), "{err}");
+    assert!(err.contains("wrote 3 frames into"), "{err}");
+    assert!(err.contains("the cloud, 200 particles at t = 11"), "{err}");
+    let frame = |i: usize| {
+        image::open(dir.join(format!("frame-{i:04}.png")))
+            .unwrap()
+            .to_rgba8()
+    };
+    let (first, last) = (frame(0), frame(2));
+    let _ = frame(1);
+    // The b view (the right half) has no cloud: what changes there is the
+    // run, drawn to each frame's time.
+    let differ = first
+        .enumerate_pixels()
+        .filter(|(x, y, p)| *x >= 160 && last.get_pixel(*x, *y) != *p)
+        .count();
+    assert!(
+        differ > 40,
+        "only {differ} pixels of b's view change from t = 1 to t = 11"
+    );
+    assert!(!dir.join("frame-0003.png").exists());
+    std::fs::remove_dir_all(&dir).ok();
+    for (args, flag) in [
+        (vec!["--frames", "3", "--out", "/tmp/never.png"], "--out"),
+        (
+            vec!["--frames", "3", "--ui", "--out", "/tmp/never-dir"],
+            "--frames",
+        ),
+    ] {
+        let mut full = vec!["screenshot", "--preset", "so4"];
+        full.extend(args);
+        let out = casimir(&full);
+        assert_eq!(out.status.code(), Some(2), "{full:?}");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains(flag), "{full:?}: {err}");
+    }
+}

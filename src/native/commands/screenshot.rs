@@ -75,16 +75,22 @@ pub(crate) fn screenshot(args: &ScreenshotArgs) -> Result<(), CliError> {
         return Err(CliError::Usage(format!("--t: {} must be ≥ 0", args.t)));
     }
     if let Some(chosen) = args.setting.poisson_system()? {
-        let given = [
-            ("--frames", args.frames > 1),
-            ("--device", args.device == Device::Gpu),
-        ];
-        if let Some((flag, _)) = given.iter().find(|g| g.1) {
-            return Err(CliError::Usage(format!(
-                "{flag}: a system on R^n's screenshot is one picture of its run (the 3D views, or the app with --ui), on the CPU's integration (its cloud too: the formulas on R^n are not compiled for the GPU yet)"
-            )));
+        if args.device == Device::Gpu {
+            return Err(CliError::Usage(
+                "--device: a system on R^n's screenshot is drawn from the CPU's integration (its cloud too: the formulas on R^n are not compiled for the GPU yet)".to_owned(),
+            ));
         }
-        image_path("--out", &args.out).map_err(CliError::Usage)?;
+        let frames = (args.frames > 1).then_some((args.frames, args.every));
+        if frames.is_some() {
+            if args.ui {
+                return Err(CliError::Usage(
+                    "--frames: a sequence draws the 3D views only (no --ui)".to_owned(),
+                ));
+            }
+            frames_directory(args)?;
+        } else {
+            image_path("--out", &args.out).map_err(CliError::Usage)?;
+        }
         return crate::native::poisson_pictures::screenshot(
             &chosen,
             &crate::native::poisson_pictures::Shot {
@@ -102,6 +108,7 @@ pub(crate) fn screenshot(args: &ScreenshotArgs) -> Result<(), CliError> {
                     coloring: args.color,
                     device: crate::cloud::DeviceChoice::Cpu,
                 },
+                frames,
             },
         );
     }
@@ -145,19 +152,14 @@ pub(crate) fn screenshot(args: &ScreenshotArgs) -> Result<(), CliError> {
     Ok(())
 }
 
-/// `casimir screenshot --frames N --every DT --out DIR`: the 3D views at
-/// `t, t + DT, …`, numbered, from one run.
-fn frame_sequence(args: &ScreenshotArgs, setting: Setting) -> Result<(), CliError> {
+/// `--frames N`: at most [`MAX_FRAMES`], written into the directory `--out`
+/// (made here), which must not look like an image file's name.
+fn frames_directory(args: &ScreenshotArgs) -> Result<(), CliError> {
     if args.frames > MAX_FRAMES {
         return Err(CliError::Usage(format!(
             "--frames: {} is more than the limit of {MAX_FRAMES}",
             args.frames
         )));
-    }
-    if args.ui || args.cloud > 0 {
-        return Err(CliError::Usage(
-            "--frames: a sequence draws the 3D views only (no --ui, no --cloud)".to_owned(),
-        ));
     }
     if has_image_extension(&args.out) {
         return Err(CliError::Usage(format!(
@@ -167,14 +169,25 @@ fn frame_sequence(args: &ScreenshotArgs, setting: Setting) -> Result<(), CliErro
             args.out.with_extension("").display()
         )));
     }
-    let t_last = args.t + args.every * (args.frames - 1) as f64;
-    fixed_step_budget(&setting, t_last, 0, args.max_steps).map_err(CliError::Usage)?;
     std::fs::create_dir_all(&args.out).map_err(|e| {
         CliError::Usage(format!(
             "--out: cannot make the directory {}: {e}",
             args.out.display()
         ))
-    })?;
+    })
+}
+
+/// `casimir screenshot --frames N --every DT --out DIR`: the 3D views at
+/// `t, t + DT, …`, numbered, from one run.
+fn frame_sequence(args: &ScreenshotArgs, setting: Setting) -> Result<(), CliError> {
+    if args.ui || args.cloud > 0 {
+        return Err(CliError::Usage(
+            "--frames: a sequence draws the 3D views only (no --ui, no --cloud)".to_owned(),
+        ));
+    }
+    frames_directory(args)?;
+    let t_last = args.t + args.every * (args.frames - 1) as f64;
+    fixed_step_budget(&setting, t_last, 0, args.max_steps).map_err(CliError::Usage)?;
     let spec = args.setting.raw().system;
     let (written, adapter) = crate::native::headless::frames(
         setting,
