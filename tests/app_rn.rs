@@ -328,4 +328,16 @@ fn the_slice_window_shows_each_rotation_s_certified_neighbourhood() {
             casimir::rn::certified::describe(hood)
         );
     }
+    // The page's state() reports them under the fate map.
+    let map = app.fate_map_state();
+    let listed = map["certified"].as_array().expect("certified");
+    assert_eq!(listed.len(), 2, "{map}");
+    for (h, hood) in listed.iter().zip(app.rn_slice.certified.hoods()) {
+        assert_eq!(h["fate"], hood.label.as_str(), "{map}");
+        assert_eq!(h["cells"], hood.count(), "{map}");
+        assert!(
+            (h["casimir_bound"].as_f64().unwrap() + 2.257_006).abs() < 1e-6,
+            "{map}"
+        );
+    }
 }

@@ -143,14 +143,33 @@ impl CasimirApp {
     /// true, done: [rows, cols] | null, counts: [per code 0…7] | null,
     /// computing: [rows, cols] | null, finished }` (its map on the level).
     /// On ℝⁿ: `{ kind: "slice", axes, shown, done, followed, fractions,
-    /// computing, error, finished }`
-    /// ([`crate::rn::fate_map::RnFateMap::state`]).
+    /// computing, error, finished, certified }`
+    /// ([`crate::rn::fate_map::RnFateMap::state`]; `certified`: each stable
+    /// point's neighbourhood as the slice window shows it, `{ fate,
+    /// casimir_bound, through, cells, cells_on_level, cut }`, empty until
+    /// the window has been drawn).
     #[must_use]
     pub fn fate_map_state(&self) -> serde_json::Value {
         if self.rn.is_some() {
             let mut state = self.rn_fates.state();
             state["shown"] = serde_json::json!(self.options.fate_map);
             state["finished"] = serde_json::json!(self.rn_fates.finished());
+            state["certified"] = self
+                .rn_slice
+                .certified
+                .hoods()
+                .iter()
+                .map(|h| {
+                    serde_json::json!({
+                        "fate": h.label,
+                        "casimir_bound": h.casimir_bound.is_finite().then_some(h.casimir_bound),
+                        "through": h.through,
+                        "cells": h.count(),
+                        "cells_on_level": h.on_level(),
+                        "cut": h.cut,
+                    })
+                })
+                .collect();
             return state;
         }
         if self.run.sim().custom_system().is_some() {
