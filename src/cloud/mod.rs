@@ -35,7 +35,6 @@ pub use crate::setting::cloud_request::{
 use crate::render::cloud::{CloudSeed, GpuStats};
 use crate::render::{CloudDraw, CloudSource};
 use rn::FormulaCloud;
-pub use rn::RN_GPU_REFUSED;
 
 /// CPU path, interactive: the most wall time one sample of the whole cloud
 /// may take, and the most cloud work per frame (with the rest of a 33 ms frame
@@ -184,10 +183,7 @@ impl Cloud {
         interactive: bool,
     ) -> Result<Self, String> {
         check_size(request.n)?;
-        let radius = match request.seeding {
-            Seeding::Level => 0.5,
-            Seeding::Ball { radius } => radius,
-        };
+        let radius = formula_seed_radius(request.seeding);
         let view = casimir_core::custom::view_radius(&setting.x0);
         let make =
             |n: usize| CustomCloud::new(Arc::clone(system), &setting.x0, radius, n, targets, view);
@@ -196,7 +192,7 @@ impl Cloud {
         let mut capped_from = None;
         let mut seconds_per_step = 0.0;
         if interactive && n > 0 && !wants_gpu {
-            (seconds_per_step, capped_from, n) = cap_custom(make(64), n);
+            (seconds_per_step, capped_from, n) = cap_formula(make(64), n);
         }
         let cloud = make(n);
         let h = system.energy(&setting.x0);
@@ -210,7 +206,7 @@ impl Cloud {
         };
         // Refused the GPU: the CPU path, capped as it always is.
         let cloud = if gpu_refused.is_some() && interactive && n > 0 {
-            (seconds_per_step, capped_from, n) = cap_custom(make(64), n);
+            (seconds_per_step, capped_from, n) = cap_formula(make(64), n);
             make(n)
         } else {
             cloud
@@ -461,15 +457,17 @@ impl Cloud {
     }
 }
 
-/// The measured seconds per particle-step of a custom cloud (timed on
-/// `probe`, 64 particles), and `n` capped so that one sample fits in
-/// [`CPU_SAMPLE_BUDGET_S`] (with the N asked for where it was capped).
-fn cap_custom(mut probe: CustomCloud, n: usize) -> (f64, Option<usize>, usize) {
+/// The measured seconds per particle-step of a cloud of formulas (timed on
+/// `probe`, a small cloud of the same system, typed or on ℝⁿ), and `n`
+/// capped so that one sample fits in [`CPU_SAMPLE_BUDGET_S`] (with the N
+/// asked for where it was capped).
+fn cap_formula(mut probe: impl FormulaCloud, n: usize) -> (f64, Option<usize>, usize) {
     let start = web_time::Instant::now();
     probe.advance(1);
     let seconds_per_step =
         (start.elapsed().as_secs_f64() / probe.cost_per_sample().max(1) as f64).max(1e-12);
-    let per_particle = seconds_per_step * (probe.cost_per_sample() as f64 / 64.0);
+    let per_particle =
+        seconds_per_step * (probe.cost_per_sample() as f64 / probe.len().max(1) as f64);
     let cap = ((CPU_SAMPLE_BUDGET_S / per_particle) as usize).clamp(64, MAX_CLOUD);
     if n > cap {
         (seconds_per_step, Some(n), cap)
@@ -532,6 +530,15 @@ fn custom_seed(
         h,
         rescale: true,
         kernel,
+    }
+}
+
+/// The radius (relative to |x₀|) of a cloud of formulas' ball: a level can
+/// be unbounded, so "the whole level" is seeded as a ball of radius 0.5.
+fn formula_seed_radius(seeding: Seeding) -> f64 {
+    match seeding {
+        Seeding::Level => 0.5,
+        Seeding::Ball { radius } => radius,
     }
 }
 

@@ -16,15 +16,14 @@
 
 use std::sync::Arc;
 
-use casimir_core::cloud::{CloudStats, Seeding};
+use casimir_core::cloud::CloudStats;
 use casimir_core::custom_cloud::CustomCloud;
 use casimir_core::poisson::PoissonSystem;
 use casimir_core::poisson::equilibria::Critical;
 use casimir_core::rn_ensemble::RnCloud;
 
 use super::{
-    CPU_SAMPLE_BUDGET_S, Cloud, CloudPath, CloudRequest, DeviceChoice, MAX_CLOUD, NEXT_ID,
-    check_size,
+    CPU_SAMPLE_BUDGET_S, Cloud, CloudPath, CloudRequest, DeviceChoice, NEXT_ID, check_size,
 };
 use crate::render::cloud::{CloudSeed, start_color};
 
@@ -32,6 +31,7 @@ use crate::render::cloud::{CloudSeed, start_color};
 /// ℝ³ or on ℝⁿ), so that both advance and draw on one path.
 pub(super) trait FormulaCloud {
     fn cost_per_sample(&self) -> u64;
+    fn len(&self) -> usize;
     fn advance(&mut self, samples: u64);
     fn stats(&self) -> CloudStats;
     fn t(&self) -> f64;
@@ -63,6 +63,9 @@ macro_rules! forward {
 
 impl FormulaCloud for CustomCloud {
     forward!(CustomCloud);
+    fn len(&self) -> usize {
+        self.x.len()
+    }
     fn particles(&self, _: [Option<usize>; 3]) -> Vec<[f32; 4]> {
         self.x
             .iter()
@@ -80,6 +83,9 @@ impl FormulaCloud for CustomCloud {
 
 impl FormulaCloud for RnCloud {
     forward!(RnCloud);
+    fn len(&self) -> usize {
+        RnCloud::len(self)
+    }
     fn particles(&self, coords: [Option<usize>; 3]) -> Vec<[f32; 4]> {
         let at = |x: &[f64], c: Option<usize>| c.and_then(|i| x.get(i)).map_or(0.0, |v| *v as f32);
         (0..self.len())
@@ -99,7 +105,7 @@ impl FormulaCloud for RnCloud {
 }
 
 /// Why a cloud on ℝⁿ never takes the GPU path.
-pub const RN_GPU_REFUSED: &str =
+const RN_GPU_REFUSED: &str =
     "the formulas on ℝⁿ are not compiled for the GPU yet: the cloud runs on the CPU";
 
 impl Cloud {
@@ -108,7 +114,7 @@ impl Cloud {
     /// where `interactive` caps N to this machine's speed.
     ///
     /// # Errors
-    /// `n` above [`MAX_CLOUD`].
+    /// `n` above [`super::MAX_CLOUD`].
     pub fn rn(
         system: &Arc<PoissonSystem>,
         x0: &[f64],
@@ -118,25 +124,12 @@ impl Cloud {
         interactive: bool,
     ) -> Result<Self, String> {
         check_size(request.n)?;
-        let radius = match request.seeding {
-            Seeding::Level => 0.5,
-            Seeding::Ball { radius } => radius,
-        };
+        let radius = super::formula_seed_radius(request.seeding);
         let make = |n: usize| RnCloud::new(Arc::clone(system), x0, radius, n, critical);
         let mut n = request.n;
         let (mut seconds_per_step, mut capped_from) = (0.0, None);
         if interactive && n > 0 {
-            let mut probe = make(64);
-            let start = web_time::Instant::now();
-            probe.advance(1);
-            let steps = probe.cost_per_sample().max(1) as f64;
-            seconds_per_step = (start.elapsed().as_secs_f64() / steps).max(1e-12);
-            let per_particle = seconds_per_step * f64::from(probe.steps_per_sample());
-            let cap = ((CPU_SAMPLE_BUDGET_S / per_particle) as usize).clamp(64, MAX_CLOUD);
-            if n > cap {
-                capped_from = Some(n);
-                n = cap;
-            }
+            (seconds_per_step, capped_from, n) = super::cap_formula(make(64), n);
         }
         let cloud = make(n);
         let project =

@@ -16,7 +16,7 @@
 
 use std::sync::Arc;
 
-use casimir_core::custom::Stability;
+use casimir_core::linalg::distance;
 use casimir_core::poisson::PoissonSystem;
 use casimir_core::poisson::equilibria::Critical;
 use casimir_core::poisson_run::{PoissonSample, sample_poisson};
@@ -238,7 +238,7 @@ impl RnRun {
         self.critical
             .iter()
             .enumerate()
-            .filter(|(_, c)| c.stability == Stability::Asymptotic && c.at_rest())
+            .filter(|(_, c)| c.is_attractor())
             .min_by(|(_, a), (_, b)| distance(&a.x, x).total_cmp(&distance(&b.x, x)))
     }
 
@@ -248,14 +248,6 @@ impl RnRun {
     pub fn lyapunov(&self, s: &PoissonSample) -> Option<f64> {
         self.nearest_stable().map(|(_, e)| s.c - e.casimir)
     }
-}
-
-fn distance(a: &[f64], b: &[f64]) -> f64 {
-    a.iter()
-        .zip(b)
-        .map(|(p, q)| (p - q) * (p - q))
-        .sum::<f64>()
-        .sqrt()
 }
 
 #[cfg(test)]

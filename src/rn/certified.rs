@@ -131,21 +131,7 @@ pub fn describe(hood: &RnNeighbourhood) -> String {
 pub fn pixels(hood: &RnNeighbourhood) -> Vec<[u8; 4]> {
     let code = (hood.index + 1).min(6);
     let [r, g, b] = crate::cloud::fate_map::FATE_COLORS[code].map(|c| (c * 255.0) as u8);
-    let own = hood
-        .points
-        .iter()
-        .enumerate()
-        .filter_map(|(c, p)| p.as_ref().map(|p| (c, p)))
-        .min_by(|a, b| {
-            let d = |p: &[f64]| {
-                p.iter()
-                    .zip(&hood.slice.origin)
-                    .map(|(u, v)| (u - v) * (u - v))
-                    .sum::<f64>()
-            };
-            d(a.1).total_cmp(&d(b.1))
-        })
-        .map(|(c, _)| c);
+    let own = hood.seed;
     hood.points
         .iter()
         .zip(&hood.cells)

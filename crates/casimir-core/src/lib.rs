@@ -44,7 +44,7 @@ pub mod unified;
 pub mod verify;
 
 // Every module under its short name too, as the app and the tests use them.
-pub use base::{error, expr, vector};
+pub use base::{error, expr, linalg, vector};
 pub use dissipation::system;
 pub use ensembles::{
     cloud, custom_cloud, custom_fate, ensemble, fate, fate_grid, lockstep, poisson_fate,

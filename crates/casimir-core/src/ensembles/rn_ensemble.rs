@@ -25,12 +25,12 @@ use std::sync::Arc;
 
 use crate::base::expr::{LANES, Lanes};
 use crate::base::linalg;
+use crate::base::linalg::distance;
 use crate::ensembles::cloud::CloudStats;
 use crate::ensembles::custom_cloud::MAX_TARGETS;
 use crate::ensembles::fate::SAMPLE_DT;
 use crate::ensembles::poisson_fate::onto_level;
 use crate::ensembles::wide::wide_fn;
-use crate::systems::custom::Stability;
 use crate::systems::poisson::equilibria::Critical;
 use crate::systems::poisson::structure::points_in_cube;
 use crate::systems::poisson::{FieldScratch, PoissonSystem};
@@ -139,22 +139,8 @@ fn rk4_body(
     }
 }
 
-/// Whether a critical point is a cloud's target: asymptotically stable and
-/// at rest.
-fn is_target(c: &Critical) -> bool {
-    c.stability == Stability::Asymptotic && c.at_rest()
-}
-
 fn norm(v: &[f64]) -> f64 {
     linalg::dot(v, v).sqrt()
-}
-
-fn distance(a: &[f64], b: &[f64]) -> f64 {
-    a.iter()
-        .zip(b)
-        .map(|(p, q)| (p - q) * (p - q))
-        .sum::<f64>()
-        .sqrt()
 }
 
 /// The particles of a cloud on ℝⁿ (module docs).
@@ -222,7 +208,7 @@ impl RnCloud {
             .flatten()
             .collect();
         let target_at: Vec<usize> = (0..critical.len())
-            .filter(|&i| is_target(&critical[i]))
+            .filter(|&i| critical[i].is_attractor())
             .take(MAX_TARGETS)
             .collect();
         let targets: Vec<Vec<f64>> = target_at.iter().map(|&i| critical[i].x.clone()).collect();
@@ -349,7 +335,7 @@ impl RnCloud {
                 self.system
                     .extend_critical(&mut self.critical, &self.x0, &[x.to_vec()]);
                 for k in listed..self.critical.len() {
-                    if is_target(&self.critical[k]) && self.targets.len() < MAX_TARGETS {
+                    if self.critical[k].is_attractor() && self.targets.len() < MAX_TARGETS {
                         let p = self.critical[k].x.clone();
                         self.tolerance.push(1e-3 * norm(&p).max(0.1 * self.view));
                         self.targets.push(p);

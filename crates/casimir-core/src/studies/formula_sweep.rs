@@ -426,10 +426,4 @@ pub fn match_names(
         .collect()
 }
 
-fn distance(x: &[f64], y: &[f64]) -> f64 {
-    x.iter()
-        .zip(y)
-        .map(|(a, b)| (a - b) * (a - b))
-        .sum::<f64>()
-        .sqrt()
-}
+use crate::base::linalg::distance;

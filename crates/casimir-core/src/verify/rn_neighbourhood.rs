@@ -23,9 +23,8 @@
 //! reaches the square's side or a cell off the level is cut off by the
 //! slice, not by the dynamics; `cut` says so.
 
-use crate::base::linalg;
+use crate::base::linalg::distance;
 use crate::ensembles::poisson_fate::Slice;
-use crate::systems::custom::Stability;
 use crate::systems::poisson::PoissonSystem;
 use crate::systems::poisson::equilibria::Critical;
 
@@ -49,6 +48,9 @@ pub struct RnNeighbourhood {
     pub grid: (usize, usize),
     /// Each cell's point on the level (`None`: off the level), row by row.
     pub points: Vec<Option<Vec<f64>>>,
+    /// The cell of `x_e`: the one whose point is nearest it (`None`: no
+    /// cell reaches the level).
+    pub seed: Option<usize>,
     /// The certified cells.
     pub cells: Vec<bool>,
     /// Whether the component reaches the square's side or a cell off the
@@ -78,11 +80,6 @@ impl RnNeighbourhood {
             .filter_map(|(p, c)| p.as_ref().filter(|_| *c).cloned())
             .collect()
     }
-}
-
-fn distance(a: &[f64], b: &[f64]) -> f64 {
-    let d: Vec<f64> = a.iter().zip(b).map(|(p, q)| p - q).collect();
-    linalg::dot(&d, &d).sqrt()
 }
 
 /// The first critical value above `C(x_e)` for the point `k` of `critical`,
@@ -118,7 +115,7 @@ pub fn rn_neighbourhoods(
     (rows, cols): (usize, usize),
 ) -> Vec<RnNeighbourhood> {
     (0..critical.len())
-        .filter(|&k| critical[k].stability == Stability::Asymptotic && critical[k].at_rest())
+        .filter(|&k| critical[k].is_attractor())
         .filter_map(|k| {
             let slice = Slice::along(system, &critical[k].x, axes, half_width)?;
             Some(on_slice(system, critical, k, slice, (rows, cols)))
@@ -189,6 +186,7 @@ fn on_slice(
         slice,
         grid: (rows, cols),
         points,
+        seed,
         cells,
         cut,
     }
@@ -198,6 +196,7 @@ fn on_slice(
 mod tests {
     use super::*;
     use crate::ensembles::poisson_fate::poisson_fates;
+    use crate::systems::custom::Stability;
     use crate::systems::poisson::presets::PoissonPreset;
 
     /// The heavy top: each Staude rotation's neighbourhood is bounded by the

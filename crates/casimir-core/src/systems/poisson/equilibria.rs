@@ -46,6 +46,14 @@ impl Critical {
     pub fn at_rest(&self) -> bool {
         self.speed <= 1e-8 * (1.0 + self.x.iter().map(|v| v.abs()).fold(0.0, f64::max))
     }
+
+    /// Whether starts come to rest here: asymptotically stable (Theorem
+    /// 3.4) and at rest (what a cloud settles on, what a neighbourhood is
+    /// certified around).
+    #[must_use]
+    pub fn is_attractor(&self) -> bool {
+        self.stability == Stability::Asymptotic && self.at_rest()
+    }
 }
 
 /// Seeds in the cube around the start (a fixed pseudo-random sequence).
