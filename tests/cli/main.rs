@@ -27,6 +27,17 @@ fn casimir(args: &[&str]) -> std::process::Output {
         .expect("the binary runs")
 }
 
+/// `casimir ARGS`, asserted to succeed (stderr in the message if not).
+fn ok(args: &[&str]) -> std::process::Output {
+    let out = casimir(args);
+    assert!(
+        out.status.success(),
+        "{args:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    out
+}
+
 /// The state at `t` of the paper's setting, computed in-process with DP5(4) at
 /// rtol 1e-13 (the CLI's default is 1e-12): the reference the CLI's rows are
 /// compared with.

@@ -5,16 +5,6 @@
 
 use super::*;
 
-fn ok(args: &[&str]) -> std::process::Output {
-    let out = casimir(args);
-    assert!(
-        out.status.success(),
-        "{args:?}: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    out
-}
-
 #[test]
 fn the_heavy_top_runs_keeps_h_and_gamma_and_names_its_columns() {
     let out = ok(&[

@@ -4,16 +4,6 @@
 
 use super::*;
 
-fn ok(args: &[&str]) -> std::process::Output {
-    let out = casimir(args);
-    assert!(
-        out.status.success(),
-        "{args:?}: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    out
-}
-
 /// `screenshot --cloud` on ℝⁿ: the heavy top's cloud is drawn in its Π view
 /// (and only there), advanced to `--t` on the CPU, and its shares printed.
 #[test]
