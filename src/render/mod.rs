@@ -12,20 +12,20 @@ mod camera;
 pub mod cloud;
 pub mod draw_data;
 pub mod fate_batch;
-pub mod formula_wgsl;
 pub mod geometry;
 pub mod guard;
+pub mod kernels;
 pub mod readback;
 mod renderer;
 pub mod shaders;
 mod splat;
-pub mod typed_kernel;
 
 pub use camera::OrbitCamera;
 pub use draw_data::{
     CloudDraw, CloudSource, FateTexture, LinePoint, LineStyle, MeshDraw, MeshKind, Pass, Polyline,
     SurfaceDraw, SurfaceGrid, View3d, ViewRect,
 };
+pub use kernels::{formula_wgsl, typed_kernel};
 pub use renderer::{
     DrawUniform, Frame, Layers, Renderer, TARGET_FORMAT, ViewUniform, supported_sample_count,
     target_texture,

@@ -19,7 +19,7 @@
 //! equilibria than the codes tell apart, is refused with the reason; the
 //! caller keeps the CPU path. The parameters begin with the same five
 //! `vec4`s as the rigid body's (time and sample count at the same offsets),
-//! so [`super::cloud::GpuCloud`] drives both alike.
+//! so [`crate::render::cloud::GpuCloud`] drives both alike.
 
 use casimir_core::custom::CustomSystem;
 use casimir_core::fate::SAMPLE_DT;
@@ -27,9 +27,9 @@ use casimir_core::fate::SAMPLE_DT;
 use super::formula_wgsl::{gradient_fn, second_fn};
 
 /// The jets the generated code calls.
-pub const JETS: &str = include_str!("../../shaders/jets.wgsl");
+pub const JETS: &str = include_str!("../../../shaders/jets.wgsl");
 /// The advance, after the generated functions.
-pub const TYPED_ADVANCE: &str = include_str!("../../shaders/typed_advance.wgsl");
+pub const TYPED_ADVANCE: &str = include_str!("../../../shaders/typed_advance.wgsl");
 /// Target slots in [`TypedParams`].
 pub const TARGET_SLOTS: usize = 8;
 /// The fate code of a cycle.
@@ -37,7 +37,7 @@ pub const CYCLE_CODE: u32 = 7;
 
 /// The five `vec4`s every advance's parameters begin with, as a typed
 /// kernel reads them (the rigid body's `AdvanceParams` has the same layout,
-/// and [`super::cloud::GpuCloud`] patches the time and the sample count at
+/// and [`crate::render::cloud::GpuCloud`] patches the time and the sample count at
 /// the same offsets).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, bytemuck::Pod, bytemuck::Zeroable)]
