@@ -68,7 +68,7 @@ step "picture tests on GL (WGPU_BACKEND=gl: Mesa's llvmpipe through EGL)"
 # --workspace: the features the first `cargo test --workspace` resolved, so
 # its build is reused (without it wgpu, winit and egui were compiled a second
 # time, for another feature set: most of this step's 17 minutes).
-WGPU_BACKEND=gl WGPU_ADAPTER_NAME=llvmpipe cargo test --workspace --test snapshots --test cloud_gpu --test typed_gpu -- --include-ignored
+WGPU_BACKEND=gl WGPU_ADAPTER_NAME=llvmpipe cargo test --workspace --test snapshots --test cloud_gpu --test formulas_gpu -- --include-ignored
 WGPU_BACKEND=gl WGPU_ADAPTER_NAME=llvmpipe cargo test --workspace --test cli -- --ignored
 
 step "casimir-core with the serde feature"

@@ -207,7 +207,7 @@ fn the_fate_map_exports_once_a_level_is_done() {
 
 /// `fates=on` for a typed system: the map of its level is computed over the
 /// frames (the first level, 16×32, of the rigid body typed as formulas: both
-/// minor ends, nothing grey), with no notice; `tests/typed_gpu.rs` draws it.
+/// minor ends, nothing grey), with no notice; `tests/formulas_gpu/typed.rs` draws it.
 #[test]
 fn a_typed_system_s_fate_map_is_drawn_on_its_level() {
     let mut app = CasimirApp::paper();

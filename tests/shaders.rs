@@ -87,7 +87,9 @@ fn every_shader_validates() {
                 "cloud_advance.wgsl",
                 "cloud_splat.wgsl",
                 "jets.wgsl",
-                "typed_advance.wgsl"
+                "typed_advance.wgsl",
+                "rn_jets.wgsl",
+                "rn_advance.wgsl"
             ]
             .contains(&name.as_str()),
             "{name} is not built by render::shaders"
@@ -296,6 +298,11 @@ fn compute_shaders() -> Vec<(String, String, naga::Module)> {
         let source = casimir::render::typed_kernel::shader_source(&system).expect("has WGSL");
         all.push((format!("typed_advance.wgsl ({})", p.key), source));
     }
+    for p in &casimir_core::poisson::presets::POISSON_PRESETS {
+        let system = p.spec().compile(1.0).expect("a preset compiles");
+        let source = casimir::render::rn_kernel::shader_source(&system).expect("has WGSL");
+        all.push((format!("rn_advance.wgsl ({})", p.key), source));
+    }
     all.into_iter()
         .map(|(name, source)| {
             let module = naga::front::wgsl::parse_str(&source).expect("parses");
@@ -438,6 +445,55 @@ fn validate_typed(system: &casimir_core::custom::CustomSystem) -> Result<(), Str
         "typed_advance.wgsl's Params and TypedParams differ in size"
     );
     Ok(())
+}
+
+/// Validates a system on ℝⁿ's whole advance shader with naga, and checks
+/// its `Params` against the Rust mirror.
+fn validate_rn(system: &casimir_core::poisson::PoissonSystem) -> Result<(), String> {
+    let source = casimir::render::rn_kernel::shader_source(system)?;
+    let module = naga::front::wgsl::parse_str(&source)
+        .map_err(|e| format!("parse: {}", e.emit_to_string(&source)))?;
+    naga::valid::Validator::new(
+        naga::valid::ValidationFlags::all(),
+        naga::valid::Capabilities::empty(),
+    )
+    .validate(&module)
+    .map_err(|e| format!("validate: {}", e.emit_to_string(&source)))?;
+    assert!(module.entry_points.iter().any(|e| e.name == "cs_advance"));
+    assert_eq!(
+        wgsl_size(&module, "Params") as usize,
+        std::mem::size_of::<casimir::render::rn_kernel::RnParams>(),
+        "rn_advance.wgsl's Params and RnParams differ in size"
+    );
+    Ok(())
+}
+
+#[test]
+fn every_rn_preset_s_kernel_validates_and_a_broken_one_does_not() {
+    for p in &casimir_core::poisson::presets::POISSON_PRESETS {
+        let system = p.spec().compile(1.0).expect("a preset compiles");
+        validate_rn(&system).unwrap_or_else(|e| panic!("{}: {e}", p.key));
+    }
+    // The check can fail: the field returning a jet where a state is due.
+    let system = casimir_core::poisson::presets::POISSON_PRESETS[0]
+        .spec()
+        .compile(1.0)
+        .expect("compiles");
+    let source = casimir::render::rn_kernel::shader_source(&system)
+        .expect("has WGSL")
+        .replace(
+            "    return f - pc * (k * m_dot(gh, gh));",
+            "    return h_r(x);",
+        );
+    let module = naga::front::wgsl::parse_str(&source).expect("parses");
+    assert!(
+        naga::valid::Validator::new(
+            naga::valid::ValidationFlags::all(),
+            naga::valid::Capabilities::empty()
+        )
+        .validate(&module)
+        .is_err()
+    );
 }
 
 #[test]

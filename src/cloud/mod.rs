@@ -221,7 +221,11 @@ impl Cloud {
         } else {
             CloudPath::Cpu
         };
-        let seed = custom_seed(&cloud, h, kernel);
+        let seed = custom_seed(
+            &cloud,
+            h,
+            kernel.map(|k| -> Arc<dyn crate::render::kernels::AdvanceKernel> { k }),
+        );
         let stats = cloud.stats();
         // The sprites colour by C₀ = |x|²/2 (what the shader computes).
         let (lo, hi) = cloud
@@ -508,7 +512,7 @@ fn typed_kernel(
 fn custom_seed(
     cloud: &CustomCloud,
     h: f64,
-    kernel: Option<Arc<crate::render::typed_kernel::TypedKernel>>,
+    kernel: Option<Arc<dyn crate::render::kernels::AdvanceKernel>>,
 ) -> CloudSeed {
     CloudSeed {
         id: NEXT_ID.fetch_add(1, std::sync::atomic::Ordering::Relaxed),

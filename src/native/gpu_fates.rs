@@ -131,6 +131,82 @@ pub fn gpu_typed_fates(
     Ok((outcomes, advanced))
 }
 
+/// Every start's fate on ℝⁿ on the GPU ([`crate::render::rn_kernel`]): the
+/// system's formulas and field compiled to WGSL, RK4 in f32 at the CPU
+/// cloud's steps per sample, back on the level `{H = h, Kⱼ = kⱼ}` every
+/// step, the level's asymptotically stable points at rest the targets; a
+/// particle that comes to rest elsewhere is handed to Newton's method on the
+/// CPU afterwards ([`casimir_core::rn_ensemble::RnCloud::adopt`]), which may
+/// append points to `critical`. With how far its dispatches went.
+///
+/// # Errors
+/// No compute shaders on the adapter, a system or formulas the kernel does not take, or a lost device.
+pub fn gpu_rn_fates(
+    gpu: &Gpu,
+    system: &casimir_core::poisson::PoissonSystem,
+    x0: &[f64],
+    starts: &[Vec<f64>],
+    critical: &mut Vec<casimir_core::poisson::equilibria::Critical>,
+    t_max: f64,
+) -> anyhow::Result<(Vec<casimir_core::poisson_fate::PoissonFate>, Advanced)> {
+    use crate::render::cloud::{CloudSeed, GpuCloud, start_color};
+    use crate::render::rn_kernel::{RnKernel, STATE_FLOATS, unpack};
+    use casimir_core::rn_ensemble::RnCloud;
+    require_compute(gpu)?;
+    let n = system.dim();
+    let flat: Vec<f64> = starts.iter().flatten().copied().collect();
+    let mut cloud = RnCloud::of_starts(Arc::new(system.clone()), x0, flat, critical);
+    let shown = [0, 1.min(n - 1), 2.min(n - 1)];
+    let kernel = RnKernel::new(system, x0, &cloud, shown)
+        .map_err(|why| UsageError(format!("--device gpu: {why}; use --device cpu")))?;
+    let m = cloud.steps_per_sample();
+    let seed = CloudSeed {
+        id: 0,
+        particles: (0..cloud.len())
+            .map(|i| {
+                let x = cloud.particle(i);
+                let s = shown.map(|k| x[k] as f32);
+                [s[0], s[1], s[2], cloud.fate[i] as f32]
+            })
+            .collect(),
+        colors: Arc::new(
+            (0..cloud.len())
+                .map(|i| {
+                    let x = cloud.particle(i);
+                    start_color(&shown.map(|k| x[k]))
+                })
+                .collect(),
+        ),
+        body: casimir_core::RigidBody::paper(),
+        h: system.energy(x0),
+        rescale: true,
+        kernel: Some(Arc::new(kernel)),
+    };
+    let gpu_cloud = GpuCloud::new(&gpu.device, &seed);
+    let advanced = advance_until(gpu, &gpu_cloud, m, t_max)?;
+    let (particles, settle) = gpu_cloud
+        .read_back(&gpu.device, &gpu.queue)
+        .map_err(|e| anyhow!(e))?;
+    let states = gpu_cloud
+        .read_states(&gpu.device, &gpu.queue)
+        .map_err(|e| anyhow!(e))?
+        .unwrap_or_default();
+    let x: Vec<f64> = states
+        .chunks(STATE_FLOATS)
+        .take(cloud.len())
+        .flat_map(|m| unpack(m, n))
+        .collect();
+    let codes: Vec<u32> = particles
+        .iter()
+        .map(|p| (p[3].max(0.0) + 0.5) as u32)
+        .collect();
+    let t_settle: Vec<f64> = settle.iter().map(|&t| f64::from(t)).collect();
+    let samples = (advanced.t / casimir_core::fate::SAMPLE_DT).round() as u64;
+    cloud.adopt(x, &codes, &t_settle, samples);
+    *critical = cloud.critical().to_vec();
+    Ok((cloud.fates(), advanced))
+}
+
 /// `--device gpu` needs an adapter that computes: a usage error naming it
 /// where it does not.
 ///

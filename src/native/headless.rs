@@ -17,7 +17,8 @@ use image::RgbaImage;
 use super::flags::{DEFAULT_MAX_STEPS, UsageError, fixed_step_budget, step_failure};
 pub use super::gpu::{Backend, DeviceLimits, Gpu, available_adapters};
 pub use super::gpu_fates::{
-    Advanced, advance_until, gpu_fates, gpu_fates_timed, gpu_typed_fates, require_compute,
+    Advanced, advance_until, gpu_fates, gpu_fates_timed, gpu_rn_fates, gpu_typed_fates,
+    require_compute,
 };
 use crate::app::{CasimirApp, Clock, default_body_camera, default_momentum_camera};
 use crate::live::run::Run;

@@ -321,14 +321,15 @@ pub const MAX_POISSON_FATES: usize = 100_000;
 ///
 /// # Errors
 /// Too many starts, none on the level, or a write error.
-pub fn fate(
-    chosen: &Chosen,
-    n: usize,
-    radius: f64,
-    t_max: f64,
-    json: bool,
-) -> Result<FateMap, CliError> {
+pub fn fate(chosen: &Chosen, request: &FateRequest<'_>) -> Result<FateMap, CliError> {
     use casimir_core::poisson_fate::{poisson_fates, poisson_starts};
+    let FateRequest {
+        n,
+        radius,
+        t_max,
+        json,
+        gpu,
+    } = *request;
     if n > MAX_POISSON_FATES {
         return Err(usage(format!(
             "--n: {n} starts on R^n is more than the limit of {MAX_POISSON_FATES}"
@@ -343,7 +344,25 @@ pub fn fate(
         )));
     }
     let threads = std::thread::available_parallelism().map_or(1, std::num::NonZero::get);
-    let fates = poisson_fates(s, &chosen.x0, &starts, &mut critical, t_max, threads);
+    let clock = std::time::Instant::now();
+    let (fates, engine) = match gpu {
+        Some(gpu) => {
+            let (fates, advanced) = crate::native::headless::gpu_rn_fates(
+                gpu,
+                s,
+                &chosen.x0,
+                &starts,
+                &mut critical,
+                t_max,
+            )?;
+            (fates, advanced.describe(gpu, t_max))
+        }
+        None => (
+            poisson_fates(s, &chosen.x0, &starts, &mut critical, t_max, threads),
+            format!("{threads} CPU threads"),
+        ),
+    };
+    let seconds = clock.elapsed().as_secs_f64();
     let label = |f: Option<usize>| f.map_or("none".to_owned(), |i| format!("eq{}", i + 1));
     write_stdout(|out| {
         if json {
@@ -383,9 +402,18 @@ pub fn fate(
         }
         Ok(())
     })?;
+    summarise(&fates, radius, &format!("{seconds:.2} s on {engine}"));
+    Ok(FateMap {
+        starts: fates.iter().map(|f| (f.start.clone(), f.fate)).collect(),
+        critical,
+    })
+}
+
+/// The share of each fate on stderr, with the time spent and where.
+fn summarise(fates: &[casimir_core::poisson_fate::PoissonFate], radius: f64, spent: &str) {
     let mut counts: Vec<(String, usize)> = Vec::new();
-    for f in &fates {
-        let l = label(f.fate);
+    for f in fates {
+        let l = f.fate.map_or("none".to_owned(), |i| format!("eq{}", i + 1));
         match counts.iter_mut().find(|c| c.0 == l) {
             Some(c) => c.1 += 1,
             None => counts.push((l, 1)),
@@ -397,14 +425,25 @@ pub fn fate(
         .map(|(l, c)| format!("{l} {:.1} %", 100.0 * *c as f64 / fates.len() as f64))
         .collect();
     eprintln!(
-        "casimir: {} starts within {radius}·|x0| of x0 on its level: {}",
+        "casimir: {} starts within {radius}·|x0| of x0 on its level: {}; {spent}",
         fates.len(),
         summary.join(", ")
     );
-    Ok(FateMap {
-        starts: fates.iter().map(|f| (f.start.clone(), f.fate)).collect(),
-        critical,
-    })
+}
+
+/// What `fate` on ℝⁿ is asked for: `n` starts within `radius·|x0|` of x0,
+/// followed to `t_max` on the CPU, or on `gpu` where given.
+pub struct FateRequest<'a> {
+    /// Starts.
+    pub n: usize,
+    /// Their distance from x0, relative to `|x0|`.
+    pub radius: f64,
+    /// The longest time a start is followed.
+    pub t_max: f64,
+    /// JSON rather than CSV.
+    pub json: bool,
+    /// The GPU, for `--device gpu`.
+    pub gpu: Option<&'a crate::native::gpu::Gpu>,
 }
 
 /// What `fate` on ℝⁿ found, for its picture.

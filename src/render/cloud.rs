@@ -14,9 +14,10 @@
 //! is the blocking read of everything, for `casimir fate --device gpu` and the
 //! tests.
 //!
-//! A seed with a [`TypedKernel`] runs a typed system's shader
-//! (`shaders/typed_advance.wgsl` with its formulas compiled to WGSL) instead
-//! of the rigid body's, with the same buffers and statistics. An advance of
+//! A seed with an [`AdvanceKernel`] runs that shader (a typed system's or a
+//! system on ℝⁿ's, its formulas compiled to WGSL: `crate::render::kernels`)
+//! instead of the rigid body's, with the same buffers and statistics (and,
+//! on ℝⁿ, the particles' whole states after them in the particles' buffer). An advance of
 //! many samples is recorded as several passes of at most
 //! [`GpuCloud::samples_per_pass`] each ([`LOOP_BUDGET`]: lavapipe silently
 //! ends a shader's loops after 65 535 iterations).
@@ -29,7 +30,7 @@ use casimir_core::cloud::steps_per_sample;
 use casimir_core::fate::{SAMPLE_DT, SETTLE_TOL, Settler, critical_casimir};
 use wgpu::util::DeviceExt as _;
 
-use super::typed_kernel::TypedKernel;
+use super::kernels::AdvanceKernel;
 
 /// The compute shader.
 pub const ADVANCE_SHADER: &str = include_str!("../../shaders/cloud_advance.wgsl");
@@ -88,9 +89,9 @@ pub struct CloudSeed {
     pub h: f64,
     /// Put the particles back on the level after every step.
     pub rescale: bool,
-    /// A typed system's kernel, which the compute shader integrates instead
-    /// of `body` ([`crate::render::typed_kernel`]).
-    pub kernel: Option<Arc<TypedKernel>>,
+    /// A system's kernel, which the compute shader integrates instead of
+    /// `body` ([`crate::render::kernels`]).
+    pub kernel: Option<Arc<dyn AdvanceKernel>>,
 }
 
 impl CloudSeed {
@@ -238,6 +239,9 @@ pub struct GpuCloud {
     pub colors: wgpu::Buffer,
     settle: wgpu::Buffer,
     stats: wgpu::Buffer,
+    /// Where the particles' whole states begin in `particles`, and their
+    /// bytes, for a kernel that keeps them after the drawn `vec4`s.
+    states: Option<(u64, u64)>,
     staging: wgpu::Buffer,
     map_state: Arc<AtomicU8>,
     /// The device, for the per-pass parameters' buffer.
@@ -256,6 +260,18 @@ impl GpuCloud {
         let (pipeline, base, tail) = advance_pipeline(device, seed);
         let mut particles = seed.particles.clone();
         particles.resize(n, [0.0; 4]);
+        // A kernel's states go after the drawn vec4s (a draw reads the first
+        // n; four storage buffers is all WebGL-class and GL devices bind).
+        let states = seed.kernel.as_ref().and_then(|k| k.states()).map(|states| {
+            let start = particles.len();
+            particles.extend(states.chunks(4).map(|c| {
+                let mut v = [0.0f32; 4];
+                v[..c.len()].copy_from_slice(c);
+                v
+            }));
+            let offset = (start * 16) as u64;
+            (offset, (particles.len() * 16) as u64 - offset)
+        });
         let mut colors = seed.colors.to_vec();
         colors.resize(n, [0.0; 4]);
         let storage = wgpu::BufferUsages::STORAGE
@@ -294,27 +310,18 @@ impl GpuCloud {
             contents: &contents,
             usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
         });
+        let entries: Vec<wgpu::BindGroupEntry<'_>> = [&params, &particles, &settle, &stats]
+            .into_iter()
+            .enumerate()
+            .map(|(binding, buffer)| wgpu::BindGroupEntry {
+                binding: binding as u32,
+                resource: buffer.as_entire_binding(),
+            })
+            .collect();
         let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("cloud advance bindings"),
             layout: &pipeline.get_bind_group_layout(0),
-            entries: &[
-                wgpu::BindGroupEntry {
-                    binding: 0,
-                    resource: params.as_entire_binding(),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 1,
-                    resource: particles.as_entire_binding(),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 2,
-                    resource: settle.as_entire_binding(),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 3,
-                    resource: stats.as_entire_binding(),
-                },
-            ],
+            entries: &entries,
         });
         Self {
             id: seed.id,
@@ -327,6 +334,7 @@ impl GpuCloud {
             colors,
             settle,
             stats,
+            states,
             staging,
             map_state: Arc::new(AtomicU8::new(MAP_IDLE)),
             device: device.clone(),
@@ -502,34 +510,7 @@ impl GpuCloud {
         queue: &wgpu::Queue,
     ) -> Result<(Vec<Particle>, Vec<f32>), String> {
         let n = u64::from(self.n.max(1));
-        let read = |source: &wgpu::Buffer, size: u64| -> Result<Vec<u8>, String> {
-            let staging = device.create_buffer(&wgpu::BufferDescriptor {
-                label: Some("cloud read-back"),
-                size,
-                usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
-                mapped_at_creation: false,
-            });
-            let mut encoder = device.create_command_encoder(&Default::default());
-            encoder.copy_buffer_to_buffer(source, 0, &staging, 0, size);
-            queue.submit(Some(encoder.finish()));
-            let (tx, rx) = std::sync::mpsc::channel();
-            staging
-                .slice(..)
-                .map_async(wgpu::MapMode::Read, move |r| tx.send(r).unwrap_or(()));
-            device
-                .poll(wgpu::PollType::wait_indefinitely())
-                .map_err(|e| format!("waiting for the GPU: {e}"))?;
-            rx.recv()
-                .map_err(|e| e.to_string())?
-                .map_err(|e| format!("reading the cloud back: {e}"))?;
-            let bytes = staging
-                .slice(..)
-                .get_mapped_range()
-                .map_err(|e| format!("reading the cloud back: {e}"))?
-                .to_vec();
-            staging.unmap();
-            Ok(bytes)
-        };
+        let read = |source: &wgpu::Buffer, size: u64| read_buffer(device, queue, source, 0, size);
         let particles = read(&self.particles, n * 16)?;
         let settle = read(&self.settle, n * 4)?;
         let mut particles: Vec<Particle> = bytemuck::pod_collect_to_vec(&particles);
@@ -538,6 +519,62 @@ impl GpuCloud {
         settle.truncate(self.n as usize);
         Ok((particles, settle))
     }
+}
+
+impl GpuCloud {
+    /// The particles' whole states (the kernel's numbers per particle, in
+    /// order), waiting for the GPU; `None` for a cloud whose particles hold
+    /// their states.
+    ///
+    /// # Errors
+    /// The device was lost or the buffer could not be mapped.
+    pub fn read_states(
+        &self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+    ) -> Result<Option<Vec<f32>>, String> {
+        let Some((offset, size)) = self.states else {
+            return Ok(None);
+        };
+        let bytes = read_buffer(device, queue, &self.particles, offset, size)?;
+        Ok(Some(bytemuck::pod_collect_to_vec(&bytes)))
+    }
+}
+
+/// `size` bytes of `source` from `offset`, waiting for the GPU.
+fn read_buffer(
+    device: &wgpu::Device,
+    queue: &wgpu::Queue,
+    source: &wgpu::Buffer,
+    offset: u64,
+    size: u64,
+) -> Result<Vec<u8>, String> {
+    let staging = device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some("cloud read-back"),
+        size,
+        usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+        mapped_at_creation: false,
+    });
+    let mut encoder = device.create_command_encoder(&Default::default());
+    encoder.copy_buffer_to_buffer(source, offset, &staging, 0, size);
+    queue.submit(Some(encoder.finish()));
+    let (tx, rx) = std::sync::mpsc::channel();
+    staging
+        .slice(..)
+        .map_async(wgpu::MapMode::Read, move |r| tx.send(r).unwrap_or(()));
+    device
+        .poll(wgpu::PollType::wait_indefinitely())
+        .map_err(|e| format!("waiting for the GPU: {e}"))?;
+    rx.recv()
+        .map_err(|e| e.to_string())?
+        .map_err(|e| format!("reading the cloud back: {e}"))?;
+    let bytes = staging
+        .slice(..)
+        .get_mapped_range()
+        .map_err(|e| format!("reading the cloud back: {e}"))?
+        .to_vec();
+    staging.unmap();
+    Ok(bytes)
 }
 
 /// The advance's pipeline for `seed` — the rigid body's shader, or a typed
@@ -554,9 +591,9 @@ fn advance_pipeline(
             Vec::new(),
         ),
         Some(kernel) => (
-            std::borrow::Cow::Owned(kernel.source.clone()),
-            bytemuck::cast::<_, AdvanceParams>(kernel.params.base),
-            bytemuck::bytes_of(&kernel.params.targets).to_vec(),
+            std::borrow::Cow::Owned(kernel.source().to_owned()),
+            bytemuck::cast::<_, AdvanceParams>(kernel.base()),
+            kernel.tail(),
         ),
     };
     base.counts[2] = seed.particles.len() as u32;

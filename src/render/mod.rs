@@ -25,7 +25,7 @@ pub use draw_data::{
     CloudDraw, CloudSource, FateTexture, LinePoint, LineStyle, MeshDraw, MeshKind, Pass, Polyline,
     SurfaceDraw, SurfaceGrid, View3d, ViewRect,
 };
-pub use kernels::{formula_wgsl, typed_kernel};
+pub use kernels::{formula_wgsl, rn_kernel, typed_kernel};
 pub use renderer::{
     DrawUniform, Frame, Layers, Renderer, TARGET_FORMAT, ViewUniform, supported_sample_count,
     target_texture,

@@ -8,9 +8,9 @@
 //! that name a point the system has, a work–precision table whose RK4 error
 //! falls with its step, fractions that add up to one, a window that names
 //! the system it measured), so a door that forgets a kind fails here. The
-//! GPU doors' cells are `tests/cloud_gpu.rs`, `tests/typed_gpu.rs` and the
-//! `*_gpu` tests of this binary; the cells no kind has yet are refusals
-//! asserted in [`the_doors_a_kind_lacks_say_why`].
+//! GPU doors' cells are `tests/cloud_gpu.rs`, `tests/formulas_gpu/` and the
+//! `*_gpu` tests of this binary, [`fate_on_the_gpu_on_every_kind`] among
+//! them.
 
 use super::*;
 
@@ -364,22 +364,43 @@ fn the_app_s_cloud_runs_on_every_kind() {
     }
 }
 
-/// The cells that remain empty say so, with what to do instead.
+/// `fate --device gpu` on every kind: the rigid body's shader, a typed
+/// system's formulas compiled to WGSL, and on ℝⁿ its formulas and field
+/// (`src/render/kernels`); the same rows as the CPU's door, and the same
+/// fates in all but a few starts (f32 RK4 against f64).
 #[test]
-fn the_doors_a_kind_lacks_say_why() {
-    for kind in &KINDS[2..] {
-        let args: Vec<&str> = ["fate", "--n", "4", "--device", "gpu"]
-            .iter()
-            .chain(kind.flags)
-            .copied()
-            .collect();
-        let out = casimir(&args);
-        let err = String::from_utf8_lossy(&out.stderr);
-        assert_eq!(out.status.code(), Some(2), "{}: {err}", kind.name);
-        assert!(
-            err.contains("not compiled to WGSL yet"),
-            "{}: {err}",
-            kind.name
-        );
+#[ignore = "needs a GPU adapter that computes (lavapipe); run by scripts/check.sh"]
+fn fate_on_the_gpu_on_every_kind() {
+    for kind in &KINDS {
+        for door in [
+            &["fate", "--n", "16", "--t-max", "600"][..],
+            &["fate", "--grid", "4x8", "--t-max", "600"][..],
+        ] {
+            let (cpu, _) = run(door, kind);
+            let gpu_door: Vec<&str> = door.iter().chain(&["--device", "gpu"]).copied().collect();
+            let (gpu, stderr) = run(&gpu_door, kind);
+            assert!(
+                stderr.contains("particle-steps/s"),
+                "{}: {stderr}",
+                kind.name
+            );
+            let ((head, cpu_rows), (_, gpu_rows)) = (table(&cpu), table(&gpu));
+            assert_eq!(cpu_rows.len(), gpu_rows.len(), "{} × {door:?}", kind.name);
+            let fate = column(&head, "fate");
+            // A grid cell whose ray misses a typed level is `off`.
+            let on = gpu_rows.iter().filter(|r| r[fate] != "off").count();
+            let settled = gpu_rows.iter().filter(|r| is_fate(kind, &r[fate])).count();
+            let same = cpu_rows
+                .iter()
+                .zip(&gpu_rows)
+                .filter(|(a, b)| a[fate] == b[fate])
+                .count();
+            assert!(
+                on > 0 && settled * 4 >= on * 3 && same * 8 >= gpu_rows.len() * 7,
+                "{} × {door:?}: {settled} settled, {same} of {} as the CPU's:\n{cpu}\n{gpu}",
+                kind.name,
+                gpu_rows.len()
+            );
+        }
     }
 }

@@ -309,11 +309,6 @@ fn bad_starts_sizes_and_commands_are_refused_naming_the_flag() {
 #[test]
 fn commands_that_take_no_system_on_rn_yet_say_so() {
     refuse(
-        &["fate", "--preset", "so4", "--device", "gpu"],
-        "--device",
-        "CPU for now",
-    );
-    refuse(
         &["fate", "--preset", "so4", "--slice", "a1,b1"],
         "--slice",
         "--grid",

@@ -57,9 +57,10 @@ pub struct FateArgs {
     /// Output format.
     #[arg(long, value_enum, default_value_t = Format::Csv)]
     format: Format,
-    /// Compute on the `cpu` (f64 DP5(4), rtol 1e-9) or the `gpu` (the
-    /// cloud's f32 RK4 compute shader; for a typed system its formulas
-    /// compiled to WGSL).
+    /// Compute on the `cpu` (f64 DP5(4), rtol 1e-9; DOP853 on ℝⁿ) or the
+    /// `gpu` (the cloud's f32 RK4 compute shader; for a typed system its
+    /// formulas compiled to WGSL, on ℝⁿ its formulas and field, each step
+    /// put back on the level of H and the kept Casimirs).
     #[arg(long, value_enum, default_value_t = Device::Cpu)]
     device: Device,
     /// Also draw the fate map on the energy ellipsoid to this PNG, as the
@@ -81,11 +82,6 @@ pub struct FateArgs {
 /// `casimir fate` on ℝⁿ: the flags it refuses there, then the starts
 /// around x0 and, with `--out`, their picture.
 fn fate_rn(args: &FateArgs, chosen: &crate::native::poisson_cli::Chosen) -> Result<(), CliError> {
-    if args.device == Device::Gpu {
-        return Err(CliError::Usage(
-            "--device: a system on R^n's fates are computed on the CPU for now (its formulas are not compiled to WGSL yet)".to_owned(),
-        ));
-    }
     if let Some(grid) = args.grid {
         return super::fate_slice::fate_slice(&super::fate_slice::SliceRun {
             chosen,
@@ -98,6 +94,7 @@ fn fate_rn(args: &FateArgs, chosen: &crate::native::poisson_cli::Chosen) -> Resu
             out: args.out.as_deref(),
             size: args.size,
             backend: args.backend,
+            device: args.device,
         });
     }
     if args.slice.is_some() {
@@ -109,12 +106,19 @@ fn fate_rn(args: &FateArgs, chosen: &crate::native::poisson_cli::Chosen) -> Resu
     if let Some(out) = &args.out {
         crate::native::flags::image_path("--out", out).map_err(CliError::Usage)?;
     }
+    let gpu = match args.device {
+        Device::Gpu => Some(crate::native::gpu::Gpu::on(args.backend)?),
+        Device::Cpu => None,
+    };
     let map = crate::native::poisson_cli::fate(
         chosen,
-        args.n.unwrap_or(200) as usize,
-        args.radius,
-        args.t_max,
-        args.format == Format::Json,
+        &crate::native::poisson_cli::FateRequest {
+            n: args.n.unwrap_or(200) as usize,
+            radius: args.radius,
+            t_max: args.t_max,
+            json: args.format == Format::Json,
+            gpu: gpu.as_ref(),
+        },
     )?;
     match &args.out {
         Some(out) => crate::native::poisson_pictures::draw_fates(

@@ -11,10 +11,11 @@
 use std::io::Write;
 
 use casimir_core::unified::fates::{FateTable, Starts};
-use casimir_core::unified::fates_sliced;
+use casimir_core::unified::fates_followed;
 
 use crate::native::output::{CliError, write_stdout};
 use crate::native::poisson_cli::Chosen;
+use crate::native::setting_flags::Device;
 
 /// One `fate --grid` on ℝⁿ, its flags read.
 pub(crate) struct SliceRun<'a> {
@@ -28,6 +29,7 @@ pub(crate) struct SliceRun<'a> {
     pub out: Option<&'a std::path::Path>,
     pub size: (u32, u32),
     pub backend: crate::native::headless::Backend,
+    pub device: crate::native::setting_flags::Device,
 }
 
 /// The variables `--slice VAR,VAR` names, as 0-based indices.
@@ -59,6 +61,66 @@ fn axes(names: &[String], text: Option<&str>) -> Result<(usize, usize), CliError
     }
 }
 
+/// The slice's table, its cells followed on the CPU's `threads` or, with
+/// `--device gpu`, on the GPU ([`crate::native::headless::gpu_rn_fates`]),
+/// and the engine in words.
+fn followed(
+    run: &SliceRun<'_>,
+    system: &casimir_core::unified::System,
+    axes: (usize, usize),
+    threads: usize,
+) -> Result<(FateTable, String), CliError> {
+    let gpu = match run.device {
+        Device::Gpu => Some(crate::native::gpu::Gpu::on(run.backend)?),
+        Device::Cpu => None,
+    };
+    // The GPU's engine, and what it did (or why it failed), for the summary.
+    let advanced = std::cell::RefCell::new(None);
+    let failed = std::cell::RefCell::new(None);
+    let on_gpu = |s: &casimir_core::poisson::PoissonSystem,
+                  x0: &[f64],
+                  points: &[Vec<f64>],
+                  critical: &mut Vec<casimir_core::poisson::equilibria::Critical>,
+                  t_max: f64| {
+        let gpu = gpu.as_ref().ok_or("no GPU")?;
+        match crate::native::headless::gpu_rn_fates(gpu, s, x0, points, critical, t_max) {
+            Ok((fates, a)) => {
+                *advanced.borrow_mut() = Some(a);
+                Ok(fates)
+            }
+            Err(e) => {
+                let text = e.to_string();
+                *failed.borrow_mut() = Some(e);
+                Err(text)
+            }
+        }
+    };
+    let follow: Option<casimir_core::unified::RnFollower<'_>> = gpu.as_ref().map(|_| &on_gpu as _);
+    let table = fates_followed(
+        system,
+        &run.chosen.x0,
+        Starts::Grid(run.grid.0, run.grid.1),
+        run.half_width,
+        axes,
+        run.t_max,
+        threads,
+        follow,
+    );
+    if let Some(e) = failed.borrow_mut().take() {
+        return Err(CliError::from(e));
+    }
+    let table = table.map_err(|e| {
+        let (flag, rest) = e.split_once(": ").unwrap_or(("grid", &e));
+        let flag = if flag == "radius" { "half-width" } else { flag };
+        CliError::Usage(format!("--{flag}: {rest}"))
+    })?;
+    let engine = match (&gpu, advanced.borrow().as_ref()) {
+        (Some(gpu), Some(a)) => a.describe(gpu, run.t_max),
+        _ => format!("{threads} CPU threads"),
+    };
+    Ok((table, engine))
+}
+
 pub(crate) fn fate_slice(run: &SliceRun<'_>) -> Result<(), CliError> {
     for (flag, path) in [("--equirect", run.equirect), ("--out", run.out)] {
         if let Some(path) = path {
@@ -74,20 +136,7 @@ pub(crate) fn fate_slice(run: &SliceRun<'_>) -> Result<(), CliError> {
     );
     let threads = std::thread::available_parallelism().map_or(1, std::num::NonZero::get);
     let start = std::time::Instant::now();
-    let table = fates_sliced(
-        &system,
-        &run.chosen.x0,
-        Starts::Grid(rows, cols),
-        run.half_width,
-        axes,
-        run.t_max,
-        threads,
-    )
-    .map_err(|e| {
-        let (flag, rest) = e.split_once(": ").unwrap_or(("grid", &e));
-        let flag = if flag == "radius" { "half-width" } else { flag };
-        CliError::Usage(format!("--{flag}: {rest}"))
-    })?;
+    let (table, engine) = followed(run, &system, axes, threads)?;
     let seconds = start.elapsed().as_secs_f64();
     let (lines, certified): (Vec<String>, Vec<serde_json::Value>) =
         certify(run, &table, axes).into_iter().unzip();
@@ -109,7 +158,7 @@ pub(crate) fn fate_slice(run: &SliceRun<'_>) -> Result<(), CliError> {
         .map(|(l, f)| format!("{l} {:.1} %", 100.0 * f))
         .collect();
     eprintln!(
-        "casimir: {rows}x{cols} cells of the slice through x0 along {} and {} (half-width {}·|x0|): {}; {seconds:.2} s on {threads} CPU threads",
+        "casimir: {rows}x{cols} cells of the slice through x0 along {} and {} (half-width {}·|x0|): {}; {seconds:.2} s on {engine}",
         names[axes.0],
         names[axes.1],
         run.half_width,

@@ -7,7 +7,10 @@
 //! - [`gradient_fn`]: `fn NAME(x: vec3<f32>) -> vec4<f32>`, the value and
 //!   the gradient in ℝ³ (`H` and `K` of a typed system);
 //! - [`second_fn`]: `fn NAME(c: f32) -> vec3<f32>`, the value and the first
-//!   two derivatives in the one variable `c` (`φ` of `C = φ(K)`).
+//!   two derivatives in the one variable `c` (`φ` of `C = φ(K)`);
+//! - [`rn_fn`]: `fn NAME(x: mat3x3<f32>) -> R`, the value and the gradient
+//!   in ℝⁿ, `n ≤ 9`, the coordinates `x₁ … x₉` the columns of `x` in order
+//!   (`shaders/rn_jets.wgsl`: a system on ℝⁿ's `H`, `C`, `Kⱼ` and `Π`).
 //!
 //! The derivatives are those of the core's interpreter, rule for rule, in
 //! f32. A tape WGSL cannot hold is refused with a reason, and the caller
@@ -29,6 +32,8 @@ enum Kind {
     Gradient,
     /// `vec3(value, d/dc, d²/dc²)` in one variable.
     Second,
+    /// `R(value, gradient)` in ℝ⁹, the gradient a `mat3x3`.
+    Rn,
 }
 
 impl Kind {
@@ -36,6 +41,29 @@ impl Kind {
         match self {
             Kind::Gradient => "j",
             Kind::Second => "s",
+            Kind::Rn => "r",
+        }
+    }
+
+    /// The jet's value, as the `d_*` functions take it.
+    fn value(self, a: &str) -> String {
+        match self {
+            Kind::Rn => format!("{a}.v"),
+            _ => format!("{a}.x"),
+        }
+    }
+
+    /// `a + b`, `a − b`, `−a` and `a·c` (linear in every lane: written inline
+    /// on vectors, as calls on the ℝⁿ jet's struct).
+    fn linear(self, op: &str, a: &str, b: &str) -> String {
+        match (self, op) {
+            (Kind::Rn, "+") => format!("r_add({a}, {b})"),
+            (Kind::Rn, "-") => format!("r_sub({a}, {b})"),
+            (Kind::Rn, "neg") => format!("r_scale({a}, -1.0)"),
+            (Kind::Rn, _) => format!("r_scale({a}, {b})"),
+            (_, "neg") => format!("-{a}"),
+            (_, "*") => format!("{a} * {b}"),
+            _ => format!("{a} {op} {b}"),
         }
     }
 
@@ -43,6 +71,7 @@ impl Kind {
         match self {
             Kind::Gradient => format!("vec4<f32>({c}, 0.0, 0.0, 0.0)"),
             Kind::Second => format!("vec3<f32>({c}, 0.0, 0.0)"),
+            Kind::Rn => format!("R({c}, mat3x3<f32>())"),
         }
     }
 
@@ -52,6 +81,14 @@ impl Kind {
             (Kind::Gradient, 1) => Ok("vec4<f32>(x.y, 0.0, 1.0, 0.0)".to_owned()),
             (Kind::Gradient, 2) => Ok("vec4<f32>(x.z, 0.0, 0.0, 1.0)".to_owned()),
             (Kind::Second, 0) => Ok("vec3<f32>(c, 1.0, 0.0)".to_owned()),
+            (Kind::Rn, i) if i < 9 => {
+                let (col, row) = (i / 3, i % 3);
+                let unit: Vec<&str> = (0..9).map(|k| if k == i { "1.0" } else { "0.0" }).collect();
+                Ok(format!(
+                    "R(x[{col}][{row}], mat3x3<f32>({}))",
+                    unit.join(", ")
+                ))
+            }
             _ => Err(format!("variable {} is not one of this function's", i + 1)),
         }
     }
@@ -61,6 +98,7 @@ impl Kind {
         match self {
             Kind::Gradient => format!("vec4<f32>({a}.x / {c}, {a}.yzw * {inverse})"),
             Kind::Second => format!("vec3<f32>({a}.x / {c}, {a}.yz * {inverse})"),
+            Kind::Rn => format!("R({a}.v / {c}, {a}.g * {inverse})"),
         }
     }
 }
@@ -114,8 +152,8 @@ fn body(formula: &Formula, kind: Kind) -> Result<String, String> {
                 let b = stack.pop().ok_or_else(underflow)?;
                 let a = stack.pop().ok_or_else(underflow)?;
                 match *op {
-                    Op::Add => format!("{a} + {b}"),
-                    Op::Sub => format!("{a} - {b}"),
+                    Op::Add => kind.linear("+", &a, &b),
+                    Op::Sub => kind.linear("-", &a, &b),
                     Op::Mul => format!("{p}_mul({a}, {b})"),
                     Op::Div => format!("{p}_div({a}, {b})"),
                     _ => format!("{p}_pow({a}, {b})"),
@@ -124,14 +162,16 @@ fn body(formula: &Formula, kind: Kind) -> Result<String, String> {
             _ => {
                 let a = stack.pop().ok_or_else(underflow)?;
                 match *op {
-                    Op::Neg => format!("-{a}"),
-                    Op::Scale(c) => format!("{a} * {}", literal(c)?),
+                    Op::Neg => kind.linear("neg", &a, ""),
+                    Op::Scale(c) => kind.linear("*", &a, &literal(c)?),
                     Op::DivConst(c, inverse) => {
                         kind.div_const(&a, &literal(c)?, &literal(inverse)?)
                     }
                     Op::Powi(m) => format!("{p}_powi({a}, {m})"),
                     Op::Powf(q) => format!("{p}_powf({a}, {})", literal(q)?),
-                    Op::Apply(f) => format!("{p}_chain({a}, d_{}({a}.x))", func_name(f)),
+                    Op::Apply(f) => {
+                        format!("{p}_chain({a}, d_{}({}))", func_name(f), kind.value(&a))
+                    }
                     _ => unreachable!("every binary operation and push is matched above"),
                 }
             }
@@ -171,6 +211,19 @@ pub fn second_fn(name: &str, formula: Option<&Formula>) -> Result<String, String
         None => "    return vec3<f32>(c, 1.0, 0.0);\n".to_owned(),
     };
     Ok(format!("fn {name}(c: f32) -> vec3<f32> {{\n{body}}}\n"))
+}
+
+/// `fn NAME(x: mat3x3<f32>) -> R`: the formula's value and gradient at the
+/// point of ℝⁿ whose coordinates are the columns of `x` in order (module
+/// docs).
+///
+/// # Errors
+/// Why the formula has no WGSL form (module docs).
+pub fn rn_fn(name: &str, formula: &Formula) -> Result<String, String> {
+    Ok(format!(
+        "fn {name}(x: mat3x3<f32>) -> R {{\n{}}}\n",
+        body(formula, Kind::Rn)?
+    ))
 }
 
 #[cfg(test)]

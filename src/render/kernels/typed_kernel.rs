@@ -24,6 +24,8 @@
 use casimir_core::custom::CustomSystem;
 use casimir_core::fate::SAMPLE_DT;
 
+use super::AdvanceKernel;
+pub use super::KernelBase;
 use super::formula_wgsl::{gradient_fn, second_fn};
 
 /// The jets the generated code calls.
@@ -34,25 +36,6 @@ pub const TYPED_ADVANCE: &str = include_str!("../../../shaders/typed_advance.wgs
 pub const TARGET_SLOTS: usize = 8;
 /// The fate code of a cycle.
 pub const CYCLE_CODE: u32 = 7;
-
-/// The five `vec4`s every advance's parameters begin with, as a typed
-/// kernel reads them (the rigid body's `AdvanceParams` has the same layout,
-/// and [`crate::render::cloud::GpuCloud`] patches the time and the sample count at
-/// the same offsets).
-#[repr(C)]
-#[derive(Clone, Copy, Debug, bytemuck::Pod, bytemuck::Zeroable)]
-pub struct KernelBase {
-    /// Unused ×3, dt.
-    pub step: [f32; 4],
-    /// k, unused, h, rescale.
-    pub gain: [f32; 4],
-    /// The view's half side, the bound on |xᵢ|, unused, cycle samples.
-    pub level: [f32; 4],
-    /// t at the start, SAMPLE_DT, unused, dissipative.
-    pub time: [f32; 4],
-    /// Samples, steps per sample, particles, targets.
-    pub counts: [u32; 4],
-}
 
 /// The Rust mirror of `Params` in `shaders/typed_advance.wgsl`.
 #[repr(C)]
@@ -157,5 +140,19 @@ impl TypedKernel {
             source,
             params: TypedParams { base, targets },
         })
+    }
+}
+
+impl AdvanceKernel for TypedKernel {
+    fn source(&self) -> &str {
+        &self.source
+    }
+
+    fn base(&self) -> KernelBase {
+        self.params.base
+    }
+
+    fn tail(&self) -> Vec<u8> {
+        bytemuck::bytes_of(&self.params.targets).to_vec()
     }
 }

@@ -29,13 +29,18 @@ use crate::base::linalg::distance;
 use crate::ensembles::cloud::CloudStats;
 use crate::ensembles::custom_cloud::MAX_TARGETS;
 use crate::ensembles::fate::SAMPLE_DT;
-use crate::ensembles::poisson_fate::onto_level;
+use crate::ensembles::poisson_fate::{PoissonFate, onto_level};
 use crate::ensembles::wide::wide_fn;
 use crate::systems::poisson::equilibria::Critical;
 use crate::systems::poisson::structure::points_in_cube;
 use crate::systems::poisson::{FieldScratch, PoissonSystem};
 
 const ZERO: Lanes = [0.0; LANES];
+
+/// The fate code, in a state advanced elsewhere ([`RnCloud::adopt`]), of a
+/// particle at rest away from every target (so at most `AT_REST − 1`
+/// targets are told apart there).
+pub const AT_REST: u32 = 7;
 
 /// The block's states and stages, kept between calls.
 #[derive(Clone, Debug, Default)]
@@ -207,6 +212,20 @@ impl RnCloud {
             })
             .flatten()
             .collect();
+        Self::of_starts(system, x0, starts, critical)
+    }
+
+    /// A cloud of the given `starts` (`dim` numbers each, on the level of
+    /// `x0`), heading for the asymptotically stable points at rest of
+    /// `critical` (`casimir fate --device gpu` on ℝⁿ: a slice's cells).
+    #[must_use]
+    pub fn of_starts(
+        system: Arc<PoissonSystem>,
+        x0: &[f64],
+        starts: Vec<f64>,
+        critical: &[Critical],
+    ) -> Self {
+        let dim = system.dim();
         let target_at: Vec<usize> = (0..critical.len())
             .filter(|&i| critical[i].is_attractor())
             .take(MAX_TARGETS)
@@ -372,6 +391,89 @@ impl RnCloud {
         }
     }
 
+    /// Each target's tolerance: a particle within it of the target has
+    /// settled there.
+    #[must_use]
+    pub fn tolerances(&self) -> &[f64] {
+        &self.tolerance
+    }
+
+    /// The critical points known (the list the cloud was made with, then
+    /// any found at rest); a target `j` is `critical()[target_index(j)]`.
+    #[must_use]
+    pub fn critical(&self) -> &[Critical] {
+        &self.critical
+    }
+
+    /// Takes over a state advanced elsewhere to `samples` samples (the GPU's,
+    /// in f32): the particles (`dim` numbers each), each one's fate code
+    /// (0 unsettled, `j + 1` settled on target `j`, [`AT_REST`] at rest away
+    /// from every target) and settling time. The particles at rest are handed
+    /// to Newton's method together ([`PoissonSystem::extend_critical`], as
+    /// [`RnCloud::advance`] hands them one at a time); each settles, at the
+    /// time it came to rest, on a new asymptotically stable point within its
+    /// tolerance, or stays unsettled.
+    pub fn adopt(&mut self, x: Vec<f64>, codes: &[u32], t_settle: &[f64], samples: u64) {
+        let n = self.dim();
+        self.x = x;
+        self.samples = samples;
+        let resting: Vec<usize> = (0..self.fate.len())
+            .filter(|&i| codes.get(i) == Some(&AT_REST))
+            .collect();
+        let listed = self.critical.len();
+        let seeds: Vec<Vec<f64>> = resting
+            .iter()
+            .map(|&i| self.x[i * n..(i + 1) * n].to_vec())
+            .collect();
+        self.system
+            .extend_critical(&mut self.critical, &self.x0, &seeds);
+        for k in listed..self.critical.len() {
+            if self.critical[k].is_attractor() && self.targets.len() < MAX_TARGETS {
+                let p = self.critical[k].x.clone();
+                self.tolerance.push(1e-3 * norm(&p).max(0.1 * self.view));
+                self.targets.push(p);
+                self.target_at.push(k);
+            }
+        }
+        for i in 0..self.fate.len() {
+            let code = codes.get(i).copied().unwrap_or(0);
+            let t = t_settle.get(i).copied().unwrap_or(-1.0);
+            self.tried[i] = code == AT_REST;
+            (self.fate[i], self.t_settle[i]) = if code == AT_REST {
+                let x = &self.x[i * n..(i + 1) * n];
+                match (0..self.targets.len())
+                    .find(|&j| distance(x, &self.targets[j]) <= self.tolerance[j])
+                {
+                    Some(j) => (j as u32 + 1, t),
+                    None => (0, -1.0),
+                }
+            } else if code as usize <= self.targets.len() && code > 0 {
+                (code, t)
+            } else {
+                (0, -1.0)
+            };
+        }
+        self.previous.clone_from(&self.x);
+    }
+
+    /// Every particle as a [`PoissonFate`]: its start, where it is now, the
+    /// index in [`RnCloud::critical`] of the point it settled on, and when.
+    #[must_use]
+    pub fn fates(&self) -> Vec<PoissonFate> {
+        let n = self.dim();
+        (0..self.fate.len())
+            .map(|i| {
+                let code = self.fate[i] as usize;
+                PoissonFate {
+                    start: self.starts[i * n..(i + 1) * n].to_vec(),
+                    end: self.x[i * n..(i + 1) * n].to_vec(),
+                    fate: code.checked_sub(1).map(|j| self.target_at[j]),
+                    t_settle: (code > 0).then_some(self.t_settle[i]),
+                }
+            })
+            .collect()
+    }
+
     /// Counts per fate code and the median settling time.
     #[must_use]
     pub fn stats(&self) -> CloudStats {
@@ -439,6 +541,49 @@ mod tests {
             );
             assert!(distance(cloud.particle(i), &targets[j]) <= cloud.tolerance[j]);
         }
+    }
+
+    /// A state advanced elsewhere (as the GPU hands it back): the particles
+    /// on a target keep their codes, those at rest elsewhere are named by
+    /// Newton's method (the other end of the rotor's middle axis, which the
+    /// run's list lacks), and a "resting" particle far from any stable point
+    /// stays unsettled.
+    #[test]
+    fn an_adopted_state_names_its_resting_particles() {
+        let p = PoissonPreset::named("rotor").expect("preset");
+        let system = Arc::new(p.spec().compile(1.0).expect("compiles"));
+        let critical = system.critical_points(p.x0, &[]);
+        let mut cpu = RnCloud::new(Arc::clone(&system), p.x0, 1.0, 40, &critical);
+        cpu.advance(800);
+        assert!(cpu.fate.iter().all(|&f| f > 0) && cpu.targets().len() == 2);
+        let mut other = RnCloud::new(Arc::clone(&system), p.x0, 1.0, 40, &critical);
+        assert_eq!(other.targets().len(), 1, "the run's list: one end");
+        let codes: Vec<u32> = cpu
+            .fate
+            .iter()
+            .map(|&f| if f == 1 { 1 } else { AT_REST })
+            .collect();
+        assert!(codes.contains(&AT_REST) && codes.contains(&1));
+        other.adopt(cpu.x.clone(), &codes, &cpu.t_settle, 800);
+        assert_eq!(other.fate, cpu.fate);
+        assert_eq!(other.t_settle, cpu.t_settle);
+        assert!((other.t() - 200.0).abs() < 1e-9);
+        let (a, b) = (other.fates(), cpu.fates());
+        for (x, y) in a.iter().zip(&b) {
+            assert_eq!(x.fate, y.fate);
+            assert_eq!(x.end, y.end);
+        }
+        // At rest, said the other engine, but at the starts: nowhere near.
+        let mut third = RnCloud::new(Arc::clone(&system), p.x0, 1.0, 40, &critical);
+        let starts = third.starts.clone();
+        third.adopt(starts, &[AT_REST; 40], &[0.0; 40], 1);
+        assert!(third.fate.iter().all(|&f| f == 0), "{:?}", third.fate);
+        assert!(
+            third
+                .fates()
+                .iter()
+                .all(|f| f.fate.is_none() && f.t_settle.is_none())
+        );
     }
 
     #[test]

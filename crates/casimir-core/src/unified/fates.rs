@@ -15,7 +15,7 @@ use crate::base::vector::Vector;
 use crate::ensembles::custom_fate::CustomSettler;
 use crate::ensembles::{custom_fate, fate, fate_grid, poisson_fate};
 use crate::systems::custom::{CustomSystem, view_radius};
-use crate::systems::poisson::PoissonSystem;
+use crate::systems::poisson::{PoissonSystem, equilibria};
 use crate::systems::rigid_body::RigidBody;
 use crate::unified::system::{Critical, System, three};
 use crate::verify::{neighbourhood, typed_neighbourhood};
@@ -165,6 +165,38 @@ pub fn fates_sliced(
     t_max: f64,
     threads: usize,
 ) -> Result<FateTable, String> {
+    fates_followed(system, x0, starts, radius, axes, t_max, threads, None)
+}
+
+/// Another engine that follows the starts on ℝⁿ in place of
+/// [`poisson_fate::poisson_fates`] on the CPU's threads (the GPU's kernel):
+/// given the system, `x0`, the starts on its level, the level's critical
+/// points (which it may extend with points found at rest, numbered after
+/// them) and `t_max`, each start's fate as an index into that list.
+pub type RnFollower<'a> = &'a dyn Fn(
+    &PoissonSystem,
+    &[f64],
+    &[Vec<f64>],
+    &mut Vec<equilibria::Critical>,
+    f64,
+) -> Result<Vec<poisson_fate::PoissonFate>, String>;
+
+/// [`fates_sliced`], the starts on ℝⁿ followed by `follow` where given
+/// (`casimir fate --device gpu`); the other kinds ignore it.
+///
+/// # Errors
+/// As [`fates_sliced`], and the follower's error.
+#[allow(clippy::too_many_arguments, reason = "fates_sliced's, and the engine")]
+pub fn fates_followed(
+    system: &System,
+    x0: &[f64],
+    starts: Starts,
+    radius: f64,
+    axes: (usize, usize),
+    t_max: f64,
+    threads: usize,
+    follow: Option<RnFollower<'_>>,
+) -> Result<FateTable, String> {
     let x0 = system.point(x0).map_err(|e| format!("x0: {e}"))?;
     let count = match starts {
         Starts::Count(n) => n,
@@ -217,7 +249,12 @@ pub fn fates_sliced(
             table.criticals = system.criticals(&x0);
         }
         System::Poisson(s, _) => {
-            poisson(s, &x0, starts, radius, axes, t_max, threads, &mut table)?;
+            let chart = Chart {
+                starts,
+                radius,
+                axes,
+            };
+            poisson(s, &x0, chart, t_max, threads, follow, &mut table)?;
         }
     }
     Ok(table)
@@ -317,18 +354,28 @@ fn rigid_body_certified(body: &RigidBody, h: f64, points: &[Vector<3>]) -> Vec<C
         .collect()
 }
 
-/// Starts around `x0` on ℝⁿ, or the cells of a slice of its level
-/// ([`poisson_fate::Slice`]: through `x0` along the coordinates `axes`, of
-/// half-width `radius·|x0|`), and the critical points they come to rest at.
-#[allow(clippy::too_many_arguments, reason = "the door's arguments, passed on")]
-fn poisson(
-    s: &PoissonSystem,
-    x0: &[f64],
+/// Which starts on ℝⁿ, and the slice's half-width and coordinates.
+#[derive(Clone, Copy, Debug)]
+struct Chart {
     starts: Starts,
     radius: f64,
     axes: (usize, usize),
+}
+
+/// Starts around `x0` on ℝⁿ, or the cells of a slice of its level
+/// ([`poisson_fate::Slice`]: through `x0` along the coordinates `axes`, of
+/// half-width `radius·|x0|`), and the critical points they come to rest at.
+fn poisson(
+    s: &PoissonSystem,
+    x0: &[f64],
+    Chart {
+        starts,
+        radius,
+        axes,
+    }: Chart,
     t_max: f64,
     threads: usize,
+    follow: Option<RnFollower<'_>>,
     table: &mut FateTable,
 ) -> Result<(), String> {
     let mut critical = crate::unified::system::poisson_level(s, x0);
@@ -359,7 +406,10 @@ fn poisson(
             "radius: no start within {radius}·|x0| of x0 could be moved onto its level; try a smaller radius"
         ));
     }
-    let fates = poisson_fate::poisson_fates(s, x0, &points, &mut critical, t_max, threads);
+    let fates = match follow {
+        Some(follow) => follow(s, x0, &points, &mut critical, t_max)?,
+        None => poisson_fate::poisson_fates(s, x0, &points, &mut critical, t_max, threads),
+    };
     let mut fates = fates.iter();
     let n = x0.len();
     for cell in &cells {

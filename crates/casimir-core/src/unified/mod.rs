@@ -14,6 +14,6 @@ pub mod precision;
 pub mod run;
 pub mod system;
 
-pub use fates::{FateTable, fates, fates_sliced};
+pub use fates::{FateTable, RnFollower, fates, fates_followed, fates_sliced};
 pub use run::{Trajectory, simulate};
 pub use system::{Critical, Kind, System};

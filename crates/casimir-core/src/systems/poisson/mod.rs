@@ -300,6 +300,15 @@ impl Entry {
     }
 }
 
+/// An entry of `Π` as compiled ([`PoissonSystem::entry_form`]).
+#[derive(Clone, Copy, Debug)]
+pub enum EntryForm<'a> {
+    /// A constant (most entries: `0`).
+    Constant(f64),
+    /// A formula in the variables.
+    Formula(&'a Formula),
+}
+
 /// A compiled system on ℝⁿ with dissipation gain `k`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct PoissonSystem {
@@ -385,6 +394,22 @@ impl PoissonSystem {
 
     fn entry_gradient(&self, x: &[f64], i: usize, j: usize) -> Grad {
         self.entries[i * self.dim() + j].gradient(x)
+    }
+
+    /// The compiled formulas `H`, `C` and the kept `Kⱼ`, for a compiler to
+    /// another language (the GPU's WGSL).
+    #[must_use]
+    pub fn formulas(&self) -> (&Formula, &Formula, &[Formula]) {
+        (&self.h, &self.c, &self.keep)
+    }
+
+    /// Entry `(i, j)` of `Π` as compiled.
+    #[must_use]
+    pub fn entry_form(&self, i: usize, j: usize) -> EntryForm<'_> {
+        match &self.entries[i * self.dim() + j] {
+            Entry::Constant(c) => EntryForm::Constant(*c),
+            Entry::Formula(f) => EntryForm::Formula(f),
+        }
     }
 
     /// `Π(x)v`.

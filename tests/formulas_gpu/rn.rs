@@ -1,0 +1,238 @@
+//! Systems on ℝⁿ on the GPU: the kernel's generated `field` and
+//! `onto_level` (`casimir::render::rn_kernel`) evaluated by a compute shader
+//! against the core's f64 field at points of every preset's level, and the
+//! fates of a slice's cells on the GPU against the CPU's (DOP853), as
+//! `casimir fate --grid --device gpu` computes them.
+//!
+//! They need an adapter that computes; `scripts/check.sh` runs them on Mesa's
+//! lavapipe, hence `#[ignore]` for a plain `cargo test`.
+
+#![allow(
+    clippy::unwrap_used,
+    reason = "test helpers outside #[test] functions unwrap too"
+)]
+
+use casimir::native::headless::{Gpu, gpu_rn_fates};
+use casimir::render::rn_kernel::{STATE_FLOATS, functions, pack, unpack};
+use casimir_core::poisson::PoissonSystem;
+use casimir_core::poisson::presets::PoissonPreset;
+use casimir_core::poisson_fate::poisson_starts;
+use casimir_core::unified::fates::Starts;
+use casimir_core::unified::{System, fates_followed};
+use wgpu::util::DeviceExt as _;
+
+fn gpu() -> Gpu {
+    Gpu::new().expect("a GPU adapter (install mesa-vulkan-drivers for lavapipe)")
+}
+
+/// `call` (WGSL of the state `x`, a `mat3x3<f32>`, giving one) at each
+/// state, on the GPU.
+fn evaluate(gpu: &Gpu, system: &PoissonSystem, call: &str, states: &[Vec<f64>]) -> Vec<Vec<f64>> {
+    let source = format!(
+        "{}\n@group(0) @binding(0) var<storage, read> points: array<mat3x3<f32>>;\n\
+         @group(0) @binding(1) var<storage, read_write> out: array<mat3x3<f32>>;\n\
+         @compute @workgroup_size(64) fn main(@builtin(global_invocation_id) id: vec3<u32>) {{\n\
+         let i = id.x; if i >= arrayLength(&points) {{ return; }} let x = points[i]; out[i] = {call}; }}\n",
+        functions(system).expect("has WGSL")
+    );
+    let device = &gpu.device;
+    let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+        label: None,
+        source: wgpu::ShaderSource::Wgsl(source.into()),
+    });
+    let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+        label: None,
+        layout: None,
+        module: &module,
+        entry_point: Some("main"),
+        compilation_options: Default::default(),
+        cache: None,
+    });
+    let packed: Vec<f32> = states.iter().flat_map(|x| pack(x)).collect();
+    let input = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+        label: None,
+        contents: bytemuck::cast_slice(&packed),
+        usage: wgpu::BufferUsages::STORAGE,
+    });
+    let size = (packed.len() * 4) as u64;
+    let output = device.create_buffer(&wgpu::BufferDescriptor {
+        label: None,
+        size,
+        usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
+        mapped_at_creation: false,
+    });
+    let staging = device.create_buffer(&wgpu::BufferDescriptor {
+        label: None,
+        size,
+        usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+        mapped_at_creation: false,
+    });
+    let bind = device.create_bind_group(&wgpu::BindGroupDescriptor {
+        label: None,
+        layout: &pipeline.get_bind_group_layout(0),
+        entries: &[
+            wgpu::BindGroupEntry {
+                binding: 0,
+                resource: input.as_entire_binding(),
+            },
+            wgpu::BindGroupEntry {
+                binding: 1,
+                resource: output.as_entire_binding(),
+            },
+        ],
+    });
+    let mut encoder = device.create_command_encoder(&Default::default());
+    {
+        let mut pass = encoder.begin_compute_pass(&Default::default());
+        pass.set_pipeline(&pipeline);
+        pass.set_bind_group(0, &bind, &[]);
+        pass.dispatch_workgroups((states.len() as u32).div_ceil(64), 1, 1);
+    }
+    encoder.copy_buffer_to_buffer(&output, 0, &staging, 0, size);
+    gpu.queue.submit(Some(encoder.finish()));
+    staging.slice(..).map_async(wgpu::MapMode::Read, |_| {});
+    device
+        .poll(wgpu::PollType::wait_indefinitely())
+        .expect("the GPU finishes");
+    let floats: Vec<f32> =
+        bytemuck::pod_collect_to_vec(&staging.slice(..).get_mapped_range().unwrap());
+    floats
+        .chunks(STATE_FLOATS)
+        .map(|m| unpack(m, system.dim()))
+        .collect()
+}
+
+fn norm(v: &[f64]) -> f64 {
+    v.iter().map(|a| a * a).sum::<f64>().sqrt()
+}
+
+/// At points of each preset's level around x0, the GPU's field is the core's
+/// to f32 rounding, and `onto_level` from a point pushed off the level
+/// brings `H` and every kept `Kⱼ` back as Newton's step does (the error
+/// squared, to f32's rounding).
+#[test]
+#[ignore = "needs a GPU adapter that computes (lavapipe); run by scripts/check.sh"]
+fn the_gpu_field_and_level_step_are_the_core_s() {
+    let gpu = gpu();
+    for p in &casimir_core::poisson::presets::POISSON_PRESETS {
+        let system = p.spec().compile(1.0).expect("compiles");
+        let points = poisson_starts(&system, p.x0, 64, 0.5);
+        assert!(points.len() > 50, "{}", p.key);
+        let got = evaluate(&gpu, &system, "field(1.0, x)", &points);
+        for (x, g) in points.iter().zip(&got) {
+            let want = system.field(x);
+            let error = norm(&want.iter().zip(g).map(|(a, b)| a - b).collect::<Vec<_>>());
+            let scale = norm(&want).max(1e-3 * norm(x));
+            assert!(
+                error <= 2e-4 * scale,
+                "{}: at {x:?} the GPU's field {g:?}, the core's {want:?}",
+                p.key
+            );
+        }
+        // Off the level by 1 % of |x| along a fixed direction, then one step back.
+        let (h, k) = (system.energy(p.x0), system.kept_values(p.x0));
+        let pushed: Vec<Vec<f64>> = points
+            .iter()
+            .map(|x| {
+                let r = 0.01 * norm(x);
+                x.iter()
+                    .enumerate()
+                    .map(|(i, v)| v + r * (0.3 + 0.1 * i as f64))
+                    .collect()
+            })
+            .collect();
+        let kept: Vec<String> = (0..4)
+            .map(|j| format!("{:e}", k.get(j).copied().unwrap_or(0.0) as f32))
+            .collect();
+        let call = format!(
+            "onto_level(x, {:e}, vec4<f32>({}))",
+            h as f32,
+            kept.join(", ")
+        );
+        let back = evaluate(&gpu, &system, &call, &pushed);
+        for (x, b) in pushed.iter().zip(&back) {
+            let off = |y: &[f64]| {
+                let mut r = vec![(system.energy(y) - h).abs() / (1.0 + h.abs())];
+                for (a, b) in system.kept_values(y).iter().zip(&k) {
+                    r.push((a - b).abs() / (1.0 + b.abs()));
+                }
+                r.into_iter().fold(0.0, f64::max)
+            };
+            // Newton's step: quadratic, to f32's rounding of H and K.
+            assert!(
+                off(b) <= 0.1 * off(x) && off(b) <= 4.0 * off(x) * off(x) + 1e-5,
+                "{}: off the level by {:e} before the step, {:e} after",
+                p.key,
+                off(x),
+                off(b)
+            );
+        }
+    }
+}
+
+/// The heavy top's slice through x0 along m1 and m2, 24 × 24 cells to
+/// t = 600: the GPU's fates (f32 RK4 on the level) are the CPU's (DOP853 at
+/// rtol 1e-10) in at least 99 % of the cells on the level, and both
+/// Staude rotations hold a basin.
+#[test]
+#[ignore = "needs a GPU adapter that computes (lavapipe); run by scripts/check.sh"]
+fn the_heavy_top_s_slice_has_the_same_fates_on_the_gpu() {
+    let gpu = gpu();
+    let p = PoissonPreset::named("heavy-top").expect("preset");
+    let spec = p.spec();
+    let compiled = spec.compile(1.0).expect("compiles");
+    let system = System::Poisson(std::sync::Arc::new(compiled), spec);
+    let follow = |s: &PoissonSystem,
+                  x0: &[f64],
+                  starts: &[Vec<f64>],
+                  critical: &mut Vec<casimir_core::poisson::equilibria::Critical>,
+                  t_max: f64| {
+        gpu_rn_fates(&gpu, s, x0, starts, critical, t_max)
+            .map(|(fates, _)| fates)
+            .map_err(|e| e.to_string())
+    };
+    let run = |follow: Option<casimir_core::unified::RnFollower<'_>>| {
+        fates_followed(
+            &system,
+            p.x0,
+            Starts::Grid(24, 24),
+            1.0,
+            (0, 1),
+            600.0,
+            2,
+            follow,
+        )
+        .expect("the slice's fates")
+    };
+    let cpu = run(None);
+    let on_gpu = run(Some(&follow));
+    let on_level: Vec<usize> = (0..cpu.len()).filter(|&i| cpu.labels[i] != "off").collect();
+    assert!(
+        on_level.len() > 100,
+        "{} cells on the level",
+        on_level.len()
+    );
+    let same = on_level
+        .iter()
+        .filter(|&&i| cpu.labels[i] == on_gpu.labels[i])
+        .count();
+    let differing: Vec<String> = on_level
+        .iter()
+        .filter(|&&i| cpu.labels[i] != on_gpu.labels[i])
+        .map(|&i| format!("cell {i}: CPU {}, GPU {}", cpu.labels[i], on_gpu.labels[i]))
+        .take(10)
+        .collect();
+    assert!(
+        same as f64 >= 0.99 * on_level.len() as f64,
+        "{same} of {} cells agree; the first that differ: {differing:?}",
+        on_level.len()
+    );
+    for label in ["eq1", "eq2"] {
+        let n = on_gpu.labels.iter().filter(|l| *l == label).count();
+        assert!(
+            n >= 10,
+            "{label} holds {n} cells on the GPU: {:?}",
+            on_gpu.fractions()
+        );
+    }
+}
