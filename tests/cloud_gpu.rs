@@ -369,3 +369,51 @@ fn the_gpu_paths_end_once_every_start_has_settled() {
         }
     }
 }
+
+/// The app's cloud on ℝⁿ on the GPU (`#rn=heavy-top&cloud=…`): the system's
+/// formulas and field compiled to WGSL run inside the frames, the
+/// statistics come back, and the shares per Staude rotation are those of
+/// the CPU's cloud of the same starts at the same time (f32 RK4 against
+/// f64, within 5 points).
+#[test]
+#[ignore = "needs a GPU adapter that computes (lavapipe); run by scripts/check.sh"]
+fn the_apps_cloud_on_rn_runs_on_the_gpu_as_on_the_cpu() {
+    use casimir::cloud::CloudPath;
+    let gpu = gpu();
+    let mut app = casimir::app::CasimirApp::paper();
+    app.load_hash("#rn=heavy-top&cloud=500&seed=ball:1");
+    app.clock = casimir::app::Clock::Fixed(1.0);
+    casimir::native::headless::render_app(&gpu, &mut app, (800, 500), 90).unwrap();
+    let cloud = app.cloud.as_ref().expect("a cloud");
+    assert_eq!(cloud.path, CloudPath::Gpu, "{:?}", cloud.gpu_refused);
+    assert!(cloud.is_rn());
+    let t = cloud.stats_t;
+    assert!(t > 20.0, "statistics of t = {t}");
+    let rn = app.rn.as_ref().unwrap();
+    let mut cpu = casimir_core::rn_ensemble::RnCloud::new(
+        std::sync::Arc::clone(&rn.system),
+        &rn.setting.x0,
+        1.0,
+        500,
+        &rn.critical,
+    );
+    cpu.advance((t / casimir_core::fate::SAMPLE_DT).round() as u64);
+    let labels = cpu.target_labels();
+    let stats = cpu.stats();
+    let gpu_shares = cloud.fractions();
+    assert!(
+        !gpu_shares.is_empty() && cloud.stats.settled() > 0.3,
+        "{gpu_shares:?}"
+    );
+    for (j, label) in labels.iter().enumerate() {
+        let on_cpu = stats.counts[j + 1] as f64 / cpu.len() as f64;
+        let on_gpu = gpu_shares
+            .iter()
+            .find(|(l, _)| l == label)
+            .map_or(0.0, |(_, f)| *f);
+        assert!(
+            (on_cpu - on_gpu).abs() <= 0.05,
+            "{label} at t = {t}: {on_cpu} on the CPU, {on_gpu} on the GPU ({gpu_shares:?})"
+        );
+    }
+}

@@ -6,10 +6,14 @@
 //! ([`crate::scene::poisson::Triple`]), so [`Cloud::draw_rn_into`] names
 //! them before each draw and the sprites are the particles' coordinates
 //! there, in the view's scale. The renderer draws one cloud a frame: it goes
-//! into the view of the structure's first triple. There is no GPU kernel of
-//! the ℝⁿ formulas yet, so a request for the GPU runs on the CPU and
-//! [`Cloud::gpu_refused`] says why; the CPU path is capped to this
-//! machine's speed as the typed cloud is (a probe of 64 particles timed).
+//! into the view of the structure's first triple. Where the device computes,
+//! the cloud runs on the GPU: the system's formulas and field compiled to
+//! WGSL ([`RnKernel`], the coordinates 1–3 drawn), f32 RK4 with the CPU
+//! cloud's schedule and targets; a particle at rest away from every listed
+//! point counts as "at rest elsewhere" (the CPU path names such points as it
+//! finds them). A system the kernel does not take runs on the CPU and
+//! [`Cloud::gpu_refused`] says why; the CPU path is capped to this machine's
+//! speed as the typed cloud is (a probe of 64 particles timed).
 //! The targets are the level's asymptotically stable critical points at
 //! rest, the run's list first, then any the cloud finds at rest
 //! ([`RnCloud`]); labels `eq<k>` number them as `casimir fate` does.
@@ -20,12 +24,14 @@ use casimir_core::cloud::CloudStats;
 use casimir_core::custom_cloud::CustomCloud;
 use casimir_core::poisson::PoissonSystem;
 use casimir_core::poisson::equilibria::Critical;
-use casimir_core::rn_ensemble::RnCloud;
+use casimir_core::rn_ensemble::{AT_REST, RnCloud};
 
 use super::{
     CPU_SAMPLE_BUDGET_S, Cloud, CloudPath, CloudRequest, DeviceChoice, NEXT_ID, check_size,
 };
 use crate::render::cloud::{CloudSeed, start_color};
+use crate::render::kernels::AdvanceKernel;
+use crate::render::rn_kernel::RnKernel;
 
 /// What the frame loop asks of a cloud of formulas on the CPU (typed on
 /// ℝ³ or on ℝⁿ), so that both advance and draw on one path.
@@ -105,9 +111,6 @@ impl FormulaCloud for RnCloud {
 }
 
 /// Why a cloud on ℝⁿ never takes the GPU path.
-const RN_GPU_REFUSED: &str =
-    "the formulas on ℝⁿ are not compiled for the GPU yet: the cloud runs on the CPU";
-
 impl Cloud {
     /// A cloud of the system on ℝⁿ `system` around `x0`, heading for the
     /// stable critical points of `critical` (module docs); on the CPU,
@@ -126,12 +129,33 @@ impl Cloud {
         check_size(request.n)?;
         let radius = super::formula_seed_radius(request.seeding);
         let make = |n: usize| RnCloud::new(Arc::clone(system), x0, radius, n, critical);
+        let wants_gpu = gpu && request.device == DeviceChoice::Auto;
         let mut n = request.n;
         let (mut seconds_per_step, mut capped_from) = (0.0, None);
-        if interactive && n > 0 {
+        if interactive && n > 0 && !wants_gpu {
             (seconds_per_step, capped_from, n) = super::cap_formula(make(64), n);
         }
         let cloud = make(n);
+        let (kernel, gpu_refused) = if wants_gpu {
+            match RnKernel::new(system, x0, &cloud, [0, 1, 2]) {
+                Ok(kernel) => (Some(Arc::new(kernel)), None),
+                Err(why) => (None, Some(format!("{why}: the cloud runs on the CPU"))),
+            }
+        } else {
+            (None, None)
+        };
+        // Refused the GPU: the CPU path, capped as it always is.
+        let cloud = if gpu_refused.is_some() && interactive && n > 0 {
+            (seconds_per_step, capped_from, n) = super::cap_formula(make(64), n);
+            make(n)
+        } else {
+            cloud
+        };
+        let path = if kernel.is_some() {
+            CloudPath::Gpu
+        } else {
+            CloudPath::Cpu
+        };
         let project =
             |x: &[f64]| -> [f64; 3] { std::array::from_fn(|i| x.get(i).map_or(0.0, |v| *v)) };
         let starts: Vec<[f64; 3]> = cloud
@@ -147,34 +171,39 @@ impl Cloud {
                 .map(|(x, &f)| [x[0] as f32, x[1] as f32, x[2] as f32, f as f32])
                 .collect(),
             colors: Arc::new(starts.iter().map(start_color).collect()),
-            // Not integrated by the GPU: the CPU runs the system on ℝⁿ.
+            // Not integrated: the kernel, or the CPU, runs the system on ℝⁿ.
             body: casimir_core::RigidBody::paper(),
             h: system.energy(x0),
-            rescale: false,
-            kernel: None,
+            rescale: true,
+            kernel: kernel.map(|k| -> Arc<dyn AdvanceKernel> { k }),
         };
         let stats = cloud.stats();
-        let labels = cloud.target_labels();
+        let mut labels = cloud.target_labels();
+        if path == CloudPath::Gpu {
+            // Code AT_REST: at rest away from every listed point (the CPU
+            // cloud names such points as it finds them; the GPU's cannot).
+            labels.resize(AT_REST as usize - 1, String::new());
+            labels.push("at rest elsewhere".to_owned());
+        }
         let (lo, hi) = starts
             .iter()
             .map(|x| 0.5 * casimir_core::vector::norm_squared(x))
             .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
                 (a.min(v), b.max(v))
             });
-        let wants_gpu = gpu && request.device == DeviceChoice::Auto;
         Ok(Self {
             request,
-            path: CloudPath::Cpu,
+            path,
             capped_from,
             history: vec![[0.0, stats.settled()]],
             stats,
             stats_t: 0.0,
             seed: Arc::new(seed),
             cpu: None,
-            formula: Some(Box::new(cloud)),
+            formula: (path == CloudPath::Cpu).then(|| Box::new(cloud) as Box<dyn FormulaCloud>),
             coords: [Some(0), Some(1), Some(2)],
             labels: Some(labels),
-            gpu_refused: wants_gpu.then(|| RN_GPU_REFUSED.to_owned()),
+            gpu_refused,
             threads: 1,
             samples: 0,
             pending: 0,
@@ -209,5 +238,10 @@ impl Cloud {
     #[must_use]
     pub fn is_rn(&self) -> bool {
         self.formula.as_ref().is_some_and(|c| c.on_rn())
+            || self
+                .seed
+                .kernel
+                .as_ref()
+                .is_some_and(|k| k.states().is_some())
     }
 }

@@ -639,7 +639,7 @@ fn screenshot_coords_are_checked_before_any_gpu_work() {
             "/tmp/never.png",
         ],
         "--device",
-        "not compiled for the GPU",
+        "with --ui the app",
     );
 }
 

@@ -77,7 +77,7 @@ pub(crate) fn screenshot(args: &ScreenshotArgs) -> Result<(), CliError> {
     if let Some(chosen) = args.setting.poisson_system()? {
         if args.device == Device::Gpu {
             return Err(CliError::Usage(
-                "--device: a system on R^n's screenshot is drawn from the CPU's integration (its cloud too: the formulas on R^n are not compiled for the GPU yet)".to_owned(),
+                "--device: a system on R^n's screenshot is drawn from the CPU's integration, its cloud too; with --ui the app draws itself, and its cloud runs on the GPU where the adapter computes".to_owned(),
             ));
         }
         let frames = (args.frames > 1).then_some((args.frames, args.every));
