@@ -404,3 +404,63 @@ fn fate_on_the_gpu_on_every_kind() {
         }
     }
 }
+
+/// `sweep --device gpu`: the rigid body's sweep and a preset on ℝⁿ's run on
+/// the GPU with the CPU's rows (each value's fates, their shares within an
+/// eighth); a typed preset's is refused with the reason.
+#[test]
+#[ignore = "needs a GPU adapter that computes (lavapipe); run by scripts/check.sh"]
+fn sweep_on_the_gpu_on_every_kind() {
+    for kind in &KINDS {
+        let cpu_args: Vec<&str> = ["sweep", "--n", "16", "--t-max", "600"]
+            .iter()
+            .chain(kind.sweep)
+            .copied()
+            .collect();
+        let gpu_args: Vec<&str> = cpu_args
+            .iter()
+            .chain(&["--device", "gpu"])
+            .copied()
+            .collect();
+        let out = casimir(&gpu_args);
+        let err = String::from_utf8_lossy(&out.stderr).into_owned();
+        if kind.name.starts_with("typed") {
+            assert_eq!(out.status.code(), Some(2), "{}: {err}", kind.name);
+            assert!(err.contains("typed preset"), "{}: {err}", kind.name);
+            continue;
+        }
+        assert!(out.status.success(), "{}: {err}", kind.name);
+        let gpu = String::from_utf8_lossy(&out.stdout).into_owned();
+        let cpu = casimir(&cpu_args);
+        let cpu = String::from_utf8_lossy(&cpu.stdout).into_owned();
+        let ((head, cpu_rows), (_, gpu_rows)) = (table(&cpu), table(&gpu));
+        let (index, fate, fraction) = (
+            column(&head, "index"),
+            column(&head, "fate"),
+            column(&head, "fraction"),
+        );
+        let shares = |rows: &[Vec<String>]| -> Vec<(String, String, f64)> {
+            rows.iter()
+                .map(|r| {
+                    (
+                        r[index].clone(),
+                        r[fate].clone(),
+                        r[fraction].parse().unwrap(),
+                    )
+                })
+                .collect()
+        };
+        let (a, b) = (shares(&cpu_rows), shares(&gpu_rows));
+        for (i, f, share) in &a {
+            let on_gpu = b
+                .iter()
+                .find(|(j, g, _)| j == i && g == f)
+                .map_or(0.0, |r| r.2);
+            assert!(
+                (share - on_gpu).abs() <= 0.125,
+                "{} value {i}, {f}: {share} on the CPU, {on_gpu} on the GPU:\n{cpu}\n{gpu}",
+                kind.name
+            );
+        }
+    }
+}

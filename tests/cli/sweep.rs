@@ -313,16 +313,19 @@ fn a_sweep_on_the_gpu_agrees_with_the_cpu() {
             "{c:?} on the CPU, {g:?} on the GPU"
         );
     }
+    // A typed preset's sweep stays on the CPU (a preset on ℝⁿ's takes the
+    // GPU: tests/cli/matrix.rs).
     let refused = casimir(&[
         "sweep",
         "--preset",
-        "rotor",
+        "maxwell-bloch",
         "--param",
-        "k=0.1:0.9:3",
+        "gain=0.5:1:2",
         "--device",
         "gpu",
     ]);
     assert_eq!(refused.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&refused.stderr).contains("typed preset"));
 }
 
 /// `--format parquet` parts merge to the same rows as the CSV run, to CSV

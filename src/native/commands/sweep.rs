@@ -78,7 +78,7 @@ pub struct SweepArgs {
     format: SweepFormat,
     /// Classify each value's starts on the `cpu` (f64 DP5(4), rtol 1e-9) or
     /// the `gpu` (the fate map's f32 RK4 compute shader, as `fate --device
-    /// gpu`; the rigid body's sweeps).
+    /// gpu`; the rigid body's sweeps and a preset on ℝⁿ's).
     #[arg(long, value_enum, default_value_t = Device::Cpu)]
     device: Device,
     /// Also draw the stacked curves to this PNG.
@@ -314,9 +314,12 @@ pub(crate) fn sweep(args: &SweepArgs) -> Result<(), CliError> {
             format!("{threads} CPU threads"),
         ),
         (Device::Gpu, AnySweep::RigidBody(s)) => gpu_rows(s, &indices, args.backend)?,
+        (Device::Gpu, AnySweep::Formula(s)) if s.is_rn() => {
+            rn_gpu_rows(s, &indices, threads, args.backend)?
+        }
         (Device::Gpu, AnySweep::Formula(_)) => {
             return Err(CliError::Usage(
-                "--device: a preset's sweep is computed on the CPU for now".to_owned(),
+                "--device: a typed preset's sweep is computed on the CPU for now (a preset on R^n's takes the GPU)".to_owned(),
             ));
         }
     };
@@ -404,6 +407,29 @@ fn gpu_rows(
             Err(row) => rows.push(row),
         }
     }
+    Ok((rows, gpu.describe()))
+}
+
+/// A sweep on ℝⁿ with every value's starts followed on the GPU
+/// ([`crate::native::headless::gpu_rn_fates`], as `fate --device gpu`).
+fn rn_gpu_rows(
+    sweep: &FormulaSweep,
+    indices: &[usize],
+    threads: usize,
+    backend: crate::native::headless::Backend,
+) -> Result<(Vec<Row>, String), CliError> {
+    let gpu = crate::native::headless::Gpu::on(backend)?;
+    crate::native::headless::require_compute(&gpu)?;
+    let follow = |s: &casimir_core::poisson::PoissonSystem,
+                  x0: &[f64],
+                  starts: &[Vec<f64>],
+                  critical: &mut Vec<casimir_core::poisson::equilibria::Critical>,
+                  t_max: f64| {
+        crate::native::headless::gpu_rn_fates(&gpu, s, x0, starts, critical, t_max)
+            .map(|(fates, _)| fates)
+            .map_err(|e| e.to_string())
+    };
+    let rows = sweep.rows_followed(indices, threads, Some(&follow));
     Ok((rows, gpu.describe()))
 }
 

@@ -21,7 +21,7 @@
 use crate::studies::sweep::{Range, Row, Sweep, key_of, shard_indices};
 use crate::systems::custom::SystemSpec;
 use crate::systems::poisson::PoissonSpec;
-use crate::unified::fates::{FateTable, Starts, fates_sliced};
+use crate::unified::fates::{FateTable, RnFollower, Starts, fates_followed};
 use crate::unified::system::System;
 
 /// Two critical points of consecutive values are the same attractor when
@@ -193,8 +193,22 @@ impl FormulaSweep {
     /// # Errors
     /// Why the value cannot run.
     pub fn table_at(&self, index: usize, threads: usize) -> Result<FateTable, String> {
+        self.table_followed(index, threads, None)
+    }
+
+    /// [`FormulaSweep::table_at`], a system on ℝⁿ's starts followed by
+    /// `follow` where given (`sweep --device gpu`).
+    ///
+    /// # Errors
+    /// Why the value cannot run, or the follower's error.
+    pub fn table_followed(
+        &self,
+        index: usize,
+        threads: usize,
+        follow: Option<RnFollower<'_>>,
+    ) -> Result<FateTable, String> {
         let system = self.system_at(index)?;
-        fates_sliced(
+        fates_followed(
             &system,
             &self.x0,
             self.starts,
@@ -202,7 +216,15 @@ impl FormulaSweep {
             self.axes,
             self.t_max,
             threads,
+            follow,
         )
+    }
+
+    /// Whether the swept system lives on ℝⁿ (whose starts a GPU follower
+    /// takes).
+    #[must_use]
+    pub fn is_rn(&self) -> bool {
+        matches!(self.text, Text::Poisson(_))
     }
 
     /// The rows of the value `index`: one per fate, the attractors named by
@@ -224,8 +246,21 @@ impl FormulaSweep {
         here: &[(String, Vec<f64>)],
         threads: usize,
     ) -> Vec<Row> {
+        self.rows_named_followed(index, here, threads, None)
+    }
+
+    /// [`FormulaSweep::rows_named`], the starts on ℝⁿ followed by `follow`
+    /// where given.
+    #[must_use]
+    pub fn rows_named_followed(
+        &self,
+        index: usize,
+        here: &[(String, Vec<f64>)],
+        threads: usize,
+        follow: Option<RnFollower<'_>>,
+    ) -> Vec<Row> {
         let value = self.range.value(index);
-        let table = match self.table_at(index, threads) {
+        let table = match self.table_followed(index, threads, follow) {
             Ok(t) => t,
             Err(e) => {
                 return vec![Row {
@@ -300,11 +335,26 @@ impl FormulaSweep {
     /// Every row of the indices, in order.
     #[must_use]
     pub fn rows(&self, indices: &[usize], threads: usize) -> Vec<Row> {
+        self.rows_followed(indices, threads, None)
+    }
+
+    /// [`FormulaSweep::rows`], the starts on ℝⁿ followed by `follow` where
+    /// given (`sweep --device gpu`).
+    #[must_use]
+    pub fn rows_followed(
+        &self,
+        indices: &[usize],
+        threads: usize,
+        follow: Option<RnFollower<'_>>,
+    ) -> Vec<Row> {
         // One chain up to the last index names every value's attractors.
         let chain = self.chain(indices.iter().copied().max().unwrap_or(0));
         indices
             .iter()
-            .flat_map(|&i| self.rows_named(i, chain.get(i).map_or(&[][..], Vec::as_slice), threads))
+            .flat_map(|&i| {
+                let here = chain.get(i).map_or(&[][..], Vec::as_slice);
+                self.rows_named_followed(i, here, threads, follow)
+            })
             .collect()
     }
 
