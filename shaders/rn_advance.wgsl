@@ -46,7 +46,8 @@ struct Params {
     counts: vec4<u32>,
     // The kept Casimirs' values k₁ … k₄.
     kept: vec4<f32>,
-    // The coordinates (0-based) particles[i].xyz shows, unused.
+    // The coordinates (0-based; ≥ 9: none, drawn as 0) particles[i].xyz
+    // shows, unused.
     shown: vec4<u32>,
     targets: array<Target, 6>,
 };
@@ -90,7 +91,11 @@ fn store_state(i: u32, n: u32, x: mat3x3<f32>) {
     particles[b + 2u] = vec4<f32>(x[2], 0.0);
 }
 
+// Coordinate i of x, or 0 for an axis that is no coordinate (i ≥ 9).
 fn coordinate(x: mat3x3<f32>, i: u32) -> f32 {
+    if i >= 9u {
+        return 0.0;
+    }
     return x[i / 3u][i % 3u];
 }
 

@@ -40,12 +40,18 @@ impl CasimirApp {
         let gpu = render_state
             .is_some_and(|rs| crate::render::cloud::supports_compute(&rs.adapter, &rs.device));
         if let Some(rn) = &self.rn {
+            // Drawn in the first view's coordinates (which the GPU's kernel
+            // writes into its particles).
+            let shown = self
+                .rn_triples()
+                .first()
+                .map_or([Some(0), Some(1), Some(2)], |t| t.coords);
             let made = crate::cloud::Cloud::rn(
                 &rn.system,
                 &rn.setting.x0,
                 &rn.critical,
                 request,
-                gpu,
+                (gpu, shown),
                 interactive,
             );
             match made {

@@ -123,7 +123,7 @@ impl Cloud {
         x0: &[f64],
         critical: &[Critical],
         request: CloudRequest,
-        gpu: bool,
+        (gpu, shown): (bool, [Option<usize>; 3]),
         interactive: bool,
     ) -> Result<Self, String> {
         check_size(request.n)?;
@@ -137,7 +137,7 @@ impl Cloud {
         }
         let cloud = make(n);
         let (kernel, gpu_refused) = if wants_gpu {
-            match RnKernel::new(system, x0, &cloud, [0, 1, 2]) {
+            match RnKernel::new(system, x0, &cloud, shown) {
                 Ok(kernel) => (Some(Arc::new(kernel)), None),
                 Err(why) => (None, Some(format!("{why}: the cloud runs on the CPU"))),
             }
@@ -157,7 +157,7 @@ impl Cloud {
             CloudPath::Cpu
         };
         let project =
-            |x: &[f64]| -> [f64; 3] { std::array::from_fn(|i| x.get(i).map_or(0.0, |v| *v)) };
+            |x: &[f64]| -> [f64; 3] { shown.map(|i| i.and_then(|i| x.get(i)).map_or(0.0, |v| *v)) };
         let starts: Vec<[f64; 3]> = cloud
             .starts
             .chunks(cloud.dim().max(1))
@@ -201,7 +201,7 @@ impl Cloud {
             seed: Arc::new(seed),
             cpu: None,
             formula: (path == CloudPath::Cpu).then(|| Box::new(cloud) as Box<dyn FormulaCloud>),
-            coords: [Some(0), Some(1), Some(2)],
+            coords: shown,
             labels: Some(labels),
             gpu_refused,
             threads: 1,
@@ -227,6 +227,11 @@ impl Cloud {
         ppp: f32,
     ) {
         if !self.is_rn() {
+            return;
+        }
+        if self.path == CloudPath::Gpu && coords != self.coords {
+            // The kernel writes the coordinates it was made with: a cloud
+            // made for another view is not drawn in this one.
             return;
         }
         self.coords = coords;

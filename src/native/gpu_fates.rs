@@ -156,7 +156,7 @@ pub fn gpu_rn_fates(
     let n = system.dim();
     let flat: Vec<f64> = starts.iter().flatten().copied().collect();
     let mut cloud = RnCloud::of_starts(Arc::new(system.clone()), x0, flat, critical);
-    let shown = [0, 1.min(n - 1), 2.min(n - 1)];
+    let shown = [0, 1, 2].map(|i| (i < n).then_some(i));
     let kernel = RnKernel::new(system, x0, &cloud, shown)
         .map_err(|why| UsageError(format!("--device gpu: {why}; use --device cpu")))?;
     let m = cloud.steps_per_sample();
@@ -165,7 +165,7 @@ pub fn gpu_rn_fates(
         particles: (0..cloud.len())
             .map(|i| {
                 let x = cloud.particle(i);
-                let s = shown.map(|k| x[k] as f32);
+                let s = shown.map(|k| k.map_or(0.0, |k| x[k] as f32));
                 [s[0], s[1], s[2], cloud.fate[i] as f32]
             })
             .collect(),
@@ -173,7 +173,7 @@ pub fn gpu_rn_fates(
             (0..cloud.len())
                 .map(|i| {
                     let x = cloud.particle(i);
-                    start_color(&shown.map(|k| x[k]))
+                    start_color(&shown.map(|k| k.map_or(0.0, |k| x[k])))
                 })
                 .collect(),
         ),

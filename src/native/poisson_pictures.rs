@@ -227,7 +227,17 @@ pub fn screenshot(chosen: &Chosen, shot: &Shot<'_>) -> Result<(), CliError> {
     let mut cloud = (shot.cloud.n > 0)
         .then(|| {
             let system = std::sync::Arc::new(s.clone());
-            crate::cloud::Cloud::rn(&system, &chosen.x0, &critical, shot.cloud, false, false)
+            let shown = triples
+                .first()
+                .map_or([Some(0), Some(1), Some(2)], |t| t.coords);
+            crate::cloud::Cloud::rn(
+                &system,
+                &chosen.x0,
+                &critical,
+                shot.cloud,
+                (false, shown),
+                false,
+            )
         })
         .transpose()
         .map_err(usage)?;

@@ -236,3 +236,62 @@ fn the_heavy_top_s_slice_has_the_same_fates_on_the_gpu() {
         );
     }
 }
+
+/// The kernel's particles show the coordinates asked for: the heavy top's
+/// cloud drawn in (g1, g2, g3) sits on the unit sphere |Γ| = 1 (the kept
+/// Casimir) after an advance, each particle's shown coordinates are those
+/// of its state, and an axis that is no coordinate is drawn as 0.
+#[test]
+#[ignore = "needs a GPU adapter that computes (lavapipe); run by scripts/check.sh"]
+fn the_kernel_shows_the_coordinates_asked_for() {
+    use casimir::render::cloud::{CloudSeed, GpuCloud};
+    use casimir::render::rn_kernel::RnKernel;
+    use casimir_core::rn_ensemble::RnCloud;
+    let gpu = gpu();
+    let p = PoissonPreset::named("heavy-top").expect("preset");
+    let system = std::sync::Arc::new(p.spec().compile(1.0).expect("compiles"));
+    let critical = system.critical_points(p.x0, &[]);
+    let cloud = RnCloud::new(std::sync::Arc::clone(&system), p.x0, 0.3, 64, &critical);
+    for (shown, sphere) in [
+        ([Some(3), Some(4), Some(5)], true),
+        ([Some(0), None, Some(2)], false),
+    ] {
+        let kernel = RnKernel::new(&system, p.x0, &cloud, shown).expect("a kernel");
+        let seed = CloudSeed {
+            id: 0,
+            particles: vec![[0.0, 0.0, 0.0, 0.0]; cloud.len()],
+            colors: std::sync::Arc::new(vec![[1.0; 4]; cloud.len()]),
+            body: casimir_core::RigidBody::paper(),
+            h: system.energy(p.x0),
+            rescale: true,
+            kernel: Some(std::sync::Arc::new(kernel)),
+        };
+        let gpu_cloud = GpuCloud::new(&gpu.device, &seed);
+        let mut encoder = gpu.device.create_command_encoder(&Default::default());
+        gpu_cloud.record_advance(&gpu.queue, &mut encoder, 0.0, 8);
+        gpu.queue.submit(Some(encoder.finish()));
+        let (particles, _) = gpu_cloud.read_back(&gpu.device, &gpu.queue).unwrap();
+        let states = gpu_cloud
+            .read_states(&gpu.device, &gpu.queue)
+            .unwrap()
+            .unwrap();
+        for (i, q) in particles.iter().enumerate() {
+            let x = unpack(&states[i * STATE_FLOATS..(i + 1) * STATE_FLOATS], 6);
+            let want: Vec<f32> = shown
+                .iter()
+                .map(|k| k.map_or(0.0, |k| x[k] as f32))
+                .collect();
+            assert_eq!(
+                &q[..3],
+                &want[..],
+                "particle {i}: {q:?} against its state {x:?}"
+            );
+            let r = q[..3].iter().map(|v| v * v).sum::<f32>().sqrt();
+            assert_eq!(
+                (r - 1.0).abs() < 1e-5,
+                sphere,
+                "particle {i}: |shown| = {r}"
+            );
+        }
+    }
+}

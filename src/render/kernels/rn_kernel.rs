@@ -67,7 +67,8 @@ pub struct RnParams {
     pub base: KernelBase,
     /// The kept Casimirs' values on the level, `k₁ … k₄`.
     pub kept: [f32; 4],
-    /// The three coordinates (0-based) a particle's `vec4` shows, unused.
+    /// The three coordinates (0-based; [`NO_AXIS`]: 0) a particle's `vec4`
+    /// shows, unused.
     pub shown: [u32; 4],
     /// Each target: its state (three columns) and its tolerance (`.x` of
     /// the fourth).
@@ -91,6 +92,15 @@ pub fn unpack(m: &[f32], n: usize) -> Vec<f64> {
         .map(|i| f64::from(m.get(4 * (i / 3) + i % 3).copied().unwrap_or(f32::NAN)))
         .collect()
 }
+
+/// A shown coordinate as the shader takes it: its index, or [`NO_AXIS`]
+/// (drawn as 0).
+fn axis(i: Option<usize>, n: usize) -> u32 {
+    i.filter(|&i| i < n).map_or(NO_AXIS, |i| i as u32)
+}
+
+/// A shown axis that is no coordinate (the shader draws it as 0).
+pub const NO_AXIS: u32 = u32::MAX;
 
 /// `x[col][row]` of coordinate `i`.
 fn at(name: &str, i: usize) -> String {
@@ -254,7 +264,8 @@ pub struct RnKernel {
 impl RnKernel {
     /// The kernel of `system` on the level of `x0`, running `cloud`'s
     /// particles, schedule and targets; each particle's `vec4` shows the
-    /// coordinates `shown`.
+    /// coordinates `shown` (0-based; `None`, or one the system lacks: that
+    /// axis is 0, as the CPU cloud draws it).
     ///
     /// # Errors
     /// A system or formula the kernel does not take, or more targets than
@@ -263,7 +274,7 @@ impl RnKernel {
         system: &PoissonSystem,
         x0: &[f64],
         cloud: &RnCloud,
-        shown: [usize; 3],
+        shown: [Option<usize>; 3],
     ) -> Result<Self, String> {
         let source = shader_source(system)?;
         let n = system.dim();
@@ -271,12 +282,6 @@ impl RnKernel {
             return Err(format!(
                 "the level has {} stable points at rest; the GPU kernel tells at most {TARGET_SLOTS} apart",
                 cloud.targets().len()
-            ));
-        }
-        if let Some(bad) = shown.iter().find(|&&i| i >= n) {
-            return Err(format!(
-                "coordinate {} is not one of the system's {n}",
-                bad + 1
             ));
         }
         let mut targets = [[[0.0f32; 4]; 4]; TARGET_SLOTS];
@@ -322,7 +327,7 @@ impl RnKernel {
             params: RnParams {
                 base,
                 kept,
-                shown: [shown[0] as u32, shown[1] as u32, shown[2] as u32, 0],
+                shown: [axis(shown[0], n), axis(shown[1], n), axis(shown[2], n), 0],
                 targets,
             },
             states,
