@@ -7,8 +7,9 @@ use super::*;
 impl CasimirApp {
     /// The cloud as the page's `state().cloud` reports it:
     /// `{ n, path: "gpu" | "cpu", settled, fractions: { "+3": …, "cycle": … },
-    /// t, median_t_settle, capped_from }`, or null without a cloud (with
-    /// `{ error }` when the requested one could not be made).
+    /// t, median_t_settle, capped_from, gpu_refused }` (`gpu_refused`: why a
+    /// cloud asked for the GPU runs on the CPU, or null), or null without a
+    /// cloud (with `{ error }` when the requested one could not be made).
     #[must_use]
     pub fn cloud_state(&self) -> serde_json::Value {
         match (&self.cloud, &self.cloud_error) {
@@ -26,6 +27,7 @@ impl CasimirApp {
                     "t": c.stats_t,
                     "median_t_settle": c.stats.median_t_settle,
                     "capped_from": c.capped_from,
+                    "gpu_refused": c.gpu_refused,
                 })
             }
             (None, Some(e)) => serde_json::json!({ "error": e }),

@@ -269,11 +269,20 @@ async function runPath(name) {
     await waitFor(page, () => { const c = window.casimir.state().cloud; return c && c.t > 2; }, null, 120000, `${name}: the typed cloud runs`);
     const t0 = await page.evaluate(() => window.casimir.state().cloud);
     check(t0 && t0.path === wantPath && t0.n > 0, `${name}: a typed system's cloud runs on the ${wantPath} path (${JSON.stringify(t0)})`);
+    console.log(`   typed cloud (${t0.path}, n = ${t0.n}${t0.capped_from ? ", capped from " + t0.capped_from : ""})`);
     if (wantPath === "gpu") {
       await waitFor(page, () => { const c = window.casimir.state().cloud; return c && c.settled > 0.5; }, null, 180000, `${name}: the typed cloud settles on the GPU`);
       const t1 = await page.evaluate(() => window.casimir.state().cloud);
       console.log(`   typed cloud (gpu, n = ${t1.n}): settled ${(100 * t1.settled).toFixed(1)} % at t = ${t1.t.toFixed(1)}`);
     }
+    // A system on ℝⁿ's cloud takes the same path: on WebGPU its formulas
+    // and field compiled to WGSL (the browser's own WGSL compiler takes the
+    // generated shader); on WebGL2 the CPU, capped to the machine.
+    await page.evaluate(() => window.casimir.setHash("#rn=heavy-top&cloud=2000&seed=ball:0.3"));
+    await waitFor(page, () => { const c = window.casimir.state().cloud; return c && c.t > 2; }, null, 120000, `${name}: the R^n cloud runs`);
+    const r0 = await page.evaluate(() => window.casimir.state().cloud);
+    check(r0 && r0.path === wantPath && r0.n > 0 && !r0.gpu_refused, `${name}: a system on R^n's cloud runs on the ${wantPath} path (${JSON.stringify(r0)})`);
+    console.log(`   R^n cloud (${r0.path}, n = ${r0.n}${r0.capped_from ? ", capped from " + r0.capped_from : ""}) at t = ${r0.t.toFixed(1)}: ${JSON.stringify(r0.fractions)}`);
     // The fate map from the link: each level shown as it completes, timed.
     // With FATE_MAP_WAIT_S the levels are followed that long (or to the end).
     await page.evaluate(() => window.casimir.setHash("#case=I&fates=on"));
