@@ -490,16 +490,9 @@ impl CasimirApp {
                 }
             }
             Action::TogglePlay => self.playing = !self.playing,
-            Action::Step if self.rn.is_some() => {
-                self.playing = false;
-                if let Some(rn) = &mut self.rn {
-                    rn.advance(crate::live::rn_run::SAMPLE_DT);
-                }
-            }
             Action::Step => {
                 self.playing = false;
-                let h = self.run.setting().method.fixed_step().unwrap_or(0.1);
-                self.run.step_once(h);
+                self.live_mut().step();
             }
             Action::Reset => self.reset(),
             Action::CopyLink => ctx.copy_text(self.link()),
@@ -585,17 +578,9 @@ impl CasimirApp {
             return;
         }
         let dt = self.frame_dt(ui) * self.time_scale;
-        let failed = match &mut self.rn {
-            Some(rn) => {
-                rn.advance(dt);
-                rn.error.is_some()
-            }
-            None => {
-                self.run.advance(dt);
-                self.run.error.is_some()
-            }
-        };
-        if failed {
+        let live = self.live_mut();
+        live.advance(dt);
+        if live.error().is_some() {
             self.playing = false;
         }
     }

@@ -13,6 +13,8 @@ use std::sync::Arc;
 
 use casimir_core::unified::{Kind, System};
 
+use crate::live::LiveRun;
+
 use super::CasimirApp;
 
 impl CasimirApp {
@@ -37,12 +39,29 @@ impl CasimirApp {
         Ok((System::RigidBody(body), x0))
     }
 
+    /// The run shown: the one on ℝⁿ where a system on ℝⁿ is loaded, else
+    /// the ℝ³ run (the one place the app picks between its two runs for
+    /// the clock, the Step button and a frame's advance).
+    #[must_use]
+    pub fn live(&self) -> &dyn LiveRun {
+        match &self.rn {
+            Some(rn) => rn,
+            None => &self.run,
+        }
+    }
+
+    /// [`CasimirApp::live`], to advance.
+    pub fn live_mut(&mut self) -> &mut dyn LiveRun {
+        match &mut self.rn {
+            Some(rn) => rn,
+            None => &mut self.run,
+        }
+    }
+
     /// The time shown of the system shown (the clock the cloud follows).
     #[must_use]
     pub fn shown_time(&self) -> f64 {
-        self.rn
-            .as_ref()
-            .map_or_else(|| self.run.sim().time(), |rn| rn.time)
+        self.live().time()
     }
 
     /// The kind of system shown.
