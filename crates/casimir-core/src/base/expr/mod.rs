@@ -37,6 +37,7 @@ mod compile;
 mod jet;
 mod parse;
 mod poly;
+mod quadratic_n;
 #[cfg(test)]
 mod tests;
 
@@ -46,6 +47,7 @@ pub use jet::{Dual, DualOf, Hyper, HyperOf, Jet};
 pub use parse::Op;
 use parse::*;
 use poly::*;
+pub use quadratic_n::QuadraticN;
 
 /// The longest formula accepted, in characters.
 pub const MAX_LEN: usize = 20_000;

@@ -4,8 +4,11 @@
 //!
 //! The scalar field ([`PoissonSystem::field`]) runs every formula on
 //! nine-component dual numbers and builds the projector `P` from vectors on
-//! the heap at each point. Here `∇H`, `∇C` and every kept `∇Kⱼ` come from the
-//! block stack machine ([`Formula::gradient_block`], `n` gradient rows), the
+//! the heap at each point. Here `∇H`, `∇C` and every kept `∇Kⱼ` come from
+//! their quadratic form where they have one
+//! ([`QuadraticN`], kept by the system: the heavy top's and so(4)'s all
+//! do) and otherwise from the block stack machine
+//! ([`Formula::gradient_block`], `n` gradient rows), the
 //! formulas of `Π` from the same machine with no gradient rows (constant
 //! entries cost nothing, `±xᵥ` entries a product), and `Π∇H − k‖∇H‖²P∇C` is put together lane by lane
 //! with the scalar field's modified Gram–Schmidt, in its order. A vector the
@@ -15,7 +18,7 @@
 //! differently: a test holds every preset to 1e-14).
 
 use super::{Entry, PoissonSystem};
-use crate::base::expr::{BlockScratch, Formula, LANES, Lanes, Op};
+use crate::base::expr::{BlockScratch, Formula, LANES, Lanes, Op, QuadraticN};
 
 const ZERO: Lanes = [0.0; LANES];
 
@@ -123,10 +126,17 @@ impl PoissonSystem {
         let mut value = ZERO;
         let (gh, rest) = gradients.split_at_mut(n);
         let (gc, gk) = rest.split_at_mut(n);
-        self.h.gradient_block(x, stack, &mut value, gh);
-        self.c.gradient_block(x, stack, &mut value, gc);
+        // A formula of degree ≤ 2 as the sum of its terms, any other on the
+        // block machine.
+        let mut gradient = |f: &Formula, q: Option<&QuadraticN>, rows: &mut [Lanes]| match q {
+            Some(q) => q.gradient_block(x, &mut value, rows),
+            None => f.gradient_block(x, stack, &mut value, rows),
+        };
+        let q = &self.quadratics;
+        gradient(&self.h, q[0].as_ref(), gh);
+        gradient(&self.c, q[1].as_ref(), gc);
         for (j, k) in self.keep.iter().enumerate() {
-            k.gradient_block(x, stack, &mut value, &mut gk[j * n..(j + 1) * n]);
+            gradient(k, q[2 + j].as_ref(), &mut gk[j * n..(j + 1) * n]);
         }
         // Π∇H, row by row in the order of j; a zero entry adds nothing.
         for row in out.iter_mut().take(n) {

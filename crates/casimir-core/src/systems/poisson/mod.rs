@@ -33,7 +33,7 @@ mod tests;
 pub use block::FieldScratch;
 pub use structure::Algebra;
 
-use crate::base::expr::{DualOf, Formula, FormulaError, Names};
+use crate::base::expr::{DualOf, Formula, FormulaError, Names, QuadraticN};
 use crate::base::linalg;
 
 /// The fewest variables a system on ℝⁿ may have.
@@ -246,18 +246,27 @@ impl PoissonSpec {
             }
         }
         let plan = block::plan(&entries, n);
+        let h = parse(Where::Hamiltonian, "H", &self.hamiltonian)?;
+        let c = parse(Where::Casimir, "C", &self.casimir)?;
+        let keep: Vec<Formula> = self
+            .keep
+            .iter()
+            .enumerate()
+            .map(|(j, k)| parse(Where::Keep(j), &format!("K{}", j + 1), k))
+            .collect::<Result<_, _>>()?;
+        let quadratics = [&h, &c]
+            .into_iter()
+            .chain(&keep)
+            .map(QuadraticN::of)
+            .collect();
         let system = PoissonSystem {
             names: self.variables.clone(),
             entries,
             plan,
-            h: parse(Where::Hamiltonian, "H", &self.hamiltonian)?,
-            c: parse(Where::Casimir, "C", &self.casimir)?,
-            keep: self
-                .keep
-                .iter()
-                .enumerate()
-                .map(|(j, k)| parse(Where::Keep(j), &format!("K{}", j + 1), k))
-                .collect::<Result<_, _>>()?,
+            quadratics,
+            h,
+            c,
+            keep,
             gain,
         };
         self.check_parameters_used()?;
@@ -318,6 +327,9 @@ pub struct PoissonSystem {
     /// `Π`'s nonzero entries as the block field takes them, row-major
     /// (made once, from `entries`).
     plan: Vec<block::Term>,
+    /// `H`, `C` and each kept `Kⱼ` as quadratic forms where they are of
+    /// degree ≤ 2 (made once; the block field's fast path).
+    quadratics: Vec<Option<QuadraticN>>,
     h: Formula,
     c: Formula,
     keep: Vec<Formula>,
