@@ -18,8 +18,9 @@
 // that has not settled is tested like the core's RnCloud: within its
 // tolerance of target j gives code j + 1; otherwise, where it moved less
 // than `level.z`·(1 + |x|) in each of `level.w` samples in a row, code 7
-// (at rest away from every target, timed from the first of them), which the
-// CPU hands to Newton's method (RnCloud::adopt); the run of such samples is
+// (at rest away from every target, timed from the first of them: provisional,
+// a particle with code 7 is still tested and takes a target's code if it
+// reaches one), which the CPU names afterwards (RnCloud::adopt); the run of such samples is
 // kept in `settle` as −1 − count while unsettled. A state past `level.y`
 // (10⁶·view) in any coordinate, or not finite, stops where it was and stays
 // unsettled. The statistics are those of cloud_advance.wgsl: [0, 8) per fate
@@ -148,23 +149,33 @@ fn cs_advance(@builtin(global_invocation_id) id: vec3<u32>) {
                 stopped = true;
             }
         }
-        if code == 0u && dissipative && !stopped {
+        // Code 7 is provisional: a particle at rest away from every target
+        // is still tested, and takes a target's code (and the time it came
+        // within its tolerance) if it reaches one later.
+        if (code == 0u || code == 7u) && dissipative && !stopped {
             let t = t0 + f32(s + 1u) * sample_dt;
             var when = t;
-            code = on_target(x, n_targets, targets);
-            if code == 0u && needed > 0u {
+            let was = code;
+            var next = on_target(x, n_targets, targets);
+            if next == 0u && code == 0u && needed > 0u {
                 let moved = x - before;
                 if sqrt(m_dot(moved, moved)) <= rest_tol * (1.0 + sqrt(m_dot(x, x))) {
                     resting = resting + 1u;
                     if resting >= needed {
-                        code = 7u;
+                        next = 7u;
                         when = t - f32(resting - 1u) * sample_dt;
                     }
                 } else {
                     resting = 0u;
                 }
             }
-            if code != 0u {
+            if next != 0u && next != was {
+                if was == 7u {
+                    atomicSub(&stats[7u], 1u);
+                    let old = min(u32(16.0 * log2(1.0 + settle[i])), 255u);
+                    atomicSub(&stats[8u + old], 1u);
+                }
+                code = next;
                 settle[i] = when;
                 atomicAdd(&stats[code], 1u);
                 let bin = min(u32(16.0 * log2(1.0 + when)), 255u);

@@ -8,7 +8,7 @@
 //! there, in the view's scale. The renderer draws one cloud a frame: it goes
 //! into the view of the structure's first triple. Where the device computes,
 //! the cloud runs on the GPU: the system's formulas and field compiled to
-//! WGSL ([`RnKernel`], the coordinates 1–3 drawn), f32 RK4 with the CPU
+//! WGSL ([`RnKernel`], the first view's coordinates drawn), f32 RK4 with the CPU
 //! cloud's schedule and targets; a particle at rest away from every listed
 //! point counts as "at rest elsewhere" (the CPU path names such points as it
 //! finds them). A system the kernel does not take runs on the CPU and

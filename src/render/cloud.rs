@@ -242,6 +242,9 @@ pub struct GpuCloud {
     /// Where the particles' whole states begin in `particles`, and their
     /// bytes, for a kernel that keeps them after the drawn `vec4`s.
     states: Option<(u64, u64)>,
+    /// The kernel's fate code that is not final (no particle holding it has
+    /// settled).
+    provisional: Option<u32>,
     staging: wgpu::Buffer,
     map_state: Arc<AtomicU8>,
     /// The device, for the per-pass parameters' buffer.
@@ -335,6 +338,11 @@ impl GpuCloud {
             settle,
             stats,
             states,
+            provisional: seed
+                .kernel
+                .as_ref()
+                .and_then(|k| k.provisional_code())
+                .filter(|&c| (c as usize) < 8),
             staging,
             map_state: Arc::new(AtomicU8::new(MAP_IDLE)),
             device: device.clone(),
@@ -483,8 +491,12 @@ impl GpuCloud {
     /// read-back that resolved since the last look ([`GpuCloud::take_stats`]);
     /// `None` while none has.
     pub fn all_settled(&self) -> Option<bool> {
-        self.take_stats()
-            .map(|(_, stats)| stats.settled() >= u64::from(self.len()))
+        self.take_stats().map(|(_, stats)| {
+            let provisional = self
+                .provisional
+                .map_or(0, |code| u64::from(stats.counts[code as usize]));
+            stats.settled() - provisional.min(stats.settled()) >= u64::from(self.len())
+        })
     }
 
     /// Records copies of the particles and the settling times into `particles`

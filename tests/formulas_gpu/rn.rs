@@ -170,18 +170,16 @@ fn the_gpu_field_and_level_step_are_the_core_s() {
     }
 }
 
-/// The heavy top's slice through x0 along m1 and m2, 24 × 24 cells to
-/// t = 600: the GPU's fates (f32 RK4 on the level) are the CPU's (DOP853 at
-/// rtol 1e-10) in at least 99 % of the cells on the level, and both
-/// Staude rotations hold a basin.
+/// Every preset's slice through x0 along its first two variables, to
+/// t = 600 (the heavy top 24 × 24 cells, the others 16 × 16): the GPU's
+/// fates (f32 RK4 on the level) are the CPU's (DOP853 at rtol 1e-10) in at
+/// least 99 % of the cells on the level. The heavy top's two Staude
+/// rotations each hold a basin; the Lagrange top's steady rotations are a
+/// circle of undecided points, named by their `C` as the CPU names them.
 #[test]
 #[ignore = "needs a GPU adapter that computes (lavapipe); run by scripts/check.sh"]
-fn the_heavy_top_s_slice_has_the_same_fates_on_the_gpu() {
+fn every_preset_s_slice_has_the_same_fates_on_the_gpu() {
     let gpu = gpu();
-    let p = PoissonPreset::named("heavy-top").expect("preset");
-    let spec = p.spec();
-    let compiled = spec.compile(1.0).expect("compiles");
-    let system = System::Poisson(std::sync::Arc::new(compiled), spec);
     let follow = |s: &PoissonSystem,
                   x0: &[f64],
                   starts: &[Vec<f64>],
@@ -191,49 +189,69 @@ fn the_heavy_top_s_slice_has_the_same_fates_on_the_gpu() {
             .map(|(fates, _)| fates)
             .map_err(|e| e.to_string())
     };
-    let run = |follow: Option<casimir_core::unified::RnFollower<'_>>| {
-        fates_followed(
-            &system,
-            p.x0,
-            Starts::Grid(24, 24),
-            1.0,
-            (0, 1),
-            600.0,
-            2,
-            follow,
-        )
-        .expect("the slice's fates")
-    };
-    let cpu = run(None);
-    let on_gpu = run(Some(&follow));
-    let on_level: Vec<usize> = (0..cpu.len()).filter(|&i| cpu.labels[i] != "off").collect();
-    assert!(
-        on_level.len() > 100,
-        "{} cells on the level",
-        on_level.len()
-    );
-    let same = on_level
-        .iter()
-        .filter(|&&i| cpu.labels[i] == on_gpu.labels[i])
-        .count();
-    let differing: Vec<String> = on_level
-        .iter()
-        .filter(|&&i| cpu.labels[i] != on_gpu.labels[i])
-        .map(|&i| format!("cell {i}: CPU {}, GPU {}", cpu.labels[i], on_gpu.labels[i]))
-        .take(10)
-        .collect();
-    assert!(
-        same as f64 >= 0.99 * on_level.len() as f64,
-        "{same} of {} cells agree; the first that differ: {differing:?}",
-        on_level.len()
-    );
-    for label in ["eq1", "eq2"] {
-        let n = on_gpu.labels.iter().filter(|l| *l == label).count();
+    for p in &casimir_core::poisson::presets::POISSON_PRESETS {
+        let spec = p.spec();
+        let compiled = spec.compile(1.0).expect("compiles");
+        let system = System::Poisson(std::sync::Arc::new(compiled), spec);
+        let side = if p.key == "heavy-top" { 24 } else { 16 };
+        let run = |follow: Option<casimir_core::unified::RnFollower<'_>>| {
+            fates_followed(
+                &system,
+                p.x0,
+                Starts::Grid(side, side),
+                1.0,
+                (0, 1),
+                600.0,
+                2,
+                follow,
+            )
+            .expect("the slice's fates")
+        };
+        let cpu = run(None);
+        let on_gpu = run(Some(&follow));
+        let on_level: Vec<usize> = (0..cpu.len()).filter(|&i| cpu.labels[i] != "off").collect();
         assert!(
-            n >= 10,
-            "{label} holds {n} cells on the GPU: {:?}",
+            on_level.len() > 100,
+            "{}: {} cells on the level",
+            p.key,
+            on_level.len()
+        );
+        let same = on_level
+            .iter()
+            .filter(|&&i| cpu.labels[i] == on_gpu.labels[i])
+            .count();
+        let differing: Vec<String> = on_level
+            .iter()
+            .filter(|&&i| cpu.labels[i] != on_gpu.labels[i])
+            .map(|&i| format!("cell {i}: CPU {}, GPU {}", cpu.labels[i], on_gpu.labels[i]))
+            .take(10)
+            .collect();
+        assert!(
+            same as f64 >= 0.99 * on_level.len() as f64,
+            "{}: {same} of {} cells agree; the first that differ: {differing:?}",
+            p.key,
+            on_level.len()
+        );
+        let settled = on_level
+            .iter()
+            .filter(|&&i| on_gpu.labels[i] != "none")
+            .count();
+        assert!(
+            settled * 2 > on_level.len(),
+            "{}: {:?}",
+            p.key,
             on_gpu.fractions()
         );
+        if p.key == "heavy-top" {
+            for label in ["eq1", "eq2"] {
+                let n = on_gpu.labels.iter().filter(|l| *l == label).count();
+                assert!(
+                    n >= 10,
+                    "{label} holds {n} cells on the GPU: {:?}",
+                    on_gpu.fractions()
+                );
+            }
+        }
     }
 }
 
@@ -294,4 +312,40 @@ fn the_kernel_shows_the_coordinates_asked_for() {
             );
         }
     }
+}
+
+/// A weak dissipation (the heavy top at k = 0.02, 64 starts to t = 1500):
+/// the GPU's settling times on the run's listed rotation are the CPU
+/// cloud's (`RnCloud`, the same rule in f64: the first sample within the
+/// target's tolerance) to within 2 time units (measured: within 0.25). The
+/// starts that end on the other rotation, which the CPU cloud finds at rest
+/// later and times from then, are left out.
+#[test]
+#[ignore = "needs a GPU adapter that computes (lavapipe); run by scripts/check.sh"]
+fn slow_settling_times_on_the_gpu_are_the_cpu_cloud_s() {
+    use casimir_core::rn_ensemble::RnCloud;
+    let gpu = gpu();
+    let p = PoissonPreset::named("heavy-top").expect("preset");
+    let system = std::sync::Arc::new(p.spec().compile(0.02).expect("compiles"));
+    let mut critical = system.critical_points(p.x0, &[]);
+    let starts = poisson_starts(&system, p.x0, 64, 0.5);
+    let flat: Vec<f64> = starts.iter().flatten().copied().collect();
+    let mut cpu = RnCloud::of_starts(std::sync::Arc::clone(&system), p.x0, flat, &critical);
+    cpu.advance(6000);
+    let (fates, _) = gpu_rn_fates(&gpu, &system, p.x0, &starts, &mut critical, 1500.0).unwrap();
+    let (mut worst, mut compared) = (0.0f64, 0);
+    for (i, f) in fates.iter().enumerate() {
+        // Only those on a point of the run's list: the CPU cloud times a
+        // point it finds at rest from when it finds it.
+        let (Some(t), true) = (f.t_settle, cpu.fate[i] == 1) else {
+            continue;
+        };
+        compared += 1;
+        worst = worst.max((t - cpu.t_settle[i]).abs());
+    }
+    assert!(
+        compared >= 10,
+        "{compared} starts settled on the listed rotation"
+    );
+    assert!(worst <= 2.0, "settling times differ by up to {worst}");
 }

@@ -104,7 +104,7 @@ impl Kind {
 }
 
 /// `c` as a WGSL literal, parenthesised (so that a sign binds), or why not.
-fn literal(c: f64) -> Result<String, String> {
+pub(super) fn literal(c: f64) -> Result<String, String> {
     let f = c as f32;
     if !f.is_finite() {
         return Err(format!("the constant {c} is not a finite f32 number"));

@@ -56,4 +56,10 @@ pub trait AdvanceKernel: std::fmt::Debug + Send + Sync {
     fn states(&self) -> Option<&[f32]> {
         None
     }
+    /// A fate code that is not final (the ℝⁿ kernel's "at rest away from
+    /// every target", which may still reach one): a cloud whose particles
+    /// all hold final codes or this one has not settled.
+    fn provisional_code(&self) -> Option<u32> {
+        None
+    }
 }

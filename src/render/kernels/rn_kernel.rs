@@ -26,7 +26,9 @@
 //! particle that moved less than [`REST_TOL`]`·(1 + |x|)` in each of
 //! [`REST_SAMPLES`] samples in a row away from every target gets the code
 //! [`AT_REST`], and the CPU hands it to Newton's method afterwards
-//! ([`RnCloud::adopt`]), as the CPU cloud does at once. A system with more
+//! ([`RnCloud::adopt`]). The code is provisional: such a particle is still
+//! tested and takes a target's code if it reaches one, and a cloud is
+//! settled only when every particle holds a target's code. A system with more
 //! than [`MAX_KEPT`] kept Casimirs, more targets than [`TARGET_SLOTS`], or a
 //! formula with no WGSL form is refused with the reason.
 
@@ -35,7 +37,7 @@ use casimir_core::fate::SAMPLE_DT;
 use casimir_core::poisson::{EntryForm, PoissonSystem};
 use casimir_core::rn_ensemble::{AT_REST, RnCloud};
 
-use super::formula_wgsl::rn_fn;
+use super::formula_wgsl::{literal, rn_fn};
 use super::typed_kernel::JETS;
 use super::{AdvanceKernel, KernelBase};
 
@@ -183,15 +185,6 @@ fn onto_level_fn(system: &PoissonSystem) -> String {
     }
     out.push_str("    return x + step;\n}\n");
     out
-}
-
-/// `c` as a WGSL literal (the formula compiler's rule).
-fn literal(c: f64) -> Result<String, String> {
-    let f = c as f32;
-    if !f.is_finite() {
-        return Err(format!("the constant {c} is not a finite f32 number"));
-    }
-    Ok(format!("({f:e})"))
 }
 
 /// The WGSL of `system`'s kernel (module docs).
@@ -354,5 +347,9 @@ impl AdvanceKernel for RnKernel {
 
     fn states(&self) -> Option<&[f32]> {
         Some(&self.states)
+    }
+
+    fn provisional_code(&self) -> Option<u32> {
+        Some(AT_REST)
     }
 }

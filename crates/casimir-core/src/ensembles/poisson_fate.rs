@@ -96,7 +96,7 @@ pub fn poisson_starts(
 }
 
 /// The critical point `x` has settled at, if any (see the module docs).
-fn settled_at(critical: &[Critical], x: &[f64], c: f64) -> Option<usize> {
+pub(crate) fn settled_at(critical: &[Critical], x: &[f64], c: f64) -> Option<usize> {
     let scale = 1.0 + x.iter().map(|v| v.abs()).fold(0.0, f64::max);
     let near = critical.iter().position(|p| {
         p.x.iter()

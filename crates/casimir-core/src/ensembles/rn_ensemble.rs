@@ -29,7 +29,7 @@ use crate::base::linalg::distance;
 use crate::ensembles::cloud::CloudStats;
 use crate::ensembles::custom_cloud::MAX_TARGETS;
 use crate::ensembles::fate::SAMPLE_DT;
-use crate::ensembles::poisson_fate::{PoissonFate, onto_level};
+use crate::ensembles::poisson_fate::{PoissonFate, onto_level, settled_at};
 use crate::ensembles::wide::wide_fn;
 use crate::systems::poisson::equilibria::Critical;
 use crate::systems::poisson::structure::points_in_cube;
@@ -408,41 +408,37 @@ impl RnCloud {
     /// Takes over a state advanced elsewhere to `samples` samples (the GPU's,
     /// in f32): the particles (`dim` numbers each), each one's fate code
     /// (0 unsettled, `j + 1` settled on target `j`, [`AT_REST`] at rest away
-    /// from every target) and settling time. The particles at rest are handed
-    /// to Newton's method together ([`PoissonSystem::extend_critical`], as
-    /// [`RnCloud::advance`] hands them one at a time); each settles, at the
-    /// time it came to rest, on a new asymptotically stable point within its
-    /// tolerance, or stays unsettled.
+    /// from every target) and settling time. A particle at rest is named as
+    /// [`crate::poisson_fate::poisson_fates`] names a start at rest: the
+    /// critical point it lies within 10⁻³ of, or the family (an undecided
+    /// point) whose `C` it has; those at no listed point are handed to
+    /// Newton's method together ([`PoissonSystem::extend_critical`]) first.
+    /// The point becomes a target if it is not one (up to [`MAX_TARGETS`]),
+    /// and the particle settles there at the time it came to rest; a
+    /// particle at rest at no critical point stays unsettled.
     pub fn adopt(&mut self, x: Vec<f64>, codes: &[u32], t_settle: &[f64], samples: u64) {
         let n = self.dim();
         self.x = x;
         self.samples = samples;
-        let resting: Vec<usize> = (0..self.fate.len())
+        let resting: Vec<Vec<f64>> = (0..self.fate.len())
             .filter(|&i| codes.get(i) == Some(&AT_REST))
+            .map(|i| self.x[i * n..(i + 1) * n].to_vec())
             .collect();
-        let listed = self.critical.len();
-        let seeds: Vec<Vec<f64>> = resting
+        let unlisted: Vec<Vec<f64>> = resting
             .iter()
-            .map(|&i| self.x[i * n..(i + 1) * n].to_vec())
+            .filter(|x| settled_at(&self.critical, x, self.system.casimir(x)).is_none())
+            .cloned()
             .collect();
         self.system
-            .extend_critical(&mut self.critical, &self.x0, &seeds);
-        for k in listed..self.critical.len() {
-            if self.critical[k].is_attractor() && self.targets.len() < MAX_TARGETS {
-                let p = self.critical[k].x.clone();
-                self.tolerance.push(1e-3 * norm(&p).max(0.1 * self.view));
-                self.targets.push(p);
-                self.target_at.push(k);
-            }
-        }
+            .extend_critical(&mut self.critical, &self.x0, &unlisted);
         for i in 0..self.fate.len() {
             let code = codes.get(i).copied().unwrap_or(0);
             let t = t_settle.get(i).copied().unwrap_or(-1.0);
             self.tried[i] = code == AT_REST;
             (self.fate[i], self.t_settle[i]) = if code == AT_REST {
-                let x = &self.x[i * n..(i + 1) * n];
-                match (0..self.targets.len())
-                    .find(|&j| distance(x, &self.targets[j]) <= self.tolerance[j])
+                let x = self.x[i * n..(i + 1) * n].to_vec();
+                match settled_at(&self.critical, &x, self.system.casimir(&x))
+                    .and_then(|k| self.target_of(k))
                 {
                     Some(j) => (j as u32 + 1, t),
                     None => (0, -1.0),
@@ -454,6 +450,22 @@ impl RnCloud {
             };
         }
         self.previous.clone_from(&self.x);
+    }
+
+    /// The target at critical point `k`, made one if it is not (while
+    /// there is room).
+    fn target_of(&mut self, k: usize) -> Option<usize> {
+        if let Some(j) = self.target_at.iter().position(|&t| t == k) {
+            return Some(j);
+        }
+        if self.targets.len() >= MAX_TARGETS {
+            return None;
+        }
+        let p = self.critical.get(k)?.x.clone();
+        self.tolerance.push(1e-3 * norm(&p).max(0.1 * self.view));
+        self.targets.push(p);
+        self.target_at.push(k);
+        Some(self.targets.len() - 1)
     }
 
     /// Every particle as a [`PoissonFate`]: its start, where it is now, the
