@@ -426,46 +426,44 @@ fn no_compute_loop_reads_read_only_storage() {
     assert!(found[1].contains("p.y"), "{found:#?}");
 }
 
-/// Validates a typed system's whole advance shader with naga, and checks its
-/// `Params` against the Rust mirror.
-fn validate_typed(system: &casimir_core::custom::CustomSystem) -> Result<(), String> {
-    let source = casimir::render::typed_kernel::shader_source(system)?;
-    let module = naga::front::wgsl::parse_str(&source)
-        .map_err(|e| format!("parse: {}", e.emit_to_string(&source)))?;
+/// Validates a kernel's whole advance shader with naga, and checks its
+/// `Params` against the Rust mirror's size.
+fn validate_kernel(source: &str, mirror: usize, name: &str) -> Result<(), String> {
+    let module = naga::front::wgsl::parse_str(source)
+        .map_err(|e| format!("parse: {}", e.emit_to_string(source)))?;
     naga::valid::Validator::new(
         naga::valid::ValidationFlags::all(),
         naga::valid::Capabilities::empty(),
     )
     .validate(&module)
-    .map_err(|e| format!("validate: {}", e.emit_to_string(&source)))?;
+    .map_err(|e| format!("validate: {}", e.emit_to_string(source)))?;
     assert!(module.entry_points.iter().any(|e| e.name == "cs_advance"));
     assert_eq!(
         wgsl_size(&module, "Params") as usize,
-        std::mem::size_of::<casimir::render::typed_kernel::TypedParams>(),
-        "typed_advance.wgsl's Params and TypedParams differ in size"
+        mirror,
+        "{name}'s Params and its Rust mirror differ in size"
     );
     Ok(())
 }
 
-/// Validates a system on ℝⁿ's whole advance shader with naga, and checks
-/// its `Params` against the Rust mirror.
+/// A typed system's advance shader, validated ([`validate_kernel`]).
+fn validate_typed(system: &casimir_core::custom::CustomSystem) -> Result<(), String> {
+    let source = casimir::render::typed_kernel::shader_source(system)?;
+    validate_kernel(
+        &source,
+        std::mem::size_of::<casimir::render::typed_kernel::TypedParams>(),
+        "typed_advance.wgsl",
+    )
+}
+
+/// A system on ℝⁿ's advance shader, validated ([`validate_kernel`]).
 fn validate_rn(system: &casimir_core::poisson::PoissonSystem) -> Result<(), String> {
     let source = casimir::render::rn_kernel::shader_source(system)?;
-    let module = naga::front::wgsl::parse_str(&source)
-        .map_err(|e| format!("parse: {}", e.emit_to_string(&source)))?;
-    naga::valid::Validator::new(
-        naga::valid::ValidationFlags::all(),
-        naga::valid::Capabilities::empty(),
-    )
-    .validate(&module)
-    .map_err(|e| format!("validate: {}", e.emit_to_string(&source)))?;
-    assert!(module.entry_points.iter().any(|e| e.name == "cs_advance"));
-    assert_eq!(
-        wgsl_size(&module, "Params") as usize,
+    validate_kernel(
+        &source,
         std::mem::size_of::<casimir::render::rn_kernel::RnParams>(),
-        "rn_advance.wgsl's Params and RnParams differ in size"
-    );
-    Ok(())
+        "rn_advance.wgsl",
+    )
 }
 
 #[test]

@@ -19,7 +19,6 @@ use casimir_core::poisson::presets::PoissonPreset;
 use casimir_core::poisson_fate::poisson_starts;
 use casimir_core::unified::fates::Starts;
 use casimir_core::unified::{System, fates_followed};
-use wgpu::util::DeviceExt as _;
 
 fn gpu() -> Gpu {
     Gpu::new().expect("a GPU adapter (install mesa-vulkan-drivers for lavapipe)")
@@ -35,67 +34,9 @@ fn evaluate(gpu: &Gpu, system: &PoissonSystem, call: &str, states: &[Vec<f64>]) 
          let i = id.x; if i >= arrayLength(&points) {{ return; }} let x = points[i]; out[i] = {call}; }}\n",
         functions(system).expect("has WGSL")
     );
-    let device = &gpu.device;
-    let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-        label: None,
-        source: wgpu::ShaderSource::Wgsl(source.into()),
-    });
-    let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-        label: None,
-        layout: None,
-        module: &module,
-        entry_point: Some("main"),
-        compilation_options: Default::default(),
-        cache: None,
-    });
     let packed: Vec<f32> = states.iter().flat_map(|x| pack(x)).collect();
-    let input = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-        label: None,
-        contents: bytemuck::cast_slice(&packed),
-        usage: wgpu::BufferUsages::STORAGE,
-    });
-    let size = (packed.len() * 4) as u64;
-    let output = device.create_buffer(&wgpu::BufferDescriptor {
-        label: None,
-        size,
-        usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
-        mapped_at_creation: false,
-    });
-    let staging = device.create_buffer(&wgpu::BufferDescriptor {
-        label: None,
-        size,
-        usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
-        mapped_at_creation: false,
-    });
-    let bind = device.create_bind_group(&wgpu::BindGroupDescriptor {
-        label: None,
-        layout: &pipeline.get_bind_group_layout(0),
-        entries: &[
-            wgpu::BindGroupEntry {
-                binding: 0,
-                resource: input.as_entire_binding(),
-            },
-            wgpu::BindGroupEntry {
-                binding: 1,
-                resource: output.as_entire_binding(),
-            },
-        ],
-    });
-    let mut encoder = device.create_command_encoder(&Default::default());
-    {
-        let mut pass = encoder.begin_compute_pass(&Default::default());
-        pass.set_pipeline(&pipeline);
-        pass.set_bind_group(0, &bind, &[]);
-        pass.dispatch_workgroups((states.len() as u32).div_ceil(64), 1, 1);
-    }
-    encoder.copy_buffer_to_buffer(&output, 0, &staging, 0, size);
-    gpu.queue.submit(Some(encoder.finish()));
-    staging.slice(..).map_async(wgpu::MapMode::Read, |_| {});
-    device
-        .poll(wgpu::PollType::wait_indefinitely())
-        .expect("the GPU finishes");
-    let floats: Vec<f32> =
-        bytemuck::pod_collect_to_vec(&staging.slice(..).get_mapped_range().unwrap());
+    let data = super::dispatch(gpu, source, bytemuck::cast_slice(&packed), states.len());
+    let floats: Vec<f32> = bytemuck::pod_collect_to_vec(&data);
     floats
         .chunks(STATE_FLOATS)
         .map(|m| unpack(m, system.dim()))
