@@ -241,12 +241,15 @@ fn rk4_block_body(
     }
     let mut x: [Lanes; 3] =
         std::array::from_fn(|i| std::array::from_fn(|l| block[l.min(m - 1)][i]));
-    let mut moving: [bool; LANES] = std::array::from_fn(|l| l < m);
+    // 1 where a lane moves, 0 where it stopped: a float, so that the test
+    // below is one vector loop (with a `bool` a lane, it stayed scalar and
+    // took a quarter of the rigid body typed's time).
+    let mut moving: Lanes = std::array::from_fn(|l| if l < m { 1.0 } else { 0.0 });
     let zero = [[0.0; LANES]; 3];
     let (mut k1, mut k2, mut k3, mut k4, mut y) = (zero, zero, zero, zero, zero);
     let half = 0.5 * dt;
     for _ in 0..steps {
-        if !moving.contains(&true) {
+        if !moving.contains(&1.0) {
             break;
         }
         system.eval_block(&x, scratch, &mut k1);
@@ -275,12 +278,19 @@ fn rk4_block_body(
             }
         }
         // Branch-free, so that it vectorises: a lane moves on while its
-        // next state is finite.
+        // next state is finite (`0·v` is 0 for a finite `v`, NaN for the
+        // rest).
         for l in 0..LANES {
-            let ok = moving[l] & y[0][l].is_finite() & y[1][l].is_finite() & y[2][l].is_finite();
-            moving[l] = ok;
-            for i in 0..3 {
-                x[i][l] = if ok { y[i][l] } else { x[i][l] };
+            let finite = 0.0 * y[0][l] + 0.0 * y[1][l] + 0.0 * y[2][l] == 0.0;
+            moving[l] = if (moving[l] == 1.0) & finite {
+                1.0
+            } else {
+                0.0
+            };
+        }
+        for i in 0..3 {
+            for l in 0..LANES {
+                x[i][l] = if moving[l] == 1.0 { y[i][l] } else { x[i][l] };
             }
         }
     }
@@ -408,23 +418,34 @@ mod tests {
                 );
             }
         }
-        // A state that blows up stops where it was, in a block as alone.
-        let blow = SystemSpec {
-            hamiltonian: "exp(exp(x^2))".into(),
-            casimir: "y".into(),
-            phi: "c".into(),
-            parameters: vec![],
+        // A state that blows up stops where it was, in a block as alone:
+        // everywhere at once (`∇H` is infinite at the start), and in `z`
+        // alone (free, `ż = −2x·e^(x²)` ≈ −1.5·10³⁰⁸ is finite, RK4's
+        // `2(k₂ + k₃)` is not).
+        for (h, k, start, gain) in [
+            ("exp(exp(x^2))", "y", [2.5, 0.1, 0.2], 1.0),
+            ("exp(x^2)", "y", [26.556, 0.1, 0.2], 0.0),
+        ] {
+            let blow = SystemSpec {
+                hamiltonian: h.into(),
+                casimir: k.into(),
+                phi: "c".into(),
+                parameters: vec![],
+            }
+            .compile(gain)
+            .expect("compiles");
+            let mut block = vec![start, [0.1, 0.2, 0.3]];
+            let mut want = block.clone();
+            rk4_block(&blow, &mut block, 0.1, 5, &mut BlockScratch::default());
+            for x in &mut want {
+                scalar_rk4(&blow, x, 0.1, 5);
+            }
+            assert_eq!(block, want, "H = {h}, K = {k}");
+            assert!(
+                block.iter().flatten().all(|v| v.is_finite()),
+                "H = {h}, K = {k}"
+            );
         }
-        .compile(1.0)
-        .expect("compiles");
-        let mut block = vec![[2.5, 0.1, 0.2], [0.1, 0.2, 0.3]];
-        let mut want = block.clone();
-        rk4_block(&blow, &mut block, 0.1, 5, &mut BlockScratch::default());
-        for x in &mut want {
-            scalar_rk4(&blow, x, 0.1, 5);
-        }
-        assert_eq!(block, want);
-        assert!(block.iter().flatten().all(|v| v.is_finite()));
     }
 
     #[test]

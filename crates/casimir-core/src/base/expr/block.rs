@@ -156,7 +156,11 @@ impl Formula {
         };
         let (a, b) = (&q.a, &q.b);
         for r in 0..3 {
-            if q.diagonal {
+            if q.scaling {
+                for l in 0..LANES {
+                    out[r][l] = a[r][r] * x[r][l];
+                }
+            } else if q.diagonal {
                 for l in 0..LANES {
                     out[r][l] = b[r] + a[r][r] * x[r][l];
                 }
@@ -179,6 +183,14 @@ impl Formula {
     pub fn quadratic_slope_fn(&self) -> Option<impl Fn(&[f64; 3]) -> [f64; 3] + Copy> {
         let q = *self.quadratic.as_ref()?;
         Some(move |x: &[f64; 3]| q.slope(x))
+    }
+
+    /// `(a₁, a₂, a₃)` where the formula is `Σ aᵢxᵢ²/2 + c` (its gradient the
+    /// products `aᵢxᵢ`, as [`Formula::quadratic_gradient`] computes it).
+    #[must_use]
+    #[inline(always)]
+    pub fn quadratic_scales(&self) -> Option<[f64; 3]> {
+        self.quadratic.as_ref()?.scales()
     }
 
     /// The value and gradient at the block's points where the formula is a

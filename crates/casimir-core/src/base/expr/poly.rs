@@ -177,6 +177,10 @@ pub(super) struct Quadratic {
     /// Whether `A` is diagonal (no cross terms: the rigid body's `H` and
     /// `K`): the gradient is then three multiply-adds.
     pub(super) diagonal: bool,
+    /// Whether `A` is diagonal and `b = 0` (`Σ aᵢxᵢ²/2 + c`, the rigid
+    /// body's `H` and `K`): the gradient is then three products, `aᵢᵢxᵢ`
+    /// (which is `0 + aᵢᵢxᵢ` up to the sign of a zero).
+    pub(super) scaling: bool,
 }
 
 impl Quadratic {
@@ -187,6 +191,7 @@ impl Quadratic {
             b: [0.0; 3],
             c: 0.0,
             diagonal: false,
+            scaling: false,
         };
         for m in &p.terms {
             let [i, j, k] = m.index;
@@ -223,6 +228,7 @@ impl Quadratic {
             }
         }
         q.diagonal = (0..3).all(|r| (0..3).all(|s| r == s || q.a[r][s] == 0.0));
+        q.scaling = q.diagonal && q.b == [0.0; 3];
         Some(q)
     }
 
@@ -230,11 +236,20 @@ impl Quadratic {
     #[inline(always)]
     pub(super) fn slope(&self, x: &[f64; 3]) -> [f64; 3] {
         let a = &self.a;
+        if self.scaling {
+            return std::array::from_fn(|r| a[r][r] * x[r]);
+        }
         if self.diagonal {
             return std::array::from_fn(|r| self.b[r] + a[r][r] * x[r]);
         }
         // Summed as a tree: two additions deep, not three.
         std::array::from_fn(|r| (self.b[r] + a[r][0] * x[0]) + (a[r][1] * x[1] + a[r][2] * x[2]))
+    }
+
+    /// `aᵢᵢ` where the form is a scaling (`A` diagonal, `b = 0`).
+    #[inline(always)]
+    pub(super) fn scales(&self) -> Option<[f64; 3]> {
+        self.scaling.then(|| std::array::from_fn(|r| self.a[r][r]))
     }
 
     /// The value and gradient at `x`.

@@ -15,7 +15,7 @@
 use super::CustomSystem;
 use crate::base::expr::{BlockScratch, Formula, LANES, Lanes};
 use crate::base::vector::cross;
-use crate::dissipation::system::{VectorField, dissipation_matrix_apply};
+use crate::dissipation::system::VectorField;
 
 const ZERO: Lanes = [0.0; LANES];
 
@@ -42,6 +42,45 @@ fn gradient_lanes(
         }
     } else {
         f.gradient_block(x, scratch, value, gradient);
+    }
+}
+
+/// The field where `H` and `K` are quadratic and `C = K`, from their
+/// gradients: `f + d·(f × ∇H)` with `f = ∇K × ∇H` (`Π∇H`), since
+/// `G∇K = (∇H·∇K)∇H − ‖∇H‖²∇K = ∇H × (∇H × ∇K) = f × ∇H`. Two cross
+/// products and three multiply-adds, 24 operations where the dot products
+/// of
+/// [`crate::dissipation::system::dissipation_matrix_apply`] took 32; the scalar field and the block
+/// both call it, so a lane rounds as its point.
+#[inline(always)]
+pub(super) fn quadratic_field(gh: &[f64; 3], gk: &[f64; 3], d: f64) -> [f64; 3] {
+    let f = cross(gk, gh);
+    let turn = cross(&f, gh);
+    std::array::from_fn(|i| f[i] + d * turn[i])
+}
+
+/// [`quadratic_field`] over a block where `∇H = sh∘x` and `∇K = sk∘x`
+/// (`sk = 1` when `UNIT_K`, so that `∇K = x` with no product).
+#[inline(always)]
+fn scaled_field<const UNIT_K: bool>(
+    x: &[FieldLanes; 3],
+    sh: [f64; 3],
+    sk: [f64; 3],
+    d: f64,
+    out: &mut [FieldLanes; 3],
+) {
+    for l in 0..FIELD_LANES {
+        let p = [x[0][l], x[1][l], x[2][l]];
+        let gh = std::array::from_fn(|i| sh[i] * p[i]);
+        let gk = if UNIT_K {
+            p
+        } else {
+            std::array::from_fn(|i| sk[i] * p[i])
+        };
+        let f = quadratic_field(&gh, &gk, d);
+        for i in 0..3 {
+            out[i][l] = f[i];
+        }
     }
 }
 
@@ -80,15 +119,25 @@ impl CustomSystem {
                 (self.h.quadratic_slope_fn(), self.k.quadratic_slope_fn())
         {
             // The scalar field's fast path, point by point in one loop the
-            // compiler vectorises across the lanes.
+            // compiler vectorises across the lanes; where both forms are
+            // scalings (the rigid body's), with their scales held in
+            // registers.
             let d = self.gain;
+            if let (Some(sh), Some(sk)) = (self.h.quadratic_scales(), self.k.quadratic_scales()) {
+                // `1·xᵢ` is `xᵢ`: `K = ½|x|²`, the usual Casimir, skips
+                // its products.
+                if sk == [1.0; 3] {
+                    scaled_field::<true>(x, sh, sk, d, out);
+                } else {
+                    scaled_field::<false>(x, sh, sk, d, out);
+                }
+                return;
+            }
             for l in 0..FIELD_LANES {
                 let p = [x[0][l], x[1][l], x[2][l]];
-                let (gh, gk) = (slope_h(&p), slope_k(&p));
-                let free = cross(&gk, &gh);
-                let torque = dissipation_matrix_apply(&gh, &gk);
+                let f = quadratic_field(&slope_h(&p), &slope_k(&p), d);
                 for i in 0..3 {
-                    out[i][l] = free[i] + d * torque[i];
+                    out[i][l] = f[i];
                 }
             }
             return;

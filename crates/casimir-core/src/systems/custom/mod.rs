@@ -543,10 +543,7 @@ impl VectorField<3> for CustomSystem {
             && let (Some(gh), Some(gk)) =
                 (self.h.quadratic_gradient(x), self.k.quadratic_gradient(x))
         {
-            let free = cross(&gk, &gh);
-            let torque = dissipation_matrix_apply(&gh, &gk);
-            let d = self.gain;
-            return std::array::from_fn(|i| free[i] + d * torque[i]);
+            return block::quadratic_field(&gh, &gk, self.gain);
         }
         self.eval_general(x)
     }
