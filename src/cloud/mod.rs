@@ -128,12 +128,7 @@ impl Cloud {
         if path == CloudPath::Cpu && interactive && n > 0 {
             seconds_per_step = calibrate(&body, setting, threads);
             let steps = f64::from(casimir_core::cloud::steps_per_sample(&body, h));
-            let cap = ((CPU_SAMPLE_BUDGET_S / (seconds_per_step * steps)) as usize / 16 * 16)
-                .clamp(256, MAX_CLOUD);
-            if n > cap {
-                capped_from = Some(n);
-                n = cap;
-            }
+            (capped_from, n) = cap_to_budget(seconds_per_step * steps, n, 256);
         }
         let starts = seed(&body, &setting.x0, n, request.seeding);
         let id = NEXT_ID.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
@@ -192,7 +187,7 @@ impl Cloud {
         let mut capped_from = None;
         let mut seconds_per_step = 0.0;
         if interactive && n > 0 && !wants_gpu {
-            (seconds_per_step, capped_from, n) = cap_formula(make(64), n);
+            (seconds_per_step, capped_from, n) = cap_formula(make, n);
         }
         let cloud = make(n);
         let h = system.energy(&setting.x0);
@@ -206,7 +201,7 @@ impl Cloud {
         };
         // Refused the GPU: the CPU path, capped as it always is.
         let cloud = if gpu_refused.is_some() && interactive && n > 0 {
-            (seconds_per_step, capped_from, n) = cap_formula(make(64), n);
+            (seconds_per_step, capped_from, n) = cap_formula(make, n);
             make(n)
         } else {
             cloud
@@ -461,23 +456,46 @@ impl Cloud {
     }
 }
 
-/// The measured seconds per particle-step of a cloud of formulas (timed on
-/// `probe`, a small cloud of the same system, typed or on ℝⁿ), and `n`
-/// capped so that one sample fits in [`CPU_SAMPLE_BUDGET_S`] (with the N
-/// asked for where it was capped).
-fn cap_formula(mut probe: impl FormulaCloud, n: usize) -> (f64, Option<usize>, usize) {
-    let start = web_time::Instant::now();
-    probe.advance(1);
-    let seconds_per_step =
-        (start.elapsed().as_secs_f64() / probe.cost_per_sample().max(1) as f64).max(1e-12);
-    let per_particle =
-        seconds_per_step * (probe.cost_per_sample() as f64 / probe.len().max(1) as f64);
-    let cap = ((CPU_SAMPLE_BUDGET_S / per_particle) as usize).clamp(64, MAX_CLOUD);
-    if n > cap {
-        (seconds_per_step, Some(n), cap)
-    } else {
-        (seconds_per_step, None, n)
+/// `n` capped so that one sample of `n` particles, at `per_particle`
+/// seconds a particle's sample, fits in [`CPU_SAMPLE_BUDGET_S`]: the one
+/// budget rule of every CPU cloud, rigid body or formulas (a multiple of
+/// 16, at least `floor`); with the N asked for where it was capped.
+fn cap_to_budget(per_particle: f64, n: usize, floor: usize) -> (Option<usize>, usize) {
+    let cap = ((CPU_SAMPLE_BUDGET_S / per_particle) as usize / 16 * 16).clamp(floor, MAX_CLOUD);
+    if n > cap { (Some(n), cap) } else { (None, n) }
+}
+
+/// The measured seconds per particle-step of a cloud of formulas (typed or
+/// on ℝⁿ; `make(n)` makes one of `n` particles), and `n` capped by
+/// [`cap_to_budget`] (with the N asked for where it was capped). Timed as
+/// the rigid body's kernel is ([`calibrate`]): in the browser after
+/// [`WARM_UP_S`] of short calls, so that the optimised code is the one
+/// timed; the faster of two probes of 64 particles.
+fn cap_formula<P: FormulaCloud>(
+    make: impl Fn(usize) -> P,
+    n: usize,
+) -> (f64, Option<usize>, usize) {
+    if cfg!(target_arch = "wasm32") {
+        let mut warm = make(16);
+        let start = web_time::Instant::now();
+        while start.elapsed().as_secs_f64() < WARM_UP_S {
+            warm.advance(1);
+        }
     }
+    let (mut seconds_per_step, mut per_particle) = (f64::INFINITY, f64::INFINITY);
+    for _ in 0..2 {
+        let mut probe = make(64);
+        let start = web_time::Instant::now();
+        probe.advance(1);
+        let cost = probe.cost_per_sample().max(1) as f64;
+        let step = (start.elapsed().as_secs_f64() / cost).max(1e-12);
+        if step < seconds_per_step {
+            seconds_per_step = step;
+            per_particle = step * cost / probe.len().max(1) as f64;
+        }
+    }
+    let (capped_from, n) = cap_to_budget(per_particle, n, 64);
+    (seconds_per_step, capped_from, n)
 }
 
 /// The GPU kernel of a custom cloud: its targets, tolerances and schedule,
@@ -638,6 +656,18 @@ pub fn fate_label(code: usize) -> String {
 #[cfg(test)]
 mod budget_tests {
     use super::*;
+
+    /// One rule for every CPU cloud: a sample of the capped cloud fits the
+    /// budget, the cap is a multiple of 16 and at least the floor, and a
+    /// cloud within it is left as asked.
+    #[test]
+    fn the_budget_caps_a_cloud_to_one_sample_s_time() {
+        let per_particle = CPU_SAMPLE_BUDGET_S / 1000.5;
+        assert_eq!(cap_to_budget(per_particle, 5000, 64), (Some(5000), 992));
+        assert_eq!(cap_to_budget(per_particle, 900, 64), (None, 900));
+        assert_eq!(cap_to_budget(CPU_SAMPLE_BUDGET_S, 5000, 64), (Some(5000), 64));
+        assert_eq!(cap_to_budget(1e-15, MAX_CLOUD + 1, 256), (Some(MAX_CLOUD + 1), MAX_CLOUD));
+    }
 
     /// A typed cloud takes the GPU path where the adapter computes and its
     /// formulas compile to WGSL, and says why where they do not (a constant

@@ -133,7 +133,7 @@ impl Cloud {
         let mut n = request.n;
         let (mut seconds_per_step, mut capped_from) = (0.0, None);
         if interactive && n > 0 && !wants_gpu {
-            (seconds_per_step, capped_from, n) = super::cap_formula(make(64), n);
+            (seconds_per_step, capped_from, n) = super::cap_formula(make, n);
         }
         let cloud = make(n);
         let (kernel, gpu_refused) = if wants_gpu {
@@ -146,7 +146,7 @@ impl Cloud {
         };
         // Refused the GPU: the CPU path, capped as it always is.
         let cloud = if gpu_refused.is_some() && interactive && n > 0 {
-            (seconds_per_step, capped_from, n) = super::cap_formula(make(64), n);
+            (seconds_per_step, capped_from, n) = super::cap_formula(make, n);
             make(n)
         } else {
             cloud
