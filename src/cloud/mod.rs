@@ -665,8 +665,14 @@ mod budget_tests {
         let per_particle = CPU_SAMPLE_BUDGET_S / 1000.5;
         assert_eq!(cap_to_budget(per_particle, 5000, 64), (Some(5000), 992));
         assert_eq!(cap_to_budget(per_particle, 900, 64), (None, 900));
-        assert_eq!(cap_to_budget(CPU_SAMPLE_BUDGET_S, 5000, 64), (Some(5000), 64));
-        assert_eq!(cap_to_budget(1e-15, MAX_CLOUD + 1, 256), (Some(MAX_CLOUD + 1), MAX_CLOUD));
+        assert_eq!(
+            cap_to_budget(CPU_SAMPLE_BUDGET_S, 5000, 64),
+            (Some(5000), 64)
+        );
+        assert_eq!(
+            cap_to_budget(1e-15, MAX_CLOUD + 1, 256),
+            (Some(MAX_CLOUD + 1), MAX_CLOUD)
+        );
     }
 
     /// A typed cloud takes the GPU path where the adapter computes and its
