@@ -477,14 +477,21 @@ impl RigidBody {
 
 impl VectorField<3> for RigidBody {
     #[inline]
+    /// `c + g·(c × ω)` with `c = x × ω` and `g = k·φ′(C₀)`: the torque
+    /// `g·G∇C₀ = g·(ω(ω·x) − |ω|²x)` is `g·(c × ω)` (as the SIMD ensemble
+    /// kernel writes it), two cross products where the dot products took
+    /// more; the typed field's quadratic path is the same sum in the same
+    /// order, so the rigid body typed rounds as this one.
     fn eval(&self, x: &Vector<3>) -> Vector<3> {
+        let (ka, kb) = self.torque_coefficients;
         let omega = self.angular_velocity(x);
         let free = cross(x, &omega);
-        let torque = self.torque(x);
+        let turn = cross(&free, &omega);
+        let g = ka + kb * Self::standard_casimir(x);
         [
-            free[0] + torque[0],
-            free[1] + torque[1],
-            free[2] + torque[2],
+            free[0] + g * turn[0],
+            free[1] + g * turn[1],
+            free[2] + g * turn[2],
         ]
     }
 

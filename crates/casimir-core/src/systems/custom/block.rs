@@ -47,11 +47,12 @@ fn gradient_lanes(
 
 /// The field where `H` and `K` are quadratic and `C = K`, from their
 /// gradients: `f + d·(f × ∇H)` with `f = ∇K × ∇H` (`Π∇H`), since
-/// `G∇K = (∇H·∇K)∇H − ‖∇H‖²∇K = ∇H × (∇H × ∇K) = f × ∇H`. Two cross
-/// products and three multiply-adds, 24 operations where the dot products
-/// of
-/// [`crate::dissipation::system::dissipation_matrix_apply`] took 32; the scalar field and the block
-/// both call it, so a lane rounds as its point.
+/// `G∇K = (∇H·∇K)∇H − ‖∇H‖²∇K = ∇H × (∇H × ∇K) = f × ∇H`: two cross
+/// products where the dot products of
+/// [`crate::dissipation::system::dissipation_matrix_apply`] took more, in
+/// the order of the built-in rigid body's field, so that the rigid body
+/// typed rounds as the built-in one. The scalar field and the block both
+/// call it, so a lane rounds as its point.
 #[inline(always)]
 pub(super) fn quadratic_field(gh: &[f64; 3], gk: &[f64; 3], d: f64) -> [f64; 3] {
     let f = cross(gk, gh);
@@ -60,9 +61,10 @@ pub(super) fn quadratic_field(gh: &[f64; 3], gk: &[f64; 3], d: f64) -> [f64; 3] 
 }
 
 /// [`quadratic_field`] over a block where `∇H = sh∘x` and `∇K = sk∘x`
-/// (`sk = 1` when `UNIT_K`, so that `∇K = x` with no product).
+/// (`sk = 1` when `UNIT_K`, so that `∇K = x` with no product; `d = 1` when
+/// `UNIT_D`, the paper's gain, so that the torque is added unscaled).
 #[inline(always)]
-fn scaled_field<const UNIT_K: bool>(
+fn scaled_field<const UNIT_K: bool, const UNIT_D: bool>(
     x: &[FieldLanes; 3],
     sh: [f64; 3],
     sk: [f64; 3],
@@ -77,9 +79,11 @@ fn scaled_field<const UNIT_K: bool>(
         } else {
             std::array::from_fn(|i| sk[i] * p[i])
         };
-        let f = quadratic_field(&gh, &gk, d);
+        let f = cross(&gk, &gh);
+        let turn = cross(&f, &gh);
         for i in 0..3 {
-            out[i][l] = f[i];
+            // `1·v` is `v`: the paper's gain skips its products.
+            out[i][l] = f[i] + if UNIT_D { turn[i] } else { d * turn[i] };
         }
     }
 }
@@ -126,10 +130,11 @@ impl CustomSystem {
             if let (Some(sh), Some(sk)) = (self.h.quadratic_scales(), self.k.quadratic_scales()) {
                 // `1·xᵢ` is `xᵢ`: `K = ½|x|²`, the usual Casimir, skips
                 // its products.
-                if sk == [1.0; 3] {
-                    scaled_field::<true>(x, sh, sk, d, out);
-                } else {
-                    scaled_field::<false>(x, sh, sk, d, out);
+                match (sk == [1.0; 3], d == 1.0) {
+                    (true, true) => scaled_field::<true, true>(x, sh, sk, d, out),
+                    (true, false) => scaled_field::<true, false>(x, sh, sk, d, out),
+                    (false, true) => scaled_field::<false, true>(x, sh, sk, d, out),
+                    (false, false) => scaled_field::<false, false>(x, sh, sk, d, out),
                 }
                 return;
             }
@@ -243,9 +248,21 @@ mod tests {
     #[test]
     fn every_preset_s_block_field_is_its_scalar_field() {
         for p in PRESETS {
-            for gain in [0.0, 1.0] {
+            // 0: no torque; 1: the paper's gain (its own path where the
+            // forms are scalings); 0.37: any other.
+            for gain in [0.0, 1.0, 0.37] {
                 check(&p.spec().compile(gain).expect("compiles"), p.key);
             }
+        }
+        // Scalings with `K ≠ ½|x|²`: the path that multiplies `∇K` out.
+        let spec = SystemSpec {
+            hamiltonian: "x^2/8 + y^2/3 + z^2/2".into(),
+            casimir: "(2*x^2 + y^2 + 3*z^2)/2".into(),
+            phi: "c".into(),
+            parameters: vec![],
+        };
+        for gain in [1.0, 0.37] {
+            check(&spec.compile(gain).expect("compiles"), "scalings");
         }
         // Functions in H, K and φ: the block machine on all three.
         let spec = SystemSpec {
