@@ -406,6 +406,12 @@ impl Cloud {
         }
     }
 
+    /// Makes the next [`Cloud::draw`] on the GPU path ask for the
+    /// statistics (a picture's last frame, for its report).
+    pub fn read_stats_next(&mut self) {
+        self.frames_since_read = READ_EVERY;
+    }
+
     /// Takes the GPU statistics of cloud time `t` read back for the seed `id`
     /// (others are stale).
     pub fn receive(&mut self, id: u64, t: f64, gpu: &GpuStats) {

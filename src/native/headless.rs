@@ -236,9 +236,29 @@ pub fn render_built(
     views: &[(ViewRect, &View3d)],
     size: (u32, u32),
 ) -> anyhow::Result<RgbaImage> {
+    render_built_on(gpu, &mut renderer(gpu), views, size)
+}
+
+/// A renderer for pictures on `gpu`, to keep across frames (a GPU cloud
+/// lives in it: [`render_built_on`]).
+#[must_use]
+pub fn renderer(gpu: &Gpu) -> Renderer {
+    Renderer::new(&gpu.device, supported_sample_count(&gpu.adapter, false))
+}
+
+/// [`render_built`] with a renderer kept by the caller, so that a GPU
+/// cloud advances from frame to frame in it.
+///
+/// # Errors
+/// As [`render_built`].
+pub fn render_built_on(
+    gpu: &Gpu,
+    renderer: &mut Renderer,
+    views: &[(ViewRect, &View3d)],
+    size: (u32, u32),
+) -> anyhow::Result<RgbaImage> {
     let texture = gpu.target(size);
     let target = texture.create_view(&wgpu::TextureViewDescriptor::default());
-    let mut renderer = Renderer::new(&gpu.device, supported_sample_count(&gpu.adapter, false));
     renderer.render(
         &gpu.device,
         &gpu.queue,

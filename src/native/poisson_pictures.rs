@@ -93,7 +93,8 @@ pub struct Shot<'a> {
     /// `--ui`: the whole app, with these fields (the integrator's and the
     /// gain) beside the system.
     pub ui: Option<crate::setting::params::RawSetting>,
-    /// `--cloud` (N 0: none), on the CPU, advanced to `t`; drawn in the
+    /// `--cloud` (N 0: none), advanced to `t` (on the GPU where its
+    /// `device` is `Auto`: `--device gpu`, else on the CPU); drawn in the
     /// first triple's view.
     pub cloud: crate::cloud::CloudRequest,
     /// `--frames N --every DT`: N pictures at `t, t + DT, …` from one run,
@@ -176,7 +177,7 @@ fn report_cloud(cloud: &crate::cloud::Cloud) {
         .map(|(label, f)| format!("{label} {:.1}%", 100.0 * f))
         .collect();
     eprintln!(
-        "casimir: the cloud, {} particles at t = {}: {}; not yet {:.1}%",
+        "casimir: the cloud, {} particles at t = {}: {}; not yet {:.1}% (on the {})",
         cloud.len(),
         cloud.t(),
         if shares.is_empty() {
@@ -184,8 +185,49 @@ fn report_cloud(cloud: &crate::cloud::Cloud) {
         } else {
             shares.join(", ")
         },
-        100.0 * (1.0 - cloud.stats.settled())
+        100.0 * (1.0 - cloud.stats.settled()),
+        match cloud.path {
+            crate::cloud::CloudPath::Gpu => "GPU",
+            crate::cloud::CloudPath::Cpu => "CPU",
+        }
     );
+}
+
+/// The screenshot's cloud (none for `--cloud 0`): on the GPU where its
+/// request says `Auto` (`--device gpu`; an adapter that computes, and
+/// formulas that compile to WGSL, or a usage error naming the flag), else
+/// on the CPU; drawn in the first triple's coordinates.
+fn rn_cloud(
+    chosen: &Chosen,
+    shot: &Shot<'_>,
+    gpu: &crate::native::gpu::Gpu,
+    critical: &[Critical],
+    triples: &[crate::scene::poisson::Triple],
+) -> Result<Option<crate::cloud::Cloud>, CliError> {
+    if shot.cloud.n == 0 {
+        return Ok(None);
+    }
+    let wants_gpu = shot.cloud.device == crate::cloud::DeviceChoice::Auto;
+    if wants_gpu {
+        crate::native::gpu_fates::require_compute(gpu)?;
+    }
+    let system = std::sync::Arc::new(chosen.system.clone());
+    let shown = triples
+        .first()
+        .map_or([Some(0), Some(1), Some(2)], |t| t.coords);
+    let cloud = crate::cloud::Cloud::rn(
+        &system,
+        &chosen.x0,
+        critical,
+        shot.cloud,
+        (wants_gpu, shown),
+        false,
+    )
+    .map_err(usage)?;
+    if let (true, Some(why)) = (wants_gpu, &cloud.gpu_refused) {
+        return Err(usage(format!("--device gpu: {why}; use --device cpu")));
+    }
+    Ok(Some(cloud))
 }
 
 /// `casimir screenshot` on ℝⁿ: the run to `t` in the structure's views
@@ -224,23 +266,12 @@ pub fn screenshot(chosen: &Chosen, shot: &Shot<'_>) -> Result<(), CliError> {
     } else {
         Vec::new()
     };
-    let mut cloud = (shot.cloud.n > 0)
-        .then(|| {
-            let system = std::sync::Arc::new(s.clone());
-            let shown = triples
-                .first()
-                .map_or([Some(0), Some(1), Some(2)], |t| t.coords);
-            crate::cloud::Cloud::rn(
-                &system,
-                &chosen.x0,
-                &critical,
-                shot.cloud,
-                (false, shown),
-                false,
-            )
-        })
-        .transpose()
-        .map_err(usage)?;
+    let mut cloud = rn_cloud(chosen, shot, &gpu, &critical, &triples)?;
+    let on_gpu = cloud
+        .as_ref()
+        .is_some_and(|c| c.path == crate::cloud::CloudPath::Gpu);
+    // One renderer for every frame: a GPU cloud advances in it.
+    let mut renderer = crate::native::headless::renderer(&gpu);
     for i in 0..count {
         let t = frame_t(i);
         let shown = run
@@ -259,8 +290,12 @@ pub fn screenshot(chosen: &Chosen, shot: &Shot<'_>) -> Result<(), CliError> {
         };
         if let Some(cloud) = &mut cloud {
             cloud.advance_to(t);
+            if on_gpu && i + 1 == count {
+                // The last frame reads the counts back, for the report.
+                cloud.read_stats_next();
+            }
         }
-        let image = frame.render(&gpu, cloud.as_mut())?;
+        let image = frame.render(&gpu, &mut renderer, cloud.as_mut())?;
         let path = match shot.frames {
             Some(_) => shot.out.join(format!("frame-{i:04}.png")),
             None => shot.out.to_path_buf(),
@@ -269,7 +304,13 @@ pub fn screenshot(chosen: &Chosen, shot: &Shot<'_>) -> Result<(), CliError> {
             .save(&path)
             .map_err(|e| CliError::Failed(anyhow::anyhow!("writing {}: {e}", path.display())))?;
     }
-    if let Some(cloud) = &cloud {
+    if let Some(cloud) = &mut cloud {
+        if on_gpu {
+            let _ = gpu.device.poll(wgpu::PollType::wait_indefinitely());
+            if let Some((id, t, stats)) = renderer.take_cloud_stats() {
+                cloud.receive(id, t, &stats);
+            }
+        }
         report_cloud(cloud);
     }
     let mut titles: Vec<&str> = triples.iter().map(|t| t.title.as_str()).collect();
@@ -307,6 +348,7 @@ impl Frame<'_> {
     fn render(
         &self,
         gpu: &crate::native::gpu::Gpu,
+        renderer: &mut crate::render::Renderer,
         mut cloud: Option<&mut crate::cloud::Cloud>,
     ) -> Result<image::RgbaImage, CliError> {
         use crate::render::{View3d, ViewRect};
@@ -351,8 +393,8 @@ impl Frame<'_> {
             views.push(view);
         }
         let pairs: Vec<(ViewRect, &View3d)> = rects.iter().copied().zip(&views).collect();
-        Ok(crate::native::headless::render_built(
-            gpu, &pairs, self.size,
+        Ok(crate::native::headless::render_built_on(
+            gpu, renderer, &pairs, self.size,
         )?)
     }
 }

@@ -464,3 +464,52 @@ fn sweep_on_the_gpu_on_every_kind() {
         }
     }
 }
+
+/// `screenshot --cloud` with `--device cpu` and `--device gpu`: every kind's
+/// picture holds its cloud on both paths (pixels that the picture without a
+/// cloud lacks, as many within a factor of three), so neither path forgets
+/// a kind.
+#[test]
+#[ignore = "needs a GPU adapter that computes (lavapipe); run by scripts/check.sh"]
+fn screenshot_with_its_cloud_on_the_cpu_and_the_gpu_on_every_kind() {
+    let dir = std::env::temp_dir();
+    for (k, kind) in KINDS.iter().enumerate() {
+        let shot = |cloud: &str, device: &str| {
+            let path = dir.join(format!(
+                "casimir-matrix-{k}-{cloud}-{device}-{}.png",
+                std::process::id()
+            ));
+            let door = [
+                "screenshot",
+                "--t",
+                "0.5",
+                "--cloud",
+                cloud,
+                "--device",
+                device,
+                "--size",
+                "480x270",
+                "--out",
+                path.to_str().unwrap(),
+            ];
+            run(&door, kind);
+            let image = image::open(&path).unwrap().to_rgba8();
+            let _ = std::fs::remove_file(&path);
+            image
+        };
+        let plain = shot("0", "cpu");
+        let changed = |image: &image::RgbaImage| {
+            image
+                .enumerate_pixels()
+                .filter(|(x, y, p)| plain.get_pixel(*x, *y) != *p)
+                .count()
+        };
+        let (cpu, gpu) = (changed(&shot("300", "cpu")), changed(&shot("300", "gpu")));
+        eprintln!("{}: the cloud's pixels, CPU {cpu}, GPU {gpu}", kind.name);
+        assert!(
+            cpu > 50 && gpu > 50 && cpu <= 3 * gpu && gpu <= 3 * cpu,
+            "{}: the cloud's pixels, CPU {cpu}, GPU {gpu}",
+            kind.name
+        );
+    }
+}

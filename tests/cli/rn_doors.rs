@@ -66,6 +66,83 @@ fn screenshot_on_rn_draws_the_cloud_in_the_first_view() {
     assert_eq!((gamma, top), (0, 0), "the cloud is drawn in one view");
 }
 
+/// `screenshot --cloud --device gpu` on ℝⁿ: the heavy top's cloud runs in
+/// the formulas' compute kernel, is drawn in its Π view and reports the
+/// shares the CPU's cloud of the same starts reports (within 5 points).
+#[test]
+#[ignore = "needs a GPU adapter (lavapipe); run by scripts/check.sh"]
+fn screenshot_on_rn_runs_the_cloud_on_the_gpu_as_on_the_cpu() {
+    let dir = std::env::temp_dir();
+    let shot = |device: &str, cloud: &str| {
+        let path = dir.join(format!(
+            "casimir-rn-gpu-{device}{cloud}-{}.png",
+            std::process::id()
+        ));
+        let out = casimir(&[
+            "screenshot",
+            "--preset",
+            "heavy-top",
+            "--t",
+            "300",
+            "--cloud",
+            cloud,
+            "--device",
+            device,
+            "--size",
+            "640x360",
+            "--out",
+            path.to_str().unwrap(),
+        ]);
+        let err = String::from_utf8_lossy(&out.stderr).into_owned();
+        assert!(out.status.success(), "--device {device}: {err}");
+        let image = image::open(&path).unwrap().to_rgba8();
+        let _ = std::fs::remove_file(&path);
+        (image, err)
+    };
+    let share = |err: &str, label: &str| -> f64 {
+        let line = err
+            .lines()
+            .find(|l| l.contains("the cloud, 500 particles"))
+            .unwrap_or_else(|| panic!("{err}"));
+        line.split([',', ':', ';'])
+            .filter_map(|part| part.trim().strip_prefix(&format!("{label} ")))
+            .find_map(|v| v.trim_end_matches('%').parse().ok())
+            .unwrap_or(0.0)
+    };
+    let (gpu, gpu_err) = shot("gpu", "500");
+    let (cpu, cpu_err) = shot("cpu", "500");
+    let (plain, _) = shot("gpu", "0");
+    for label in ["eq1", "eq2"] {
+        let (g, c) = (share(&gpu_err, label), share(&cpu_err, label));
+        eprintln!("{label}: GPU {g} %, CPU {c} %");
+        assert!(
+            (g - c).abs() <= 5.0,
+            "{label}: GPU {g} %, CPU {c} %\n{gpu_err}\n{cpu_err}"
+        );
+    }
+    assert!(
+        share(&gpu_err, "eq1") + share(&gpu_err, "eq2") > 90.0,
+        "{gpu_err}"
+    );
+    assert!(
+        gpu_err.contains("(on the GPU)") && cpu_err.contains("(on the CPU)"),
+        "{gpu_err}\n{cpu_err}"
+    );
+    // Settled, the cloud is two dots: as many pixels on both paths.
+    let changed = |image: &image::RgbaImage| {
+        image
+            .enumerate_pixels()
+            .filter(|(x, y, p)| plain.get_pixel(*x, *y) != *p)
+            .count()
+    };
+    let (g, c) = (changed(&gpu), changed(&cpu));
+    eprintln!("pixels the cloud changes: GPU {g}, CPU {c}");
+    assert!(
+        g > 20 && 2 * g >= c && g <= 2 * c,
+        "the cloud drew {g} pixels on the GPU, {c} on the CPU"
+    );
+}
+
 /// `fate --grid` on ℝⁿ certifies each Staude rotation's neighbourhood
 /// (Theorem 3.4) on the slice through it: bounded by the saddles' `C`,
 /// a part of the slice's cells, and every certified cell's start followed

@@ -75,11 +75,6 @@ pub(crate) fn screenshot(args: &ScreenshotArgs) -> Result<(), CliError> {
         return Err(CliError::Usage(format!("--t: {} must be ≥ 0", args.t)));
     }
     if let Some(chosen) = args.setting.poisson_system()? {
-        if args.device == Device::Gpu {
-            return Err(CliError::Usage(
-                "--device: a system on R^n's screenshot is drawn from the CPU's integration, its cloud too; with --ui the app draws itself, and its cloud runs on the GPU where the adapter computes".to_owned(),
-            ));
-        }
         let frames = (args.frames > 1).then_some((args.frames, args.every));
         if frames.is_some() {
             if args.ui {
@@ -106,7 +101,11 @@ pub(crate) fn screenshot(args: &ScreenshotArgs) -> Result<(), CliError> {
                     n: args.cloud,
                     seeding: args.seed,
                     coloring: args.color,
-                    device: crate::cloud::DeviceChoice::Cpu,
+                    device: if args.device == Device::Gpu {
+                        crate::cloud::DeviceChoice::Auto
+                    } else {
+                        crate::cloud::DeviceChoice::Cpu
+                    },
                 },
                 frames,
             },
