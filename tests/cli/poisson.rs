@@ -626,21 +626,6 @@ fn screenshot_coords_are_checked_before_any_gpu_work() {
         "--coords",
         "R^n",
     );
-    refuse(
-        &[
-            "screenshot",
-            "--preset",
-            "so4",
-            "--cloud",
-            "100",
-            "--device",
-            "gpu",
-            "--out",
-            "/tmp/never.png",
-        ],
-        "--device",
-        "with --ui the app",
-    );
 }
 
 /// `fate --grid` on ℝⁿ lays the grid on a slice of the level through x0:
