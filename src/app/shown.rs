@@ -4,12 +4,9 @@
 //! top level of the page's `state()` (time, state, `H`, `C`, `L` with the
 //! point it is measured against, the integrator).
 //!
-//! With a system on ℝⁿ loaded, the ℝ³ run the app keeps for when it is
-//! unloaded is hidden; nothing here reads it then. The rigid body and a
-//! typed system are read from the ℝ³ run, a system on ℝⁿ from its own run
-//! ([`crate::live::rn_run::RnRun`]).
-
-use std::sync::Arc;
+//! Each answer is the run shown's ([`CasimirApp::live`], through
+//! [`LiveRun`]): with a system on ℝⁿ loaded, the ℝ³ run the app keeps for
+//! when it is unloaded is hidden, and nothing here reads it.
 
 use casimir_core::unified::{Kind, System};
 
@@ -24,24 +21,13 @@ impl CasimirApp {
     /// The ℝ³ run's setting does not make a body (unreachable once a run
     /// exists: its setting was validated), in the setting's words.
     pub fn shown_system(&self) -> Result<(System, Vec<f64>), String> {
-        if let Some(rn) = &self.rn {
-            return Ok((
-                System::Poisson(Arc::clone(&rn.system), rn.setting.spec.clone()),
-                rn.setting.x0.clone(),
-            ));
-        }
-        let setting = self.run.setting();
-        let x0 = setting.x0.to_vec();
-        if let (Some(system), Some(spec)) = (self.run.sim().custom_system(), self.run.spec()) {
-            return Ok((System::Typed(Arc::clone(system), spec.clone()), x0));
-        }
-        let body = setting.body().map_err(|e| e.to_string())?;
-        Ok((System::RigidBody(body), x0))
+        self.live().system()
     }
 
     /// The run shown: the one on ℝⁿ where a system on ℝⁿ is loaded, else
-    /// the ℝ³ run (the one place the app picks between its two runs for
-    /// the clock, the Step button and a frame's advance).
+    /// the ℝ³ run (the one place the app picks between its two runs; the
+    /// clock, the Step button, a frame's advance and every description
+    /// below ask it).
     #[must_use]
     pub fn live(&self) -> &dyn LiveRun {
         match &self.rn {
@@ -67,44 +53,21 @@ impl CasimirApp {
     /// The kind of system shown.
     #[must_use]
     pub fn shown_kind(&self) -> Kind {
-        if self.rn.is_some() {
-            Kind::Poisson
-        } else if self.run.spec().is_some() {
-            Kind::Typed
-        } else {
-            Kind::RigidBody
-        }
+        self.live().kind()
     }
 
     /// The system shown in a few words, for titles (`rigid body, case I`,
     /// `typed: H = …`, `heavy-top on R^6`).
     #[must_use]
     pub fn shown_name(&self) -> String {
-        if let Some(rn) = &self.rn {
-            let what = rn.setting.preset.unwrap_or(rn.setting.structure.as_str());
-            return format!("{what} on R^{}", rn.system.dim());
-        }
-        match self.run.spec() {
-            Some(spec) => format!("typed: H = {}, K = {}", spec.hamiltonian, spec.casimir),
-            None => format!("rigid body, case {}", self.run.setting().case.name()),
-        }
+        self.live().name()
     }
 
     /// The system shown as a file name's part (`case-I`, `custom`,
     /// `heavy-top`).
     #[must_use]
     pub fn shown_file_part(&self) -> String {
-        if let Some(rn) = &self.rn {
-            return rn
-                .setting
-                .preset
-                .unwrap_or(rn.setting.structure.as_str())
-                .to_owned();
-        }
-        match self.run.spec() {
-            Some(_) => "custom".to_owned(),
-            None => format!("case-{}", self.run.setting().case.name()),
-        }
+        self.live().file_part()
     }
 
     /// The top level of the page's `state()` for the system shown: `{ kind,
@@ -117,54 +80,7 @@ impl CasimirApp {
     /// system's `K` (null on ℝⁿ, whose kept Casimirs are `K`).
     #[must_use]
     pub fn shown_state(&self) -> serde_json::Value {
-        let kind = self.shown_kind();
-        if let Some(rn) = &self.rn {
-            let (first, now) = (&rn.samples[0], rn.current());
-            let equilibrium = rn.nearest_stable().map(|(_, e)| e.x.clone());
-            return serde_json::json!({
-                "kind": kind.name(),
-                "name": self.shown_name(),
-                "variables": rn.system.names(),
-                "t": now.t,
-                "x": now.x,
-                "H": now.h,
-                "H0": first.h,
-                "C": now.c,
-                "C0": serde_json::Value::Null,
-                "K": now.k,
-                "L": rn.lyapunov(now),
-                "equilibrium": equilibrium,
-                "case": serde_json::Value::Null,
-                "inertia": serde_json::Value::Null,
-                "integrator": rn.method.name(),
-                "error": rn.error,
-            });
-        }
-        let sim = self.run.sim();
-        let s = sim.sample();
-        let setting = sim.setting();
-        let rigid = kind == Kind::RigidBody;
-        let variables = self
-            .shown_system()
-            .map_or_else(|_| Vec::new(), |(system, _)| system.names());
-        serde_json::json!({
-            "kind": kind.name(),
-            "name": self.shown_name(),
-            "variables": variables,
-            "t": s.t,
-            "x": s.x,
-            "H": s.h,
-            "H0": sim.initial_energy(),
-            "C": s.c,
-            "C0": s.c0,
-            "K": if rigid { serde_json::Value::Null } else { serde_json::json!([s.c0]) },
-            "L": self.run.lyapunov(),
-            "equilibrium": self.run.limit(),
-            "case": if rigid { serde_json::json!(setting.case.name()) } else { serde_json::Value::Null },
-            "inertia": if rigid { serde_json::json!(setting.inertia) } else { serde_json::Value::Null },
-            "integrator": setting.method.name(),
-            "error": self.run.error,
-        })
+        self.live().state()
     }
 
     /// The page's `state()`: the system shown's `{ kind, name, variables,

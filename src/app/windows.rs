@@ -127,6 +127,22 @@ impl CasimirApp {
         });
     }
 
+    /// The body the Case III Hessian window tabulates, and the system shown
+    /// where it is not that body: the rigid body shown has its own; any
+    /// other system (typed, or on ℝⁿ with the ℝ³ run hidden) gets the
+    /// paper's, and the window names the system shown.
+    #[must_use]
+    pub fn hessian_body(&self) -> (Setting, Option<String>) {
+        let rigid = self
+            .shown_system()
+            .is_ok_and(|(system, _)| system.as_rigid_body().is_some());
+        if rigid {
+            (*self.run.setting(), None)
+        } else {
+            (Setting::paper(), Some(self.shown_name()))
+        }
+    }
+
     /// The Case III Hessian window ([`crate::ui::hessian`]). Closing it drops
     /// `window=hessian` from the link.
     pub(super) fn show_hessian(&mut self, ui: &egui::Ui) {
@@ -134,13 +150,12 @@ impl CasimirApp {
             return;
         }
         let mut open = true;
-        let setting = *self.run.setting();
-        let custom = self.run.spec().is_some();
+        let (setting, other) = self.hessian_body();
         egui::Window::new("Case III Hessian: as printed, as measured")
             .open(&mut open)
             .default_width(560.0)
             .show(ui.ctx(), |ui| {
-                crate::ui::hessian::show(ui, &setting, custom)
+                crate::ui::hessian::show(ui, &setting, other.as_deref())
             });
         if !open {
             self.hessian_open = false;

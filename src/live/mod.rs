@@ -10,11 +10,40 @@ pub mod rn_run;
 pub mod run;
 pub mod sweep_job;
 
+use std::sync::Arc;
+
+use casimir_core::unified::{Kind, System};
+
 /// What the app asks of the run it shows, whichever kind it is (the ℝ³
 /// run of the rigid body or a typed system, [`run::Run`], or the run on ℝⁿ,
-/// [`rn_run::RnRun`]): its clock, a frame's advance, one step, and the
-/// error that stopped it.
+/// [`rn_run::RnRun`]): its clock, a frame's advance, one step, the error
+/// that stopped it, and how it is described: the core's one system type
+/// (from which its kind, title and file name follow) and the top level of
+/// the page's `state()`.
 pub trait LiveRun {
+    /// The system and its start, as the core's one type.
+    ///
+    /// # Errors
+    /// The setting does not make a body (unreachable once a run exists:
+    /// its setting was validated), in the setting's words.
+    fn system(&self) -> Result<(System, Vec<f64>), String>;
+    /// Its kind.
+    fn kind(&self) -> Kind {
+        self.system().map_or(Kind::RigidBody, |(s, _)| s.kind())
+    }
+    /// The system in a few words, for titles ([`System::title`]).
+    fn name(&self) -> String {
+        self.system().map_or_else(|e| e, |(s, _)| s.title())
+    }
+    /// The system as a part of a file's name ([`System::file_part`]).
+    fn file_part(&self) -> String {
+        self.system()
+            .map_or_else(|_| "casimir".to_owned(), |(s, _)| s.file_part())
+    }
+    /// The top level of the page's `state()` for this run: `{ kind, name,
+    /// variables, t, x, H, H0, C, C0, K, L, equilibrium, case, inertia,
+    /// integrator, error }` (`crate::app::CasimirApp::shown_state`).
+    fn state(&self) -> serde_json::Value;
     /// The time reached.
     fn time(&self) -> f64;
     /// Advances by `dt` of simulated time (a failed step stops it and sets
@@ -41,6 +70,42 @@ impl LiveRun for run::Run {
     fn error(&self) -> Option<&str> {
         self.error.as_deref()
     }
+    fn system(&self) -> Result<(System, Vec<f64>), String> {
+        let setting = self.setting();
+        let x0 = setting.x0.to_vec();
+        if let (Some(system), Some(spec)) = (self.sim().custom_system(), self.spec()) {
+            return Ok((System::Typed(Arc::clone(system), spec.clone()), x0));
+        }
+        let body = setting.body().map_err(|e| e.to_string())?;
+        Ok((System::RigidBody(body), x0))
+    }
+    fn state(&self) -> serde_json::Value {
+        let sim = self.sim();
+        let s = sim.sample();
+        let system = self.system().ok().map(|(system, _)| system);
+        let body = system.as_ref().and_then(System::as_rigid_body);
+        let null = serde_json::Value::Null;
+        serde_json::json!({
+            "kind": self.kind().name(),
+            "name": self.name(),
+            "variables": system.as_ref().map_or_else(Vec::new, System::names),
+            "t": s.t,
+            "x": s.x,
+            "H": s.h,
+            "H0": sim.initial_energy(),
+            "C": s.c,
+            "C0": s.c0,
+            // The rigid body's C₀ is its own column; a typed system's K is
+            // its one kept Casimir.
+            "K": if body.is_some() { null.clone() } else { serde_json::json!([s.c0]) },
+            "L": self.lyapunov(),
+            "equilibrium": self.limit(),
+            "case": body.map_or(null.clone(), |b| serde_json::json!(b.case().name())),
+            "inertia": body.map_or(null, |b| serde_json::json!(b.inertia())),
+            "integrator": sim.setting().method.name(),
+            "error": self.error,
+        })
+    }
 }
 
 impl LiveRun for rn_run::RnRun {
@@ -55,5 +120,46 @@ impl LiveRun for rn_run::RnRun {
     }
     fn error(&self) -> Option<&str> {
         self.error.as_deref()
+    }
+    fn system(&self) -> Result<(System, Vec<f64>), String> {
+        Ok((
+            System::Poisson(Arc::clone(&self.system), self.setting.spec.clone()),
+            self.setting.x0.clone(),
+        ))
+    }
+    /// The preset's or the structure's name and the dimension
+    /// (`heavy-top on R^6`).
+    fn name(&self) -> String {
+        format!("{} on R^{}", self.file_part(), self.system.dim())
+    }
+    /// The preset's or the structure's name (`heavy-top`).
+    fn file_part(&self) -> String {
+        self.setting
+            .preset
+            .unwrap_or(self.setting.structure.as_str())
+            .to_owned()
+    }
+    fn state(&self) -> serde_json::Value {
+        let (first, now) = (&self.samples[0], self.current());
+        let equilibrium = self.nearest_stable().map(|(_, e)| e.x.clone());
+        serde_json::json!({
+            "kind": Kind::Poisson.name(),
+            "name": self.name(),
+            "variables": self.system.names(),
+            "t": now.t,
+            "x": now.x,
+            "H": now.h,
+            "H0": first.h,
+            "C": now.c,
+            // On ℝⁿ the kept Casimirs are `K`.
+            "C0": null,
+            "K": now.k,
+            "L": self.lyapunov(now),
+            "equilibrium": equilibrium,
+            "case": null,
+            "inertia": null,
+            "integrator": self.method.name(),
+            "error": self.error,
+        })
     }
 }

@@ -31,8 +31,9 @@ fn agrees(a: f64, b: f64) -> bool {
     (a - b).abs() <= 1e-6 * a.abs().max(b.abs()).max(1e-12)
 }
 
-/// Draws the window's content for `setting`.
-pub fn show(ui: &mut egui::Ui, setting: &casimir_core::Setting, is_custom: bool) {
+/// Draws the window's content for `setting`; `other` names the system
+/// shown where it is no rigid body (the paper's body is shown then).
+pub fn show(ui: &mut egui::Ui, setting: &casimir_core::Setting, other: Option<&str>) {
     let Some((t, own)) = table_for(setting) else {
         ui.label("The Case III body could not be made for these inertias.");
         return;
@@ -41,12 +42,10 @@ pub fn show(ui: &mut egui::Ui, setting: &casimir_core::Setting, is_custom: bool)
     ui.label(format!(
         "L₃ at x_e = (M₀, 0, 0), M₀ = {}, I = ({i1}, {i2}, {i3}){}",
         t.m0,
-        if own {
-            ""
-        } else if is_custom {
-            " — the paper's body (the run is a custom system)"
-        } else {
-            " — the paper's body (the run is not Case III)"
+        match (own, other) {
+            (true, _) => String::new(),
+            (false, Some(name)) => format!(" — the paper's body (the system shown is {name})"),
+            (false, None) => " — the paper's body (the run is not Case III)".to_owned(),
         }
     ));
     let red = Color32::from_rgb(200, 40, 40);

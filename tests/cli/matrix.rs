@@ -300,6 +300,11 @@ fn the_app_shows_every_kind_through_one_description() {
             "{}: {s}",
             kind.name
         );
+        // The Hessian window tabulates the rigid body shown, and names any
+        // other system shown (never a hidden ℝ³ run's body).
+        let (_, other) = app.hessian_body();
+        let expected = (kind.name != "rigid body").then(|| kind.shown.to_owned());
+        assert_eq!(other, expected, "{}", kind.name);
         let measured = app
             .precision
             .measured()

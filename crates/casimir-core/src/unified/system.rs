@@ -143,6 +143,43 @@ impl System {
         }
     }
 
+    /// The system in a few words, for titles: `rigid body, case I`,
+    /// `typed: H = …, K = …`, `H = … on x1, …, xn` (a door that knows a
+    /// preset's name says that instead, as the app's `heavy-top on R^6`).
+    #[must_use]
+    pub fn title(&self) -> String {
+        match self {
+            Self::RigidBody(b) => format!("rigid body, case {}", b.case().name()),
+            Self::Typed(_, spec) => {
+                format!("typed: H = {}, K = {}", spec.hamiltonian, spec.casimir)
+            }
+            Self::Poisson(s, spec) => {
+                format!("H = {} on {}", spec.hamiltonian, s.names().join(", "))
+            }
+        }
+    }
+
+    /// The system as a part of a file's name: `case-I`, `custom` (a typed
+    /// system), `rn` (a door that knows a preset's name uses that instead).
+    #[must_use]
+    pub fn file_part(&self) -> String {
+        match self {
+            Self::RigidBody(b) => format!("case-{}", b.case().name()),
+            Self::Typed(..) => "custom".to_owned(),
+            Self::Poisson(..) => "rn".to_owned(),
+        }
+    }
+
+    /// The rigid body, where the system is one (its case and inertias;
+    /// what has a Case III Hessian).
+    #[must_use]
+    pub fn as_rigid_body(&self) -> Option<&RigidBody> {
+        match self {
+            Self::RigidBody(b) => Some(b),
+            _ => None,
+        }
+    }
+
     /// The dissipation gain `k`.
     #[must_use]
     pub fn gain(&self) -> f64 {
