@@ -39,53 +39,15 @@ impl CasimirApp {
         let interactive = self.clock == Clock::Wall;
         let gpu = render_state
             .is_some_and(|rs| crate::render::cloud::supports_compute(&rs.adapter, &rs.device));
-        if let Some(rn) = &self.rn {
-            // Drawn in the first view's coordinates (which the GPU's kernel
-            // writes into its particles).
-            let shown = self
-                .rn_triples()
-                .first()
-                .map_or([Some(0), Some(1), Some(2)], |t| t.coords);
-            let made = crate::cloud::Cloud::rn(
-                &rn.system,
-                &rn.setting.x0,
-                &rn.critical,
-                request,
-                (gpu, shown),
-                interactive,
-            );
-            match made {
-                Ok(cloud) => self.cloud = Some(cloud),
-                Err(e) => self.cloud_error = Some(e),
-            }
-            return;
-        }
-        if let Some(system) = self.run.sim().custom_system() {
-            // Its targets are the level's stable equilibria: wait for them.
-            let Some(equilibria) = &self.levels.equilibria else {
-                return;
-            };
-            let targets: Vec<[f64; 3]> = equilibria
-                .iter()
-                .filter(|e| e.stability == casimir_core::custom::Stability::Asymptotic)
-                .map(|e| e.x)
-                .collect();
-            match crate::cloud::Cloud::custom(
-                self.run.setting(),
-                system,
-                &targets,
-                request,
-                gpu,
-                interactive,
-            ) {
-                Ok(cloud) => self.cloud = Some(cloud),
-                Err(e) => self.cloud_error = Some(e),
-            }
-            return;
-        }
-        match crate::cloud::Cloud::new(self.run.setting(), request, gpu, interactive) {
-            Ok(cloud) => self.cloud = Some(cloud),
-            Err(e) => self.cloud_error = Some(e),
+        match self
+            .shown_run()
+            .cloud(&self.levels, request, gpu, interactive)
+        {
+            Some(Ok(cloud)) => self.cloud = Some(cloud),
+            Some(Err(e)) => self.cloud_error = Some(e),
+            // A typed system's targets are its level's stable equilibria:
+            // it waits for them.
+            None => {}
         }
     }
 

@@ -33,25 +33,9 @@ impl CasimirApp {
                 Ok((name, bytes)) => self.deliver(name, kind, bytes),
                 Err(e) => self.export_message = Some(format!("export failed: {e}")),
             },
-            Kind::Csv | Kind::Json if self.rn.is_some() => {
-                let done = self
-                    .rn
-                    .as_ref()
-                    .map(|rn| crate::export::rn_trajectory(rn, kind, self.edit.raw.sampling));
-                match done {
-                    Some(Ok((name, bytes))) => self.deliver(name, kind, bytes),
-                    Some(Err(e)) => self.export_message = Some(format!("export failed: {e}")),
-                    None => {}
-                }
-            }
             Kind::Csv | Kind::Json => {
-                let sampling = self.edit.raw.sampling;
-                match crate::export::trajectory(&self.run, kind, sampling) {
-                    Ok(bytes) => self.deliver(
-                        crate::export::sampled_file_name(&self.run, kind, sampling),
-                        kind,
-                        bytes,
-                    ),
+                match self.shown_run().trajectory(kind, self.edit.raw.sampling) {
+                    Ok((name, bytes)) => self.deliver(name, kind, bytes),
                     Err(e) => self.export_message = Some(format!("export failed: {e}")),
                 }
             }

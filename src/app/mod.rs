@@ -10,6 +10,7 @@
 mod area3d;
 mod exports;
 mod fate_maps;
+mod kinds;
 mod shown;
 mod state;
 mod windows;
@@ -646,10 +647,7 @@ impl CasimirApp {
             egui::Panel::bottom("plots")
                 .resizable(false)
                 .exact_size(plot_height)
-                .show(ui, |ui| match &self.rn {
-                    Some(rn) => crate::ui::plots::show_rn(ui, rn),
-                    None => crate::ui::plots::show(ui, &self.run),
-                });
+                .show(ui, |ui| self.shown_run().plots(ui));
         }
         egui::CentralPanel::no_frame().show(ui, |ui| self.show_3d(ui, render_state));
         self.show_precision(ui);

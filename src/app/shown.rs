@@ -24,16 +24,12 @@ impl CasimirApp {
         self.live().system()
     }
 
-    /// The run shown: the one on ℝⁿ where a system on ℝⁿ is loaded, else
-    /// the ℝ³ run (the one place the app picks between its two runs; the
+    /// The run shown as every run answers ([`CasimirApp::shown_run`]: the
     /// clock, the Step button, a frame's advance and every description
     /// below ask it).
     #[must_use]
     pub fn live(&self) -> &dyn LiveRun {
-        match &self.rn {
-            Some(rn) => rn,
-            None => &self.run,
-        }
+        self.shown_run()
     }
 
     /// [`CasimirApp::live`], to advance.

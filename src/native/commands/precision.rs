@@ -105,13 +105,9 @@ pub(crate) fn precision(args: &PrecisionArgs) -> Result<(), CliError> {
     })?;
     if let Some(path) = &args.out {
         let points: Vec<_> = rows.iter().map(|r| r.point).collect();
-        let what = match &system {
-            System::Typed(f, _) => format!("H = {}, K = {}", f.sources()[0], f.sources()[1]),
-            System::Poisson(s, _) => format!("H = {} on {}", s.sources()[0], s.names().join(", ")),
-            System::RigidBody(_) => format!("case {}", setting.case),
-        };
         let title = format!(
-            "work–precision, {what} to t = {}: error against {against}",
+            "work–precision, {} to t = {}: error against {against}",
+            system.title(),
             args.t_end
         );
         draw_diagram(args, path, &points, &title)?;
