@@ -1,7 +1,9 @@
 //! What differs between the two runs the app can show, the ℝ³ run (the
 //! rigid body or a typed system, [`Run`]) and the run on ℝⁿ ([`RnRun`]),
 //! behind one trait the frame asks ([`ShownRun`]): the cloud made for it,
-//! its trajectory export and its plots, on top of what every run answers
+//! its trajectory export, its plots and its fate map (a frame's work on it,
+//! the page's `state().fate_map`, the fates CSV; each kind's map is one of
+//! [`FateMaps`], kept by the app), on top of what every run answers
 //! ([`LiveRun`]: the clock, the step, its description). The app picks the
 //! run in one place ([`CasimirApp::shown_run`]); the frame, the exports and
 //! the plots ask that choice instead of branching on the kind.
@@ -39,6 +41,47 @@ pub trait ShownRun: LiveRun {
     fn trajectory(&self, kind: Kind, sampling: Sampling) -> Result<(String, Vec<u8>), String>;
     /// The plots under the views.
     fn plots(&self, ui: &mut egui::Ui);
+    /// Works on this run's fate map for a frame of `frame_s` seconds (on
+    /// the GPU through `gpu` where the map has a GPU path); whether it
+    /// worked (a repaint is then due).
+    fn step_fates(
+        &self,
+        maps: FateMaps<'_>,
+        frame_s: f64,
+        gpu: Option<&egui_wgpu::RenderState>,
+    ) -> bool;
+    /// The page's `state().fate_map` of this run's map, without `shown`
+    /// ([`CasimirApp::fate_map_state`] documents each kind's fields).
+    fn fates_state(&self, app: &CasimirApp) -> serde_json::Value;
+    /// This run's map's finished level as the fates CSV, as `casimir fate
+    /// --grid` writes it for the kind.
+    ///
+    /// # Errors
+    /// No level is finished yet: what to tick, in the panel's words.
+    fn fates_csv(&self, app: &CasimirApp) -> Result<Vec<u8>, String>;
+}
+
+/// The app's fate maps, one a kind, lent to [`ShownRun::step_fates`] (the
+/// run picks its own).
+pub struct FateMaps<'a> {
+    /// The rigid body's, on its ellipsoid.
+    pub rigid: &'a mut crate::cloud::fate_map::FateMapJob,
+    /// A typed system's, on its level.
+    pub typed: &'a mut crate::custom::fate_map::TypedFateMap,
+    /// A system on ℝⁿ's, on a slice of its level.
+    pub rn: &'a mut crate::rn::fate_map::RnFateMap,
+    /// The slice's axes.
+    pub axes: (usize, usize),
+}
+
+/// What to tick where no level of a map is finished.
+fn none_yet(tick: &str) -> String {
+    format!("no fate map yet (tick \"{tick}\" and let it finish a level)")
+}
+
+/// A frame's CPU budget for a fate map stepped on the CPU between frames.
+fn frame_budget(floor_s: f64, frame_s: f64) -> f64 {
+    floor_s.max(crate::cloud::CPU_FRAME_SHARE * frame_s.min(1.0))
 }
 
 impl ShownRun for Run {
@@ -78,6 +121,87 @@ impl ShownRun for Run {
     fn plots(&self, ui: &mut egui::Ui) {
         crate::ui::plots::show(ui, self);
     }
+    fn step_fates(
+        &self,
+        maps: FateMaps<'_>,
+        frame_s: f64,
+        gpu: Option<&egui_wgpu::RenderState>,
+    ) -> bool {
+        let setting = self.setting();
+        if let Some(system) = self.sim().custom_system() {
+            if !maps.typed.needs_work(system, &setting.x0) {
+                return false;
+            }
+            let budget = frame_budget(crate::custom::fate_map::FRAME_BUDGET_S, frame_s);
+            maps.typed.step(system, &setting.x0, budget);
+            return true;
+        }
+        if maps.rigid.finished() {
+            return false;
+        }
+        // Where the device computes, the GPU path; else the CPU's slice
+        // (`fate_map::cpu_budget`).
+        match gpu.filter(|rs| crate::render::cloud::supports_compute(&rs.adapter, &rs.device)) {
+            Some(rs) => maps.rigid.step_gpu(setting, &rs.device, &rs.queue, frame_s),
+            None => maps
+                .rigid
+                .step(setting, crate::cloud::fate_map::cpu_budget(frame_s)),
+        }
+        true
+    }
+    fn fates_state(&self, app: &CasimirApp) -> serde_json::Value {
+        if self.sim().custom_system().is_some() {
+            let typed = &app.typed_fates;
+            return serde_json::json!({
+                "typed": true,
+                "done": typed.done.as_ref().map(|d| [d.size.0, d.size.1]),
+                "counts": typed.done.as_ref().map(|d| d.counts),
+                "computing": typed.progress().map(|((r, c), _)| [r, c]),
+                "finished": typed.finished(),
+            });
+        }
+        let job = &app.fate_map;
+        let (computing, progress) = match job.progress() {
+            Some(((r, c), (done, total))) => {
+                (serde_json::json!([r, c]), serde_json::json!([done, total]))
+            }
+            None => (serde_json::Value::Null, serde_json::Value::Null),
+        };
+        serde_json::json!({
+            "done": job.done.as_ref().map(|d| [d.grid.rows, d.grid.cols]),
+            "computing": computing,
+            "progress": progress,
+            "finished": job.finished(),
+            "stopped": job.stopped,
+            "path": job.path(),
+            "gpu_error": job.gpu_error,
+            "certified": job.certified_state(),
+        })
+    }
+    fn fates_csv(&self, app: &CasimirApp) -> Result<Vec<u8>, String> {
+        let mut bytes = Vec::new();
+        let written = if self.sim().custom_system().is_some() {
+            let level = app
+                .typed_fates
+                .done
+                .as_ref()
+                .ok_or_else(|| none_yet("fate map on the level"))?;
+            crate::custom::fate_map::write_grid_csv(
+                &mut bytes,
+                level.size.1,
+                &level.cells,
+                &level.equilibria,
+            )
+        } else {
+            let (_, cols, outcomes) = app
+                .fate_map
+                .outcomes_done()
+                .ok_or_else(|| none_yet("fate map on the ellipsoid"))?;
+            crate::export::write_grid_csv(&mut bytes, cols, &outcomes)
+        };
+        written.map_err(|e| e.to_string())?;
+        Ok(bytes)
+    }
 }
 
 impl ShownRun for RnRun {
@@ -112,16 +236,90 @@ impl ShownRun for RnRun {
     fn plots(&self, ui: &mut egui::Ui) {
         crate::ui::plots::show_rn(ui, self);
     }
+    fn step_fates(
+        &self,
+        maps: FateMaps<'_>,
+        frame_s: f64,
+        _: Option<&egui_wgpu::RenderState>,
+    ) -> bool {
+        let x0 = &self.setting.x0;
+        if !maps.rn.needs_work(&self.system, x0, maps.axes) {
+            return false;
+        }
+        let budget = frame_budget(crate::rn::fate_map::FRAME_BUDGET_S, frame_s);
+        maps.rn.step(&self.system, x0, maps.axes, budget);
+        true
+    }
+    fn fates_state(&self, app: &CasimirApp) -> serde_json::Value {
+        let mut state = app.rn_fates.state();
+        state["finished"] = serde_json::json!(app.rn_fates.finished());
+        state["certified"] = app
+            .rn_slice
+            .certified
+            .hoods()
+            .iter()
+            .map(|h| {
+                serde_json::json!({
+                    "fate": h.label,
+                    "casimir_bound": h.casimir_bound.is_finite().then_some(h.casimir_bound),
+                    "through": h.through,
+                    "cells": h.count(),
+                    "cells_on_level": h.on_level(),
+                    "cut": h.cut,
+                })
+            })
+            .collect();
+        state
+    }
+    fn fates_csv(&self, app: &CasimirApp) -> Result<Vec<u8>, String> {
+        let (table, _) = app
+            .rn_fates
+            .done
+            .as_ref()
+            .ok_or_else(|| none_yet("fate map on a slice"))?;
+        let mut bytes = Vec::new();
+        crate::rn::fate_map::write_csv(&mut bytes, table).map_err(|e| e.to_string())?;
+        Ok(bytes)
+    }
+}
+
+/// The run shown of the app's two: the one on ℝⁿ where a system on ℝⁿ is
+/// loaded, else the ℝ³ run. The one place the app picks between them (a
+/// function of the two fields, so that the fate maps beside them can be
+/// lent while it is held).
+fn pick<'a>(run: &'a Run, rn: Option<&'a RnRun>) -> &'a dyn ShownRun {
+    match rn {
+        Some(rn) => rn,
+        None => run,
+    }
 }
 
 impl CasimirApp {
-    /// The run shown: the one on ℝⁿ where a system on ℝⁿ is loaded, else
-    /// the ℝ³ run. The one place the app picks between its two runs.
+    /// The run shown ([`pick`]).
     #[must_use]
     pub fn shown_run(&self) -> &dyn ShownRun {
-        match &self.rn {
-            Some(rn) => rn,
-            None => &self.run,
+        pick(&self.run, self.rn.as_ref())
+    }
+
+    /// Works on the fate map of the run shown for a frame's slice, while
+    /// the map is shown.
+    pub(super) fn step_fate_maps(
+        &mut self,
+        ui: &egui::Ui,
+        render_state: Option<&egui_wgpu::RenderState>,
+    ) {
+        if !self.options.fate_map {
+            return;
+        }
+        let maps = FateMaps {
+            rigid: &mut self.fate_map,
+            typed: &mut self.typed_fates,
+            rn: &mut self.rn_fates,
+            axes: self.rn_slice.axes(),
+        };
+        let frame_s = f64::from(ui.input(|i| i.unstable_dt));
+        if pick(&self.run, self.rn.as_ref()).step_fates(maps, frame_s, render_state) {
+            ui.ctx().request_repaint();
         }
     }
 }

@@ -152,57 +152,9 @@ impl CasimirApp {
     /// the window has been drawn).
     #[must_use]
     pub fn fate_map_state(&self) -> serde_json::Value {
-        if self.rn.is_some() {
-            let mut state = self.rn_fates.state();
-            state["shown"] = serde_json::json!(self.options.fate_map);
-            state["finished"] = serde_json::json!(self.rn_fates.finished());
-            state["certified"] = self
-                .rn_slice
-                .certified
-                .hoods()
-                .iter()
-                .map(|h| {
-                    serde_json::json!({
-                        "fate": h.label,
-                        "casimir_bound": h.casimir_bound.is_finite().then_some(h.casimir_bound),
-                        "through": h.through,
-                        "cells": h.count(),
-                        "cells_on_level": h.on_level(),
-                        "cut": h.cut,
-                    })
-                })
-                .collect();
-            return state;
-        }
-        if self.run.sim().custom_system().is_some() {
-            let typed = &self.typed_fates;
-            return serde_json::json!({
-                "shown": self.options.fate_map,
-                "typed": true,
-                "done": typed.done.as_ref().map(|d| [d.size.0, d.size.1]),
-                "counts": typed.done.as_ref().map(|d| d.counts),
-                "computing": typed.progress().map(|((r, c), _)| [r, c]),
-                "finished": typed.finished(),
-            });
-        }
-        let job = &self.fate_map;
-        let (computing, progress) = match job.progress() {
-            Some(((r, c), (done, total))) => {
-                (serde_json::json!([r, c]), serde_json::json!([done, total]))
-            }
-            None => (serde_json::Value::Null, serde_json::Value::Null),
-        };
-        serde_json::json!({
-            "shown": self.options.fate_map,
-            "done": job.done.as_ref().map(|d| [d.grid.rows, d.grid.cols]),
-            "computing": computing,
-            "progress": progress,
-            "finished": job.finished(),
-            "stopped": job.stopped,
-            "path": job.path(),
-            "gpu_error": job.gpu_error,
-            "certified": job.certified_state(),
-        })
+        let mut state = self.shown_run().fates_state(self);
+        state["shown"] = serde_json::json!(self.options.fate_map);
+        state
     }
 
     /// The page's `state().camera`: the momentum view's `{ yaw, pitch,

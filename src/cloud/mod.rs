@@ -473,10 +473,11 @@ fn cap_to_budget(per_particle: f64, n: usize, floor: usize) -> (Option<usize>, u
 
 /// The measured seconds per particle-step of a cloud of formulas (typed or
 /// on ℝⁿ; `make(n)` makes one of `n` particles), and `n` capped by
-/// [`cap_to_budget`] (with the N asked for where it was capped). Timed as
-/// the rigid body's kernel is ([`calibrate`]): in the browser after
+/// [`cap_to_budget`] (with the N asked for where it was capped). Timed
+/// with [`calibrate`]'s two precautions: in the browser after
 /// [`WARM_UP_S`] of short calls, so that the optimised code is the one
-/// timed; the faster of two probes of 64 particles.
+/// timed, and the faster of two probes (here 64 particles for one sample
+/// each, a formula being slower than the rigid body's 1024 for two).
 fn cap_formula<P: FormulaCloud>(
     make: impl Fn(usize) -> P,
     n: usize,

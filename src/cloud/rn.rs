@@ -110,10 +110,11 @@ impl FormulaCloud for RnCloud {
     }
 }
 
-/// Why a cloud on ℝⁿ never takes the GPU path.
 impl Cloud {
     /// A cloud of the system on ℝⁿ `system` around `x0`, heading for the
-    /// stable critical points of `critical` (module docs); on the CPU,
+    /// stable critical points of `critical` (module docs): on the GPU where
+    /// `gpu` (the adapter computes), the request allows and the formulas
+    /// compile to WGSL (drawn in the coordinates `shown`), else on the CPU,
     /// where `interactive` caps N to this machine's speed.
     ///
     /// # Errors

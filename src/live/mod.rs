@@ -82,12 +82,13 @@ impl LiveRun for run::Run {
     fn state(&self) -> serde_json::Value {
         let sim = self.sim();
         let s = sim.sample();
+        // Built once: for the rigid body each build validates the setting.
         let system = self.system().ok().map(|(system, _)| system);
         let body = system.as_ref().and_then(System::as_rigid_body);
         let null = serde_json::Value::Null;
         serde_json::json!({
-            "kind": self.kind().name(),
-            "name": self.name(),
+            "kind": system.as_ref().map_or(Kind::RigidBody, System::kind).name(),
+            "name": system.as_ref().map_or_else(|| self.name(), System::title),
             "variables": system.as_ref().map_or_else(Vec::new, System::names),
             "t": s.t,
             "x": s.x,

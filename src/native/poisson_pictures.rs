@@ -90,6 +90,8 @@ pub struct Shot<'a> {
     pub out: &'a std::path::Path,
     /// The graphics API.
     pub backend: crate::native::headless::Backend,
+    /// `--limits`: the adapter's own, or the page's WebGL2 (no compute).
+    pub limits: crate::native::headless::DeviceLimits,
     /// `--ui`: the whole app, with these fields (the integrator's and the
     /// gain) beside the system.
     pub ui: Option<crate::setting::params::RawSetting>,
@@ -124,7 +126,7 @@ fn screenshot_ui(
         cloud: shot.cloud,
         ..raw.clone()
     };
-    let gpu = crate::native::gpu::Gpu::open(shot.backend, |_| {})?;
+    let gpu = crate::native::gpu::Gpu::open(shot.backend, |l| shot.limits.apply(l))?;
     let image = crate::native::headless::screenshot_rn_app(&gpu, raw, shot.t, shot.size)?;
     image
         .save(shot.out)
@@ -225,6 +227,9 @@ fn rn_cloud(
     )
     .map_err(usage)?;
     if let (true, Some(why)) = (wants_gpu, &cloud.gpu_refused) {
+        // The cloud's own reason ends in what the app does (the CPU path);
+        // the command refuses instead.
+        let why = why.trim_end_matches(": the cloud runs on the CPU");
         return Err(usage(format!("--device gpu: {why}; use --device cpu")));
     }
     Ok(Some(cloud))
@@ -259,7 +264,7 @@ pub fn screenshot(chosen: &Chosen, shot: &Shot<'_>) -> Result<(), CliError> {
     }
     let Level { critical, .. } = level(chosen);
     let triples = crate::scene::poisson::triples(&chosen.structure, s.names(), asked);
-    let gpu = crate::native::gpu::Gpu::open(shot.backend, |_| {})?;
+    let gpu = crate::native::gpu::Gpu::open(shot.backend, |l| shot.limits.apply(l))?;
     let top = chosen.structure == "se3" && asked.is_none() && triples.len() == 2;
     let attitudes = if top {
         casimir_core::top_attitude::of_samples(s, &run.rows, None).rotations
@@ -296,6 +301,13 @@ pub fn screenshot(chosen: &Chosen, shot: &Shot<'_>) -> Result<(), CliError> {
             }
         }
         let image = frame.render(&gpu, &mut renderer, cloud.as_mut())?;
+        if on_gpu && let Some(cloud) = &mut cloud {
+            // A read-back is taken as soon as it lands: one left waiting
+            // would hold back every later copy, the last frame's too.
+            if let Some((id, t, stats)) = renderer.take_cloud_stats() {
+                cloud.receive(id, t, &stats);
+            }
+        }
         let path = match shot.frames {
             Some(_) => shot.out.join(format!("frame-{i:04}.png")),
             None => shot.out.to_path_buf(),

@@ -277,6 +277,9 @@ fn the_app_shows_every_kind_through_one_description() {
     for kind in &KINDS {
         let ctx = egui::Context::default();
         let mut app = casimir::app::CasimirApp::paper();
+        // A Case III body first: with a system on ℝⁿ loaded after it, it is
+        // the hidden ℝ³ run, which no window may measure.
+        app.load_hash("#case=III");
         app.load_hash(&format!("{}&window=precision&fates=on", kind.hash));
         app.clock = casimir::app::Clock::Fixed(0.05);
         frames(&mut app, &ctx, 4);
@@ -302,9 +305,16 @@ fn the_app_shows_every_kind_through_one_description() {
         );
         // The Hessian window tabulates the rigid body shown, and names any
         // other system shown (never a hidden ℝ³ run's body).
-        let (_, other) = app.hessian_body();
-        let expected = (kind.name != "rigid body").then(|| kind.shown.to_owned());
+        let (body, other) = app.hessian_body();
+        let rigid = kind.name == "rigid body";
+        let expected = (!rigid).then(|| kind.shown.to_owned());
         assert_eq!(other, expected, "{}", kind.name);
+        let want = if rigid {
+            *app.run.setting()
+        } else {
+            casimir_core::Setting::paper()
+        };
+        assert_eq!(body, want, "{}", kind.name);
         let measured = app
             .precision
             .measured()

@@ -143,6 +143,53 @@ fn screenshot_on_rn_runs_the_cloud_on_the_gpu_as_on_the_cpu() {
     );
 }
 
+/// `screenshot --frames --cloud --device gpu` on ℝⁿ: the report is of the
+/// last frame, as the single picture at its time reports it.
+#[test]
+#[ignore = "needs a GPU adapter (lavapipe); run by scripts/check.sh"]
+fn screenshot_frames_on_rn_report_the_last_frame_s_gpu_cloud() {
+    let dir = std::env::temp_dir();
+    // A sequence's report is of its last frame, t = 2 + 7·2 = 16, as the
+    // single picture's at t = 16 (every read-back taken as it lands: one
+    // left waiting held back the last frame's); at t = 16 the shares still
+    // move, so a frame's stale counts show.
+    let gpu_at = |extra: &[&str], out: &std::path::Path| {
+        let mut args = vec![
+            "screenshot",
+            "--preset",
+            "heavy-top",
+            "--cloud",
+            "500",
+            "--device",
+            "gpu",
+            "--size",
+            "320x180",
+            "--out",
+            out.to_str().unwrap(),
+        ];
+        args.extend_from_slice(extra);
+        let out = casimir(&args);
+        let err = String::from_utf8_lossy(&out.stderr).into_owned();
+        assert!(out.status.success(), "{err}");
+        err
+    };
+    let frames = dir.join(format!("casimir-rn-gpu-frames-{}", std::process::id()));
+    let single = dir.join(format!("casimir-rn-gpu-16-{}.png", std::process::id()));
+    let seq_err = gpu_at(&["--t", "2", "--frames", "8", "--every", "2"], &frames);
+    let one_err = gpu_at(&["--t", "16"], &single);
+    let _ = (
+        std::fs::remove_dir_all(&frames),
+        std::fs::remove_file(&single),
+    );
+    let line = |err: &str| {
+        err.lines()
+            .find(|l| l.contains("the cloud, 500"))
+            .map(str::to_owned)
+    };
+    assert!(seq_err.contains("at t = 16:"), "{seq_err}");
+    assert_eq!(line(&seq_err), line(&one_err), "{seq_err}\n{one_err}");
+}
+
 /// `fate --grid` on ℝⁿ certifies each Staude rotation's neighbourhood
 /// (Theorem 3.4) on the slice through it: bounded by the saddles' `C`,
 /// a part of the slice's cells, and every certified cell's start followed

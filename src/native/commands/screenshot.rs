@@ -96,6 +96,7 @@ pub(crate) fn screenshot(args: &ScreenshotArgs) -> Result<(), CliError> {
                 coords: args.coords.as_deref(),
                 out: &args.out,
                 backend: args.backend,
+                limits: args.limits,
                 ui: args.ui.then(|| args.setting.raw()),
                 cloud: crate::cloud::CloudRequest {
                     n: args.cloud,

@@ -420,7 +420,7 @@ mod tests {
         }
         // A state that blows up stops where it was, in a block as alone:
         // everywhere at once (`∇H` is infinite at the start), and in `z`
-        // alone (free, `ż = −2x·e^(x²)` ≈ −1.5·10³⁰⁸ is finite, RK4's
+        // alone (free, `ż = −2x·e^(x²)` ≈ −1.0·10³⁰⁸ is finite, RK4's
         // `2(k₂ + k₃)` is not).
         for (h, k, start, gain) in [
             ("exp(exp(x^2))", "y", [2.5, 0.1, 0.2], 1.0),

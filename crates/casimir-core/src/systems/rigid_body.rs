@@ -476,12 +476,12 @@ impl RigidBody {
 }
 
 impl VectorField<3> for RigidBody {
-    #[inline]
     /// `c + g·(c × ω)` with `c = x × ω` and `g = k·φ′(C₀)`: the torque
     /// `g·G∇C₀ = g·(ω(ω·x) − |ω|²x)` is `g·(c × ω)` (as the SIMD ensemble
     /// kernel writes it), two cross products where the dot products took
     /// more; the typed field's quadratic path is the same sum in the same
     /// order, so the rigid body typed rounds as this one.
+    #[inline]
     fn eval(&self, x: &Vector<3>) -> Vector<3> {
         let (ka, kb) = self.torque_coefficients;
         let omega = self.angular_velocity(x);

@@ -245,6 +245,41 @@ mod tests {
         }
     }
 
+    /// The rigid body typed as formulas rounds as the built-in body: the
+    /// same operations in the same order (the coefficients `2·(1/8)`,
+    /// `2·fl(1/3)`, `2·(1/2)` are the built-in's `1/Iᵢ` exactly), so the
+    /// field agrees to the bit, in the scalar field and in every lane of a
+    /// block.
+    #[test]
+    fn the_rigid_body_typed_is_the_built_in_body_to_the_bit() {
+        use crate::systems::case::Case;
+        use crate::systems::rigid_body::RigidBody;
+        let typed = SystemSpec {
+            hamiltonian: "x^2/8 + y^2/3 + z^2/2".into(),
+            casimir: "(x^2 + y^2 + z^2)/2".into(),
+            phi: "c".into(),
+            parameters: vec![],
+        }
+        .compile(1.0)
+        .expect("compiles");
+        let body = RigidBody::new([4.0, 1.5, 1.0], Case::I, 1.0).expect("a body");
+        let x: [FieldLanes; 3] = std::array::from_fn(|i| {
+            std::array::from_fn(|l| ((l * 7 + i * 3) % 11) as f64 / 5.5 - 1.0 + 0.013 * l as f64)
+        });
+        let mut out = [[0.0; FIELD_LANES]; 3];
+        typed.eval_block(&x, &mut BlockScratch::default(), &mut out);
+        for l in 0..FIELD_LANES {
+            let p = [x[0][l], x[1][l], x[2][l]];
+            let want = body.eval(&p).map(f64::to_bits);
+            assert_eq!(typed.eval(&p).map(f64::to_bits), want, "at {p:?}");
+            assert_eq!(
+                [out[0][l], out[1][l], out[2][l]].map(f64::to_bits),
+                want,
+                "lane {l}"
+            );
+        }
+    }
+
     #[test]
     fn every_preset_s_block_field_is_its_scalar_field() {
         for p in PRESETS {
