@@ -295,7 +295,8 @@ fn pick<'a>(run: &'a Run, rn: Option<&'a RnRun>) -> &'a dyn ShownRun {
 }
 
 impl CasimirApp {
-    /// The run shown ([`pick`]).
+    /// The run shown: the one on ℝⁿ where a system on ℝⁿ is loaded, else
+    /// the ℝ³ run (the one place the app picks between them).
     #[must_use]
     pub fn shown_run(&self) -> &dyn ShownRun {
         pick(&self.run, self.rn.as_ref())
