@@ -4,28 +4,7 @@
 
 use super::*;
 
-/// How the 3D area is divided between the momentum view and the body's
-/// (the coordinate of the line between them, in points).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub(super) enum Split {
-    /// The momentum view alone (a typed system, a phone).
-    One,
-    /// Side by side: the momentum view left of `x`.
-    Columns(f32),
-    /// Stacked: the momentum view above `y`.
-    Rows(f32),
-}
-
-impl Split {
-    /// Whether the point `p` is over the momentum view.
-    fn in_momentum(self, p: egui::Pos2) -> bool {
-        match self {
-            Self::One => true,
-            Self::Columns(x) => p.x < x,
-            Self::Rows(y) => p.y < y,
-        }
-    }
-}
+use super::views::Split;
 
 impl CasimirApp {
     /// Makes the requested cloud if there is none: on the GPU where the
@@ -111,160 +90,35 @@ impl CasimirApp {
         }
     }
 
-    /// Puts the fate map (when shown and ready) and the cloud into the
-    /// momentum view just built.
-    pub(super) fn add_fate_map_and_cloud(&mut self, ppp: f32) {
-        if self.options.fate_map
-            && self.run.spec().is_none()
-            && let Some(map) = &self.fate_map.done
-        {
-            scene::attach_fate_map(&mut self.momentum, &self.run, &map.fates, map.id);
-        }
-        if self.options.fate_map
-            && self.run.sim().custom_system().is_some()
-            && let Some(energy) = &self.levels.energy
-        {
-            let scale = scene::momentum_scale(&self.run) as f32;
-            self.typed_fates.attach(&mut self.momentum, energy, scale);
-        }
-        if let Some(cloud) = &mut self.cloud {
-            let size_px = crate::cloud::sprite_size(cloud.len()) * ppp;
-            self.momentum.cloud =
-                Some(cloud.draw(scene::momentum_scale(&self.run) as f32, size_px));
-        }
-    }
-
     /// Fills the views for a target of `size` pixels at `ppp` pixels per
-    /// point; returns their rectangles, one per view in the order
+    /// point, as the run shown draws itself ([`super::views::ShownScene`]);
+    /// returns their rectangles, one per view in the order
     /// [`CasimirApp::views`] pairs them (momentum, body, third).
     pub(super) fn build_views(
         &mut self,
         size: (u32, u32),
         ppp: f32,
         split: Split,
-        custom: bool,
     ) -> Vec<ViewRect> {
         self.options.pixels_per_point = ppp;
-        let full = split == Split::One;
         let (left, right) = match split {
             Split::One => (ViewRect::full(size), ViewRect::full((0, 0))),
             Split::Columns(_) => scene::layout(ViewRect::full(size)),
             Split::Rows(_) => scene::stacked(ViewRect::full(size)),
         };
-        if self.rn.is_some() {
-            return self.build_rn_views(left, right, split, ppp);
-        }
-        if custom {
-            crate::custom::scene::custom_view(
-                &mut self.momentum,
-                &self.run,
-                &self.levels,
-                &self.momentum_camera,
-                left,
-                &self.options,
-            );
-            self.body.clear();
-        } else {
-            scene::momentum_view(
-                &mut self.momentum,
-                &self.run,
-                &self.momentum_camera,
-                left,
-                &self.options,
-            );
-            if full {
-                self.body.clear();
-            } else {
-                scene::body_view(
-                    &mut self.body,
-                    &self.run,
-                    &self.body_camera,
-                    right,
-                    &self.options,
-                );
-            }
-        }
-        self.add_fate_map_and_cloud(ppp);
-        if full { vec![left] } else { vec![left, right] }
-    }
-
-    /// The views of the run on ℝⁿ: a top on its pivot beside its Π and Γ
-    /// (the top in the first view, the other two sharing the body's camera
-    /// in the second area); else the structure's one or two triples.
-    fn build_rn_views(
-        &mut self,
-        left: ViewRect,
-        right: ViewRect,
-        split: Split,
-        ppp: f32,
-    ) -> Vec<ViewRect> {
-        let Some(rn) = &self.rn else {
-            return Vec::new();
+        let scene = super::views::Scene {
+            momentum: &mut self.momentum,
+            body: &mut self.body,
+            third: &mut self.third,
+            cloud: self.cloud.as_mut(),
+            momentum_camera: &self.momentum_camera,
+            body_camera: &self.body_camera,
+            options: &self.options,
+            levels: &self.levels,
+            fate_map: &self.fate_map,
+            typed_fates: &mut self.typed_fates,
         };
-        let triples = self.rn_triples();
-        let shown = rn.shown();
-        let full = split == Split::One;
-        if rn.is_top() && !full && triples.len() == 2 {
-            let (upper, lower) = scene::poisson::halves(right, matches!(split, Split::Rows(_)));
-            scene::poisson::top_view(
-                &mut self.momentum,
-                shown,
-                rn.shown_attitudes(),
-                &self.momentum_camera,
-                left,
-                &self.options,
-            );
-            let (camera, options) = (&self.body_camera, &self.options);
-            let [first_scale, _] = [
-                (&mut self.body, &triples[0], upper),
-                (&mut self.third, &triples[1], lower),
-            ]
-            .map(|(view, triple, rect)| {
-                scene::poisson::poisson_view(
-                    view,
-                    shown,
-                    &rn.critical,
-                    triple,
-                    camera,
-                    rect,
-                    options,
-                )
-            });
-            if let Some(cloud) = &mut self.cloud {
-                cloud.draw_rn_into(&mut self.body, triples[0].coords, first_scale, ppp);
-            }
-            return vec![left, upper, lower];
-        }
-        let scale = scene::poisson::poisson_view(
-            &mut self.momentum,
-            shown,
-            &rn.critical,
-            &triples[0],
-            &self.momentum_camera,
-            left,
-            &self.options,
-        );
-        if let Some(cloud) = &mut self.cloud {
-            cloud.draw_rn_into(&mut self.momentum, triples[0].coords, scale, ppp);
-        }
-        match triples.get(1) {
-            Some(second) if !full => {
-                scene::poisson::poisson_view(
-                    &mut self.body,
-                    shown,
-                    &rn.critical,
-                    second,
-                    &self.body_camera,
-                    right,
-                    &self.options,
-                );
-                vec![left, right]
-            }
-            _ => {
-                self.body.clear();
-                vec![left]
-            }
-        }
+        super::kinds::pick(&self.run, self.rn.as_ref()).build_views(scene, left, right, split, ppp)
     }
 
     /// The views built, paired with their rectangles.
@@ -284,13 +138,11 @@ impl CasimirApp {
         let rect = ui.available_rect_before_wrap();
         let response = ui.allocate_rect(rect, egui::Sense::click_and_drag());
         let ppp = ui.ctx().pixels_per_point();
-        // A custom system has no body to turn, and a phone has no room for
+        // A typed system has no body to turn, and a phone has no room for
         // it: the momentum view takes the whole area. A tablet in portrait
         // stacks the two views.
-        let custom = self.run.spec().is_some() && self.rn.is_none();
-        let one = (custom || self.rn.is_some()) && self.rn_triples().len() < 2;
         let split = match self.layout {
-            _ if one => Split::One,
+            _ if self.shown_run().one_view() => Split::One,
             Layout::Phone => Split::One,
             Layout::Tablet => Split::Rows(rect.top() + rect.height() * scene::MOMENTUM_SHARE),
             Layout::Desktop => Split::Columns(rect.left() + rect.width() * scene::MOMENTUM_SHARE),
@@ -310,7 +162,7 @@ impl CasimirApp {
         if size.0 < 2 || size.1 < 2 {
             return;
         }
-        let rects = self.build_views(size, ppp, split, custom);
+        let rects = self.build_views(size, ppp, split);
         let mut viewport = self
             .viewport
             .take()
@@ -326,7 +178,7 @@ impl CasimirApp {
         if let (Some(cloud), Some((id, t, stats))) = (&mut self.cloud, stats) {
             cloud.receive(id, t, &stats);
         }
-        self.scaled_export(render_state, size, ppp, split, custom);
+        self.scaled_export(render_state, size, ppp, split);
         let painter = ui.painter_at(rect);
         painter.image(
             id,
@@ -335,7 +187,7 @@ impl CasimirApp {
             egui::Color32::WHITE,
         );
         if self.layout != Layout::Phone {
-            self.view_labels(&painter, rect, split, custom);
+            self.view_labels(&painter, rect, split);
         }
     }
 
@@ -409,13 +261,8 @@ impl CasimirApp {
     }
 
     /// The titles over the 3D views.
-    pub(super) fn view_labels(
-        &self,
-        painter: &egui::Painter,
-        rect: egui::Rect,
-        split: Split,
-        custom: bool,
-    ) {
+    pub(super) fn view_labels(&self, painter: &egui::Painter, rect: egui::Rect, split: Split) {
+        let custom = self.shown_kind() == casimir_core::unified::Kind::Typed;
         // Labels over the views.
         let font = egui::FontId::proportional(13.0);
         let ink = if self.options.dark {

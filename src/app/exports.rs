@@ -80,15 +80,14 @@ impl CasimirApp {
         render_state: &egui_wgpu::RenderState,
         size: (u32, u32),
         ppp: f32,
-        split: super::area3d::Split,
-        custom: bool,
+        split: super::views::Split,
     ) {
         use crate::export::Kind;
         match self.scaled_png.take() {
             None => {}
             Some(ScaledPng::Requested(scale)) => {
                 let big = (size.0 * scale, size.1 * scale);
-                let rects = self.build_views(big, ppp * scale as f32, split, custom);
+                let rects = self.build_views(big, ppp * scale as f32, split);
                 let background = scene::background(self.options.dark);
                 let mut viewport = self
                     .viewport

@@ -20,7 +20,7 @@ use super::CasimirApp;
 
 /// A run the app shows, with what the app's frame needs of it beyond
 /// [`LiveRun`] (module docs).
-pub trait ShownRun: LiveRun {
+pub trait ShownRun: LiveRun + super::views::ShownScene {
     /// A cloud for `request` (on the GPU where `gpu`, the adapter computing,
     /// and the request allow; capped to this machine where `interactive`),
     /// or `None` while it must wait: a typed system's cloud heads for its
@@ -287,7 +287,7 @@ impl ShownRun for RnRun {
 /// loaded, else the ℝ³ run. The one place the app picks between them (a
 /// function of the two fields, so that the fate maps beside them can be
 /// lent while it is held).
-fn pick<'a>(run: &'a Run, rn: Option<&'a RnRun>) -> &'a dyn ShownRun {
+pub(super) fn pick<'a>(run: &'a Run, rn: Option<&'a RnRun>) -> &'a dyn ShownRun {
     match rn {
         Some(rn) => rn,
         None => run,

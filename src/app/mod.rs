@@ -13,6 +13,7 @@ mod fate_maps;
 mod kinds;
 mod shown;
 mod state;
+mod views;
 mod windows;
 
 pub mod scene_texture;

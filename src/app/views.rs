@@ -1,0 +1,228 @@
+//! The 3D views of the run shown, built one way per kind
+//! ([`ShownScene`]): the rigid body's momentum view beside its body (alone
+//! on a phone), with its fate map on the ellipsoid; a typed system's level
+//! alone (it has no body to turn), with its fate map on the level; a system
+//! on ℝⁿ's structure triples (a top on its pivot beside its Π and Γ). The
+//! cloud goes into the view that shows its coordinates. The 3D area
+//! chooses how it is divided ([`Split`]) and lends the views to fill
+//! ([`Scene`]) to the run shown ([`super::CasimirApp::shown_run`]) instead
+//! of branching on the kind.
+
+use crate::cloud::Cloud;
+use crate::cloud::fate_map::FateMapJob;
+use crate::custom::fate_map::TypedFateMap;
+use crate::custom::levels::LevelJob;
+use crate::live::rn_run::RnRun;
+use crate::live::run::Run;
+use crate::render::{OrbitCamera, View3d, ViewRect};
+use crate::scene::{self, SceneOptions};
+
+/// How the 3D area is divided between the momentum view and the body's
+/// (the coordinate of the line between them, in points).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Split {
+    /// The momentum view alone (a typed system, a phone).
+    One,
+    /// Side by side: the momentum view left of `x`.
+    Columns(f32),
+    /// Stacked: the momentum view above `y`.
+    Rows(f32),
+}
+
+impl Split {
+    /// Whether the point `p` is over the momentum view.
+    pub(super) fn in_momentum(self, p: egui::Pos2) -> bool {
+        match self {
+            Self::One => true,
+            Self::Columns(x) => p.x < x,
+            Self::Rows(y) => p.y < y,
+        }
+    }
+}
+
+/// The views a frame fills and what they are drawn from beside the run:
+/// lent by the app to [`ShownScene::build_views`].
+pub struct Scene<'a> {
+    /// The first view (momentum space, a typed level, the first triple or
+    /// the top).
+    pub momentum: &'a mut View3d,
+    /// The second (the body, or the second triple).
+    pub body: &'a mut View3d,
+    /// The third (a top's second triple).
+    pub third: &'a mut View3d,
+    /// The cloud, if one is made.
+    pub cloud: Option<&'a mut Cloud>,
+    /// The first view's camera.
+    pub momentum_camera: &'a OrbitCamera,
+    /// The other views' camera.
+    pub body_camera: &'a OrbitCamera,
+    /// What the views show.
+    pub options: &'a SceneOptions,
+    /// A typed system's level and equilibria.
+    pub levels: &'a LevelJob,
+    /// The rigid body's fate map.
+    pub fate_map: &'a FateMapJob,
+    /// A typed system's fate map.
+    pub typed_fates: &'a mut TypedFateMap,
+}
+
+/// How a run is drawn in the 3D area (module docs).
+pub trait ShownScene {
+    /// Whether the area holds one view: a typed system has no body to
+    /// turn, and a system on ℝⁿ with one triple has one view.
+    fn one_view(&self) -> bool;
+    /// Fills `scene`'s views for the rectangles `left` and `right` of
+    /// `split` at `ppp` pixels a point; returns the rectangles used, one a
+    /// view in the order momentum, body, third.
+    fn build_views(
+        &self,
+        scene: Scene<'_>,
+        left: ViewRect,
+        right: ViewRect,
+        split: Split,
+        ppp: f32,
+    ) -> Vec<ViewRect>;
+}
+
+impl ShownScene for Run {
+    fn one_view(&self) -> bool {
+        self.spec().is_some()
+    }
+
+    fn build_views(
+        &self,
+        s: Scene<'_>,
+        left: ViewRect,
+        right: ViewRect,
+        split: Split,
+        ppp: f32,
+    ) -> Vec<ViewRect> {
+        let full = split == Split::One;
+        let typed = self.sim().custom_system().is_some();
+        if typed {
+            crate::custom::scene::custom_view(
+                s.momentum,
+                self,
+                s.levels,
+                s.momentum_camera,
+                left,
+                s.options,
+            );
+            s.body.clear();
+        } else {
+            scene::momentum_view(s.momentum, self, s.momentum_camera, left, s.options);
+            if full {
+                s.body.clear();
+            } else {
+                scene::body_view(s.body, self, s.body_camera, right, s.options);
+            }
+        }
+        // The fate map (when shown and ready) and the cloud, into the
+        // momentum view.
+        let scale = scene::momentum_scale(self) as f32;
+        if s.options.fate_map {
+            if typed {
+                if let Some(energy) = &s.levels.energy {
+                    s.typed_fates.attach(s.momentum, energy, scale);
+                }
+            } else if let Some(map) = &s.fate_map.done {
+                scene::attach_fate_map(s.momentum, self, &map.fates, map.id);
+            }
+        }
+        if let Some(cloud) = s.cloud {
+            let size_px = crate::cloud::sprite_size(cloud.len()) * ppp;
+            s.momentum.cloud = Some(cloud.draw(scale, size_px));
+        }
+        if full { vec![left] } else { vec![left, right] }
+    }
+}
+
+/// The triples a system on ℝⁿ is drawn in.
+fn triples(rn: &RnRun) -> Vec<scene::poisson::Triple> {
+    scene::poisson::triples(&rn.setting.structure, rn.system.names(), rn.setting.coords)
+}
+
+impl ShownScene for RnRun {
+    fn one_view(&self) -> bool {
+        triples(self).len() < 2
+    }
+
+    /// A top on its pivot beside its Π and Γ (the top in the first view,
+    /// the other two sharing the body's camera in the second area); else
+    /// the structure's one or two triples. The cloud goes into the first
+    /// triple's view.
+    fn build_views(
+        &self,
+        s: Scene<'_>,
+        left: ViewRect,
+        right: ViewRect,
+        split: Split,
+        ppp: f32,
+    ) -> Vec<ViewRect> {
+        let triples = triples(self);
+        let shown = self.shown();
+        let full = split == Split::One;
+        if self.is_top() && !full && triples.len() == 2 {
+            let (upper, lower) = scene::poisson::halves(right, matches!(split, Split::Rows(_)));
+            scene::poisson::top_view(
+                s.momentum,
+                shown,
+                self.shown_attitudes(),
+                s.momentum_camera,
+                left,
+                s.options,
+            );
+            let (camera, options) = (s.body_camera, s.options);
+            let body = s.body;
+            let [first_scale, _] = [
+                (&mut *body, &triples[0], upper),
+                (s.third, &triples[1], lower),
+            ]
+            .map(|(view, triple, rect)| {
+                scene::poisson::poisson_view(
+                    view,
+                    shown,
+                    &self.critical,
+                    triple,
+                    camera,
+                    rect,
+                    options,
+                )
+            });
+            if let Some(cloud) = s.cloud {
+                cloud.draw_rn_into(body, triples[0].coords, first_scale, ppp);
+            }
+            return vec![left, upper, lower];
+        }
+        let scale = scene::poisson::poisson_view(
+            s.momentum,
+            shown,
+            &self.critical,
+            &triples[0],
+            s.momentum_camera,
+            left,
+            s.options,
+        );
+        if let Some(cloud) = s.cloud {
+            cloud.draw_rn_into(s.momentum, triples[0].coords, scale, ppp);
+        }
+        match triples.get(1) {
+            Some(second) if !full => {
+                scene::poisson::poisson_view(
+                    s.body,
+                    shown,
+                    &self.critical,
+                    second,
+                    s.body_camera,
+                    right,
+                    s.options,
+                );
+                vec![left, right]
+            }
+            _ => {
+                s.body.clear();
+                vec![left]
+            }
+        }
+    }
+}
