@@ -327,3 +327,35 @@ fn screenshot_frames_on_rn_write_a_moving_sequence() {
         assert!(err.contains(flag), "{full:?}: {err}");
     }
 }
+
+/// `screenshot --cloud --device gpu` on ℝⁿ with a formula WGSL cannot hold
+/// (a constant beyond f32) is refused, naming `--device` and the formula,
+/// and pointing to `--device cpu`; no picture is written.
+#[test]
+#[ignore = "needs a GPU adapter (lavapipe); run by scripts/check.sh"]
+fn screenshot_on_rn_refuses_the_gpu_for_formulas_wgsl_cannot_hold() {
+    let path = std::env::temp_dir().join(format!("casimir-rn-refused-{}.png", std::process::id()));
+    let out = casimir(&[
+        "screenshot",
+        "--algebra",
+        "so3",
+        "--hamiltonian",
+        "x^2/8 + y^2/3 + z^2/2 + (x/1e39)*1e39",
+        "--casimir",
+        "(x^2+y^2+z^2)/2",
+        "--x0=0.3,0.4,0.5",
+        "--cloud",
+        "50",
+        "--device",
+        "gpu",
+        "--out",
+        path.to_str().unwrap(),
+    ]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("--device gpu: H: the constant") && err.contains("use --device cpu"),
+        "{err}"
+    );
+    assert!(!path.exists(), "a refused picture is not written");
+}
