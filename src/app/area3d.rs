@@ -193,9 +193,9 @@ impl CasimirApp {
 
     /// The coordinate triples the views of the ℝⁿ run show (empty without one).
     pub(super) fn rn_triples(&self) -> Vec<scene::poisson::Triple> {
-        self.rn.as_ref().map_or_else(Vec::new, |rn| {
-            scene::poisson::triples(&rn.setting.structure, rn.system.names(), rn.setting.coords)
-        })
+        self.rn
+            .as_ref()
+            .map_or_else(Vec::new, super::views::triples)
     }
 
     /// The titles over the views of the ℝⁿ run.

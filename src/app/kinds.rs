@@ -79,11 +79,6 @@ fn none_yet(tick: &str) -> String {
     format!("no fate map yet (tick \"{tick}\" and let it finish a level)")
 }
 
-/// A frame's CPU budget for a fate map stepped on the CPU between frames.
-fn frame_budget(floor_s: f64, frame_s: f64) -> f64 {
-    floor_s.max(crate::cloud::CPU_FRAME_SHARE * frame_s.min(1.0))
-}
-
 impl ShownRun for Run {
     fn cloud(
         &self,
@@ -132,7 +127,10 @@ impl ShownRun for Run {
             if !maps.typed.needs_work(system, &setting.x0) {
                 return false;
             }
-            let budget = frame_budget(crate::custom::fate_map::FRAME_BUDGET_S, frame_s);
+            let budget = crate::cloud::fate_map::cpu_budget_from(
+                crate::custom::fate_map::FRAME_BUDGET_S,
+                frame_s,
+            );
             maps.typed.step(system, &setting.x0, budget);
             return true;
         }
@@ -214,13 +212,9 @@ impl ShownRun for RnRun {
         gpu: bool,
         interactive: bool,
     ) -> Option<Result<Cloud, String>> {
-        let shown = crate::scene::poisson::triples(
-            &self.setting.structure,
-            self.system.names(),
-            self.setting.coords,
-        )
-        .first()
-        .map_or([Some(0), Some(1), Some(2)], |t| t.coords);
+        let shown = super::views::triples(self)
+            .first()
+            .map_or([Some(0), Some(1), Some(2)], |t| t.coords);
         Some(Cloud::rn(
             &self.system,
             &self.setting.x0,
@@ -246,7 +240,8 @@ impl ShownRun for RnRun {
         if !maps.rn.needs_work(&self.system, x0, maps.axes) {
             return false;
         }
-        let budget = frame_budget(crate::rn::fate_map::FRAME_BUDGET_S, frame_s);
+        let budget =
+            crate::cloud::fate_map::cpu_budget_from(crate::rn::fate_map::FRAME_BUDGET_S, frame_s);
         maps.rn.step(&self.system, x0, maps.axes, budget);
         true
     }

@@ -137,8 +137,9 @@ impl ShownScene for Run {
     }
 }
 
-/// The triples a system on ℝⁿ is drawn in.
-fn triples(rn: &RnRun) -> Vec<scene::poisson::Triple> {
+/// The triples a system on ℝⁿ is drawn in (its views' coordinates; the
+/// first is the cloud's).
+pub(super) fn triples(rn: &RnRun) -> Vec<scene::poisson::Triple> {
     scene::poisson::triples(&rn.setting.structure, rn.system.names(), rn.setting.coords)
 }
 

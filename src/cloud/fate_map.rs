@@ -50,7 +50,14 @@ pub const GPU_MIN_BATCH: usize = 64;
 /// that the map does not crawl there.
 #[must_use]
 pub fn cpu_budget(frame_s: f64) -> f64 {
-    FRAME_BUDGET_S.max(crate::cloud::CPU_FRAME_SHARE * frame_s.min(1.0))
+    cpu_budget_from(FRAME_BUDGET_S, frame_s)
+}
+
+/// [`cpu_budget`] with another floor than [`FRAME_BUDGET_S`] (each fate
+/// map's own: the typed and the ℝⁿ maps').
+#[must_use]
+pub fn cpu_budget_from(floor_s: f64, frame_s: f64) -> f64 {
+    floor_s.max(crate::cloud::CPU_FRAME_SHARE * frame_s.min(1.0))
 }
 
 /// sRGB colours of the fates, by [`Fate::code`]; the same as the cloud's

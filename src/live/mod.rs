@@ -70,6 +70,15 @@ impl LiveRun for run::Run {
     fn error(&self) -> Option<&str> {
         self.error.as_deref()
     }
+    /// From the run itself, without building the system (the 3D area's
+    /// titles ask it every frame).
+    fn kind(&self) -> Kind {
+        if self.spec().is_some() {
+            Kind::Typed
+        } else {
+            Kind::RigidBody
+        }
+    }
     fn system(&self) -> Result<(System, Vec<f64>), String> {
         let setting = self.setting();
         let x0 = setting.x0.to_vec();
@@ -121,6 +130,9 @@ impl LiveRun for rn_run::RnRun {
     }
     fn error(&self) -> Option<&str> {
         self.error.as_deref()
+    }
+    fn kind(&self) -> Kind {
+        Kind::Poisson
     }
     fn system(&self) -> Result<(System, Vec<f64>), String> {
         Ok((
