@@ -293,6 +293,37 @@ pub struct Dop853<const N: usize> {
     work: Work,
 }
 
+/// What [`Dop853::judge`] makes of an attempt.
+#[derive(Clone, Debug)]
+pub(crate) enum Judged {
+    /// Accepted; the next step's size.
+    Accepted(f64),
+    /// Rejected; try again at the size the controller set.
+    Retry,
+    /// Given up.
+    Failed(StepError),
+}
+
+/// The point where stage `k[s]` (`s` in 1..12) of a step of size `h` from
+/// `x` is evaluated, given the stages before it.
+pub(crate) fn stage_point853<const N: usize>(
+    s: usize,
+    x: &Vector<N>,
+    h: f64,
+    k: &[Vector<N>; 13],
+) -> Vector<N> {
+    let row = A[s - 1];
+    let mut y = *x;
+    for (j, a) in row.iter().enumerate() {
+        if *a != 0.0 {
+            for i in 0..N {
+                y[i] += h * a * k[j][i];
+            }
+        }
+    }
+    y
+}
+
 fn combine<const N: usize>(x: &Vector<N>, h: f64, terms: &[(f64, &Vector<N>)]) -> Vector<N> {
     std::array::from_fn(|i| x[i] + h * terms.iter().map(|(a, k)| a * k[i]).sum::<f64>())
 }
@@ -316,14 +347,21 @@ impl<const N: usize> Dop853<N> {
         self.atol + self.rtol * x.abs().max(y.abs())
     }
 
-    /// Hairer's `hinit` for order 8.
-    fn initial_step<F: VectorField<N>>(
-        &mut self,
-        f: &F,
+    /// Whether the next step must first estimate its size (the initial-step
+    /// heuristic: [`Self::initial_probe`], one evaluation, then
+    /// [`Self::initial_finish`]).
+    pub(crate) fn needs_initial_step(&self) -> bool {
+        self.h <= 0.0
+    }
+
+    /// Hairer's `hinit` for order 8, its first half: the trial size `h0`
+    /// and the point `x + h0·k1` whose field the second half needs.
+    pub(crate) fn initial_probe(
+        &self,
         x: &Vector<N>,
         k1: &Vector<N>,
         h_max: f64,
-    ) -> f64 {
+    ) -> (f64, Vector<N>) {
         let (mut d0, mut d1) = (0.0, 0.0);
         for i in 0..N {
             let sc = self.atol + self.rtol * x[i].abs();
@@ -337,11 +375,24 @@ impl<const N: usize> Dop853<N> {
         };
         h0 = h0.min(h_max);
         let y1: Vector<N> = std::array::from_fn(|i| x[i] + h0 * k1[i]);
-        let k2 = f.eval(&y1);
+        (h0, y1)
+    }
+
+    /// `hinit`'s second half, with `k2 = f(x + h0·k1)`: the first step's
+    /// size, which it also sets.
+    pub(crate) fn initial_finish(
+        &mut self,
+        x: &Vector<N>,
+        k1: &Vector<N>,
+        (h0, k2): (f64, &Vector<N>),
+        h_max: f64,
+    ) -> f64 {
         self.work.rhs_evals += 1;
+        let mut d1 = 0.0;
         let mut d2 = 0.0;
         for i in 0..N {
             let sc = self.atol + self.rtol * x[i].abs();
+            d1 += (k1[i] / sc).powi(2);
             d2 += ((k2[i] - k1[i]) / sc).powi(2);
         }
         let d2 = d2.sqrt() / h0;
@@ -351,7 +402,8 @@ impl<const N: usize> Dop853<N> {
             (0.01 / d1.sqrt().max(d2)).powf(1.0 / 8.0)
         };
         let h = (100.0 * h0).min(h1).min(h_max);
-        if h.is_finite() && h > 0.0 { h } else { 1e-6 }
+        self.h = if h.is_finite() && h > 0.0 { h } else { 1e-6 };
+        self.h
     }
 
     /// The twelve stages of a step of size `h` from `x` with `k[0] = f(x)`;
@@ -364,17 +416,19 @@ impl<const N: usize> Dop853<N> {
         k: &mut [Vector<N>; 13],
     ) -> (Vector<N>, f64) {
         for s in 1..12 {
-            let row = A[s - 1];
-            let mut y = *x;
-            for (j, a) in row.iter().enumerate() {
-                if *a != 0.0 {
-                    for i in 0..N {
-                        y[i] += h * a * k[j][i];
-                    }
-                }
-            }
-            k[s] = f.eval(&y);
+            k[s] = f.eval(&stage_point853(s, x, h, k));
         }
+        self.finish_stages(x, h, k)
+    }
+
+    /// The step's solution and error estimate once its twelve stages are in
+    /// `k[0..12]`.
+    pub(crate) fn finish_stages(
+        &mut self,
+        x: &Vector<N>,
+        h: f64,
+        k: &[Vector<N>; 13],
+    ) -> (Vector<N>, f64) {
         self.work.rhs_evals += 11;
         let increment: Vector<N> =
             std::array::from_fn(|i| (0..12).map(|j| B[j] * k[j][i]).sum::<f64>());
@@ -394,6 +448,95 @@ impl<const N: usize> Dop853<N> {
         };
         (y, h.abs() * err5 * (1.0 / (deno * N as f64)).sqrt())
     }
+
+    /// The size of the next attempt from `t` (at most `h_max`).
+    ///
+    /// # Errors
+    /// [`StepError::StepUnderflow`] when the controller's step no longer
+    /// moves `t`.
+    pub(crate) fn attempt_size(&self, t: f64, h_max: f64) -> Result<f64, StepError> {
+        // Only the controller's own step can underflow (see Dp54).
+        if 0.1 * self.h <= f64::EPSILON * t.abs() || self.h <= f64::MIN_POSITIVE {
+            return Err(StepError::StepUnderflow { t, h: self.h });
+        }
+        Ok(self.h.min(h_max))
+    }
+
+    /// The controller's verdict on an attempt of size `h` that gave `y` with
+    /// error `err`, the `rejects`-th so far for this step: accepted (with the
+    /// next size, for [`Self::accept`] once `f(y)` is known), retried at the
+    /// size it set, or failed.
+    pub(crate) fn judge(
+        &mut self,
+        t: f64,
+        h: f64,
+        (y, err): (&Vector<N>, f64),
+        rejects: &mut u32,
+    ) -> Judged {
+        if !err.is_finite() || !is_finite(y) {
+            *rejects += 1;
+            self.work.rejected += 1;
+            self.h = h / 3.0;
+            self.reject = true;
+            if *rejects > MAX_REJECTS {
+                return Judged::Failed(StepError::NonFinite { t });
+            }
+            return Judged::Retry;
+        }
+        let fac11 = err.powf(1.0 / 8.0);
+        let fac = (fac11 / SAFETY).clamp(FAC_SHRINK, FAC_GROW);
+        if err <= 1.0 {
+            return Judged::Accepted(h / fac);
+        }
+        *rejects += 1;
+        self.work.rejected += 1;
+        if *rejects > MAX_REJECTS {
+            return Judged::Failed(StepError::StepUnderflow { t, h });
+        }
+        self.h = h / (fac11 / SAFETY).min(FAC_GROW);
+        self.reject = true;
+        Judged::Retry
+    }
+
+    /// Takes an accepted attempt from `x` (stages `k`, size `h`, next size
+    /// `h_new` from [`Self::judge`]) with `k_new = f(y)`.
+    pub(crate) fn accept(
+        &mut self,
+        x: &Vector<N>,
+        (y, k_new): (&Vector<N>, &Vector<N>),
+        k: &mut [Vector<N>; 13],
+        (h, mut h_new): (f64, f64),
+    ) -> Step<N> {
+        self.work.rhs_evals += 1;
+        self.work.steps += 1;
+        if self.reject {
+            h_new = h_new.min(h);
+        }
+        self.reject = false;
+        let clipped = h < self.h;
+        if !clipped {
+            self.h = h_new;
+        }
+        k[12] = *k_new;
+        self.fsal = Some((*y, *k_new));
+        self.last = Some(Box::new(LastStep {
+            h,
+            x: *x,
+            k: *k,
+            y: *y,
+            cont: None,
+        }));
+        Step { h, x: *y }
+    }
+
+    /// The field at the end of the last step, where the next starts at `x`
+    /// (first same as last).
+    pub(crate) fn cached_first_stage(&self, x: &Vector<N>) -> Option<Vector<N>> {
+        match &self.fsal {
+            Some((xs, ks)) if xs == x => Some(*ks),
+            _ => None,
+        }
+    }
 }
 
 impl<const N: usize> Integrator<N> for Dop853<N> {
@@ -405,139 +548,137 @@ impl<const N: usize> Integrator<N> for Dop853<N> {
         h_max: f64,
     ) -> Result<Step<N>, StepError> {
         let k1 = super::first_stage(&self.fsal, f, t, x, &mut self.work)?;
-        if self.h <= 0.0 {
-            self.h = self.initial_step(f, x, &k1, h_max);
+        if self.needs_initial_step() {
+            let (h0, y1) = self.initial_probe(x, &k1, h_max);
+            let k2 = f.eval(&y1);
+            self.initial_finish(x, &k1, (h0, &k2), h_max);
         }
         let mut k = [[0.0; N]; 13];
         k[0] = k1;
         let mut rejects = 0;
         loop {
-            // Only the controller's own step can underflow (see Dp54).
-            if 0.1 * self.h <= f64::EPSILON * t.abs() || self.h <= f64::MIN_POSITIVE {
-                return Err(StepError::StepUnderflow { t, h: self.h });
-            }
-            let h = self.h.min(h_max);
+            let h = self.attempt_size(t, h_max)?;
             let (y, err) = self.stages(f, x, h, &mut k);
-            if !err.is_finite() || !is_finite(&y) {
-                rejects += 1;
-                self.work.rejected += 1;
-                self.h = h / 3.0;
-                self.reject = true;
-                if rejects > MAX_REJECTS {
-                    return Err(StepError::NonFinite { t });
+            match self.judge(t, h, (&y, err), &mut rejects) {
+                Judged::Accepted(h_new) => {
+                    let k_new = f.eval(&y);
+                    return Ok(self.accept(x, (&y, &k_new), &mut k, (h, h_new)));
                 }
-                continue;
+                Judged::Retry => {}
+                Judged::Failed(e) => return Err(e),
             }
-            let fac11 = err.powf(1.0 / 8.0);
-            let fac = (fac11 / SAFETY).clamp(FAC_SHRINK, FAC_GROW);
-            let mut h_new = h / fac;
-            if err <= 1.0 {
-                let k_new = f.eval(&y);
-                self.work.rhs_evals += 1;
-                self.work.steps += 1;
-                if self.reject {
-                    h_new = h_new.min(h);
-                }
-                self.reject = false;
-                let clipped = h < self.h;
-                if !clipped {
-                    self.h = h_new;
-                }
-                k[12] = k_new;
-                self.fsal = Some((y, k_new));
-                self.last = Some(Box::new(LastStep {
-                    h,
-                    x: *x,
-                    k,
-                    y,
-                    cont: None,
-                }));
-                return Ok(Step { h, x: y });
-            }
-            rejects += 1;
-            self.work.rejected += 1;
-            if rejects > MAX_REJECTS {
-                return Err(StepError::StepUnderflow { t, h });
-            }
-            self.h = h / (fac11 / SAFETY).min(FAC_GROW);
-            self.reject = true;
         }
     }
 
     fn dense_with<F: VectorField<N>>(&mut self, f: &F, theta: f64) -> Option<Vector<N>> {
-        let last = self.last.as_mut()?;
-        if last.cont.is_none() {
-            let (h, x, y) = (last.h, last.x, last.y);
-            let k = &mut last.k;
-            // Stage slots as in dop853.f after the step: k4 = f(y_new) (our
-            // k[12]), k10 and k11..k12 reused for the three extra stages.
-            let kk = |k: &[Vector<N>; 13], j: usize| k[j];
-            let stage14 = combine(
-                &x,
-                h,
-                &[
-                    (A[12][0], &kk(k, 0)),
-                    (A[12][6], &kk(k, 6)),
-                    (A[12][7], &kk(k, 7)),
-                    (A[12][8], &kk(k, 8)),
-                    (A[12][9], &kk(k, 9)),
-                    (A[12][10], &kk(k, 10)),
-                    (A[12][11], &kk(k, 11)),
-                    (A[12][12], &kk(k, 12)),
-                ],
-            );
-            let k14 = f.eval(&stage14);
-            let stage15 = combine(
-                &x,
-                h,
-                &[
-                    (A[13][0], &kk(k, 0)),
-                    (A[13][5], &kk(k, 5)),
-                    (A[13][6], &kk(k, 6)),
-                    (A[13][7], &kk(k, 7)),
-                    (A[13][10], &kk(k, 10)),
-                    (A[13][11], &kk(k, 11)),
-                    (A[13][12], &kk(k, 12)),
-                    (A[13][13], &k14),
-                ],
-            );
-            let k15 = f.eval(&stage15);
-            let stage16 = combine(
-                &x,
-                h,
-                &[
-                    (A[14][0], &kk(k, 0)),
-                    (A[14][5], &kk(k, 5)),
-                    (A[14][6], &kk(k, 6)),
-                    (A[14][7], &kk(k, 7)),
-                    (A[14][8], &kk(k, 8)),
-                    (A[14][12], &kk(k, 12)),
-                    (A[14][13], &k14),
-                    (A[14][14], &k15),
-                ],
-            );
-            let k16 = f.eval(&stage16);
-            self.work.rhs_evals += 3;
-            let y_diff: Vector<N> = std::array::from_fn(|i| y[i] - x[i]);
-            let bspl: Vector<N> = std::array::from_fn(|i| h * k[0][i] - y_diff[i]);
-            let mut cont = [[0.0; N]; 8];
-            cont[0] = x;
-            cont[1] = y_diff;
-            cont[2] = bspl;
-            cont[3] = std::array::from_fn(|i| y_diff[i] - h * k[12][i] - bspl[i]);
-            let extra = [&k14, &k15, &k16];
-            for (row, d) in D.iter().enumerate() {
-                cont[4 + row] = std::array::from_fn(|i| {
-                    let mut sum: f64 = (0..12).map(|j| d[j] * k[j][i]).sum();
-                    sum += d[12] * k[12][i];
-                    for (e, ke) in extra.iter().enumerate() {
-                        sum += d[13 + e] * ke[i];
-                    }
-                    h * sum
-                });
+        if !self.dense_ready()? {
+            let mut extra = [[0.0; N]; 3];
+            for i in 0..3 {
+                extra[i] = f.eval(&self.dense_stage_point(i, &extra)?);
             }
-            last.cont = Some(cont);
+            self.dense_build(&extra);
         }
+        self.dense_value(theta)
+    }
+
+    fn has_dense_output(&self) -> bool {
+        true
+    }
+
+    fn work(&self) -> Work {
+        self.work
+    }
+}
+
+impl<const N: usize> Dop853<N> {
+    /// Whether the last step's interpolant is built (`None`: no step yet).
+    pub(crate) fn dense_ready(&self) -> Option<bool> {
+        self.last.as_ref().map(|l| l.cont.is_some())
+    }
+
+    /// The point of the dense output's extra stage `i` (0, 1, 2: stages
+    /// 14–16 of dop853.f), given the extra stages before it in `extra`.
+    pub(crate) fn dense_stage_point(&self, i: usize, extra: &[Vector<N>; 3]) -> Option<Vector<N>> {
+        let last = self.last.as_ref()?;
+        let (h, x, k) = (last.h, &last.x, &last.k);
+        // Stage slots as in dop853.f after the step: k4 = f(y_new) (our
+        // k[12]), k10 and k11..k12 reused for the three extra stages.
+        Some(match i {
+            0 => combine(
+                x,
+                h,
+                &[
+                    (A[12][0], &k[0]),
+                    (A[12][6], &k[6]),
+                    (A[12][7], &k[7]),
+                    (A[12][8], &k[8]),
+                    (A[12][9], &k[9]),
+                    (A[12][10], &k[10]),
+                    (A[12][11], &k[11]),
+                    (A[12][12], &k[12]),
+                ],
+            ),
+            1 => combine(
+                x,
+                h,
+                &[
+                    (A[13][0], &k[0]),
+                    (A[13][5], &k[5]),
+                    (A[13][6], &k[6]),
+                    (A[13][7], &k[7]),
+                    (A[13][10], &k[10]),
+                    (A[13][11], &k[11]),
+                    (A[13][12], &k[12]),
+                    (A[13][13], &extra[0]),
+                ],
+            ),
+            _ => combine(
+                x,
+                h,
+                &[
+                    (A[14][0], &k[0]),
+                    (A[14][5], &k[5]),
+                    (A[14][6], &k[6]),
+                    (A[14][7], &k[7]),
+                    (A[14][8], &k[8]),
+                    (A[14][12], &k[12]),
+                    (A[14][13], &extra[0]),
+                    (A[14][14], &extra[1]),
+                ],
+            ),
+        })
+    }
+
+    /// Builds the last step's interpolant from its three extra stages.
+    pub(crate) fn dense_build(&mut self, extra: &[Vector<N>; 3]) {
+        let Some(last) = self.last.as_mut() else {
+            return;
+        };
+        self.work.rhs_evals += 3;
+        let (h, x, y, k) = (last.h, last.x, last.y, &last.k);
+        let y_diff: Vector<N> = std::array::from_fn(|i| y[i] - x[i]);
+        let bspl: Vector<N> = std::array::from_fn(|i| h * k[0][i] - y_diff[i]);
+        let mut cont = [[0.0; N]; 8];
+        cont[0] = x;
+        cont[1] = y_diff;
+        cont[2] = bspl;
+        cont[3] = std::array::from_fn(|i| y_diff[i] - h * k[12][i] - bspl[i]);
+        for (row, d) in D.iter().enumerate() {
+            cont[4 + row] = std::array::from_fn(|i| {
+                let mut sum: f64 = (0..12).map(|j| d[j] * k[j][i]).sum();
+                sum += d[12] * k[12][i];
+                for (e, ke) in extra.iter().enumerate() {
+                    sum += d[13 + e] * ke[i];
+                }
+                h * sum
+            });
+        }
+        last.cont = Some(cont);
+    }
+
+    /// The interpolant at `theta` of the last step (once built).
+    pub(crate) fn dense_value(&self, theta: f64) -> Option<Vector<N>> {
+        let last = self.last.as_ref()?;
         let cont = last.cont.as_ref()?;
         let t1 = 1.0 - theta;
         Some(std::array::from_fn(|i| {
@@ -552,13 +693,5 @@ impl<const N: usize> Integrator<N> for Dop853<N> {
                                             * (cont[5][i]
                                                 + t1 * (cont[6][i] + theta * cont[7][i]))))))
         }))
-    }
-
-    fn has_dense_output(&self) -> bool {
-        true
-    }
-
-    fn work(&self) -> Work {
-        self.work
     }
 }

@@ -28,6 +28,7 @@ pub mod trajectory;
 
 pub use discrete_gradient::{DiscreteGradient, Faults, MAX_HALVINGS};
 pub use dop853::Dop853;
+pub(crate) use dop853::{Judged, stage_point853};
 pub use dopri::Dp54;
 pub(crate) use dopri::{Attempt, Tries, stage_point};
 pub use exact_flow::ExactFlow;
