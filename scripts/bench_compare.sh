@@ -12,8 +12,8 @@
 #   - the RK4 ensemble of systems typed as formulas (blocks of the formula
 #     tape) against the built-in rigid body and hand-written twins
 #     (examples/bench_formulas.rs: (a)-(d), the goal 0.5x each),
-#   - a typed fate map, one start at a time against lock step over blocks
-#     (examples/bench_fates.rs).
+#   - a typed fate map and a fate map on R^n, one start at a time against
+#     lock step over blocks (examples/bench_fates.rs).
 # Prints every figure and the ratios. Installs SciPy into target/bench-venv.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -22,7 +22,7 @@ echo "==> casimir-core (release)"
 cargo run -q --release -p casimir-core --example bench_figures | tee target/bench/rust.txt
 echo "==> formulas over blocks (release): the RK4 ensemble, typed against built-in and hand-written"
 cargo run -q --release -p casimir-core --example bench_formulas | tee target/bench/formulas.txt
-echo "==> a typed system's fate map (release): every start alone against starts in lock step over blocks"
+echo "==> fate maps, typed and on R^n (release): every start alone against starts in lock step over blocks"
 cargo run -q --release -p casimir-core --example bench_fates | tee target/bench/fates.txt
 echo "==> C baseline (gcc -O3 -march=native)"
 gcc -O3 -march=native -o target/bench/rk4_ensemble benches/compare/rk4_ensemble.c

@@ -8,8 +8,9 @@
 //! shows each when it is complete. A level first takes every cell's point
 //! of the plane onto the level `{H = h, Kⱼ = kⱼ}` (a cell whose point does
 //! not reach it is `off`); on the first level every other cell is followed
-//! to rest ([`casimir_core::poisson_fate::poisson_fates`], DOP853 at rtol
-//! 1e-10, as the CLI follows it). Each next level doubles the resolution
+//! to rest (DOP853 at rtol 1e-10 as the CLI follows it, the cells in lock
+//! step over blocks of the field: [`casimir_core::rn_lockstep::Flock`],
+//! kept from frame to frame). Each next level doubles the resolution
 //! and follows only the cells whose coarse cell or one of its eight
 //! neighbours has another fate; the rest take their coarse cell's fate, and
 //! a followed cell whose fate differs from a neighbour that took its fate
@@ -27,7 +28,8 @@ use std::sync::Arc;
 
 use casimir_core::poisson::PoissonSystem;
 use casimir_core::poisson::equilibria::Critical;
-use casimir_core::poisson_fate::{Slice, onto_level, poisson_fates};
+use casimir_core::poisson_fate::{Slice, name_fates, onto_level};
+use casimir_core::rn_lockstep::{Added, Flock, Outcome};
 use casimir_core::unified::fates::FateTable;
 
 /// The grids' sides, coarse to fine; each twice the one before.
@@ -63,6 +65,8 @@ struct Work {
     queue: VecDeque<usize>,
     /// Cells followed to rest on this level.
     followed: usize,
+    /// The cells being followed, in lock step.
+    flock: Flock,
 }
 
 /// The ℝⁿ fate map job (module docs).
@@ -130,11 +134,29 @@ impl RnFateMap {
                 self.prepare_one(system);
                 continue;
             }
-            let Some(cell) = work.queue.pop_front() else {
+            // Free lanes take the next cells; a start with no run (none
+            // here: every start is on the level) is done at once.
+            let mut finished = Vec::new();
+            while work.flock.has_room() {
+                let Some(cell) = work.queue.pop_front() else {
+                    break;
+                };
+                let Some(start) = &work.starts[cell] else {
+                    continue;
+                };
+                if let Added::Finished(outcome) = work.flock.add(system, cell, start) {
+                    finished.push((cell, outcome));
+                }
+            }
+            if finished.is_empty() && work.flock.is_empty() && work.queue.is_empty() {
                 self.finish();
                 continue;
-            };
-            self.follow(system, x0, cell);
+            }
+            work.flock
+                .round(system, &mut |cell, outcome| finished.push((cell, outcome)));
+            for (cell, outcome) in finished {
+                self.record(system, x0, cell, outcome);
+            }
         }
     }
 
@@ -170,6 +192,7 @@ impl RnFateMap {
 
     fn new_work(&self, names: Vec<String>, side: usize) -> Work {
         let n = side * side;
+        let dim = names.len();
         Work {
             side,
             table: FateTable {
@@ -186,6 +209,7 @@ impl RnFateMap {
             queued: vec![false; n],
             queue: VecDeque::new(),
             followed: 0,
+            flock: Flock::new(dim, T_MAX),
         }
     }
 
@@ -224,20 +248,19 @@ impl RnFateMap {
         }
     }
 
-    /// Follows one cell to rest and has its inherited neighbours of another
-    /// fate followed too.
-    fn follow(&mut self, system: &PoissonSystem, x0: &[f64], cell: usize) {
+    /// Names the fate of a cell followed to rest and has its inherited
+    /// neighbours of another fate followed too.
+    fn record(&mut self, system: &PoissonSystem, x0: &[f64], cell: usize, outcome: Outcome) {
         let Some(work) = &mut self.work else { return };
-        let Some(start) = work.starts[cell].clone() else {
+        let Some(start) = &work.starts[cell] else {
             return;
         };
-        let fate = poisson_fates(
+        let fate = name_fates(
             system,
             x0,
-            std::slice::from_ref(&start),
+            std::slice::from_ref(start),
+            vec![outcome],
             &mut self.critical,
-            T_MAX,
-            1,
         );
         let (label, t) = fate.first().map_or(("none".to_owned(), f64::NAN), |f| {
             (

@@ -48,7 +48,7 @@ pub use base::{error, expr, linalg, vector};
 pub use dissipation::system;
 pub use ensembles::{
     cloud, custom_cloud, custom_fate, ensemble, fate, fate_grid, lockstep, poisson_fate,
-    rn_ensemble,
+    rn_ensemble, rn_lockstep,
 };
 pub use integrators::trajectory;
 pub use runs::{attitude, poisson_run, simulation, top_attitude};

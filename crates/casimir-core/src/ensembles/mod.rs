@@ -11,4 +11,5 @@ pub mod fate_grid;
 pub mod lockstep;
 pub mod poisson_fate;
 pub mod rn_ensemble;
+pub mod rn_lockstep;
 mod wide;

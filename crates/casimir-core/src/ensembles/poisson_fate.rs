@@ -7,12 +7,15 @@
 //! the level's size; a start that does not reach it is dropped. Each start
 //! is run with DOP853 (rtol 1e-10) in windows of 20 time units, sampled
 //! every unit, up to `t_max`; it has settled when its speed `|ẋ|` is below
-//! 1e-6 of the start's. Its fate is the critical point it then lies within
+//! 1e-6 of the start's. The starts run in lock step, a block of the field
+//! at a time ([`crate::rn_lockstep`]); [`poisson_fates_one_by_one`] runs
+//! them one by one through the scalar field, for reference. Its fate is the critical point it then lies within
 //! 1e-3 (relative) of, or whose `C` it has where that point is one of a
 //! family (an undecided point, a symmetry's orbit); a point the caller's list
 //! lacks is found by Newton's method from there and appended.
 
 use crate::base::linalg;
+use crate::ensembles::rn_lockstep::{self, AT_REST, Outcome, WINDOW};
 use crate::integrators::Method;
 use crate::runs::poisson_run::sample_poisson;
 use crate::systems::custom::Stability;
@@ -203,7 +206,8 @@ impl Slice {
 /// Follows every start (on `threads` threads) up to `t_max` and names the
 /// critical point each comes to rest at. A start at rest at a point `critical`
 /// lacks (a symmetric copy of a listed one, say) adds it, found by Newton's
-/// method from there, at the end of the list.
+/// method from there, at the end of the list. The starts run in lock step
+/// over blocks of the field ([`rn_lockstep`]).
 #[must_use]
 pub fn poisson_fates(
     system: &PoissonSystem,
@@ -213,11 +217,33 @@ pub fn poisson_fates(
     t_max: f64,
     threads: usize,
 ) -> Vec<PoissonFate> {
-    // Runs of WINDOW time units, sampled every unit, until at rest.
-    const WINDOW: usize = 20;
+    let chunk = starts.len().div_ceil(threads.max(1)).max(1);
+    let parts: Vec<&[Vec<f64>]> = starts.chunks(chunk).collect();
+    let runs: Vec<Outcome> = crate::ensembles::fate::on_threads(&parts, threads, |part| {
+        rn_lockstep::follow_all(system, part, t_max)
+    })
+    .into_iter()
+    .flatten()
+    .collect();
+    name_fates(system, x0, starts, runs, critical)
+}
+
+/// [`poisson_fates`] with each start followed alone, by DOP853 through the
+/// scalar field ([`PoissonSystem::field`]): the same runs, rounded as a
+/// single trajectory is. The reference the lock step is tested and
+/// benchmarked against (`bench_fates`).
+#[must_use]
+pub fn poisson_fates_one_by_one(
+    system: &PoissonSystem,
+    x0: &[f64],
+    starts: &[Vec<f64>],
+    critical: &mut Vec<Critical>,
+    t_max: f64,
+    threads: usize,
+) -> Vec<PoissonFate> {
     let method = Method::Dop853 {
-        rtol: 1e-10,
-        atol: 1e-12,
+        rtol: rn_lockstep::RTOL,
+        atol: rn_lockstep::ATOL,
     };
     let times: Vec<f64> = (0..=WINDOW).map(|i| i as f64).collect();
     let runs = crate::ensembles::fate::on_threads(starts, threads, |start| {
@@ -231,7 +257,7 @@ pub fn poisson_fates(
                 .rows
                 .iter()
                 .filter(|r| t0 + r.t <= t_max)
-                .find(|r| norm(&system.field(&r.x)) <= 1e-6 * speed0)
+                .find(|r| norm(&system.field(&r.x)) <= AT_REST * speed0)
                 .map(|r| (r.x.clone(), t0 + r.t));
             match (run.error, run.rows.last()) {
                 (None, Some(last)) => x.clone_from(&last.x),
@@ -239,23 +265,41 @@ pub fn poisson_fates(
             }
             t0 += WINDOW as f64;
         }
-        (start.clone(), rest, x)
+        Outcome {
+            last: rest.as_ref().map_or(x, |(x, _)| x.clone()),
+            rest,
+        }
     });
+    name_fates(system, x0, starts, runs, critical)
+}
+
+/// Each run's fate (`runs[i]` of `starts[i]`, on the level of `x0`): the
+/// critical point it came to rest at, the points `critical` lacks appended
+/// first (found by Newton's method from where the runs rest).
+#[must_use]
+pub fn name_fates(
+    system: &PoissonSystem,
+    x0: &[f64],
+    starts: &[Vec<f64>],
+    runs: Vec<Outcome>,
+    critical: &mut Vec<Critical>,
+) -> Vec<PoissonFate> {
     let unlisted: Vec<Vec<f64>> = runs
         .iter()
-        .filter_map(|(_, rest, _)| rest.as_ref())
+        .filter_map(|o| o.rest.as_ref())
         .filter(|(x, _)| settled_at(critical, x, system.casimir(x)).is_none())
         .map(|(x, _)| x.clone())
         .collect();
     system.extend_critical(critical, x0, &unlisted);
     runs.into_iter()
-        .map(|(start, rest, last)| {
+        .zip(starts)
+        .map(|(Outcome { rest, last }, start)| {
             let fate = rest
                 .as_ref()
                 .and_then(|(x, _)| settled_at(critical, x, system.casimir(x)));
             let t_settle = fate.and(rest.as_ref().map(|(_, t)| *t));
             PoissonFate {
-                start,
+                start: start.clone(),
                 end: rest.map_or(last, |(x, _)| x),
                 fate,
                 t_settle,
@@ -267,7 +311,7 @@ pub fn poisson_fates(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::systems::poisson::presets::PoissonPreset;
+    use crate::systems::poisson::presets::{POISSON_PRESETS, PoissonPreset};
 
     #[test]
     fn starts_are_on_the_level_and_the_rotor_s_all_reach_the_middle_axis() {
@@ -323,6 +367,47 @@ mod tests {
                 "{:?}",
                 critical[i].x
             );
+        }
+    }
+
+    #[test]
+    fn the_lock_step_gives_every_preset_s_fates_one_by_one_gives() {
+        // The two round the field differently (block against dual numbers),
+        // so the runs agree to rounding, not to the bit: the same starts
+        // settle, at the same sample, at the same critical point; the ends
+        // agree to 1e-8. On a family of rest points (the Lagrange top's
+        // circles) Newton's method from two ends a rounding apart may find
+        // two members, so there a fate is the family: its stability and `C`.
+        for p in &POISSON_PRESETS {
+            let system = p.spec().compile(1.0).expect("compiles");
+            let starts = poisson_starts(&system, p.x0, 12, 0.5);
+            let listed = system.critical_points(p.x0, &[]);
+            let (mut ca, mut cb) = (listed.clone(), listed);
+            let a = poisson_fates_one_by_one(&system, p.x0, &starts, &mut ca, 250.0, 2);
+            let b = poisson_fates(&system, p.x0, &starts, &mut cb, 250.0, 2);
+            assert!(a.iter().all(|f| f.fate.is_some()), "{}: {a:?}", p.key);
+            for (i, (u, v)) in a.iter().zip(&b).enumerate() {
+                assert_eq!(u.t_settle, v.t_settle, "{} start {i}", p.key);
+                let (pu, pv) = (&ca[u.fate.expect("settles")], &cb[v.fate.expect("settles")]);
+                assert_eq!(pu.stability, pv.stability, "{} start {i}", p.key);
+                if pu.stability == Stability::Undecided {
+                    assert!(
+                        (pu.casimir - pv.casimir).abs() < 1e-6,
+                        "{} start {i}",
+                        p.key
+                    );
+                } else {
+                    assert_eq!(u.fate, v.fate, "{} start {i}", p.key);
+                }
+                let scale = u.end.iter().fold(1.0_f64, |m, x| m.max(x.abs()));
+                for (x, y) in u.end.iter().zip(&v.end) {
+                    assert!(
+                        (x - y).abs() <= 1e-8 * scale,
+                        "{} start {i}: {x} {y}",
+                        p.key
+                    );
+                }
+            }
         }
     }
 
