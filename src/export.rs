@@ -21,6 +21,7 @@ use casimir_core::poisson::PoissonSystem;
 use casimir_core::poisson_run::PoissonSample;
 use casimir_core::{Sample, Setting, Simulation};
 
+use crate::live::LiveRun;
 use crate::live::rn_run::RnRun;
 use crate::live::run::Run;
 use crate::setting::sampling::Sampling;
@@ -223,20 +224,18 @@ impl Kind {
     }
 }
 
-/// A file name that says what the export is: `casimir-case-I-t80.csv`,
-/// `casimir-custom-t12.json`.
+/// A file name that says what the export is, named after the run's system
+/// and time: `casimir-case-I-t80.csv`, `casimir-custom-t12.json`,
+/// `casimir-heavy-top-t40.png`.
 #[must_use]
-pub fn file_name(run: &Run, kind: Kind) -> String {
-    let what = match run.spec() {
-        Some(_) => "custom".to_owned(),
-        None => format!("case-{}", run.setting().case.name()),
-    };
+pub fn file_name(run: &dyn LiveRun, kind: Kind) -> String {
+    let what = run.file_part();
     if kind == Kind::Fates {
         return format!("casimir-{what}-fates.csv");
     }
     format!(
         "casimir-{what}-t{:.0}.{}",
-        run.sim().time().floor(),
+        run.time().floor(),
         kind.extension()
     )
 }
@@ -378,12 +377,6 @@ pub fn rn_trajectory(
     Ok((name, bytes))
 }
 
-/// The file name of a recording of the run (`casimir-case-I-t80.webm`).
-#[must_use]
-pub fn recording_name(run: &Run) -> String {
-    file_name(run, Kind::Png).replace(".png", ".webm")
-}
-
 /// The trajectory of `setting` (with the custom system `spec`, if any) from
 /// `t = 0` to `t_end`, sampled as `sampling` says (and at `t_end`), in at
 /// most `max_steps` integrator steps; the rows computed and the reason, if
@@ -455,7 +448,7 @@ pub fn rows(
 /// was sampled goes into the name, `casimir-case-I-t12-20-per-unit.csv`
 /// (and into the JSON's `sampling`).
 #[must_use]
-pub fn sampled_file_name(run: &Run, kind: Kind, sampling: Sampling) -> String {
+pub fn sampled_file_name(run: &dyn LiveRun, kind: Kind, sampling: Sampling) -> String {
     tagged(file_name(run, kind), kind, sampling)
 }
 

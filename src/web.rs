@@ -229,7 +229,10 @@ impl WebHandle {
     pub fn recording_name(&self) -> String {
         self.runner.app_mut::<CasimirApp>().map_or_else(
             || "casimir.webm".to_owned(),
-            |app| crate::export::recording_name(&app.run),
+            |app| {
+                app.shown_file_name(crate::export::Kind::Png)
+                    .replace(".png", ".webm")
+            },
         )
     }
 

@@ -341,3 +341,27 @@ fn the_slice_window_shows_each_rotation_s_certified_neighbourhood() {
         );
     }
 }
+
+/// The PNG export and the recording are named after the heavy top shown,
+/// not after the rigid-body run kept behind it.
+#[test]
+fn exports_are_named_after_the_heavy_top_shown() {
+    use casimir::export::Kind;
+    let ctx = egui::Context::default();
+    let mut app = heavy_top("#rn=heavy-top");
+    frames(&mut app, &ctx, 3);
+    let t = app.live().time().floor();
+    assert!(t > 0.0, "the run moved: t = {t}");
+    assert_eq!(
+        app.shown_file_name(Kind::Png),
+        format!("casimir-heavy-top-t{t}.png")
+    );
+    let named = std::rc::Rc::new(std::cell::RefCell::new(String::new()));
+    let seen = std::rc::Rc::clone(&named);
+    app.on_record = Some(Box::new(move |_, name| {
+        *seen.borrow_mut() = name.to_owned();
+        Ok(format!("recording {name}"))
+    }));
+    app.apply(&ctx, casimir::ui::panel::Action::Record(2.0));
+    assert_eq!(*named.borrow(), format!("casimir-heavy-top-t{t}.webm"));
+}

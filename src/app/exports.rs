@@ -65,7 +65,7 @@ impl CasimirApp {
         let ppp = ui.ctx().pixels_per_point();
         match crate::export::png_of(&image, self.view_rect, ppp) {
             Ok(bytes) => self.deliver(
-                crate::export::file_name(&self.run, crate::export::Kind::Png),
+                self.shown_file_name(crate::export::Kind::Png),
                 crate::export::Kind::Png,
                 bytes,
             ),
@@ -117,11 +117,7 @@ impl CasimirApp {
                 }
                 Some(Ok((w, h, pixels))) => match crate::export::encode_png(w, h, &pixels) {
                     Ok(bytes) => {
-                        self.deliver(
-                            crate::export::file_name(&self.run, Kind::Png),
-                            Kind::Png,
-                            bytes,
-                        );
+                        self.deliver(self.shown_file_name(Kind::Png), Kind::Png, bytes);
                     }
                     Err(e) => self.export_message = Some(format!("export failed: {e}")),
                 },

@@ -43,9 +43,6 @@ impl CasimirApp {
     /// --grid` writes it for the kind shown, named after the system shown.
     pub(super) fn fates_csv(&self) -> Result<(String, Vec<u8>), String> {
         let bytes = self.shown_run().fates_csv(self)?;
-        Ok((
-            format!("casimir-{}-fates.csv", self.shown_file_part()),
-            bytes,
-        ))
+        Ok((self.shown_file_name(crate::export::Kind::Fates), bytes))
     }
 }

@@ -66,6 +66,14 @@ impl CasimirApp {
         self.live().file_part()
     }
 
+    /// The name of an export of the system shown, at the time shown
+    /// (`casimir-heavy-top-t40.png`): the PNG, the fates CSV and, as
+    /// `.webm`, the recording.
+    #[must_use]
+    pub fn shown_file_name(&self, kind: crate::export::Kind) -> String {
+        crate::export::file_name(self.live(), kind)
+    }
+
     /// The top level of the page's `state()` for the system shown: `{ kind,
     /// name, variables, t, x, H, H0, C, C0, K, L, equilibrium, case,
     /// inertia, integrator, error }`. `L` is measured against `equilibrium`

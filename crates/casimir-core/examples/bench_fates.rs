@@ -56,8 +56,8 @@ fn main() {
 }
 
 fn on_rn(only: &str) {
-    use casimir_core::poisson::presets::POISSON_PRESETS;
     use casimir_core::custom::Stability;
+    use casimir_core::poisson::presets::POISSON_PRESETS;
     use casimir_core::poisson_fate::{poisson_fates, poisson_fates_one_by_one, poisson_starts};
     for p in POISSON_PRESETS.iter().filter(|p| p.key.contains(only)) {
         let Ok(system) = p.spec().compile(1.0) else {
