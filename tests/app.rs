@@ -31,8 +31,10 @@ fn frames(app: &mut CasimirApp, n: usize) {
 fn app_with(raw: RawSetting, t: f64) -> CasimirApp {
     let setting = raw.build().expect("valid");
     let mut app = CasimirApp::new(setting).expect("valid");
-    app.run = casimir::native::headless::run_until(setting, t, casimir::app::TRAIL_CAPACITY)
-        .expect("runs");
+    app.run = casimir::live::Live::R3(
+        casimir::native::headless::run_until(setting, t, casimir::app::TRAIL_CAPACITY)
+            .expect("runs"),
+    );
     app.playing = false;
     app.clock = Clock::Fixed(0.0);
     app
@@ -73,11 +75,19 @@ fn values_outside_the_widget_ranges_are_kept_as_given() {
         },
     ] {
         let mut app = app_with(raw.clone(), 0.5);
-        let before = *app.run.setting();
-        let t = app.run.sim().time();
+        let before = *app.r3().unwrap().setting();
+        let t = app.r3().unwrap().sim().time();
         frames(&mut app, 3);
-        assert_eq!(*app.run.setting(), before, "{raw:?}: the setting changed");
-        assert_eq!(app.run.sim().time(), t, "{raw:?}: the run restarted");
+        assert_eq!(
+            *app.r3().unwrap().setting(),
+            before,
+            "{raw:?}: the setting changed"
+        );
+        assert_eq!(
+            app.r3().unwrap().sim().time(),
+            t,
+            "{raw:?}: the run restarted"
+        );
         assert_eq!(
             app.edit.raw.build(),
             Ok(before),
@@ -98,7 +108,7 @@ fn a_blown_up_step_pauses_the_viewer_with_its_message() {
     app.time_scale = 4000.0;
     frames(&mut app, 3);
     assert!(!app.playing, "paused");
-    let error = app.run.error.clone().expect("a message");
+    let error = app.r3().unwrap().error.clone().expect("a message");
     assert!(
         error.contains("energy drifted") && error.contains("reset"),
         "{error}"
@@ -117,9 +127,9 @@ fn a_custom_system_runs_and_a_bad_formula_keeps_the_last_valid_one() {
     app.edit.raw = raw;
     app.apply_edit();
     assert!(app.edit.error.is_none(), "{:?}", app.edit.error);
-    assert!(app.run.spec().is_some(), "the custom system runs");
+    assert!(app.r3().unwrap().spec().is_some(), "the custom system runs");
     frames(&mut app, 40);
-    assert!(app.run.sim().time() > 1.0);
+    assert!(app.r3().unwrap().sim().time() > 1.0);
     let state = app.system_state();
     assert_eq!(state["H"], "x^2/2 + z");
     let equilibria = state["equilibria"]
@@ -132,8 +142,8 @@ fn a_custom_system_runs_and_a_bad_formula_keeps_the_last_valid_one() {
     assert_eq!(cloud["path"], "cpu", "{cloud}");
     assert_eq!(cloud["n"], 200);
     // H does not change along the run (Lemma 2.2) and K falls.
-    let s = app.run.sim().sample();
-    assert!((s.h - app.run.sim().initial_energy()).abs() < 1e-9);
+    let s = app.r3().unwrap().sim().sample();
+    assert!((s.h - app.r3().unwrap().sim().initial_energy()).abs() < 1e-9);
     assert!(s.c0 < 0.26);
     // A link reproduces the system.
     let link = app.link();
@@ -141,7 +151,7 @@ fn a_custom_system_runs_and_a_bad_formula_keeps_the_last_valid_one() {
     assert!(notices.is_empty(), "{notices:?}");
     assert_eq!(again.system, app.edit.raw.system);
     // A bad formula: named, with its column; the run goes on.
-    let t = app.run.sim().time();
+    let t = app.r3().unwrap().sim().time();
     let mut bad = app.edit.raw.clone();
     if let Some(spec) = bad.system.as_mut() {
         spec.hamiltonian = "x^2/2 + ".to_owned();
@@ -153,14 +163,17 @@ fn a_custom_system_runs_and_a_bad_formula_keeps_the_last_valid_one() {
     assert!(error.message.contains("column 9"), "{}", error.message);
     frames(&mut app, 5);
     assert!(
-        app.run.sim().time() > t,
+        app.r3().unwrap().sim().time() > t,
         "the last valid system keeps running"
     );
-    assert_eq!(app.run.spec().expect("custom").hamiltonian, "x^2/2 + z");
+    assert_eq!(
+        app.r3().unwrap().spec().expect("custom").hamiltonian,
+        "x^2/2 + z"
+    );
     // Back to the rigid body.
     app.edit.raw.system = None;
     app.apply_edit();
-    assert!(app.run.spec().is_none() && app.system_state().is_null());
+    assert!(app.r3().unwrap().spec().is_none() && app.system_state().is_null());
 }
 
 /// The fate map exports as `casimir fate` writes it, once a level is done;
@@ -179,7 +192,7 @@ fn the_fate_map_exports_once_a_level_is_done() {
         "{:?}",
         app.export_message
     );
-    let setting = *app.run.setting();
+    let setting = *app.r3().unwrap().setting();
     while app.fate_map.done.is_none() {
         app.fate_map.step(&setting, 10.0);
     }
@@ -310,7 +323,7 @@ fn the_sweep_window_fills_in_and_loads_a_value() {
     app.sweep.start = 0.3;
     app.sweep.end = 0.9;
     app.sweep.count = 3;
-    app.sweep.begin(app.run.setting());
+    app.sweep.begin(app.run.r3().unwrap().setting());
     let mut n = 0;
     while !app.sweep.finished() {
         frames(&mut app, 1);
@@ -327,7 +340,10 @@ fn the_sweep_window_fills_in_and_loads_a_value() {
         .collect();
     assert_eq!(fates, ["+1", "-1"], "{:?}", app.sweep.rows);
     assert!(app.load_sweep_value(0));
-    assert_eq!(app.run.setting().case, casimir_core::Case::III { m0: 0.3 });
+    assert_eq!(
+        app.r3().unwrap().setting().case,
+        casimir_core::Case::III { m0: 0.3 }
+    );
     assert!(app.edit.raw.fate_map, "the loaded value shows its fate map");
     assert!(!app.load_sweep_value(7));
 }

@@ -1,5 +1,5 @@
 //! The app with a system on ℝⁿ loaded (`#rn=heavy-top`), without a GPU:
-//! every door reads the system shown, never the ℝ³ run kept behind it: the
+//! every door reads the system shown, never the ℝ³ run loaded before it: the
 //! page's `state()` top level, the Integrators window, the fate map on a
 //! slice of the level (its refinement against the whole grid), and the
 //! fates CSV named after the heavy top.
@@ -31,14 +31,14 @@ fn heavy_top(hash: &str) -> CasimirApp {
     let mut app = CasimirApp::paper();
     app.load_hash(hash);
     app.clock = Clock::Fixed(0.05);
-    assert!(app.rn.is_some(), "{:?}", app.notices);
+    assert!(app.rn().is_some(), "{:?}", app.notices);
     app
 }
 
 /// Steps the ℝⁿ fate map (as the frames do, a short budget at a time) until
 /// it has finished `levels` levels.
 fn finish_levels(app: &mut CasimirApp, levels: usize) {
-    let rn = app.rn.as_ref().unwrap();
+    let rn = app.rn().unwrap();
     let (system, x0) = (rn.system.clone(), rn.setting.x0.clone());
     let axes = app.rn_slice.axes();
     let side = casimir::rn::fate_map::LEVELS[levels - 1];
@@ -155,7 +155,7 @@ fn the_refined_slice_is_the_whole_grid_s() {
     let mut app = heavy_top("#rn=heavy-top&fates=on");
     finish_levels(&mut app, 3);
     let (refined, followed) = app.rn_fates.done.clone().unwrap();
-    let rn = app.rn.as_ref().unwrap();
+    let rn = app.rn().unwrap();
     let system = casimir_core::unified::System::Poisson(rn.system.clone(), rn.setting.spec.clone());
     let whole = casimir_core::unified::fates_sliced(
         &system,
@@ -195,7 +195,7 @@ fn sweep_window(app: &mut CasimirApp, name: &str, a: f64, b: f64) {
     (app.sweep.start, app.sweep.end, app.sweep.count) = (a, b, 3);
     let raw = app.edit.raw.clone();
     app.sweep
-        .begin_formula(&system, &x0, &raw, app.run.setting());
+        .begin_formula(&system, &x0, &raw, &app.run_setting());
     assert!(app.sweep.error.is_none(), "{:?}", app.sweep.error);
     let clock = std::time::Instant::now();
     while !app.sweep.finished() {
@@ -256,7 +256,7 @@ fn the_sweep_window_sweeps_the_system_shown() {
 }
 
 /// The cloud on ℝⁿ (`#rn=heavy-top&cloud=…`): made on the CPU, it follows
-/// the heavy top's clock (not the hidden ℝ³ run's), its particles settle
+/// the heavy top's clock (no ℝ³ run is kept behind it), its particles settle
 /// on the Staude rotations, labelled `eq<k>` as `casimir fate` numbers the
 /// critical points.
 #[test]
@@ -268,20 +268,18 @@ fn the_cloud_runs_on_the_heavy_top_s_clock() {
     let cloud = app.cloud_state();
     assert_eq!(cloud["path"], "cpu", "{cloud}");
     assert_eq!(cloud["n"], 300, "{cloud}");
-    let rn_time = app.rn.as_ref().unwrap().time;
+    let rn_time = app.rn().unwrap().time;
     let t = cloud["t"].as_f64().unwrap();
     assert!(rn_time > 50.0, "the run moved: t = {rn_time}");
     assert!(
         (t - rn_time).abs() <= casimir_core::fate::SAMPLE_DT,
         "the cloud at {t}, the heavy top at {rn_time}"
     );
-    assert!(
-        (app.run.sim().time() - t).abs() > 1.0,
-        "not the ℝ³ run's clock"
-    );
+    // The one run is the heavy top's: no ℝ³ run ticks behind it.
+    assert!(app.r3().is_none(), "no ℝ³ run behind the heavy top");
     let fractions = cloud["fractions"].as_object().unwrap();
     assert!(!fractions.is_empty(), "{cloud}");
-    let critical = &app.rn.as_ref().unwrap().critical;
+    let critical = &app.rn().unwrap().critical;
     for (label, share) in fractions {
         let k: usize = label.strip_prefix("eq").unwrap().parse().unwrap();
         assert!(k >= 1 && share.as_f64().unwrap() > 0.0, "{cloud}");
@@ -343,7 +341,8 @@ fn the_slice_window_shows_each_rotation_s_certified_neighbourhood() {
 }
 
 /// The PNG export and the recording are named after the heavy top shown,
-/// not after the rigid-body run kept behind it.
+/// not after the rigid-body run loaded before it (they were, while that run
+/// was kept behind the heavy top).
 #[test]
 fn exports_are_named_after_the_heavy_top_shown() {
     use casimir::export::Kind;

@@ -207,7 +207,7 @@ fn the_apps_gpu_cloud_reports_its_statistics() {
     casimir::native::headless::render_app(&gpu, &mut app, (800, 500), 60).unwrap();
     let cloud = app.cloud.as_ref().expect("a cloud");
     assert_eq!(cloud.path, CloudPath::Gpu);
-    let t_run = app.run.sim().time();
+    let t_run = app.r3().unwrap().sim().time();
     assert!(
         cloud.stats_t > 0.5 * t_run && cloud.stats_t <= t_run,
         "statistics of t = {} at run time {t_run}",
@@ -389,7 +389,7 @@ fn the_apps_cloud_on_rn_runs_on_the_gpu_as_on_the_cpu() {
     assert!(cloud.is_rn());
     let t = cloud.stats_t;
     assert!(t > 20.0, "statistics of t = {t}");
-    let rn = app.rn.as_ref().unwrap();
+    let rn = app.rn().unwrap();
     let mut cpu = casimir_core::rn_ensemble::RnCloud::new(
         std::sync::Arc::clone(&rn.system),
         &rn.setting.x0,

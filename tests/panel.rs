@@ -35,20 +35,27 @@ fn run_pause_step_and_reset() {
     h.get_by_label("Pause").click();
     h.run_steps(2);
     assert!(!h.state().playing, "Pause pauses");
-    let t = h.state().run.sim().time();
+    let t = h.state().r3().unwrap().sim().time();
     h.run_steps(3);
-    assert_eq!(h.state().run.sim().time(), t, "paused time stands still");
+    assert_eq!(
+        h.state().r3().unwrap().sim().time(),
+        t,
+        "paused time stands still"
+    );
     h.get_by_label("Step").click();
     h.run_steps(2);
-    assert!(h.state().run.sim().time() > t, "Step takes a step");
+    assert!(
+        h.state().r3().unwrap().sim().time() > t,
+        "Step takes a step"
+    );
     assert!(!h.state().playing);
     h.get_by_label("Run").click();
     h.run_steps(3);
     assert!(h.state().playing);
-    let before = h.state().run.sim().time();
+    let before = h.state().r3().unwrap().sim().time();
     h.get_by_label("Reset").click();
     h.step();
-    let after = h.state().run.sim().time();
+    let after = h.state().r3().unwrap().sim().time();
     assert!(
         after < before && after <= 0.2 + 1e-9,
         "Reset restarts at t = 0: {before} → {after}"
@@ -64,12 +71,12 @@ fn space_and_r_are_the_buttons() {
     h.key_press(egui::Key::Space);
     h.run_steps(12);
     assert!(h.state().playing, "Space runs");
-    assert!(h.state().run.sim().time() > 0.0);
-    let before = h.state().run.sim().time();
+    assert!(h.state().r3().unwrap().sim().time() > 0.0);
+    let before = h.state().r3().unwrap().sim().time();
     h.key_press(egui::Key::R);
     h.step();
     // Reset, then at most two frames' advance of 0.01 s × 10 t/s.
-    let after = h.state().run.sim().time();
+    let after = h.state().r3().unwrap().sim().time();
     assert!(
         before > 1.0 && after <= 0.2 + 1e-9,
         "R resets: {before} → {after}"
@@ -91,10 +98,10 @@ fn a_bad_inertia_is_named_beside_its_field_and_the_run_keeps_going() {
     assert_eq!(h.state().edit.raw.inertia[1], -1.0, "shown as typed");
     h.get_by_label_contains("I2 = -1 must be a positive finite number");
     // The last valid run keeps its setting and goes on.
-    assert_eq!(h.state().run.setting().inertia, [4.0, 1.5, 1.0]);
-    let t = h.state().run.sim().time();
+    assert_eq!(h.state().r3().unwrap().setting().inertia, [4.0, 1.5, 1.0]);
+    let t = h.state().r3().unwrap().sim().time();
     h.run_steps(3);
-    assert!(h.state().run.sim().time() > t);
+    assert!(h.state().r3().unwrap().sim().time() > t);
 }
 
 #[test]
@@ -107,8 +114,8 @@ fn case_iii_shows_the_m0_field() {
         .click();
     h.run_steps(3);
     h.get_by_label("M₀");
-    assert_eq!(h.state().run.setting().case.name(), "III");
-    assert_eq!(h.state().run.setting().case.m0(), Some(0.6));
+    assert_eq!(h.state().r3().unwrap().setting().case.name(), "III");
+    assert_eq!(h.state().r3().unwrap().setting().case.m0(), Some(0.6));
 }
 
 #[test]
@@ -120,7 +127,7 @@ fn the_custom_system_is_typed_into_its_fields_and_errors_are_shown_beside_them()
     );
     h.get_by_label("Custom ℝ³").click();
     h.run_steps(3);
-    assert!(h.state().run.spec().is_some(), "custom runs");
+    assert!(h.state().r3().unwrap().spec().is_some(), "custom runs");
     // The rigid body as formulas: its equilibria are the six axis ends.
     h.run_steps(40);
     assert_eq!(h.state().levels.equilibria.as_ref().map(Vec::len), Some(6));
@@ -145,7 +152,7 @@ fn the_custom_system_is_typed_into_its_fields_and_errors_are_shown_beside_them()
     h.get_by_label_contains(&error.message);
     assert!(error.message.contains("at column 23"), "{}", error.message);
     assert_eq!(
-        h.state().run.spec().expect("custom").casimir,
+        h.state().r3().unwrap().spec().expect("custom").casimir,
         "(x^2 + y^2 + z^2)/2",
         "the last valid system keeps running"
     );
@@ -318,7 +325,7 @@ fn no_nan_or_inf_in_the_window_for_any_gallery_entry_or_preset() {
         h.run_steps(40);
         assert_eq!(non_finite_text(&h), Vec::<String>::new(), "{link}");
         assert!(
-            h.state().run.spec().is_some() || !link.starts_with("#H="),
+            h.state().r3().is_some_and(|r| r.spec().is_some()) || !link.starts_with("#H="),
             "{link}: not loaded: {:?}",
             h.state().notices
         );
@@ -353,11 +360,11 @@ fn a_system_on_rn_is_chosen_run_and_a_bad_entry_refused() {
     let mut h = harness();
     h.get_by_label("Poisson ℝⁿ").click();
     h.run_steps(3);
-    let rn = h.state().rn.as_ref().expect("a run on R^n");
+    let rn = h.state().rn().expect("a run on R^n");
     assert_eq!(rn.setting.preset, Some("heavy-top"));
     assert_eq!(rn.system.dim(), 6);
     h.run_steps(30);
-    let rn = h.state().rn.as_ref().unwrap();
+    let rn = h.state().rn().unwrap();
     assert!(rn.time > 1.0, "time advances: {}", rn.time);
     let (first, now) = (&rn.samples[0], rn.current());
     assert!((now.h - first.h).abs() < 1e-8 * first.h.abs());
@@ -383,15 +390,15 @@ fn a_system_on_rn_is_chosen_run_and_a_bad_entry_refused() {
     let error = h.state().edit.error.clone().expect("the entry's error");
     assert_eq!(error.key, casimir::params::Field::Poisson, "{error:?}");
     h.get_by_label_contains("Π is not antisymmetric: Π[1][2]");
-    let t = h.state().rn.as_ref().unwrap().time;
+    let t = h.state().rn().unwrap().time;
     h.run_steps(3);
     assert!(
-        h.state().rn.as_ref().unwrap().time > t,
+        h.state().rn().unwrap().time > t,
         "the last valid run goes on"
     );
     h.get_by_label("Rigid body").click();
     h.run_steps(3);
-    assert!(h.state().rn.is_none(), "back to the rigid body");
+    assert!(h.state().rn().is_none(), "back to the rigid body");
 }
 
 /// A system on ℝⁿ in every layout: the heavy top on a phone (one view),
@@ -409,7 +416,7 @@ fn a_system_on_rn_runs_in_every_layout() {
         harness.run_steps(20);
         let app = harness.state();
         assert_eq!(app.layout.name(), mode);
-        let rn = app.rn.as_ref().expect("the heavy top runs");
+        let rn = app.rn().expect("the heavy top runs");
         assert!(rn.time > 0.5, "{mode}: t = {}", rn.time);
         assert!(non_finite_text(&harness).is_empty(), "{mode}");
     }

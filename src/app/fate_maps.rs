@@ -10,11 +10,11 @@ use super::CasimirApp;
 impl CasimirApp {
     /// The ℝⁿ fate map's window, while the map is shown.
     pub(super) fn show_rn_fates(&mut self, ui: &egui::Ui) {
-        if self.rn.is_none() || !self.options.fate_map {
+        if self.run.rn().is_none() || !self.options.fate_map {
             return;
         }
         let title = self.shown_name();
-        let Some(rn) = &self.rn else {
+        let Some(rn) = self.run.rn() else {
             return;
         };
         let mut open = true;

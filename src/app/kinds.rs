@@ -11,9 +11,9 @@
 use crate::cloud::{Cloud, CloudRequest};
 use crate::custom::levels::LevelJob;
 use crate::export::Kind;
-use crate::live::LiveRun;
 use crate::live::rn_run::RnRun;
 use crate::live::run::Run;
+use crate::live::{Live, LiveRun};
 use crate::setting::sampling::Sampling;
 
 use super::CasimirApp;
@@ -278,14 +278,13 @@ impl ShownRun for RnRun {
     }
 }
 
-/// The run shown of the app's two: the one on ℝⁿ where a system on ℝⁿ is
-/// loaded, else the ℝ³ run. The one place the app picks between them (a
-/// function of the two fields, so that the fate maps beside them can be
-/// lent while it is held).
-pub(super) fn pick<'a>(run: &'a Run, rn: Option<&'a RnRun>) -> &'a dyn ShownRun {
-    match rn {
-        Some(rn) => rn,
-        None => run,
+/// The app's run as a [`ShownRun`]: the one place the app looks at which
+/// kind it holds (a function of the field, so that the fate maps beside it
+/// can be lent while it is held).
+pub(super) fn pick(run: &Live) -> &dyn ShownRun {
+    match run {
+        Live::R3(run) => run,
+        Live::Rn(rn) => rn,
     }
 }
 
@@ -294,7 +293,7 @@ impl CasimirApp {
     /// the ℝ³ run (the one place the app picks between them).
     #[must_use]
     pub fn shown_run(&self) -> &dyn ShownRun {
-        pick(&self.run, self.rn.as_ref())
+        pick(&self.run)
     }
 
     /// Works on the fate map of the run shown for a frame's slice, while
@@ -314,7 +313,7 @@ impl CasimirApp {
             axes: self.rn_slice.axes(),
         };
         let frame_s = f64::from(ui.input(|i| i.unstable_dt));
-        if pick(&self.run, self.rn.as_ref()).step_fates(maps, frame_s, render_state) {
+        if pick(&self.run).step_fates(maps, frame_s, render_state) {
             ui.ctx().request_repaint();
         }
     }

@@ -18,10 +18,13 @@ mod windows;
 
 pub mod scene_texture;
 
+pub use kinds::{FateMaps, ShownRun};
+
 use casimir_core::Setting;
 use casimir_core::vector::norm;
 
 use crate::app::scene_texture::SceneTexture;
+use crate::live::Live;
 use crate::live::run::Run;
 use crate::render::{OrbitCamera, View3d, ViewRect};
 use crate::scene::{self, SceneOptions};
@@ -149,11 +152,9 @@ type ScreenshotSlot = std::sync::Arc<std::sync::Mutex<Option<std::sync::Arc<egui
 
 /// The casimir app.
 pub struct CasimirApp {
-    /// The current (last valid) run.
-    pub run: Run,
-    /// The run of a system on ℝⁿ, while one is chosen (then it is what the
-    /// views, plots and readouts show, and `run` waits).
-    pub rn: Option<crate::live::rn_run::RnRun>,
+    /// The run shown (the last valid setting's): on ℝ³ or on ℝⁿ, the one
+    /// run the app has.
+    pub run: Live,
     /// The panel's fields.
     pub edit: Edit,
     /// Whether time advances.
@@ -282,8 +283,7 @@ impl CasimirApp {
     fn with_run(run: Run) -> Self {
         let setting = *run.setting();
         Self {
-            run,
-            rn: None,
+            run: Live::R3(run),
             edit: Edit {
                 raw: RawSetting::from_setting(&setting),
                 error: None,
@@ -342,88 +342,53 @@ impl CasimirApp {
             self.cloud = None;
             self.cloud_error = None;
         }
-        if self.edit.raw.rn.is_some() {
-            self.apply_rn_edit();
-            return;
-        }
-        if self.rn.take().is_some() {
-            self.cloud_error = None;
-        }
-        match self.edit.raw.build() {
-            Ok(setting) => {
-                self.edit.error = None;
-                let spec = self.edit.raw.system.as_ref();
-                if setting != *self.run.setting() || spec != self.run.spec() {
-                    match Run::with_system(setting, spec, TRAIL_CAPACITY) {
-                        Ok(run) => {
-                            self.run = run;
-                            self.cloud = None;
-                            if !cloud_changed && let Some(callback) = &mut self.on_setting_change {
-                                callback(&self.edit.raw);
-                            }
-                        }
-                        Err(message) => {
-                            // Unreachable in practice (`build` validated the
-                            // setting); named by the case, the whole choice.
-                            self.edit.error = Some(SettingError {
-                                key: crate::setting::params::Field::Case,
-                                message,
-                            });
-                        }
+        if self.live().made_by(&self.edit.raw) {
+            self.edit.error = None;
+        } else {
+            match Live::from_raw(&self.edit.raw, TRAIL_CAPACITY) {
+                Ok(run) => {
+                    self.edit.error = None;
+                    self.run = run;
+                    self.cloud = None;
+                    self.cloud_error = None;
+                    if !cloud_changed && let Some(callback) = &mut self.on_setting_change {
+                        callback(&self.edit.raw);
                     }
                 }
+                Err(e) => self.edit.error = Some(e),
             }
-            Err(e) => self.edit.error = Some(e),
         }
         if cloud_changed && let Some(callback) = &mut self.on_setting_change {
             callback(&self.edit.raw);
         }
     }
 
-    /// Applies fields holding a system on ℝⁿ: a new run when the system,
-    /// the start, the gain or the integrator changed.
-    fn apply_rn_edit(&mut self) {
-        let raw = &self.edit.raw;
-        let same = self.rn.as_ref().is_some_and(|r| {
-            Some(&r.setting) == raw.rn.as_ref()
-                && r.system.gain == raw.gain
-                && r.method == raw.integrator.with(raw.dt, raw.rtol, raw.atol)
-        });
-        if same {
-            self.edit.error = None;
-            return;
-        }
-        match crate::live::rn_run::RnRun::new(raw) {
-            Ok(run) => {
-                self.edit.error = None;
-                self.rn = Some(run);
-                self.cloud = None;
-                if let Some(callback) = &mut self.on_setting_change {
-                    callback(&self.edit.raw);
-                }
-            }
-            Err(e) => self.edit.error = Some(e),
-        }
+    /// The setting of the run on ℝ³, or the paper's where the run is on
+    /// ℝⁿ (what a rigid-body job falls back to).
+    #[must_use]
+    pub fn run_setting(&self) -> Setting {
+        self.run
+            .r3()
+            .map_or_else(Setting::paper, |run| *run.setting())
+    }
+
+    /// The run on ℝ³ (the rigid body or a typed system), if it is one.
+    #[must_use]
+    pub fn r3(&self) -> Option<&Run> {
+        self.run.r3()
+    }
+
+    /// The run on ℝⁿ, if it is one.
+    #[must_use]
+    pub fn rn(&self) -> Option<&crate::live::rn_run::RnRun> {
+        self.run.rn()
     }
 
     /// A link that reproduces this run: the page's address (on the web) plus the
     /// setting as a URL hash.
     #[must_use]
     pub fn link(&self) -> String {
-        if let Some(rn) = &self.rn {
-            let raw = crate::setting::params::RawSetting {
-                rn: Some(rn.setting.clone()),
-                ..self.edit.raw.clone()
-            };
-            return format!("{}{}", self.base_url, crate::setting::hash::format(&raw));
-        }
-        let raw = crate::setting::params::RawSetting {
-            cloud: self.edit.raw.cloud,
-            system: self.run.spec().cloned(),
-            sampling: self.edit.raw.sampling,
-            fate_map: self.edit.raw.fate_map,
-            ..crate::setting::params::RawSetting::from_setting(self.run.setting())
-        };
+        let raw = self.live().link_raw(&self.edit.raw);
         format!("{}{}", self.base_url, crate::setting::hash::format(&raw))
     }
 
@@ -439,14 +404,7 @@ impl CasimirApp {
     pub fn load_hash(&mut self, text: &str) {
         let (raw, messages) = crate::setting::hash::parse(text);
         self.notices = messages;
-        let restart = match (&raw.rn, &self.rn) {
-            (Some(a), Some(b)) => *a == b.setting,
-            (None, None) => {
-                raw.build().is_ok_and(|s| s == *self.run.setting())
-                    && raw.system.as_ref() == self.run.spec()
-            }
-            _ => false,
-        };
+        let restart = self.live().made_by(&raw);
         match raw.window {
             Some(crate::setting::params::WindowKind::Hessian) => self.hessian_open = true,
             Some(crate::setting::params::WindowKind::Precision) => self.precision.open = true,
@@ -469,9 +427,6 @@ impl CasimirApp {
 
     /// Restarts the current setting from `t = 0`.
     pub fn reset(&mut self) {
-        if let Some(rn) = &mut self.rn {
-            *rn = rn.restarted();
-        }
         self.run = self.run.restarted();
         self.cloud = None;
     }
@@ -499,7 +454,14 @@ impl CasimirApp {
             Action::Reset => self.reset(),
             Action::CopyLink => ctx.copy_text(self.link()),
             Action::RandomOnSphere => {
-                let r = norm(&self.run.sim().momentum()).max(1e-3);
+                let r = self
+                    .run
+                    .r3()
+                    .map_or_else(
+                        || norm(&self.edit.raw.x0),
+                        |run| norm(&run.sim().momentum()),
+                    )
+                    .max(1e-3);
                 let z = 2.0 * self.random() - 1.0;
                 let phi = std::f64::consts::TAU * self.random();
                 let s = (1.0 - z * z).sqrt();
@@ -605,8 +567,9 @@ impl CasimirApp {
             cloud.set_last_frame(f64::from(ui.input(|i| i.unstable_dt)));
             cloud.advance_to(t);
         }
-        self.levels
-            .step(&self.run, crate::custom::levels::FRAME_BUDGET_S);
+        if let Some(run) = self.run.r3() {
+            self.levels.step(run, crate::custom::levels::FRAME_BUDGET_S);
+        }
         if !self.levels.idle() {
             ui.ctx().request_repaint();
         }

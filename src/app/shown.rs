@@ -34,10 +34,7 @@ impl CasimirApp {
 
     /// [`CasimirApp::live`], to advance.
     pub fn live_mut(&mut self) -> &mut dyn LiveRun {
-        match &mut self.rn {
-            Some(rn) => rn,
-            None => &mut self.run,
-        }
+        self.run.get_mut()
     }
 
     /// The time shown of the system shown (the clock the cloud follows).

@@ -46,7 +46,7 @@ impl CasimirApp {
     /// eigenvalues, stability }] | null }`, or null for the rigid body.
     #[must_use]
     pub fn system_state(&self) -> serde_json::Value {
-        let Some(spec) = self.run.spec() else {
+        let Some(spec) = self.run.r3().and_then(Run::spec) else {
             return serde_json::Value::Null;
         };
         let parameters: serde_json::Map<String, serde_json::Value> = spec
@@ -80,7 +80,7 @@ impl CasimirApp {
     /// or null without one.
     #[must_use]
     pub fn rn_state(&self) -> serde_json::Value {
-        let Some(rn) = &self.rn else {
+        let Some(rn) = self.run.rn() else {
             return serde_json::Value::Null;
         };
         let (first, now) = (&rn.samples[0], rn.current());
@@ -122,7 +122,7 @@ impl CasimirApp {
     #[must_use]
     pub fn layout_state(&self) -> serde_json::Value {
         let views = match self.layout {
-            _ if self.run.spec().is_some() => "one",
+            _ if self.run.r3().and_then(Run::spec).is_some() => "one",
             Layout::Desktop => "side by side",
             Layout::Tablet => "stacked",
             Layout::Phone => "one",

@@ -82,6 +82,8 @@ pub trait ShownScene {
         split: Split,
         ppp: f32,
     ) -> Vec<ViewRect>;
+    /// The titles over the views of `split` in `rect`, in `ink`.
+    fn labels(&self, painter: &egui::Painter, rect: egui::Rect, split: Split, ink: egui::Color32);
 }
 
 impl ShownScene for Run {
@@ -134,6 +136,63 @@ impl ShownScene for Run {
             s.momentum.cloud = Some(cloud.draw(scale, size_px));
         }
         if full { vec![left] } else { vec![left, right] }
+    }
+
+    /// A typed system's level; the rigid body's momentum space beside its
+    /// body (or its Poinsot ellipsoid where no real body has its inertias).
+    fn labels(&self, painter: &egui::Painter, rect: egui::Rect, split: Split, ink: egui::Color32) {
+        let font = egui::FontId::proportional(13.0);
+        if self.spec().is_some() {
+            painter.text(
+                rect.left_top() + egui::vec2(10.0, 8.0),
+                egui::Align2::LEFT_TOP,
+                "phase space: level H = h (orange), level K = K(x(t)) (blue), in a box of half side 2|x₀|",
+                font,
+                ink,
+            );
+            painter.text(
+                rect.left_top() + egui::vec2(10.0, 26.0),
+                egui::Align2::LEFT_TOP,
+                "equilibria on the level: teal asymptotically stable, red unstable (Theorem 3.4); no attitude: it belongs to the rigid body",
+                egui::FontId::proportional(11.0),
+                ink,
+            );
+            return;
+        }
+        painter.text(
+            rect.left_top() + egui::vec2(10.0, 8.0),
+            egui::Align2::LEFT_TOP,
+            "momentum space: energy ellipsoid H = h, sphere |x|² = 2C₀(t)",
+            font.clone(),
+            ink,
+        );
+        let body_label = if casimir_core::rigid_body::inertias_are_physical(self.setting().inertia)
+        {
+            "the body (uniform box), space frame"
+        } else {
+            "Poinsot inertia ellipsoid (no real body has these inertias)"
+        };
+        // The body view's corner, and the line between the two views.
+        let (corner, line) = match split {
+            Split::Columns(x) => (
+                egui::pos2(x + 10.0, rect.top() + 8.0),
+                [egui::pos2(x, rect.top()), egui::pos2(x, rect.bottom())],
+            ),
+            Split::Rows(y) => (
+                egui::pos2(rect.left() + 10.0, y + 8.0),
+                [egui::pos2(rect.left(), y), egui::pos2(rect.right(), y)],
+            ),
+            Split::One => return,
+        };
+        painter.text(corner, egui::Align2::LEFT_TOP, body_label, font, ink);
+        painter.text(
+            corner + egui::vec2(0.0, 18.0),
+            egui::Align2::LEFT_TOP,
+            "orange: angular momentum Rx   violet: angular velocity Rω",
+            egui::FontId::proportional(11.0),
+            ink,
+        );
+        painter.line_segment(line, egui::Stroke::new(1.0, egui::Color32::from_gray(210)));
     }
 }
 
@@ -224,6 +283,63 @@ impl ShownScene for RnRun {
                 s.body.clear();
                 vec![left]
             }
+        }
+    }
+
+    /// Each view's structure triple (a top's first view: the top on its
+    /// pivot).
+    fn labels(&self, painter: &egui::Painter, rect: egui::Rect, split: Split, ink: egui::Color32) {
+        let triples = triples(self);
+        let small = egui::FontId::proportional(11.0);
+        let top = self.is_top() && split != Split::One;
+        // Where each view's title goes: the first view's corner, the
+        // second area's, and (a top's third view) the second area's middle.
+        let corner = |i: usize| match (i, split) {
+            (1, Split::Columns(x)) => egui::pos2(x + 10.0, rect.top() + 8.0),
+            (1, Split::Rows(y)) => egui::pos2(rect.left() + 10.0, y + 8.0),
+            (2, Split::Columns(x)) => egui::pos2(x + 10.0, rect.center().y + 8.0),
+            (2, Split::Rows(y)) => egui::pos2(rect.center().x + 10.0, y + 8.0),
+            _ => rect.left_top() + egui::vec2(10.0, 8.0),
+        };
+        let mut titles: Vec<String> = triples
+            .iter()
+            .take(if split == Split::One { 1 } else { 2 })
+            .map(|t| {
+                let sphere = if t.sphere {
+                    ", on the sphere of its kept length"
+                } else {
+                    ""
+                };
+                format!("{}{sphere}", t.title)
+            })
+            .collect();
+        if top {
+            titles.insert(
+                0,
+                "the top on its pivot, vertical up: figure axis and the apex's path (attitude from Ω = ∂H/∂Π)".to_owned(),
+            );
+        }
+        for (i, title) in titles.iter().enumerate() {
+            painter.text(
+                corner(i),
+                egui::Align2::LEFT_TOP,
+                title,
+                egui::FontId::proportional(13.0),
+                ink,
+            );
+        }
+        painter.text(
+            corner(0) + egui::vec2(0.0, 18.0),
+            egui::Align2::LEFT_TOP,
+            "trajectory coloured by C (viridis: early to late); critical points teal asymptotically stable, red unstable; dot: now",
+            small,
+            ink,
+        );
+        if let Split::Columns(x) = split {
+            painter.line_segment(
+                [egui::pos2(x, rect.top()), egui::pos2(x, rect.bottom())],
+                egui::Stroke::new(1.0, egui::Color32::from_gray(210)),
+            );
         }
     }
 }

@@ -66,7 +66,6 @@ impl CasimirApp {
                     sweep_open: self.sweep.open,
                     hessian_open: self.hessian_open,
                     run: &self.run,
-                    rn: self.rn.as_ref(),
                     backend: &self.backend,
                     cloud: self.cloud.as_ref(),
                     cloud_error: self.cloud_error.as_deref(),
@@ -136,10 +135,9 @@ impl CasimirApp {
         let rigid = self
             .shown_system()
             .is_ok_and(|(system, _)| system.as_rigid_body().is_some());
-        if rigid {
-            (*self.run.setting(), None)
-        } else {
-            (Setting::paper(), Some(self.shown_name()))
+        match self.run.r3() {
+            Some(run) if rigid => (*run.setting(), None),
+            _ => (Setting::paper(), Some(self.shown_name())),
         }
     }
 
@@ -268,7 +266,7 @@ impl CasimirApp {
             match &shown {
                 Ok((system, x0)) => {
                     self.sweep
-                        .begin_formula(system, x0, &self.edit.raw, self.run.setting());
+                        .begin_formula(system, x0, &self.edit.raw, &self.run_setting());
                 }
                 Err(e) => self.sweep.error = Some(e.clone()),
             }

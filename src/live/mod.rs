@@ -3,7 +3,7 @@
 //! frame ([`precision_job`]), and a sweep across a parameter filled in a few
 //! starts per frame ([`sweep_job`]). Imports [`crate::setting`] and the core.
 //! The ℝ³ run and the run on ℝⁿ answer the app through one trait,
-//! [`LiveRun`].
+//! [`LiveRun`], and the app holds one of them, a [`Live`].
 
 pub mod precision_job;
 pub mod rn_run;
@@ -13,6 +13,8 @@ pub mod sweep_job;
 use std::sync::Arc;
 
 use casimir_core::unified::{Kind, System};
+
+use crate::setting::params::{RawSetting, SettingError};
 
 /// What the app asks of the run it shows, whichever kind it is (the ℝ³
 /// run of the rigid body or a typed system, [`run::Run`], or the run on ℝⁿ,
@@ -54,6 +56,92 @@ pub trait LiveRun {
     fn step(&mut self);
     /// Why the run stopped, if it did.
     fn error(&self) -> Option<&str>;
+    /// Whether the panel's fields `raw` would make this very run (so an
+    /// edit that leaves them so restarts nothing).
+    fn made_by(&self, raw: &RawSetting) -> bool;
+    /// The fields that make this run again, for a link: the run's own
+    /// system and start, the panel's display choices from `panel`.
+    fn link_raw(&self, panel: &RawSetting) -> RawSetting;
+}
+
+/// The app's one live run: on ℝ³ (the rigid body or a typed system, with
+/// their fixed-size fast paths) or on ℝⁿ. Loading another system replaces
+/// it; nothing runs behind the one shown.
+#[allow(
+    clippy::large_enum_variant,
+    reason = "the app holds one, in place; boxing it would cost every access an indirection for nothing"
+)]
+pub enum Live {
+    /// The rigid body or a typed system.
+    R3(run::Run),
+    /// A system on ℝⁿ.
+    Rn(rn_run::RnRun),
+}
+
+impl Live {
+    /// The run on ℝ³, if it is one.
+    #[must_use]
+    pub fn r3(&self) -> Option<&run::Run> {
+        match self {
+            Self::R3(run) => Some(run),
+            Self::Rn(_) => None,
+        }
+    }
+
+    /// The run on ℝⁿ, if it is one.
+    #[must_use]
+    pub fn rn(&self) -> Option<&rn_run::RnRun> {
+        match self {
+            Self::Rn(run) => Some(run),
+            Self::R3(_) => None,
+        }
+    }
+
+    /// The run, whichever kind.
+    #[must_use]
+    pub fn get(&self) -> &dyn LiveRun {
+        match self {
+            Self::R3(run) => run,
+            Self::Rn(run) => run,
+        }
+    }
+
+    /// The run, to advance.
+    pub fn get_mut(&mut self) -> &mut dyn LiveRun {
+        match self {
+            Self::R3(run) => run,
+            Self::Rn(run) => run,
+        }
+    }
+
+    /// The run the panel's fields `raw` make: on ℝⁿ where they hold a
+    /// system on ℝⁿ, else on ℝ³ (the one place a run is made from them).
+    ///
+    /// # Errors
+    /// The field that is wrong, with a message a person can act on.
+    pub fn from_raw(raw: &RawSetting, trail_capacity: usize) -> Result<Self, SettingError> {
+        if raw.rn.is_some() {
+            return rn_run::RnRun::new(raw).map(Self::Rn);
+        }
+        let setting = raw.build()?;
+        run::Run::with_system(setting, raw.system.as_ref(), trail_capacity)
+            .map(Self::R3)
+            .map_err(|message| SettingError {
+                // Unreachable in practice (`build` validated the setting);
+                // named by the case, the whole choice.
+                key: crate::setting::params::Field::Case,
+                message,
+            })
+    }
+
+    /// The same run from `t = 0`.
+    #[must_use]
+    pub fn restarted(&self) -> Self {
+        match self {
+            Self::R3(run) => Self::R3(run.restarted()),
+            Self::Rn(run) => Self::Rn(run.restarted()),
+        }
+    }
 }
 
 impl LiveRun for run::Run {
@@ -69,6 +157,20 @@ impl LiveRun for run::Run {
     }
     fn error(&self) -> Option<&str> {
         self.error.as_deref()
+    }
+    fn made_by(&self, raw: &RawSetting) -> bool {
+        raw.rn.is_none()
+            && raw.build().is_ok_and(|s| s == *self.setting())
+            && raw.system.as_ref() == self.spec()
+    }
+    fn link_raw(&self, panel: &RawSetting) -> RawSetting {
+        RawSetting {
+            cloud: panel.cloud,
+            system: self.spec().cloned(),
+            sampling: panel.sampling,
+            fate_map: panel.fate_map,
+            ..RawSetting::from_setting(self.setting())
+        }
     }
     /// From the run itself, without building the system (the 3D area's
     /// titles ask it every frame).
@@ -130,6 +232,18 @@ impl LiveRun for rn_run::RnRun {
     }
     fn error(&self) -> Option<&str> {
         self.error.as_deref()
+    }
+    /// The same system and start, gain and integrator.
+    fn made_by(&self, raw: &RawSetting) -> bool {
+        raw.rn.as_ref() == Some(&self.setting)
+            && self.system.gain == raw.gain
+            && self.method == raw.integrator.with(raw.dt, raw.rtol, raw.atol)
+    }
+    fn link_raw(&self, panel: &RawSetting) -> RawSetting {
+        RawSetting {
+            rn: Some(self.setting.clone()),
+            ..panel.clone()
+        }
     }
     fn kind(&self) -> Kind {
         Kind::Poisson

@@ -316,10 +316,9 @@ pub fn screenshot_rn_app(
     if let Some(e) = &app.edit.error {
         return Err(UsageError(format!("--{}: {}", e.key.key(), e.message)).into());
     }
-    let rn = app
-        .rn
-        .as_mut()
-        .ok_or_else(|| anyhow!("the app holds no system on R^n"))?;
+    let crate::live::Live::Rn(rn) = &mut app.run else {
+        return Err(anyhow!("the app holds no system on R^n"));
+    };
     while rn.time < t && rn.error.is_none() {
         rn.advance(t - rn.time);
     }
@@ -499,37 +498,19 @@ pub fn screenshot(
             require_compute(&gpu)?;
         }
         let gpu_ok = options.cloud_gpu;
-        let made = match run.sim().custom_system() {
-            Some(system) => {
-                let targets: Vec<[f64; 3]> = levels
-                    .equilibria
-                    .iter()
-                    .flatten()
-                    .filter(|e| e.stability == casimir_core::custom::Stability::Asymptotic)
-                    .map(|e| e.x)
-                    .collect();
-                let cloud = crate::cloud::Cloud::custom(
-                    &setting,
-                    system,
-                    &targets,
-                    options.cloud,
-                    gpu_ok,
-                    false,
-                );
-                if let (
-                    true,
-                    Ok(crate::cloud::Cloud {
-                        gpu_refused: Some(why),
-                        ..
-                    }),
-                ) = (options.cloud_gpu, &cloud)
-                {
-                    return Err(UsageError(format!("--device gpu: {why}; use --device cpu")).into());
-                }
-                cloud
-            }
-            None => crate::cloud::Cloud::new(&setting, options.cloud, gpu_ok, false),
-        };
+        // The app's own cloud for the run (its levels are complete here).
+        let made = crate::app::ShownRun::cloud(&run, &levels, options.cloud, gpu_ok, false)
+            .unwrap_or_else(|| Err("the level's equilibria are not found".to_owned()));
+        if let (
+            true,
+            Ok(crate::cloud::Cloud {
+                gpu_refused: Some(why),
+                ..
+            }),
+        ) = (options.cloud_gpu, &made)
+        {
+            return Err(UsageError(format!("--device gpu: {why}; use --device cpu")).into());
+        }
         let mut cloud = made.map_err(|e| UsageError(format!("--cloud: {e}")))?;
         cloud.advance_to(options.t);
         Some(cloud)
@@ -538,7 +519,7 @@ pub fn screenshot(
     };
     let image = if options.ui {
         let mut app = CasimirApp::new(setting).map_err(|e| anyhow!(e))?;
-        app.run = run;
+        app.run = crate::live::Live::R3(run);
         app.playing = false;
         app.clock = Clock::Fixed(0.0);
         app.edit.raw.cloud = options.cloud;

@@ -13,6 +13,7 @@ use casimir_core::{Case, CaseKind, InertiaOrder, MethodKind, RigidBody};
 use egui::{Color32, RichText};
 
 use super::labels::{case_label, integrator_label};
+use crate::live::Live;
 use crate::live::run::Run;
 use crate::scene::{SceneOptions, TrailColoring};
 use crate::setting::params::{Field, RawSetting, SettingError};
@@ -40,10 +41,8 @@ pub struct PanelState<'a> {
     pub sweep_open: bool,
     /// Whether the Case III Hessian window is open.
     pub hessian_open: bool,
-    /// The current run (readouts, its error).
-    pub run: &'a Run,
-    /// The run of a system on ℝⁿ, while one is chosen.
-    pub rn: Option<&'a crate::live::rn_run::RnRun>,
+    /// The run shown (readouts, its error).
+    pub run: &'a Live,
     /// The graphics backend's name.
     pub backend: &'a str,
     /// The particle cloud, if one runs.
@@ -131,7 +130,7 @@ pub fn show(ui: &mut egui::Ui, state: &PanelState<'_>) -> Vec<Action> {
     let mut changed = crate::custom::panel::choice(ui, &mut raw);
     let rn = raw.rn.is_some();
     if rn {
-        changed |= crate::rn::panel::editor(ui, &mut raw, state.error, state.rn);
+        changed |= crate::rn::panel::editor(ui, &mut raw, state.error, state.run.rn());
     } else if raw.system.is_some() {
         changed |= crate::custom::panel::custom(
             ui,
@@ -161,9 +160,9 @@ pub fn show(ui: &mut egui::Ui, state: &PanelState<'_>) -> Vec<Action> {
     }
     controls_section(ui, state, &mut actions);
     ui.separator();
-    match state.rn {
-        Some(rn) => crate::rn::panel::readouts(ui, rn),
-        None => readouts(ui, state.run),
+    match state.run {
+        Live::Rn(rn) => crate::rn::panel::readouts(ui, rn),
+        Live::R3(run) => readouts(ui, run),
     }
     display_section(ui, state, &mut actions);
     actions
@@ -578,13 +577,16 @@ fn controls_section(ui: &mut egui::Ui, state: &PanelState<'_>, actions: &mut Vec
     if let Some(message) = state.export_message {
         ui.label(RichText::new(message).small());
     }
-    if let Some(error) = &state.run.error {
+    let lagging = state.run.r3().filter(|r| r.lagging);
+    if let Some(error) = state.run.get().error() {
         ui.label(RichText::new(error).color(ERROR));
-    } else if state.run.lagging && state.playing {
+    } else if let Some(run) = lagging
+        && state.playing
+    {
         ui.label(
             RichText::new(format!(
                 "The integrator cannot keep up: a frame's work budget advances t by only {:.2e} at this step size, so time runs slower than asked. Raise dt (or loosen rtol) or lower the time scale.",
-                state.run.last_progress
+                run.last_progress
             ))
             .color(WARN)
             .small(),
@@ -608,12 +610,16 @@ fn display_section(ui: &mut egui::Ui, state: &PanelState<'_>, actions: &mut Vec<
     let mut precision = state.precision_open;
     ui.checkbox(&mut precision, "Integrators: work–precision diagram")
         .on_hover_text("every integrator over a range of steps and tolerances: error at t = 50 against RHS evaluations, computed one run per frame");
-    if state.rn.is_some() {
+    if state.run.rn().is_some() {
         crate::rn::panel::display(ui, &mut options, state.rn_fates);
         display_tail(ui, state, actions, options, precision);
         return;
     }
-    if state.run.sim().custom_system().is_none() {
+    let typed = state
+        .run
+        .r3()
+        .is_some_and(|r| r.sim().custom_system().is_some());
+    if !typed {
         let mut sweep = state.sweep_open;
         ui.checkbox(&mut sweep, "Across a parameter: basin fractions")
             .on_hover_text("the fate of every start on this level for each value of M₀, an inertia or the gain, on a 16×32 grid, stacked; click a value to load it with its fate map (casimir sweep)");
@@ -629,7 +635,7 @@ fn display_section(ui: &mut egui::Ui, state: &PanelState<'_>, actions: &mut Vec<
     }
     ui.checkbox(&mut options.separatrices, "free-body separatrices")
         .on_hover_text("the free body's separatrices on this energy level: the two curves through the middle axis's ends, where the level meets the sphere |x|² = 2I₂h");
-    if state.run.sim().custom_system().is_some() {
+    if typed {
         crate::custom::panel::fate_map_display(ui, &mut options, state.typed_fates);
     } else {
         ui.checkbox(&mut options.fate_map, "fate map on the ellipsoid")

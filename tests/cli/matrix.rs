@@ -277,8 +277,8 @@ fn the_app_shows_every_kind_through_one_description() {
     for kind in &KINDS {
         let ctx = egui::Context::default();
         let mut app = casimir::app::CasimirApp::paper();
-        // A Case III body first: with a system on ℝⁿ loaded after it, it is
-        // the hidden ℝ³ run, which no window may measure.
+        // A Case III body first, which no window may measure once another
+        // system is loaded after it.
         app.load_hash("#case=III");
         app.load_hash(&format!("{}&window=precision&fates=on", kind.hash));
         app.clock = casimir::app::Clock::Fixed(0.05);
@@ -304,13 +304,13 @@ fn the_app_shows_every_kind_through_one_description() {
             kind.name
         );
         // The Hessian window tabulates the rigid body shown, and names any
-        // other system shown (never a hidden ℝ³ run's body).
+        // other system shown (never the body loaded before it).
         let (body, other) = app.hessian_body();
         let rigid = kind.name == "rigid body";
         let expected = (!rigid).then(|| kind.shown.to_owned());
         assert_eq!(other, expected, "{}", kind.name);
         let want = if rigid {
-            *app.run.setting()
+            *app.r3().unwrap().setting()
         } else {
             casimir_core::Setting::paper()
         };

@@ -543,7 +543,7 @@ fn view_takes_a_typed_system_and_refuses_a_bad_formula_first() {
         casimir::native::viewer::Opened::Typed(spec.clone()),
     )
     .unwrap();
-    assert_eq!(app.run.spec(), Some(&spec));
+    assert_eq!(app.r3().unwrap().spec(), Some(&spec));
 }
 
 #[test]

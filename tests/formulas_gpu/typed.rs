@@ -260,11 +260,11 @@ fn the_app_draws_a_typed_system_s_fate_map_on_its_level() {
         // The level surfaces and the map's first level, computed here: a
         // headless app gets one render (a new renderer's texture each call).
         while !app.levels.idle() {
-            app.levels.step(&app.run, 1.0);
+            app.levels.step(app.run.r3().unwrap(), 1.0);
         }
         if fates {
-            let system = app.run.sim().custom_system().unwrap().clone();
-            let x0 = app.run.setting().x0;
+            let system = app.r3().unwrap().sim().custom_system().unwrap().clone();
+            let x0 = app.r3().unwrap().setting().x0;
             while app.typed_fates.done.is_none() {
                 app.typed_fates.step(&system, &x0, 1.0);
             }

@@ -36,7 +36,9 @@ fn paused_paper_app() -> (Gpu, CasimirApp) {
     let gpu = Gpu::new().expect("a GPU adapter (install mesa-vulkan-drivers for lavapipe)");
     let setting = casimir_core::Setting::paper();
     let mut app = CasimirApp::new(setting).expect("paper setting");
-    app.run = run_until(setting, 60.0, casimir::app::TRAIL_CAPACITY).expect("runs");
+    app.run = casimir::live::Live::R3(
+        run_until(setting, 60.0, casimir::app::TRAIL_CAPACITY).expect("runs"),
+    );
     app.playing = false;
     app.clock = Clock::Fixed(0.0);
     (gpu, app)
@@ -179,7 +181,7 @@ fn the_png_export_at_twice_the_pixels() {
         "twice the view's pixels"
     );
     let halved = image::imageops::resize(&image, w, h, image::imageops::FilterType::Triangle);
-    let direct = render_views(&gpu, &app.run, (w, h)).expect("renders");
+    let direct = render_views(&gpu, app.run.r3().unwrap(), (w, h)).expect("renders");
     let differing = halved
         .pixels()
         .zip(direct.pixels())
