@@ -364,3 +364,18 @@ fn exports_are_named_after_the_heavy_top_shown() {
     app.apply(&ctx, casimir::ui::panel::Action::Record(2.0));
     assert_eq!(*named.borrow(), format!("casimir-heavy-top-t{t}.webm"));
 }
+
+/// A typed system loaded before the heavy top is gone from the page's
+/// `state()` once the heavy top is shown: no `system` of formulas, and the
+/// views laid out for the heavy top, not for a typed level's one view.
+#[test]
+fn the_state_forgets_the_typed_system_loaded_before() {
+    let mut app = CasimirApp::paper();
+    app.load_hash("#system=maxwell-bloch");
+    assert!(!app.system_state().is_null(), "the typed system is shown");
+    assert_eq!(app.layout_state()["views"], "one");
+    app.load_hash("#rn=heavy-top");
+    assert!(app.rn().is_some(), "{:?}", app.notices);
+    assert!(app.system_state().is_null(), "{}", app.system_state());
+    assert_eq!(app.layout_state()["views"], "side by side");
+}
