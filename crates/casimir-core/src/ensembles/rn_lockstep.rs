@@ -281,12 +281,7 @@ impl Lane {
     /// guard here has no watch, so that a lane borrows nothing; the outcome
     /// of a refused step is the same whichever check refuses it.)
     fn drifted(&self, e: f64) -> bool {
-        let drift = if self.h0 == 0.0 {
-            e.abs()
-        } else {
-            ((e - self.h0) / self.h0).abs()
-        };
-        !e.is_finite() || drift > ENERGY_DRIFT_BOUND
+        drifted(self.h0, e)
     }
 
     /// A new step from `(t, x)` with `k1` in hand.
@@ -376,6 +371,18 @@ impl Lane {
             }
         }
     }
+}
+
+/// Whether `H = e` is past the energy watch of a run that began at `H = h0`
+/// (a [`Guard`]'s `EnergyWatch` at [`ENERGY_DRIFT_BOUND`]: not finite, or
+/// drifted too far).
+fn drifted(h0: f64, e: f64) -> bool {
+    let drift = if h0 == 0.0 {
+        e.abs()
+    } else {
+        ((e - h0) / h0).abs()
+    };
+    !e.is_finite() || drift > ENERGY_DRIFT_BOUND
 }
 
 fn norm(v: &V) -> f64 {
@@ -651,6 +658,35 @@ mod tests {
                 assert_eq!(back[starts.len() - 1 - i], together[i], "{key}: reversed");
             }
         }
+    }
+
+    #[test]
+    fn the_energy_watch_refuses_what_a_guard_s_refuses() {
+        let b = ENERGY_DRIFT_BOUND;
+        let cases = [
+            (1.0, 1.0),
+            (1.0, 1.0 + 0.9 * b),
+            (1.0, 1.0 + 1.1 * b),
+            (1.0, 1.0 - 1.1 * b),
+            (-2.0, -2.0 * (1.0 + 1.1 * b)),
+            (0.0, 0.5 * b),
+            (0.0, 2.0 * b),
+            (1.0, f64::NAN),
+            (1.0, f64::INFINITY),
+            (0.0, f64::NEG_INFINITY),
+        ];
+        for (h0, e) in cases {
+            let energy = |_: &V| e;
+            let mut guard = Guard::new(MAX_STEPS).with_energy(EnergyWatch {
+                energy: &energy,
+                h0,
+                bound: b,
+            });
+            let refused = guard.check(0.0, 1.0, 1.0, &[0.0; MAX_VARS], 10.0).is_err();
+            assert_eq!(drifted(h0, e), refused, "H0 = {h0}, H = {e}");
+        }
+        let refusals = cases.iter().filter(|(h0, e)| drifted(*h0, *e)).count();
+        assert_eq!(refusals, 7);
     }
 
     #[test]
