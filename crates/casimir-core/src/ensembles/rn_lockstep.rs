@@ -18,7 +18,7 @@
 //! the field again. A lane that finishes takes the next start from the
 //! queue.
 //!
-//! The arithmetic is [`Dop853::step`]'s and [`crate::trajectory::sample_guarded`]'s
+//! The arithmetic is `Dop853::step`'s and [`crate::trajectory::sample_guarded`]'s
 //! own, through the same pieces. The block is always evaluated whole, even
 //! when few lanes are live, and its lanes are computed apart, so a start's
 //! run does not depend on which starts share its block, on their number or
