@@ -574,6 +574,7 @@ mod tests {
     fn the_export_is_the_simulate_output_of_the_run_so_far() {
         let mut run = Run::new(Setting::paper(), 1000).expect("valid");
         run.advance_to(12.5, 1_000_000).expect("runs");
+        let run = crate::live::r3::RigidRun(run);
         let csv = String::from_utf8(trajectory(&run, Kind::Csv, ONE).expect("csv")).expect("utf8");
         let lines: Vec<&str> = csv.lines().collect();
         assert_eq!(lines[0], CSV_HEADER, "the header is the first line");
@@ -652,6 +653,7 @@ mod tests {
         };
         let mut run = Run::with_system(setting, Some(&p.spec()), 100).expect("valid");
         run.advance_to(3.0, 1_000_000).expect("runs");
+        let run = crate::live::r3::TypedRun(run);
         let csv = String::from_utf8(trajectory(&run, Kind::Csv, ONE).expect("csv")).expect("utf8");
         assert_eq!(csv.lines().next(), Some(CUSTOM_CSV_HEADER));
         assert_eq!(csv.lines().count(), 1 + 4);

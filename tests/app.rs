@@ -31,7 +31,7 @@ fn frames(app: &mut CasimirApp, n: usize) {
 fn app_with(raw: RawSetting, t: f64) -> CasimirApp {
     let setting = raw.build().expect("valid");
     let mut app = CasimirApp::new(setting).expect("valid");
-    app.run = casimir::live::Live::R3(
+    app.run = casimir::live::Live::from(
         casimir::native::headless::run_until(setting, t, casimir::app::TRAIL_CAPACITY)
             .expect("runs"),
     );

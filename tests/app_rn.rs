@@ -379,3 +379,19 @@ fn the_state_forgets_the_typed_system_loaded_before() {
     assert!(app.system_state().is_null(), "{}", app.system_state());
     assert_eq!(app.layout_state()["views"], "side by side");
 }
+
+/// The page's `state().layout` says "one" view where the system shown is
+/// drawn in one (a system on ℝⁿ with one triple, the rotor on ℝ³), and
+/// two for the heavy top, whatever was loaded before.
+#[test]
+fn the_layout_counts_the_views_of_the_system_shown() {
+    let mut app = CasimirApp::paper();
+    app.load_hash("#rn=rotor");
+    assert!(app.rn().is_some(), "{:?}", app.notices);
+    assert!(app.shown_run().one_view());
+    assert_eq!(app.layout_state()["views"], "one");
+    app.load_hash("#system=maxwell-bloch");
+    app.load_hash("#rn=heavy-top");
+    assert!(!app.shown_run().one_view());
+    assert_eq!(app.layout_state()["views"], "side by side");
+}

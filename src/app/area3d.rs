@@ -118,7 +118,7 @@ impl CasimirApp {
             fate_map: &self.fate_map,
             typed_fates: &mut self.typed_fates,
         };
-        super::kinds::pick(&self.run).build_views(scene, left, right, split, ppp)
+        super::kinds::shown(&self.run).build_views(scene, left, right, split, ppp)
     }
 
     /// The views built, paired with their rectangles.
@@ -199,6 +199,6 @@ impl CasimirApp {
         } else {
             egui::Color32::from_rgb(60, 62, 70)
         };
-        super::kinds::pick(&self.run).labels(painter, rect, split, ink);
+        super::kinds::shown(&self.run).labels(painter, rect, split, ink);
     }
 }

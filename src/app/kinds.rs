@@ -1,16 +1,18 @@
-//! What differs between the two runs the app can show, the ℝ³ run (the
-//! rigid body or a typed system, [`Run`]) and the run on ℝⁿ ([`RnRun`]),
-//! behind one trait the frame asks ([`ShownRun`]): the cloud made for it,
+//! What differs between the runs the app can show, one a kind (the rigid
+//! body's [`RigidRun`], a typed system's [`TypedRun`], both a [`Run`] on ℝ³,
+//! and the run on ℝⁿ, [`RnRun`]), behind one trait the frame asks
+//! ([`ShownRun`]), implemented once a kind: the cloud made for it,
 //! its trajectory export, its plots and its fate map (a frame's work on it,
 //! the page's `state().fate_map`, the fates CSV; each kind's map is one of
 //! [`FateMaps`], kept by the app), on top of what every run answers
 //! ([`LiveRun`]: the clock, the step, its description). The app picks the
-//! run in one place ([`CasimirApp::shown_run`]); the frame, the exports and
-//! the plots ask that choice instead of branching on the kind.
+//! run in one place ([`shown`]); the frame, the exports and the plots ask
+//! that choice instead of branching on the kind.
 
 use crate::cloud::{Cloud, CloudRequest};
 use crate::custom::levels::LevelJob;
 use crate::export::Kind;
+use crate::live::r3::{RigidRun, TypedRun};
 use crate::live::rn_run::RnRun;
 use crate::live::run::Run;
 use crate::live::{Live, LiveRun};
@@ -79,66 +81,34 @@ fn none_yet(tick: &str) -> String {
     format!("no fate map yet (tick \"{tick}\" and let it finish a level)")
 }
 
-impl ShownRun for Run {
+impl ShownRun for RigidRun {
     fn cloud(
         &self,
-        levels: &LevelJob,
+        _: &LevelJob,
         request: CloudRequest,
         gpu: bool,
         interactive: bool,
     ) -> Option<Result<Cloud, String>> {
-        let Some(system) = self.sim().custom_system() else {
-            return Some(Cloud::new(self.setting(), request, gpu, interactive));
-        };
-        let targets: Vec<[f64; 3]> = levels
-            .equilibria
-            .as_ref()?
-            .iter()
-            .filter(|e| e.stability == casimir_core::custom::Stability::Asymptotic)
-            .map(|e| e.x)
-            .collect();
-        Some(Cloud::custom(
-            self.setting(),
-            system,
-            &targets,
-            request,
-            gpu,
-            interactive,
-        ))
+        Some(Cloud::new(self.setting(), request, gpu, interactive))
     }
     fn trajectory(&self, kind: Kind, sampling: Sampling) -> Result<(String, Vec<u8>), String> {
-        let bytes = crate::export::trajectory(self, kind, sampling)?;
-        Ok((
-            crate::export::sampled_file_name(self, kind, sampling),
-            bytes,
-        ))
+        r3_trajectory(self, kind, sampling)
     }
     fn plots(&self, ui: &mut egui::Ui) {
         crate::ui::plots::show(ui, self);
     }
+    /// The map on the ellipsoid: where the device computes, the GPU path;
+    /// else the CPU's slice (`fate_map::cpu_budget`).
     fn step_fates(
         &self,
         maps: FateMaps<'_>,
         frame_s: f64,
         gpu: Option<&egui_wgpu::RenderState>,
     ) -> bool {
-        let setting = self.setting();
-        if let Some(system) = self.sim().custom_system() {
-            if !maps.typed.needs_work(system, &setting.x0) {
-                return false;
-            }
-            let budget = crate::cloud::fate_map::cpu_budget_from(
-                crate::custom::fate_map::FRAME_BUDGET_S,
-                frame_s,
-            );
-            maps.typed.step(system, &setting.x0, budget);
-            return true;
-        }
         if maps.rigid.finished() {
             return false;
         }
-        // Where the device computes, the GPU path; else the CPU's slice
-        // (`fate_map::cpu_budget`).
+        let setting = self.setting();
         match gpu.filter(|rs| crate::render::cloud::supports_compute(&rs.adapter, &rs.device)) {
             Some(rs) => maps.rigid.step_gpu(setting, &rs.device, &rs.queue, frame_s),
             None => maps
@@ -148,16 +118,6 @@ impl ShownRun for Run {
         true
     }
     fn fates_state(&self, app: &CasimirApp) -> serde_json::Value {
-        if self.sim().custom_system().is_some() {
-            let typed = &app.typed_fates;
-            return serde_json::json!({
-                "typed": true,
-                "done": typed.done.as_ref().map(|d| [d.size.0, d.size.1]),
-                "counts": typed.done.as_ref().map(|d| d.counts),
-                "computing": typed.progress().map(|((r, c), _)| [r, c]),
-                "finished": typed.finished(),
-            });
-        }
         let job = &app.fate_map;
         let (computing, progress) = match job.progress() {
             Some(((r, c), (done, total))) => {
@@ -177,27 +137,105 @@ impl ShownRun for Run {
         })
     }
     fn fates_csv(&self, app: &CasimirApp) -> Result<Vec<u8>, String> {
+        let (_, cols, outcomes) = app
+            .fate_map
+            .outcomes_done()
+            .ok_or_else(|| none_yet("fate map on the ellipsoid"))?;
         let mut bytes = Vec::new();
-        let written = if self.sim().custom_system().is_some() {
-            let level = app
-                .typed_fates
-                .done
-                .as_ref()
-                .ok_or_else(|| none_yet("fate map on the level"))?;
-            crate::custom::fate_map::write_grid_csv(
-                &mut bytes,
-                level.size.1,
-                &level.cells,
-                &level.equilibria,
-            )
-        } else {
-            let (_, cols, outcomes) = app
-                .fate_map
-                .outcomes_done()
-                .ok_or_else(|| none_yet("fate map on the ellipsoid"))?;
-            crate::export::write_grid_csv(&mut bytes, cols, &outcomes)
+        crate::export::write_grid_csv(&mut bytes, cols, &outcomes).map_err(|e| e.to_string())?;
+        Ok(bytes)
+    }
+}
+
+/// An ℝ³ run's trajectory export (the rigid body's and a typed system's
+/// alike): its file's name and bytes.
+fn r3_trajectory<R: LiveRun + std::ops::Deref<Target = Run>>(
+    run: &R,
+    kind: Kind,
+    sampling: Sampling,
+) -> Result<(String, Vec<u8>), String> {
+    let bytes = crate::export::trajectory(run, kind, sampling)?;
+    Ok((crate::export::sampled_file_name(run, kind, sampling), bytes))
+}
+
+impl ShownRun for TypedRun {
+    /// Heads for the level's stable equilibria, which `levels` may still
+    /// be finding.
+    fn cloud(
+        &self,
+        levels: &LevelJob,
+        request: CloudRequest,
+        gpu: bool,
+        interactive: bool,
+    ) -> Option<Result<Cloud, String>> {
+        let system = self.sim().custom_system()?;
+        let targets: Vec<[f64; 3]> = levels
+            .equilibria
+            .as_ref()?
+            .iter()
+            .filter(|e| e.stability == casimir_core::custom::Stability::Asymptotic)
+            .map(|e| e.x)
+            .collect();
+        Some(Cloud::custom(
+            self.setting(),
+            system,
+            &targets,
+            request,
+            gpu,
+            interactive,
+        ))
+    }
+    fn trajectory(&self, kind: Kind, sampling: Sampling) -> Result<(String, Vec<u8>), String> {
+        r3_trajectory(self, kind, sampling)
+    }
+    fn plots(&self, ui: &mut egui::Ui) {
+        crate::ui::plots::show(ui, self);
+    }
+    /// The map on the level surface, on the CPU.
+    fn step_fates(
+        &self,
+        maps: FateMaps<'_>,
+        frame_s: f64,
+        _: Option<&egui_wgpu::RenderState>,
+    ) -> bool {
+        let Some(system) = self.sim().custom_system() else {
+            return false;
         };
-        written.map_err(|e| e.to_string())?;
+        let x0 = &self.setting().x0;
+        if !maps.typed.needs_work(system, x0) {
+            return false;
+        }
+        let budget = crate::cloud::fate_map::cpu_budget_from(
+            crate::custom::fate_map::FRAME_BUDGET_S,
+            frame_s,
+        );
+        maps.typed.step(system, x0, budget);
+        true
+    }
+    fn fates_state(&self, app: &CasimirApp) -> serde_json::Value {
+        let typed = &app.typed_fates;
+        serde_json::json!({
+            "typed": true,
+            "done": typed.done.as_ref().map(|d| [d.size.0, d.size.1]),
+            "counts": typed.done.as_ref().map(|d| d.counts),
+            "computing": typed.progress().map(|((r, c), _)| [r, c]),
+            "finished": typed.finished(),
+        })
+    }
+    fn fates_csv(&self, app: &CasimirApp) -> Result<Vec<u8>, String> {
+        let level = app
+            .typed_fates
+            .done
+            .as_ref()
+            .ok_or_else(|| none_yet("fate map on the level"))?;
+        let mut bytes = Vec::new();
+        crate::custom::fate_map::write_grid_csv(
+            &mut bytes,
+            level.size.1,
+            &level.cells,
+            &level.equilibria,
+        )
+        .map_err(|e| e.to_string())?;
         Ok(bytes)
     }
 }
@@ -281,19 +319,19 @@ impl ShownRun for RnRun {
 /// The app's run as a [`ShownRun`]: the one place the app looks at which
 /// kind it holds (a function of the field, so that the fate maps beside it
 /// can be lent while it is held).
-pub(super) fn pick(run: &Live) -> &dyn ShownRun {
+pub fn shown(run: &Live) -> &dyn ShownRun {
     match run {
-        Live::R3(run) => run,
+        Live::Rigid(run) => run,
+        Live::Typed(run) => run,
         Live::Rn(rn) => rn,
     }
 }
 
 impl CasimirApp {
-    /// The run shown: the one on ℝⁿ where a system on ℝⁿ is loaded, else
-    /// the ℝ³ run (the one place the app picks between them).
+    /// The run shown, as a [`ShownRun`] ([`shown`]).
     #[must_use]
     pub fn shown_run(&self) -> &dyn ShownRun {
-        pick(&self.run)
+        shown(&self.run)
     }
 
     /// Works on the fate map of the run shown for a frame's slice, while
@@ -313,7 +351,7 @@ impl CasimirApp {
             axes: self.rn_slice.axes(),
         };
         let frame_s = f64::from(ui.input(|i| i.unstable_dt));
-        if pick(&self.run).step_fates(maps, frame_s, render_state) {
+        if shown(&self.run).step_fates(maps, frame_s, render_state) {
             ui.ctx().request_repaint();
         }
     }

@@ -18,7 +18,7 @@ mod windows;
 
 pub mod scene_texture;
 
-pub use kinds::{FateMaps, ShownRun};
+pub use kinds::{FateMaps, ShownRun, shown};
 
 use casimir_core::Setting;
 use casimir_core::vector::norm;
@@ -283,7 +283,7 @@ impl CasimirApp {
     fn with_run(run: Run) -> Self {
         let setting = *run.setting();
         Self {
-            run: Live::R3(run),
+            run: Live::from(run),
             edit: Edit {
                 raw: RawSetting::from_setting(&setting),
                 error: None,

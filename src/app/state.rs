@@ -122,7 +122,7 @@ impl CasimirApp {
     #[must_use]
     pub fn layout_state(&self) -> serde_json::Value {
         let views = match self.layout {
-            _ if self.run.r3().and_then(Run::spec).is_some() => "one",
+            _ if self.shown_run().one_view() => "one",
             Layout::Desktop => "side by side",
             Layout::Tablet => "stacked",
             Layout::Phone => "one",

@@ -12,8 +12,8 @@ use crate::cloud::Cloud;
 use crate::cloud::fate_map::FateMapJob;
 use crate::custom::fate_map::TypedFateMap;
 use crate::custom::levels::LevelJob;
+use crate::live::r3::{RigidRun, TypedRun};
 use crate::live::rn_run::RnRun;
-use crate::live::run::Run;
 use crate::render::{OrbitCamera, View3d, ViewRect};
 use crate::scene::{self, SceneOptions};
 
@@ -86,9 +86,19 @@ pub trait ShownScene {
     fn labels(&self, painter: &egui::Painter, rect: egui::Rect, split: Split, ink: egui::Color32);
 }
 
-impl ShownScene for Run {
+/// Scales the fate map (when shown and ready) and the cloud into the
+/// momentum view, the rigid body's and a typed system's alike.
+fn cloud_into(momentum: &mut View3d, cloud: Option<&mut Cloud>, scale: f32, ppp: f32) {
+    if let Some(cloud) = cloud {
+        let size_px = crate::cloud::sprite_size(cloud.len()) * ppp;
+        momentum.cloud = Some(cloud.draw(scale, size_px));
+    }
+}
+
+impl ShownScene for RigidRun {
+    /// Two views beside each other: momentum space and the body.
     fn one_view(&self) -> bool {
-        self.spec().is_some()
+        false
     }
 
     fn build_views(
@@ -100,65 +110,26 @@ impl ShownScene for Run {
         ppp: f32,
     ) -> Vec<ViewRect> {
         let full = split == Split::One;
-        let typed = self.sim().custom_system().is_some();
-        if typed {
-            crate::custom::scene::custom_view(
-                s.momentum,
-                self,
-                s.levels,
-                s.momentum_camera,
-                left,
-                s.options,
-            );
+        scene::momentum_view(s.momentum, self, s.momentum_camera, left, s.options);
+        if full {
             s.body.clear();
         } else {
-            scene::momentum_view(s.momentum, self, s.momentum_camera, left, s.options);
-            if full {
-                s.body.clear();
-            } else {
-                scene::body_view(s.body, self, s.body_camera, right, s.options);
-            }
+            scene::body_view(s.body, self, s.body_camera, right, s.options);
         }
-        // The fate map (when shown and ready) and the cloud, into the
-        // momentum view.
         let scale = scene::momentum_scale(self) as f32;
-        if s.options.fate_map {
-            if typed {
-                if let Some(energy) = &s.levels.energy {
-                    s.typed_fates.attach(s.momentum, energy, scale);
-                }
-            } else if let Some(map) = &s.fate_map.done {
-                scene::attach_fate_map(s.momentum, self, &map.fates, map.id);
-            }
+        if s.options.fate_map
+            && let Some(map) = &s.fate_map.done
+        {
+            scene::attach_fate_map(s.momentum, self, &map.fates, map.id);
         }
-        if let Some(cloud) = s.cloud {
-            let size_px = crate::cloud::sprite_size(cloud.len()) * ppp;
-            s.momentum.cloud = Some(cloud.draw(scale, size_px));
-        }
+        cloud_into(s.momentum, s.cloud, scale, ppp);
         if full { vec![left] } else { vec![left, right] }
     }
 
-    /// A typed system's level; the rigid body's momentum space beside its
-    /// body (or its Poinsot ellipsoid where no real body has its inertias).
+    /// Momentum space beside the body (or its Poinsot ellipsoid where no
+    /// real body has its inertias).
     fn labels(&self, painter: &egui::Painter, rect: egui::Rect, split: Split, ink: egui::Color32) {
         let font = egui::FontId::proportional(13.0);
-        if self.spec().is_some() {
-            painter.text(
-                rect.left_top() + egui::vec2(10.0, 8.0),
-                egui::Align2::LEFT_TOP,
-                "phase space: level H = h (orange), level K = K(x(t)) (blue), in a box of half side 2|x₀|",
-                font,
-                ink,
-            );
-            painter.text(
-                rect.left_top() + egui::vec2(10.0, 26.0),
-                egui::Align2::LEFT_TOP,
-                "equilibria on the level: teal asymptotically stable, red unstable (Theorem 3.4); no attitude: it belongs to the rigid body",
-                egui::FontId::proportional(11.0),
-                ink,
-            );
-            return;
-        }
         painter.text(
             rect.left_top() + egui::vec2(10.0, 8.0),
             egui::Align2::LEFT_TOP,
@@ -193,6 +164,63 @@ impl ShownScene for Run {
             ink,
         );
         painter.line_segment(line, egui::Stroke::new(1.0, egui::Color32::from_gray(210)));
+    }
+}
+
+impl ShownScene for TypedRun {
+    /// The level alone: a typed system has no body to turn.
+    fn one_view(&self) -> bool {
+        true
+    }
+
+    fn build_views(
+        &self,
+        s: Scene<'_>,
+        left: ViewRect,
+        right: ViewRect,
+        split: Split,
+        ppp: f32,
+    ) -> Vec<ViewRect> {
+        crate::custom::scene::custom_view(
+            s.momentum,
+            self,
+            s.levels,
+            s.momentum_camera,
+            left,
+            s.options,
+        );
+        s.body.clear();
+        let scale = scene::momentum_scale(self) as f32;
+        if s.options.fate_map
+            && let Some(energy) = &s.levels.energy
+        {
+            s.typed_fates.attach(s.momentum, energy, scale);
+        }
+        cloud_into(s.momentum, s.cloud, scale, ppp);
+        if split == Split::One {
+            vec![left]
+        } else {
+            vec![left, right]
+        }
+    }
+
+    /// The level's surfaces and its equilibria.
+    fn labels(&self, painter: &egui::Painter, rect: egui::Rect, _: Split, ink: egui::Color32) {
+        let font = egui::FontId::proportional(13.0);
+        painter.text(
+            rect.left_top() + egui::vec2(10.0, 8.0),
+            egui::Align2::LEFT_TOP,
+            "phase space: level H = h (orange), level K = K(x(t)) (blue), in a box of half side 2|x₀|",
+            font,
+            ink,
+        );
+        painter.text(
+            rect.left_top() + egui::vec2(10.0, 26.0),
+            egui::Align2::LEFT_TOP,
+            "equilibria on the level: teal asymptotically stable, red unstable (Theorem 3.4); no attitude: it belongs to the rigid body",
+            egui::FontId::proportional(11.0),
+            ink,
+        );
     }
 }
 

@@ -132,11 +132,8 @@ impl CasimirApp {
     /// paper's, and the window names the system shown.
     #[must_use]
     pub fn hessian_body(&self) -> (Setting, Option<String>) {
-        let rigid = self
-            .shown_system()
-            .is_ok_and(|(system, _)| system.as_rigid_body().is_some());
-        match self.run.r3() {
-            Some(run) if rigid => (*run.setting(), None),
+        match &self.run {
+            Live::Rigid(run) => (*run.setting(), None),
             _ => (Setting::paper(), Some(self.shown_name())),
         }
     }

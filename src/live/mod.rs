@@ -6,6 +6,7 @@
 //! [`LiveRun`], and the app holds one of them, a [`Live`].
 
 pub mod precision_job;
+pub mod r3;
 pub mod rn_run;
 pub mod run;
 pub mod sweep_job;
@@ -64,18 +65,32 @@ pub trait LiveRun {
     fn link_raw(&self, panel: &RawSetting) -> RawSetting;
 }
 
-/// The app's one live run: on ℝ³ (the rigid body or a typed system, with
-/// their fixed-size fast paths) or on ℝⁿ. Loading another system replaces
+/// The app's one live run, of one kind: the rigid body's or a typed
+/// system's on ℝ³ (with their fixed-size fast paths), or one on ℝⁿ. Loading another system replaces
 /// it; nothing runs behind the one shown.
 #[allow(
     clippy::large_enum_variant,
     reason = "the app holds one, in place; boxing it would cost every access an indirection for nothing"
 )]
 pub enum Live {
-    /// The rigid body or a typed system.
-    R3(run::Run),
+    /// The rigid body.
+    Rigid(r3::RigidRun),
+    /// A typed system on ℝ³.
+    Typed(r3::TypedRun),
     /// A system on ℝⁿ.
     Rn(rn_run::RnRun),
+}
+
+impl From<run::Run> for Live {
+    /// A run on ℝ³ as the kind it is: typed where it has formulas (the one
+    /// place the two are told apart).
+    fn from(run: run::Run) -> Self {
+        if run.spec().is_some() {
+            Self::Typed(r3::TypedRun(run))
+        } else {
+            Self::Rigid(r3::RigidRun(run))
+        }
+    }
 }
 
 impl Live {
@@ -83,7 +98,7 @@ impl Live {
     #[must_use]
     pub fn r3(&self) -> Option<&run::Run> {
         match self {
-            Self::R3(run) => Some(run),
+            Self::Rigid(r3::RigidRun(run)) | Self::Typed(r3::TypedRun(run)) => Some(run),
             Self::Rn(_) => None,
         }
     }
@@ -93,7 +108,7 @@ impl Live {
     pub fn rn(&self) -> Option<&rn_run::RnRun> {
         match self {
             Self::Rn(run) => Some(run),
-            Self::R3(_) => None,
+            Self::Rigid(_) | Self::Typed(_) => None,
         }
     }
 
@@ -101,7 +116,8 @@ impl Live {
     #[must_use]
     pub fn get(&self) -> &dyn LiveRun {
         match self {
-            Self::R3(run) => run,
+            Self::Rigid(run) => run,
+            Self::Typed(run) => run,
             Self::Rn(run) => run,
         }
     }
@@ -109,7 +125,8 @@ impl Live {
     /// The run, to advance.
     pub fn get_mut(&mut self) -> &mut dyn LiveRun {
         match self {
-            Self::R3(run) => run,
+            Self::Rigid(run) => run,
+            Self::Typed(run) => run,
             Self::Rn(run) => run,
         }
     }
@@ -125,7 +142,7 @@ impl Live {
         }
         let setting = raw.build()?;
         run::Run::with_system(setting, raw.system.as_ref(), trail_capacity)
-            .map(Self::R3)
+            .map(Self::from)
             .map_err(|message| SettingError {
                 // Unreachable in practice (`build` validated the setting);
                 // named by the case, the whole choice.
@@ -138,85 +155,10 @@ impl Live {
     #[must_use]
     pub fn restarted(&self) -> Self {
         match self {
-            Self::R3(run) => Self::R3(run.restarted()),
+            Self::Rigid(run) => Self::Rigid(r3::RigidRun(run.restarted())),
+            Self::Typed(run) => Self::Typed(r3::TypedRun(run.restarted())),
             Self::Rn(run) => Self::Rn(run.restarted()),
         }
-    }
-}
-
-impl LiveRun for run::Run {
-    fn time(&self) -> f64 {
-        self.sim().time()
-    }
-    fn advance(&mut self, dt: f64) {
-        run::Run::advance(self, dt);
-    }
-    fn step(&mut self) {
-        let h = self.setting().method.fixed_step().unwrap_or(0.1);
-        self.step_once(h);
-    }
-    fn error(&self) -> Option<&str> {
-        self.error.as_deref()
-    }
-    fn made_by(&self, raw: &RawSetting) -> bool {
-        raw.rn.is_none()
-            && raw.build().is_ok_and(|s| s == *self.setting())
-            && raw.system.as_ref() == self.spec()
-    }
-    fn link_raw(&self, panel: &RawSetting) -> RawSetting {
-        RawSetting {
-            cloud: panel.cloud,
-            system: self.spec().cloned(),
-            sampling: panel.sampling,
-            fate_map: panel.fate_map,
-            ..RawSetting::from_setting(self.setting())
-        }
-    }
-    /// From the run itself, without building the system (the 3D area's
-    /// titles ask it every frame).
-    fn kind(&self) -> Kind {
-        if self.spec().is_some() {
-            Kind::Typed
-        } else {
-            Kind::RigidBody
-        }
-    }
-    fn system(&self) -> Result<(System, Vec<f64>), String> {
-        let setting = self.setting();
-        let x0 = setting.x0.to_vec();
-        if let (Some(system), Some(spec)) = (self.sim().custom_system(), self.spec()) {
-            return Ok((System::Typed(Arc::clone(system), spec.clone()), x0));
-        }
-        let body = setting.body().map_err(|e| e.to_string())?;
-        Ok((System::RigidBody(body), x0))
-    }
-    fn state(&self) -> serde_json::Value {
-        let sim = self.sim();
-        let s = sim.sample();
-        // Built once: for the rigid body each build validates the setting.
-        let system = self.system().ok().map(|(system, _)| system);
-        let body = system.as_ref().and_then(System::as_rigid_body);
-        let null = serde_json::Value::Null;
-        serde_json::json!({
-            "kind": system.as_ref().map_or(Kind::RigidBody, System::kind).name(),
-            "name": system.as_ref().map_or_else(|| self.name(), System::title),
-            "variables": system.as_ref().map_or_else(Vec::new, System::names),
-            "t": s.t,
-            "x": s.x,
-            "H": s.h,
-            "H0": sim.initial_energy(),
-            "C": s.c,
-            "C0": s.c0,
-            // The rigid body's C₀ is its own column; a typed system's K is
-            // its one kept Casimir.
-            "K": if body.is_some() { null.clone() } else { serde_json::json!([s.c0]) },
-            "L": self.lyapunov(),
-            "equilibrium": self.limit(),
-            "case": body.map_or(null.clone(), |b| serde_json::json!(b.case().name())),
-            "inertia": body.map_or(null, |b| serde_json::json!(b.inertia())),
-            "integrator": sim.setting().method.name(),
-            "error": self.error,
-        })
     }
 }
 

@@ -484,6 +484,7 @@ pub fn screenshot(
     while run.spec().is_some() && !levels.idle() {
         levels.step(&run, 1.0);
     }
+    let live = crate::live::Live::from(run);
     let gpu = Gpu::open(options.backend, |l| options.limits.apply(l))?;
     let max_side = gpu.device.limits().max_texture_dimension_2d;
     if options.size.0 > max_side || options.size.1 > max_side {
@@ -499,7 +500,8 @@ pub fn screenshot(
         }
         let gpu_ok = options.cloud_gpu;
         // The app's own cloud for the run (its levels are complete here).
-        let made = crate::app::ShownRun::cloud(&run, &levels, options.cloud, gpu_ok, false)
+        let made = crate::app::shown(&live)
+            .cloud(&levels, options.cloud, gpu_ok, false)
             .unwrap_or_else(|| Err("the level's equilibria are not found".to_owned()));
         if let (
             true,
@@ -519,7 +521,7 @@ pub fn screenshot(
     };
     let image = if options.ui {
         let mut app = CasimirApp::new(setting).map_err(|e| anyhow!(e))?;
-        app.run = crate::live::Live::R3(run);
+        app.run = live;
         app.playing = false;
         app.clock = Clock::Fixed(0.0);
         app.edit.raw.cloud = options.cloud;
@@ -528,8 +530,9 @@ pub fn screenshot(
         app.cloud = cloud;
         render_app(&gpu, &mut app, options.size, 3)?
     } else {
-        let scale = scene::momentum_scale(&run) as f32;
-        render_views_edited(&gpu, &run, options.size, |momentum, _| {
+        let run = live.r3().ok_or_else(|| anyhow!("the run is not on R^3"))?;
+        let scale = scene::momentum_scale(run) as f32;
+        render_views_edited(&gpu, run, options.size, |momentum, _| {
             if let Some(cloud) = &mut cloud {
                 let size = crate::cloud::sprite_size(cloud.len())
                     * (options.size.1 as f32 / 720.0).max(1.0);

@@ -162,7 +162,8 @@ pub fn show(ui: &mut egui::Ui, state: &PanelState<'_>) -> Vec<Action> {
     ui.separator();
     match state.run {
         Live::Rn(rn) => crate::rn::panel::readouts(ui, rn),
-        Live::R3(run) => readouts(ui, run),
+        Live::Rigid(run) => readouts(ui, run),
+        Live::Typed(run) => readouts(ui, run),
     }
     display_section(ui, state, &mut actions);
     actions

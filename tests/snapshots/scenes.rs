@@ -36,7 +36,7 @@ fn paused_paper_app() -> (Gpu, CasimirApp) {
     let gpu = Gpu::new().expect("a GPU adapter (install mesa-vulkan-drivers for lavapipe)");
     let setting = casimir_core::Setting::paper();
     let mut app = CasimirApp::new(setting).expect("paper setting");
-    app.run = casimir::live::Live::R3(
+    app.run = casimir::live::Live::from(
         run_until(setting, 60.0, casimir::app::TRAIL_CAPACITY).expect("runs"),
     );
     app.playing = false;
