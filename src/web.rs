@@ -227,13 +227,9 @@ impl WebHandle {
     /// The file name of a recording of the current run.
     #[wasm_bindgen(js_name = recordingName)]
     pub fn recording_name(&self) -> String {
-        self.runner.app_mut::<CasimirApp>().map_or_else(
-            || "casimir.webm".to_owned(),
-            |app| {
-                app.shown_file_name(crate::export::Kind::Png)
-                    .replace(".png", ".webm")
-            },
-        )
+        self.runner
+            .app_mut::<CasimirApp>()
+            .map_or_else(|| "casimir.webm".to_owned(), |app| app.recording_name())
     }
 
     /// The gallery's hashes, in the panel's order.

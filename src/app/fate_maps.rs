@@ -10,13 +10,10 @@ use super::CasimirApp;
 impl CasimirApp {
     /// The ℝⁿ fate map's window, while the map is shown.
     pub(super) fn show_rn_fates(&mut self, ui: &egui::Ui) {
-        if self.run.rn().is_none() || !self.options.fate_map {
-            return;
-        }
-        let title = self.shown_name();
-        let Some(rn) = self.run.rn() else {
+        let Some(rn) = self.run.rn().filter(|_| self.options.fate_map) else {
             return;
         };
+        let title = self.shown_name();
         let mut open = true;
         let export = crate::rn::fate_window::show(
             ui.ctx(),

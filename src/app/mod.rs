@@ -488,9 +488,7 @@ impl CasimirApp {
             Action::Hessian(open) => self.hessian_open = open,
             Action::PngScale(scale) => self.png_scale = scale.clamp(1, MAX_PNG_SCALE),
             Action::Record(seconds) => {
-                let name = self
-                    .shown_file_name(crate::export::Kind::Png)
-                    .replace(".png", ".webm");
+                let name = self.recording_name();
                 self.export_message = Some(match &mut self.on_record {
                     Some(record) => record(seconds, &name).unwrap_or_else(|e| e),
                     None => "recording is the page's (natively: casimir screenshot --frames N --every DT --out DIR)".to_owned(),

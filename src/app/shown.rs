@@ -64,11 +64,18 @@ impl CasimirApp {
     }
 
     /// The name of an export of the system shown, at the time shown
-    /// (`casimir-heavy-top-t40.png`): the PNG, the fates CSV and, as
-    /// `.webm`, the recording.
+    /// (`casimir-heavy-top-t40.png`): the PNG and the fates CSV.
     #[must_use]
     pub fn shown_file_name(&self, kind: crate::export::Kind) -> String {
         crate::export::file_name(self.live(), kind)
+    }
+
+    /// The name of a recording of the system shown
+    /// (`casimir-heavy-top-t40.webm`).
+    #[must_use]
+    pub fn recording_name(&self) -> String {
+        self.shown_file_name(crate::export::Kind::Png)
+            .replace(".png", ".webm")
     }
 
     /// The top level of the page's `state()` for the system shown: `{ kind,

@@ -81,17 +81,16 @@ macro_rules! shared_on_r3 {
     };
 }
 
-/// The page's `state()` top level of an ℝ³ run, its kind's own `K`,
-/// `case` and `inertia` null (each kind fills in its own).
-fn state_of(live: &dyn LiveRun, run: &Run) -> serde_json::Value {
+/// The page's `state()` top level of an ℝ³ run of `system` (built once by
+/// the caller: for the rigid body each build validates the setting), its
+/// kind's own `K`, `case` and `inertia` null (each kind fills in its own).
+fn state_of(live: &dyn LiveRun, run: &Run, system: Option<&System>) -> serde_json::Value {
     let sim = run.sim();
     let s = sim.sample();
-    // Built once: for the rigid body each build validates the setting.
-    let system = live.system().ok().map(|(system, _)| system);
     serde_json::json!({
         "kind": live.kind().name(),
-        "name": system.as_ref().map_or_else(|| live.name(), System::title),
-        "variables": system.as_ref().map_or_else(Vec::new, System::names),
+        "name": system.map_or_else(|| live.name(), System::title),
+        "variables": system.map_or_else(Vec::new, System::names),
         "t": s.t,
         "x": s.x,
         "H": s.h,
@@ -120,8 +119,10 @@ impl LiveRun for RigidRun {
     }
     /// With the body's case and inertias (its `C₀` is its own column).
     fn state(&self) -> serde_json::Value {
-        let mut state = state_of(self, self);
-        if let Ok(body) = self.setting().body() {
+        let body = self.setting().body().ok();
+        let system = body.map(System::RigidBody);
+        let mut state = state_of(self, self, system.as_ref());
+        if let Some(body) = body {
             state["case"] = serde_json::json!(body.case().name());
             state["inertia"] = serde_json::json!(body.inertia());
         }
@@ -145,7 +146,8 @@ impl LiveRun for TypedRun {
     }
     /// With `K`, its one kept Casimir.
     fn state(&self) -> serde_json::Value {
-        let mut state = state_of(self, self);
+        let system = self.system().ok().map(|(system, _)| system);
+        let mut state = state_of(self, self, system.as_ref());
         state["K"] = serde_json::json!([self.sim().sample().c0]);
         state
     }
